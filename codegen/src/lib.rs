@@ -1,0 +1,2 @@
+//! Symbolic compiler of checked `.vdm` models.
+#![warn(missing_docs)]

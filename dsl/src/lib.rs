@@ -1,0 +1,2 @@
+//! The `.vdm` equation language.
+#![warn(missing_docs)]

@@ -1,0 +1,2 @@
+//! The thesis's vehicle models, compiled from `models/*.vdm`.
+#![warn(missing_docs)]

@@ -1,0 +1,1 @@
+//! The contract between generated (or interpreted) model code and the runtime.
