@@ -1,0 +1,1 @@
+//! Helpers for users' build.rs: compile every .vdm of a folder into OUT_DIR.
