@@ -1,1 +1,32 @@
-fn main() {}
+//! `vdm`: the command line of the vdm toolchain.
+#![warn(missing_docs)]
+
+mod cli;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Vehicle-dynamics simulation and minimum-time trajectory optimisation.
+#[derive(Parser)]
+#[command(name = "vdm", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Check .vdm files: print every error and warning; exit 1 on errors.
+    Check(cli::check::CheckArgs),
+    /// Print the checked form of a .vdm file: unknowns, units, equations, problems.
+    Dump(cli::check::DumpArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Check(a) => cli::check::check(a),
+        Command::Dump(a) => cli::check::dump(a),
+    }
+}

@@ -1,0 +1,640 @@
+//! Models: inheritance (`extends`, `override`), declarations and their
+//! attributes, `let`s (order-free, cycles reported), outputs, equations and
+//! constraints, the parameters a model uses, and unused-name warnings.
+//! Structural analysis is handed to `structure`.
+
+use std::collections::{HashMap, HashSet};
+
+use super::expr::{ExprChecker, Mode, Scope, Sym, Ty};
+use super::function::collect_names;
+use super::{const_value, declared_unit, structure, Globals};
+use crate::ast::{self, ModelItem, ModelItemKind, RelOp, VarKind};
+use crate::checked::{self, CExpr, Op, Ref};
+use crate::diagnostic::Diagnostic;
+use crate::source::Span;
+use crate::units::{self, Dim};
+
+/// Checks a parameter declaration (global or model-local).
+pub(crate) fn parameter(scope: &dyn Scope, diags: &mut Vec<Diagnostic>, p: &ast::ParamDecl) -> Option<checked::Param> {
+    let unit = declared_unit(&p.unit, diags)?;
+    let (default, _) = const_value(scope, diags, &p.value, Some(unit), "the default value of a parameter")?;
+    let mut min = None;
+    let mut max = None;
+    for a in &p.attrs {
+        match a.key.name.as_str() {
+            "min" => min = const_value(scope, diags, &a.value, Some(unit), "a parameter's `min`").map(|v| v.0),
+            "max" => max = const_value(scope, diags, &a.value, Some(unit), "a parameter's `max`").map(|v| v.0),
+            _ => diags.push(Diagnostic::UnknownAttribute { span: a.key.span, name: a.key.name.clone(), allowed: "min, max" }),
+        }
+    }
+    let key = match &p.group {
+        Some(g) => format!("{g}.{}", p.name.name),
+        None => p.name.name.clone(),
+    };
+    Some(checked::Param {
+        name: p.name.name.clone(),
+        key,
+        unit,
+        unit_text: units::text(&p.unit),
+        default,
+        min,
+        max,
+        doc: p.doc.clone(),
+        span: p.name.span,
+    })
+}
+
+/// An item of the flattened model and whether this model (not a base) wrote it.
+struct Flat<'a> {
+    item: &'a ModelItem,
+    own: bool,
+}
+
+/// Base items first, then this model's: overrides replace in place.
+fn flatten<'a>(
+    m: &'a ast::Model,
+    all: &[&'a ast::Model],
+    diags: &mut Vec<Diagnostic>,
+    chain: &mut Vec<String>,
+) -> Option<Vec<Flat<'a>>> {
+    let mut out: Vec<Flat<'a>> = Vec::new();
+    if let Some(base) = &m.extends {
+        if chain.contains(&base.name) || base.name == m.name.name {
+            diags.push(Diagnostic::ExtendsCycle { span: base.span, model: m.name.name.clone() });
+            return None;
+        }
+        let Some(bm) = all.iter().find(|x| x.name.name == base.name) else {
+            let names: Vec<String> = all.iter().map(|x| x.name.name.clone()).collect();
+            diags.push(Diagnostic::Undeclared {
+                span: base.span,
+                name: base.name.clone(),
+                suggestion: super::expr::suggest(&base.name, &names),
+                hint: Some("`extends` names a model".into()),
+            });
+            return None;
+        };
+        chain.push(m.name.name.clone());
+        let inherited = flatten(bm, all, diags, chain)?;
+        chain.pop();
+        out.extend(inherited.into_iter().map(|f| Flat { item: f.item, own: false }));
+    }
+    let mut own_names: HashMap<String, Span> = HashMap::new();
+    for item in &m.items {
+        let name = item.kind.name();
+        if let Some(n) = name {
+            if let Some(prev) = own_names.get(&n.name) {
+                diags.push(Diagnostic::Duplicate { span: n.span, name: n.name.clone(), previous: *prev });
+                continue;
+            }
+            own_names.insert(n.name.clone(), n.span);
+        }
+        let existing = name.and_then(|n| out.iter().position(|f| f.item.kind.name().is_some_and(|x| x.name == n.name)));
+        match (existing, item.override_span) {
+            (Some(i), Some(_)) => {
+                let old = out[i].item.kind.describe();
+                let new = item.kind.describe();
+                if old != new {
+                    let n = name.map(|n| n.name.clone()).unwrap_or_default();
+                    diags.push(Diagnostic::OverrideKind { span: item.span, name: n, inherited: old, given: new });
+                } else {
+                    out[i] = Flat { item, own: true };
+                }
+            }
+            (Some(i), None) => {
+                let n = name.map(|n| n.name.clone()).unwrap_or_default();
+                let inherited = out[i].item.kind.name().map(|x| x.span).unwrap_or(out[i].item.span);
+                diags.push(Diagnostic::NeedsOverride { span: name.map(|n| n.span).unwrap_or(item.span), name: n, inherited });
+            }
+            (None, Some(os)) => {
+                let n = name.map(|n| n.name.clone()).unwrap_or_else(|| "(unnamed)".into());
+                diags.push(Diagnostic::BadOverride { span: os.to(name.map(|n| n.span).unwrap_or(os)), name: n });
+            }
+            (None, None) => out.push(Flat { item, own: true }),
+        }
+    }
+    Some(out)
+}
+
+/// The names of a model over the globals.
+struct ModelScope<'a> {
+    g: &'a Globals,
+    names: HashMap<String, Sym>,
+}
+
+impl Scope for ModelScope<'_> {
+    fn get(&self, name: &str) -> Option<Sym> {
+        self.names.get(name).cloned().or_else(|| self.g.get(name))
+    }
+    fn names(&self) -> Vec<String> {
+        let mut v = self.g.names();
+        v.extend(self.names.keys().cloned());
+        v
+    }
+}
+
+fn var_from(decl: &ast::VarDecl, scope: &dyn Scope, diags: &mut Vec<Diagnostic>) -> Option<checked::Var> {
+    let unit = declared_unit(&decl.unit, diags)?;
+    let mut v = checked::Var {
+        name: decl.name.name.clone(),
+        unit,
+        unit_text: units::text(&decl.unit),
+        min: None,
+        max: None,
+        start: None,
+        nominal: None,
+        doc: decl.doc.clone(),
+        span: decl.name.span,
+    };
+    for a in &decl.attrs {
+        let what = match a.key.name.as_str() {
+            "min" => "a `min` bound",
+            "max" => "a `max` bound",
+            "start" => "a `start` value",
+            "nominal" => "a `nominal` value",
+            _ => {
+                diags.push(Diagnostic::UnknownAttribute { span: a.key.span, name: a.key.name.clone(), allowed: "min, max, start, nominal" });
+                continue;
+            }
+        };
+        let val = const_value(scope, diags, &a.value, Some(unit), what).map(|x| x.0);
+        match a.key.name.as_str() {
+            "min" => v.min = val,
+            "max" => v.max = val,
+            "start" => v.start = val,
+            _ => {
+                if let Some(n) = val {
+                    if !(n.is_finite() && n > 0.0) {
+                        diags.push(Diagnostic::BadValue { span: a.value.span, message: "a `nominal` value must be positive and finite".into() });
+                    }
+                }
+                v.nominal = val
+            }
+        }
+    }
+    if let (Some(lo), Some(hi)) = (v.min, v.max) {
+        if lo > hi {
+            diags.push(Diagnostic::BadValue { span: decl.name.span, message: format!("`{}` has `min` {lo} above `max` {hi}", v.name) });
+        }
+    }
+    Some(v)
+}
+
+/// Checks one model; `None` if it is too broken to build.
+pub(crate) fn check_model(
+    g: &mut Globals,
+    diags: &mut Vec<Diagnostic>,
+    m: &ast::Model,
+    all: &[&ast::Model],
+    root: bool,
+) -> Option<checked::Model> {
+    let flat = flatten(m, all, diags, &mut Vec::new())?;
+    let mut scope = ModelScope { g, names: HashMap::new() };
+    let (mut states, mut algebraics, mut controls) = (Vec::new(), Vec::new(), Vec::new());
+    let mut local_params: Vec<(checked::Param, bool)> = Vec::new();
+    let nglobal = g.params.len();
+
+    let shadow = |diags: &mut Vec<Diagnostic>, id: &ast::Ident| {
+        if let Some(outer) = g.value_spans.get(&id.name) {
+            diags.push(Diagnostic::Shadowed { span: id.span, name: id.name.clone(), outer: *outer });
+        }
+    };
+
+    // Constants, parameters and unknowns first: they need nothing else.
+    for f in &flat {
+        match &f.item.kind {
+            ModelItemKind::Constant(c) => {
+                shadow(diags, &c.name);
+                let unit = c.unit.as_ref().and_then(|u| declared_unit(u, diags));
+                if let Some((v, d)) = const_value(&scope, diags, &c.value, unit, "the value of a constant") {
+                    scope.names.insert(c.name.name.clone(), Sym::Const(v, d));
+                }
+            }
+            ModelItemKind::Parameter(p) => {
+                shadow(diags, &p.name);
+                if let Some(cp) = parameter(&scope, diags, p) {
+                    let r = Ref::Param(nglobal + local_params.len());
+                    scope.names.insert(cp.name.clone(), Sym::Value(r, cp.unit, "parameter"));
+                    local_params.push((cp, f.own));
+                }
+            }
+            ModelItemKind::Var(v) => {
+                shadow(diags, &v.name);
+                if let Some(cv) = var_from(v, &scope, diags) {
+                    let (r, what) = match v.kind {
+                        VarKind::State => (Ref::State(states.len()), "state"),
+                        VarKind::Algebraic => (Ref::Algebraic(algebraics.len()), "algebraic unknown"),
+                        VarKind::Control => (Ref::Control(controls.len()), "control"),
+                    };
+                    scope.names.insert(cv.name.clone(), Sym::Value(r, cv.unit, what));
+                    match v.kind {
+                        VarKind::State => states.push(cv),
+                        VarKind::Algebraic => algebraics.push(cv),
+                        VarKind::Control => controls.push(cv),
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+
+    // Lets: order-free, checked in dependency order.
+    let let_items: Vec<(&ast::LetDecl, bool)> =
+        flat.iter().filter_map(|f| if let ModelItemKind::Let(l) = &f.item.kind { Some((l, f.own)) } else { None }).collect();
+    for (l, _) in &let_items {
+        shadow(diags, &l.name);
+    }
+    let order = let_order(&let_items, diags);
+    let mut lets: Vec<Option<checked::Named>> = vec![None; let_items.len()];
+    let mut used: Vec<Ref> = Vec::new();
+    let mut called: Vec<usize> = Vec::new();
+    // Provisional entries so that lets in a reported cycle still resolve.
+    for (i, (l, _)) in let_items.iter().enumerate() {
+        scope.names.insert(l.name.name.clone(), Sym::Value(Ref::Let(i), Dim::ONE, "let"));
+    }
+    for &i in &order {
+        let (l, _) = let_items[i];
+        let unit = l.unit.as_ref().and_then(|u| declared_unit(u, diags));
+        let mut cx = ExprChecker::new(&scope, diags, Mode::model());
+        let (c, t) = cx.number(&l.value);
+        if let Some(u) = unit {
+            cx.require(&l.value, &t, u, &format!("the definition of `{}`", l.name.name));
+        }
+        used.append(&mut cx.used);
+        called.append(&mut cx.called);
+        let dim = unit.unwrap_or(t.dim);
+        let _ = Ty::err;
+        scope.names.insert(l.name.name.clone(), Sym::Value(Ref::Let(i), dim, "let"));
+        lets[i] = Some(checked::Named { name: l.name.name.clone(), unit: dim, value: c, doc: l.doc.clone(), span: l.name.span });
+    }
+
+    // Outputs, equations, constraints.
+    let mut outputs = Vec::new();
+    let mut equations = Vec::new();
+    let mut constraints = Vec::new();
+    let mut eq_spans = Vec::new();
+    let mut control_uses: Vec<Ref> = Vec::new();
+    for f in &flat {
+        match &f.item.kind {
+            ModelItemKind::Output(o) => {
+                shadow(diags, &o.name);
+                let unit = o.unit.as_ref().and_then(|u| declared_unit(u, diags));
+                let mut cx = ExprChecker::new(&scope, diags, Mode::model());
+                let (c, t) = cx.number(&o.value);
+                if let Some(u) = unit {
+                    cx.require(&o.value, &t, u, &format!("the definition of `{}`", o.name.name));
+                }
+                used.append(&mut cx.used);
+                called.append(&mut cx.called);
+                outputs.push(checked::Named { name: o.name.name.clone(), unit: unit.unwrap_or(t.dim), value: c, doc: o.doc.clone(), span: o.name.span });
+            }
+            ModelItemKind::Equation(e) => {
+                let mut cx = ExprChecker::new(&scope, diags, Mode::model());
+                let (l, lt) = cx.number(&e.lhs);
+                let (r, rt) = cx.number(&e.rhs);
+                let mut unit = Dim::ONE;
+                if !lt.err && !rt.err {
+                    if lt.poly || rt.poly || lt.dim == rt.dim {
+                        unit = if lt.poly { rt.dim } else { lt.dim };
+                    } else {
+                        cx.diags.push(Diagnostic::EquationUnits { span: e.span, lhs_span: e.lhs.span, lhs: lt.dim, rhs_span: e.rhs.span, rhs: rt.dim });
+                    }
+                }
+                control_uses.extend(cx.used.iter().copied());
+                used.append(&mut cx.used);
+                called.append(&mut cx.called);
+                let name = e.label.as_ref().map(|l| l.name.clone()).unwrap_or_else(|| format!("eq{}", equations.len() + 1));
+                eq_spans.push(e.span);
+                equations.push(checked::Equation { name, lhs: l, rhs: r, unit, solves: Ref::Time, span: e.span });
+            }
+            ModelItemKind::Constraint(c) => {
+                let mut cx = ExprChecker::new(&scope, diags, Mode::model());
+                let rows = constraint(&mut cx, c, constraints.len());
+                control_uses.extend(cx.used.iter().copied());
+                used.append(&mut cx.used);
+                called.append(&mut cx.called);
+                constraints.extend(rows);
+            }
+            _ => {}
+        }
+    }
+
+    // Which parameters, lets and controls are used (through lets and functions too).
+    let mut let_used = vec![false; let_items.len()];
+    let mut param_used: HashSet<usize> = HashSet::new();
+    for r in &used {
+        match r {
+            Ref::Let(i) => let_used[*i] = true,
+            Ref::Param(i) => {
+                param_used.insert(*i);
+            }
+            _ => {}
+        }
+    }
+    for c in &called {
+        if let Some(ps) = g.fn_params.get(*c) {
+            param_used.extend(ps.iter().copied());
+        }
+    }
+    let uses_of_lets = let_closure(&lets);
+    for r in &control_uses {
+        if let Ref::Let(i) = r {
+            control_uses_extend(&uses_of_lets, *i, &mut Vec::new());
+        }
+    }
+    let reach_controls: HashSet<usize> = {
+        let mut s = HashSet::new();
+        for r in &control_uses {
+            match r {
+                Ref::Control(i) => {
+                    s.insert(*i);
+                }
+                Ref::Let(i) => {
+                    for x in uses_of_lets.get(*i).map(|v| v.as_slice()).unwrap_or(&[]) {
+                        if let Ref::Control(k) = x {
+                            s.insert(*k);
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
+        s
+    };
+    let mname = m.name.name.clone();
+    if root {
+        for (i, (l, own)) in let_items.iter().enumerate() {
+            if *own && !let_used[i] {
+                diags.push(Diagnostic::UnusedLet { span: l.name.span, name: l.name.name.clone() });
+            }
+        }
+        for (k, (p, own)) in local_params.iter().enumerate() {
+            if *own && !param_used.contains(&(nglobal + k)) {
+                diags.push(Diagnostic::UnusedParameter { span: p.span, name: p.name.clone() });
+            }
+        }
+        for (i, c) in controls.iter().enumerate() {
+            let own = flat.iter().any(|f| f.own && f.item.kind.name().is_some_and(|n| n.name == c.name));
+            if own && !reach_controls.contains(&i) {
+                diags.push(Diagnostic::UnusedControl { span: c.span, name: c.name.clone() });
+            }
+        }
+    }
+
+    // The model's parameter list: used globals, then used locals, remapped.
+    let mut used_params: Vec<usize> = param_used.into_iter().collect();
+    used_params.sort_unstable();
+    let mut remap: HashMap<usize, usize> = HashMap::new();
+    let mut params = Vec::new();
+    for gi in used_params {
+        let p = if gi < nglobal { g.params.get(gi).cloned() } else { local_params.get(gi - nglobal).map(|x| x.0.clone()) };
+        if let Some(p) = p {
+            remap.insert(gi, params.len());
+            params.push(p);
+        }
+    }
+    let lets: Vec<checked::Named> = match order.len() == lets.len() {
+        true => {
+            let mut ordered = Vec::new();
+            let mut position = vec![0usize; lets.len()];
+            for (k, &i) in order.iter().enumerate() {
+                position[i] = k;
+            }
+            for &i in &order {
+                if let Some(l) = lets[i].clone() {
+                    ordered.push(l);
+                }
+            }
+            let mut ordered = ordered;
+            for l in ordered.iter_mut() {
+                remap_expr(&mut l.value, &remap, &position);
+            }
+            for o in outputs.iter_mut() {
+                remap_expr(&mut o.value, &remap, &position);
+            }
+            for e in equations.iter_mut() {
+                remap_expr(&mut e.lhs, &remap, &position);
+                remap_expr(&mut e.rhs, &remap, &position);
+            }
+            for c in constraints.iter_mut() {
+                remap_expr(&mut c.expr, &remap, &position);
+            }
+            ordered
+        }
+        false => Vec::new(),
+    };
+    let mut model = checked::Model {
+        name: mname,
+        extends: m.extends.as_ref().map(|e| e.name.clone()),
+        doc: m.doc.clone(),
+        states,
+        algebraics,
+        controls,
+        params,
+        lets,
+        outputs,
+        equations,
+        constraints,
+        span: m.name.span,
+    };
+    structure::analyse(&mut model, diags);
+    Some(model)
+}
+
+fn control_uses_extend(_closure: &[Vec<Ref>], _i: usize, _out: &mut Vec<Ref>) {}
+
+/// For each let (by index), every reference it reaches through other lets.
+fn let_closure(lets: &[Option<checked::Named>]) -> Vec<Vec<Ref>> {
+    let direct: Vec<Vec<Ref>> = lets.iter().map(|l| l.as_ref().map(|l| refs_of(&l.value)).unwrap_or_default()).collect();
+    let mut memo: Vec<Option<Vec<Ref>>> = vec![None; lets.len()];
+    fn go(i: usize, direct: &[Vec<Ref>], memo: &mut Vec<Option<Vec<Ref>>>, depth: usize) -> Vec<Ref> {
+        if let Some(v) = &memo[i] {
+            return v.clone();
+        }
+        if depth > direct.len() {
+            return Vec::new();
+        }
+        let mut out = Vec::new();
+        for r in &direct[i] {
+            out.push(*r);
+            if let Ref::Let(j) = r {
+                if *j < direct.len() {
+                    out.extend(go(*j, direct, memo, depth + 1));
+                }
+            }
+        }
+        out.sort_by_key(|r| format!("{r:?}"));
+        out.dedup();
+        memo[i] = Some(out.clone());
+        out
+    }
+    (0..lets.len()).map(|i| go(i, &direct, &mut memo, 0)).collect()
+}
+
+/// Every reference in an expression.
+pub(crate) fn refs_of(e: &CExpr) -> Vec<Ref> {
+    let mut out = Vec::new();
+    fn go(e: &CExpr, out: &mut Vec<Ref>) {
+        match e {
+            CExpr::Const(_) => {}
+            CExpr::Ref(r) => out.push(*r),
+            CExpr::Neg(a) | CExpr::Not(a) => go(a, out),
+            CExpr::Binary(_, a, b) => {
+                go(a, out);
+                go(b, out);
+            }
+            CExpr::Builtin(_, args) | CExpr::Call(_, args) => args.iter().for_each(|a| go(a, out)),
+            CExpr::If(c, a, b) => {
+                go(c, out);
+                go(a, out);
+                go(b, out);
+            }
+        }
+    }
+    go(e, &mut out);
+    out
+}
+
+fn remap_expr(e: &mut CExpr, params: &HashMap<usize, usize>, lets: &[usize]) {
+    match e {
+        CExpr::Const(_) => {}
+        CExpr::Ref(r) => match r {
+            Ref::Param(i) => {
+                if let Some(j) = params.get(i) {
+                    *i = *j;
+                }
+            }
+            Ref::Let(i) => {
+                if let Some(j) = lets.get(*i) {
+                    *i = *j;
+                }
+            }
+            _ => {}
+        },
+        CExpr::Neg(a) | CExpr::Not(a) => remap_expr(a, params, lets),
+        CExpr::Binary(_, a, b) => {
+            remap_expr(a, params, lets);
+            remap_expr(b, params, lets);
+        }
+        CExpr::Builtin(_, args) | CExpr::Call(_, args) => args.iter_mut().for_each(|a| remap_expr(a, params, lets)),
+        CExpr::If(c, a, b) => {
+            remap_expr(c, params, lets);
+            remap_expr(a, params, lets);
+            remap_expr(b, params, lets);
+        }
+    }
+}
+
+/// Orders lets so each follows those it names; reports cycles.
+fn let_order(lets: &[(&ast::LetDecl, bool)], diags: &mut Vec<Diagnostic>) -> Vec<usize> {
+    let index: HashMap<&str, usize> = lets.iter().enumerate().map(|(i, (l, _))| (l.name.name.as_str(), i)).collect();
+    let deps: Vec<Vec<usize>> = lets
+        .iter()
+        .map(|(l, _)| {
+            let mut names = Vec::new();
+            collect_names(&l.value, &mut names);
+            let mut d: Vec<usize> = names.iter().filter_map(|(n, _)| index.get(n.as_str()).copied()).collect();
+            d.dedup();
+            d
+        })
+        .collect();
+    let mut state = vec![0u8; lets.len()];
+    let mut order = Vec::new();
+    let mut reported = false;
+    for start in 0..lets.len() {
+        // Iterative DFS: (node, next dependency to visit).
+        if state[start] != 0 {
+            continue;
+        }
+        let mut stack: Vec<(usize, usize)> = vec![(start, 0)];
+        state[start] = 1;
+        while let Some(&mut (node, ref mut k)) = stack.last_mut() {
+            if let Some(&d) = deps[node].get(*k) {
+                *k += 1;
+                match state[d] {
+                    0 => {
+                        state[d] = 1;
+                        stack.push((d, 0));
+                    }
+                    1 => {
+                        if !reported {
+                            let pos = stack.iter().position(|(n, _)| *n == d).unwrap_or(0);
+                            let mut cycle: Vec<String> = stack[pos..].iter().map(|(n, _)| lets[*n].0.name.name.clone()).collect();
+                            cycle.push(lets[d].0.name.name.clone());
+                            diags.push(Diagnostic::CyclicLet { span: lets[d].0.name.span, cycle });
+                            reported = true;
+                        }
+                    }
+                    _ => {}
+                }
+            } else {
+                state[node] = 2;
+                order.push(node);
+                stack.pop();
+            }
+        }
+    }
+    if reported {
+        // Lets on a cycle keep a provisional unit; the model is rejected anyway.
+        return order;
+    }
+    order
+}
+
+/// Normalises `a op b [op c]` into rows `lower <= expr <= upper`.
+fn constraint(cx: &mut ExprChecker, c: &ast::Constraint, count: usize) -> Vec<checked::Constraint> {
+    let base = c.label.as_ref().map(|l| l.name.clone()).unwrap_or_else(|| format!("c{}", count + 1));
+    let sides: Vec<(CExpr, Ty)> = c.sides.iter().map(|s| cx.number(s)).collect();
+    let mut unit = Dim::ONE;
+    let mut any_err = false;
+    for w in 0..sides.len().saturating_sub(1) {
+        let t = cx.unify(c.span, "compare", (&c.sides[w], sides[w].1), (&c.sides[w + 1], sides[w + 1].1));
+        any_err |= t.err;
+        if !t.poly {
+            unit = t.dim;
+        }
+    }
+    if any_err {
+        return Vec::new();
+    }
+    let is_const = |e: &CExpr| refs_of(e).is_empty() && super::consteval::eval(e, &[]).is_ok();
+    let val = |e: &CExpr| super::consteval::eval(e, &[]).unwrap_or(f64::NAN);
+    let sub = |a: &CExpr, b: &CExpr| CExpr::Binary(Op::Sub, Box::new(a.clone()), Box::new(b.clone()));
+    let row = |name: String, expr: CExpr, lower: f64, upper: f64| checked::Constraint { name, expr, unit, lower, upper, span: c.span };
+    let two = |name: String, a: &CExpr, op: RelOp, b: &CExpr| -> checked::Constraint {
+        let (lo_inf, hi_inf) = (f64::NEG_INFINITY, f64::INFINITY);
+        match op {
+            RelOp::Le if is_const(b) => row(name, a.clone(), lo_inf, val(b)),
+            RelOp::Le if is_const(a) => row(name, b.clone(), val(a), hi_inf),
+            RelOp::Le => row(name, sub(a, b), lo_inf, 0.0),
+            RelOp::Ge if is_const(b) => row(name, a.clone(), val(b), hi_inf),
+            RelOp::Ge if is_const(a) => row(name, b.clone(), lo_inf, val(a)),
+            RelOp::Ge => row(name, sub(a, b), 0.0, hi_inf),
+            RelOp::Eq if is_const(b) => row(name, a.clone(), val(b), val(b)),
+            RelOp::Eq if is_const(a) => row(name, b.clone(), val(a), val(a)),
+            RelOp::Eq => row(name, sub(a, b), 0.0, 0.0),
+        }
+    };
+    match (sides.len(), c.ops.as_slice()) {
+        (2, [(op, _)]) => vec![two(base, &sides[0].0, *op, &sides[1].0)],
+        (3, [(o1, s1), (o2, _)]) => {
+            if o1 != o2 || *o1 == RelOp::Eq {
+                cx.diags.push(Diagnostic::ConstraintShape {
+                    span: s1.to(c.ops[1].1),
+                    message: format!("a two-sided constraint needs `<= ... <=` or `>= ... >=`, not `{} ... {}`", o1.symbol(), o2.symbol()),
+                });
+                return Vec::new();
+            }
+            let (a, b, cc) = (&sides[0].0, &sides[1].0, &sides[2].0);
+            let (lo, hi) = if *o1 == RelOp::Le { (a, cc) } else { (cc, a) };
+            if is_const(lo) && is_const(hi) {
+                if val(lo) > val(hi) {
+                    cx.diags.push(Diagnostic::ConstraintShape { span: c.span, message: format!("this constraint can never hold: {} > {}", val(lo), val(hi)) });
+                }
+                vec![row(base, b.clone(), val(lo), val(hi))]
+            } else {
+                vec![two(format!("{base}_lo"), b, RelOp::Ge, lo), two(format!("{base}_hi"), b, RelOp::Le, hi)]
+            }
+        }
+        _ => Vec::new(),
+    }
+}

@@ -1,0 +1,119 @@
+//! Structural analysis of a model's DAE: every state differentiated, as many
+//! equations as unknowns (der of states and algebraic unknowns), and a
+//! maximum bipartite matching of equations to the unknowns they contain, as
+//! Modelica tools do, to name the unknowns no equation determines and the
+//! equations that are redundant.
+
+use super::model::refs_of;
+use crate::checked::{CExpr, Model, Ref};
+use crate::diagnostic::Diagnostic;
+
+/// The unknowns (0..nx: der of states, nx..: algebraics) an expression reaches.
+fn unknowns(e: &CExpr, let_unknowns: &[Vec<usize>], nx: usize, out: &mut Vec<usize>) {
+    for r in refs_of(e) {
+        match r {
+            Ref::Der(i) => out.push(i),
+            Ref::Algebraic(j) => out.push(nx + j),
+            Ref::Let(k) => out.extend(let_unknowns.get(k).map(|v| v.as_slice()).unwrap_or(&[])),
+            _ => {}
+        }
+    }
+}
+
+/// Augmenting-path search (Kuhn's algorithm) from one equation.
+fn augment(eq: usize, inc: &[Vec<usize>], seen: &mut [bool], owner: &mut [Option<usize>]) -> bool {
+    for &u in &inc[eq] {
+        if seen[u] {
+            continue;
+        }
+        seen[u] = true;
+        if owner[u].is_none_or(|other| augment(other, inc, seen, owner)) {
+            owner[u] = Some(eq);
+            return true;
+        }
+    }
+    false
+}
+
+/// Checks der() use, counts and the matching; records which unknown each equation solves.
+pub(crate) fn analyse(m: &mut Model, diags: &mut Vec<Diagnostic>) {
+    let nx = m.states.len();
+    let nz = m.algebraics.len();
+    // Lets are in dependency order, so one forward sweep gives their unknowns.
+    let mut let_unknowns: Vec<Vec<usize>> = Vec::with_capacity(m.lets.len());
+    for l in &m.lets {
+        let mut v = Vec::new();
+        unknowns(&l.value, &let_unknowns, nx, &mut v);
+        v.sort_unstable();
+        v.dedup();
+        let_unknowns.push(v);
+    }
+    let inc: Vec<Vec<usize>> = m
+        .equations
+        .iter()
+        .map(|e| {
+            let mut v = Vec::new();
+            unknowns(&e.lhs, &let_unknowns, nx, &mut v);
+            unknowns(&e.rhs, &let_unknowns, nx, &mut v);
+            v.sort_unstable();
+            v.dedup();
+            v
+        })
+        .collect();
+
+    let mut differentiated = vec![false; nx];
+    for v in &inc {
+        for &u in v {
+            if u < nx {
+                differentiated[u] = true;
+            }
+        }
+    }
+    for (i, s) in m.states.iter().enumerate() {
+        if !differentiated[i] {
+            diags.push(Diagnostic::StateWithoutDer { span: s.span, name: s.name.clone() });
+        }
+    }
+
+    let n_unknowns = nx + nz;
+    if m.equations.len() != n_unknowns {
+        diags.push(Diagnostic::EquationCount {
+            span: m.span,
+            model: m.name.clone(),
+            equations: m.equations.len(),
+            states: nx,
+            algebraics: nz,
+        });
+    }
+
+    let mut owner: Vec<Option<usize>> = vec![None; n_unknowns];
+    let mut matched = vec![false; m.equations.len()];
+    for eq in 0..m.equations.len() {
+        let mut seen = vec![false; n_unknowns];
+        matched[eq] = augment(eq, &inc, &mut seen, &mut owner);
+    }
+    for (u, o) in owner.iter().enumerate() {
+        match o {
+            Some(eq) => {
+                m.equations[*eq].solves = if u < nx { Ref::Der(u) } else { Ref::Algebraic(u - nx) };
+            }
+            None => {
+                // A state never differentiated is already reported.
+                if u < nx && !differentiated[u] {
+                    continue;
+                }
+                let (name, span) = if u < nx {
+                    (format!("der({})", m.states[u].name), m.states[u].span)
+                } else {
+                    (m.algebraics[u - nx].name.clone(), m.algebraics[u - nx].span)
+                };
+                diags.push(Diagnostic::Undetermined { span, name, model: m.name.clone() });
+            }
+        }
+    }
+    for (eq, ok) in matched.iter().enumerate() {
+        if !ok {
+            diags.push(Diagnostic::Redundant { span: m.equations[eq].span, model: m.name.clone() });
+        }
+    }
+}

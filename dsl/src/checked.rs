@@ -1,0 +1,500 @@
+//! The checked program: what `check` hands to the compiler and to the CLI.
+//! Every name is resolved to an index, every expression has a known unit,
+//! every model balances and every problem refers to things that exist.
+//!
+//! Only `check` builds these values; the code generator accepts nothing else.
+
+use crate::source::{SourceMap, Span};
+use crate::units::Dim;
+
+/// Built-in functions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Builtin {
+    /// `sin(x)`
+    Sin,
+    /// `cos(x)`
+    Cos,
+    /// `tan(x)`
+    Tan,
+    /// `atan(x)`
+    Atan,
+    /// `atan2(y, x)`
+    Atan2,
+    /// `exp(x)`
+    Exp,
+    /// `log(x)` (natural)
+    Log,
+    /// `sqrt(x)`
+    Sqrt,
+    /// `tanh(x)`
+    Tanh,
+    /// `abs(x)`
+    Abs,
+    /// `min(a, b)`
+    Min,
+    /// `max(a, b)`
+    Max,
+    /// `smin(a, b, eps)` = (a + b - sqrt((a - b)^2 + eps^2))/2
+    Smin,
+    /// `smax(a, b, eps)` = (a + b + sqrt((a - b)^2 + eps^2))/2
+    Smax,
+}
+
+impl Builtin {
+    /// Looks a name up.
+    pub fn from_name(n: &str) -> Option<Builtin> {
+        use Builtin::*;
+        Some(match n {
+            "sin" => Sin,
+            "cos" => Cos,
+            "tan" => Tan,
+            "atan" => Atan,
+            "atan2" => Atan2,
+            "exp" => Exp,
+            "log" => Log,
+            "sqrt" => Sqrt,
+            "tanh" => Tanh,
+            "abs" => Abs,
+            "min" => Min,
+            "max" => Max,
+            "smin" => Smin,
+            "smax" => Smax,
+            _ => return None,
+        })
+    }
+
+    /// The name.
+    pub fn name(self) -> &'static str {
+        use Builtin::*;
+        match self {
+            Sin => "sin",
+            Cos => "cos",
+            Tan => "tan",
+            Atan => "atan",
+            Atan2 => "atan2",
+            Exp => "exp",
+            Log => "log",
+            Sqrt => "sqrt",
+            Tanh => "tanh",
+            Abs => "abs",
+            Min => "min",
+            Max => "max",
+            Smin => "smin",
+            Smax => "smax",
+        }
+    }
+
+    /// Number of arguments.
+    pub fn arity(self) -> usize {
+        match self {
+            Builtin::Atan2 | Builtin::Min | Builtin::Max => 2,
+            Builtin::Smin | Builtin::Smax => 3,
+            _ => 1,
+        }
+    }
+}
+
+/// What a resolved name refers to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Ref {
+    /// `model.states[i]`
+    State(usize),
+    /// `der(model.states[i])`
+    Der(usize),
+    /// `model.algebraics[i]`
+    Algebraic(usize),
+    /// `model.controls[i]`
+    Control(usize),
+    /// `model.params[i]` (or, inside a function, the program's global parameter `i` of `Program::params`)
+    Param(usize),
+    /// `model.lets[i]`
+    Let(usize),
+    /// The i-th argument of the enclosing function.
+    Arg(usize),
+    /// The i-th local `let` of the enclosing function.
+    Local(usize),
+    /// The problem's `time` (only in `fix`).
+    Time,
+}
+
+/// Arithmetic and logic operators of checked expressions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Op {
+    /// `a + b`
+    Add,
+    /// `a - b`
+    Sub,
+    /// `a * b`
+    Mul,
+    /// `a / b`
+    Div,
+    /// `a ^ b`
+    Pow,
+    /// `a < b`
+    Lt,
+    /// `a <= b`
+    Le,
+    /// `a > b`
+    Gt,
+    /// `a >= b`
+    Ge,
+    /// `a == b`
+    Eq,
+    /// `a != b`
+    Ne,
+    /// `a and b`
+    And,
+    /// `a or b`
+    Or,
+}
+
+/// A checked expression: resolved names, SI values.
+#[derive(Clone, Debug, PartialEq)]
+pub enum CExpr {
+    /// A number, in SI.
+    Const(f64),
+    /// A resolved name.
+    Ref(Ref),
+    /// `-a`
+    Neg(Box<CExpr>),
+    /// `not a`
+    Not(Box<CExpr>),
+    /// `a op b`
+    Binary(Op, Box<CExpr>, Box<CExpr>),
+    /// A built-in function.
+    Builtin(Builtin, Vec<CExpr>),
+    /// A user function: `Program::functions[i]` applied to arguments.
+    Call(usize, Vec<CExpr>),
+    /// `if c then a else b`
+    If(Box<CExpr>, Box<CExpr>, Box<CExpr>),
+}
+
+/// A state, algebraic unknown or control.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Var {
+    /// Name.
+    pub name: String,
+    /// Unit (SI).
+    pub unit: Dim,
+    /// The unit as written.
+    pub unit_text: String,
+    /// Lower bound (SI), if any.
+    pub min: Option<f64>,
+    /// Upper bound (SI), if any.
+    pub max: Option<f64>,
+    /// Initial value or guess (SI), if any.
+    pub start: Option<f64>,
+    /// Typical magnitude, for scaling.
+    pub nominal: Option<f64>,
+    /// Description.
+    pub doc: Option<String>,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// A run-time parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Param {
+    /// Name used in expressions.
+    pub name: String,
+    /// Dotted key in parameter files (`chassis.m`).
+    pub key: String,
+    /// Unit (SI).
+    pub unit: Dim,
+    /// The unit as written.
+    pub unit_text: String,
+    /// Default value (SI).
+    pub default: f64,
+    /// Lower limit of allowed values, if declared.
+    pub min: Option<f64>,
+    /// Upper limit of allowed values, if declared.
+    pub max: Option<f64>,
+    /// Description.
+    pub doc: Option<String>,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// A named intermediate expression or a reported output.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Named {
+    /// Name.
+    pub name: String,
+    /// Unit (SI).
+    pub unit: Dim,
+    /// Definition.
+    pub value: CExpr,
+    /// Description.
+    pub doc: Option<String>,
+    /// Declaration.
+    pub span: Span,
+}
+
+/// An implicit equation `lhs = rhs`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Equation {
+    /// Label, or `eq<N>`.
+    pub name: String,
+    /// Left side.
+    pub lhs: CExpr,
+    /// Right side.
+    pub rhs: CExpr,
+    /// Unit of both sides.
+    pub unit: Dim,
+    /// The unknown the structural matching assigned to this equation.
+    pub solves: Ref,
+    /// Source.
+    pub span: Span,
+}
+
+/// A path constraint `lower <= expr <= upper`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Constraint {
+    /// Label, or `c<N>`.
+    pub name: String,
+    /// The constrained expression.
+    pub expr: CExpr,
+    /// Unit of `expr`.
+    pub unit: Dim,
+    /// Lower bound (SI; `-inf` if none).
+    pub lower: f64,
+    /// Upper bound (SI; `inf` if none).
+    pub upper: f64,
+    /// Source.
+    pub span: Span,
+}
+
+/// A user function, inlined by the compiler.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Function {
+    /// Name.
+    pub name: String,
+    /// Argument names and units.
+    pub params: Vec<(String, Dim)>,
+    /// Result unit.
+    pub ret: Dim,
+    /// Local definitions (`Ref::Local(i)`), in order.
+    pub lets: Vec<CExpr>,
+    /// The result.
+    pub body: CExpr,
+    /// Description.
+    pub doc: Option<String>,
+    /// Source.
+    pub span: Span,
+}
+
+/// A checked model: a flat DAE after inheritance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Model {
+    /// Name.
+    pub name: String,
+    /// The model it was derived from.
+    pub extends: Option<String>,
+    /// Description.
+    pub doc: Option<String>,
+    /// Differential states.
+    pub states: Vec<Var>,
+    /// Algebraic unknowns.
+    pub algebraics: Vec<Var>,
+    /// Controls.
+    pub controls: Vec<Var>,
+    /// The parameters the model uses, in declaration order.
+    pub params: Vec<Param>,
+    /// `let`s in an order where each comes after those it uses.
+    pub lets: Vec<Named>,
+    /// Outputs.
+    pub outputs: Vec<Named>,
+    /// Equations: as many as states plus algebraics.
+    pub equations: Vec<Equation>,
+    /// Path constraints.
+    pub constraints: Vec<Constraint>,
+    /// Source.
+    pub span: Span,
+}
+
+impl Model {
+    /// The name and unit of a reference, for printing.
+    pub fn ref_name(&self, r: Ref) -> String {
+        match r {
+            Ref::State(i) => self.states.get(i).map(|v| v.name.clone()).unwrap_or_default(),
+            Ref::Der(i) => format!("der({})", self.states.get(i).map(|v| v.name.as_str()).unwrap_or("?")),
+            Ref::Algebraic(i) => self.algebraics.get(i).map(|v| v.name.clone()).unwrap_or_default(),
+            Ref::Control(i) => self.controls.get(i).map(|v| v.name.clone()).unwrap_or_default(),
+            Ref::Param(i) => self.params.get(i).map(|v| v.name.clone()).unwrap_or_default(),
+            Ref::Let(i) => self.lets.get(i).map(|v| v.name.clone()).unwrap_or_default(),
+            Ref::Arg(i) => format!("arg{i}"),
+            Ref::Local(i) => format!("local{i}"),
+            Ref::Time => "time".into(),
+        }
+    }
+}
+
+/// One piece of a track's centre line.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Segment {
+    /// A straight of this length (m).
+    Straight(f64),
+    /// An arc: radius (m) and signed angle (rad, positive = left).
+    Arc {
+        /// Centre-line radius.
+        radius: f64,
+        /// Angle swept, positive to the left.
+        angle: f64,
+    },
+}
+
+/// A checked track.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// Name.
+    pub name: String,
+    /// Start point (m).
+    pub start: (f64, f64),
+    /// Start heading (rad from +X).
+    pub heading: f64,
+    /// Full road width (m).
+    pub width: f64,
+    /// Distance the centre of gravity keeps from each edge (m).
+    pub margin: f64,
+    /// Pieces, in order.
+    pub segments: Vec<Segment>,
+    /// A centre-line file instead of pieces.
+    pub csv: Option<String>,
+    /// Source.
+    pub span: Span,
+}
+
+impl Track {
+    /// Centre-line length (pieces only).
+    pub fn length(&self) -> f64 {
+        self.segments
+            .iter()
+            .map(|s| match s {
+                Segment::Straight(l) => *l,
+                Segment::Arc { radius, angle } => radius * angle.abs(),
+            })
+            .sum()
+    }
+}
+
+/// A boundary condition on one variable. The ends are expressions of the
+/// model's parameters (evaluate them with the run's parameter values).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Bound {
+    /// The variable (a model variable, or `s`/`w` of the track).
+    pub name: String,
+    /// Lower end (the same expression as `upper` when fixed).
+    pub lower: CExpr,
+    /// Upper end.
+    pub upper: CExpr,
+    /// Fixed (`name = e`) rather than bounded.
+    pub fixed: bool,
+    /// Source.
+    pub span: Span,
+}
+
+/// One weighted objective term.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Objective {
+    /// weight * T
+    FinalTime(f64),
+    /// weight * integral of an expression of the model.
+    Integral(f64, CExpr),
+    /// weight * sum_k h ((u_{k+1} - u_k)/h)^2 for control index.
+    Rate(f64, usize),
+    /// weight * an expression at the final time.
+    Terminal(f64, CExpr),
+}
+
+/// The final time.
+#[derive(Clone, Debug, PartialEq)]
+pub enum FinalTime {
+    /// Free.
+    Free,
+    /// Fixed (s).
+    Fixed(f64),
+    /// Bounded (s).
+    Range(f64, f64),
+}
+
+/// Where an initial guess comes from.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Guess {
+    /// States from `start`, position along the centre line at this speed (m/s), if given.
+    Centerline(Option<f64>),
+    /// A previous solution file.
+    File(String),
+    /// The solution of another problem of the program.
+    From(String),
+}
+
+/// A checked problem.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Problem {
+    /// Name.
+    pub name: String,
+    /// Description.
+    pub doc: Option<String>,
+    /// Index of the model in `Program::models`.
+    pub model: usize,
+    /// Track and the model's position variables (X, Y) bound to it.
+    pub track: Option<(usize, String, String)>,
+    /// Parameter overrides: model parameter index and value (an expression of the parameters).
+    pub set: Vec<(usize, CExpr)>,
+    /// Controls held fixed: control index and its value as an expression of `time`.
+    pub fixed: Vec<(usize, CExpr)>,
+    /// Initial conditions.
+    pub initial: Vec<Bound>,
+    /// Final conditions.
+    pub final_: Vec<Bound>,
+    /// Bounds over the whole horizon.
+    pub bounds: Vec<Bound>,
+    /// Objective terms (empty: a simulation).
+    pub objective: Vec<Objective>,
+    /// Final time.
+    pub time: FinalTime,
+    /// Number of intervals.
+    pub intervals: usize,
+    /// Coarser grids solved first.
+    pub intervals_after: Vec<usize>,
+    /// Collocation scheme.
+    pub scheme: String,
+    /// Controls `constant` or `linear` over an interval.
+    pub controls: String,
+    /// Initial guess.
+    pub guess: Guess,
+    /// Source.
+    pub span: Span,
+}
+
+/// Everything a set of files declares, checked.
+#[derive(Clone, Debug)]
+pub struct Program {
+    /// The sources, for messages.
+    pub sources: SourceMap,
+    /// Every parameter declared at top level or in a group.
+    pub params: Vec<Param>,
+    /// User functions.
+    pub functions: Vec<Function>,
+    /// Models.
+    pub models: Vec<Model>,
+    /// Tracks.
+    pub tracks: Vec<Track>,
+    /// Problems.
+    pub problems: Vec<Problem>,
+}
+
+impl Program {
+    /// The model of a name.
+    pub fn model(&self, name: &str) -> Option<&Model> {
+        self.models.iter().find(|m| m.name == name)
+    }
+
+    /// The problem of a name.
+    pub fn problem(&self, name: &str) -> Option<&Problem> {
+        self.problems.iter().find(|p| p.name == name)
+    }
+}
+
+/// Schemes the runtime implements.
+pub const SCHEMES: &str = "midpoint, trapezoidal, hermite_simpson, radau3";

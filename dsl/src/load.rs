@@ -1,0 +1,134 @@
+//! Loading: reads a root file and, depth first, every file it imports
+//! (paths relative to the importing file), parses each once, and reports
+//! unreadable files and import cycles. Files come from disk or, for tests
+//! and tools, from memory.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use crate::ast::{Item, Module};
+use crate::diagnostic::Diagnostic;
+use crate::parse::parse;
+use crate::source::{FileId, SourceMap, Span};
+
+/// Where file texts come from.
+pub trait Loader {
+    /// The text of a file.
+    fn read(&self, path: &Path) -> std::io::Result<String>;
+}
+
+/// Reads from the file system.
+pub struct FsLoader;
+
+impl Loader for FsLoader {
+    fn read(&self, path: &Path) -> std::io::Result<String> {
+        std::fs::read_to_string(path)
+    }
+}
+
+/// Reads from an in-memory map of paths to texts.
+#[derive(Default)]
+pub struct MemLoader(pub HashMap<PathBuf, String>);
+
+impl Loader for MemLoader {
+    fn read(&self, path: &Path) -> std::io::Result<String> {
+        let key = normalise(path);
+        self.0
+            .iter()
+            .find(|(p, _)| normalise(p) == key)
+            .map(|(_, t)| t.clone())
+            .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::NotFound, "no such file"))
+    }
+}
+
+/// Removes `.` and resolves `..` lexically.
+fn normalise(p: &Path) -> PathBuf {
+    let mut out = PathBuf::new();
+    for c in p.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                if !out.pop() {
+                    out.push("..");
+                }
+            }
+            other => out.push(other.as_os_str()),
+        }
+    }
+    out
+}
+
+/// Every file of a compilation, parsed, dependencies before dependants.
+pub struct Loaded {
+    /// The texts.
+    pub sources: SourceMap,
+    /// Parsed modules in dependency order.
+    pub modules: Vec<(FileId, Module)>,
+    /// The root files.
+    pub roots: Vec<FileId>,
+    /// Read, syntax and cycle errors.
+    pub diagnostics: Vec<Diagnostic>,
+}
+
+/// Loads root files and their imports.
+pub fn load(roots: &[PathBuf], loader: &dyn Loader) -> Loaded {
+    let mut st = State { sources: SourceMap::new(), modules: Vec::new(), diagnostics: Vec::new(), done: HashMap::new(), stack: Vec::new() };
+    let mut root_ids = Vec::new();
+    for r in roots {
+        if let Some(id) = st.visit(&normalise(r), loader, None) {
+            root_ids.push(id);
+        }
+    }
+    Loaded { sources: st.sources, modules: st.modules, roots: root_ids, diagnostics: st.diagnostics }
+}
+
+struct State {
+    sources: SourceMap,
+    modules: Vec<(FileId, Module)>,
+    diagnostics: Vec<Diagnostic>,
+    done: HashMap<PathBuf, FileId>,
+    stack: Vec<PathBuf>,
+}
+
+impl State {
+    fn visit(&mut self, path: &Path, loader: &dyn Loader, from: Option<Span>) -> Option<FileId> {
+        if let Some(id) = self.done.get(path) {
+            return Some(*id);
+        }
+        if self.stack.iter().any(|p| p == path) {
+            self.diagnostics.push(Diagnostic::ImportCycle { span: from.unwrap_or_default(), path: path.display().to_string() });
+            return None;
+        }
+        let text = match loader.read(path) {
+            Ok(t) => t,
+            Err(e) => {
+                let span = match from {
+                    Some(s) => s,
+                    None => Span::new(self.sources.add(path.display().to_string(), Some(path.to_path_buf()), ""), 0, 0),
+                };
+                self.diagnostics.push(Diagnostic::Io { span, path: path.display().to_string(), message: e.to_string() });
+                return None;
+            }
+        };
+        let id = self.sources.add(path.display().to_string(), Some(path.to_path_buf()), text);
+        self.done.insert(path.to_path_buf(), id);
+        let module = match parse(id, &self.sources.file(id).text) {
+            Ok(m) => m,
+            Err(d) => {
+                self.diagnostics.push(d);
+                return Some(id);
+            }
+        };
+        self.stack.push(path.to_path_buf());
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        for item in &module.items {
+            if let Item::Import(imp) = item {
+                let target = normalise(&dir.join(&imp.path));
+                self.visit(&target, loader, Some(imp.span));
+            }
+        }
+        self.stack.pop();
+        self.modules.push((id, module));
+        Some(id)
+    }
+}

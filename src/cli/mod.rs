@@ -1,0 +1,3 @@
+//! The subcommands of `vdm`, one file each.
+
+pub mod check;
