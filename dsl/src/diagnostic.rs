@@ -481,6 +481,9 @@ impl Diagnostic {
             NotAFunction { name, what, .. } => format!("`{name}` is a {what}, not a function"),
             NotAValue { name, .. } => format!("`{name}` is a function; call it with arguments"),
             UnitMismatch { op, left, right, .. } => format!("cannot {op} `{left}` and `{right}`"),
+            UnitExpected { context, expected, found, .. } if expected.is_one() => {
+                format!("{context} must be dimensionless, but this is in `{found}`")
+            }
             UnitExpected { context, expected, found, .. } => {
                 format!("{context} must be in `{expected}`, but this is in `{found}`")
             }

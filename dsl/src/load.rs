@@ -92,12 +92,12 @@ struct State {
 
 impl State {
     fn visit(&mut self, path: &Path, loader: &dyn Loader, from: Option<Span>) -> Option<FileId> {
-        if let Some(id) = self.done.get(path) {
-            return Some(*id);
-        }
         if self.stack.iter().any(|p| p == path) {
             self.diagnostics.push(Diagnostic::ImportCycle { span: from.unwrap_or_default(), path: path.display().to_string() });
             return None;
+        }
+        if let Some(id) = self.done.get(path) {
+            return Some(*id);
         }
         let text = match loader.read(path) {
             Ok(t) => t,

@@ -23,6 +23,7 @@ use grammar::VdmParser;
 
 /// Parses one file's text.
 pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
+    nesting_guard(file, text)?;
     pest::set_error_detail(true);
     let mut pairs = VdmParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
     let root = pairs.next().ok_or_else(|| Diagnostic::Syntax {
@@ -39,6 +40,47 @@ pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
         items.push(b.item(p)?);
     }
     Ok(Module { items })
+}
+
+/// Deepest bracket nesting the parser accepts.
+const MAX_DEPTH: usize = 128;
+/// Most right-nested operators (`^`, unary `-`, `not`) in one statement.
+const MAX_CHAIN: usize = 256;
+
+/// Rejects pathologically nested input before the recursive descent sees it,
+/// so that no input can exhaust the stack.
+fn nesting_guard(file: FileId, text: &str) -> Result<(), Diagnostic> {
+    let mut depth = 0usize;
+    let mut chain = 0usize;
+    let mut prev = ';';
+    for (i, c) in text.char_indices() {
+        let too_deep = |what: &str| Diagnostic::Syntax {
+            span: Span::new(file, i, i + c.len_utf8()),
+            expected: vec![],
+            found: format!("{what} (nested too deeply: at most {MAX_DEPTH} brackets and {MAX_CHAIN} chained `^`, `-` or `not` per statement)"),
+        };
+        match c {
+            '(' | '[' => {
+                depth += 1;
+                if depth > MAX_DEPTH {
+                    return Err(too_deep("`(`"));
+                }
+            }
+            ')' | ']' => depth = depth.saturating_sub(1),
+            ';' | '{' | '}' => chain = 0,
+            '^' => chain += 1,
+            'n' if text[i..].starts_with("not") && !text[i + 3..].starts_with(|x: char| x.is_alphanumeric() || x == '_') => chain += 1,
+            '-' if matches!(prev, '(' | '[' | ',' | '=' | '+' | '-' | '*' | '/' | '^' | '<' | '>' | 't' | 'e' | 'n') => chain += 1,
+            _ => {}
+        }
+        if chain > MAX_CHAIN {
+            return Err(too_deep(&format!("`{c}`")));
+        }
+        if !c.is_whitespace() {
+            prev = c;
+        }
+    }
+    Ok(())
 }
 
 fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagnostic {
@@ -60,13 +102,14 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         for t in attempts.expected_tokens() {
             let token = t.to_string();
             let s = format!("`{token}`");
-            let punctuation = !token.is_empty() && !token.contains("..") && token.chars().all(|c| !c.is_alphanumeric() && !c.is_whitespace());
+            let comment = token.starts_with("//") || token == "/*" || token == "\"";
+            let punctuation = !comment && !token.is_empty() && !token.contains("..") && token.chars().all(|c| !c.is_alphanumeric() && !c.is_whitespace());
             if punctuation && !expected.contains(&s) {
                 expected.push(s);
             }
         }
     }
-    expected.sort_by_key(|s| (!s.starts_with('`'), s.clone()));
+    expected.sort_by_key(|s| (!matches!(s.as_str(), "`;`" | "`}`" | "`)`"), !s.starts_with('`'), s.clone()));
     let rest = text.get(pos..).unwrap_or("");
     let found = match rest.chars().next() {
         None => "end of file".to_string(),
@@ -77,6 +120,15 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
         Some(c) => format!("`{c}`"),
     };
     let len = if rest.is_empty() { 0 } else { rest.chars().next().map(|c| c.len_utf8()).unwrap_or(0) };
+    // A missing `;` at the end of a line is best shown where it is missing.
+    let before = text.get(..pos).unwrap_or("");
+    let trimmed = before.trim_end();
+    if expected.first().map(String::as_str) == Some("`;`") && before[trimmed.len()..].contains('\n') {
+        if let Some(c) = trimmed.chars().last() {
+            let at = trimmed.len() - c.len_utf8();
+            return Diagnostic::Syntax { span: Span::new(file, at, trimmed.len()), expected, found };
+        }
+    }
     Diagnostic::Syntax { span: Span::new(file, pos, pos + len), expected, found }
 }
 
