@@ -24,8 +24,24 @@ use grammar::VdmParser;
 /// Parses one file's text.
 pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
     nesting_guard(file, text)?;
-    pest::set_error_detail(true);
-    let mut pairs = VdmParser::parse(Rule::file, text).map_err(|e| syntax_error(file, text, e))?;
+    // Error detail (the tokens that were expected) costs time: parse fast
+    // first, and only on failure again with detail. The flag is global to
+    // pest, so only this lock ever writes it.
+    let mut pairs = match VdmParser::parse(Rule::file, text) {
+        Ok(p) => p,
+        Err(_) => {
+            static DETAIL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+            let guard = DETAIL.lock().unwrap_or_else(|p| p.into_inner());
+            pest::set_error_detail(true);
+            let e = VdmParser::parse(Rule::file, text).err();
+            pest::set_error_detail(false);
+            drop(guard);
+            return Err(match e {
+                Some(e) => syntax_error(file, text, e),
+                None => Diagnostic::Syntax { span: Span::new(file, 0, 0), expected: vec![], found: "input the parser rejects".into() },
+            });
+        }
+    };
     let root = pairs.next().ok_or_else(|| Diagnostic::Syntax {
         span: Span::new(file, 0, 0),
         expected: vec!["an item".into()],
