@@ -507,9 +507,9 @@ impl Diagnostic {
             BadOverride { name, .. } => format!("`override {name}`: nothing named `{name}` is inherited"),
             NeedsOverride { name, .. } => format!("`{name}` is inherited; write `override` to replace it"),
             OverrideKind { name, inherited, given, .. } => {
-                format!("`{name}` is an inherited {inherited} and cannot be overridden by a {given}")
+                format!("`{name}` is inherited as `{inherited}` and cannot be overridden by `{given}`")
             }
-            ExtendsCycle { model, .. } => format!("model `{model}` extends itself"),
+            ExtendsCycle { model, .. } => format!("`{model}` extends itself, directly or through others"),
             UnknownAttribute { name, allowed, .. } => format!("unknown attribute `{name}` (allowed: {allowed})"),
             NotConstant { context, name, .. } => format!("{context} must be known before solving, but `{name}` is not"),
             BadValue { message, .. } => message.clone(),

@@ -115,19 +115,20 @@ impl<'a> ExprChecker<'a> {
     }
 
     /// Reports if `t` is not `unit` (plain numbers adapt).
-    pub(crate) fn require(&mut self, e: &Expr, t: &Ty, unit: Dim, context: &str) {
+    pub(crate) fn require(&mut self, e: &Expr, t: &Ty, unit: Dim, context: &str) -> bool {
         if t.err {
-            return;
+            return false;
         }
         if t.cond {
             self.diags.push(Diagnostic::KindMismatch { span: e.span, expected: "a number" });
-            return;
+            return false;
         }
         if t.poly || t.dim == unit {
-            return;
+            return true;
         }
         let hint = literal_hint(e, t.dim, unit);
         self.diags.push(Diagnostic::UnitExpected { span: e.span, context: context.to_string(), expected: unit, found: t.dim, hint });
+        false
     }
 
     /// Checks a number-valued expression.
@@ -412,7 +413,9 @@ impl<'a> ExprChecker<'a> {
         let tys: Vec<Ty> = checked.iter().map(|c| c.1).collect();
         let t = match b {
             Sin | Cos | Tan | Atan | Exp | Log | Tanh => {
-                self.require(&args[0], &tys[0], Dim::ONE, &format!("the argument of `{}`", b.name()));
+                if !self.require(&args[0], &tys[0], Dim::ONE, &format!("the argument of `{}`", b.name())) {
+                    return (CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()), Ty::err());
+                }
                 Ty { dim: Dim::ONE, poly: tys[0].poly, cond: false, err: false }
             }
             Sqrt => Ty { dim: tys[0].dim.pow(Ratio::new(1, 2)), ..tys[0] },

@@ -235,7 +235,7 @@ fn unused_globals(g: &Globals, diags: &mut Vec<Diagnostic>, models: &[checked::M
         return;
     }
     for p in &g.params {
-        if !roots.contains(&p.span.file) || p.key.starts_with('@') {
+        if !roots.contains(&p.span.file) {
             continue;
         }
         let used = models.iter().any(|m| m.params.iter().any(|q| q.key == p.key));

@@ -336,11 +336,6 @@ pub(crate) fn check_model(
         }
     }
     let uses_of_lets = let_closure(&lets);
-    for r in &control_uses {
-        if let Ref::Let(i) = r {
-            control_uses_extend(&uses_of_lets, *i, &mut Vec::new());
-        }
-    }
     let reach_controls: HashSet<usize> = {
         let mut s = HashSet::new();
         for r in &control_uses {
@@ -439,8 +434,6 @@ pub(crate) fn check_model(
     structure::analyse(&mut model, diags);
     Some(model)
 }
-
-fn control_uses_extend(_closure: &[Vec<Ref>], _i: usize, _out: &mut Vec<Ref>) {}
 
 /// For each let (by index), every reference it reaches through other lets.
 fn let_closure(lets: &[Option<checked::Named>]) -> Vec<Vec<Ref>> {

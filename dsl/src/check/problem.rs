@@ -557,8 +557,14 @@ fn flatten<'a>(
         chain.pop();
     }
     let inherited = out.len();
+    let mut own: HashMap<String, Span> = HashMap::new();
     for it in &p.items {
         let k = key(&it.kind);
+        if let Some(prev) = own.get(&k) {
+            diags.push(Diagnostic::Duplicate { span: it.span, name: k.clone(), previous: *prev });
+            continue;
+        }
+        own.insert(k.clone(), it.span);
         if let Some(i) = out[..inherited].iter().position(|x| key(&x.kind) == k) {
             out[i] = it;
         } else {
