@@ -21,6 +21,8 @@ enum Command {
     Check(cli::check::CheckArgs),
     /// Print the checked form of a .vdm file: unknowns, units, equations, problems.
     Dump(cli::check::DumpArgs),
+    /// Differentiate the models of .vdm files and emit Rust: sizes and stage times.
+    Compile(cli::compile::CompileArgs),
 }
 
 fn main() -> ExitCode {
@@ -28,5 +30,6 @@ fn main() -> ExitCode {
     match cli.command {
         Command::Check(a) => cli::check::check(a),
         Command::Dump(a) => cli::check::dump(a),
+        Command::Compile(a) => cli::compile::compile(a),
     }
 }

@@ -1,1 +1,148 @@
-//! Helpers for users' build.rs: compile every .vdm of a folder into OUT_DIR.
+//! Helpers for users' `build.rs`: compile every `.vdm` file of a folder into
+//! one Rust file in `OUT_DIR`, re-run only when a `.vdm` changes, and turn
+//! diagnostics into a readable build error that points at the `.vdm` line.
+//!
+//! ```no_run
+//! // build.rs of a crate that depends on vdm-runtime
+//! fn main() {
+//!     vdm_codegen::build::build("models");
+//! }
+//! // src/lib.rs: include!(concat!(env!("OUT_DIR"), "/vdm_models.rs"));
+//! ```
+
+use std::fmt;
+use std::path::{Path, PathBuf};
+
+use crate::emit::{self, EmitOptions};
+use crate::ir::CompiledIr;
+use crate::lower;
+
+/// Why a folder could not be compiled.
+#[derive(Debug)]
+pub enum BuildError {
+    /// The folder or an output file could not be read or written.
+    Io(PathBuf, std::io::Error),
+    /// The `.vdm` files have errors: the rendered diagnostics.
+    Diagnostics(String),
+    /// Lowering, differentiation or emission failed (a compiler bug).
+    Compile(String),
+}
+
+impl fmt::Display for BuildError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            BuildError::Io(p, e) => write!(f, "{}: {e}", p.display()),
+            BuildError::Diagnostics(d) => write!(f, "{d}"),
+            BuildError::Compile(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for BuildError {}
+
+/// What a compilation produced.
+#[derive(Clone, Debug)]
+pub struct BuildOutput {
+    /// Every `.vdm` file read (for `rerun-if-changed`).
+    pub inputs: Vec<PathBuf>,
+    /// The models compiled, in order.
+    pub models: Vec<String>,
+    /// The generated source.
+    pub source: String,
+}
+
+/// Every `.vdm` file under a folder, sorted.
+pub fn vdm_files(dir: &Path) -> Result<Vec<PathBuf>, BuildError> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        let entries = std::fs::read_dir(&d).map_err(|e| BuildError::Io(d.clone(), e))?;
+        for e in entries {
+            let p = e.map_err(|e| BuildError::Io(d.clone(), e))?.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "vdm") {
+                out.push(p);
+            }
+        }
+    }
+    out.sort();
+    Ok(out)
+}
+
+/// Compiles every model of the `.vdm` files under `dir` into one Rust source.
+pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildError> {
+    let inputs = vdm_files(dir)?;
+    let checked = vdm_dsl::check_files(&inputs);
+    if checked.has_errors() {
+        return Err(BuildError::Diagnostics(checked.render()));
+    }
+    let rendered = checked.render();
+    let program = checked.program.ok_or(BuildError::Diagnostics(rendered))?;
+    let mut compiled: Vec<CompiledIr> = Vec::new();
+    let mut names = Vec::new();
+    for m in &program.models {
+        if names.contains(&m.name) {
+            continue;
+        }
+        let ir = lower::lower(&program, m, None).map_err(|e| BuildError::Compile(e.to_string()))?;
+        let c = ir.compile().map_err(|e| BuildError::Compile(format!("model `{}`: {e}", m.name)))?;
+        names.push(m.name.clone());
+        compiled.push(c);
+    }
+    let refs: Vec<&CompiledIr> = compiled.iter().collect();
+    let mut source = emit::emit_models(&refs, opts).map_err(|e| BuildError::Compile(e.to_string()))?;
+    source.push_str(&registry(&names, &opts.runtime_path));
+    Ok(BuildOutput { inputs, models: names, source })
+}
+
+/// `MODELS` and `model(name)`: every compiled model by name.
+fn registry(names: &[String], rt: &str) -> String {
+    let mut s = String::from("\n/// The names of every compiled model.\npub const MODELS: &[&str] = &[");
+    for n in names {
+        s.push_str(&format!("{n:?}, "));
+    }
+    s.push_str("];\n\n/// The compiled model of a name.\n");
+    s.push_str(&format!("pub fn model(name: &str) -> Option<Box<dyn {rt}::model::Model>> {{\n    match name {{\n"));
+    for n in names {
+        s.push_str(&format!("        {n:?} => Some(Box::new({})),\n", emit::type_name(n)));
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
+    s
+}
+
+/// For a `build.rs`: compiles `dir` into `$OUT_DIR/vdm_models.rs`, asks cargo
+/// to re-run only when a `.vdm` changes, and on error prints the diagnostics
+/// and stops the build.
+pub fn build(dir: impl AsRef<Path>) {
+    let dir = dir.as_ref();
+    println!("cargo:rerun-if-changed={}", dir.display());
+    if let Ok(files) = vdm_files(dir) {
+        for f in &files {
+            println!("cargo:rerun-if-changed={}", f.display());
+        }
+    }
+    let out_dir = match std::env::var_os("OUT_DIR") {
+        Some(d) => PathBuf::from(d),
+        None => {
+            eprintln!("vdm_codegen::build must run from a build script (OUT_DIR is not set)");
+            std::process::exit(1);
+        }
+    };
+    match compile_dir(dir, &EmitOptions::default()) {
+        Ok(out) => {
+            let target = out_dir.join("vdm_models.rs");
+            if let Err(e) = std::fs::write(&target, out.source) {
+                eprintln!("cannot write {}: {e}", target.display());
+                std::process::exit(1);
+            }
+        }
+        Err(e) => {
+            for line in e.to_string().lines().filter(|l| l.contains(": error: ")) {
+                println!("cargo:warning={line}");
+            }
+            eprintln!("error: the .vdm models do not compile\n\n{e}");
+            std::process::exit(1);
+        }
+    }
+}

@@ -1,5 +1,24 @@
 //! Symbolic compiler of checked `.vdm` models.
+//!
+//! Data flow: the front end lowers a checked model into a [`ir::ModelIr`] (an
+//! expression [`dag::Dag`] plus metadata); [`ir::ModelIr::compile`] differentiates
+//! it ([`diff`]), finds the exact sparsity ([`sparsity`]) and schedules the
+//! evaluation ([`schedule`]); the result is either emitted as Rust source
+//! ([`emit`]) or interpreted ([`tape`]). Both implement `vdm_runtime::model::Model`.
 #![warn(missing_docs)]
 
 pub mod build;
+pub mod dag;
+pub mod diff;
+pub mod emit;
+pub mod ir;
 pub mod lower;
+mod meta;
+pub mod namer;
+pub mod ops;
+pub mod print;
+mod program;
+pub mod schedule;
+pub mod simplify;
+pub mod sparsity;
+pub mod tape;

@@ -1,2 +1,8 @@
-//! The thesis's vehicle models, compiled from `models/*.vdm`.
+//! The thesis's vehicle models, compiled from `models/*.vdm` by `build.rs`
+//! into Rust types implementing [`vdm_runtime::model::Model`].
+//!
+//! [`model`] returns a compiled model by name; [`MODELS`] lists them.
 #![warn(missing_docs)]
+#![allow(clippy::all)]
+
+include!(concat!(env!("OUT_DIR"), "/vdm_models.rs"));

@@ -1,3 +1,4 @@
 //! The subcommands of `vdm`, one file each.
 
 pub mod check;
+pub mod compile;

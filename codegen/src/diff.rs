@@ -1,0 +1,391 @@
+//! Symbolic differentiation on the DAG, by reverse mode over the DAG.
+//!
+//! A reverse sweep starts from seeded roots and visits every node that depends
+//! on a `Var`, once, in decreasing id order, pushing to each operand its adjoint
+//! contribution (built with the simplifying constructors, so the new nodes are
+//! shared with the existing ones). A gradient therefore costs a small multiple of
+//! the function. The Jacobian is one sweep per row; the Hessian of the Lagrangian
+//! `sum_i lambda_i row_i` (with `lambda_i` the symbolic [`crate::dag::Node::Lambda`]
+//! inputs) is one sweep for its gradient and then one sweep per gradient entry
+//! (forward-over-reverse, done symbolically), keeping the lower triangle.
+//!
+//! Piecewise operators (`if`, `min`, `max`, `abs`) differentiate to the derivative
+//! of the active branch, as an `if` node; comparisons and logical operators have
+//! derivative zero. This module builds nodes in the DAG and knows nothing of
+//! models, sparsity patterns or code.
+
+use std::collections::BinaryHeap;
+
+use crate::dag::{Dag, ExprId, Node};
+use crate::ops::{BinaryOp, TernaryOp, UnaryOp};
+
+/// One derivative: `d row / d v[col]` (Jacobian) or `d^2 L / d v[row] d v[col]` (Hessian).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Entry {
+    /// Row index (row of the model, or `v` index for the Hessian).
+    pub row: u32,
+    /// Column index (`v` index).
+    pub col: u32,
+    /// The derivative expression.
+    pub expr: ExprId,
+}
+
+/// Reusable state of reverse sweeps (adjoint slots and the work queue).
+#[derive(Debug, Default)]
+pub struct Reverse {
+    adj: Vec<Option<ExprId>>,
+    touched: Vec<usize>,
+    heap: BinaryHeap<u32>,
+    contrib: Vec<(ExprId, ExprId)>,
+}
+
+impl Reverse {
+    /// Fresh sweep state.
+    pub fn new() -> Self {
+        Reverse::default()
+    }
+
+    fn accumulate(&mut self, dag: &mut Dag, node: ExprId, value: ExprId) {
+        if !dag.depends_on_var(node) || dag.is_const(value, 0.0) {
+            return;
+        }
+        let k = node.index();
+        if k >= self.adj.len() {
+            return;
+        }
+        match self.adj[k] {
+            Some(old) => self.adj[k] = Some(dag.add(old, value)),
+            None => {
+                self.adj[k] = Some(value);
+                self.touched.push(k);
+                self.heap.push(node.0);
+            }
+        }
+    }
+
+    /// Runs one reverse sweep from `seeds` (`(root, seed)` pairs: the adjoint of
+    /// `root` starts at `seed`) and returns `(var index, adjoint)` for every `Var`
+    /// reached, sorted by var index. Adjoints that simplify to zero are left out.
+    pub fn sweep(&mut self, dag: &mut Dag, seeds: &[(ExprId, ExprId)]) -> Vec<(u32, ExprId)> {
+        self.adj.clear();
+        self.adj.resize(dag.len(), None);
+        self.touched.clear();
+        self.heap.clear();
+        for &(root, seed) in seeds {
+            self.accumulate(dag, root, seed);
+        }
+        let mut grads = Vec::new();
+        while let Some(k) = self.heap.pop() {
+            let id = ExprId(k);
+            let (Some(node), Some(Some(g))) =
+                (dag.get(id).copied(), self.adj.get(k as usize).copied())
+            else {
+                continue;
+            };
+            if let Node::Var(i) = node {
+                if !dag.is_const(g, 0.0) {
+                    grads.push((i, g));
+                }
+                continue;
+            }
+            let mut contrib = std::mem::take(&mut self.contrib);
+            contrib.clear();
+            local_adjoints(dag, id, node, g, &mut contrib);
+            for &(child, value) in &contrib {
+                self.accumulate(dag, child, value);
+            }
+            self.contrib = contrib;
+        }
+        for &k in &self.touched {
+            self.adj[k] = None;
+        }
+        grads.sort_by_key(|&(i, _)| i);
+        grads
+    }
+}
+
+/// Pushes `(operand, adjoint contribution)` of node `id` (= `node`) with adjoint `g`
+/// for every operand that depends on a `Var`.
+fn local_adjoints(
+    dag: &mut Dag,
+    id: ExprId,
+    node: Node,
+    g: ExprId,
+    out: &mut Vec<(ExprId, ExprId)>,
+) {
+    let dep = |dag: &Dag, c: ExprId| dag.depends_on_var(c);
+    match node {
+        Node::Const(_) | Node::Var(_) | Node::Param(_) | Node::Lambda(_) => {}
+        Node::Unary(op, a) => {
+            if !dep(dag, a) {
+                return;
+            }
+            let d = match op {
+                UnaryOp::Neg => dag.neg(g),
+                UnaryOp::Sin => {
+                    let c = dag.cos(a);
+                    dag.mul(g, c)
+                }
+                UnaryOp::Cos => {
+                    let s = dag.sin(a);
+                    let m = dag.mul(g, s);
+                    dag.neg(m)
+                }
+                UnaryOp::Tan => {
+                    let one = dag.constant(1.0);
+                    let n2 = dag.powi(id, 2);
+                    let s = dag.add(one, n2);
+                    dag.mul(g, s)
+                }
+                UnaryOp::Atan => {
+                    let one = dag.constant(1.0);
+                    let a2 = dag.powi(a, 2);
+                    let s = dag.add(one, a2);
+                    dag.div(g, s)
+                }
+                UnaryOp::Exp => dag.mul(g, id),
+                UnaryOp::Log => dag.div(g, a),
+                UnaryOp::Sqrt => {
+                    let two = dag.constant(2.0);
+                    let t = dag.mul(two, id);
+                    dag.div(g, t)
+                }
+                UnaryOp::Tanh => {
+                    let one = dag.constant(1.0);
+                    let n2 = dag.powi(id, 2);
+                    let s = dag.sub(one, n2);
+                    dag.mul(g, s)
+                }
+                UnaryOp::Abs => {
+                    let zero = dag.constant(0.0);
+                    let c = dag.lt(a, zero);
+                    let ng = dag.neg(g);
+                    dag.if_(c, ng, g)
+                }
+                UnaryOp::Not => return,
+            };
+            out.push((a, d));
+        }
+        Node::PowI(a, n) => {
+            if dep(dag, a) {
+                let k = dag.constant(n as f64);
+                let p = dag.powi(a, n.saturating_sub(1));
+                let kp = dag.mul(k, p);
+                out.push((a, dag.mul(g, kp)));
+            }
+        }
+        Node::Binary(op, a, b) => binary_adjoints(dag, id, op, a, b, g, out),
+        Node::Ternary(op, a, b, c) => ternary_adjoints(dag, op, a, b, c, g, out),
+    }
+}
+
+fn binary_adjoints(
+    dag: &mut Dag,
+    id: ExprId,
+    op: BinaryOp,
+    a: ExprId,
+    b: ExprId,
+    g: ExprId,
+    out: &mut Vec<(ExprId, ExprId)>,
+) {
+    let (da, db) = (dag.depends_on_var(a), dag.depends_on_var(b));
+    match op {
+        BinaryOp::Add => {
+            out.extend(da.then_some((a, g)));
+            out.extend(db.then_some((b, g)));
+        }
+        BinaryOp::Sub => {
+            out.extend(da.then_some((a, g)));
+            if db {
+                out.push((b, dag.neg(g)));
+            }
+        }
+        BinaryOp::Mul => {
+            if da {
+                out.push((a, dag.mul(g, b)));
+            }
+            if db {
+                out.push((b, dag.mul(g, a)));
+            }
+        }
+        BinaryOp::Div => {
+            if da {
+                out.push((a, dag.div(g, b)));
+            }
+            if db {
+                let gn = dag.mul(g, id);
+                let q = dag.div(gn, b);
+                out.push((b, dag.neg(q)));
+            }
+        }
+        BinaryOp::Pow => {
+            if da {
+                let one = dag.constant(1.0);
+                let bm1 = dag.sub(b, one);
+                let p = dag.pow(a, bm1);
+                let bp = dag.mul(b, p);
+                out.push((a, dag.mul(g, bp)));
+            }
+            if db {
+                let l = dag.log(a);
+                let nl = dag.mul(id, l);
+                out.push((b, dag.mul(g, nl)));
+            }
+        }
+        BinaryOp::Atan2 => {
+            let a2 = dag.powi(a, 2);
+            let b2 = dag.powi(b, 2);
+            let r = dag.add(b2, a2);
+            if da {
+                let q = dag.div(b, r);
+                out.push((a, dag.mul(g, q)));
+            }
+            if db {
+                let q = dag.div(a, r);
+                let m = dag.mul(g, q);
+                out.push((b, dag.neg(m)));
+            }
+        }
+        BinaryOp::Min | BinaryOp::Max => {
+            let c = if op == BinaryOp::Min {
+                dag.le(a, b)
+            } else {
+                dag.ge(a, b)
+            };
+            let zero = dag.constant(0.0);
+            if da {
+                out.push((a, dag.if_(c, g, zero)));
+            }
+            if db {
+                out.push((b, dag.if_(c, zero, g)));
+            }
+        }
+        BinaryOp::Lt
+        | BinaryOp::Le
+        | BinaryOp::Gt
+        | BinaryOp::Ge
+        | BinaryOp::Eq
+        | BinaryOp::Ne
+        | BinaryOp::And
+        | BinaryOp::Or => {}
+    }
+}
+
+fn ternary_adjoints(
+    dag: &mut Dag,
+    op: TernaryOp,
+    a: ExprId,
+    b: ExprId,
+    c: ExprId,
+    g: ExprId,
+    out: &mut Vec<(ExprId, ExprId)>,
+) {
+    let (da, db, dc) = (
+        dag.depends_on_var(a),
+        dag.depends_on_var(b),
+        dag.depends_on_var(c),
+    );
+    match op {
+        TernaryOp::If => {
+            let zero = dag.constant(0.0);
+            if db {
+                out.push((b, dag.if_(a, g, zero)));
+            }
+            if dc {
+                out.push((c, dag.if_(a, zero, g)));
+            }
+        }
+        TernaryOp::Smin | TernaryOp::Smax => {
+            let sign = if op == TernaryOp::Smin { -1.0 } else { 1.0 };
+            let d = dag.sub(a, b);
+            let d2 = dag.powi(d, 2);
+            let e2 = dag.powi(c, 2);
+            let s = dag.add(d2, e2);
+            let r = dag.sqrt(s);
+            let q = dag.div(d, r);
+            let half = dag.constant(0.5);
+            let one = dag.constant(1.0);
+            let plus = dag.add(one, q);
+            let minus = dag.sub(one, q);
+            let (wa, wb) = if sign < 0.0 {
+                (minus, plus)
+            } else {
+                (plus, minus)
+            };
+            if da {
+                let w = dag.mul(half, wa);
+                out.push((a, dag.mul(g, w)));
+            }
+            if db {
+                let w = dag.mul(half, wb);
+                out.push((b, dag.mul(g, w)));
+            }
+            if dc {
+                let two = dag.constant(2.0);
+                let tr = dag.mul(two, r);
+                let w = dag.div(c, tr);
+                let gw = dag.mul(g, w);
+                out.push((c, if sign < 0.0 { dag.neg(gw) } else { gw }));
+            }
+        }
+    }
+}
+
+/// The derivative of `expr` w.r.t. `v[var]` (zero constant if it does not depend on it).
+pub fn derivative(dag: &mut Dag, expr: ExprId, var: u32) -> ExprId {
+    let one = dag.constant(1.0);
+    let grads = Reverse::new().sweep(dag, &[(expr, one)]);
+    match grads.iter().find(|&&(i, _)| i == var) {
+        Some(&(_, g)) => g,
+        None => dag.constant(0.0),
+    }
+}
+
+/// The Jacobian of `rows` w.r.t. `v`: one entry per row and reached var, in row then column order.
+pub fn jacobian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
+    let mut rev = Reverse::new();
+    let one = dag.constant(1.0);
+    let mut entries = Vec::new();
+    for (i, &root) in rows.iter().enumerate() {
+        for (col, expr) in rev.sweep(dag, &[(root, one)]) {
+            entries.push(Entry {
+                row: i as u32,
+                col,
+                expr,
+            });
+        }
+    }
+    entries
+}
+
+/// The gradient w.r.t. `v` of the Lagrangian `sum_i lambda_i rows[i]`, with
+/// `lambda_i = Lambda(i)`, as `(var index, expression)` sorted by var index.
+pub fn lagrangian_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, ExprId)> {
+    let seeds: Vec<(ExprId, ExprId)> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| (r, dag.lambda(i as u32)))
+        .collect();
+    Reverse::new().sweep(dag, &seeds)
+}
+
+/// The lower triangle (`row >= col`) of the Hessian w.r.t. `v` of the Lagrangian
+/// `sum_i lambda_i rows[i]`, in row then column order.
+pub fn hessian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
+    let grad = lagrangian_gradient(dag, rows);
+    let mut rev = Reverse::new();
+    let one = dag.constant(1.0);
+    let mut entries = Vec::new();
+    for (j, gj) in grad {
+        for (k, expr) in rev.sweep(dag, &[(gj, one)]) {
+            if k <= j {
+                entries.push(Entry {
+                    row: j,
+                    col: k,
+                    expr,
+                });
+            }
+        }
+    }
+    entries
+}

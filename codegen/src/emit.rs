@@ -1,0 +1,477 @@
+//! Emission of Rust source for compiled models.
+//!
+//! For each model, a module holding a unit type that implements
+//! `<runtime>::model::Model` (the runtime path is configurable, default
+//! `::vdm_runtime`; it must be absolute, e.g. `::vdm_runtime` or `crate::rt`),
+//! with the metadata and the sparsity patterns as `static`s, index constants of
+//! every variable, parameter, row and output, and one function per schedule of
+//! [`crate::ir::Schedules`]. Slices are turned into fixed-size arrays once at
+//! entry (a wrong length returns the runtime's `EvalError` and writes nothing), so
+//! the bodies index with constants and cannot panic; they allocate nothing. Each
+//! node is a local `let tK = ...;`, or, for a function with more than
+//! [`EmitOptions::locals_limit`] nodes, a slot of one small stack array reused as
+//! in [`crate::schedule`]. Formulas follow [`crate::ops`] exactly. The tokens are
+//! built with `quote` and formatted once with `prettyplease`. This module reads
+//! compiled models only.
+
+use std::fmt;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::dag::{Dag, ExprId, Node};
+use crate::ir::CompiledIr;
+use crate::meta;
+use crate::namer::{identifier, Case, Namer};
+use crate::ops::{BinaryOp, TernaryOp, UnaryOp};
+use crate::schedule::Schedule;
+
+/// How to emit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EmitOptions {
+    /// Absolute path of the runtime crate in the generated code.
+    pub runtime_path: String,
+    /// Functions with more nodes than this use a temporaries array instead of locals.
+    pub locals_limit: usize,
+}
+
+impl Default for EmitOptions {
+    fn default() -> Self {
+        EmitOptions {
+            runtime_path: "::vdm_runtime".into(),
+            locals_limit: 4000,
+        }
+    }
+}
+
+/// Why emission failed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum EmitError {
+    /// The runtime path is not a Rust path.
+    BadRuntimePath(String),
+    /// The generated tokens did not parse as a Rust file (a bug of this module).
+    Unparsable(String),
+}
+
+impl fmt::Display for EmitError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            EmitError::BadRuntimePath(p) => write!(f, "`{p}` is not a Rust path"),
+            EmitError::Unparsable(e) => write!(f, "generated code does not parse: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for EmitError {}
+
+/// A float literal (parenthesised when negative; `f64::` constants when not finite).
+pub(crate) fn float(x: f64) -> TokenStream {
+    if x.is_nan() {
+        quote!(f64::NAN)
+    } else if x == f64::INFINITY {
+        quote!(f64::INFINITY)
+    } else if x == f64::NEG_INFINITY {
+        quote!(f64::NEG_INFINITY)
+    } else if x.is_sign_negative() {
+        let lit = Literal::f64_suffixed(-x);
+        quote!((-#lit))
+    } else {
+        let lit = Literal::f64_suffixed(x);
+        quote!(#lit)
+    }
+}
+
+fn index(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// How a function refers to its nodes.
+struct Body<'a> {
+    dag: &'a Dag,
+    sched: &'a Schedule,
+    flat: bool,
+}
+
+impl Body<'_> {
+    fn operand(&self, id: ExprId) -> TokenStream {
+        match self.dag.get(id).copied() {
+            Some(Node::Const(bits)) => float(f64::from_bits(bits)),
+            Some(Node::Var(i)) => {
+                let i = index(i as usize);
+                quote!(v[#i])
+            }
+            Some(Node::Param(i)) => {
+                let i = index(i as usize);
+                quote!(p[#i])
+            }
+            Some(Node::Lambda(i)) => {
+                let i = index(i as usize);
+                quote!(lambda[#i])
+            }
+            Some(_) if self.flat => match self.sched.slot(id) {
+                Some(s) => {
+                    let s = index(s as usize);
+                    quote!(t[#s])
+                }
+                None => quote!(f64::NAN),
+            },
+            Some(_) => {
+                let t = format_ident!("t{}", id.0);
+                quote!(#t)
+            }
+            None => quote!(f64::NAN),
+        }
+    }
+
+    fn value(&self, node: Node) -> TokenStream {
+        let o = |id| self.operand(id);
+        let truth = |cond: TokenStream| quote!(if #cond { 1.0f64 } else { 0.0f64 });
+        match node {
+            Node::Const(_) | Node::Var(_) | Node::Param(_) | Node::Lambda(_) => quote!(f64::NAN),
+            Node::Unary(op, a) => {
+                let a = o(a);
+                match op {
+                    UnaryOp::Neg => quote!(-#a),
+                    UnaryOp::Sin => quote!(#a.sin()),
+                    UnaryOp::Cos => quote!(#a.cos()),
+                    UnaryOp::Tan => quote!(#a.tan()),
+                    UnaryOp::Atan => quote!(#a.atan()),
+                    UnaryOp::Exp => quote!(#a.exp()),
+                    UnaryOp::Log => quote!(#a.ln()),
+                    UnaryOp::Sqrt => quote!(#a.sqrt()),
+                    UnaryOp::Tanh => quote!(#a.tanh()),
+                    UnaryOp::Abs => quote!(#a.abs()),
+                    UnaryOp::Not => truth(quote!(#a == 0.0f64)),
+                }
+            }
+            Node::PowI(a, n) => {
+                let a = o(a);
+                match n {
+                    0 => quote!(1.0f64),
+                    1 => a,
+                    2 => quote!(#a * #a),
+                    3 => quote!(#a * #a * #a),
+                    4 => quote!({ let s = #a * #a; s * s }),
+                    -1 => quote!(1.0f64 / #a),
+                    _ => {
+                        let n = Literal::i32_unsuffixed(n);
+                        quote!(#a.powi(#n))
+                    }
+                }
+            }
+            Node::Binary(op, a, b) => {
+                let (a, b) = (o(a), o(b));
+                match op {
+                    BinaryOp::Add => quote!(#a + #b),
+                    BinaryOp::Sub => quote!(#a - #b),
+                    BinaryOp::Mul => quote!(#a * #b),
+                    BinaryOp::Div => quote!(#a / #b),
+                    BinaryOp::Pow => quote!(#a.powf(#b)),
+                    BinaryOp::Atan2 => quote!(#a.atan2(#b)),
+                    BinaryOp::Min => quote!(#a.min(#b)),
+                    BinaryOp::Max => quote!(#a.max(#b)),
+                    BinaryOp::Lt => truth(quote!(#a < #b)),
+                    BinaryOp::Le => truth(quote!(#a <= #b)),
+                    BinaryOp::Gt => truth(quote!(#a > #b)),
+                    BinaryOp::Ge => truth(quote!(#a >= #b)),
+                    BinaryOp::Eq => truth(quote!(#a == #b)),
+                    BinaryOp::Ne => truth(quote!(#a != #b)),
+                    BinaryOp::And => truth(quote!(#a != 0.0f64 && #b != 0.0f64)),
+                    BinaryOp::Or => truth(quote!(#a != 0.0f64 || #b != 0.0f64)),
+                }
+            }
+            Node::Ternary(op, a, b, c) => {
+                let (a, b, c) = (o(a), o(b), o(c));
+                match op {
+                    TernaryOp::Smin => {
+                        quote!({ let d = #a - #b; (#a + #b - (d * d + #c * #c).sqrt()) * 0.5f64 })
+                    }
+                    TernaryOp::Smax => {
+                        quote!({ let d = #a - #b; (#a + #b + (d * d + #c * #c).sqrt()) * 0.5f64 })
+                    }
+                    TernaryOp::If => quote!(if #a != 0.0f64 { #b } else { #c }),
+                }
+            }
+        }
+    }
+
+    /// The statements computing the schedule, then `out_k[i] = root;` for each output group.
+    fn statements(&self, outs: &[(&Ident, std::ops::Range<usize>)]) -> TokenStream {
+        let mut body = TokenStream::new();
+        if self.flat && self.sched.n_slots > 0 {
+            let n = index(self.sched.n_slots as usize);
+            body.extend(quote!(let mut t = [0.0f64; #n];));
+        }
+        for &id in &self.sched.order {
+            let Some(node) = self.dag.get(id).copied() else {
+                continue;
+            };
+            let value = self.value(node);
+            let target = self.operand(id);
+            if self.flat {
+                body.extend(quote!(#target = #value;));
+            } else {
+                body.extend(quote!(let #target = #value;));
+            }
+        }
+        for (name, range) in outs {
+            for (i, k) in range.clone().enumerate() {
+                let Some(&root) = self.sched.roots.get(k) else {
+                    continue;
+                };
+                let r = self.operand(root);
+                let i = index(i);
+                body.extend(quote!(#name[#i] = #r;));
+            }
+        }
+        body
+    }
+}
+
+/// Emits the module of one model; `module` and `type_name` must be fresh identifiers.
+fn model_tokens(
+    c: &CompiledIr,
+    rt: &syn::Path,
+    module: &Ident,
+    ty: &Ident,
+    opts: &EmitOptions,
+) -> TokenStream {
+    let info = &c.info;
+    let (n_v, n_p, n_rows, n_out) = (info.n_v(), info.n_p(), info.n_rows(), info.n_out());
+    let (n_jac, n_hess) = (c.jacobian.len(), c.hessian.len());
+    let [nv, np, nr, no, nj, nh] = [n_v, n_p, n_rows, n_out, n_jac, n_hess].map(index);
+    let s = &c.schedules;
+    let body = |sched: &Schedule, outs: &[(&Ident, std::ops::Range<usize>)]| {
+        Body {
+            dag: &c.dag,
+            sched,
+            flat: sched.len() > opts.locals_limit,
+        }
+        .statements(outs)
+    };
+    let (out, values, residual, jacobian) = (
+        format_ident!("out"),
+        format_ident!("values"),
+        format_ident!("residual"),
+        format_ident!("jacobian"),
+    );
+    let residual_body = body(&s.residual, &[(&out, 0..n_rows)]);
+    let jacobian_body = body(&s.jacobian, &[(&values, 0..n_jac)]);
+    let hessian_body = body(&s.hessian, &[(&values, 0..n_hess)]);
+    let outputs_body = body(&s.outputs, &[(&out, 0..n_out)]);
+    let eval_body = body(
+        &s.eval,
+        &[(&residual, 0..n_rows), (&jacobian, n_rows..n_rows + n_jac)],
+    );
+    let all_end = n_rows + n_jac + n_hess;
+    let eval_all_body = body(
+        &s.eval_all,
+        &[
+            (&residual, 0..n_rows),
+            (&jacobian, n_rows..n_rows + n_jac),
+            (&values, n_rows + n_jac..all_end),
+        ],
+    );
+    let pat = |p: &[(u32, u32)]| {
+        let items = p.iter().map(|&(r, c)| {
+            let (r, c) = (Literal::u32_unsuffixed(r), Literal::u32_unsuffixed(c));
+            quote!((#r, #c))
+        });
+        quote!([#(#items),*])
+    };
+    let jac_pat = pat(&c.jacobian_pattern());
+    let hess_pat = pat(&c.hessian_pattern());
+    let info_tokens = meta::model_info(info);
+    let index_consts = meta::index_consts(info);
+    let doc = format!(" The model `{}` (generated by vdm-codegen).", info.name);
+    quote! {
+        #[doc = #doc]
+        #[allow(unused, clippy::all)]
+        pub mod #module {
+            use ::std::borrow::Cow;
+            use #rt::model::{
+                as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo, RowInfo,
+                RowKind, VarInfo, VarKind,
+            };
+
+            #[doc = #doc]
+            #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+            pub struct #ty;
+
+            /// Metadata.
+            pub static INFO: ModelInfo = #info_tokens;
+            /// Jacobian sparsity, `(row, col)` sorted.
+            pub static JACOBIAN_PATTERN: [(u32, u32); #nj] = #jac_pat;
+            /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+            pub static HESSIAN_PATTERN: [(u32, u32); #nh] = #hess_pat;
+
+            impl #ty {
+                /// Length of `v`.
+                pub const N_V: usize = #nv;
+                /// Length of `p`.
+                pub const N_P: usize = #np;
+                /// Number of rows.
+                pub const N_ROWS: usize = #nr;
+                /// Number of outputs.
+                pub const N_OUT: usize = #no;
+                /// Number of Jacobian entries.
+                pub const N_JAC: usize = #nj;
+                /// Number of Hessian entries.
+                pub const N_HESS: usize = #nh;
+                #index_consts
+
+                /// Rows at `(v, p)`.
+                pub fn residual_fixed(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #nr]) { #residual_body }
+                /// Jacobian values at `(v, p)`.
+                pub fn jacobian_fixed(v: &[f64; #nv], p: &[f64; #np], values: &mut [f64; #nj]) { #jacobian_body }
+                /// Hessian values at `(v, p, lambda)`.
+                pub fn hessian_fixed(v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr], values: &mut [f64; #nh]) { #hessian_body }
+                /// Outputs at `(v, p)`.
+                pub fn outputs_fixed(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #no]) { #outputs_body }
+                /// Rows and Jacobian values at `(v, p)`.
+                pub fn eval_fixed(v: &[f64; #nv], p: &[f64; #np], residual: &mut [f64; #nr], jacobian: &mut [f64; #nj]) { #eval_body }
+                /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+                pub fn eval_all_fixed(
+                    v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr],
+                    residual: &mut [f64; #nr], jacobian: &mut [f64; #nj], values: &mut [f64; #nh],
+                ) { #eval_all_body }
+            }
+
+            impl Model for #ty {
+                fn info(&self) -> &ModelInfo { &INFO }
+                fn residual(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let out = as_array_mut::<#nr>(Arg::Residual, out)?;
+                    Self::residual_fixed(v, p, out);
+                    Ok(())
+                }
+                fn jacobian_pattern(&self) -> &[(u32, u32)] { &JACOBIAN_PATTERN }
+                fn jacobian(&self, v: &[f64], p: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let values = as_array_mut::<#nj>(Arg::Jacobian, values)?;
+                    Self::jacobian_fixed(v, p, values);
+                    Ok(())
+                }
+                fn hessian_pattern(&self) -> &[(u32, u32)] { &HESSIAN_PATTERN }
+                fn hessian(&self, v: &[f64], p: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let lambda = as_array::<#nr>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<#nh>(Arg::Hessian, values)?;
+                    Self::hessian_fixed(v, p, lambda, values);
+                    Ok(())
+                }
+                fn outputs(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let out = as_array_mut::<#no>(Arg::Outputs, out)?;
+                    Self::outputs_fixed(v, p, out);
+                    Ok(())
+                }
+                fn evaluate(
+                    &self, v: &[f64], p: &[f64], residual: &mut [f64], jacobian: &mut [f64],
+                    hessian: Option<(&[f64], &mut [f64])>,
+                ) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let residual = as_array_mut::<#nr>(Arg::Residual, residual)?;
+                    let jacobian = as_array_mut::<#nj>(Arg::Jacobian, jacobian)?;
+                    match hessian {
+                        None => Self::eval_fixed(v, p, residual, jacobian),
+                        Some((lambda, values)) => {
+                            let lambda = as_array::<#nr>(Arg::Lambda, lambda)?;
+                            let values = as_array_mut::<#nh>(Arg::Hessian, values)?;
+                            Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                        }
+                    }
+                    Ok(())
+                }
+            }
+        }
+        #[allow(unused_imports)]
+        pub use #module::#ty;
+    }
+}
+
+/// The tokens of several models in one file (type names from the models' names, made unique).
+pub fn emit_tokens(models: &[&CompiledIr], opts: &EmitOptions) -> Result<TokenStream, EmitError> {
+    let rt: syn::Path = syn::parse_str(&opts.runtime_path)
+        .map_err(|_| EmitError::BadRuntimePath(opts.runtime_path.clone()))?;
+    let mut modules = Namer::new();
+    for reserved in RESERVED_MODULES {
+        modules.reserve(reserved);
+    }
+    let mut types = Namer::new();
+    let mut out = TokenStream::new();
+    for c in models {
+        let module = Ident::new(&modules.fresh(&c.info.name, Case::Snake), Span::call_site());
+        let ty = Ident::new(
+            &types.fresh(&type_name(&c.info.name), Case::Camel),
+            Span::call_site(),
+        );
+        out.extend(model_tokens(c, &rt, &module, &ty, opts));
+    }
+    Ok(out)
+}
+
+/// Formatted Rust source of several models, to `include!` in a crate that depends on the runtime.
+pub fn emit_models(models: &[&CompiledIr], opts: &EmitOptions) -> Result<String, EmitError> {
+    let tokens = emit_tokens(models, opts)?;
+    let file: syn::File = syn::parse2(tokens).map_err(|e| EmitError::Unparsable(e.to_string()))?;
+    Ok(format!(
+        "// @generated by vdm-codegen: do not edit.\n\n{}",
+        prettyplease::unparse(&file)
+    ))
+}
+
+/// Formatted Rust source of one model.
+pub fn emit(model: &CompiledIr, opts: &EmitOptions) -> Result<String, EmitError> {
+    emit_models(&[model], opts)
+}
+
+/// Names a generated model module may not take: they would shadow crates at the include site.
+const RESERVED_MODULES: &[&str] = &["std", "core", "alloc", "vdm_runtime"];
+
+/// Names a generated model type may not take: the names its module imports or uses unqualified.
+const RESERVED_TYPES: &[&str] = &[
+    "Model",
+    "ModelInfo",
+    "VarInfo",
+    "VarKind",
+    "ParamInfo",
+    "RowInfo",
+    "RowKind",
+    "OutputInfo",
+    "Arg",
+    "EvalError",
+    "Cow",
+    "Option",
+    "Some",
+    "None",
+    "Result",
+    "Ok",
+    "Err",
+    "Clone",
+    "Copy",
+    "Debug",
+    "Default",
+    "PartialEq",
+    "Eq",
+    "INFO",
+    "JACOBIAN_PATTERN",
+    "HESSIAN_PATTERN",
+];
+
+/// The name of the type that [`emit`] gives to a model called `name` (when the
+/// models of one file have distinct names): its CamelCase form, with `Model`
+/// appended if that would clash with a name the generated module uses (`Model`, `Option`, ...).
+pub fn type_name(name: &str) -> String {
+    let id = identifier(name, Case::Camel);
+    if RESERVED_TYPES.contains(&id.as_str()) {
+        id + "Model"
+    } else {
+        id
+    }
+}

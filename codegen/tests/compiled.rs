@@ -1,0 +1,112 @@
+//! The emitted code, compiled: `tests/generated/*.rs` (kept up to date by
+//! `tests/emit.rs`) implement `Model` with exactly the patterns and metadata of
+//! the tape and the same values at random points; their derivatives also pass
+//! the finite-difference checks.
+
+mod common;
+
+#[allow(missing_docs)]
+mod generated {
+    include!("generated/models.rs");
+}
+
+#[allow(missing_docs)]
+mod flat {
+    include!("generated/models_flat.rs");
+}
+
+use common::{fd, Rng};
+use vdm_codegen::ir::ModelIr;
+use vdm_codegen::tape::Tape;
+use vdm_runtime::model::Model;
+
+fn close(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| (x - y).abs() <= 1e-14 * (1.0 + y.abs()))
+}
+
+fn compare(ir: &ModelIr, compiled: &dyn Model, point: fn(&mut Rng) -> Vec<f64>) {
+    let tape = Tape::from_ir(ir).unwrap();
+    assert_eq!(compiled.info(), tape.info());
+    assert_eq!(compiled.jacobian_pattern(), tape.jacobian_pattern());
+    assert_eq!(compiled.hessian_pattern(), tape.hessian_pattern());
+    let info = tape.info();
+    let p = info.default_params();
+    let (nr, nj, nh, no) = (
+        info.n_rows(),
+        tape.jacobian_pattern().len(),
+        tape.hessian_pattern().len(),
+        info.n_out(),
+    );
+    let mut rng = Rng::new(99);
+    for _ in 0..100 {
+        let v = point(&mut rng);
+        let lambda = common::lambdas(&mut rng, nr);
+        let mut a = (vec![0.0; nr], vec![0.0; nj], vec![0.0; nh], vec![0.0; no]);
+        let mut b = a.clone();
+        for (m, out) in [(&tape as &dyn Model, &mut a), (compiled, &mut b)] {
+            m.evaluate(&v, &p, &mut out.0, &mut out.1, Some((&lambda, &mut out.2)))
+                .unwrap();
+            m.outputs(&v, &p, &mut out.3).unwrap();
+        }
+        assert!(
+            close(&b.0, &a.0) && close(&b.1, &a.1),
+            "{}: rows or Jacobian differ at {v:?}",
+            info.name
+        );
+        assert!(
+            close(&b.2, &a.2) && close(&b.3, &a.3),
+            "{}: Hessian or outputs differ at {v:?}",
+            info.name
+        );
+        fd::check_jacobian(compiled, &v, &p).unwrap();
+        fd::check_hessian(compiled, &v, &p, &lambda).unwrap();
+        fd::check_evaluate(compiled, &v, &p, &lambda).unwrap();
+    }
+}
+
+#[test]
+fn compiled_tyre_matches_tape() {
+    compare(&common::tyre(), &generated::Tyre, common::tyre_point);
+    compare(&common::tyre(), &flat::Tyre, common::tyre_point);
+}
+
+#[test]
+fn compiled_small_matches_tape() {
+    compare(&common::small(), &generated::Small, common::small_point);
+    compare(&common::small(), &flat::Small, common::small_point);
+}
+
+#[test]
+fn compiled_all_ops_matches_tape() {
+    compare(
+        &common::all_ops(),
+        &generated::AllOps,
+        common::all_ops_point,
+    );
+    compare(&common::all_ops(), &flat::AllOps, common::all_ops_point);
+}
+
+#[test]
+fn compiled_wrong_lengths_are_errors() {
+    let m = generated::Small;
+    let v = [0.0; generated::Small::N_V];
+    let p = [0.0; generated::Small::N_P];
+    let mut out = [5.0; generated::Small::N_ROWS];
+    assert!(m.residual(&v[1..], &p, &mut out).is_err());
+    assert!(m.residual(&v, &p, &mut out[1..]).is_err());
+    let mut jac = [5.0; generated::Small::N_JAC];
+    let mut hess = [5.0; generated::Small::N_HESS];
+    let lam = [1.0; generated::Small::N_ROWS];
+    assert!(m
+        .evaluate(&v, &p, &mut out, &mut jac, Some((&lam[1..], &mut hess)))
+        .is_err());
+    assert!(out.iter().chain(&jac).chain(&hess).all(|&x| x == 5.0));
+    assert_eq!(generated::Small::V_DER_X, 0);
+    let renamed: &dyn Model = &generated::ModelModel;
+    assert_eq!(renamed.info().name, "model");
+    assert_eq!(renamed.jacobian_pattern(), m.jacobian_pattern());
+    assert_eq!(generated::Small::ROW_EFFORT, 4);
+}

@@ -1,0 +1,138 @@
+//! The emitted Rust: it parses, its runtime path is configurable, and the files
+//! under `tests/generated/` (compiled by `tests/compiled.rs`) are what the
+//! emitter produces now. Run with `VDM_REGENERATE=1` to rewrite them.
+
+mod common;
+
+use vdm_codegen::emit::{emit, emit_models, EmitError, EmitOptions};
+use vdm_codegen::ir::CompiledIr;
+
+/// The models of `tests/generated/`: the test models, and one whose name would clash.
+fn models() -> Vec<CompiledIr> {
+    let mut clashing = common::small();
+    clashing.name = "model".into();
+    [common::tyre(), common::small(), common::all_ops(), clashing]
+        .iter()
+        .map(|m| m.compile().expect("valid model"))
+        .collect()
+}
+
+fn check_generated(file: &str, opts: &EmitOptions) {
+    let models = models();
+    let refs: Vec<&CompiledIr> = models.iter().collect();
+    let code = emit_models(&refs, opts).expect("emits");
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/generated")
+        .join(file);
+    if std::env::var_os("VDM_REGENERATE").is_some() {
+        std::fs::write(&path, &code).expect("writes the generated file");
+    }
+    let on_disk = std::fs::read_to_string(&path).unwrap_or_default();
+    assert!(
+        on_disk == code,
+        "{} is stale: run the tests with VDM_REGENERATE=1",
+        path.display()
+    );
+}
+
+#[test]
+fn generated_models_are_up_to_date() {
+    check_generated("models.rs", &EmitOptions::default());
+}
+
+#[test]
+fn generated_flat_models_are_up_to_date() {
+    check_generated(
+        "models_flat.rs",
+        &EmitOptions {
+            locals_limit: 0,
+            ..EmitOptions::default()
+        },
+    );
+}
+
+#[test]
+fn emitted_code_parses() {
+    for m in models() {
+        for limit in [0, 4000] {
+            let code = emit(
+                &m,
+                &EmitOptions {
+                    locals_limit: limit,
+                    ..EmitOptions::default()
+                },
+            )
+            .unwrap();
+            syn::parse_file(&code).unwrap_or_else(|e| panic!("{}: {e}", m.info.name));
+            assert!(code.contains("impl Model for"));
+        }
+    }
+}
+
+#[test]
+fn runtime_path_is_configurable() {
+    let m = common::small().compile().unwrap();
+    let code = emit(
+        &m,
+        &EmitOptions {
+            runtime_path: "crate::rt".into(),
+            ..EmitOptions::default()
+        },
+    )
+    .unwrap();
+    assert!(code.contains("use crate::rt::model::"));
+    assert!(!code.contains("vdm_runtime"));
+    let bad = emit(
+        &m,
+        &EmitOptions {
+            runtime_path: "not a path".into(),
+            ..EmitOptions::default()
+        },
+    );
+    assert_eq!(bad, Err(EmitError::BadRuntimePath("not a path".into())));
+}
+
+#[test]
+fn hot_paths_have_no_slice_indexing_or_allocation() {
+    let m = common::tyre().compile().unwrap();
+    let code = emit(&m, &EmitOptions::default()).unwrap();
+    for forbidden in [
+        "vec!",
+        "Vec::",
+        "Box::",
+        ".unwrap()",
+        ".expect(",
+        "panic!",
+        "[..",
+        "get_unchecked",
+    ] {
+        assert!(
+            !code.contains(forbidden),
+            "emitted code contains {forbidden}"
+        );
+    }
+}
+
+#[test]
+fn two_models_with_one_name_get_distinct_types() {
+    let a = common::small().compile().unwrap();
+    let code = emit_models(&[&a, &a], &EmitOptions::default()).unwrap();
+    syn::parse_file(&code).unwrap();
+    assert!(code.contains("pub struct Small;") && code.contains("pub struct Small2;"));
+}
+
+#[test]
+fn model_names_that_would_clash_are_renamed() {
+    use vdm_codegen::emit::type_name;
+    assert_eq!(type_name("single_track_mf"), "SingleTrackMf");
+    assert_eq!(type_name("model"), "ModelModel");
+    assert_eq!(type_name("option"), "OptionModel");
+    let mut ir = common::small();
+    ir.name = "std".into();
+    let mut ir2 = common::small();
+    ir2.name = "model".into();
+    let (a, b) = (ir.compile().unwrap(), ir2.compile().unwrap());
+    let code = emit_models(&[&a, &b], &EmitOptions::default()).unwrap();
+    syn::parse_file(&code).unwrap();
+    assert!(code.contains("pub mod std_2 {") && code.contains("pub struct ModelModel;"));
+}

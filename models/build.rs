@@ -1,0 +1,5 @@
+//! Compiles every `.vdm` of this folder into the crate (see `src/lib.rs`).
+
+fn main() {
+    vdm_codegen::build::build(".");
+}

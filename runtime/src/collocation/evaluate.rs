@@ -1,0 +1,337 @@
+//! The transcribed NLP as a [`Problem`]: model evaluations at every
+//! collocation point, composed with the constant linear maps built in
+//! `transcribe.rs`, plus the scheme's bilinear `h * xdot` terms, the track rows
+//! and the objective terms. Every derivative is exact; nothing is
+//! differentiated numerically. Model values at the last point asked for are
+//! cached, since the solver asks for several quantities at the same point.
+
+use crate::nlp::{EvalError, Problem};
+
+use super::transcribe::Transcription;
+
+impl Transcription<'_> {
+    /// The final time at `x`.
+    pub(crate) fn final_time_at(&self, x: &[f64]) -> f64 {
+        match self.lay.t_idx {
+            Some(i) => x[i],
+            None => self.t_fixed,
+        }
+    }
+
+    /// Writes the model point `v` of point `p` at `x` into `out`.
+    pub(crate) fn point_v(&self, p: usize, x: &[f64], out: &mut [f64]) {
+        let n_v = self.lay.n_v;
+        let u0 = n_v - self.lay.n_u;
+        for (i, o) in out.iter_mut().enumerate().take(n_v) {
+            let k = p * n_v + i;
+            let mut s = 0.0;
+            for &(g, a) in &self.vmap[self.vmap_start[k]..self.vmap_start[k + 1]] {
+                s += a * x[g];
+            }
+            if i >= u0 && self.lay.free_u[i - u0].is_none() {
+                s = self.held_val[p * self.lay.n_u + i - u0];
+            }
+            *o = s;
+        }
+    }
+
+    /// Makes the cached model rows (and Jacobians when `jac`) valid for `x`.
+    fn ensure(&mut self, x: &[f64], jac: bool) -> Result<(), EvalError> {
+        if x.len() != self.lay.n {
+            return Err(EvalError);
+        }
+        if self.work.last_x.as_slice() != x {
+            self.work.last_x.copy_from_slice(x);
+            self.work.have_res = false;
+            self.work.have_jac = false;
+        }
+        if self.work.have_jac || (self.work.have_res && !jac) {
+            return Ok(());
+        }
+        let (nr, nj) = (self.lay.n_rows, self.model.jacobian_pattern().len());
+        let mut v = std::mem::take(&mut self.work.v);
+        let mut res = std::mem::take(&mut self.work.res);
+        let mut jv = std::mem::take(&mut self.work.jac);
+        let mut ok = true;
+        for p in 0..self.lay.n_pt {
+            self.point_v(p, x, &mut v);
+            let r = &mut res[p * nr..(p + 1) * nr];
+            let out = if jac {
+                self.model.evaluate(&v, &self.params, r, &mut jv[p * nj..(p + 1) * nj], None)
+            } else {
+                self.model.residual(&v, &self.params, r)
+            };
+            if out.is_err() {
+                ok = false;
+                break;
+            }
+        }
+        self.work.v = v;
+        self.work.res = res;
+        self.work.jac = jv;
+        if !ok {
+            return Err(EvalError);
+        }
+        self.work.have_res = true;
+        self.work.have_jac = jac;
+        Ok(())
+    }
+
+    /// The control-rate sum `sum_k (c_{k+1} - c_k)^2` of rate term `r`.
+    fn rate_sum(&self, r: usize, x: &[f64]) -> f64 {
+        self.rates[r].cols.windows(2).map(|c| (x[c[1]] - x[c[0]]).powi(2)).sum()
+    }
+}
+
+impl Problem for Transcription<'_> {
+    fn num_variables(&self) -> usize {
+        self.lay.n
+    }
+
+    fn num_constraints(&self) -> usize {
+        self.g_lo.len()
+    }
+
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.iter_mut().zip(&self.x_lo).for_each(|(d, s)| *d = *s);
+        upper.iter_mut().zip(&self.x_hi).for_each(|(d, s)| *d = *s);
+    }
+
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.iter_mut().zip(&self.g_lo).for_each(|(d, s)| *d = *s);
+        upper.iter_mut().zip(&self.g_hi).for_each(|(d, s)| *d = *s);
+    }
+
+    fn initial_point(&self, x: &mut [f64]) {
+        x.iter_mut().zip(&self.x0).for_each(|(d, s)| *d = *s);
+    }
+
+    fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
+        self.jpat.clone()
+    }
+
+    fn hessian_pattern(&self) -> Vec<(usize, usize)> {
+        self.hpat.clone()
+    }
+
+    fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
+        self.ensure(x, false)?;
+        let t = self.final_time_at(x);
+        let h = t / self.lay.intervals as f64;
+        let mut f = self.w_time * t;
+        let (nr, obj0) = (self.lay.n_rows, self.lay.n_mc);
+        if self.lw.iter().any(|&w| w != 0.0) {
+            for p in 0..self.lay.n_pt {
+                let l: f64 = self.lw.iter().enumerate().map(|(j, w)| w * self.work.res[p * nr + obj0 + j]).sum();
+                f += h * self.grid.pt_weight[p] * l;
+            }
+        }
+        for r in 0..self.rates.len() {
+            f += self.rates[r].weight * self.rate_sum(r, x) / h;
+        }
+        for &(g, w) in &self.mayer {
+            f += w * x[g];
+        }
+        Ok(f)
+    }
+
+    fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
+        let lagrange = self.lw.iter().any(|&w| w != 0.0);
+        self.ensure(x, lagrange)?;
+        grad.iter_mut().for_each(|g| *g = 0.0);
+        let t = self.final_time_at(x);
+        let nf = self.lay.intervals as f64;
+        let h = t / nf;
+        let (nr, obj0, nj) = (self.lay.n_rows, self.lay.n_mc, self.model.jacobian_pattern().len());
+        let mut dt = self.w_time;
+        if lagrange {
+            for p in 0..self.lay.n_pt {
+                let b = self.grid.pt_weight[p];
+                for &(g, e, c) in &self.gl[self.gl_start[p]..self.gl_start[p + 1]] {
+                    grad[g] += h * b * c * self.work.jac[p * nj + e];
+                }
+                let l: f64 = self.lw.iter().enumerate().map(|(j, w)| w * self.work.res[p * nr + obj0 + j]).sum();
+                dt += b * l / nf;
+            }
+        }
+        for (r, rate) in self.rates.iter().enumerate() {
+            let c = &rate.cols;
+            for q in 0..c.len().saturating_sub(1) {
+                let d = 2.0 * rate.weight * (x[c[q + 1]] - x[c[q]]) / h;
+                grad[c[q + 1]] += d;
+                grad[c[q]] -= d;
+            }
+            dt -= rate.weight * self.rate_sum(r, x) / (h * t);
+        }
+        for &(g, w) in &self.mayer {
+            grad[g] += w;
+        }
+        if let Some(ti) = self.lay.t_idx {
+            grad[ti] += dt;
+        }
+        Ok(())
+    }
+
+    fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure(x, false)?;
+        let lay = &self.lay;
+        let h = self.final_time_at(x) / lay.intervals as f64;
+        for p in 0..lay.n_pt {
+            let r0 = lay.point_row(p);
+            g[r0..r0 + lay.n_mc].copy_from_slice(&self.work.res[p * lay.n_rows..p * lay.n_rows + lay.n_mc]);
+        }
+        for (ri, rel) in self.grid.relations.iter().enumerate() {
+            for i in 0..lay.n_x {
+                let mut s = 0.0;
+                for &(sn, c) in &rel.x {
+                    s += c * x[lay.x(sn, i)];
+                }
+                for &(pt, d) in &rel.xdot {
+                    s -= h * d * x[lay.xdot(pt, i)];
+                }
+                g[lay.rel_row(ri, i)] = s;
+            }
+        }
+        if let Some(tm) = &self.track {
+            for sn in 0..lay.n_sn {
+                let (Some(si), Some(wi)) = (lay.s(sn), lay.w(sn)) else { continue };
+                let f = tm.track.frame(x[si]);
+                let w = x[wi];
+                let (rx, ry) = lay.track_rows(sn);
+                g[rx] = x[lay.x(sn, tm.xi)] - f.p[0] - w * f.n[0];
+                g[ry] = x[lay.x(sn, tm.yi)] - f.p[1] - w * f.n[1];
+            }
+        }
+        for (b, &col) in self.bc.iter().enumerate() {
+            g[lay.bc_off + b] = x[col];
+        }
+        Ok(())
+    }
+
+    fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        self.ensure(x, true)?;
+        values.iter_mut().for_each(|v| *v = 0.0);
+        let nj = self.model.jacobian_pattern().len();
+        let nf = self.lay.intervals as f64;
+        let h = self.final_time_at(x) / nf;
+        for p in 0..self.lay.n_pt {
+            let jac = &self.work.jac[p * nj..(p + 1) * nj];
+            for sc in &self.jm[self.jm_start[p]..self.jm_start[p + 1]] {
+                values[sc.slot] += sc.coeff * jac[sc.src];
+            }
+        }
+        for &(slot, c) in &self.jc {
+            values[slot] += c;
+        }
+        for &(slot, d) in &self.jh {
+            values[slot] -= h * d;
+        }
+        for &(slot, col, d) in &self.jt {
+            values[slot] -= d * x[col] / nf;
+        }
+        if let Some(tm) = &self.track {
+            for (sn, slots) in tm.jac.iter().enumerate() {
+                let (Some(si), Some(wi)) = (self.lay.s(sn), self.lay.w(sn)) else { continue };
+                let f = tm.track.frame(x[si]);
+                let w = x[wi];
+                values[slots[0]] -= f.dp[0] + w * f.dn[0];
+                values[slots[1]] -= f.n[0];
+                values[slots[2]] -= f.dp[1] + w * f.dn[1];
+                values[slots[3]] -= f.n[1];
+            }
+        }
+        Ok(())
+    }
+
+    fn hessian_values(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+        let lagrange = self.lw.iter().any(|&w| w != 0.0);
+        self.ensure(x, lagrange && self.lay.t_idx.is_some())?;
+        values.iter_mut().for_each(|v| *v = 0.0);
+        let lay = self.lay.clone();
+        let nf = lay.intervals as f64;
+        let t = self.final_time_at(x);
+        let h = t / nf;
+        let nj = self.model.jacobian_pattern().len();
+        let mut v = std::mem::take(&mut self.work.v);
+        let mut lam = std::mem::take(&mut self.work.lam);
+        let mut hv = std::mem::take(&mut self.work.hess);
+        let mut ok = true;
+        for p in 0..lay.n_pt {
+            let b = self.grid.pt_weight[p];
+            let r0 = lay.point_row(p);
+            lam[..lay.n_mc].copy_from_slice(&lambda[r0..r0 + lay.n_mc]);
+            for (j, w) in self.lw.iter().enumerate() {
+                lam[lay.n_mc + j] = sigma * w * h * b;
+            }
+            self.point_v(p, x, &mut v);
+            if self.model.hessian(&v, &self.params, &lam, &mut hv).is_err() {
+                ok = false;
+                break;
+            }
+            for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
+                values[sc.slot] += sc.coeff * hv[sc.src];
+            }
+            if lagrange && lay.t_idx.is_some() {
+                let jac = &self.work.jac[p * nj..(p + 1) * nj];
+                for (k, &(_, e, c)) in self.gl[self.gl_start[p]..self.gl_start[p + 1]].iter().enumerate() {
+                    values[self.gl_slot[self.gl_start[p] + k]] += sigma * b * c * jac[e] / nf;
+                }
+            }
+        }
+        self.work.v = v;
+        self.work.lam = lam;
+        self.work.hess = hv;
+        if !ok {
+            return Err(EvalError);
+        }
+        for &(slot, row, d) in &self.hr {
+            values[slot] -= lambda[row] * d / nf;
+        }
+        if let Some(tm) = &self.track {
+            for (sn, slots) in tm.hess.iter().enumerate() {
+                let (Some(si), Some(wi)) = (lay.s(sn), lay.w(sn)) else { continue };
+                let f = tm.track.frame(x[si]);
+                let w = x[wi];
+                let (rx, ry) = lay.track_rows(sn);
+                let (lx, ly) = (lambda[rx], lambda[ry]);
+                values[slots[0]] -= lx * (f.ddp[0] + w * f.ddn[0]) + ly * (f.ddp[1] + w * f.ddn[1]);
+                values[slots[1]] -= lx * f.dn[0] + ly * f.dn[1];
+            }
+        }
+        for (r, rate) in self.rates.iter().enumerate() {
+            let c = &rate.cols;
+            let k = c.len();
+            let a = sigma * 2.0 * rate.weight / h;
+            for q in 0..k {
+                let deg = (q > 0) as usize + (q + 1 < k) as usize;
+                values[rate.diag[q]] += a * deg as f64;
+            }
+            for q in 0..k.saturating_sub(1) {
+                values[rate.off[q]] -= a;
+            }
+            if let Some(tt) = rate.tt {
+                let f = rate.weight * self.rate_sum(r, x) / h;
+                values[tt] += sigma * 2.0 * f / (t * t);
+                for q in 0..k {
+                    let mut d = 0.0;
+                    if q > 0 {
+                        d += x[c[q]] - x[c[q - 1]];
+                    }
+                    if q + 1 < k {
+                        d -= x[c[q + 1]] - x[c[q]];
+                    }
+                    values[rate.tcol[q]] -= sigma * 2.0 * rate.weight * d / (h * t);
+                }
+            }
+        }
+        Ok(())
+    }
+
+    fn variable_scaling(&self) -> Option<Vec<f64>> {
+        self.spec.scaling.then(|| self.x_scale.clone())
+    }
+
+    fn constraint_scaling(&self) -> Option<Vec<f64>> {
+        self.spec.scaling.then(|| self.g_scale.clone())
+    }
+}

@@ -1,0 +1,224 @@
+//! The time grid of a scheme: state nodes, collocation points, control
+//! parameters and the scheme's linear relations, all as index/coefficient
+//! tables in normalised time `tau = t / T` in `[0, 1]`.
+//!
+//! Per interval a scheme has local state nodes `0..=inner+1` (0 and `inner+1`
+//! are the mesh nodes, shared with the neighbours) and local collocation
+//! points. At a point the model sees `x_point = sum c X_node` and the point's
+//! own `xdot`, `z`, `u`. A relation row is `sum c X_node - h sum d xdot_point = 0`.
+//! This module is pure bookkeeping: no model, no values.
+
+use super::spec::{ControlInterpolation, Scheme};
+
+/// One collocation point of an interval (local indices).
+struct LocalPoint {
+    tau: f64,
+    x: Vec<(usize, f64)>,
+    weight: f64,
+}
+
+/// One relation of an interval: `sum c X - h sum d xdot = 0` (local indices).
+pub(crate) struct LocalRelation {
+    pub x: Vec<(usize, f64)>,
+    pub xdot: Vec<(usize, f64)>,
+}
+
+/// A scheme's tableau on the unit interval.
+struct Tableau {
+    inner_tau: Vec<f64>,
+    points: Vec<LocalPoint>,
+    shared_ends: bool,
+    relations: Vec<LocalRelation>,
+}
+
+fn tableau(scheme: Scheme) -> Tableau {
+    let pt = |tau: f64, x: Vec<(usize, f64)>, weight: f64| LocalPoint { tau, x, weight };
+    let rel = |x: Vec<(usize, f64)>, xdot: Vec<(usize, f64)>| LocalRelation { x, xdot };
+    match scheme {
+        Scheme::Midpoint => Tableau {
+            inner_tau: vec![],
+            points: vec![pt(0.5, vec![(0, 0.5), (1, 0.5)], 1.0)],
+            shared_ends: false,
+            relations: vec![rel(vec![(1, 1.0), (0, -1.0)], vec![(0, 1.0)])],
+        },
+        Scheme::Trapezoidal => Tableau {
+            inner_tau: vec![],
+            points: vec![pt(0.0, vec![(0, 1.0)], 0.5), pt(1.0, vec![(1, 1.0)], 0.5)],
+            shared_ends: true,
+            relations: vec![rel(vec![(1, 1.0), (0, -1.0)], vec![(0, 0.5), (1, 0.5)])],
+        },
+        Scheme::HermiteSimpson => Tableau {
+            inner_tau: vec![0.5],
+            points: vec![
+                pt(0.0, vec![(0, 1.0)], 1.0 / 6.0),
+                pt(0.5, vec![(1, 1.0)], 4.0 / 6.0),
+                pt(1.0, vec![(2, 1.0)], 1.0 / 6.0),
+            ],
+            shared_ends: true,
+            relations: vec![
+                rel(vec![(1, 1.0), (0, -0.5), (2, -0.5)], vec![(0, 0.125), (2, -0.125)]),
+                rel(vec![(2, 1.0), (0, -1.0)], vec![(0, 1.0 / 6.0), (1, 4.0 / 6.0), (2, 1.0 / 6.0)]),
+            ],
+        },
+        Scheme::Radau3 => {
+            let r6 = 6f64.sqrt();
+            let c = [(4.0 - r6) / 10.0, (4.0 + r6) / 10.0, 1.0];
+            let a = [
+                [(88.0 - 7.0 * r6) / 360.0, (296.0 - 169.0 * r6) / 1800.0, (-2.0 + 3.0 * r6) / 225.0],
+                [(296.0 + 169.0 * r6) / 1800.0, (88.0 + 7.0 * r6) / 360.0, (-2.0 - 3.0 * r6) / 225.0],
+                [(16.0 - r6) / 36.0, (16.0 + r6) / 36.0, 1.0 / 9.0],
+            ];
+            Tableau {
+                inner_tau: vec![c[0], c[1]],
+                points: (0..3).map(|i| pt(c[i], vec![(i + 1, 1.0)], a[2][i])).collect(),
+                shared_ends: false,
+                relations: (0..3)
+                    .map(|i| rel(vec![(i + 1, 1.0), (0, -1.0)], (0..3).map(|j| (j, a[i][j])).collect()))
+                    .collect(),
+            }
+        }
+    }
+}
+
+/// The global grid of a problem with `n` intervals.
+pub(crate) struct Grid {
+    /// Number of intervals.
+    pub n: usize,
+    /// Normalised time of every state node.
+    pub sn_tau: Vec<f64>,
+    /// State node of each mesh node `k = 0..=n`.
+    pub mesh_sn: Vec<usize>,
+    /// Normalised time of every point.
+    pub pt_tau: Vec<f64>,
+    /// State combination of every point: `(state node, coefficient)`.
+    pub pt_x: Vec<Vec<(usize, f64)>>,
+    /// Quadrature weight of every point, in units of `h` (summed over the intervals sharing it).
+    pub pt_weight: Vec<f64>,
+    /// Control combination of every point: `(control parameter, coefficient)`.
+    pub pt_u: Vec<Vec<(usize, f64)>>,
+    /// Normalised time that each control parameter represents.
+    pub cp_tau: Vec<f64>,
+    /// Relations of every interval, in global indices (state nodes, points).
+    pub relations: Vec<LocalRelation>,
+    /// Number of relations per interval.
+    pub n_rel: usize,
+}
+
+impl Grid {
+    /// The grid of `scheme` on `n >= 1` intervals with controls interpolated by `ci`.
+    pub fn new(scheme: Scheme, n: usize, ci: ControlInterpolation) -> Grid {
+        let tab = tableau(scheme);
+        let inner = tab.inner_tau.len();
+        let nf = n as f64;
+        let mut sn_tau = Vec::with_capacity(n * (inner + 1) + 1);
+        let mut mesh_sn = Vec::with_capacity(n + 1);
+        for k in 0..n {
+            mesh_sn.push(sn_tau.len());
+            sn_tau.push(k as f64 / nf);
+            for t in &tab.inner_tau {
+                sn_tau.push((k as f64 + t) / nf);
+            }
+        }
+        mesh_sn.push(sn_tau.len());
+        sn_tau.push(1.0);
+        let npl = tab.points.len();
+        let stride = if tab.shared_ends { npl - 1 } else { npl };
+        let n_pt = if tab.shared_ends { n * stride + 1 } else { n * stride };
+        let mut pt_tau = vec![0.0; n_pt];
+        let mut pt_x = vec![Vec::new(); n_pt];
+        let mut pt_weight = vec![0.0; n_pt];
+        let mut pt_u = vec![Vec::new(); n_pt];
+        let mut relations = Vec::with_capacity(n * tab.relations.len());
+        for k in 0..n {
+            let sn0 = k * (inner + 1);
+            for (j, p) in tab.points.iter().enumerate() {
+                let g = k * stride + j;
+                let owner = tab.shared_ends && j == 0 || !(tab.shared_ends && j == npl - 1 && k + 1 < n);
+                pt_weight[g] += p.weight;
+                if !owner {
+                    continue;
+                }
+                pt_tau[g] = (k as f64 + p.tau) / nf;
+                pt_x[g] = p.x.iter().map(|&(i, c)| (sn0 + i, c)).collect();
+                pt_u[g] = match ci {
+                    ControlInterpolation::PiecewiseConstant => vec![(k, 1.0)],
+                    ControlInterpolation::PiecewiseLinear if p.tau == 0.0 => vec![(k, 1.0)],
+                    ControlInterpolation::PiecewiseLinear if p.tau == 1.0 => vec![(k + 1, 1.0)],
+                    ControlInterpolation::PiecewiseLinear => vec![(k, 1.0 - p.tau), (k + 1, p.tau)],
+                };
+            }
+            for r in &tab.relations {
+                relations.push(LocalRelation {
+                    x: r.x.iter().map(|&(i, c)| (sn0 + i, c)).collect(),
+                    xdot: r.xdot.iter().map(|&(j, d)| (k * stride + j, d)).collect(),
+                });
+            }
+        }
+        let cp_tau = match ci {
+            ControlInterpolation::PiecewiseConstant => (0..n).map(|k| (k as f64 + 0.5) / nf).collect(),
+            ControlInterpolation::PiecewiseLinear => (0..=n).map(|k| k as f64 / nf).collect(),
+        };
+        Grid {
+            n,
+            sn_tau,
+            mesh_sn,
+            pt_tau,
+            pt_x,
+            pt_weight,
+            pt_u,
+            cp_tau,
+            n_rel: tab.relations.len(),
+            relations,
+        }
+    }
+
+    /// Number of state nodes.
+    pub fn n_sn(&self) -> usize {
+        self.sn_tau.len()
+    }
+
+    /// Number of collocation points.
+    pub fn n_pt(&self) -> usize {
+        self.pt_tau.len()
+    }
+
+    /// Number of control parameters (per free control).
+    pub fn n_cp(&self) -> usize {
+        self.cp_tau.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn quadrature_weights_sum_to_n_and_points_are_ordered() {
+        for s in Scheme::ALL {
+            for ci in [ControlInterpolation::PiecewiseConstant, ControlInterpolation::PiecewiseLinear] {
+                let g = Grid::new(s, 5, ci);
+                let w: f64 = g.pt_weight.iter().sum();
+                assert!((w - 5.0).abs() < 1e-12, "{s:?}");
+                assert!(g.pt_tau.windows(2).all(|t| t[0] < t[1]), "{s:?}");
+                assert!(g.sn_tau.windows(2).all(|t| t[0] < t[1]), "{s:?}");
+                assert_eq!(g.mesh_sn.len(), 6);
+                assert!(g.pt_u.iter().all(|u| u.iter().all(|&(c, _)| c < g.n_cp())));
+                assert_eq!(g.relations.len(), 5 * g.n_rel);
+            }
+        }
+    }
+
+    #[test]
+    fn relations_integrate_polynomials_exactly() {
+        // x = t^3 on [0, 1] with one interval, xdot = 3 t^2: relations of the
+        // order-4 and order-5 schemes hold exactly (h = 1).
+        for s in [Scheme::HermiteSimpson, Scheme::Radau3] {
+            let g = Grid::new(s, 1, ControlInterpolation::PiecewiseConstant);
+            for r in &g.relations {
+                let lhs: f64 = r.x.iter().map(|&(i, c)| c * g.sn_tau[i].powi(3)).sum::<f64>()
+                    - r.xdot.iter().map(|&(j, d)| d * 3.0 * g.pt_tau[j].powi(2)).sum::<f64>();
+                assert!(lhs.abs() < 1e-14, "{s:?}: {lhs}");
+            }
+        }
+    }
+}

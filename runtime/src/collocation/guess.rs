@@ -1,0 +1,166 @@
+//! Initial guesses for the transcribed NLP: a default that needs nothing from
+//! the user, and one interpolated from a previous solution (matched by name,
+//! in normalised time), falling back to the default for missing names.
+//!
+//! Default: with a track, the vehicle runs along the centre line at the guess
+//! speed (positions from `p_s(s) + w n(s)`, heading `psi_s`, speed state at the
+//! guess speed, `T = length / speed`); otherwise every variable runs linearly
+//! between its fixed initial and final values, or stays at the one given, or
+//! at the model's start value. Derivatives are the slopes of the guessed
+//! states. Every value is clamped into its bounds. Only guesses live here.
+
+use crate::solution::{interpolate, OcpSolution};
+
+use super::layout::{resolve, Target};
+use super::spec::{Condition, FinalTime};
+use super::transcribe::Transcription;
+
+fn fixed(c: Option<&Condition>) -> Option<f64> {
+    match c {
+        Some(Condition::Fixed(v)) => Some(*v),
+        _ => None,
+    }
+}
+
+impl Transcription<'_> {
+    /// The default guess of the final time.
+    pub(crate) fn time_guess(&self) -> f64 {
+        let track_t = self.spec.track.as_ref().map(|ts| {
+            let (s0, s1) = self.s_range(ts.track.length());
+            (s1 - s0).abs() / self.spec.guess_speed
+        });
+        let t = match self.spec.final_time {
+            FinalTime::Fixed(t) => t,
+            FinalTime::Free { guess } => guess.or(track_t).unwrap_or(1.0),
+            FinalTime::Bounded { lower, upper, guess } => {
+                let mid = if upper.is_finite() { 0.5 * (lower + upper) } else { lower.max(1.0) };
+                guess.or(track_t).unwrap_or(mid).clamp(lower, upper)
+            }
+        };
+        if t.is_finite() && t > 0.0 {
+            t
+        } else {
+            1.0
+        }
+    }
+
+    /// Arc lengths at the start and the end of the default guess.
+    fn s_range(&self, length: f64) -> (f64, f64) {
+        let s0 = fixed(self.spec.initial.get("s")).unwrap_or(0.0);
+        let s1 = fixed(self.spec.terminal.get("s")).unwrap_or(s0 + length);
+        (s0, s1)
+    }
+
+    /// Linear between fixed initial and final values, else the one given, else `fallback`.
+    fn profile(&self, name: &str, tau: f64, fallback: f64) -> f64 {
+        let a = fixed(self.spec.initial.get(name));
+        let b = fixed(self.spec.terminal.get(name));
+        match (a, b) {
+            (Some(a), Some(b)) => a + (b - a) * tau,
+            (Some(a), None) => a,
+            (None, Some(b)) => b,
+            (None, None) => fallback,
+        }
+    }
+
+    /// The default value of a non-derivative target at normalised time `tau`.
+    fn default_value(&self, t: Target, name: &str, tau: f64, start: f64) -> f64 {
+        let Some(ts) = &self.spec.track else {
+            return self.profile(name, tau, start);
+        };
+        let (s0, s1) = self.s_range(ts.track.length());
+        let s = s0 + (s1 - s0) * tau;
+        let w = self.profile("w", tau, 0.0);
+        let tm = self.track.as_ref();
+        match t {
+            Target::S => s,
+            Target::W => w,
+            Target::State(i) if tm.map(|m| m.xi) == Some(i) => {
+                let f = ts.track.frame(s);
+                f.p[0] + w * f.n[0]
+            }
+            Target::State(i) if tm.map(|m| m.yi) == Some(i) => {
+                let f = ts.track.frame(s);
+                f.p[1] + w * f.n[1]
+            }
+            _ if ts.heading.as_deref() == Some(name) => ts.track.heading(s),
+            _ if ts.speed.as_deref() == Some(name) => self.spec.guess_speed,
+            _ => self.profile(name, tau, start),
+        }
+    }
+
+    /// The default initial guess (see the module documentation).
+    pub fn default_guess(&self) -> Vec<f64> {
+        self.guess_with(None)
+    }
+
+    /// A guess interpolated from `prev` (by variable name, in normalised time);
+    /// names `prev` lacks take their default guess.
+    pub fn guess_from(&self, prev: &OcpSolution) -> Vec<f64> {
+        self.guess_with(Some(prev))
+    }
+
+    fn guess_with(&self, prev: Option<&OcpSolution>) -> Vec<f64> {
+        let info = self.model.info();
+        let lay = &self.lay;
+        let mut x = vec![0.0; lay.n];
+        let prev_tau: Option<Vec<f64>> = prev.and_then(|p| {
+            let t = p.trajectory("time")?;
+            let last = *t.last()?;
+            (last > 0.0).then(|| t.iter().map(|v| v / last).collect())
+        });
+        let from_prev = |name: &str, tau: f64| -> Option<f64> {
+            let vals = prev?.trajectory(name)?;
+            let v = interpolate(prev_tau.as_ref()?, vals, tau);
+            v.is_finite().then_some(v)
+        };
+        let has_track = self.spec.track.is_some();
+        let mut names: Vec<String> = info.vars.iter().map(|v| v.name.to_string()).collect();
+        if has_track {
+            names.extend(["s".to_string(), "w".to_string()]);
+        }
+        let mut derivs = Vec::new();
+        for name in &names {
+            let Ok(t) = resolve(info, has_track, "guess", name) else { continue };
+            let start = super::layout::v_index(info, t).map(|i| info.vars[i].start).unwrap_or(0.0);
+            for (g, tau) in lay.instances(t, &self.grid) {
+                let v = match (t, from_prev(name, tau)) {
+                    (_, Some(v)) => v,
+                    (Target::Deriv(i), None) => {
+                        derivs.push((g, i, tau));
+                        continue;
+                    }
+                    (_, None) => self.default_value(t, name, tau, start),
+                };
+                x[g] = v;
+            }
+        }
+        let t_guess = match (self.lay.t_idx, prev.map(|p| p.final_time)) {
+            (Some(_), Some(tp)) if tp.is_finite() && tp > 0.0 => tp,
+            _ => self.time_guess(),
+        };
+        if let Some(ti) = lay.t_idx {
+            x[ti] = t_guess;
+        }
+        let t_now = if lay.t_idx.is_some() { t_guess } else { self.t_fixed };
+        let sn_tau = &self.grid.sn_tau;
+        for (g, i, tau) in derivs {
+            let j = sn_tau.partition_point(|&s| s <= tau).clamp(1, sn_tau.len() - 1);
+            let (a, b) = if sn_tau[j - 1] == tau && j >= 2 { (j - 2, j) } else { (j - 1, j) };
+            let dx = x[lay.x(b, i)] - x[lay.x(a, i)];
+            x[g] = dx / ((sn_tau[b] - sn_tau[a]) * t_now);
+        }
+        for (g, v) in x.iter_mut().enumerate() {
+            if !v.is_finite() {
+                *v = 0.0;
+            }
+            if self.x_lo[g].is_finite() && *v < self.x_lo[g] {
+                *v = self.x_lo[g];
+            }
+            if self.x_hi[g].is_finite() && *v > self.x_hi[g] {
+                *v = self.x_hi[g];
+            }
+        }
+        x
+    }
+}

@@ -1,0 +1,1 @@
+//! Direct collocation of implicit DAEs (placeholder).

@@ -1,0 +1,596 @@
+//! Building the transcribed NLP: bounds, boundary conditions, scaling, and
+//! every index map from a model's local Jacobian/Hessian entries (and the
+//! scheme's, track's and objective's own terms) to the global nonzero slots.
+//!
+//! Everything is built once in [`Transcription::new`]; evaluation (in
+//! `evaluate.rs`) is then only model calls and scatters into preallocated
+//! buffers.
+
+use std::collections::HashMap;
+
+use crate::model::{Model, RowKind};
+use crate::track::Track;
+
+use super::error::OcpError;
+use super::grid::Grid;
+use super::layout::{check_info, resolve, Layout, Target};
+use super::spec::{Condition, FinalTime, ObjectiveTerm, OcpSpec};
+
+/// One scatter entry: `values[slot] += coeff * local[src]`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sc {
+    pub slot: usize,
+    pub src: usize,
+    pub coeff: f64,
+}
+
+/// A control-rate penalty `weight * sum_k ((c_{k+1} - c_k)^2) / h` on NLP columns `cols`.
+#[derive(Clone, Debug)]
+pub(crate) struct Rate {
+    pub cols: Vec<usize>,
+    pub weight: f64,
+    pub diag: Vec<usize>,
+    pub off: Vec<usize>,
+    pub tcol: Vec<usize>,
+    pub tt: Option<usize>,
+}
+
+/// The track, which states it constrains, and its slots.
+#[derive(Clone, Debug)]
+pub(crate) struct TrackMap {
+    pub track: Track,
+    pub xi: usize,
+    pub yi: usize,
+    /// Jacobian slots per state node: (row X, s), (row X, w), (row Y, s), (row Y, w).
+    pub jac: Vec<[usize; 4]>,
+    /// Hessian slots per state node: (s, s), (w, s).
+    pub hess: Vec<[usize; 2]>,
+}
+
+/// Evaluation workspace, allocated once.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Work {
+    pub v: Vec<f64>,
+    pub res: Vec<f64>,
+    pub jac: Vec<f64>,
+    pub hess: Vec<f64>,
+    pub lam: Vec<f64>,
+    pub last_x: Vec<f64>,
+    pub have_res: bool,
+    pub have_jac: bool,
+}
+
+/// Assigns one slot per distinct `(row, col)`, in order of first use.
+#[derive(Default)]
+struct Slots {
+    map: HashMap<(usize, usize), usize>,
+    pat: Vec<(usize, usize)>,
+}
+
+impl Slots {
+    fn get(&mut self, r: usize, c: usize) -> usize {
+        let n = self.pat.len();
+        let s = *self.map.entry((r, c)).or_insert(n);
+        if s == n {
+            self.pat.push((r, c));
+        }
+        s
+    }
+    fn lower(&mut self, a: usize, b: usize) -> usize {
+        self.get(a.max(b), a.min(b))
+    }
+}
+
+/// A model and an [`OcpSpec`] transcribed into a sparse NLP; implements
+/// [`Problem`](crate::nlp::Problem) with exact derivatives.
+pub struct Transcription<'m> {
+    pub(crate) model: &'m dyn Model,
+    pub(crate) spec: OcpSpec,
+    pub(crate) params: Vec<f64>,
+    pub(crate) grid: Grid,
+    pub(crate) lay: Layout,
+    pub(crate) x_lo: Vec<f64>,
+    pub(crate) x_hi: Vec<f64>,
+    pub(crate) g_lo: Vec<f64>,
+    pub(crate) g_hi: Vec<f64>,
+    pub(crate) x_scale: Vec<f64>,
+    pub(crate) g_scale: Vec<f64>,
+    /// The final time when fixed (NaN when it is an unknown).
+    pub(crate) t_fixed: f64,
+    /// Variable of each boundary-condition row.
+    pub(crate) bc: Vec<usize>,
+    /// Values of held controls, `n_pt * n_u` (NaN where free).
+    pub(crate) held_val: Vec<f64>,
+    pub(crate) vmap_start: Vec<usize>,
+    pub(crate) vmap: Vec<(usize, f64)>,
+    /// Weight of each model objective row in the integral.
+    pub(crate) lw: Vec<f64>,
+    pub(crate) w_time: f64,
+    pub(crate) rates: Vec<Rate>,
+    pub(crate) mayer: Vec<(usize, f64)>,
+    pub(crate) track: Option<TrackMap>,
+    pub(crate) jpat: Vec<(usize, usize)>,
+    pub(crate) hpat: Vec<(usize, usize)>,
+    pub(crate) jm: Vec<Sc>,
+    pub(crate) jm_start: Vec<usize>,
+    pub(crate) jc: Vec<(usize, f64)>,
+    pub(crate) jh: Vec<(usize, f64)>,
+    pub(crate) jt: Vec<(usize, usize, f64)>,
+    pub(crate) hm: Vec<Sc>,
+    pub(crate) hm_start: Vec<usize>,
+    /// Objective-row Jacobian entries per point: (global, src, coeff); `gl_slot` are their (T, global) Hessian slots.
+    pub(crate) gl: Vec<(usize, usize, f64)>,
+    pub(crate) gl_slot: Vec<usize>,
+    pub(crate) gl_start: Vec<usize>,
+    pub(crate) hr: Vec<(usize, usize, f64)>,
+    pub(crate) work: Work,
+    pub(crate) x0: Vec<f64>,
+}
+
+fn finite_pos(v: f64) -> bool {
+    v.is_finite() && v > 0.0
+}
+
+impl<'m> Transcription<'m> {
+    /// Transcribes `spec` on `model`; checks every name and number of the spec.
+    pub fn new(model: &'m dyn Model, spec: &OcpSpec) -> Result<Self, OcpError> {
+        let info = model.info();
+        check_info(info)?;
+        if spec.intervals == 0 {
+            return Err(OcpError::Invalid("the number of intervals must be at least 1".into()));
+        }
+        let has_track = spec.track.is_some();
+        if has_track {
+            for n in ["s", "w"] {
+                if info.var_index(n).is_some() {
+                    return Err(OcpError::NameClash(n.into()));
+                }
+            }
+        }
+        let mut params = info.default_params();
+        for (k, &v) in &spec.parameters {
+            let i = info.param_index(k).ok_or_else(|| OcpError::UnknownParameter(k.clone()))?;
+            params[i] = v;
+        }
+        for (name, _) in &spec.held {
+            match resolve(info, has_track, "held", name)? {
+                Target::Control(_) => {}
+                _ => return Err(OcpError::WrongKind { context: "held", name: name.clone(), expected: "a control" }),
+            }
+        }
+        let t_fixed = match spec.final_time {
+            FinalTime::Fixed(t) if finite_pos(t) => t,
+            FinalTime::Fixed(t) => return Err(OcpError::Invalid(format!("fixed final time {t}"))),
+            FinalTime::Free { .. } => f64::NAN,
+            FinalTime::Bounded { lower, upper, .. } => {
+                if !(lower >= 0.0 && lower <= upper) {
+                    return Err(OcpError::Invalid(format!("final time bounds [{lower}, {upper}]")));
+                }
+                f64::NAN
+            }
+        };
+        let grid = Grid::new(spec.scheme, spec.intervals, spec.controls);
+        let lay = Layout::new(info, &grid, spec);
+        let mut t = Transcription {
+            model,
+            spec: spec.clone(),
+            params,
+            grid,
+            lay,
+            x_lo: Vec::new(),
+            x_hi: Vec::new(),
+            g_lo: Vec::new(),
+            g_hi: Vec::new(),
+            x_scale: Vec::new(),
+            g_scale: Vec::new(),
+            t_fixed,
+            bc: Vec::new(),
+            held_val: Vec::new(),
+            vmap_start: Vec::new(),
+            vmap: Vec::new(),
+            lw: vec![0.0; info.n_obj],
+            w_time: 0.0,
+            rates: Vec::new(),
+            mayer: Vec::new(),
+            track: None,
+            jpat: Vec::new(),
+            hpat: Vec::new(),
+            jm: Vec::new(),
+            jm_start: Vec::new(),
+            jc: Vec::new(),
+            jh: Vec::new(),
+            jt: Vec::new(),
+            hm: Vec::new(),
+            hm_start: Vec::new(),
+            gl: Vec::new(),
+            gl_slot: Vec::new(),
+            gl_start: Vec::new(),
+            hr: Vec::new(),
+            work: Work::default(),
+            x0: Vec::new(),
+        };
+        t.held_values()?;
+        t.bounds_and_conditions()?;
+        t.objective_terms()?;
+        t.build_maps()?;
+        t.x0 = t.default_guess();
+        Ok(t)
+    }
+
+    /// Values of the held controls at every point.
+    fn held_values(&mut self) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let (n_u, n_pt) = (self.lay.n_u, self.lay.n_pt);
+        self.held_val = vec![f64::NAN; n_pt * n_u];
+        for j in 0..n_u {
+            let name = &info.vars[2 * info.n_x + info.n_z + j].name;
+            let Some(h) = self.spec.held.get(name.as_ref()) else { continue };
+            if !h.is_constant() && self.t_fixed.is_nan() {
+                return Err(OcpError::Invalid(format!(
+                    "held control `{name}` varies in time, which needs a fixed final time"
+                )));
+            }
+            for p in 0..n_pt {
+                let v = h.value(self.grid.pt_tau[p] * self.t_fixed);
+                if !v.is_finite() {
+                    return Err(OcpError::Invalid(format!("held control `{name}` is not finite")));
+                }
+                self.held_val[p * n_u + j] = v;
+            }
+        }
+        Ok(())
+    }
+
+    /// Variable bounds, boundary conditions, constraint bounds and scaling.
+    fn bounds_and_conditions(&mut self) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let lay = self.lay.clone();
+        let n = lay.n;
+        self.x_lo = vec![f64::NEG_INFINITY; n];
+        self.x_hi = vec![f64::INFINITY; n];
+        self.x_scale = vec![1.0; n];
+        let has_track = self.spec.track.is_some();
+        let targets: Vec<(Target, String)> = info
+            .vars
+            .iter()
+            .map(|v| v.name.to_string())
+            .chain(if has_track { vec!["s".to_string(), "w".to_string()] } else { vec![] })
+            .map(|name| resolve(info, has_track, "model", &name).map(|t| (t, name)))
+            .collect::<Result<_, _>>()?;
+        for (name, _) in &self.spec.bounds {
+            resolve(info, has_track, "bounds", name)?;
+        }
+        let track = self.spec.track.as_ref().map(|ts| ts.track.clone());
+        for (t, name) in &targets {
+            let (mut lo, mut hi, nominal) = match (t, super::layout::v_index(info, *t), &track) {
+                (_, Some(i), _) => (info.vars[i].lower, info.vars[i].upper, info.vars[i].nominal),
+                (Target::W, None, Some(tr)) => {
+                    let (a, b) = tr.w_bounds();
+                    (a, b, b)
+                }
+                (_, None, Some(tr)) => (f64::NEG_INFINITY, f64::INFINITY, tr.length().max(1.0)),
+                (_, None, None) => (f64::NEG_INFINITY, f64::INFINITY, 1.0),
+            };
+            if let Some(b) = self.spec.bounds.get(name) {
+                if !(b.lower <= b.upper) {
+                    return Err(OcpError::Invalid(format!("bounds of `{name}`: [{}, {}]", b.lower, b.upper)));
+                }
+                lo = b.lower;
+                hi = b.upper;
+            }
+            for (g, _) in lay.instances(*t, &self.grid) {
+                self.x_lo[g] = lo;
+                self.x_hi[g] = hi;
+                self.x_scale[g] = 1.0 / nominal;
+            }
+        }
+        let t0 = self.time_guess();
+        if let Some(ti) = lay.t_idx {
+            let (lo, hi) = match self.spec.final_time {
+                FinalTime::Bounded { lower, upper, .. } => (lower, upper),
+                _ => (0.0, f64::INFINITY),
+            };
+            self.x_lo[ti] = lo;
+            self.x_hi[ti] = hi;
+            self.x_scale[ti] = 1.0 / t0;
+        }
+        let mut fixed = Vec::new();
+        let conds: Vec<(bool, String, Condition)> = self
+            .spec
+            .initial
+            .iter()
+            .map(|(k, c)| (false, k.clone(), *c))
+            .chain(self.spec.terminal.iter().map(|(k, c)| (true, k.clone(), *c)))
+            .collect();
+        for (last, name, c) in conds {
+            let context = if last { "final" } else { "initial" };
+            let t = resolve(info, has_track, context, &name)?;
+            let g = lay.boundary_var(t, last).ok_or_else(|| OcpError::WrongKind {
+                context,
+                name: name.clone(),
+                expected: "a free variable (it is a held control)",
+            })?;
+            match c {
+                Condition::Fixed(v) if v.is_finite() => {
+                    self.x_lo[g] = f64::NEG_INFINITY;
+                    self.x_hi[g] = f64::INFINITY;
+                    fixed.push((g, v));
+                }
+                Condition::Fixed(v) => return Err(OcpError::Invalid(format!("{context} value of `{name}`: {v}"))),
+                Condition::Bounded { lower, upper } => {
+                    self.x_lo[g] = self.x_lo[g].max(lower);
+                    self.x_hi[g] = self.x_hi[g].min(upper);
+                    if !(self.x_lo[g] <= self.x_hi[g]) {
+                        return Err(OcpError::Invalid(format!("{context} bounds of `{name}` leave no value")));
+                    }
+                }
+                Condition::Free => {}
+            }
+        }
+        let m = lay.bc_off + fixed.len();
+        self.g_lo = vec![0.0; m];
+        self.g_hi = vec![0.0; m];
+        self.g_scale = vec![1.0; m];
+        for p in 0..lay.n_pt {
+            for r in 0..lay.n_mc {
+                let row = &info.rows[r];
+                if let RowKind::Constraint { lower, upper } = row.kind {
+                    self.g_lo[lay.point_row(p) + r] = lower;
+                    self.g_hi[lay.point_row(p) + r] = upper;
+                }
+                self.g_scale[lay.point_row(p) + r] = 1.0 / row.nominal;
+            }
+        }
+        for r in 0..self.grid.relations.len() {
+            for i in 0..lay.n_x {
+                self.g_scale[lay.rel_row(r, i)] = 1.0 / info.vars[lay.n_x + i].nominal;
+            }
+        }
+        for (b, &(g, v)) in fixed.iter().enumerate() {
+            self.g_lo[lay.bc_off + b] = v;
+            self.g_hi[lay.bc_off + b] = v;
+            self.g_scale[lay.bc_off + b] = self.x_scale[g];
+            self.bc.push(g);
+        }
+        if let Some(ts) = &self.spec.track {
+            let xi = match resolve(info, true, "track x", &ts.x)? {
+                Target::State(i) => i,
+                _ => return Err(OcpError::WrongKind { context: "track x", name: ts.x.clone(), expected: "a state" }),
+            };
+            let yi = match resolve(info, true, "track y", &ts.y)? {
+                Target::State(i) => i,
+                _ => return Err(OcpError::WrongKind { context: "track y", name: ts.y.clone(), expected: "a state" }),
+            };
+            for name in ts.heading.iter().chain(ts.speed.iter()) {
+                resolve(info, true, "track", name)?;
+            }
+            for sn in 0..lay.n_sn {
+                let (rx, ry) = lay.track_rows(sn);
+                self.g_scale[rx] = 1.0 / info.vars[lay.n_x + xi].nominal;
+                self.g_scale[ry] = 1.0 / info.vars[lay.n_x + yi].nominal;
+            }
+            self.track = Some(TrackMap { track: ts.track.clone(), xi, yi, jac: Vec::new(), hess: Vec::new() });
+        }
+        if !self.spec.scaling {
+            self.x_scale.iter_mut().for_each(|d| *d = 1.0);
+            self.g_scale.iter_mut().for_each(|d| *d = 1.0);
+        }
+        Ok(())
+    }
+
+    /// Resolves the objective terms.
+    fn objective_terms(&mut self) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let has_track = self.spec.track.is_some();
+        let obj0 = info.obj_range().start;
+        for term in self.spec.objective.clone() {
+            match term {
+                ObjectiveTerm::FinalTime { weight } => self.w_time += weight,
+                ObjectiveTerm::Integral { row, weight } => {
+                    let j = info.rows[info.obj_range()]
+                        .iter()
+                        .position(|r| r.name == row.as_str())
+                        .ok_or_else(|| OcpError::WrongKind {
+                            context: "objective",
+                            name: row.clone(),
+                            expected: "an objective row of the model",
+                        })?;
+                    debug_assert!(obj0 + j < info.n_rows());
+                    self.lw[j] += weight;
+                }
+                ObjectiveTerm::ControlRate { control, weight } => {
+                    let Target::Control(j) = resolve(info, has_track, "objective", &control)? else {
+                        return Err(OcpError::WrongKind { context: "objective", name: control, expected: "a control" });
+                    };
+                    if let Some(f) = self.lay.free_u[j] {
+                        let cols = (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
+                        self.rates.push(Rate { cols, weight, diag: vec![], off: vec![], tcol: vec![], tt: None });
+                    }
+                }
+                ObjectiveTerm::Final { state, weight } => {
+                    let Target::State(i) = resolve(info, has_track, "objective", &state)? else {
+                        return Err(OcpError::WrongKind { context: "objective", name: state, expected: "a state" });
+                    };
+                    self.mayer.push((self.lay.x(self.lay.n_sn - 1, i), weight));
+                }
+            }
+        }
+        let all = self.spec.objective.iter().map(|t| match t {
+            ObjectiveTerm::FinalTime { weight }
+            | ObjectiveTerm::Integral { weight, .. }
+            | ObjectiveTerm::ControlRate { weight, .. }
+            | ObjectiveTerm::Final { weight, .. } => *weight,
+        });
+        for w in all {
+            if !w.is_finite() {
+                return Err(OcpError::Invalid(format!("objective weight {w}")));
+            }
+        }
+        Ok(())
+    }
+
+    /// The map from `v` entries of every point to NLP columns, and every scatter map.
+    fn build_maps(&mut self) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let lay = self.lay.clone();
+        let (n_x, n_v) = (lay.n_x, lay.n_v);
+        let mjp = self.model.jacobian_pattern();
+        let mhp = self.model.hessian_pattern();
+        for &(r, c) in mjp {
+            if r as usize >= lay.n_rows || c as usize >= n_v {
+                return Err(OcpError::BadModel(format!("Jacobian pattern entry ({r}, {c}) out of range")));
+            }
+        }
+        for &(r, c) in mhp {
+            if r as usize >= n_v || c > r {
+                return Err(OcpError::BadModel(format!("Hessian pattern entry ({r}, {c}) not in the lower triangle")));
+            }
+        }
+        // v -> columns, per point.
+        self.vmap_start.push(0);
+        for p in 0..lay.n_pt {
+            for i in 0..n_v {
+                if i < n_x {
+                    self.vmap.push((lay.xdot(p, i), 1.0));
+                } else if i < 2 * n_x {
+                    let s = i - n_x;
+                    self.vmap.extend(self.grid.pt_x[p].iter().map(|&(sn, c)| (lay.x(sn, s), c)));
+                } else if i < 2 * n_x + lay.n_z {
+                    self.vmap.push((lay.z(p, i - 2 * n_x), 1.0));
+                } else if let Some(f) = lay.free_u[i - 2 * n_x - lay.n_z] {
+                    self.vmap.extend(self.grid.pt_u[p].iter().map(|&(cp, a)| (lay.u(cp, f), a)));
+                }
+                self.vmap_start.push(self.vmap.len());
+            }
+        }
+        let vm = |p: usize, i: usize| &self.vmap[self.vmap_start[p * n_v + i]..self.vmap_start[p * n_v + i + 1]];
+        let obj0 = info.obj_range().start;
+        let mut js = Slots::default();
+        let mut hs = Slots::default();
+        let mut jm = Vec::new();
+        let mut jm_start = vec![0];
+        let mut hm = Vec::new();
+        let mut hm_start = vec![0];
+        let mut gl = Vec::new();
+        let mut gl_slot = Vec::new();
+        let mut gl_start = vec![0];
+        for p in 0..lay.n_pt {
+            for (e, &(r, c)) in mjp.iter().enumerate() {
+                let (r, c) = (r as usize, c as usize);
+                for &(g, a) in vm(p, c) {
+                    if r < lay.n_mc {
+                        jm.push(Sc { slot: js.get(lay.point_row(p) + r, g), src: e, coeff: a });
+                    } else if r >= obj0 && self.lw[r - obj0] != 0.0 {
+                        gl.push((g, e, a * self.lw[r - obj0]));
+                        if let Some(ti) = lay.t_idx {
+                            gl_slot.push(hs.lower(ti, g));
+                        }
+                    }
+                }
+            }
+            jm_start.push(jm.len());
+            gl_start.push(gl.len());
+            for (e, &(i, j)) in mhp.iter().enumerate() {
+                let (i, j) = (i as usize, j as usize);
+                for &(gi, ai) in vm(p, i) {
+                    for &(gj, aj) in vm(p, j) {
+                        let coeff = if i == j {
+                            if gi < gj {
+                                continue;
+                            }
+                            ai * aj
+                        } else if gi == gj {
+                            2.0 * ai * aj
+                        } else {
+                            ai * aj
+                        };
+                        hm.push(Sc { slot: hs.lower(gi, gj), src: e, coeff });
+                    }
+                }
+            }
+            hm_start.push(hm.len());
+        }
+        for (ri, rel) in self.grid.relations.iter().enumerate() {
+            for i in 0..n_x {
+                let row = lay.rel_row(ri, i);
+                for &(sn, c) in &rel.x {
+                    self.jc.push((js.get(row, lay.x(sn, i)), c));
+                }
+                for &(pt, d) in &rel.xdot {
+                    let col = lay.xdot(pt, i);
+                    self.jh.push((js.get(row, col), d));
+                    if let Some(ti) = lay.t_idx {
+                        self.jt.push((js.get(row, ti), col, d));
+                        self.hr.push((hs.lower(ti, col), row, d));
+                    }
+                }
+            }
+        }
+        if let Some(tm) = self.track.as_mut() {
+            for sn in 0..lay.n_sn {
+                let (rx, ry) = lay.track_rows(sn);
+                let (Some(s), Some(w)) = (lay.s(sn), lay.w(sn)) else { continue };
+                self.jc.push((js.get(rx, lay.x(sn, tm.xi)), 1.0));
+                self.jc.push((js.get(ry, lay.x(sn, tm.yi)), 1.0));
+                tm.jac.push([js.get(rx, s), js.get(rx, w), js.get(ry, s), js.get(ry, w)]);
+                tm.hess.push([hs.lower(s, s), hs.lower(w, s)]);
+            }
+        }
+        for (b, &g) in self.bc.iter().enumerate() {
+            self.jc.push((js.get(lay.bc_off + b, g), 1.0));
+        }
+        for rate in &mut self.rates {
+            let k = rate.cols.len();
+            rate.diag = rate.cols.iter().map(|&c| hs.lower(c, c)).collect();
+            rate.off = (0..k.saturating_sub(1)).map(|q| hs.lower(rate.cols[q + 1], rate.cols[q])).collect();
+            if let Some(ti) = lay.t_idx {
+                rate.tcol = rate.cols.iter().map(|&c| hs.lower(ti, c)).collect();
+                rate.tt = Some(hs.lower(ti, ti));
+            }
+        }
+        self.jpat = js.pat;
+        self.hpat = hs.pat;
+        (self.jm, self.jm_start, self.hm, self.hm_start) = (jm, jm_start, hm, hm_start);
+        (self.gl, self.gl_slot, self.gl_start) = (gl, gl_slot, gl_start);
+        self.work = Work {
+            v: vec![0.0; n_v],
+            res: vec![0.0; lay.n_pt * lay.n_rows],
+            jac: vec![0.0; lay.n_pt * mjp.len()],
+            hess: vec![0.0; mhp.len()],
+            lam: vec![0.0; lay.n_rows],
+            last_x: vec![f64::NAN; lay.n],
+            have_res: false,
+            have_jac: false,
+        };
+        Ok(())
+    }
+
+    /// The model this problem is on.
+    pub fn model(&self) -> &'m dyn Model {
+        self.model
+    }
+
+    /// The problem description.
+    pub fn spec(&self) -> &OcpSpec {
+        &self.spec
+    }
+
+    /// The parameter vector the model is evaluated with.
+    pub fn params(&self) -> &[f64] {
+        &self.params
+    }
+
+    /// Sets the starting point of the solver (length: the number of NLP variables).
+    pub fn set_initial_point(&mut self, x: Vec<f64>) -> Result<(), OcpError> {
+        if x.len() != self.lay.n {
+            return Err(OcpError::Invalid(format!("initial point of length {}, expected {}", x.len(), self.lay.n)));
+        }
+        self.x0 = x;
+        Ok(())
+    }
+
+    /// The current starting point of the solver.
+    pub fn initial_point_values(&self) -> &[f64] {
+        &self.x0
+    }
+}

@@ -1,0 +1,497 @@
+//! The KKT system of the interior-point method:
+//!
+//! ```text
+//! [ W + Sigma + delta_w I      J^T      ] [dx]   [r_x]
+//! [        J               -delta_c I   ] [dl] = [r_c]
+//! ```
+//!
+//! The lower triangle is stored in a compressed-column pattern built once per
+//! problem, with an index map from every Hessian, Jacobian and diagonal entry
+//! to its nonzero slot, so that assembly is a scatter. The symbolic analysis
+//! (AMD ordering) of faer's sparse LDL^T is done once; each iteration does a
+//! numeric factorisation without pivoting and reads the inertia from the signs
+//! of D. [`KktSystem::factorize_corrected`] does IPOPT's inertia correction:
+//! delta_c when the matrix is singular, increasing delta_w until the inertia
+//! is (n, m, 0).
+
+use std::time::{Duration, Instant};
+
+use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
+    SymbolicCholeskyRaw, SymmetricOrdering,
+};
+use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::{Conj, MatMut, Par, Side};
+
+use super::settings::Settings;
+
+/// Inertia of a symmetric matrix: numbers of positive, negative and zero eigenvalues.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub(crate) struct Inertia {
+    /// Positive eigenvalues.
+    pub positive: usize,
+    /// Negative eigenvalues.
+    pub negative: usize,
+    /// Zero (or numerically zero) eigenvalues.
+    pub zero: usize,
+}
+
+/// Why the KKT system could not be set up or factorised.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum KktError {
+    /// A pattern entry is out of range.
+    Pattern,
+    /// The symbolic analysis or workspace allocation failed.
+    Symbolic,
+    /// No perturbation gave the right inertia.
+    Inertia,
+}
+
+/// Sparse KKT matrix with a fixed pattern, its LDL^T factor and workspace.
+pub(crate) struct KktSystem {
+    n: usize,
+    m: usize,
+    dim: usize,
+    col_ptr: Vec<usize>,
+    row_idx: Vec<usize>,
+    hess_slot: Vec<usize>,
+    jac_slot: Vec<usize>,
+    diag_slot: Vec<usize>,
+    base: Vec<f64>,
+    values: Vec<f64>,
+    symbolic: SymbolicCholesky<usize>,
+    l_values: Vec<f64>,
+    mem: MemBuffer,
+    resid: Vec<f64>,
+    corr: Vec<f64>,
+    factored: bool,
+    /// delta_w of the current factorisation.
+    pub delta_w: f64,
+    /// delta_c of the current factorisation.
+    pub delta_c: f64,
+    /// Last nonzero delta_w used (IPOPT's delta_w^last).
+    pub delta_w_last: f64,
+    /// Whether the last factorisation needed delta_c.
+    pub delta_c_last: bool,
+    /// Inertia of the last numeric factorisation.
+    pub inertia: Inertia,
+    /// Time spent assembling.
+    pub t_assembly: Duration,
+    /// Time spent factorising (symbolic analysis included).
+    pub t_factor: Duration,
+    /// Time spent in solves.
+    pub t_solve: Duration,
+    /// Number of numeric factorisations.
+    pub n_factorizations: usize,
+}
+
+impl KktSystem {
+    /// Builds the pattern, the index maps, the symbolic factorisation and all
+    /// workspace for `n` primal and `m` dual unknowns. Hessian entries are
+    /// `(hess_rows[k], hess_cols[k])` (either triangle), Jacobian entries
+    /// `(jac_rows[k], jac_cols[k])` with row < m, col < n.
+    pub fn new(
+        n: usize,
+        m: usize,
+        hess_rows: &[usize],
+        hess_cols: &[usize],
+        jac_rows: &[usize],
+        jac_cols: &[usize],
+    ) -> Result<Self, KktError> {
+        Self::with_threshold(
+            n,
+            m,
+            hess_rows,
+            hess_cols,
+            jac_rows,
+            jac_cols,
+            SupernodalThreshold::AUTO,
+        )
+    }
+
+    /// As [`KktSystem::new`], choosing faer's simplicial or supernodal
+    /// factorisation by `threshold`.
+    pub fn with_threshold(
+        n: usize,
+        m: usize,
+        hess_rows: &[usize],
+        hess_cols: &[usize],
+        jac_rows: &[usize],
+        jac_cols: &[usize],
+        threshold: SupernodalThreshold,
+    ) -> Result<Self, KktError> {
+        let t0 = Instant::now();
+        let dim = n + m;
+        if hess_rows.len() != hess_cols.len() || jac_rows.len() != jac_cols.len() {
+            return Err(KktError::Pattern);
+        }
+        let nh = hess_rows.len();
+        let nj = jac_rows.len();
+        // (col, row, source): source < dim diagonal, then Hessian, then Jacobian.
+        let mut entries: Vec<(usize, usize, usize)> = Vec::with_capacity(dim + nh + nj);
+        for i in 0..dim {
+            entries.push((i, i, i));
+        }
+        for k in 0..nh {
+            let (r, c) = (hess_rows[k], hess_cols[k]);
+            if r >= n || c >= n {
+                return Err(KktError::Pattern);
+            }
+            let (r, c) = if r >= c { (r, c) } else { (c, r) };
+            entries.push((c, r, dim + k));
+        }
+        for k in 0..nj {
+            let (r, c) = (jac_rows[k], jac_cols[k]);
+            if r >= m || c >= n {
+                return Err(KktError::Pattern);
+            }
+            entries.push((c, n + r, dim + nh + k));
+        }
+        entries.sort_unstable();
+        let mut col_ptr = vec![0usize; dim + 1];
+        let mut row_idx = Vec::with_capacity(entries.len());
+        let mut hess_slot = vec![0usize; nh];
+        let mut jac_slot = vec![0usize; nj];
+        let mut diag_slot = vec![0usize; dim];
+        let mut last: Option<(usize, usize)> = None;
+        for &(c, r, src) in &entries {
+            if last != Some((c, r)) {
+                row_idx.push(r);
+                col_ptr[c + 1] += 1;
+                last = Some((c, r));
+            }
+            let slot = row_idx.len() - 1;
+            if src < dim {
+                diag_slot[src] = slot;
+            } else if src < dim + nh {
+                hess_slot[src - dim] = slot;
+            } else {
+                jac_slot[src - dim - nh] = slot;
+            }
+        }
+        for c in 0..dim {
+            col_ptr[c + 1] += col_ptr[c];
+        }
+        let nnz = row_idx.len();
+        let symbolic = {
+            let a = SymbolicSparseColMatRef::new_checked(dim, dim, &col_ptr, None, &row_idx);
+            factorize_symbolic_cholesky(
+                a,
+                Side::Lower,
+                SymmetricOrdering::Amd,
+                CholeskySymbolicParams {
+                    supernodal_flop_ratio_threshold: threshold,
+                    ..Default::default()
+                },
+            )
+            .map_err(|_| KktError::Symbolic)?
+        };
+        let req = StackReq::any_of(&[
+            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
+            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
+        ]);
+        let mem = MemBuffer::try_new(req).map_err(|_| KktError::Symbolic)?;
+        let l_values = vec![0.0; symbolic.len_val()];
+        Ok(Self {
+            n,
+            m,
+            dim,
+            col_ptr,
+            row_idx,
+            hess_slot,
+            jac_slot,
+            diag_slot,
+            base: vec![0.0; nnz],
+            values: vec![0.0; nnz],
+            symbolic,
+            l_values,
+            mem,
+            resid: vec![0.0; dim],
+            corr: vec![0.0; dim],
+            factored: false,
+            delta_w: 0.0,
+            delta_c: 0.0,
+            delta_w_last: 0.0,
+            delta_c_last: false,
+            inertia: Inertia::default(),
+            t_assembly: Duration::ZERO,
+            t_factor: t0.elapsed(),
+            t_solve: Duration::ZERO,
+            n_factorizations: 0,
+        })
+    }
+
+    /// Dimension n + m of the system.
+    pub fn dim(&self) -> usize {
+        self.dim
+    }
+
+    /// Number of nonzeros of the stored lower triangle.
+    #[allow(dead_code)]
+    pub fn nnz(&self) -> usize {
+        self.row_idx.len()
+    }
+
+    /// Assembles the unperturbed matrix: Hessian values (in pattern order),
+    /// the primal diagonal `diag_x` (Sigma) and the Jacobian values.
+    pub fn assemble(&mut self, hess: &[f64], diag_x: &[f64], jac: &[f64]) {
+        let t0 = Instant::now();
+        self.base.iter_mut().for_each(|v| *v = 0.0);
+        for (slot, v) in self.hess_slot.iter().zip(hess) {
+            self.base[*slot] += *v;
+        }
+        for (slot, v) in self.diag_slot.iter().zip(diag_x) {
+            self.base[*slot] += *v;
+        }
+        for (slot, v) in self.jac_slot.iter().zip(jac) {
+            self.base[*slot] += *v;
+        }
+        self.factored = false;
+        self.t_assembly += t0.elapsed();
+    }
+
+    /// Numeric LDL^T factorisation of the assembled matrix with the given
+    /// perturbations. Returns the inertia, counting pivots that are zero or
+    /// not finite as zero eigenvalues.
+    pub fn factorize(&mut self, delta_w: f64, delta_c: f64) -> Inertia {
+        let t0 = Instant::now();
+        self.values.copy_from_slice(&self.base);
+        for i in 0..self.n {
+            self.values[self.diag_slot[i]] += delta_w;
+        }
+        for i in self.n..self.dim {
+            self.values[self.diag_slot[i]] -= delta_c;
+        }
+        self.delta_w = delta_w;
+        self.delta_c = delta_c;
+        self.n_factorizations += 1;
+        let mut inertia = Inertia {
+            positive: 0,
+            negative: 0,
+            zero: self.dim,
+        };
+        let ok = {
+            let sym = SymbolicSparseColMatRef::new_checked(
+                self.dim,
+                self.dim,
+                &self.col_ptr,
+                None,
+                &self.row_idx,
+            );
+            let a = SparseColMatRef::new(sym, &self.values);
+            let stack = MemStack::new(&mut self.mem);
+            self.symbolic
+                .factorize_numeric_ldlt(
+                    &mut self.l_values,
+                    a,
+                    Side::Lower,
+                    LdltRegularization::default(),
+                    Par::Seq,
+                    stack,
+                    Default::default(),
+                )
+                .is_ok()
+        };
+        if ok {
+            inertia = count_inertia(&self.symbolic, &self.l_values);
+        }
+        self.factored = ok && inertia.zero == 0;
+        self.inertia = inertia;
+        self.t_factor += t0.elapsed();
+        inertia
+    }
+
+    /// IPOPT's inertia correction. Returns `Ok(())` once a factorisation with
+    /// inertia (n, m, 0) is available (perturbations in `delta_w`, `delta_c`).
+    pub fn factorize_corrected(&mut self, settings: &Settings, mu: f64) -> Result<(), KktError> {
+        let want = Inertia {
+            positive: self.n,
+            negative: self.m,
+            zero: 0,
+        };
+        let dc_value = settings.jacobian_regularization_value
+            * mu.powf(settings.jacobian_regularization_exponent);
+        let mut dc = if self.delta_c_last && self.m > 0 {
+            dc_value
+        } else {
+            0.0
+        };
+        let mut dw = 0.0;
+        loop {
+            let inertia = self.factorize(dw, dc);
+            if inertia == want && self.factored {
+                if dw > 0.0 {
+                    self.delta_w_last = dw;
+                }
+                self.delta_c_last = dc > 0.0;
+                return Ok(());
+            }
+            // A zero pivot, or fewer than m negative eigenvalues (impossible
+            // with a full-rank Jacobian), means J is (numerically) rank
+            // deficient: regularise the constraint block first.
+            let singular = inertia.zero > 0 || inertia.negative < self.m;
+            if singular && dc == 0.0 && self.m > 0 {
+                dc = dc_value;
+                continue;
+            }
+            if dw == 0.0 {
+                dw = if self.delta_w_last == 0.0 {
+                    settings.first_hessian_perturbation
+                } else {
+                    (settings.perturb_dec_fact * self.delta_w_last)
+                        .max(settings.min_hessian_perturbation)
+                };
+            } else {
+                dw *= if self.delta_w_last == 0.0 {
+                    settings.perturb_inc_fact_first
+                } else {
+                    settings.perturb_inc_fact
+                };
+            }
+            if dw > settings.max_hessian_perturbation {
+                self.factored = false;
+                return Err(KktError::Inertia);
+            }
+        }
+    }
+
+    /// y = A x with the current factorised matrix, except that delta_c is
+    /// left out (the unregularised system that refinement aims at).
+    fn matvec_unregularised(&self, x: &[f64], y: &mut [f64]) {
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..self.dim {
+            let xj = x[j];
+            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
+                let i = self.row_idx[p];
+                let v = self.values[p];
+                y[i] += v * xj;
+                if i != j {
+                    y[j] += v * x[i];
+                }
+            }
+        }
+        for i in self.n..self.dim {
+            y[i] += self.delta_c * x[i];
+        }
+    }
+
+    fn raw_solve(&mut self, x: &mut [f64]) {
+        let stack = MemStack::new(&mut self.mem);
+        let ldlt = LdltRef::<usize, f64>::new(&self.symbolic, &self.l_values);
+        ldlt.solve_in_place_with_conj(
+            Conj::No,
+            MatMut::from_column_major_slice_mut(x, self.dim, 1),
+            Par::Seq,
+            stack,
+        );
+    }
+
+    /// Solves the system for `rhs` into `sol` with iterative refinement
+    /// towards the system without delta_c. Returns false if no factorisation
+    /// is available or the solution is not finite.
+    pub fn solve(&mut self, rhs: &[f64], sol: &mut [f64], settings: &Settings) -> bool {
+        if !self.factored || rhs.len() != self.dim || sol.len() != self.dim {
+            return false;
+        }
+        let t0 = Instant::now();
+        sol.copy_from_slice(rhs);
+        self.raw_solve(sol);
+        let rhs_norm = inf_norm(rhs);
+        let a_norm = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+        let mut resid = std::mem::take(&mut self.resid);
+        let mut corr = std::mem::take(&mut self.corr);
+        let mut prev = f64::INFINITY;
+        for step in 0..=settings.max_refinement_steps {
+            self.matvec_unregularised(sol, &mut resid);
+            for (r, b) in resid.iter_mut().zip(rhs) {
+                *r = *b - *r;
+            }
+            let rn = inf_norm(&resid);
+            if !rn.is_finite() {
+                break;
+            }
+            let ratio = rn / (a_norm * inf_norm(sol).min(1e6) + rhs_norm).max(f64::MIN_POSITIVE);
+            if step >= settings.min_refinement_steps && ratio <= settings.residual_ratio_max {
+                break;
+            }
+            if step > 0 && rn > 0.9 * prev {
+                if rn > prev {
+                    // The last correction made things worse: undo it.
+                    for (s, c) in sol.iter_mut().zip(&corr) {
+                        *s -= *c;
+                    }
+                }
+                break;
+            }
+            if step == settings.max_refinement_steps {
+                break;
+            }
+            prev = rn;
+            corr.copy_from_slice(&resid);
+            self.raw_solve(&mut corr);
+            for (s, c) in sol.iter_mut().zip(&corr) {
+                *s += *c;
+            }
+        }
+        self.resid = resid;
+        self.corr = corr;
+        self.t_solve += t0.elapsed();
+        sol.iter().all(|v| v.is_finite())
+    }
+}
+
+/// Infinity norm of a slice.
+pub(crate) fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
+}
+
+/// Counts the signs of D in an LDL^T factor (simplicial or supernodal);
+/// zero or non-finite pivots count as zero eigenvalues.
+fn count_inertia(symbolic: &SymbolicCholesky<usize>, l_values: &[f64]) -> Inertia {
+    let mut inertia = Inertia::default();
+    let mut count = |d: f64| {
+        if !d.is_finite() || d == 0.0 {
+            inertia.zero += 1;
+        } else if d > 0.0 {
+            inertia.positive += 1;
+        } else {
+            inertia.negative += 1;
+        }
+    };
+    match symbolic.raw() {
+        SymbolicCholeskyRaw::Simplicial(s) => {
+            // Each column stores its diagonal entry first.
+            let col_ptr = s.col_ptr();
+            for j in 0..s.nrows() {
+                let p = col_ptr[j];
+                count(l_values.get(p).copied().unwrap_or(f64::NAN));
+            }
+        }
+        SymbolicCholeskyRaw::Supernodal(s) => {
+            let begin = s.supernode_begin();
+            let end = s.supernode_end();
+            let val_ptr = s.col_ptr_for_val();
+            for sn in 0..s.n_supernodes() {
+                let ncols = end[sn] - begin[sn];
+                let nrows = s.supernode(sn).pattern().len() + ncols;
+                let base = val_ptr[sn];
+                for k in 0..ncols {
+                    count(
+                        l_values
+                            .get(base + k * nrows + k)
+                            .copied()
+                            .unwrap_or(f64::NAN),
+                    );
+                }
+            }
+        }
+    }
+    inertia
+}
+
+#[cfg(test)]
+#[path = "kkt_tests.rs"]
+mod tests;

@@ -1,0 +1,271 @@
+//! Unit tests of the KKT system: scatter assembly with duplicate entries,
+//! solve accuracy, inertia of matrices with known inertia (simplicial and
+//! supernodal), and the delta_w / delta_c corrections.
+use super::*;
+
+fn settings() -> Settings {
+    Settings::default()
+}
+
+/// Dense symmetric matrix of the (unperturbed) KKT system, for checks.
+#[allow(clippy::too_many_arguments)]
+fn dense(
+    n: usize,
+    hr: &[usize],
+    hc: &[usize],
+    hv: &[f64],
+    d: &[f64],
+    jr: &[usize],
+    jc: &[usize],
+    jv: &[f64],
+    m: usize,
+) -> Vec<Vec<f64>> {
+    let dim = n + m;
+    let mut a = vec![vec![0.0; dim]; dim];
+    for k in 0..hr.len() {
+        a[hr[k]][hc[k]] += hv[k];
+        if hr[k] != hc[k] {
+            a[hc[k]][hr[k]] += hv[k];
+        }
+    }
+    for i in 0..n {
+        a[i][i] += d[i];
+    }
+    for k in 0..jr.len() {
+        a[n + jr[k]][jc[k]] += jv[k];
+        a[jc[k]][n + jr[k]] += jv[k];
+    }
+    a
+}
+
+#[test]
+fn scatter_sums_duplicates_and_solves() {
+    // W = [[4, 1], [1, 3]] given with a duplicate (1,0) entry and an upper entry.
+    let hr = [0, 1, 1, 0, 1];
+    let hc = [0, 0, 1, 1, 1];
+    let hv = [4.0, 0.25, 3.0, 0.75, 0.0];
+    let jr = [0, 0];
+    let jc = [0, 1];
+    let jv = [1.0, 2.0];
+    let d = [0.5, 0.5];
+    let mut kkt = KktSystem::new(2, 1, &hr, &hc, &jr, &jc).unwrap();
+    assert_eq!(kkt.nnz(), 6);
+    kkt.assemble(&hv, &d, &jv);
+    kkt.factorize_corrected(&settings(), 0.1).unwrap();
+    assert_eq!(kkt.delta_w, 0.0);
+    assert_eq!(kkt.delta_c, 0.0);
+    let a = dense(2, &hr, &hc, &hv, &d, &jr, &jc, &jv, 1);
+    let rhs = [1.0, -2.0, 0.5];
+    let mut x = [0.0; 3];
+    assert!(kkt.solve(&rhs, &mut x, &settings()));
+    for i in 0..3 {
+        let ax: f64 = (0..3).map(|j| a[i][j] * x[j]).sum();
+        assert!((ax - rhs[i]).abs() < 1e-12, "row {i}: {ax} vs {}", rhs[i]);
+    }
+}
+
+#[test]
+fn inertia_of_known_matrices() {
+    // [[2, 0, 1], [0, -1, 1], [1, 1, 0]]: eigenvalue signs.
+    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1]).unwrap();
+    kkt.assemble(&[2.0, -1.0], &[0.0, 0.0], &[1.0, 1.0]);
+    let inertia = kkt.factorize(0.0, 0.0);
+    // det = 2*(0-1) - 0 + 1*(0+1) = -1 <0; the matrix restricted to null(J) =
+    // span(1,-1): 2 - 1 = 1 > 0, so inertia is (2, 1, 0).
+    assert_eq!(
+        inertia,
+        Inertia {
+            positive: 2,
+            negative: 1,
+            zero: 0
+        }
+    );
+    // W = diag(-2, -1): reduced Hessian -3 < 0, inertia (1, 2, 0).
+    kkt.assemble(&[-2.0, -1.0], &[0.0, 0.0], &[1.0, 1.0]);
+    let inertia = kkt.factorize(0.0, 0.0);
+    assert_eq!(
+        inertia,
+        Inertia {
+            positive: 1,
+            negative: 2,
+            zero: 0
+        }
+    );
+}
+
+#[test]
+fn correction_increases_delta_w_for_negative_curvature() {
+    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0], &[0]).unwrap();
+    // W = diag(1, -5), J = [1, 0]: null space direction e2 has curvature -5.
+    kkt.assemble(&[1.0, -5.0], &[0.0, 0.0], &[1.0]);
+    kkt.factorize_corrected(&settings(), 0.1).unwrap();
+    assert!(kkt.delta_w > 5.0, "delta_w = {}", kkt.delta_w);
+    assert_eq!(
+        kkt.inertia,
+        Inertia {
+            positive: 2,
+            negative: 1,
+            zero: 0
+        }
+    );
+    assert_eq!(kkt.delta_w_last, kkt.delta_w);
+}
+
+#[test]
+fn rank_deficient_jacobian_gets_delta_c() {
+    // Two identical constraint rows.
+    let mut kkt = KktSystem::new(2, 2, &[0, 1], &[0, 1], &[0, 0, 1, 1], &[0, 1, 0, 1]).unwrap();
+    kkt.assemble(&[1.0, 1.0], &[0.0, 0.0], &[1.0, 1.0, 1.0, 1.0]);
+    let inertia = kkt.factorize(0.0, 0.0);
+    assert!(inertia.zero > 0, "{inertia:?}");
+    kkt.factorize_corrected(&settings(), 1.0).unwrap();
+    assert!(kkt.delta_c > 0.0);
+    assert_eq!(
+        kkt.inertia,
+        Inertia {
+            positive: 2,
+            negative: 2,
+            zero: 0
+        }
+    );
+    // A consistent right-hand side is still solved accurately.
+    let rhs = [1.0, 1.0, 0.5, 0.5];
+    let mut x = [0.0; 4];
+    assert!(kkt.solve(&rhs, &mut x, &settings()));
+    assert!((x[0] + x[1] - 0.5).abs() < 1e-6, "{x:?}");
+}
+
+#[test]
+fn simplicial_and_supernodal_inertia_match_a_known_dense_case() {
+    // W = Q diag(d) Q^T with a Householder Q (dense, known inertia), a
+    // dense Jacobian pattern with zero values and delta_c > 0:
+    // inertia = (#d > 0, #d < 0 + m, 0).
+    let n = 40;
+    let m = 12;
+    let v: Vec<f64> = (0..n).map(|i| 1.0 + (i as f64 * 0.7).sin()).collect();
+    let vv: f64 = v.iter().map(|x| x * x).sum();
+    let q = |i: usize, j: usize| (if i == j { 1.0 } else { 0.0 }) - 2.0 * v[i] * v[j] / vv;
+    let d: Vec<f64> = (0..n)
+        .map(|i| {
+            if i % 4 == 1 {
+                -(1.0 + i as f64)
+            } else {
+                2.0 + i as f64
+            }
+        })
+        .collect();
+    let (mut hr, mut hc, mut hv) = (vec![], vec![], vec![]);
+    for i in 0..n {
+        for j in 0..=i {
+            hr.push(i);
+            hc.push(j);
+            hv.push((0..n).map(|k| q(i, k) * d[k] * q(j, k)).sum());
+        }
+    }
+    let jr: Vec<usize> = (0..m).flat_map(|r| std::iter::repeat_n(r, n)).collect();
+    let jc: Vec<usize> = (0..m).flat_map(|_| 0..n).collect();
+    let jv = vec![0.0; jr.len()];
+    let neg = d.iter().filter(|x| **x < 0.0).count();
+    let want = Inertia {
+        positive: n - neg,
+        negative: neg + m,
+        zero: 0,
+    };
+    for threshold in [
+        SupernodalThreshold::FORCE_SIMPLICIAL,
+        SupernodalThreshold::FORCE_SUPERNODAL,
+    ] {
+        let mut kkt = KktSystem::with_threshold(n, m, &hr, &hc, &jr, &jc, threshold).unwrap();
+        kkt.assemble(&hv, &vec![0.0; n], &jv);
+        assert_eq!(kkt.factorize(0.0, 1e-3), want, "{threshold:?}");
+        // And the correction then makes the (1,1) block positive definite.
+        kkt.factorize_corrected(&settings(), 1e-2).unwrap();
+        assert!(
+            kkt.delta_w > 12.0,
+            "{threshold:?}: delta_w = {}",
+            kkt.delta_w
+        );
+        let is_supernodal = matches!(kkt.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_));
+        assert_eq!(
+            is_supernodal,
+            threshold == SupernodalThreshold::FORCE_SUPERNODAL
+        );
+    }
+}
+
+#[test]
+fn out_of_range_pattern_is_an_error() {
+    assert_eq!(
+        KktSystem::new(2, 1, &[2], &[0], &[], &[]).err(),
+        Some(KktError::Pattern)
+    );
+    assert_eq!(
+        KktSystem::new(2, 1, &[], &[], &[1], &[0]).err(),
+        Some(KktError::Pattern)
+    );
+}
+
+#[test]
+fn larger_banded_system_inertia() {
+    // Tridiagonal W with alternating signs plus a bidiagonal J.
+    let n = 60;
+    let m = 30;
+    let mut hr = vec![];
+    let mut hc = vec![];
+    let mut hv = vec![];
+    for i in 0..n {
+        hr.push(i);
+        hc.push(i);
+        hv.push(if i % 3 == 0 { -6.0 } else { 4.0 });
+        if i + 1 < n {
+            hr.push(i + 1);
+            hc.push(i);
+            hv.push(0.5);
+        }
+    }
+    let mut jr = vec![];
+    let mut jc = vec![];
+    let mut jv = vec![];
+    for r in 0..m {
+        jr.push(r);
+        jc.push(2 * r);
+        jv.push(1.0);
+        jr.push(r);
+        jc.push(2 * r + 1);
+        jv.push(-1.0);
+    }
+    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc).unwrap();
+    kkt.assemble(&hv, &vec![0.0; n], &jv);
+    // With delta_w = 10 the (1,1) block is positive definite and with a
+    // small delta_c the matrix is quasi-definite: inertia (n, m, 0).
+    let inertia = kkt.factorize(10.0, 1e-8);
+    assert_eq!(
+        inertia,
+        Inertia {
+            positive: n,
+            negative: m,
+            zero: 0
+        }
+    );
+    // Without delta_w the alternating diagonal gives the wrong inertia, and
+    // the correction finds a delta_w that fixes it.
+    let inertia = kkt.factorize(0.0, 1e-8);
+    assert_ne!(
+        inertia,
+        Inertia {
+            positive: n,
+            negative: m,
+            zero: 0
+        }
+    );
+    kkt.factorize_corrected(&settings(), 1e-2).unwrap();
+    assert!(kkt.delta_w > 0.0);
+    assert_eq!(
+        kkt.inertia,
+        Inertia {
+            positive: n,
+            negative: m,
+            zero: 0
+        }
+    );
+}

@@ -1,0 +1,149 @@
+//! The iteration log in IPOPT's columns and the final summary, written to
+//! the caller's sink.
+
+use std::io::Write;
+
+use super::formulation::Nlp;
+use super::ipm::{Errors, Ipm};
+use super::status::Solution;
+
+/// Formats like C's `%.{prec}e` (exponent with sign and two digits).
+pub(crate) fn sci(v: f64, prec: usize) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    let s = format!("{v:.prec$e}");
+    match s.split_once('e') {
+        Some((mant, exp)) => {
+            let (sign, digits) = match exp.strip_prefix('-') {
+                Some(d) => ('-', d),
+                None => ('+', exp),
+            };
+            format!("{mant}e{sign}{digits:0>2}")
+        }
+        None => s,
+    }
+}
+
+const HEADER: &str =
+    "iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls";
+
+impl<N: Nlp> Ipm<'_, N> {
+    /// Writes the line of the current iterate (and the header every 10 lines).
+    pub(super) fn log_iteration(&mut self, e: &Errors) {
+        if self.set.print_level < super::settings::PrintLevel::Iterations {
+            return;
+        }
+        let iter = self.iterations();
+        let obj = self.nlp.unscaled_objective(self.f);
+        let reg = if self.info.reg > 0.0 {
+            format!("{:5.1}", self.info.reg.log10())
+        } else {
+            "    -".to_string()
+        };
+        let line = format!(
+            "{:4}{} {} {} {} {:5.1} {} {} {} {}{} {:3}",
+            iter,
+            if self.is_resto { 'r' } else { ' ' },
+            sci(obj, 7),
+            sci(e.unscaled.0, 2),
+            sci(e.dual, 2),
+            self.mu.log10(),
+            sci(self.info.dnorm, 2),
+            reg,
+            sci(self.info.alpha_du, 2),
+            sci(self.info.alpha_pr, 2),
+            self.info.tag,
+            self.info.ls,
+        );
+        let header = iter % 10 == 0;
+        if let Some(out) = self.log.as_mut() {
+            if header {
+                let _ = writeln!(out, "{HEADER}");
+            }
+            let _ = writeln!(out, "{line}");
+        }
+    }
+}
+
+/// Writes the final summary of a solve.
+pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
+    let t = &sol.timings;
+    let secs = |d: std::time::Duration| d.as_secs_f64();
+    let _ = writeln!(out);
+    let _ = writeln!(out, "Number of iterations............: {}", sol.iterations);
+    let _ = writeln!(
+        out,
+        "Objective.......................: {}",
+        sci(sol.objective, 16)
+    );
+    let _ = writeln!(
+        out,
+        "Constraint violation............: {}",
+        sci(sol.constraint_violation, 16)
+    );
+    let _ = writeln!(
+        out,
+        "Dual infeasibility..............: {}",
+        sci(sol.dual_infeasibility, 16)
+    );
+    let _ = writeln!(
+        out,
+        "Complementarity.................: {}",
+        sci(sol.complementarity, 16)
+    );
+    let _ = writeln!(
+        out,
+        "Overall NLP error (scaled)......: {}",
+        sci(sol.optimality_error, 16)
+    );
+    let _ = writeln!(
+        out,
+        "Objective / constraint evals....: {} / {}",
+        sol.objective_evaluations, sol.constraint_evaluations
+    );
+    let _ = writeln!(
+        out,
+        "Total wall time (s).............: {:.4}",
+        secs(t.total)
+    );
+    let _ = writeln!(
+        out,
+        "  function evaluations..........: {:.4}",
+        secs(t.function_evaluations)
+    );
+    let _ = writeln!(
+        out,
+        "  KKT assembly..................: {:.4}",
+        secs(t.kkt_assembly)
+    );
+    let _ = writeln!(
+        out,
+        "  factorization.................: {:.4}",
+        secs(t.factorization)
+    );
+    let _ = writeln!(
+        out,
+        "  solves........................: {:.4}",
+        secs(t.solves)
+    );
+    let _ = writeln!(
+        out,
+        "  other.........................: {:.4}",
+        secs(t.other)
+    );
+    let _ = writeln!(out, "EXIT: {:?}", sol.status);
+}
+
+#[cfg(test)]
+mod tests {
+    use super::sci;
+
+    #[test]
+    fn scientific_format_matches_c() {
+        assert_eq!(sci(16.109693, 7), "1.6109693e+01");
+        assert_eq!(sci(0.00012, 2), "1.20e-04");
+        assert_eq!(sci(0.0, 2), "0.00e+00");
+        assert_eq!(sci(-2.5e-120, 2), "-2.50e-120");
+    }
+}

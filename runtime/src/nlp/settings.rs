@@ -1,0 +1,306 @@
+//! Solver settings, with IPOPT's documented defaults.
+
+/// How the barrier parameter mu is updated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum MuStrategy {
+    /// Fiacco-McCormick: mu is decreased once the barrier problem is solved
+    /// to `barrier_tol_factor * mu` (IPOPT's default).
+    Monotone,
+    /// Mehrotra probing (IPOPT's `mu_oracle = probing`) with a KKT-error
+    /// globalisation that falls back to the monotone rule when progress stalls.
+    Adaptive,
+}
+
+/// How much the solver writes to its log sink.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum PrintLevel {
+    /// Nothing.
+    None,
+    /// Only the final summary.
+    Summary,
+    /// One line per iteration in IPOPT's columns, then the summary.
+    Iterations,
+}
+
+/// How the problem is scaled automatically.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ScalingMethod {
+    /// Only the user's scale factors.
+    None,
+    /// IPOPT's gradient-based scaling at the starting point (on top of the
+    /// user's factors).
+    GradientBased,
+}
+
+/// Settings of the interior-point solver. `Settings::default()` gives IPOPT's
+/// defaults; names follow IPOPT's options.
+#[derive(Debug, Clone)]
+pub struct Settings {
+    /// Desired (scaled) optimality error (IPOPT `tol`).
+    pub tol: f64,
+    /// Maximum number of iterations.
+    pub max_iter: usize,
+    /// Wall-time limit in seconds.
+    pub max_wall_time: f64,
+    /// Absolute tolerance on the unscaled dual infeasibility.
+    pub dual_inf_tol: f64,
+    /// Absolute tolerance on the unscaled constraint violation.
+    pub constr_viol_tol: f64,
+    /// Absolute tolerance on the unscaled complementarity.
+    pub compl_inf_tol: f64,
+    /// "Acceptable" optimality error.
+    pub acceptable_tol: f64,
+    /// Number of consecutive acceptable iterates before stopping.
+    pub acceptable_iter: usize,
+    /// Acceptable unscaled constraint violation.
+    pub acceptable_constr_viol_tol: f64,
+    /// Acceptable unscaled dual infeasibility.
+    pub acceptable_dual_inf_tol: f64,
+    /// Acceptable unscaled complementarity.
+    pub acceptable_compl_inf_tol: f64,
+    /// Iterates with a (scaled) component beyond this mean divergence.
+    pub diverging_iterates_tol: f64,
+    /// Barrier parameter update strategy.
+    pub mu_strategy: MuStrategy,
+    /// Initial barrier parameter.
+    pub mu_init: f64,
+    /// Smallest barrier parameter (adaptive strategy).
+    pub mu_min: f64,
+    /// Largest barrier parameter (adaptive strategy).
+    pub mu_max: f64,
+    /// kappa_epsilon: barrier problem solved when its error is below this times mu.
+    pub barrier_tol_factor: f64,
+    /// kappa_mu: linear decrease factor of mu.
+    pub mu_linear_decrease_factor: f64,
+    /// theta_mu: superlinear decrease power of mu.
+    pub mu_superlinear_decrease_power: f64,
+    /// tau_min of the fraction-to-the-boundary rule.
+    pub tau_min: f64,
+    /// kappa_1: absolute push of the starting point into the bounds.
+    pub bound_push: f64,
+    /// kappa_2: relative push of the starting point into the bounds.
+    pub bound_frac: f64,
+    /// Relative relaxation of the bounds.
+    pub bound_relax_factor: f64,
+    /// Initial value of the bound multipliers.
+    pub bound_mult_init_val: f64,
+    /// Least-squares constraint multipliers larger than this are discarded.
+    pub constr_mult_init_max: f64,
+    /// Bound multipliers larger than this are reset to 1 after restoration.
+    pub bound_mult_reset_threshold: f64,
+    /// kappa_d: damping of the barrier for single-bounded variables.
+    pub kappa_d: f64,
+    /// kappa_Sigma: bound multipliers are kept within this factor of mu/slack.
+    pub kappa_sigma: f64,
+    /// s_max of the scaled optimality error.
+    pub s_max: f64,
+    /// Automatic scaling method.
+    pub nlp_scaling_method: ScalingMethod,
+    /// Gradients are scaled down to at most this size (infinity norm).
+    pub nlp_scaling_max_gradient: f64,
+    /// Smallest automatic scale factor.
+    pub nlp_scaling_min_value: f64,
+    /// Maximum number of second-order corrections per iteration.
+    pub max_soc: usize,
+    /// kappa_soc: required infeasibility reduction of a second-order correction.
+    pub kappa_soc: f64,
+    /// Backtracking factor of the line search.
+    pub alpha_red_factor: f64,
+    /// Number of consecutive shortened steps that triggers the watchdog (0 = off).
+    pub watchdog_shortened_iter_trigger: usize,
+    /// Number of watchdog trial iterations.
+    pub watchdog_trial_iter_max: usize,
+    /// Filter: theta_max = theta_max_fact * max(1, theta_0).
+    pub theta_max_fact: f64,
+    /// Filter: theta_min = theta_min_fact * max(1, theta_0).
+    pub theta_min_fact: f64,
+    /// Filter margin gamma_theta.
+    pub gamma_theta: f64,
+    /// Filter margin gamma_phi.
+    pub gamma_phi: f64,
+    /// Switching condition constant delta.
+    pub delta: f64,
+    /// Switching condition exponent s_theta.
+    pub s_theta: f64,
+    /// Switching condition exponent s_phi.
+    pub s_phi: f64,
+    /// Armijo constant eta_phi.
+    pub eta_phi: f64,
+    /// Safety factor gamma_alpha of the minimum step.
+    pub alpha_min_frac: f64,
+    /// First trial delta_w of the inertia correction.
+    pub first_hessian_perturbation: f64,
+    /// Smallest delta_w.
+    pub min_hessian_perturbation: f64,
+    /// Largest delta_w before giving up.
+    pub max_hessian_perturbation: f64,
+    /// Increase factor of delta_w when there was none in the last iteration.
+    pub perturb_inc_fact_first: f64,
+    /// Increase factor of delta_w.
+    pub perturb_inc_fact: f64,
+    /// Decrease factor of delta_w from one iteration to the next.
+    pub perturb_dec_fact: f64,
+    /// delta_c = jacobian_regularization_value * mu^jacobian_regularization_exponent.
+    pub jacobian_regularization_value: f64,
+    /// Exponent of mu in delta_c.
+    pub jacobian_regularization_exponent: f64,
+    /// Minimum number of iterative refinement steps per solve.
+    pub min_refinement_steps: usize,
+    /// Maximum number of iterative refinement steps per solve.
+    pub max_refinement_steps: usize,
+    /// Refinement stops once the relative residual is below this.
+    pub residual_ratio_max: f64,
+    /// rho: penalty of the restoration phase.
+    pub resto_penalty_parameter: f64,
+    /// kappa_resto: restoration ends once the infeasibility is reduced by this factor.
+    pub required_infeasibility_reduction: f64,
+    /// Whether the feasibility restoration phase may be used.
+    pub restoration: bool,
+    /// Absolute push of a warm-started point into the bounds.
+    pub warm_start_bound_push: f64,
+    /// Relative push of a warm-started point into the bounds.
+    pub warm_start_bound_frac: f64,
+    /// Smallest warm-started bound multiplier.
+    pub warm_start_mult_bound_push: f64,
+    /// Log verbosity.
+    pub print_level: PrintLevel,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Self {
+            tol: 1e-8,
+            max_iter: 3000,
+            max_wall_time: 1e20,
+            dual_inf_tol: 1.0,
+            constr_viol_tol: 1e-4,
+            compl_inf_tol: 1e-4,
+            acceptable_tol: 1e-6,
+            acceptable_iter: 15,
+            acceptable_constr_viol_tol: 1e-2,
+            acceptable_dual_inf_tol: 1e10,
+            acceptable_compl_inf_tol: 1e-2,
+            diverging_iterates_tol: 1e20,
+            mu_strategy: MuStrategy::Monotone,
+            mu_init: 0.1,
+            mu_min: 1e-11,
+            mu_max: 1e5,
+            barrier_tol_factor: 10.0,
+            mu_linear_decrease_factor: 0.2,
+            mu_superlinear_decrease_power: 1.5,
+            tau_min: 0.99,
+            bound_push: 1e-2,
+            bound_frac: 1e-2,
+            bound_relax_factor: 1e-8,
+            bound_mult_init_val: 1.0,
+            constr_mult_init_max: 1e3,
+            bound_mult_reset_threshold: 1e3,
+            kappa_d: 1e-5,
+            kappa_sigma: 1e10,
+            s_max: 100.0,
+            nlp_scaling_method: ScalingMethod::GradientBased,
+            nlp_scaling_max_gradient: 100.0,
+            nlp_scaling_min_value: 1e-8,
+            max_soc: 4,
+            kappa_soc: 0.99,
+            alpha_red_factor: 0.5,
+            watchdog_shortened_iter_trigger: 10,
+            watchdog_trial_iter_max: 3,
+            theta_max_fact: 1e4,
+            theta_min_fact: 1e-4,
+            gamma_theta: 1e-5,
+            gamma_phi: 1e-8,
+            delta: 1.0,
+            s_theta: 1.1,
+            s_phi: 2.3,
+            eta_phi: 1e-8,
+            alpha_min_frac: 0.05,
+            first_hessian_perturbation: 1e-4,
+            min_hessian_perturbation: 1e-20,
+            max_hessian_perturbation: 1e20,
+            perturb_inc_fact_first: 100.0,
+            perturb_inc_fact: 8.0,
+            perturb_dec_fact: 1.0 / 3.0,
+            jacobian_regularization_value: 1e-8,
+            jacobian_regularization_exponent: 0.25,
+            min_refinement_steps: 1,
+            max_refinement_steps: 10,
+            residual_ratio_max: 1e-10,
+            resto_penalty_parameter: 1000.0,
+            required_infeasibility_reduction: 0.9,
+            restoration: true,
+            warm_start_bound_push: 1e-3,
+            warm_start_bound_frac: 1e-3,
+            warm_start_mult_bound_push: 1e-3,
+            print_level: PrintLevel::None,
+        }
+    }
+}
+
+impl Settings {
+    /// Checks that the settings make sense; returns the name of the first bad one.
+    /// (Comparisons are written so that NaN fails them.)
+    #[allow(clippy::nonminimal_bool)]
+    pub fn validate(&self) -> Result<(), &'static str> {
+        let pos = |v: f64| v.is_finite() && v > 0.0;
+        if !pos(self.tol) {
+            return Err("tol");
+        }
+        if !pos(self.acceptable_tol) {
+            return Err("acceptable_tol");
+        }
+        if !(self.max_wall_time > 0.0) {
+            return Err("max_wall_time");
+        }
+        if !pos(self.mu_init) {
+            return Err("mu_init");
+        }
+        if !(self.mu_linear_decrease_factor > 0.0 && self.mu_linear_decrease_factor < 1.0) {
+            return Err("mu_linear_decrease_factor");
+        }
+        if !(self.mu_superlinear_decrease_power > 1.0 && self.mu_superlinear_decrease_power < 2.0) {
+            return Err("mu_superlinear_decrease_power");
+        }
+        if !(self.tau_min > 0.0 && self.tau_min < 1.0) {
+            return Err("tau_min");
+        }
+        if !(self.alpha_red_factor > 0.0 && self.alpha_red_factor < 1.0) {
+            return Err("alpha_red_factor");
+        }
+        if !(self.bound_push > 0.0 && self.bound_frac > 0.0 && self.bound_frac <= 0.5) {
+            return Err("bound_push/bound_frac");
+        }
+        if !(self.bound_relax_factor >= 0.0) {
+            return Err("bound_relax_factor");
+        }
+        if !pos(self.bound_mult_init_val) {
+            return Err("bound_mult_init_val");
+        }
+        if !pos(self.nlp_scaling_max_gradient) || !pos(self.nlp_scaling_min_value) {
+            return Err("nlp_scaling_max_gradient/nlp_scaling_min_value");
+        }
+        if !pos(self.first_hessian_perturbation)
+            || !pos(self.min_hessian_perturbation)
+            || !(self.max_hessian_perturbation > self.min_hessian_perturbation)
+            || !(self.perturb_inc_fact > 1.0 && self.perturb_inc_fact_first > 1.0)
+            || !(self.perturb_dec_fact > 0.0 && self.perturb_dec_fact < 1.0)
+        {
+            return Err("hessian perturbation settings");
+        }
+        if !pos(self.jacobian_regularization_value) {
+            return Err("jacobian_regularization_value");
+        }
+        if !pos(self.resto_penalty_parameter) {
+            return Err("resto_penalty_parameter");
+        }
+        if !(self.required_infeasibility_reduction > 0.0
+            && self.required_infeasibility_reduction < 1.0)
+        {
+            return Err("required_infeasibility_reduction");
+        }
+        if !pos(self.mu_min) || !(self.mu_max > self.mu_min) {
+            return Err("mu_min/mu_max");
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,278 @@
+//! Entry points: [`solve`] and [`solve_with`] validate the input, build the
+//! internal form, run the interior-point iteration and turn its final
+//! iterate into a [`Solution`] in user units.
+
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use super::formulation::{Formulation, Nlp};
+use super::ipm::Ipm;
+use super::log::write_summary;
+use super::problem::Problem;
+use super::settings::{PrintLevel, Settings};
+use super::status::{NlpError, Solution, Status, Timings, WarmStart};
+
+/// Solves `problem` from its initial point, logging to standard output
+/// according to `settings.print_level`.
+///
+/// Errors only for bad input; every outcome of the algorithm is a
+/// [`Status`] in the returned [`Solution`].
+pub fn solve<P: Problem + ?Sized>(
+    problem: &mut P,
+    settings: &Settings,
+) -> Result<Solution, NlpError> {
+    let mut out = std::io::stdout();
+    solve_with(problem, settings, None, &mut out)
+}
+
+/// Solves `problem`, optionally warm-started, writing the log (as selected by
+/// `settings.print_level`) to `log`.
+pub fn solve_with<P: Problem + ?Sized>(
+    problem: &mut P,
+    settings: &Settings,
+    warm: Option<&WarmStart>,
+    log: &mut dyn Write,
+) -> Result<Solution, NlpError> {
+    let start = Instant::now();
+    settings.validate().map_err(NlpError::InvalidSetting)?;
+    let n = problem.num_variables();
+    let m = problem.num_constraints();
+    let x0 = match warm {
+        Some(w) => {
+            let checks = [
+                ("warm x", w.x.len(), n),
+                ("warm lambda", w.lambda.len(), m),
+                ("warm z_lower", w.z_lower.len(), n),
+                ("warm z_upper", w.z_upper.len(), n),
+            ];
+            for (what, found, expected) in checks {
+                if found != expected {
+                    return Err(NlpError::DimensionMismatch {
+                        what,
+                        expected,
+                        found,
+                    });
+                }
+            }
+            for (what, v) in [
+                ("lambda", &w.lambda),
+                ("z_lower", &w.z_lower),
+                ("z_upper", &w.z_upper),
+            ] {
+                if let Some(i) = v.iter().position(|x| !x.is_finite()) {
+                    return Err(NlpError::InvalidStart { what, index: i });
+                }
+            }
+            w.x.clone()
+        }
+        None => {
+            let mut x0 = vec![0.0; n];
+            problem.initial_point(&mut x0);
+            x0
+        }
+    };
+    let mut form = Formulation::new(problem, settings, &x0)?;
+    let print = settings.print_level;
+    if print >= PrintLevel::Iterations {
+        let _ = writeln!(
+            log,
+            "vdm interior-point solver: {} variables, {} constraints ({} inequalities)",
+            form.nx,
+            form.m,
+            form.ns()
+        );
+    }
+    let Some(y0) = form.internal_point(&x0) else {
+        return Ok(finish(
+            &mut form,
+            &x0,
+            None,
+            Status::EvaluationError,
+            start,
+            log,
+            print,
+        ));
+    };
+    // Multipliers in internal units: lambda~ = lambda * df / dg, z~ = z * df / dx.
+    let warm_mult = warm.map(|w| {
+        let s = &form.scaling;
+        let lam: Vec<f64> = (0..m).map(|i| w.lambda[i] * s.df / s.dg[i]).collect();
+        let ny = form.n();
+        let mut zl = vec![0.0; ny];
+        let mut zu = vec![0.0; ny];
+        for j in 0..n {
+            zl[j] = w.z_lower[j] * s.df / s.dx[j];
+            zu[j] = w.z_upper[j] * s.df / s.dx[j];
+        }
+        for i in 0..m {
+            if let Some(k) = form.slack_of_row(i) {
+                zl[n + k] = (-lam[i]).max(0.0);
+                zu[n + k] = lam[i].max(0.0);
+            }
+        }
+        (lam, zl, zu)
+    });
+    let log_opt: Option<&mut dyn Write> = if print >= PrintLevel::Iterations {
+        Some(log)
+    } else {
+        None
+    };
+    let result = {
+        let mut ipm = match Ipm::new(&mut form, settings.clone(), log_opt, start, false, None) {
+            Ok(ipm) => ipm,
+            Err(_) => {
+                return Ok(finish(
+                    &mut form,
+                    &x0,
+                    None,
+                    Status::NumericalError,
+                    start,
+                    log,
+                    print,
+                ));
+            }
+        };
+        let status = match ipm.initialize(
+            &y0,
+            warm_mult
+                .as_ref()
+                .map(|(l, a, b)| (l.as_slice(), a.as_slice(), b.as_slice())),
+        ) {
+            Ok(()) => ipm.run(None),
+            Err(s) => s,
+        };
+        let e = ipm.errors(0.0);
+        let mut t = (ipm.kkt.t_assembly, ipm.kkt.t_factor, ipm.kkt.t_solve);
+        if let Some(k) = &ipm.resto_kkt {
+            t.0 += k.t_assembly;
+            t.1 += k.t_factor;
+            t.2 += k.t_solve;
+        }
+        IpmResult {
+            status,
+            y: ipm.y.clone(),
+            lam: ipm.lam.clone(),
+            zl: ipm.zl.clone(),
+            zu: ipm.zu.clone(),
+            iterations: ipm.iterations(),
+            mu: ipm.mu,
+            opt: e.opt,
+            dual: e.unscaled.1,
+            compl: e.unscaled.2,
+            t,
+        }
+    };
+    let status = result.status;
+    Ok(finish(
+        &mut form,
+        &x0,
+        Some(result),
+        status,
+        start,
+        log,
+        print,
+    ))
+}
+
+/// What the iteration hands back.
+struct IpmResult {
+    status: Status,
+    y: Vec<f64>,
+    lam: Vec<f64>,
+    zl: Vec<f64>,
+    zu: Vec<f64>,
+    iterations: usize,
+    mu: f64,
+    opt: f64,
+    dual: f64,
+    compl: f64,
+    t: (Duration, Duration, Duration),
+}
+
+/// Builds the [`Solution`] in user units (from `x0` if the iteration never
+/// started) and writes the summary.
+fn finish<P: Problem + ?Sized>(
+    form: &mut Formulation<'_, P>,
+    x0: &[f64],
+    r: Option<IpmResult>,
+    status: Status,
+    start: Instant,
+    log: &mut dyn Write,
+    print: PrintLevel,
+) -> Solution {
+    let n = form.nx;
+    let m = form.m;
+    let mut x = x0.to_vec();
+    let mut lambda = vec![0.0; m];
+    let mut z_lower = vec![0.0; n];
+    let mut z_upper = vec![0.0; n];
+    let (mut iterations, mut mu, mut opt, mut dual, mut compl) =
+        (0, 0.0, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut t = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+    if let Some(r) = &r {
+        form.user_x(&r.y, &mut x);
+        let s = &form.scaling;
+        for i in 0..m {
+            lambda[i] = r.lam[i] * s.dg[i] / s.df;
+        }
+        for j in 0..n {
+            z_lower[j] = r.zl[j] * s.dx[j] / s.df;
+            z_upper[j] = r.zu[j] * s.dx[j] / s.df;
+        }
+        iterations = r.iterations;
+        mu = r.mu;
+        opt = r.opt;
+        dual = r.dual;
+        compl = r.compl;
+        t = r.t;
+    }
+    let mut g = vec![f64::NAN; m];
+    if !form.user_g(&x, &mut g) {
+        g.iter_mut().for_each(|v| *v = f64::NAN);
+    }
+    let objective = form.user_f(&x).unwrap_or(f64::NAN);
+    let mut viol = 0.0f64;
+    for i in 0..m {
+        let v = (form.g_lower[i] - g[i]).max(g[i] - form.g_upper[i]);
+        viol = if v.is_nan() {
+            f64::INFINITY
+        } else {
+            viol.max(v)
+        };
+    }
+    for j in 0..n {
+        viol = viol.max(form.x_lower[j] - x[j]).max(x[j] - form.x_upper[j]);
+    }
+    let total = start.elapsed();
+    let used = form.eval_time + t.0 + t.1 + t.2;
+    let timings = Timings {
+        total,
+        function_evaluations: form.eval_time,
+        kkt_assembly: t.0,
+        factorization: t.1,
+        solves: t.2,
+        other: total.saturating_sub(used),
+    };
+    let sol = Solution {
+        status,
+        x,
+        lambda,
+        z_lower,
+        z_upper,
+        g,
+        objective,
+        constraint_violation: viol,
+        dual_infeasibility: dual,
+        complementarity: compl,
+        optimality_error: opt,
+        iterations,
+        mu,
+        objective_evaluations: form.n_f,
+        constraint_evaluations: form.n_c,
+        timings,
+    };
+    if print >= PrintLevel::Summary {
+        write_summary(log, &sol);
+    }
+    sol
+}

@@ -1,0 +1,1 @@
+//! Solutions: trajectories, JSON and CSV (placeholder).

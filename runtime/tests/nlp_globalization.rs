@@ -1,0 +1,154 @@
+//! Globalisation: the restoration phase (Waechter-Biegler example), second-
+//! order corrections (Maratos example) and the watchdog.
+
+use vdm_runtime::nlp::{solve_with, ClosureProblem, Settings, Solution, Status};
+
+const INF: f64 = f64::INFINITY;
+
+/// The Waechter-Biegler (2000) example: min x1 s.t. x1^2 - x2 - 1 = 0,
+/// x1 - x3 - 0.5 = 0, x2, x3 >= 0 (solution (1, 0, 0.5)).
+fn waechter_biegler(x0: Vec<f64>) -> ClosureProblem<'static> {
+    ClosureProblem::new(3, 2)
+        .with_start(x0)
+        .with_bounds(vec![-INF, 0.0, 0.0], vec![INF; 3])
+        .with_constraint_bounds(vec![0.0, 0.0], vec![0.0, 0.0])
+        .with_objective(|x| x[0], |_, g| g.copy_from_slice(&[1.0, 0.0, 0.0]))
+        .with_constraints(
+            |x, g| {
+                g[0] = x[0] * x[0] - x[1] - 1.0;
+                g[1] = x[0] - x[2] - 0.5;
+            },
+            vec![(0, 0), (0, 1), (1, 0), (1, 2)],
+            |x, v| v.copy_from_slice(&[2.0 * x[0], -1.0, 1.0, -1.0]),
+        )
+        .with_hessian(vec![(0, 0)], |_, _, l, h| h[0] = 2.0 * l[0])
+}
+
+fn solve_logged(p: &mut ClosureProblem<'_>) -> (Solution, String) {
+    let settings = Settings {
+        print_level: vdm_runtime::nlp::PrintLevel::Iterations,
+        ..Settings::default()
+    };
+    let mut log = Vec::new();
+    let sol = solve_with(p, &settings, None, &mut log).unwrap();
+    (sol, String::from_utf8(log).unwrap())
+}
+
+#[test]
+fn restoration_phase_recovers_from_a_blocked_line_search() {
+    // From (-0.5, 0.5, 0.5) the Newton steps are blocked by x2, x3 >= 0 (the
+    // failure mode of Waechter & Biegler 2000); the restoration phase moves
+    // to a point the filter accepts and the solve then converges.
+    let (sol, text) = solve_logged(&mut waechter_biegler(vec![-0.5, 0.5, 0.5]));
+    assert_eq!(sol.status, Status::Solved, "{text}");
+    assert!(
+        (sol.x[0] - 1.0).abs() < 1e-7 && sol.x[1].abs() < 1e-7 && (sol.x[2] - 0.5).abs() < 1e-7,
+        "{:?}",
+        sol.x
+    );
+    assert!(
+        text.lines().any(|l| l.get(4..5) == Some("r")),
+        "no restoration iterations:\n{text}"
+    );
+}
+
+#[test]
+fn waechter_biegler_from_published_start_reports_local_infeasibility() {
+    // From the published start (-2, 1, 1) the iterates are drawn to
+    // (-1, 0, 0), a strict local minimiser of the l1 infeasibility over
+    // x2, x3 >= 0 (nearby |c1| + |c2| >= 1.5 + |x1 + 1|), which the
+    // restoration phase (an l1 problem) converges to: the solver must say so
+    // instead of looping or crashing.
+    let (sol, text) = solve_logged(&mut waechter_biegler(vec![-2.0, 1.0, 1.0]));
+    assert_eq!(sol.status, Status::Infeasible, "{text}");
+    assert!((sol.x[0] + 1.0).abs() < 1e-6, "{:?}", sol.x);
+    assert!((sol.constraint_violation - 1.5).abs() < 1e-6);
+}
+
+#[test]
+fn maratos_example_converges_fast_with_second_order_corrections() {
+    // Powell's example of the Maratos effect: min 2 (x1^2 + x2^2 - 1) - x1
+    // s.t. x1^2 + x2^2 = 1, solution (1, 0). Full Newton steps from points on
+    // the circle increase both f and the violation; without a second-order
+    // correction (or watchdog) the step would be cut back at every iteration.
+    let t = 0.3f64;
+    let mut p = ClosureProblem::new(2, 1)
+        .with_start(vec![t.cos(), t.sin()])
+        .with_constraint_bounds(vec![1.0], vec![1.0])
+        .with_objective(
+            |x| 2.0 * (x[0] * x[0] + x[1] * x[1] - 1.0) - x[0],
+            |x, g| {
+                g[0] = 4.0 * x[0] - 1.0;
+                g[1] = 4.0 * x[1];
+            },
+        )
+        .with_constraints(
+            |x, g| g[0] = x[0] * x[0] + x[1] * x[1],
+            vec![(0, 0), (0, 1)],
+            |x, v| {
+                v[0] = 2.0 * x[0];
+                v[1] = 2.0 * x[1];
+            },
+        )
+        .with_hessian(vec![(0, 0), (1, 1)], |_, s, l, h| {
+            h[0] = 4.0 * s + 2.0 * l[0];
+            h[1] = 4.0 * s + 2.0 * l[0];
+        });
+    let (sol, text) = solve_logged(&mut p);
+    assert_eq!(sol.status, Status::Solved, "{text}");
+    assert!((sol.x[0] - 1.0).abs() < 1e-7 && sol.x[1].abs() < 1e-7);
+    assert!(sol.iterations <= 10, "{text}");
+    // Every accepted step is a full step (possibly corrected): no shortening.
+    for l in text
+        .lines()
+        .skip(2)
+        .filter(|l| l.len() > 70 && l[..4].trim().parse::<usize>().is_ok())
+    {
+        let alpha_pr: f64 = l
+            .split_whitespace()
+            .nth(8)
+            .unwrap()
+            .trim_end_matches(char::is_alphabetic)
+            .parse()
+            .unwrap();
+        assert!(
+            alpha_pr == 0.0 || alpha_pr == 1.0,
+            "shortened step: {l}\n{text}"
+        );
+    }
+}
+
+#[test]
+fn watchdog_steps_are_taken_and_the_solve_still_converges() {
+    // Rosenbrock from (-1.2, 1) needs backtracking; with the watchdog
+    // triggered after every shortened step it takes unconditional trial steps
+    // ('w' in the log) and must still converge to (1, 1).
+    let mut p = ClosureProblem::new(2, 0)
+        .with_start(vec![-1.2, 1.0])
+        .with_objective(
+            |x| 100.0 * (x[1] - x[0] * x[0]).powi(2) + (1.0 - x[0]).powi(2),
+            |x, g| {
+                g[0] = -400.0 * x[0] * (x[1] - x[0] * x[0]) - 2.0 * (1.0 - x[0]);
+                g[1] = 200.0 * (x[1] - x[0] * x[0]);
+            },
+        )
+        .with_hessian(vec![(0, 0), (1, 0), (1, 1)], |x, s, _, h| {
+            h[0] = s * (1200.0 * x[0] * x[0] - 400.0 * x[1] + 2.0);
+            h[1] = s * (-400.0 * x[0]);
+            h[2] = s * 200.0;
+        });
+    let settings = Settings {
+        print_level: vdm_runtime::nlp::PrintLevel::Iterations,
+        watchdog_shortened_iter_trigger: 1,
+        ..Settings::default()
+    };
+    let mut log = Vec::new();
+    let sol = solve_with(&mut p, &settings, None, &mut log).unwrap();
+    let text = String::from_utf8(log).unwrap();
+    assert_eq!(sol.status, Status::Solved, "{text}");
+    assert!((sol.x[0] - 1.0).abs() < 1e-7 && (sol.x[1] - 1.0).abs() < 1e-7);
+    assert!(
+        text.lines().any(|l| l.contains("w ")),
+        "watchdog not used:\n{text}"
+    );
+}
