@@ -489,7 +489,7 @@ impl Diagnostic {
             }
             EquationUnits { lhs, rhs, .. } => format!("the two sides of this equation differ in units: `{lhs}` = `{rhs}`"),
             NonConstantExponent { base, .. } => {
-                format!("the exponent of a quantity in `{base}` must be a constant number")
+                format!("the exponent of a quantity in `{base}` must be a constant fraction with a small denominator (2, 1/2, 3/2, ...)")
             }
             KindMismatch { expected, .. } => format!("expected {expected} here"),
             DerOfNonState { name, what, .. } => format!("`der({name})`: `{name}` is a {what}, not a state"),

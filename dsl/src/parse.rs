@@ -58,6 +58,33 @@ pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
     Ok(Module { items })
 }
 
+/// Parses a quantity given as text, such as `"230 mm"` or `"-1.5e-4 [1/N]"`, into its SI value and dimension.
+pub fn parse_quantity(text: &str) -> Result<(f64, crate::units::Dim), String> {
+    let mut pairs = VdmParser::parse(Rule::quantity_input, text).map_err(|_| "expected a number with an optional unit, such as `0.23 m`".to_string())?;
+    let root = pairs.next().ok_or("empty quantity")?;
+    let mut sign = 1.0;
+    for p in root.into_inner() {
+        match p.as_rule() {
+            Rule::neg_op => sign = -1.0,
+            Rule::quantity => {
+                let b = Builder { file: FileId(0) };
+                let e = b.atom(p).map_err(|d| d.message())?;
+                if let ExprKind::Number { value, unit } = e.kind {
+                    return match unit {
+                        None => Ok((sign * value, crate::units::Dim::ONE)),
+                        Some(u) => {
+                            let unit = crate::units::eval(&u).map_err(|id| format!("unknown unit `{}`", id.name))?;
+                            Ok((sign * value * unit.scale, unit.dim))
+                        }
+                    };
+                }
+            }
+            _ => {}
+        }
+    }
+    Err("expected a number with an optional unit, such as `0.23 m`".into())
+}
+
 /// Deepest bracket nesting the parser accepts.
 const MAX_DEPTH: usize = 128;
 /// Most right-nested operators (`^`, unary `-`, `not`) in one statement.
@@ -123,6 +150,12 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
             if punctuation && !expected.contains(&s) {
                 expected.push(s);
             }
+        }
+    }
+    // Rule names that only repeat single tokens already listed.
+    for (combined, parts) in [("`+` or `-`", ["`+`", "`-`"]), ("`*` or `/`", ["`*`", "`/`"])] {
+        if parts.iter().any(|p| expected.iter().any(|e| e == p)) {
+            expected.retain(|e| e != combined);
         }
     }
     expected.sort_by_key(|s| (!matches!(s.as_str(), "`;`" | "`}`" | "`)`"), !s.starts_with('`'), s.clone()));

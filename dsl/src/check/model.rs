@@ -194,6 +194,9 @@ pub(crate) fn check_model(
     let nglobal = g.params.len();
 
     let shadow = |diags: &mut Vec<Diagnostic>, id: &ast::Ident| {
+        if matches!(id.name.as_str(), "pi" | "inf" | "time") {
+            diags.push(Diagnostic::BadValue { span: id.span, message: format!("`{}` is a built-in name and cannot be declared", id.name) });
+        }
         if let Some(outer) = g.value_spans.get(&id.name) {
             diags.push(Diagnostic::Shadowed { span: id.span, name: id.name.clone(), outer: *outer });
         }

@@ -196,7 +196,8 @@ impl Scope for ProblemScope<'_> {
             }
         }
         match self.g.get(name) {
-            Some(Sym::Value(Ref::Param(i), d, _)) => self.g.params.get(i).map(|p| Sym::Const(p.default, d)),
+            // A parameter the model does not use has no value in a run of it.
+            Some(Sym::Value(Ref::Param(_), _, _)) => None,
             Some(Sym::Func(..)) if !self.unknowns => None,
             other => other,
         }
@@ -312,7 +313,8 @@ fn problem(
             }
         }
     }
-    let track_length = track_ref.as_ref().and_then(|(i, _, _)| tracks.get(*i)).map(|t| t.length());
+    // A centre line from a file has its length only once the file is read.
+    let track_length = track_ref.as_ref().and_then(|(i, _, _)| tracks.get(*i)).filter(|t| t.csv.is_none()).map(|t| t.length());
     let scope = ProblemScope { g, m, track_length, unknowns: false };
     let model_scope = ProblemScope { g, m, track_length, unknowns: true };
     let has_track = track_ref.is_some();

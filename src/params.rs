@@ -1,0 +1,141 @@
+//! Parameter values for a run: the model's defaults, overridden by a TOML
+//! file of dotted keys (`[chassis] m = 280` gives `chassis.m`), then by the
+//! problem's `set` statements. Values are numbers in SI or strings with a
+//! unit (`"230 mm"`), converted and checked against the parameter's unit.
+//! Every bad key or value is an error that names the key.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+use vdm_dsl::checked::Param;
+
+/// A problem with a parameter file.
+#[derive(Clone, Debug, PartialEq)]
+pub enum ParamError {
+    /// The file cannot be read.
+    Io(String, String),
+    /// The file is not TOML.
+    Toml(String, String),
+    /// A key that no parameter of the model has.
+    UnknownKey {
+        /// The file.
+        file: String,
+        /// The key.
+        key: String,
+        /// A close key that exists.
+        suggestion: Option<String>,
+    },
+    /// A value that is not a finite number or a quantity.
+    BadValue {
+        /// The file.
+        file: String,
+        /// The key.
+        key: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+impl fmt::Display for ParamError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            ParamError::Io(file, e) => write!(f, "{file}: cannot read: {e}"),
+            ParamError::Toml(file, e) => write!(f, "{file}: not a valid TOML file: {e}"),
+            ParamError::UnknownKey { file, key, suggestion } => {
+                write!(f, "{file}: `{key}` is not a parameter of this model")?;
+                if let Some(s) = suggestion {
+                    write!(f, " (did you mean `{s}`?)")?;
+                }
+                Ok(())
+            }
+            ParamError::BadValue { file, key, message } => write!(f, "{file}: `{key}`: {message}"),
+        }
+    }
+}
+
+impl std::error::Error for ParamError {}
+
+/// Flattens a TOML table into dotted keys.
+fn flatten(prefix: &str, t: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
+    for (k, v) in t {
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        match v {
+            toml::Value::Table(inner) => flatten(&key, inner, out),
+            other => {
+                out.insert(key, other.clone());
+            }
+        }
+    }
+}
+
+fn distance(a: &str, b: &str) -> usize {
+    let a: Vec<char> = a.chars().collect();
+    let b: Vec<char> = b.chars().collect();
+    let mut prev: Vec<usize> = (0..=b.len()).collect();
+    for (i, ca) in a.iter().enumerate() {
+        let mut cur = vec![i + 1];
+        for (j, cb) in b.iter().enumerate() {
+            cur.push((prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1));
+        }
+        prev = cur;
+    }
+    prev[b.len()]
+}
+
+/// Reads a parameter file and applies it to `values` (indexed like `params`).
+///
+/// Keys of other models' parameters are allowed when `known_keys` lists them
+/// (a shared vehicle file serves every model); any other key is an error.
+pub fn apply_file(path: &Path, params: &[Param], known_keys: &[String], values: &mut [f64]) -> Result<(), ParamError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ParamError::Io(file.clone(), e.to_string()))?;
+    apply_text(&file, &text, params, known_keys, values)
+}
+
+/// Applies the text of a parameter file; see [`apply_file`].
+pub fn apply_text(file: &str, text: &str, params: &[Param], known_keys: &[String], values: &mut [f64]) -> Result<(), ParamError> {
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ParamError::Toml(file.to_string(), e.message().to_string()))?;
+    let mut flat = BTreeMap::new();
+    flatten("", &table, &mut flat);
+    for (key, v) in &flat {
+        let Some(i) = params.iter().position(|p| &p.key == key) else {
+            if known_keys.contains(key) {
+                continue;
+            }
+            let suggestion = params
+                .iter()
+                .map(|p| &p.key)
+                .chain(known_keys.iter())
+                .min_by_key(|k| distance(k, key))
+                .filter(|k| distance(k, key) <= 3)
+                .cloned();
+            return Err(ParamError::UnknownKey { file: file.to_string(), key: key.clone(), suggestion });
+        };
+        let p = &params[i];
+        let bad = |message: String| ParamError::BadValue { file: file.to_string(), key: key.clone(), message };
+        let value = match v {
+            toml::Value::Float(x) => *x,
+            toml::Value::Integer(n) => *n as f64,
+            toml::Value::String(s) => {
+                let (x, dim) = vdm_dsl::parse::parse_quantity(s).map_err(|e| bad(format!("`{s}`: {e}")))?;
+                if dim != p.unit && !(dim.is_one() && s.trim().parse::<f64>().is_ok()) {
+                    return Err(bad(format!("`{s}` is in `{dim}`, but the parameter is in `{}` ({})", p.unit, p.unit_text)));
+                }
+                x
+            }
+            other => return Err(bad(format!("expected a number or a quantity such as \"0.23 m\", found {}", other.type_str()))),
+        };
+        if !value.is_finite() {
+            return Err(bad(format!("the value {value} is not a finite number")));
+        }
+        if let Some(lo) = p.min.filter(|lo| value < *lo) {
+            return Err(bad(format!("{value} is below the parameter's minimum {lo}")));
+        }
+        if let Some(hi) = p.max.filter(|hi| value > *hi) {
+            return Err(bad(format!("{value} is above the parameter's maximum {hi}")));
+        }
+        values[i] = value;
+    }
+    Ok(())
+}
