@@ -23,6 +23,8 @@ enum Command {
     Dump(cli::check::DumpArgs),
     /// Differentiate the models of .vdm files and emit Rust: sizes and stage times.
     Compile(cli::compile::CompileArgs),
+    /// Solve a problem of a .vdm file (optimal control or simulation); write JSON and CSV.
+    Solve(cli::solve::SolveArgs),
 }
 
 fn main() -> ExitCode {
@@ -31,5 +33,6 @@ fn main() -> ExitCode {
         Command::Check(a) => cli::check::check(a),
         Command::Dump(a) => cli::check::dump(a),
         Command::Compile(a) => cli::compile::compile(a),
+        Command::Solve(a) => cli::solve::solve(a),
     }
 }

@@ -14,7 +14,7 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 
 use crate::emit::{self, EmitOptions};
-use crate::ir::CompiledIr;
+use crate::ir::{CompiledIr, ModelIr};
 use crate::lower;
 
 /// Why a folder could not be compiled.
@@ -81,23 +81,48 @@ pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildE
     let program = checked.program.ok_or(BuildError::Diagnostics(rendered))?;
     let mut compiled: Vec<CompiledIr> = Vec::new();
     let mut names = Vec::new();
+    let mut prints = Vec::new();
     for m in &program.models {
         if names.contains(&m.name) {
             continue;
         }
         let ir = lower::lower(&program, m, None).map_err(|e| BuildError::Compile(e.to_string()))?;
         let c = ir.compile().map_err(|e| BuildError::Compile(format!("model `{}`: {e}", m.name)))?;
+        prints.push(fingerprint(&ir));
         names.push(m.name.clone());
         compiled.push(c);
     }
     let refs: Vec<&CompiledIr> = compiled.iter().collect();
     let mut source = emit::emit_models(&refs, opts).map_err(|e| BuildError::Compile(e.to_string()))?;
-    source.push_str(&registry(&names, &opts.runtime_path));
+    source.push_str(&registry(&names, &prints, &opts.runtime_path));
     Ok(BuildOutput { inputs, models: names, source })
 }
 
-/// `MODELS` and `model(name)`: every compiled model by name.
-fn registry(names: &[String], rt: &str) -> String {
+/// A hash of everything a lowered model computes (its DAG, rows, variables
+/// and parameters), stable across runs: equal fingerprints mean the compiled
+/// code computes what lowering the `.vdm` now would.
+pub fn fingerprint(ir: &ModelIr) -> u64 {
+    let text = format!(
+        "{:?}|{:?}|{:?}|{:?}|{:?}|{:?}|{:?}",
+        ir.dag.nodes(),
+        ir.objectives.iter().map(|r| r.expr).collect::<Vec<_>>(),
+        ir.equations.iter().map(|r| r.expr).collect::<Vec<_>>(),
+        ir.constraints.iter().map(|r| (r.expr, r.lower.to_bits(), r.upper.to_bits())).collect::<Vec<_>>(),
+        ir.vars.iter().map(|v| (v.name.as_ref(), v.lower.to_bits(), v.upper.to_bits(), v.nominal.to_bits(), v.start.to_bits())).collect::<Vec<_>>(),
+        ir.params.iter().map(|p| p.key.as_ref()).collect::<Vec<_>>(),
+        ir.outputs.iter().map(|o| (o.name.as_str(), o.expr)).collect::<Vec<_>>(),
+    );
+    // FNV-1a, 64 bits.
+    let mut h: u64 = 0xcbf29ce484222325;
+    for b in text.bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x100000001b3);
+    }
+    h
+}
+
+/// `MODELS`, `model(name)` and `fingerprint(name)`: every compiled model by name.
+fn registry(names: &[String], prints: &[u64], rt: &str) -> String {
     let mut s = String::from("\n/// The names of every compiled model.\npub const MODELS: &[&str] = &[");
     for n in names {
         s.push_str(&format!("{n:?}, "));
@@ -106,6 +131,12 @@ fn registry(names: &[String], rt: &str) -> String {
     s.push_str(&format!("pub fn model(name: &str) -> Option<Box<dyn {rt}::model::Model>> {{\n    match name {{\n"));
     for n in names {
         s.push_str(&format!("        {n:?} => Some(Box::new({})),\n", emit::type_name(n)));
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
+    s.push_str("\n/// The fingerprint (`vdm_codegen::build::fingerprint`) of the model each compiled type was generated from.\n");
+    s.push_str("pub fn fingerprint(name: &str) -> Option<u64> {\n    match name {\n");
+    for (n, f) in names.iter().zip(prints) {
+        s.push_str(&format!("        {n:?} => Some({f}),\n"));
     }
     s.push_str("        _ => None,\n    }\n}\n");
     s

@@ -3,8 +3,8 @@
 //! Each function of a [`CompiledIr`] (residual, Jacobian, Hessian, outputs and the
 //! two combined evaluations) becomes a program: a flat list of instructions over
 //! one register array laid out as `[constants | v | p | lambda | temporaries]`
-//! (temporaries reuse slots, see [`crate::schedule`]; the instruction set is in
-//! the private `program` module). The array lives in a [`Workspace`], allocated
+//! (temporaries reuse slots by liveness; the instruction set, fused and batched by
+//! operation, is in the private `program` module). The array lives in a [`Workspace`], allocated
 //! once and reused; [`Tape`] implements
 //! `vdm_runtime::model::Model` with an internal workspace (or a fresh one when
 //! that one is busy in another thread), and the `*_with` methods take the
@@ -78,22 +78,6 @@ impl Tape {
             t_base,
         };
         let s = &c.schedules;
-        let n_slots = [
-            &s.residual,
-            &s.jacobian,
-            &s.hessian,
-            &s.outputs,
-            &s.eval,
-            &s.eval_all,
-        ]
-        .iter()
-        .map(|s| s.n_slots)
-        .max()
-        .unwrap_or(0);
-        let n_regs = (t_base + n_slots) as usize;
-        let id = NEXT_TAPE.fetch_add(1, Ordering::Relaxed);
-        let mut regs = vec![0.0; n_regs];
-        regs[..consts.len()].copy_from_slice(&consts);
         let programs = [
             &s.residual,
             &s.jacobian,
@@ -103,6 +87,11 @@ impl Tape {
             &s.eval_all,
         ]
         .map(|sched| layout.program(sched));
+        let n_slots = programs.iter().map(|p| p.n_slots).max().unwrap_or(0);
+        let n_regs = (t_base + n_slots) as usize;
+        let id = NEXT_TAPE.fetch_add(1, Ordering::Relaxed);
+        let mut regs = vec![0.0; n_regs];
+        regs[..consts.len()].copy_from_slice(&consts);
         let fits = programs.iter().all(|p| {
             p.instrs.iter().all(|i| i.fits(n_regs))
                 && p.roots.iter().all(|&r| (r as usize) < n_regs)
@@ -151,7 +140,7 @@ impl Tape {
 
     /// Whether the combined evaluation computes nothing.
     pub fn is_empty(&self) -> bool {
-        self.eval_all.is_empty()
+        self.eval_all.len() == 0
     }
 
     fn exec(
@@ -173,10 +162,10 @@ impl Tape {
         }
         if self.fits && regs.len() == self.n_regs {
             // SAFETY: every instruction fits `n_regs` (checked in `Tape::new`) and `regs` has that length.
-            unsafe { run::<false>(regs, &prog.instrs) }
+            unsafe { run::<false>(regs, prog) }
         } else {
             // SAFETY: the checked run has no precondition.
-            unsafe { run::<true>(regs, &prog.instrs) }
+            unsafe { run::<true>(regs, prog) }
         }
     }
 

@@ -1,1 +1,361 @@
-//! Solutions: trajectories, JSON and CSV (placeholder).
+//! Solutions of optimal-control problems: trajectories on the grid, final time,
+//! objective, status, statistics and multipliers, written as JSON (stable
+//! top-level keys) and CSV, and read back from JSON (to seed guesses).
+//!
+//! JSON layout: `problem`, `model`, `status` (`"solved"` on success, else the
+//! status name in snake case), `final_time`, `objective`, `iterations`,
+//! `solve_seconds`, `nodes`, `scheme`, `trajectories` (name -> array over the
+//! grid, `"time"` among them), `units` (name -> unit), `multipliers` (row name
+//! -> array over the collocation points, with their `"time"`), `statistics`.
+//! Non-finite numbers are written as `null` and read back as NaN.
+//! This module knows nothing of models or of the solver.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use serde_json::{Map, Value};
+
+/// Linear interpolation of `(times, values)` at `t`, constant beyond the ends;
+/// NaN when the table is empty or its lengths differ.
+pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
+    if times.is_empty() || times.len() != values.len() {
+        return f64::NAN;
+    }
+    let n = times.len();
+    if t <= times[0] || n == 1 {
+        return values[0];
+    }
+    if t >= times[n - 1] {
+        return values[n - 1];
+    }
+    let j = times.partition_point(|&s| s <= t).clamp(1, n - 1);
+    let (t0, t1) = (times[j - 1], times[j]);
+    if t1 <= t0 {
+        return values[j];
+    }
+    values[j - 1] + (values[j] - values[j - 1]) * (t - t0) / (t1 - t0)
+}
+
+/// One named series of values.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Column {
+    /// Variable name (`time`, a state, `der(x)`, an algebraic, a control, an output, `s`, `w`).
+    pub name: String,
+    /// Unit (empty when dimensionless).
+    pub unit: String,
+    /// Values over the grid.
+    pub values: Vec<f64>,
+}
+
+/// Solver statistics of a solve.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Statistics {
+    /// The solver's own status in snake case (`solved`, `acceptable`, `max_iterations`, ...).
+    pub solver_status: String,
+    /// Number of intervals `N`.
+    pub intervals: usize,
+    /// Interpolation of the free controls (`piecewise_constant` or `piecewise_linear`).
+    pub controls: String,
+    /// Number of NLP variables.
+    pub variables: usize,
+    /// Number of NLP constraints.
+    pub constraints: usize,
+    /// Nonzeros of the constraint Jacobian.
+    pub jacobian_nonzeros: usize,
+    /// Nonzeros of the lower triangle of the Hessian of the Lagrangian.
+    pub hessian_nonzeros: usize,
+    /// Largest violation of constraints and bounds at the returned point.
+    pub constraint_violation: f64,
+    /// Dual infeasibility at the returned point.
+    pub dual_infeasibility: f64,
+    /// Complementarity at the returned point.
+    pub complementarity: f64,
+    /// Scaled optimality error.
+    pub optimality_error: f64,
+    /// Objective evaluations.
+    pub objective_evaluations: usize,
+    /// Constraint evaluations.
+    pub constraint_evaluations: usize,
+    /// Seconds in function evaluations.
+    pub function_seconds: f64,
+    /// Seconds in factorisations.
+    pub factorization_seconds: f64,
+}
+
+/// The solution of an optimal-control problem (also of a failed solve: the last iterate).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OcpSolution {
+    /// Name of the problem.
+    pub problem: String,
+    /// Name of the model.
+    pub model: String,
+    /// `"solved"` on success (solved or acceptable), otherwise the solver status in snake case.
+    pub status: String,
+    /// Final time `T` (s).
+    pub final_time: f64,
+    /// Objective value.
+    pub objective: f64,
+    /// Solver iterations.
+    pub iterations: usize,
+    /// Wall time of the solve (s).
+    pub solve_seconds: f64,
+    /// Number of grid nodes of the trajectories (`N + 1`).
+    pub nodes: usize,
+    /// Collocation scheme (`midpoint`, `trapezoidal`, `hermite_simpson`, `radau3`).
+    pub scheme: String,
+    /// Trajectories on the grid nodes, `time` first.
+    pub trajectories: Vec<Column>,
+    /// Multipliers of the model rows at the collocation points, `time` first.
+    pub multipliers: Vec<Column>,
+    /// Solver statistics.
+    pub statistics: Statistics,
+}
+
+/// Why a solution could not be read or written.
+#[derive(Debug)]
+pub enum SolutionError {
+    /// Reading or writing the file failed.
+    Io(std::io::Error),
+    /// The text is not JSON.
+    Json(serde_json::Error),
+    /// The JSON lacks a key or has a value of the wrong type.
+    Format(String),
+}
+
+impl fmt::Display for SolutionError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SolutionError::Io(e) => write!(f, "{e}"),
+            SolutionError::Json(e) => write!(f, "not JSON: {e}"),
+            SolutionError::Format(m) => write!(f, "not a solution: {m}"),
+        }
+    }
+}
+
+impl std::error::Error for SolutionError {}
+
+fn num(v: f64) -> Value {
+    serde_json::Number::from_f64(v).map(Value::Number).unwrap_or(Value::Null)
+}
+
+fn columns_json(cols: &[Column]) -> Value {
+    Value::Object(cols.iter().map(|c| (c.name.clone(), Value::Array(c.values.iter().map(|&v| num(v)).collect()))).collect())
+}
+
+fn get<'a>(o: &'a Map<String, Value>, key: &str) -> Result<&'a Value, SolutionError> {
+    o.get(key).ok_or_else(|| SolutionError::Format(format!("missing key `{key}`")))
+}
+
+fn as_f64(v: &Value, key: &str) -> Result<f64, SolutionError> {
+    match v {
+        Value::Null => Ok(f64::NAN),
+        Value::Number(n) => n.as_f64().ok_or_else(|| SolutionError::Format(format!("`{key}` is not a number"))),
+        _ => Err(SolutionError::Format(format!("`{key}` is not a number"))),
+    }
+}
+
+fn as_str(v: &Value, key: &str) -> Result<String, SolutionError> {
+    v.as_str().map(str::to_string).ok_or_else(|| SolutionError::Format(format!("`{key}` is not a string")))
+}
+
+fn as_usize(v: &Value, key: &str) -> Result<usize, SolutionError> {
+    v.as_u64().map(|n| n as usize).ok_or_else(|| SolutionError::Format(format!("`{key}` is not a count")))
+}
+
+fn read_columns(v: &Value, key: &str, units: &BTreeMap<String, String>) -> Result<Vec<Column>, SolutionError> {
+    let o = v.as_object().ok_or_else(|| SolutionError::Format(format!("`{key}` is not an object")))?;
+    let mut cols = Vec::with_capacity(o.len());
+    for (name, arr) in o {
+        let a = arr.as_array().ok_or_else(|| SolutionError::Format(format!("`{key}.{name}` is not an array")))?;
+        let values = a.iter().map(|x| as_f64(x, name)).collect::<Result<Vec<_>, _>>()?;
+        cols.push(Column { name: name.clone(), unit: units.get(name).cloned().unwrap_or_default(), values });
+    }
+    if let Some(i) = cols.iter().position(|c| c.name == "time") {
+        let t = cols.remove(i);
+        cols.insert(0, t);
+    }
+    Ok(cols)
+}
+
+impl OcpSolution {
+    /// The values of trajectory `name`, if present.
+    pub fn trajectory(&self, name: &str) -> Option<&[f64]> {
+        self.trajectories.iter().find(|c| c.name == name).map(|c| c.values.as_slice())
+    }
+
+    /// The unit of trajectory `name`, if present.
+    pub fn unit(&self, name: &str) -> Option<&str> {
+        self.trajectories.iter().find(|c| c.name == name).map(|c| c.unit.as_str())
+    }
+
+    /// Whether the solver reported success.
+    pub fn is_solved(&self) -> bool {
+        self.status == "solved"
+    }
+
+    /// The solution as a JSON value with the documented keys.
+    pub fn to_json(&self) -> Value {
+        let mut o = Map::new();
+        o.insert("problem".into(), Value::String(self.problem.clone()));
+        o.insert("model".into(), Value::String(self.model.clone()));
+        o.insert("status".into(), Value::String(self.status.clone()));
+        o.insert("final_time".into(), num(self.final_time));
+        o.insert("objective".into(), num(self.objective));
+        o.insert("iterations".into(), Value::from(self.iterations as u64));
+        o.insert("solve_seconds".into(), num(self.solve_seconds));
+        o.insert("nodes".into(), Value::from(self.nodes as u64));
+        o.insert("scheme".into(), Value::String(self.scheme.clone()));
+        o.insert("trajectories".into(), columns_json(&self.trajectories));
+        let units = self.trajectories.iter().map(|c| (c.name.clone(), Value::String(c.unit.clone()))).collect();
+        o.insert("units".into(), Value::Object(units));
+        o.insert("multipliers".into(), columns_json(&self.multipliers));
+        let stats = serde_json::to_value(&self.statistics).unwrap_or(Value::Null);
+        o.insert("statistics".into(), stats);
+        Value::Object(o)
+    }
+
+    /// The solution as pretty-printed JSON text.
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(&self.to_json()).unwrap_or_default()
+    }
+
+    /// Reads a solution from JSON text (as written by [`OcpSolution::to_json_string`]).
+    pub fn from_json_str(text: &str) -> Result<Self, SolutionError> {
+        let v: Value = serde_json::from_str(text).map_err(SolutionError::Json)?;
+        let o = v.as_object().ok_or_else(|| SolutionError::Format("not a JSON object".into()))?;
+        let mut units = BTreeMap::new();
+        if let Some(Value::Object(u)) = o.get("units") {
+            for (k, val) in u {
+                units.insert(k.clone(), val.as_str().unwrap_or("").to_string());
+            }
+        }
+        let trajectories = read_columns(get(o, "trajectories")?, "trajectories", &units)?;
+        let multipliers = match o.get("multipliers") {
+            Some(m) => read_columns(m, "multipliers", &BTreeMap::new())?,
+            None => Vec::new(),
+        };
+        let statistics = match o.get("statistics") {
+            Some(s) if !s.is_null() => {
+                serde_json::from_value(s.clone()).map_err(|e| SolutionError::Format(format!("statistics: {e}")))?
+            }
+            _ => Statistics::default(),
+        };
+        Ok(OcpSolution {
+            problem: as_str(get(o, "problem")?, "problem")?,
+            model: as_str(get(o, "model")?, "model")?,
+            status: as_str(get(o, "status")?, "status")?,
+            final_time: as_f64(get(o, "final_time")?, "final_time")?,
+            objective: as_f64(get(o, "objective")?, "objective")?,
+            iterations: as_usize(get(o, "iterations")?, "iterations")?,
+            solve_seconds: as_f64(get(o, "solve_seconds")?, "solve_seconds")?,
+            nodes: as_usize(get(o, "nodes")?, "nodes")?,
+            scheme: as_str(get(o, "scheme")?, "scheme")?,
+            trajectories,
+            multipliers,
+            statistics,
+        })
+    }
+
+    /// Writes the JSON to `path`.
+    pub fn write_json(&self, path: &Path) -> Result<(), SolutionError> {
+        std::fs::write(path, self.to_json_string()).map_err(SolutionError::Io)
+    }
+
+    /// Reads a solution JSON file.
+    pub fn read_json(path: &Path) -> Result<Self, SolutionError> {
+        let text = std::fs::read_to_string(path).map_err(SolutionError::Io)?;
+        Self::from_json_str(&text)
+    }
+
+    /// The trajectories as CSV: one column per variable, header `name [unit]`
+    /// (`name` alone when dimensionless), one line per grid node.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::new();
+        let head: Vec<String> = self
+            .trajectories
+            .iter()
+            .map(|c| if c.unit.is_empty() { c.name.clone() } else { format!("{} [{}]", c.name, c.unit) })
+            .map(|h| if h.contains(',') || h.contains('"') { format!("\"{}\"", h.replace('"', "\"\"")) } else { h })
+            .collect();
+        out.push_str(&head.join(","));
+        out.push('\n');
+        let rows = self.trajectories.iter().map(|c| c.values.len()).max().unwrap_or(0);
+        for k in 0..rows {
+            let line: Vec<String> = self
+                .trajectories
+                .iter()
+                .map(|c| c.values.get(k).map(|v| format!("{v:e}")).unwrap_or_default())
+                .collect();
+            out.push_str(&line.join(","));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// Writes the CSV to `path`.
+    pub fn write_csv(&self, path: &Path) -> Result<(), SolutionError> {
+        std::fs::write(path, self.to_csv()).map_err(SolutionError::Io)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sample() -> OcpSolution {
+        OcpSolution {
+            problem: "p".into(),
+            model: "m".into(),
+            status: "solved".into(),
+            final_time: 2.0,
+            objective: 2.5,
+            iterations: 7,
+            solve_seconds: 0.01,
+            nodes: 3,
+            scheme: "midpoint".into(),
+            trajectories: vec![
+                Column { name: "time".into(), unit: "s".into(), values: vec![0.0, 1.0, 2.0] },
+                Column { name: "x".into(), unit: "m".into(), values: vec![0.0, f64::NAN, 1.0] },
+                Column { name: "der(x)".into(), unit: "m/s".into(), values: vec![0.0, 1.0, 0.0] },
+            ],
+            multipliers: vec![Column { name: "time".into(), unit: String::new(), values: vec![0.5, 1.5] }],
+            statistics: Statistics { intervals: 2, ..Statistics::default() },
+        }
+    }
+
+    #[test]
+    fn json_round_trip_keeps_everything() {
+        let s = sample();
+        let text = s.to_json_string();
+        let back = OcpSolution::from_json_str(&text).unwrap();
+        assert_eq!(back.trajectory("time"), Some(&[0.0, 1.0, 2.0][..]));
+        assert!(back.trajectory("x").unwrap()[1].is_nan());
+        assert_eq!(back.unit("der(x)"), Some("m/s"));
+        assert_eq!(back.statistics.intervals, 2);
+        assert_eq!((back.final_time, back.iterations, back.nodes), (2.0, 7, 3));
+        assert!(OcpSolution::from_json_str("{\"problem\": 1}").is_err());
+        assert!(OcpSolution::from_json_str("nonsense").is_err());
+    }
+
+    #[test]
+    fn csv_has_units_in_header() {
+        let csv = sample().to_csv();
+        let first = csv.lines().next().unwrap();
+        assert_eq!(first, "time [s],x [m],der(x) [m/s]");
+        assert_eq!(csv.lines().count(), 4);
+    }
+
+    #[test]
+    fn interpolation_is_linear_and_held_outside() {
+        let t = [0.0, 1.0, 3.0];
+        let v = [0.0, 2.0, 0.0];
+        assert_eq!(interpolate(&t, &v, 0.5), 1.0);
+        assert_eq!(interpolate(&t, &v, 2.0), 1.0);
+        assert_eq!(interpolate(&t, &v, -1.0), 0.0);
+        assert_eq!(interpolate(&t, &v, 9.0), 0.0);
+        assert!(interpolate(&t, &v[..2], 0.5).is_nan());
+    }
+}

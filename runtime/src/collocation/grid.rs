@@ -27,6 +27,8 @@ pub(crate) struct LocalRelation {
 struct Tableau {
     inner_tau: Vec<f64>,
     points: Vec<LocalPoint>,
+    /// Whether the first point is at tau = 0 and the last at tau = 1, so that
+    /// adjacent intervals may share them.
     shared_ends: bool,
     relations: Vec<LocalRelation>,
 }
@@ -100,8 +102,6 @@ pub(crate) struct Grid {
     pub cp_tau: Vec<f64>,
     /// Relations of every interval, in global indices (state nodes, points).
     pub relations: Vec<LocalRelation>,
-    /// Number of relations per interval.
-    pub n_rel: usize,
 }
 
 impl Grid {
@@ -121,9 +121,12 @@ impl Grid {
         }
         mesh_sn.push(sn_tau.len());
         sn_tau.push(1.0);
+        // Node points are shared only with continuous controls; with piecewise
+        // constant controls each side of a node has its own xdot, z and u.
+        let shared = tab.shared_ends && ci == ControlInterpolation::PiecewiseLinear;
         let npl = tab.points.len();
-        let stride = if tab.shared_ends { npl - 1 } else { npl };
-        let n_pt = if tab.shared_ends { n * stride + 1 } else { n * stride };
+        let stride = if shared { npl - 1 } else { npl };
+        let n_pt = if shared { n * stride + 1 } else { n * stride };
         let mut pt_tau = vec![0.0; n_pt];
         let mut pt_x = vec![Vec::new(); n_pt];
         let mut pt_weight = vec![0.0; n_pt];
@@ -133,7 +136,7 @@ impl Grid {
             let sn0 = k * (inner + 1);
             for (j, p) in tab.points.iter().enumerate() {
                 let g = k * stride + j;
-                let owner = tab.shared_ends && j == 0 || !(tab.shared_ends && j == npl - 1 && k + 1 < n);
+                let owner = shared && j == 0 || !(shared && j == npl - 1 && k + 1 < n);
                 pt_weight[g] += p.weight;
                 if !owner {
                     continue;
@@ -167,7 +170,6 @@ impl Grid {
             pt_weight,
             pt_u,
             cp_tau,
-            n_rel: tab.relations.len(),
             relations,
         }
     }
@@ -199,11 +201,11 @@ mod tests {
                 let g = Grid::new(s, 5, ci);
                 let w: f64 = g.pt_weight.iter().sum();
                 assert!((w - 5.0).abs() < 1e-12, "{s:?}");
-                assert!(g.pt_tau.windows(2).all(|t| t[0] < t[1]), "{s:?}");
+                assert!(g.pt_tau.windows(2).all(|t| t[0] <= t[1]), "{s:?}");
                 assert!(g.sn_tau.windows(2).all(|t| t[0] < t[1]), "{s:?}");
                 assert_eq!(g.mesh_sn.len(), 6);
                 assert!(g.pt_u.iter().all(|u| u.iter().all(|&(c, _)| c < g.n_cp())));
-                assert_eq!(g.relations.len(), 5 * g.n_rel);
+                assert_eq!(g.relations.len() % 5, 0);
             }
         }
     }

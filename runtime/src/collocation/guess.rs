@@ -44,10 +44,15 @@ impl Transcription<'_> {
         }
     }
 
-    /// Arc lengths at the start and the end of the default guess.
+    /// Arc lengths at the start and the end of the default guess: the fixed
+    /// values, else the guess speed times a fixed final time, else the track length.
     fn s_range(&self, length: f64) -> (f64, f64) {
         let s0 = fixed(self.spec.initial.get("s")).unwrap_or(0.0);
-        let s1 = fixed(self.spec.terminal.get("s")).unwrap_or(s0 + length);
+        let run = match self.spec.final_time {
+            FinalTime::Fixed(t) => self.spec.guess_speed * t,
+            _ => length,
+        };
+        let s1 = fixed(self.spec.terminal.get("s")).unwrap_or(s0 + run);
         (s0, s1)
     }
 

@@ -57,7 +57,6 @@ pub(crate) struct Layout {
     pub n_pt: usize,
     pub n_cp: usize,
     pub intervals: usize,
-    pub n_rel: usize,
 }
 
 impl Layout {
@@ -116,7 +115,6 @@ impl Layout {
             n_pt,
             n_cp,
             intervals: grid.n,
-            n_rel: grid.n_rel,
         }
     }
 

@@ -14,7 +14,7 @@ use crate::track::Track;
 use super::error::OcpError;
 use super::grid::Grid;
 use super::layout::{check_info, resolve, Layout, Target};
-use super::spec::{Condition, FinalTime, ObjectiveTerm, OcpSpec};
+use super::spec::{Condition, FinalTime, OcpSpec};
 
 /// One scatter entry: `values[slot] += coeff * local[src]`.
 #[derive(Clone, Copy, Debug)]
@@ -127,7 +127,7 @@ pub struct Transcription<'m> {
     pub(crate) x0: Vec<f64>,
 }
 
-fn finite_pos(v: f64) -> bool {
+pub(crate) fn finite_pos(v: f64) -> bool {
     v.is_finite() && v > 0.0
 }
 
@@ -138,6 +138,9 @@ impl<'m> Transcription<'m> {
         check_info(info)?;
         if spec.intervals == 0 {
             return Err(OcpError::Invalid("the number of intervals must be at least 1".into()));
+        }
+        if !finite_pos(spec.guess_speed) {
+            return Err(OcpError::Invalid(format!("guess speed {}", spec.guess_speed)));
         }
         let has_track = spec.track.is_some();
         if has_track {
@@ -215,30 +218,6 @@ impl<'m> Transcription<'m> {
         t.build_maps()?;
         t.x0 = t.default_guess();
         Ok(t)
-    }
-
-    /// Values of the held controls at every point.
-    fn held_values(&mut self) -> Result<(), OcpError> {
-        let info = self.model.info();
-        let (n_u, n_pt) = (self.lay.n_u, self.lay.n_pt);
-        self.held_val = vec![f64::NAN; n_pt * n_u];
-        for j in 0..n_u {
-            let name = &info.vars[2 * info.n_x + info.n_z + j].name;
-            let Some(h) = self.spec.held.get(name.as_ref()) else { continue };
-            if !h.is_constant() && self.t_fixed.is_nan() {
-                return Err(OcpError::Invalid(format!(
-                    "held control `{name}` varies in time, which needs a fixed final time"
-                )));
-            }
-            for p in 0..n_pt {
-                let v = h.value(self.grid.pt_tau[p] * self.t_fixed);
-                if !v.is_finite() {
-                    return Err(OcpError::Invalid(format!("held control `{name}` is not finite")));
-                }
-                self.held_val[p * n_u + j] = v;
-            }
-        }
-        Ok(())
     }
 
     /// Variable bounds, boundary conditions, constraint bounds and scaling.
@@ -374,57 +353,6 @@ impl<'m> Transcription<'m> {
         if !self.spec.scaling {
             self.x_scale.iter_mut().for_each(|d| *d = 1.0);
             self.g_scale.iter_mut().for_each(|d| *d = 1.0);
-        }
-        Ok(())
-    }
-
-    /// Resolves the objective terms.
-    fn objective_terms(&mut self) -> Result<(), OcpError> {
-        let info = self.model.info();
-        let has_track = self.spec.track.is_some();
-        let obj0 = info.obj_range().start;
-        for term in self.spec.objective.clone() {
-            match term {
-                ObjectiveTerm::FinalTime { weight } => self.w_time += weight,
-                ObjectiveTerm::Integral { row, weight } => {
-                    let j = info.rows[info.obj_range()]
-                        .iter()
-                        .position(|r| r.name == row.as_str())
-                        .ok_or_else(|| OcpError::WrongKind {
-                            context: "objective",
-                            name: row.clone(),
-                            expected: "an objective row of the model",
-                        })?;
-                    debug_assert!(obj0 + j < info.n_rows());
-                    self.lw[j] += weight;
-                }
-                ObjectiveTerm::ControlRate { control, weight } => {
-                    let Target::Control(j) = resolve(info, has_track, "objective", &control)? else {
-                        return Err(OcpError::WrongKind { context: "objective", name: control, expected: "a control" });
-                    };
-                    if let Some(f) = self.lay.free_u[j] {
-                        let cols = (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
-                        self.rates.push(Rate { cols, weight, diag: vec![], off: vec![], tcol: vec![], tt: None });
-                    }
-                }
-                ObjectiveTerm::Final { state, weight } => {
-                    let Target::State(i) = resolve(info, has_track, "objective", &state)? else {
-                        return Err(OcpError::WrongKind { context: "objective", name: state, expected: "a state" });
-                    };
-                    self.mayer.push((self.lay.x(self.lay.n_sn - 1, i), weight));
-                }
-            }
-        }
-        let all = self.spec.objective.iter().map(|t| match t {
-            ObjectiveTerm::FinalTime { weight }
-            | ObjectiveTerm::Integral { weight, .. }
-            | ObjectiveTerm::ControlRate { weight, .. }
-            | ObjectiveTerm::Final { weight, .. } => *weight,
-        });
-        for w in all {
-            if !w.is_finite() {
-                return Err(OcpError::Invalid(format!("objective weight {w}")));
-            }
         }
         Ok(())
     }

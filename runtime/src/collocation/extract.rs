@@ -1,0 +1,193 @@
+//! From an NLP iterate back to an [`OcpSolution`]: states at the mesh nodes,
+//! point quantities (derivatives, algebraics, outputs) interpolated onto the
+//! nodes, control values, track variables, multipliers of the model rows, and
+//! the solver's status and statistics. Also the solve entry points.
+
+use std::io::Write;
+
+use crate::nlp::{self, Settings, Status};
+use crate::solution::{Column, OcpSolution, Statistics};
+
+use super::error::OcpError;
+use super::spec::ControlInterpolation;
+use super::transcribe::Transcription;
+
+/// The snake-case name of a solver status (`solved`, `max_iterations`, ...).
+pub fn status_name(s: Status) -> String {
+    let debug = format!("{s:?}");
+    let mut out = String::with_capacity(debug.len() + 4);
+    for (i, ch) in debug.chars().enumerate() {
+        if ch.is_ascii_uppercase() {
+            if i > 0 {
+                out.push('_');
+            }
+            out.push(ch.to_ascii_lowercase());
+        } else {
+            out.push(ch);
+        }
+    }
+    out
+}
+
+/// Linear interpolation of point values at `t`, extrapolated linearly beyond the ends.
+fn to_node(tp: &[f64], vals: &[f64], t: f64) -> f64 {
+    let n = tp.len();
+    if n == 0 {
+        return f64::NAN;
+    }
+    if n == 1 {
+        return vals[0];
+    }
+    let j = tp.partition_point(|&s| s <= t).clamp(1, n - 1);
+    let (t0, t1) = (tp[j - 1], tp[j]);
+    if t1 <= t0 {
+        return vals[j - 1];
+    }
+    vals[j - 1] + (vals[j] - vals[j - 1]) * (t - t0) / (t1 - t0)
+}
+
+impl Transcription<'_> {
+    /// The solution at the NLP point of `sol` (whatever its status).
+    pub fn solution(&self, sol: &nlp::Solution) -> Result<OcpSolution, OcpError> {
+        let mut out = self.trajectories_at(&sol.x)?;
+        let lay = &self.lay;
+        let info = self.model.info();
+        if sol.lambda.len() == self.g_lo.len() {
+            for r in 0..lay.n_mc {
+                let row = &info.rows[r];
+                let values = (0..lay.n_pt).map(|p| sol.lambda[lay.point_row(p) + r]).collect();
+                out.multipliers.push(Column { name: row.name.to_string(), unit: String::new(), values });
+            }
+        }
+        out.status = if sol.status.is_success() { "solved".into() } else { status_name(sol.status) };
+        out.objective = sol.objective;
+        out.iterations = sol.iterations;
+        out.solve_seconds = sol.timings.total.as_secs_f64();
+        out.statistics = Statistics {
+            solver_status: status_name(sol.status),
+            constraint_violation: sol.constraint_violation,
+            dual_infeasibility: sol.dual_infeasibility,
+            complementarity: sol.complementarity,
+            optimality_error: sol.optimality_error,
+            objective_evaluations: sol.objective_evaluations,
+            constraint_evaluations: sol.constraint_evaluations,
+            function_seconds: sol.timings.function_evaluations.as_secs_f64(),
+            factorization_seconds: sol.timings.factorization.as_secs_f64(),
+            ..out.statistics
+        };
+        Ok(out)
+    }
+
+    /// The trajectories of any NLP point `x` (e.g. a guess, to inspect or plot it):
+    /// status `"not_solved"`, objective NaN, no multipliers.
+    pub fn trajectories_at(&self, x: &[f64]) -> Result<OcpSolution, OcpError> {
+        let info = self.model.info();
+        let lay = &self.lay;
+        if x.len() != lay.n {
+            return Err(OcpError::Invalid(format!("NLP point of length {}, expected {}", x.len(), lay.n)));
+        }
+        let t = self.final_time_at(x);
+        let nf = lay.intervals as f64;
+        let tn: Vec<f64> = (0..=lay.intervals).map(|k| t * k as f64 / nf).collect();
+        let tp: Vec<f64> = self.grid.pt_tau.iter().map(|s| s * t).collect();
+        let n_out = info.n_out();
+        let mut pv = vec![0.0; lay.n_pt * lay.n_v];
+        let mut po = vec![0.0; lay.n_pt * n_out];
+        for p in 0..lay.n_pt {
+            self.point_v(p, x, &mut pv[p * lay.n_v..(p + 1) * lay.n_v]);
+            self.model.outputs(&pv[p * lay.n_v..(p + 1) * lay.n_v], &self.params, &mut po[p * n_out..(p + 1) * n_out])?;
+        }
+        let interp = |src: &[f64], stride: usize, i: usize| -> Vec<f64> {
+            let vals: Vec<f64> = (0..lay.n_pt).map(|p| src[p * stride + i]).collect();
+            tn.iter().map(|&tk| to_node(&tp, &vals, tk)).collect()
+        };
+        let mut cols = vec![Column { name: "time".into(), unit: "s".into(), values: tn.clone() }];
+        let u0 = 2 * lay.n_x + lay.n_z;
+        for (i, var) in info.vars.iter().enumerate() {
+            let values = if (lay.n_x..2 * lay.n_x).contains(&i) {
+                self.grid.mesh_sn.iter().map(|&sn| x[lay.x(sn, i - lay.n_x)]).collect()
+            } else if i >= u0 {
+                let j = i - u0;
+                match lay.free_u[j] {
+                    Some(f) => (0..=lay.intervals)
+                        .map(|k| match self.spec.controls {
+                            ControlInterpolation::PiecewiseConstant => x[lay.u(k.min(lay.intervals - 1), f)],
+                            ControlInterpolation::PiecewiseLinear => x[lay.u(k, f)],
+                        })
+                        .collect(),
+                    None => {
+                        let held = self.spec.held.get(var.name.as_ref());
+                        tn.iter().map(|&tk| held.map(|h| h.value(tk)).unwrap_or(f64::NAN)).collect()
+                    }
+                }
+            } else {
+                interp(&pv, lay.n_v, i)
+            };
+            cols.push(Column { name: var.name.to_string(), unit: var.unit.to_string(), values });
+        }
+        for (o, out) in info.outputs.iter().enumerate() {
+            cols.push(Column { name: out.name.to_string(), unit: out.unit.to_string(), values: interp(&po, n_out, o) });
+        }
+        if lay.tr_off.is_some() {
+            for (name, w) in [("s", false), ("w", true)] {
+                let values = self
+                    .grid
+                    .mesh_sn
+                    .iter()
+                    .filter_map(|&sn| if w { lay.w(sn) } else { lay.s(sn) })
+                    .map(|g| x[g])
+                    .collect();
+                cols.push(Column { name: name.into(), unit: "m".into(), values });
+            }
+        }
+        let statistics = Statistics {
+            intervals: lay.intervals,
+            controls: self.spec.controls.name().into(),
+            variables: lay.n,
+            constraints: self.g_lo.len(),
+            jacobian_nonzeros: self.jpat.len(),
+            hessian_nonzeros: self.hpat.len(),
+            ..Statistics::default()
+        };
+        Ok(OcpSolution {
+            problem: self.spec.name.clone(),
+            model: info.name.to_string(),
+            status: "not_solved".into(),
+            final_time: t,
+            objective: f64::NAN,
+            iterations: 0,
+            solve_seconds: 0.0,
+            nodes: lay.intervals + 1,
+            scheme: self.spec.scheme.name().into(),
+            trajectories: cols,
+            multipliers: vec![Column { name: "time".into(), unit: "s".into(), values: tp }],
+            statistics,
+        })
+    }
+
+    /// Solves from the current initial point; returns the solution and the
+    /// solver's raw result (for warm starts).
+    pub fn solve(&mut self, settings: &Settings, log: &mut dyn Write) -> Result<(OcpSolution, nlp::Solution), OcpError> {
+        let raw = nlp::solve_with(self, settings, None, log)?;
+        let sol = self.solution(&raw)?;
+        Ok((sol, raw))
+    }
+}
+
+/// Transcribes `spec` on `model`, starts from `guess` (a previous solution) or
+/// the default guess, solves, and returns the solution (of the last iterate
+/// when the solve failed; the status says how it ended).
+pub fn solve(
+    model: &dyn crate::model::Model,
+    spec: &super::spec::OcpSpec,
+    settings: &Settings,
+    guess: Option<&OcpSolution>,
+    log: &mut dyn Write,
+) -> Result<OcpSolution, OcpError> {
+    let mut tr = Transcription::new(model, spec)?;
+    if let Some(g) = guess {
+        let x = tr.guess_from(g);
+        tr.set_initial_point(x)?;
+    }
+    Ok(tr.solve(settings, log)?.0)
+}

@@ -1,0 +1,92 @@
+//! Resolving the parts of a problem that name model quantities besides
+//! variables: held controls (their values at every collocation point) and the
+//! objective terms (weights of the model's objective rows, control-rate
+//! penalties on NLP columns, Mayer terms on final states).
+
+use super::error::OcpError;
+use super::layout::{resolve, Target};
+use super::spec::{HeldControl, ObjectiveTerm};
+use super::transcribe::{Rate, Transcription};
+
+impl Transcription<'_> {
+    /// Values of the held controls at every point.
+    pub(crate) fn held_values(&mut self) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let (n_u, n_pt) = (self.lay.n_u, self.lay.n_pt);
+        self.held_val = vec![f64::NAN; n_pt * n_u];
+        for j in 0..n_u {
+            let name = &info.vars[2 * info.n_x + info.n_z + j].name;
+            let Some(h) = self.spec.held.get(name.as_ref()) else { continue };
+            if let HeldControl::Table { times, values } = h {
+                let increasing = times.windows(2).all(|w| w[0] < w[1]);
+                if times.is_empty() || times.len() != values.len() || !increasing {
+                    return Err(OcpError::Invalid(format!(
+                        "held control `{name}`: the table needs as many values as times, and increasing times"
+                    )));
+                }
+            }
+            if !h.is_constant() && self.t_fixed.is_nan() {
+                return Err(OcpError::Invalid(format!(
+                    "held control `{name}` varies in time, which needs a fixed final time"
+                )));
+            }
+            for p in 0..n_pt {
+                let v = h.value(self.grid.pt_tau[p] * self.t_fixed);
+                if !v.is_finite() {
+                    return Err(OcpError::Invalid(format!("held control `{name}` is not finite")));
+                }
+                self.held_val[p * n_u + j] = v;
+            }
+        }
+        Ok(())
+    }
+
+    /// Resolves the objective terms.
+    pub(crate) fn objective_terms(&mut self) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let has_track = self.spec.track.is_some();
+        for term in self.spec.objective.clone() {
+            match term {
+                ObjectiveTerm::FinalTime { weight } => self.w_time += weight,
+                ObjectiveTerm::Integral { row, weight } => {
+                    let j = info.rows[info.obj_range()]
+                        .iter()
+                        .position(|r| r.name == row.as_str())
+                        .ok_or_else(|| OcpError::WrongKind {
+                            context: "objective",
+                            name: row.clone(),
+                            expected: "an objective row of the model",
+                        })?;
+                    self.lw[j] += weight;
+                }
+                ObjectiveTerm::ControlRate { control, weight } => {
+                    let Target::Control(j) = resolve(info, has_track, "objective", &control)? else {
+                        return Err(OcpError::WrongKind { context: "objective", name: control, expected: "a control" });
+                    };
+                    if let Some(f) = self.lay.free_u[j] {
+                        let cols = (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
+                        self.rates.push(Rate { cols, weight, diag: vec![], off: vec![], tcol: vec![], tt: None });
+                    }
+                }
+                ObjectiveTerm::Final { state, weight } => {
+                    let Target::State(i) = resolve(info, has_track, "objective", &state)? else {
+                        return Err(OcpError::WrongKind { context: "objective", name: state, expected: "a state" });
+                    };
+                    self.mayer.push((self.lay.x(self.lay.n_sn - 1, i), weight));
+                }
+            }
+        }
+        let all = self.spec.objective.iter().map(|t| match t {
+            ObjectiveTerm::FinalTime { weight }
+            | ObjectiveTerm::Integral { weight, .. }
+            | ObjectiveTerm::ControlRate { weight, .. }
+            | ObjectiveTerm::Final { weight, .. } => *weight,
+        });
+        for w in all {
+            if !w.is_finite() {
+                return Err(OcpError::Invalid(format!("objective weight {w}")));
+            }
+        }
+        Ok(())
+    }
+}

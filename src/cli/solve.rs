@@ -1,0 +1,216 @@
+//! `vdm solve`: a problem of a `.vdm` file solved end to end: the chain of
+//! problems and grids its `guess from` and `intervals ... after` ask for,
+//! each step started from the previous solution, with the compiled model when
+//! the build has one that matches the file and the interpreter otherwise.
+//! The result (every step's last iterate, even on failure) is written as JSON
+//! and CSV.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::Instant;
+
+use clap::Args;
+use vdm_codegen::{build::fingerprint, lower, tape::Tape};
+use vdm_dsl::checked::{Guess, Program};
+use vdm_runtime::collocation;
+use vdm_runtime::solution::OcpSolution;
+use vdm_runtime::model::Model;
+use vdm_runtime::nlp::{PrintLevel, Settings};
+
+/// Arguments of `vdm solve`.
+#[derive(Args)]
+pub struct SolveArgs {
+    /// The `.vdm` file holding the problem.
+    file: PathBuf,
+    /// The problem to solve.
+    #[arg(long)]
+    problem: String,
+    /// Number of intervals of the final grid (default: the problem's).
+    #[arg(long, value_name = "N")]
+    nodes: Option<usize>,
+    /// Collocation scheme: midpoint, trapezoidal, hermite_simpson, radau3 (default: the problem's).
+    #[arg(long, value_name = "S")]
+    scheme: Option<String>,
+    /// A TOML parameter file (dotted keys, e.g. ../shared/reference/fsae.toml).
+    #[arg(long, value_name = "FILE.toml")]
+    params: Option<PathBuf>,
+    /// Start from a previous solution instead of the problem's guess.
+    #[arg(long, value_name = "FILE.json")]
+    guess: Option<PathBuf>,
+    /// Where to write the result (JSON; a CSV is written beside it).
+    #[arg(long, value_name = "RESULT.json")]
+    out: PathBuf,
+    /// Use the interpreter even when a compiled model exists.
+    #[arg(long)]
+    interpreted: bool,
+    /// Iteration limit of each solve.
+    #[arg(long, default_value_t = 3000)]
+    max_iter: usize,
+    /// Print only the summary of each solve, not every iteration.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// One solve of the chain.
+struct Step {
+    problem: usize,
+    intervals: usize,
+}
+
+/// The steps that `guess from` and `intervals ... after` ask for, the requested problem last.
+fn plan(p: &Program, problem: usize, guess_file: bool, nodes: Option<usize>, top: bool, out: &mut Vec<Step>, depth: usize) {
+    let pr = &p.problems[problem];
+    if let (Guess::From(q), false, true) = (&pr.guess, guess_file && top, depth < 16) {
+        if let Some(qi) = p.problems.iter().position(|x| &x.name == q) {
+            plan(p, qi, false, None, false, out, depth + 1);
+        }
+    }
+    let last = if top { nodes.unwrap_or(pr.intervals) } else { pr.intervals };
+    for &n in &pr.intervals_after {
+        if n < last {
+            out.push(Step { problem, intervals: n });
+        }
+    }
+    out.push(Step { problem, intervals: last });
+}
+
+/// The compiled model when it matches the file, else the interpreter.
+fn model_for(p: &Program, problem: usize, interpreted: bool) -> Result<(Box<dyn Model>, &'static str), String> {
+    let pr = &p.problems[problem];
+    let m = &p.models[pr.model];
+    let ir = lower::lower(p, m, Some(pr)).map_err(|e| e.to_string())?;
+    if !interpreted && vdm_models::fingerprint(&m.name) == Some(fingerprint(&ir)) {
+        if let Some(c) = vdm_models::model(&m.name) {
+            return Ok((c, "compiled"));
+        }
+    }
+    let tape = Tape::from_ir(&ir).map_err(|e| format!("model `{}`: {e}", m.name))?;
+    Ok((Box::new(tape), "interpreted"))
+}
+
+fn write(sol: &OcpSolution, out: &std::path::Path) -> Result<(), String> {
+    sol.write_json(out).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    let csv = out.with_extension("csv");
+    sol.write_csv(&csv).map_err(|e| format!("cannot write {}: {e}", csv.display()))?;
+    Ok(())
+}
+
+/// Runs `vdm solve`.
+pub fn solve(a: SolveArgs) -> ExitCode {
+    let started = Instant::now();
+    let checked = vdm_dsl::check_files(std::slice::from_ref(&a.file));
+    eprint!("{}", checked.render());
+    let Some(program) = checked.program else { return ExitCode::FAILURE };
+    let Some(top) = program.problems.iter().position(|p| p.name == a.problem) else {
+        let names: Vec<&str> = program.problems.iter().map(|p| p.name.as_str()).collect();
+        eprintln!("error: no problem `{}` in {} (problems: {})", a.problem, a.file.display(), names.join(", "));
+        return ExitCode::FAILURE;
+    };
+    let scheme = match &a.scheme {
+        Some(s) => match vdm::problem::scheme(s) {
+            Some(x) => Some(x),
+            None => {
+                eprintln!("error: unknown scheme `{s}` (known: midpoint, trapezoidal, hermite_simpson, radau3)");
+                return ExitCode::FAILURE;
+            }
+        },
+        None => None,
+    };
+    let mut guess: Option<OcpSolution> = match &a.guess {
+        Some(g) => match std::fs::read_to_string(g).map_err(|e| e.to_string()).and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string())) {
+            Ok(s) => Some(s),
+            Err(e) => {
+                eprintln!("error: {}: {e}", g.display());
+                return ExitCode::FAILURE;
+            }
+        },
+        None => {
+            if let Guess::File(f) = &program.problems[top].guess {
+                let path = a.file.parent().unwrap_or(std::path::Path::new(".")).join(f);
+                match std::fs::read_to_string(&path).map_err(|e| e.to_string()).and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string())) {
+                    Ok(s) => Some(s),
+                    Err(e) => {
+                        eprintln!("error: the guess file {} of problem `{}`: {e}", path.display(), a.problem);
+                        return ExitCode::FAILURE;
+                    }
+                }
+            } else {
+                None
+            }
+        }
+    };
+    let mut steps = Vec::new();
+    plan(&program, top, guess.is_some(), a.nodes, true, &mut steps, 0);
+    let mut settings = Settings { max_iter: a.max_iter, ..Settings::default() };
+    settings.print_level = if a.quiet { PrintLevel::Summary } else { PrintLevel::Iterations };
+    let mut last: Option<OcpSolution> = None;
+    let total = steps.len();
+    for (k, step) in steps.iter().enumerate() {
+        let pr = &program.problems[step.problem];
+        let is_last = k + 1 == total;
+        let params = match vdm::problem::parameter_values(&program, pr, a.params.as_deref()) {
+            Ok(p) => p,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        let spec = match vdm::problem::ocp_spec(&program, pr, &params, Some(step.intervals), if is_last { scheme } else { None }) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: problem `{}`: {e}", pr.name);
+                return ExitCode::FAILURE;
+            }
+        };
+        let (model, how) = match model_for(&program, step.problem, a.interpreted) {
+            Ok(m) => m,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::FAILURE;
+            }
+        };
+        println!(
+            "[{}/{}] {}: model {} ({how}), {} intervals, {}{}",
+            k + 1,
+            total,
+            pr.name,
+            program.models[pr.model].name,
+            spec.intervals,
+            spec.scheme.name(),
+            if guess.is_some() { ", from the previous solution" } else { ", from the default guess" }
+        );
+        let mut log = std::io::stdout();
+        let sol = match collocation::solve(model.as_ref(), &spec, &settings, guess.as_ref(), &mut log) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: problem `{}`: {e}", pr.name);
+                return ExitCode::FAILURE;
+            }
+        };
+        println!("[{}/{}] {}: {} after {} iterations, T = {:.6} s, objective {:.6}, {:.2} s", k + 1, total, pr.name, sol.status, sol.iterations, sol.final_time, sol.objective, sol.solve_seconds);
+        if !sol.is_solved() && !is_last {
+            eprintln!("warning: step {} of the chain did not converge; continuing from its last iterate", k + 1);
+        }
+        guess = Some(sol.clone());
+        last = Some(sol);
+    }
+    let Some(sol) = last else { return ExitCode::FAILURE };
+    if let Err(e) = write(&sol, &a.out) {
+        eprintln!("error: {e}");
+        return ExitCode::FAILURE;
+    }
+    println!(
+        "{}: {}; T = {:.6} s; wrote {} and {} ({:.2} s in all)",
+        a.problem,
+        sol.status,
+        sol.final_time,
+        a.out.display(),
+        a.out.with_extension("csv").display(),
+        started.elapsed().as_secs_f64()
+    );
+    if sol.is_solved() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(2)
+    }
+}
