@@ -93,7 +93,7 @@ pub fn ocp_spec(
     }
     for (i, e) in &pr.fixed {
         let name = m.controls[*i].name.clone();
-        let uses_time = vdm_dsl_refs(e).contains(&Ref::Time);
+        let uses_time = e.refs().contains(&Ref::Time);
         let held = if uses_time {
             let (e, p) = (e.clone(), params.to_vec());
             // Checked: the expression only names `time` and parameters.
@@ -147,27 +147,4 @@ pub fn ocp_spec(
         });
     }
     Ok(spec)
-}
-
-fn vdm_dsl_refs(e: &CExpr) -> Vec<Ref> {
-    let mut out = Vec::new();
-    fn go(e: &CExpr, out: &mut Vec<Ref>) {
-        match e {
-            CExpr::Const(_) => {}
-            CExpr::Ref(r) => out.push(*r),
-            CExpr::Neg(a) | CExpr::Not(a) => go(a, out),
-            CExpr::Binary(_, a, b) => {
-                go(a, out);
-                go(b, out);
-            }
-            CExpr::Builtin(_, xs) | CExpr::Call(_, xs) => xs.iter().for_each(|x| go(x, out)),
-            CExpr::If(c, a, b) => {
-                go(c, out);
-                go(a, out);
-                go(b, out);
-            }
-        }
-    }
-    go(e, &mut out);
-    out
 }

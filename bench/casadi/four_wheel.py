@@ -144,11 +144,15 @@ def build(point, build_dir, cse):
     cg = ca.CodeGenerator("fw_casadi.c", {"with_header": True})
     for f in funs:
         cg.add(f)
+    c_file = os.path.join(build_dir, "fw_casadi.c")
+    old = open(c_file).read() if os.path.exists(c_file) else None
     cg.generate(build_dir + os.sep)
     so = os.path.join(build_dir, "fw_casadi.so")
-    subprocess.run(["gcc", "-O3", "-march=native", "-shared", "-fPIC", "-o", so,
-                    os.path.join(build_dir, "fw_casadi.c"), os.path.join(HERE, "harness.c"),
-                    "-I", build_dir, "-lm"], check=True)
+    harness = os.path.join(HERE, "harness.c")
+    if (old != open(c_file).read() or not os.path.exists(so)
+            or os.path.getmtime(so) < os.path.getmtime(harness)):  # else reuse the library
+        subprocess.run(["gcc", "-O3", "-march=native", "-shared", "-fPIC", "-o", so,
+                        c_file, harness, "-I", build_dir, "-lm"], check=True)
     lib = ctypes.CDLL(so)
     dp = ctypes.POINTER(ctypes.c_double)
     lib.fw_eval.argtypes = [ctypes.c_int] + [dp] * 6

@@ -135,17 +135,8 @@ impl<'a> Lowerer<'a> {
                         self.dag.binary(BinaryOp::Max, a, b2)
                     }
                     Builtin::Atan2 => {
-                        // atan2(y, x) = 2 atan(y / (sqrt(x^2 + y^2) + x)): exact away from the negative x axis.
-                        let (y, x) = (a, two(self)?);
-                        let x2 = self.dag.powi(x, 2);
-                        let y2 = self.dag.powi(y, 2);
-                        let r2 = self.dag.add(x2, y2);
-                        let r = self.dag.unary(UnaryOp::Sqrt, r2);
-                        let den = self.dag.add(r, x);
-                        let q = self.dag.div(y, den);
-                        let at = self.dag.unary(UnaryOp::Atan, q);
-                        let two_c = self.dag.constant(2.0);
-                        self.dag.mul(two_c, at)
+                        let x = two(self)?;
+                        self.dag.atan2(a, x)
                     }
                     Builtin::Smin | Builtin::Smax => {
                         let (b2, c) = (two(self)?, c.ok_or_else(|| self.err("smoothing width missing"))?);

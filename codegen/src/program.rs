@@ -179,7 +179,11 @@ impl Layout<'_> {
     /// The register of a leaf; `None` for an input out of range or a non-leaf.
     fn leaf_reg(&self, id: ExprId) -> Option<u32> {
         match *self.dag.get(id)? {
-            Node::Const(_) => self.const_reg.get(id.index()).copied().filter(|&r| r != u32::MAX),
+            Node::Const(_) => self
+                .const_reg
+                .get(id.index())
+                .copied()
+                .filter(|&r| r != u32::MAX),
             Node::Var(i) => (self.v_base + i < self.p_base).then_some(self.v_base + i),
             Node::Param(i) => (self.p_base + i < self.l_base).then_some(self.p_base + i),
             Node::Lambda(i) => (self.l_base + i < self.t_base).then_some(self.l_base + i),
@@ -194,7 +198,10 @@ impl Layout<'_> {
         let mut uses = vec![0u32; n];
         let mut consumer = vec![ExprId(u32::MAX); n];
         for &id in &sched.order {
-            for c in node(id).into_iter().flat_map(|nd| nd.children().collect::<Vec<_>>()) {
+            for c in node(id)
+                .into_iter()
+                .flat_map(|nd| nd.children().collect::<Vec<_>>())
+            {
                 if c.index() < n {
                     uses[c.index()] += 1;
                     consumer[c.index()] = id;
@@ -211,9 +218,11 @@ impl Layout<'_> {
             let is_mul = matches!(node(id), Some(Node::Binary(BinaryOp::Mul, ..)));
             let user = consumer.get(k).copied().unwrap_or(ExprId(u32::MAX));
             let fits_user = match node(user) {
-                Some(Node::Binary(BinaryOp::Add | BinaryOp::Sub | BinaryOp::Mul | BinaryOp::Div, a, b)) => {
-                    (a == id) != (b == id)
-                }
+                Some(Node::Binary(
+                    BinaryOp::Add | BinaryOp::Sub | BinaryOp::Mul | BinaryOp::Div,
+                    a,
+                    b,
+                )) => (a == id) != (b == id),
                 _ => false,
             };
             let free_user = user.index() < n && absorber[user.index()].is_none();
@@ -228,10 +237,17 @@ impl Layout<'_> {
             if absorbed[id.index()] {
                 continue;
             }
-            let p = |op, args: [Option<ExprId>; 3], imm| Pending { op, dst: id, args, imm };
+            let p = |op, args: [Option<ExprId>; 3], imm| Pending {
+                op,
+                dst: id,
+                args,
+                imm,
+            };
             let pend = match (nd, absorber[id.index()]) {
                 (Node::Binary(op, a, b), Some(m)) => {
-                    let Some(Node::Binary(BinaryOp::Mul, x, y)) = node(m) else { continue };
+                    let Some(Node::Binary(BinaryOp::Mul, x, y)) = node(m) else {
+                        continue;
+                    };
                     let left = a == m;
                     let other = if left { b } else { a };
                     let fused = match (op, left) {
@@ -269,7 +285,13 @@ impl Layout<'_> {
         let mut pending = self.pending(sched);
         let mut level = vec![0u32; n];
         for p in &pending {
-            let l = p.args.iter().flatten().filter(|a| a.index() < n).map(|a| level[a.index()]).max();
+            let l = p
+                .args
+                .iter()
+                .flatten()
+                .filter(|a| a.index() < n)
+                .map(|a| level[a.index()])
+                .max();
             if p.dst.index() < n {
                 level[p.dst.index()] = 1 + l.unwrap_or(0);
             }
@@ -297,7 +319,12 @@ impl Layout<'_> {
         let (mut free, mut n_slots, mut expiring) = (Vec::new(), 0u32, Vec::new());
         for (pos, p) in pending.iter().enumerate() {
             expiring.clear();
-            for a in p.args.iter().flatten().filter(|a| a.index() < n && is_dst[a.index()]) {
+            for a in p
+                .args
+                .iter()
+                .flatten()
+                .filter(|a| a.index() < n && is_dst[a.index()])
+            {
                 let s = slot[a.index()];
                 if last_use[a.index()] == pos && s != u32::MAX && !expiring.contains(&s) {
                     expiring.push(s);
@@ -325,18 +352,31 @@ impl Layout<'_> {
                 d: reg(p.dst),
                 a: arg(p.args[0]),
                 b: arg(p.args[1]),
-                c: if p.op == Op::PowI { p.imm as u32 } else { arg(p.args[2]) },
+                c: if p.op == Op::PowI {
+                    p.imm as u32
+                } else {
+                    arg(p.args[2])
+                },
             })
             .collect();
         let mut batches: Vec<Batch> = Vec::new();
         for (k, ins) in instrs.iter().enumerate() {
             match batches.last_mut() {
                 Some(b) if b.op == ins.op => b.end = k as u32 + 1,
-                _ => batches.push(Batch { op: ins.op, start: k as u32, end: k as u32 + 1 }),
+                _ => batches.push(Batch {
+                    op: ins.op,
+                    start: k as u32,
+                    end: k as u32 + 1,
+                }),
             }
         }
         let roots = sched.roots.iter().map(|&r| reg(r)).collect();
-        Program { instrs, batches, roots, n_slots }
+        Program {
+            instrs,
+            batches,
+            roots,
+            n_slots,
+        }
     }
 }
 
@@ -346,10 +386,18 @@ impl Layout<'_> {
 ///
 /// With `CHECKED = false`, `d`, `a`, `b` and `c` of every instruction must be below `regs.len()`.
 #[inline(always)]
-unsafe fn each<const CHECKED: bool>(regs: &mut [f64], slice: &[Instr], f: impl Fn(f64, f64, f64) -> f64) {
+unsafe fn each<const CHECKED: bool>(
+    regs: &mut [f64],
+    slice: &[Instr],
+    f: impl Fn(f64, f64, f64) -> f64,
+) {
     for ins in slice {
         if CHECKED {
-            let v = f(regs[ins.a as usize], regs[ins.b as usize], regs[ins.c as usize]);
+            let v = f(
+                regs[ins.a as usize],
+                regs[ins.b as usize],
+                regs[ins.c as usize],
+            );
             regs[ins.d as usize] = v;
         } else {
             // SAFETY: the caller guarantees every index is below `regs.len()`.
@@ -373,7 +421,9 @@ unsafe fn each<const CHECKED: bool>(regs: &mut [f64], slice: &[Instr], f: impl F
 /// With `CHECKED = false`, every instruction must satisfy [`Instr::fits`] for `regs.len()`.
 pub(crate) unsafe fn run<const CHECKED: bool>(regs: &mut [f64], prog: &Program) {
     for b in &prog.batches {
-        let Some(s) = prog.instrs.get(b.start as usize..b.end as usize) else { continue };
+        let Some(s) = prog.instrs.get(b.start as usize..b.end as usize) else {
+            continue;
+        };
         let r = &mut *regs;
         // SAFETY (every arm): the caller's guarantee covers every instruction of `s`.
         unsafe {
@@ -417,7 +467,11 @@ pub(crate) unsafe fn run<const CHECKED: bool>(regs: &mut [f64], prog: &Program) 
                 Op::DivMul => each::<CHECKED>(r, s, |x, y, z| z / (x * y)),
                 Op::PowI => {
                     for ins in s {
-                        let x = if CHECKED { r[ins.a as usize] } else { *r.get_unchecked(ins.a as usize) };
+                        let x = if CHECKED {
+                            r[ins.a as usize]
+                        } else {
+                            *r.get_unchecked(ins.a as usize)
+                        };
                         let v = ops::powi(x, ins.c as i32);
                         if CHECKED {
                             r[ins.d as usize] = v;
@@ -427,6 +481,45 @@ pub(crate) unsafe fn run<const CHECKED: bool>(regs: &mut [f64], prog: &Program) 
                     }
                 }
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn independent_operations_share_a_batch() {
+        let mut dag = Dag::new();
+        let vars: Vec<ExprId> = (0..4).map(|i| dag.var(i)).collect();
+        let sines: Vec<ExprId> = vars.iter().map(|&x| dag.sin(x)).collect();
+        let cosines: Vec<ExprId> = vars.iter().map(|&x| dag.cos(x)).collect();
+        let mut roots = Vec::new();
+        for (&s, &c) in sines.iter().zip(&cosines) {
+            roots.push(dag.add(s, c));
+        }
+        let sched = Schedule::new(&dag, &roots);
+        let layout = Layout {
+            dag: &dag,
+            const_reg: vec![u32::MAX; dag.len()],
+            v_base: 1,
+            p_base: 5,
+            l_base: 5,
+            t_base: 5,
+        };
+        let prog = layout.program(&sched);
+        assert_eq!(prog.len(), 12);
+        let ops: Vec<Op> = prog.batches.iter().map(|b| b.op).collect();
+        assert_eq!(ops, vec![Op::Sin, Op::Cos, Op::Add]);
+        let mut regs = vec![0.0; 5 + prog.n_slots as usize];
+        regs[1..5].copy_from_slice(&[0.1, 0.2, 0.3, 0.4]);
+        assert!(prog.instrs.iter().all(|i| i.fits(regs.len())));
+        // SAFETY: every instruction fits `regs` (checked just above).
+        unsafe { run::<false>(&mut regs, &prog) };
+        for (k, &r) in prog.roots.iter().enumerate() {
+            let x = 0.1 * (k + 1) as f64;
+            assert_eq!(regs[r as usize], x.sin() + x.cos());
         }
     }
 }

@@ -169,6 +169,32 @@ pub enum CExpr {
     If(Box<CExpr>, Box<CExpr>, Box<CExpr>),
 }
 
+impl CExpr {
+    /// Every reference the expression makes, in order (with repeats).
+    pub fn refs(&self) -> Vec<Ref> {
+        fn go(e: &CExpr, out: &mut Vec<Ref>) {
+            match e {
+                CExpr::Const(_) => {}
+                CExpr::Ref(r) => out.push(*r),
+                CExpr::Neg(a) | CExpr::Not(a) => go(a, out),
+                CExpr::Binary(_, a, b) => {
+                    go(a, out);
+                    go(b, out);
+                }
+                CExpr::Builtin(_, args) | CExpr::Call(_, args) => args.iter().for_each(|a| go(a, out)),
+                CExpr::If(c, a, b) => {
+                    go(c, out);
+                    go(a, out);
+                    go(b, out);
+                }
+            }
+        }
+        let mut out = Vec::new();
+        go(self, &mut out);
+        out
+    }
+}
+
 /// A state, algebraic unknown or control.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Var {

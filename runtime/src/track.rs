@@ -217,7 +217,7 @@ impl Track {
 
     /// The segment that holds arc length `s` (straight extensions beyond the ends).
     fn segment(&self, s: f64) -> Segment {
-        if !(s >= 0.0) {
+        if s.is_nan() || s < 0.0 {
             let first = self.segments[0];
             return Segment { kappa: 0.0, ..first };
         }

@@ -8,7 +8,7 @@ mod collocation_util;
 
 use collocation_util::{car, corner90, Lcg};
 use vdm_runtime::collocation::{
-    Condition, ControlInterpolation, ObjectiveTerm, OcpSpec, Scheme, TrackSpec, Transcription,
+    Condition, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec, Transcription,
 };
 use vdm_runtime::nlp::Problem;
 
@@ -17,7 +17,7 @@ fn spec(scheme: Scheme, ci: ControlInterpolation) -> OcpSpec {
         .initial("X", Condition::Fixed(4.25))
         .initial("s", Condition::Fixed(0.0))
         .terminal("psi", Condition::Bounded { lower: 3.0, upper: 3.3 })
-        .hold("gain", vdm_runtime::collocation::HeldControl::Constant(1.5))
+        .hold("gain", HeldControl::Constant(1.5))
         .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
         .minimize(ObjectiveTerm::Integral { row: "effort".into(), weight: 0.7 })
         .minimize(ObjectiveTerm::ControlRate { control: "kap".into(), weight: 0.3 })
@@ -51,12 +51,25 @@ fn derivatives_match_finite_differences() {
     let model = car();
     let mut rng = Lcg(42);
     for scheme in Scheme::ALL {
-        for ci in [ControlInterpolation::PiecewiseConstant, ControlInterpolation::PiecewiseLinear] {
-            let mut p = Transcription::new(&model, &spec(scheme, ci)).unwrap();
+        for (ci, fixed_t) in [
+            (ControlInterpolation::PiecewiseConstant, false),
+            (ControlInterpolation::PiecewiseLinear, false),
+            (ControlInterpolation::PiecewiseConstant, true),
+            (ControlInterpolation::PiecewiseLinear, true),
+        ] {
+            let mut sp = spec(scheme, ci);
+            if fixed_t {
+                // Fixed T, no track, a time-varying held control.
+                sp.final_time = FinalTime::Fixed(3.0);
+                sp.track = None;
+                sp.initial.remove("s");
+                sp.held.insert("gain".into(), HeldControl::Table { times: vec![0.0, 3.0], values: vec![1.0, 2.0] });
+            }
+            let mut p = Transcription::new(&model, &sp).unwrap();
             let (n, m) = (p.num_variables(), p.num_constraints());
             let x0 = p.default_guess();
-            let x: Vec<f64> = x0.iter().map(|v| v + 0.2 * (rng.next() - 0.5) * v.abs().max(1.0)).collect();
-            let lam: Vec<f64> = (0..m).map(|_| rng.next() - 0.5).collect();
+            let x: Vec<f64> = x0.iter().map(|v| v + 0.2 * (rng.uniform() - 0.5) * v.abs().max(1.0)).collect();
+            let lam: Vec<f64> = (0..m).map(|_| rng.uniform() - 0.5).collect();
             let sigma = 0.8;
             let jpat = p.jacobian_pattern();
             let hpat = p.hessian_pattern();
@@ -101,7 +114,7 @@ fn derivatives_match_finite_differences() {
                     worst.2 = worst.2.max((fd - hd[i * n + j]).abs() / hd[i * n + j].abs().max(1.0));
                 }
             }
-            assert!(worst.0 < 1e-7 && worst.1 < 1e-7 && worst.2 < 1e-6, "{scheme:?} {ci:?}: {worst:?}");
+            assert!(worst.0 < 1e-7 && worst.1 < 1e-7 && worst.2 < 1e-6, "{scheme:?} {ci:?} fixed T {fixed_t}: {worst:?}");
         }
     }
 }

@@ -115,6 +115,9 @@ fn bad_specs_are_errors() {
     assert!(Transcription::new(&model, &tb).is_err());
     let empty = base.clone().terminal("pos", Condition::Bounded { lower: 2.0, upper: 1.0 });
     assert!(Transcription::new(&model, &empty).is_err());
+    let table = base.clone().hold("u", HeldControl::Table { times: vec![1.0, 0.0], values: vec![0.0, 1.0] });
+    let fixed_t = OcpSpec { final_time: FinalTime::Fixed(1.0), ..table };
+    assert!(matches!(Transcription::new(&model, &fixed_t), Err(OcpError::Invalid(_))));
     let mut param = base.clone();
     param.parameters.insert("no.such".into(), 1.0);
     assert!(matches!(Transcription::new(&model, &param), Err(OcpError::UnknownParameter(_))));

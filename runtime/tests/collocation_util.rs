@@ -48,6 +48,7 @@ impl Mul for Hd {
 }
 impl Div for Hd {
     type Output = Hd;
+    #[allow(clippy::suspicious_arithmetic_impl)]
     fn div(self, o: Hd) -> Hd {
         self * o.recip()
     }
@@ -139,7 +140,7 @@ pub fn obj(name: &str) -> RowInfo {
 /// A pseudo-random sequence in [0, 1) (deterministic).
 pub struct Lcg(pub u64);
 impl Lcg {
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
@@ -177,8 +178,8 @@ impl TestModel {
         let mut jnz = vec![false; nr * nv];
         let mut hnz = vec![false; nv * nv];
         for _ in 0..4 {
-            let v: Vec<f64> = (0..nv).map(|_| 0.5 + rng.next()).collect();
-            let lam: Vec<f64> = (0..nr).map(|_| 0.5 + rng.next()).collect();
+            let v: Vec<f64> = (0..nv).map(|_| 0.5 + rng.uniform()).collect();
+            let lam: Vec<f64> = (0..nr).map(|_| 0.5 + rng.uniform()).collect();
             let (j, h) = m.dense(&v, &p, &lam);
             for k in 0..nr * nv {
                 jnz[k] |= j[k] != 0.0;

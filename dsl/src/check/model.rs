@@ -468,26 +468,7 @@ fn let_closure(lets: &[Option<checked::Named>]) -> Vec<Vec<Ref>> {
 
 /// Every reference in an expression.
 pub(crate) fn refs_of(e: &CExpr) -> Vec<Ref> {
-    let mut out = Vec::new();
-    fn go(e: &CExpr, out: &mut Vec<Ref>) {
-        match e {
-            CExpr::Const(_) => {}
-            CExpr::Ref(r) => out.push(*r),
-            CExpr::Neg(a) | CExpr::Not(a) => go(a, out),
-            CExpr::Binary(_, a, b) => {
-                go(a, out);
-                go(b, out);
-            }
-            CExpr::Builtin(_, args) | CExpr::Call(_, args) => args.iter().for_each(|a| go(a, out)),
-            CExpr::If(c, a, b) => {
-                go(c, out);
-                go(a, out);
-                go(b, out);
-            }
-        }
-    }
-    go(e, &mut out);
-    out
+    e.refs()
 }
 
 fn remap_expr(e: &mut CExpr, params: &HashMap<usize, usize>, lets: &[usize]) {

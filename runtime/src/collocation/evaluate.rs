@@ -77,6 +77,46 @@ impl Transcription<'_> {
         Ok(())
     }
 
+    /// The model part of the Hessian: every point's local Hessian (with the
+    /// integrand rows weighted by `sigma w h b`) scattered, plus the `(T, v)`
+    /// cross terms of the integral when `T` is free. `buf` is (v, lambda, values).
+    fn model_hessian(
+        &self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+        buf: (&mut [f64], &mut [f64], &mut [f64]),
+    ) -> Result<(), EvalError> {
+        let (v, lam, hv) = buf;
+        let lay = &self.lay;
+        let lagrange = self.lw.iter().any(|&w| w != 0.0);
+        let nf = lay.intervals as f64;
+        let h = self.final_time_at(x) / nf;
+        let nj = self.model.jacobian_pattern().len();
+        for p in 0..lay.n_pt {
+            let b = self.grid.pt_weight[p];
+            let r0 = lay.point_row(p);
+            lam[..lay.n_mc].copy_from_slice(&lambda[r0..r0 + lay.n_mc]);
+            for (j, w) in self.lw.iter().enumerate() {
+                lam[lay.n_mc + j] = sigma * w * h * b;
+            }
+            self.point_v(p, x, v);
+            self.model.hessian(v, &self.params, lam, hv).map_err(|_| EvalError)?;
+            for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
+                values[sc.slot] += sc.coeff * hv[sc.src];
+            }
+            if lagrange && lay.t_idx.is_some() {
+                let jac = &self.work.jac[p * nj..(p + 1) * nj];
+                let range = self.gl_start[p]..self.gl_start[p + 1];
+                for (&(_, e, c), &slot) in self.gl[range.clone()].iter().zip(&self.gl_slot[range]) {
+                    values[slot] += sigma * b * c * jac[e] / nf;
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The control-rate sum `sum_k (c_{k+1} - c_k)^2` of rate term `r`.
     fn rate_sum(&self, r: usize, x: &[f64]) -> f64 {
         self.rates[r].cols.windows(2).map(|c| (x[c[1]] - x[c[0]]).powi(2)).sum()
@@ -138,6 +178,9 @@ impl Problem for Transcription<'_> {
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
         let lagrange = self.lw.iter().any(|&w| w != 0.0);
         self.ensure(x, lagrange)?;
+        if grad.len() != self.lay.n {
+            return Err(EvalError);
+        }
         grad.iter_mut().for_each(|g| *g = 0.0);
         let t = self.final_time_at(x);
         let nf = self.lay.intervals as f64;
@@ -174,6 +217,9 @@ impl Problem for Transcription<'_> {
 
     fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
         self.ensure(x, false)?;
+        if g.len() != self.g_lo.len() {
+            return Err(EvalError);
+        }
         let lay = &self.lay;
         let h = self.final_time_at(x) / lay.intervals as f64;
         for p in 0..lay.n_pt {
@@ -210,6 +256,9 @@ impl Problem for Transcription<'_> {
 
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         self.ensure(x, true)?;
+        if values.len() != self.jpat.len() {
+            return Err(EvalError);
+        }
         values.iter_mut().for_each(|v| *v = 0.0);
         let nj = self.model.jacobian_pattern().len();
         let nf = self.lay.intervals as f64;
@@ -246,44 +295,22 @@ impl Problem for Transcription<'_> {
     fn hessian_values(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         let lagrange = self.lw.iter().any(|&w| w != 0.0);
         self.ensure(x, lagrange && self.lay.t_idx.is_some())?;
+        if lambda.len() != self.g_lo.len() || values.len() != self.hpat.len() {
+            return Err(EvalError);
+        }
         values.iter_mut().for_each(|v| *v = 0.0);
-        let lay = self.lay.clone();
-        let nf = lay.intervals as f64;
-        let t = self.final_time_at(x);
-        let h = t / nf;
-        let nj = self.model.jacobian_pattern().len();
         let mut v = std::mem::take(&mut self.work.v);
         let mut lam = std::mem::take(&mut self.work.lam);
         let mut hv = std::mem::take(&mut self.work.hess);
-        let mut ok = true;
-        for p in 0..lay.n_pt {
-            let b = self.grid.pt_weight[p];
-            let r0 = lay.point_row(p);
-            lam[..lay.n_mc].copy_from_slice(&lambda[r0..r0 + lay.n_mc]);
-            for (j, w) in self.lw.iter().enumerate() {
-                lam[lay.n_mc + j] = sigma * w * h * b;
-            }
-            self.point_v(p, x, &mut v);
-            if self.model.hessian(&v, &self.params, &lam, &mut hv).is_err() {
-                ok = false;
-                break;
-            }
-            for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
-                values[sc.slot] += sc.coeff * hv[sc.src];
-            }
-            if lagrange && lay.t_idx.is_some() {
-                let jac = &self.work.jac[p * nj..(p + 1) * nj];
-                for (k, &(_, e, c)) in self.gl[self.gl_start[p]..self.gl_start[p + 1]].iter().enumerate() {
-                    values[self.gl_slot[self.gl_start[p] + k]] += sigma * b * c * jac[e] / nf;
-                }
-            }
-        }
+        let ok = self.model_hessian(x, sigma, lambda, values, (&mut v, &mut lam, &mut hv));
         self.work.v = v;
         self.work.lam = lam;
         self.work.hess = hv;
-        if !ok {
-            return Err(EvalError);
-        }
+        ok?;
+        let lay = &self.lay;
+        let nf = lay.intervals as f64;
+        let t = self.final_time_at(x);
+        let h = t / nf;
         for &(slot, row, d) in &self.hr {
             values[slot] -= lambda[row] * d / nf;
         }

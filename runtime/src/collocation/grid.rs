@@ -136,7 +136,7 @@ impl Grid {
             let sn0 = k * (inner + 1);
             for (j, p) in tab.points.iter().enumerate() {
                 let g = k * stride + j;
-                let owner = shared && j == 0 || !(shared && j == npl - 1 && k + 1 < n);
+                let owner = !shared || j + 1 < npl || k + 1 == n;
                 pt_weight[g] += p.weight;
                 if !owner {
                     continue;

@@ -25,9 +25,12 @@ pub enum Scheme {
     #[default]
     Midpoint,
     /// `x_{k+1} - x_k = h/2 (xdot_k + xdot_{k+1})`, unknowns at the nodes (order 2).
+    /// With piecewise-constant controls each side of a node has its own
+    /// `xdot`, `z`, `u` (the control jumps there); with piecewise-linear
+    /// controls adjacent intervals share them.
     Trapezoidal,
     /// Separated Hermite-Simpson: a mid-point state per interval, unknowns at the
-    /// nodes and mid-points (order 4).
+    /// nodes and mid-points (order 4); nodes shared as for [`Scheme::Trapezoidal`].
     HermiteSimpson,
     /// Legendre-Gauss-Radau (Radau IIA) with 3 points per interval (order 5).
     Radau3,
@@ -315,5 +318,33 @@ impl OcpSpec {
     pub fn minimize(mut self, term: ObjectiveTerm) -> Self {
         self.objective.push(term);
         self
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spec_round_trips_through_json() {
+        let spec = OcpSpec::new("p", 10, Scheme::Radau3)
+            .initial("x", Condition::Fixed(1.0))
+            .terminal("x", Condition::Bounded { lower: 0.0, upper: 2.0 })
+            .bound("u", -1.0, 1.0)
+            .hold("d", HeldControl::Table { times: vec![0.0, 1.0], values: vec![0.0, 0.5] })
+            .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
+            .minimize(ObjectiveTerm::ControlRate { control: "u".into(), weight: 1e-3 });
+        let text = serde_json::to_string(&spec).unwrap();
+        assert!(text.contains("\"final\":{\"x\""));
+        let back: OcpSpec = serde_json::from_str(&text).unwrap();
+        assert_eq!(back.scheme, Scheme::Radau3);
+        assert_eq!(back.terminal.get("x"), Some(&Condition::Bounded { lower: 0.0, upper: 2.0 }));
+        assert_eq!(back.objective, spec.objective);
+        assert!(matches!(back.held.get("d"), Some(HeldControl::Table { .. })));
+        let partial: OcpSpec = serde_json::from_str("{\"intervals\": 5}").unwrap();
+        assert_eq!((partial.intervals, partial.scheme, partial.guess_speed), (5, Scheme::Midpoint, 20.0));
+        let f = HeldControl::Function(ControlFn(Arc::new(|t| 2.0 * t)));
+        assert_eq!(f.value(1.5), 3.0);
+        assert!(serde_json::to_string(&f).is_err());
     }
 }

@@ -155,7 +155,7 @@ impl<'m> Transcription<'m> {
             let i = info.param_index(k).ok_or_else(|| OcpError::UnknownParameter(k.clone()))?;
             params[i] = v;
         }
-        for (name, _) in &spec.held {
+        for name in spec.held.keys() {
             match resolve(info, has_track, "held", name)? {
                 Target::Control(_) => {}
                 _ => return Err(OcpError::WrongKind { context: "held", name: name.clone(), expected: "a control" }),
@@ -236,7 +236,7 @@ impl<'m> Transcription<'m> {
             .chain(if has_track { vec!["s".to_string(), "w".to_string()] } else { vec![] })
             .map(|name| resolve(info, has_track, "model", &name).map(|t| (t, name)))
             .collect::<Result<_, _>>()?;
-        for (name, _) in &self.spec.bounds {
+        for name in self.spec.bounds.keys() {
             resolve(info, has_track, "bounds", name)?;
         }
         let track = self.spec.track.as_ref().map(|ts| ts.track.clone());
@@ -251,7 +251,7 @@ impl<'m> Transcription<'m> {
                 (_, None, None) => (f64::NEG_INFINITY, f64::INFINITY, 1.0),
             };
             if let Some(b) = self.spec.bounds.get(name) {
-                if !(b.lower <= b.upper) {
+                if b.lower.is_nan() || b.upper.is_nan() || b.lower > b.upper {
                     return Err(OcpError::Invalid(format!("bounds of `{name}`: [{}, {}]", b.lower, b.upper)));
                 }
                 lo = b.lower;
@@ -299,7 +299,7 @@ impl<'m> Transcription<'m> {
                 Condition::Bounded { lower, upper } => {
                     self.x_lo[g] = self.x_lo[g].max(lower);
                     self.x_hi[g] = self.x_hi[g].min(upper);
-                    if !(self.x_lo[g] <= self.x_hi[g]) {
+                    if self.x_lo[g].is_nan() || self.x_hi[g].is_nan() || self.x_lo[g] > self.x_hi[g] {
                         return Err(OcpError::Invalid(format!("{context} bounds of `{name}` leave no value")));
                     }
                 }

@@ -1,0 +1,102 @@
+//! `vdm solve` end to end on the reference problems that need no homotopy
+//! beyond what their blocks declare: the result files, their stable keys,
+//! and physics the thesis reports (PROBLEMS.md section 3).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn solve(file: &str, problem: &str, extra: &[&str]) -> (serde_json::Value, std::process::Output) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("vdm-solve-{}-{problem}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join(format!("{problem}.json"));
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .args(["solve", root.join("models").join(file).to_str().unwrap(), "--problem", problem, "--quiet", "--out"])
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    let text = std::fs::read_to_string(&out).unwrap_or_else(|_| panic!("no result: {}", String::from_utf8_lossy(&o.stderr)));
+    assert!(out.with_extension("csv").exists());
+    (serde_json::from_str(&text).unwrap(), o)
+}
+
+fn series<'a>(j: &'a serde_json::Value, name: &str) -> Vec<f64> {
+    j["trajectories"][name].as_array().unwrap_or_else(|| panic!("no trajectory {name}")).iter().map(|x| x.as_f64().unwrap()).collect()
+}
+
+fn at(j: &serde_json::Value, name: &str, t: f64) -> f64 {
+    let time = series(j, "time");
+    let v = series(j, name);
+    let k = time.iter().position(|x| *x >= t).unwrap();
+    v[k]
+}
+
+#[test]
+fn result_files_have_the_stable_keys() {
+    let (j, o) = solve("stepsteer.vdm", "stepsteer_mf", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for k in ["problem", "model", "status", "final_time", "objective", "iterations", "solve_seconds", "nodes", "scheme", "trajectories"] {
+        assert!(j.get(k).is_some(), "missing key {k}");
+    }
+    assert_eq!(j["status"], "solved");
+    assert_eq!(j["problem"], "stepsteer_mf");
+    assert_eq!(j["model"], "single_track_mf");
+    assert_eq!(j["final_time"].as_f64().unwrap(), 1.0);
+    for v in ["time", "X", "Y", "psi", "u", "v", "r", "dv", "omega2", "Y1_out", "Y2_out"] {
+        assert_eq!(series(&j, v).len(), series(&j, "time").len(), "{v}");
+    }
+}
+
+#[test]
+fn step_steer_transient_tyres_lag_then_agree() {
+    let (mf, o1) = solve("stepsteer.vdm", "stepsteer_mf", &[]);
+    let (tr, o2) = solve("stepsteer.vdm", "stepsteer_transient", &[]);
+    assert!(o1.status.success() && o2.status.success());
+    // The held steering steps at 0.1 s.
+    assert_eq!(at(&mf, "dv", 0.05), 0.0);
+    assert!((at(&mf, "dv", 0.5) - 0.04).abs() < 1e-12);
+    // Shortly after the step the transient tyre builds its force later...
+    let (y_mf, y_tr) = (at(&mf, "Y1_out", 0.105), at(&tr, "Y1_out", 0.105));
+    assert!(y_tr < 0.7 * y_mf, "Y1 at 0.105 s: steady {y_mf}, transient {y_tr}");
+    let (r_mf, r_tr) = (at(&mf, "r", 0.11).abs(), at(&tr, "r", 0.11).abs());
+    assert!(r_tr < 0.7 * r_mf, "r at 0.11 s: steady {r_mf}, transient {r_tr}");
+    // ...and after the first ~0.2 s the two agree.
+    let (r_mf, r_tr) = (at(&mf, "r", 1.0), at(&tr, "r", 1.0));
+    assert!((r_mf - r_tr).abs() < 0.05 * r_mf.abs(), "r at 1 s: steady {r_mf}, transient {r_tr}");
+}
+
+#[test]
+fn half_circle_linear_40_is_driven_inside_the_track() {
+    let (j, o) = solve("halfcircle.vdm", "halfcircle_linear_40", &[]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
+    assert_eq!(j["status"], "solved");
+    let w = series(&j, "w");
+    assert!(w.iter().all(|x| x.abs() <= 3.0 + 1e-6));
+    // The rear wheel turns at 40 rad/s: u stays near omega2 R = 9.2 m/s, so T lies between
+    // the inner edge (radius 37 m) and the outer edge (43 m) at that speed.
+    let t = j["final_time"].as_f64().unwrap();
+    let u = 40.0 * 0.23;
+    assert!(t > 0.9 * 37.0 * std::f64::consts::PI / u && t < 43.0 * std::f64::consts::PI / u, "T = {t}");
+    let s = series(&j, "s");
+    assert!((s[s.len() - 1] - 40.0 * std::f64::consts::PI).abs() < 1e-6);
+}
+
+#[test]
+fn a_misspelt_parameter_file_key_is_an_error() {
+    let dir = std::env::temp_dir().join(format!("vdm-params-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join("bad.toml");
+    std::fs::write(&f, "[chassis]\nmass = 300\n").unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .args(["solve", root.join("models/stepsteer.vdm").to_str().unwrap(), "--problem", "stepsteer_mf", "--out"])
+        .arg(dir.join("r.json"))
+        .arg("--params")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("chassis.mass"), "{err}");
+}
