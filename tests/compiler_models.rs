@@ -188,3 +188,12 @@ fn jacobians_and_hessians_match_finite_differences() {
         }
     }
 }
+
+#[test]
+fn emitted_code_of_single_track_linear() {
+    let p = program();
+    let m = p.model("single_track_linear").unwrap();
+    let c = lower::lower(&p, m, None).unwrap().compile().unwrap();
+    let code = vdm_codegen::emit::emit(&c, &vdm_codegen::emit::EmitOptions::default()).unwrap();
+    insta::assert_snapshot!("emitted_single_track_linear", code);
+}
