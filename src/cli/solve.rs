@@ -15,7 +15,7 @@ use vdm_dsl::checked::{Guess, Program};
 use vdm_runtime::collocation;
 use vdm_runtime::solution::OcpSolution;
 use vdm_runtime::model::Model;
-use vdm_runtime::nlp::{PrintLevel, Settings};
+use vdm_runtime::nlp::{MuStrategy, PrintLevel, Settings};
 
 /// Arguments of `vdm solve`.
 #[derive(Args)]
@@ -49,6 +49,18 @@ pub struct SolveArgs {
     /// Print only the summary of each solve, not every iteration.
     #[arg(long)]
     quiet: bool,
+    /// Barrier parameter strategy of the interior-point solver.
+    #[arg(long, value_enum, default_value_t = Mu::Monotone)]
+    mu: Mu,
+}
+
+/// The barrier strategies, as the command line names them.
+#[derive(Clone, Copy, Debug, clap::ValueEnum)]
+pub enum Mu {
+    /// Fiacco-McCormick (IPOPT's default).
+    Monotone,
+    /// Mehrotra probing.
+    Adaptive,
 }
 
 /// One solve of the chain.
@@ -141,7 +153,11 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     };
     let mut steps = Vec::new();
     plan(&program, top, guess.is_some(), a.nodes, true, &mut steps, 0);
-    let mut settings = Settings { max_iter: a.max_iter, ..Settings::default() };
+    let mu_strategy = match a.mu {
+        Mu::Monotone => MuStrategy::Monotone,
+        Mu::Adaptive => MuStrategy::Adaptive,
+    };
+    let mut settings = Settings { max_iter: a.max_iter, mu_strategy, ..Settings::default() };
     settings.print_level = if a.quiet { PrintLevel::Summary } else { PrintLevel::Iterations };
     let mut last: Option<OcpSolution> = None;
     let total = steps.len();
