@@ -88,6 +88,9 @@ pub(crate) struct Ipm<'a, N: Nlp> {
     pub(super) theta_min: f64,
     pub(super) iter: usize,
     pub(super) acceptable_count: usize,
+    /// The last iterate that met the acceptable tolerances (IPOPT keeps one
+    /// too): returned when the line search and restoration later fail.
+    pub(super) acceptable_point: Option<Snapshot>,
     pub(super) free_mode: bool,
     pub(super) refs: Vec<f64>,
     pub(super) force_mu_decrease: bool,
@@ -178,6 +181,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             theta_min: 0.0,
             iter: 0,
             acceptable_count: 0,
+            acceptable_point: None,
             free_mode,
             refs: Vec::new(),
             force_mu_decrease: false,
@@ -397,7 +401,25 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     }
 
     /// The main loop. Returns how it ended; the iterate stays in `self`.
-    pub fn run(&mut self, mut hook: Option<Hook<'_, N>>) -> Status {
+    /// When the line search, restoration or the factorisation fail after an
+    /// acceptable iterate was seen, that iterate is restored and the status is
+    /// `Acceptable`, as IPOPT does.
+    pub fn run(&mut self, hook: Option<Hook<'_, N>>) -> Status {
+        let status = self.iterate(hook);
+        let failed = matches!(status, Status::RestorationFailed | Status::StepTooSmall | Status::NumericalError);
+        if failed && !self.is_resto {
+            if let Some(p) = self.acceptable_point.take() {
+                p.restore(self);
+                if let Some(log) = self.log.as_mut() {
+                    let _ = writeln!(log, "{status:?} after iteration {}: restoring the acceptable point of iteration {}", self.iter, p.iter);
+                }
+                return Status::Acceptable;
+            }
+        }
+        status
+    }
+
+    fn iterate(&mut self, mut hook: Option<Hook<'_, N>>) -> Status {
         loop {
             let e0 = self.errors(0.0);
             self.last_errors = e0;
@@ -415,6 +437,11 @@ impl<'a, N: Nlp> Ipm<'a, N> {
                 return Status::Solved;
             }
             if self.acceptable(&e0) {
+                if !self.is_resto {
+                    let mut p = self.acceptable_point.take().unwrap_or_else(Snapshot::empty);
+                    p.save(self);
+                    self.acceptable_point = Some(p);
+                }
                 self.acceptable_count += 1;
                 if self.acceptable_count >= self.set.acceptable_iter {
                     return Status::Acceptable;
@@ -484,5 +511,41 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             }
             self.iter += 1;
         }
+    }
+}
+
+/// A copy of an iterate and the values evaluated at it.
+pub(super) struct Snapshot {
+    iter: usize,
+    f: f64,
+    vectors: [Vec<f64>; 8],
+}
+
+impl Snapshot {
+    fn empty() -> Snapshot {
+        Snapshot { iter: 0, f: 0.0, vectors: Default::default() }
+    }
+
+    fn save<N: Nlp>(&mut self, ipm: &Ipm<'_, N>) {
+        self.iter = ipm.iter;
+        self.f = ipm.f;
+        let from = [&ipm.y, &ipm.lam, &ipm.zl, &ipm.zu, &ipm.grad, &ipm.c, &ipm.jac, &ipm.hess];
+        for (dst, src) in self.vectors.iter_mut().zip(from) {
+            dst.clear();
+            dst.extend_from_slice(src);
+        }
+    }
+
+    fn restore<N: Nlp>(&self, ipm: &mut Ipm<'_, N>) {
+        ipm.f = self.f;
+        let [y, lam, zl, zu, grad, c, jac, hess] = &self.vectors;
+        ipm.y.clone_from(y);
+        ipm.lam.clone_from(lam);
+        ipm.zl.clone_from(zl);
+        ipm.zu.clone_from(zu);
+        ipm.grad.clone_from(grad);
+        ipm.c.clone_from(c);
+        ipm.jac.clone_from(jac);
+        ipm.hess.clone_from(hess);
     }
 }
