@@ -301,6 +301,8 @@ pub struct Function {
     pub ret: Dim,
     /// Local definitions (`Ref::Local(i)`), in order.
     pub lets: Vec<CExpr>,
+    /// The names of the local definitions.
+    pub local_names: Vec<String>,
     /// The result.
     pub body: CExpr,
     /// Description.

@@ -58,6 +58,7 @@ fn go(e: &CExpr, m: &Model, p: &Program, out: &mut String, args: Option<&Functio
         CExpr::Const(v) => out.push_str(&num(*v)),
         CExpr::Ref(r) => match (r, args) {
             (Ref::Arg(i), Some(f)) => out.push_str(f.params.get(*i).map(|x| x.0.as_str()).unwrap_or("?")),
+            (Ref::Local(i), Some(f)) => out.push_str(f.local_names.get(*i).map(|x| x.as_str()).unwrap_or("?")),
             (Ref::Param(i), Some(_)) => out.push_str(p.params.get(*i).map(|x| x.name.as_str()).unwrap_or("?")),
             _ => out.push_str(&m.ref_name(*r)),
         },
@@ -207,9 +208,19 @@ pub fn function(f: &Function, p: &Program) -> String {
         constraints: vec![],
         span: f.span,
     };
+    let mut out = format!("function {}({}) -> {}", f.name, args.join(", "), f.ret);
+    for (name, l) in f.local_names.iter().zip(&f.lets) {
+        let mut s = String::new();
+        go(l, &dummy, p, &mut s, Some(f));
+        out.push_str(&format!("\n    let {name} = {s}"));
+    }
     let mut body = String::new();
     go(&f.body, &dummy, p, &mut body, Some(f));
-    format!("function {}({}) -> {} = {} ({} locals)\n", f.name, args.join(", "), f.ret, body, f.lets.len())
+    if f.lets.is_empty() {
+        format!("{out} = {body}\n")
+    } else {
+        format!("{out}\n    = {body}\n")
+    }
 }
 
 /// Prints one problem.

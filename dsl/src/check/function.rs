@@ -197,6 +197,7 @@ fn body(g: &Globals, diags: &mut Vec<Diagnostic>, f: &ast::Function) -> (checked
         params: f.params.iter().map(|(n, _)| n.name.clone()).zip(arg_units.iter().copied()).collect(),
         ret,
         lets,
+        local_names: f.lets.iter().map(|l| l.name.name.clone()).collect(),
         body,
         doc: f.doc.clone(),
         span: f.span,
