@@ -25,6 +25,8 @@ enum Command {
     Compile(cli::compile::CompileArgs),
     /// Solve a problem of a .vdm file (optimal control or simulation); write JSON and CSV.
     Solve(cli::solve::SolveArgs),
+    /// Compare two solutions: final times, trajectories, peaks, pedal phases.
+    Compare(cli::compare::CompareArgs),
 }
 
 fn main() -> ExitCode {
@@ -34,5 +36,6 @@ fn main() -> ExitCode {
         Command::Dump(a) => cli::check::dump(a),
         Command::Compile(a) => cli::compile::compile(a),
         Command::Solve(a) => cli::solve::solve(a),
+        Command::Compare(a) => cli::compare::compare(a),
     }
 }

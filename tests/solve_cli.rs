@@ -100,3 +100,31 @@ fn a_misspelt_parameter_file_key_is_an_error() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("chassis.mass"), "{err}");
 }
+
+#[test]
+fn compare_reports_where_two_solutions_differ() {
+    let dir = std::env::temp_dir().join(format!("vdm-compare-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    for p in ["stepsteer_mf", "stepsteer_transient"] {
+        let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+            .args(["solve", root.join("models/stepsteer.vdm").to_str().unwrap(), "--problem", p, "--quiet", "--out"])
+            .arg(dir.join(format!("{p}.json")))
+            .output()
+            .unwrap();
+        assert!(o.status.success());
+    }
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("compare")
+        .arg(dir.join("stepsteer_mf.json"))
+        .arg(dir.join("stepsteer_transient.json"))
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("final time: B - A = +0.000000 s"), "{text}");
+    // The lateral forces differ most, right after the step (t/T near 0.1).
+    let line = text.lines().find(|l| l.starts_with("Y1_out")).unwrap_or_else(|| panic!("{text}"));
+    let at: f64 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
+    assert!((0.1..0.2).contains(&at), "{line}");
+}
