@@ -42,7 +42,11 @@ impl fmt::Display for ParamError {
         match self {
             ParamError::Io(file, e) => write!(f, "{file}: cannot read: {e}"),
             ParamError::Toml(file, e) => write!(f, "{file}: not a valid TOML file: {e}"),
-            ParamError::UnknownKey { file, key, suggestion } => {
+            ParamError::UnknownKey {
+                file,
+                key,
+                suggestion,
+            } => {
                 write!(f, "{file}: `{key}` is not a parameter of this model")?;
                 if let Some(s) = suggestion {
                     write!(f, " (did you mean `{s}`?)")?;
@@ -59,7 +63,11 @@ impl std::error::Error for ParamError {}
 /// Flattens a TOML table into dotted keys.
 fn flatten(prefix: &str, t: &toml::Table, out: &mut BTreeMap<String, toml::Value>) {
     for (k, v) in t {
-        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        let key = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
         match v {
             toml::Value::Table(inner) => flatten(&key, inner, out),
             other => {
@@ -76,7 +84,11 @@ fn distance(a: &str, b: &str) -> usize {
     for (i, ca) in a.iter().enumerate() {
         let mut cur = vec![i + 1];
         for (j, cb) in b.iter().enumerate() {
-            cur.push((prev[j] + usize::from(ca != cb)).min(prev[j + 1] + 1).min(cur[j] + 1));
+            cur.push(
+                (prev[j] + usize::from(ca != cb))
+                    .min(prev[j + 1] + 1)
+                    .min(cur[j] + 1),
+            );
         }
         prev = cur;
     }
@@ -87,15 +99,29 @@ fn distance(a: &str, b: &str) -> usize {
 ///
 /// Keys of other models' parameters are allowed when `known_keys` lists them
 /// (a shared vehicle file serves every model); any other key is an error.
-pub fn apply_file(path: &Path, params: &[Param], known_keys: &[String], values: &mut [f64]) -> Result<(), ParamError> {
+pub fn apply_file(
+    path: &Path,
+    params: &[Param],
+    known_keys: &[String],
+    values: &mut [f64],
+) -> Result<(), ParamError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ParamError::Io(file.clone(), e.to_string()))?;
+    let text =
+        std::fs::read_to_string(path).map_err(|e| ParamError::Io(file.clone(), e.to_string()))?;
     apply_text(&file, &text, params, known_keys, values)
 }
 
 /// Applies the text of a parameter file; see [`apply_file`].
-pub fn apply_text(file: &str, text: &str, params: &[Param], known_keys: &[String], values: &mut [f64]) -> Result<(), ParamError> {
-    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| ParamError::Toml(file.to_string(), e.message().to_string()))?;
+pub fn apply_text(
+    file: &str,
+    text: &str,
+    params: &[Param],
+    known_keys: &[String],
+    values: &mut [f64],
+) -> Result<(), ParamError> {
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        ParamError::Toml(file.to_string(), e.message().to_string())
+    })?;
     let mut flat = BTreeMap::new();
     flatten("", &table, &mut flat);
     for (key, v) in &flat {
@@ -110,30 +136,51 @@ pub fn apply_text(file: &str, text: &str, params: &[Param], known_keys: &[String
                 .min_by_key(|k| distance(k, key))
                 .filter(|k| distance(k, key) <= 3)
                 .cloned();
-            return Err(ParamError::UnknownKey { file: file.to_string(), key: key.clone(), suggestion });
+            return Err(ParamError::UnknownKey {
+                file: file.to_string(),
+                key: key.clone(),
+                suggestion,
+            });
         };
         let p = &params[i];
-        let bad = |message: String| ParamError::BadValue { file: file.to_string(), key: key.clone(), message };
+        let bad = |message: String| ParamError::BadValue {
+            file: file.to_string(),
+            key: key.clone(),
+            message,
+        };
         let value = match v {
             toml::Value::Float(x) => *x,
             toml::Value::Integer(n) => *n as f64,
             toml::Value::String(s) => {
-                let (x, dim) = vdm_dsl::parse::parse_quantity(s).map_err(|e| bad(format!("`{s}`: {e}")))?;
+                let (x, dim) =
+                    vdm_dsl::parse::parse_quantity(s).map_err(|e| bad(format!("`{s}`: {e}")))?;
                 if dim != p.unit && !(dim.is_one() && s.trim().parse::<f64>().is_ok()) {
-                    return Err(bad(format!("`{s}` is in `{dim}`, but the parameter is in `{}` ({})", p.unit, p.unit_text)));
+                    return Err(bad(format!(
+                        "`{s}` is in `{dim}`, but the parameter is in `{}` ({})",
+                        p.unit, p.unit_text
+                    )));
                 }
                 x
             }
-            other => return Err(bad(format!("expected a number or a quantity such as \"0.23 m\", found {}", other.type_str()))),
+            other => {
+                return Err(bad(format!(
+                    "expected a number or a quantity such as \"0.23 m\", found {}",
+                    other.type_str()
+                )))
+            }
         };
         if !value.is_finite() {
             return Err(bad(format!("the value {value} is not a finite number")));
         }
         if let Some(lo) = p.min.filter(|lo| value < *lo) {
-            return Err(bad(format!("{value} is below the parameter's minimum {lo}")));
+            return Err(bad(format!(
+                "{value} is below the parameter's minimum {lo}"
+            )));
         }
         if let Some(hi) = p.max.filter(|hi| value > *hi) {
-            return Err(bad(format!("{value} is above the parameter's maximum {hi}")));
+            return Err(bad(format!(
+                "{value} is above the parameter's maximum {hi}"
+            )));
         }
         values[i] = value;
     }

@@ -8,7 +8,8 @@ use std::sync::Arc;
 use vdm_dsl::check::consteval::{eval, eval_with};
 use vdm_dsl::checked::{self, CExpr, FinalTime as CFinalTime, Objective, Program, Ref, Segment};
 use vdm_runtime::collocation::{
-    Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec,
+    Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
+    OcpSpec, Scheme, TrackSpec,
 };
 use vdm_runtime::track::{Piece, Track, TrackDef};
 
@@ -31,11 +32,18 @@ fn condition(b: &checked::Bound, params: &[f64]) -> Result<Condition, String> {
         return Ok(Condition::Fixed(lo));
     }
     let hi = value(&b.upper, params, &format!("the condition on `{}`", b.name))?;
-    Ok(Condition::Bounded { lower: lo, upper: hi })
+    Ok(Condition::Bounded {
+        lower: lo,
+        upper: hi,
+    })
 }
 
 /// Parameter values of a problem's model: defaults, then `file` overrides, then `set`.
-pub fn parameter_values(program: &Program, pr: &checked::Problem, file: Option<&std::path::Path>) -> Result<Vec<f64>, String> {
+pub fn parameter_values(
+    program: &Program,
+    pr: &checked::Problem,
+    file: Option<&std::path::Path>,
+) -> Result<Vec<f64>, String> {
     let m = &program.models[pr.model];
     let mut values: Vec<f64> = m.params.iter().map(|p| p.default).collect();
     if let Some(f) = file {
@@ -64,7 +72,11 @@ pub fn ocp_spec(
         None => scheme(&pr.scheme).ok_or_else(|| format!("unknown scheme `{}`", pr.scheme))?,
     };
     let mut spec = OcpSpec::new(pr.name.clone(), intervals.unwrap_or(pr.intervals), sch);
-    spec.controls = if pr.controls == "linear" { ControlInterpolation::PiecewiseLinear } else { ControlInterpolation::PiecewiseConstant };
+    spec.controls = if pr.controls == "linear" {
+        ControlInterpolation::PiecewiseLinear
+    } else {
+        ControlInterpolation::PiecewiseConstant
+    };
     let guess_speed = match &pr.guess {
         checked::Guess::Centerline(Some(v)) => Some(*v),
         _ => None,
@@ -72,7 +84,11 @@ pub fn ocp_spec(
     spec.final_time = match pr.time {
         CFinalTime::Free => FinalTime::Free { guess: None },
         CFinalTime::Fixed(t) => FinalTime::Fixed(t),
-        CFinalTime::Range(a, b) => FinalTime::Bounded { lower: a, upper: b, guess: None },
+        CFinalTime::Range(a, b) => FinalTime::Bounded {
+            lower: a,
+            upper: b,
+            guess: None,
+        },
     };
     if let Some(v) = guess_speed {
         spec.guess_speed = v;
@@ -83,7 +99,13 @@ pub fn ocp_spec(
     for b in &pr.bounds {
         let lo = value(&b.lower, params, &format!("the bound on `{}`", b.name))?;
         let hi = value(&b.upper, params, &format!("the bound on `{}`", b.name))?;
-        spec.bounds.insert(b.name.clone(), Bounds { lower: lo, upper: hi });
+        spec.bounds.insert(
+            b.name.clone(),
+            Bounds {
+                lower: lo,
+                upper: hi,
+            },
+        );
     }
     for b in &pr.initial {
         spec.initial.insert(b.name.clone(), condition(b, params)?);
@@ -115,27 +137,53 @@ pub fn ocp_spec(
     for (k, o) in pr.objective.iter().enumerate() {
         objective.push(match o {
             Objective::FinalTime(w) => ObjectiveTerm::FinalTime { weight: *w },
-            Objective::Integral(w, _) => ObjectiveTerm::Integral { row: format!("integral{}", k + 1), weight: *w },
-            Objective::Rate(w, i) => ObjectiveTerm::ControlRate { control: m.controls[*i].name.clone(), weight: *w },
-            Objective::Terminal(w, CExpr::Ref(Ref::State(i))) => ObjectiveTerm::Final { state: m.states[*i].name.clone(), weight: *w },
-            Objective::Terminal(..) => return Err("`terminal(...)` of anything but a state is not supported by the runtime yet".into()),
+            Objective::Integral(w, _) => ObjectiveTerm::Integral {
+                row: format!("integral{}", k + 1),
+                weight: *w,
+            },
+            Objective::Rate(w, i) => ObjectiveTerm::ControlRate {
+                control: m.controls[*i].name.clone(),
+                weight: *w,
+            },
+            Objective::Terminal(w, CExpr::Ref(Ref::State(i))) => ObjectiveTerm::Final {
+                state: m.states[*i].name.clone(),
+                weight: *w,
+            },
+            Objective::Terminal(..) => {
+                return Err(
+                    "`terminal(...)` of anything but a state is not supported by the runtime yet"
+                        .into(),
+                )
+            }
         });
     }
     spec.objective = objective;
     if let Some((ti, x, y)) = &pr.track {
         let t = &program.tracks[*ti];
         if t.csv.is_some() {
-            return Err(format!("track `{}`: centre lines from CSV files are not supported by the runtime yet", t.name));
+            return Err(format!(
+                "track `{}`: centre lines from CSV files are not supported by the runtime yet",
+                t.name
+            ));
         }
         let pieces = t
             .segments
             .iter()
             .map(|s| match s {
                 Segment::Straight(l) => Piece::Straight { length: *l },
-                Segment::Arc { radius, angle } => Piece::Arc { radius: *radius, angle: *angle },
+                Segment::Arc { radius, angle } => Piece::Arc {
+                    radius: *radius,
+                    angle: *angle,
+                },
             })
             .collect();
-        let def = TrackDef { start: [t.start.0, t.start.1], heading: t.heading, pieces, width: t.width, margin: t.margin };
+        let def = TrackDef {
+            start: [t.start.0, t.start.1],
+            heading: t.heading,
+            pieces,
+            width: t.width,
+            margin: t.margin,
+        };
         let track = Track::new(def).map_err(|e| format!("track `{}`: {e}", t.name))?;
         let has = |n: &str| m.states.iter().any(|v| v.name == n);
         spec.track = Some(TrackSpec {

@@ -67,7 +67,11 @@ fn compiled_and_interpreted() -> Vec<(String, Box<dyn Model>, Tape)> {
         .map(|name| {
             let m = p.model(name).unwrap();
             let ir = lower::lower(&p, m, None).unwrap();
-            (name.to_string(), vdm_models::model(name).unwrap(), Tape::from_ir(&ir).unwrap())
+            (
+                name.to_string(),
+                vdm_models::model(name).unwrap(),
+                Tape::from_ir(&ir).unwrap(),
+            )
         })
         .collect()
 }
@@ -76,7 +80,11 @@ fn compiled_and_interpreted() -> Vec<(String, Box<dyn Model>, Tape)> {
 fn every_model_of_models_dir_is_compiled() {
     let p = program();
     for m in &p.models {
-        assert!(vdm_models::model(&m.name).is_some(), "model {} is not compiled", m.name);
+        assert!(
+            vdm_models::model(&m.name).is_some(),
+            "model {} is not compiled",
+            m.name
+        );
     }
 }
 
@@ -92,18 +100,33 @@ fn interpreted_and_compiled_agree() {
         for _ in 0..20 {
             let v = point(c.as_ref(), &mut rng);
             let lambda: Vec<f64> = (0..info.n_rows()).map(|_| rng.range(-1.0, 1.0)).collect();
-            let (nr, nj, nh, no) = (info.n_rows(), c.jacobian_pattern().len(), c.hessian_pattern().len(), info.n_out());
+            let (nr, nj, nh, no) = (
+                info.n_rows(),
+                c.jacobian_pattern().len(),
+                c.hessian_pattern().len(),
+                info.n_out(),
+            );
             let (mut r1, mut r2) = (vec![0.0; nr], vec![0.0; nr]);
             let (mut j1, mut j2) = (vec![0.0; nj], vec![0.0; nj]);
             let (mut h1, mut h2) = (vec![0.0; nh], vec![0.0; nh]);
             let (mut o1, mut o2) = (vec![0.0; no], vec![0.0; no]);
-            c.evaluate(&v, &p, &mut r1, &mut j1, Some((&lambda, &mut h1))).unwrap();
-            t.evaluate(&v, &p, &mut r2, &mut j2, Some((&lambda, &mut h2))).unwrap();
+            c.evaluate(&v, &p, &mut r1, &mut j1, Some((&lambda, &mut h1)))
+                .unwrap();
+            t.evaluate(&v, &p, &mut r2, &mut j2, Some((&lambda, &mut h2)))
+                .unwrap();
             c.outputs(&v, &p, &mut o1).unwrap();
             t.outputs(&v, &p, &mut o2).unwrap();
-            for (what, a, b) in [("residual", &r1, &r2), ("jacobian", &j1, &j2), ("hessian", &h1, &h2), ("outputs", &o1, &o2)] {
+            for (what, a, b) in [
+                ("residual", &r1, &r2),
+                ("jacobian", &j1, &j2),
+                ("hessian", &h1, &h2),
+                ("outputs", &o1, &o2),
+            ] {
                 for (k, (x, y)) in a.iter().zip(b.iter()).enumerate() {
-                    assert!(close(*x, *y, 1e-12), "{name}: {what}[{k}] compiled {x} interpreted {y}");
+                    assert!(
+                        close(*x, *y, 1e-12),
+                        "{name}: {what}[{k}] compiled {x} interpreted {y}"
+                    );
                 }
             }
         }
@@ -123,7 +146,12 @@ fn fd_jacobian(m: &dyn Model, v: &[f64], p: &[f64]) -> Vec<Vec<f64>> {
         let (mut ra, mut rb) = (vec![0.0; nr], vec![0.0; nr]);
         m.residual(&a, p, &mut ra).unwrap();
         m.residual(&b, p, &mut rb).unwrap();
-        cols.push(ra.iter().zip(&rb).map(|(x, y)| (x - y) / (2.0 * h)).collect());
+        cols.push(
+            ra.iter()
+                .zip(&rb)
+                .map(|(x, y)| (x - y) / (2.0 * h))
+                .collect(),
+        );
     }
     cols
 }
@@ -151,7 +179,11 @@ fn jacobians_and_hessians_match_finite_differences() {
                 for (row, fdv) in fdc.iter().enumerate() {
                     let ex = dense[row][col];
                     let scale = 1e-5 * ex.abs().max(fdv.abs()).max(1.0);
-                    assert!((ex - fdv).abs() <= scale, "{name}: d row {row} / d {} exact {ex} fd {fdv}", info.vars[col].name);
+                    assert!(
+                        (ex - fdv).abs() <= scale,
+                        "{name}: d row {row} / d {} exact {ex} fd {fdv}",
+                        info.vars[col].name
+                    );
                 }
             }
             // Hessian of lambda^T rows: differences of the exact gradient lambda^T J.
@@ -182,7 +214,12 @@ fn jacobians_and_hessians_match_finite_differences() {
                     let fdv = (ga[i] - gb[i]) / (2.0 * h);
                     let ex = hd[i][j];
                     let scale = 1e-4 * ex.abs().max(fdv.abs()).max(1.0);
-                    assert!((ex - fdv).abs() <= scale, "{name}: H[{}, {}] exact {ex} fd {fdv}", info.vars[i].name, info.vars[j].name);
+                    assert!(
+                        (ex - fdv).abs() <= scale,
+                        "{name}: H[{}, {}] exact {ex} fd {fdv}",
+                        info.vars[i].name,
+                        info.vars[j].name
+                    );
                 }
             }
         }

@@ -11,23 +11,56 @@ fn corner90_lsd_solves_and_drives_like_a_racing_car() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("vdm-corner90-{}.json", std::process::id()));
     let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
-        .args(["solve", root.join("models/corner90.vdm").to_str().unwrap(), "--problem", "corner90_lsd", "--quiet", "--out"])
+        .args([
+            "solve",
+            root.join("models/corner90.vdm").to_str().unwrap(),
+            "--problem",
+            "corner90_lsd",
+            "--quiet",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
-    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     assert_eq!(j["status"], "solved");
-    let s = |n: &str| -> Vec<f64> { j["trajectories"][n].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    let s = |n: &str| -> Vec<f64> {
+        j["trajectories"][n]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
     let (arc, w, a, b) = (s("s"), s("w"), s("a"), s("b"));
     let length = 100.0 + 10.0 * std::f64::consts::PI;
     assert!((arc[arc.len() - 1] - length).abs() < 1e-6);
-    assert!(w.iter().all(|x| x.abs() <= 4.25 + 1e-6), "outside the track");
+    assert!(
+        w.iter().all(|x| x.abs() <= 4.25 + 1e-6),
+        "outside the track"
+    );
     // Braking happens on the first straight, before the arc starts at s = 50 m.
-    let braking_before = arc.iter().zip(&b).filter(|(s, _)| **s < 50.0).map(|(_, b)| *b).fold(0.0, f64::max);
-    assert!(braking_before > 0.1, "no braking before the corner ({braking_before})");
-    assert!(a[a.len() - 1] > 0.9, "does not end at full throttle ({})", a[a.len() - 1]);
-    assert!(a.iter().zip(&b).all(|(a, b)| a * b <= 1e-4 + 1e-7), "pedal complementarity violated");
+    let braking_before = arc
+        .iter()
+        .zip(&b)
+        .filter(|(s, _)| **s < 50.0)
+        .map(|(_, b)| *b)
+        .fold(0.0, f64::max);
+    assert!(
+        braking_before > 0.1,
+        "no braking before the corner ({braking_before})"
+    );
+    assert!(
+        a[a.len() - 1] > 0.9,
+        "does not end at full throttle ({})",
+        a[a.len() - 1]
+    );
+    assert!(
+        a.iter().zip(&b).all(|(a, b)| a * b <= 1e-4 + 1e-7),
+        "pedal complementarity violated"
+    );
     // Minimum time: slower than the straight-line bound at the entry speed, well under a lap at 20 m/s.
     let t = j["final_time"].as_f64().unwrap();
     assert!(t > length / 40.0 && t < length / 20.0, "T = {t}");

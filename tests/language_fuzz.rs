@@ -5,18 +5,97 @@
 use proptest::prelude::*;
 
 const TOKENS: &[&str] = &[
-    "model", "state", "algebraic", "control", "parameter", "constant", "let", "output", "equation", "constraint",
-    "function", "problem", "track", "import", "group", "extends", "override", "der", "if", "then", "else", "and",
-    "or", "not", "x", "y", "m", "s", "N", "rad", "deg", "kg", "pi", "sin", "smin", "(", ")", "{", "}", "[", "]", ";",
-    ":", ",", "=", "==", "<=", ">=", "<", ">", "+", "-", "*", "/", "^", "->", "1", "2.5", "1e-4", "\"text\"",
-    "///doc\n", "//c\n", "/*", "*/", "\n", " ", "fix", "initial", "final", "minimize", "rate", "final_time",
-    "intervals", "scheme", "guess", "from", "in", "time", "straight", "arc", "left", "width",
+    "model",
+    "state",
+    "algebraic",
+    "control",
+    "parameter",
+    "constant",
+    "let",
+    "output",
+    "equation",
+    "constraint",
+    "function",
+    "problem",
+    "track",
+    "import",
+    "group",
+    "extends",
+    "override",
+    "der",
+    "if",
+    "then",
+    "else",
+    "and",
+    "or",
+    "not",
+    "x",
+    "y",
+    "m",
+    "s",
+    "N",
+    "rad",
+    "deg",
+    "kg",
+    "pi",
+    "sin",
+    "smin",
+    "(",
+    ")",
+    "{",
+    "}",
+    "[",
+    "]",
+    ";",
+    ":",
+    ",",
+    "=",
+    "==",
+    "<=",
+    ">=",
+    "<",
+    ">",
+    "+",
+    "-",
+    "*",
+    "/",
+    "^",
+    "->",
+    "1",
+    "2.5",
+    "1e-4",
+    "\"text\"",
+    "///doc\n",
+    "//c\n",
+    "/*",
+    "*/",
+    "\n",
+    " ",
+    "fix",
+    "initial",
+    "final",
+    "minimize",
+    "rate",
+    "final_time",
+    "intervals",
+    "scheme",
+    "guess",
+    "from",
+    "in",
+    "time",
+    "straight",
+    "arc",
+    "left",
+    "width",
 ];
 
 fn model_texts() -> Vec<String> {
     ["single_track", "four_wheel", "corner90", "stepsteer"]
         .iter()
-        .map(|f| std::fs::read_to_string(format!("{}/models/{f}.vdm", env!("CARGO_MANIFEST_DIR"))).unwrap())
+        .map(|f| {
+            std::fs::read_to_string(format!("{}/models/{f}.vdm", env!("CARGO_MANIFEST_DIR")))
+                .unwrap()
+        })
         .collect()
 }
 
@@ -72,7 +151,11 @@ proptest! {
 #[test]
 fn deep_nesting_is_an_error_not_a_crash() {
     for text in [
-        format!("constant c = {}1{};", "(".repeat(100_000), ")".repeat(100_000)),
+        format!(
+            "constant c = {}1{};",
+            "(".repeat(100_000),
+            ")".repeat(100_000)
+        ),
         format!("constant c = 2{};", "^2".repeat(100_000)),
         format!("constant c = {}1;", "- ".repeat(100_000)),
         format!("constant c = {}1 > 0;", "not ".repeat(100_000)),

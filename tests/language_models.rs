@@ -4,10 +4,19 @@
 
 use std::path::PathBuf;
 
-const FILES: &[&str] = &["fsae", "single_track", "four_wheel", "corner90", "halfcircle", "stepsteer"];
+const FILES: &[&str] = &[
+    "fsae",
+    "single_track",
+    "four_wheel",
+    "corner90",
+    "halfcircle",
+    "stepsteer",
+];
 
 fn path(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models").join(format!("{name}.vdm"))
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("models")
+        .join(format!("{name}.vdm"))
 }
 
 #[test]
@@ -21,9 +30,21 @@ fn every_model_file_checks_clean() {
 
 #[test]
 fn all_six_models_and_every_problem_exist() {
-    let c = vdm_dsl::check_files(&[path("corner90"), path("halfcircle"), path("stepsteer"), path("single_track")]);
+    let c = vdm_dsl::check_files(&[
+        path("corner90"),
+        path("halfcircle"),
+        path("stepsteer"),
+        path("single_track"),
+    ]);
     let p = c.program.expect("checks");
-    for m in ["single_track_linear", "single_track_mf", "single_track_transient", "four_wheel_kinematic", "four_wheel_open", "four_wheel_lsd"] {
+    for m in [
+        "single_track_linear",
+        "single_track_mf",
+        "single_track_transient",
+        "four_wheel_kinematic",
+        "four_wheel_open",
+        "four_wheel_lsd",
+    ] {
         assert!(p.model(m).is_some(), "model {m} missing");
     }
     for q in [
@@ -50,7 +71,10 @@ fn four_wheel_models_balance() {
         assert_eq!(m.algebraics.len(), 7);
         assert_eq!(m.equations.len(), m.states.len() + m.algebraics.len());
         assert_eq!(m.constraints.len(), 1);
-        assert_eq!((m.constraints[0].lower, m.constraints[0].upper), (f64::NEG_INFINITY, 1e-4));
+        assert_eq!(
+            (m.constraints[0].lower, m.constraints[0].upper),
+            (f64::NEG_INFINITY, 1e-4)
+        );
     }
     // The lsd model differs from the open one only by its differential ratio.
     let open = p.model("four_wheel_open").unwrap();
@@ -62,7 +86,9 @@ fn four_wheel_models_balance() {
 
 #[test]
 fn parameter_keys_match_the_reference_toml() {
-    let toml_text = std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/fsae.toml"));
+    let toml_text = std::fs::read_to_string(
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/fsae.toml"),
+    );
     let Ok(text) = toml_text else {
         // The reference file lives beside the project; without it there is nothing to compare.
         return;
@@ -74,12 +100,25 @@ fn parameter_keys_match_the_reference_toml() {
     for (group, v) in &table {
         for (k, val) in v.as_table().expect("a group") {
             let key = format!("{group}.{k}");
-            let param = p.params.iter().find(|q| q.key == key).unwrap_or_else(|| panic!("no parameter for {key}"));
-            assert_eq!(param.default, val.as_float().unwrap_or_else(|| val.as_integer().unwrap() as f64), "{key}");
+            let param = p
+                .params
+                .iter()
+                .find(|q| q.key == key)
+                .unwrap_or_else(|| panic!("no parameter for {key}"));
+            assert_eq!(
+                param.default,
+                val.as_float()
+                    .unwrap_or_else(|| val.as_integer().unwrap() as f64),
+                "{key}"
+            );
             keys += 1;
         }
     }
-    assert_eq!(keys, p.params.len(), "every declared parameter has a key in fsae.toml");
+    assert_eq!(
+        keys,
+        p.params.len(),
+        "every declared parameter has a key in fsae.toml"
+    );
 }
 
 #[test]
@@ -89,7 +128,8 @@ fn parsed_forms() {
         let m = vdm_dsl::parse::parse(vdm_dsl::source::FileId(0), &text).expect("parses");
         let printed = vdm_dsl::pretty::module(&m);
         // Printing is a fixed point: parse(print(m)) prints the same.
-        let again = vdm_dsl::parse::parse(vdm_dsl::source::FileId(0), &printed).expect("printed form parses");
+        let again = vdm_dsl::parse::parse(vdm_dsl::source::FileId(0), &printed)
+            .expect("printed form parses");
         assert_eq!(vdm_dsl::pretty::module(&again), printed, "{f}");
         insta::assert_snapshot!(format!("parsed_{f}"), printed);
     }
@@ -97,10 +137,21 @@ fn parsed_forms() {
 
 #[test]
 fn checked_forms() {
-    for f in ["single_track", "four_wheel", "corner90", "halfcircle", "stepsteer"] {
+    for f in [
+        "single_track",
+        "four_wheel",
+        "corner90",
+        "halfcircle",
+        "stepsteer",
+    ] {
         let c = vdm_dsl::check_files(&[path(f)]);
         let p = c.program.expect("checks");
-        let root = p.sources.files().iter().position(|s| s.path.as_deref() == Some(path(f).as_path())).unwrap();
+        let root = p
+            .sources
+            .files()
+            .iter()
+            .position(|s| s.path.as_deref() == Some(path(f).as_path()))
+            .unwrap();
         let mut out = String::new();
         for m in p.models.iter().filter(|m| m.span.file.0 as usize == root) {
             out.push_str(&vdm_dsl::dump::model(m, &p));

@@ -9,13 +9,24 @@ use vdm::params::{apply_text, ParamError};
 fn model_params() -> Vec<vdm_dsl::checked::Param> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/single_track.vdm");
     let c = vdm_dsl::check_files(&[path]);
-    c.program.unwrap().model("single_track_mf").unwrap().params.clone()
+    c.program
+        .unwrap()
+        .model("single_track_mf")
+        .unwrap()
+        .params
+        .clone()
 }
 
 fn run(text: &str) -> (Result<(), ParamError>, Vec<f64>) {
     let params = model_params();
     let mut values: Vec<f64> = params.iter().map(|p| p.default).collect();
-    let r = apply_text("car.toml", text, &params, &["engine.Tn".to_string()], &mut values);
+    let r = apply_text(
+        "car.toml",
+        text,
+        &params,
+        &["engine.Tn".to_string()],
+        &mut values,
+    );
     (r, values)
 }
 
@@ -26,11 +37,20 @@ fn index(key: &str) -> usize {
 #[test]
 fn the_reference_file_applies_cleanly() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/fsae.toml");
-    let Ok(text) = std::fs::read_to_string(path) else { return };
+    let Ok(text) = std::fs::read_to_string(path) else {
+        return;
+    };
     let params = model_params();
     let mut values: Vec<f64> = params.iter().map(|p| p.default).collect();
-    let c = vdm_dsl::check_files(&[PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/fsae.vdm")]);
-    let all: Vec<String> = c.program.unwrap().params.iter().map(|p| p.key.clone()).collect();
+    let c =
+        vdm_dsl::check_files(&[PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/fsae.vdm")]);
+    let all: Vec<String> = c
+        .program
+        .unwrap()
+        .params
+        .iter()
+        .map(|p| p.key.clone())
+        .collect();
     apply_text("fsae.toml", &text, &params, &all, &mut values).unwrap();
     for (p, v) in params.iter().zip(&values) {
         assert_eq!(p.default, *v, "{}", p.key);
@@ -49,7 +69,10 @@ fn numbers_and_quantities_override_defaults() {
 fn a_misspelt_key_is_named_with_a_suggestion() {
     let (r, _) = run("[chassis]\nmm = 300\n");
     let e = r.unwrap_err();
-    assert!(matches!(&e, ParamError::UnknownKey { key, suggestion: Some(s), .. } if key == "chassis.mm" && s == "chassis.m"), "{e}");
+    assert!(
+        matches!(&e, ParamError::UnknownKey { key, suggestion: Some(s), .. } if key == "chassis.mm" && s == "chassis.m"),
+        "{e}"
+    );
     assert!(e.to_string().contains("chassis.mm"));
 }
 
@@ -63,12 +86,19 @@ fn keys_of_other_models_are_allowed() {
 fn a_wrong_unit_is_named() {
     let (r, _) = run("[wheel]\nR = \"0.23 s\"\n");
     let e = r.unwrap_err();
-    assert!(e.to_string().contains("wheel.R") && e.to_string().contains("`s`"), "{e}");
+    assert!(
+        e.to_string().contains("wheel.R") && e.to_string().contains("`s`"),
+        "{e}"
+    );
 }
 
 #[test]
 fn nan_and_wrong_types_are_errors() {
-    for text in ["[chassis]\nm = nan\n", "[chassis]\nm = true\n", "[chassis]\nm = \"heavy\"\n"] {
+    for text in [
+        "[chassis]\nm = nan\n",
+        "[chassis]\nm = true\n",
+        "[chassis]\nm = \"heavy\"\n",
+    ] {
         let (r, _) = run(text);
         let e = r.unwrap_err();
         assert!(e.to_string().contains("chassis.m"), "{e}");

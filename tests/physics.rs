@@ -19,7 +19,11 @@ impl At {
         At { m, v, p }
     }
     fn set(&mut self, var: &str, x: f64) {
-        let i = self.m.info().var_index(var).unwrap_or_else(|| panic!("no variable {var}"));
+        let i = self
+            .m
+            .info()
+            .var_index(var)
+            .unwrap_or_else(|| panic!("no variable {var}"));
         self.v[i] = x;
     }
     fn p(&self, key: &str) -> f64 {
@@ -29,7 +33,11 @@ impl At {
         let info = self.m.info();
         let mut r = vec![0.0; info.n_rows()];
         self.m.residual(&self.v, &self.p, &mut r).unwrap();
-        let i = info.rows.iter().position(|x| x.name == name).unwrap_or_else(|| panic!("no row {name}"));
+        let i = info
+            .rows
+            .iter()
+            .position(|x| x.name == name)
+            .unwrap_or_else(|| panic!("no row {name}"));
         r[i]
     }
 }
@@ -42,7 +50,12 @@ fn straight(name: &str, u: f64) -> At {
     for w in ["omega11", "omega12", "omega21", "omega22"] {
         a.set(w, u / r_w);
     }
-    let (m, g, a1, a2) = (a.p("chassis.m"), a.p("chassis.g"), a.p("chassis.a1"), a.p("chassis.a2"));
+    let (m, g, a1, a2) = (
+        a.p("chassis.m"),
+        a.p("chassis.g"),
+        a.p("chassis.a1"),
+        a.p("chassis.a2"),
+    );
     let q = 0.5 * a.p("aero.rho") * a.p("aero.Sa") * u * u;
     let (z1a, z2a) = (q * a.p("aero.Cz1"), q * a.p("aero.Cz2"));
     let l = a1 + a2;
@@ -79,8 +92,15 @@ fn free_rolling_gives_no_slip_force() {
         assert!(a.row(row).abs() < 1e-9, "{row} = {}", a.row(row));
     }
     // Zero slip: the wheel-spin residuals are the rolling resistance alone.
-    let rr = a.p("wheel.fr") * a.v[a.m.info().var_index("Z11").unwrap()] * a.p("wheel.R") * (10.0f64 * 20.0 / a.p("wheel.R")).tanh();
-    assert!((a.row("spin11") - rr).abs() < 1e-9 * rr.abs().max(1.0), "{} vs {rr}", a.row("spin11"));
+    let rr = a.p("wheel.fr")
+        * a.v[a.m.info().var_index("Z11").unwrap()]
+        * a.p("wheel.R")
+        * (10.0f64 * 20.0 / a.p("wheel.R")).tanh();
+    assert!(
+        (a.row("spin11") - rr).abs() < 1e-9 * rr.abs().max(1.0),
+        "{} vs {rr}",
+        a.row("spin11")
+    );
 }
 
 #[test]
@@ -104,7 +124,11 @@ fn limited_slip_ratio_holds() {
         a.set("omega22", 87.0 - dw / 2.0);
         a.set("T22", 60.0);
         a.set("T21", 60.0 * mu.powf((10.0 * dw).tanh()));
-        assert!(a.row("differential").abs() < 1e-10 * 60.0, "dw {dw}: {}", a.row("differential"));
+        assert!(
+            a.row("differential").abs() < 1e-10 * 60.0,
+            "dw {dw}: {}",
+            a.row("differential")
+        );
     }
     // Locked-ish: the faster wheel gets less torque.
     a.set("omega21", 90.0);
@@ -116,7 +140,10 @@ fn limited_slip_ratio_holds() {
 
 /// Trapezoidal integral of samples over time.
 fn integral(t: &[f64], y: &[f64]) -> f64 {
-    t.windows(2).zip(y.windows(2)).map(|(t, y)| (t[1] - t[0]) * (y[0] + y[1]) / 2.0).sum()
+    t.windows(2)
+        .zip(y.windows(2))
+        .map(|(t, y)| (t[1] - t[0]) * (y[0] + y[1]) / 2.0)
+        .sum()
 }
 
 #[test]
@@ -124,31 +151,66 @@ fn coast_down_energy_goes_into_drag_and_rolling_resistance() {
     let root = std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let out = std::env::temp_dir().join(format!("vdm-coast-{}.json", std::process::id()));
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_vdm"))
-        .args(["solve", root.join("tests/fixtures/coast.vdm").to_str().unwrap(), "--problem", "coast_down", "--quiet", "--out"])
+        .args([
+            "solve",
+            root.join("tests/fixtures/coast.vdm").to_str().unwrap(),
+            "--problem",
+            "coast_down",
+            "--quiet",
+            "--out",
+        ])
         .arg(&out)
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stdout));
-    let j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
-    let s = |n: &str| -> Vec<f64> { j["trajectories"][n].as_array().unwrap().iter().map(|x| x.as_f64().unwrap()).collect() };
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let s = |n: &str| -> Vec<f64> {
+        j["trajectories"][n]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
     let a = At::new("four_wheel_open");
-    let (m, jt, je, jh, gear) = (a.p("chassis.m"), a.p("wheel.Jt"), a.p("engine.Je"), a.p("differential.Jh"), a.p("engine.gear"));
+    let (m, jt, je, jh, gear) = (
+        a.p("chassis.m"),
+        a.p("wheel.Jt"),
+        a.p("engine.Je"),
+        a.p("differential.Jh"),
+        a.p("engine.gear"),
+    );
     let (rw, fr) = (a.p("wheel.R"), a.p("wheel.fr"));
     let drag_k = 0.5 * a.p("aero.rho") * a.p("aero.Sa") * a.p("aero.Cx");
     let (t, u) = (s("time"), s("u"));
-    let w: Vec<Vec<f64>> = ["omega11", "omega12", "omega21", "omega22"].iter().map(|n| s(n)).collect();
+    let w: Vec<Vec<f64>> = ["omega11", "omega12", "omega21", "omega22"]
+        .iter()
+        .map(|n| s(n))
+        .collect();
     let z: Vec<Vec<f64>> = ["Z11", "Z12", "Z21", "Z22"].iter().map(|n| s(n)).collect();
     let energy = |k: usize| {
         let wh = (w[2][k] + w[3][k]) / 2.0;
-        0.5 * m * u[k] * u[k] + w.iter().map(|wi| 0.5 * jt * wi[k] * wi[k]).sum::<f64>() + 0.5 * (jh + je * gear * gear) * wh * wh
+        0.5 * m * u[k] * u[k]
+            + w.iter().map(|wi| 0.5 * jt * wi[k] * wi[k]).sum::<f64>()
+            + 0.5 * (jh + je * gear * gear) * wh * wh
     };
     let n = t.len() - 1;
     let lost = energy(0) - energy(n);
     let drag: Vec<f64> = u.iter().map(|u| drag_k * u * u * u).collect();
-    let rolling: Vec<f64> = (0..=n).map(|k| (0..4).map(|i| fr * z[i][k] * rw * (10.0 * w[i][k]).tanh() * w[i][k]).sum()).collect();
+    let rolling: Vec<f64> = (0..=n)
+        .map(|k| {
+            (0..4)
+                .map(|i| fr * z[i][k] * rw * (10.0 * w[i][k]).tanh() * w[i][k])
+                .sum()
+        })
+        .collect();
     let dissipated = integral(&t, &drag) + integral(&t, &rolling);
     // The car slows down, and what it loses went into drag and rolling
     // resistance; the rest (tyre slip, the scheme's error) stays small.
     assert!(u[n] < u[0] - 0.5, "u from {} to {}", u[0], u[n]);
-    assert!((lost - dissipated).abs() < 1e-3 * lost, "lost {lost} J, drag + rolling {dissipated} J");
+    assert!(
+        (lost - dissipated).abs() < 1e-3 * lost,
+        "lost {lost} J, drag + rolling {dissipated} J"
+    );
 }

@@ -11,18 +11,31 @@ fn solve(file: &str, problem: &str, extra: &[&str]) -> (serde_json::Value, std::
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(format!("{problem}.json"));
     let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
-        .args(["solve", root.join("models").join(file).to_str().unwrap(), "--problem", problem, "--quiet", "--out"])
+        .args([
+            "solve",
+            root.join("models").join(file).to_str().unwrap(),
+            "--problem",
+            problem,
+            "--quiet",
+            "--out",
+        ])
         .arg(&out)
         .args(extra)
         .output()
         .unwrap();
-    let text = std::fs::read_to_string(&out).unwrap_or_else(|_| panic!("no result: {}", String::from_utf8_lossy(&o.stderr)));
+    let text = std::fs::read_to_string(&out)
+        .unwrap_or_else(|_| panic!("no result: {}", String::from_utf8_lossy(&o.stderr)));
     assert!(out.with_extension("csv").exists());
     (serde_json::from_str(&text).unwrap(), o)
 }
 
 fn series<'a>(j: &'a serde_json::Value, name: &str) -> Vec<f64> {
-    j["trajectories"][name].as_array().unwrap_or_else(|| panic!("no trajectory {name}")).iter().map(|x| x.as_f64().unwrap()).collect()
+    j["trajectories"][name]
+        .as_array()
+        .unwrap_or_else(|| panic!("no trajectory {name}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
 }
 
 fn at(j: &serde_json::Value, name: &str, t: f64) -> f64 {
@@ -36,14 +49,27 @@ fn at(j: &serde_json::Value, name: &str, t: f64) -> f64 {
 fn result_files_have_the_stable_keys() {
     let (j, o) = solve("stepsteer.vdm", "stepsteer_mf", &[]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    for k in ["problem", "model", "status", "final_time", "objective", "iterations", "solve_seconds", "nodes", "scheme", "trajectories"] {
+    for k in [
+        "problem",
+        "model",
+        "status",
+        "final_time",
+        "objective",
+        "iterations",
+        "solve_seconds",
+        "nodes",
+        "scheme",
+        "trajectories",
+    ] {
         assert!(j.get(k).is_some(), "missing key {k}");
     }
     assert_eq!(j["status"], "solved");
     assert_eq!(j["problem"], "stepsteer_mf");
     assert_eq!(j["model"], "single_track_mf");
     assert_eq!(j["final_time"].as_f64().unwrap(), 1.0);
-    for v in ["time", "X", "Y", "psi", "u", "v", "r", "dv", "omega2", "Y1_out", "Y2_out"] {
+    for v in [
+        "time", "X", "Y", "psi", "u", "v", "r", "dv", "omega2", "Y1_out", "Y2_out",
+    ] {
         assert_eq!(series(&j, v).len(), series(&j, "time").len(), "{v}");
     }
 }
@@ -58,12 +84,21 @@ fn step_steer_transient_tyres_lag_then_agree() {
     assert!((at(&mf, "dv", 0.5) - 0.04).abs() < 1e-12);
     // Shortly after the step the transient tyre builds its force later...
     let (y_mf, y_tr) = (at(&mf, "Y1_out", 0.105), at(&tr, "Y1_out", 0.105));
-    assert!(y_tr < 0.7 * y_mf, "Y1 at 0.105 s: steady {y_mf}, transient {y_tr}");
+    assert!(
+        y_tr < 0.7 * y_mf,
+        "Y1 at 0.105 s: steady {y_mf}, transient {y_tr}"
+    );
     let (r_mf, r_tr) = (at(&mf, "r", 0.11).abs(), at(&tr, "r", 0.11).abs());
-    assert!(r_tr < 0.7 * r_mf, "r at 0.11 s: steady {r_mf}, transient {r_tr}");
+    assert!(
+        r_tr < 0.7 * r_mf,
+        "r at 0.11 s: steady {r_mf}, transient {r_tr}"
+    );
     // ...and after the first ~0.2 s the two agree.
     let (r_mf, r_tr) = (at(&mf, "r", 1.0), at(&tr, "r", 1.0));
-    assert!((r_mf - r_tr).abs() < 0.05 * r_mf.abs(), "r at 1 s: steady {r_mf}, transient {r_tr}");
+    assert!(
+        (r_mf - r_tr).abs() < 0.05 * r_mf.abs(),
+        "r at 1 s: steady {r_mf}, transient {r_tr}"
+    );
 }
 
 #[test]
@@ -77,7 +112,10 @@ fn half_circle_linear_40_is_driven_inside_the_track() {
     // the inner edge (radius 37 m) and the outer edge (43 m) at that speed.
     let t = j["final_time"].as_f64().unwrap();
     let u = 40.0 * 0.23;
-    assert!(t > 0.9 * 37.0 * std::f64::consts::PI / u && t < 43.0 * std::f64::consts::PI / u, "T = {t}");
+    assert!(
+        t > 0.9 * 37.0 * std::f64::consts::PI / u && t < 43.0 * std::f64::consts::PI / u,
+        "T = {t}"
+    );
     let s = series(&j, "s");
     assert!((s[s.len() - 1] - 40.0 * std::f64::consts::PI).abs() < 1e-6);
 }
@@ -90,7 +128,13 @@ fn a_misspelt_parameter_file_key_is_an_error() {
     std::fs::write(&f, "[chassis]\nmass = 300\n").unwrap();
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
-        .args(["solve", root.join("models/stepsteer.vdm").to_str().unwrap(), "--problem", "stepsteer_mf", "--out"])
+        .args([
+            "solve",
+            root.join("models/stepsteer.vdm").to_str().unwrap(),
+            "--problem",
+            "stepsteer_mf",
+            "--out",
+        ])
         .arg(dir.join("r.json"))
         .arg("--params")
         .arg(&f)
@@ -108,7 +152,14 @@ fn compare_reports_where_two_solutions_differ() {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     for p in ["stepsteer_mf", "stepsteer_transient"] {
         let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
-            .args(["solve", root.join("models/stepsteer.vdm").to_str().unwrap(), "--problem", p, "--quiet", "--out"])
+            .args([
+                "solve",
+                root.join("models/stepsteer.vdm").to_str().unwrap(),
+                "--problem",
+                p,
+                "--quiet",
+                "--out",
+            ])
             .arg(dir.join(format!("{p}.json")))
             .output()
             .unwrap();
@@ -124,7 +175,10 @@ fn compare_reports_where_two_solutions_differ() {
     let text = String::from_utf8_lossy(&o.stdout);
     assert!(text.contains("final time: B - A = +0.000000 s"), "{text}");
     // The lateral forces differ most, right after the step (t/T near 0.1).
-    let line = text.lines().find(|l| l.starts_with("Y1_out")).unwrap_or_else(|| panic!("{text}"));
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("Y1_out"))
+        .unwrap_or_else(|| panic!("{text}"));
     let at: f64 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
     assert!((0.1..0.2).contains(&at), "{line}");
 }

@@ -87,15 +87,22 @@ pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildE
             continue;
         }
         let ir = lower::lower(&program, m, None).map_err(|e| BuildError::Compile(e.to_string()))?;
-        let c = ir.compile().map_err(|e| BuildError::Compile(format!("model `{}`: {e}", m.name)))?;
+        let c = ir
+            .compile()
+            .map_err(|e| BuildError::Compile(format!("model `{}`: {e}", m.name)))?;
         prints.push(fingerprint(&ir));
         names.push(m.name.clone());
         compiled.push(c);
     }
     let refs: Vec<&CompiledIr> = compiled.iter().collect();
-    let mut source = emit::emit_models(&refs, opts).map_err(|e| BuildError::Compile(e.to_string()))?;
+    let mut source =
+        emit::emit_models(&refs, opts).map_err(|e| BuildError::Compile(e.to_string()))?;
     source.push_str(&registry(&names, &prints, &opts.runtime_path));
-    Ok(BuildOutput { inputs, models: names, source })
+    Ok(BuildOutput {
+        inputs,
+        models: names,
+        source,
+    })
 }
 
 /// A hash of everything a lowered model computes (its DAG, rows, variables
@@ -107,10 +114,25 @@ pub fn fingerprint(ir: &ModelIr) -> u64 {
         ir.dag.nodes(),
         ir.objectives.iter().map(|r| r.expr).collect::<Vec<_>>(),
         ir.equations.iter().map(|r| r.expr).collect::<Vec<_>>(),
-        ir.constraints.iter().map(|r| (r.expr, r.lower.to_bits(), r.upper.to_bits())).collect::<Vec<_>>(),
-        ir.vars.iter().map(|v| (v.name.as_ref(), v.lower.to_bits(), v.upper.to_bits(), v.nominal.to_bits(), v.start.to_bits())).collect::<Vec<_>>(),
+        ir.constraints
+            .iter()
+            .map(|r| (r.expr, r.lower.to_bits(), r.upper.to_bits()))
+            .collect::<Vec<_>>(),
+        ir.vars
+            .iter()
+            .map(|v| (
+                v.name.as_ref(),
+                v.lower.to_bits(),
+                v.upper.to_bits(),
+                v.nominal.to_bits(),
+                v.start.to_bits()
+            ))
+            .collect::<Vec<_>>(),
         ir.params.iter().map(|p| p.key.as_ref()).collect::<Vec<_>>(),
-        ir.outputs.iter().map(|o| (o.name.as_str(), o.expr)).collect::<Vec<_>>(),
+        ir.outputs
+            .iter()
+            .map(|o| (o.name.as_str(), o.expr))
+            .collect::<Vec<_>>(),
     );
     // FNV-1a, 64 bits.
     let mut h: u64 = 0xcbf29ce484222325;
@@ -123,14 +145,20 @@ pub fn fingerprint(ir: &ModelIr) -> u64 {
 
 /// `MODELS`, `model(name)` and `fingerprint(name)`: every compiled model by name.
 fn registry(names: &[String], prints: &[u64], rt: &str) -> String {
-    let mut s = String::from("\n/// The names of every compiled model.\npub const MODELS: &[&str] = &[");
+    let mut s =
+        String::from("\n/// The names of every compiled model.\npub const MODELS: &[&str] = &[");
     for n in names {
         s.push_str(&format!("{n:?}, "));
     }
     s.push_str("];\n\n/// The compiled model of a name.\n");
-    s.push_str(&format!("pub fn model(name: &str) -> Option<Box<dyn {rt}::model::Model>> {{\n    match name {{\n"));
+    s.push_str(&format!(
+        "pub fn model(name: &str) -> Option<Box<dyn {rt}::model::Model>> {{\n    match name {{\n"
+    ));
     for n in names {
-        s.push_str(&format!("        {n:?} => Some(Box::new({})),\n", emit::type_name(n)));
+        s.push_str(&format!(
+            "        {n:?} => Some(Box::new({})),\n",
+            emit::type_name(n)
+        ));
     }
     s.push_str("        _ => None,\n    }\n}\n");
     s.push_str("\n/// The fingerprint (`vdm_codegen::build::fingerprint`) of the model each compiled type was generated from.\n");

@@ -56,7 +56,10 @@ fn opt(x: Option<f64>, default: f64) -> f64 {
 
 impl<'a> Lowerer<'a> {
     fn err(&self, message: impl Into<String>) -> LowerError {
-        LowerError { model: self.m.name.clone(), message: message.into() }
+        LowerError {
+            model: self.m.name.clone(),
+            message: message.into(),
+        }
     }
 
     fn var_index(&self, r: Ref) -> Option<u32> {
@@ -110,12 +113,17 @@ impl<'a> Lowerer<'a> {
                 self.dag.binary(bop, a, b)
             }
             CExpr::Builtin(b, args) => {
-                let xs = args.iter().map(|a| self.expr(a, frame)).collect::<Result<Vec<_>, _>>()?;
+                let xs = args
+                    .iter()
+                    .map(|a| self.expr(a, frame))
+                    .collect::<Result<Vec<_>, _>>()?;
                 let arg = |i: usize| xs.get(i).copied();
                 let (Some(a), b2, c) = (arg(0), arg(1), arg(2)) else {
                     return Err(self.err(format!("`{}` without arguments", b.name())));
                 };
-                let two = |s: &Self| b2.ok_or_else(|| s.err(format!("`{}` needs two arguments", b.name())));
+                let two = |s: &Self| {
+                    b2.ok_or_else(|| s.err(format!("`{}` needs two arguments", b.name())))
+                };
                 match b {
                     Builtin::Sin => self.dag.unary(UnaryOp::Sin, a),
                     Builtin::Cos => self.dag.unary(UnaryOp::Cos, a),
@@ -139,20 +147,38 @@ impl<'a> Lowerer<'a> {
                         self.dag.atan2(a, x)
                     }
                     Builtin::Smin | Builtin::Smax => {
-                        let (b2, c) = (two(self)?, c.ok_or_else(|| self.err("smoothing width missing"))?);
-                        let op = if *b == Builtin::Smin { TernaryOp::Smin } else { TernaryOp::Smax };
+                        let (b2, c) = (
+                            two(self)?,
+                            c.ok_or_else(|| self.err("smoothing width missing"))?,
+                        );
+                        let op = if *b == Builtin::Smin {
+                            TernaryOp::Smin
+                        } else {
+                            TernaryOp::Smax
+                        };
                         self.dag.ternary(op, a, b2, c)
                     }
                 }
             }
             CExpr::Call(f, args) => {
-                let xs = args.iter().map(|a| self.expr(a, frame)).collect::<Result<Vec<_>, _>>()?;
-                let func = self.p.functions.get(*f).ok_or_else(|| self.err("call of an unknown function"))?;
+                let xs = args
+                    .iter()
+                    .map(|a| self.expr(a, frame))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let func = self
+                    .p
+                    .functions
+                    .get(*f)
+                    .ok_or_else(|| self.err("call of an unknown function"))?;
                 self.depth += 1;
                 if self.depth > 256 {
                     return Err(self.err("functions nested more than 256 deep"));
                 }
-                let mut fr = Frame { args: xs, locals: Vec::new(), function: *f };
+                let mut fr = Frame {
+                    args: xs,
+                    locals: Vec::new(),
+                    function: *f,
+                };
                 for l in &func.lets {
                     let id = self.expr(l, Some(&fr))?;
                     fr.locals.push(id);
@@ -162,7 +188,11 @@ impl<'a> Lowerer<'a> {
                 out
             }
             CExpr::If(c, a, b) => {
-                let (c, a, b) = (self.expr(c, frame)?, self.expr(a, frame)?, self.expr(b, frame)?);
+                let (c, a, b) = (
+                    self.expr(c, frame)?,
+                    self.expr(a, frame)?,
+                    self.expr(b, frame)?,
+                );
                 self.dag.ternary(TernaryOp::If, c, a, b)
             }
         })
@@ -173,14 +203,35 @@ impl<'a> Lowerer<'a> {
             return Ok(self.dag.var(i));
         }
         match (r, frame) {
-            (Ref::Arg(i), Some(f)) => f.args.get(i).copied().ok_or_else(|| self.err("argument out of range")),
-            (Ref::Local(i), Some(f)) => f.locals.get(i).copied().ok_or_else(|| self.err("local out of range")),
+            (Ref::Arg(i), Some(f)) => f
+                .args
+                .get(i)
+                .copied()
+                .ok_or_else(|| self.err("argument out of range")),
+            (Ref::Local(i), Some(f)) => f
+                .locals
+                .get(i)
+                .copied()
+                .ok_or_else(|| self.err("local out of range")),
             (Ref::Param(gi), Some(f)) => {
                 // Inside a function: a program-wide parameter, found in the model by key.
-                let key = &self.p.params.get(gi).ok_or_else(|| self.err("parameter out of range"))?.key;
-                let i = self.m.params.iter().position(|q| &q.key == key).ok_or_else(|| {
-                    self.err(format!("function `{}` uses `{key}`, which the model does not list", self.p.functions[f.function].name))
-                })?;
+                let key = &self
+                    .p
+                    .params
+                    .get(gi)
+                    .ok_or_else(|| self.err("parameter out of range"))?
+                    .key;
+                let i = self
+                    .m
+                    .params
+                    .iter()
+                    .position(|q| &q.key == key)
+                    .ok_or_else(|| {
+                        self.err(format!(
+                            "function `{}` uses `{key}`, which the model does not list",
+                            self.p.functions[f.function].name
+                        ))
+                    })?;
                 Ok(self.dag.param(i as u32))
             }
             (Ref::Param(i), None) => Ok(self.dag.param(i as u32)),
@@ -188,7 +239,11 @@ impl<'a> Lowerer<'a> {
                 if let Some(Some(id)) = self.lets.get(i) {
                     return Ok(*id);
                 }
-                let l = self.m.lets.get(i).ok_or_else(|| self.err("let out of range"))?;
+                let l = self
+                    .m
+                    .lets
+                    .get(i)
+                    .ok_or_else(|| self.err("let out of range"))?;
                 let id = self.expr(&l.value, None)?;
                 if let Some(slot) = self.lets.get_mut(i) {
                     *slot = Some(id);
@@ -217,21 +272,33 @@ pub fn lower(p: &Program, model: &Model, problem: Option<&Problem>) -> Result<Mo
     let m = model;
     let mut ir = ModelIr::new(m.name.clone());
     for (i, s) in m.states.iter().enumerate() {
-        let mut d = VarInfo::new(format!("der({})", s.name), VarKind::Derivative { state: i as u32 });
+        let mut d = VarInfo::new(
+            format!("der({})", s.name),
+            VarKind::Derivative { state: i as u32 },
+        );
         d.unit = format!("{}/s", s.unit_text).into();
         d.nominal = opt(s.nominal, 1.0);
         ir.vars.push(d);
     }
-    ir.vars.extend(m.states.iter().map(|v| var_info(v, VarKind::State)));
-    ir.vars.extend(m.algebraics.iter().map(|v| var_info(v, VarKind::Algebraic)));
-    ir.vars.extend(m.controls.iter().map(|v| var_info(v, VarKind::Control)));
+    ir.vars
+        .extend(m.states.iter().map(|v| var_info(v, VarKind::State)));
+    ir.vars
+        .extend(m.algebraics.iter().map(|v| var_info(v, VarKind::Algebraic)));
+    ir.vars
+        .extend(m.controls.iter().map(|v| var_info(v, VarKind::Control)));
     for q in &m.params {
         let mut pi = ParamInfo::new(q.name.clone(), q.key.clone(), q.default);
         pi.unit = q.unit_text.clone().into();
         pi.description = q.doc.clone().unwrap_or_default().into();
         ir.params.push(pi);
     }
-    let mut lw = Lowerer { p, m, dag: Dag::new(), lets: vec![None; m.lets.len()], depth: 0 };
+    let mut lw = Lowerer {
+        p,
+        m,
+        dag: Dag::new(),
+        lets: vec![None; m.lets.len()],
+        depth: 0,
+    };
     for e in &m.equations {
         let (l, r) = (lw.expr(&e.lhs, None)?, lw.expr(&e.rhs, None)?);
         let res = lw.dag.sub(l, r);
@@ -249,7 +316,8 @@ pub fn lower(p: &Program, model: &Model, problem: Option<&Problem>) -> Result<Mo
         for (k, o) in pr.objective.iter().enumerate() {
             if let Objective::Integral(_, e) = o {
                 let id = lw.expr(e, None)?;
-                ir.objectives.push(RowIr::new(format!("integral{}", k + 1), id));
+                ir.objectives
+                    .push(RowIr::new(format!("integral{}", k + 1), id));
             }
         }
     }

@@ -27,7 +27,11 @@ fn model_files() -> Vec<PathBuf> {
 
 /// A random point around the start values: each entry moves by up to 10% of its nominal value.
 fn point(tape: &Tape, rng: &mut Rng) -> Vec<f64> {
-    tape.info().vars.iter().map(|v| v.start + 0.1 * v.nominal * rng.range(-1.0, 1.0)).collect()
+    tape.info()
+        .vars
+        .iter()
+        .map(|v| v.start + 0.1 * v.nominal * rng.range(-1.0, 1.0))
+        .collect()
 }
 
 #[test]
@@ -41,9 +45,12 @@ fn reference_models_have_exact_derivatives() {
             continue;
         }
         done.push(m.name.clone());
-        let ir = lower::lower(&program, m, None).unwrap_or_else(|e| panic!("lowering {}: {e}", m.name));
+        let ir =
+            lower::lower(&program, m, None).unwrap_or_else(|e| panic!("lowering {}: {e}", m.name));
         let t0 = Instant::now();
-        let c = ir.compile().unwrap_or_else(|e| panic!("compiling {}: {e}", m.name));
+        let c = ir
+            .compile()
+            .unwrap_or_else(|e| panic!("compiling {}: {e}", m.name));
         let took = t0.elapsed();
         assert!(took.as_secs() < 60, "{}: compile took {took:?}", m.name);
         let tape = Tape::new(&c);
@@ -59,14 +66,20 @@ fn reference_models_have_exact_derivatives() {
                 continue;
             }
             let lambda = common::lambdas(&mut rng, n_rows);
-            fd::check_jacobian(&tape, &v, &p).unwrap_or_else(|e| panic!("{}: {e} at {v:?}", m.name));
-            fd::check_hessian(&tape, &v, &p, &lambda).unwrap_or_else(|e| panic!("{}: {e} at {v:?}", m.name));
+            fd::check_jacobian(&tape, &v, &p)
+                .unwrap_or_else(|e| panic!("{}: {e} at {v:?}", m.name));
+            fd::check_hessian(&tape, &v, &p, &lambda)
+                .unwrap_or_else(|e| panic!("{}: {e} at {v:?}", m.name));
             checked_points += 1;
             if checked_points == 5 {
                 break;
             }
         }
-        assert!(checked_points > 0, "{}: no point with finite residuals", m.name);
+        assert!(
+            checked_points > 0,
+            "{}: no point with finite residuals",
+            m.name
+        );
         let code = emit(&c, &EmitOptions::default()).unwrap();
         syn::parse_file(&code).unwrap_or_else(|e| panic!("{}: {e}", m.name));
         eprintln!(

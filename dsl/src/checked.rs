@@ -181,7 +181,9 @@ impl CExpr {
                     go(a, out);
                     go(b, out);
                 }
-                CExpr::Builtin(_, args) | CExpr::Call(_, args) => args.iter().for_each(|a| go(a, out)),
+                CExpr::Builtin(_, args) | CExpr::Call(_, args) => {
+                    args.iter().for_each(|a| go(a, out))
+                }
                 CExpr::If(c, a, b) => {
                     go(c, out);
                     go(a, out);
@@ -344,11 +346,30 @@ impl Model {
     /// The name and unit of a reference, for printing.
     pub fn ref_name(&self, r: Ref) -> String {
         match r {
-            Ref::State(i) => self.states.get(i).map(|v| v.name.clone()).unwrap_or_default(),
-            Ref::Der(i) => format!("der({})", self.states.get(i).map(|v| v.name.as_str()).unwrap_or("?")),
-            Ref::Algebraic(i) => self.algebraics.get(i).map(|v| v.name.clone()).unwrap_or_default(),
-            Ref::Control(i) => self.controls.get(i).map(|v| v.name.clone()).unwrap_or_default(),
-            Ref::Param(i) => self.params.get(i).map(|v| v.name.clone()).unwrap_or_default(),
+            Ref::State(i) => self
+                .states
+                .get(i)
+                .map(|v| v.name.clone())
+                .unwrap_or_default(),
+            Ref::Der(i) => format!(
+                "der({})",
+                self.states.get(i).map(|v| v.name.as_str()).unwrap_or("?")
+            ),
+            Ref::Algebraic(i) => self
+                .algebraics
+                .get(i)
+                .map(|v| v.name.clone())
+                .unwrap_or_default(),
+            Ref::Control(i) => self
+                .controls
+                .get(i)
+                .map(|v| v.name.clone())
+                .unwrap_or_default(),
+            Ref::Param(i) => self
+                .params
+                .get(i)
+                .map(|v| v.name.clone())
+                .unwrap_or_default(),
             Ref::Let(i) => self.lets.get(i).map(|v| v.name.clone()).unwrap_or_default(),
             Ref::Arg(i) => format!("arg{i}"),
             Ref::Local(i) => format!("local{i}"),

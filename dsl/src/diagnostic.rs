@@ -382,27 +382,55 @@ impl Diagnostic {
     pub fn span(&self) -> Span {
         use Diagnostic::*;
         match self {
-            Syntax { span, .. } | Io { span, .. } | ImportCycle { span, .. } | UnknownUnit { span, .. }
-            | NonSiUnit { span, .. } | Undeclared { span, .. } | Duplicate { span, .. } | Shadowed { span, .. }
-            | UsedBeforeDefined { span, .. } | CyclicLet { span, .. } | RecursiveFunction { span, .. } | Arity { span, .. } | NotAFunction { span, .. }
-            | NotAValue { span, .. } | UnitMismatch { span, .. } | UnitExpected { span, .. }
-            | EquationUnits { span, .. } | NonConstantExponent { span, .. } | KindMismatch { span, .. }
-            | DerOfNonState { span, .. } | DerNotAllowed { span, .. } | StateWithoutDer { span, .. }
-            | EquationCount { span, .. } | Undetermined { span, .. } | Redundant { span, .. }
-            | BadOverride { span, .. } | NeedsOverride { span, .. } | OverrideKind { span, .. }
-            | ExtendsCycle { span, .. } | UnknownAttribute { span, .. } | NotConstant { span, .. }
-            | BadValue { span, .. } | ConstraintShape { span, .. } | WrongKind { span, .. } | Missing { span, .. }
-            | UnknownChoice { span, .. } | GuessCycle { span, .. } | UnusedParameter { span, .. }
-            | UnusedLet { span, .. } | UnusedControl { span, .. } => *span,
+            Syntax { span, .. }
+            | Io { span, .. }
+            | ImportCycle { span, .. }
+            | UnknownUnit { span, .. }
+            | NonSiUnit { span, .. }
+            | Undeclared { span, .. }
+            | Duplicate { span, .. }
+            | Shadowed { span, .. }
+            | UsedBeforeDefined { span, .. }
+            | CyclicLet { span, .. }
+            | RecursiveFunction { span, .. }
+            | Arity { span, .. }
+            | NotAFunction { span, .. }
+            | NotAValue { span, .. }
+            | UnitMismatch { span, .. }
+            | UnitExpected { span, .. }
+            | EquationUnits { span, .. }
+            | NonConstantExponent { span, .. }
+            | KindMismatch { span, .. }
+            | DerOfNonState { span, .. }
+            | DerNotAllowed { span, .. }
+            | StateWithoutDer { span, .. }
+            | EquationCount { span, .. }
+            | Undetermined { span, .. }
+            | Redundant { span, .. }
+            | BadOverride { span, .. }
+            | NeedsOverride { span, .. }
+            | OverrideKind { span, .. }
+            | ExtendsCycle { span, .. }
+            | UnknownAttribute { span, .. }
+            | NotConstant { span, .. }
+            | BadValue { span, .. }
+            | ConstraintShape { span, .. }
+            | WrongKind { span, .. }
+            | Missing { span, .. }
+            | UnknownChoice { span, .. }
+            | GuessCycle { span, .. }
+            | UnusedParameter { span, .. }
+            | UnusedLet { span, .. }
+            | UnusedControl { span, .. } => *span,
         }
     }
 
     /// Error or warning.
     pub fn severity(&self) -> Severity {
         match self {
-            Diagnostic::UnusedParameter { .. } | Diagnostic::UnusedLet { .. } | Diagnostic::UnusedControl { .. } => {
-                Severity::Warning
-            }
+            Diagnostic::UnusedParameter { .. }
+            | Diagnostic::UnusedLet { .. }
+            | Diagnostic::UnusedControl { .. } => Severity::Warning,
             _ => Severity::Error,
         }
     }
@@ -529,19 +557,48 @@ impl Diagnostic {
         use Diagnostic::*;
         match self {
             Syntax { .. } => ("here".into(), vec![]),
-            Duplicate { previous, .. } => ("declared again here".into(), vec![(*previous, "first declared here".into())]),
-            Shadowed { outer, .. } => ("this declaration".into(), vec![(*outer, "hides this one".into())]),
-            UsedBeforeDefined { defined, .. } => ("used here".into(), vec![(*defined, "defined here".into())]),
-            UnitMismatch { left_span, left, right_span, right, .. } => (
+            Duplicate { previous, .. } => (
+                "declared again here".into(),
+                vec![(*previous, "first declared here".into())],
+            ),
+            Shadowed { outer, .. } => (
+                "this declaration".into(),
+                vec![(*outer, "hides this one".into())],
+            ),
+            UsedBeforeDefined { defined, .. } => {
+                ("used here".into(), vec![(*defined, "defined here".into())])
+            }
+            UnitMismatch {
+                left_span,
+                left,
+                right_span,
+                right,
+                ..
+            } => (
                 String::new(),
-                vec![(*left_span, format!("this is in `{left}`")), (*right_span, format!("this is in `{right}`"))],
+                vec![
+                    (*left_span, format!("this is in `{left}`")),
+                    (*right_span, format!("this is in `{right}`")),
+                ],
             ),
             UnitExpected { found, .. } => (format!("in `{found}`"), vec![]),
-            EquationUnits { lhs_span, lhs, rhs_span, rhs, .. } => (
+            EquationUnits {
+                lhs_span,
+                lhs,
+                rhs_span,
+                rhs,
+                ..
+            } => (
                 String::new(),
-                vec![(*lhs_span, format!("this side is in `{lhs}`")), (*rhs_span, format!("this side is in `{rhs}`"))],
+                vec![
+                    (*lhs_span, format!("this side is in `{lhs}`")),
+                    (*rhs_span, format!("this side is in `{rhs}`")),
+                ],
             ),
-            NeedsOverride { inherited, .. } => ("declared again here".into(), vec![(*inherited, "inherited from here".into())]),
+            NeedsOverride { inherited, .. } => (
+                "declared again here".into(),
+                vec![(*inherited, "inherited from here".into())],
+            ),
             Undetermined { .. } => ("declared here".into(), vec![]),
             _ => (String::new(), vec![]),
         }
@@ -601,13 +658,33 @@ pub fn render(d: &Diagnostic, sources: &SourceMap) -> String {
     let span = d.span();
     let (primary, secondary) = d.labels();
     let mut labels = vec![Label::primary(span.file, span.range()).with_message(primary)];
-    labels.extend(secondary.into_iter().map(|(s, m)| Label::secondary(s.file, s.range()).with_message(m)));
-    let cs = CsDiagnostic::new(sev).with_message(d.message()).with_labels(labels).with_notes(d.notes());
-    let short = Config { display_style: DisplayStyle::Short, ..Config::default() };
-    let header = term::emit_into_string(&short, sources, &cs).unwrap_or_default().trim_end().to_string();
+    labels.extend(
+        secondary
+            .into_iter()
+            .map(|(s, m)| Label::secondary(s.file, s.range()).with_message(m)),
+    );
+    let cs = CsDiagnostic::new(sev)
+        .with_message(d.message())
+        .with_labels(labels)
+        .with_notes(d.notes());
+    let short = Config {
+        display_style: DisplayStyle::Short,
+        ..Config::default()
+    };
+    let header = term::emit_into_string(&short, sources, &cs)
+        .unwrap_or_default()
+        .trim_end()
+        .to_string();
     let body = term::emit_into_string(&Config::default(), sources, &cs).unwrap_or_default();
-    let body = body.split_once('\n').map(|(_, rest)| rest.to_string()).unwrap_or_default();
-    let header = if header.is_empty() { format!("{}: {}", sources.location(span), d.message()) } else { header };
+    let body = body
+        .split_once('\n')
+        .map(|(_, rest)| rest.to_string())
+        .unwrap_or_default();
+    let header = if header.is_empty() {
+        format!("{}: {}", sources.location(span), d.message())
+    } else {
+        header
+    };
     format!("{header}\n{body}")
 }
 

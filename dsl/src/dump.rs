@@ -57,9 +57,15 @@ fn go(e: &CExpr, m: &Model, p: &Program, out: &mut String, args: Option<&Functio
     match e {
         CExpr::Const(v) => out.push_str(&num(*v)),
         CExpr::Ref(r) => match (r, args) {
-            (Ref::Arg(i), Some(f)) => out.push_str(f.params.get(*i).map(|x| x.0.as_str()).unwrap_or("?")),
-            (Ref::Local(i), Some(f)) => out.push_str(f.local_names.get(*i).map(|x| x.as_str()).unwrap_or("?")),
-            (Ref::Param(i), Some(_)) => out.push_str(p.params.get(*i).map(|x| x.name.as_str()).unwrap_or("?")),
+            (Ref::Arg(i), Some(f)) => {
+                out.push_str(f.params.get(*i).map(|x| x.0.as_str()).unwrap_or("?"))
+            }
+            (Ref::Local(i), Some(f)) => {
+                out.push_str(f.local_names.get(*i).map(|x| x.as_str()).unwrap_or("?"))
+            }
+            (Ref::Param(i), Some(_)) => {
+                out.push_str(p.params.get(*i).map(|x| x.name.as_str()).unwrap_or("?"))
+            }
             _ => out.push_str(&m.ref_name(*r)),
         },
         CExpr::Neg(a) => {
@@ -100,7 +106,11 @@ fn go(e: &CExpr, m: &Model, p: &Program, out: &mut String, args: Option<&Functio
         CExpr::Builtin(_, xs) | CExpr::Call(_, xs) => {
             let name = match e {
                 CExpr::Builtin(b2, _) => b2.name().to_string(),
-                CExpr::Call(i, _) => p.functions.get(*i).map(|f| f.name.clone()).unwrap_or_default(),
+                CExpr::Call(i, _) => p
+                    .functions
+                    .get(*i)
+                    .map(|f| f.name.clone())
+                    .unwrap_or_default(),
                 _ => String::new(),
             };
             out.push_str(&name);
@@ -148,7 +158,11 @@ fn bounds(v: &Var) -> String {
 /// Prints one model.
 pub fn model(m: &Model, p: &Program) -> String {
     let mut out = String::new();
-    let ext = m.extends.as_ref().map(|e| format!(" (extends {e})")).unwrap_or_default();
+    let ext = m
+        .extends
+        .as_ref()
+        .map(|e| format!(" (extends {e})"))
+        .unwrap_or_default();
     let _ = writeln!(
         out,
         "model {}{ext}: {} states, {} algebraic, {} controls, {} parameters, {} equations, {} constraints",
@@ -160,19 +174,49 @@ pub fn model(m: &Model, p: &Program) -> String {
         m.equations.len(),
         m.constraints.len()
     );
-    for (title, vars) in [("state", &m.states), ("algebraic", &m.algebraics), ("control", &m.controls)] {
+    for (title, vars) in [
+        ("state", &m.states),
+        ("algebraic", &m.algebraics),
+        ("control", &m.controls),
+    ] {
         for v in vars.iter() {
-            let _ = writeln!(out, "  {title} {}: {} ({}){}", v.name, v.unit_text, v.unit, bounds(v));
+            let _ = writeln!(
+                out,
+                "  {title} {}: {} ({}){}",
+                v.name,
+                v.unit_text,
+                v.unit,
+                bounds(v)
+            );
         }
     }
     for q in &m.params {
-        let _ = writeln!(out, "  parameter {} [{}]: {} = {}", q.name, q.key, q.unit_text, num(q.default));
+        let _ = writeln!(
+            out,
+            "  parameter {} [{}]: {} = {}",
+            q.name,
+            q.key,
+            q.unit_text,
+            num(q.default)
+        );
     }
     for l in &m.lets {
-        let _ = writeln!(out, "  let {}: {} = {}", l.name, l.unit, expr(&l.value, m, p));
+        let _ = writeln!(
+            out,
+            "  let {}: {} = {}",
+            l.name,
+            l.unit,
+            expr(&l.value, m, p)
+        );
     }
     for o in &m.outputs {
-        let _ = writeln!(out, "  output {}: {} = {}", o.name, o.unit, expr(&o.value, m, p));
+        let _ = writeln!(
+            out,
+            "  output {}: {} = {}",
+            o.name,
+            o.unit,
+            expr(&o.value, m, p)
+        );
     }
     for e in &m.equations {
         let _ = writeln!(
@@ -186,7 +230,15 @@ pub fn model(m: &Model, p: &Program) -> String {
         );
     }
     for c in &m.constraints {
-        let _ = writeln!(out, "  constraint {} [{}]: {} <= {} <= {}", c.name, c.unit, num(c.lower), expr(&c.expr, m, p), num(c.upper));
+        let _ = writeln!(
+            out,
+            "  constraint {} [{}]: {} <= {} <= {}",
+            c.name,
+            c.unit,
+            num(c.lower),
+            expr(&c.expr, m, p),
+            num(c.upper)
+        );
     }
     out
 }
@@ -227,10 +279,21 @@ pub fn function(f: &Function, p: &Program) -> String {
 pub fn problem(pr: &Problem, p: &Program) -> String {
     let m = &p.models[pr.model];
     let mut out = String::new();
-    let _ = writeln!(out, "problem {}: model {}, scheme {}, {} intervals, controls {}", pr.name, m.name, pr.scheme, pr.intervals, pr.controls);
+    let _ = writeln!(
+        out,
+        "problem {}: model {}, scheme {}, {} intervals, controls {}",
+        pr.name, m.name, pr.scheme, pr.intervals, pr.controls
+    );
     if let Some((t, x, y)) = &pr.track {
         let tr = &p.tracks[*t];
-        let _ = writeln!(out, "  track {} on ({x}, {y}): length {} m, w in [{}, {}]", tr.name, num(tr.length()), num(-(tr.width / 2.0 - tr.margin)), num(tr.width / 2.0 - tr.margin));
+        let _ = writeln!(
+            out,
+            "  track {} on ({x}, {y}): length {} m, w in [{}, {}]",
+            tr.name,
+            num(tr.length()),
+            num(-(tr.width / 2.0 - tr.margin)),
+            num(tr.width / 2.0 - tr.margin)
+        );
     }
     for (i, v) in &pr.set {
         let _ = writeln!(out, "  set {} = {}", m.params[*i].name, expr(v, m, p));
@@ -238,12 +301,22 @@ pub fn problem(pr: &Problem, p: &Program) -> String {
     for (i, v) in &pr.fixed {
         let _ = writeln!(out, "  fix {} = {}", m.controls[*i].name, expr(v, m, p));
     }
-    for (title, bs) in [("initial", &pr.initial), ("final", &pr.final_), ("bound", &pr.bounds)] {
+    for (title, bs) in [
+        ("initial", &pr.initial),
+        ("final", &pr.final_),
+        ("bound", &pr.bounds),
+    ] {
         for b in bs.iter() {
             if b.fixed {
                 let _ = writeln!(out, "  {title} {} = {}", b.name, expr(&b.lower, m, p));
             } else {
-                let _ = writeln!(out, "  {title} {} in [{}, {}]", b.name, expr(&b.lower, m, p), expr(&b.upper, m, p));
+                let _ = writeln!(
+                    out,
+                    "  {title} {} in [{}, {}]",
+                    b.name,
+                    expr(&b.lower, m, p),
+                    expr(&b.upper, m, p)
+                );
             }
         }
     }
@@ -270,7 +343,11 @@ pub fn problem(pr: &Problem, p: &Program) -> String {
     };
     let _ = writeln!(out, "  guess {g}");
     if !pr.intervals_after.is_empty() {
-        let _ = writeln!(out, "  grids {:?} then {}", pr.intervals_after, pr.intervals);
+        let _ = writeln!(
+            out,
+            "  grids {:?} then {}",
+            pr.intervals_after, pr.intervals
+        );
     }
     out
 }

@@ -36,7 +36,9 @@ pub struct Checked {
 impl Checked {
     /// True if any diagnostic is an error.
     pub fn has_errors(&self) -> bool {
-        self.diagnostics.iter().any(|d| d.severity() == Severity::Error)
+        self.diagnostics
+            .iter()
+            .any(|d| d.severity() == Severity::Error)
     }
 
     /// Every diagnostic rendered for a terminal.
@@ -50,11 +52,19 @@ pub fn check_with(roots: &[PathBuf], loader: &dyn load::Loader) -> Checked {
     let loaded = load::load(roots, loader);
     let mut diagnostics = loaded.diagnostics;
     if diagnostics.iter().any(|d| d.severity() == Severity::Error) {
-        return Checked { program: None, diagnostics, sources: loaded.sources };
+        return Checked {
+            program: None,
+            diagnostics,
+            sources: loaded.sources,
+        };
     }
     let result = check::check(loaded.sources.clone(), &loaded.modules, &loaded.roots);
     diagnostics.extend(result.diagnostics);
-    Checked { program: result.program, diagnostics, sources: loaded.sources }
+    Checked {
+        program: result.program,
+        diagnostics,
+        sources: loaded.sources,
+    }
 }
 
 /// Loads and checks files from disk.

@@ -72,14 +72,25 @@ pub struct Loaded {
 
 /// Loads root files and their imports.
 pub fn load(roots: &[PathBuf], loader: &dyn Loader) -> Loaded {
-    let mut st = State { sources: SourceMap::new(), modules: Vec::new(), diagnostics: Vec::new(), done: HashMap::new(), stack: Vec::new() };
+    let mut st = State {
+        sources: SourceMap::new(),
+        modules: Vec::new(),
+        diagnostics: Vec::new(),
+        done: HashMap::new(),
+        stack: Vec::new(),
+    };
     let mut root_ids = Vec::new();
     for r in roots {
         if let Some(id) = st.visit(&normalise(r), loader, None) {
             root_ids.push(id);
         }
     }
-    Loaded { sources: st.sources, modules: st.modules, roots: root_ids, diagnostics: st.diagnostics }
+    Loaded {
+        sources: st.sources,
+        modules: st.modules,
+        roots: root_ids,
+        diagnostics: st.diagnostics,
+    }
 }
 
 struct State {
@@ -93,7 +104,10 @@ struct State {
 impl State {
     fn visit(&mut self, path: &Path, loader: &dyn Loader, from: Option<Span>) -> Option<FileId> {
         if self.stack.iter().any(|p| p == path) {
-            self.diagnostics.push(Diagnostic::ImportCycle { span: from.unwrap_or_default(), path: path.display().to_string() });
+            self.diagnostics.push(Diagnostic::ImportCycle {
+                span: from.unwrap_or_default(),
+                path: path.display().to_string(),
+            });
             return None;
         }
         if let Some(id) = self.done.get(path) {
@@ -104,13 +118,24 @@ impl State {
             Err(e) => {
                 let span = match from {
                     Some(s) => s,
-                    None => Span::new(self.sources.add(path.display().to_string(), Some(path.to_path_buf()), ""), 0, 0),
+                    None => Span::new(
+                        self.sources
+                            .add(path.display().to_string(), Some(path.to_path_buf()), ""),
+                        0,
+                        0,
+                    ),
                 };
-                self.diagnostics.push(Diagnostic::Io { span, path: path.display().to_string(), message: e.to_string() });
+                self.diagnostics.push(Diagnostic::Io {
+                    span,
+                    path: path.display().to_string(),
+                    message: e.to_string(),
+                });
                 return None;
             }
         };
-        let id = self.sources.add(path.display().to_string(), Some(path.to_path_buf()), text);
+        let id = self
+            .sources
+            .add(path.display().to_string(), Some(path.to_path_buf()), text);
         self.done.insert(path.to_path_buf(), id);
         let module = match parse(id, &self.sources.file(id).text) {
             Ok(m) => m,

@@ -38,7 +38,11 @@ pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
             drop(guard);
             return Err(match e {
                 Some(e) => syntax_error(file, text, e),
-                None => Diagnostic::Syntax { span: Span::new(file, 0, 0), expected: vec![], found: "input the parser rejects".into() },
+                None => Diagnostic::Syntax {
+                    span: Span::new(file, 0, 0),
+                    expected: vec![],
+                    found: "input the parser rejects".into(),
+                },
             });
         }
     };
@@ -60,7 +64,8 @@ pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
 
 /// Parses a quantity given as text, such as `"230 mm"` or `"-1.5e-4 [1/N]"`, into its SI value and dimension.
 pub fn parse_quantity(text: &str) -> Result<(f64, crate::units::Dim), String> {
-    let mut pairs = VdmParser::parse(Rule::quantity_input, text).map_err(|_| "expected a number with an optional unit, such as `0.23 m`".to_string())?;
+    let mut pairs = VdmParser::parse(Rule::quantity_input, text)
+        .map_err(|_| "expected a number with an optional unit, such as `0.23 m`".to_string())?;
     let root = pairs.next().ok_or("empty quantity")?;
     let mut sign = 1.0;
     for p in root.into_inner() {
@@ -73,7 +78,8 @@ pub fn parse_quantity(text: &str) -> Result<(f64, crate::units::Dim), String> {
                     return match unit {
                         None => Ok((sign * value, crate::units::Dim::ONE)),
                         Some(u) => {
-                            let unit = crate::units::eval(&u).map_err(|id| format!("unknown unit `{}`", id.name))?;
+                            let unit = crate::units::eval(&u)
+                                .map_err(|id| format!("unknown unit `{}`", id.name))?;
                             Ok((sign * value * unit.scale, unit.dim))
                         }
                     };
@@ -97,10 +103,12 @@ fn nesting_guard(file: FileId, text: &str) -> Result<(), Diagnostic> {
     let mut chain = 0usize;
     let mut prev = ';';
     for (i, c) in text.char_indices() {
-        let too_deep = |what: &str| Diagnostic::Syntax {
+        let too_deep = |what: &str| {
+            Diagnostic::Syntax {
             span: Span::new(file, i, i + c.len_utf8()),
             expected: vec![],
             found: format!("{what} (nested too deeply: at most {MAX_DEPTH} brackets and {MAX_CHAIN} chained `^`, `-` or `not` per statement)"),
+        }
         };
         match c {
             '(' | '[' => {
@@ -112,8 +120,18 @@ fn nesting_guard(file: FileId, text: &str) -> Result<(), Diagnostic> {
             ')' | ']' => depth = depth.saturating_sub(1),
             ';' | '{' | '}' => chain = 0,
             '^' => chain += 1,
-            'n' if text[i..].starts_with("not") && !text[i + 3..].starts_with(|x: char| x.is_alphanumeric() || x == '_') => chain += 1,
-            '-' if matches!(prev, '(' | '[' | ',' | '=' | '+' | '-' | '*' | '/' | '^' | '<' | '>' | 't' | 'e' | 'n') => chain += 1,
+            'n' if text[i..].starts_with("not")
+                && !text[i + 3..].starts_with(|x: char| x.is_alphanumeric() || x == '_') =>
+            {
+                chain += 1
+            }
+            '-' if matches!(
+                prev,
+                '(' | '[' | ',' | '=' | '+' | '-' | '*' | '/' | '^' | '<' | '>' | 't' | 'e' | 'n'
+            ) =>
+            {
+                chain += 1
+            }
             _ => {}
         }
         if chain > MAX_CHAIN {
@@ -146,39 +164,69 @@ fn syntax_error(file: FileId, text: &str, e: pest::error::Error<Rule>) -> Diagno
             let token = t.to_string();
             let s = format!("`{token}`");
             let comment = token.starts_with("//") || token == "/*" || token == "\"";
-            let punctuation = !comment && !token.is_empty() && !token.contains("..") && token.chars().all(|c| !c.is_alphanumeric() && !c.is_whitespace());
+            let punctuation = !comment
+                && !token.is_empty()
+                && !token.contains("..")
+                && token
+                    .chars()
+                    .all(|c| !c.is_alphanumeric() && !c.is_whitespace());
             if punctuation && !expected.contains(&s) {
                 expected.push(s);
             }
         }
     }
     // Rule names that only repeat single tokens already listed.
-    for (combined, parts) in [("`+` or `-`", ["`+`", "`-`"]), ("`*` or `/`", ["`*`", "`/`"])] {
+    for (combined, parts) in [
+        ("`+` or `-`", ["`+`", "`-`"]),
+        ("`*` or `/`", ["`*`", "`/`"]),
+    ] {
         if parts.iter().any(|p| expected.iter().any(|e| e == p)) {
             expected.retain(|e| e != combined);
         }
     }
-    expected.sort_by_key(|s| (!matches!(s.as_str(), "`;`" | "`}`" | "`)`"), !s.starts_with('`'), s.clone()));
+    expected.sort_by_key(|s| {
+        (
+            !matches!(s.as_str(), "`;`" | "`}`" | "`)`"),
+            !s.starts_with('`'),
+            s.clone(),
+        )
+    });
     let rest = text.get(pos..).unwrap_or("");
     let found = match rest.chars().next() {
         None => "end of file".to_string(),
         Some(c) if c.is_alphanumeric() || c == '_' => {
-            let w: String = rest.chars().take_while(|c| c.is_alphanumeric() || *c == '_').collect();
+            let w: String = rest
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
             format!("`{w}`")
         }
         Some(c) => format!("`{c}`"),
     };
-    let len = if rest.is_empty() { 0 } else { rest.chars().next().map(|c| c.len_utf8()).unwrap_or(0) };
+    let len = if rest.is_empty() {
+        0
+    } else {
+        rest.chars().next().map(|c| c.len_utf8()).unwrap_or(0)
+    };
     // A missing `;` at the end of a line is best shown where it is missing.
     let before = text.get(..pos).unwrap_or("");
     let trimmed = before.trim_end();
-    if expected.first().map(String::as_str) == Some("`;`") && before[trimmed.len()..].contains('\n') {
+    if expected.first().map(String::as_str) == Some("`;`") && before[trimmed.len()..].contains('\n')
+    {
         if let Some(c) = trimmed.chars().last() {
             let at = trimmed.len() - c.len_utf8();
-            return Diagnostic::Syntax { span: Span::new(file, at, trimmed.len()), expected, found };
+            return Diagnostic::Syntax {
+                span: Span::new(file, at, trimmed.len()),
+                expected,
+                found,
+            };
         }
     }
-    Diagnostic::Syntax { span: Span::new(file, pos, pos + len), expected, found }
+    Diagnostic::Syntax {
+        span: Span::new(file, pos, pos + len),
+        expected,
+        found,
+    }
 }
 
 /// A reader's name for a rule in "expected ..." lists.
@@ -196,8 +244,17 @@ fn rule_name(r: Rule) -> Option<&'static str> {
         Rule::let_decl | Rule::kw_let => "`let`",
         Rule::problem_item => "a problem statement",
         Rule::track_item => "a track statement",
-        Rule::expr | Rule::arith | Rule::term | Rule::factor | Rule::power | Rule::comparison | Rule::disj
-        | Rule::conj | Rule::negation | Rule::weight | Rule::arith_noobj => "an expression",
+        Rule::expr
+        | Rule::arith
+        | Rule::term
+        | Rule::factor
+        | Rule::power
+        | Rule::comparison
+        | Rule::disj
+        | Rule::conj
+        | Rule::negation
+        | Rule::weight
+        | Rule::arith_noobj => "an expression",
         Rule::quantity | Rule::number => "a number",
         Rule::integer => "an integer",
         Rule::ident | Rule::name | Rule::label => "a name",
@@ -227,7 +284,11 @@ struct Builder {
 type R<T> = Result<T, Diagnostic>;
 
 fn internal(span: Span, what: &str) -> Diagnostic {
-    Diagnostic::Syntax { span, expected: vec![what.to_string()], found: "something else".into() }
+    Diagnostic::Syntax {
+        span,
+        expected: vec![what.to_string()],
+        found: "something else".into(),
+    }
 }
 
 impl Builder {
@@ -237,7 +298,10 @@ impl Builder {
     }
 
     fn ident(&self, p: Pair<Rule>) -> Ident {
-        Ident { name: p.as_str().to_string(), span: self.span(&p) }
+        Ident {
+            name: p.as_str().to_string(),
+            span: self.span(&p),
+        }
     }
 
     fn doc(&self, p: Pair<Rule>) -> String {
@@ -256,8 +320,14 @@ impl Builder {
         let span = self.span(&p);
         Ok(match p.as_rule() {
             Rule::import => {
-                let s = p.into_inner().find(|q| q.as_rule() == Rule::string).ok_or_else(|| internal(span, "a path"))?;
-                Item::Import(Import { path: string_text(s), span })
+                let s = p
+                    .into_inner()
+                    .find(|q| q.as_rule() == Rule::string)
+                    .ok_or_else(|| internal(span, "a path"))?;
+                Item::Import(Import {
+                    path: string_text(s),
+                    span,
+                })
             }
             Rule::group => Item::Group(self.group(p)?),
             Rule::constant_decl => Item::Constant(self.constant(p)?),
@@ -288,7 +358,12 @@ impl Builder {
             }
         }
         let name = name.ok_or_else(|| internal(Span::default(), "a name"))?;
-        Ok(Group { name, parameters, constants, doc })
+        Ok(Group {
+            name,
+            parameters,
+            constants,
+            doc,
+        })
     }
 
     fn constant(&self, p: Pair<Rule>) -> R<ConstDecl> {
@@ -314,7 +389,8 @@ impl Builder {
 
     fn parameter(&self, p: Pair<Rule>, group: Option<String>) -> R<ParamDecl> {
         let span = self.span(&p);
-        let (mut doc, mut name, mut unit, mut value, mut attrs) = (None, None, None, None, Vec::new());
+        let (mut doc, mut name, mut unit, mut value, mut attrs) =
+            (None, None, None, None, Vec::new());
         for q in p.into_inner() {
             match q.as_rule() {
                 Rule::doc => doc = Some(self.doc(q)),
@@ -344,15 +420,21 @@ impl Builder {
         let mut out = Vec::new();
         for a in p.into_inner() {
             let mut it = a.into_inner();
-            let (Some(k), Some(v)) = (it.next(), it.next()) else { continue };
-            out.push(Attr { key: self.ident(k), value: self.expr(v)? });
+            let (Some(k), Some(v)) = (it.next(), it.next()) else {
+                continue;
+            };
+            out.push(Attr {
+                key: self.ident(k),
+                value: self.expr(v)?,
+            });
         }
         Ok(out)
     }
 
     fn function(&self, p: Pair<Rule>) -> R<Function> {
         let span = self.span(&p);
-        let (mut doc, mut name, mut params, mut ret, mut lets, mut body) = (None, None, Vec::new(), None, Vec::new(), None);
+        let (mut doc, mut name, mut params, mut ret, mut lets, mut body) =
+            (None, None, Vec::new(), None, Vec::new(), None);
         for q in p.into_inner() {
             match q.as_rule() {
                 Rule::doc => doc = Some(self.doc(q)),
@@ -360,7 +442,9 @@ impl Builder {
                 Rule::fn_params => {
                     for fp in q.into_inner() {
                         let mut it = fp.into_inner();
-                        let (Some(n), Some(u)) = (it.next(), it.next()) else { continue };
+                        let (Some(n), Some(u)) = (it.next(), it.next()) else {
+                            continue;
+                        };
                         params.push((self.ident(n), self.unit_expr(u)?));
                     }
                 }
@@ -395,12 +479,23 @@ impl Builder {
             match q.as_rule() {
                 Rule::doc => doc = Some(self.doc(q)),
                 Rule::ident => name = Some(self.ident(q)),
-                Rule::extends => extends = q.into_inner().find(|x| x.as_rule() == Rule::ident).map(|x| self.ident(x)),
+                Rule::extends => {
+                    extends = q
+                        .into_inner()
+                        .find(|x| x.as_rule() == Rule::ident)
+                        .map(|x| self.ident(x))
+                }
                 Rule::model_item => items.push(self.model_item(q)?),
                 _ => {}
             }
         }
-        Ok(Model { name: name.ok_or_else(|| internal(span, "a name"))?, extends, items, doc, span })
+        Ok(Model {
+            name: name.ok_or_else(|| internal(span, "a name"))?,
+            extends,
+            items,
+            doc,
+            span,
+        })
     }
 
     fn model_item(&self, p: Pair<Rule>) -> R<ModelItem> {
@@ -413,7 +508,9 @@ impl Builder {
                 Rule::doc => doc = Some(self.doc(q)),
                 Rule::override_kw => override_span = Some(self.span(&q)),
                 Rule::var_decl => kind = Some(ModelItemKind::Var(self.var_decl(q)?)),
-                Rule::parameter_decl => kind = Some(ModelItemKind::Parameter(self.parameter(q, None)?)),
+                Rule::parameter_decl => {
+                    kind = Some(ModelItemKind::Parameter(self.parameter(q, None)?))
+                }
                 Rule::constant_decl => kind = Some(ModelItemKind::Constant(self.constant(q)?)),
                 Rule::let_decl => kind = Some(ModelItemKind::Let(self.let_decl(q)?)),
                 Rule::output_decl => kind = Some(ModelItemKind::Output(self.output(q)?)),
@@ -434,12 +531,17 @@ impl Builder {
                 ModelItemKind::Constraint(v) => v.doc = Some(d),
             }
         }
-        Ok(ModelItem { override_span, kind, span })
+        Ok(ModelItem {
+            override_span,
+            kind,
+            span,
+        })
     }
 
     fn var_decl(&self, p: Pair<Rule>) -> R<VarDecl> {
         let span = self.span(&p);
-        let (mut kind, mut name, mut unit, mut attrs, mut doc) = (None, None, None, Vec::new(), None);
+        let (mut kind, mut name, mut unit, mut attrs, mut doc) =
+            (None, None, None, Vec::new(), None);
         for q in p.into_inner() {
             match q.as_rule() {
                 Rule::var_kind => {
@@ -522,7 +624,13 @@ impl Builder {
         }
         let rhs = sides.pop().ok_or_else(|| internal(span, "a right side"))?;
         let lhs = sides.pop().ok_or_else(|| internal(span, "a left side"))?;
-        Ok(Equation { label, lhs, rhs, span, doc: None })
+        Ok(Equation {
+            label,
+            lhs,
+            rhs,
+            span,
+            doc: None,
+        })
     }
 
     fn constraint(&self, p: Pair<Rule>) -> R<Constraint> {
@@ -545,7 +653,13 @@ impl Builder {
                 _ => {}
             }
         }
-        Ok(Constraint { label, sides, ops, span, doc: None })
+        Ok(Constraint {
+            label,
+            sides,
+            ops,
+            span,
+            doc: None,
+        })
     }
 
     fn track(&self, p: Pair<Rule>) -> R<Track> {
@@ -566,11 +680,19 @@ impl Builder {
                 _ => {}
             }
         }
-        Ok(Track { name: name.ok_or_else(|| internal(span, "a name"))?, items, doc, span })
+        Ok(Track {
+            name: name.ok_or_else(|| internal(span, "a name"))?,
+            items,
+            doc,
+            span,
+        })
     }
 
     fn exprs(&self, p: Pair<Rule>) -> R<Vec<Expr>> {
-        p.into_inner().filter(|q| q.as_rule() == Rule::expr).map(|q| self.expr(q)).collect()
+        p.into_inner()
+            .filter(|q| q.as_rule() == Rule::expr)
+            .map(|q| self.expr(q))
+            .collect()
     }
 
     fn track_item(&self, p: Pair<Rule>) -> R<TrackItem> {
@@ -585,7 +707,11 @@ impl Builder {
                 }
             }
             Rule::track_width | Rule::track_margin | Rule::track_straight => {
-                let e = self.exprs(p)?.into_iter().next().ok_or_else(|| internal(span, "an expression"))?;
+                let e = self
+                    .exprs(p)?
+                    .into_iter()
+                    .next()
+                    .ok_or_else(|| internal(span, "an expression"))?;
                 match rule {
                     Rule::track_width => TrackItemKind::Width(e),
                     Rule::track_margin => TrackItemKind::Margin(e),
@@ -594,15 +720,27 @@ impl Builder {
             }
             Rule::track_arc => {
                 let text = p.as_str();
-                let turn = if text.contains("right") { Turn::Right } else { Turn::Left };
+                let turn = if text.contains("right") {
+                    Turn::Right
+                } else {
+                    Turn::Left
+                };
                 let mut e = self.exprs(p)?.into_iter();
                 match (e.next(), e.next()) {
-                    (Some(radius), Some(angle)) => TrackItemKind::Arc { turn, radius, angle },
+                    (Some(radius), Some(angle)) => TrackItemKind::Arc {
+                        turn,
+                        radius,
+                        angle,
+                    },
                     _ => return Err(internal(span, "`arc left radius angle;`")),
                 }
             }
             Rule::track_csv => {
-                let s = p.into_inner().find(|q| q.as_rule() == Rule::string).map(string_text).unwrap_or_default();
+                let s = p
+                    .into_inner()
+                    .find(|q| q.as_rule() == Rule::string)
+                    .map(string_text)
+                    .unwrap_or_default();
                 TrackItemKind::Csv(s)
             }
             _ => return Err(internal(span, "a track statement")),
@@ -617,7 +755,12 @@ impl Builder {
             match q.as_rule() {
                 Rule::doc => doc = Some(self.doc(q)),
                 Rule::ident => name = Some(self.ident(q)),
-                Rule::extends => extends = q.into_inner().find(|x| x.as_rule() == Rule::ident).map(|x| self.ident(x)),
+                Rule::extends => {
+                    extends = q
+                        .into_inner()
+                        .find(|x| x.as_rule() == Rule::ident)
+                        .map(|x| self.ident(x))
+                }
                 Rule::problem_item => {
                     for s in q.into_inner() {
                         if s.as_rule() == Rule::doc {
@@ -629,7 +772,13 @@ impl Builder {
                 _ => {}
             }
         }
-        Ok(Problem { name: name.ok_or_else(|| internal(span, "a name"))?, extends, items, doc, span })
+        Ok(Problem {
+            name: name.ok_or_else(|| internal(span, "a name"))?,
+            extends,
+            items,
+            doc,
+            span,
+        })
     }
 
     fn range(&self, p: Pair<Rule>) -> R<(Expr, Expr)> {
@@ -675,7 +824,11 @@ impl Builder {
         let kind = match p.as_rule() {
             Rule::p_model => ProblemItemKind::Model(self.first_ident(&p)?),
             Rule::p_track => {
-                let ids: Vec<Ident> = p.into_inner().filter(|q| q.as_rule() == Rule::ident).map(|q| self.ident(q)).collect();
+                let ids: Vec<Ident> = p
+                    .into_inner()
+                    .filter(|q| q.as_rule() == Rule::ident)
+                    .map(|q| self.ident(q))
+                    .collect();
                 let mut it = ids.into_iter();
                 let name = it.next().ok_or_else(|| internal(span, "a track name"))?;
                 let on = match (it.next(), it.next()) {
@@ -687,7 +840,11 @@ impl Builder {
             Rule::p_set | Rule::p_fix => {
                 let is_set = p.as_rule() == Rule::p_set;
                 let name = self.first_ident(&p)?;
-                let e = self.exprs(p)?.into_iter().next().ok_or_else(|| internal(span, "an expression"))?;
+                let e = self
+                    .exprs(p)?
+                    .into_iter()
+                    .next()
+                    .ok_or_else(|| internal(span, "an expression"))?;
                 if is_set {
                     ProblemItemKind::Set(name, e)
                 } else {
@@ -696,7 +853,10 @@ impl Builder {
             }
             Rule::p_initial | Rule::p_final => {
                 let is_initial = p.as_rule() == Rule::p_initial;
-                let c = p.into_inner().find(|q| q.as_rule() == Rule::condition).ok_or_else(|| internal(span, "a condition"))?;
+                let c = p
+                    .into_inner()
+                    .find(|q| q.as_rule() == Rule::condition)
+                    .ok_or_else(|| internal(span, "a condition"))?;
                 let c = self.condition(c)?;
                 if is_initial {
                     ProblemItemKind::Initial(c)
@@ -706,12 +866,18 @@ impl Builder {
             }
             Rule::p_bound => {
                 let name = self.first_ident(&p)?;
-                let r = p.into_inner().find(|q| q.as_rule() == Rule::range).ok_or_else(|| internal(span, "a range"))?;
+                let r = p
+                    .into_inner()
+                    .find(|q| q.as_rule() == Rule::range)
+                    .ok_or_else(|| internal(span, "a range"))?;
                 let (a, b) = self.range(r)?;
                 ProblemItemKind::Bound(name, a, b)
             }
             Rule::p_minimize => {
-                let obj = p.into_inner().find(|q| q.as_rule() == Rule::objective).ok_or_else(|| internal(span, "an objective"))?;
+                let obj = p
+                    .into_inner()
+                    .find(|q| q.as_rule() == Rule::objective)
+                    .ok_or_else(|| internal(span, "an objective"))?;
                 ProblemItemKind::Minimize(self.objective(obj)?)
             }
             Rule::p_time => {
@@ -741,17 +907,27 @@ impl Builder {
                 }
                 let mut it = nums.into_iter();
                 let n = it.next().ok_or_else(|| internal(span, "an integer"))?;
-                ProblemItemKind::Intervals { n, after: it.collect() }
+                ProblemItemKind::Intervals {
+                    n,
+                    after: it.collect(),
+                }
             }
             Rule::p_scheme => ProblemItemKind::Scheme(self.first_ident(&p)?),
             Rule::p_controls => ProblemItemKind::Controls(self.first_ident(&p)?),
             Rule::p_guess => {
-                let g = p.into_inner().find(|q| q.as_rule() != Rule::kw_guess).ok_or_else(|| internal(span, "a guess"))?;
+                let g = p
+                    .into_inner()
+                    .find(|q| q.as_rule() != Rule::kw_guess)
+                    .ok_or_else(|| internal(span, "a guess"))?;
                 let gs = self.span(&g);
                 ProblemItemKind::Guess(match g.as_rule() {
                     Rule::guess_from => Guess::From(self.first_ident(&g)?),
                     Rule::guess_file => {
-                        let s = g.into_inner().find(|q| q.as_rule() == Rule::string).map(string_text).unwrap_or_default();
+                        let s = g
+                            .into_inner()
+                            .find(|q| q.as_rule() == Rule::string)
+                            .map(string_text)
+                            .unwrap_or_default();
                         Guess::File(s, gs)
                     }
                     _ => {
@@ -787,14 +963,23 @@ impl Builder {
                                 }
                             }
                             Rule::obj_atom => {
-                                let a = t.into_inner().next().ok_or_else(|| internal(span, "an objective term"))?;
+                                let a = t
+                                    .into_inner()
+                                    .next()
+                                    .ok_or_else(|| internal(span, "an objective term"))?;
                                 atom = Some(match a.as_rule() {
                                     Rule::kw_final_time => ObjAtom::FinalTime,
                                     Rule::obj_integral => ObjAtom::Integral(
-                                        self.exprs(a)?.into_iter().next().ok_or_else(|| internal(span, "an expression"))?,
+                                        self.exprs(a)?
+                                            .into_iter()
+                                            .next()
+                                            .ok_or_else(|| internal(span, "an expression"))?,
                                     ),
                                     Rule::obj_terminal => ObjAtom::Terminal(
-                                        self.exprs(a)?.into_iter().next().ok_or_else(|| internal(span, "an expression"))?,
+                                        self.exprs(a)?
+                                            .into_iter()
+                                            .next()
+                                            .ok_or_else(|| internal(span, "an expression"))?,
                                     ),
                                     _ => ObjAtom::Rate(self.first_ident(&a)?),
                                 });
@@ -802,7 +987,12 @@ impl Builder {
                             _ => {}
                         }
                     }
-                    terms.push(ObjTerm { sign, weight, atom: atom.ok_or_else(|| internal(span, "a term"))?, span });
+                    terms.push(ObjTerm {
+                        sign,
+                        weight,
+                        atom: atom.ok_or_else(|| internal(span, "a term"))?,
+                        span,
+                    });
                     sign = 1.0;
                 }
                 _ => {}
@@ -813,7 +1003,10 @@ impl Builder {
 
     fn unit_annot(&self, p: Pair<Rule>) -> R<UnitExpr> {
         let span = self.span(&p);
-        let u = p.into_inner().next().ok_or_else(|| internal(span, "a unit"))?;
+        let u = p
+            .into_inner()
+            .next()
+            .ok_or_else(|| internal(span, "a unit"))?;
         self.unit_expr(u)
     }
 
@@ -827,7 +1020,11 @@ impl Builder {
             let rhs = self.unit_term(t)?;
             let s = acc.span.to(rhs.span);
             acc = UnitExpr {
-                node: if op.as_str() == "*" { UnitNode::Mul(Box::new(acc), Box::new(rhs)) } else { UnitNode::Div(Box::new(acc), Box::new(rhs)) },
+                node: if op.as_str() == "*" {
+                    UnitNode::Mul(Box::new(acc), Box::new(rhs))
+                } else {
+                    UnitNode::Div(Box::new(acc), Box::new(rhs))
+                },
                 span: s,
             };
         }
@@ -840,15 +1037,24 @@ impl Builder {
         let base = it.next().ok_or_else(|| internal(span, "a unit"))?;
         let base_span = self.span(&base);
         let base = match base.as_rule() {
-            Rule::unit_one => UnitExpr { node: UnitNode::One, span: base_span },
-            Rule::ident | Rule::unit_name => UnitExpr { node: UnitNode::Name(self.ident(base)), span: base_span },
+            Rule::unit_one => UnitExpr {
+                node: UnitNode::One,
+                span: base_span,
+            },
+            Rule::ident | Rule::unit_name => UnitExpr {
+                node: UnitNode::Name(self.ident(base)),
+                span: base_span,
+            },
             _ => self.unit_expr(base)?,
         };
         match it.next() {
             None => Ok(base),
             Some(pw) => {
                 let (n, d) = self.unit_pow(pw)?;
-                Ok(UnitExpr { node: UnitNode::Pow(Box::new(base), n, d), span })
+                Ok(UnitExpr {
+                    node: UnitNode::Pow(Box::new(base), n, d),
+                    span,
+                })
             }
         }
     }
@@ -860,7 +1066,11 @@ impl Builder {
         } else {
             p.into_inner().map(|q| q.as_str()).collect()
         };
-        let bad = || Diagnostic::Syntax { span, expected: vec!["a small integer power".into()], found: "a power out of range".into() };
+        let bad = || Diagnostic::Syntax {
+            span,
+            expected: vec!["a small integer power".into()],
+            found: "a power out of range".into(),
+        };
         let n: i32 = nums.first().ok_or_else(bad)?.parse().map_err(|_| bad())?;
         let d: i32 = match nums.get(1) {
             Some(d) => d.parse().map_err(|_| bad())?,
@@ -880,15 +1090,23 @@ impl Builder {
         for q in p.into_inner() {
             match q.as_rule() {
                 Rule::unit_expr => return self.unit_expr(q),
-                Rule::unit_mul => pending_op = Some(q.as_str().trim().chars().next().unwrap_or('*').to_string()),
+                Rule::unit_mul => {
+                    pending_op = Some(q.as_str().trim().chars().next().unwrap_or('*').to_string())
+                }
                 Rule::unit_word => {
                     let ws = self.span(&q);
                     let mut it = q.into_inner();
                     let name = it.next().ok_or_else(|| internal(ws, "a unit"))?;
-                    let mut w = UnitExpr { node: UnitNode::Name(self.ident(name)), span: ws };
+                    let mut w = UnitExpr {
+                        node: UnitNode::Name(self.ident(name)),
+                        span: ws,
+                    };
                     if let Some(pw) = it.next() {
                         let (n, d) = self.unit_pow(pw)?;
-                        w = UnitExpr { node: UnitNode::Pow(Box::new(w), n, d), span: ws };
+                        w = UnitExpr {
+                            node: UnitNode::Pow(Box::new(w), n, d),
+                            span: ws,
+                        };
                     }
                     acc = Some(match acc {
                         None => w,
@@ -913,7 +1131,10 @@ impl Builder {
         match p.as_rule() {
             Rule::expr | Rule::paren => {
                 let span = self.span(&p);
-                let inner = p.into_inner().next().ok_or_else(|| internal(span, "an expression"))?;
+                let inner = p
+                    .into_inner()
+                    .next()
+                    .ok_or_else(|| internal(span, "an expression"))?;
                 self.expr(inner)
             }
             Rule::disj | Rule::conj => self.left_assoc(p),
@@ -930,7 +1151,10 @@ impl Builder {
                 let mut e = body.ok_or_else(|| internal(span, "an expression"))?;
                 for s in nots.into_iter().rev() {
                     let sp = s.to(e.span);
-                    e = Expr { kind: ExprKind::Unary(UnOp::Not, Box::new(e)), span: sp };
+                    e = Expr {
+                        kind: ExprKind::Unary(UnOp::Not, Box::new(e)),
+                        span: sp,
+                    };
                 }
                 Ok(e)
             }
@@ -971,7 +1195,10 @@ impl Builder {
                 _ => return Err(internal(self.span(&op), "an operator")),
             };
             let s = acc.span.to(rhs.span);
-            acc = Expr { kind: ExprKind::Binary(bop, Box::new(acc), Box::new(rhs)), span: s };
+            acc = Expr {
+                kind: ExprKind::Binary(bop, Box::new(acc), Box::new(rhs)),
+                span: s,
+            };
         }
         Ok(acc)
     }
@@ -990,7 +1217,10 @@ impl Builder {
         let mut e = body.ok_or_else(|| internal(span, "an expression"))?;
         for s in negs.into_iter().rev() {
             let sp = s.to(e.span);
-            e = Expr { kind: ExprKind::Unary(UnOp::Neg, Box::new(e)), span: sp };
+            e = Expr {
+                kind: ExprKind::Unary(UnOp::Neg, Box::new(e)),
+                span: sp,
+            };
         }
         Ok(e)
     }
@@ -1003,7 +1233,10 @@ impl Builder {
             None => Ok(base),
             Some(exp) => {
                 let exp = self.factor(exp)?;
-                Ok(Expr { kind: ExprKind::Binary(BinOp::Pow, Box::new(base), Box::new(exp)), span })
+                Ok(Expr {
+                    kind: ExprKind::Binary(BinOp::Pow, Box::new(base), Box::new(exp)),
+                    span,
+                })
             }
         }
     }
@@ -1015,7 +1248,9 @@ impl Builder {
             Rule::if_expr => {
                 let mut e = self.exprs(p)?.into_iter();
                 match (e.next(), e.next(), e.next()) {
-                    (Some(c), Some(a), Some(b)) => ExprKind::If(Box::new(c), Box::new(a), Box::new(b)),
+                    (Some(c), Some(a), Some(b)) => {
+                        ExprKind::If(Box::new(c), Box::new(a), Box::new(b))
+                    }
                     _ => return Err(internal(span, "`if c then a else b`")),
                 }
             }
@@ -1048,5 +1283,8 @@ impl Builder {
 }
 
 fn string_text(p: Pair<Rule>) -> String {
-    p.into_inner().next().map(|s| s.as_str().to_string()).unwrap_or_default()
+    p.into_inner()
+        .next()
+        .map(|s| s.as_str().to_string())
+        .unwrap_or_default()
 }

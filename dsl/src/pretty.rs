@@ -119,7 +119,10 @@ fn attrs(a: &[Attr]) -> String {
     if a.is_empty() {
         return String::new();
     }
-    let inner: Vec<String> = a.iter().map(|x| format!("{} = {}", x.key.name, expr(&x.value))).collect();
+    let inner: Vec<String> = a
+        .iter()
+        .map(|x| format!("{} = {}", x.key.name, expr(&x.value)))
+        .collect();
     format!(" ({})", inner.join(", "))
 }
 
@@ -132,17 +135,32 @@ fn doc(d: &Option<String>, indent: &str, out: &mut String) {
 }
 
 fn unit_opt(u: &Option<UnitExpr>) -> String {
-    u.as_ref().map(|u| format!(": {}", units::text(u))).unwrap_or_default()
+    u.as_ref()
+        .map(|u| format!(": {}", units::text(u)))
+        .unwrap_or_default()
 }
 
 fn param(p: &ParamDecl, indent: &str, out: &mut String) {
     doc(&p.doc, indent, out);
-    let _ = writeln!(out, "{indent}parameter {}: {} = {}{};", p.name.name, units::text(&p.unit), expr(&p.value), attrs(&p.attrs));
+    let _ = writeln!(
+        out,
+        "{indent}parameter {}: {} = {}{};",
+        p.name.name,
+        units::text(&p.unit),
+        expr(&p.value),
+        attrs(&p.attrs)
+    );
 }
 
 fn constant(c: &ConstDecl, indent: &str, out: &mut String) {
     doc(&c.doc, indent, out);
-    let _ = writeln!(out, "{indent}constant {}{} = {};", c.name.name, unit_opt(&c.unit), expr(&c.value));
+    let _ = writeln!(
+        out,
+        "{indent}constant {}{} = {};",
+        c.name.name,
+        unit_opt(&c.unit),
+        expr(&c.value)
+    );
 }
 
 /// Prints a whole module.
@@ -168,14 +186,30 @@ pub fn module(m: &Module) -> String {
             Item::Parameter(p) => param(p, "", &mut out),
             Item::Function(f) => {
                 doc(&f.doc, "", &mut out);
-                let ps: Vec<String> = f.params.iter().map(|(n, u)| format!("{}: {}", n.name, units::text(u))).collect();
-                let _ = write!(out, "function {}({}) -> {}", f.name.name, ps.join(", "), units::text(&f.ret));
+                let ps: Vec<String> = f
+                    .params
+                    .iter()
+                    .map(|(n, u)| format!("{}: {}", n.name, units::text(u)))
+                    .collect();
+                let _ = write!(
+                    out,
+                    "function {}({}) -> {}",
+                    f.name.name,
+                    ps.join(", "),
+                    units::text(&f.ret)
+                );
                 if f.lets.is_empty() {
                     let _ = writeln!(out, " = {};", expr(&f.body));
                 } else {
                     out.push_str(" {\n");
                     for l in &f.lets {
-                        let _ = writeln!(out, "    let {}{} = {};", l.name.name, unit_opt(&l.unit), expr(&l.value));
+                        let _ = writeln!(
+                            out,
+                            "    let {}{} = {};",
+                            l.name.name,
+                            unit_opt(&l.unit),
+                            expr(&l.value)
+                        );
                     }
                     let _ = writeln!(out, "    {}\n}}", expr(&f.body));
                 }
@@ -186,11 +220,20 @@ pub fn module(m: &Module) -> String {
                 let _ = writeln!(out, "track {} {{", t.name.name);
                 for it in &t.items {
                     let s = match &it.kind {
-                        TrackItemKind::Start { x, y, heading } => format!("start ({}, {}) heading {};", expr(x), expr(y), expr(heading)),
+                        TrackItemKind::Start { x, y, heading } => format!(
+                            "start ({}, {}) heading {};",
+                            expr(x),
+                            expr(y),
+                            expr(heading)
+                        ),
                         TrackItemKind::Width(e) => format!("width {};", expr(e)),
                         TrackItemKind::Margin(e) => format!("margin {};", expr(e)),
                         TrackItemKind::Straight(e) => format!("straight {};", expr(e)),
-                        TrackItemKind::Arc { turn, radius, angle } => format!(
+                        TrackItemKind::Arc {
+                            turn,
+                            radius,
+                            angle,
+                        } => format!(
                             "arc {} {} {};",
                             if *turn == Turn::Left { "left" } else { "right" },
                             paren_if_needed(radius),
@@ -218,14 +261,29 @@ fn paren_if_needed(e: &Expr) -> String {
 
 fn model(m: &Model, out: &mut String) {
     doc(&m.doc, "", out);
-    let ext = m.extends.as_ref().map(|e| format!(" extends {}", e.name)).unwrap_or_default();
+    let ext = m
+        .extends
+        .as_ref()
+        .map(|e| format!(" extends {}", e.name))
+        .unwrap_or_default();
     let _ = writeln!(out, "model {}{} {{", m.name.name, ext);
     for it in &m.items {
-        let ov = if it.override_span.is_some() { "override " } else { "" };
+        let ov = if it.override_span.is_some() {
+            "override "
+        } else {
+            ""
+        };
         match &it.kind {
             ModelItemKind::Var(v) => {
                 doc(&v.doc, "    ", out);
-                let _ = writeln!(out, "    {ov}{} {}: {}{};", v.kind.word(), v.name.name, units::text(&v.unit), attrs(&v.attrs));
+                let _ = writeln!(
+                    out,
+                    "    {ov}{} {}: {}{};",
+                    v.kind.word(),
+                    v.name.name,
+                    units::text(&v.unit),
+                    attrs(&v.attrs)
+                );
             }
             ModelItemKind::Parameter(p) => {
                 out.push_str("    ");
@@ -241,17 +299,42 @@ fn model(m: &Model, out: &mut String) {
             }
             ModelItemKind::Let(l) => {
                 doc(&l.doc, "    ", out);
-                let _ = writeln!(out, "    {ov}let {}{} = {};", l.name.name, unit_opt(&l.unit), expr(&l.value));
+                let _ = writeln!(
+                    out,
+                    "    {ov}let {}{} = {};",
+                    l.name.name,
+                    unit_opt(&l.unit),
+                    expr(&l.value)
+                );
             }
             ModelItemKind::Output(o) => {
-                let _ = writeln!(out, "    {ov}output {}{} = {};", o.name.name, unit_opt(&o.unit), expr(&o.value));
+                let _ = writeln!(
+                    out,
+                    "    {ov}output {}{} = {};",
+                    o.name.name,
+                    unit_opt(&o.unit),
+                    expr(&o.value)
+                );
             }
             ModelItemKind::Equation(e) => {
-                let l = e.label.as_ref().map(|l| format!("{}: ", l.name)).unwrap_or_default();
-                let _ = writeln!(out, "    {ov}equation {l}{} = {};", expr(&e.lhs), expr(&e.rhs));
+                let l = e
+                    .label
+                    .as_ref()
+                    .map(|l| format!("{}: ", l.name))
+                    .unwrap_or_default();
+                let _ = writeln!(
+                    out,
+                    "    {ov}equation {l}{} = {};",
+                    expr(&e.lhs),
+                    expr(&e.rhs)
+                );
             }
             ModelItemKind::Constraint(c) => {
-                let l = c.label.as_ref().map(|l| format!("{}: ", l.name)).unwrap_or_default();
+                let l = c
+                    .label
+                    .as_ref()
+                    .map(|l| format!("{}: ", l.name))
+                    .unwrap_or_default();
                 let mut s = expr(&c.sides[0]);
                 for (i, (op, _)) in c.ops.iter().enumerate() {
                     if let Some(side) = c.sides.get(i + 1) {
@@ -274,7 +357,11 @@ fn cond(c: &Condition) -> String {
 
 fn problem(p: &Problem, out: &mut String) {
     doc(&p.doc, "", out);
-    let ext = p.extends.as_ref().map(|e| format!(" extends {}", e.name)).unwrap_or_default();
+    let ext = p
+        .extends
+        .as_ref()
+        .map(|e| format!(" extends {}", e.name))
+        .unwrap_or_default();
     let _ = writeln!(out, "problem {}{ext} {{", p.name.name);
     for it in &p.items {
         let s = match &it.kind {
@@ -287,7 +374,9 @@ fn problem(p: &Problem, out: &mut String) {
             ProblemItemKind::Fix(n, e) => format!("fix {} = {};", n.name, expr(e)),
             ProblemItemKind::Initial(c) => format!("initial {};", cond(c)),
             ProblemItemKind::Final(c) => format!("final {};", cond(c)),
-            ProblemItemKind::Bound(n, a, b) => format!("bound {} in [{}, {}];", n.name, expr(a), expr(b)),
+            ProblemItemKind::Bound(n, a, b) => {
+                format!("bound {} in [{}, {}];", n.name, expr(a), expr(b))
+            }
             ProblemItemKind::Minimize(terms) => {
                 let mut s = String::from("minimize ");
                 for (i, t) in terms.iter().enumerate() {

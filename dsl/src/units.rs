@@ -33,7 +33,10 @@ impl Ratio {
         let den = if den == 0 { 1 } else { den };
         let s = if den < 0 { -1 } else { 1 };
         let g = gcd(num, den);
-        Ratio { num: s * num / g, den: s * den / g }
+        Ratio {
+            num: s * num / g,
+            den: s * den / g,
+        }
     }
 
     /// The integer `n`.
@@ -47,11 +50,19 @@ impl Ratio {
     }
 
     fn add(self, o: Ratio) -> Ratio {
-        Ratio::new(self.num.saturating_mul(o.den).saturating_add(o.num.saturating_mul(self.den)), self.den.saturating_mul(o.den))
+        Ratio::new(
+            self.num
+                .saturating_mul(o.den)
+                .saturating_add(o.num.saturating_mul(self.den)),
+            self.den.saturating_mul(o.den),
+        )
     }
 
     fn mul(self, o: Ratio) -> Ratio {
-        Ratio::new(self.num.saturating_mul(o.num), self.den.saturating_mul(o.den))
+        Ratio::new(
+            self.num.saturating_mul(o.num),
+            self.den.saturating_mul(o.den),
+        )
     }
 
     /// The closest fraction with a small denominator to a float, if close enough.
@@ -168,14 +179,22 @@ impl fmt::Display for Dim {
             }
             let positive = r.num > 0;
             let a = Ratio::new(r.num.abs(), r.den);
-            let s = if a == Ratio::int(1) { BASE[i].to_string() } else { format!("{}^{}", BASE[i], a) };
+            let s = if a == Ratio::int(1) {
+                BASE[i].to_string()
+            } else {
+                format!("{}^{}", BASE[i], a)
+            };
             if positive {
                 num.push(s)
             } else {
                 den.push(s)
             }
         }
-        let n = if num.is_empty() { "1".to_string() } else { num.join("*") };
+        let n = if num.is_empty() {
+            "1".to_string()
+        } else {
+            num.join("*")
+        };
         if den.is_empty() {
             write!(f, "{n}")
         } else if den.len() == 1 {
@@ -241,15 +260,24 @@ pub fn eval(u: &UnitExpr) -> Result<Unit, &crate::ast::Ident> {
         UnitNode::Name(id) => named(&id.name).ok_or(id)?,
         UnitNode::Mul(a, b) => {
             let (a, b) = (eval(a)?, eval(b)?);
-            Unit { dim: a.dim.mul(&b.dim), scale: a.scale * b.scale }
+            Unit {
+                dim: a.dim.mul(&b.dim),
+                scale: a.scale * b.scale,
+            }
         }
         UnitNode::Div(a, b) => {
             let (a, b) = (eval(a)?, eval(b)?);
-            Unit { dim: a.dim.div(&b.dim), scale: a.scale / b.scale }
+            Unit {
+                dim: a.dim.div(&b.dim),
+                scale: a.scale / b.scale,
+            }
         }
         UnitNode::Pow(a, n, d) => {
             let a = eval(a)?;
-            Unit { dim: a.dim.pow(Ratio::new(*n, *d)), scale: a.scale.powf(*n as f64 / *d as f64) }
+            Unit {
+                dim: a.dim.pow(Ratio::new(*n, *d)),
+                scale: a.scale.powf(*n as f64 / *d as f64),
+            }
         }
     })
 }
@@ -265,7 +293,11 @@ pub fn text(u: &UnitExpr) -> String {
                     out.push('(');
                 }
                 go(a, out, false);
-                out.push(if matches!(u.node, UnitNode::Mul(..)) { '*' } else { '/' });
+                out.push(if matches!(u.node, UnitNode::Mul(..)) {
+                    '*'
+                } else {
+                    '/'
+                });
                 go(b, out, true);
                 if paren {
                     out.push(')');
@@ -295,7 +327,10 @@ mod tests {
         let n = Dim::of(1, 1, -2, 0, 0);
         assert_eq!(n.to_string(), "N");
         assert_eq!(n.mul(&Dim::of(0, 1, 0, 0, 0)).to_string(), "N*m");
-        assert_eq!(Dim::of(0, 1, 0, 0, 0).pow(Ratio::new(1, 2)).to_string(), "m^(1/2)");
+        assert_eq!(
+            Dim::of(0, 1, 0, 0, 0).pow(Ratio::new(1, 2)).to_string(),
+            "m^(1/2)"
+        );
         assert_eq!(Dim::of(1, 0, -1, 0, 1).to_string(), "kg*K/s");
         assert_eq!(Dim::of(0, -2, -1, 0, 0).to_string(), "1/(m^2*s)");
     }

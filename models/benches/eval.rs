@@ -18,7 +18,17 @@ fn setup(name: &str) -> (Box<dyn Model>, Tape, Vec<f64>, Vec<f64>, Vec<f64>) {
     let tape = Tape::from_ir(&lower::lower(&program, m, None).expect("lowers")).expect("compiles");
     let compiled = vdm_models::model(name).expect("compiled model");
     let info = compiled.info();
-    let v: Vec<f64> = info.vars.iter().map(|x| if x.start != 0.0 { x.start } else { 0.01 * x.nominal }).collect();
+    let v: Vec<f64> = info
+        .vars
+        .iter()
+        .map(|x| {
+            if x.start != 0.0 {
+                x.start
+            } else {
+                0.01 * x.nominal
+            }
+        })
+        .collect();
     let p: Vec<f64> = info.params.iter().map(|q| q.default).collect();
     let lambda: Vec<f64> = (0..info.n_rows()).map(|i| 1.0 + 0.1 * i as f64).collect();
     (compiled, tape, v, p, lambda)
@@ -28,11 +38,18 @@ fn bench(c: &mut Criterion) {
     for name in ["four_wheel_lsd", "single_track_mf"] {
         let (compiled, tape, v, p, lambda) = setup(name);
         let info = compiled.info().clone();
-        let (nr, nj, nh) = (info.n_rows(), compiled.jacobian_pattern().len(), compiled.hessian_pattern().len());
+        let (nr, nj, nh) = (
+            info.n_rows(),
+            compiled.jacobian_pattern().len(),
+            compiled.hessian_pattern().len(),
+        );
         let mut r = vec![0.0; nr];
         let mut j = vec![0.0; nj];
         let mut h = vec![0.0; nh];
-        for (label, m) in [("compiled", compiled.as_ref() as &dyn Model), ("interpreted", &tape as &dyn Model)] {
+        for (label, m) in [
+            ("compiled", compiled.as_ref() as &dyn Model),
+            ("interpreted", &tape as &dyn Model),
+        ] {
             c.bench_function(&format!("{name}/{label}/residual"), |b| {
                 b.iter(|| m.residual(black_box(&v), &p, &mut r).unwrap())
             });
@@ -43,7 +60,10 @@ fn bench(c: &mut Criterion) {
                 b.iter(|| m.hessian(black_box(&v), &p, &lambda, &mut h).unwrap())
             });
             c.bench_function(&format!("{name}/{label}/all"), |b| {
-                b.iter(|| m.evaluate(black_box(&v), &p, &mut r, &mut j, Some((&lambda, &mut h))).unwrap())
+                b.iter(|| {
+                    m.evaluate(black_box(&v), &p, &mut r, &mut j, Some((&lambda, &mut h)))
+                        .unwrap()
+                })
             });
         }
     }

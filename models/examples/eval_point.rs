@@ -63,17 +63,33 @@ fn strings<'a>(x: impl Iterator<Item = &'a str>) -> String {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let name = args.first().expect("usage: eval_point MODEL [--time N] [--interpreted]");
+    let name = args
+        .first()
+        .expect("usage: eval_point MODEL [--time N] [--interpreted]");
     let time: Option<usize> = args
         .iter()
         .position(|a| a == "--time")
         .map(|i| args[i + 1].parse().expect("--time N"));
     let is_interp = args.iter().any(|a| a == "--interpreted");
 
-    let model = if is_interp { interpreted(name) } else { vdm_models::model(name).expect("compiled model") };
+    let model = if is_interp {
+        interpreted(name)
+    } else {
+        vdm_models::model(name).expect("compiled model")
+    };
     let m = model.as_ref();
     let info = m.info().clone();
-    let v: Vec<f64> = info.vars.iter().map(|x| if x.start != 0.0 { x.start } else { 0.01 * x.nominal }).collect();
+    let v: Vec<f64> = info
+        .vars
+        .iter()
+        .map(|x| {
+            if x.start != 0.0 {
+                x.start
+            } else {
+                0.01 * x.nominal
+            }
+        })
+        .collect();
     let p: Vec<f64> = info.params.iter().map(|q| q.default).collect();
     let lambda: Vec<f64> = (0..info.n_rows()).map(|i| 1.0 + 0.1 * i as f64).collect();
     let mut r = vec![0.0; info.n_rows()];
@@ -85,11 +101,23 @@ fn main() {
 
     println!("{{");
     println!("  \"model\": {name:?},");
-    println!("  \"evaluator\": {:?},", if is_interp { "interpreted" } else { "compiled" });
-    println!("  \"var_names\": {},", strings(info.vars.iter().map(|x| x.name.as_ref())));
-    println!("  \"param_names\": {},", strings(info.params.iter().map(|x| x.name.as_ref())));
+    println!(
+        "  \"evaluator\": {:?},",
+        if is_interp { "interpreted" } else { "compiled" }
+    );
+    println!(
+        "  \"var_names\": {},",
+        strings(info.vars.iter().map(|x| x.name.as_ref()))
+    );
+    println!(
+        "  \"param_names\": {},",
+        strings(info.params.iter().map(|x| x.name.as_ref()))
+    );
     println!("  \"params\": {},", nums(&p));
-    println!("  \"row_names\": {},", strings(info.rows.iter().map(|x| x.name.as_ref())));
+    println!(
+        "  \"row_names\": {},",
+        strings(info.rows.iter().map(|x| x.name.as_ref()))
+    );
     println!("  \"v\": {},", nums(&v));
     println!("  \"lambda\": {},", nums(&lambda));
     println!("  \"residual\": {},", nums(&r));
@@ -102,7 +130,8 @@ fn main() {
         let t_jac = median_ns(n, || m.jacobian(black_box(&v), &p, &mut j).unwrap());
         let t_hes = median_ns(n, || m.hessian(black_box(&v), &p, &lambda, &mut h).unwrap());
         let t_all = median_ns(n, || {
-            m.evaluate(black_box(&v), &p, &mut r, &mut j, Some((&lambda, &mut h))).unwrap()
+            m.evaluate(black_box(&v), &p, &mut r, &mut j, Some((&lambda, &mut h)))
+                .unwrap()
         });
         black_box((&r, &j, &h));
         print!(",\n  \"time_ns\": {{\"calls\": {n}, \"batch\": {BATCH}, \"residual\": {t_res:.1}, \"jacobian\": {t_jac:.1}, \"hessian\": {t_hes:.1}, \"evaluate\": {t_all:.1}}}");

@@ -138,40 +138,73 @@ impl fmt::Display for SolutionError {
 impl std::error::Error for SolutionError {}
 
 fn num(v: f64) -> Value {
-    serde_json::Number::from_f64(v).map(Value::Number).unwrap_or(Value::Null)
+    serde_json::Number::from_f64(v)
+        .map(Value::Number)
+        .unwrap_or(Value::Null)
 }
 
 fn columns_json(cols: &[Column]) -> Value {
-    Value::Object(cols.iter().map(|c| (c.name.clone(), Value::Array(c.values.iter().map(|&v| num(v)).collect()))).collect())
+    Value::Object(
+        cols.iter()
+            .map(|c| {
+                (
+                    c.name.clone(),
+                    Value::Array(c.values.iter().map(|&v| num(v)).collect()),
+                )
+            })
+            .collect(),
+    )
 }
 
 fn get<'a>(o: &'a Map<String, Value>, key: &str) -> Result<&'a Value, SolutionError> {
-    o.get(key).ok_or_else(|| SolutionError::Format(format!("missing key `{key}`")))
+    o.get(key)
+        .ok_or_else(|| SolutionError::Format(format!("missing key `{key}`")))
 }
 
 fn as_f64(v: &Value, key: &str) -> Result<f64, SolutionError> {
     match v {
         Value::Null => Ok(f64::NAN),
-        Value::Number(n) => n.as_f64().ok_or_else(|| SolutionError::Format(format!("`{key}` is not a number"))),
+        Value::Number(n) => n
+            .as_f64()
+            .ok_or_else(|| SolutionError::Format(format!("`{key}` is not a number"))),
         _ => Err(SolutionError::Format(format!("`{key}` is not a number"))),
     }
 }
 
 fn as_str(v: &Value, key: &str) -> Result<String, SolutionError> {
-    v.as_str().map(str::to_string).ok_or_else(|| SolutionError::Format(format!("`{key}` is not a string")))
+    v.as_str()
+        .map(str::to_string)
+        .ok_or_else(|| SolutionError::Format(format!("`{key}` is not a string")))
 }
 
 fn as_usize(v: &Value, key: &str) -> Result<usize, SolutionError> {
-    v.as_u64().map(|n| n as usize).ok_or_else(|| SolutionError::Format(format!("`{key}` is not a count")))
+    v.as_u64()
+        .map(|n| n as usize)
+        .ok_or_else(|| SolutionError::Format(format!("`{key}` is not a count")))
 }
 
-fn read_columns(v: &Value, key: &str, units: &BTreeMap<String, String>) -> Result<Vec<Column>, SolutionError> {
-    let o = v.as_object().ok_or_else(|| SolutionError::Format(format!("`{key}` is not an object")))?;
+fn read_columns(
+    v: &Value,
+    key: &str,
+    units: &BTreeMap<String, String>,
+) -> Result<Vec<Column>, SolutionError> {
+    let o = v
+        .as_object()
+        .ok_or_else(|| SolutionError::Format(format!("`{key}` is not an object")))?;
     let mut cols = Vec::with_capacity(o.len());
     for (name, arr) in o {
-        let a = arr.as_array().ok_or_else(|| SolutionError::Format(format!("`{key}.{name}` is not an array")))?;
-        let values = a.iter().map(|x| as_f64(x, name)).collect::<Result<Vec<_>, _>>()?;
-        cols.push(Column { name: name.clone(), unit: units.get(name).cloned().unwrap_or_default(), values });
+        let a = arr
+            .as_array()
+            .ok_or_else(|| SolutionError::Format(format!("`{key}.{name}` is not an array")))?;
+        let values = a
+            .iter()
+            .map(|x| as_f64(x, name))
+            .collect::<Result<Vec<_>, _>>()?;
+        cols.push(Column {
+            name: name.clone(),
+            unit: units.get(name).cloned().unwrap_or_default(),
+            values,
+        });
     }
     if let Some(i) = cols.iter().position(|c| c.name == "time") {
         let t = cols.remove(i);
@@ -183,12 +216,18 @@ fn read_columns(v: &Value, key: &str, units: &BTreeMap<String, String>) -> Resul
 impl OcpSolution {
     /// The values of trajectory `name`, if present.
     pub fn trajectory(&self, name: &str) -> Option<&[f64]> {
-        self.trajectories.iter().find(|c| c.name == name).map(|c| c.values.as_slice())
+        self.trajectories
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values.as_slice())
     }
 
     /// The unit of trajectory `name`, if present.
     pub fn unit(&self, name: &str) -> Option<&str> {
-        self.trajectories.iter().find(|c| c.name == name).map(|c| c.unit.as_str())
+        self.trajectories
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.unit.as_str())
     }
 
     /// Whether the solver reported success.
@@ -209,7 +248,11 @@ impl OcpSolution {
         o.insert("nodes".into(), Value::from(self.nodes as u64));
         o.insert("scheme".into(), Value::String(self.scheme.clone()));
         o.insert("trajectories".into(), columns_json(&self.trajectories));
-        let units = self.trajectories.iter().map(|c| (c.name.clone(), Value::String(c.unit.clone()))).collect();
+        let units = self
+            .trajectories
+            .iter()
+            .map(|c| (c.name.clone(), Value::String(c.unit.clone())))
+            .collect();
         o.insert("units".into(), Value::Object(units));
         o.insert("multipliers".into(), columns_json(&self.multipliers));
         let stats = serde_json::to_value(&self.statistics).unwrap_or(Value::Null);
@@ -225,7 +268,9 @@ impl OcpSolution {
     /// Reads a solution from JSON text (as written by [`OcpSolution::to_json_string`]).
     pub fn from_json_str(text: &str) -> Result<Self, SolutionError> {
         let v: Value = serde_json::from_str(text).map_err(SolutionError::Json)?;
-        let o = v.as_object().ok_or_else(|| SolutionError::Format("not a JSON object".into()))?;
+        let o = v
+            .as_object()
+            .ok_or_else(|| SolutionError::Format("not a JSON object".into()))?;
         let mut units = BTreeMap::new();
         if let Some(Value::Object(u)) = o.get("units") {
             for (k, val) in u {
@@ -238,9 +283,8 @@ impl OcpSolution {
             None => Vec::new(),
         };
         let statistics = match o.get("statistics") {
-            Some(s) if !s.is_null() => {
-                serde_json::from_value(s.clone()).map_err(|e| SolutionError::Format(format!("statistics: {e}")))?
-            }
+            Some(s) if !s.is_null() => serde_json::from_value(s.clone())
+                .map_err(|e| SolutionError::Format(format!("statistics: {e}")))?,
             _ => Statistics::default(),
         };
         Ok(OcpSolution {
@@ -277,17 +321,39 @@ impl OcpSolution {
         let head: Vec<String> = self
             .trajectories
             .iter()
-            .map(|c| if c.unit.is_empty() { c.name.clone() } else { format!("{} [{}]", c.name, c.unit) })
-            .map(|h| if h.contains(',') || h.contains('"') { format!("\"{}\"", h.replace('"', "\"\"")) } else { h })
+            .map(|c| {
+                if c.unit.is_empty() {
+                    c.name.clone()
+                } else {
+                    format!("{} [{}]", c.name, c.unit)
+                }
+            })
+            .map(|h| {
+                if h.contains(',') || h.contains('"') {
+                    format!("\"{}\"", h.replace('"', "\"\""))
+                } else {
+                    h
+                }
+            })
             .collect();
         out.push_str(&head.join(","));
         out.push('\n');
-        let rows = self.trajectories.iter().map(|c| c.values.len()).max().unwrap_or(0);
+        let rows = self
+            .trajectories
+            .iter()
+            .map(|c| c.values.len())
+            .max()
+            .unwrap_or(0);
         for k in 0..rows {
             let line: Vec<String> = self
                 .trajectories
                 .iter()
-                .map(|c| c.values.get(k).map(|v| format!("{v:e}")).unwrap_or_default())
+                .map(|c| {
+                    c.values
+                        .get(k)
+                        .map(|v| format!("{v:e}"))
+                        .unwrap_or_default()
+                })
                 .collect();
             out.push_str(&line.join(","));
             out.push('\n');
@@ -317,12 +383,31 @@ mod tests {
             nodes: 3,
             scheme: "midpoint".into(),
             trajectories: vec![
-                Column { name: "time".into(), unit: "s".into(), values: vec![0.0, 1.0, 2.0] },
-                Column { name: "x".into(), unit: "m".into(), values: vec![0.0, f64::NAN, 1.0] },
-                Column { name: "der(x)".into(), unit: "m/s".into(), values: vec![0.0, 1.0, 0.0] },
+                Column {
+                    name: "time".into(),
+                    unit: "s".into(),
+                    values: vec![0.0, 1.0, 2.0],
+                },
+                Column {
+                    name: "x".into(),
+                    unit: "m".into(),
+                    values: vec![0.0, f64::NAN, 1.0],
+                },
+                Column {
+                    name: "der(x)".into(),
+                    unit: "m/s".into(),
+                    values: vec![0.0, 1.0, 0.0],
+                },
             ],
-            multipliers: vec![Column { name: "time".into(), unit: String::new(), values: vec![0.5, 1.5] }],
-            statistics: Statistics { intervals: 2, ..Statistics::default() },
+            multipliers: vec![Column {
+                name: "time".into(),
+                unit: String::new(),
+                values: vec![0.5, 1.5],
+            }],
+            statistics: Statistics {
+                intervals: 2,
+                ..Statistics::default()
+            },
         }
     }
 

@@ -172,15 +172,24 @@ impl Track {
         }
         let room = def.width / 2.0 - def.margin;
         if !(def.width.is_finite() && def.margin.is_finite() && def.margin >= 0.0 && room > 0.0) {
-            return Err(TrackError::BadWidth { width: def.width, margin: def.margin });
+            return Err(TrackError::BadWidth {
+                width: def.width,
+                margin: def.margin,
+            });
         }
         let mut segments = Vec::with_capacity(def.pieces.len());
-        let mut cur = Segment { s0: 0.0, p0: def.start, psi0: def.heading, kappa: 0.0 };
+        let mut cur = Segment {
+            s0: 0.0,
+            p0: def.start,
+            psi0: def.heading,
+            kappa: 0.0,
+        };
         for (index, piece) in def.pieces.iter().enumerate() {
             let (len, kappa) = match *piece {
                 Piece::Straight { length } => (length, 0.0),
                 Piece::Arc { radius, angle } => {
-                    let ok = radius.is_finite() && radius > 0.0 && angle.is_finite() && angle != 0.0;
+                    let ok =
+                        radius.is_finite() && radius > 0.0 && angle.is_finite() && angle != 0.0;
                     if !ok {
                         return Err(TrackError::BadPiece { index });
                     }
@@ -193,10 +202,20 @@ impl Track {
             cur.kappa = kappa;
             segments.push(cur);
             let (p, psi) = along(&cur, len);
-            cur = Segment { s0: cur.s0 + len, p0: p, psi0: psi, kappa: 0.0 };
+            cur = Segment {
+                s0: cur.s0 + len,
+                p0: p,
+                psi0: psi,
+                kappa: 0.0,
+            };
         }
         let length = cur.s0;
-        Ok(Track { def, segments, end: cur, length })
+        Ok(Track {
+            def,
+            segments,
+            end: cur,
+            length,
+        })
     }
 
     /// The description the track was built from.
@@ -219,7 +238,10 @@ impl Track {
     fn segment(&self, s: f64) -> Segment {
         if s.is_nan() || s < 0.0 {
             let first = self.segments[0];
-            return Segment { kappa: 0.0, ..first };
+            return Segment {
+                kappa: 0.0,
+                ..first
+            };
         }
         if s >= self.length {
             return self.end;
@@ -272,7 +294,10 @@ mod tests {
         Track::new(TrackDef {
             start: [0.0, 0.0],
             heading: 0.0,
-            pieces: vec![Piece::Arc { radius: 10.0, angle: 2.0 * std::f64::consts::PI }],
+            pieces: vec![Piece::Arc {
+                radius: 10.0,
+                angle: 2.0 * std::f64::consts::PI,
+            }],
             width: 4.0,
             margin: 0.5,
         })
@@ -294,10 +319,16 @@ mod tests {
     fn bad_definitions_are_errors() {
         let mut d = ring().def().clone();
         d.pieces = vec![Piece::Straight { length: -1.0 }];
-        assert_eq!(Track::new(d.clone()), Err(TrackError::BadPiece { index: 0 }));
+        assert_eq!(
+            Track::new(d.clone()),
+            Err(TrackError::BadPiece { index: 0 })
+        );
         d.pieces = vec![];
         assert_eq!(Track::new(d.clone()), Err(TrackError::NoPieces));
-        d.pieces = vec![Piece::Arc { radius: 1.0, angle: 0.0 }];
+        d.pieces = vec![Piece::Arc {
+            radius: 1.0,
+            angle: 0.0,
+        }];
         assert!(Track::new(d.clone()).is_err());
         d.pieces = vec![Piece::Straight { length: 1.0 }];
         d.margin = 2.0;

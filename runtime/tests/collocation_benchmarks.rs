@@ -17,13 +17,24 @@ const G: f64 = 9.81;
 fn brachistochrone() -> TestModel {
     fn rows(v: &[Hd], _p: &[f64]) -> Vec<Hd> {
         let (sp, th) = (v[5], v[6]);
-        vec![v[0] - sp * th.sin(), v[1] - sp * th.cos(), v[2] - th.cos() * G]
+        vec![
+            v[0] - sp * th.sin(),
+            v[1] - sp * th.cos(),
+            v[2] - th.cos() * G,
+        ]
     }
     let mut vs = vars(&["x", "y", "v"], &[], &["theta"]);
     vs[6].lower = 0.0;
     vs[6].upper = std::f64::consts::PI;
     vs[6].start = 1.0;
-    TestModel::new("brachistochrone", (3, 0, 1), vs, vec![eq("dx"), eq("dy"), eq("dv")], vec![], rows)
+    TestModel::new(
+        "brachistochrone",
+        (3, 0, 1),
+        vs,
+        vec![eq("dx"), eq("dy"), eq("dv")],
+        vec![],
+        rows,
+    )
 }
 
 /// Analytic minimum time from rest at the origin to (xf, yf): the cycloid
@@ -62,11 +73,24 @@ fn brachistochrone_matches_the_cycloid() {
             .terminal("x", Condition::Fixed(2.0))
             .terminal("y", Condition::Fixed(1.0))
             .minimize(ObjectiveTerm::FinalTime { weight: 1.0 });
-        let spec = OcpSpec { controls: ControlInterpolation::PiecewiseLinear, ..spec };
-        let sol = solve(&model, &spec, &Settings::default(), None, &mut std::io::sink()).unwrap();
+        let spec = OcpSpec {
+            controls: ControlInterpolation::PiecewiseLinear,
+            ..spec
+        };
+        let sol = solve(
+            &model,
+            &spec,
+            &Settings::default(),
+            None,
+            &mut std::io::sink(),
+        )
+        .unwrap();
         assert_eq!(sol.status, "solved", "{scheme:?}");
         let rel = (sol.final_time - exact).abs() / exact;
-        eprintln!("brachistochrone {scheme:?} N = {n}: T = {} (exact {exact}), rel {rel:e}, {} it", sol.final_time, sol.iterations);
+        eprintln!(
+            "brachistochrone {scheme:?} N = {n}: T = {} (exact {exact}), rel {rel:e}, {} it",
+            sol.final_time, sol.iterations
+        );
         assert!(rel < tol, "{scheme:?}: T = {} vs {exact}", sol.final_time);
     }
 }
@@ -92,16 +116,36 @@ fn bryson_denham_reaches_four() {
             .terminal("vel", Condition::Fixed(-1.0))
             .bound("pos", f64::NEG_INFINITY, l)
             .bound("u", f64::NEG_INFINITY, f64::INFINITY)
-            .minimize(ObjectiveTerm::Integral { row: "effort".into(), weight: 1.0 });
-        let spec = OcpSpec { final_time: FinalTime::Fixed(1.0), controls: ControlInterpolation::PiecewiseLinear, ..spec };
-        let sol = solve(&model, &spec, &Settings::default(), None, &mut std::io::sink()).unwrap();
+            .minimize(ObjectiveTerm::Integral {
+                row: "effort".into(),
+                weight: 1.0,
+            });
+        let spec = OcpSpec {
+            final_time: FinalTime::Fixed(1.0),
+            controls: ControlInterpolation::PiecewiseLinear,
+            ..spec
+        };
+        let sol = solve(
+            &model,
+            &spec,
+            &Settings::default(),
+            None,
+            &mut std::io::sink(),
+        )
+        .unwrap();
         assert_eq!(sol.status, "solved", "{scheme:?}");
         let rel = (sol.objective - exact).abs() / exact;
-        eprintln!("bryson-denham {scheme:?}: J = {}, rel {rel:e}, {} it", sol.objective, sol.iterations);
+        eprintln!(
+            "bryson-denham {scheme:?}: J = {}, rel {rel:e}, {} it",
+            sol.objective, sol.iterations
+        );
         assert!(rel < tol, "{scheme:?}: J = {}", sol.objective);
         let pos = sol.trajectory("pos").unwrap();
         assert!(pos.iter().all(|&p| p <= l + 1e-6));
         let top = pos.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-        assert!((top - l).abs() < 1e-6, "{scheme:?}: the state constraint is active");
+        assert!(
+            (top - l).abs() < 1e-6,
+            "{scheme:?}: the state constraint is active"
+        );
     }
 }

@@ -8,7 +8,8 @@ mod collocation_util;
 
 use collocation_util::{car, corner90, Lcg};
 use vdm_runtime::collocation::{
-    Condition, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec, Transcription,
+    Condition, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm, OcpSpec, Scheme,
+    TrackSpec, Transcription,
 };
 use vdm_runtime::nlp::Problem;
 
@@ -16,13 +17,31 @@ fn spec(scheme: Scheme, ci: ControlInterpolation) -> OcpSpec {
     let mut s = OcpSpec::new("fd", 4, scheme)
         .initial("X", Condition::Fixed(4.25))
         .initial("s", Condition::Fixed(0.0))
-        .terminal("psi", Condition::Bounded { lower: 3.0, upper: 3.3 })
+        .terminal(
+            "psi",
+            Condition::Bounded {
+                lower: 3.0,
+                upper: 3.3,
+            },
+        )
         .hold("gain", HeldControl::Constant(1.5))
         .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
-        .minimize(ObjectiveTerm::Integral { row: "effort".into(), weight: 0.7 })
-        .minimize(ObjectiveTerm::ControlRate { control: "kap".into(), weight: 0.3 })
-        .minimize(ObjectiveTerm::ControlRate { control: "acc".into(), weight: 0.2 })
-        .minimize(ObjectiveTerm::Final { state: "v".into(), weight: -0.5 });
+        .minimize(ObjectiveTerm::Integral {
+            row: "effort".into(),
+            weight: 0.7,
+        })
+        .minimize(ObjectiveTerm::ControlRate {
+            control: "kap".into(),
+            weight: 0.3,
+        })
+        .minimize(ObjectiveTerm::ControlRate {
+            control: "acc".into(),
+            weight: 0.2,
+        })
+        .minimize(ObjectiveTerm::Final {
+            state: "v".into(),
+            weight: -0.5,
+        });
     s.controls = ci;
     s.track = Some(TrackSpec {
         track: corner90(),
@@ -34,7 +53,13 @@ fn spec(scheme: Scheme, ci: ControlInterpolation) -> OcpSpec {
     s
 }
 
-fn lagrangian_gradient(p: &mut Transcription, pat: &[(usize, usize)], x: &[f64], sigma: f64, lam: &[f64]) -> Vec<f64> {
+fn lagrangian_gradient(
+    p: &mut Transcription,
+    pat: &[(usize, usize)],
+    x: &[f64],
+    sigma: f64,
+    lam: &[f64],
+) -> Vec<f64> {
     let mut g = vec![0.0; x.len()];
     p.gradient(x, &mut g).unwrap();
     g.iter_mut().for_each(|v| *v *= sigma);
@@ -63,12 +88,21 @@ fn derivatives_match_finite_differences() {
                 sp.final_time = FinalTime::Fixed(3.0);
                 sp.track = None;
                 sp.initial.remove("s");
-                sp.held.insert("gain".into(), HeldControl::Table { times: vec![0.0, 3.0], values: vec![1.0, 2.0] });
+                sp.held.insert(
+                    "gain".into(),
+                    HeldControl::Table {
+                        times: vec![0.0, 3.0],
+                        values: vec![1.0, 2.0],
+                    },
+                );
             }
             let mut p = Transcription::new(&model, &sp).unwrap();
             let (n, m) = (p.num_variables(), p.num_constraints());
             let x0 = p.default_guess();
-            let x: Vec<f64> = x0.iter().map(|v| v + 0.2 * (rng.uniform() - 0.5) * v.abs().max(1.0)).collect();
+            let x: Vec<f64> = x0
+                .iter()
+                .map(|v| v + 0.2 * (rng.uniform() - 0.5) * v.abs().max(1.0))
+                .collect();
             let lam: Vec<f64> = (0..m).map(|_| rng.uniform() - 0.5).collect();
             let sigma = 0.8;
             let jpat = p.jacobian_pattern();
@@ -105,16 +139,23 @@ fn derivatives_match_finite_differences() {
                 p.constraints(&xm, &mut gm).unwrap();
                 for i in 0..m {
                     let fd = (gp[i] - gm[i]) / (2.0 * e);
-                    worst.1 = worst.1.max((fd - jd[i * n + j]).abs() / jd[i * n + j].abs().max(1.0));
+                    worst.1 = worst
+                        .1
+                        .max((fd - jd[i * n + j]).abs() / jd[i * n + j].abs().max(1.0));
                 }
                 let lp = lagrangian_gradient(&mut p, &jpat, &xp, sigma, &lam);
                 let lm = lagrangian_gradient(&mut p, &jpat, &xm, sigma, &lam);
                 for i in 0..n {
                     let fd = (lp[i] - lm[i]) / (2.0 * e);
-                    worst.2 = worst.2.max((fd - hd[i * n + j]).abs() / hd[i * n + j].abs().max(1.0));
+                    worst.2 = worst
+                        .2
+                        .max((fd - hd[i * n + j]).abs() / hd[i * n + j].abs().max(1.0));
                 }
             }
-            assert!(worst.0 < 1e-7 && worst.1 < 1e-7 && worst.2 < 1e-6, "{scheme:?} {ci:?} fixed T {fixed_t}: {worst:?}");
+            assert!(
+                worst.0 < 1e-7 && worst.1 < 1e-7 && worst.2 < 1e-6,
+                "{scheme:?} {ci:?} fixed T {fixed_t}: {worst:?}"
+            );
         }
     }
 }

@@ -5,7 +5,9 @@
 mod collocation_util;
 
 use collocation_util::{car, corner90, double_integrator, eq, obj, vars, Hd, TestModel};
-use vdm_runtime::collocation::{solve, Condition, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec, Transcription};
+use vdm_runtime::collocation::{
+    solve, Condition, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec, Transcription,
+};
 use vdm_runtime::nlp::Settings;
 use vdm_runtime::solution::{interpolate, OcpSolution};
 
@@ -20,8 +22,17 @@ fn corner_spec(n: usize) -> OcpSpec {
         .bound("kap", -0.2, 0.2)
         .hold("gain", HeldControl::Constant(1.0))
         .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
-        .minimize(ObjectiveTerm::ControlRate { control: "kap".into(), weight: 1e-3 });
-    s.track = Some(TrackSpec { track: corner90(), x: "X".into(), y: "Y".into(), heading: Some("psi".into()), speed: Some("v".into()) });
+        .minimize(ObjectiveTerm::ControlRate {
+            control: "kap".into(),
+            weight: 1e-3,
+        });
+    s.track = Some(TrackSpec {
+        track: corner90(),
+        x: "X".into(),
+        y: "Y".into(),
+        heading: Some("psi".into()),
+        speed: Some("v".into()),
+    });
     s
 }
 
@@ -34,12 +45,20 @@ fn default_guess_runs_along_the_centre_line() {
     let g = tr.trajectories_at(&tr.default_guess()).unwrap();
     assert!((g.final_time - track.length() / 20.0).abs() < 1e-12);
     let (s, w) = (g.trajectory("s").unwrap(), g.trajectory("w").unwrap());
-    let (x, y, psi, v) = (g.trajectory("X").unwrap(), g.trajectory("Y").unwrap(), g.trajectory("psi").unwrap(), g.trajectory("v").unwrap());
+    let (x, y, psi, v) = (
+        g.trajectory("X").unwrap(),
+        g.trajectory("Y").unwrap(),
+        g.trajectory("psi").unwrap(),
+        g.trajectory("v").unwrap(),
+    );
     for k in 0..=10 {
         assert!((s[k] - track.length() * k as f64 / 10.0).abs() < 1e-9);
         assert_eq!(w[k], -4.25);
         let f = track.frame(s[k]);
-        assert!((x[k] - f.p[0] - w[k] * f.n[0]).abs() < 1e-12 && (y[k] - f.p[1] - w[k] * f.n[1]).abs() < 1e-12);
+        assert!(
+            (x[k] - f.p[0] - w[k] * f.n[0]).abs() < 1e-12
+                && (y[k] - f.p[1] - w[k] * f.n[1]).abs() < 1e-12
+        );
         assert!((psi[k] - f.psi).abs() < 1e-12);
         assert_eq!(v[k], 20.0);
     }
@@ -52,32 +71,79 @@ fn default_guess_runs_along_the_centre_line() {
         .initial("vel", Condition::Fixed(0.5));
     let tr = Transcription::new(&di, &spec).unwrap();
     let g = tr.trajectories_at(&tr.default_guess()).unwrap();
-    assert_eq!(g.trajectory("pos").unwrap(), &[0.0, 0.25, 0.5, 0.75, 1.0][..]);
+    assert_eq!(
+        g.trajectory("pos").unwrap(),
+        &[0.0, 0.25, 0.5, 0.75, 1.0][..]
+    );
     assert_eq!(g.trajectory("vel").unwrap(), &[0.5; 5][..]);
-    assert!(g.trajectory("der(pos)").unwrap().iter().all(|&d| (d - 1.0).abs() < 1e-12));
+    assert!(g
+        .trajectory("der(pos)")
+        .unwrap()
+        .iter()
+        .all(|&d| (d - 1.0).abs() < 1e-12));
 }
 
 #[test]
 fn coarse_solution_seeds_a_fine_grid() {
     let model = car();
     let settings = Settings::default();
-    let coarse = solve(&model, &corner_spec(20), &settings, None, &mut std::io::sink()).unwrap();
+    let coarse = solve(
+        &model,
+        &corner_spec(20),
+        &settings,
+        None,
+        &mut std::io::sink(),
+    )
+    .unwrap();
     assert_eq!(coarse.status, "solved");
-    let cold = solve(&model, &corner_spec(80), &settings, None, &mut std::io::sink()).unwrap();
-    let warm = solve(&model, &corner_spec(80), &settings, Some(&coarse), &mut std::io::sink()).unwrap();
-    assert_eq!((cold.status.as_str(), warm.status.as_str()), ("solved", "solved"));
+    let cold = solve(
+        &model,
+        &corner_spec(80),
+        &settings,
+        None,
+        &mut std::io::sink(),
+    )
+    .unwrap();
+    let warm = solve(
+        &model,
+        &corner_spec(80),
+        &settings,
+        Some(&coarse),
+        &mut std::io::sink(),
+    )
+    .unwrap();
+    assert_eq!(
+        (cold.status.as_str(), warm.status.as_str()),
+        ("solved", "solved")
+    );
     assert!((cold.final_time - warm.final_time).abs() < 1e-4 * cold.final_time);
-    assert!(warm.iterations < cold.iterations, "warm {} vs cold {}", warm.iterations, cold.iterations);
+    assert!(
+        warm.iterations < cold.iterations,
+        "warm {} vs cold {}",
+        warm.iterations,
+        cold.iterations
+    );
     // The guess is the coarse solution interpolated in normalised time.
     let tr = Transcription::new(&model, &corner_spec(80)).unwrap();
     let g = tr.trajectories_at(&tr.guess_from(&coarse)).unwrap();
     assert_eq!(g.final_time, coarse.final_time);
-    let tc: Vec<f64> = coarse.trajectory("time").unwrap().iter().map(|t| t / coarse.final_time).collect();
+    let tc: Vec<f64> = coarse
+        .trajectory("time")
+        .unwrap()
+        .iter()
+        .map(|t| t / coarse.final_time)
+        .collect();
     let tf = g.trajectory("time").unwrap();
     for name in ["X", "Y", "psi", "v", "s", "w"] {
-        let (c, f) = (coarse.trajectory(name).unwrap(), g.trajectory(name).unwrap());
+        let (c, f) = (
+            coarse.trajectory(name).unwrap(),
+            g.trajectory(name).unwrap(),
+        );
         for k in 0..=80 {
-            assert!((f[k] - interpolate(&tc, c, tf[k] / g.final_time)).abs() < 1e-9, "{name} at {k}");
+            assert!(
+                (f[k] - interpolate(&tc, c, tf[k] / g.final_time)).abs() < 1e-9,
+                "{name} at {k}"
+            );
         }
     }
 }
@@ -91,7 +157,14 @@ fn richer() -> TestModel {
     vs[5].start = 3.0;
     vs[6].lower = -1.0;
     vs[6].upper = 1.0;
-    TestModel::new("richer", (3, 0, 1), vs, vec![eq("kin"), eq("dyn"), eq("en"), obj("effort")], vec![], rows)
+    TestModel::new(
+        "richer",
+        (3, 0, 1),
+        vs,
+        vec![eq("kin"), eq("dyn"), eq("en"), obj("effort")],
+        vec![],
+        rows,
+    )
 }
 
 #[test]
@@ -102,17 +175,41 @@ fn simpler_model_seeds_a_richer_one_through_json() {
         .terminal("pos", Condition::Fixed(1.0))
         .terminal("vel", Condition::Fixed(0.0))
         .minimize(ObjectiveTerm::FinalTime { weight: 1.0 });
-    let simple = solve(&double_integrator(), &spec, &Settings::default(), None, &mut std::io::sink()).unwrap();
+    let simple = solve(
+        &double_integrator(),
+        &spec,
+        &Settings::default(),
+        None,
+        &mut std::io::sink(),
+    )
+    .unwrap();
     let dir = std::env::temp_dir().join(format!("vdm_collocation_guess_{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join("simple.json");
     simple.write_json(&path).unwrap();
     let back = OcpSolution::read_json(&path).unwrap();
     assert_eq!(back.trajectory("pos"), simple.trajectory("pos"));
-    assert_eq!((back.final_time, back.status.as_str(), back.nodes), (simple.final_time, "solved", 21));
+    assert_eq!(
+        (back.final_time, back.status.as_str(), back.nodes),
+        (simple.final_time, "solved", 21)
+    );
     let text = std::fs::read_to_string(&path).unwrap();
     let json: serde_json::Value = serde_json::from_str(&text).unwrap();
-    for key in ["problem", "model", "status", "final_time", "objective", "iterations", "solve_seconds", "nodes", "scheme", "trajectories", "units", "multipliers", "statistics"] {
+    for key in [
+        "problem",
+        "model",
+        "status",
+        "final_time",
+        "objective",
+        "iterations",
+        "solve_seconds",
+        "nodes",
+        "scheme",
+        "trajectories",
+        "units",
+        "multipliers",
+        "statistics",
+    ] {
         assert!(json.get(key).is_some(), "key {key}");
     }
     assert_eq!(json["scheme"], "midpoint");
@@ -120,7 +217,11 @@ fn simpler_model_seeds_a_richer_one_through_json() {
     assert!(json["multipliers"]["kin"].as_array().map(|a| a.len()) == Some(20));
     simple.write_csv(&dir.join("simple.csv")).unwrap();
     let csv = std::fs::read_to_string(dir.join("simple.csv")).unwrap();
-    assert!(csv.starts_with("time [s],der(pos),der(vel),pos,vel,u,out_sum\n"), "{}", csv.lines().next().unwrap_or(""));
+    assert!(
+        csv.starts_with("time [s],der(pos),der(vel),pos,vel,u,out_sum\n"),
+        "{}",
+        csv.lines().next().unwrap_or("")
+    );
     assert_eq!(csv.lines().count(), 22);
     std::fs::remove_dir_all(&dir).unwrap();
 
@@ -128,9 +229,19 @@ fn simpler_model_seeds_a_richer_one_through_json() {
     let tr = Transcription::new(&model, &spec).unwrap();
     let g = tr.trajectories_at(&tr.guess_from(&back)).unwrap();
     assert_eq!(g.trajectory("energy").unwrap(), &[3.0; 21][..]);
-    let (gp, bp) = (g.trajectory("pos").unwrap(), back.trajectory("pos").unwrap());
+    let (gp, bp) = (
+        g.trajectory("pos").unwrap(),
+        back.trajectory("pos").unwrap(),
+    );
     assert!(gp.iter().zip(bp).all(|(a, b)| (a - b).abs() < 1e-12));
-    let sol = solve(&model, &spec, &Settings::default(), Some(&back), &mut std::io::sink()).unwrap();
+    let sol = solve(
+        &model,
+        &spec,
+        &Settings::default(),
+        Some(&back),
+        &mut std::io::sink(),
+    )
+    .unwrap();
     assert_eq!(sol.status, "solved");
     assert!((sol.final_time - 2.0).abs() < 1e-6);
     // The energy integrates u^2 = 1 from its free start value.

@@ -24,14 +24,31 @@ fn minimum_time_is_two_for_every_scheme() {
     // bang-bang control is exact and every scheme integrates it exactly.
     for scheme in Scheme::ALL {
         let spec = rest_to_rest(scheme, 20);
-        let sol = solve(&model, &spec, &Settings::default(), None, &mut std::io::sink()).unwrap();
+        let sol = solve(
+            &model,
+            &spec,
+            &Settings::default(),
+            None,
+            &mut std::io::sink(),
+        )
+        .unwrap();
         assert_eq!(sol.status, "solved", "{scheme:?}");
-        assert!((sol.final_time - 2.0).abs() < 1e-6, "{scheme:?}: T = {}", sol.final_time);
+        assert!(
+            (sol.final_time - 2.0).abs() < 1e-6,
+            "{scheme:?}: T = {}",
+            sol.final_time
+        );
         assert!((sol.objective - 2.0).abs() < 1e-6, "{scheme:?}");
         let u = sol.trajectory("u").unwrap();
         assert_eq!(u.len(), 21);
-        assert!(u[..10].iter().all(|&v| (v - 1.0).abs() < 1e-4), "{scheme:?}: {u:?}");
-        assert!(u[10..].iter().all(|&v| (v + 1.0).abs() < 1e-4), "{scheme:?}: {u:?}");
+        assert!(
+            u[..10].iter().all(|&v| (v - 1.0).abs() < 1e-4),
+            "{scheme:?}: {u:?}"
+        );
+        assert!(
+            u[10..].iter().all(|&v| (v + 1.0).abs() < 1e-4),
+            "{scheme:?}: {u:?}"
+        );
         let pos = sol.trajectory("pos").unwrap();
         assert!((pos[10] - 0.5).abs() < 1e-6, "{scheme:?}");
         assert_eq!(sol.scheme, scheme.name());
@@ -44,7 +61,14 @@ fn unreachable_final_condition_reports_infeasibility() {
     let mut spec = rest_to_rest(Scheme::Midpoint, 20);
     spec.final_time = FinalTime::Fixed(1.0);
     spec.objective.clear();
-    let sol = solve(&model, &spec, &Settings::default(), None, &mut std::io::sink()).unwrap();
+    let sol = solve(
+        &model,
+        &spec,
+        &Settings::default(),
+        None,
+        &mut std::io::sink(),
+    )
+    .unwrap();
     assert!(
         matches!(sol.status.as_str(), "infeasible" | "restoration_failed"),
         "status {}",
@@ -53,5 +77,9 @@ fn unreachable_final_condition_reports_infeasibility() {
     assert!(!sol.is_solved());
     assert_eq!(sol.trajectory("pos").map(|p| p.len()), Some(21));
     assert!(sol.statistics.constraint_violation > 1e-3);
-    assert!(sol.trajectory("u").unwrap().iter().all(|u| u.is_finite() && u.abs() <= 1.0 + 1e-6));
+    assert!(sol
+        .trajectory("u")
+        .unwrap()
+        .iter()
+        .all(|u| u.is_finite() && u.abs() <= 1.0 + 1e-6));
 }

@@ -12,7 +12,10 @@ fn corner90() -> Track {
         heading: FRAC_PI_2,
         pieces: vec![
             Piece::Straight { length: 50.0 },
-            Piece::Arc { radius: 20.0, angle: FRAC_PI_2 },
+            Piece::Arc {
+                radius: 20.0,
+                angle: FRAC_PI_2,
+            },
             Piece::Straight { length: 50.0 },
         ],
         width: 10.0,
@@ -32,7 +35,10 @@ fn reference(s: f64) -> ([f64; 2], f64) {
         ([0.0, s], FRAC_PI_2)
     } else if s <= arc_end {
         let th = (s - 50.0) / 20.0;
-        ([-20.0 + 20.0 * th.cos(), 50.0 + 20.0 * th.sin()], FRAC_PI_2 + th)
+        (
+            [-20.0 + 20.0 * th.cos(), 50.0 + 20.0 * th.sin()],
+            FRAC_PI_2 + th,
+        )
     } else {
         ([-20.0 - (s - arc_end), 70.0], PI)
     }
@@ -70,7 +76,10 @@ fn corner90_length_positions_headings_normals() {
     assert!(close(t.position(t.length()), [-70.0, 70.0]));
     // The outer edge at the start: w = -4.25 gives X = 4.25, Y = 0.
     let f = t.frame(0.0);
-    assert!(close([f.p[0] - 4.25 * f.n[0], f.p[1] - 4.25 * f.n[1]], [4.25, 0.0]));
+    assert!(close(
+        [f.p[0] - 4.25 * f.n[0], f.p[1] - 4.25 * f.n[1]],
+        [4.25, 0.0]
+    ));
 }
 
 #[test]
@@ -102,7 +111,10 @@ fn json_round_trip_and_invalid_track() {
     let right = Track::new(TrackDef {
         start: [1.0, 2.0],
         heading: 0.0,
-        pieces: vec![Piece::Arc { radius: 10.0, angle: -FRAC_PI_2 }],
+        pieces: vec![Piece::Arc {
+            radius: 10.0,
+            angle: -FRAC_PI_2,
+        }],
         width: 4.0,
         margin: 0.0,
     })

@@ -5,10 +5,11 @@
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
-use vdm_runtime::track::{Piece, Track, TrackDef};
 use vdm_runtime::model::{
-    check_len, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo, RowInfo, RowKind, VarInfo, VarKind,
+    check_len, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo, RowInfo, RowKind, VarInfo,
+    VarKind,
 };
+use vdm_runtime::track::{Piece, Track, TrackDef};
 
 /// A hyper-dual number `v + a e1 + b e2 + ab e1 e2` (e1^2 = e2^2 = 0).
 #[derive(Clone, Copy, Debug, Default)]
@@ -26,13 +27,23 @@ pub fn c(v: f64) -> Hd {
 impl Add for Hd {
     type Output = Hd;
     fn add(self, o: Hd) -> Hd {
-        Hd { v: self.v + o.v, a: self.a + o.a, b: self.b + o.b, ab: self.ab + o.ab }
+        Hd {
+            v: self.v + o.v,
+            a: self.a + o.a,
+            b: self.b + o.b,
+            ab: self.ab + o.ab,
+        }
     }
 }
 impl Sub for Hd {
     type Output = Hd;
     fn sub(self, o: Hd) -> Hd {
-        Hd { v: self.v - o.v, a: self.a - o.a, b: self.b - o.b, ab: self.ab - o.ab }
+        Hd {
+            v: self.v - o.v,
+            a: self.a - o.a,
+            b: self.b - o.b,
+            ab: self.ab - o.ab,
+        }
     }
 }
 impl Mul for Hd {
@@ -74,14 +85,24 @@ impl Sub<f64> for Hd {
 impl Mul<f64> for Hd {
     type Output = Hd;
     fn mul(self, o: f64) -> Hd {
-        Hd { v: self.v * o, a: self.a * o, b: self.b * o, ab: self.ab * o }
+        Hd {
+            v: self.v * o,
+            a: self.a * o,
+            b: self.b * o,
+            ab: self.ab * o,
+        }
     }
 }
 
 impl Hd {
     /// Applies a scalar function with value `f0`, first `f1` and second derivative `f2`.
     fn chain(self, f0: f64, f1: f64, f2: f64) -> Hd {
-        Hd { v: f0, a: f1 * self.a, b: f1 * self.b, ab: f1 * self.ab + f2 * self.a * self.b }
+        Hd {
+            v: f0,
+            a: f1 * self.a,
+            b: f1 * self.b,
+            ab: f1 * self.ab + f2 * self.a * self.b,
+        }
     }
     pub fn sin(self) -> Hd {
         self.chain(self.v.sin(), self.v.cos(), -self.v.sin())
@@ -113,7 +134,10 @@ pub struct TestModel {
 pub fn vars(states: &[&str], alg: &[&str], controls: &[&str]) -> Vec<VarInfo> {
     let mut v = Vec::new();
     for (i, s) in states.iter().enumerate() {
-        v.push(VarInfo::new(format!("der({s})"), VarKind::Derivative { state: i as u32 }));
+        v.push(VarInfo::new(
+            format!("der({s})"),
+            VarKind::Derivative { state: i as u32 },
+        ));
     }
     for s in states {
         v.push(VarInfo::new(s.to_string(), VarKind::State));
@@ -141,7 +165,10 @@ pub fn obj(name: &str) -> RowInfo {
 pub struct Lcg(pub u64);
 impl Lcg {
     pub fn uniform(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
 }
@@ -156,8 +183,14 @@ impl TestModel {
         params: Vec<ParamInfo>,
         rows: Rows,
     ) -> TestModel {
-        let n_con = rows_info.iter().filter(|r| matches!(r.kind, RowKind::Constraint { .. })).count();
-        let n_obj = rows_info.iter().filter(|r| matches!(r.kind, RowKind::Objective)).count();
+        let n_con = rows_info
+            .iter()
+            .filter(|r| matches!(r.kind, RowKind::Constraint { .. }))
+            .count();
+        let n_obj = rows_info
+            .iter()
+            .filter(|r| matches!(r.kind, RowKind::Objective))
+            .count();
         let info = ModelInfo {
             name: name.to_string().into(),
             n_x,
@@ -168,9 +201,19 @@ impl TestModel {
             vars: vars.into(),
             params: params.into(),
             rows: rows_info.into(),
-            outputs: vec![OutputInfo { name: "out_sum".into(), unit: "".into(), description: "".into() }].into(),
+            outputs: vec![OutputInfo {
+                name: "out_sum".into(),
+                unit: "".into(),
+                description: "".into(),
+            }]
+            .into(),
         };
-        let mut m = TestModel { info, rows, jpat: Vec::new(), hpat: Vec::new() };
+        let mut m = TestModel {
+            info,
+            rows,
+            jpat: Vec::new(),
+            hpat: Vec::new(),
+        };
         let nv = m.info.n_v();
         let nr = m.info.n_rows();
         let p = m.info.default_params();
@@ -188,8 +231,16 @@ impl TestModel {
                 hnz[k] |= h[k] != 0.0;
             }
         }
-        m.jpat = (0..nr).flat_map(|r| (0..nv).map(move |c| (r, c))).filter(|&(r, c)| jnz[r * nv + c]).map(|(r, c)| (r as u32, c as u32)).collect();
-        m.hpat = (0..nv).flat_map(|r| (0..=r).map(move |c| (r, c))).filter(|&(r, c)| hnz[r * nv + c]).map(|(r, c)| (r as u32, c as u32)).collect();
+        m.jpat = (0..nr)
+            .flat_map(|r| (0..nv).map(move |c| (r, c)))
+            .filter(|&(r, c)| jnz[r * nv + c])
+            .map(|(r, c)| (r as u32, c as u32))
+            .collect();
+        m.hpat = (0..nv)
+            .flat_map(|r| (0..=r).map(move |c| (r, c)))
+            .filter(|&(r, c)| hnz[r * nv + c])
+            .map(|(r, c)| (r as u32, c as u32))
+            .collect();
         m
     }
 
@@ -197,7 +248,12 @@ impl TestModel {
         let x: Vec<Hd> = v
             .iter()
             .enumerate()
-            .map(|(k, &val)| Hd { v: val, a: (Some(k) == i) as u8 as f64, b: (Some(k) == j) as u8 as f64, ab: 0.0 })
+            .map(|(k, &val)| Hd {
+                v: val,
+                a: (Some(k) == i) as u8 as f64,
+                b: (Some(k) == j) as u8 as f64,
+                ab: 0.0,
+            })
             .collect();
         (self.rows)(&x, p)
     }
@@ -256,7 +312,13 @@ impl Model for TestModel {
     fn hessian_pattern(&self) -> &[(u32, u32)] {
         &self.hpat
     }
-    fn hessian(&self, v: &[f64], p: &[f64], lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian(
+        &self,
+        v: &[f64],
+        p: &[f64],
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
         self.check(v, p)?;
         check_len(Arg::Lambda, lambda, self.info.n_rows())?;
         check_len(Arg::Hessian, values, self.hpat.len())?;
@@ -305,9 +367,15 @@ pub fn double_integrator() -> TestModel {
     fn rows(v: &[Hd], _p: &[f64]) -> Vec<Hd> {
         vec![v[0] - v[3], v[1] - v[4], v[4].sq() * 0.5]
     }
-    TestModel::new("double_integrator", (2, 0, 1), v, vec![eq("kin"), eq("dyn"), obj("effort")], vec![], rows)
+    TestModel::new(
+        "double_integrator",
+        (2, 0, 1),
+        v,
+        vec![eq("kin"), eq("dyn"), obj("effort")],
+        vec![],
+        rows,
+    )
 }
-
 
 /// Kinematic car: states X, Y, psi, v; algebraic ay = v^2 kap; controls acc, kap, gain (held).
 pub fn car() -> TestModel {
@@ -326,12 +394,25 @@ pub fn car() -> TestModel {
         ]
     }
     let mut v = vars(&["X", "Y", "psi", "v"], &["ay"], &["acc", "kap", "gain"]);
-    let nominal = [10.0, 10.0, 0.5, 5.0, 50.0, 50.0, 1.0, 10.0, 10.0, 5.0, 0.05, 1.0];
+    let nominal = [
+        10.0, 10.0, 0.5, 5.0, 50.0, 50.0, 1.0, 10.0, 10.0, 5.0, 0.05, 1.0,
+    ];
     for (var, nom) in v.iter_mut().zip(nominal) {
         var.nominal = nom;
     }
-    let mut rows_info = vec![eq("dX"), eq("dY"), eq("dpsi"), eq("dv"), eq("lat"), con("grip", 0.0, 100.0), obj("effort")];
-    for (row, nom) in rows_info.iter_mut().zip([10.0, 10.0, 0.5, 5.0, 10.0, 100.0, 100.0]) {
+    let mut rows_info = vec![
+        eq("dX"),
+        eq("dY"),
+        eq("dpsi"),
+        eq("dv"),
+        eq("lat"),
+        con("grip", 0.0, 100.0),
+        obj("effort"),
+    ];
+    for (row, nom) in rows_info
+        .iter_mut()
+        .zip([10.0, 10.0, 0.5, 5.0, 10.0, 100.0, 100.0])
+    {
         row.nominal = nom;
     }
     TestModel::new(
@@ -351,7 +432,10 @@ pub fn corner90() -> Track {
         heading: std::f64::consts::FRAC_PI_2,
         pieces: vec![
             Piece::Straight { length: 50.0 },
-            Piece::Arc { radius: 20.0, angle: std::f64::consts::FRAC_PI_2 },
+            Piece::Arc {
+                radius: 20.0,
+                angle: std::f64::consts::FRAC_PI_2,
+            },
             Piece::Straight { length: 50.0 },
         ],
         width: 10.0,
@@ -359,4 +443,3 @@ pub fn corner90() -> Track {
     })
     .unwrap()
 }
-

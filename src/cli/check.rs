@@ -39,7 +39,12 @@ pub fn check(a: CheckArgs) -> ExitCode {
             }
         }
         let dt = t0.elapsed().as_secs_f64() / n as f64;
-        println!("checked {} file(s) {} times: {:.3} ms per check of all files", a.files.len(), n, dt * 1e3);
+        println!(
+            "checked {} file(s) {} times: {:.3} ms per check of all files",
+            a.files.len(),
+            n,
+            dt * 1e3
+        );
         return ExitCode::SUCCESS;
     }
     let mut errors = 0;
@@ -60,7 +65,10 @@ pub fn check(a: CheckArgs) -> ExitCode {
         }
     }
     if a.json {
-        println!("{}", serde_json::to_string_pretty(&json).unwrap_or_else(|_| "[]".into()));
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&json).unwrap_or_else(|_| "[]".into())
+        );
     } else if errors + warnings > 0 {
         eprintln!("{errors} error(s), {warnings} warning(s)");
     } else {

@@ -32,7 +32,11 @@ fn abscissa(s: &OcpSolution) -> (Vec<f64>, &'static str) {
         return (x.to_vec(), "s [m]");
     }
     let t = s.trajectory("time").unwrap_or(&[]);
-    let tf = if s.final_time > 0.0 { s.final_time } else { 1.0 };
+    let tf = if s.final_time > 0.0 {
+        s.final_time
+    } else {
+        1.0
+    };
     (t.iter().map(|x| x / tf).collect(), "t/T")
 }
 
@@ -72,11 +76,21 @@ pub fn compare(a: CompareArgs) -> ExitCode {
     for (tag, s) in [("A", &sa), ("B", &sb)] {
         println!(
             "{tag}: {} (model {}): {}, T = {:.6} s, objective {:.6}, {} iterations, {} nodes, {}",
-            s.problem, s.model, s.status, s.final_time, s.objective, s.iterations, s.nodes, s.scheme
+            s.problem,
+            s.model,
+            s.status,
+            s.final_time,
+            s.objective,
+            s.iterations,
+            s.nodes,
+            s.scheme
         );
     }
     let dt = sb.final_time - sa.final_time;
-    println!("final time: B - A = {dt:+.6} s ({:+.4} %)", 100.0 * dt / sa.final_time);
+    println!(
+        "final time: B - A = {dt:+.6} s ({:+.4} %)",
+        100.0 * dt / sa.final_time
+    );
     let (xa, label) = abscissa(&sa);
     let (xb, label_b) = abscissa(&sb);
     if label != label_b {
@@ -88,7 +102,9 @@ pub fn compare(a: CompareArgs) -> ExitCode {
         if matches!(col.name.as_str(), "time" | "s") {
             continue;
         }
-        let Some(yb) = sb.trajectory(&col.name) else { continue };
+        let Some(yb) = sb.trajectory(&col.name) else {
+            continue;
+        };
         if yb.len() != xb.len() || col.values.len() != xa.len() {
             continue;
         }
@@ -103,18 +119,51 @@ pub fn compare(a: CompareArgs) -> ExitCode {
             }
         }
         let range = (hi - lo).abs().max(1e-12);
-        let peak = |v: &[f64]| v.iter().fold(0.0f64, |m, x| if x.abs() > m.abs() { *x } else { m });
-        rows.push((worst.abs() / range, col.name.clone(), col.unit.clone(), worst, at, peak(&col.values), peak(yb)));
+        let peak = |v: &[f64]| {
+            v.iter()
+                .fold(0.0f64, |m, x| if x.abs() > m.abs() { *x } else { m })
+        };
+        rows.push((
+            worst.abs() / range,
+            col.name.clone(),
+            col.unit.clone(),
+            worst,
+            at,
+            peak(&col.values),
+            peak(yb),
+        ));
     }
     rows.sort_by(|p, q| q.0.total_cmp(&p.0));
     println!("\nlargest differences (B - A, on {label}; relative to A's range):");
-    println!("{:<16} {:>12} {:>10} {:>10} {:>14} {:>14}", "variable", "max diff", "at", "rel", "peak A", "peak B");
+    println!(
+        "{:<16} {:>12} {:>10} {:>10} {:>14} {:>14}",
+        "variable", "max diff", "at", "rel", "peak A", "peak B"
+    );
     for (rel, name, unit, worst, at, pa, pb) in rows.iter().take(a.top) {
-        println!("{:<16} {:>12.4e} {:>10.2} {:>9.2}% {:>14.4e} {:>14.4e}  {unit}", name, worst, at, 100.0 * rel, pa, pb);
+        println!(
+            "{:<16} {:>12.4e} {:>10.2} {:>9.2}% {:>14.4e} {:>14.4e}  {unit}",
+            name,
+            worst,
+            at,
+            100.0 * rel,
+            pa,
+            pb
+        );
     }
-    for (pedal, what, pred) in [("b", "braking (b > 0.05)", (|v: f64| v > 0.05) as fn(f64) -> bool), ("a", "full throttle (a > 0.95)", |v| v > 0.95)] {
+    for (pedal, what, pred) in [
+        (
+            "b",
+            "braking (b > 0.05)",
+            (|v: f64| v > 0.05) as fn(f64) -> bool,
+        ),
+        ("a", "full throttle (a > 0.95)", |v| v > 0.95),
+    ] {
         if let (Some(pa), Some(pb)) = (sa.trajectory(pedal), sb.trajectory(pedal)) {
-            println!("\n{what} on {label}:\n  A: {}\n  B: {}", phases(&xa, pa, pred), phases(&xb, pb, pred));
+            println!(
+                "\n{what} on {label}:\n  A: {}\n  B: {}",
+                phases(&xa, pa, pred),
+                phases(&xb, pb, pred)
+            );
         }
     }
     ExitCode::SUCCESS

@@ -24,7 +24,9 @@ pub fn compile(a: CompileArgs) -> ExitCode {
     let t0 = Instant::now();
     let checked = vdm_dsl::check_files(&a.files);
     eprint!("{}", checked.render());
-    let Some(program) = checked.program else { return ExitCode::FAILURE };
+    let Some(program) = checked.program else {
+        return ExitCode::FAILURE;
+    };
     let t_check = t0.elapsed();
     let mut compiled: Vec<CompiledIr> = Vec::new();
     let mut names: Vec<&str> = Vec::new();

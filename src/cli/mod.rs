@@ -1,6 +1,6 @@
 //! The subcommands of `vdm`, one file each.
 
 pub mod check;
+pub mod compare;
 pub mod compile;
 pub mod solve;
-pub mod compare;

@@ -13,9 +13,9 @@ use clap::Args;
 use vdm_codegen::{build::fingerprint, lower, tape::Tape};
 use vdm_dsl::checked::{Guess, Program};
 use vdm_runtime::collocation;
-use vdm_runtime::solution::OcpSolution;
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{MuStrategy, PrintLevel, Settings};
+use vdm_runtime::solution::OcpSolution;
 
 /// Arguments of `vdm solve`.
 #[derive(Args)]
@@ -70,24 +70,46 @@ struct Step {
 }
 
 /// The steps that `guess from` and `intervals ... after` ask for, the requested problem last.
-fn plan(p: &Program, problem: usize, guess_file: bool, nodes: Option<usize>, top: bool, out: &mut Vec<Step>, depth: usize) {
+fn plan(
+    p: &Program,
+    problem: usize,
+    guess_file: bool,
+    nodes: Option<usize>,
+    top: bool,
+    out: &mut Vec<Step>,
+    depth: usize,
+) {
     let pr = &p.problems[problem];
     if let (Guess::From(q), false, true) = (&pr.guess, guess_file && top, depth < 16) {
         if let Some(qi) = p.problems.iter().position(|x| &x.name == q) {
             plan(p, qi, false, None, false, out, depth + 1);
         }
     }
-    let last = if top { nodes.unwrap_or(pr.intervals) } else { pr.intervals };
+    let last = if top {
+        nodes.unwrap_or(pr.intervals)
+    } else {
+        pr.intervals
+    };
     for &n in &pr.intervals_after {
         if n < last {
-            out.push(Step { problem, intervals: n });
+            out.push(Step {
+                problem,
+                intervals: n,
+            });
         }
     }
-    out.push(Step { problem, intervals: last });
+    out.push(Step {
+        problem,
+        intervals: last,
+    });
 }
 
 /// The compiled model when it matches the file, else the interpreter.
-fn model_for(p: &Program, problem: usize, interpreted: bool) -> Result<(Box<dyn Model>, &'static str), String> {
+fn model_for(
+    p: &Program,
+    problem: usize,
+    interpreted: bool,
+) -> Result<(Box<dyn Model>, &'static str), String> {
     let pr = &p.problems[problem];
     let m = &p.models[pr.model];
     let ir = lower::lower(p, m, Some(pr)).map_err(|e| e.to_string())?;
@@ -101,9 +123,11 @@ fn model_for(p: &Program, problem: usize, interpreted: bool) -> Result<(Box<dyn 
 }
 
 fn write(sol: &OcpSolution, out: &std::path::Path) -> Result<(), String> {
-    sol.write_json(out).map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    sol.write_json(out)
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     let csv = out.with_extension("csv");
-    sol.write_csv(&csv).map_err(|e| format!("cannot write {}: {e}", csv.display()))?;
+    sol.write_csv(&csv)
+        .map_err(|e| format!("cannot write {}: {e}", csv.display()))?;
     Ok(())
 }
 
@@ -112,10 +136,17 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     let started = Instant::now();
     let checked = vdm_dsl::check_files(std::slice::from_ref(&a.file));
     eprint!("{}", checked.render());
-    let Some(program) = checked.program else { return ExitCode::FAILURE };
+    let Some(program) = checked.program else {
+        return ExitCode::FAILURE;
+    };
     let Some(top) = program.problems.iter().position(|p| p.name == a.problem) else {
         let names: Vec<&str> = program.problems.iter().map(|p| p.name.as_str()).collect();
-        eprintln!("error: no problem `{}` in {} (problems: {})", a.problem, a.file.display(), names.join(", "));
+        eprintln!(
+            "error: no problem `{}` in {} (problems: {})",
+            a.problem,
+            a.file.display(),
+            names.join(", ")
+        );
         return ExitCode::FAILURE;
     };
     let scheme = match &a.scheme {
@@ -129,7 +160,10 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         None => None,
     };
     let mut guess: Option<OcpSolution> = match &a.guess {
-        Some(g) => match std::fs::read_to_string(g).map_err(|e| e.to_string()).and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string())) {
+        Some(g) => match std::fs::read_to_string(g)
+            .map_err(|e| e.to_string())
+            .and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string()))
+        {
             Ok(s) => Some(s),
             Err(e) => {
                 eprintln!("error: {}: {e}", g.display());
@@ -139,10 +173,17 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         None => {
             if let Guess::File(f) = &program.problems[top].guess {
                 let path = a.file.parent().unwrap_or(std::path::Path::new(".")).join(f);
-                match std::fs::read_to_string(&path).map_err(|e| e.to_string()).and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string())) {
+                match std::fs::read_to_string(&path)
+                    .map_err(|e| e.to_string())
+                    .and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string()))
+                {
                     Ok(s) => Some(s),
                     Err(e) => {
-                        eprintln!("error: the guess file {} of problem `{}`: {e}", path.display(), a.problem);
+                        eprintln!(
+                            "error: the guess file {} of problem `{}`: {e}",
+                            path.display(),
+                            a.problem
+                        );
                         return ExitCode::FAILURE;
                     }
                 }
@@ -157,8 +198,16 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         Mu::Monotone => MuStrategy::Monotone,
         Mu::Adaptive => MuStrategy::Adaptive,
     };
-    let mut settings = Settings { max_iter: a.max_iter, mu_strategy, ..Settings::default() };
-    settings.print_level = if a.quiet { PrintLevel::Summary } else { PrintLevel::Iterations };
+    let mut settings = Settings {
+        max_iter: a.max_iter,
+        mu_strategy,
+        ..Settings::default()
+    };
+    settings.print_level = if a.quiet {
+        PrintLevel::Summary
+    } else {
+        PrintLevel::Iterations
+    };
     let mut last: Option<OcpSolution> = None;
     let total = steps.len();
     for (k, step) in steps.iter().enumerate() {
@@ -171,7 +220,13 @@ pub fn solve(a: SolveArgs) -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
-        let spec = match vdm::problem::ocp_spec(&program, pr, &params, Some(step.intervals), if is_last { scheme } else { None }) {
+        let spec = match vdm::problem::ocp_spec(
+            &program,
+            pr,
+            &params,
+            Some(step.intervals),
+            if is_last { scheme } else { None },
+        ) {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: problem `{}`: {e}", pr.name);
@@ -193,24 +248,44 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             program.models[pr.model].name,
             spec.intervals,
             spec.scheme.name(),
-            if guess.is_some() { ", from the previous solution" } else { ", from the default guess" }
+            if guess.is_some() {
+                ", from the previous solution"
+            } else {
+                ", from the default guess"
+            }
         );
         let mut log = std::io::stdout();
-        let sol = match collocation::solve(model.as_ref(), &spec, &settings, guess.as_ref(), &mut log) {
-            Ok(s) => s,
-            Err(e) => {
-                eprintln!("error: problem `{}`: {e}", pr.name);
-                return ExitCode::FAILURE;
-            }
-        };
-        println!("[{}/{}] {}: {} after {} iterations, T = {:.6} s, objective {:.6}, {:.2} s", k + 1, total, pr.name, sol.status, sol.iterations, sol.final_time, sol.objective, sol.solve_seconds);
+        let sol =
+            match collocation::solve(model.as_ref(), &spec, &settings, guess.as_ref(), &mut log) {
+                Ok(s) => s,
+                Err(e) => {
+                    eprintln!("error: problem `{}`: {e}", pr.name);
+                    return ExitCode::FAILURE;
+                }
+            };
+        println!(
+            "[{}/{}] {}: {} after {} iterations, T = {:.6} s, objective {:.6}, {:.2} s",
+            k + 1,
+            total,
+            pr.name,
+            sol.status,
+            sol.iterations,
+            sol.final_time,
+            sol.objective,
+            sol.solve_seconds
+        );
         if !sol.is_solved() && !is_last {
-            eprintln!("warning: step {} of the chain did not converge; continuing from its last iterate", k + 1);
+            eprintln!(
+                "warning: step {} of the chain did not converge; continuing from its last iterate",
+                k + 1
+            );
         }
         guess = Some(sol.clone());
         last = Some(sol);
     }
-    let Some(sol) = last else { return ExitCode::FAILURE };
+    let Some(sol) = last else {
+        return ExitCode::FAILURE;
+    };
     if let Err(e) = write(&sol, &a.out) {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;

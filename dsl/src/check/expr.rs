@@ -45,13 +45,28 @@ pub(crate) struct Ty {
 
 impl Ty {
     fn num(dim: Dim) -> Ty {
-        Ty { dim, poly: false, cond: false, err: false }
+        Ty {
+            dim,
+            poly: false,
+            cond: false,
+            err: false,
+        }
     }
     fn poly() -> Ty {
-        Ty { dim: Dim::ONE, poly: true, cond: false, err: false }
+        Ty {
+            dim: Dim::ONE,
+            poly: true,
+            cond: false,
+            err: false,
+        }
     }
     pub(crate) fn err() -> Ty {
-        Ty { dim: Dim::ONE, poly: true, cond: false, err: true }
+        Ty {
+            dim: Dim::ONE,
+            poly: true,
+            cond: false,
+            err: true,
+        }
     }
 }
 
@@ -68,16 +83,32 @@ pub(crate) struct Mode {
 
 impl Mode {
     pub(crate) fn model() -> Mode {
-        Mode { no_der: None, constant: None, no_params: false }
+        Mode {
+            no_der: None,
+            constant: None,
+            no_params: false,
+        }
     }
     pub(crate) fn function() -> Mode {
-        Mode { no_der: Some("functions (pass the derivative as an argument)"), constant: None, no_params: false }
+        Mode {
+            no_der: Some("functions (pass the derivative as an argument)"),
+            constant: None,
+            no_params: false,
+        }
     }
     pub(crate) fn constant(what: &'static str) -> Mode {
-        Mode { no_der: Some("a constant expression"), constant: Some(what), no_params: true }
+        Mode {
+            no_der: Some("a constant expression"),
+            constant: Some(what),
+            no_params: true,
+        }
     }
     pub(crate) fn parametric(what: &'static str) -> Mode {
-        Mode { no_der: Some("a problem statement"), constant: Some(what), no_params: false }
+        Mode {
+            no_der: Some("a problem statement"),
+            constant: Some(what),
+            no_params: false,
+        }
     }
 }
 
@@ -104,7 +135,14 @@ fn op_word(op: BinOp) -> &'static str {
 
 impl<'a> ExprChecker<'a> {
     pub(crate) fn new(scope: &'a dyn Scope, diags: &'a mut Vec<Diagnostic>, mode: Mode) -> Self {
-        ExprChecker { scope, diags, mode, used: Vec::new(), called: Vec::new(), allow_time: false }
+        ExprChecker {
+            scope,
+            diags,
+            mode,
+            used: Vec::new(),
+            called: Vec::new(),
+            allow_time: false,
+        }
     }
 
     /// Checks a number-valued expression of a required unit.
@@ -120,14 +158,23 @@ impl<'a> ExprChecker<'a> {
             return false;
         }
         if t.cond {
-            self.diags.push(Diagnostic::KindMismatch { span: e.span, expected: "a number" });
+            self.diags.push(Diagnostic::KindMismatch {
+                span: e.span,
+                expected: "a number",
+            });
             return false;
         }
         if t.poly || t.dim == unit {
             return true;
         }
         let hint = literal_hint(e, t.dim, unit);
-        self.diags.push(Diagnostic::UnitExpected { span: e.span, context: context.to_string(), expected: unit, found: t.dim, hint });
+        self.diags.push(Diagnostic::UnitExpected {
+            span: e.span,
+            context: context.to_string(),
+            expected: unit,
+            found: t.dim,
+            hint,
+        });
         false
     }
 
@@ -135,7 +182,10 @@ impl<'a> ExprChecker<'a> {
     pub(crate) fn number(&mut self, e: &Expr) -> (CExpr, Ty) {
         let (c, t) = self.check(e);
         if t.cond && !t.err {
-            self.diags.push(Diagnostic::KindMismatch { span: e.span, expected: "a number" });
+            self.diags.push(Diagnostic::KindMismatch {
+                span: e.span,
+                expected: "a number",
+            });
             return (c, Ty::err());
         }
         (c, t)
@@ -150,7 +200,10 @@ impl<'a> ExprChecker<'a> {
         }
         for (e, t) in [(le, lt), (re, rt)] {
             if t.cond {
-                self.diags.push(Diagnostic::KindMismatch { span: e.span, expected: "a number" });
+                self.diags.push(Diagnostic::KindMismatch {
+                    span: e.span,
+                    expected: "a number",
+                });
                 return Ty::err();
             }
         }
@@ -177,17 +230,28 @@ impl<'a> ExprChecker<'a> {
     fn undeclared(&mut self, span: Span, name: &str) {
         let suggestion = suggest(name, &self.scope.names());
         let hint = if units::KNOWN_UNITS.split(' ').any(|u| u == name) {
-            Some(format!("`{name}` is a unit here only after a number, as in `2 {name}`"))
+            Some(format!(
+                "`{name}` is a unit here only after a number, as in `2 {name}`"
+            ))
         } else {
             None
         };
-        self.diags.push(Diagnostic::Undeclared { span, name: name.to_string(), suggestion, hint });
+        self.diags.push(Diagnostic::Undeclared {
+            span,
+            name: name.to_string(),
+            suggestion,
+            hint,
+        });
     }
 
     fn constant_violation(&mut self, span: Span, name: &str, is_param: bool) -> bool {
         if let Some(what) = self.mode.constant {
             if !is_param || self.mode.no_params {
-                self.diags.push(Diagnostic::NotConstant { span, context: what, name: name.to_string() });
+                self.diags.push(Diagnostic::NotConstant {
+                    span,
+                    context: what,
+                    name: name.to_string(),
+                });
                 return true;
             }
         }
@@ -202,7 +266,10 @@ impl<'a> ExprChecker<'a> {
                 Some(u) => match units::eval(u) {
                     Ok(unit) => (CExpr::Const(value * unit.scale), Ty::num(unit.dim)),
                     Err(id) => {
-                        self.diags.push(Diagnostic::UnknownUnit { span: id.span, name: id.name.clone() });
+                        self.diags.push(Diagnostic::UnknownUnit {
+                            span: id.span,
+                            name: id.name.clone(),
+                        });
                         (CExpr::Const(*value), Ty::err())
                     }
                 },
@@ -216,15 +283,27 @@ impl<'a> ExprChecker<'a> {
             ExprKind::Unary(UnOp::Not, a) => {
                 let (c, t) = self.check(a);
                 if !t.cond && !t.err {
-                    self.diags.push(Diagnostic::KindMismatch { span: a.span, expected: "a condition" });
+                    self.diags.push(Diagnostic::KindMismatch {
+                        span: a.span,
+                        expected: "a condition",
+                    });
                 }
-                (CExpr::Not(Box::new(c)), Ty { cond: true, ..Ty::num(Dim::ONE) })
+                (
+                    CExpr::Not(Box::new(c)),
+                    Ty {
+                        cond: true,
+                        ..Ty::num(Dim::ONE)
+                    },
+                )
             }
             ExprKind::Binary(op, a, b) => self.binary(e, *op, a, b),
             ExprKind::If(c, a, b) => {
                 let (cc, ct) = self.check(c);
                 if !ct.cond && !ct.err {
-                    self.diags.push(Diagnostic::KindMismatch { span: c.span, expected: "a condition" });
+                    self.diags.push(Diagnostic::KindMismatch {
+                        span: c.span,
+                        expected: "a condition",
+                    });
                 }
                 let (ca, ta) = self.check(a);
                 let (cb, tb) = self.check(b);
@@ -239,7 +318,9 @@ impl<'a> ExprChecker<'a> {
         match n {
             "pi" => return (CExpr::Const(std::f64::consts::PI), Ty::num(Dim::ONE)),
             "inf" => return (CExpr::Const(f64::INFINITY), Ty::poly()),
-            "time" if self.allow_time => return (CExpr::Ref(Ref::Time), Ty::num(Dim::of(0, 0, 1, 0, 0))),
+            "time" if self.allow_time => {
+                return (CExpr::Ref(Ref::Time), Ty::num(Dim::of(0, 0, 1, 0, 0)))
+            }
             _ => {}
         }
         match self.scope.get(n) {
@@ -249,7 +330,10 @@ impl<'a> ExprChecker<'a> {
             }
             Some(Sym::Const(v, d)) => (CExpr::Const(v), Ty::num(d)),
             Some(Sym::Func(..)) => {
-                self.diags.push(Diagnostic::NotAValue { span, name: n.to_string() });
+                self.diags.push(Diagnostic::NotAValue {
+                    span,
+                    name: n.to_string(),
+                });
                 (CExpr::Const(0.0), Ty::err())
             }
             Some(Sym::Value(r, d, _)) => {
@@ -266,7 +350,8 @@ impl<'a> ExprChecker<'a> {
 
     fn der(&mut self, span: Span, n: &str, name_span: Span) -> (CExpr, Ty) {
         if let Some(ctx) = self.mode.no_der {
-            self.diags.push(Diagnostic::DerNotAllowed { span, context: ctx });
+            self.diags
+                .push(Diagnostic::DerNotAllowed { span, context: ctx });
             return (CExpr::Const(0.0), Ty::err());
         }
         match self.scope.get(n) {
@@ -276,18 +361,33 @@ impl<'a> ExprChecker<'a> {
             }
             Some(Sym::Value(Ref::State(i), d, _)) => {
                 self.used.push(Ref::Der(i));
-                (CExpr::Ref(Ref::Der(i)), Ty::num(d.div(&Dim::of(0, 0, 1, 0, 0))))
+                (
+                    CExpr::Ref(Ref::Der(i)),
+                    Ty::num(d.div(&Dim::of(0, 0, 1, 0, 0))),
+                )
             }
             Some(Sym::Value(_, _, what)) => {
-                self.diags.push(Diagnostic::DerOfNonState { span, name: n.to_string(), what });
+                self.diags.push(Diagnostic::DerOfNonState {
+                    span,
+                    name: n.to_string(),
+                    what,
+                });
                 (CExpr::Const(0.0), Ty::err())
             }
             Some(Sym::Const(..)) => {
-                self.diags.push(Diagnostic::DerOfNonState { span, name: n.to_string(), what: "constant" });
+                self.diags.push(Diagnostic::DerOfNonState {
+                    span,
+                    name: n.to_string(),
+                    what: "constant",
+                });
                 (CExpr::Const(0.0), Ty::err())
             }
             Some(Sym::Func(..)) => {
-                self.diags.push(Diagnostic::DerOfNonState { span, name: n.to_string(), what: "function" });
+                self.diags.push(Diagnostic::DerOfNonState {
+                    span,
+                    name: n.to_string(),
+                    what: "function",
+                });
                 (CExpr::Const(0.0), Ty::err())
             }
         }
@@ -316,15 +416,26 @@ impl<'a> ExprChecker<'a> {
             BinOp::Add | BinOp::Sub => self.unify(e.span, op_word(op), (a, ta), (b, tb)),
             BinOp::Lt | BinOp::Le | BinOp::Gt | BinOp::Ge | BinOp::Eq | BinOp::Ne => {
                 let t = self.unify(e.span, op_word(op), (a, ta), (b, tb));
-                Ty { cond: true, err: t.err, ..Ty::num(Dim::ONE) }
+                Ty {
+                    cond: true,
+                    err: t.err,
+                    ..Ty::num(Dim::ONE)
+                }
             }
             BinOp::And | BinOp::Or => {
                 for (x, t) in [(a, ta), (b, tb)] {
                     if !t.cond && !t.err {
-                        self.diags.push(Diagnostic::KindMismatch { span: x.span, expected: "a condition" });
+                        self.diags.push(Diagnostic::KindMismatch {
+                            span: x.span,
+                            expected: "a condition",
+                        });
                     }
                 }
-                Ty { cond: true, err: ta.err || tb.err, ..Ty::num(Dim::ONE) }
+                Ty {
+                    cond: true,
+                    err: ta.err || tb.err,
+                    ..Ty::num(Dim::ONE)
+                }
             }
             BinOp::Mul | BinOp::Div => {
                 if ta.err || tb.err {
@@ -332,12 +443,24 @@ impl<'a> ExprChecker<'a> {
                 }
                 for (x, t) in [(a, ta), (b, tb)] {
                     if t.cond {
-                        self.diags.push(Diagnostic::KindMismatch { span: x.span, expected: "a number" });
+                        self.diags.push(Diagnostic::KindMismatch {
+                            span: x.span,
+                            expected: "a number",
+                        });
                         return (node, Ty::err());
                     }
                 }
-                let dim = if op == BinOp::Mul { ta.dim.mul(&tb.dim) } else { ta.dim.div(&tb.dim) };
-                Ty { dim, poly: ta.poly && tb.poly, cond: false, err: false }
+                let dim = if op == BinOp::Mul {
+                    ta.dim.mul(&tb.dim)
+                } else {
+                    ta.dim.div(&tb.dim)
+                };
+                Ty {
+                    dim,
+                    poly: ta.poly && tb.poly,
+                    cond: false,
+                    err: false,
+                }
             }
             BinOp::Pow => {
                 if ta.err || tb.err {
@@ -345,16 +468,30 @@ impl<'a> ExprChecker<'a> {
                 }
                 self.require(b, &tb, Dim::ONE, "the exponent");
                 if ta.cond {
-                    self.diags.push(Diagnostic::KindMismatch { span: a.span, expected: "a number" });
+                    self.diags.push(Diagnostic::KindMismatch {
+                        span: a.span,
+                        expected: "a number",
+                    });
                     return (node, Ty::err());
                 }
                 if ta.poly || ta.dim.is_one() {
-                    Ty { dim: Dim::ONE, poly: ta.poly && tb.poly, cond: false, err: false }
+                    Ty {
+                        dim: Dim::ONE,
+                        poly: ta.poly && tb.poly,
+                        cond: false,
+                        err: false,
+                    }
                 } else {
-                    match super::consteval::eval(&cb, &[]).ok().and_then(Ratio::from_f64) {
+                    match super::consteval::eval(&cb, &[])
+                        .ok()
+                        .and_then(Ratio::from_f64)
+                    {
                         Some(r) => Ty::num(ta.dim.pow(r)),
                         None => {
-                            self.diags.push(Diagnostic::NonConstantExponent { span: b.span, base: ta.dim });
+                            self.diags.push(Diagnostic::NonConstantExponent {
+                                span: b.span,
+                                base: ta.dim,
+                            });
                             Ty::err()
                         }
                     }
@@ -368,7 +505,12 @@ impl<'a> ExprChecker<'a> {
         let sym = self.scope.get(name);
         if let Some(b) = Builtin::from_name(name).filter(|_| sym.is_none()) {
             if args.len() != b.arity() {
-                self.diags.push(Diagnostic::Arity { span: e.span, name: name.into(), expected: b.arity().to_string(), found: args.len() });
+                self.diags.push(Diagnostic::Arity {
+                    span: e.span,
+                    name: name.into(),
+                    expected: b.arity().to_string(),
+                    found: args.len(),
+                });
                 return (CExpr::Const(0.0), Ty::err());
             }
             return self.builtin(e, b, args);
@@ -383,7 +525,12 @@ impl<'a> ExprChecker<'a> {
             }
             Some(Sym::Func(i, params, ret)) => {
                 if args.len() != params.len() {
-                    self.diags.push(Diagnostic::Arity { span: e.span, name: name.into(), expected: params.len().to_string(), found: args.len() });
+                    self.diags.push(Diagnostic::Arity {
+                        span: e.span,
+                        name: name.into(),
+                        expected: params.len().to_string(),
+                        found: args.len(),
+                    });
                     return (CExpr::Const(0.0), Ty::err());
                 }
                 let mut cargs = Vec::new();
@@ -394,11 +541,19 @@ impl<'a> ExprChecker<'a> {
                 (CExpr::Call(i, cargs), Ty::num(ret))
             }
             Some(Sym::Value(_, _, what)) => {
-                self.diags.push(Diagnostic::NotAFunction { span: name_span, name: name.into(), what });
+                self.diags.push(Diagnostic::NotAFunction {
+                    span: name_span,
+                    name: name.into(),
+                    what,
+                });
                 (CExpr::Const(0.0), Ty::err())
             }
             Some(Sym::Const(..)) => {
-                self.diags.push(Diagnostic::NotAFunction { span: name_span, name: name.into(), what: "constant" });
+                self.diags.push(Diagnostic::NotAFunction {
+                    span: name_span,
+                    name: name.into(),
+                    what: "constant",
+                });
                 (CExpr::Const(0.0), Ty::err())
             }
         }
@@ -408,36 +563,78 @@ impl<'a> ExprChecker<'a> {
         use Builtin::*;
         let checked: Vec<(CExpr, Ty)> = args.iter().map(|a| self.number(a)).collect();
         if checked.iter().any(|(_, t)| t.err) {
-            return (CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()), Ty::err());
+            return (
+                CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()),
+                Ty::err(),
+            );
         }
         let tys: Vec<Ty> = checked.iter().map(|c| c.1).collect();
         let t = match b {
             Sin | Cos | Tan | Atan | Exp | Log | Tanh => {
-                if !self.require(&args[0], &tys[0], Dim::ONE, &format!("the argument of `{}`", b.name())) {
-                    return (CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()), Ty::err());
+                if !self.require(
+                    &args[0],
+                    &tys[0],
+                    Dim::ONE,
+                    &format!("the argument of `{}`", b.name()),
+                ) {
+                    return (
+                        CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()),
+                        Ty::err(),
+                    );
                 }
-                Ty { dim: Dim::ONE, poly: tys[0].poly, cond: false, err: false }
+                Ty {
+                    dim: Dim::ONE,
+                    poly: tys[0].poly,
+                    cond: false,
+                    err: false,
+                }
             }
-            Sqrt => Ty { dim: tys[0].dim.pow(Ratio::new(1, 2)), ..tys[0] },
+            Sqrt => Ty {
+                dim: tys[0].dim.pow(Ratio::new(1, 2)),
+                ..tys[0]
+            },
             Abs => tys[0],
             Atan2 => {
-                let t = self.unify(e.span, "take atan2 of", (&args[0], tys[0]), (&args[1], tys[1]));
+                let t = self.unify(
+                    e.span,
+                    "take atan2 of",
+                    (&args[0], tys[0]),
+                    (&args[1], tys[1]),
+                );
                 if t.err {
                     t
                 } else {
                     Ty::num(Dim::ONE)
                 }
             }
-            Min | Max => self.unify(e.span, &format!("take the {} of", b.name()), (&args[0], tys[0]), (&args[1], tys[1])),
+            Min | Max => self.unify(
+                e.span,
+                &format!("take the {} of", b.name()),
+                (&args[0], tys[0]),
+                (&args[1], tys[1]),
+            ),
             Smin | Smax => {
-                let t = self.unify(e.span, &format!("take the {} of", b.name()), (&args[0], tys[0]), (&args[1], tys[1]));
+                let t = self.unify(
+                    e.span,
+                    &format!("take the {} of", b.name()),
+                    (&args[0], tys[0]),
+                    (&args[1], tys[1]),
+                );
                 if !t.err && !t.poly {
-                    self.require(&args[2], &tys[2], t.dim, &format!("the smoothing width of `{}`", b.name()));
+                    self.require(
+                        &args[2],
+                        &tys[2],
+                        t.dim,
+                        &format!("the smoothing width of `{}`", b.name()),
+                    );
                 }
                 t
             }
         };
-        (CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()), t)
+        (
+            CExpr::Builtin(b, checked.into_iter().map(|c| c.0).collect()),
+            t,
+        )
     }
 }
 

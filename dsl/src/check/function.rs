@@ -25,7 +25,11 @@ struct FnScope<'a> {
 impl Scope for FnScope<'_> {
     fn get(&self, name: &str) -> Option<Sym> {
         if let Some(i) = self.locals.iter().rposition(|(n, _)| n == name) {
-            return Some(Sym::Value(Ref::Local(i), self.locals[i].1, "local definition"));
+            return Some(Sym::Value(
+                Ref::Local(i),
+                self.locals[i].1,
+                "local definition",
+            ));
         }
         if let Some(i) = self.args.iter().position(|(n, _)| n == name) {
             return Some(Sym::Value(Ref::Arg(i), self.args[i].1, "function argument"));
@@ -42,15 +46,27 @@ impl Scope for FnScope<'_> {
 }
 
 /// Checks every function: signatures first (so calls in any order resolve), then bodies.
-pub(crate) fn check_functions(g: &mut Globals, diags: &mut Vec<Diagnostic>, fns: &[&ast::Function]) {
+pub(crate) fn check_functions(
+    g: &mut Globals,
+    diags: &mut Vec<Diagnostic>,
+    fns: &[&ast::Function],
+) {
     let mut valid = Vec::new();
     for f in fns {
         if let Some(prev) = g.value_spans.get(&f.name.name) {
-            diags.push(Diagnostic::Duplicate { span: f.name.span, name: f.name.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: f.name.span,
+                name: f.name.name.clone(),
+                previous: *prev,
+            });
             continue;
         }
         if Builtin::from_name(&f.name.name).is_some() {
-            diags.push(Diagnostic::Shadowed { span: f.name.span, name: f.name.name.clone(), outer: f.name.span });
+            diags.push(Diagnostic::Shadowed {
+                span: f.name.span,
+                name: f.name.name.clone(),
+                outer: f.name.span,
+            });
             continue;
         }
         g.value_spans.insert(f.name.name.clone(), f.name.span);
@@ -117,9 +133,15 @@ fn find_cycle(
     }
     if state[i] == 1 {
         if let Some(pos) = stack.iter().position(|&x| x == i) {
-            let mut cycle: Vec<String> = stack[pos..].iter().map(|&k| fns[k].name.name.clone()).collect();
+            let mut cycle: Vec<String> = stack[pos..]
+                .iter()
+                .map(|&k| fns[k].name.name.clone())
+                .collect();
             cycle.push(fns[i].name.name.clone());
-            diags.push(Diagnostic::RecursiveFunction { span: fns[i].name.span, cycle });
+            diags.push(Diagnostic::RecursiveFunction {
+                span: fns[i].name.span,
+                cycle,
+            });
         }
         return;
     }
@@ -134,16 +156,33 @@ fn find_cycle(
     state[i] = 2;
 }
 
-fn body(g: &Globals, diags: &mut Vec<Diagnostic>, f: &ast::Function) -> (checked::Function, Vec<usize>, Vec<usize>) {
+fn body(
+    g: &Globals,
+    diags: &mut Vec<Diagnostic>,
+    f: &ast::Function,
+) -> (checked::Function, Vec<usize>, Vec<usize>) {
     let idx = g.fn_index.get(&f.name.name).copied().unwrap_or(0);
     let (arg_units, ret) = g.fn_sigs.get(idx).cloned().unwrap_or_default();
-    let mut scope = FnScope { g, args: Vec::new(), locals: Vec::new(), later: HashMap::new() };
+    let mut scope = FnScope {
+        g,
+        args: Vec::new(),
+        locals: Vec::new(),
+        later: HashMap::new(),
+    };
     let mut seen: HashMap<String, Span> = HashMap::new();
     for ((n, _), d) in f.params.iter().zip(arg_units.iter()) {
         if let Some(prev) = seen.get(&n.name) {
-            diags.push(Diagnostic::Duplicate { span: n.span, name: n.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: n.span,
+                name: n.name.clone(),
+                previous: *prev,
+            });
         } else if let Some(outer) = g.value_spans.get(&n.name) {
-            diags.push(Diagnostic::Shadowed { span: n.span, name: n.name.clone(), outer: *outer });
+            diags.push(Diagnostic::Shadowed {
+                span: n.span,
+                name: n.name.clone(),
+                outer: *outer,
+            });
         }
         seen.insert(n.name.clone(), n.span);
         scope.args.push((n.name.clone(), *d));
@@ -156,9 +195,17 @@ fn body(g: &Globals, diags: &mut Vec<Diagnostic>, f: &ast::Function) -> (checked
     let mut called = Vec::new();
     for l in &f.lets {
         if let Some(prev) = seen.get(&l.name.name) {
-            diags.push(Diagnostic::Duplicate { span: l.name.span, name: l.name.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: l.name.span,
+                name: l.name.name.clone(),
+                previous: *prev,
+            });
         } else if let Some(outer) = g.value_spans.get(&l.name.name) {
-            diags.push(Diagnostic::Shadowed { span: l.name.span, name: l.name.name.clone(), outer: *outer });
+            diags.push(Diagnostic::Shadowed {
+                span: l.name.span,
+                name: l.name.name.clone(),
+                outer: *outer,
+            });
         }
         seen.insert(l.name.name.clone(), l.name.span);
         let forward = report_forward_uses(&scope, &l.value, diags);
@@ -167,7 +214,12 @@ fn body(g: &Globals, diags: &mut Vec<Diagnostic>, f: &ast::Function) -> (checked
             let mut cx = ExprChecker::new(&scope, diags, Mode::function());
             let (c, t) = cx.number(&l.value);
             if let Some(u) = unit {
-                cx.require(&l.value, &t, u, &format!("the definition of `{}`", l.name.name));
+                cx.require(
+                    &l.value,
+                    &t,
+                    u,
+                    &format!("the definition of `{}`", l.name.name),
+                );
             }
             used.extend(cx.used.drain(..));
             called.extend(cx.called.drain(..));
@@ -175,7 +227,9 @@ fn body(g: &Globals, diags: &mut Vec<Diagnostic>, f: &ast::Function) -> (checked
         };
         drop_undeclared(diags, &forward);
         lets.push(c);
-        scope.locals.push((l.name.name.clone(), unit.unwrap_or(t.dim)));
+        scope
+            .locals
+            .push((l.name.name.clone(), unit.unwrap_or(t.dim)));
         scope.later.remove(&l.name.name);
     }
     let forward = report_forward_uses(&scope, &f.body, diags);
@@ -187,14 +241,28 @@ fn body(g: &Globals, diags: &mut Vec<Diagnostic>, f: &ast::Function) -> (checked
         c
     };
     drop_undeclared(diags, &forward);
-    let mut params: Vec<usize> = used.iter().filter_map(|r| if let Ref::Param(i) = r { Some(*i) } else { None }).collect();
+    let mut params: Vec<usize> = used
+        .iter()
+        .filter_map(|r| {
+            if let Ref::Param(i) = r {
+                Some(*i)
+            } else {
+                None
+            }
+        })
+        .collect();
     params.sort_unstable();
     params.dedup();
     called.sort_unstable();
     called.dedup();
     let cf = checked::Function {
         name: f.name.name.clone(),
-        params: f.params.iter().map(|(n, _)| n.name.clone()).zip(arg_units.iter().copied()).collect(),
+        params: f
+            .params
+            .iter()
+            .map(|(n, _)| n.name.clone())
+            .zip(arg_units.iter().copied())
+            .collect(),
         ret,
         lets,
         local_names: f.lets.iter().map(|l| l.name.name.clone()).collect(),
@@ -220,7 +288,11 @@ fn report_forward_uses(scope: &FnScope, e: &ast::Expr, diags: &mut Vec<Diagnosti
             continue;
         }
         if let Some(defined) = scope.later.get(&n) {
-            diags.push(Diagnostic::UsedBeforeDefined { span, name: n, defined: *defined });
+            diags.push(Diagnostic::UsedBeforeDefined {
+                span,
+                name: n,
+                defined: *defined,
+            });
             spans.push(span);
         }
     }

@@ -51,7 +51,11 @@ impl Scope for Globals {
             return Some(Sym::Const(*v, *d));
         }
         if let Some(&i) = self.param_index.get(name) {
-            return Some(Sym::Value(checked::Ref::Param(i), self.params[i].unit, "parameter"));
+            return Some(Sym::Value(
+                checked::Ref::Param(i),
+                self.params[i].unit,
+                "parameter",
+            ));
         }
         if let Some(&i) = self.fn_index.get(name) {
             let (a, r) = self.fn_sigs.get(i).cloned().unwrap_or_default();
@@ -74,14 +78,21 @@ pub(crate) fn declared_unit(u: &ast::UnitExpr, diags: &mut Vec<Diagnostic>) -> O
     match units::eval(u) {
         Ok(unit) => {
             if (unit.scale - 1.0).abs() > 1e-12 {
-                diags.push(Diagnostic::NonSiUnit { span: u.span, unit: units::text(u), si: unit.dim });
+                diags.push(Diagnostic::NonSiUnit {
+                    span: u.span,
+                    unit: units::text(u),
+                    si: unit.dim,
+                });
                 None
             } else {
                 Some(unit.dim)
             }
         }
         Err(id) => {
-            diags.push(Diagnostic::UnknownUnit { span: id.span, name: id.name.clone() });
+            diags.push(Diagnostic::UnknownUnit {
+                span: id.span,
+                name: id.name.clone(),
+            });
             None
         }
     }
@@ -107,14 +118,21 @@ pub(crate) fn const_value(
     match consteval::eval(&c, &[]) {
         Ok(v) => Some((v, unit.unwrap_or(t.dim))),
         Err(_) => {
-            diags.push(Diagnostic::BadValue { span: e.span, message: format!("{what} must be a number known before solving") });
+            diags.push(Diagnostic::BadValue {
+                span: e.span,
+                message: format!("{what} must be a number known before solving"),
+            });
             None
         }
     }
 }
 
 /// Checks modules (the root file's first) and builds the program.
-pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[FileId]) -> CheckResult {
+pub fn check(
+    sources: SourceMap,
+    modules: &[(FileId, ast::Module)],
+    roots: &[FileId],
+) -> CheckResult {
     let mut diags = Vec::new();
     let mut g = Globals {
         consts: HashMap::new(),
@@ -126,7 +144,10 @@ pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[Fil
         fn_params: Vec::new(),
         value_spans: HashMap::new(),
     };
-    let items: Vec<(FileId, &Item)> = modules.iter().flat_map(|(f, m)| m.items.iter().map(move |i| (*f, i))).collect();
+    let items: Vec<(FileId, &Item)> = modules
+        .iter()
+        .flat_map(|(f, m)| m.items.iter().map(move |i| (*f, i)))
+        .collect();
 
     // Constants and parameters, in order.
     let mut param_decls: Vec<&ast::ParamDecl> = Vec::new();
@@ -145,7 +166,11 @@ pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[Fil
     }
     for p in param_decls {
         if let Some(prev) = g.value_spans.get(&p.name.name) {
-            diags.push(Diagnostic::Duplicate { span: p.name.span, name: p.name.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: p.name.span,
+                name: p.name.name.clone(),
+                previous: *prev,
+            });
             continue;
         }
         if let Some(param) = model::parameter(&g, &mut diags, p) {
@@ -155,15 +180,37 @@ pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[Fil
         }
     }
 
-    let fns: Vec<&ast::Function> = items.iter().filter_map(|(_, i)| if let Item::Function(f) = i { Some(f) } else { None }).collect();
+    let fns: Vec<&ast::Function> = items
+        .iter()
+        .filter_map(|(_, i)| {
+            if let Item::Function(f) = i {
+                Some(f)
+            } else {
+                None
+            }
+        })
+        .collect();
     function::check_functions(&mut g, &mut diags, &fns);
 
-    let models: Vec<&ast::Model> = items.iter().filter_map(|(_, i)| if let Item::Model(m) = i { Some(m) } else { None }).collect();
+    let models: Vec<&ast::Model> = items
+        .iter()
+        .filter_map(|(_, i)| {
+            if let Item::Model(m) = i {
+                Some(m)
+            } else {
+                None
+            }
+        })
+        .collect();
     let mut checked_models = Vec::new();
     let mut model_spans: HashMap<String, Span> = HashMap::new();
     for m in &models {
         if let Some(prev) = model_spans.get(&m.name.name) {
-            diags.push(Diagnostic::Duplicate { span: m.name.span, name: m.name.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: m.name.span,
+                name: m.name.name.clone(),
+                previous: *prev,
+            });
             continue;
         }
         model_spans.insert(m.name.name.clone(), m.name.span);
@@ -179,9 +226,34 @@ pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[Fil
         }
     }
 
-    let tracks: Vec<&ast::Track> = items.iter().filter_map(|(_, i)| if let Item::Track(t) = i { Some(t) } else { None }).collect();
-    let problems: Vec<&ast::Problem> = items.iter().filter_map(|(_, i)| if let Item::Problem(p) = i { Some(p) } else { None }).collect();
-    let (checked_tracks, checked_problems) = problem::check_all(&g, &mut diags, &checked_models, &model_spans, &tracks, &problems);
+    let tracks: Vec<&ast::Track> = items
+        .iter()
+        .filter_map(|(_, i)| {
+            if let Item::Track(t) = i {
+                Some(t)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let problems: Vec<&ast::Problem> = items
+        .iter()
+        .filter_map(|(_, i)| {
+            if let Item::Problem(p) = i {
+                Some(p)
+            } else {
+                None
+            }
+        })
+        .collect();
+    let (checked_tracks, checked_problems) = problem::check_all(
+        &g,
+        &mut diags,
+        &checked_models,
+        &model_spans,
+        &tracks,
+        &problems,
+    );
 
     unused_globals(&g, &mut diags, &checked_models, roots, &items);
 
@@ -191,7 +263,9 @@ pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[Fil
     });
     // A base model's error is found again in every model derived from it.
     diags.dedup();
-    let errors = diags.iter().any(|d| d.severity() == crate::diagnostic::Severity::Error);
+    let errors = diags
+        .iter()
+        .any(|d| d.severity() == crate::diagnostic::Severity::Error);
     let program = if errors {
         None
     } else {
@@ -204,16 +278,27 @@ pub fn check(sources: SourceMap, modules: &[(FileId, ast::Module)], roots: &[Fil
             problems: checked_problems,
         })
     };
-    CheckResult { program, diagnostics: diags }
+    CheckResult {
+        program,
+        diagnostics: diags,
+    }
 }
 
 fn global_constant(g: &mut Globals, diags: &mut Vec<Diagnostic>, c: &ast::ConstDecl) {
     if let Some(prev) = g.value_spans.get(&c.name.name) {
-        diags.push(Diagnostic::Duplicate { span: c.name.span, name: c.name.name.clone(), previous: *prev });
+        diags.push(Diagnostic::Duplicate {
+            span: c.name.span,
+            name: c.name.name.clone(),
+            previous: *prev,
+        });
         return;
     }
     if Builtin::from_name(&c.name.name).is_some() || c.name.name == "pi" {
-        diags.push(Diagnostic::Shadowed { span: c.name.span, name: c.name.name.clone(), outer: c.name.span });
+        diags.push(Diagnostic::Shadowed {
+            span: c.name.span,
+            name: c.name.name.clone(),
+            outer: c.name.span,
+        });
     }
     let unit = match &c.unit {
         Some(u) => match declared_unit(u, diags) {
@@ -229,7 +314,13 @@ fn global_constant(g: &mut Globals, diags: &mut Vec<Diagnostic>, c: &ast::ConstD
 }
 
 /// Warns about top-level parameters of the root files that no model uses.
-fn unused_globals(g: &Globals, diags: &mut Vec<Diagnostic>, models: &[checked::Model], roots: &[FileId], items: &[(FileId, &Item)]) {
+fn unused_globals(
+    g: &Globals,
+    diags: &mut Vec<Diagnostic>,
+    models: &[checked::Model],
+    roots: &[FileId],
+    items: &[(FileId, &Item)],
+) {
     let has_models = items.iter().any(|(_, i)| matches!(i, Item::Model(_)));
     if !has_models {
         return;
@@ -238,9 +329,14 @@ fn unused_globals(g: &Globals, diags: &mut Vec<Diagnostic>, models: &[checked::M
         if !roots.contains(&p.span.file) {
             continue;
         }
-        let used = models.iter().any(|m| m.params.iter().any(|q| q.key == p.key));
+        let used = models
+            .iter()
+            .any(|m| m.params.iter().any(|q| q.key == p.key));
         if !used {
-            diags.push(Diagnostic::UnusedParameter { span: p.span, name: p.name.clone() });
+            diags.push(Diagnostic::UnusedParameter {
+                span: p.span,
+                name: p.name.clone(),
+            });
         }
     }
 }

@@ -15,16 +15,36 @@ use crate::source::Span;
 use crate::units::{self, Dim};
 
 /// Checks a parameter declaration (global or model-local).
-pub(crate) fn parameter(scope: &dyn Scope, diags: &mut Vec<Diagnostic>, p: &ast::ParamDecl) -> Option<checked::Param> {
+pub(crate) fn parameter(
+    scope: &dyn Scope,
+    diags: &mut Vec<Diagnostic>,
+    p: &ast::ParamDecl,
+) -> Option<checked::Param> {
     let unit = declared_unit(&p.unit, diags)?;
-    let (default, _) = const_value(scope, diags, &p.value, Some(unit), "the default value of a parameter")?;
+    let (default, _) = const_value(
+        scope,
+        diags,
+        &p.value,
+        Some(unit),
+        "the default value of a parameter",
+    )?;
     let mut min = None;
     let mut max = None;
     for a in &p.attrs {
         match a.key.name.as_str() {
-            "min" => min = const_value(scope, diags, &a.value, Some(unit), "a parameter's `min`").map(|v| v.0),
-            "max" => max = const_value(scope, diags, &a.value, Some(unit), "a parameter's `max`").map(|v| v.0),
-            _ => diags.push(Diagnostic::UnknownAttribute { span: a.key.span, name: a.key.name.clone(), allowed: "min, max" }),
+            "min" => {
+                min = const_value(scope, diags, &a.value, Some(unit), "a parameter's `min`")
+                    .map(|v| v.0)
+            }
+            "max" => {
+                max = const_value(scope, diags, &a.value, Some(unit), "a parameter's `max`")
+                    .map(|v| v.0)
+            }
+            _ => diags.push(Diagnostic::UnknownAttribute {
+                span: a.key.span,
+                name: a.key.name.clone(),
+                allowed: "min, max",
+            }),
         }
     }
     let key = match &p.group {
@@ -60,7 +80,10 @@ fn flatten<'a>(
     let mut out: Vec<Flat<'a>> = Vec::new();
     if let Some(base) = &m.extends {
         if chain.contains(&base.name) || base.name == m.name.name {
-            diags.push(Diagnostic::ExtendsCycle { span: base.span, model: m.name.name.clone() });
+            diags.push(Diagnostic::ExtendsCycle {
+                span: base.span,
+                model: m.name.name.clone(),
+            });
             return None;
         }
         let Some(bm) = all.iter().find(|x| x.name.name == base.name) else {
@@ -76,38 +99,67 @@ fn flatten<'a>(
         chain.push(m.name.name.clone());
         let inherited = flatten(bm, all, diags, chain)?;
         chain.pop();
-        out.extend(inherited.into_iter().map(|f| Flat { item: f.item, own: false }));
+        out.extend(inherited.into_iter().map(|f| Flat {
+            item: f.item,
+            own: false,
+        }));
     }
     let mut own_names: HashMap<String, Span> = HashMap::new();
     for item in &m.items {
         let name = item.kind.name();
         if let Some(n) = name {
             if let Some(prev) = own_names.get(&n.name) {
-                diags.push(Diagnostic::Duplicate { span: n.span, name: n.name.clone(), previous: *prev });
+                diags.push(Diagnostic::Duplicate {
+                    span: n.span,
+                    name: n.name.clone(),
+                    previous: *prev,
+                });
                 continue;
             }
             own_names.insert(n.name.clone(), n.span);
         }
-        let existing = name.and_then(|n| out.iter().position(|f| f.item.kind.name().is_some_and(|x| x.name == n.name)));
+        let existing = name.and_then(|n| {
+            out.iter()
+                .position(|f| f.item.kind.name().is_some_and(|x| x.name == n.name))
+        });
         match (existing, item.override_span) {
             (Some(i), Some(_)) => {
                 let old = out[i].item.kind.describe();
                 let new = item.kind.describe();
                 if old != new {
                     let n = name.map(|n| n.name.clone()).unwrap_or_default();
-                    diags.push(Diagnostic::OverrideKind { span: item.span, name: n, inherited: old, given: new });
+                    diags.push(Diagnostic::OverrideKind {
+                        span: item.span,
+                        name: n,
+                        inherited: old,
+                        given: new,
+                    });
                 } else {
                     out[i] = Flat { item, own: true };
                 }
             }
             (Some(i), None) => {
                 let n = name.map(|n| n.name.clone()).unwrap_or_default();
-                let inherited = out[i].item.kind.name().map(|x| x.span).unwrap_or(out[i].item.span);
-                diags.push(Diagnostic::NeedsOverride { span: name.map(|n| n.span).unwrap_or(item.span), name: n, inherited });
+                let inherited = out[i]
+                    .item
+                    .kind
+                    .name()
+                    .map(|x| x.span)
+                    .unwrap_or(out[i].item.span);
+                diags.push(Diagnostic::NeedsOverride {
+                    span: name.map(|n| n.span).unwrap_or(item.span),
+                    name: n,
+                    inherited,
+                });
             }
             (None, Some(os)) => {
-                let n = name.map(|n| n.name.clone()).unwrap_or_else(|| "(unnamed)".into());
-                diags.push(Diagnostic::BadOverride { span: os.to(name.map(|n| n.span).unwrap_or(os)), name: n });
+                let n = name
+                    .map(|n| n.name.clone())
+                    .unwrap_or_else(|| "(unnamed)".into());
+                diags.push(Diagnostic::BadOverride {
+                    span: os.to(name.map(|n| n.span).unwrap_or(os)),
+                    name: n,
+                });
             }
             (None, None) => out.push(Flat { item, own: true }),
         }
@@ -132,7 +184,11 @@ impl Scope for ModelScope<'_> {
     }
 }
 
-fn var_from(decl: &ast::VarDecl, scope: &dyn Scope, diags: &mut Vec<Diagnostic>) -> Option<checked::Var> {
+fn var_from(
+    decl: &ast::VarDecl,
+    scope: &dyn Scope,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<checked::Var> {
     let unit = declared_unit(&decl.unit, diags)?;
     let mut v = checked::Var {
         name: decl.name.name.clone(),
@@ -152,7 +208,11 @@ fn var_from(decl: &ast::VarDecl, scope: &dyn Scope, diags: &mut Vec<Diagnostic>)
             "start" => "a `start` value",
             "nominal" => "a `nominal` value",
             _ => {
-                diags.push(Diagnostic::UnknownAttribute { span: a.key.span, name: a.key.name.clone(), allowed: "min, max, start, nominal" });
+                diags.push(Diagnostic::UnknownAttribute {
+                    span: a.key.span,
+                    name: a.key.name.clone(),
+                    allowed: "min, max, start, nominal",
+                });
                 continue;
             }
         };
@@ -164,7 +224,10 @@ fn var_from(decl: &ast::VarDecl, scope: &dyn Scope, diags: &mut Vec<Diagnostic>)
             _ => {
                 if let Some(n) = val {
                     if !(n.is_finite() && n > 0.0) {
-                        diags.push(Diagnostic::BadValue { span: a.value.span, message: "a `nominal` value must be positive and finite".into() });
+                        diags.push(Diagnostic::BadValue {
+                            span: a.value.span,
+                            message: "a `nominal` value must be positive and finite".into(),
+                        });
                     }
                 }
                 v.nominal = val
@@ -173,7 +236,10 @@ fn var_from(decl: &ast::VarDecl, scope: &dyn Scope, diags: &mut Vec<Diagnostic>)
     }
     if let (Some(lo), Some(hi)) = (v.min, v.max) {
         if lo > hi {
-            diags.push(Diagnostic::BadValue { span: decl.name.span, message: format!("`{}` has `min` {lo} above `max` {hi}", v.name) });
+            diags.push(Diagnostic::BadValue {
+                span: decl.name.span,
+                message: format!("`{}` has `min` {lo} above `max` {hi}", v.name),
+            });
         }
     }
     Some(v)
@@ -188,17 +254,27 @@ pub(crate) fn check_model(
     root: bool,
 ) -> Option<checked::Model> {
     let flat = flatten(m, all, diags, &mut Vec::new())?;
-    let mut scope = ModelScope { g, names: HashMap::new() };
+    let mut scope = ModelScope {
+        g,
+        names: HashMap::new(),
+    };
     let (mut states, mut algebraics, mut controls) = (Vec::new(), Vec::new(), Vec::new());
     let mut local_params: Vec<(checked::Param, bool)> = Vec::new();
     let nglobal = g.params.len();
 
     let shadow = |diags: &mut Vec<Diagnostic>, id: &ast::Ident| {
         if matches!(id.name.as_str(), "pi" | "inf" | "time") {
-            diags.push(Diagnostic::BadValue { span: id.span, message: format!("`{}` is a built-in name and cannot be declared", id.name) });
+            diags.push(Diagnostic::BadValue {
+                span: id.span,
+                message: format!("`{}` is a built-in name and cannot be declared", id.name),
+            });
         }
         if let Some(outer) = g.value_spans.get(&id.name) {
-            diags.push(Diagnostic::Shadowed { span: id.span, name: id.name.clone(), outer: *outer });
+            diags.push(Diagnostic::Shadowed {
+                span: id.span,
+                name: id.name.clone(),
+                outer: *outer,
+            });
         }
     };
 
@@ -208,7 +284,9 @@ pub(crate) fn check_model(
             ModelItemKind::Constant(c) => {
                 shadow(diags, &c.name);
                 let unit = c.unit.as_ref().and_then(|u| declared_unit(u, diags));
-                if let Some((v, d)) = const_value(&scope, diags, &c.value, unit, "the value of a constant") {
+                if let Some((v, d)) =
+                    const_value(&scope, diags, &c.value, unit, "the value of a constant")
+                {
                     scope.names.insert(c.name.name.clone(), Sym::Const(v, d));
                 }
             }
@@ -216,7 +294,9 @@ pub(crate) fn check_model(
                 shadow(diags, &p.name);
                 if let Some(cp) = parameter(&scope, diags, p) {
                     let r = Ref::Param(nglobal + local_params.len());
-                    scope.names.insert(cp.name.clone(), Sym::Value(r, cp.unit, "parameter"));
+                    scope
+                        .names
+                        .insert(cp.name.clone(), Sym::Value(r, cp.unit, "parameter"));
                     local_params.push((cp, f.own));
                 }
             }
@@ -225,10 +305,14 @@ pub(crate) fn check_model(
                 if let Some(cv) = var_from(v, &scope, diags) {
                     let (r, what) = match v.kind {
                         VarKind::State => (Ref::State(states.len()), "state"),
-                        VarKind::Algebraic => (Ref::Algebraic(algebraics.len()), "algebraic unknown"),
+                        VarKind::Algebraic => {
+                            (Ref::Algebraic(algebraics.len()), "algebraic unknown")
+                        }
                         VarKind::Control => (Ref::Control(controls.len()), "control"),
                     };
-                    scope.names.insert(cv.name.clone(), Sym::Value(r, cv.unit, what));
+                    scope
+                        .names
+                        .insert(cv.name.clone(), Sym::Value(r, cv.unit, what));
                     match v.kind {
                         VarKind::State => states.push(cv),
                         VarKind::Algebraic => algebraics.push(cv),
@@ -241,8 +325,16 @@ pub(crate) fn check_model(
     }
 
     // Lets: order-free, checked in dependency order.
-    let let_items: Vec<(&ast::LetDecl, bool)> =
-        flat.iter().filter_map(|f| if let ModelItemKind::Let(l) = &f.item.kind { Some((l, f.own)) } else { None }).collect();
+    let let_items: Vec<(&ast::LetDecl, bool)> = flat
+        .iter()
+        .filter_map(|f| {
+            if let ModelItemKind::Let(l) = &f.item.kind {
+                Some((l, f.own))
+            } else {
+                None
+            }
+        })
+        .collect();
     for (l, _) in &let_items {
         shadow(diags, &l.name);
     }
@@ -252,7 +344,10 @@ pub(crate) fn check_model(
     let mut called: Vec<usize> = Vec::new();
     // Provisional entries so that lets in a reported cycle still resolve.
     for (i, (l, _)) in let_items.iter().enumerate() {
-        scope.names.insert(l.name.name.clone(), Sym::Value(Ref::Let(i), Dim::ONE, "let"));
+        scope.names.insert(
+            l.name.name.clone(),
+            Sym::Value(Ref::Let(i), Dim::ONE, "let"),
+        );
     }
     for &i in &order {
         let (l, _) = let_items[i];
@@ -260,14 +355,27 @@ pub(crate) fn check_model(
         let mut cx = ExprChecker::new(&scope, diags, Mode::model());
         let (c, t) = cx.number(&l.value);
         if let Some(u) = unit {
-            cx.require(&l.value, &t, u, &format!("the definition of `{}`", l.name.name));
+            cx.require(
+                &l.value,
+                &t,
+                u,
+                &format!("the definition of `{}`", l.name.name),
+            );
         }
         used.append(&mut cx.used);
         called.append(&mut cx.called);
         let dim = unit.unwrap_or(t.dim);
         let _ = Ty::err;
-        scope.names.insert(l.name.name.clone(), Sym::Value(Ref::Let(i), dim, "let"));
-        lets[i] = Some(checked::Named { name: l.name.name.clone(), unit: dim, value: c, doc: l.doc.clone(), span: l.name.span });
+        scope
+            .names
+            .insert(l.name.name.clone(), Sym::Value(Ref::Let(i), dim, "let"));
+        lets[i] = Some(checked::Named {
+            name: l.name.name.clone(),
+            unit: dim,
+            value: c,
+            doc: l.doc.clone(),
+            span: l.name.span,
+        });
     }
 
     // Outputs, equations, constraints.
@@ -284,11 +392,22 @@ pub(crate) fn check_model(
                 let mut cx = ExprChecker::new(&scope, diags, Mode::model());
                 let (c, t) = cx.number(&o.value);
                 if let Some(u) = unit {
-                    cx.require(&o.value, &t, u, &format!("the definition of `{}`", o.name.name));
+                    cx.require(
+                        &o.value,
+                        &t,
+                        u,
+                        &format!("the definition of `{}`", o.name.name),
+                    );
                 }
                 used.append(&mut cx.used);
                 called.append(&mut cx.called);
-                outputs.push(checked::Named { name: o.name.name.clone(), unit: unit.unwrap_or(t.dim), value: c, doc: o.doc.clone(), span: o.name.span });
+                outputs.push(checked::Named {
+                    name: o.name.name.clone(),
+                    unit: unit.unwrap_or(t.dim),
+                    value: c,
+                    doc: o.doc.clone(),
+                    span: o.name.span,
+                });
             }
             ModelItemKind::Equation(e) => {
                 let mut cx = ExprChecker::new(&scope, diags, Mode::model());
@@ -299,15 +418,32 @@ pub(crate) fn check_model(
                     if lt.poly || rt.poly || lt.dim == rt.dim {
                         unit = if lt.poly { rt.dim } else { lt.dim };
                     } else {
-                        cx.diags.push(Diagnostic::EquationUnits { span: e.span, lhs_span: e.lhs.span, lhs: lt.dim, rhs_span: e.rhs.span, rhs: rt.dim });
+                        cx.diags.push(Diagnostic::EquationUnits {
+                            span: e.span,
+                            lhs_span: e.lhs.span,
+                            lhs: lt.dim,
+                            rhs_span: e.rhs.span,
+                            rhs: rt.dim,
+                        });
                     }
                 }
                 control_uses.extend(cx.used.iter().copied());
                 used.append(&mut cx.used);
                 called.append(&mut cx.called);
-                let name = e.label.as_ref().map(|l| l.name.clone()).unwrap_or_else(|| format!("eq{}", equations.len() + 1));
+                let name = e
+                    .label
+                    .as_ref()
+                    .map(|l| l.name.clone())
+                    .unwrap_or_else(|| format!("eq{}", equations.len() + 1));
                 eq_spans.push(e.span);
-                equations.push(checked::Equation { name, lhs: l, rhs: r, unit, solves: Ref::Time, span: e.span });
+                equations.push(checked::Equation {
+                    name,
+                    lhs: l,
+                    rhs: r,
+                    unit,
+                    solves: Ref::Time,
+                    span: e.span,
+                });
             }
             ModelItemKind::Constraint(c) => {
                 let mut cx = ExprChecker::new(&scope, diags, Mode::model());
@@ -362,18 +498,29 @@ pub(crate) fn check_model(
     if root {
         for (i, (l, own)) in let_items.iter().enumerate() {
             if *own && !let_used[i] {
-                diags.push(Diagnostic::UnusedLet { span: l.name.span, name: l.name.name.clone() });
+                diags.push(Diagnostic::UnusedLet {
+                    span: l.name.span,
+                    name: l.name.name.clone(),
+                });
             }
         }
         for (k, (p, own)) in local_params.iter().enumerate() {
             if *own && !param_used.contains(&(nglobal + k)) {
-                diags.push(Diagnostic::UnusedParameter { span: p.span, name: p.name.clone() });
+                diags.push(Diagnostic::UnusedParameter {
+                    span: p.span,
+                    name: p.name.clone(),
+                });
             }
         }
         for (i, c) in controls.iter().enumerate() {
-            let own = flat.iter().any(|f| f.own && f.item.kind.name().is_some_and(|n| n.name == c.name));
+            let own = flat
+                .iter()
+                .any(|f| f.own && f.item.kind.name().is_some_and(|n| n.name == c.name));
             if own && !reach_controls.contains(&i) {
-                diags.push(Diagnostic::UnusedControl { span: c.span, name: c.name.clone() });
+                diags.push(Diagnostic::UnusedControl {
+                    span: c.span,
+                    name: c.name.clone(),
+                });
             }
         }
     }
@@ -384,7 +531,11 @@ pub(crate) fn check_model(
     let mut remap: HashMap<usize, usize> = HashMap::new();
     let mut params = Vec::new();
     for gi in used_params {
-        let p = if gi < nglobal { g.params.get(gi).cloned() } else { local_params.get(gi - nglobal).map(|x| x.0.clone()) };
+        let p = if gi < nglobal {
+            g.params.get(gi).cloned()
+        } else {
+            local_params.get(gi - nglobal).map(|x| x.0.clone())
+        };
         if let Some(p) = p {
             remap.insert(gi, params.len());
             params.push(p);
@@ -440,9 +591,17 @@ pub(crate) fn check_model(
 
 /// For each let (by index), every reference it reaches through other lets.
 fn let_closure(lets: &[Option<checked::Named>]) -> Vec<Vec<Ref>> {
-    let direct: Vec<Vec<Ref>> = lets.iter().map(|l| l.as_ref().map(|l| refs_of(&l.value)).unwrap_or_default()).collect();
+    let direct: Vec<Vec<Ref>> = lets
+        .iter()
+        .map(|l| l.as_ref().map(|l| refs_of(&l.value)).unwrap_or_default())
+        .collect();
     let mut memo: Vec<Option<Vec<Ref>>> = vec![None; lets.len()];
-    fn go(i: usize, direct: &[Vec<Ref>], memo: &mut Vec<Option<Vec<Ref>>>, depth: usize) -> Vec<Ref> {
+    fn go(
+        i: usize,
+        direct: &[Vec<Ref>],
+        memo: &mut Vec<Option<Vec<Ref>>>,
+        depth: usize,
+    ) -> Vec<Ref> {
         if let Some(v) = &memo[i] {
             return v.clone();
         }
@@ -463,7 +622,9 @@ fn let_closure(lets: &[Option<checked::Named>]) -> Vec<Vec<Ref>> {
         memo[i] = Some(out.clone());
         out
     }
-    (0..lets.len()).map(|i| go(i, &direct, &mut memo, 0)).collect()
+    (0..lets.len())
+        .map(|i| go(i, &direct, &mut memo, 0))
+        .collect()
 }
 
 /// Every reference in an expression.
@@ -492,7 +653,9 @@ fn remap_expr(e: &mut CExpr, params: &HashMap<usize, usize>, lets: &[usize]) {
             remap_expr(a, params, lets);
             remap_expr(b, params, lets);
         }
-        CExpr::Builtin(_, args) | CExpr::Call(_, args) => args.iter_mut().for_each(|a| remap_expr(a, params, lets)),
+        CExpr::Builtin(_, args) | CExpr::Call(_, args) => {
+            args.iter_mut().for_each(|a| remap_expr(a, params, lets))
+        }
         CExpr::If(c, a, b) => {
             remap_expr(c, params, lets);
             remap_expr(a, params, lets);
@@ -503,13 +666,20 @@ fn remap_expr(e: &mut CExpr, params: &HashMap<usize, usize>, lets: &[usize]) {
 
 /// Orders lets so each follows those it names; reports cycles.
 fn let_order(lets: &[(&ast::LetDecl, bool)], diags: &mut Vec<Diagnostic>) -> Vec<usize> {
-    let index: HashMap<&str, usize> = lets.iter().enumerate().map(|(i, (l, _))| (l.name.name.as_str(), i)).collect();
+    let index: HashMap<&str, usize> = lets
+        .iter()
+        .enumerate()
+        .map(|(i, (l, _))| (l.name.name.as_str(), i))
+        .collect();
     let deps: Vec<Vec<usize>> = lets
         .iter()
         .map(|(l, _)| {
             let mut names = Vec::new();
             collect_names(&l.value, &mut names);
-            let mut d: Vec<usize> = names.iter().filter_map(|(n, _)| index.get(n.as_str()).copied()).collect();
+            let mut d: Vec<usize> = names
+                .iter()
+                .filter_map(|(n, _)| index.get(n.as_str()).copied())
+                .collect();
             d.dedup();
             d
         })
@@ -535,9 +705,15 @@ fn let_order(lets: &[(&ast::LetDecl, bool)], diags: &mut Vec<Diagnostic>) -> Vec
                     1 => {
                         if !reported {
                             let pos = stack.iter().position(|(n, _)| *n == d).unwrap_or(0);
-                            let mut cycle: Vec<String> = stack[pos..].iter().map(|(n, _)| lets[*n].0.name.name.clone()).collect();
+                            let mut cycle: Vec<String> = stack[pos..]
+                                .iter()
+                                .map(|(n, _)| lets[*n].0.name.name.clone())
+                                .collect();
                             cycle.push(lets[d].0.name.name.clone());
-                            diags.push(Diagnostic::CyclicLet { span: lets[d].0.name.span, cycle });
+                            diags.push(Diagnostic::CyclicLet {
+                                span: lets[d].0.name.span,
+                                cycle,
+                            });
                             reported = true;
                         }
                     }
@@ -559,12 +735,21 @@ fn let_order(lets: &[(&ast::LetDecl, bool)], diags: &mut Vec<Diagnostic>) -> Vec
 
 /// Normalises `a op b [op c]` into rows `lower <= expr <= upper`.
 fn constraint(cx: &mut ExprChecker, c: &ast::Constraint, count: usize) -> Vec<checked::Constraint> {
-    let base = c.label.as_ref().map(|l| l.name.clone()).unwrap_or_else(|| format!("c{}", count + 1));
+    let base = c
+        .label
+        .as_ref()
+        .map(|l| l.name.clone())
+        .unwrap_or_else(|| format!("c{}", count + 1));
     let sides: Vec<(CExpr, Ty)> = c.sides.iter().map(|s| cx.number(s)).collect();
     let mut unit = Dim::ONE;
     let mut any_err = false;
     for w in 0..sides.len().saturating_sub(1) {
-        let t = cx.unify(c.span, "compare", (&c.sides[w], sides[w].1), (&c.sides[w + 1], sides[w + 1].1));
+        let t = cx.unify(
+            c.span,
+            "compare",
+            (&c.sides[w], sides[w].1),
+            (&c.sides[w + 1], sides[w + 1].1),
+        );
         any_err |= t.err;
         if !t.poly {
             unit = t.dim;
@@ -575,8 +760,16 @@ fn constraint(cx: &mut ExprChecker, c: &ast::Constraint, count: usize) -> Vec<ch
     }
     let is_const = |e: &CExpr| refs_of(e).is_empty() && super::consteval::eval(e, &[]).is_ok();
     let val = |e: &CExpr| super::consteval::eval(e, &[]).unwrap_or(f64::NAN);
-    let sub = |a: &CExpr, b: &CExpr| CExpr::Binary(Op::Sub, Box::new(a.clone()), Box::new(b.clone()));
-    let row = |name: String, expr: CExpr, lower: f64, upper: f64| checked::Constraint { name, expr, unit, lower, upper, span: c.span };
+    let sub =
+        |a: &CExpr, b: &CExpr| CExpr::Binary(Op::Sub, Box::new(a.clone()), Box::new(b.clone()));
+    let row = |name: String, expr: CExpr, lower: f64, upper: f64| checked::Constraint {
+        name,
+        expr,
+        unit,
+        lower,
+        upper,
+        span: c.span,
+    };
     let two = |name: String, a: &CExpr, op: RelOp, b: &CExpr| -> checked::Constraint {
         let (lo_inf, hi_inf) = (f64::NEG_INFINITY, f64::INFINITY);
         match op {
@@ -597,7 +790,11 @@ fn constraint(cx: &mut ExprChecker, c: &ast::Constraint, count: usize) -> Vec<ch
             if o1 != o2 || *o1 == RelOp::Eq {
                 cx.diags.push(Diagnostic::ConstraintShape {
                     span: s1.to(c.ops[1].1),
-                    message: format!("a two-sided constraint needs `<= ... <=` or `>= ... >=`, not `{} ... {}`", o1.symbol(), o2.symbol()),
+                    message: format!(
+                        "a two-sided constraint needs `<= ... <=` or `>= ... >=`, not `{} ... {}`",
+                        o1.symbol(),
+                        o2.symbol()
+                    ),
                 });
                 return Vec::new();
             }
@@ -605,11 +802,21 @@ fn constraint(cx: &mut ExprChecker, c: &ast::Constraint, count: usize) -> Vec<ch
             let (lo, hi) = if *o1 == RelOp::Le { (a, cc) } else { (cc, a) };
             if is_const(lo) && is_const(hi) {
                 if val(lo) > val(hi) {
-                    cx.diags.push(Diagnostic::ConstraintShape { span: c.span, message: format!("this constraint can never hold: {} > {}", val(lo), val(hi)) });
+                    cx.diags.push(Diagnostic::ConstraintShape {
+                        span: c.span,
+                        message: format!(
+                            "this constraint can never hold: {} > {}",
+                            val(lo),
+                            val(hi)
+                        ),
+                    });
                 }
                 vec![row(base, b.clone(), val(lo), val(hi))]
             } else {
-                vec![two(format!("{base}_lo"), b, RelOp::Ge, lo), two(format!("{base}_hi"), b, RelOp::Le, hi)]
+                vec![
+                    two(format!("{base}_lo"), b, RelOp::Ge, lo),
+                    two(format!("{base}_hi"), b, RelOp::Le, hi),
+                ]
             }
         }
         _ => Vec::new(),

@@ -39,7 +39,11 @@ pub(crate) fn check_all(
     let mut spans: HashMap<String, Span> = HashMap::new();
     for t in tracks {
         if let Some(prev) = spans.get(&t.name.name) {
-            diags.push(Diagnostic::Duplicate { span: t.name.span, name: t.name.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: t.name.span,
+                name: t.name.name.clone(),
+                previous: *prev,
+            });
             continue;
         }
         spans.insert(t.name.name.clone(), t.name.span);
@@ -51,21 +55,50 @@ pub(crate) fn check_all(
     let mut pspans: HashMap<String, Span> = HashMap::new();
     for p in problems {
         if let Some(prev) = pspans.get(&p.name.name) {
-            diags.push(Diagnostic::Duplicate { span: p.name.span, name: p.name.name.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: p.name.span,
+                name: p.name.name.clone(),
+                previous: *prev,
+            });
             continue;
         }
         pspans.insert(p.name.name.clone(), p.name.span);
-        let Some(items) = flatten(p, problems, diags, &mut Vec::new()) else { continue };
-        if let Some(cp) = problem(g, diags, models, model_spans, &out_tracks, &spans, p, &items) {
+        let Some(items) = flatten(p, problems, diags, &mut Vec::new()) else {
+            continue;
+        };
+        if let Some(cp) = problem(
+            g,
+            diags,
+            models,
+            model_spans,
+            &out_tracks,
+            &spans,
+            p,
+            &items,
+        ) {
             out.push(cp);
         }
     }
-    for (p, ast_p) in out.iter().zip(problems.iter().filter(|q| pspans.get(&q.name.name) == Some(&q.name.span))) {
+    for (p, ast_p) in out.iter().zip(
+        problems
+            .iter()
+            .filter(|q| pspans.get(&q.name.name) == Some(&q.name.span)),
+    ) {
         if let checked::Guess::From(n) = &p.guess {
             if !pspans.contains_key(n) {
-                let span = ast_p.items.iter().find(|i| matches!(i.kind, ProblemItemKind::Guess(_))).map(|i| i.span).unwrap_or(p.span);
+                let span = ast_p
+                    .items
+                    .iter()
+                    .find(|i| matches!(i.kind, ProblemItemKind::Guess(_)))
+                    .map(|i| i.span)
+                    .unwrap_or(p.span);
                 let names: Vec<String> = pspans.keys().cloned().collect();
-                diags.push(Diagnostic::Undeclared { span, name: n.clone(), suggestion: super::expr::suggest(n, &names), hint: Some("`guess from` names a problem".into()) });
+                diags.push(Diagnostic::Undeclared {
+                    span,
+                    name: n.clone(),
+                    suggestion: super::expr::suggest(n, &names),
+                    hint: Some("`guess from` names a problem".into()),
+                });
             }
         }
     }
@@ -75,7 +108,10 @@ pub(crate) fn check_all(
         let mut cur = p;
         while let checked::Guess::From(next) = &cur.guess {
             if seen.contains(next) {
-                diags.push(Diagnostic::GuessCycle { span: p.span, problem: p.name.clone() });
+                diags.push(Diagnostic::GuessCycle {
+                    span: p.span,
+                    problem: p.name.clone(),
+                });
                 break;
             }
             seen.push(next.clone());
@@ -99,10 +135,17 @@ fn track(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
         csv: None,
         span: t.name.span,
     };
-    let positive = |diags: &mut Vec<Diagnostic>, e: &ast::Expr, v: Option<(f64, Dim)>, what: &str| -> Option<f64> {
+    let positive = |diags: &mut Vec<Diagnostic>,
+                    e: &ast::Expr,
+                    v: Option<(f64, Dim)>,
+                    what: &str|
+     -> Option<f64> {
         let v = v?.0;
         if !(v.is_finite() && v > 0.0) {
-            diags.push(Diagnostic::BadValue { span: e.span, message: format!("{what} must be positive, found {v}") });
+            diags.push(Diagnostic::BadValue {
+                span: e.span,
+                message: format!("{what} must be positive, found {v}"),
+            });
             return None;
         }
         Some(v)
@@ -133,7 +176,11 @@ fn track(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
                     ct.segments.push(checked::Segment::Straight(l));
                 }
             }
-            TrackItemKind::Arc { turn, radius, angle } => {
+            TrackItemKind::Arc {
+                turn,
+                radius,
+                angle,
+            } => {
                 let r = const_value(g, diags, radius, Some(M), "the radius of an arc");
                 let r = positive(diags, radius, r, "the radius of an arc");
                 let a = const_value(g, diags, angle, Some(Dim::ONE), "the angle of an arc");
@@ -148,15 +195,27 @@ fn track(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
     }
     if ct.width.is_nan() {
         if ct.csv.is_none() {
-            diags.push(Diagnostic::Missing { span: t.name.span, what: "`width` in this track".into() });
+            diags.push(Diagnostic::Missing {
+                span: t.name.span,
+                what: "`width` in this track".into(),
+            });
         }
         ct.width = 0.0;
     }
     if ct.segments.is_empty() && ct.csv.is_none() {
-        diags.push(Diagnostic::Missing { span: t.name.span, what: "a `straight`, `arc` or `csv` in this track".into() });
+        diags.push(Diagnostic::Missing {
+            span: t.name.span,
+            what: "a `straight`, `arc` or `csv` in this track".into(),
+        });
     }
     if ct.csv.is_none() && 2.0 * ct.margin >= ct.width && ct.width > 0.0 {
-        diags.push(Diagnostic::BadValue { span: t.name.span, message: format!("the margin {} m leaves no road of width {} m", ct.margin, ct.width) });
+        diags.push(Diagnostic::BadValue {
+            span: t.name.span,
+            message: format!(
+                "the margin {} m leaves no road of width {} m",
+                ct.margin, ct.width
+            ),
+        });
     }
     Some(ct)
 }
@@ -178,7 +237,11 @@ impl Scope for ProblemScope<'_> {
             }
         }
         if let Some(i) = self.m.params.iter().position(|p| p.name == name) {
-            return Some(Sym::Value(Ref::Param(i), self.m.params[i].unit, "parameter"));
+            return Some(Sym::Value(
+                Ref::Param(i),
+                self.m.params[i].unit,
+                "parameter",
+            ));
         }
         if self.unknowns {
             let m = self.m;
@@ -186,7 +249,11 @@ impl Scope for ProblemScope<'_> {
                 return Some(Sym::Value(Ref::State(i), m.states[i].unit, "state"));
             }
             if let Some(i) = m.algebraics.iter().position(|v| v.name == name) {
-                return Some(Sym::Value(Ref::Algebraic(i), m.algebraics[i].unit, "algebraic unknown"));
+                return Some(Sym::Value(
+                    Ref::Algebraic(i),
+                    m.algebraics[i].unit,
+                    "algebraic unknown",
+                ));
             }
             if let Some(i) = m.controls.iter().position(|v| v.name == name) {
                 return Some(Sym::Value(Ref::Control(i), m.controls[i].unit, "control"));
@@ -206,7 +273,14 @@ impl Scope for ProblemScope<'_> {
         let mut v = self.g.names();
         v.extend(self.m.params.iter().map(|p| p.name.clone()));
         if self.unknowns {
-            v.extend(self.m.states.iter().chain(&self.m.algebraics).chain(&self.m.controls).map(|x| x.name.clone()));
+            v.extend(
+                self.m
+                    .states
+                    .iter()
+                    .chain(&self.m.algebraics)
+                    .chain(&self.m.controls)
+                    .map(|x| x.name.clone()),
+            );
             v.extend(self.m.lets.iter().map(|x| x.name.clone()));
         }
         v
@@ -214,11 +288,29 @@ impl Scope for ProblemScope<'_> {
 }
 
 /// A target of a boundary condition: its unit, or an error.
-fn target(m: &checked::Model, has_track: bool, id: &ast::Ident, diags: &mut Vec<Diagnostic>) -> Option<Dim> {
-    if has_track && (id.name == "s" || id.name == "w") && !m.states.iter().chain(&m.algebraics).any(|v| v.name == id.name) {
+fn target(
+    m: &checked::Model,
+    has_track: bool,
+    id: &ast::Ident,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Dim> {
+    if has_track
+        && (id.name == "s" || id.name == "w")
+        && !m
+            .states
+            .iter()
+            .chain(&m.algebraics)
+            .any(|v| v.name == id.name)
+    {
         return Some(M);
     }
-    if let Some(v) = m.states.iter().chain(&m.algebraics).chain(&m.controls).find(|v| v.name == id.name) {
+    if let Some(v) = m
+        .states
+        .iter()
+        .chain(&m.algebraics)
+        .chain(&m.controls)
+        .find(|v| v.name == id.name)
+    {
         return Some(v.unit);
     }
     let what = if m.params.iter().any(|p| p.name == id.name) {
@@ -229,14 +321,34 @@ fn target(m: &checked::Model, has_track: bool, id: &ast::Ident, diags: &mut Vec<
         None
     };
     match what {
-        Some(found) => diags.push(Diagnostic::WrongKind { span: id.span, name: id.name.clone(), expected: "a state, algebraic unknown or control", found }),
+        Some(found) => diags.push(Diagnostic::WrongKind {
+            span: id.span,
+            name: id.name.clone(),
+            expected: "a state, algebraic unknown or control",
+            found,
+        }),
         None => {
-            let mut names: Vec<String> = m.states.iter().chain(&m.algebraics).chain(&m.controls).map(|v| v.name.clone()).collect();
+            let mut names: Vec<String> = m
+                .states
+                .iter()
+                .chain(&m.algebraics)
+                .chain(&m.controls)
+                .map(|v| v.name.clone())
+                .collect();
             if has_track {
                 names.extend(["s".to_string(), "w".to_string()]);
             }
-            let hint = if !has_track && (id.name == "s" || id.name == "w") { Some("`s` and `w` exist once the problem has a `track`".into()) } else { None };
-            diags.push(Diagnostic::Undeclared { span: id.span, name: id.name.clone(), suggestion: super::expr::suggest(&id.name, &names), hint });
+            let hint = if !has_track && (id.name == "s" || id.name == "w") {
+                Some("`s` and `w` exist once the problem has a `track`".into())
+            } else {
+                None
+            };
+            diags.push(Diagnostic::Undeclared {
+                span: id.span,
+                name: id.name.clone(),
+                suggestion: super::expr::suggest(&id.name, &names),
+                hint,
+            });
         }
     }
     None
@@ -256,7 +368,11 @@ fn problem(
     let mut once: HashMap<&'static str, Span> = HashMap::new();
     let mut dup = |diags: &mut Vec<Diagnostic>, key: &'static str, span: Span| -> bool {
         if let Some(prev) = once.get(key) {
-            diags.push(Diagnostic::Duplicate { span, name: key.to_string(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span,
+                name: key.to_string(),
+                previous: *prev,
+            });
             return true;
         }
         once.insert(key, span);
@@ -276,7 +392,12 @@ fn problem(
                     None if model_spans.contains_key(&id.name) => return None,
                     None => {
                         let names: Vec<String> = model_spans.keys().cloned().collect();
-                        diags.push(Diagnostic::Undeclared { span: id.span, name: id.name.clone(), suggestion: super::expr::suggest(&id.name, &names), hint: None });
+                        diags.push(Diagnostic::Undeclared {
+                            span: id.span,
+                            name: id.name.clone(),
+                            suggestion: super::expr::suggest(&id.name, &names),
+                            hint: None,
+                        });
                         return None;
                     }
                 }
@@ -287,13 +408,21 @@ fn problem(
                 }
                 match tracks.iter().position(|t| t.name == name.name) {
                     Some(i) => {
-                        let (x, y) = on.as_ref().map(|(x, y)| (x.name.clone(), y.name.clone())).unwrap_or(("X".into(), "Y".into()));
+                        let (x, y) = on
+                            .as_ref()
+                            .map(|(x, y)| (x.name.clone(), y.name.clone()))
+                            .unwrap_or(("X".into(), "Y".into()));
                         track_ref = Some((i, x, y));
                     }
                     None if track_spans.contains_key(&name.name) => return None,
                     None => {
                         let names: Vec<String> = track_spans.keys().cloned().collect();
-                        diags.push(Diagnostic::Undeclared { span: name.span, name: name.name.clone(), suggestion: super::expr::suggest(&name.name, &names), hint: None });
+                        diags.push(Diagnostic::Undeclared {
+                            span: name.span,
+                            name: name.name.clone(),
+                            suggestion: super::expr::suggest(&name.name, &names),
+                            hint: None,
+                        });
                         return None;
                     }
                 }
@@ -302,21 +431,49 @@ fn problem(
         }
     }
     let Some(mi) = model else {
-        diags.push(Diagnostic::Missing { span: p.name.span, what: format!("`model` in problem `{}`", p.name.name) });
+        diags.push(Diagnostic::Missing {
+            span: p.name.span,
+            what: format!("`model` in problem `{}`", p.name.name),
+        });
         return None;
     };
     let m = &models[mi];
     if let Some((_, x, y)) = &track_ref {
         for (n, sp) in [(x, p.name.span), (y, p.name.span)] {
-            if !m.states.iter().chain(&m.algebraics).any(|v| &v.name == n && v.unit == M) {
-                diags.push(Diagnostic::BadValue { span: sp, message: format!("the track needs `{n}`, a position (m) of model `{}`", m.name) });
+            if !m
+                .states
+                .iter()
+                .chain(&m.algebraics)
+                .any(|v| &v.name == n && v.unit == M)
+            {
+                diags.push(Diagnostic::BadValue {
+                    span: sp,
+                    message: format!(
+                        "the track needs `{n}`, a position (m) of model `{}`",
+                        m.name
+                    ),
+                });
             }
         }
     }
     // A centre line from a file has its length only once the file is read.
-    let track_length = track_ref.as_ref().and_then(|(i, _, _)| tracks.get(*i)).filter(|t| t.csv.is_none()).map(|t| t.length());
-    let scope = ProblemScope { g, m, track_length, unknowns: false };
-    let model_scope = ProblemScope { g, m, track_length, unknowns: true };
+    let track_length = track_ref
+        .as_ref()
+        .and_then(|(i, _, _)| tracks.get(*i))
+        .filter(|t| t.csv.is_none())
+        .map(|t| t.length());
+    let scope = ProblemScope {
+        g,
+        m,
+        track_length,
+        unknowns: false,
+    };
+    let model_scope = ProblemScope {
+        g,
+        m,
+        track_length,
+        unknowns: true,
+    };
     let has_track = track_ref.is_some();
 
     let mut cp = checked::Problem {
@@ -338,10 +495,11 @@ fn problem(
         guess: checked::Guess::Centerline(None),
         span: p.name.span,
     };
-    let value = |diags: &mut Vec<Diagnostic>, e: &ast::Expr, unit: Dim, what: &'static str| -> CExpr {
-        let mut cx = ExprChecker::new(&scope, diags, Mode::parametric(what));
-        cx.expect(e, unit, what)
-    };
+    let value =
+        |diags: &mut Vec<Diagnostic>, e: &ast::Expr, unit: Dim, what: &'static str| -> CExpr {
+            let mut cx = ExprChecker::new(&scope, diags, Mode::parametric(what));
+            cx.expect(e, unit, what)
+        };
     for it in items {
         match &it.kind {
             ProblemItemKind::Model(_) | ProblemItemKind::Track { .. } => {}
@@ -353,27 +511,48 @@ fn problem(
                 None => {
                     let names: Vec<String> = m.params.iter().map(|q| q.name.clone()).collect();
                     let hint = Some(format!("model `{}` uses no parameter of this name", m.name));
-                    diags.push(Diagnostic::Undeclared { span: id.span, name: id.name.clone(), suggestion: super::expr::suggest(&id.name, &names), hint });
+                    diags.push(Diagnostic::Undeclared {
+                        span: id.span,
+                        name: id.name.clone(),
+                        suggestion: super::expr::suggest(&id.name, &names),
+                        hint,
+                    });
                 }
             },
-            ProblemItemKind::Fix(id, e) => match m.controls.iter().position(|c| c.name == id.name) {
-                Some(i) => {
-                    let mut cx = ExprChecker::new(&scope, diags, Mode::parametric("a fixed control"));
-                    cx.allow_time = true;
-                    let v = cx.expect(e, m.controls[i].unit, "the value of a fixed control");
-                    cp.fixed.push((i, v));
-                }
-                None => {
-                    if let Some(found) = kind_of(m, &id.name) {
-                        diags.push(Diagnostic::WrongKind { span: id.span, name: id.name.clone(), expected: "a control", found });
-                    } else {
-                        let names: Vec<String> = m.controls.iter().map(|c| c.name.clone()).collect();
-                        diags.push(Diagnostic::Undeclared { span: id.span, name: id.name.clone(), suggestion: super::expr::suggest(&id.name, &names), hint: None });
+            ProblemItemKind::Fix(id, e) => {
+                match m.controls.iter().position(|c| c.name == id.name) {
+                    Some(i) => {
+                        let mut cx =
+                            ExprChecker::new(&scope, diags, Mode::parametric("a fixed control"));
+                        cx.allow_time = true;
+                        let v = cx.expect(e, m.controls[i].unit, "the value of a fixed control");
+                        cp.fixed.push((i, v));
+                    }
+                    None => {
+                        if let Some(found) = kind_of(m, &id.name) {
+                            diags.push(Diagnostic::WrongKind {
+                                span: id.span,
+                                name: id.name.clone(),
+                                expected: "a control",
+                                found,
+                            });
+                        } else {
+                            let names: Vec<String> =
+                                m.controls.iter().map(|c| c.name.clone()).collect();
+                            diags.push(Diagnostic::Undeclared {
+                                span: id.span,
+                                name: id.name.clone(),
+                                suggestion: super::expr::suggest(&id.name, &names),
+                                hint: None,
+                            });
+                        }
                     }
                 }
-            },
+            }
             ProblemItemKind::Initial(c) | ProblemItemKind::Final(c) => {
-                let Some(unit) = target(m, has_track, &c.name, diags) else { continue };
+                let Some(unit) = target(m, has_track, &c.name, diags) else {
+                    continue;
+                };
                 let b = bound(diags, &c.name, &c.value, unit, &value, it.span);
                 if matches!(it.kind, ProblemItemKind::Initial(_)) {
                     cp.initial.push(b);
@@ -382,8 +561,17 @@ fn problem(
                 }
             }
             ProblemItemKind::Bound(id, lo, hi) => {
-                let Some(unit) = target(m, has_track, id, diags) else { continue };
-                let b = bound(diags, id, &CondValue::Range(lo.clone(), hi.clone()), unit, &value, it.span);
+                let Some(unit) = target(m, has_track, id, diags) else {
+                    continue;
+                };
+                let b = bound(
+                    diags,
+                    id,
+                    &CondValue::Range(lo.clone(), hi.clone()),
+                    unit,
+                    &value,
+                    it.span,
+                );
                 cp.bounds.push(b);
             }
             ProblemItemKind::Minimize(terms) => {
@@ -393,7 +581,8 @@ fn problem(
                 for t in terms {
                     let w = match &t.weight {
                         Some(e) => {
-                            let mut cx = ExprChecker::new(g, diags, Mode::constant("an objective weight"));
+                            let mut cx =
+                                ExprChecker::new(g, diags, Mode::constant("an objective weight"));
                             let (c, _) = cx.number(e);
                             super::consteval::eval(&c, &[]).unwrap_or(1.0)
                         }
@@ -404,19 +593,32 @@ fn problem(
                         ObjAtom::Integral(e) | ObjAtom::Terminal(e) => {
                             let mut cx = ExprChecker::new(&model_scope, diags, Mode::model());
                             let (c, _) = cx.number(e);
-                            cp.objective.push(if matches!(t.atom, ObjAtom::Integral(_)) {
-                                checked::Objective::Integral(w, c)
-                            } else {
-                                checked::Objective::Terminal(w, c)
-                            });
+                            cp.objective
+                                .push(if matches!(t.atom, ObjAtom::Integral(_)) {
+                                    checked::Objective::Integral(w, c)
+                                } else {
+                                    checked::Objective::Terminal(w, c)
+                                });
                         }
-                        ObjAtom::Rate(id) => match m.controls.iter().position(|c| c.name == id.name) {
-                            Some(i) => cp.objective.push(checked::Objective::Rate(w, i)),
-                            None => match kind_of(m, &id.name) {
-                                Some(found) => diags.push(Diagnostic::WrongKind { span: id.span, name: id.name.clone(), expected: "a control", found }),
-                                None => diags.push(Diagnostic::Undeclared { span: id.span, name: id.name.clone(), suggestion: None, hint: None }),
-                            },
-                        },
+                        ObjAtom::Rate(id) => {
+                            match m.controls.iter().position(|c| c.name == id.name) {
+                                Some(i) => cp.objective.push(checked::Objective::Rate(w, i)),
+                                None => match kind_of(m, &id.name) {
+                                    Some(found) => diags.push(Diagnostic::WrongKind {
+                                        span: id.span,
+                                        name: id.name.clone(),
+                                        expected: "a control",
+                                        found,
+                                    }),
+                                    None => diags.push(Diagnostic::Undeclared {
+                                        span: id.span,
+                                        name: id.name.clone(),
+                                        suggestion: None,
+                                        hint: None,
+                                    }),
+                                },
+                            }
+                        }
                     }
                 }
             }
@@ -426,21 +628,33 @@ fn problem(
                 }
                 cp.time = match ts {
                     ast::TimeSpec::Free => checked::FinalTime::Free,
-                    ast::TimeSpec::Fixed(e) => match const_value(g, diags, e, Some(seconds()), "the final time") {
-                        Some((v, _)) if v > 0.0 => checked::FinalTime::Fixed(v),
-                        Some((v, _)) => {
-                            diags.push(Diagnostic::BadValue { span: e.span, message: format!("the final time must be positive, found {v}") });
-                            checked::FinalTime::Free
+                    ast::TimeSpec::Fixed(e) => {
+                        match const_value(g, diags, e, Some(seconds()), "the final time") {
+                            Some((v, _)) if v > 0.0 => checked::FinalTime::Fixed(v),
+                            Some((v, _)) => {
+                                diags.push(Diagnostic::BadValue {
+                                    span: e.span,
+                                    message: format!("the final time must be positive, found {v}"),
+                                });
+                                checked::FinalTime::Free
+                            }
+                            None => checked::FinalTime::Free,
                         }
-                        None => checked::FinalTime::Free,
-                    },
+                    }
                     ast::TimeSpec::Range(a, b) => {
-                        let lo = const_value(g, diags, a, Some(seconds()), "a bound of the final time").map(|x| x.0);
-                        let hi = const_value(g, diags, b, Some(seconds()), "a bound of the final time").map(|x| x.0);
+                        let lo =
+                            const_value(g, diags, a, Some(seconds()), "a bound of the final time")
+                                .map(|x| x.0);
+                        let hi =
+                            const_value(g, diags, b, Some(seconds()), "a bound of the final time")
+                                .map(|x| x.0);
                         match (lo, hi) {
                             (Some(l), Some(h)) if l <= h => checked::FinalTime::Range(l, h),
                             (Some(l), Some(h)) => {
-                                diags.push(Diagnostic::BadValue { span: it.span, message: format!("empty range of final times: {l} > {h}") });
+                                diags.push(Diagnostic::BadValue {
+                                    span: it.span,
+                                    message: format!("empty range of final times: {l} > {h}"),
+                                });
                                 checked::FinalTime::Free
                             }
                             _ => checked::FinalTime::Free,
@@ -461,7 +675,8 @@ fn problem(
                 if !ok {
                     diags.push(Diagnostic::BadValue {
                         span: it.span,
-                        message: "`intervals N after A, B` needs 1 <= A < B < ... < N <= 1000000".into(),
+                        message: "`intervals N after A, B` needs 1 <= A < B < ... < N <= 1000000"
+                            .into(),
                     });
                 }
                 cp.intervals = *n as usize;
@@ -474,7 +689,12 @@ fn problem(
                 if checked::SCHEMES.split(", ").any(|s| s == id.name) {
                     cp.scheme = id.name.clone();
                 } else {
-                    diags.push(Diagnostic::UnknownChoice { span: id.span, what: "scheme", name: id.name.clone(), choices: checked::SCHEMES });
+                    diags.push(Diagnostic::UnknownChoice {
+                        span: id.span,
+                        what: "scheme",
+                        name: id.name.clone(),
+                        choices: checked::SCHEMES,
+                    });
                 }
             }
             ProblemItemKind::Controls(id) => {
@@ -484,7 +704,12 @@ fn problem(
                 if id.name == "constant" || id.name == "linear" {
                     cp.controls = id.name.clone();
                 } else {
-                    diags.push(Diagnostic::UnknownChoice { span: id.span, what: "control interpolation", name: id.name.clone(), choices: "constant, linear" });
+                    diags.push(Diagnostic::UnknownChoice {
+                        span: id.span,
+                        what: "control interpolation",
+                        name: id.name.clone(),
+                        choices: "constant, linear",
+                    });
                 }
             }
             ProblemItemKind::Guess(gs) => {
@@ -498,9 +723,20 @@ fn problem(
                         let mut speed = None;
                         for a in attrs {
                             if a.key.name == "speed" {
-                                speed = const_value(g, diags, &a.value, Some(Dim::of(0, 1, -1, 0, 0)), "the guess speed").map(|x| x.0);
+                                speed = const_value(
+                                    g,
+                                    diags,
+                                    &a.value,
+                                    Some(Dim::of(0, 1, -1, 0, 0)),
+                                    "the guess speed",
+                                )
+                                .map(|x| x.0);
                             } else {
-                                diags.push(Diagnostic::UnknownAttribute { span: a.key.span, name: a.key.name.clone(), allowed: "speed" });
+                                diags.push(Diagnostic::UnknownAttribute {
+                                    span: a.key.span,
+                                    name: a.key.name.clone(),
+                                    allowed: "speed",
+                                });
                             }
                         }
                         checked::Guess::Centerline(speed)
@@ -541,7 +777,10 @@ fn flatten<'a>(
     let mut out: Vec<&ast::ProblemItem> = Vec::new();
     if let Some(base) = &p.extends {
         if chain.contains(&base.name) || base.name == p.name.name {
-            diags.push(Diagnostic::ExtendsCycle { span: base.span, model: p.name.name.clone() });
+            diags.push(Diagnostic::ExtendsCycle {
+                span: base.span,
+                model: p.name.name.clone(),
+            });
             return None;
         }
         let Some(bp) = all.iter().find(|x| x.name.name == base.name) else {
@@ -563,7 +802,11 @@ fn flatten<'a>(
     for it in &p.items {
         let k = key(&it.kind);
         if let Some(prev) = own.get(&k) {
-            diags.push(Diagnostic::Duplicate { span: it.span, name: k.clone(), previous: *prev });
+            diags.push(Diagnostic::Duplicate {
+                span: it.span,
+                name: k.clone(),
+                previous: *prev,
+            });
             continue;
         }
         own.insert(k.clone(), it.span);
@@ -601,12 +844,24 @@ fn bound(
     match v {
         CondValue::Fixed(e) => {
             let c = value(diags, e, unit, "a boundary value");
-            checked::Bound { name: id.name.clone(), lower: c.clone(), upper: c, fixed: true, span }
+            checked::Bound {
+                name: id.name.clone(),
+                lower: c.clone(),
+                upper: c,
+                fixed: true,
+                span,
+            }
         }
         CondValue::Range(a, b) => {
             let lo = value(diags, a, unit, "a bound");
             let hi = value(diags, b, unit, "a bound");
-            checked::Bound { name: id.name.clone(), lower: lo, upper: hi, fixed: false, span }
+            checked::Bound {
+                name: id.name.clone(),
+                lower: lo,
+                upper: hi,
+                fixed: false,
+                span,
+            }
         }
     }
 }

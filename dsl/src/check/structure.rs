@@ -71,7 +71,10 @@ pub(crate) fn analyse(m: &mut Model, diags: &mut Vec<Diagnostic>) {
     }
     for (i, s) in m.states.iter().enumerate() {
         if !differentiated[i] {
-            diags.push(Diagnostic::StateWithoutDer { span: s.span, name: s.name.clone() });
+            diags.push(Diagnostic::StateWithoutDer {
+                span: s.span,
+                name: s.name.clone(),
+            });
         }
     }
 
@@ -95,7 +98,11 @@ pub(crate) fn analyse(m: &mut Model, diags: &mut Vec<Diagnostic>) {
     for (u, o) in owner.iter().enumerate() {
         match o {
             Some(eq) => {
-                m.equations[*eq].solves = if u < nx { Ref::Der(u) } else { Ref::Algebraic(u - nx) };
+                m.equations[*eq].solves = if u < nx {
+                    Ref::Der(u)
+                } else {
+                    Ref::Algebraic(u - nx)
+                };
             }
             None => {
                 // A state never differentiated is already reported.
@@ -107,13 +114,20 @@ pub(crate) fn analyse(m: &mut Model, diags: &mut Vec<Diagnostic>) {
                 } else {
                     (m.algebraics[u - nx].name.clone(), m.algebraics[u - nx].span)
                 };
-                diags.push(Diagnostic::Undetermined { span, name, model: m.name.clone() });
+                diags.push(Diagnostic::Undetermined {
+                    span,
+                    name,
+                    model: m.name.clone(),
+                });
             }
         }
     }
     for (eq, ok) in matched.iter().enumerate() {
         if !ok {
-            diags.push(Diagnostic::Redundant { span: m.equations[eq].span, model: m.name.clone() });
+            diags.push(Diagnostic::Redundant {
+                span: m.equations[eq].span,
+                model: m.name.clone(),
+            });
         }
     }
 }

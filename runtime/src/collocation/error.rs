@@ -49,12 +49,19 @@ impl fmt::Display for OcpError {
             OcpError::UnknownVariable { context, name } => {
                 write!(f, "{context}: `{name}` is not a variable of the model")
             }
-            OcpError::WrongKind { context, name, expected } => {
+            OcpError::WrongKind {
+                context,
+                name,
+                expected,
+            } => {
                 write!(f, "{context}: `{name}` is not {expected}")
             }
             OcpError::UnknownParameter(n) => write!(f, "`{n}` is not a parameter of the model"),
             OcpError::NameClash(n) => {
-                write!(f, "the model has a variable `{n}`, which names a track variable")
+                write!(
+                    f,
+                    "the model has a variable `{n}`, which names a track variable"
+                )
             }
             OcpError::Invalid(m) => write!(f, "invalid problem: {m}"),
             OcpError::BadModel(m) => write!(f, "inconsistent model: {m}"),

@@ -57,7 +57,8 @@ impl Transcription<'_> {
             self.point_v(p, x, &mut v);
             let r = &mut res[p * nr..(p + 1) * nr];
             let out = if jac {
-                self.model.evaluate(&v, &self.params, r, &mut jv[p * nj..(p + 1) * nj], None)
+                self.model
+                    .evaluate(&v, &self.params, r, &mut jv[p * nj..(p + 1) * nj], None)
             } else {
                 self.model.residual(&v, &self.params, r)
             };
@@ -102,7 +103,9 @@ impl Transcription<'_> {
                 lam[lay.n_mc + j] = sigma * w * h * b;
             }
             self.point_v(p, x, v);
-            self.model.hessian(v, &self.params, lam, hv).map_err(|_| EvalError)?;
+            self.model
+                .hessian(v, &self.params, lam, hv)
+                .map_err(|_| EvalError)?;
             for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
                 values[sc.slot] += sc.coeff * hv[sc.src];
             }
@@ -119,7 +122,11 @@ impl Transcription<'_> {
 
     /// The control-rate sum `sum_k (c_{k+1} - c_k)^2` of rate term `r`.
     fn rate_sum(&self, r: usize, x: &[f64]) -> f64 {
-        self.rates[r].cols.windows(2).map(|c| (x[c[1]] - x[c[0]]).powi(2)).sum()
+        self.rates[r]
+            .cols
+            .windows(2)
+            .map(|c| (x[c[1]] - x[c[0]]).powi(2))
+            .sum()
     }
 }
 
@@ -162,7 +169,12 @@ impl Problem for Transcription<'_> {
         let (nr, obj0) = (self.lay.n_rows, self.lay.n_mc);
         if self.lw.iter().any(|&w| w != 0.0) {
             for p in 0..self.lay.n_pt {
-                let l: f64 = self.lw.iter().enumerate().map(|(j, w)| w * self.work.res[p * nr + obj0 + j]).sum();
+                let l: f64 = self
+                    .lw
+                    .iter()
+                    .enumerate()
+                    .map(|(j, w)| w * self.work.res[p * nr + obj0 + j])
+                    .sum();
                 f += h * self.grid.pt_weight[p] * l;
             }
         }
@@ -185,7 +197,11 @@ impl Problem for Transcription<'_> {
         let t = self.final_time_at(x);
         let nf = self.lay.intervals as f64;
         let h = t / nf;
-        let (nr, obj0, nj) = (self.lay.n_rows, self.lay.n_mc, self.model.jacobian_pattern().len());
+        let (nr, obj0, nj) = (
+            self.lay.n_rows,
+            self.lay.n_mc,
+            self.model.jacobian_pattern().len(),
+        );
         let mut dt = self.w_time;
         if lagrange {
             for p in 0..self.lay.n_pt {
@@ -193,7 +209,12 @@ impl Problem for Transcription<'_> {
                 for &(g, e, c) in &self.gl[self.gl_start[p]..self.gl_start[p + 1]] {
                     grad[g] += h * b * c * self.work.jac[p * nj + e];
                 }
-                let l: f64 = self.lw.iter().enumerate().map(|(j, w)| w * self.work.res[p * nr + obj0 + j]).sum();
+                let l: f64 = self
+                    .lw
+                    .iter()
+                    .enumerate()
+                    .map(|(j, w)| w * self.work.res[p * nr + obj0 + j])
+                    .sum();
                 dt += b * l / nf;
             }
         }
@@ -224,7 +245,8 @@ impl Problem for Transcription<'_> {
         let h = self.final_time_at(x) / lay.intervals as f64;
         for p in 0..lay.n_pt {
             let r0 = lay.point_row(p);
-            g[r0..r0 + lay.n_mc].copy_from_slice(&self.work.res[p * lay.n_rows..p * lay.n_rows + lay.n_mc]);
+            g[r0..r0 + lay.n_mc]
+                .copy_from_slice(&self.work.res[p * lay.n_rows..p * lay.n_rows + lay.n_mc]);
         }
         for (ri, rel) in self.grid.relations.iter().enumerate() {
             for i in 0..lay.n_x {
@@ -240,7 +262,9 @@ impl Problem for Transcription<'_> {
         }
         if let Some(tm) = &self.track {
             for sn in 0..lay.n_sn {
-                let (Some(si), Some(wi)) = (lay.s(sn), lay.w(sn)) else { continue };
+                let (Some(si), Some(wi)) = (lay.s(sn), lay.w(sn)) else {
+                    continue;
+                };
                 let f = tm.track.frame(x[si]);
                 let w = x[wi];
                 let (rx, ry) = lay.track_rows(sn);
@@ -280,7 +304,9 @@ impl Problem for Transcription<'_> {
         }
         if let Some(tm) = &self.track {
             for (sn, slots) in tm.jac.iter().enumerate() {
-                let (Some(si), Some(wi)) = (self.lay.s(sn), self.lay.w(sn)) else { continue };
+                let (Some(si), Some(wi)) = (self.lay.s(sn), self.lay.w(sn)) else {
+                    continue;
+                };
                 let f = tm.track.frame(x[si]);
                 let w = x[wi];
                 values[slots[0]] -= f.dp[0] + w * f.dn[0];
@@ -292,7 +318,13 @@ impl Problem for Transcription<'_> {
         Ok(())
     }
 
-    fn hessian_values(&mut self, x: &[f64], sigma: f64, lambda: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
+    fn hessian_values(
+        &mut self,
+        x: &[f64],
+        sigma: f64,
+        lambda: &[f64],
+        values: &mut [f64],
+    ) -> Result<(), EvalError> {
         let lagrange = self.lw.iter().any(|&w| w != 0.0);
         self.ensure(x, lagrange && self.lay.t_idx.is_some())?;
         if lambda.len() != self.g_lo.len() || values.len() != self.hpat.len() {
@@ -316,7 +348,9 @@ impl Problem for Transcription<'_> {
         }
         if let Some(tm) = &self.track {
             for (sn, slots) in tm.hess.iter().enumerate() {
-                let (Some(si), Some(wi)) = (lay.s(sn), lay.w(sn)) else { continue };
+                let (Some(si), Some(wi)) = (lay.s(sn), lay.w(sn)) else {
+                    continue;
+                };
                 let f = tm.track.frame(x[si]);
                 let w = x[wi];
                 let (rx, ry) = lay.track_rows(sn);

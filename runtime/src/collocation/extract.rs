@@ -55,11 +55,21 @@ impl Transcription<'_> {
         if sol.lambda.len() == self.g_lo.len() {
             for r in 0..lay.n_mc {
                 let row = &info.rows[r];
-                let values = (0..lay.n_pt).map(|p| sol.lambda[lay.point_row(p) + r]).collect();
-                out.multipliers.push(Column { name: row.name.to_string(), unit: String::new(), values });
+                let values = (0..lay.n_pt)
+                    .map(|p| sol.lambda[lay.point_row(p) + r])
+                    .collect();
+                out.multipliers.push(Column {
+                    name: row.name.to_string(),
+                    unit: String::new(),
+                    values,
+                });
             }
         }
-        out.status = if sol.status.is_success() { "solved".into() } else { status_name(sol.status) };
+        out.status = if sol.status.is_success() {
+            "solved".into()
+        } else {
+            status_name(sol.status)
+        };
         out.objective = sol.objective;
         out.iterations = sol.iterations;
         out.solve_seconds = sol.timings.total.as_secs_f64();
@@ -84,7 +94,11 @@ impl Transcription<'_> {
         let info = self.model.info();
         let lay = &self.lay;
         if x.len() != lay.n {
-            return Err(OcpError::Invalid(format!("NLP point of length {}, expected {}", x.len(), lay.n)));
+            return Err(OcpError::Invalid(format!(
+                "NLP point of length {}, expected {}",
+                x.len(),
+                lay.n
+            )));
         }
         let t = self.final_time_at(x);
         let nf = lay.intervals as f64;
@@ -95,38 +109,62 @@ impl Transcription<'_> {
         let mut po = vec![0.0; lay.n_pt * n_out];
         for p in 0..lay.n_pt {
             self.point_v(p, x, &mut pv[p * lay.n_v..(p + 1) * lay.n_v]);
-            self.model.outputs(&pv[p * lay.n_v..(p + 1) * lay.n_v], &self.params, &mut po[p * n_out..(p + 1) * n_out])?;
+            self.model.outputs(
+                &pv[p * lay.n_v..(p + 1) * lay.n_v],
+                &self.params,
+                &mut po[p * n_out..(p + 1) * n_out],
+            )?;
         }
         let interp = |src: &[f64], stride: usize, i: usize| -> Vec<f64> {
             let vals: Vec<f64> = (0..lay.n_pt).map(|p| src[p * stride + i]).collect();
             tn.iter().map(|&tk| to_node(&tp, &vals, tk)).collect()
         };
-        let mut cols = vec![Column { name: "time".into(), unit: "s".into(), values: tn.clone() }];
+        let mut cols = vec![Column {
+            name: "time".into(),
+            unit: "s".into(),
+            values: tn.clone(),
+        }];
         let u0 = 2 * lay.n_x + lay.n_z;
         for (i, var) in info.vars.iter().enumerate() {
             let values = if (lay.n_x..2 * lay.n_x).contains(&i) {
-                self.grid.mesh_sn.iter().map(|&sn| x[lay.x(sn, i - lay.n_x)]).collect()
+                self.grid
+                    .mesh_sn
+                    .iter()
+                    .map(|&sn| x[lay.x(sn, i - lay.n_x)])
+                    .collect()
             } else if i >= u0 {
                 let j = i - u0;
                 match lay.free_u[j] {
                     Some(f) => (0..=lay.intervals)
                         .map(|k| match self.spec.controls {
-                            ControlInterpolation::PiecewiseConstant => x[lay.u(k.min(lay.intervals - 1), f)],
+                            ControlInterpolation::PiecewiseConstant => {
+                                x[lay.u(k.min(lay.intervals - 1), f)]
+                            }
                             ControlInterpolation::PiecewiseLinear => x[lay.u(k, f)],
                         })
                         .collect(),
                     None => {
                         let held = self.spec.held.get(var.name.as_ref());
-                        tn.iter().map(|&tk| held.map(|h| h.value(tk)).unwrap_or(f64::NAN)).collect()
+                        tn.iter()
+                            .map(|&tk| held.map(|h| h.value(tk)).unwrap_or(f64::NAN))
+                            .collect()
                     }
                 }
             } else {
                 interp(&pv, lay.n_v, i)
             };
-            cols.push(Column { name: var.name.to_string(), unit: var.unit.to_string(), values });
+            cols.push(Column {
+                name: var.name.to_string(),
+                unit: var.unit.to_string(),
+                values,
+            });
         }
         for (o, out) in info.outputs.iter().enumerate() {
-            cols.push(Column { name: out.name.to_string(), unit: out.unit.to_string(), values: interp(&po, n_out, o) });
+            cols.push(Column {
+                name: out.name.to_string(),
+                unit: out.unit.to_string(),
+                values: interp(&po, n_out, o),
+            });
         }
         if lay.tr_off.is_some() {
             for (name, w) in [("s", false), ("w", true)] {
@@ -137,7 +175,11 @@ impl Transcription<'_> {
                     .filter_map(|&sn| if w { lay.w(sn) } else { lay.s(sn) })
                     .map(|g| x[g])
                     .collect();
-                cols.push(Column { name: name.into(), unit: "m".into(), values });
+                cols.push(Column {
+                    name: name.into(),
+                    unit: "m".into(),
+                    values,
+                });
             }
         }
         let statistics = Statistics {
@@ -160,14 +202,22 @@ impl Transcription<'_> {
             nodes: lay.intervals + 1,
             scheme: self.spec.scheme.name().into(),
             trajectories: cols,
-            multipliers: vec![Column { name: "time".into(), unit: "s".into(), values: tp }],
+            multipliers: vec![Column {
+                name: "time".into(),
+                unit: "s".into(),
+                values: tp,
+            }],
             statistics,
         })
     }
 
     /// Solves from the current initial point; returns the solution and the
     /// solver's raw result (for warm starts).
-    pub fn solve(&mut self, settings: &Settings, log: &mut dyn Write) -> Result<(OcpSolution, nlp::Solution), OcpError> {
+    pub fn solve(
+        &mut self,
+        settings: &Settings,
+        log: &mut dyn Write,
+    ) -> Result<(OcpSolution, nlp::Solution), OcpError> {
         let raw = nlp::solve_with(self, settings, None, log)?;
         let sol = self.solution(&raw)?;
         Ok((sol, raw))

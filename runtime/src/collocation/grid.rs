@@ -58,24 +58,45 @@ fn tableau(scheme: Scheme) -> Tableau {
             ],
             shared_ends: true,
             relations: vec![
-                rel(vec![(1, 1.0), (0, -0.5), (2, -0.5)], vec![(0, 0.125), (2, -0.125)]),
-                rel(vec![(2, 1.0), (0, -1.0)], vec![(0, 1.0 / 6.0), (1, 4.0 / 6.0), (2, 1.0 / 6.0)]),
+                rel(
+                    vec![(1, 1.0), (0, -0.5), (2, -0.5)],
+                    vec![(0, 0.125), (2, -0.125)],
+                ),
+                rel(
+                    vec![(2, 1.0), (0, -1.0)],
+                    vec![(0, 1.0 / 6.0), (1, 4.0 / 6.0), (2, 1.0 / 6.0)],
+                ),
             ],
         },
         Scheme::Radau3 => {
             let r6 = 6f64.sqrt();
             let c = [(4.0 - r6) / 10.0, (4.0 + r6) / 10.0, 1.0];
             let a = [
-                [(88.0 - 7.0 * r6) / 360.0, (296.0 - 169.0 * r6) / 1800.0, (-2.0 + 3.0 * r6) / 225.0],
-                [(296.0 + 169.0 * r6) / 1800.0, (88.0 + 7.0 * r6) / 360.0, (-2.0 - 3.0 * r6) / 225.0],
+                [
+                    (88.0 - 7.0 * r6) / 360.0,
+                    (296.0 - 169.0 * r6) / 1800.0,
+                    (-2.0 + 3.0 * r6) / 225.0,
+                ],
+                [
+                    (296.0 + 169.0 * r6) / 1800.0,
+                    (88.0 + 7.0 * r6) / 360.0,
+                    (-2.0 - 3.0 * r6) / 225.0,
+                ],
                 [(16.0 - r6) / 36.0, (16.0 + r6) / 36.0, 1.0 / 9.0],
             ];
             Tableau {
                 inner_tau: vec![c[0], c[1]],
-                points: (0..3).map(|i| pt(c[i], vec![(i + 1, 1.0)], a[2][i])).collect(),
+                points: (0..3)
+                    .map(|i| pt(c[i], vec![(i + 1, 1.0)], a[2][i]))
+                    .collect(),
                 shared_ends: false,
                 relations: (0..3)
-                    .map(|i| rel(vec![(i + 1, 1.0), (0, -1.0)], (0..3).map(|j| (j, a[i][j])).collect()))
+                    .map(|i| {
+                        rel(
+                            vec![(i + 1, 1.0), (0, -1.0)],
+                            (0..3).map(|j| (j, a[i][j])).collect(),
+                        )
+                    })
                     .collect(),
             }
         }
@@ -158,7 +179,9 @@ impl Grid {
             }
         }
         let cp_tau = match ci {
-            ControlInterpolation::PiecewiseConstant => (0..n).map(|k| (k as f64 + 0.5) / nf).collect(),
+            ControlInterpolation::PiecewiseConstant => {
+                (0..n).map(|k| (k as f64 + 0.5) / nf).collect()
+            }
             ControlInterpolation::PiecewiseLinear => (0..=n).map(|k| k as f64 / nf).collect(),
         };
         Grid {
@@ -197,7 +220,10 @@ mod tests {
     #[test]
     fn quadrature_weights_sum_to_n_and_points_are_ordered() {
         for s in Scheme::ALL {
-            for ci in [ControlInterpolation::PiecewiseConstant, ControlInterpolation::PiecewiseLinear] {
+            for ci in [
+                ControlInterpolation::PiecewiseConstant,
+                ControlInterpolation::PiecewiseLinear,
+            ] {
                 let g = Grid::new(s, 5, ci);
                 let w: f64 = g.pt_weight.iter().sum();
                 assert!((w - 5.0).abs() < 1e-12, "{s:?}");
@@ -217,8 +243,14 @@ mod tests {
         for s in [Scheme::HermiteSimpson, Scheme::Radau3] {
             let g = Grid::new(s, 1, ControlInterpolation::PiecewiseConstant);
             for r in &g.relations {
-                let lhs: f64 = r.x.iter().map(|&(i, c)| c * g.sn_tau[i].powi(3)).sum::<f64>()
-                    - r.xdot.iter().map(|&(j, d)| d * 3.0 * g.pt_tau[j].powi(2)).sum::<f64>();
+                let lhs: f64 =
+                    r.x.iter()
+                        .map(|&(i, c)| c * g.sn_tau[i].powi(3))
+                        .sum::<f64>()
+                        - r.xdot
+                            .iter()
+                            .map(|&(j, d)| d * 3.0 * g.pt_tau[j].powi(2))
+                            .sum::<f64>();
                 assert!(lhs.abs() < 1e-14, "{s:?}: {lhs}");
             }
         }

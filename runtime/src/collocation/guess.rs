@@ -32,8 +32,16 @@ impl Transcription<'_> {
         let t = match self.spec.final_time {
             FinalTime::Fixed(t) => t,
             FinalTime::Free { guess } => guess.or(track_t).unwrap_or(1.0),
-            FinalTime::Bounded { lower, upper, guess } => {
-                let mid = if upper.is_finite() { 0.5 * (lower + upper) } else { lower.max(1.0) };
+            FinalTime::Bounded {
+                lower,
+                upper,
+                guess,
+            } => {
+                let mid = if upper.is_finite() {
+                    0.5 * (lower + upper)
+                } else {
+                    lower.max(1.0)
+                };
                 guess.or(track_t).unwrap_or(mid).clamp(lower, upper)
             }
         };
@@ -126,8 +134,12 @@ impl Transcription<'_> {
         }
         let mut derivs = Vec::new();
         for name in &names {
-            let Ok(t) = resolve(info, has_track, "guess", name) else { continue };
-            let start = super::layout::v_index(info, t).map(|i| info.vars[i].start).unwrap_or(0.0);
+            let Ok(t) = resolve(info, has_track, "guess", name) else {
+                continue;
+            };
+            let start = super::layout::v_index(info, t)
+                .map(|i| info.vars[i].start)
+                .unwrap_or(0.0);
             for (g, tau) in lay.instances(t, &self.grid) {
                 let v = match (t, from_prev(name, tau)) {
                     (_, Some(v)) => v,
@@ -147,11 +159,21 @@ impl Transcription<'_> {
         if let Some(ti) = lay.t_idx {
             x[ti] = t_guess;
         }
-        let t_now = if lay.t_idx.is_some() { t_guess } else { self.t_fixed };
+        let t_now = if lay.t_idx.is_some() {
+            t_guess
+        } else {
+            self.t_fixed
+        };
         let sn_tau = &self.grid.sn_tau;
         for (g, i, tau) in derivs {
-            let j = sn_tau.partition_point(|&s| s <= tau).clamp(1, sn_tau.len() - 1);
-            let (a, b) = if sn_tau[j - 1] == tau && j >= 2 { (j - 2, j) } else { (j - 1, j) };
+            let j = sn_tau
+                .partition_point(|&s| s <= tau)
+                .clamp(1, sn_tau.len() - 1);
+            let (a, b) = if sn_tau[j - 1] == tau && j >= 2 {
+                (j - 2, j)
+            } else {
+                (j - 1, j)
+            };
             let dx = x[lay.x(b, i)] - x[lay.x(a, i)];
             x[g] = dx / ((sn_tau[b] - sn_tau[a]) * t_now);
         }

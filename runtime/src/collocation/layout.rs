@@ -174,21 +174,38 @@ impl Layout {
     /// Every NLP variable of a target, with the normalised time it stands for.
     pub fn instances(&self, t: Target, grid: &Grid) -> Vec<(usize, f64)> {
         match t {
-            Target::State(i) => (0..self.n_sn).map(|sn| (self.x(sn, i), grid.sn_tau[sn])).collect(),
-            Target::Deriv(i) => (0..self.n_pt).map(|p| (self.xdot(p, i), grid.pt_tau[p])).collect(),
-            Target::Alg(i) => (0..self.n_pt).map(|p| (self.z(p, i), grid.pt_tau[p])).collect(),
+            Target::State(i) => (0..self.n_sn)
+                .map(|sn| (self.x(sn, i), grid.sn_tau[sn]))
+                .collect(),
+            Target::Deriv(i) => (0..self.n_pt)
+                .map(|p| (self.xdot(p, i), grid.pt_tau[p]))
+                .collect(),
+            Target::Alg(i) => (0..self.n_pt)
+                .map(|p| (self.z(p, i), grid.pt_tau[p]))
+                .collect(),
             Target::Control(j) => match self.free_u[j] {
-                Some(f) => (0..self.n_cp).map(|cp| (self.u(cp, f), grid.cp_tau[cp])).collect(),
+                Some(f) => (0..self.n_cp)
+                    .map(|cp| (self.u(cp, f), grid.cp_tau[cp]))
+                    .collect(),
                 None => Vec::new(),
             },
-            Target::S => (0..self.n_sn).filter_map(|sn| self.s(sn).map(|g| (g, grid.sn_tau[sn]))).collect(),
-            Target::W => (0..self.n_sn).filter_map(|sn| self.w(sn).map(|g| (g, grid.sn_tau[sn]))).collect(),
+            Target::S => (0..self.n_sn)
+                .filter_map(|sn| self.s(sn).map(|g| (g, grid.sn_tau[sn])))
+                .collect(),
+            Target::W => (0..self.n_sn)
+                .filter_map(|sn| self.w(sn).map(|g| (g, grid.sn_tau[sn])))
+                .collect(),
         }
     }
 }
 
 /// Resolves a name of the problem: a model variable, or `s`/`w` with a track.
-pub(crate) fn resolve(info: &ModelInfo, has_track: bool, context: &'static str, name: &str) -> Result<Target, OcpError> {
+pub(crate) fn resolve(
+    info: &ModelInfo,
+    has_track: bool,
+    context: &'static str,
+    name: &str,
+) -> Result<Target, OcpError> {
     if has_track && name == "s" {
         return Ok(Target::S);
     }
@@ -196,7 +213,10 @@ pub(crate) fn resolve(info: &ModelInfo, has_track: bool, context: &'static str, 
         return Ok(Target::W);
     }
     let Some(i) = info.var_index(name) else {
-        return Err(OcpError::UnknownVariable { context, name: name.to_string() });
+        return Err(OcpError::UnknownVariable {
+            context,
+            name: name.to_string(),
+        });
     };
     let (n_x, n_z) = (info.n_x, info.n_z);
     Ok(match info.vars[i].kind {
@@ -204,7 +224,11 @@ pub(crate) fn resolve(info: &ModelInfo, has_track: bool, context: &'static str, 
         VarKind::State if i >= n_x && i < 2 * n_x => Target::State(i - n_x),
         VarKind::Algebraic if i >= 2 * n_x && i < 2 * n_x + n_z => Target::Alg(i - 2 * n_x),
         VarKind::Control if i >= 2 * n_x + n_z => Target::Control(i - 2 * n_x - n_z),
-        _ => return Err(OcpError::BadModel(format!("variable `{name}` is out of its place in v"))),
+        _ => {
+            return Err(OcpError::BadModel(format!(
+                "variable `{name}` is out of its place in v"
+            )))
+        }
     })
 }
 
@@ -223,22 +247,39 @@ pub(crate) fn v_index(info: &ModelInfo, t: Target) -> Option<usize> {
 /// Checks the model's metadata against its dimensions.
 pub(crate) fn check_info(info: &ModelInfo) -> Result<(), OcpError> {
     if info.vars.len() != info.n_v() {
-        return Err(OcpError::BadModel(format!("{} variables listed, n_v = {}", info.vars.len(), info.n_v())));
+        return Err(OcpError::BadModel(format!(
+            "{} variables listed, n_v = {}",
+            info.vars.len(),
+            info.n_v()
+        )));
     }
     if info.rows.len() != info.n_rows() {
-        return Err(OcpError::BadModel(format!("{} rows listed, n_rows = {}", info.rows.len(), info.n_rows())));
+        return Err(OcpError::BadModel(format!(
+            "{} rows listed, n_rows = {}",
+            info.rows.len(),
+            info.n_rows()
+        )));
     }
     for (i, v) in info.vars.iter().enumerate() {
         if !(v.nominal.is_finite() && v.nominal > 0.0) {
-            return Err(OcpError::BadModel(format!("variable `{}` has nominal {}", v.name, v.nominal)));
+            return Err(OcpError::BadModel(format!(
+                "variable `{}` has nominal {}",
+                v.name, v.nominal
+            )));
         }
         if v.lower > v.upper || v.lower.is_nan() || v.upper.is_nan() {
-            return Err(OcpError::BadModel(format!("variable {i} `{}` has bounds [{}, {}]", v.name, v.lower, v.upper)));
+            return Err(OcpError::BadModel(format!(
+                "variable {i} `{}` has bounds [{}, {}]",
+                v.name, v.lower, v.upper
+            )));
         }
     }
     for r in info.rows.iter() {
         if !(r.nominal.is_finite() && r.nominal > 0.0) {
-            return Err(OcpError::BadModel(format!("row `{}` has nominal {}", r.name, r.nominal)));
+            return Err(OcpError::BadModel(format!(
+                "row `{}` has nominal {}",
+                r.name, r.nominal
+            )));
         }
     }
     Ok(())

@@ -31,7 +31,7 @@ mod transcribe;
 pub use error::OcpError;
 pub use extract::{solve, status_name};
 pub use spec::{
-    Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm, OcpSpec, Scheme,
-    TrackSpec,
+    Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
+    OcpSpec, Scheme, TrackSpec,
 };
 pub use transcribe::Transcription;

@@ -47,8 +47,12 @@ impl Scheme {
         }
     }
     /// Every scheme, in order of increasing order of accuracy.
-    pub const ALL: [Scheme; 4] =
-        [Scheme::Midpoint, Scheme::Trapezoidal, Scheme::HermiteSimpson, Scheme::Radau3];
+    pub const ALL: [Scheme; 4] = [
+        Scheme::Midpoint,
+        Scheme::Trapezoidal,
+        Scheme::HermiteSimpson,
+        Scheme::Radau3,
+    ];
 }
 
 /// How the free controls vary in time.
@@ -281,13 +285,26 @@ impl Default for OcpSpec {
 impl OcpSpec {
     /// A problem named `name` with `intervals` intervals of `scheme` and otherwise default settings.
     pub fn new(name: impl Into<String>, intervals: usize, scheme: Scheme) -> Self {
-        OcpSpec { name: name.into(), intervals, scheme, ..OcpSpec::default() }
+        OcpSpec {
+            name: name.into(),
+            intervals,
+            scheme,
+            ..OcpSpec::default()
+        }
     }
 
     /// A simulation as a "fake optimisation": fixed final time, no objective
     /// (hold every control with [`OcpSpec::hold`] and fix the initial states).
-    pub fn simulation(name: impl Into<String>, intervals: usize, scheme: Scheme, t_final: f64) -> Self {
-        OcpSpec { final_time: FinalTime::Fixed(t_final), ..OcpSpec::new(name, intervals, scheme) }
+    pub fn simulation(
+        name: impl Into<String>,
+        intervals: usize,
+        scheme: Scheme,
+        t_final: f64,
+    ) -> Self {
+        OcpSpec {
+            final_time: FinalTime::Fixed(t_final),
+            ..OcpSpec::new(name, intervals, scheme)
+        }
     }
 
     /// Sets the condition on `var` at the initial time.
@@ -329,20 +346,47 @@ mod tests {
     fn spec_round_trips_through_json() {
         let spec = OcpSpec::new("p", 10, Scheme::Radau3)
             .initial("x", Condition::Fixed(1.0))
-            .terminal("x", Condition::Bounded { lower: 0.0, upper: 2.0 })
+            .terminal(
+                "x",
+                Condition::Bounded {
+                    lower: 0.0,
+                    upper: 2.0,
+                },
+            )
             .bound("u", -1.0, 1.0)
-            .hold("d", HeldControl::Table { times: vec![0.0, 1.0], values: vec![0.0, 0.5] })
+            .hold(
+                "d",
+                HeldControl::Table {
+                    times: vec![0.0, 1.0],
+                    values: vec![0.0, 0.5],
+                },
+            )
             .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
-            .minimize(ObjectiveTerm::ControlRate { control: "u".into(), weight: 1e-3 });
+            .minimize(ObjectiveTerm::ControlRate {
+                control: "u".into(),
+                weight: 1e-3,
+            });
         let text = serde_json::to_string(&spec).unwrap();
         assert!(text.contains("\"final\":{\"x\""));
         let back: OcpSpec = serde_json::from_str(&text).unwrap();
         assert_eq!(back.scheme, Scheme::Radau3);
-        assert_eq!(back.terminal.get("x"), Some(&Condition::Bounded { lower: 0.0, upper: 2.0 }));
+        assert_eq!(
+            back.terminal.get("x"),
+            Some(&Condition::Bounded {
+                lower: 0.0,
+                upper: 2.0
+            })
+        );
         assert_eq!(back.objective, spec.objective);
-        assert!(matches!(back.held.get("d"), Some(HeldControl::Table { .. })));
+        assert!(matches!(
+            back.held.get("d"),
+            Some(HeldControl::Table { .. })
+        ));
         let partial: OcpSpec = serde_json::from_str("{\"intervals\": 5}").unwrap();
-        assert_eq!((partial.intervals, partial.scheme, partial.guess_speed), (5, Scheme::Midpoint, 20.0));
+        assert_eq!(
+            (partial.intervals, partial.scheme, partial.guess_speed),
+            (5, Scheme::Midpoint, 20.0)
+        );
         let f = HeldControl::Function(ControlFn(Arc::new(|t| 2.0 * t)));
         assert_eq!(f.value(1.5), 3.0);
         assert!(serde_json::to_string(&f).is_err());

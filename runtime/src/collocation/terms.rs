@@ -16,7 +16,9 @@ impl Transcription<'_> {
         self.held_val = vec![f64::NAN; n_pt * n_u];
         for j in 0..n_u {
             let name = &info.vars[2 * info.n_x + info.n_z + j].name;
-            let Some(h) = self.spec.held.get(name.as_ref()) else { continue };
+            let Some(h) = self.spec.held.get(name.as_ref()) else {
+                continue;
+            };
             if let HeldControl::Table { times, values } = h {
                 let increasing = times.windows(2).all(|w| w[0] < w[1]);
                 if times.is_empty() || times.len() != values.len() || !increasing {
@@ -33,7 +35,9 @@ impl Transcription<'_> {
             for p in 0..n_pt {
                 let v = h.value(self.grid.pt_tau[p] * self.t_fixed);
                 if !v.is_finite() {
-                    return Err(OcpError::Invalid(format!("held control `{name}` is not finite")));
+                    return Err(OcpError::Invalid(format!(
+                        "held control `{name}` is not finite"
+                    )));
                 }
                 self.held_val[p * n_u + j] = v;
             }
@@ -60,17 +64,33 @@ impl Transcription<'_> {
                     self.lw[j] += weight;
                 }
                 ObjectiveTerm::ControlRate { control, weight } => {
-                    let Target::Control(j) = resolve(info, has_track, "objective", &control)? else {
-                        return Err(OcpError::WrongKind { context: "objective", name: control, expected: "a control" });
+                    let Target::Control(j) = resolve(info, has_track, "objective", &control)?
+                    else {
+                        return Err(OcpError::WrongKind {
+                            context: "objective",
+                            name: control,
+                            expected: "a control",
+                        });
                     };
                     if let Some(f) = self.lay.free_u[j] {
                         let cols = (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
-                        self.rates.push(Rate { cols, weight, diag: vec![], off: vec![], tcol: vec![], tt: None });
+                        self.rates.push(Rate {
+                            cols,
+                            weight,
+                            diag: vec![],
+                            off: vec![],
+                            tcol: vec![],
+                            tt: None,
+                        });
                     }
                 }
                 ObjectiveTerm::Final { state, weight } => {
                     let Target::State(i) = resolve(info, has_track, "objective", &state)? else {
-                        return Err(OcpError::WrongKind { context: "objective", name: state, expected: "a state" });
+                        return Err(OcpError::WrongKind {
+                            context: "objective",
+                            name: state,
+                            expected: "a state",
+                        });
                     };
                     self.mayer.push((self.lay.x(self.lay.n_sn - 1, i), weight));
                 }

@@ -137,10 +137,15 @@ impl<'m> Transcription<'m> {
         let info = model.info();
         check_info(info)?;
         if spec.intervals == 0 {
-            return Err(OcpError::Invalid("the number of intervals must be at least 1".into()));
+            return Err(OcpError::Invalid(
+                "the number of intervals must be at least 1".into(),
+            ));
         }
         if !finite_pos(spec.guess_speed) {
-            return Err(OcpError::Invalid(format!("guess speed {}", spec.guess_speed)));
+            return Err(OcpError::Invalid(format!(
+                "guess speed {}",
+                spec.guess_speed
+            )));
         }
         let has_track = spec.track.is_some();
         if has_track {
@@ -152,13 +157,21 @@ impl<'m> Transcription<'m> {
         }
         let mut params = info.default_params();
         for (k, &v) in &spec.parameters {
-            let i = info.param_index(k).ok_or_else(|| OcpError::UnknownParameter(k.clone()))?;
+            let i = info
+                .param_index(k)
+                .ok_or_else(|| OcpError::UnknownParameter(k.clone()))?;
             params[i] = v;
         }
         for name in spec.held.keys() {
             match resolve(info, has_track, "held", name)? {
                 Target::Control(_) => {}
-                _ => return Err(OcpError::WrongKind { context: "held", name: name.clone(), expected: "a control" }),
+                _ => {
+                    return Err(OcpError::WrongKind {
+                        context: "held",
+                        name: name.clone(),
+                        expected: "a control",
+                    })
+                }
             }
         }
         let t_fixed = match spec.final_time {
@@ -167,7 +180,9 @@ impl<'m> Transcription<'m> {
             FinalTime::Free { .. } => f64::NAN,
             FinalTime::Bounded { lower, upper, .. } => {
                 if !(lower >= 0.0 && lower <= upper) {
-                    return Err(OcpError::Invalid(format!("final time bounds [{lower}, {upper}]")));
+                    return Err(OcpError::Invalid(format!(
+                        "final time bounds [{lower}, {upper}]"
+                    )));
                 }
                 f64::NAN
             }
@@ -233,7 +248,11 @@ impl<'m> Transcription<'m> {
             .vars
             .iter()
             .map(|v| v.name.to_string())
-            .chain(if has_track { vec!["s".to_string(), "w".to_string()] } else { vec![] })
+            .chain(if has_track {
+                vec!["s".to_string(), "w".to_string()]
+            } else {
+                vec![]
+            })
             .map(|name| resolve(info, has_track, "model", &name).map(|t| (t, name)))
             .collect::<Result<_, _>>()?;
         for name in self.spec.bounds.keys() {
@@ -252,7 +271,10 @@ impl<'m> Transcription<'m> {
             };
             if let Some(b) = self.spec.bounds.get(name) {
                 if b.lower.is_nan() || b.upper.is_nan() || b.lower > b.upper {
-                    return Err(OcpError::Invalid(format!("bounds of `{name}`: [{}, {}]", b.lower, b.upper)));
+                    return Err(OcpError::Invalid(format!(
+                        "bounds of `{name}`: [{}, {}]",
+                        b.lower, b.upper
+                    )));
                 }
                 lo = b.lower;
                 hi = b.upper;
@@ -279,28 +301,42 @@ impl<'m> Transcription<'m> {
             .initial
             .iter()
             .map(|(k, c)| (false, k.clone(), *c))
-            .chain(self.spec.terminal.iter().map(|(k, c)| (true, k.clone(), *c)))
+            .chain(
+                self.spec
+                    .terminal
+                    .iter()
+                    .map(|(k, c)| (true, k.clone(), *c)),
+            )
             .collect();
         for (last, name, c) in conds {
             let context = if last { "final" } else { "initial" };
             let t = resolve(info, has_track, context, &name)?;
-            let g = lay.boundary_var(t, last).ok_or_else(|| OcpError::WrongKind {
-                context,
-                name: name.clone(),
-                expected: "a free variable (it is a held control)",
-            })?;
+            let g = lay
+                .boundary_var(t, last)
+                .ok_or_else(|| OcpError::WrongKind {
+                    context,
+                    name: name.clone(),
+                    expected: "a free variable (it is a held control)",
+                })?;
             match c {
                 Condition::Fixed(v) if v.is_finite() => {
                     self.x_lo[g] = f64::NEG_INFINITY;
                     self.x_hi[g] = f64::INFINITY;
                     fixed.push((g, v));
                 }
-                Condition::Fixed(v) => return Err(OcpError::Invalid(format!("{context} value of `{name}`: {v}"))),
+                Condition::Fixed(v) => {
+                    return Err(OcpError::Invalid(format!(
+                        "{context} value of `{name}`: {v}"
+                    )))
+                }
                 Condition::Bounded { lower, upper } => {
                     self.x_lo[g] = self.x_lo[g].max(lower);
                     self.x_hi[g] = self.x_hi[g].min(upper);
-                    if self.x_lo[g].is_nan() || self.x_hi[g].is_nan() || self.x_lo[g] > self.x_hi[g] {
-                        return Err(OcpError::Invalid(format!("{context} bounds of `{name}` leave no value")));
+                    if self.x_lo[g].is_nan() || self.x_hi[g].is_nan() || self.x_lo[g] > self.x_hi[g]
+                    {
+                        return Err(OcpError::Invalid(format!(
+                            "{context} bounds of `{name}` leave no value"
+                        )));
                     }
                 }
                 Condition::Free => {}
@@ -334,11 +370,23 @@ impl<'m> Transcription<'m> {
         if let Some(ts) = &self.spec.track {
             let xi = match resolve(info, true, "track x", &ts.x)? {
                 Target::State(i) => i,
-                _ => return Err(OcpError::WrongKind { context: "track x", name: ts.x.clone(), expected: "a state" }),
+                _ => {
+                    return Err(OcpError::WrongKind {
+                        context: "track x",
+                        name: ts.x.clone(),
+                        expected: "a state",
+                    })
+                }
             };
             let yi = match resolve(info, true, "track y", &ts.y)? {
                 Target::State(i) => i,
-                _ => return Err(OcpError::WrongKind { context: "track y", name: ts.y.clone(), expected: "a state" }),
+                _ => {
+                    return Err(OcpError::WrongKind {
+                        context: "track y",
+                        name: ts.y.clone(),
+                        expected: "a state",
+                    })
+                }
             };
             for name in ts.heading.iter().chain(ts.speed.iter()) {
                 resolve(info, true, "track", name)?;
@@ -348,7 +396,13 @@ impl<'m> Transcription<'m> {
                 self.g_scale[rx] = 1.0 / info.vars[lay.n_x + xi].nominal;
                 self.g_scale[ry] = 1.0 / info.vars[lay.n_x + yi].nominal;
             }
-            self.track = Some(TrackMap { track: ts.track.clone(), xi, yi, jac: Vec::new(), hess: Vec::new() });
+            self.track = Some(TrackMap {
+                track: ts.track.clone(),
+                xi,
+                yi,
+                jac: Vec::new(),
+                hess: Vec::new(),
+            });
         }
         if !self.spec.scaling {
             self.x_scale.iter_mut().for_each(|d| *d = 1.0);
@@ -366,12 +420,16 @@ impl<'m> Transcription<'m> {
         let mhp = self.model.hessian_pattern();
         for &(r, c) in mjp {
             if r as usize >= lay.n_rows || c as usize >= n_v {
-                return Err(OcpError::BadModel(format!("Jacobian pattern entry ({r}, {c}) out of range")));
+                return Err(OcpError::BadModel(format!(
+                    "Jacobian pattern entry ({r}, {c}) out of range"
+                )));
             }
         }
         for &(r, c) in mhp {
             if r as usize >= n_v || c > r {
-                return Err(OcpError::BadModel(format!("Hessian pattern entry ({r}, {c}) not in the lower triangle")));
+                return Err(OcpError::BadModel(format!(
+                    "Hessian pattern entry ({r}, {c}) not in the lower triangle"
+                )));
             }
         }
         // v -> columns, per point.
@@ -382,16 +440,20 @@ impl<'m> Transcription<'m> {
                     self.vmap.push((lay.xdot(p, i), 1.0));
                 } else if i < 2 * n_x {
                     let s = i - n_x;
-                    self.vmap.extend(self.grid.pt_x[p].iter().map(|&(sn, c)| (lay.x(sn, s), c)));
+                    self.vmap
+                        .extend(self.grid.pt_x[p].iter().map(|&(sn, c)| (lay.x(sn, s), c)));
                 } else if i < 2 * n_x + lay.n_z {
                     self.vmap.push((lay.z(p, i - 2 * n_x), 1.0));
                 } else if let Some(f) = lay.free_u[i - 2 * n_x - lay.n_z] {
-                    self.vmap.extend(self.grid.pt_u[p].iter().map(|&(cp, a)| (lay.u(cp, f), a)));
+                    self.vmap
+                        .extend(self.grid.pt_u[p].iter().map(|&(cp, a)| (lay.u(cp, f), a)));
                 }
                 self.vmap_start.push(self.vmap.len());
             }
         }
-        let vm = |p: usize, i: usize| &self.vmap[self.vmap_start[p * n_v + i]..self.vmap_start[p * n_v + i + 1]];
+        let vm = |p: usize, i: usize| {
+            &self.vmap[self.vmap_start[p * n_v + i]..self.vmap_start[p * n_v + i + 1]]
+        };
         let obj0 = info.obj_range().start;
         let mut js = Slots::default();
         let mut hs = Slots::default();
@@ -407,7 +469,11 @@ impl<'m> Transcription<'m> {
                 let (r, c) = (r as usize, c as usize);
                 for &(g, a) in vm(p, c) {
                     if r < lay.n_mc {
-                        jm.push(Sc { slot: js.get(lay.point_row(p) + r, g), src: e, coeff: a });
+                        jm.push(Sc {
+                            slot: js.get(lay.point_row(p) + r, g),
+                            src: e,
+                            coeff: a,
+                        });
                     } else if r >= obj0 && self.lw[r - obj0] != 0.0 {
                         gl.push((g, e, a * self.lw[r - obj0]));
                         if let Some(ti) = lay.t_idx {
@@ -432,7 +498,11 @@ impl<'m> Transcription<'m> {
                         } else {
                             ai * aj
                         };
-                        hm.push(Sc { slot: hs.lower(gi, gj), src: e, coeff });
+                        hm.push(Sc {
+                            slot: hs.lower(gi, gj),
+                            src: e,
+                            coeff,
+                        });
                     }
                 }
             }
@@ -457,10 +527,13 @@ impl<'m> Transcription<'m> {
         if let Some(tm) = self.track.as_mut() {
             for sn in 0..lay.n_sn {
                 let (rx, ry) = lay.track_rows(sn);
-                let (Some(s), Some(w)) = (lay.s(sn), lay.w(sn)) else { continue };
+                let (Some(s), Some(w)) = (lay.s(sn), lay.w(sn)) else {
+                    continue;
+                };
                 self.jc.push((js.get(rx, lay.x(sn, tm.xi)), 1.0));
                 self.jc.push((js.get(ry, lay.x(sn, tm.yi)), 1.0));
-                tm.jac.push([js.get(rx, s), js.get(rx, w), js.get(ry, s), js.get(ry, w)]);
+                tm.jac
+                    .push([js.get(rx, s), js.get(rx, w), js.get(ry, s), js.get(ry, w)]);
                 tm.hess.push([hs.lower(s, s), hs.lower(w, s)]);
             }
         }
@@ -470,7 +543,9 @@ impl<'m> Transcription<'m> {
         for rate in &mut self.rates {
             let k = rate.cols.len();
             rate.diag = rate.cols.iter().map(|&c| hs.lower(c, c)).collect();
-            rate.off = (0..k.saturating_sub(1)).map(|q| hs.lower(rate.cols[q + 1], rate.cols[q])).collect();
+            rate.off = (0..k.saturating_sub(1))
+                .map(|q| hs.lower(rate.cols[q + 1], rate.cols[q]))
+                .collect();
             if let Some(ti) = lay.t_idx {
                 rate.tcol = rate.cols.iter().map(|&c| hs.lower(ti, c)).collect();
                 rate.tt = Some(hs.lower(ti, ti));
@@ -511,7 +586,11 @@ impl<'m> Transcription<'m> {
     /// Sets the starting point of the solver (length: the number of NLP variables).
     pub fn set_initial_point(&mut self, x: Vec<f64>) -> Result<(), OcpError> {
         if x.len() != self.lay.n {
-            return Err(OcpError::Invalid(format!("initial point of length {}, expected {}", x.len(), self.lay.n)));
+            return Err(OcpError::Invalid(format!(
+                "initial point of length {}, expected {}",
+                x.len(),
+                self.lay.n
+            )));
         }
         self.x0 = x;
         Ok(())

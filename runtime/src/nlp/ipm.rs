@@ -406,7 +406,10 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     /// `Acceptable`, as IPOPT does.
     pub fn run(&mut self, hook: Option<Hook<'_, N>>) -> Status {
         let status = self.iterate(hook);
-        let failed = matches!(status, Status::RestorationFailed | Status::StepTooSmall | Status::NumericalError);
+        let failed = matches!(
+            status,
+            Status::RestorationFailed | Status::StepTooSmall | Status::NumericalError
+        );
         if failed && !self.is_resto {
             if let Some(p) = self.acceptable_point.take() {
                 p.restore(self);
@@ -523,13 +526,19 @@ pub(super) struct Snapshot {
 
 impl Snapshot {
     fn empty() -> Snapshot {
-        Snapshot { iter: 0, f: 0.0, vectors: Default::default() }
+        Snapshot {
+            iter: 0,
+            f: 0.0,
+            vectors: Default::default(),
+        }
     }
 
     fn save<N: Nlp>(&mut self, ipm: &Ipm<'_, N>) {
         self.iter = ipm.iter;
         self.f = ipm.f;
-        let from = [&ipm.y, &ipm.lam, &ipm.zl, &ipm.zu, &ipm.grad, &ipm.c, &ipm.jac, &ipm.hess];
+        let from = [
+            &ipm.y, &ipm.lam, &ipm.zl, &ipm.zu, &ipm.grad, &ipm.c, &ipm.jac, &ipm.hess,
+        ];
         for (dst, src) in self.vectors.iter_mut().zip(from) {
             dst.clear();
             dst.extend_from_slice(src);
