@@ -8,6 +8,7 @@
 //! constant folding of bounds and defaults.
 
 pub mod consteval;
+mod constraint;
 pub(crate) mod expr;
 mod function;
 mod model;

@@ -5,11 +5,11 @@
 
 use std::collections::{HashMap, HashSet};
 
-use super::expr::{ExprChecker, Mode, Scope, Sym, Ty};
+use super::expr::{ExprChecker, Mode, Scope, Sym};
 use super::function::collect_names;
 use super::{const_value, declared_unit, structure, Globals};
-use crate::ast::{self, ModelItem, ModelItemKind, RelOp, VarKind};
-use crate::checked::{self, CExpr, Op, Ref};
+use crate::ast::{self, ModelItem, ModelItemKind, VarKind};
+use crate::checked::{self, CExpr, Ref};
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
 use crate::units::{self, Dim};
@@ -365,7 +365,6 @@ pub(crate) fn check_model(
         used.append(&mut cx.used);
         called.append(&mut cx.called);
         let dim = unit.unwrap_or(t.dim);
-        let _ = Ty::err;
         scope
             .names
             .insert(l.name.name.clone(), Sym::Value(Ref::Let(i), dim, "let"));
@@ -447,7 +446,7 @@ pub(crate) fn check_model(
             }
             ModelItemKind::Constraint(c) => {
                 let mut cx = ExprChecker::new(&scope, diags, Mode::model());
-                let rows = constraint(&mut cx, c, constraints.len());
+                let rows = super::constraint::normalise(&mut cx, c, constraints.len());
                 control_uses.extend(cx.used.iter().copied());
                 used.append(&mut cx.used);
                 called.append(&mut cx.called);
@@ -541,36 +540,25 @@ pub(crate) fn check_model(
             params.push(p);
         }
     }
-    let lets: Vec<checked::Named> = match order.len() == lets.len() {
-        true => {
-            let mut ordered = Vec::new();
-            let mut position = vec![0usize; lets.len()];
-            for (k, &i) in order.iter().enumerate() {
-                position[i] = k;
-            }
-            for &i in &order {
-                if let Some(l) = lets[i].clone() {
-                    ordered.push(l);
-                }
-            }
-            let mut ordered = ordered;
-            for l in ordered.iter_mut() {
-                remap_expr(&mut l.value, &remap, &position);
-            }
-            for o in outputs.iter_mut() {
-                remap_expr(&mut o.value, &remap, &position);
-            }
-            for e in equations.iter_mut() {
-                remap_expr(&mut e.lhs, &remap, &position);
-                remap_expr(&mut e.rhs, &remap, &position);
-            }
-            for c in constraints.iter_mut() {
-                remap_expr(&mut c.expr, &remap, &position);
-            }
-            ordered
-        }
-        false => Vec::new(),
-    };
+    // `order` holds every let (a cycle is reported, its lets keep their place).
+    let mut position = vec![0usize; lets.len()];
+    for (k, &i) in order.iter().enumerate() {
+        position[i] = k;
+    }
+    let mut lets: Vec<checked::Named> = order.iter().filter_map(|&i| lets[i].clone()).collect();
+    for l in lets.iter_mut() {
+        remap_expr(&mut l.value, &remap, &position);
+    }
+    for o in outputs.iter_mut() {
+        remap_expr(&mut o.value, &remap, &position);
+    }
+    for e in equations.iter_mut() {
+        remap_expr(&mut e.lhs, &remap, &position);
+        remap_expr(&mut e.rhs, &remap, &position);
+    }
+    for c in constraints.iter_mut() {
+        remap_expr(&mut c.expr, &remap, &position);
+    }
     let mut model = checked::Model {
         name: mname,
         extends: m.extends.as_ref().map(|e| e.name.clone()),
@@ -726,99 +714,6 @@ fn let_order(lets: &[(&ast::LetDecl, bool)], diags: &mut Vec<Diagnostic>) -> Vec
             }
         }
     }
-    if reported {
-        // Lets on a cycle keep a provisional unit; the model is rejected anyway.
-        return order;
-    }
+    // Lets on a cycle keep a provisional unit; the model is rejected anyway.
     order
-}
-
-/// Normalises `a op b [op c]` into rows `lower <= expr <= upper`.
-fn constraint(cx: &mut ExprChecker, c: &ast::Constraint, count: usize) -> Vec<checked::Constraint> {
-    let base = c
-        .label
-        .as_ref()
-        .map(|l| l.name.clone())
-        .unwrap_or_else(|| format!("c{}", count + 1));
-    let sides: Vec<(CExpr, Ty)> = c.sides.iter().map(|s| cx.number(s)).collect();
-    let mut unit = Dim::ONE;
-    let mut any_err = false;
-    for w in 0..sides.len().saturating_sub(1) {
-        let t = cx.unify(
-            c.span,
-            "compare",
-            (&c.sides[w], sides[w].1),
-            (&c.sides[w + 1], sides[w + 1].1),
-        );
-        any_err |= t.err;
-        if !t.poly {
-            unit = t.dim;
-        }
-    }
-    if any_err {
-        return Vec::new();
-    }
-    let is_const = |e: &CExpr| refs_of(e).is_empty() && super::consteval::eval(e, &[]).is_ok();
-    let val = |e: &CExpr| super::consteval::eval(e, &[]).unwrap_or(f64::NAN);
-    let sub =
-        |a: &CExpr, b: &CExpr| CExpr::Binary(Op::Sub, Box::new(a.clone()), Box::new(b.clone()));
-    let row = |name: String, expr: CExpr, lower: f64, upper: f64| checked::Constraint {
-        name,
-        expr,
-        unit,
-        lower,
-        upper,
-        span: c.span,
-    };
-    let two = |name: String, a: &CExpr, op: RelOp, b: &CExpr| -> checked::Constraint {
-        let (lo_inf, hi_inf) = (f64::NEG_INFINITY, f64::INFINITY);
-        match op {
-            RelOp::Le if is_const(b) => row(name, a.clone(), lo_inf, val(b)),
-            RelOp::Le if is_const(a) => row(name, b.clone(), val(a), hi_inf),
-            RelOp::Le => row(name, sub(a, b), lo_inf, 0.0),
-            RelOp::Ge if is_const(b) => row(name, a.clone(), val(b), hi_inf),
-            RelOp::Ge if is_const(a) => row(name, b.clone(), lo_inf, val(a)),
-            RelOp::Ge => row(name, sub(a, b), 0.0, hi_inf),
-            RelOp::Eq if is_const(b) => row(name, a.clone(), val(b), val(b)),
-            RelOp::Eq if is_const(a) => row(name, b.clone(), val(a), val(a)),
-            RelOp::Eq => row(name, sub(a, b), 0.0, 0.0),
-        }
-    };
-    match (sides.len(), c.ops.as_slice()) {
-        (2, [(op, _)]) => vec![two(base, &sides[0].0, *op, &sides[1].0)],
-        (3, [(o1, s1), (o2, _)]) => {
-            if o1 != o2 || *o1 == RelOp::Eq {
-                cx.diags.push(Diagnostic::ConstraintShape {
-                    span: s1.to(c.ops[1].1),
-                    message: format!(
-                        "a two-sided constraint needs `<= ... <=` or `>= ... >=`, not `{} ... {}`",
-                        o1.symbol(),
-                        o2.symbol()
-                    ),
-                });
-                return Vec::new();
-            }
-            let (a, b, cc) = (&sides[0].0, &sides[1].0, &sides[2].0);
-            let (lo, hi) = if *o1 == RelOp::Le { (a, cc) } else { (cc, a) };
-            if is_const(lo) && is_const(hi) {
-                if val(lo) > val(hi) {
-                    cx.diags.push(Diagnostic::ConstraintShape {
-                        span: c.span,
-                        message: format!(
-                            "this constraint can never hold: {} > {}",
-                            val(lo),
-                            val(hi)
-                        ),
-                    });
-                }
-                vec![row(base, b.clone(), val(lo), val(hi))]
-            } else {
-                vec![
-                    two(format!("{base}_lo"), b, RelOp::Ge, lo),
-                    two(format!("{base}_hi"), b, RelOp::Le, hi),
-                ]
-            }
-        }
-        _ => Vec::new(),
-    }
 }
