@@ -22,8 +22,7 @@ pub struct CompareArgs {
 }
 
 fn read(p: &PathBuf) -> Result<OcpSolution, String> {
-    let text = std::fs::read_to_string(p).map_err(|e| format!("{}: {e}", p.display()))?;
-    OcpSolution::from_json_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+    OcpSolution::read_json(p).map_err(|e| format!("{}: {e}", p.display()))
 }
 
 /// The abscissa both solutions are compared on: arc length, or time / T.

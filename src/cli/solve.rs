@@ -160,10 +160,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         None => None,
     };
     let mut guess: Option<OcpSolution> = match &a.guess {
-        Some(g) => match std::fs::read_to_string(g)
-            .map_err(|e| e.to_string())
-            .and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string()))
-        {
+        Some(g) => match OcpSolution::read_json(g) {
             Ok(s) => Some(s),
             Err(e) => {
                 eprintln!("error: {}: {e}", g.display());
@@ -173,10 +170,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         None => {
             if let Guess::File(f) = &program.problems[top].guess {
                 let path = a.file.parent().unwrap_or(std::path::Path::new(".")).join(f);
-                match std::fs::read_to_string(&path)
-                    .map_err(|e| e.to_string())
-                    .and_then(|t| OcpSolution::from_json_str(&t).map_err(|e| e.to_string()))
-                {
+                match OcpSolution::read_json(&path) {
                     Ok(s) => Some(s),
                     Err(e) => {
                         eprintln!(
