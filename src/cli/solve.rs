@@ -52,6 +52,10 @@ pub struct SolveArgs {
     /// Barrier parameter strategy of the interior-point solver.
     #[arg(long, value_enum, default_value_t = Mu::Monotone)]
     mu: Mu,
+    /// Initial barrier parameter [default: 0.1 from the problem's own guess,
+    /// 1e-4 from a previous solution (a chain step or --guess)]
+    #[arg(long, value_name = "MU")]
+    mu_init: Option<f64>,
 }
 
 /// The barrier strategies, as the command line names them.
@@ -68,6 +72,23 @@ struct Step {
     problem: usize,
     intervals: usize,
 }
+
+/// Smallest delta_c of the KKT factorisation on collocation problems: 1e-6
+/// took corner90_kinematic + corner90_open from 1962 (failed) + 3000
+/// (failed) iterations to 210 + 163 (see `Settings::static_delta_c`).
+const OCP_STATIC_DELTA_C: f64 = 1e-6;
+
+/// Pivots replaced in the KKT factorisation of collocation problems (see
+/// `Settings::pivot_tol`); with 0 corner90_kinematic fails again.
+const OCP_PIVOT_TOL: f64 = 1e-12;
+
+/// Value of a replaced pivot on collocation problems.
+const OCP_PIVOT_DELTA: f64 = 1e-7;
+
+/// Initial barrier parameter of a solve that starts from a previous solution:
+/// the guess is already near a solution, and a large mu would first push it
+/// away from its active bounds.
+const WARM_MU_INIT: f64 = 1e-4;
 
 /// The steps that `guess from` and `intervals ... after` ask for, the requested problem last.
 fn plan(
@@ -195,6 +216,9 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     let mut settings = Settings {
         max_iter: a.max_iter,
         mu_strategy,
+        static_delta_c: OCP_STATIC_DELTA_C,
+        pivot_tol: OCP_PIVOT_TOL,
+        pivot_delta: OCP_PIVOT_DELTA,
         ..Settings::default()
     };
     settings.print_level = if a.quiet {
@@ -249,14 +273,27 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             }
         );
         let mut log = std::io::stdout();
-        let sol =
-            match collocation::solve(model.as_ref(), &spec, &settings, guess.as_ref(), &mut log) {
-                Ok(s) => s,
-                Err(e) => {
-                    eprintln!("error: problem `{}`: {e}", pr.name);
-                    return ExitCode::FAILURE;
-                }
-            };
+        let step_settings = Settings {
+            mu_init: a.mu_init.unwrap_or(if guess.is_some() {
+                WARM_MU_INIT
+            } else {
+                settings.mu_init
+            }),
+            ..settings.clone()
+        };
+        let sol = match collocation::solve(
+            model.as_ref(),
+            &spec,
+            &step_settings,
+            guess.as_ref(),
+            &mut log,
+        ) {
+            Ok(s) => s,
+            Err(e) => {
+                eprintln!("error: problem `{}`: {e}", pr.name);
+                return ExitCode::FAILURE;
+            }
+        };
         println!(
             "[{}/{}] {}: {} after {} iterations, T = {:.6} s, objective {:.6}, {:.2} s",
             k + 1,

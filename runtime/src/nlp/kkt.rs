@@ -10,9 +10,12 @@
 //! to its nonzero slot, so that assembly is a scatter. The symbolic analysis
 //! (AMD ordering) of faer's sparse LDL^T is done once; each iteration does a
 //! numeric factorisation without pivoting and reads the inertia from the signs
-//! of D. [`KktSystem::factorize_corrected`] does IPOPT's inertia correction:
-//! delta_c when the matrix is singular, increasing delta_w until the inertia
-//! is (n, m, 0).
+//! of D (pivots below `pivot_tol` replaced by `pivot_delta`).
+//! [`KktSystem::factorize_corrected`] does IPOPT's inertia correction,
+//! delta_c (at least `static_delta_c`) once a factorisation is singular or
+//! has too few negative pivots, increasing delta_w until the inertia is
+//! (n, m, 0). Solves are refined by GMRES preconditioned with the
+//! factor towards the system without delta_c (`krylov.rs`).
 
 use std::time::{Duration, Instant};
 
@@ -26,7 +29,11 @@ use faer::sparse::linalg::SupernodalThreshold;
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 
+use super::krylov::{Krylov, Preconditioned};
 use super::settings::Settings;
+
+/// Inner iterations of GMRES before a restart.
+const KRYLOV_RESTART: usize = 20;
 
 /// Inertia of a symmetric matrix: numbers of positive, negative and zero eigenvalues.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -65,9 +72,14 @@ pub(crate) struct KktSystem {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     mem: MemBuffer,
-    resid: Vec<f64>,
-    corr: Vec<f64>,
+    krylov: Option<Krylov>,
     factored: bool,
+    pivot_tol: f64,
+    pivot_delta: f64,
+    /// Relative residual of the last solve.
+    pub last_residual_ratio: f64,
+    /// GMRES iterations spent in all solves.
+    pub n_krylov: usize,
     /// delta_w of the current factorisation.
     pub delta_w: f64,
     /// delta_c of the current factorisation.
@@ -209,9 +221,12 @@ impl KktSystem {
             symbolic,
             l_values,
             mem,
-            resid: vec![0.0; dim],
-            corr: vec![0.0; dim],
+            krylov: None,
             factored: false,
+            pivot_tol: 0.0,
+            pivot_delta: 0.0,
+            last_residual_ratio: 0.0,
+            n_krylov: 0,
             delta_w: 0.0,
             delta_c: 0.0,
             delta_w_last: 0.0,
@@ -288,7 +303,11 @@ impl KktSystem {
                     &mut self.l_values,
                     a,
                     Side::Lower,
-                    LdltRegularization::default(),
+                    LdltRegularization {
+                        dynamic_regularization_signs: None,
+                        dynamic_regularization_delta: self.pivot_delta,
+                        dynamic_regularization_epsilon: self.pivot_tol,
+                    },
                     Par::Seq,
                     stack,
                     Default::default(),
@@ -312,8 +331,12 @@ impl KktSystem {
             negative: self.m,
             zero: 0,
         };
-        let dc_value = settings.jacobian_regularization_value
-            * mu.powf(settings.jacobian_regularization_exponent);
+        self.pivot_tol = settings.pivot_tol;
+        self.pivot_delta = settings.pivot_delta;
+        let dc_value = (settings.jacobian_regularization_value
+            * mu.powf(settings.jacobian_regularization_exponent))
+        .max(settings.static_delta_c);
+        // Once a factorisation has needed delta_c, later ones start with it.
         let mut dc = if self.delta_c_last && self.m > 0 {
             dc_value
         } else {
@@ -329,9 +352,10 @@ impl KktSystem {
                 self.delta_c_last = dc > 0.0;
                 return Ok(());
             }
-            // A zero pivot, or fewer than m negative eigenvalues (impossible
-            // with a full-rank Jacobian), means J is (numerically) rank
-            // deficient: regularise the constraint block first.
+            // The factorisation does not pivot: a constraint row ordered
+            // before its variables gives a zero (replaced) pivot and the wrong
+            // count of negative eigenvalues, as does a rank-deficient Jacobian.
+            // Either way, regularise the constraint block first.
             let singular = inertia.zero > 0 || inertia.negative < self.m;
             if singular && dc == 0.0 && self.m > 0 {
                 dc = dc_value;
@@ -389,9 +413,9 @@ impl KktSystem {
         );
     }
 
-    /// Solves the system for `rhs` into `sol` with iterative refinement
-    /// towards the system without delta_c. Returns false if no factorisation
-    /// is available or the solution is not finite.
+    /// Solves the system for `rhs` into `sol`, refined by GMRES preconditioned
+    /// with the factor towards the system without delta_c. Returns false if
+    /// no factorisation is available or the solution is not finite.
     pub fn solve(&mut self, rhs: &[f64], sol: &mut [f64], settings: &Settings) -> bool {
         if !self.factored || rhs.len() != self.dim || sol.len() != self.dim {
             return false;
@@ -401,45 +425,28 @@ impl KktSystem {
         self.raw_solve(sol);
         let rhs_norm = inf_norm(rhs);
         let a_norm = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let mut resid = std::mem::take(&mut self.resid);
-        let mut corr = std::mem::take(&mut self.corr);
-        let mut prev = f64::INFINITY;
-        for step in 0..=settings.max_refinement_steps {
-            self.matvec_unregularised(sol, &mut resid);
-            for (r, b) in resid.iter_mut().zip(rhs) {
-                *r = *b - *r;
-            }
-            let rn = inf_norm(&resid);
-            if !rn.is_finite() {
-                break;
-            }
-            let ratio = rn / (a_norm * inf_norm(sol).min(1e6) + rhs_norm).max(f64::MIN_POSITIVE);
-            if step >= settings.min_refinement_steps && ratio <= settings.residual_ratio_max {
-                break;
-            }
-            if step > 0 && rn > 0.9 * prev {
-                if rn > prev {
-                    // The last correction made things worse: undo it.
-                    for (s, c) in sol.iter_mut().zip(&corr) {
-                        *s -= *c;
-                    }
-                }
-                break;
-            }
-            if step == settings.max_refinement_steps {
-                break;
-            }
-            prev = rn;
-            corr.copy_from_slice(&resid);
-            self.raw_solve(&mut corr);
-            for (s, c) in sol.iter_mut().zip(&corr) {
-                *s += *c;
-            }
-        }
-        self.resid = resid;
-        self.corr = corr;
+        let ratio = settings.residual_ratio_max;
+        let tol = |_: &[f64]| ratio * rhs_norm;
+        let mut krylov = self
+            .krylov
+            .take()
+            .unwrap_or_else(|| Krylov::new(self.dim, KRYLOV_RESTART));
+        let info = krylov.solve(self, rhs, sol, tol, settings.max_refinement_steps);
+        self.krylov = Some(krylov);
+        self.last_residual_ratio =
+            info.residual / (a_norm * inf_norm(sol).min(1e6) + rhs_norm).max(f64::MIN_POSITIVE);
+        self.n_krylov += info.iterations;
         self.t_solve += t0.elapsed();
         sol.iter().all(|v| v.is_finite())
+    }
+}
+
+impl Preconditioned for KktSystem {
+    fn apply(&self, x: &[f64], y: &mut [f64]) {
+        self.matvec_unregularised(x, y);
+    }
+    fn precondition(&mut self, x: &mut [f64]) {
+        self.raw_solve(x);
     }
 }
 

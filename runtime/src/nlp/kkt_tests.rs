@@ -269,3 +269,29 @@ fn larger_banded_system_inertia() {
         }
     );
 }
+
+#[test]
+fn zero_pivots_of_a_kkt_matrix_are_regularised_and_refined_away() {
+    // [[0, 1], [1, 0]] with the variable's zero diagonal first: no pivoting
+    // would divide by zero; the replaced pivot and delta_c must leave an
+    // exact solve of the unperturbed system after refinement.
+    let mut kkt = KktSystem::new(1, 1, &[], &[], &[0], &[0]).unwrap();
+    kkt.assemble(&[], &[0.0], &[1.0]);
+    let s = Settings {
+        static_delta_c: 1e-6,
+        pivot_tol: 1e-12,
+        pivot_delta: 1e-7,
+        ..settings()
+    };
+    kkt.factorize_corrected(&s, 0.1).unwrap();
+    assert_eq!(kkt.delta_w, 0.0);
+    assert_eq!(kkt.inertia.positive, 1);
+    assert_eq!(kkt.inertia.negative, 1);
+    let rhs = [3.0, -2.0];
+    let mut x = [0.0; 2];
+    assert!(kkt.solve(&rhs, &mut x, &s));
+    assert!(
+        (x[0] + 2.0).abs() < 1e-10 && (x[1] - 3.0).abs() < 1e-10,
+        "{x:?}"
+    );
+}

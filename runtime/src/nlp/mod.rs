@@ -27,6 +27,7 @@ mod formulation;
 mod init;
 mod ipm;
 mod kkt;
+mod krylov;
 mod linesearch;
 mod log;
 mod problem;

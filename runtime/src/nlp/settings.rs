@@ -144,9 +144,21 @@ pub struct Settings {
     pub jacobian_regularization_value: f64,
     /// Exponent of mu in delta_c.
     pub jacobian_regularization_exponent: f64,
-    /// Minimum number of iterative refinement steps per solve.
-    pub min_refinement_steps: usize,
-    /// Maximum number of iterative refinement steps per solve.
+    /// Smallest delta_c once one is needed (0: IPOPT's 1e-8 mu^0.25 alone).
+    /// The LDL^T factorisation does not pivot, so on collocation KKT systems,
+    /// where AMD orders constraint rows before their variables, a tiny
+    /// delta_c makes huge multipliers in the factor; `vdm solve` uses 1e-6.
+    /// GMRES refinement removes this regularisation from the steps, except
+    /// where the Jacobian is rank deficient (HS013 then ends 1e-3 off).
+    pub static_delta_c: f64,
+    /// Pivots of the LDL^T factorisation smaller than this in magnitude are
+    /// replaced by `pivot_delta` with their sign (zero counts as positive;
+    /// 0: only exact zeros). `vdm solve` uses 1e-12 on collocation problems.
+    pub pivot_tol: f64,
+    /// Magnitude of a replaced pivot (see `pivot_tol`; 0: none is replaced,
+    /// a zero pivot fails the factorisation). `vdm solve` uses 1e-7.
+    pub pivot_delta: f64,
+    /// Maximum number of GMRES iterations refining each solve.
     pub max_refinement_steps: usize,
     /// Refinement stops once the relative residual is below this.
     pub residual_ratio_max: f64,
@@ -223,7 +235,9 @@ impl Default for Settings {
             perturb_dec_fact: 1.0 / 3.0,
             jacobian_regularization_value: 1e-8,
             jacobian_regularization_exponent: 0.25,
-            min_refinement_steps: 1,
+            static_delta_c: 0.0,
+            pivot_tol: 0.0,
+            pivot_delta: 0.0,
             max_refinement_steps: 10,
             residual_ratio_max: 1e-10,
             resto_penalty_parameter: 1000.0,
