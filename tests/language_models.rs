@@ -71,10 +71,17 @@ fn four_wheel_models_balance() {
         assert_eq!(m.algebraics.len(), 7);
         assert_eq!(m.equations.len(), m.states.len() + m.algebraics.len());
         assert_eq!(m.constraints.len(), 1);
+        // a * b <= pedal_eps, normalised to a * b - pedal_eps <= 0.
         assert_eq!(
             (m.constraints[0].lower, m.constraints[0].upper),
-            (f64::NEG_INFINITY, 1e-4)
+            (f64::NEG_INFINITY, 0.0)
         );
+        let eps = m
+            .params
+            .iter()
+            .find(|q| q.key == "pedal_eps")
+            .expect("pedal_eps");
+        assert_eq!(eps.default, 1e-4, "PROBLEMS.md states a b <= 1e-4");
     }
     // The lsd model differs from the open one only by its differential ratio.
     let open = p.model("four_wheel_open").unwrap();
@@ -114,11 +121,21 @@ fn parameter_keys_match_the_reference_toml() {
             keys += 1;
         }
     }
+    // Vehicle parameters live in groups (dotted keys); the one problem
+    // parameter outside a group is the pedal relaxation of the homotopy.
+    let grouped: Vec<_> = p.params.iter().filter(|q| q.key.contains('.')).collect();
     assert_eq!(
         keys,
-        p.params.len(),
-        "every declared parameter has a key in fsae.toml"
+        grouped.len(),
+        "every vehicle parameter has a key in fsae.toml"
     );
+    let ungrouped: Vec<_> = p
+        .params
+        .iter()
+        .filter(|q| !q.key.contains('.'))
+        .map(|q| q.key.as_str())
+        .collect();
+    assert_eq!(ungrouped, ["pedal_eps"]);
 }
 
 #[test]

@@ -3,4 +3,5 @@
 pub mod check;
 pub mod compare;
 pub mod compile;
+pub mod plot;
 pub mod solve;

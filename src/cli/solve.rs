@@ -56,6 +56,38 @@ pub struct SolveArgs {
     /// 1e-4 from a previous solution (a chain step or --guess)]
     #[arg(long, value_name = "MU")]
     mu_init: Option<f64>,
+    /// NLP solver: vdm's own, or IPOPT on the same NLP (needs a build with
+    /// `--features ipopt`).
+    #[arg(long, value_enum, default_value_t = Solver::Vdm)]
+    solver: Solver,
+}
+
+/// The NLP solvers, as the command line names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Solver {
+    /// vdm's interior-point solver.
+    Vdm,
+    /// The system IPOPT library (cargo feature `ipopt`).
+    Ipopt,
+}
+
+/// Solves one step with IPOPT: the same transcription, start and result as
+/// `collocation::solve`, only the NLP solver differs.
+#[cfg(feature = "ipopt")]
+fn solve_ipopt(
+    model: &dyn Model,
+    spec: &collocation::OcpSpec,
+    settings: &Settings,
+    guess: Option<&OcpSolution>,
+    log: &mut dyn std::io::Write,
+) -> Result<OcpSolution, collocation::OcpError> {
+    let mut tr = collocation::Transcription::new(model, spec)?;
+    if let Some(g) = guess {
+        let x = tr.guess_from(g);
+        tr.set_initial_point(x)?;
+    }
+    let raw = vdm_runtime::nlp::ipopt::solve_with(&mut tr, settings, None, log)?;
+    tr.solution(&raw)
 }
 
 /// The barrier strategies, as the command line names them.
@@ -155,6 +187,10 @@ fn write(sol: &OcpSolution, out: &std::path::Path) -> Result<(), String> {
 /// Runs `vdm solve`.
 pub fn solve(a: SolveArgs) -> ExitCode {
     let started = Instant::now();
+    if a.solver == Solver::Ipopt && !cfg!(feature = "ipopt") {
+        eprintln!("error: vdm was built without the `ipopt` feature; rebuild with `cargo build --release --features ipopt`");
+        return ExitCode::FAILURE;
+    }
     let checked = vdm_dsl::check_files(std::slice::from_ref(&a.file));
     eprint!("{}", checked.render());
     let Some(program) = checked.program else {
@@ -272,6 +308,9 @@ pub fn solve(a: SolveArgs) -> ExitCode {
                 ", from the default guess"
             }
         );
+        if a.solver == Solver::Ipopt {
+            println!("[{}/{}] solver: IPOPT", k + 1, total);
+        }
         let mut log = std::io::stdout();
         let step_settings = Settings {
             mu_init: a.mu_init.unwrap_or(if guess.is_some() {
@@ -281,13 +320,26 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             }),
             ..settings.clone()
         };
-        let sol = match collocation::solve(
-            model.as_ref(),
-            &spec,
-            &step_settings,
-            guess.as_ref(),
-            &mut log,
-        ) {
+        let result = match a.solver {
+            Solver::Vdm => collocation::solve(
+                model.as_ref(),
+                &spec,
+                &step_settings,
+                guess.as_ref(),
+                &mut log,
+            ),
+            #[cfg(feature = "ipopt")]
+            Solver::Ipopt => solve_ipopt(
+                model.as_ref(),
+                &spec,
+                &step_settings,
+                guess.as_ref(),
+                &mut log,
+            ),
+            #[cfg(not(feature = "ipopt"))]
+            Solver::Ipopt => unreachable!("rejected above"),
+        };
+        let sol = match result {
             Ok(s) => s,
             Err(e) => {
                 eprintln!("error: problem `{}`: {e}", pr.name);

@@ -26,6 +26,8 @@ mod barrier;
 mod formulation;
 mod init;
 mod ipm;
+#[cfg(feature = "ipopt")]
+pub mod ipopt;
 mod kkt;
 mod krylov;
 mod linesearch;

@@ -1,0 +1,164 @@
+//! `vdm plot RESULT.json`: the thesis's figures of a solution, one PNG and/or
+//! SVG file per figure: the trajectory on the track, pedals, steering, tyre
+//! slips, tyre forces, vertical loads, wheel speeds, drive torques, the
+//! speeds `u`, `v`, `r`, and the friction circles. `--compare OTHER.json`
+//! overlays a second solution (dashed) on every figure.
+//!
+//! A solution holds the model's unknowns and outputs, not its `let`s, and no
+//! track: `--file FILE.vdm` (the file of the solution's problem) gives the
+//! track edges and recomputes the per-wheel `let`s the figures need (the
+//! four-wheel models' slips and tyre forces) from the model, see
+//! [`data`]. Which variable goes in which figure is decided by name, see
+//! [`figures`]; a figure whose variables are absent is skipped with a note.
+
+mod data;
+mod figures;
+mod render;
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use clap::Args;
+
+/// Arguments of `vdm plot`.
+#[derive(Args)]
+pub struct PlotArgs {
+    /// The solution to draw (a RESULT.json of `vdm solve`).
+    result: PathBuf,
+    /// Folder for the figures (default: RESULT_plots beside RESULT.json).
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
+    /// Which files to write per figure.
+    #[arg(long, value_enum, default_value_t = Format::Both)]
+    format: Format,
+    /// A second solution, drawn dashed over the first on every figure.
+    #[arg(long, value_name = "OTHER.json")]
+    compare: Option<PathBuf>,
+    /// The .vdm file of the solutions' problems: track edges, and the model's
+    /// per-wheel lets (slips, tyre forces) recomputed on the solution.
+    #[arg(long, visible_alias = "model", value_name = "FILE.vdm")]
+    file: Option<PathBuf>,
+    /// The parameter file the solve used (with --file; default: the model's values).
+    #[arg(long, value_name = "FILE.toml", requires = "file")]
+    params: Option<PathBuf>,
+}
+
+/// The output formats, as the command line names them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Format {
+    /// PNG only.
+    Png,
+    /// SVG only.
+    Svg,
+    /// PNG and SVG.
+    Both,
+}
+
+/// The default output folder: `RESULT_plots` beside `RESULT.json`.
+fn default_out(result: &Path) -> PathBuf {
+    let stem = result
+        .file_stem()
+        .map_or("result".into(), |s| s.to_string_lossy().into_owned());
+    result
+        .parent()
+        .unwrap_or(Path::new("."))
+        .join(format!("{stem}_plots"))
+}
+
+/// Different legend names for two solutions: their problems, else their file stems.
+fn tags(runs: &mut [data::Run], paths: &[&Path]) {
+    if let [a, b] = runs {
+        if a.tag == b.tag {
+            let stem = |p: &Path| p.file_stem().map(|s| s.to_string_lossy().into_owned());
+            if let (Some(x), Some(y)) = (stem(paths[0]), stem(paths[1])) {
+                if x != y {
+                    a.tag = x;
+                    b.tag = y;
+                    return;
+                }
+            }
+            a.tag = format!("{} (A)", a.tag);
+            b.tag = format!("{} (B)", b.tag);
+        }
+    }
+}
+
+fn run(a: &PlotArgs) -> Result<(), String> {
+    render::register_fonts()?;
+    let mut paths: Vec<&Path> = vec![&a.result];
+    if let Some(c) = &a.compare {
+        paths.push(c);
+    }
+    let solutions = paths
+        .iter()
+        .map(|p| data::read(p))
+        .collect::<Result<Vec<_>, _>>()?;
+    let program = match &a.file {
+        Some(f) => {
+            let checked = vdm_dsl::check_files(std::slice::from_ref(f));
+            eprint!("{}", checked.render());
+            Some(
+                checked
+                    .program
+                    .ok_or_else(|| format!("{} has errors", f.display()))?,
+            )
+        }
+        None => None,
+    };
+    let source = program.as_ref().map(|p| data::Source {
+        program: p,
+        params_file: a.params.as_deref(),
+    });
+    let mut notes = Vec::new();
+    let mut runs = Vec::new();
+    for ((sol, track), path) in solutions.into_iter().zip(&paths) {
+        let r = data::run(sol, track, source.as_ref(), &figures::wanted, &mut notes)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        if !r.recomputed.is_empty() {
+            println!(
+                "{}: recomputed from the model: {}",
+                path.display(),
+                r.recomputed.join(", ")
+            );
+        }
+        runs.push(r);
+    }
+    tags(&mut runs, &paths);
+    let (figs, skipped) = figures::build(&runs);
+    notes.extend(skipped);
+    for n in &notes {
+        println!("note: {n}");
+    }
+    if figs.is_empty() {
+        return Err(format!(
+            "{}: no figure can be drawn from this solution",
+            a.result.display()
+        ));
+    }
+    let out = a.out.clone().unwrap_or_else(|| default_out(&a.result));
+    std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    let formats = render::Formats {
+        png: matches!(a.format, Format::Png | Format::Both),
+        svg: matches!(a.format, Format::Svg | Format::Both),
+    };
+    let mut written = Vec::new();
+    for f in &figs {
+        written.extend(render::write(f, &out, formats)?);
+    }
+    println!("wrote {} files:", written.len());
+    for w in &written {
+        println!("  {}", w.display());
+    }
+    Ok(())
+}
+
+/// Runs `vdm plot`.
+pub fn plot(a: PlotArgs) -> ExitCode {
+    match run(&a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,284 @@
+//! `vdm plot` end to end: figures of real solutions (single-track simulation,
+//! single-track on a track, four-wheel car on the 90-degree corner, two
+//! solutions compared), as PNG and SVG files with the right signatures;
+//! figures a model cannot give are skipped with a note; bad input is a clear
+//! error, never a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vdm-plot-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn vdm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// Solves `problem` of `models/FILE` into `dir/OUT.json` (a result file is
+/// written even when the iteration limit stops the solve).
+fn solve(dir: &Path, file: &str, problem: &str, out: &str, extra: &[&str]) -> PathBuf {
+    let path = dir.join(format!("{out}.json"));
+    let model = root().join("models").join(file);
+    let mut args = vec![
+        "solve",
+        model.to_str().unwrap(),
+        "--problem",
+        problem,
+        "--quiet",
+        "--out",
+        path.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = vdm(&args);
+    assert!(path.exists(), "no result: {}", text(&o));
+    path
+}
+
+fn plot(result: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec![
+        "plot",
+        result.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = vdm(&args);
+    assert!(o.status.success(), "vdm plot failed: {}", text(&o));
+    o
+}
+
+/// Asserts `dir/NAME.png` is a PNG and `dir/NAME.svg` an SVG, both non-empty.
+fn assert_figure(dir: &Path, name: &str) {
+    let png =
+        std::fs::read(dir.join(format!("{name}.png"))).unwrap_or_else(|_| panic!("no {name}.png"));
+    assert!(png.len() > 1000, "{name}.png is {} bytes", png.len());
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png is not a PNG");
+    let svg = std::fs::read_to_string(dir.join(format!("{name}.svg")))
+        .unwrap_or_else(|_| panic!("no {name}.svg"));
+    assert!(
+        svg.trim_start().starts_with("<svg"),
+        "{name}.svg has no <svg> root"
+    );
+    assert!(
+        svg.trim_end().ends_with("</svg>"),
+        "{name}.svg is not closed"
+    );
+    assert!(svg.contains("<polyline") || svg.contains("<path") || svg.contains("<line"));
+}
+
+#[test]
+fn single_track_simulation_draws_its_figures_and_skips_the_four_wheel_ones() {
+    let dir = scratch("stepsteer");
+    let result = solve(
+        &dir,
+        "stepsteer.vdm",
+        "stepsteer_mf",
+        "step",
+        &["--nodes", "50"],
+    );
+    let figs = dir.join("figs");
+    let o = plot(&result, &figs, &[]);
+    let out = text(&o);
+    for name in [
+        "trajectory",
+        "steering",
+        "vertical_loads",
+        "wheel_speeds",
+        "speeds",
+    ] {
+        assert_figure(&figs, name);
+        assert!(
+            out.contains(&format!("{name}.png")),
+            "not listed: {name}\n{out}"
+        );
+    }
+    for name in ["pedals", "friction_circles", "tyre_forces", "drive_torques"] {
+        assert!(!figs.join(format!("{name}.png")).exists(), "{name} drawn");
+        assert!(
+            out.contains(&format!("skipped {name}")),
+            "no note for {name}:\n{out}"
+        );
+    }
+    // No `--file`: the slips of the model's lets are not in the solution.
+    assert!(out.contains("skipped slips"), "{out}");
+    // Time is the abscissa of a problem without a track.
+    let svg = std::fs::read_to_string(figs.join("speeds.svg")).unwrap();
+    assert!(svg.contains("time [s]") && svg.contains("yaw rate r [rad/s]"));
+}
+
+#[test]
+fn track_problem_gets_its_edges_and_slips_from_the_vdm_file() {
+    let dir = scratch("halfcircle");
+    let result = solve(
+        &dir,
+        "halfcircle.vdm",
+        "halfcircle_linear_40",
+        "hc",
+        &["--nodes", "40"],
+    );
+    let bare = plot(&result, &dir.join("bare"), &["--format", "png"]);
+    assert!(
+        text(&bare).contains("without the track edges"),
+        "{}",
+        text(&bare)
+    );
+    assert!(
+        !dir.join("bare/trajectory.svg").exists(),
+        "--format png wrote SVG"
+    );
+    // A `track` key (a TrackDef, as the solution writer may add) gives the edges too.
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    j["track"] = serde_json::json!({
+        "start": [0.0, 0.0], "heading": 0.0, "width": 6.0, "margin": 0.0,
+        "pieces": [{"arc": {"radius": 40.0, "angle": std::f64::consts::PI}}]
+    });
+    let keyed = dir.join("keyed.json");
+    std::fs::write(&keyed, j.to_string()).unwrap();
+    let o = plot(&keyed, &dir.join("keyed"), &["--format", "svg"]);
+    assert!(
+        !text(&o).contains("without the track edges"),
+        "{}",
+        text(&o)
+    );
+    let svg = std::fs::read_to_string(dir.join("keyed/trajectory.svg")).unwrap();
+    assert!(svg.contains("track edges"));
+    let figs = dir.join("figs");
+    let file = root().join("models/halfcircle.vdm");
+    let o = plot(&result, &figs, &["--file", file.to_str().unwrap()]);
+    let out = text(&o);
+    assert!(
+        out.contains("recomputed from the model: sy1, sx2, sy2"),
+        "{out}"
+    );
+    assert!(!out.contains("without the track edges"), "{out}");
+    assert_figure(&figs, "trajectory");
+    assert_figure(&figs, "slips");
+    let svg = std::fs::read_to_string(figs.join("trajectory.svg")).unwrap();
+    assert!(svg.contains("track edges") && svg.contains("centre line"));
+    let slips = std::fs::read_to_string(figs.join("slips.svg")).unwrap();
+    assert!(slips.contains("s [m]") && slips.contains("front axle"));
+}
+
+#[test]
+fn four_wheel_solutions_get_friction_circles_and_overlay() {
+    let dir = scratch("corner90");
+    let kin = solve(
+        &dir,
+        "corner90.vdm",
+        "corner90_kinematic",
+        "kin",
+        &["--nodes", "20", "--max-iter", "40"],
+    );
+    let g = kin.to_str().unwrap().to_string();
+    let common = ["--nodes", "20", "--max-iter", "15", "--guess", g.as_str()];
+    let open = solve(&dir, "corner90.vdm", "corner90_open", "open", &common);
+    let lsd = solve(&dir, "corner90.vdm", "corner90_lsd", "lsd", &common);
+    let file = root().join("models/corner90.vdm");
+    let figs = dir.join("figs");
+    let o = plot(
+        &open,
+        &figs,
+        &[
+            "--file",
+            file.to_str().unwrap(),
+            "--compare",
+            lsd.to_str().unwrap(),
+        ],
+    );
+    let out = text(&o);
+    assert!(!out.contains("skipped"), "{out}");
+    for name in [
+        "trajectory",
+        "pedals",
+        "steering",
+        "slips",
+        "tyre_forces",
+        "vertical_loads",
+        "wheel_speeds",
+        "drive_torques",
+        "speeds",
+        "friction_circles",
+    ] {
+        assert_figure(&figs, name);
+    }
+    let fc = std::fs::read_to_string(figs.join("friction_circles.svg")).unwrap();
+    for s in [
+        "front left",
+        "rear right",
+        "unit circle = friction limit",
+        "corner90_open",
+        "corner90_lsd",
+    ] {
+        assert!(fc.contains(s), "friction_circles.svg lacks {s}");
+    }
+    // The kinematic model's front tyres roll freely (no Fx): two circles.
+    let kfigs = dir.join("kin");
+    let o = plot(&kin, &kfigs, &["--file", file.to_str().unwrap()]);
+    let out = text(&o);
+    assert!(out.contains("skipped pedals"), "{out}");
+    let fc = std::fs::read_to_string(kfigs.join("friction_circles.svg")).unwrap();
+    assert!(fc.contains("rear left") && !fc.contains("front left"));
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let dir = scratch("bad");
+    let cases: [(&str, Option<&str>, &str); 4] = [
+        ("missing.json", None, "cannot read"),
+        ("text.json", Some("this is no JSON"), "not JSON"),
+        (
+            "other.json",
+            Some("{\"a\": 1}"),
+            "not a solution: missing key `trajectories`",
+        ),
+        (
+            "empty.json",
+            Some(
+                r#"{"problem": "p", "model": "m", "status": "solved", "final_time": 1,
+                "objective": 0, "iterations": 0, "solve_seconds": 0, "nodes": 0,
+                "scheme": "midpoint", "trajectories": {}}"#,
+            ),
+            "the solution has no trajectories",
+        ),
+    ];
+    for (name, body, expected) in cases {
+        let path = dir.join(name);
+        if let Some(b) = body {
+            std::fs::write(&path, b).unwrap();
+        }
+        let o = vdm(&[
+            "plot",
+            path.to_str().unwrap(),
+            "--out",
+            dir.join("f").to_str().unwrap(),
+        ]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(1), "{name}: {err}");
+        assert!(
+            err.contains("error: ") && err.contains(expected),
+            "{name}: {err}"
+        );
+        assert!(!err.contains("panicked"), "{name}: {err}");
+    }
+    assert!(!dir.join("f").exists(), "a failed plot made its folder");
+}
