@@ -22,7 +22,10 @@
 //!   with `linear_solver mumps` (AMD ordering, for reproducible runs: see
 //!   [`Options::mumps_pivot_order`]) and the exact Hessian. `max_wall_time` is
 //!   enforced from the intermediate callback (status [`Status::MaxTime`]);
-//!   `restoration = false` has no IPOPT equivalent and is ignored.
+//!   `restoration = false` has no IPOPT equivalent and is ignored, and so
+//!   are the settings of vdm's own linear algebra (`static_delta_c`,
+//!   `pivot_tol`, `pivot_delta`, the GMRES `max_refinement_steps`): IPOPT
+//!   keeps its own (MUMPS pivoting, iterative refinement 1 to 10 steps).
 //! - **Timing.** Every callback is timed: `timings.function_evaluations` is
 //!   the time spent in the problem's functions, `timings.other` everything
 //!   else IPOPT did (its KKT assembly, MUMPS, line search, ...); the KKT,
@@ -656,7 +659,7 @@ fn set_options(h: &Handle, s: &Settings, o: &Options, warm: bool) -> Result<(), 
         h.num("warm_start_mult_bound_push", s.warm_start_mult_bound_push)?;
         h.str("warm_start_init_point", "yes")?;
     }
-    let ints: [(&'static str, usize); 7] = [
+    let ints: [(&'static str, usize); 5] = [
         ("max_iter", s.max_iter),
         ("acceptable_iter", s.acceptable_iter),
         ("max_soc", s.max_soc),
@@ -665,8 +668,6 @@ fn set_options(h: &Handle, s: &Settings, o: &Options, warm: bool) -> Result<(), 
             s.watchdog_shortened_iter_trigger,
         ),
         ("watchdog_trial_iter_max", s.watchdog_trial_iter_max),
-        ("min_refinement_steps", s.min_refinement_steps),
-        ("max_refinement_steps", s.max_refinement_steps),
     ];
     for (k, v) in ints {
         h.int(k, v.min(i64::MAX as usize) as i64)?;
