@@ -250,7 +250,9 @@ impl<N: Nlp> Ipm<'_, N> {
         inner_set.mu_init = mu_r;
         inner_set.restoration = false;
         inner_set.mu_strategy = MuStrategy::Monotone;
-        inner_set.max_iter = self.set.max_iter.saturating_sub(self.iterations());
+        // The inner solver counts from the outer count (`resto_iters` below),
+        // so the same limit applies to the total.
+        inner_set.max_iter = self.set.max_iter;
         // The starting point is already interior (x from the current iterate,
         // p and n from the formula): do not push it.
         inner_set.warm_start_bound_push = 0.0;
