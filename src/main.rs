@@ -27,6 +27,8 @@ enum Command {
     Solve(cli::solve::SolveArgs),
     /// Compare two solutions: final times, trajectories, peaks, pedal phases.
     Compare(cli::compare::CompareArgs),
+    /// Solve the reference problems side by side: vdm compiled, interpreted, + IPOPT, CasADi + IPOPT.
+    Bench(cli::bench::BenchArgs),
     /// Draw a solution's figures (trajectory, pedals, slips, forces, loads, friction circles) as PNG/SVG.
     Plot(cli::plot::PlotArgs),
 }
@@ -39,6 +41,7 @@ fn main() -> ExitCode {
         Command::Compile(a) => cli::compile::compile(a),
         Command::Solve(a) => cli::solve::solve(a),
         Command::Compare(a) => cli::compare::compare(a),
+        Command::Bench(a) => cli::bench::bench(a),
         Command::Plot(a) => cli::plot::plot(a),
     }
 }

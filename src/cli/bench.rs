@@ -1,0 +1,299 @@
+//! `vdm bench`: the reference problems solved side by side in one invocation
+//! by vdm compiled, vdm interpreted, vdm + IPOPT (when built with the `ipopt`
+//! feature) and CasADi + IPOPT (`bench/casadi/corner90.py`, when python3 and
+//! CasADi are available), several runs each; prints a table of median wall
+//! time, iterations, final time, the last step's time per iteration split and
+//! the ratio against CasADi + IPOPT.
+//!
+//! Each vdm run is a child process of this binary (`vdm solve`), timed from
+//! process start to result written; CasADi's time is its `solver(...)` call
+//! alone, from the same start as vdm's last step (the previous step's
+//! solution). This module only runs commands and reads their JSON.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, ExitCode};
+use std::time::Instant;
+
+use clap::Args;
+use serde_json::Value;
+
+/// Arguments of `vdm bench`.
+#[derive(Args)]
+pub struct BenchArgs {
+    /// Runs of each variant (the table shows medians).
+    #[arg(long, default_value_t = 3)]
+    runs: usize,
+    /// Problems to run (default: corner90_lsd, corner90_open, halfcircle_mf_82).
+    #[arg(long, value_delimiter = ',')]
+    problems: Vec<String>,
+    /// Folder of the .vdm files and of bench/casadi (default: the current one).
+    #[arg(long, default_value = ".")]
+    root: PathBuf,
+    /// Skip CasADi + IPOPT even when it is available.
+    #[arg(long)]
+    no_casadi: bool,
+    /// Skip the interpreted runs.
+    #[arg(long)]
+    no_interpreted: bool,
+}
+
+/// A reference problem: its file, and the problem whose solution seeds its last step.
+struct Case {
+    problem: String,
+    file: &'static str,
+    seed: &'static str,
+}
+
+fn case(problem: &str) -> Option<Case> {
+    let (file, seed) = match problem {
+        "corner90_lsd" | "corner90_open" => ("models/corner90.vdm", "corner90_kinematic"),
+        "halfcircle_mf_82" => ("models/halfcircle.vdm", "halfcircle_linear_82"),
+        "halfcircle_mf_40" => ("models/halfcircle.vdm", "halfcircle_linear_40"),
+        _ => return None,
+    };
+    Some(Case {
+        problem: problem.to_string(),
+        file,
+        seed,
+    })
+}
+
+/// One measured run.
+struct Run {
+    wall: f64,
+    iterations: u64,
+    final_time: f64,
+    status: String,
+    eval_ms: f64,
+    factor_ms: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    if v.is_empty() {
+        f64::NAN
+    } else {
+        v[v.len() / 2]
+    }
+}
+
+/// Runs `vdm solve` as a child process; total iterations over the chain.
+fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let t0 = Instant::now();
+    let o = Command::new(exe)
+        .arg("solve")
+        .arg(root.join(c.file))
+        .args(["--problem", &c.problem, "--quiet", "--out"])
+        .arg(out)
+        .args(extra)
+        .output()
+        .map_err(|e| e.to_string())?;
+    let wall = t0.elapsed().as_secs_f64();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let iterations = stdout
+        .lines()
+        .filter(|l| l.starts_with('['))
+        .filter_map(|l| l.split(" after ").nth(1))
+        .filter_map(|r| r.split_whitespace().next()?.parse::<u64>().ok())
+        .sum();
+    let text = std::fs::read_to_string(out).map_err(|e| {
+        format!(
+            "{}: no result ({e}); vdm said: {}",
+            c.problem,
+            String::from_utf8_lossy(&o.stderr)
+        )
+    })?;
+    let j: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    let last_iters = j["iterations"].as_f64().unwrap_or(f64::NAN).max(1.0);
+    let st = &j["statistics"];
+    Ok(Run {
+        wall,
+        iterations,
+        final_time: j["final_time"].as_f64().unwrap_or(f64::NAN),
+        status: j["status"].as_str().unwrap_or("?").to_string(),
+        eval_ms: 1e3 * st["function_seconds"].as_f64().unwrap_or(f64::NAN) / last_iters,
+        factor_ms: 1e3 * st["factorization_seconds"].as_f64().unwrap_or(f64::NAN) / last_iters,
+    })
+}
+
+/// Runs bench/casadi/corner90.py from `seed` (a vdm solution file).
+fn casadi_run(root: &Path, c: &Case, seed: &Path) -> Result<Run, String> {
+    let script = root.join("bench/casadi/corner90.py");
+    let o = Command::new("python3")
+        .arg(&script)
+        .args(["--problem", &c.problem, "--expand", "--guess"])
+        .arg(seed)
+        .output()
+        .map_err(|e| format!("python3: {e}"))?;
+    let j: Value = serde_json::from_slice(&o.stdout).map_err(|e| {
+        format!(
+            "{}: {e}: {}",
+            script.display(),
+            String::from_utf8_lossy(&o.stderr)
+        )
+    })?;
+    let iters = j["iterations"].as_f64().unwrap_or(f64::NAN).max(1.0);
+    let t = &j["ipopt_timing"];
+    let eval: f64 = ["nlp_f", "nlp_grad_f", "nlp_g", "nlp_jac_g", "nlp_hess_l"]
+        .iter()
+        .filter_map(|k| t[k].as_f64())
+        .sum();
+    Ok(Run {
+        wall: j["solve_seconds"].as_f64().unwrap_or(f64::NAN),
+        iterations: j["iterations"].as_u64().unwrap_or(0),
+        final_time: j["T"].as_f64().unwrap_or(f64::NAN),
+        status: j["status"].as_str().unwrap_or("?").to_string(),
+        eval_ms: 1e3 * eval / iters,
+        factor_ms: f64::NAN,
+    })
+}
+
+fn casadi_available(root: &Path) -> bool {
+    root.join("bench/casadi/corner90.py").exists()
+        && Command::new("python3")
+            .args(["-c", "import casadi"])
+            .output()
+            .map(|o| o.status.success())
+            .unwrap_or(false)
+}
+
+/// Runs `vdm bench`.
+pub fn bench(a: BenchArgs) -> ExitCode {
+    let names = if a.problems.is_empty() {
+        vec![
+            "corner90_lsd".to_string(),
+            "corner90_open".to_string(),
+            "halfcircle_mf_82".to_string(),
+        ]
+    } else {
+        a.problems.clone()
+    };
+    let mut cases = Vec::new();
+    for n in &names {
+        match case(n) {
+            Some(c) => cases.push(c),
+            None => {
+                eprintln!("error: `{n}` is not a benchmark problem (corner90_lsd, corner90_open, halfcircle_mf_82, halfcircle_mf_40)");
+                return ExitCode::FAILURE;
+            }
+        }
+    }
+    let dir = std::env::temp_dir().join(format!("vdm-bench-{}", std::process::id()));
+    if let Err(e) = std::fs::create_dir_all(&dir) {
+        eprintln!("error: {}: {e}", dir.display());
+        return ExitCode::FAILURE;
+    }
+    let casadi = !a.no_casadi && casadi_available(&a.root);
+    if !a.no_casadi && !casadi {
+        println!("note: CasADi + IPOPT skipped (needs python3 with casadi and bench/casadi/corner90.py under --root)");
+    }
+    let mut variants: Vec<(&str, Vec<&str>)> = vec![("vdm compiled", vec![])];
+    if !a.no_interpreted {
+        variants.push(("vdm interpreted", vec!["--interpreted"]));
+    }
+    if cfg!(feature = "ipopt") {
+        variants.push(("vdm + IPOPT", vec!["--solver", "ipopt"]));
+    }
+    println!(
+        "{:<18} {:<16} {:>6} {:>10} {:>8} {:>12} {:>9} {:>9} {:>8}",
+        "problem",
+        "variant",
+        "runs",
+        "wall [s]",
+        "iters",
+        "T [s]",
+        "eval/it",
+        "fact/it",
+        "vs CasADi"
+    );
+    let mut failed = false;
+    for c in &cases {
+        let seed = dir.join(format!("{}_seed.json", c.problem));
+        let seed_case = Case {
+            problem: c.seed.to_string(),
+            file: c.file,
+            seed: c.seed,
+        };
+        let mut rows: Vec<(String, Vec<Run>)> = Vec::new();
+        for round in 0..a.runs.max(1) {
+            for (k, (name, extra)) in variants.iter().enumerate() {
+                let out = dir.join(format!("{}_{k}_{round}.json", c.problem));
+                match vdm_run(&a.root, c, extra, &out) {
+                    Ok(r) => push(&mut rows, name, r),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        failed = true;
+                    }
+                }
+            }
+            if casadi {
+                if round == 0 {
+                    if let Err(e) = vdm_run(&a.root, &seed_case, &[], &seed) {
+                        eprintln!("error: seed {}: {e}", c.seed);
+                        failed = true;
+                        continue;
+                    }
+                }
+                match casadi_run(&a.root, c, &seed) {
+                    Ok(r) => push(&mut rows, "CasADi + IPOPT", r),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        failed = true;
+                    }
+                }
+            }
+        }
+        let reference = rows
+            .iter()
+            .find(|(n, _)| n == "CasADi + IPOPT")
+            .map(|(_, r)| median(r.iter().map(|x| x.wall).collect()));
+        for (name, runs) in &rows {
+            let wall = median(runs.iter().map(|r| r.wall).collect());
+            let last = &runs[runs.len() - 1];
+            let ratio = reference
+                .map(|t| format!("{:.2}x", t / wall))
+                .unwrap_or_else(|| "-".into());
+            println!(
+                "{:<18} {:<16} {:>6} {:>10.3} {:>8} {:>12.6} {:>9} {:>9} {:>8}{}",
+                c.problem,
+                name,
+                runs.len(),
+                wall,
+                last.iterations,
+                last.final_time,
+                ms(last.eval_ms),
+                ms(last.factor_ms),
+                ratio,
+                if last.status == "solved" || last.status == "Solve_Succeeded" {
+                    String::new()
+                } else {
+                    format!("  ({})", last.status)
+                }
+            );
+        }
+    }
+    println!("vdm: process start to result (whole chain); CasADi: solver call alone, from vdm's seed; eval/fact per iteration of the last step; ratio = CasADi wall / this wall");
+    let _ = std::fs::remove_dir_all(&dir);
+    if failed {
+        ExitCode::FAILURE
+    } else {
+        ExitCode::SUCCESS
+    }
+}
+
+/// Milliseconds, or `-` when not measured.
+fn ms(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.2}ms")
+    } else {
+        "-".into()
+    }
+}
+
+fn push(rows: &mut Vec<(String, Vec<Run>)>, name: &str, r: Run) {
+    match rows.iter_mut().find(|(n, _)| n == name) {
+        Some((_, v)) => v.push(r),
+        None => rows.push((name.to_string(), vec![r])),
+    }
+}
