@@ -57,123 +57,7 @@ use super::status::{NlpError, Solution, Status, Timings, WarmStart};
 
 /// The C interface of IPOPT (`IpStdCInterface.h`, `IpReturnCodes_inc.h`).
 #[allow(non_snake_case, non_camel_case_types, dead_code)]
-mod ffi {
-    use std::ffi::{c_char, c_int, c_void};
-
-    pub type Index = c_int;
-    pub type Number = f64;
-    pub type Bool = c_int;
-    pub type UserDataPtr = *mut c_void;
-
-    #[repr(C)]
-    pub struct IpoptProblemInfo {
-        _private: [u8; 0],
-    }
-    pub type IpoptProblem = *mut IpoptProblemInfo;
-
-    pub type Eval_F_CB = extern "C" fn(Index, *mut Number, Bool, *mut Number, UserDataPtr) -> Bool;
-    pub type Eval_Grad_F_CB =
-        extern "C" fn(Index, *mut Number, Bool, *mut Number, UserDataPtr) -> Bool;
-    pub type Eval_G_CB =
-        extern "C" fn(Index, *mut Number, Bool, Index, *mut Number, UserDataPtr) -> Bool;
-    pub type Eval_Jac_G_CB = extern "C" fn(
-        Index,
-        *mut Number,
-        Bool,
-        Index,
-        Index,
-        *mut Index,
-        *mut Index,
-        *mut Number,
-        UserDataPtr,
-    ) -> Bool;
-    pub type Eval_H_CB = extern "C" fn(
-        Index,
-        *mut Number,
-        Bool,
-        Number,
-        Index,
-        *mut Number,
-        Bool,
-        Index,
-        *mut Index,
-        *mut Index,
-        *mut Number,
-        UserDataPtr,
-    ) -> Bool;
-    pub type Intermediate_CB = extern "C" fn(
-        Index,
-        Index,
-        Number,
-        Number,
-        Number,
-        Number,
-        Number,
-        Number,
-        Number,
-        Number,
-        Index,
-        UserDataPtr,
-    ) -> Bool;
-
-    // ApplicationReturnStatus.
-    pub const SOLVE_SUCCEEDED: c_int = 0;
-    pub const SOLVED_TO_ACCEPTABLE_LEVEL: c_int = 1;
-    pub const INFEASIBLE_PROBLEM_DETECTED: c_int = 2;
-    pub const SEARCH_DIRECTION_BECOMES_TOO_SMALL: c_int = 3;
-    pub const DIVERGING_ITERATES: c_int = 4;
-    pub const USER_REQUESTED_STOP: c_int = 5;
-    pub const FEASIBLE_POINT_FOUND: c_int = 6;
-    pub const MAXIMUM_ITERATIONS_EXCEEDED: c_int = -1;
-    pub const RESTORATION_FAILED: c_int = -2;
-    pub const ERROR_IN_STEP_COMPUTATION: c_int = -3;
-    pub const MAXIMUM_CPUTIME_EXCEEDED: c_int = -4;
-    pub const NOT_ENOUGH_DEGREES_OF_FREEDOM: c_int = -10;
-    pub const INVALID_PROBLEM_DEFINITION: c_int = -11;
-    pub const INVALID_OPTION: c_int = -12;
-    pub const INVALID_NUMBER_DETECTED: c_int = -13;
-
-    #[link(name = "ipopt")]
-    extern "C" {
-        pub fn CreateIpoptProblem(
-            n: Index,
-            x_L: *mut Number,
-            x_U: *mut Number,
-            m: Index,
-            g_L: *mut Number,
-            g_U: *mut Number,
-            nele_jac: Index,
-            nele_hess: Index,
-            index_style: Index,
-            eval_f: Eval_F_CB,
-            eval_g: Eval_G_CB,
-            eval_grad_f: Eval_Grad_F_CB,
-            eval_jac_g: Eval_Jac_G_CB,
-            eval_h: Eval_H_CB,
-        ) -> IpoptProblem;
-        pub fn FreeIpoptProblem(p: IpoptProblem);
-        pub fn AddIpoptStrOption(p: IpoptProblem, keyword: *mut c_char, val: *mut c_char) -> Bool;
-        pub fn AddIpoptNumOption(p: IpoptProblem, keyword: *mut c_char, val: Number) -> Bool;
-        pub fn AddIpoptIntOption(p: IpoptProblem, keyword: *mut c_char, val: c_int) -> Bool;
-        pub fn SetIpoptProblemScaling(
-            p: IpoptProblem,
-            obj_scaling: Number,
-            x_scaling: *mut Number,
-            g_scaling: *mut Number,
-        ) -> Bool;
-        pub fn SetIntermediateCallback(p: IpoptProblem, cb: Intermediate_CB) -> Bool;
-        pub fn IpoptSolve(
-            p: IpoptProblem,
-            x: *mut Number,
-            g: *mut Number,
-            obj_val: *mut Number,
-            mult_g: *mut Number,
-            mult_x_L: *mut Number,
-            mult_x_U: *mut Number,
-            user_data: UserDataPtr,
-        ) -> c_int;
-    }
-}
+mod ffi;
 
 /// The value of an extra IPOPT option.
 #[derive(Debug, Clone, PartialEq)]
@@ -389,6 +273,25 @@ extern "C" fn eval_g<P: Problem + ?Sized>(
     })
 }
 
+/// Writes a sparsity pattern into IPOPT's arrays (false if they do not fit).
+fn copy_pattern(
+    src_rows: &[ffi::Index],
+    src_cols: &[ffi::Index],
+    nele: usize,
+    rows: *mut ffi::Index,
+    cols: *mut ffi::Index,
+) -> bool {
+    if nele != src_rows.len() || nele != src_cols.len() || rows.is_null() || cols.is_null() {
+        return false;
+    }
+    // SAFETY: IPOPT passes arrays of `nele` entries for the pattern.
+    unsafe {
+        std::ptr::copy_nonoverlapping(src_rows.as_ptr(), rows, nele);
+        std::ptr::copy_nonoverlapping(src_cols.as_ptr(), cols, nele);
+    }
+    true
+}
+
 #[allow(clippy::too_many_arguments)]
 extern "C" fn eval_jac_g<P: Problem + ?Sized>(
     n: ffi::Index,
@@ -405,14 +308,7 @@ extern "C" fn eval_jac_g<P: Problem + ?Sized>(
     with_ctx::<P>(ud, !structure, |c| {
         let nele = nele as usize;
         if structure {
-            if nele != c.jac_rows.len() || rows.is_null() || cols.is_null() {
-                return false;
-            }
-            unsafe {
-                std::ptr::copy_nonoverlapping(c.jac_rows.as_ptr(), rows, nele);
-                std::ptr::copy_nonoverlapping(c.jac_cols.as_ptr(), cols, nele);
-            }
-            return true;
+            return copy_pattern(&c.jac_rows, &c.jac_cols, nele, rows, cols);
         }
         let x = unsafe { slice(x, n as usize) };
         let v = unsafe { slice_mut(values, nele) };
@@ -439,14 +335,7 @@ extern "C" fn eval_h<P: Problem + ?Sized>(
     with_ctx::<P>(ud, !structure, |c| {
         let nele = nele as usize;
         if structure {
-            if nele != c.hess_rows.len() || rows.is_null() || cols.is_null() {
-                return false;
-            }
-            unsafe {
-                std::ptr::copy_nonoverlapping(c.hess_rows.as_ptr(), rows, nele);
-                std::ptr::copy_nonoverlapping(c.hess_cols.as_ptr(), cols, nele);
-            }
-            return true;
+            return copy_pattern(&c.hess_rows, &c.hess_cols, nele, rows, cols);
         }
         let x = unsafe { slice(x, n as usize) };
         let lam = unsafe { slice(lambda, m as usize) };

@@ -72,14 +72,10 @@ pub(crate) struct KktSystem {
     symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     mem: MemBuffer,
-    krylov: Option<Krylov>,
+    krylov: Krylov,
     factored: bool,
     pivot_tol: f64,
     pivot_delta: f64,
-    /// Relative residual of the last solve.
-    pub last_residual_ratio: f64,
-    /// GMRES iterations spent in all solves.
-    pub n_krylov: usize,
     /// delta_w of the current factorisation.
     pub delta_w: f64,
     /// delta_c of the current factorisation.
@@ -221,12 +217,10 @@ impl KktSystem {
             symbolic,
             l_values,
             mem,
-            krylov: None,
+            krylov: Krylov::new(dim, KRYLOV_RESTART),
             factored: false,
             pivot_tol: 0.0,
             pivot_delta: 0.0,
-            last_residual_ratio: 0.0,
-            n_krylov: 0,
             delta_w: 0.0,
             delta_c: 0.0,
             delta_w_last: 0.0,
@@ -424,18 +418,10 @@ impl KktSystem {
         sol.copy_from_slice(rhs);
         self.raw_solve(sol);
         let rhs_norm = inf_norm(rhs);
-        let a_norm = self.values.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-        let ratio = settings.residual_ratio_max;
-        let tol = |_: &[f64]| ratio * rhs_norm;
-        let mut krylov = self
-            .krylov
-            .take()
-            .unwrap_or_else(|| Krylov::new(self.dim, KRYLOV_RESTART));
-        let info = krylov.solve(self, rhs, sol, tol, settings.max_refinement_steps);
-        self.krylov = Some(krylov);
-        self.last_residual_ratio =
-            info.residual / (a_norm * inf_norm(sol).min(1e6) + rhs_norm).max(f64::MIN_POSITIVE);
-        self.n_krylov += info.iterations;
+        let tol = settings.residual_ratio_max * rhs_norm;
+        let mut krylov = std::mem::take(&mut self.krylov);
+        krylov.solve(self, rhs, sol, tol, settings.max_refinement_steps);
+        self.krylov = krylov;
         self.t_solve += t0.elapsed();
         sol.iter().all(|v| v.is_finite())
     }

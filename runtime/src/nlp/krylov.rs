@@ -17,7 +17,9 @@ pub(crate) trait Preconditioned {
     fn precondition(&mut self, x: &mut [f64]);
 }
 
-/// Workspace of GMRES with a fixed restart length.
+/// Workspace of GMRES with a fixed restart length (`Default`: empty, for
+/// `std::mem::take` while the owner serves as the operator).
+#[derive(Default)]
 pub(crate) struct Krylov {
     restart: usize,
     basis: Vec<Vec<f64>>,
@@ -28,15 +30,7 @@ pub(crate) struct Krylov {
     y: Vec<f64>,
     w: Vec<f64>,
     r: Vec<f64>,
-}
-
-/// Outcome of a GMRES solve.
-#[derive(Debug, Clone, Copy)]
-pub(crate) struct KrylovInfo {
-    /// Operator applications (matrix-vector products).
-    pub iterations: usize,
-    /// Infinity norm of the final true residual b - A x.
-    pub residual: f64,
+    prev: Vec<f64>,
 }
 
 fn dot(a: &[f64], b: &[f64]) -> f64 {
@@ -65,6 +59,7 @@ impl Krylov {
             y: vec![0.0; k],
             w: vec![0.0; dim],
             r: vec![0.0; dim],
+            prev: vec![0.0; dim],
         }
     }
 
@@ -77,20 +72,19 @@ impl Krylov {
     }
 
     /// Improves `x` towards A x = b until the infinity norm of the residual is
-    /// at most `tol` (as measured by `tol_of(x)`) or `max_iter` operator
-    /// applications are spent. Keeps the best iterate seen; returns the
-    /// final residual.
+    /// at most `tol` or `max_iter` operator applications are spent. Keeps the best iterate seen; returns the
+    /// infinity norm of the final residual b - A x.
     pub fn solve<O: Preconditioned>(
         &mut self,
         op: &mut O,
         b: &[f64],
         x: &mut [f64],
-        tol_of: impl Fn(&[f64]) -> f64,
+        tol: f64,
         max_iter: usize,
-    ) -> KrylovInfo {
+    ) -> f64 {
         let mut res = self.residual(op, b, x);
         let mut used = 0;
-        while used < max_iter && res.is_finite() && res > tol_of(x) {
+        while used < max_iter && res.is_finite() && res > tol {
             // r is the current residual; start an Arnoldi cycle from it.
             let beta = norm(&self.r);
             if beta == 0.0 || !beta.is_finite() {
@@ -149,7 +143,7 @@ impl Krylov {
                 self.g[j + 1] = -self.sn[j] * self.g[j];
                 self.g[j] *= self.cs[j];
                 j_end = j + 1;
-                if self.g[j + 1].abs() <= 0.1 * tol_of(x) || hn == 0.0 {
+                if self.g[j + 1].abs() <= 0.1 * tol || hn == 0.0 {
                     break;
                 }
             }
@@ -173,20 +167,17 @@ impl Krylov {
                     .for_each(|(a, v)| *a += yi * v);
             }
             op.precondition(&mut self.w);
-            let saved: Vec<f64> = x.to_vec();
+            self.prev.copy_from_slice(x);
             x.iter_mut().zip(&self.w).for_each(|(a, d)| *a += d);
             let new_res = self.residual(op, b, x);
             if !(new_res < res) {
-                x.copy_from_slice(&saved);
+                x.copy_from_slice(&self.prev);
                 self.residual(op, b, x);
                 break;
             }
             res = new_res;
         }
-        KrylovInfo {
-            iterations: used,
-            residual: res,
-        }
+        res
     }
 }
 
@@ -224,8 +215,8 @@ mod tests {
         let b: Vec<f64> = (0..n).map(|i| (i as f64).sin()).collect();
         let mut x = vec![0.0; n];
         let mut k = Krylov::new(n, 20);
-        let info = k.solve(&mut op, &b, &mut x, |_| 1e-12, 200);
-        assert!(info.residual <= 1e-12, "{info:?}");
+        let residual = k.solve(&mut op, &b, &mut x, 1e-12, 200);
+        assert!(residual <= 1e-12, "{residual:e}");
         let mut y = vec![0.0; n];
         op.apply(&x, &mut y);
         let err = y
@@ -243,7 +234,7 @@ mod tests {
         let mut x: Vec<f64> = vec![0.3; n];
         let mut k = Krylov::new(n, 5);
         let before = k.residual(&op, &b, &x);
-        let info = k.solve(&mut op, &b, &mut x, |_| 0.0, 3);
-        assert!(info.residual <= before);
+        let residual = k.solve(&mut op, &b, &mut x, 0.0, 3);
+        assert!(residual <= before);
     }
 }

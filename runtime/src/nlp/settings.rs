@@ -160,7 +160,8 @@ pub struct Settings {
     pub pivot_delta: f64,
     /// Maximum number of GMRES iterations refining each solve.
     pub max_refinement_steps: usize,
-    /// Refinement stops once the relative residual is below this.
+    /// Refinement stops once the residual is below this times the
+    /// right-hand side (infinity norms).
     pub residual_ratio_max: f64,
     /// rho: penalty of the restoration phase.
     pub resto_penalty_parameter: f64,
