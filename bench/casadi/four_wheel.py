@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """four_wheel_lsd (PROBLEMS.md sections 1-2) in CasADi SX, in vdm's variable
 order and implicit-DAE residual form (models/four_wheel.vdm: each row is
-lhs - rhs of an equation, in file order, then the constraint row a*b).
+lhs - rhs of an equation, in file order, then the constraint row a*b - pedal_eps).
 
 Generates C for the residual F(v, p), its Jacobian, the lower triangle of the
 Hessian of lambda^T F and all three at once, compiles it with
@@ -115,16 +115,17 @@ def model(v, P, mu_d_name="mu_lsd"):
         Jt * d("omega12") - (-brake(front, "12") - rolling("12") - Fx["12"] * R),        # spin12
         Jt * d("omega21") - (T21 - brake(rear, "21") - rolling("21") - Fx["21"] * R),  # spin21
         Jt * d("omega22") - (T22 - brake(rear, "22") - rolling("22") - Fx["22"] * R),  # spin22
-        a * b,                                                       # pedals: a*b <= 1e-4
+        a * b - P["pedal_eps"],                                      # pedals: a*b - pedal_eps <= 0
     ]
     return ca.vertcat(*rows)
 
 
-def load_params(names):
-    """Values of the parameters `names` from fsae.toml (flattened: key -> value)."""
+def load_params(names, defaults):
+    """Values of the parameters `names` from fsae.toml (flattened: key -> value);
+    a parameter fsae.toml lacks (pedal_eps) takes its default from the model (`defaults`)."""
     with open(TOML, "rb") as f:
         flat = {k: val for group in tomllib.load(f).values() for k, val in group.items()}
-    return [float(flat[n]) for n in names]
+    return [float(flat.get(n, d)) for n, d in zip(names, defaults)]
 
 
 def build(point, build_dir, cse):
@@ -187,7 +188,7 @@ def main():
     lib, jsp, hsp = build(point, args.build, not args.no_cse)
 
     arr = lambda xs: (ctypes.c_double * len(xs))(*xs)
-    params = load_params(point["param_names"])
+    params = load_params(point["param_names"], point["params"])
     v, p, lam = arr(point["v"]), arr(params), arr(point["lambda"])
     r, J, H = arr([0.0] * len(point["residual"])), arr([0.0] * jsp.nnz()), arr([0.0] * hsp.nnz())
     lib.fw_eval(3, v, p, lam, r, J, H)  # all three at once

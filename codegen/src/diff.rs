@@ -1,13 +1,20 @@
-//! Symbolic differentiation on the DAG, by reverse mode over the DAG.
+//! Symbolic differentiation on the DAG, by reverse mode over the DAG, and the
+//! local derivative rules that forward mode ([`crate::forward`]) shares.
 //!
 //! A reverse sweep starts from seeded roots and visits every node that depends
 //! on a `Var`, once, in decreasing id order, pushing to each operand its adjoint
 //! contribution (built with the simplifying constructors, so the new nodes are
 //! shared with the existing ones). A gradient therefore costs a small multiple of
-//! the function. The Jacobian is one sweep per row; the Hessian of the Lagrangian
+//! the function. [`jacobian`] is one sweep per row; [`hessian`], of the Lagrangian
 //! `sum_i lambda_i row_i` (with `lambda_i` the symbolic [`crate::dag::Node::Lambda`]
-//! inputs) is one sweep for its gradient and then one sweep per gradient entry
-//! (forward-over-reverse, done symbolically), keeping the lower triangle.
+//! inputs), is one sweep for its gradient and then one sweep per gradient entry,
+//! keeping the lower triangle. (Compilation uses [`crate::forward`]'s Jacobian
+//! and Hessian instead, which share their nodes.)
+//!
+//! A division by a denominator `d` in a rule (of `/`, `log`, `atan`, `sqrt`) is
+//! a product with the reciprocal `1 / d`, one node shared by every sweep through
+//! the node: the derivatives then divide once per denominator, not once per
+//! derivative entry.
 //!
 //! Piecewise operators (`if`, `min`, `max`, `abs`) differentiate to the derivative
 //! of the active branch, as an `if` node; comparisons and logical operators have
@@ -36,7 +43,7 @@ pub struct Reverse {
     adj: Vec<Option<ExprId>>,
     touched: Vec<usize>,
     heap: BinaryHeap<u32>,
-    contrib: Vec<(ExprId, ExprId)>,
+    contrib: Contributions,
 }
 
 impl Reverse {
@@ -89,9 +96,9 @@ impl Reverse {
                 continue;
             }
             let mut contrib = std::mem::take(&mut self.contrib);
-            contrib.clear();
+            contrib.list.clear();
             local_adjoints(dag, id, node, g, &mut contrib);
-            for &(child, value) in &contrib {
+            for &(child, value) in &contrib.list {
                 self.accumulate(dag, child, value);
             }
             self.contrib = contrib;
@@ -104,20 +111,54 @@ impl Reverse {
     }
 }
 
+/// The local adjoint contributions of one node, for the operands they are wanted
+/// for: every operand that depends on a `Var` (reverse sweeps), or one given
+/// operand (forward sweeps, [`crate::forward`]).
+#[derive(Debug, Default)]
+pub(crate) struct Contributions {
+    /// `None` for all `Var`-dependent operands, `Some(c)` for the operand `c` only.
+    pub(crate) only: Option<ExprId>,
+    /// `(operand, contribution)` pairs, in operand order.
+    pub(crate) list: Vec<(ExprId, ExprId)>,
+}
+
+impl Contributions {
+    fn wants(&self, dag: &Dag, c: ExprId) -> bool {
+        dag.depends_on_var(c) && self.only.is_none_or(|o| o == c)
+    }
+
+    fn push(&mut self, pair: (ExprId, ExprId)) {
+        self.list.push(pair);
+    }
+
+    fn extend(&mut self, pair: Option<(ExprId, ExprId)>) {
+        self.list.extend(pair);
+    }
+}
+
+/// `g / d` as `g * (1 / d)`: the reciprocal is one node, shared by every sweep
+/// that passes through a node with denominator `d`.
+fn over(dag: &mut Dag, g: ExprId, d: ExprId) -> ExprId {
+    let one = dag.constant(1.0);
+    let r = dag.div(one, d);
+    dag.mul(g, r)
+}
+
 /// Pushes `(operand, adjoint contribution)` of node `id` (= `node`) with adjoint `g`
-/// for every operand that depends on a `Var`.
-fn local_adjoints(
+/// for every operand that depends on a `Var` and that `out` wants. The contribution
+/// is linear in `g`: with `g` the tangent of an operand, it is that operand's term
+/// of the node's tangent.
+pub(crate) fn local_adjoints(
     dag: &mut Dag,
     id: ExprId,
     node: Node,
     g: ExprId,
-    out: &mut Vec<(ExprId, ExprId)>,
+    out: &mut Contributions,
 ) {
-    let dep = |dag: &Dag, c: ExprId| dag.depends_on_var(c);
     match node {
         Node::Const(_) | Node::Var(_) | Node::Param(_) | Node::Lambda(_) => {}
         Node::Unary(op, a) => {
-            if !dep(dag, a) {
+            if !out.wants(dag, a) {
                 return;
             }
             let d = match op {
@@ -141,14 +182,14 @@ fn local_adjoints(
                     let one = dag.constant(1.0);
                     let a2 = dag.powi(a, 2);
                     let s = dag.add(one, a2);
-                    dag.div(g, s)
+                    over(dag, g, s)
                 }
                 UnaryOp::Exp => dag.mul(g, id),
-                UnaryOp::Log => dag.div(g, a),
+                UnaryOp::Log => over(dag, g, a),
                 UnaryOp::Sqrt => {
-                    let two = dag.constant(2.0);
-                    let t = dag.mul(two, id);
-                    dag.div(g, t)
+                    let half = dag.constant(0.5);
+                    let r = dag.div(half, id);
+                    dag.mul(g, r)
                 }
                 UnaryOp::Tanh => {
                     let one = dag.constant(1.0);
@@ -167,7 +208,7 @@ fn local_adjoints(
             out.push((a, d));
         }
         Node::PowI(a, n) => {
-            if dep(dag, a) {
+            if out.wants(dag, a) {
                 let k = dag.constant(n as f64);
                 let p = dag.powi(a, n.saturating_sub(1));
                 let kp = dag.mul(k, p);
@@ -186,9 +227,9 @@ fn binary_adjoints(
     a: ExprId,
     b: ExprId,
     g: ExprId,
-    out: &mut Vec<(ExprId, ExprId)>,
+    out: &mut Contributions,
 ) {
-    let (da, db) = (dag.depends_on_var(a), dag.depends_on_var(b));
+    let (da, db) = (out.wants(dag, a), out.wants(dag, b));
     match op {
         BinaryOp::Add => {
             out.extend(da.then_some((a, g)));
@@ -210,12 +251,12 @@ fn binary_adjoints(
         }
         BinaryOp::Div => {
             if da {
-                out.push((a, dag.div(g, b)));
+                out.push((a, over(dag, g, b)));
             }
             if db {
-                let gn = dag.mul(g, id);
-                let q = dag.div(gn, b);
-                out.push((b, dag.neg(q)));
+                let q = dag.div(id, b);
+                let m = dag.mul(g, q);
+                out.push((b, dag.neg(m)));
             }
         }
         BinaryOp::Pow => {
@@ -278,13 +319,9 @@ fn ternary_adjoints(
     b: ExprId,
     c: ExprId,
     g: ExprId,
-    out: &mut Vec<(ExprId, ExprId)>,
+    out: &mut Contributions,
 ) {
-    let (da, db, dc) = (
-        dag.depends_on_var(a),
-        dag.depends_on_var(b),
-        dag.depends_on_var(c),
-    );
+    let (da, db, dc) = (out.wants(dag, a), out.wants(dag, b), out.wants(dag, c));
     match op {
         TernaryOp::If => {
             let zero = dag.constant(0.0);

@@ -15,7 +15,8 @@ use std::fmt;
 use vdm_runtime::model::{ModelInfo, OutputInfo, ParamInfo, RowInfo, RowKind, VarInfo, VarKind};
 
 use crate::dag::{Dag, ExprId, Node};
-use crate::diff::{self, Entry};
+use crate::diff::Entry;
+use crate::forward;
 use crate::print::{self, Names};
 use crate::schedule::Schedule;
 use crate::sparsity;
@@ -389,14 +390,15 @@ impl ModelIr {
         }
     }
 
-    /// Validates, then differentiates, finds the sparsity and schedules every function.
+    /// Validates, then differentiates (forward-mode Jacobian, forward-over-reverse
+    /// Hessian, see [`crate::forward`]), finds the sparsity and schedules every function.
     pub fn compile(&self) -> Result<CompiledIr, IrError> {
         self.validate()?;
         let mut dag = self.dag.clone();
         let rows = self.row_exprs();
-        let jac = diff::jacobian(&mut dag, &rows);
+        let jac = forward::jacobian(&mut dag, &rows);
         let jacobian = sparsity::structural(&mut dag, jac);
-        let hess = diff::hessian(&mut dag, &rows);
+        let hess = forward::hessian(&mut dag, &rows);
         let hessian = sparsity::structural(&mut dag, hess);
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.expr).collect();
         let jac_roots: Vec<ExprId> = jacobian.iter().map(|e| e.expr).collect();

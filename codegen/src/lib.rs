@@ -2,15 +2,17 @@
 //!
 //! Data flow: the front end lowers a checked model into a [`ir::ModelIr`] (an
 //! expression [`dag::Dag`] plus metadata); [`ir::ModelIr::compile`] differentiates
-//! it ([`diff`]), finds the exact sparsity ([`sparsity`]) and schedules the
-//! evaluation ([`schedule`]); the result is either emitted as Rust source
-//! ([`emit`]) or interpreted ([`tape`]). Both implement `vdm_runtime::model::Model`.
+//! it ([`forward`], with the rules of [`diff`]), finds the exact sparsity
+//! ([`sparsity`]) and schedules the evaluation ([`schedule`]); the result is
+//! either emitted as Rust source ([`emit`]) or interpreted ([`tape`]). Both implement `vdm_runtime::model::Model`.
 #![warn(missing_docs)]
 
 pub mod build;
 pub mod dag;
 pub mod diff;
 pub mod emit;
+pub mod forward;
+mod interp;
 pub mod ir;
 pub mod lower;
 mod meta;

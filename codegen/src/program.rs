@@ -1,20 +1,24 @@
 //! The instruction set of the tape: a [`Schedule`] lowered to instructions over
-//! one register array `[constants | v | p | lambda | temporaries]`, and the loop
-//! that runs them.
+//! one register array `[constants | v | p | lambda | temporaries]`.
 //!
-//! Every scheduled node becomes one instruction, except that a product used only
-//! by one `+ - * /` is fused into it (same two roundings, so the values are those
-//! of [`crate::ops`]). The instructions are then ordered by dependency level and,
-//! within a level, by operation, and temporaries get slots by liveness in that
-//! order; consecutive instructions with the same operation form a [`Batch`] that
-//! runs as one tight loop, so the interpreter dispatches once per batch rather
-//! than once per instruction (a long program would otherwise defeat the branch
-//! predictor). Register indices are checked once ([`Instr::fits`]) so that the
-//! loops can run without bounds checks. Used by [`crate::tape`] only; reads the
-//! DAG and schedules.
+//! Every scheduled node becomes one instruction, except for fusion into the single
+//! user: a product used only by one `+ - * /` is fused into it, a sum or
+//! difference can take two such products (`a * b ± c * e`), and a negation used
+//! only as the left operand of a difference is fused into it (`-a - b`). All keep
+//! the roundings of the unfused nodes, so the values are those of [`crate::ops`].
+//! A negation used only as results is not computed: the results read its operand
+//! negated. The instructions are then ordered so that one operation runs for long
+//! stretches ([`by_runs`]) and temporaries get slots by liveness in that order;
+//! consecutive instructions with the same operation form a [`Batch`] that runs as
+//! one tight loop, so the interpreter ([`crate::interp`]) dispatches once per batch
+//! rather than once per instruction (a long program would otherwise defeat the
+//! branch predictor). The code is a flat array of 16-bit words (32-bit for
+//! programs with more registers), [`Op::width`] words per instruction, so that a
+//! long program stays in the L1 cache. Used by [`crate::tape`] only; reads the DAG
+//! and schedules.
 
 use crate::dag::{Dag, ExprId, Node};
-use crate::ops::{self, BinaryOp, TernaryOp, UnaryOp};
+use crate::ops::{BinaryOp, TernaryOp, UnaryOp};
 use crate::schedule::Schedule;
 
 /// One operation of a [`Program`].
@@ -64,52 +68,116 @@ pub(crate) enum Op {
     MulDiv,
     /// `c / (a * b)`.
     DivMul,
+    /// `-a - b`, a negation used only by the difference.
+    NegSub,
+    /// `a * b + c * e`, two products used only by the sum.
+    MulAddMul,
+    /// `a * b - c * e`.
+    MulSubMul,
 }
 
-/// `regs[d] = op(regs[a], regs[b], regs[c])`; unused operands are register 0 (for
-/// `PowI`, `c` holds the exponent's bits).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(crate) struct Instr {
-    op: Op,
-    d: u32,
-    a: u32,
-    b: u32,
-    c: u32,
-}
-
-impl Instr {
-    /// Whether every register the instruction reads or writes is below `n`.
-    pub(crate) fn fits(&self, n: usize) -> bool {
-        let below = |r: u32| (r as usize) < n;
-        below(self.d) && below(self.a) && below(self.b) && (self.op == Op::PowI || below(self.c))
+impl Op {
+    /// Words per instruction: the destination register, then the operand
+    /// registers (for `PowI`, the operand and the exponent).
+    pub(crate) fn width(self) -> usize {
+        match self {
+            Op::Neg
+            | Op::Sin
+            | Op::Cos
+            | Op::Tan
+            | Op::Atan
+            | Op::Exp
+            | Op::Log
+            | Op::Sqrt
+            | Op::Tanh
+            | Op::Abs
+            | Op::Not
+            | Op::Sq => 2,
+            Op::Add
+            | Op::Sub
+            | Op::Mul
+            | Op::Div
+            | Op::Pow
+            | Op::Atan2
+            | Op::Min
+            | Op::Max
+            | Op::Lt
+            | Op::Le
+            | Op::Gt
+            | Op::Ge
+            | Op::Eq
+            | Op::Ne
+            | Op::And
+            | Op::Or
+            | Op::NegSub
+            | Op::PowI => 3,
+            Op::Smin
+            | Op::Smax
+            | Op::If
+            | Op::MulAdd
+            | Op::MulSub
+            | Op::SubMul
+            | Op::MulMul
+            | Op::MulDiv
+            | Op::DivMul => 4,
+            Op::MulAddMul | Op::MulSubMul => 5,
+        }
     }
 }
 
-/// Consecutive instructions `start..end` that all have the operation `op`.
+/// The words of a program: 16-bit when every register and exponent fits, else 32-bit.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub(crate) enum Code {
+    /// Registers below 2^16 and exponents in `i16`.
+    Short(Vec<u16>),
+    /// Any registers and exponents (an exponent is stored as the bits of its `i32`).
+    Long(Vec<u32>),
+}
+
+/// Consecutive instructions that all have the operation `op`: the words `start..end`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Batch {
-    op: Op,
-    start: u32,
-    end: u32,
+    /// The operation of every instruction of the batch.
+    pub(crate) op: Op,
+    /// First word.
+    pub(crate) start: u32,
+    /// One past the last word.
+    pub(crate) end: u32,
+}
+
+/// Where a result of a program is: a register, read negated if `neg`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Root {
+    /// The register.
+    pub(crate) reg: u32,
+    /// Whether the result is minus the register.
+    pub(crate) neg: bool,
 }
 
 /// The instructions of one function, their batches and the registers of its results.
+///
+/// An instruction is [`Op::width`] consecutive words of the code (its operation
+/// is its batch's), so a batch runs as one loop over equal-width chunks.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub(crate) struct Program {
-    /// The instructions, in order.
-    pub(crate) instrs: Vec<Instr>,
-    /// The runs of equal operations covering `instrs`.
+    /// The instructions' words, in order.
+    pub(crate) code: Code,
+    /// The runs of equal operations covering `code`.
     pub(crate) batches: Vec<Batch>,
-    /// The register of each result.
-    pub(crate) roots: Vec<u32>,
+    /// Where each result is.
+    pub(crate) roots: Vec<Root>,
     /// Number of temporaries the program uses.
     pub(crate) n_slots: u32,
+    /// The largest register an instruction reads or writes.
+    pub(crate) max_reg: u32,
+    /// Number of instructions.
+    n_instrs: usize,
 }
 
 impl Program {
     /// Number of instructions.
     pub(crate) fn len(&self) -> usize {
-        self.instrs.len()
+        self.n_instrs
     }
 }
 
@@ -155,8 +223,70 @@ fn binary_op(op: BinaryOp) -> Op {
 struct Pending {
     op: Op,
     dst: ExprId,
-    args: [Option<ExprId>; 3],
+    args: [Option<ExprId>; 4],
     imm: i32,
+}
+
+/// Number of operations ([`Op`] as `usize` is below it).
+const N_OPS: usize = Op::MulSubMul as usize + 1;
+
+/// Orders `pending` (in a topological order, nodes below `n`) so that one
+/// operation runs for long stretches: repeatedly takes the operation with the
+/// most ready instructions and appends its ready instructions, then those that
+/// became ready meanwhile, until it has none (instructions of one batch run in
+/// order, so they may depend on each other).
+fn by_runs(pending: Vec<Pending>, n: usize) -> Vec<Pending> {
+    let mut producer = vec![usize::MAX; n];
+    for (i, p) in pending.iter().enumerate() {
+        if let Some(slot) = producer.get_mut(p.dst.index()) {
+            *slot = i;
+        }
+    }
+    let mut waiting = vec![0u32; pending.len()];
+    let mut users: Vec<Vec<usize>> = vec![Vec::new(); pending.len()];
+    for (i, p) in pending.iter().enumerate() {
+        for a in p.args.iter().flatten() {
+            let j = producer.get(a.index()).copied().unwrap_or(usize::MAX);
+            if j < i {
+                waiting[i] += 1;
+                users[j].push(i);
+            }
+        }
+    }
+    let mut ready: Vec<Vec<usize>> = vec![Vec::new(); N_OPS];
+    for (i, p) in pending.iter().enumerate() {
+        if waiting[i] == 0 {
+            ready[p.op as usize].push(i);
+        }
+    }
+    let mut order = Vec::with_capacity(pending.len());
+    while let Some(k) = (0..N_OPS)
+        .filter(|&k| !ready[k].is_empty())
+        .max_by_key(|&k| (ready[k].len(), std::cmp::Reverse(k)))
+    {
+        while !ready[k].is_empty() {
+            for i in std::mem::take(&mut ready[k]) {
+                order.push(i);
+                for &u in &users[i] {
+                    waiting[u] -= 1;
+                    if waiting[u] == 0 {
+                        ready[pending[u].op as usize].push(u);
+                    }
+                }
+            }
+        }
+    }
+    order.into_iter().map(|i| pending[i]).collect()
+}
+
+/// The fusion decisions of one schedule (see [`Layout::fusion`]).
+struct Fusion {
+    /// Whether the node is computed inside its user's instruction (or not at all).
+    absorbed: Vec<bool>,
+    /// The operands each node's instruction absorbs.
+    absorber: Vec<[Option<ExprId>; 2]>,
+    /// Each result: the node whose register holds it, and whether it is negated.
+    roots: Vec<(ExprId, bool)>,
 }
 
 /// Where every leaf and temporary lives in the register array.
@@ -191,114 +321,156 @@ impl Layout<'_> {
         }
     }
 
-    /// The scheduled nodes as instructions, in schedule order, with single-use products fused.
-    fn pending(&self, sched: &Schedule) -> Vec<Pending> {
+    /// Which nodes are fused into their single user: for every node, the up to two
+    /// operands it absorbs, and whether it is absorbed itself. A product (not itself
+    /// absorbing) is absorbed by a `+ - * /` it is one operand of, and a sum or
+    /// difference may absorb two; a negation is absorbed by a difference it is the
+    /// left operand of. A negation used only as results is not computed at all:
+    /// its results are its operand's register, negated when written out.
+    fn fusion(&self, sched: &Schedule) -> Fusion {
         let n = self.dag.len();
         let node = |id: ExprId| self.dag.get(id).copied();
         let mut uses = vec![0u32; n];
         let mut consumer = vec![ExprId(u32::MAX); n];
-        for &id in &sched.order {
-            for c in node(id)
-                .into_iter()
-                .flat_map(|nd| nd.children().collect::<Vec<_>>())
-            {
-                if c.index() < n {
-                    uses[c.index()] += 1;
-                    consumer[c.index()] = id;
-                }
+        for nd in sched
+            .order
+            .iter()
+            .filter_map(|&id| node(id).map(|nd| (id, nd)))
+        {
+            for c in nd.1.children().filter(|c| c.index() < n) {
+                uses[c.index()] += 1;
+                consumer[c.index()] = nd.0;
             }
+        }
+        let mut f = Fusion {
+            absorbed: vec![false; n],
+            absorber: vec![[None; 2]; n],
+            roots: Vec::with_capacity(sched.roots.len()),
+        };
+        for &r in &sched.roots {
+            f.roots.push(match node(r) {
+                Some(Node::Unary(UnaryOp::Neg, x)) if uses[r.index()] == 0 => {
+                    f.absorbed[r.index()] = true;
+                    (x, true)
+                }
+                _ => (r, false),
+            });
         }
         for r in sched.roots.iter().filter(|r| r.index() < n) {
             uses[r.index()] += 2;
         }
-        let mut absorbed = vec![false; n];
-        let mut absorber: Vec<Option<ExprId>> = vec![None; n];
         for &id in &sched.order {
             let k = id.index();
-            let is_mul = matches!(node(id), Some(Node::Binary(BinaryOp::Mul, ..)));
             let user = consumer.get(k).copied().unwrap_or(ExprId(u32::MAX));
-            let fits_user = match node(user) {
-                Some(Node::Binary(
-                    BinaryOp::Add | BinaryOp::Sub | BinaryOp::Mul | BinaryOp::Div,
-                    a,
-                    b,
-                )) => (a == id) != (b == id),
+            let Some(Node::Binary(op, a, b)) = node(user) else {
+                continue;
+            };
+            let fits = match node(id) {
+                Some(Node::Binary(BinaryOp::Mul, ..)) => {
+                    matches!(
+                        op,
+                        BinaryOp::Add | BinaryOp::Sub | BinaryOp::Mul | BinaryOp::Div
+                    ) && (a == id) != (b == id)
+                }
+                Some(Node::Unary(UnaryOp::Neg, _)) => op == BinaryOp::Sub && a == id && b != id,
                 _ => false,
             };
-            let free_user = user.index() < n && absorber[user.index()].is_none();
-            if is_mul && uses[k] == 1 && fits_user && free_user && absorber[k].is_none() {
-                absorbed[k] = true;
-                absorber[user.index()] = Some(id);
-            }
-        }
-        let mut out = Vec::with_capacity(sched.order.len());
-        for &id in &sched.order {
-            let Some(nd) = node(id) else { continue };
-            if absorbed[id.index()] {
+            if !(fits && uses[k] == 1 && f.absorber[k] == [None; 2]) {
                 continue;
             }
-            let p = |op, args: [Option<ExprId>; 3], imm| Pending {
-                op,
-                dst: id,
-                args,
-                imm,
+            let pair = matches!(op, BinaryOp::Add | BinaryOp::Sub) && self.is_mul(id);
+            let slot = match f.absorber[user.index()] {
+                [None, _] => 0,
+                [Some(m), None] if pair && self.is_mul(m) => 1,
+                _ => continue,
             };
-            let pend = match (nd, absorber[id.index()]) {
-                (Node::Binary(op, a, b), Some(m)) => {
-                    let Some(Node::Binary(BinaryOp::Mul, x, y)) = node(m) else {
-                        continue;
-                    };
-                    let left = a == m;
-                    let other = if left { b } else { a };
-                    let fused = match (op, left) {
-                        (BinaryOp::Add, _) => Op::MulAdd,
-                        (BinaryOp::Mul, _) => Op::MulMul,
-                        (BinaryOp::Sub, true) => Op::MulSub,
-                        (BinaryOp::Sub, false) => Op::SubMul,
-                        (BinaryOp::Div, true) => Op::MulDiv,
-                        _ => Op::DivMul,
-                    };
-                    p(fused, [Some(x), Some(y), Some(other)], 0)
-                }
-                (Node::Unary(op, a), _) => p(unary_op(op), [Some(a), None, None], 0),
-                (Node::Binary(op, a, b), None) => p(binary_op(op), [Some(a), Some(b), None], 0),
-                (Node::PowI(a, 2), _) => p(Op::Sq, [Some(a), None, None], 0),
-                (Node::PowI(a, e), _) => p(Op::PowI, [Some(a), None, None], e),
-                (Node::Ternary(op, a, b, c), _) => {
-                    let op = match op {
-                        TernaryOp::Smin => Op::Smin,
-                        TernaryOp::Smax => Op::Smax,
-                        TernaryOp::If => Op::If,
-                    };
-                    p(op, [Some(a), Some(b), Some(c)], 0)
-                }
-                (Node::Const(_) | Node::Var(_) | Node::Param(_) | Node::Lambda(_), _) => continue,
-            };
-            out.push(pend);
+            f.absorbed[k] = true;
+            f.absorber[user.index()][slot] = Some(id);
         }
-        out
+        f
     }
 
-    /// The instructions of `sched`: fused, ordered by level then operation, slots by liveness.
+    fn is_mul(&self, id: ExprId) -> bool {
+        matches!(self.dag.get(id), Some(Node::Binary(BinaryOp::Mul, ..)))
+    }
+
+    /// The instruction computing `id` (= `nd`), given what it absorbs (see [`Layout::fusion`]).
+    fn instruction(&self, id: ExprId, nd: Node, absorbs: [Option<ExprId>; 2]) -> Option<Pending> {
+        let node = |id: ExprId| self.dag.get(id).copied();
+        let p = |op, args: [Option<ExprId>; 4], imm| Pending {
+            op,
+            dst: id,
+            args,
+            imm,
+        };
+        let product = |m: ExprId| match node(m) {
+            Some(Node::Binary(BinaryOp::Mul, x, y)) => Some((x, y)),
+            _ => None,
+        };
+        Some(match (nd, absorbs) {
+            (Node::Binary(op, a, b), [Some(_), Some(_)]) => {
+                let ((x, y), (z, w)) = (product(a)?, product(b)?);
+                let fused = match op {
+                    BinaryOp::Add => Op::MulAddMul,
+                    _ => Op::MulSubMul,
+                };
+                p(fused, [Some(x), Some(y), Some(z), Some(w)], 0)
+            }
+            (Node::Binary(BinaryOp::Sub, a, b), [Some(m), None]) if !self.is_mul(m) => {
+                let Some(Node::Unary(UnaryOp::Neg, x)) = node(a) else {
+                    return None;
+                };
+                p(Op::NegSub, [Some(x), Some(b), None, None], 0)
+            }
+            (Node::Binary(op, a, b), [Some(m), None]) => {
+                let (x, y) = product(m)?;
+                let left = a == m;
+                let other = if left { b } else { a };
+                let fused = match (op, left) {
+                    (BinaryOp::Add, _) => Op::MulAdd,
+                    (BinaryOp::Mul, _) => Op::MulMul,
+                    (BinaryOp::Sub, true) => Op::MulSub,
+                    (BinaryOp::Sub, false) => Op::SubMul,
+                    (BinaryOp::Div, true) => Op::MulDiv,
+                    _ => Op::DivMul,
+                };
+                p(fused, [Some(x), Some(y), Some(other), None], 0)
+            }
+            (Node::Unary(op, a), _) => p(unary_op(op), [Some(a), None, None, None], 0),
+            (Node::Binary(op, a, b), _) => p(binary_op(op), [Some(a), Some(b), None, None], 0),
+            (Node::PowI(a, 2), _) => p(Op::Sq, [Some(a), None, None, None], 0),
+            (Node::PowI(a, e), _) => p(Op::PowI, [Some(a), None, None, None], e),
+            (Node::Ternary(op, a, b, c), _) => {
+                let op = match op {
+                    TernaryOp::Smin => Op::Smin,
+                    TernaryOp::Smax => Op::Smax,
+                    TernaryOp::If => Op::If,
+                };
+                p(op, [Some(a), Some(b), Some(c), None], 0)
+            }
+            (Node::Const(_) | Node::Var(_) | Node::Param(_) | Node::Lambda(_), _) => return None,
+        })
+    }
+
+    /// The scheduled nodes as instructions, in schedule order, fused; and the results.
+    fn pending(&self, sched: &Schedule) -> (Vec<Pending>, Vec<(ExprId, bool)>) {
+        let f = self.fusion(sched);
+        let mut out = Vec::with_capacity(sched.order.len());
+        for &id in &sched.order {
+            let (Some(nd), Some(false)) = (self.dag.get(id).copied(), f.absorbed.get(id.index()))
+            else {
+                continue;
+            };
+            out.extend(self.instruction(id, nd, f.absorber[id.index()]));
+        }
+        (out, f.roots)
+    }
+
+    /// The instructions of `sched`: fused, ordered in long runs of one operation ([`by_runs`]), slots by liveness.
     pub(crate) fn program(&self, sched: &Schedule) -> Program {
         let n = self.dag.len();
-        let mut pending = self.pending(sched);
-        let mut level = vec![0u32; n];
-        for p in &pending {
-            let l = p
-                .args
-                .iter()
-                .flatten()
-                .filter(|a| a.index() < n)
-                .map(|a| level[a.index()])
-                .max();
-            if p.dst.index() < n {
-                level[p.dst.index()] = 1 + l.unwrap_or(0);
-            }
-        }
-        let lev = |p: &Pending| level.get(p.dst.index()).copied().unwrap_or(0);
-        pending.sort_by_key(|p| (lev(p), p.op as u8));
-
+        let (pending, results) = self.pending(sched);
+        let pending = by_runs(pending, n);
         const FOREVER: usize = usize::MAX;
         let mut is_dst = vec![false; n];
         for p in &pending {
@@ -312,7 +484,7 @@ impl Layout<'_> {
                 last_use[a.index()] = pos;
             }
         }
-        for r in sched.roots.iter().filter(|r| r.index() < n) {
+        for (r, _) in results.iter().filter(|r| r.0.index() < n) {
             last_use[r.index()] = FOREVER;
         }
         let mut slot = vec![u32::MAX; n];
@@ -345,181 +517,50 @@ impl Layout<'_> {
             None => self.leaf_reg(id).unwrap_or(nan),
         };
         let arg = |a: Option<ExprId>| a.map(reg).unwrap_or(0);
-        let instrs: Vec<Instr> = pending
-            .iter()
-            .map(|p| Instr {
-                op: p.op,
-                d: reg(p.dst),
-                a: arg(p.args[0]),
-                b: arg(p.args[1]),
-                c: if p.op == Op::PowI {
-                    p.imm as u32
+        let (mut words, mut batches, mut max_reg) = (Vec::new(), Vec::<Batch>::new(), 0u32);
+        for p in &pending {
+            let start = words.len() as u32;
+            let d = reg(p.dst);
+            words.push(d);
+            max_reg = max_reg.max(d);
+            for (k, a) in p.args.iter().take(p.op.width() - 1).enumerate() {
+                if p.op == Op::PowI && k == 1 {
+                    words.push(p.imm as u32);
                 } else {
-                    arg(p.args[2])
-                },
-            })
-            .collect();
-        let mut batches: Vec<Batch> = Vec::new();
-        for (k, ins) in instrs.iter().enumerate() {
+                    let r = arg(*a);
+                    max_reg = max_reg.max(r);
+                    words.push(r);
+                }
+            }
             match batches.last_mut() {
-                Some(b) if b.op == ins.op => b.end = k as u32 + 1,
+                Some(b) if b.op == p.op => b.end = words.len() as u32,
                 _ => batches.push(Batch {
-                    op: ins.op,
-                    start: k as u32,
-                    end: k as u32 + 1,
+                    op: p.op,
+                    start,
+                    end: words.len() as u32,
                 }),
             }
         }
-        let roots = sched.roots.iter().map(|&r| reg(r)).collect();
+        let short = max_reg <= u16::MAX as u32
+            && pending
+                .iter()
+                .all(|p| p.op != Op::PowI || i16::try_from(p.imm).is_ok());
+        let code = if short {
+            Code::Short(words.iter().map(|&w| w as u16).collect())
+        } else {
+            Code::Long(words)
+        };
+        let roots = results
+            .iter()
+            .map(|&(r, neg)| Root { reg: reg(r), neg })
+            .collect();
         Program {
-            instrs,
+            code,
             batches,
             roots,
             n_slots,
-        }
-    }
-}
-
-/// Runs `f(regs[a], regs[b], regs[c])` into `regs[d]` for every instruction of `slice`.
-///
-/// # Safety
-///
-/// With `CHECKED = false`, `d`, `a`, `b` and `c` of every instruction must be below `regs.len()`.
-#[inline(always)]
-unsafe fn each<const CHECKED: bool>(
-    regs: &mut [f64],
-    slice: &[Instr],
-    f: impl Fn(f64, f64, f64) -> f64,
-) {
-    for ins in slice {
-        if CHECKED {
-            let v = f(
-                regs[ins.a as usize],
-                regs[ins.b as usize],
-                regs[ins.c as usize],
-            );
-            regs[ins.d as usize] = v;
-        } else {
-            // SAFETY: the caller guarantees every index is below `regs.len()`.
-            unsafe {
-                let v = f(
-                    *regs.get_unchecked(ins.a as usize),
-                    *regs.get_unchecked(ins.b as usize),
-                    *regs.get_unchecked(ins.c as usize),
-                );
-                *regs.get_unchecked_mut(ins.d as usize) = v;
-            }
-        }
-    }
-}
-
-/// Runs `prog` on `regs`, one batch at a time. With `CHECKED = false` registers are
-/// read and written without bounds checks.
-///
-/// # Safety
-///
-/// With `CHECKED = false`, every instruction must satisfy [`Instr::fits`] for `regs.len()`.
-pub(crate) unsafe fn run<const CHECKED: bool>(regs: &mut [f64], prog: &Program) {
-    for b in &prog.batches {
-        let Some(s) = prog.instrs.get(b.start as usize..b.end as usize) else {
-            continue;
-        };
-        let r = &mut *regs;
-        // SAFETY (every arm): the caller's guarantee covers every instruction of `s`.
-        unsafe {
-            match b.op {
-                Op::Neg => each::<CHECKED>(r, s, |x, _, _| -x),
-                Op::Sin => each::<CHECKED>(r, s, |x, _, _| x.sin()),
-                Op::Cos => each::<CHECKED>(r, s, |x, _, _| x.cos()),
-                Op::Tan => each::<CHECKED>(r, s, |x, _, _| x.tan()),
-                Op::Atan => each::<CHECKED>(r, s, |x, _, _| x.atan()),
-                Op::Exp => each::<CHECKED>(r, s, |x, _, _| x.exp()),
-                Op::Log => each::<CHECKED>(r, s, |x, _, _| x.ln()),
-                Op::Sqrt => each::<CHECKED>(r, s, |x, _, _| x.sqrt()),
-                Op::Tanh => each::<CHECKED>(r, s, |x, _, _| x.tanh()),
-                Op::Abs => each::<CHECKED>(r, s, |x, _, _| x.abs()),
-                Op::Not => each::<CHECKED>(r, s, |x, _, _| UnaryOp::Not.apply(x)),
-                Op::Add => each::<CHECKED>(r, s, |x, y, _| x + y),
-                Op::Sub => each::<CHECKED>(r, s, |x, y, _| x - y),
-                Op::Mul => each::<CHECKED>(r, s, |x, y, _| x * y),
-                Op::Div => each::<CHECKED>(r, s, |x, y, _| x / y),
-                Op::Sq => each::<CHECKED>(r, s, |x, _, _| x * x),
-                Op::Pow => each::<CHECKED>(r, s, |x, y, _| x.powf(y)),
-                Op::Atan2 => each::<CHECKED>(r, s, |x, y, _| x.atan2(y)),
-                Op::Min => each::<CHECKED>(r, s, |x, y, _| x.min(y)),
-                Op::Max => each::<CHECKED>(r, s, |x, y, _| x.max(y)),
-                Op::Lt => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Lt.apply(x, y)),
-                Op::Le => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Le.apply(x, y)),
-                Op::Gt => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Gt.apply(x, y)),
-                Op::Ge => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Ge.apply(x, y)),
-                Op::Eq => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Eq.apply(x, y)),
-                Op::Ne => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Ne.apply(x, y)),
-                Op::And => each::<CHECKED>(r, s, |x, y, _| BinaryOp::And.apply(x, y)),
-                Op::Or => each::<CHECKED>(r, s, |x, y, _| BinaryOp::Or.apply(x, y)),
-                Op::Smin => each::<CHECKED>(r, s, ops::smin),
-                Op::Smax => each::<CHECKED>(r, s, ops::smax),
-                Op::If => each::<CHECKED>(r, s, |x, y, z| if x != 0.0 { y } else { z }),
-                Op::MulAdd => each::<CHECKED>(r, s, |x, y, z| x * y + z),
-                Op::MulSub => each::<CHECKED>(r, s, |x, y, z| x * y - z),
-                Op::SubMul => each::<CHECKED>(r, s, |x, y, z| z - x * y),
-                Op::MulMul => each::<CHECKED>(r, s, |x, y, z| x * y * z),
-                Op::MulDiv => each::<CHECKED>(r, s, |x, y, z| x * y / z),
-                Op::DivMul => each::<CHECKED>(r, s, |x, y, z| z / (x * y)),
-                Op::PowI => {
-                    for ins in s {
-                        let x = if CHECKED {
-                            r[ins.a as usize]
-                        } else {
-                            *r.get_unchecked(ins.a as usize)
-                        };
-                        let v = ops::powi(x, ins.c as i32);
-                        if CHECKED {
-                            r[ins.d as usize] = v;
-                        } else {
-                            *r.get_unchecked_mut(ins.d as usize) = v;
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn independent_operations_share_a_batch() {
-        let mut dag = Dag::new();
-        let vars: Vec<ExprId> = (0..4).map(|i| dag.var(i)).collect();
-        let sines: Vec<ExprId> = vars.iter().map(|&x| dag.sin(x)).collect();
-        let cosines: Vec<ExprId> = vars.iter().map(|&x| dag.cos(x)).collect();
-        let mut roots = Vec::new();
-        for (&s, &c) in sines.iter().zip(&cosines) {
-            roots.push(dag.add(s, c));
-        }
-        let sched = Schedule::new(&dag, &roots);
-        let layout = Layout {
-            dag: &dag,
-            const_reg: vec![u32::MAX; dag.len()],
-            v_base: 1,
-            p_base: 5,
-            l_base: 5,
-            t_base: 5,
-        };
-        let prog = layout.program(&sched);
-        assert_eq!(prog.len(), 12);
-        let ops: Vec<Op> = prog.batches.iter().map(|b| b.op).collect();
-        assert_eq!(ops, vec![Op::Sin, Op::Cos, Op::Add]);
-        let mut regs = vec![0.0; 5 + prog.n_slots as usize];
-        regs[1..5].copy_from_slice(&[0.1, 0.2, 0.3, 0.4]);
-        assert!(prog.instrs.iter().all(|i| i.fits(regs.len())));
-        // SAFETY: every instruction fits `regs` (checked just above).
-        unsafe { run::<false>(&mut regs, &prog) };
-        for (k, &r) in prog.roots.iter().enumerate() {
-            let x = 0.1 * (k + 1) as f64;
-            assert_eq!(regs[r as usize], x.sin() + x.cos());
+            max_reg,
+            n_instrs: pending.len(),
         }
     }
 }

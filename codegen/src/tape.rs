@@ -16,8 +16,9 @@ use std::sync::Mutex;
 
 use vdm_runtime::model::{check_len, Arg, EvalError, Model, ModelInfo};
 
+use crate::interp::run;
 use crate::ir::{CompiledIr, IrError, ModelIr};
-use crate::program::{run, Layout, Program};
+use crate::program::{Layout, Program, Root};
 
 /// The register array of a [`Tape`]; make one with [`Tape::workspace`].
 #[derive(Clone, Debug)]
@@ -93,8 +94,7 @@ impl Tape {
         let mut regs = vec![0.0; n_regs];
         regs[..consts.len()].copy_from_slice(&consts);
         let fits = programs.iter().all(|p| {
-            p.instrs.iter().all(|i| i.fits(n_regs))
-                && p.roots.iter().all(|&r| (r as usize) < n_regs)
+            (p.max_reg as usize) < n_regs && p.roots.iter().all(|r| (r.reg as usize) < n_regs)
         });
         let [residual, jacobian, hessian, outputs, eval, eval_all] = programs;
         Tape {
@@ -161,7 +161,7 @@ impl Tape {
             regs[self.l_base..self.l_base + l.len()].copy_from_slice(l);
         }
         if self.fits && regs.len() == self.n_regs {
-            // SAFETY: every instruction fits `n_regs` (checked in `Tape::new`) and `regs` has that length.
+            // SAFETY: every program's registers are below `n_regs` (checked in `Tape::new`) and `regs` has that length.
             unsafe { run::<false>(regs, prog) }
         } else {
             // SAFETY: the checked run has no precondition.
@@ -169,9 +169,10 @@ impl Tape {
         }
     }
 
-    fn write(ws: &Workspace, roots: &[u32], out: &mut [f64]) {
-        for (o, &r) in out.iter_mut().zip(roots) {
-            *o = ws.regs.get(r as usize).copied().unwrap_or(f64::NAN);
+    fn write(ws: &Workspace, roots: &[Root], out: &mut [f64]) {
+        for (o, r) in out.iter_mut().zip(roots) {
+            let x = ws.regs.get(r.reg as usize).copied().unwrap_or(f64::NAN);
+            *o = if r.neg { -x } else { x };
         }
     }
 
