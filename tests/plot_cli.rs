@@ -235,7 +235,9 @@ fn four_wheel_solutions_get_friction_circles_and_overlay() {
     let kfigs = dir.join("kin");
     let o = plot(&kin, &kfigs, &["--file", file.to_str().unwrap()]);
     let out = text(&o);
-    assert!(out.contains("skipped pedals"), "{out}");
+    // Its implied throttle and brake (outputs `a`, `b`) are plotted as pedals.
+    assert!(!out.contains("skipped pedals"), "{out}");
+    assert_figure(&kfigs, "pedals");
     let fc = std::fs::read_to_string(kfigs.join("friction_circles.svg")).unwrap();
     assert!(fc.contains("rear left") && !fc.contains("front left"));
 }

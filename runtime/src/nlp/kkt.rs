@@ -5,12 +5,13 @@
 //! [        J               -delta_c I   ] [dl] = [r_c]
 //! ```
 //!
-//! The lower triangle is stored in a compressed-column pattern built once per
-//! problem, with an index map from every Hessian, Jacobian and diagonal entry
-//! to its nonzero slot, so that assembly is a scatter. The symbolic analysis
-//! (AMD ordering) of faer's sparse LDL^T is done once; each iteration does a
-//! numeric factorisation without pivoting and reads the inertia from the signs
-//! of D (pivots below `pivot_tol` replaced by `pivot_delta`).
+//! The matrix is stored once per problem already in faer's AMD order
+//! (`kkt_pattern.rs`), with an index map from every Hessian, Jacobian and
+//! diagonal entry to its nonzero slot, so that assembly is a scatter and the
+//! factorisation and solves run with the identity ordering (right-hand sides
+//! and solutions are permuted here). Each iteration does a numeric LDL^T
+//! factorisation without pivoting and reads the inertia from the signs of D
+//! (pivots below `pivot_tol` replaced by `pivot_delta`).
 //! [`KktSystem::factorize_corrected`] does IPOPT's inertia correction,
 //! delta_c (at least `static_delta_c`) once a factorisation is singular or
 //! has too few negative pivots, increasing delta_w until the inertia is
@@ -21,14 +22,12 @@ use std::time::{Duration, Instant};
 
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
-use faer::sparse::linalg::cholesky::{
-    factorize_symbolic_cholesky, CholeskySymbolicParams, LdltRef, SymbolicCholesky,
-    SymbolicCholeskyRaw, SymmetricOrdering,
-};
+use faer::sparse::linalg::cholesky::{LdltRef, SymbolicCholesky, SymbolicCholeskyRaw};
 use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
+use faer::sparse::SparseColMatRef;
 use faer::{Conj, MatMut, Par, Side};
 
+use super::kkt_pattern::KktPattern;
 use super::krylov::{Krylov, Preconditioned};
 use super::settings::Settings;
 
@@ -62,17 +61,15 @@ pub(crate) struct KktSystem {
     n: usize,
     m: usize,
     dim: usize,
-    col_ptr: Vec<usize>,
-    row_idx: Vec<usize>,
-    hess_slot: Vec<usize>,
-    jac_slot: Vec<usize>,
-    diag_slot: Vec<usize>,
+    pattern: KktPattern,
     base: Vec<f64>,
     values: Vec<f64>,
-    symbolic: SymbolicCholesky<usize>,
     l_values: Vec<f64>,
     mem: MemBuffer,
     krylov: Krylov,
+    /// Right-hand side and solution in the permuted order.
+    prhs: Vec<f64>,
+    psol: Vec<f64>,
     factored: bool,
     pivot_tol: f64,
     pivot_delta: f64,
@@ -133,70 +130,15 @@ impl KktSystem {
     ) -> Result<Self, KktError> {
         let t0 = Instant::now();
         let dim = n + m;
-        if hess_rows.len() != hess_cols.len() || jac_rows.len() != jac_cols.len() {
-            return Err(KktError::Pattern);
-        }
-        let nh = hess_rows.len();
-        let nj = jac_rows.len();
-        // (col, row, source): source < dim diagonal, then Hessian, then Jacobian.
-        let mut entries: Vec<(usize, usize, usize)> = Vec::with_capacity(dim + nh + nj);
-        for i in 0..dim {
-            entries.push((i, i, i));
-        }
-        for k in 0..nh {
-            let (r, c) = (hess_rows[k], hess_cols[k]);
-            if r >= n || c >= n {
-                return Err(KktError::Pattern);
-            }
-            let (r, c) = if r >= c { (r, c) } else { (c, r) };
-            entries.push((c, r, dim + k));
-        }
-        for k in 0..nj {
-            let (r, c) = (jac_rows[k], jac_cols[k]);
-            if r >= m || c >= n {
-                return Err(KktError::Pattern);
-            }
-            entries.push((c, n + r, dim + nh + k));
-        }
-        entries.sort_unstable();
-        let mut col_ptr = vec![0usize; dim + 1];
-        let mut row_idx = Vec::with_capacity(entries.len());
-        let mut hess_slot = vec![0usize; nh];
-        let mut jac_slot = vec![0usize; nj];
-        let mut diag_slot = vec![0usize; dim];
-        let mut last: Option<(usize, usize)> = None;
-        for &(c, r, src) in &entries {
-            if last != Some((c, r)) {
-                row_idx.push(r);
-                col_ptr[c + 1] += 1;
-                last = Some((c, r));
-            }
-            let slot = row_idx.len() - 1;
-            if src < dim {
-                diag_slot[src] = slot;
-            } else if src < dim + nh {
-                hess_slot[src - dim] = slot;
-            } else {
-                jac_slot[src - dim - nh] = slot;
-            }
-        }
-        for c in 0..dim {
-            col_ptr[c + 1] += col_ptr[c];
-        }
-        let nnz = row_idx.len();
-        let symbolic = {
-            let a = SymbolicSparseColMatRef::new_checked(dim, dim, &col_ptr, None, &row_idx);
-            factorize_symbolic_cholesky(
-                a,
-                Side::Lower,
-                SymmetricOrdering::Amd,
-                CholeskySymbolicParams {
-                    supernodal_flop_ratio_threshold: threshold,
-                    ..Default::default()
-                },
-            )
-            .map_err(|_| KktError::Symbolic)?
-        };
+        let pattern = KktPattern::new(
+            n,
+            m,
+            (hess_rows, hess_cols),
+            (jac_rows, jac_cols),
+            threshold,
+        )?;
+        let nnz = pattern.upper.row_idx().len();
+        let symbolic = &pattern.symbolic;
         let req = StackReq::any_of(&[
             symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
             symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
@@ -207,17 +149,14 @@ impl KktSystem {
             n,
             m,
             dim,
-            col_ptr,
-            row_idx,
-            hess_slot,
-            jac_slot,
-            diag_slot,
+            pattern,
             base: vec![0.0; nnz],
             values: vec![0.0; nnz],
-            symbolic,
             l_values,
             mem,
             krylov: Krylov::new(dim, KRYLOV_RESTART),
+            prhs: vec![0.0; dim],
+            psol: vec![0.0; dim],
             factored: false,
             pivot_tol: 0.0,
             pivot_delta: 0.0,
@@ -241,7 +180,7 @@ impl KktSystem {
     /// Number of nonzeros of the stored lower triangle.
     #[allow(dead_code)]
     pub fn nnz(&self) -> usize {
-        self.row_idx.len()
+        self.values.len()
     }
 
     /// Assembles the unperturbed matrix: Hessian values (in pattern order),
@@ -249,13 +188,14 @@ impl KktSystem {
     pub fn assemble(&mut self, hess: &[f64], diag_x: &[f64], jac: &[f64]) {
         let t0 = Instant::now();
         self.base.iter_mut().for_each(|v| *v = 0.0);
-        for (slot, v) in self.hess_slot.iter().zip(hess) {
+        let p = &self.pattern;
+        for (slot, v) in p.hess_slot.iter().zip(hess) {
             self.base[*slot] += *v;
         }
-        for (slot, v) in self.diag_slot.iter().zip(diag_x) {
+        for (slot, v) in p.diag_slot.iter().zip(diag_x) {
             self.base[*slot] += *v;
         }
-        for (slot, v) in self.jac_slot.iter().zip(jac) {
+        for (slot, v) in p.jac_slot.iter().zip(jac) {
             self.base[*slot] += *v;
         }
         self.factored = false;
@@ -268,11 +208,12 @@ impl KktSystem {
     pub fn factorize(&mut self, delta_w: f64, delta_c: f64) -> Inertia {
         let t0 = Instant::now();
         self.values.copy_from_slice(&self.base);
-        for i in 0..self.n {
-            self.values[self.diag_slot[i]] += delta_w;
+        let (primal, dual) = self.pattern.diag_slot.split_at(self.n);
+        for &slot in primal {
+            self.values[slot] += delta_w;
         }
-        for i in self.n..self.dim {
-            self.values[self.diag_slot[i]] -= delta_c;
+        for &slot in dual {
+            self.values[slot] -= delta_c;
         }
         self.delta_w = delta_w;
         self.delta_c = delta_c;
@@ -283,20 +224,14 @@ impl KktSystem {
             zero: self.dim,
         };
         let ok = {
-            let sym = SymbolicSparseColMatRef::new_checked(
-                self.dim,
-                self.dim,
-                &self.col_ptr,
-                None,
-                &self.row_idx,
-            );
-            let a = SparseColMatRef::new(sym, &self.values);
+            let a = SparseColMatRef::new(self.pattern.upper.as_ref(), &self.values);
             let stack = MemStack::new(&mut self.mem);
-            self.symbolic
+            self.pattern
+                .symbolic
                 .factorize_numeric_ldlt(
                     &mut self.l_values,
                     a,
-                    Side::Lower,
+                    Side::Upper,
                     LdltRegularization {
                         dynamic_regularization_signs: None,
                         dynamic_regularization_delta: self.pivot_delta,
@@ -309,7 +244,7 @@ impl KktSystem {
                 .is_ok()
         };
         if ok {
-            inertia = count_inertia(&self.symbolic, &self.l_values);
+            inertia = count_inertia(&self.pattern.symbolic, &self.l_values);
         }
         self.factored = ok && inertia.zero == 0;
         self.inertia = inertia;
@@ -377,28 +312,32 @@ impl KktSystem {
     }
 
     /// y = A x with the current factorised matrix, except that delta_c is
-    /// left out (the unregularised system that refinement aims at).
+    /// left out (the unregularised system that refinement aims at); x and y
+    /// in the permuted order.
     fn matvec_unregularised(&self, x: &[f64], y: &mut [f64]) {
-        y.iter_mut().for_each(|v| *v = 0.0);
+        let a = self.pattern.upper.as_ref();
+        let (col_ptr, row_idx) = (a.col_ptr(), a.row_idx());
+        // Column j holds rows i <= j, the diagonal last (every diagonal entry
+        // is in the pattern, rows are sorted): it adds v x_j to y_i and v x_i
+        // to y_j, and no earlier column writes y_j.
         for j in 0..self.dim {
+            let (start, diag) = (col_ptr[j], col_ptr[j + 1] - 1);
             let xj = x[j];
-            for p in self.col_ptr[j]..self.col_ptr[j + 1] {
-                let i = self.row_idx[p];
-                let v = self.values[p];
+            let mut yj = 0.0;
+            for (&i, &v) in row_idx[start..diag].iter().zip(&self.values[start..diag]) {
                 y[i] += v * xj;
-                if i != j {
-                    y[j] += v * x[i];
-                }
+                yj += v * x[i];
             }
+            y[j] = yj + self.values[diag] * xj;
         }
-        for i in self.n..self.dim {
-            y[i] += self.delta_c * x[i];
+        for &p in &self.pattern.dual_positions {
+            y[p] += self.delta_c * x[p];
         }
     }
 
     fn raw_solve(&mut self, x: &mut [f64]) {
         let stack = MemStack::new(&mut self.mem);
-        let ldlt = LdltRef::<usize, f64>::new(&self.symbolic, &self.l_values);
+        let ldlt = LdltRef::<usize, f64>::new(&self.pattern.symbolic, &self.l_values);
         ldlt.solve_in_place_with_conj(
             Conj::No,
             MatMut::from_column_major_slice_mut(x, self.dim, 1),
@@ -415,13 +354,23 @@ impl KktSystem {
             return false;
         }
         let t0 = Instant::now();
-        sol.copy_from_slice(rhs);
-        self.raw_solve(sol);
-        let rhs_norm = inf_norm(rhs);
-        let tol = settings.residual_ratio_max * rhs_norm;
+        let (mut prhs, mut psol) = (
+            std::mem::take(&mut self.prhs),
+            std::mem::take(&mut self.psol),
+        );
+        for (p, &i) in self.pattern.fwd.iter().enumerate() {
+            prhs[p] = rhs[i];
+        }
+        psol.copy_from_slice(&prhs);
+        self.raw_solve(&mut psol);
+        let tol = settings.residual_ratio_max * inf_norm(rhs);
         let mut krylov = std::mem::take(&mut self.krylov);
-        krylov.solve(self, rhs, sol, tol, settings.max_refinement_steps);
+        krylov.solve(self, &prhs, &mut psol, tol, settings.max_refinement_steps);
         self.krylov = krylov;
+        for (p, &i) in self.pattern.fwd.iter().enumerate() {
+            sol[i] = psol[p];
+        }
+        (self.prhs, self.psol) = (prhs, psol);
         self.t_solve += t0.elapsed();
         sol.iter().all(|v| v.is_finite())
     }

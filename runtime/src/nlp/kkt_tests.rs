@@ -185,7 +185,10 @@ fn simplicial_and_supernodal_inertia_match_a_known_dense_case() {
             "{threshold:?}: delta_w = {}",
             kkt.delta_w
         );
-        let is_supernodal = matches!(kkt.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_));
+        let is_supernodal = matches!(
+            kkt.pattern.symbolic.raw(),
+            SymbolicCholeskyRaw::Supernodal(_)
+        );
         assert_eq!(
             is_supernodal,
             threshold == SupernodalThreshold::FORCE_SUPERNODAL

@@ -29,6 +29,7 @@ mod ipm;
 #[cfg(feature = "ipopt")]
 pub mod ipopt;
 mod kkt;
+mod kkt_pattern;
 mod krylov;
 mod linesearch;
 mod log;
