@@ -52,3 +52,89 @@ fn bench_rejects_an_unknown_problem() {
         "{err}"
     );
 }
+
+/// Fields of a `vdm compiled` row of the scaling table (the variant is two
+/// words): N, iterations of the last step, T, time per iteration, its four
+/// parts, growth per doubling, peak memory.
+struct ScalingRow {
+    n: usize,
+    iters: u64,
+    t: f64,
+    split: [f64; 5],
+    per_doubling: Option<f64>,
+    peak_mb: f64,
+}
+
+fn scaling_row(r: &str) -> ScalingRow {
+    let w: Vec<&str> = r.split_whitespace().collect();
+    assert_eq!(w.len(), 16, "{r}");
+    assert_eq!((w[2], w[3]), ("vdm", "compiled"), "{r}");
+    let f = |k: usize| {
+        w[k].parse::<f64>()
+            .unwrap_or_else(|_| panic!("{r}: {}", w[k]))
+    };
+    ScalingRow {
+        n: w[1].parse().unwrap(),
+        iters: w[7].parse().unwrap(),
+        t: f(8),
+        split: [f(9), f(10), f(11), f(12), f(13)],
+        per_doubling: w[14].parse().ok(),
+        peak_mb: f(15),
+    }
+}
+
+#[test]
+fn bench_nodes_prints_a_scaling_row_per_n() {
+    let o = vdm(&[
+        "bench",
+        "--runs",
+        "1",
+        "--problems",
+        "halfcircle_mf_40",
+        "--no-casadi",
+        "--nodes",
+        "100,200",
+    ]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let rows: Vec<ScalingRow> = out
+        .lines()
+        .filter(|l| l.starts_with("halfcircle_mf_40") && l.contains("vdm compiled"))
+        .take(2)
+        .map(scaling_row)
+        .collect();
+    assert_eq!(rows.len(), 2, "{out}");
+    assert_eq!((rows[0].n, rows[1].n), (100, 200), "{out}");
+    // The stated step really ran at N: at the file's own 200 intervals it
+    // ends at the final time of `vdm solve`, at 100 elsewhere.
+    assert!((rows[1].t - 12.743331).abs() < 1e-5, "{out}");
+    assert!((rows[0].t - rows[1].t).abs() > 1e-4, "{out}");
+    for r in &rows {
+        assert!(r.iters > 0 && r.peak_mb > 1.0, "{out}");
+        let [it, eval, fact, solve, rest] = r.split;
+        assert!(it > 0.0 && eval > 0.0 && fact > 0.0 && solve > 0.0, "{out}");
+        // The parts add up to the time per iteration (two decimals each).
+        assert!((eval + fact + solve + rest - it).abs() < 0.05, "{out}");
+    }
+    // The growth column is the ratio of the times per iteration.
+    assert_eq!(rows[0].per_doubling, None, "{out}");
+    let g = rows[1].per_doubling.expect("growth at the second N");
+    assert!(
+        (g - rows[1].split[0] / rows[0].split[0]).abs() < 0.02 * g + 0.01,
+        "{out}"
+    );
+    // The growth table has the second N, with one ratio per part and memory.
+    let growth = out
+        .lines()
+        .skip_while(|l| !l.starts_with("growth per doubling"))
+        .find(|l| l.starts_with("halfcircle_mf_40") && l.contains("vdm compiled"))
+        .unwrap_or_else(|| panic!("no growth row: {out}"));
+    let w: Vec<&str> = growth.split_whitespace().collect();
+    assert_eq!(w.len(), 10, "{growth}");
+    assert_eq!(w[1], "200");
+    assert!(w[4..].iter().all(|v| v.parse::<f64>().is_ok()), "{growth}");
+}

@@ -9,6 +9,12 @@
 //! process start to result written; CasADi's time is its `solver(...)` call
 //! alone, from the same start as vdm's last step (the previous step's
 //! solution). This module only runs commands and reads their JSON.
+//!
+//! With `--nodes N1,N2,...` it runs the scaling study of `scaling.rs`
+//! instead: the problem at each number of intervals, vdm compiled against
+//! CasADi + IPOPT, with peak memory.
+
+mod scaling;
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, ExitCode};
@@ -35,6 +41,11 @@ pub struct BenchArgs {
     /// Skip the interpreted runs.
     #[arg(long)]
     no_interpreted: bool,
+    /// Scaling study instead of the table: the problems (default
+    /// corner90_lsd) with the stated step at each of these numbers of
+    /// intervals, vdm compiled and CasADi + IPOPT, with peak memory.
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    nodes: Vec<usize>,
 }
 
 /// A reference problem: its file, and the problem whose solution seeds its last step.
@@ -160,15 +171,21 @@ fn casadi_available(root: &Path) -> bool {
 
 /// Runs `vdm bench`.
 pub fn bench(a: BenchArgs) -> ExitCode {
-    let names = if a.problems.is_empty() {
+    let names = if !a.problems.is_empty() {
+        a.problems.clone()
+    } else if !a.nodes.is_empty() {
+        vec!["corner90_lsd".to_string()]
+    } else {
         vec![
             "corner90_lsd".to_string(),
             "corner90_open".to_string(),
             "halfcircle_mf_82".to_string(),
         ]
-    } else {
-        a.problems.clone()
     };
+    if a.nodes.contains(&0) {
+        eprintln!("error: --nodes takes positive numbers of intervals");
+        return ExitCode::FAILURE;
+    }
     let mut cases = Vec::new();
     for n in &names {
         match case(n) {
@@ -187,6 +204,15 @@ pub fn bench(a: BenchArgs) -> ExitCode {
     let casadi = !a.no_casadi && casadi_available(&a.root);
     if !a.no_casadi && !casadi {
         println!("note: CasADi + IPOPT skipped (needs python3 with casadi and bench/casadi/corner90.py under --root)");
+    }
+    if !a.nodes.is_empty() {
+        let ok = scaling::scaling(&a.root, &cases, &a.nodes, a.runs, casadi, &dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        return if ok {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::FAILURE
+        };
     }
     let mut variants: Vec<(&str, Vec<&str>)> = vec![("vdm compiled", vec![])];
     if !a.no_interpreted {

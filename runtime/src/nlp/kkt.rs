@@ -485,6 +485,96 @@ fn count_inertia(symbolic: &SymbolicCholesky<usize>, l_values: &[f64]) -> Inerti
     inertia
 }
 
+/// The solver's KKT matrix, for benchmarks and tools outside the solver: the
+/// same pattern, AMD ordering, symbolic analysis, numeric LDL^T without
+/// pivoting and refined solve as in every interior-point iteration, on a
+/// matrix the caller assembles.
+///
+/// ```
+/// use vdm_runtime::nlp::{KktMatrix, Settings};
+/// // min x0^2 + x1^2 subject to x0 + x1 = 1: the KKT matrix [2 0 1; 0 2 1; 1 1 0].
+/// let mut k = KktMatrix::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0), (0, 1)]).unwrap();
+/// k.assemble(&[2.0, 2.0], &[0.0, 0.0], &[1.0, 1.0]);
+/// assert_eq!(k.factorize(0.0, 0.0), (2, 1, 0));
+/// let mut x = vec![0.0, 0.0, 1.0];
+/// assert!(k.solve_in_place(&mut x));
+/// assert!((x[0] - 0.5).abs() < 1e-12 && (x[2] + 1.0).abs() < 1e-12);
+/// ```
+pub struct KktMatrix(KktSystem);
+
+impl KktMatrix {
+    /// The pattern and symbolic factorisation for `n` primal and `m` dual
+    /// unknowns: Hessian entries `(row, col)` (either triangle, `< n`) and
+    /// Jacobian entries `(row < m, col < n)`. `None` if an entry is out of
+    /// range or the analysis fails.
+    pub fn new(
+        n: usize,
+        m: usize,
+        hessian: &[(usize, usize)],
+        jacobian: &[(usize, usize)],
+    ) -> Option<Self> {
+        let (hr, hc): (Vec<usize>, Vec<usize>) = hessian.iter().copied().unzip();
+        let (jr, jc): (Vec<usize>, Vec<usize>) = jacobian.iter().copied().unzip();
+        KktSystem::new(n, m, &hr, &hc, &jr, &jc).ok().map(Self)
+    }
+
+    /// Dimension n + m.
+    pub fn dim(&self) -> usize {
+        self.0.dim
+    }
+
+    /// Nonzeros of the stored lower triangle of the matrix.
+    pub fn nnz(&self) -> usize {
+        self.0.row_idx.len()
+    }
+
+    /// Stored values of the factor L (nonzeros, supernodal padding included).
+    pub fn factor_len(&self) -> usize {
+        self.0.l_values.len()
+    }
+
+    /// Writes the unperturbed matrix: Hessian values in the order of the
+    /// pattern given to [`KktMatrix::new`], the primal diagonal `diag_x`
+    /// (length n) and the Jacobian values.
+    pub fn assemble(&mut self, hessian: &[f64], diag_x: &[f64], jacobian: &[f64]) {
+        self.0.assemble(hessian, diag_x, jacobian);
+    }
+
+    /// Pivots below `tol` in magnitude are replaced by `delta` with their
+    /// sign (the solver's `Settings::pivot_tol` and `Settings::pivot_delta`);
+    /// 0 and 0 (the default) replace none.
+    pub fn set_pivot_regularization(&mut self, tol: f64, delta: f64) {
+        self.0.pivot_tol = tol;
+        self.0.pivot_delta = delta;
+    }
+
+    /// Numeric LDL^T factorisation of the assembled matrix plus `delta_w` on
+    /// the primal and `-delta_c` on the dual diagonal. Returns the inertia
+    /// (positive, negative, zero pivots).
+    pub fn factorize(&mut self, delta_w: f64, delta_c: f64) -> (usize, usize, usize) {
+        let i = self.0.factorize(delta_w, delta_c);
+        (i.positive, i.negative, i.zero)
+    }
+
+    /// Solves with the factor alone (one forward, diagonal and backward
+    /// substitution), `x` holding the right-hand side on entry. False if
+    /// there is no factor or it has a zero pivot.
+    pub fn solve_in_place(&mut self, x: &mut [f64]) -> bool {
+        if !self.0.factored || x.len() != self.0.dim {
+            return false;
+        }
+        self.0.raw_solve(x);
+        true
+    }
+
+    /// The solver's solve: the factor's solution refined by GMRES towards
+    /// the system without delta_c, to `settings.residual_ratio_max`. False
+    /// if there is no factor or the solution is not finite.
+    pub fn solve_refined(&mut self, rhs: &[f64], sol: &mut [f64], settings: &Settings) -> bool {
+        self.0.solve(rhs, sol, settings)
+    }
+}
+
 #[cfg(test)]
 #[path = "kkt_tests.rs"]
 mod tests;

@@ -39,6 +39,7 @@ mod settings;
 mod solver;
 mod status;
 
+pub use kkt::KktMatrix;
 pub use problem::{ClosureProblem, EvalError, Problem};
 pub use settings::{MuStrategy, PrintLevel, ScalingMethod, Settings};
 pub use solver::{solve, solve_with};

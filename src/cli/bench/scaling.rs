@@ -1,0 +1,392 @@
+//! `vdm bench --nodes N1,N2,...`: a problem solved at growing numbers of
+//! intervals by vdm compiled and by CasADi + IPOPT, side by side, several
+//! runs each; prints one row per N and solver (median wall time, iterations,
+//! T, the last step's time per iteration and its split, the growth of the
+//! time per iteration per doubling of N, peak resident memory), then the
+//! growth per doubling of each part of the split.
+//!
+//! vdm runs `vdm solve --nodes N`, the whole chain (the earlier steps at the
+//! problem file's own grids, the stated problem at N), timed from process
+//! start to result written; its split is the solver's own summary of the last
+//! step. CasADi + IPOPT runs `bench/casadi/corner90.py --N N` from the seed
+//! problem's vdm solution (as `vdm bench` does; interpolated onto N by vdm's
+//! `guess_from` rule) and is timed by its `solver(...)` call alone. Peak
+//! memory is each process's maximum resident set: stdout and stderr go to
+//! files (so neither pipe can fill while we wait), and the child is reaped
+//! with `wait4`, whose `rusage` holds that child's own peak (unlike
+//! `getrusage(RUSAGE_CHILDREN)`, the largest of all children so far).
+
+use std::fs::File;
+use std::path::Path;
+use std::process::{Child, Command, Stdio};
+use std::time::Instant;
+
+use serde_json::Value;
+
+use super::{median, Case};
+
+/// A finished child process.
+struct Finished {
+    /// Everything it wrote to stdout.
+    pub stdout: String,
+    /// Everything it wrote to stderr.
+    pub stderr: String,
+    /// Wall time from spawn to exit, in seconds.
+    pub wall: f64,
+    /// Peak resident memory in MB (10^6 bytes); NaN where not measurable.
+    pub peak_mb: f64,
+}
+
+/// Runs `cmd` to completion; `stem` names its output files in `dir`.
+fn run(cmd: &mut Command, dir: &Path, stem: &str) -> Result<Finished, String> {
+    let out_path = dir.join(format!("{stem}.stdout"));
+    let err_path = dir.join(format!("{stem}.stderr"));
+    let file = |p: &Path| File::create(p).map_err(|e| format!("{}: {e}", p.display()));
+    cmd.stdin(Stdio::null())
+        .stdout(file(&out_path)?)
+        .stderr(file(&err_path)?);
+    let t0 = Instant::now();
+    let child = cmd
+        .spawn()
+        .map_err(|e| format!("{:?}: {e}", cmd.get_program()))?;
+    let peak_mb = wait(child)?;
+    let wall = t0.elapsed().as_secs_f64();
+    let read = |p: &Path| {
+        std::fs::read(p)
+            .map(|b| String::from_utf8_lossy(&b).into_owned())
+            .map_err(|e| format!("{}: {e}", p.display()))
+    };
+    Ok(Finished {
+        stdout: read(&out_path)?,
+        stderr: read(&err_path)?,
+        wall,
+        peak_mb,
+    })
+}
+
+/// Waits for `child` and returns its peak resident memory in MB.
+#[cfg(unix)]
+fn wait(child: Child) -> Result<f64, String> {
+    let pid = child.id() as libc::pid_t;
+    let mut status: libc::c_int = 0;
+    // SAFETY: rusage is plain old data; all zeros is a valid value.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    loop {
+        // SAFETY: pid is our own unreaped child; both pointers are valid for
+        // the duration of the call.
+        let r = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+        if r == pid {
+            break;
+        }
+        let e = std::io::Error::last_os_error();
+        if e.kind() != std::io::ErrorKind::Interrupted {
+            return Err(format!("wait4: {e}"));
+        }
+    }
+    // ru_maxrss is in kilobytes on Linux and the BSDs, in bytes on macOS.
+    let bytes_per_unit = if cfg!(target_os = "macos") {
+        1.0
+    } else {
+        1024.0
+    };
+    Ok(usage.ru_maxrss as f64 * bytes_per_unit / 1e6)
+}
+
+/// Waits for `child`; peak memory is not measured on this platform.
+#[cfg(not(unix))]
+fn wait(mut child: Child) -> Result<f64, String> {
+    child.wait().map_err(|e| e.to_string())?;
+    Ok(f64::NAN)
+}
+
+/// The measurements of one run at one N.
+#[derive(Clone)]
+struct Point {
+    wall: f64,
+    chain_iterations: u64,
+    iterations: u64,
+    final_time: f64,
+    status: String,
+    /// Per iteration of the last step, in ms: total, evaluation,
+    /// factorisation, solves, rest.
+    split: [f64; 5],
+    peak_mb: f64,
+}
+
+/// Names of the parts of [`Point::split`].
+const SPLIT: [&str; 5] = ["it", "eval", "fact", "solve", "rest"];
+
+/// The last value of the solver summary line starting with `label`.
+fn summary_value(stdout: &str, label: &str) -> f64 {
+    stdout
+        .lines()
+        .rev()
+        .find(|l| l.trim_start().starts_with(label))
+        .and_then(|l| l.rsplit(": ").next())
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+fn read_json(path: &Path, what: &str, stderr: &str) -> Result<Value, String> {
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| format!("{what}: no result ({e}); it said: {stderr}"))?;
+    serde_json::from_str(&text).map_err(|e| format!("{what}: {e}"))
+}
+
+/// Runs `vdm solve` of `problem` (at `nodes` intervals if given) into `out`.
+fn vdm_point(
+    root: &Path,
+    file: &str,
+    problem: &str,
+    nodes: Option<usize>,
+    out: &Path,
+    dir: &Path,
+) -> Result<Point, String> {
+    let exe = std::env::current_exe().map_err(|e| e.to_string())?;
+    let mut cmd = Command::new(exe);
+    cmd.arg("solve")
+        .arg(root.join(file))
+        .args(["--problem", problem, "--quiet", "--out"])
+        .arg(out);
+    if let Some(n) = nodes {
+        cmd.args(["--nodes", &n.to_string()]);
+    }
+    let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("vdm");
+    let f = run(&mut cmd, dir, stem)?;
+    let what = format!("{problem} at N = {nodes:?}");
+    let j = read_json(out, &what, &f.stderr)?;
+    let chain_iterations = f
+        .stdout
+        .lines()
+        .filter(|l| l.starts_with('['))
+        .filter_map(|l| l.split(" after ").nth(1))
+        .filter_map(|r| r.split_whitespace().next()?.parse::<u64>().ok())
+        .sum();
+    let iterations = j["iterations"].as_u64().unwrap_or(0);
+    let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
+    let part = |label: &str| summary_value(&f.stdout, label);
+    Ok(Point {
+        wall: f.wall,
+        chain_iterations,
+        iterations,
+        final_time: j["final_time"].as_f64().unwrap_or(f64::NAN),
+        status: j["status"].as_str().unwrap_or("?").to_string(),
+        split: [
+            per_it(part("Total wall time")),
+            per_it(part("function evaluations")),
+            per_it(part("factorization")),
+            per_it(part("solves")),
+            per_it(part("KKT assembly") + part("other")),
+        ],
+        peak_mb: f.peak_mb,
+    })
+}
+
+/// Runs bench/casadi/corner90.py at `nodes` intervals from `seed`.
+fn casadi_point(
+    root: &Path,
+    c: &Case,
+    nodes: usize,
+    seed: &Path,
+    dir: &Path,
+    stem: &str,
+) -> Result<Point, String> {
+    let script = root.join("bench/casadi/corner90.py");
+    let mut cmd = Command::new("python3");
+    cmd.arg(&script)
+        .args([
+            "--problem",
+            &c.problem,
+            "--expand",
+            "--N",
+            &nodes.to_string(),
+            "--guess",
+        ])
+        .arg(seed);
+    let f = run(&mut cmd, dir, stem)?;
+    let j: Value = serde_json::from_str(&f.stdout)
+        .map_err(|e| format!("{}: {e}: {}", script.display(), f.stderr))?;
+    let iterations = j["iterations"].as_u64().unwrap_or(0);
+    let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
+    let t = &j["ipopt_timing"];
+    let eval: f64 = ["nlp_f", "nlp_grad_f", "nlp_g", "nlp_jac_g", "nlp_hess_l"]
+        .iter()
+        .filter_map(|k| t[k].as_f64())
+        .sum();
+    let wall = j["solve_seconds"].as_f64().unwrap_or(f64::NAN);
+    Ok(Point {
+        wall,
+        chain_iterations: iterations,
+        iterations,
+        final_time: j["T"].as_f64().unwrap_or(f64::NAN),
+        status: if j["success"].as_bool() == Some(true) {
+            "solved".into()
+        } else {
+            j["status"].as_str().unwrap_or("?").to_string()
+        },
+        split: [
+            per_it(wall),
+            per_it(eval),
+            f64::NAN,
+            f64::NAN,
+            per_it(wall - eval),
+        ],
+        peak_mb: f.peak_mb,
+    })
+}
+
+/// Per-field medians of several runs (the last run's counts and status).
+fn median_point(runs: &[Point]) -> Point {
+    let med = |f: &dyn Fn(&Point) -> f64| median(runs.iter().map(f).collect());
+    let mut p = runs[runs.len() - 1].clone();
+    p.wall = med(&|r| r.wall);
+    p.peak_mb = med(&|r| r.peak_mb);
+    for k in 0..SPLIT.len() {
+        p.split[k] = med(&|r| r.split[k]);
+    }
+    p
+}
+
+/// Growth of `b` over `a` per doubling from `na` to `nb` intervals.
+fn per_doubling(a: f64, b: f64, na: usize, nb: usize) -> f64 {
+    (b / a).powf(1.0 / (nb as f64 / na as f64).log2())
+}
+
+/// A number with `prec` decimals, or `-` when not measured.
+fn num(v: f64, prec: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.prec$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// Runs the scaling study of every case; returns false if a run failed.
+pub(super) fn scaling(
+    root: &Path,
+    cases: &[Case],
+    nodes: &[usize],
+    runs: usize,
+    casadi: bool,
+    dir: &Path,
+) -> bool {
+    let mut ok = true;
+    println!(
+        "{:<16} {:>5} {:<16} {:>4} {:>9} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8}",
+        "problem",
+        "N",
+        "variant",
+        "runs",
+        "wall [s]",
+        "chain",
+        "iters",
+        "T [s]",
+        "it [ms]",
+        "eval",
+        "fact",
+        "solve",
+        "rest",
+        "x/dbl",
+        "peak[MB]"
+    );
+    let mut growth: Vec<String> = Vec::new();
+    for c in cases {
+        let seed = dir.join(format!("{}_seed.json", c.problem));
+        if casadi {
+            if let Err(e) = vdm_point(root, c.file, c.seed, None, &seed, dir) {
+                eprintln!("error: seed {}: {e}", c.seed);
+                ok = false;
+                continue;
+            }
+        }
+        // (variant, N, median point) in the order measured.
+        let mut table: Vec<(&str, usize, Point)> = Vec::new();
+        for &n in nodes {
+            let mut vdm_runs = Vec::new();
+            let mut casadi_runs = Vec::new();
+            for round in 0..runs.max(1) {
+                let out = dir.join(format!("{}_{n}_{round}.json", c.problem));
+                match vdm_point(root, c.file, &c.problem, Some(n), &out, dir) {
+                    Ok(p) => vdm_runs.push(p),
+                    Err(e) => {
+                        eprintln!("error: {e}");
+                        ok = false;
+                    }
+                }
+                if casadi {
+                    let stem = format!("{}_{n}_{round}_casadi", c.problem);
+                    match casadi_point(root, c, n, &seed, dir, &stem) {
+                        Ok(p) => casadi_runs.push(p),
+                        Err(e) => {
+                            eprintln!("error: {e}");
+                            ok = false;
+                        }
+                    }
+                }
+            }
+            for (name, rs) in [("vdm compiled", vdm_runs), ("CasADi + IPOPT", casadi_runs)] {
+                if rs.is_empty() {
+                    continue;
+                }
+                let p = median_point(&rs);
+                let prev = table.iter().rev().find(|(v, _, _)| *v == name);
+                let dbl = prev
+                    .map(|(_, na, q)| per_doubling(q.split[0], p.split[0], *na, n))
+                    .unwrap_or(f64::NAN);
+                println!(
+                    "{:<16} {:>5} {:<16} {:>4} {:>9.3} {:>6} {:>6} {:>10.6} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8}{}",
+                    c.problem,
+                    n,
+                    name,
+                    rs.len(),
+                    p.wall,
+                    p.chain_iterations,
+                    p.iterations,
+                    p.final_time,
+                    num(p.split[0], 2),
+                    num(p.split[1], 2),
+                    num(p.split[2], 2),
+                    num(p.split[3], 2),
+                    num(p.split[4], 2),
+                    num(dbl, 2),
+                    num(p.peak_mb, 0),
+                    if p.status == "solved" {
+                        String::new()
+                    } else {
+                        format!("  ({})", p.status)
+                    }
+                );
+                table.push((name, n, p));
+            }
+        }
+        for name in ["vdm compiled", "CasADi + IPOPT"] {
+            let pts: Vec<&(&str, usize, Point)> =
+                table.iter().filter(|(v, _, _)| *v == name).collect();
+            for w in pts.windows(2) {
+                let (na, a) = (w[0].1, &w[0].2);
+                let (nb, b) = (w[1].1, &w[1].2);
+                let mut line = format!("{:<16} {:>5} {:<16}", c.problem, nb, name);
+                for k in 0..SPLIT.len() {
+                    line += &format!(
+                        " {:>7}",
+                        num(per_doubling(a.split[k], b.split[k], na, nb), 2)
+                    );
+                }
+                line += &format!(" {:>7}", num(per_doubling(a.peak_mb, b.peak_mb, na, nb), 2));
+                growth.push(line);
+            }
+        }
+    }
+    if !growth.is_empty() {
+        println!();
+        println!(
+            "growth per doubling of N (from the previous N)\n{:<16} {:>5} {:<16} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+            "problem", "N", "variant", "it", "eval", "fact", "solve", "rest", "peak"
+        );
+        for l in &growth {
+            println!("{l}");
+        }
+    }
+    println!("vdm: `vdm solve --nodes N`, process start to result (whole chain; earlier steps on their own grids); CasADi: solver call alone at N, from vdm's seed; chain = iterations of all steps, iters = of the last step; it [ms] = time per iteration of the last step = eval + fact + solve + rest (CasADi: rest = IPOPT + MUMPS); x/dbl = growth of it per doubling of N; peak = maximum resident memory of the process");
+    ok
+}
