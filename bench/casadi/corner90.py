@@ -60,7 +60,11 @@ DEG = PI / 180.0  # dsl/src/units.rs
 
 def load_params():
     with open(TOML, "rb") as f:
-        return {k: float(v) for group in tomllib.load(f).values() for k, v in group.items()}
+        P = {k: float(v) for group in tomllib.load(f).values() for k, v in group.items()}
+    # The stated pedal complementarity a b <= 1e-4 (PROBLEMS.md), vdm's
+    # `parameter pedal_eps` (models/four_wheel.vdm; fsae.toml lacks it).
+    P.setdefault("pedal_eps", 1e-4)
+    return P
 
 
 # ---------------------------------------------------------------------------
@@ -133,7 +137,7 @@ class Model:
 def make_model(name):
     if name in ("four_wheel_open", "four_wheel_lsd"):
         mu = "mu_open" if name == "four_wheel_open" else "mu_lsd"
-        rb = [(0.0, 0.0)] * 17 + [(-INF, 1e-4)]
+        rb = [(0.0, 0.0)] * 17 + [(-INF, 0.0)]  # pedals: a b - pedal_eps <= 0
         return Model(name, FW_STATES, FW_ALGS, FW_CONTROLS, FW_ROWS, rb,
                      lambda v, P: four_wheel.model(v, P, mu))
     if name == "single_track_mf":

@@ -177,8 +177,7 @@ impl KktSystem {
         self.dim
     }
 
-    /// Number of nonzeros of the stored lower triangle.
-    #[allow(dead_code)]
+    /// Number of nonzeros of the stored triangle.
     pub fn nnz(&self) -> usize {
         self.values.len()
     }
@@ -472,9 +471,9 @@ impl KktMatrix {
         self.0.dim
     }
 
-    /// Nonzeros of the stored lower triangle of the matrix.
+    /// Nonzeros of one triangle of the matrix (diagonal included).
     pub fn nnz(&self) -> usize {
-        self.0.row_idx.len()
+        self.0.nnz()
     }
 
     /// Stored values of the factor L (nonzeros, supernodal padding included).
