@@ -24,4 +24,4 @@ if [ "${SKIP_APT:-0}" != 1 ] && ! dpkg -s coinor-libipopt-dev >/dev/null 2>&1; t
 fi
 
 cargo build --release --features ipopt
-echo "ready: ./target/release/vdm bench --runs 3 (vdm compiled, interpreted, + IPOPT, CasADi + IPOPT)"
+echo "ready: ${CARGO_TARGET_DIR:-target}/release/vdm bench --runs 3 (vdm compiled, interpreted, + IPOPT, CasADi + IPOPT)"

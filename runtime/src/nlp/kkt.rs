@@ -264,8 +264,9 @@ impl KktSystem {
         let dc_value = (settings.jacobian_regularization_value
             * mu.powf(settings.jacobian_regularization_exponent))
         .max(settings.static_delta_c);
-        // Once a factorisation has needed delta_c, later ones start with it.
-        let mut dc = if self.delta_c_last && self.m > 0 {
+        // Once a factorisation has needed delta_c, later ones start with it;
+        // with a floor (`static_delta_c`), every one does.
+        let mut dc = if (self.delta_c_last || settings.static_delta_c > 0.0) && self.m > 0 {
             dc_value
         } else {
             0.0
