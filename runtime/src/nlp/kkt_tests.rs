@@ -298,3 +298,27 @@ fn zero_pivots_of_a_kkt_matrix_are_regularised_and_refined_away() {
         "{x:?}"
     );
 }
+
+#[test]
+fn a_delta_c_floor_applies_from_the_first_factorisation() {
+    // [[2, 0, 1], [0, 2, 1], [1, 1, 0]] has the right inertia without any
+    // perturbation: IPOPT's rule leaves delta_c at 0, a floor sets it from the
+    // first factorisation on (the no-pivot inertia read at delta_c = 0 cannot
+    // be trusted on large KKT systems), and delta_w stays 0.
+    let build = || {
+        let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1]).unwrap();
+        kkt.assemble(&[2.0, 2.0], &[0.0, 0.0], &[1.0, 1.0]);
+        kkt
+    };
+    let mut plain = build();
+    plain.factorize_corrected(&settings(), 0.1).unwrap();
+    assert_eq!((plain.delta_w, plain.delta_c), (0.0, 0.0));
+    let floor = Settings {
+        static_delta_c: 1e-6,
+        ..settings()
+    };
+    let mut floored = build();
+    floored.factorize_corrected(&floor, 0.1).unwrap();
+    assert_eq!(floored.delta_w, 0.0);
+    assert!(floored.delta_c >= 1e-6, "delta_c = {}", floored.delta_c);
+}
