@@ -14,9 +14,21 @@ fn vdm(args: &[&str]) -> std::process::Output {
         .unwrap()
 }
 
+/// Runs `vdm` with `args`, asserts it succeeded and returns its standard output.
+fn vdm_ok(args: &[&str]) -> String {
+    let o = vdm(args);
+    let out = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        o.status.success(),
+        "{out}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    out
+}
+
 #[test]
 fn bench_prints_a_row_per_variant() {
-    let o = vdm(&[
+    let out = vdm_ok(&[
         "bench",
         "--runs",
         "1",
@@ -24,12 +36,6 @@ fn bench_prints_a_row_per_variant() {
         "halfcircle_mf_40",
         "--no-casadi",
     ]);
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     let rows: Vec<&str> = out
         .lines()
         .filter(|l| l.starts_with("halfcircle_mf_40"))
@@ -85,7 +91,7 @@ fn scaling_row(r: &str) -> ScalingRow {
 
 #[test]
 fn bench_nodes_prints_a_scaling_row_per_n() {
-    let o = vdm(&[
+    let out = vdm_ok(&[
         "bench",
         "--runs",
         "1",
@@ -95,12 +101,6 @@ fn bench_nodes_prints_a_scaling_row_per_n() {
         "--nodes",
         "100,200",
     ]);
-    let out = String::from_utf8_lossy(&o.stdout);
-    assert!(
-        o.status.success(),
-        "{out}\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     let rows: Vec<ScalingRow> = out
         .lines()
         .filter(|l| l.starts_with("halfcircle_mf_40") && l.contains("vdm compiled"))

@@ -88,6 +88,26 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
+/// Total iterations over a chain: the sum of the `[k/n] ... after N iterations`
+/// lines `vdm solve --quiet` prints.
+fn chain_iterations(stdout: &str) -> u64 {
+    stdout
+        .lines()
+        .filter(|l| l.starts_with('['))
+        .filter_map(|l| l.split(" after ").nth(1))
+        .filter_map(|r| r.split_whitespace().next()?.parse::<u64>().ok())
+        .sum()
+}
+
+/// Seconds IPOPT spent in CasADi's function evaluations (corner90.py's JSON).
+fn casadi_eval_seconds(j: &Value) -> f64 {
+    let t = &j["ipopt_timing"];
+    ["nlp_f", "nlp_grad_f", "nlp_g", "nlp_jac_g", "nlp_hess_l"]
+        .iter()
+        .filter_map(|k| t[k].as_f64())
+        .sum()
+}
+
 /// Runs `vdm solve` as a child process; total iterations over the chain.
 fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, String> {
     let exe = std::env::current_exe().map_err(|e| e.to_string())?;
@@ -102,12 +122,7 @@ fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, Str
         .map_err(|e| e.to_string())?;
     let wall = t0.elapsed().as_secs_f64();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    let iterations = stdout
-        .lines()
-        .filter(|l| l.starts_with('['))
-        .filter_map(|l| l.split(" after ").nth(1))
-        .filter_map(|r| r.split_whitespace().next()?.parse::<u64>().ok())
-        .sum();
+    let iterations = chain_iterations(&stdout);
     let text = std::fs::read_to_string(out).map_err(|e| {
         format!(
             "{}: no result ({e}); vdm said: {}",
@@ -145,11 +160,7 @@ fn casadi_run(root: &Path, c: &Case, seed: &Path) -> Result<Run, String> {
         )
     })?;
     let iters = j["iterations"].as_f64().unwrap_or(f64::NAN).max(1.0);
-    let t = &j["ipopt_timing"];
-    let eval: f64 = ["nlp_f", "nlp_grad_f", "nlp_g", "nlp_jac_g", "nlp_hess_l"]
-        .iter()
-        .filter_map(|k| t[k].as_f64())
-        .sum();
+    let eval = casadi_eval_seconds(&j);
     Ok(Run {
         wall: j["solve_seconds"].as_f64().unwrap_or(f64::NAN),
         iterations: j["iterations"].as_u64().unwrap_or(0),

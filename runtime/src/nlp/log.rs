@@ -25,7 +25,8 @@ pub(crate) fn sci(v: f64, prec: usize) -> String {
     }
 }
 
-const HEADER: &str =
+/// The column header of the iteration log (vdm's and the IPOPT bridge's).
+pub(super) const HEADER: &str =
     "iter    objective    inf_pr   inf_du lg(mu)  ||d||  lg(rg) alpha_du alpha_pr  ls";
 
 impl<N: Nlp> Ipm<'_, N> {

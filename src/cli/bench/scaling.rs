@@ -23,7 +23,7 @@ use std::time::Instant;
 
 use serde_json::Value;
 
-use super::{median, Case};
+use super::{casadi_eval_seconds, chain_iterations, median, Case};
 
 /// A finished child process.
 struct Finished {
@@ -155,13 +155,7 @@ fn vdm_point(
     let f = run(&mut cmd, dir, stem)?;
     let what = format!("{problem} at N = {nodes:?}");
     let j = read_json(out, &what, &f.stderr)?;
-    let chain_iterations = f
-        .stdout
-        .lines()
-        .filter(|l| l.starts_with('['))
-        .filter_map(|l| l.split(" after ").nth(1))
-        .filter_map(|r| r.split_whitespace().next()?.parse::<u64>().ok())
-        .sum();
+    let chain_iterations = chain_iterations(&f.stdout);
     let iterations = j["iterations"].as_u64().unwrap_or(0);
     let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
     let part = |label: &str| summary_value(&f.stdout, label);
@@ -208,11 +202,7 @@ fn casadi_point(
         .map_err(|e| format!("{}: {e}: {}", script.display(), f.stderr))?;
     let iterations = j["iterations"].as_u64().unwrap_or(0);
     let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
-    let t = &j["ipopt_timing"];
-    let eval: f64 = ["nlp_f", "nlp_grad_f", "nlp_g", "nlp_jac_g", "nlp_hess_l"]
-        .iter()
-        .filter_map(|k| t[k].as_f64())
-        .sum();
+    let eval = casadi_eval_seconds(&j);
     let wall = j["solve_seconds"].as_f64().unwrap_or(f64::NAN);
     Ok(Point {
         wall,
