@@ -14,6 +14,7 @@ mod function;
 mod model;
 mod problem;
 mod structure;
+mod track;
 
 use std::collections::HashMap;
 
