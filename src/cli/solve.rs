@@ -110,6 +110,15 @@ struct Step {
 /// (failed) iterations to 210 + 163 (see `Settings::static_delta_c`).
 const OCP_STATIC_DELTA_C: f64 = 1e-6;
 
+/// After an iteration that needed delta_w > 0, the next factorisation starts
+/// at delta_w_last / 3 while that is at least this, skipping IPOPT's
+/// delta_w = 0 trial, which fails there most of the time. Measured over the
+/// robustness sweep (corner90_kinematic at N = 40 ... 400 and the corner90
+/// and half-circle chains): corner90_lsd's chain 126 + 99 + 37 -> 126 + 74 +
+/// 33 iterations and 540 -> 375 factorisations; 1e-6 and 1e-5 each failed
+/// or slowed one kinematic grid, 1e-3 did as well as 1e-4.
+const OCP_PERTURB_SKIP_ZERO_ABOVE: f64 = 1e-4;
+
 /// Pivots replaced in the KKT factorisation of collocation problems (see
 /// `Settings::pivot_tol`); with 0 corner90_kinematic fails again.
 const OCP_PIVOT_TOL: f64 = 1e-12;
@@ -255,6 +264,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         static_delta_c: OCP_STATIC_DELTA_C,
         pivot_tol: OCP_PIVOT_TOL,
         pivot_delta: OCP_PIVOT_DELTA,
+        perturb_skip_zero_above: OCP_PERTURB_SKIP_ZERO_ABOVE,
         ..Settings::default()
     };
     settings.print_level = if a.quiet {

@@ -91,6 +91,8 @@ pub(crate) struct KktSystem {
     pub t_solve: Duration,
     /// Number of numeric factorisations.
     pub n_factorizations: usize,
+    /// Number of refined solves.
+    pub n_solves: usize,
 }
 
 impl KktSystem {
@@ -169,7 +171,18 @@ impl KktSystem {
             t_factor: t0.elapsed(),
             t_solve: Duration::ZERO,
             n_factorizations: 0,
+            n_solves: 0,
         })
+    }
+
+    /// Preconditioned products spent refining all solves so far.
+    pub fn n_products(&self) -> usize {
+        self.krylov.products
+    }
+
+    /// Solves whose refinement ended above the tolerance.
+    pub fn n_inaccurate(&self) -> usize {
+        self.krylov.unconverged
     }
 
     /// Dimension n + m of the system.
@@ -272,6 +285,11 @@ impl KktSystem {
             0.0
         };
         let mut dw = 0.0;
+        let next =
+            (settings.perturb_dec_fact * self.delta_w_last).max(settings.min_hessian_perturbation);
+        if self.delta_w > 0.0 && next >= settings.perturb_skip_zero_above {
+            dw = next;
+        }
         loop {
             let inertia = self.factorize(dw, dc);
             if inertia == want && self.factored {
@@ -354,6 +372,7 @@ impl KktSystem {
             return false;
         }
         let t0 = Instant::now();
+        self.n_solves += 1;
         let (mut prhs, mut psol) = (
             std::mem::take(&mut self.prhs),
             std::mem::take(&mut self.psol),

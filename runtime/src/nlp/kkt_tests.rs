@@ -322,3 +322,35 @@ fn a_delta_c_floor_applies_from_the_first_factorisation() {
     assert_eq!(floored.delta_w, 0.0);
     assert!(floored.delta_c >= 1e-6, "delta_c = {}", floored.delta_c);
 }
+
+#[test]
+fn skipping_the_zero_trial_after_a_perturbed_factorisation() {
+    // W = -1 with no constraint needs delta_w > 1. IPOPT's rule tries
+    // delta_w = 0 first in every factorisation; with `perturb_skip_zero_above`
+    // the one after a perturbed factorisation starts at delta_w_last / 3 and
+    // succeeds at once, while a start below the threshold tries 0 again.
+    let run = |skip: f64| {
+        let s = Settings {
+            perturb_skip_zero_above: skip,
+            ..settings()
+        };
+        let mut kkt = KktSystem::new(1, 0, &[0], &[0], &[], &[]).unwrap();
+        kkt.assemble(&[-1.0], &[0.0], &[]);
+        kkt.factorize_corrected(&s, 0.1).unwrap();
+        let first = (kkt.delta_w, kkt.n_factorizations);
+        assert!(first.0 > 1.0, "delta_w = {}", first.0);
+        kkt.factorize_corrected(&s, 0.1).unwrap();
+        (first, kkt.delta_w, kkt.n_factorizations - first.1)
+    };
+    let (first, dw, trials) = run(f64::INFINITY);
+    assert_eq!(
+        trials, 2,
+        "IPOPT's rule: delta_w = 0, then delta_w_last / 3"
+    );
+    assert!((dw - first.0 / 3.0).abs() <= 1e-12 * first.0, "{dw}");
+    let (first, dw, trials) = run(1e-4);
+    assert_eq!(trials, 1);
+    assert!((dw - first.0 / 3.0).abs() <= 1e-12 * first.0, "{dw}");
+    let (_, _, trials) = run(1e9);
+    assert_eq!(trials, 2, "below the threshold delta_w = 0 is tried again");
+}

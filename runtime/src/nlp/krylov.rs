@@ -21,6 +21,10 @@ pub(crate) trait Preconditioned {
 /// `std::mem::take` while the owner serves as the operator).
 #[derive(Default)]
 pub(crate) struct Krylov {
+    /// Preconditioned operator applications of all solves so far.
+    pub products: usize,
+    /// Solves that ended above their tolerance.
+    pub unconverged: usize,
     restart: usize,
     basis: Vec<Vec<f64>>,
     h: Vec<f64>,
@@ -50,6 +54,8 @@ impl Krylov {
     pub fn new(dim: usize, restart: usize) -> Self {
         let k = restart.max(1);
         Self {
+            products: 0,
+            unconverged: 0,
             restart: k,
             basis: vec![vec![0.0; dim]; k + 1],
             h: vec![0.0; (k + 1) * k],
@@ -176,6 +182,10 @@ impl Krylov {
                 break;
             }
             res = new_res;
+        }
+        self.products += used;
+        if !(res <= tol) {
+            self.unconverged += 1;
         }
         res
     }

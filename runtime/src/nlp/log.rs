@@ -133,6 +133,13 @@ pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
         "  other.........................: {:.4}",
         secs(t.other)
     );
+    if t.factorizations > 0 {
+        let _ = writeln!(
+            out,
+            "KKT factorizations / solves (inaccurate) / refinement products: {} / {} ({}) / {}",
+            t.factorizations, t.kkt_solves, t.inaccurate_solves, t.refinement_products
+        );
+    }
     let _ = writeln!(out, "EXIT: {:?}", sol.status);
 }
 

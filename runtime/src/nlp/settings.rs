@@ -140,6 +140,10 @@ pub struct Settings {
     pub perturb_inc_fact: f64,
     /// Decrease factor of delta_w from one iteration to the next.
     pub perturb_dec_fact: f64,
+    /// After a factorisation that needed delta_w > 0, the next one starts at
+    /// `perturb_dec_fact * delta_w_last` instead of trying delta_w = 0 first
+    /// while that value is at least this (infinity: always try 0, as IPOPT).
+    pub perturb_skip_zero_above: f64,
     /// delta_c = jacobian_regularization_value * mu^jacobian_regularization_exponent.
     pub jacobian_regularization_value: f64,
     /// Exponent of mu in delta_c.
@@ -234,6 +238,7 @@ impl Default for Settings {
             perturb_inc_fact_first: 100.0,
             perturb_inc_fact: 8.0,
             perturb_dec_fact: 1.0 / 3.0,
+            perturb_skip_zero_above: f64::INFINITY,
             jacobian_regularization_value: 1e-8,
             jacobian_regularization_exponent: 0.25,
             static_delta_c: 0.0,

@@ -143,10 +143,21 @@ pub fn solve_with<P: Problem + ?Sized>(
         };
         let e = ipm.errors(0.0);
         let mut t = (ipm.kkt.t_assembly, ipm.kkt.t_factor, ipm.kkt.t_solve);
+        let k = &ipm.kkt;
+        let mut counts = [
+            k.n_factorizations,
+            k.n_solves,
+            k.n_products(),
+            k.n_inaccurate(),
+        ];
         if let Some(k) = &ipm.resto_kkt {
             t.0 += k.t_assembly;
             t.1 += k.t_factor;
             t.2 += k.t_solve;
+            counts[0] += k.n_factorizations;
+            counts[1] += k.n_solves;
+            counts[2] += k.n_products();
+            counts[3] += k.n_inaccurate();
         }
         IpmResult {
             status,
@@ -160,6 +171,7 @@ pub fn solve_with<P: Problem + ?Sized>(
             dual: e.unscaled.1,
             compl: e.unscaled.2,
             t,
+            counts,
         }
     };
     let status = result.status;
@@ -187,6 +199,8 @@ struct IpmResult {
     dual: f64,
     compl: f64,
     t: (Duration, Duration, Duration),
+    /// Factorisations, solves, refinement products and inaccurate solves.
+    counts: [usize; 4],
 }
 
 /// Builds the [`Solution`] in user units (from `x0` if the iteration never
@@ -209,6 +223,7 @@ fn finish<P: Problem + ?Sized>(
     let (mut iterations, mut mu, mut opt, mut dual, mut compl) =
         (0, 0.0, f64::INFINITY, f64::INFINITY, f64::INFINITY);
     let mut t = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+    let mut counts = [0; 4];
     if let Some(r) = &r {
         form.user_x(&r.y, &mut x);
         let s = &form.scaling;
@@ -225,6 +240,7 @@ fn finish<P: Problem + ?Sized>(
         dual = r.dual;
         compl = r.compl;
         t = r.t;
+        counts = r.counts;
     }
     let mut g = vec![f64::NAN; m];
     if !form.user_g(&x, &mut g) {
@@ -252,6 +268,10 @@ fn finish<P: Problem + ?Sized>(
         factorization: t.1,
         solves: t.2,
         other: total.saturating_sub(used),
+        factorizations: counts[0],
+        kkt_solves: counts[1],
+        refinement_products: counts[2],
+        inaccurate_solves: counts[3],
     };
     let sol = Solution {
         status,

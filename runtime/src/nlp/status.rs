@@ -56,6 +56,15 @@ pub struct Timings {
     pub solves: Duration,
     /// Everything else.
     pub other: Duration,
+    /// Numeric factorisations of the KKT matrix (inertia-correction trials
+    /// included; 0 where the solver does not report them).
+    pub factorizations: usize,
+    /// Solves with the KKT factor.
+    pub kkt_solves: usize,
+    /// Preconditioned products of the iterative refinement of those solves.
+    pub refinement_products: usize,
+    /// Solves whose refinement ended above `Settings::residual_ratio_max`.
+    pub inaccurate_solves: usize,
 }
 
 /// The result of a solve, carrying the last iterate whatever the status.
