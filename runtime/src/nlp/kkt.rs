@@ -10,8 +10,9 @@
 //! diagonal entry to its nonzero slot, so that assembly is a scatter and the
 //! factorisation and solves run with the identity ordering (right-hand sides
 //! and solutions are permuted here). Each iteration does a numeric LDL^T
-//! factorisation without pivoting and reads the inertia from the signs of D
-//! (pivots below `pivot_tol` replaced by `pivot_delta`).
+//! factorisation without pivoting on the stored structure of L (`ldlt.rs`)
+//! and reads the inertia from the signs of D (pivots below `pivot_tol`
+//! replaced by `pivot_delta`).
 //! [`KktSystem::factorize_corrected`] does IPOPT's inertia correction,
 //! delta_c (at least `static_delta_c`) once a factorisation is singular or
 //! has too few negative pivots, increasing delta_w until the inertia is
@@ -20,15 +21,9 @@
 
 use std::time::{Duration, Instant};
 
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
-use faer::linalg::cholesky::ldlt::factor::LdltRegularization;
-use faer::sparse::linalg::cholesky::{LdltRef, SymbolicCholesky, SymbolicCholeskyRaw};
-use faer::sparse::linalg::SupernodalThreshold;
-use faer::sparse::SparseColMatRef;
-use faer::{Conj, MatMut, Par, Side};
-
 use super::kkt_pattern::KktPattern;
 use super::krylov::{Krylov, Preconditioned};
+use super::ldlt::{sparse_dot, Ldlt};
 use super::settings::Settings;
 
 /// Inner iterations of GMRES before a restart.
@@ -64,8 +59,9 @@ pub(crate) struct KktSystem {
     pattern: KktPattern,
     base: Vec<f64>,
     values: Vec<f64>,
-    l_values: Vec<f64>,
-    mem: MemBuffer,
+    /// The factorised matrix without delta_c, row-wise (`KktPattern::full_ptr`).
+    full_values: Vec<f64>,
+    ldlt: Ldlt,
     krylov: Krylov,
     /// Right-hand side and solution in the permuted order.
     prhs: Vec<f64>,
@@ -108,45 +104,19 @@ impl KktSystem {
         jac_rows: &[usize],
         jac_cols: &[usize],
     ) -> Result<Self, KktError> {
-        Self::with_threshold(
-            n,
-            m,
-            hess_rows,
-            hess_cols,
-            jac_rows,
-            jac_cols,
-            SupernodalThreshold::AUTO,
-        )
-    }
-
-    /// As [`KktSystem::new`], choosing faer's simplicial or supernodal
-    /// factorisation by `threshold`.
-    pub fn with_threshold(
-        n: usize,
-        m: usize,
-        hess_rows: &[usize],
-        hess_cols: &[usize],
-        jac_rows: &[usize],
-        jac_cols: &[usize],
-        threshold: SupernodalThreshold,
-    ) -> Result<Self, KktError> {
         let t0 = Instant::now();
         let dim = n + m;
-        let pattern = KktPattern::new(
-            n,
-            m,
-            (hess_rows, hess_cols),
-            (jac_rows, jac_cols),
-            threshold,
-        )?;
+        let pattern = KktPattern::new(n, m, (hess_rows, hess_cols), (jac_rows, jac_cols))?;
         let nnz = pattern.upper.row_idx().len();
-        let symbolic = &pattern.symbolic;
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_ldlt_scratch::<f64>(Par::Seq, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, Par::Seq),
-        ]);
-        let mem = MemBuffer::try_new(req).map_err(|_| KktError::Symbolic)?;
-        let l_values = vec![0.0; symbolic.len_val()];
+        let upper = &pattern.upper;
+        let ldlt = Ldlt::new(
+            upper.col_ptr(),
+            upper.row_idx(),
+            &pattern.l_ptr,
+            &pattern.l_row,
+        )
+        .map_err(|_| KktError::Symbolic)?;
+        let full_values = vec![0.0; pattern.full_col.len()];
         Ok(Self {
             n,
             m,
@@ -154,8 +124,8 @@ impl KktSystem {
             pattern,
             base: vec![0.0; nnz],
             values: vec![0.0; nnz],
-            l_values,
-            mem,
+            full_values,
+            ldlt,
             krylov: Krylov::new(dim, KRYLOV_RESTART),
             prhs: vec![0.0; dim],
             psol: vec![0.0; dim],
@@ -235,28 +205,20 @@ impl KktSystem {
             negative: 0,
             zero: self.dim,
         };
-        let ok = {
-            let a = SparseColMatRef::new(self.pattern.upper.as_ref(), &self.values);
-            let stack = MemStack::new(&mut self.mem);
-            self.pattern
-                .symbolic
-                .factorize_numeric_ldlt(
-                    &mut self.l_values,
-                    a,
-                    Side::Upper,
-                    LdltRegularization {
-                        dynamic_regularization_signs: None,
-                        dynamic_regularization_delta: self.pivot_delta,
-                        dynamic_regularization_epsilon: self.pivot_tol,
-                    },
-                    Par::Seq,
-                    stack,
-                    Default::default(),
-                )
-                .is_ok()
-        };
+        let ok = self
+            .ldlt
+            .factorize(&self.values, self.pivot_tol, self.pivot_delta)
+            .is_ok();
         if ok {
-            inertia = count_inertia(&self.pattern.symbolic, &self.l_values);
+            inertia = count_inertia(self.ldlt.diagonal());
+            let p = &self.pattern;
+            for (f, &slot) in self.full_values.iter_mut().zip(&p.full_slot) {
+                *f = self.values[slot as usize];
+            }
+            // The refinement aims at the system without delta_c.
+            for &d in &p.dual_positions {
+                self.full_values[p.full_diag[d] as usize] += delta_c;
+            }
         }
         self.factored = ok && inertia.zero == 0;
         self.inertia = inertia;
@@ -331,37 +293,17 @@ impl KktSystem {
 
     /// y = A x with the current factorised matrix, except that delta_c is
     /// left out (the unregularised system that refinement aims at); x and y
-    /// in the permuted order.
+    /// in the permuted order. Row-wise, so that each y_i is one gathered sum.
     fn matvec_unregularised(&self, x: &[f64], y: &mut [f64]) {
-        let a = self.pattern.upper.as_ref();
-        let (col_ptr, row_idx) = (a.col_ptr(), a.row_idx());
-        // Column j holds rows i <= j, the diagonal last (every diagonal entry
-        // is in the pattern, rows are sorted): it adds v x_j to y_i and v x_i
-        // to y_j, and no earlier column writes y_j.
-        for j in 0..self.dim {
-            let (start, diag) = (col_ptr[j], col_ptr[j + 1] - 1);
-            let xj = x[j];
-            let mut yj = 0.0;
-            for (&i, &v) in row_idx[start..diag].iter().zip(&self.values[start..diag]) {
-                y[i] += v * xj;
-                yj += v * x[i];
-            }
-            y[j] = yj + self.values[diag] * xj;
-        }
-        for &p in &self.pattern.dual_positions {
-            y[p] += self.delta_c * x[p];
+        let p = &self.pattern;
+        for (i, yi) in y.iter_mut().enumerate().take(self.dim) {
+            let (q0, q1) = (p.full_ptr[i] as usize, p.full_ptr[i + 1] as usize);
+            *yi = sparse_dot(&p.full_col[q0..q1], &self.full_values[q0..q1], x);
         }
     }
 
     fn raw_solve(&mut self, x: &mut [f64]) {
-        let stack = MemStack::new(&mut self.mem);
-        let ldlt = LdltRef::<usize, f64>::new(&self.pattern.symbolic, &self.l_values);
-        ldlt.solve_in_place_with_conj(
-            Conj::No,
-            MatMut::from_column_major_slice_mut(x, self.dim, 1),
-            Par::Seq,
-            stack,
-        );
+        self.ldlt.solve_in_place(x);
     }
 
     /// Solves the system for `rhs` into `sol`, refined by GMRES preconditioned
@@ -409,45 +351,17 @@ pub(crate) fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0f64, |a, x| a.max(x.abs()))
 }
 
-/// Counts the signs of D in an LDL^T factor (simplicial or supernodal);
-/// zero or non-finite pivots count as zero eigenvalues.
-fn count_inertia(symbolic: &SymbolicCholesky<usize>, l_values: &[f64]) -> Inertia {
+/// Counts the signs of the pivots D; zero or non-finite pivots count as
+/// zero eigenvalues.
+fn count_inertia(d: &[f64]) -> Inertia {
     let mut inertia = Inertia::default();
-    let mut count = |d: f64| {
-        if !d.is_finite() || d == 0.0 {
+    for &v in d {
+        if !v.is_finite() || v == 0.0 {
             inertia.zero += 1;
-        } else if d > 0.0 {
+        } else if v > 0.0 {
             inertia.positive += 1;
         } else {
             inertia.negative += 1;
-        }
-    };
-    match symbolic.raw() {
-        SymbolicCholeskyRaw::Simplicial(s) => {
-            // Each column stores its diagonal entry first.
-            let col_ptr = s.col_ptr();
-            for j in 0..s.nrows() {
-                let p = col_ptr[j];
-                count(l_values.get(p).copied().unwrap_or(f64::NAN));
-            }
-        }
-        SymbolicCholeskyRaw::Supernodal(s) => {
-            let begin = s.supernode_begin();
-            let end = s.supernode_end();
-            let val_ptr = s.col_ptr_for_val();
-            for sn in 0..s.n_supernodes() {
-                let ncols = end[sn] - begin[sn];
-                let nrows = s.supernode(sn).pattern().len() + ncols;
-                let base = val_ptr[sn];
-                for k in 0..ncols {
-                    count(
-                        l_values
-                            .get(base + k * nrows + k)
-                            .copied()
-                            .unwrap_or(f64::NAN),
-                    );
-                }
-            }
         }
     }
     inertia
@@ -496,9 +410,9 @@ impl KktMatrix {
         self.0.nnz()
     }
 
-    /// Stored values of the factor L (nonzeros, supernodal padding included).
+    /// Stored entries of the factor (L's nonzeros and D).
     pub fn factor_len(&self) -> usize {
-        self.0.l_values.len()
+        self.0.ldlt.len()
     }
 
     /// Writes the unperturbed matrix: Hessian values in the order of the

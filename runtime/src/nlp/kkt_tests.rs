@@ -1,6 +1,6 @@
 //! Unit tests of the KKT system: scatter assembly with duplicate entries,
-//! solve accuracy, inertia of matrices with known inertia (simplicial and
-//! supernodal), and the delta_w / delta_c corrections.
+//! solve accuracy, inertia of matrices with known inertia, and the delta_w /
+//! delta_c corrections.
 use super::*;
 
 fn settings() -> Settings {
@@ -136,7 +136,7 @@ fn rank_deficient_jacobian_gets_delta_c() {
 }
 
 #[test]
-fn simplicial_and_supernodal_inertia_match_a_known_dense_case() {
+fn inertia_matches_a_known_dense_case() {
     // W = Q diag(d) Q^T with a Householder Q (dense, known inertia), a
     // dense Jacobian pattern with zero values and delta_c > 0:
     // inertia = (#d > 0, #d < 0 + m, 0).
@@ -171,29 +171,12 @@ fn simplicial_and_supernodal_inertia_match_a_known_dense_case() {
         negative: neg + m,
         zero: 0,
     };
-    for threshold in [
-        SupernodalThreshold::FORCE_SIMPLICIAL,
-        SupernodalThreshold::FORCE_SUPERNODAL,
-    ] {
-        let mut kkt = KktSystem::with_threshold(n, m, &hr, &hc, &jr, &jc, threshold).unwrap();
-        kkt.assemble(&hv, &vec![0.0; n], &jv);
-        assert_eq!(kkt.factorize(0.0, 1e-3), want, "{threshold:?}");
-        // And the correction then makes the (1,1) block positive definite.
-        kkt.factorize_corrected(&settings(), 1e-2).unwrap();
-        assert!(
-            kkt.delta_w > 12.0,
-            "{threshold:?}: delta_w = {}",
-            kkt.delta_w
-        );
-        let is_supernodal = matches!(
-            kkt.pattern.symbolic.raw(),
-            SymbolicCholeskyRaw::Supernodal(_)
-        );
-        assert_eq!(
-            is_supernodal,
-            threshold == SupernodalThreshold::FORCE_SUPERNODAL
-        );
-    }
+    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc).unwrap();
+    kkt.assemble(&hv, &vec![0.0; n], &jv);
+    assert_eq!(kkt.factorize(0.0, 1e-3), want);
+    // And the correction then makes the (1,1) block positive definite.
+    kkt.factorize_corrected(&settings(), 1e-2).unwrap();
+    assert!(kkt.delta_w > 12.0, "delta_w = {}", kkt.delta_w);
 }
 
 #[test]

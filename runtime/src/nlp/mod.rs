@@ -31,6 +31,7 @@ pub mod ipopt;
 mod kkt;
 mod kkt_pattern;
 mod krylov;
+mod ldlt;
 mod linesearch;
 mod log;
 mod problem;

@@ -1,0 +1,351 @@
+//! Sparse LDL^T without pivoting for one fixed pattern, factorised again at
+//! every interior-point iteration.
+//!
+//! The pattern of L comes from faer's simplicial symbolic analysis (the
+//! elimination tree and the row structure, computed once in
+//! `kkt_pattern.rs`). faer's numeric up-looking factorisation recomputes the
+//! row structure of L (its `ereach`, a graph search with a copy of the
+//! visited stack) at every call: on corner90 that was a quarter of the
+//! factorisation time. Here the row structure is stored once, as the slot of
+//! every L entry, so the numeric factorisation is the arithmetic alone, with
+//! 32-bit indices (half the index traffic of the solves as well). The
+//! arithmetic is faer's: same pivot rule (`|d| <= eps` replaced by
+//! `delta` with its sign; a zero or non-finite pivot fails), same
+//! reciprocal-then-multiply, columns of a row visited in increasing order
+//! (a valid topological order of the elimination tree).
+//!
+//! This module knows only a compressed-column upper triangle and vectors;
+//! the KKT layout and the inertia correction live in `kkt.rs`.
+
+/// Why a factor could not be set up or computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum LdltError {
+    /// The pattern has more entries than 32-bit indices address, or the
+    /// factor's structure does not match the matrix.
+    Pattern,
+    /// A pivot was zero or not finite.
+    Pivot,
+}
+
+/// L (unit lower, strictly lower part stored by columns) and D of a matrix
+/// with a fixed pattern, and the work vector of the factorisation.
+pub(crate) struct Ldlt {
+    n: usize,
+    /// Column pointers and rows of the matrix's upper triangle.
+    a_ptr: Vec<u32>,
+    a_row: Vec<u32>,
+    /// Column pointers, rows (ascending) and values of the strictly lower L.
+    l_ptr: Vec<u32>,
+    l_row: Vec<u32>,
+    l_val: Vec<f64>,
+    /// Row k of L: its columns (ascending) and the slot of each entry.
+    r_ptr: Vec<u32>,
+    r_col: Vec<u32>,
+    r_slot: Vec<u32>,
+    /// D and its reciprocals.
+    d: Vec<f64>,
+    d_inv: Vec<f64>,
+    work: Vec<f64>,
+}
+
+/// sum_k vals[k] * x[idx[k]], with four partial sums (the sequential sum is
+/// bound by the latency of one addition per entry).
+pub(crate) fn sparse_dot(idx: &[u32], vals: &[f64], x: &[f64]) -> f64 {
+    let mut acc = [0.0f64; 4];
+    let (ic, vc) = (idx.chunks_exact(4), vals.chunks_exact(4));
+    let (ir, vr) = (ic.remainder(), vc.remainder());
+    for (i, v) in ic.zip(vc) {
+        acc[0] += v[0] * x[i[0] as usize];
+        acc[1] += v[1] * x[i[1] as usize];
+        acc[2] += v[2] * x[i[2] as usize];
+        acc[3] += v[3] * x[i[3] as usize];
+    }
+    for (&i, &v) in ir.iter().zip(vr) {
+        acc[0] += v * x[i as usize];
+    }
+    (acc[0] + acc[1]) + (acc[2] + acc[3])
+}
+
+fn to_u32(v: &[usize]) -> Result<Vec<u32>, LdltError> {
+    v.iter()
+        .map(|&x| u32::try_from(x).map_err(|_| LdltError::Pattern))
+        .collect()
+}
+
+impl Ldlt {
+    /// The factor of the `n x n` matrix whose upper triangle has column
+    /// pointers `a_ptr` and rows `a_row` (sorted, diagonal included), with
+    /// L's structure from faer's simplicial symbolic factorisation
+    /// (`l_ptr`, `l_row`: each column's diagonal first, then rows ascending).
+    pub fn new(
+        a_ptr: &[usize],
+        a_row: &[usize],
+        l_ptr: &[usize],
+        l_row: &[usize],
+    ) -> Result<Self, LdltError> {
+        let n = a_ptr.len().saturating_sub(1);
+        if l_ptr.len() != n + 1 || l_row.len() != l_ptr[n] || a_row.len() != a_ptr[n] {
+            return Err(LdltError::Pattern);
+        }
+        // Drop the diagonal of every column of L.
+        let mut ptr = Vec::with_capacity(n + 1);
+        let mut rows = Vec::with_capacity(l_row.len().saturating_sub(n));
+        ptr.push(0);
+        for j in 0..n {
+            let col = &l_row[l_ptr[j]..l_ptr[j + 1]];
+            if col.first() != Some(&j) || col.windows(2).any(|w| w[0] >= w[1]) {
+                return Err(LdltError::Pattern);
+            }
+            rows.extend_from_slice(&col[1..]);
+            ptr.push(rows.len());
+        }
+        // Transpose: row k lists (j, slot) for every L[k, j], j ascending.
+        let mut count = vec![0usize; n + 1];
+        for &r in &rows {
+            count[r + 1] += 1;
+        }
+        for k in 0..n {
+            count[k + 1] += count[k];
+        }
+        let mut next = count.clone();
+        let (mut r_col, mut r_slot) = (vec![0usize; rows.len()], vec![0usize; rows.len()]);
+        for j in 0..n {
+            for (p, &r) in rows.iter().enumerate().take(ptr[j + 1]).skip(ptr[j]) {
+                r_col[next[r]] = j;
+                r_slot[next[r]] = p;
+                next[r] += 1;
+            }
+        }
+        Ok(Self {
+            n,
+            a_ptr: to_u32(a_ptr)?,
+            a_row: to_u32(a_row)?,
+            l_ptr: to_u32(&ptr)?,
+            l_row: to_u32(&rows)?,
+            l_val: vec![0.0; rows.len()],
+            r_ptr: to_u32(&count)?,
+            r_col: to_u32(&r_col)?,
+            r_slot: to_u32(&r_slot)?,
+            d: vec![0.0; n],
+            d_inv: vec![0.0; n],
+            work: vec![0.0; n],
+        })
+    }
+
+    /// Stored entries of L, diagonal (D) included.
+    pub fn len(&self) -> usize {
+        self.l_val.len() + self.n
+    }
+
+    /// The pivots D of the last factorisation.
+    pub fn diagonal(&self) -> &[f64] {
+        &self.d
+    }
+
+    /// Factorises the matrix with upper-triangle values `a_val` (in the
+    /// pattern's order). Pivots with `|d| <= eps` become `delta` with their
+    /// sign (zero counts as positive) when `delta > 0`.
+    pub fn factorize(&mut self, a_val: &[f64], eps: f64, delta: f64) -> Result<(), LdltError> {
+        if a_val.len() != self.a_row.len() {
+            return Err(LdltError::Pattern);
+        }
+        let (eps, delta) = (eps.abs(), delta.abs());
+        let x = &mut self.work;
+        x.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..self.n {
+            let (a0, a1) = (self.a_ptr[k] as usize, self.a_ptr[k + 1] as usize);
+            for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
+                x[i as usize] += v;
+            }
+            let mut d = x[k];
+            x[k] = 0.0;
+            let (r0, r1) = (self.r_ptr[k] as usize, self.r_ptr[k + 1] as usize);
+            for (&j, &slot) in self.r_col[r0..r1].iter().zip(&self.r_slot[r0..r1]) {
+                let (j, slot) = (j as usize, slot as usize);
+                let xj = x[j];
+                x[j] = 0.0;
+                let lkj = xj * self.d_inv[j];
+                let p0 = self.l_ptr[j] as usize;
+                for (&i, &lij) in self.l_row[p0..slot].iter().zip(&self.l_val[p0..slot]) {
+                    x[i as usize] -= lij * xj;
+                }
+                d -= lkj * xj;
+                self.l_val[slot] = lkj;
+            }
+            if delta > 0.0 && d.abs() <= eps {
+                d = if d < 0.0 { -delta } else { delta };
+            }
+            if d == 0.0 || !d.is_finite() {
+                return Err(LdltError::Pivot);
+            }
+            self.d[k] = d;
+            self.d_inv[k] = d.recip();
+        }
+        Ok(())
+    }
+
+    /// Overwrites `x` with the solution of L D L^T x = x.
+    pub fn solve_in_place(&self, x: &mut [f64]) {
+        for j in 0..self.n {
+            let xj = x[j];
+            if xj != 0.0 {
+                let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+                for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
+                    x[i as usize] -= l * xj;
+                }
+            }
+        }
+        for (v, d) in x.iter_mut().zip(&self.d_inv) {
+            *v *= d;
+        }
+        for j in (0..self.n).rev() {
+            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+            x[j] -= sparse_dot(&self.l_row[p0..p1], &self.l_val[p0..p1], x);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::linalg::cholesky::{
+        factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholeskyRaw, SymmetricOrdering,
+    };
+    use faer::sparse::linalg::SupernodalThreshold;
+    use faer::sparse::SymbolicSparseColMat;
+    use faer::Side;
+
+    /// A factor for the upper triangle of dense symmetric `a` (entries with
+    /// `a[i][j] != 0` or on the diagonal), and the upper values.
+    fn setup(a: &[Vec<f64>]) -> (Ldlt, Vec<f64>) {
+        let n = a.len();
+        let (mut ptr, mut rows, mut vals) = (vec![0usize], vec![], vec![]);
+        for j in 0..n {
+            for (i, row) in a.iter().enumerate().take(j + 1) {
+                if row[j] != 0.0 || i == j {
+                    rows.push(i);
+                    vals.push(row[j]);
+                }
+            }
+            ptr.push(rows.len());
+        }
+        let upper = SymbolicSparseColMat::new_checked(n, n, ptr.clone(), None, rows.clone());
+        let symbolic = factorize_symbolic_cholesky(
+            upper.as_ref(),
+            Side::Upper,
+            SymmetricOrdering::Identity,
+            CholeskySymbolicParams {
+                supernodal_flop_ratio_threshold: SupernodalThreshold::FORCE_SIMPLICIAL,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
+            panic!("simplicial")
+        };
+        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx()).unwrap();
+        (f, vals)
+    }
+
+    /// A sparse symmetric quasi-definite matrix: a positive definite block
+    /// of `n1` unknowns, a negative definite block after it, couplings.
+    fn quasi_definite(n1: usize, n2: usize, seed: u64) -> Vec<Vec<f64>> {
+        let n = n1 + n2;
+        let mut state = seed;
+        let mut rnd = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        let mut a = vec![vec![0.0; n]; n];
+        for i in 0..n {
+            for j in 0..i {
+                if rnd() > 0.3 {
+                    let v = rnd();
+                    a[i][j] = v;
+                    a[j][i] = v;
+                }
+            }
+        }
+        for (i, row) in a.iter_mut().enumerate() {
+            let s: f64 = row.iter().map(|v| v.abs()).sum();
+            row[i] = if i < n1 { 1.0 + s } else { -1.0 - s };
+        }
+        a
+    }
+
+    fn residual(a: &[Vec<f64>], x: &[f64], b: &[f64]) -> f64 {
+        a.iter()
+            .zip(b)
+            .map(|(row, bi)| (row.iter().zip(x).map(|(v, x)| v * x).sum::<f64>() - bi).abs())
+            .fold(0.0, f64::max)
+    }
+
+    #[test]
+    fn solves_quasi_definite_systems_and_reports_pivot_signs() {
+        for seed in 1..6 {
+            let a = quasi_definite(9, 5, seed);
+            let (mut f, vals) = setup(&a);
+            f.factorize(&vals, 0.0, 0.0).unwrap();
+            let d = f.diagonal();
+            assert_eq!(d.iter().filter(|v| **v > 0.0).count(), 9);
+            assert_eq!(d.iter().filter(|v| **v < 0.0).count(), 5);
+            let b: Vec<f64> = (0..14).map(|i| (i as f64 * 0.7).sin()).collect();
+            let mut x = b.clone();
+            f.solve_in_place(&mut x);
+            assert!(residual(&a, &x, &b) < 1e-12, "seed {seed}");
+            // Refactorising new values with the same pattern gives their solution.
+            let scaled: Vec<f64> = vals.iter().map(|v| 2.0 * v).collect();
+            f.factorize(&scaled, 0.0, 0.0).unwrap();
+            let mut y = b.clone();
+            f.solve_in_place(&mut y);
+            for (x, y) in x.iter().zip(&y) {
+                assert!((x - 2.0 * y).abs() < 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn small_pivots_are_replaced_and_zero_pivots_fail() {
+        // [[1, 1], [1, 1]]: the second pivot is exactly 0.
+        let a = vec![vec![1.0, 1.0], vec![1.0, 1.0]];
+        let (mut f, vals) = setup(&a);
+        assert_eq!(f.factorize(&vals, 0.0, 0.0), Err(LdltError::Pivot));
+        f.factorize(&vals, 1e-12, 1e-7).unwrap();
+        assert_eq!(f.diagonal(), &[1.0, 1e-7]);
+        // [[1, 1], [1, 1 - 1e-14]]: a tiny negative pivot keeps its sign.
+        let (mut f, _) = setup(&a);
+        f.factorize(&[1.0, 1.0, 1.0 - 1e-14], 1e-12, 1e-7).unwrap();
+        assert_eq!(f.diagonal(), &[1.0, -1e-7]);
+        assert_eq!(
+            f.factorize(&[1.0, f64::NAN, 1.0], 0.0, 0.0),
+            Err(LdltError::Pivot)
+        );
+        assert_eq!(f.factorize(&[1.0], 0.0, 0.0), Err(LdltError::Pattern));
+    }
+
+    #[test]
+    fn a_pattern_that_is_not_a_factor_is_rejected() {
+        // L's structure must start each column with its diagonal.
+        assert_eq!(
+            Ldlt::new(&[0, 1, 3], &[0, 0, 1], &[0, 1, 2], &[1, 1]).err(),
+            Some(LdltError::Pattern)
+        );
+        assert_eq!(
+            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1]).err(),
+            Some(LdltError::Pattern)
+        );
+    }
+
+    #[test]
+    fn sparse_dot_matches_the_sequential_sum() {
+        let x: Vec<f64> = (0..11).map(|i| 1.0 + i as f64).collect();
+        for len in 0..10 {
+            let idx: Vec<u32> = (0..len).map(|k| (k * 3 % 11) as u32).collect();
+            let vals: Vec<f64> = (0..len).map(|k| 0.5 - k as f64).collect();
+            let want: f64 = idx.iter().zip(&vals).map(|(&i, v)| v * x[i as usize]).sum();
+            assert!((sparse_dot(&idx, &vals, &x) - want).abs() < 1e-12);
+        }
+    }
+}
