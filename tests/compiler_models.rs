@@ -133,6 +133,80 @@ fn interpreted_and_compiled_agree() {
     }
 }
 
+/// One model's evaluations at `n` points, one [`Model::evaluate`] per point or one
+/// [`Model::evaluate_batch`]: (residuals, Jacobians, Hessians) of every point.
+fn at_points(m: &dyn Model, vs: &[f64], p: &[f64], lambdas: &[f64], batch: bool) -> [Vec<f64>; 3] {
+    let info = m.info();
+    let (nv, nr) = (info.n_v(), info.n_rows());
+    let (nj, nh) = (m.jacobian_pattern().len(), m.hessian_pattern().len());
+    let n = vs.len() / nv;
+    let (mut r, mut j, mut h) = (vec![0.0; n * nr], vec![0.0; n * nj], vec![0.0; n * nh]);
+    if batch {
+        m.evaluate_batch(vs, p, &mut r, &mut j, Some((lambdas, &mut h)))
+            .unwrap();
+    } else {
+        for k in 0..n {
+            m.evaluate(
+                &vs[k * nv..(k + 1) * nv],
+                p,
+                &mut r[k * nr..(k + 1) * nr],
+                &mut j[k * nj..(k + 1) * nj],
+                Some((&lambdas[k * nr..(k + 1) * nr], &mut h[k * nh..(k + 1) * nh])),
+            )
+            .unwrap();
+        }
+    }
+    [r, j, h]
+}
+
+#[test]
+fn batched_evaluations_equal_one_point_evaluations_bitwise() {
+    let mut rng = Rng(0x2545f4914f6cdd1d);
+    for (name, c, t) in compiled_and_interpreted() {
+        let info = c.info();
+        let p = params(c.as_ref());
+        // Point counts below, at and past a multiple of the interpreter's 8 lanes.
+        for n in [1, 8, 11] {
+            let vs: Vec<f64> = (0..n).flat_map(|_| point(c.as_ref(), &mut rng)).collect();
+            let lambdas: Vec<f64> = (0..n * info.n_rows())
+                .map(|_| rng.range(-1.0, 1.0))
+                .collect();
+            for (kind, m) in [("compiled", c.as_ref()), ("interpreted", &t as &dyn Model)] {
+                let one = at_points(m, &vs, &p, &lambdas, false);
+                let batch = at_points(m, &vs, &p, &lambdas, true);
+                for (what, a, b) in ["residual", "jacobian", "hessian"]
+                    .iter()
+                    .zip(&one)
+                    .zip(&batch)
+                    .map(|((w, a), b)| (w, a, b))
+                {
+                    for (k, (x, y)) in a.iter().zip(b).enumerate() {
+                        assert_eq!(
+                            x.to_bits(),
+                            y.to_bits(),
+                            "{name} {kind} n={n}: {what}[{k}] one {x} batch {y}"
+                        );
+                    }
+                }
+                let (nr, nj) = (info.n_rows(), m.jacobian_pattern().len());
+                let (mut r, mut j) = (vec![0.0; n * nr], vec![0.0; n * nj]);
+                m.evaluate_batch(&vs, &p, &mut r, &mut j, None).unwrap();
+                assert_eq!(
+                    (&r, &j),
+                    (&one[0], &one[1]),
+                    "{name} {kind} n={n} without Hessian"
+                );
+                let mut short = vec![7.0; n * nr - 1];
+                assert!(m.evaluate_batch(&vs, &p, &mut short, &mut j, None).is_err());
+                assert!(
+                    short.iter().all(|&x| x == 7.0),
+                    "{name} {kind}: nothing written"
+                );
+            }
+        }
+    }
+}
+
 /// Central differences of the residual rows with a step scaled to the variable.
 fn fd_jacobian(m: &dyn Model, v: &[f64], p: &[f64]) -> Vec<Vec<f64>> {
     let info = m.info();

@@ -2,40 +2,54 @@
 //!
 //! The interpreter dispatches once per [`crate::program::Batch`]: every
 //! instruction of a batch has the batch's operation and width, so the batch runs
-//! as one tight loop over fixed-size chunks of the code, in which the words of an
-//! instruction are read without bounds checks (the chunk length is a constant).
-//! The registers are read and written without bounds checks too, once
-//! [`Program::max_reg`] has been checked against the array's length: that is the
-//! one `unsafe` of the interpreter, and [`run`] also has a checked variant. Each
-//! operation computes exactly what [`crate::ops`] defines (fused products keep
-//! their two roundings). Used by [`crate::tape`] only.
+//! as one tight loop (unrolled twice) over fixed-size chunks of the code, in which
+//! the fields of an instruction are read without bounds checks (the chunk length
+//! is a constant). Short code packs four 16-bit fields in a `u64`, read with one
+//! load and shifts: the loads, not the arithmetic, bound the speed of the loop.
+//! Instruction `k` of a batch writes register `Batch::dst + k`. A run may
+//! evaluate `L` points at once, each instruction on all of them before the next
+//! (register `r` of point `l` at `L * r + l`), which shares the decoding and the
+//! dispatch between the points; `L = 1` is the one-point run. The registers are
+//! read and written without bounds checks too, once [`Program::max_reg`] has
+//! been checked against the array's length: that is the one `unsafe` of the
+//! interpreter, and [`run`] also has a checked variant. Each operation computes
+//! exactly what [`crate::ops`] defines (fused instructions keep the roundings of
+//! the nodes they replace), on every point. Used by [`crate::tape`] only.
 
 use crate::ops::{self, BinaryOp, UnaryOp};
 use crate::program::{Code, Op, Program};
 
-/// A word of the code: a register index or an exponent.
+/// A word of the code, holding [`Word::FIELDS`] fields: register indices or an exponent.
 trait Word: Copy {
-    /// The word as a register index.
-    fn reg(self) -> usize;
-    /// The word as an exponent.
-    fn exponent(self) -> i32;
+    /// Fields per word.
+    const FIELDS: usize;
+    /// Field `k` of the instruction `ins` as a register index.
+    fn reg(ins: &[Self], k: usize) -> usize;
+    /// Field `k` of the instruction `ins` as an exponent.
+    fn exponent(ins: &[Self], k: usize) -> i32;
 }
 
-impl Word for u16 {
-    fn reg(self) -> usize {
-        self as usize
+impl Word for u64 {
+    const FIELDS: usize = 4;
+    #[inline(always)]
+    fn reg(ins: &[u64], k: usize) -> usize {
+        (ins[k / 4] >> (16 * (k % 4))) as u16 as usize
     }
-    fn exponent(self) -> i32 {
-        self as i16 as i32
+    #[inline(always)]
+    fn exponent(ins: &[u64], k: usize) -> i32 {
+        Self::reg(ins, k) as u16 as i16 as i32
     }
 }
 
 impl Word for u32 {
-    fn reg(self) -> usize {
-        self as usize
+    const FIELDS: usize = 1;
+    #[inline(always)]
+    fn reg(ins: &[u32], k: usize) -> usize {
+        ins[k] as usize
     }
-    fn exponent(self) -> i32 {
-        self as i32
+    #[inline(always)]
+    fn exponent(ins: &[u32], k: usize) -> i32 {
+        ins[k] as i32
     }
 }
 
@@ -69,41 +83,63 @@ unsafe fn store<const CHECKED: bool>(regs: &mut [f64], r: usize, x: f64) {
     }
 }
 
-/// Runs every `N`-word instruction `[d, a, ...]` of `code`: `regs[d] = f(regs[a], ...)`
-/// (the operands past `N - 1` read as 0).
+/// Runs every `N`-field instruction `[a, b, ...]` of `code` on `L` lanes,
+/// instruction `k` writing `regs[dst + k] = f(regs[a], regs[b], ...)` (the operands
+/// past `N` read as 0), two instructions per iteration. Register `r` of lane `l` is
+/// `regs[L * r + l]`.
 ///
 /// # Safety
 ///
-/// With `CHECKED = false`, every word of `code` must be below `regs.len()`.
+/// With `CHECKED = false`, `L * (r + 1) <= regs.len()` for every field `r` of
+/// `code` and every destination `r = dst + k`.
 #[inline(always)]
-unsafe fn each<W: Word, const N: usize, const CHECKED: bool>(
+unsafe fn each<W: Word, const N: usize, const L: usize, const CHECKED: bool>(
     regs: &mut [f64],
     code: &[W],
-    f: impl Fn([f64; 4]) -> f64,
+    dst: usize,
+    f: impl Fn([f64; 5]) -> f64,
 ) {
-    for ins in code.chunks_exact(N) {
-        let mut x = [0.0; 4];
-        for k in 1..N {
-            // SAFETY: the caller's guarantee covers every word.
-            x[k - 1] = unsafe { load::<CHECKED>(regs, ins[k].reg()) };
+    let one = |regs: &mut [f64], ins: &[W], d: usize| {
+        let mut x = [[0.0; 5]; L];
+        for k in 0..N {
+            let r = L * W::reg(ins, k);
+            for (l, x) in x.iter_mut().enumerate() {
+                // SAFETY: the caller's guarantee covers every field.
+                x[k] = unsafe { load::<CHECKED>(regs, r + l) };
+            }
         }
-        // SAFETY: as above.
-        unsafe { store::<CHECKED>(regs, ins[0].reg(), f(x)) }
+        for (l, &x) in x.iter().enumerate() {
+            // SAFETY: as above.
+            unsafe { store::<CHECKED>(regs, L * d + l, f(x)) }
+        }
+    };
+    let w = N.div_ceil(W::FIELDS);
+    let mut pairs = code.chunks_exact(2 * w);
+    let mut d = dst;
+    for ins in &mut pairs {
+        one(regs, &ins[..w], d);
+        one(regs, &ins[w..], d + 1);
+        d += 2;
+    }
+    for ins in pairs.remainder().chunks_exact(w) {
+        one(regs, ins, d);
     }
 }
 
-/// Runs `prog` on `regs`, one batch at a time. With `CHECKED = false` registers are
-/// read and written without bounds checks.
+/// Runs `prog` on `regs` at `L` points at once (register `r` of point `l` is
+/// `regs[L * r + l]`), one batch at a time; each point gets exactly the values of
+/// a run of its own. With `CHECKED = false` registers are read and written
+/// without bounds checks.
 ///
 /// # Safety
 ///
-/// With `CHECKED = false`, `prog.max_reg` must be below `regs.len()`.
-pub(crate) unsafe fn run<const CHECKED: bool>(regs: &mut [f64], prog: &Program) {
-    // SAFETY: every register word is at most `prog.max_reg` (by construction).
+/// With `CHECKED = false`, `L * (prog.max_reg + 1)` must be at most `regs.len()`.
+pub(crate) unsafe fn run<const L: usize, const CHECKED: bool>(regs: &mut [f64], prog: &Program) {
+    // SAFETY: every register field and destination is at most `prog.max_reg` (by construction).
     unsafe {
         match &prog.code {
-            Code::Short(code) => run_code::<u16, CHECKED>(regs, prog, code),
-            Code::Long(code) => run_code::<u32, CHECKED>(regs, prog, code),
+            Code::Short(code) => run_code::<u64, L, CHECKED>(regs, prog, code),
+            Code::Long(code) => run_code::<u32, L, CHECKED>(regs, prog, code),
         }
     }
 }
@@ -112,60 +148,87 @@ pub(crate) unsafe fn run<const CHECKED: bool>(regs: &mut [f64], prog: &Program) 
 ///
 /// # Safety
 ///
-/// With `CHECKED = false`, every register word of `code` must be below `regs.len()`.
-unsafe fn run_code<W: Word, const CHECKED: bool>(regs: &mut [f64], prog: &Program, code: &[W]) {
+/// With `CHECKED = false`, `L * (r + 1) <= regs.len()` for every register field `r`
+/// of `code` and every destination `r` of the batches of `prog`.
+unsafe fn run_code<W: Word, const L: usize, const CHECKED: bool>(
+    regs: &mut [f64],
+    prog: &Program,
+    code: &[W],
+) {
     for b in &prog.batches {
         let Some(s) = code.get(b.start as usize..b.end as usize) else {
             continue;
         };
         let r = &mut *regs;
-        // SAFETY (every arm): the caller's guarantee covers every register word of `s`.
+        let d = b.dst as usize;
+        // SAFETY (every arm): the caller's guarantee covers every register field of `s`
+        // and every destination `d + k` of the batch.
         unsafe {
             match b.op {
-                Op::Neg => each::<W, 2, CHECKED>(r, s, |[x, ..]| -x),
-                Op::Sin => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.sin()),
-                Op::Cos => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.cos()),
-                Op::Tan => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.tan()),
-                Op::Atan => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.atan()),
-                Op::Exp => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.exp()),
-                Op::Log => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.ln()),
-                Op::Sqrt => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.sqrt()),
-                Op::Tanh => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.tanh()),
-                Op::Abs => each::<W, 2, CHECKED>(r, s, |[x, ..]| x.abs()),
-                Op::Not => each::<W, 2, CHECKED>(r, s, |[x, ..]| UnaryOp::Not.apply(x)),
-                Op::Sq => each::<W, 2, CHECKED>(r, s, |[x, ..]| x * x),
-                Op::Add => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x + y),
-                Op::Sub => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x - y),
-                Op::Mul => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x * y),
-                Op::Div => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x / y),
-                Op::Pow => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x.powf(y)),
-                Op::Atan2 => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x.atan2(y)),
-                Op::Min => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x.min(y)),
-                Op::Max => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| x.max(y)),
-                Op::Lt => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Lt.apply(x, y)),
-                Op::Le => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Le.apply(x, y)),
-                Op::Gt => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Gt.apply(x, y)),
-                Op::Ge => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Ge.apply(x, y)),
-                Op::Eq => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Eq.apply(x, y)),
-                Op::Ne => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Ne.apply(x, y)),
-                Op::And => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::And.apply(x, y)),
-                Op::Or => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| BinaryOp::Or.apply(x, y)),
-                Op::Smin => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| ops::smin(x, y, z)),
-                Op::Smax => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| ops::smax(x, y, z)),
-                Op::If => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| if x != 0.0 { y } else { z }),
-                Op::MulAdd => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| x * y + z),
-                Op::MulSub => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| x * y - z),
-                Op::SubMul => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| z - x * y),
-                Op::MulMul => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| x * y * z),
-                Op::MulDiv => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| x * y / z),
-                Op::DivMul => each::<W, 4, CHECKED>(r, s, |[x, y, z, _]| z / (x * y)),
-                Op::NegSub => each::<W, 3, CHECKED>(r, s, |[x, y, ..]| -x - y),
-                Op::MulAddMul => each::<W, 5, CHECKED>(r, s, |[x, y, z, w]| x * y + z * w),
-                Op::MulSubMul => each::<W, 5, CHECKED>(r, s, |[x, y, z, w]| x * y - z * w),
+                Op::Neg => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| -x),
+                Op::Sin => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.sin()),
+                Op::Cos => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.cos()),
+                Op::Tan => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.tan()),
+                Op::Atan => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.atan()),
+                Op::Exp => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.exp()),
+                Op::Log => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.ln()),
+                Op::Sqrt => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.sqrt()),
+                Op::Tanh => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.tanh()),
+                Op::Abs => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x.abs()),
+                Op::Not => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| UnaryOp::Not.apply(x)),
+                Op::Sq => each::<W, 1, L, CHECKED>(r, s, d, |[x, ..]| x * x),
+                Op::Add => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x + y),
+                Op::Sub => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x - y),
+                Op::Mul => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x * y),
+                Op::Div => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x / y),
+                Op::Pow => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x.powf(y)),
+                Op::Atan2 => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x.atan2(y)),
+                Op::Min => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x.min(y)),
+                Op::Max => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| x.max(y)),
+                Op::Lt => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Lt.apply(x, y)),
+                Op::Le => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Le.apply(x, y)),
+                Op::Gt => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Gt.apply(x, y)),
+                Op::Ge => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Ge.apply(x, y)),
+                Op::Eq => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Eq.apply(x, y)),
+                Op::Ne => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Ne.apply(x, y)),
+                Op::And => {
+                    each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::And.apply(x, y))
+                }
+                Op::Or => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| BinaryOp::Or.apply(x, y)),
+                Op::Smin => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| ops::smin(x, y, z)),
+                Op::Smax => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| ops::smax(x, y, z)),
+                Op::If => {
+                    each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| if x != 0.0 { y } else { z })
+                }
+                Op::MulAdd => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| x * y + z),
+                Op::MulSub => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| x * y - z),
+                Op::SubMul => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| z - x * y),
+                Op::MulMul => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| x * y * z),
+                Op::MulDiv => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| x * y / z),
+                Op::DivMul => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| z / (x * y)),
+                Op::NegSub => each::<W, 2, L, CHECKED>(r, s, d, |[x, y, ..]| -x - y),
+                Op::NegSubMul => each::<W, 3, L, CHECKED>(r, s, d, |[x, y, z, ..]| -x - y * z),
+                Op::MulAddMul => each::<W, 4, L, CHECKED>(r, s, d, |[x, y, z, w, _]| x * y + z * w),
+                Op::MulSubMul => each::<W, 4, L, CHECKED>(r, s, d, |[x, y, z, w, _]| x * y - z * w),
+                Op::Mul3Add => each::<W, 4, L, CHECKED>(r, s, d, |[x, y, z, w, _]| x * y * z + w),
+                Op::Mul3Sub => each::<W, 4, L, CHECKED>(r, s, d, |[x, y, z, w, _]| x * y * z - w),
+                Op::SubMul3 => each::<W, 4, L, CHECKED>(r, s, d, |[x, y, z, w, _]| w - x * y * z),
+                Op::Mul3AddMul => {
+                    each::<W, 5, L, CHECKED>(r, s, d, |[x, y, z, u, w]| x * y * z + u * w)
+                }
+                Op::Mul3SubMul => {
+                    each::<W, 5, L, CHECKED>(r, s, d, |[x, y, z, u, w]| x * y * z - u * w)
+                }
+                Op::MulSubMul3 => {
+                    each::<W, 5, L, CHECKED>(r, s, d, |[x, y, z, u, w]| x * y - z * u * w)
+                }
                 Op::PowI => {
-                    for ins in s.chunks_exact(3) {
-                        let x = load::<CHECKED>(r, ins[1].reg());
-                        store::<CHECKED>(r, ins[0].reg(), ops::powi(x, ins[2].exponent()));
+                    for (k, ins) in s.chunks_exact(2usize.div_ceil(W::FIELDS)).enumerate() {
+                        let (x, e) = (L * W::reg(ins, 0), W::exponent(ins, 1));
+                        for l in 0..L {
+                            let y = ops::powi(load::<CHECKED>(r, x + l), e);
+                            store::<CHECKED>(r, L * (d + k) + l, y);
+                        }
                     }
                 }
             }
@@ -219,10 +282,10 @@ mod tests {
         regs[base as usize..base as usize + 5].copy_from_slice(&v);
         assert!((prog.max_reg as usize) < regs.len());
         // SAFETY: every register is below `regs.len()` (checked just above).
-        unsafe { run::<false>(&mut regs, &prog) };
+        unsafe { run::<1, false>(&mut regs, &prog) };
         let mut checked = regs.clone();
         // SAFETY: the checked run has no precondition.
-        unsafe { run::<true>(&mut checked, &prog) };
+        unsafe { run::<1, true>(&mut checked, &prog) };
         for (k, r) in prog.roots.iter().enumerate() {
             let x = v[k / 5];
             let want = match k % 5 {
@@ -279,7 +342,13 @@ mod tests {
         let Code::Short(code) = &prog.code else {
             panic!("16-bit code expected");
         };
-        assert_eq!(code.len(), 4 * 2 + 4 * 2 + 4 * 3);
+        assert_eq!(code.len(), 12, "one packed word per instruction");
+        let firsts: Vec<u32> = prog.batches.iter().map(|b| b.dst).collect();
+        assert_eq!(
+            firsts,
+            vec![5, 9, 13],
+            "each instruction writes its own register, in order"
+        );
         assert!((prog.max_reg as usize) < 5 + prog.n_slots as usize);
     }
 }

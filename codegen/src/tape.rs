@@ -3,9 +3,9 @@
 //! Each function of a [`CompiledIr`] (residual, Jacobian, Hessian, outputs and the
 //! two combined evaluations) becomes a program: a flat list of instructions over
 //! one register array laid out as `[constants | v | p | lambda | temporaries]`
-//! (temporaries reuse slots by liveness; the instruction set, fused and batched by
-//! operation, is in the private `program` module). The array lives in a [`Workspace`], allocated
-//! once and reused; [`Tape`] implements
+//! (one temporary per instruction; the instruction set, fused and batched by
+//! operation, is in the private `program` module). The array lives in a
+//! [`Workspace`], allocated once and reused; [`Tape`] implements
 //! `vdm_runtime::model::Model` with an internal workspace (or a fresh one when
 //! that one is busy in another thread), and the `*_with` methods take the
 //! caller's. Numeric semantics are those of [`crate::ops`]. This module reads a
@@ -14,7 +14,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
-use vdm_runtime::model::{check_len, Arg, EvalError, Model, ModelInfo};
+use vdm_runtime::model::{check_batch, check_len, Arg, EvalError, Model, ModelInfo};
 
 use crate::interp::run;
 use crate::ir::{CompiledIr, IrError, ModelIr};
@@ -28,6 +28,10 @@ pub struct Workspace {
 }
 
 static NEXT_TAPE: AtomicU64 = AtomicU64::new(1);
+
+/// Points evaluated together by [`Model::evaluate_batch`]: each instruction runs
+/// on this many points before the next (register `r` of point `l` at `LANES * r + l`).
+const LANES: usize = 8;
 
 /// A model interpreted from its scheduled DAG.
 #[derive(Debug)]
@@ -50,6 +54,8 @@ pub struct Tape {
     eval: Program,
     eval_all: Program,
     workspace: Mutex<Workspace>,
+    /// The registers of [`LANES`] points, for batched evaluations (allocated on first use).
+    lanes: Mutex<Vec<f64>>,
 }
 
 impl Tape {
@@ -115,6 +121,7 @@ impl Tape {
             l_base: l_base as usize,
             n_regs,
             workspace: Mutex::new(Workspace { owner: id, regs }),
+            lanes: Mutex::new(Vec::new()),
         }
     }
 
@@ -162,17 +169,18 @@ impl Tape {
         }
         if self.fits && regs.len() == self.n_regs {
             // SAFETY: every program's registers are below `n_regs` (checked in `Tape::new`) and `regs` has that length.
-            unsafe { run::<false>(regs, prog) }
+            unsafe { run::<1, false>(regs, prog) }
         } else {
             // SAFETY: the checked run has no precondition.
-            unsafe { run::<true>(regs, prog) }
+            unsafe { run::<1, true>(regs, prog) }
         }
     }
 
+    /// Writes the results `roots` (without branching on their signs).
     fn write(ws: &Workspace, roots: &[Root], out: &mut [f64]) {
         for (o, r) in out.iter_mut().zip(roots) {
             let x = ws.regs.get(r.reg as usize).copied().unwrap_or(f64::NAN);
-            *o = if r.neg { -x } else { x };
+            *o = f64::from_bits(x.to_bits() ^ ((r.neg as u64) << 63));
         }
     }
 
@@ -282,6 +290,85 @@ impl Tape {
         Ok(())
     }
 
+    /// The registers of [`LANES`] points, the constants set.
+    fn lane_registers(&self) -> Vec<f64> {
+        let mut regs = vec![0.0; LANES * self.n_regs];
+        for (lane, &c) in regs.chunks_exact_mut(LANES).zip(&self.consts) {
+            lane.fill(c);
+        }
+        regs
+    }
+
+    /// [`Model::evaluate_batch`] on the lane registers `regs`: the points run
+    /// [`LANES`] at a time (the lanes past the last point repeat it), each getting
+    /// exactly the values of its own [`Model::evaluate`].
+    fn evaluate_lanes(
+        &self,
+        regs: &mut Vec<f64>,
+        vs: &[f64],
+        p: &[f64],
+        residuals: &mut [f64],
+        jacobians: &mut [f64],
+        mut hessian: Option<(&[f64], &mut [f64])>,
+    ) -> Result<(), EvalError> {
+        let n = check_batch(self, vs, p, residuals, jacobians, &hessian)?;
+        if regs.len() != LANES * self.n_regs {
+            *regs = self.lane_registers();
+        }
+        let (n_v, n_rows) = (self.info.n_v(), self.info.n_rows());
+        let (n_jac, n_hess) = (self.jac_pattern.len(), self.hess_pattern.len());
+        let prog = if hessian.is_some() {
+            &self.eval_all
+        } else {
+            &self.eval
+        };
+        for (i, &x) in p.iter().enumerate() {
+            regs[LANES * (self.p_base + i)..][..LANES].fill(x);
+        }
+        for first in (0..n).step_by(LANES) {
+            let m = LANES.min(n - first);
+            for lane in 0..LANES {
+                let k = first + lane.min(m - 1);
+                for (i, &x) in vs[k * n_v..(k + 1) * n_v].iter().enumerate() {
+                    regs[LANES * (self.v_base + i) + lane] = x;
+                }
+                if let Some((lambdas, _)) = &hessian {
+                    for (i, &x) in lambdas[k * n_rows..(k + 1) * n_rows].iter().enumerate() {
+                        regs[LANES * (self.l_base + i) + lane] = x;
+                    }
+                }
+            }
+            if self.fits && regs.len() == LANES * self.n_regs {
+                // SAFETY: every program's registers are below `n_regs` (checked in
+                // `Tape::new`) and `regs` has `LANES * n_regs` entries.
+                unsafe { run::<LANES, false>(regs, prog) }
+            } else {
+                // SAFETY: the checked run has no precondition.
+                unsafe { run::<LANES, true>(regs, prog) }
+            }
+            for lane in 0..m {
+                let k = first + lane;
+                let mut out = prog.roots.iter().map(|r| {
+                    let x = regs.get(LANES * r.reg as usize + lane).copied();
+                    let x = x.unwrap_or(f64::NAN);
+                    if r.neg {
+                        -x
+                    } else {
+                        x
+                    }
+                });
+                let mut put =
+                    |dst: &mut [f64]| dst.iter_mut().zip(&mut out).for_each(|(o, x)| *o = x);
+                put(&mut residuals[k * n_rows..(k + 1) * n_rows]);
+                put(&mut jacobians[k * n_jac..(k + 1) * n_jac]);
+                if let Some((_, values)) = &mut hessian {
+                    put(&mut values[k * n_hess..(k + 1) * n_hess]);
+                }
+            }
+        }
+        Ok(())
+    }
+
     fn with_ws<R>(&self, f: impl FnOnce(&mut Workspace) -> R) -> R {
         match self.workspace.try_lock() {
             Ok(mut ws) => f(&mut ws),
@@ -327,6 +414,21 @@ impl Model for Tape {
         hessian: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), EvalError> {
         self.with_ws(|ws| self.evaluate_with(ws, v, p, residual, jacobian, hessian))
+    }
+    fn evaluate_batch(
+        &self,
+        vs: &[f64],
+        p: &[f64],
+        residuals: &mut [f64],
+        jacobians: &mut [f64],
+        hessian: Option<(&[f64], &mut [f64])>,
+    ) -> Result<(), EvalError> {
+        let batch =
+            |regs: &mut Vec<f64>| self.evaluate_lanes(regs, vs, p, residuals, jacobians, hessian);
+        match self.lanes.try_lock() {
+            Ok(mut regs) => batch(&mut regs),
+            Err(_) => batch(&mut Vec::new()),
+        }
     }
 }
 

@@ -4,7 +4,10 @@
 //! or 0.01 nominal where the start is 0; lambda_i = 1 + 0.1 i.
 //!
 //! With `--time N`, also the median time per call (ns) of residual, jacobian,
-//! hessian and evaluate (all three at once) over N calls. With
+//! hessian and evaluate (all three at once) over N calls, of evaluate without
+//! the Hessian (`evaluate_jac`, what the solver's constraint Jacobian uses), and
+//! of `Model::evaluate_batch` over 64 points, with and without the Hessian, per
+//! point (`batch_evaluate`, `batch_evaluate_jac`). With
 //! `--interpreted`, the model evaluated is the interpreted tape instead of the
 //! compiled code. A measurement tool, not a test.
 //!
@@ -19,6 +22,9 @@ use vdm_runtime::model::Model;
 
 /// Calls per timed batch; the reported time is the median over batches of batch time / BATCH.
 const BATCH: usize = 100;
+
+/// Points of one `evaluate_batch` call.
+const POINTS: usize = 64;
 
 fn interpreted(name: &str) -> Box<dyn Model> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
@@ -133,8 +139,24 @@ fn main() {
             m.evaluate(black_box(&v), &p, &mut r, &mut j, Some((&lambda, &mut h)))
                 .unwrap()
         });
-        black_box((&r, &j, &h));
-        print!(",\n  \"time_ns\": {{\"calls\": {n}, \"batch\": {BATCH}, \"residual\": {t_res:.1}, \"jacobian\": {t_jac:.1}, \"hessian\": {t_hes:.1}, \"evaluate\": {t_all:.1}}}");
+        let t_ej = median_ns(n, || {
+            m.evaluate(black_box(&v), &p, &mut r, &mut j, None).unwrap()
+        });
+        let vs: Vec<f64> = (0..POINTS).flat_map(|_| v.iter().copied()).collect();
+        let ls: Vec<f64> = (0..POINTS).flat_map(|_| lambda.iter().copied()).collect();
+        let (mut rs, mut js) = (vec![0.0; POINTS * r.len()], vec![0.0; POINTS * j.len()]);
+        let mut hs = vec![0.0; POINTS * h.len()];
+        let calls = (n / POINTS).max(BATCH);
+        let t_b = median_ns(calls, || {
+            m.evaluate_batch(black_box(&vs), &p, &mut rs, &mut js, Some((&ls, &mut hs)))
+                .unwrap()
+        }) / POINTS as f64;
+        let t_bj = median_ns(calls, || {
+            m.evaluate_batch(black_box(&vs), &p, &mut rs, &mut js, None)
+                .unwrap()
+        }) / POINTS as f64;
+        black_box((&r, &j, &h, &rs, &js, &hs));
+        print!(",\n  \"time_ns\": {{\"calls\": {n}, \"batch\": {BATCH}, \"residual\": {t_res:.1}, \"jacobian\": {t_jac:.1}, \"hessian\": {t_hes:.1}, \"evaluate\": {t_all:.1}, \"evaluate_jac\": {t_ej:.1}, \"batch_evaluate\": {t_b:.1}, \"batch_evaluate_jac\": {t_bj:.1}}}");
     }
     println!("\n}}");
 }

@@ -401,6 +401,66 @@ pub trait Model: Send + Sync {
         jacobian: &mut [f64],
         hessian: Option<(&[f64], &mut [f64])>,
     ) -> Result<(), EvalError>;
+
+    /// [`Model::evaluate`] at several points sharing `p`: point `k` is
+    /// `vs[k * n_v..(k + 1) * n_v]`, its rows go to `residuals[k * n_rows..]`, its
+    /// Jacobian values to `jacobians[k * n_jac..]`, and with `hessian =
+    /// Some((lambdas, values))` its multipliers are `lambdas[k * n_rows..]` and its
+    /// Hessian values go to `values[k * n_hess..]`. The number of points is
+    /// `vs.len() / n_v`; every other length must match it, or nothing is written.
+    /// Same results as one [`Model::evaluate`] per point (the default does exactly
+    /// that); an implementation may share work between the points.
+    fn evaluate_batch(
+        &self,
+        vs: &[f64],
+        p: &[f64],
+        residuals: &mut [f64],
+        jacobians: &mut [f64],
+        hessian: Option<(&[f64], &mut [f64])>,
+    ) -> Result<(), EvalError> {
+        let n = check_batch(self, vs, p, residuals, jacobians, &hessian)?;
+        let info = self.info();
+        let (n_v, n_rows) = (info.n_v(), info.n_rows());
+        let (n_jac, n_hess) = (self.jacobian_pattern().len(), self.hessian_pattern().len());
+        let mut hessian = hessian;
+        for k in 0..n {
+            let v = &vs[k * n_v..(k + 1) * n_v];
+            let r = &mut residuals[k * n_rows..(k + 1) * n_rows];
+            let j = &mut jacobians[k * n_jac..(k + 1) * n_jac];
+            let h = hessian.as_mut().map(|(l, h)| {
+                (
+                    &l[k * n_rows..(k + 1) * n_rows],
+                    &mut h[k * n_hess..(k + 1) * n_hess],
+                )
+            });
+            self.evaluate(v, p, r, j, h)?;
+        }
+        Ok(())
+    }
+}
+
+/// Checks the lengths of the arguments of [`Model::evaluate_batch`] and returns
+/// the number of points (used by the default and by implementations).
+pub fn check_batch<M: Model + ?Sized>(
+    m: &M,
+    vs: &[f64],
+    p: &[f64],
+    residuals: &[f64],
+    jacobians: &[f64],
+    hessian: &Option<(&[f64], &mut [f64])>,
+) -> Result<usize, EvalError> {
+    let info = m.info();
+    let n_v = info.n_v();
+    let n = vs.len().checked_div(n_v).unwrap_or(0);
+    check_len(Arg::V, vs, n * n_v)?;
+    check_len(Arg::P, p, info.n_p())?;
+    check_len(Arg::Residual, residuals, n * info.n_rows())?;
+    check_len(Arg::Jacobian, jacobians, n * m.jacobian_pattern().len())?;
+    if let Some((lambdas, values)) = hessian {
+        check_len(Arg::Lambda, lambdas, n * info.n_rows())?;
+        check_len(Arg::Hessian, values, n * m.hessian_pattern().len())?;
+    }
+    Ok(n)
 }
 
 #[cfg(test)]

@@ -2,7 +2,9 @@
 //! collocation point, composed with the constant linear maps built in
 //! `transcribe.rs`, plus the scheme's bilinear `h * xdot` terms, the track rows
 //! and the objective terms. Every derivative is exact; nothing is
-//! differentiated numerically. Model values at the last point asked for are
+//! differentiated numerically. The rows and Jacobians of all collocation points
+//! come from one [`crate::model::Model::evaluate_batch`] (an interpreted model
+//! runs the points together). Model values at the last point asked for are
 //! cached, since the solver asks for several quantities at the same point.
 
 use crate::nlp::{EvalError, Problem};
@@ -52,21 +54,27 @@ impl Transcription<'_> {
         let mut v = std::mem::take(&mut self.work.v);
         let mut res = std::mem::take(&mut self.work.res);
         let mut jv = std::mem::take(&mut self.work.jac);
-        let mut ok = true;
+        let n_v = self.lay.n_v;
         for p in 0..self.lay.n_pt {
-            self.point_v(p, x, &mut v);
-            let r = &mut res[p * nr..(p + 1) * nr];
-            let out = if jac {
-                self.model
-                    .evaluate(&v, &self.params, r, &mut jv[p * nj..(p + 1) * nj], None)
-            } else {
-                self.model.residual(&v, &self.params, r)
-            };
-            if out.is_err() {
-                ok = false;
-                break;
-            }
+            self.point_v(p, x, &mut v[p * n_v..(p + 1) * n_v]);
         }
+        let ok = if jac {
+            self.model
+                .evaluate_batch(
+                    &v,
+                    &self.params,
+                    &mut res,
+                    &mut jv[..self.lay.n_pt * nj],
+                    None,
+                )
+                .is_ok()
+        } else {
+            (0..self.lay.n_pt).all(|p| {
+                let r = &mut res[p * nr..(p + 1) * nr];
+                let vp = &v[p * n_v..(p + 1) * n_v];
+                self.model.residual(vp, &self.params, r).is_ok()
+            })
+        };
         self.work.v = v;
         self.work.res = res;
         self.work.jac = jv;
@@ -104,7 +112,7 @@ impl Transcription<'_> {
             }
             self.point_v(p, x, v);
             self.model
-                .hessian(v, &self.params, lam, hv)
+                .hessian(&v[..lay.n_v], &self.params, lam, hv)
                 .map_err(|_| EvalError)?;
             for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
                 values[sc.slot] += sc.coeff * hv[sc.src];

@@ -556,7 +556,7 @@ impl<'m> Transcription<'m> {
         (self.jm, self.jm_start, self.hm, self.hm_start) = (jm, jm_start, hm, hm_start);
         (self.gl, self.gl_slot, self.gl_start) = (gl, gl_slot, gl_start);
         self.work = Work {
-            v: vec![0.0; n_v],
+            v: vec![0.0; lay.n_pt * n_v],
             res: vec![0.0; lay.n_pt * lay.n_rows],
             jac: vec![0.0; lay.n_pt * mjp.len()],
             hess: vec![0.0; mhp.len()],
