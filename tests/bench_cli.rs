@@ -61,19 +61,21 @@ fn bench_rejects_an_unknown_problem() {
 
 /// Fields of a `vdm compiled` row of the scaling table (the variant is two
 /// words): N, iterations of the last step, T, time per iteration, its four
-/// parts, growth per doubling, peak memory.
+/// parts, growth per doubling, time per factorisation and per solve pair,
+/// peak memory.
 struct ScalingRow {
     n: usize,
     iters: u64,
     t: f64,
     split: [f64; 5],
     per_doubling: Option<f64>,
+    per_op: [f64; 2],
     peak_mb: f64,
 }
 
 fn scaling_row(r: &str) -> ScalingRow {
     let w: Vec<&str> = r.split_whitespace().collect();
-    assert_eq!(w.len(), 16, "{r}");
+    assert_eq!(w.len(), 18, "{r}");
     assert_eq!((w[2], w[3]), ("vdm", "compiled"), "{r}");
     let f = |k: usize| {
         w[k].parse::<f64>()
@@ -85,7 +87,8 @@ fn scaling_row(r: &str) -> ScalingRow {
         t: f(8),
         split: [f(9), f(10), f(11), f(12), f(13)],
         per_doubling: w[14].parse().ok(),
-        peak_mb: f(15),
+        per_op: [f(15), f(16)],
+        peak_mb: f(17),
     }
 }
 
@@ -119,6 +122,11 @@ fn bench_nodes_prints_a_scaling_row_per_n() {
         assert!(it > 0.0 && eval > 0.0 && fact > 0.0 && solve > 0.0, "{out}");
         // The parts add up to the time per iteration (two decimals each).
         assert!((eval + fact + solve + rest - it).abs() < 0.05, "{out}");
+        // At least one factorisation and one solve pair per iteration: each
+        // costs at most the iteration's share.
+        let [per_fact, per_solve] = r.per_op;
+        assert!(per_fact > 0.0 && per_fact <= fact + 0.005, "{out}");
+        assert!(per_solve > 0.0 && per_solve <= solve + 0.005, "{out}");
     }
     // The growth column is the ratio of the times per iteration.
     assert_eq!(rows[0].per_doubling, None, "{out}");
@@ -127,14 +135,15 @@ fn bench_nodes_prints_a_scaling_row_per_n() {
         (g - rows[1].split[0] / rows[0].split[0]).abs() < 0.02 * g + 0.01,
         "{out}"
     );
-    // The growth table has the second N, with one ratio per part and memory.
+    // The growth table has the second N, with one ratio per part, per
+    // operation and of memory.
     let growth = out
         .lines()
         .skip_while(|l| !l.starts_with("growth per doubling"))
         .find(|l| l.starts_with("halfcircle_mf_40") && l.contains("vdm compiled"))
         .unwrap_or_else(|| panic!("no growth row: {out}"));
     let w: Vec<&str> = growth.split_whitespace().collect();
-    assert_eq!(w.len(), 10, "{growth}");
+    assert_eq!(w.len(), 12, "{growth}");
     assert_eq!(w[1], "200");
     assert!(w[4..].iter().all(|v| v.parse::<f64>().is_ok()), "{growth}");
 }

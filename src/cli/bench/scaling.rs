@@ -110,6 +110,9 @@ struct Point {
     /// Per iteration of the last step, in ms: total, evaluation,
     /// factorisation, solves, rest.
     split: [f64; 5],
+    /// ms per KKT factorisation and per triangular-solve pair (each solve
+    /// and each refinement product has one) of the last step.
+    per_op: [f64; 2],
     peak_mb: f64,
 }
 
@@ -125,6 +128,22 @@ fn summary_value(stdout: &str, label: &str) -> f64 {
         .and_then(|l| l.rsplit(": ").next())
         .and_then(|v| v.trim().parse().ok())
         .unwrap_or(f64::NAN)
+}
+
+/// Factorisations, solves and refinement products of the last solver
+/// summary (`KKT factorizations / solves (inaccurate) / refinement products: a / b (c) / d`).
+fn kkt_counts(stdout: &str) -> Option<[f64; 3]> {
+    let line = stdout
+        .lines()
+        .rev()
+        .find(|l| l.starts_with("KKT factorizations"))?;
+    let values = line.rsplit(": ").next()?;
+    let mut it = values.split('/').map(|f| {
+        f.split_whitespace()
+            .next()
+            .and_then(|v| v.parse::<f64>().ok())
+    });
+    Some([it.next()??, it.next()??, it.next()??])
 }
 
 fn read_json(path: &Path, what: &str, stderr: &str) -> Result<Value, String> {
@@ -159,6 +178,13 @@ fn vdm_point(
     let iterations = j["iterations"].as_u64().unwrap_or(0);
     let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
     let part = |label: &str| summary_value(&f.stdout, label);
+    let per_op = match kkt_counts(&f.stdout) {
+        Some([fact, solves, products]) => [
+            1e3 * part("factorization") / fact,
+            1e3 * part("solves") / (solves + products),
+        ],
+        None => [f64::NAN; 2],
+    };
     Ok(Point {
         wall: f.wall,
         chain_iterations,
@@ -172,6 +198,7 @@ fn vdm_point(
             per_it(part("solves")),
             per_it(part("KKT assembly") + part("other")),
         ],
+        per_op,
         peak_mb: f.peak_mb,
     })
 }
@@ -221,6 +248,7 @@ fn casadi_point(
             f64::NAN,
             per_it(wall - eval),
         ],
+        per_op: [f64::NAN; 2],
         peak_mb: f.peak_mb,
     })
 }
@@ -233,6 +261,9 @@ fn median_point(runs: &[Point]) -> Point {
     p.peak_mb = med(&|r| r.peak_mb);
     for k in 0..SPLIT.len() {
         p.split[k] = med(&|r| r.split[k]);
+    }
+    for k in 0..2 {
+        p.per_op[k] = med(&|r| r.per_op[k]);
     }
     p
 }
@@ -262,7 +293,7 @@ pub(super) fn scaling(
 ) -> bool {
     let mut ok = true;
     println!(
-        "{:<16} {:>5} {:<16} {:>4} {:>9} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8}",
+        "{:<16} {:>5} {:<16} {:>4} {:>9} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>7} {:>8}",
         "problem",
         "N",
         "variant",
@@ -277,6 +308,8 @@ pub(super) fn scaling(
         "solve",
         "rest",
         "x/dbl",
+        "ms/fact",
+        "ms/sol",
         "peak[MB]"
     );
     let mut growth: Vec<String> = Vec::new();
@@ -324,7 +357,7 @@ pub(super) fn scaling(
                     .map(|(_, na, q)| per_doubling(q.split[0], p.split[0], *na, n))
                     .unwrap_or(f64::NAN);
                 println!(
-                    "{:<16} {:>5} {:<16} {:>4} {:>9.3} {:>6} {:>6} {:>10.6} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>8}{}",
+                    "{:<16} {:>5} {:<16} {:>4} {:>9.3} {:>6} {:>6} {:>10.6} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>7} {:>8}{}",
                     c.problem,
                     n,
                     name,
@@ -339,6 +372,8 @@ pub(super) fn scaling(
                     num(p.split[3], 2),
                     num(p.split[4], 2),
                     num(dbl, 2),
+                    num(p.per_op[0], 3),
+                    num(p.per_op[1], 3),
                     num(p.peak_mb, 0),
                     if p.status == "solved" {
                         String::new()
@@ -362,6 +397,12 @@ pub(super) fn scaling(
                         num(per_doubling(a.split[k], b.split[k], na, nb), 2)
                     );
                 }
+                for k in 0..2 {
+                    line += &format!(
+                        " {:>7}",
+                        num(per_doubling(a.per_op[k], b.per_op[k], na, nb), 2)
+                    );
+                }
                 line += &format!(" {:>7}", num(per_doubling(a.peak_mb, b.peak_mb, na, nb), 2));
                 growth.push(line);
             }
@@ -370,13 +411,13 @@ pub(super) fn scaling(
     if !growth.is_empty() {
         println!();
         println!(
-            "growth per doubling of N (from the previous N)\n{:<16} {:>5} {:<16} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
-            "problem", "N", "variant", "it", "eval", "fact", "solve", "rest", "peak"
+            "growth per doubling of N (from the previous N)\n{:<16} {:>5} {:<16} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+            "problem", "N", "variant", "it", "eval", "fact", "solve", "rest", "ms/fact", "ms/sol", "peak"
         );
         for l in &growth {
             println!("{l}");
         }
     }
-    println!("vdm: `vdm solve --nodes N`, process start to result (whole chain; earlier steps on their own grids); CasADi: solver call alone at N, from vdm's seed; chain = iterations of all steps, iters = of the last step; it [ms] = time per iteration of the last step = eval + fact + solve + rest (CasADi: rest = IPOPT + MUMPS); x/dbl = growth of it per doubling of N; peak = maximum resident memory of the process");
+    println!("vdm: `vdm solve --nodes N`, process start to result (whole chain; earlier steps on their own grids); CasADi: solver call alone at N, from vdm's seed; chain = iterations of all steps, iters = of the last step; it [ms] = time per iteration of the last step = eval + fact + solve + rest (CasADi: rest = IPOPT + MUMPS); x/dbl = growth of it per doubling of N; ms/fact = per KKT factorisation, ms/sol = per triangular-solve pair (one per solve and per refinement product), of the last step; peak = maximum resident memory of the process");
     ok
 }
