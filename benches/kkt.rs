@@ -11,7 +11,7 @@
 //! `runtime/src/nlp/formulation.rs` adds them), values in the nominal scaling
 //! (`x / nominal`, rows times their scale), a barrier diagonal for mu = 0.1,
 //! and vdm solve's pivot regularisation with delta_c at its floor. The
-//! pattern decides the cost (faer's factorisation does not pivot).
+//! pattern decides the cost (the factorisation does not pivot).
 //!
 //! ```text
 //! cargo bench --bench kkt                 # N = 200 ... 3200

@@ -40,12 +40,20 @@ fn bench_prints_a_row_per_variant() {
         .lines()
         .filter(|l| l.starts_with("halfcircle_mf_40"))
         .collect();
-    assert_eq!(rows.len(), 2, "{out}");
+    assert_eq!(rows.len(), 3, "{out}");
     assert!(rows[0].contains("vdm compiled") && rows[1].contains("vdm interpreted"));
-    // Both variants end at the same final time.
-    let t = |r: &str| r.split_whitespace().nth(6).unwrap().parse::<f64>().unwrap();
-    assert!((t(rows[0]) - 12.743331).abs() < 1e-5, "{}", rows[0]);
-    assert!((t(rows[0]) - t(rows[1])).abs() < 1e-9);
+    assert!(rows[2].contains("vdm from seed"), "{out}");
+    // Every variant ends at the same final time (the from-seed variant's name
+    // is one word longer); the stated step alone takes fewer iterations than
+    // the whole chain.
+    let field = |r: &str, k: usize| r.split_whitespace().nth(k).unwrap().parse::<f64>().unwrap();
+    assert!((field(rows[0], 6) - 12.743331).abs() < 1e-5, "{}", rows[0]);
+    assert!((field(rows[0], 6) - field(rows[1], 6)).abs() < 1e-9);
+    assert!(
+        (field(rows[0], 6) - field(rows[2], 7)).abs() < 1e-9,
+        "{out}"
+    );
+    assert!(field(rows[2], 6) < field(rows[0], 5), "{out}");
 }
 
 #[test]

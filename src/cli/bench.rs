@@ -1,14 +1,15 @@
 //! `vdm bench`: the reference problems solved side by side in one invocation
-//! by vdm compiled, vdm interpreted, vdm + IPOPT (when built with the `ipopt`
-//! feature) and CasADi + IPOPT (`bench/casadi/corner90.py`, when python3 and
-//! CasADi are available), several runs each; prints a table of median wall
-//! time, iterations, final time, the last step's time per iteration split and
-//! the ratio against CasADi + IPOPT.
+//! by vdm compiled and vdm interpreted (the whole chain of steps), vdm and
+//! vdm + IPOPT (when built with the `ipopt` feature) on the stated problem
+//! from the seed, and CasADi + IPOPT (`bench/casadi/corner90.py`, when
+//! python3 and CasADi are available) from the same seed, several runs each;
+//! prints a table of median wall time, iterations, final time, the last
+//! step's time per iteration split and the ratio against CasADi + IPOPT.
 //!
 //! Each vdm run is a child process of this binary (`vdm solve`), timed from
 //! process start to result written; CasADi's time is its `solver(...)` call
-//! alone, from the same start as vdm's last step (the previous step's
-//! solution). This module only runs commands and reads their JSON.
+//! alone. The seed is vdm's solution of the first step of the chain (the
+//! kinematic model for corner90, the linear tyre for the half circle). This module only runs commands and reads their JSON.
 //!
 //! With `--nodes N1,N2,...` it runs the scaling study of `scaling.rs`
 //! instead: the problem at each number of intervals, vdm compiled against
@@ -225,15 +226,20 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             ExitCode::FAILURE
         };
     }
-    let mut variants: Vec<(&str, Vec<&str>)> = vec![("vdm compiled", vec![])];
+    // (name, arguments, whether it starts from the seed as CasADi does).
+    let mut variants: Vec<(&str, Vec<&str>, bool)> = vec![("vdm compiled", vec![], false)];
     if !a.no_interpreted {
-        variants.push(("vdm interpreted", vec!["--interpreted"]));
+        variants.push(("vdm interpreted", vec!["--interpreted"], false));
     }
+    // The stated problem alone from the seed CasADi gets: solver against
+    // solver from one start (IPOPT from the default guess fails the
+    // kinematic step, 3000 iterations).
+    variants.push(("vdm from seed", vec![], true));
     if cfg!(feature = "ipopt") {
-        variants.push(("vdm + IPOPT", vec!["--solver", "ipopt"]));
+        variants.push(("vdm+IPOPT from seed", vec!["--solver", "ipopt"], true));
     }
     println!(
-        "{:<18} {:<16} {:>6} {:>10} {:>8} {:>12} {:>9} {:>9} {:>8}",
+        "{:<18} {:<19} {:>6} {:>10} {:>8} {:>12} {:>9} {:>9} {:>8}",
         "problem",
         "variant",
         "runs",
@@ -253,10 +259,26 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             seed: c.seed,
         };
         let mut rows: Vec<(String, Vec<Run>)> = Vec::new();
+        let have_seed = match vdm_run(&a.root, &seed_case, &[], &seed) {
+            Ok(_) => true,
+            Err(e) => {
+                eprintln!("error: seed {}: {e}", c.seed);
+                failed = true;
+                false
+            }
+        };
+        let seed_arg = seed.to_string_lossy().to_string();
         for round in 0..a.runs.max(1) {
-            for (k, (name, extra)) in variants.iter().enumerate() {
+            for (k, (name, extra, seeded)) in variants.iter().enumerate() {
+                if *seeded && !have_seed {
+                    continue;
+                }
+                let mut args = extra.clone();
+                if *seeded {
+                    args.extend(["--guess", seed_arg.as_str()]);
+                }
                 let out = dir.join(format!("{}_{k}_{round}.json", c.problem));
-                match vdm_run(&a.root, c, extra, &out) {
+                match vdm_run(&a.root, c, &args, &out) {
                     Ok(r) => push(&mut rows, name, r),
                     Err(e) => {
                         eprintln!("error: {e}");
@@ -264,14 +286,7 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                     }
                 }
             }
-            if casadi {
-                if round == 0 {
-                    if let Err(e) = vdm_run(&a.root, &seed_case, &[], &seed) {
-                        eprintln!("error: seed {}: {e}", c.seed);
-                        failed = true;
-                        continue;
-                    }
-                }
+            if casadi && have_seed {
                 match casadi_run(&a.root, c, &seed) {
                     Ok(r) => push(&mut rows, "CasADi + IPOPT", r),
                     Err(e) => {
@@ -292,7 +307,7 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                 .map(|t| format!("{:.2}x", t / wall))
                 .unwrap_or_else(|| "-".into());
             println!(
-                "{:<18} {:<16} {:>6} {:>10.3} {:>8} {:>12.6} {:>9} {:>9} {:>8}{}",
+                "{:<18} {:<19} {:>6} {:>10.3} {:>8} {:>12.6} {:>9} {:>9} {:>8}{}",
                 c.problem,
                 name,
                 runs.len(),
@@ -310,7 +325,7 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             );
         }
     }
-    println!("vdm: process start to result (whole chain); CasADi: solver call alone, from vdm's seed; eval/fact per iteration of the last step; ratio = CasADi wall / this wall");
+    println!("vdm compiled / interpreted: process start to result (whole chain); from seed: process start to result of the stated problem alone from the seed CasADi gets (the kinematic solution for corner90, the linear-tyre one for the half circle); CasADi: solver call alone, from that seed; eval/fact per iteration of the last step; ratio = CasADi wall / this wall");
     let _ = std::fs::remove_dir_all(&dir);
     if failed {
         ExitCode::FAILURE
