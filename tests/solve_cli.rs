@@ -67,6 +67,28 @@ fn result_files_have_the_stable_keys() {
     assert_eq!(j["problem"], "stepsteer_mf");
     assert_eq!(j["model"], "single_track_mf");
     assert_eq!(j["final_time"].as_f64().unwrap(), 1.0);
+    // The linear algebra's work: at least one factorisation and one solve per
+    // iteration, and the time they took.
+    let st = &j["statistics"];
+    let count = |k: &str| {
+        st[k]
+            .as_u64()
+            .unwrap_or_else(|| panic!("statistics.{k}: {st}"))
+    };
+    let iterations = j["iterations"].as_u64().unwrap();
+    assert!(count("factorizations") >= iterations, "{st}");
+    assert!(count("kkt_solves") >= iterations, "{st}");
+    let _ = count("refinement_products");
+    for k in [
+        "factorization_seconds",
+        "kkt_solve_seconds",
+        "function_seconds",
+    ] {
+        assert!(
+            st[k].as_f64().is_some_and(|v| v > 0.0),
+            "statistics.{k}: {st}"
+        );
+    }
     for v in [
         "time", "X", "Y", "psi", "u", "v", "r", "dv", "omega2", "Y1_out", "Y2_out",
     ] {

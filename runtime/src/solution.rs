@@ -83,6 +83,14 @@ pub struct Statistics {
     pub function_seconds: f64,
     /// Seconds in factorisations.
     pub factorization_seconds: f64,
+    /// Seconds in KKT solves (their iterative refinement included).
+    pub kkt_solve_seconds: f64,
+    /// Numeric factorisations of the KKT matrix (inertia-correction trials included).
+    pub factorizations: usize,
+    /// Solves with the KKT factor.
+    pub kkt_solves: usize,
+    /// Preconditioned products of the iterative refinement of those solves.
+    pub refinement_products: usize,
 }
 
 /// The solution of an optimal-control problem (also of a failed solve: the last iterate).

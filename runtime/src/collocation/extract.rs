@@ -83,6 +83,10 @@ impl Transcription<'_> {
             constraint_evaluations: sol.constraint_evaluations,
             function_seconds: sol.timings.function_evaluations.as_secs_f64(),
             factorization_seconds: sol.timings.factorization.as_secs_f64(),
+            kkt_solve_seconds: sol.timings.solves.as_secs_f64(),
+            factorizations: sol.timings.factorizations,
+            kkt_solves: sol.timings.kkt_solves,
+            refinement_products: sol.timings.refinement_products,
             ..out.statistics
         };
         Ok(out)
