@@ -4,8 +4,9 @@
 //! Passes, in order (each in its own file): global names and constants
 //! (here), functions, models (`model`: inheritance, declarations, units),
 //! structure (`structure`: der(), counts, matching), tracks and problems
-//! (`problem`). The checker never evaluates a model numerically beyond
-//! constant folding of bounds and defaults.
+//! (`problem`, each problem's statements in `statement`). The checker never
+//! evaluates a model numerically beyond constant folding of bounds and
+//! defaults.
 
 pub mod consteval;
 mod constraint;
@@ -13,6 +14,7 @@ pub(crate) mod expr;
 mod function;
 mod model;
 mod problem;
+mod statement;
 mod structure;
 mod track;
 

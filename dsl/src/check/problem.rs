@@ -1,13 +1,14 @@
-//! Tracks and problems: geometry of tracks, and for each problem its model,
-//! track binding, parameter overrides, fixed controls, boundary conditions,
-//! objective, time, grid, scheme and guess chain.
+//! Tracks and problems: checks every track, then each problem's `extends`
+//! chain and its model and track binding, then hands the problem's other
+//! statements to [`statement`]; last, the `guess from` references across
+//! problems.
 
 use std::collections::HashMap;
 
-use super::expr::{ExprChecker, Mode, Scope, Sym};
-use super::{const_value, Globals};
-use crate::ast::{self, CondValue, ObjAtom, ProblemItemKind};
-use crate::checked::{self, CExpr, Ref};
+use super::statement::{self, Ctx};
+use super::Globals;
+use crate::ast::{self, ProblemItemKind};
+use crate::checked;
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
 use crate::units::Dim;
@@ -22,10 +23,6 @@ pub(super) const M: Dim = Dim([
     crate::units::Ratio { num: 0, den: 1 },
     crate::units::Ratio { num: 0, den: 1 },
 ]);
-
-fn seconds() -> Dim {
-    Dim::of(0, 0, 1, 0, 0)
-}
 
 /// Checks tracks, then problems.
 pub(crate) fn check_all(
@@ -125,140 +122,36 @@ pub(crate) fn check_all(
     (out_tracks, out)
 }
 
-/// Names a problem's expressions see: the model's parameters and lets,
-/// the globals' constants, and `track_length`.
-struct ProblemScope<'a> {
-    g: &'a Globals,
-    m: &'a checked::Model,
-    track_length: Option<f64>,
-    unknowns: bool,
-}
+/// Statements a problem may have only once, by key, with where each was first seen.
+#[derive(Default)]
+pub(super) struct Once(HashMap<&'static str, Span>);
 
-impl Scope for ProblemScope<'_> {
-    fn get(&self, name: &str) -> Option<Sym> {
-        if name == "track_length" {
-            if let Some(l) = self.track_length {
-                return Some(Sym::Const(l, M));
-            }
-        }
-        if let Some(i) = self.m.params.iter().position(|p| p.name == name) {
-            return Some(Sym::Value(
-                Ref::Param(i),
-                self.m.params[i].unit,
-                "parameter",
-            ));
-        }
-        if self.unknowns {
-            let m = self.m;
-            if let Some(i) = m.states.iter().position(|v| v.name == name) {
-                return Some(Sym::Value(Ref::State(i), m.states[i].unit, "state"));
-            }
-            if let Some(i) = m.algebraics.iter().position(|v| v.name == name) {
-                return Some(Sym::Value(
-                    Ref::Algebraic(i),
-                    m.algebraics[i].unit,
-                    "algebraic unknown",
-                ));
-            }
-            if let Some(i) = m.controls.iter().position(|v| v.name == name) {
-                return Some(Sym::Value(Ref::Control(i), m.controls[i].unit, "control"));
-            }
-            if let Some(i) = m.lets.iter().position(|v| v.name == name) {
-                return Some(Sym::Value(Ref::Let(i), m.lets[i].unit, "let"));
-            }
-        }
-        match self.g.get(name) {
-            // A parameter the model does not use has no value in a run of it.
-            Some(Sym::Value(Ref::Param(_), _, _)) => None,
-            Some(Sym::Func(..)) if !self.unknowns => None,
-            other => other,
-        }
-    }
-    fn names(&self) -> Vec<String> {
-        let mut v = self.g.names();
-        v.extend(self.m.params.iter().map(|p| p.name.clone()));
-        if self.unknowns {
-            v.extend(
-                self.m
-                    .states
-                    .iter()
-                    .chain(&self.m.algebraics)
-                    .chain(&self.m.controls)
-                    .map(|x| x.name.clone()),
-            );
-            v.extend(self.m.lets.iter().map(|x| x.name.clone()));
-        }
-        v
-    }
-}
-
-/// A target of a boundary condition: its unit, or an error.
-fn target(
-    m: &checked::Model,
-    has_track: bool,
-    id: &ast::Ident,
-    diags: &mut Vec<Diagnostic>,
-) -> Option<Dim> {
-    if has_track
-        && (id.name == "s" || id.name == "w")
-        && !m
-            .states
-            .iter()
-            .chain(&m.algebraics)
-            .any(|v| v.name == id.name)
-    {
-        return Some(M);
-    }
-    if let Some(v) = m
-        .states
-        .iter()
-        .chain(&m.algebraics)
-        .chain(&m.controls)
-        .find(|v| v.name == id.name)
-    {
-        return Some(v.unit);
-    }
-    let what = if m.params.iter().any(|p| p.name == id.name) {
-        Some("parameter")
-    } else if m.lets.iter().any(|p| p.name == id.name) {
-        Some("let")
-    } else {
-        None
-    };
-    match what {
-        Some(found) => diags.push(Diagnostic::WrongKind {
-            span: id.span,
-            name: id.name.clone(),
-            expected: "a state, algebraic unknown or control",
-            found,
-        }),
-        None => {
-            let mut names: Vec<String> = m
-                .states
-                .iter()
-                .chain(&m.algebraics)
-                .chain(&m.controls)
-                .map(|v| v.name.clone())
-                .collect();
-            if has_track {
-                names.extend(["s".to_string(), "w".to_string()]);
-            }
-            let hint = if !has_track && (id.name == "s" || id.name == "w") {
-                Some("`s` and `w` exist once the problem has a `track`".into())
-            } else {
-                None
-            };
-            diags.push(Diagnostic::Undeclared {
-                span: id.span,
-                name: id.name.clone(),
-                suggestion: super::expr::suggest(&id.name, &names),
-                hint,
+impl Once {
+    /// Records the statement `key` at `span`; reports it and answers true if it was seen before.
+    pub(super) fn dup(
+        &mut self,
+        diags: &mut Vec<Diagnostic>,
+        key: &'static str,
+        span: Span,
+    ) -> bool {
+        if let Some(prev) = self.0.get(key) {
+            diags.push(Diagnostic::Duplicate {
+                span,
+                name: key.to_string(),
+                previous: *prev,
             });
+            return true;
         }
+        self.0.insert(key, span);
+        false
     }
-    None
 }
 
+/// A problem's track: its index, and the model's position variables it constrains.
+type TrackRef = (usize, String, String);
+
+/// One problem from its flattened statements: the model and the track first
+/// (everything else is relative to them), then every other statement in order.
 #[allow(clippy::too_many_arguments)]
 fn problem(
     g: &Globals,
@@ -270,26 +163,44 @@ fn problem(
     p: &ast::Problem,
     items: &[&ast::ProblemItem],
 ) -> Option<checked::Problem> {
-    let mut once: HashMap<&'static str, Span> = HashMap::new();
-    let mut dup = |diags: &mut Vec<Diagnostic>, key: &'static str, span: Span| -> bool {
-        if let Some(prev) = once.get(key) {
-            diags.push(Diagnostic::Duplicate {
-                span,
-                name: key.to_string(),
-                previous: *prev,
-            });
-            return true;
-        }
-        once.insert(key, span);
-        false
-    };
-    // The model and the track first: everything else is relative to them.
+    let mut once = Once::default();
+    let (mi, track_ref) = model_and_track(
+        diags,
+        &mut once,
+        models,
+        model_spans,
+        tracks,
+        track_spans,
+        p,
+        items,
+    )?;
+    let m = &models[mi];
+    let cx = Ctx::new(g, m, tracks, track_ref.as_ref());
+    let mut cp = defaults(p, mi, track_ref);
+    statement::all(&cx, diags, &mut once, items, &mut cp);
+    Some(cp)
+}
+
+/// The `model` and `track` statements: the model's index and the track, the
+/// track's position variables checked against the model. `None` when the
+/// model is missing, or the model or the track is unknown or failed its checks.
+#[allow(clippy::too_many_arguments)]
+fn model_and_track(
+    diags: &mut Vec<Diagnostic>,
+    once: &mut Once,
+    models: &[checked::Model],
+    model_spans: &HashMap<String, Span>,
+    tracks: &[checked::Track],
+    track_spans: &HashMap<String, Span>,
+    p: &ast::Problem,
+    items: &[&ast::ProblemItem],
+) -> Option<(usize, Option<TrackRef>)> {
     let mut model = None;
-    let mut track_ref: Option<(usize, String, String)> = None;
+    let mut track_ref: Option<TrackRef> = None;
     for it in items {
         match &it.kind {
             ProblemItemKind::Model(id) => {
-                if dup(diags, "model", it.span) {
+                if once.dup(diags, "model", it.span) {
                     continue;
                 }
                 match models.iter().position(|m| m.name == id.name) {
@@ -308,7 +219,7 @@ fn problem(
                 }
             }
             ProblemItemKind::Track { name, on } => {
-                if dup(diags, "track", it.span) {
+                if once.dup(diags, "track", it.span) {
                     continue;
                 }
                 match tracks.iter().position(|t| t.name == name.name) {
@@ -361,31 +272,16 @@ fn problem(
             }
         }
     }
-    // A centre line from a file has its length only once the file is read.
-    let track_length = track_ref
-        .as_ref()
-        .and_then(|(i, _, _)| tracks.get(*i))
-        .filter(|t| t.csv.is_none())
-        .map(|t| t.length());
-    let scope = ProblemScope {
-        g,
-        m,
-        track_length,
-        unknowns: false,
-    };
-    let model_scope = ProblemScope {
-        g,
-        m,
-        track_length,
-        unknowns: true,
-    };
-    let has_track = track_ref.is_some();
+    Some((mi, track_ref))
+}
 
-    let mut cp = checked::Problem {
+/// A problem on model `model` and track `track` with every other setting at its default.
+fn defaults(p: &ast::Problem, model: usize, track: Option<TrackRef>) -> checked::Problem {
+    checked::Problem {
         name: p.name.name.clone(),
         doc: p.doc.clone(),
-        model: mi,
-        track: track_ref.clone(),
+        model,
+        track,
         set: Vec::new(),
         fixed: Vec::new(),
         initial: Vec::new(),
@@ -399,258 +295,7 @@ fn problem(
         controls: "constant".into(),
         guess: checked::Guess::Centerline(None),
         span: p.name.span,
-    };
-    let value =
-        |diags: &mut Vec<Diagnostic>, e: &ast::Expr, unit: Dim, what: &'static str| -> CExpr {
-            let mut cx = ExprChecker::new(&scope, diags, Mode::parametric(what));
-            cx.expect(e, unit, what)
-        };
-    for it in items {
-        match &it.kind {
-            ProblemItemKind::Model(_) | ProblemItemKind::Track { .. } => {}
-            ProblemItemKind::Set(id, e) => match m.params.iter().position(|q| q.name == id.name) {
-                Some(i) => {
-                    let v = value(diags, e, m.params[i].unit, "a parameter override");
-                    cp.set.push((i, v));
-                }
-                None => {
-                    let names: Vec<String> = m.params.iter().map(|q| q.name.clone()).collect();
-                    let hint = Some(format!("model `{}` uses no parameter of this name", m.name));
-                    diags.push(Diagnostic::Undeclared {
-                        span: id.span,
-                        name: id.name.clone(),
-                        suggestion: super::expr::suggest(&id.name, &names),
-                        hint,
-                    });
-                }
-            },
-            ProblemItemKind::Fix(id, e) => {
-                match m.controls.iter().position(|c| c.name == id.name) {
-                    Some(i) => {
-                        let mut cx =
-                            ExprChecker::new(&scope, diags, Mode::parametric("a fixed control"));
-                        cx.allow_time = true;
-                        let v = cx.expect(e, m.controls[i].unit, "the value of a fixed control");
-                        cp.fixed.push((i, v));
-                    }
-                    None => {
-                        if let Some(found) = kind_of(m, &id.name) {
-                            diags.push(Diagnostic::WrongKind {
-                                span: id.span,
-                                name: id.name.clone(),
-                                expected: "a control",
-                                found,
-                            });
-                        } else {
-                            let names: Vec<String> =
-                                m.controls.iter().map(|c| c.name.clone()).collect();
-                            diags.push(Diagnostic::Undeclared {
-                                span: id.span,
-                                name: id.name.clone(),
-                                suggestion: super::expr::suggest(&id.name, &names),
-                                hint: None,
-                            });
-                        }
-                    }
-                }
-            }
-            ProblemItemKind::Initial(c) | ProblemItemKind::Final(c) => {
-                let Some(unit) = target(m, has_track, &c.name, diags) else {
-                    continue;
-                };
-                let b = bound(diags, &c.name, &c.value, unit, &value, it.span);
-                if matches!(it.kind, ProblemItemKind::Initial(_)) {
-                    cp.initial.push(b);
-                } else {
-                    cp.final_.push(b);
-                }
-            }
-            ProblemItemKind::Bound(id, lo, hi) => {
-                let Some(unit) = target(m, has_track, id, diags) else {
-                    continue;
-                };
-                let b = bound(
-                    diags,
-                    id,
-                    &CondValue::Range(lo.clone(), hi.clone()),
-                    unit,
-                    &value,
-                    it.span,
-                );
-                cp.bounds.push(b);
-            }
-            ProblemItemKind::Minimize(terms) => {
-                if dup(diags, "minimize", it.span) {
-                    continue;
-                }
-                for t in terms {
-                    let w = match &t.weight {
-                        Some(e) => {
-                            let mut cx =
-                                ExprChecker::new(g, diags, Mode::constant("an objective weight"));
-                            let (c, _) = cx.number(e);
-                            super::consteval::eval(&c, &[]).unwrap_or(1.0)
-                        }
-                        None => 1.0,
-                    } * t.sign;
-                    match &t.atom {
-                        ObjAtom::FinalTime => cp.objective.push(checked::Objective::FinalTime(w)),
-                        ObjAtom::Integral(e) | ObjAtom::Terminal(e) => {
-                            let mut cx = ExprChecker::new(&model_scope, diags, Mode::model());
-                            let (c, _) = cx.number(e);
-                            cp.objective
-                                .push(if matches!(t.atom, ObjAtom::Integral(_)) {
-                                    checked::Objective::Integral(w, c)
-                                } else {
-                                    checked::Objective::Terminal(w, c)
-                                });
-                        }
-                        ObjAtom::Rate(id) => {
-                            match m.controls.iter().position(|c| c.name == id.name) {
-                                Some(i) => cp.objective.push(checked::Objective::Rate(w, i)),
-                                None => match kind_of(m, &id.name) {
-                                    Some(found) => diags.push(Diagnostic::WrongKind {
-                                        span: id.span,
-                                        name: id.name.clone(),
-                                        expected: "a control",
-                                        found,
-                                    }),
-                                    None => diags.push(Diagnostic::Undeclared {
-                                        span: id.span,
-                                        name: id.name.clone(),
-                                        suggestion: None,
-                                        hint: None,
-                                    }),
-                                },
-                            }
-                        }
-                    }
-                }
-            }
-            ProblemItemKind::Time(ts) => {
-                if dup(diags, "time", it.span) {
-                    continue;
-                }
-                cp.time = match ts {
-                    ast::TimeSpec::Free => checked::FinalTime::Free,
-                    ast::TimeSpec::Fixed(e) => {
-                        match const_value(g, diags, e, Some(seconds()), "the final time") {
-                            Some((v, _)) if v > 0.0 => checked::FinalTime::Fixed(v),
-                            Some((v, _)) => {
-                                diags.push(Diagnostic::BadValue {
-                                    span: e.span,
-                                    message: format!("the final time must be positive, found {v}"),
-                                });
-                                checked::FinalTime::Free
-                            }
-                            None => checked::FinalTime::Free,
-                        }
-                    }
-                    ast::TimeSpec::Range(a, b) => {
-                        let lo =
-                            const_value(g, diags, a, Some(seconds()), "a bound of the final time")
-                                .map(|x| x.0);
-                        let hi =
-                            const_value(g, diags, b, Some(seconds()), "a bound of the final time")
-                                .map(|x| x.0);
-                        match (lo, hi) {
-                            (Some(l), Some(h)) if l <= h => checked::FinalTime::Range(l, h),
-                            (Some(l), Some(h)) => {
-                                diags.push(Diagnostic::BadValue {
-                                    span: it.span,
-                                    message: format!("empty range of final times: {l} > {h}"),
-                                });
-                                checked::FinalTime::Free
-                            }
-                            _ => checked::FinalTime::Free,
-                        }
-                    }
-                };
-            }
-            ProblemItemKind::Intervals { n, after } => {
-                if dup(diags, "intervals", it.span) {
-                    continue;
-                }
-                let mut ok = *n >= 1 && *n <= 1_000_000;
-                let mut prev = 0;
-                for a in after {
-                    ok &= *a > prev && *a < *n;
-                    prev = *a;
-                }
-                if !ok {
-                    diags.push(Diagnostic::BadValue {
-                        span: it.span,
-                        message: "`intervals N after A, B` needs 1 <= A < B < ... < N <= 1000000"
-                            .into(),
-                    });
-                }
-                cp.intervals = *n as usize;
-                cp.intervals_after = after.iter().map(|a| *a as usize).collect();
-            }
-            ProblemItemKind::Scheme(id) => {
-                if dup(diags, "scheme", it.span) {
-                    continue;
-                }
-                if checked::SCHEMES.split(", ").any(|s| s == id.name) {
-                    cp.scheme = id.name.clone();
-                } else {
-                    diags.push(Diagnostic::UnknownChoice {
-                        span: id.span,
-                        what: "scheme",
-                        name: id.name.clone(),
-                        choices: checked::SCHEMES,
-                    });
-                }
-            }
-            ProblemItemKind::Controls(id) => {
-                if dup(diags, "controls", it.span) {
-                    continue;
-                }
-                if id.name == "constant" || id.name == "linear" {
-                    cp.controls = id.name.clone();
-                } else {
-                    diags.push(Diagnostic::UnknownChoice {
-                        span: id.span,
-                        what: "control interpolation",
-                        name: id.name.clone(),
-                        choices: "constant, linear",
-                    });
-                }
-            }
-            ProblemItemKind::Guess(gs) => {
-                if dup(diags, "guess", it.span) {
-                    continue;
-                }
-                cp.guess = match gs {
-                    ast::Guess::File(f, _) => checked::Guess::File(f.clone()),
-                    ast::Guess::From(id) => checked::Guess::From(id.name.clone()),
-                    ast::Guess::Centerline(attrs) => {
-                        let mut speed = None;
-                        for a in attrs {
-                            if a.key.name == "speed" {
-                                speed = const_value(
-                                    g,
-                                    diags,
-                                    &a.value,
-                                    Some(Dim::of(0, 1, -1, 0, 0)),
-                                    "the guess speed",
-                                )
-                                .map(|x| x.0);
-                            } else {
-                                diags.push(Diagnostic::UnknownAttribute {
-                                    span: a.key.span,
-                                    name: a.key.name.clone(),
-                                    allowed: "speed",
-                                });
-                            }
-                        }
-                        checked::Guess::Centerline(speed)
-                    }
-                };
-            }
-        }
     }
-    Some(cp)
 }
 
 /// What a statement sets: statements with the same key replace each other.
@@ -722,51 +367,4 @@ fn flatten<'a>(
         }
     }
     Some(out)
-}
-
-fn kind_of(m: &checked::Model, name: &str) -> Option<&'static str> {
-    if m.states.iter().any(|v| v.name == name) {
-        Some("state")
-    } else if m.algebraics.iter().any(|v| v.name == name) {
-        Some("algebraic unknown")
-    } else if m.params.iter().any(|v| v.name == name) {
-        Some("parameter")
-    } else if m.lets.iter().any(|v| v.name == name) {
-        Some("let")
-    } else {
-        None
-    }
-}
-
-fn bound(
-    diags: &mut Vec<Diagnostic>,
-    id: &ast::Ident,
-    v: &CondValue,
-    unit: Dim,
-    value: &dyn Fn(&mut Vec<Diagnostic>, &ast::Expr, Dim, &'static str) -> CExpr,
-    span: Span,
-) -> checked::Bound {
-    match v {
-        CondValue::Fixed(e) => {
-            let c = value(diags, e, unit, "a boundary value");
-            checked::Bound {
-                name: id.name.clone(),
-                lower: c.clone(),
-                upper: c,
-                fixed: true,
-                span,
-            }
-        }
-        CondValue::Range(a, b) => {
-            let lo = value(diags, a, unit, "a bound");
-            let hi = value(diags, b, unit, "a bound");
-            checked::Bound {
-                name: id.name.clone(),
-                lower: lo,
-                upper: hi,
-                fixed: false,
-                span,
-            }
-        }
-    }
 }

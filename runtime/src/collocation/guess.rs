@@ -7,10 +7,12 @@
 //! guess speed, `T = length / speed`); otherwise every variable runs linearly
 //! between its fixed initial and final values, or stays at the one given, or
 //! at the model's start value. Derivatives are the slopes of the guessed
-//! states. Every value is clamped into its bounds. Only guesses live here.
+//! states. Every value is clamped into its bounds. Only guesses, and the
+//! solver's starting point they are installed as, live here.
 
 use crate::solution::{interpolate, OcpSolution};
 
+use super::error::OcpError;
 use super::layout::{resolve, Target};
 use super::spec::{Condition, FinalTime};
 use super::transcribe::Transcription;
@@ -189,5 +191,25 @@ impl Transcription<'_> {
             }
         }
         x
+    }
+}
+
+impl Transcription<'_> {
+    /// Sets the starting point of the solver (length: the number of NLP variables).
+    pub fn set_initial_point(&mut self, x: Vec<f64>) -> Result<(), OcpError> {
+        if x.len() != self.lay.n {
+            return Err(OcpError::Invalid(format!(
+                "initial point of length {}, expected {}",
+                x.len(),
+                self.lay.n
+            )));
+        }
+        self.x0 = x;
+        Ok(())
+    }
+
+    /// The current starting point of the solver.
+    pub fn initial_point_values(&self) -> &[f64] {
+        &self.x0
     }
 }

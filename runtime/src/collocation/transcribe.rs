@@ -582,22 +582,4 @@ impl<'m> Transcription<'m> {
     pub fn params(&self) -> &[f64] {
         &self.params
     }
-
-    /// Sets the starting point of the solver (length: the number of NLP variables).
-    pub fn set_initial_point(&mut self, x: Vec<f64>) -> Result<(), OcpError> {
-        if x.len() != self.lay.n {
-            return Err(OcpError::Invalid(format!(
-                "initial point of length {}, expected {}",
-                x.len(),
-                self.lay.n
-            )));
-        }
-        self.x0 = x;
-        Ok(())
-    }
-
-    /// The current starting point of the solver.
-    pub fn initial_point_values(&self) -> &[f64] {
-        &self.x0
-    }
 }

@@ -1,0 +1,570 @@
+//! The statements of one problem block after its `model` and `track`:
+//! parameter overrides, fixed controls, boundary conditions and bounds,
+//! objective, final time, grid, scheme, control interpolation and guess.
+//!
+//! Each kind of statement has its own pass; [`all`] runs them in statement
+//! order, so diagnostics come out in source order. The names the statements
+//! see are given by [`Ctx`].
+
+use super::expr::{ExprChecker, Mode, Scope, Sym};
+use super::problem::{Once, M};
+use super::{const_value, Globals};
+use crate::ast::{self, CondValue, ObjAtom, ProblemItemKind};
+use crate::checked::{self, CExpr, Ref};
+use crate::diagnostic::Diagnostic;
+use crate::source::Span;
+use crate::units::Dim;
+
+/// The dimension of a time (s).
+fn seconds() -> Dim {
+    Dim::of(0, 0, 1, 0, 0)
+}
+
+/// Names a problem's expressions see: the model's parameters and lets,
+/// the globals' constants, and `track_length`.
+struct ProblemScope<'a> {
+    g: &'a Globals,
+    m: &'a checked::Model,
+    track_length: Option<f64>,
+    unknowns: bool,
+}
+
+impl Scope for ProblemScope<'_> {
+    fn get(&self, name: &str) -> Option<Sym> {
+        if name == "track_length" {
+            if let Some(l) = self.track_length {
+                return Some(Sym::Const(l, M));
+            }
+        }
+        if let Some(i) = self.m.params.iter().position(|p| p.name == name) {
+            return Some(Sym::Value(
+                Ref::Param(i),
+                self.m.params[i].unit,
+                "parameter",
+            ));
+        }
+        if self.unknowns {
+            let m = self.m;
+            if let Some(i) = m.states.iter().position(|v| v.name == name) {
+                return Some(Sym::Value(Ref::State(i), m.states[i].unit, "state"));
+            }
+            if let Some(i) = m.algebraics.iter().position(|v| v.name == name) {
+                return Some(Sym::Value(
+                    Ref::Algebraic(i),
+                    m.algebraics[i].unit,
+                    "algebraic unknown",
+                ));
+            }
+            if let Some(i) = m.controls.iter().position(|v| v.name == name) {
+                return Some(Sym::Value(Ref::Control(i), m.controls[i].unit, "control"));
+            }
+            if let Some(i) = m.lets.iter().position(|v| v.name == name) {
+                return Some(Sym::Value(Ref::Let(i), m.lets[i].unit, "let"));
+            }
+        }
+        match self.g.get(name) {
+            // A parameter the model does not use has no value in a run of it.
+            Some(Sym::Value(Ref::Param(_), _, _)) => None,
+            Some(Sym::Func(..)) if !self.unknowns => None,
+            other => other,
+        }
+    }
+    fn names(&self) -> Vec<String> {
+        let mut v = self.g.names();
+        v.extend(self.m.params.iter().map(|p| p.name.clone()));
+        if self.unknowns {
+            v.extend(
+                self.m
+                    .states
+                    .iter()
+                    .chain(&self.m.algebraics)
+                    .chain(&self.m.controls)
+                    .map(|x| x.name.clone()),
+            );
+            v.extend(self.m.lets.iter().map(|x| x.name.clone()));
+        }
+        v
+    }
+}
+
+/// A target of a boundary condition: its unit, or an error.
+fn target(
+    m: &checked::Model,
+    has_track: bool,
+    id: &ast::Ident,
+    diags: &mut Vec<Diagnostic>,
+) -> Option<Dim> {
+    if has_track
+        && (id.name == "s" || id.name == "w")
+        && !m
+            .states
+            .iter()
+            .chain(&m.algebraics)
+            .any(|v| v.name == id.name)
+    {
+        return Some(M);
+    }
+    if let Some(v) = m
+        .states
+        .iter()
+        .chain(&m.algebraics)
+        .chain(&m.controls)
+        .find(|v| v.name == id.name)
+    {
+        return Some(v.unit);
+    }
+    let what = if m.params.iter().any(|p| p.name == id.name) {
+        Some("parameter")
+    } else if m.lets.iter().any(|p| p.name == id.name) {
+        Some("let")
+    } else {
+        None
+    };
+    match what {
+        Some(found) => diags.push(Diagnostic::WrongKind {
+            span: id.span,
+            name: id.name.clone(),
+            expected: "a state, algebraic unknown or control",
+            found,
+        }),
+        None => {
+            let mut names: Vec<String> = m
+                .states
+                .iter()
+                .chain(&m.algebraics)
+                .chain(&m.controls)
+                .map(|v| v.name.clone())
+                .collect();
+            if has_track {
+                names.extend(["s".to_string(), "w".to_string()]);
+            }
+            let hint = if !has_track && (id.name == "s" || id.name == "w") {
+                Some("`s` and `w` exist once the problem has a `track`".into())
+            } else {
+                None
+            };
+            diags.push(Diagnostic::Undeclared {
+                span: id.span,
+                name: id.name.clone(),
+                suggestion: super::expr::suggest(&id.name, &names),
+                hint,
+            });
+        }
+    }
+    None
+}
+
+/// What a problem's statements are checked against: the globals, the
+/// problem's model, whether it has a track, and the two scopes of names.
+pub(super) struct Ctx<'a> {
+    g: &'a Globals,
+    m: &'a checked::Model,
+    has_track: bool,
+    /// Parameters and constants: for values fixed before a run.
+    scope: ProblemScope<'a>,
+    /// Also the model's unknowns and lets: for objective integrands and terminal terms.
+    model_scope: ProblemScope<'a>,
+}
+
+impl<'a> Ctx<'a> {
+    /// The context of a problem on model `m`, on the track `track` (an index into `tracks`) if any.
+    pub(super) fn new(
+        g: &'a Globals,
+        m: &'a checked::Model,
+        tracks: &[checked::Track],
+        track: Option<&(usize, String, String)>,
+    ) -> Self {
+        // A centre line from a file has its length only once the file is read.
+        let track_length = track
+            .and_then(|(i, _, _)| tracks.get(*i))
+            .filter(|t| t.csv.is_none())
+            .map(|t| t.length());
+        Ctx {
+            g,
+            m,
+            has_track: track.is_some(),
+            scope: ProblemScope {
+                g,
+                m,
+                track_length,
+                unknowns: false,
+            },
+            model_scope: ProblemScope {
+                g,
+                m,
+                track_length,
+                unknowns: true,
+            },
+        }
+    }
+
+    /// A value of unit `unit` from parameters and constants (`what` names it in errors).
+    fn value(
+        &self,
+        diags: &mut Vec<Diagnostic>,
+        e: &ast::Expr,
+        unit: Dim,
+        what: &'static str,
+    ) -> CExpr {
+        let mut cx = ExprChecker::new(&self.scope, diags, Mode::parametric(what));
+        cx.expect(e, unit, what)
+    }
+}
+
+/// Checks every statement but `model` and `track`, in order, into `cp`.
+pub(super) fn all(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    once: &mut Once,
+    items: &[&ast::ProblemItem],
+    cp: &mut checked::Problem,
+) {
+    for it in items {
+        match &it.kind {
+            ProblemItemKind::Model(_) | ProblemItemKind::Track { .. } => {}
+            ProblemItemKind::Set(id, e) => set(cx, diags, id, e, cp),
+            ProblemItemKind::Fix(id, e) => fix(cx, diags, id, e, cp),
+            ProblemItemKind::Initial(c) => {
+                cp.initial
+                    .extend(condition(cx, diags, &c.name, &c.value, it.span));
+            }
+            ProblemItemKind::Final(c) => {
+                cp.final_
+                    .extend(condition(cx, diags, &c.name, &c.value, it.span));
+            }
+            ProblemItemKind::Bound(id, lo, hi) => {
+                let v = CondValue::Range(lo.clone(), hi.clone());
+                cp.bounds.extend(condition(cx, diags, id, &v, it.span));
+            }
+            ProblemItemKind::Minimize(terms) => {
+                if !once.dup(diags, "minimize", it.span) {
+                    objective(cx, diags, terms, cp);
+                }
+            }
+            ProblemItemKind::Time(ts) => {
+                if !once.dup(diags, "time", it.span) {
+                    cp.time = final_time(cx.g, diags, ts, it.span);
+                }
+            }
+            ProblemItemKind::Intervals { n, after } => {
+                if !once.dup(diags, "intervals", it.span) {
+                    intervals(diags, *n, after, it.span, cp);
+                }
+            }
+            ProblemItemKind::Scheme(id) => {
+                if !once.dup(diags, "scheme", it.span) {
+                    scheme(diags, id, cp);
+                }
+            }
+            ProblemItemKind::Controls(id) => {
+                if !once.dup(diags, "controls", it.span) {
+                    controls(diags, id, cp);
+                }
+            }
+            ProblemItemKind::Guess(gs) => {
+                if !once.dup(diags, "guess", it.span) {
+                    cp.guess = guess(cx.g, diags, gs);
+                }
+            }
+        }
+    }
+}
+
+/// `set parameter = value;`: overrides one of the model's parameters.
+fn set(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    id: &ast::Ident,
+    e: &ast::Expr,
+    cp: &mut checked::Problem,
+) {
+    let m = cx.m;
+    match m.params.iter().position(|q| q.name == id.name) {
+        Some(i) => {
+            let v = cx.value(diags, e, m.params[i].unit, "a parameter override");
+            cp.set.push((i, v));
+        }
+        None => {
+            let names: Vec<String> = m.params.iter().map(|q| q.name.clone()).collect();
+            let hint = Some(format!("model `{}` uses no parameter of this name", m.name));
+            diags.push(Diagnostic::Undeclared {
+                span: id.span,
+                name: id.name.clone(),
+                suggestion: super::expr::suggest(&id.name, &names),
+                hint,
+            });
+        }
+    }
+}
+
+/// `fix control = value;`: holds one of the model's controls at a value, which may depend on time.
+fn fix(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    id: &ast::Ident,
+    e: &ast::Expr,
+    cp: &mut checked::Problem,
+) {
+    let m = cx.m;
+    match m.controls.iter().position(|c| c.name == id.name) {
+        Some(i) => {
+            let mut ec = ExprChecker::new(&cx.scope, diags, Mode::parametric("a fixed control"));
+            ec.allow_time = true;
+            let v = ec.expect(e, m.controls[i].unit, "the value of a fixed control");
+            cp.fixed.push((i, v));
+        }
+        None => {
+            if let Some(found) = kind_of(m, &id.name) {
+                diags.push(Diagnostic::WrongKind {
+                    span: id.span,
+                    name: id.name.clone(),
+                    expected: "a control",
+                    found,
+                });
+            } else {
+                let names: Vec<String> = m.controls.iter().map(|c| c.name.clone()).collect();
+                diags.push(Diagnostic::Undeclared {
+                    span: id.span,
+                    name: id.name.clone(),
+                    suggestion: super::expr::suggest(&id.name, &names),
+                    hint: None,
+                });
+            }
+        }
+    }
+}
+
+/// `initial`, `final` or `bound` on `id`: its target, then its value or range in the target's unit.
+fn condition(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    id: &ast::Ident,
+    v: &CondValue,
+    span: Span,
+) -> Option<checked::Bound> {
+    let unit = target(cx.m, cx.has_track, id, diags)?;
+    Some(bound(cx, diags, id, v, unit, span))
+}
+
+/// `minimize ...;`: each term's weight (a constant), then its atom.
+fn objective(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    terms: &[ast::ObjTerm],
+    cp: &mut checked::Problem,
+) {
+    let m = cx.m;
+    for t in terms {
+        let w = match &t.weight {
+            Some(e) => {
+                let mut ec = ExprChecker::new(cx.g, diags, Mode::constant("an objective weight"));
+                let (c, _) = ec.number(e);
+                super::consteval::eval(&c, &[]).unwrap_or(1.0)
+            }
+            None => 1.0,
+        } * t.sign;
+        match &t.atom {
+            ObjAtom::FinalTime => cp.objective.push(checked::Objective::FinalTime(w)),
+            ObjAtom::Integral(e) | ObjAtom::Terminal(e) => {
+                let mut ec = ExprChecker::new(&cx.model_scope, diags, Mode::model());
+                let (c, _) = ec.number(e);
+                cp.objective
+                    .push(if matches!(t.atom, ObjAtom::Integral(_)) {
+                        checked::Objective::Integral(w, c)
+                    } else {
+                        checked::Objective::Terminal(w, c)
+                    });
+            }
+            ObjAtom::Rate(id) => match m.controls.iter().position(|c| c.name == id.name) {
+                Some(i) => cp.objective.push(checked::Objective::Rate(w, i)),
+                None => match kind_of(m, &id.name) {
+                    Some(found) => diags.push(Diagnostic::WrongKind {
+                        span: id.span,
+                        name: id.name.clone(),
+                        expected: "a control",
+                        found,
+                    }),
+                    None => diags.push(Diagnostic::Undeclared {
+                        span: id.span,
+                        name: id.name.clone(),
+                        suggestion: None,
+                        hint: None,
+                    }),
+                },
+            },
+        }
+    }
+}
+
+/// `time free|T|in [a, b];`: the final time; free when its value is wrong.
+fn final_time(
+    g: &Globals,
+    diags: &mut Vec<Diagnostic>,
+    ts: &ast::TimeSpec,
+    span: Span,
+) -> checked::FinalTime {
+    match ts {
+        ast::TimeSpec::Free => checked::FinalTime::Free,
+        ast::TimeSpec::Fixed(e) => {
+            match const_value(g, diags, e, Some(seconds()), "the final time") {
+                Some((v, _)) if v > 0.0 => checked::FinalTime::Fixed(v),
+                Some((v, _)) => {
+                    diags.push(Diagnostic::BadValue {
+                        span: e.span,
+                        message: format!("the final time must be positive, found {v}"),
+                    });
+                    checked::FinalTime::Free
+                }
+                None => checked::FinalTime::Free,
+            }
+        }
+        ast::TimeSpec::Range(a, b) => {
+            let lo =
+                const_value(g, diags, a, Some(seconds()), "a bound of the final time").map(|x| x.0);
+            let hi =
+                const_value(g, diags, b, Some(seconds()), "a bound of the final time").map(|x| x.0);
+            match (lo, hi) {
+                (Some(l), Some(h)) if l <= h => checked::FinalTime::Range(l, h),
+                (Some(l), Some(h)) => {
+                    diags.push(Diagnostic::BadValue {
+                        span,
+                        message: format!("empty range of final times: {l} > {h}"),
+                    });
+                    checked::FinalTime::Free
+                }
+                _ => checked::FinalTime::Free,
+            }
+        }
+    }
+}
+
+/// `intervals N after A, B;`: the final grid and the coarser grids solved first.
+fn intervals(
+    diags: &mut Vec<Diagnostic>,
+    n: u64,
+    after: &[u64],
+    span: Span,
+    cp: &mut checked::Problem,
+) {
+    let mut ok = (1..=1_000_000).contains(&n);
+    let mut prev = 0;
+    for a in after {
+        ok &= *a > prev && *a < n;
+        prev = *a;
+    }
+    if !ok {
+        diags.push(Diagnostic::BadValue {
+            span,
+            message: "`intervals N after A, B` needs 1 <= A < B < ... < N <= 1000000".into(),
+        });
+    }
+    cp.intervals = n as usize;
+    cp.intervals_after = after.iter().map(|a| *a as usize).collect();
+}
+
+/// `scheme name;`: one of [`checked::SCHEMES`].
+fn scheme(diags: &mut Vec<Diagnostic>, id: &ast::Ident, cp: &mut checked::Problem) {
+    if checked::SCHEMES.split(", ").any(|s| s == id.name) {
+        cp.scheme = id.name.clone();
+    } else {
+        diags.push(Diagnostic::UnknownChoice {
+            span: id.span,
+            what: "scheme",
+            name: id.name.clone(),
+            choices: checked::SCHEMES,
+        });
+    }
+}
+
+/// `controls constant|linear;`: how controls are interpolated between nodes.
+fn controls(diags: &mut Vec<Diagnostic>, id: &ast::Ident, cp: &mut checked::Problem) {
+    if id.name == "constant" || id.name == "linear" {
+        cp.controls = id.name.clone();
+    } else {
+        diags.push(Diagnostic::UnknownChoice {
+            span: id.span,
+            what: "control interpolation",
+            name: id.name.clone(),
+            choices: "constant, linear",
+        });
+    }
+}
+
+/// `guess file|from problem|centerline(speed = v);`: where the solver starts.
+fn guess(g: &Globals, diags: &mut Vec<Diagnostic>, gs: &ast::Guess) -> checked::Guess {
+    match gs {
+        ast::Guess::File(f, _) => checked::Guess::File(f.clone()),
+        ast::Guess::From(id) => checked::Guess::From(id.name.clone()),
+        ast::Guess::Centerline(attrs) => {
+            let mut speed = None;
+            for a in attrs {
+                if a.key.name == "speed" {
+                    speed = const_value(
+                        g,
+                        diags,
+                        &a.value,
+                        Some(Dim::of(0, 1, -1, 0, 0)),
+                        "the guess speed",
+                    )
+                    .map(|x| x.0);
+                } else {
+                    diags.push(Diagnostic::UnknownAttribute {
+                        span: a.key.span,
+                        name: a.key.name.clone(),
+                        allowed: "speed",
+                    });
+                }
+            }
+            checked::Guess::Centerline(speed)
+        }
+    }
+}
+
+/// What `name` is in model `m` when it is not a control, if anything.
+fn kind_of(m: &checked::Model, name: &str) -> Option<&'static str> {
+    if m.states.iter().any(|v| v.name == name) {
+        Some("state")
+    } else if m.algebraics.iter().any(|v| v.name == name) {
+        Some("algebraic unknown")
+    } else if m.params.iter().any(|v| v.name == name) {
+        Some("parameter")
+    } else if m.lets.iter().any(|v| v.name == name) {
+        Some("let")
+    } else {
+        None
+    }
+}
+
+/// A bound on `id` of unit `unit`: fixed to one value, or a range.
+fn bound(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    id: &ast::Ident,
+    v: &CondValue,
+    unit: Dim,
+    span: Span,
+) -> checked::Bound {
+    match v {
+        CondValue::Fixed(e) => {
+            let c = cx.value(diags, e, unit, "a boundary value");
+            checked::Bound {
+                name: id.name.clone(),
+                lower: c.clone(),
+                upper: c,
+                fixed: true,
+                span,
+            }
+        }
+        CondValue::Range(a, b) => {
+            let lo = cx.value(diags, a, unit, "a bound");
+            let hi = cx.value(diags, b, unit, "a bound");
+            checked::Bound {
+                name: id.name.clone(),
+                lower: lo,
+                upper: hi,
+                fixed: false,
+                span,
+            }
+        }
+    }
+}
