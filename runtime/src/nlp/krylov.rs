@@ -6,6 +6,8 @@
 //! when the factor is a poor approximation; GMRES preconditioned by the same
 //! factor converges whenever the preconditioned operator is reasonably
 //! clustered (Arioli, Duff and Ruiz's FGMRES refinement, as in HSL MA57).
+//! The preconditioned vectors are kept (flexible GMRES), so the update is
+//! formed from the very products whose residual the iteration tracks.
 //! This module knows only vectors: the operator and the preconditioner come
 //! from the caller, and all workspace is allocated once.
 
@@ -27,6 +29,8 @@ pub(crate) struct Krylov {
     pub unconverged: usize,
     restart: usize,
     basis: Vec<Vec<f64>>,
+    /// The preconditioned basis vectors M^{-1} v_j (flexible GMRES).
+    z: Vec<Vec<f64>>,
     h: Vec<f64>,
     cs: Vec<f64>,
     sn: Vec<f64>,
@@ -58,6 +62,7 @@ impl Krylov {
             unconverged: 0,
             restart: k,
             basis: vec![vec![0.0; dim]; k + 1],
+            z: vec![vec![0.0; dim]; k],
             h: vec![0.0; (k + 1) * k],
             cs: vec![0.0; k],
             sn: vec![0.0; k],
@@ -108,13 +113,11 @@ impl Krylov {
                 if used >= max_iter {
                     break;
                 }
-                // w = A M^{-1} v_j
-                self.w.copy_from_slice(&self.basis[j]);
-                op.precondition(&mut self.w);
-                let z = std::mem::take(&mut self.w);
+                // z_j = M^{-1} v_j, w = A z_j
+                self.z[j].copy_from_slice(&self.basis[j]);
+                op.precondition(&mut self.z[j]);
                 let mut w = std::mem::take(&mut self.r);
-                op.apply(&z, &mut w);
-                self.w = z;
+                op.apply(&self.z[j], &mut w);
                 used += 1;
                 for i in 0..=j {
                     let hij = dot(&w, &self.basis[i]);
@@ -163,16 +166,20 @@ impl Krylov {
                 }
                 self.y[i] = s / self.h[i * k + i];
             }
-            // x_new = x + M^{-1} V y
+            // x_new = x + Z y, with the z_j the products used: the update is
+            // the one whose residual the Arnoldi relation A Z = V H
+            // predicts. Applying M^{-1} to V y instead (plain right
+            // preconditioning) repeats the factor's rounding, which with the
+            // growth of a no-pivot factor left explicit residuals 100-1000
+            // times the predicted ones at N = 3200.
             self.w.iter_mut().for_each(|v| *v = 0.0);
             for i in 0..j_end {
                 let yi = self.y[i];
                 self.w
                     .iter_mut()
-                    .zip(&self.basis[i])
+                    .zip(&self.z[i])
                     .for_each(|(a, v)| *a += yi * v);
             }
-            op.precondition(&mut self.w);
             self.prev.copy_from_slice(x);
             x.iter_mut().zip(&self.w).for_each(|(a, d)| *a += d);
             let new_res = self.residual(op, b, x);
@@ -234,6 +241,48 @@ mod tests {
             .zip(&b)
             .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
         assert!(err <= 1e-12);
+    }
+
+    /// The tridiagonal operator with a preconditioner that changes from one
+    /// call to the next (as a factor's rounding does, in the limit).
+    struct Varying {
+        tri: Tri,
+        calls: usize,
+    }
+
+    impl Preconditioned for Varying {
+        fn apply(&self, x: &[f64], y: &mut [f64]) {
+            self.tri.apply(x, y);
+        }
+        fn precondition(&mut self, x: &mut [f64]) {
+            self.calls += 1;
+            let d = if self.calls % 2 == 0 { 4.0 } else { 3.0 };
+            x.iter_mut().for_each(|v| *v /= d);
+        }
+    }
+
+    #[test]
+    fn the_update_uses_the_preconditioned_vectors_of_the_products() {
+        // Flexible GMRES: the solution is built from the z_j = M^{-1} v_j the
+        // products used, so it converges although M differs between calls;
+        // applying M once more to V y would give a different, wrong update.
+        let n = 40;
+        let mut op = Varying {
+            tri: Tri { n },
+            calls: 0,
+        };
+        let b: Vec<f64> = (0..n).map(|i| (0.3 * i as f64).cos()).collect();
+        let mut x = vec![0.0; n];
+        let mut k = Krylov::new(n, 20);
+        let residual = k.solve(&mut op, &b, &mut x, 1e-11, 100);
+        assert!(residual <= 1e-11, "{residual:e}");
+        let mut y = vec![0.0; n];
+        op.apply(&x, &mut y);
+        let err = y
+            .iter()
+            .zip(&b)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(err <= 1e-11, "{err:e}");
     }
 
     #[test]
