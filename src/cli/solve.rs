@@ -119,6 +119,15 @@ const OCP_STATIC_DELTA_C: f64 = 1e-6;
 /// or slowed one kinematic grid, 1e-3 did as well as 1e-4.
 const OCP_PERTURB_SKIP_ZERO_ABOVE: f64 = 1e-4;
 
+/// GMRES products allowed per KKT solve on collocation problems (the
+/// library default is 10). With flexible GMRES the products are effective to
+/// the last: corner90_lsd's stated step from one relaxed solution took 63
+/// instead of 138 iterations at N = 1600 and 81 instead of 207 at N = 3200
+/// (inaccurate solves 29 -> 1 of 234 -> 85); the main job 148 + 82 + 32 ->
+/// 129 + 85 + 32; 21 of 31 kinematic grids from the default guess solve
+/// against 22 with 10 (30: 18).
+const OCP_MAX_REFINEMENT_STEPS: usize = 20;
+
 /// Pivots replaced in the KKT factorisation of collocation problems (see
 /// `Settings::pivot_tol`); with 0 corner90_kinematic fails again.
 const OCP_PIVOT_TOL: f64 = 1e-12;
@@ -262,6 +271,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         max_iter: a.max_iter,
         mu_strategy,
         static_delta_c: OCP_STATIC_DELTA_C,
+        max_refinement_steps: OCP_MAX_REFINEMENT_STEPS,
         pivot_tol: OCP_PIVOT_TOL,
         pivot_delta: OCP_PIVOT_DELTA,
         perturb_skip_zero_above: OCP_PERTURB_SKIP_ZERO_ABOVE,
