@@ -21,6 +21,7 @@
 
 use crate::dag::{Dag, ExprId, Node};
 use crate::diff::{self, Contributions, Entry};
+use crate::sparsity::cone;
 
 /// Reusable state of forward sweeps (tangent slots).
 #[derive(Debug, Default)]
@@ -28,26 +29,6 @@ pub struct Forward {
     tan: Vec<Option<ExprId>>,
     touched: Vec<usize>,
     contrib: Contributions,
-}
-
-/// The nodes that depend on a `Var` and that `roots` need, in id (topological) order.
-pub fn cone(dag: &Dag, roots: &[ExprId]) -> Vec<ExprId> {
-    let mut seen = vec![false; dag.len()];
-    let mut stack: Vec<ExprId> = roots.to_vec();
-    while let Some(id) = stack.pop() {
-        let k = id.index();
-        if k >= seen.len() || seen[k] || !dag.depends_on_var(id) {
-            continue;
-        }
-        seen[k] = true;
-        if let Some(node) = dag.get(id) {
-            stack.extend(node.children());
-        }
-    }
-    (0..seen.len())
-        .filter(|&k| seen[k])
-        .map(|k| ExprId(k as u32))
-        .collect()
 }
 
 impl Forward {

@@ -35,11 +35,10 @@ pub fn pattern(entries: &[Entry]) -> Vec<(u32, u32)> {
     entries.iter().map(|e| (e.row, e.col)).collect()
 }
 
-/// The indices of the `Var`s that `root` reaches (ids outside the DAG reach nothing).
-pub fn var_dependencies(dag: &Dag, root: ExprId) -> BTreeSet<u32> {
+/// The nodes that depend on a `Var` and that `roots` need, in id (topological) order.
+pub fn cone(dag: &Dag, roots: &[ExprId]) -> Vec<ExprId> {
     let mut seen = vec![false; dag.len()];
-    let mut stack = vec![root];
-    let mut vars = BTreeSet::new();
+    let mut stack: Vec<ExprId> = roots.to_vec();
     while let Some(id) = stack.pop() {
         let k = id.index();
         if k >= seen.len() || seen[k] || !dag.depends_on_var(id) {
@@ -47,13 +46,24 @@ pub fn var_dependencies(dag: &Dag, root: ExprId) -> BTreeSet<u32> {
         }
         seen[k] = true;
         if let Some(node) = dag.get(id) {
-            if let Node::Var(i) = node {
-                vars.insert(*i);
-            }
             stack.extend(node.children());
         }
     }
-    vars
+    (0..seen.len())
+        .filter(|&k| seen[k])
+        .map(|k| ExprId(k as u32))
+        .collect()
+}
+
+/// The indices of the `Var`s that `root` reaches (ids outside the DAG reach nothing).
+pub fn var_dependencies(dag: &Dag, root: ExprId) -> BTreeSet<u32> {
+    cone(dag, &[root])
+        .into_iter()
+        .filter_map(|id| match dag.get(id) {
+            Some(Node::Var(i)) => Some(*i),
+            _ => None,
+        })
+        .collect()
 }
 
 /// The dependency pattern of `rows`: `(row, var)` for every var a row reaches,

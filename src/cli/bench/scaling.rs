@@ -130,22 +130,6 @@ fn summary_value(stdout: &str, label: &str) -> f64 {
         .unwrap_or(f64::NAN)
 }
 
-/// Factorisations, solves and refinement products of the last solver
-/// summary (`KKT factorizations / solves (inaccurate) / refinement products: a / b (c) / d`).
-fn kkt_counts(stdout: &str) -> Option<[f64; 3]> {
-    let line = stdout
-        .lines()
-        .rev()
-        .find(|l| l.starts_with("KKT factorizations"))?;
-    let values = line.rsplit(": ").next()?;
-    let mut it = values.split('/').map(|f| {
-        f.split_whitespace()
-            .next()
-            .and_then(|v| v.parse::<f64>().ok())
-    });
-    Some([it.next()??, it.next()??, it.next()??])
-}
-
 fn read_json(path: &Path, what: &str, stderr: &str) -> Result<Value, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{what}: no result ({e}); it said: {stderr}"))?;
@@ -178,13 +162,13 @@ fn vdm_point(
     let iterations = j["iterations"].as_u64().unwrap_or(0);
     let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
     let part = |label: &str| summary_value(&f.stdout, label);
-    let per_op = match kkt_counts(&f.stdout) {
-        Some([fact, solves, products]) => [
-            1e3 * part("factorization") / fact,
-            1e3 * part("solves") / (solves + products),
-        ],
-        None => [f64::NAN; 2],
-    };
+    // The result's counts of the last step (the summary's last lines).
+    let count = |k: &str| j["statistics"][k].as_f64().unwrap_or(f64::NAN);
+    let solve_pairs = count("kkt_solves") + count("refinement_products");
+    let per_op = [
+        1e3 * part("factorization") / count("factorizations"),
+        1e3 * part("solves") / solve_pairs,
+    ];
     Ok(Point {
         wall: f.wall,
         chain_iterations,
