@@ -111,7 +111,11 @@ fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>) {
         let s = dg[i] * g[i];
         sigma.push(barrier(s - dg[i] * gl[i]) + barrier(dg[i] * gu[i] - s));
     }
-    let mut k = KktMatrix::new(n, m, &hp, &jp).expect("KKT pattern");
+    let mut bounded: Vec<bool> = (0..nx)
+        .map(|k| xl[k].is_finite() || xu[k].is_finite())
+        .collect();
+    bounded.resize(n, true);
+    let mut k = KktMatrix::new(n, m, &hp, &jp, &bounded).expect("KKT pattern");
     k.set_pivot_regularization(PIVOT_TOL, PIVOT_DELTA);
     k.assemble(&h, &sigma, &j);
     let inertia = k.factorize(0.0, DELTA_C);

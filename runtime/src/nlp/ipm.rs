@@ -128,7 +128,11 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         let nh = hr.len();
         let kkt = match kkt {
             Some(k) if k.dim() == n + m => k,
-            _ => KktSystem::new(n, m, hr, hc, &jr, &jc)?,
+            _ => {
+                let bounded: Vec<bool> =
+                    has_lo.iter().zip(&has_up).map(|(a, b)| *a || *b).collect();
+                KktSystem::new(n, m, hr, hc, &jr, &jc, &bounded)?
+            }
         };
         let nj = jr.len();
         let mu = set.mu_init;

@@ -10,9 +10,10 @@
 //! diagonal entry to its nonzero slot, so that assembly is a scatter and the
 //! factorisation and solves run with the identity ordering (right-hand sides
 //! and solutions are permuted here). Each iteration does a numeric LDL^T
-//! factorisation without pivoting on the stored structure of L (`ldlt.rs`)
-//! and reads the inertia from the signs of D (pivots below `pivot_tol`
-//! replaced by `pivot_delta`).
+//! factorisation without pivoting on the stored structure of L (`ldlt.rs`;
+//! D has 2x2 blocks where the ordering paired an unknown of structurally
+//! zero diagonal with a neighbour) and reads the inertia from the signs of
+//! D's eigenvalues (those below `pivot_tol` replaced by `pivot_delta`).
 //! [`KktSystem::factorize_corrected`] does IPOPT's inertia correction,
 //! delta_c (at least `static_delta_c`) once a factorisation is singular or
 //! has too few negative pivots, increasing delta_w until the inertia is
@@ -95,7 +96,8 @@ impl KktSystem {
     /// Builds the pattern, the index maps, the symbolic factorisation and all
     /// workspace for `n` primal and `m` dual unknowns. Hessian entries are
     /// `(hess_rows[k], hess_cols[k])` (either triangle), Jacobian entries
-    /// `(jac_rows[k], jac_cols[k])` with row < m, col < n.
+    /// `(jac_rows[k], jac_cols[k])` with row < m, col < n; `bounded[i]`:
+    /// primal unknown i has a barrier term (missing entries: it has not).
     pub fn new(
         n: usize,
         m: usize,
@@ -103,10 +105,11 @@ impl KktSystem {
         hess_cols: &[usize],
         jac_rows: &[usize],
         jac_cols: &[usize],
+        bounded: &[bool],
     ) -> Result<Self, KktError> {
         let t0 = Instant::now();
         let dim = n + m;
-        let pattern = KktPattern::new(n, m, (hess_rows, hess_cols), (jac_rows, jac_cols))?;
+        let pattern = KktPattern::new(n, m, (hess_rows, hess_cols), (jac_rows, jac_cols), bounded)?;
         let nnz = pattern.upper.row_idx().len();
         let upper = &pattern.upper;
         let ldlt = Ldlt::new(
@@ -114,6 +117,7 @@ impl KktSystem {
             upper.row_idx(),
             &pattern.l_ptr,
             &pattern.l_row,
+            &pattern.pair_first,
         )
         .map_err(|_| KktError::Symbolic)?;
         let full_values = vec![0.0; pattern.full_col.len()];
@@ -210,7 +214,7 @@ impl KktSystem {
             .factorize(&self.values, self.pivot_tol, self.pivot_delta)
             .is_ok();
         if ok {
-            inertia = count_inertia(self.ldlt.diagonal());
+            inertia = count_inertia(self.ldlt.eigenvalues());
             let p = &self.pattern;
             for (f, &slot) in self.full_values.iter_mut().zip(&p.full_slot) {
                 *f = self.values[slot as usize];
@@ -375,7 +379,7 @@ fn count_inertia(d: &[f64]) -> Inertia {
 /// ```
 /// use vdm_runtime::nlp::{KktMatrix, Settings};
 /// // min x0^2 + x1^2 subject to x0 + x1 = 1: the KKT matrix [2 0 1; 0 2 1; 1 1 0].
-/// let mut k = KktMatrix::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0), (0, 1)]).unwrap();
+/// let mut k = KktMatrix::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0), (0, 1)], &[]).unwrap();
 /// k.assemble(&[2.0, 2.0], &[0.0, 0.0], &[1.0, 1.0]);
 /// assert_eq!(k.factorize(0.0, 0.0), (2, 1, 0));
 /// let mut x = vec![0.0, 0.0, 1.0];
@@ -387,17 +391,21 @@ pub struct KktMatrix(KktSystem);
 impl KktMatrix {
     /// The pattern and symbolic factorisation for `n` primal and `m` dual
     /// unknowns: Hessian entries `(row, col)` (either triangle, `< n`) and
-    /// Jacobian entries `(row < m, col < n)`. `None` if an entry is out of
-    /// range or the analysis fails.
+    /// Jacobian entries `(row < m, col < n)`; `bounded[i]`: primal unknown
+    /// i has a barrier term on the diagonal (missing entries: it has not).
+    /// `None` if an entry is out of range or the analysis fails.
     pub fn new(
         n: usize,
         m: usize,
         hessian: &[(usize, usize)],
         jacobian: &[(usize, usize)],
+        bounded: &[bool],
     ) -> Option<Self> {
         let (hr, hc): (Vec<usize>, Vec<usize>) = hessian.iter().copied().unzip();
         let (jr, jc): (Vec<usize>, Vec<usize>) = jacobian.iter().copied().unzip();
-        KktSystem::new(n, m, &hr, &hc, &jr, &jc).ok().map(Self)
+        KktSystem::new(n, m, &hr, &hc, &jr, &jc, bounded)
+            .ok()
+            .map(Self)
     }
 
     /// Dimension n + m.

@@ -1,13 +1,15 @@
 //! The KKT matrix's pattern, stored once in the fill-reducing order.
 //!
-//! The AMD ordering is computed once from the pattern of the lower triangle;
-//! the matrix is then stored already permuted, as the upper triangle of a
+//! The AMD ordering is computed once from the pattern of the lower triangle,
+//! then adjusted so that no unknown of structurally zero diagonal is
+//! eliminated alone before its neighbours (it is paired with one into a 2x2
+//! pivot; see `paired_order`); the matrix is then stored already permuted, as the upper triangle of a
 //! compressed-column matrix, so that the numeric factorisation and the
 //! solves of every iteration run with the identity ordering: no
 //! per-iteration permutation or copy of the matrix, and no re-check of the
 //! pattern. Index maps send every Hessian, Jacobian and diagonal entry of the
 //! unpermuted system to its slot. faer's simplicial symbolic analysis gives
-//! the structure of L (`ldlt.rs` factorises with it), and a row-wise copy
+//! the structure of L, widened at each pair (`ldlt.rs` factorises with it), and a row-wise copy
 //! of the whole symmetric pattern serves the refinement's matrix-vector
 //! products. This module only builds patterns; values live in `kkt.rs`.
 
@@ -49,6 +51,9 @@ pub(crate) struct KktPattern {
     pub full_slot: Vec<u32>,
     /// Position in `full_col` of each row's diagonal entry.
     pub full_diag: Vec<u32>,
+    /// `pair_first[p]`: positions p and p + 1 are a constraint row and a
+    /// variable of it, factorised together as one 2x2 pivot.
+    pub pair_first: Vec<bool>,
 }
 
 /// Where an entry of the unpermuted system came from.
@@ -66,6 +71,7 @@ fn compress(
     mut entries: Vec<(usize, usize, Source)>,
     nh: usize,
     nj: usize,
+    pattern_only: bool,
 ) -> (SymbolicSparseColMat<usize>, [Vec<usize>; 3]) {
     entries.sort_unstable_by_key(|e| (e.0, e.1));
     let mut col_ptr = vec![0usize; dim + 1];
@@ -79,6 +85,9 @@ fn compress(
             last = Some((c, r));
         }
         let slot = row_idx.len() - 1;
+        if pattern_only {
+            continue;
+        }
         match src {
             Source::Diag(i) => slots[0][i] = slot,
             Source::Hess(k) => slots[1][k] = slot,
@@ -150,6 +159,119 @@ fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktEr
     Ok([ptr, col, slot, diag])
 }
 
+/// The fill-reducing order of the `dim` unknowns (`entries`: the lower
+/// triangle, unpermuted) and whether each position starts a 2x2 pivot.
+///
+/// AMD orders the whole pattern. The factorisation does not pivot, so an
+/// unknown whose diagonal is structurally zero (`zero_diag`: a constraint
+/// row, whose diagonal is -delta_c, or a variable without a Hessian
+/// diagonal or a bound) and that comes before all its neighbours would be
+/// eliminated with a zero (replaced) pivot, and its neighbours with
+/// pivots of order 1 / pivot: element growth of 1e11 on corner90, a factor
+/// that GMRES must correct at every solve. Such an unknown is paired with
+/// its first neighbour not yet eliminated (of the other kind if there is
+/// one: a variable with one of its rows, a row with one of its variables),
+/// moved to just after it, and the two are one 2x2 pivot of determinant
+/// about -J^2. The walk tracks which unknowns have received an update from
+/// an eliminated neighbour (then their pivot is no longer structurally zero).
+fn paired_order(
+    n: usize,
+    dim: usize,
+    entries: &[(usize, usize, Source)],
+    zero_diag: &[bool],
+) -> Result<(Vec<usize>, Vec<bool>), KktError> {
+    let (lower, _) = compress(dim, entries.to_vec(), 0, 0, true);
+    let amd = symbolic(lower.as_ref(), Side::Lower, SymmetricOrdering::Amd)?;
+    let (fwd, inv) = match amd.perm() {
+        Some(p) => {
+            let (f, i) = p.arrays();
+            (f.to_vec(), i.to_vec())
+        }
+        None => ((0..dim).collect(), (0..dim).collect()),
+    };
+    // Neighbours of every unknown (both triangles, no diagonal).
+    let (ptr, rows) = (lower.col_ptr(), lower.row_idx());
+    let mut count = vec![0usize; dim + 1];
+    for c in 0..dim {
+        for &r in &rows[ptr[c]..ptr[c + 1]] {
+            if r != c {
+                count[r + 1] += 1;
+                count[c + 1] += 1;
+            }
+        }
+    }
+    for u in 0..dim {
+        count[u + 1] += count[u];
+    }
+    let mut next = count.clone();
+    let mut adj = vec![0usize; count[dim]];
+    for c in 0..dim {
+        for &r in &rows[ptr[c]..ptr[c + 1]] {
+            if r != c {
+                adj[next[r]] = c;
+                next[r] += 1;
+                adj[next[c]] = r;
+                next[c] += 1;
+            }
+        }
+    }
+    let neighbours = |u: usize| &adj[count[u]..count[u + 1]];
+    let (mut done, mut touched) = (vec![false; dim], vec![false; dim]);
+    let (mut order, mut first) = (Vec::with_capacity(dim), Vec::with_capacity(dim));
+    for &u in &fwd {
+        if done[u] {
+            continue;
+        }
+        let partner = if zero_diag[u] && !touched[u] {
+            neighbours(u)
+                .iter()
+                .copied()
+                .filter(|&v| !done[v])
+                .min_by_key(|&v| ((v < n) == (u < n), inv[v]))
+        } else {
+            None
+        };
+        for w in std::iter::once(u).chain(partner) {
+            done[w] = true;
+            order.push(w);
+            for &x in neighbours(w) {
+                touched[x] = true;
+            }
+        }
+        first.push(partner.is_some());
+        if partner.is_some() {
+            first.push(false);
+        }
+    }
+    Ok((order, first))
+}
+
+/// L's column structure with the first column of every pair given the
+/// second's rows as well: a 2x2 pivot makes both columns of L as full as
+/// their union (the first's structure is contained in it already, by the
+/// elimination tree, save the pair's own entry).
+fn pair_columns(l_ptr: &[usize], l_row: &[usize], first: &[bool]) -> (Vec<usize>, Vec<usize>) {
+    let dim = first.len();
+    let mut ptr = Vec::with_capacity(dim + 1);
+    let mut rows = Vec::with_capacity(l_row.len() + dim);
+    ptr.push(0);
+    for j in 0..dim {
+        let own = &l_row[l_ptr[j]..l_ptr[j + 1]];
+        if first[j] {
+            let second = &l_row[l_ptr[j + 1] + 1..l_ptr[j + 2]];
+            let mut merged: Vec<usize> = own.iter().chain(second).copied().collect();
+            merged.push(j + 1);
+            merged.sort_unstable();
+            merged.dedup();
+            rows.extend(merged);
+        } else {
+            rows.extend_from_slice(own);
+        }
+        ptr.push(rows.len());
+    }
+    (ptr, rows)
+}
+
 impl KktPattern {
     /// The pattern of the KKT matrix of `n` primal and `m` dual unknowns with
     /// Hessian entries `(hess_rows[k], hess_cols[k])` (either triangle) and
@@ -159,6 +281,7 @@ impl KktPattern {
         m: usize,
         hess: (&[usize], &[usize]),
         jac: (&[usize], &[usize]),
+        bounded: &[bool],
     ) -> Result<Self, KktError> {
         let dim = n + m;
         let (hess_rows, hess_cols) = hess;
@@ -182,24 +305,32 @@ impl KktPattern {
             }
             entries.push((c, n + r, Source::Jac(k)));
         }
-        let (lower, _) = compress(dim, entries.clone(), nh, nj);
-        let amd = symbolic(lower.as_ref(), Side::Lower, SymmetricOrdering::Amd)?;
-        let (fwd, inv) = match amd.perm() {
-            Some(p) => {
-                let (f, i) = p.arrays();
-                (f.to_vec(), i.to_vec())
+        // Structurally zero diagonals: rows, and variables with neither a
+        // barrier term nor a Hessian diagonal entry.
+        let mut zero_diag: Vec<bool> = (0..dim)
+            .map(|u| u >= n || !bounded.get(u).copied().unwrap_or(false))
+            .collect();
+        for (&r, &c) in hess_rows.iter().zip(hess_cols) {
+            if r == c {
+                zero_diag[r] = false;
             }
-            None => ((0..dim).collect(), (0..dim).collect()),
-        };
+        }
+        let (fwd, pair_first) = paired_order(n, dim, &entries, &zero_diag)?;
+        let mut inv = vec![0usize; dim];
+        for (p, &u) in fwd.iter().enumerate() {
+            inv[u] = p;
+        }
         // Entry (r, c) moves to (inv[r], inv[c]); keep the upper triangle.
         for e in entries.iter_mut() {
             let (pc, pr) = (inv[e.0], inv[e.1]);
             *e = (pc.max(pr), pc.min(pr), e.2);
         }
-        let (upper, [diag_slot, hess_slot, jac_slot]) = compress(dim, entries, nh, nj);
+        let (upper, [diag_slot, hess_slot, jac_slot]) = compress(dim, entries, nh, nj, false);
         let symbolic = symbolic(upper.as_ref(), Side::Upper, SymmetricOrdering::Identity)?;
         let (l_ptr, l_row) = match symbolic.raw() {
-            SymbolicCholeskyRaw::Simplicial(s) => (s.col_ptr().to_vec(), s.row_idx().to_vec()),
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                pair_columns(s.col_ptr(), s.row_idx(), &pair_first)
+            }
             SymbolicCholeskyRaw::Supernodal(_) => return Err(KktError::Symbolic),
         };
         let [full_ptr, full_col, full_slot, full_diag] = full_rows(&upper)?;
@@ -217,6 +348,7 @@ impl KktPattern {
             full_col,
             full_slot,
             full_diag,
+            pair_first,
         })
     }
 }

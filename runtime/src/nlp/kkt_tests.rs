@@ -48,7 +48,7 @@ fn scatter_sums_duplicates_and_solves() {
     let jc = [0, 1];
     let jv = [1.0, 2.0];
     let d = [0.5, 0.5];
-    let mut kkt = KktSystem::new(2, 1, &hr, &hc, &jr, &jc).unwrap();
+    let mut kkt = KktSystem::new(2, 1, &hr, &hc, &jr, &jc, &[]).unwrap();
     assert_eq!(kkt.nnz(), 6);
     kkt.assemble(&hv, &d, &jv);
     kkt.factorize_corrected(&settings(), 0.1).unwrap();
@@ -67,7 +67,7 @@ fn scatter_sums_duplicates_and_solves() {
 #[test]
 fn inertia_of_known_matrices() {
     // [[2, 0, 1], [0, -1, 1], [1, 1, 0]]: eigenvalue signs.
-    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1]).unwrap();
+    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1], &[]).unwrap();
     kkt.assemble(&[2.0, -1.0], &[0.0, 0.0], &[1.0, 1.0]);
     let inertia = kkt.factorize(0.0, 0.0);
     // det = 2*(0-1) - 0 + 1*(0+1) = -1 <0; the matrix restricted to null(J) =
@@ -95,7 +95,7 @@ fn inertia_of_known_matrices() {
 
 #[test]
 fn correction_increases_delta_w_for_negative_curvature() {
-    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0], &[0]).unwrap();
+    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0], &[0], &[]).unwrap();
     // W = diag(1, -5), J = [1, 0]: null space direction e2 has curvature -5.
     kkt.assemble(&[1.0, -5.0], &[0.0, 0.0], &[1.0]);
     kkt.factorize_corrected(&settings(), 0.1).unwrap();
@@ -114,10 +114,13 @@ fn correction_increases_delta_w_for_negative_curvature() {
 #[test]
 fn rank_deficient_jacobian_gets_delta_c() {
     // Two identical constraint rows.
-    let mut kkt = KktSystem::new(2, 2, &[0, 1], &[0, 1], &[0, 0, 1, 1], &[0, 1, 0, 1]).unwrap();
+    let mut kkt =
+        KktSystem::new(2, 2, &[0, 1], &[0, 1], &[0, 0, 1, 1], &[0, 1, 0, 1], &[]).unwrap();
     kkt.assemble(&[1.0, 1.0], &[0.0, 0.0], &[1.0, 1.0, 1.0, 1.0]);
+    // Singular: a pivot is zero, or (rounded off zero, in a 2x2 pivot) the
+    // inertia has too few negative eigenvalues; either way it is rejected.
     let inertia = kkt.factorize(0.0, 0.0);
-    assert!(inertia.zero > 0, "{inertia:?}");
+    assert!(inertia.zero > 0 || inertia.negative < 2, "{inertia:?}");
     kkt.factorize_corrected(&settings(), 1.0).unwrap();
     assert!(kkt.delta_c > 0.0);
     assert_eq!(
@@ -171,7 +174,7 @@ fn inertia_matches_a_known_dense_case() {
         negative: neg + m,
         zero: 0,
     };
-    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc).unwrap();
+    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[]).unwrap();
     kkt.assemble(&hv, &vec![0.0; n], &jv);
     assert_eq!(kkt.factorize(0.0, 1e-3), want);
     // And the correction then makes the (1,1) block positive definite.
@@ -182,11 +185,11 @@ fn inertia_matches_a_known_dense_case() {
 #[test]
 fn out_of_range_pattern_is_an_error() {
     assert_eq!(
-        KktSystem::new(2, 1, &[2], &[0], &[], &[]).err(),
+        KktSystem::new(2, 1, &[2], &[0], &[], &[], &[]).err(),
         Some(KktError::Pattern)
     );
     assert_eq!(
-        KktSystem::new(2, 1, &[], &[], &[1], &[0]).err(),
+        KktSystem::new(2, 1, &[], &[], &[1], &[0], &[]).err(),
         Some(KktError::Pattern)
     );
 }
@@ -220,7 +223,7 @@ fn larger_banded_system_inertia() {
         jc.push(2 * r + 1);
         jv.push(-1.0);
     }
-    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc).unwrap();
+    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[]).unwrap();
     kkt.assemble(&hv, &vec![0.0; n], &jv);
     // With delta_w = 10 the (1,1) block is positive definite and with a
     // small delta_c the matrix is quasi-definite: inertia (n, m, 0).
@@ -261,7 +264,7 @@ fn zero_pivots_of_a_kkt_matrix_are_regularised_and_refined_away() {
     // [[0, 1], [1, 0]] with the variable's zero diagonal first: no pivoting
     // would divide by zero; the replaced pivot and delta_c must leave an
     // exact solve of the unperturbed system after refinement.
-    let mut kkt = KktSystem::new(1, 1, &[], &[], &[0], &[0]).unwrap();
+    let mut kkt = KktSystem::new(1, 1, &[], &[], &[0], &[0], &[]).unwrap();
     kkt.assemble(&[], &[0.0], &[1.0]);
     let s = Settings {
         static_delta_c: 1e-6,
@@ -289,7 +292,7 @@ fn a_delta_c_floor_applies_from_the_first_factorisation() {
     // first factorisation on (the no-pivot inertia read at delta_c = 0 cannot
     // be trusted on large KKT systems), and delta_w stays 0.
     let build = || {
-        let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1]).unwrap();
+        let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1], &[]).unwrap();
         kkt.assemble(&[2.0, 2.0], &[0.0, 0.0], &[1.0, 1.0]);
         kkt
     };
@@ -317,7 +320,7 @@ fn skipping_the_zero_trial_after_a_perturbed_factorisation() {
             perturb_skip_zero_above: skip,
             ..settings()
         };
-        let mut kkt = KktSystem::new(1, 0, &[0], &[0], &[], &[]).unwrap();
+        let mut kkt = KktSystem::new(1, 0, &[0], &[0], &[], &[], &[]).unwrap();
         kkt.assemble(&[-1.0], &[0.0], &[]);
         kkt.factorize_corrected(&s, 0.1).unwrap();
         let first = (kkt.delta_w, kkt.n_factorizations);
@@ -336,4 +339,51 @@ fn skipping_the_zero_trial_after_a_perturbed_factorisation() {
     assert!((dw - first.0 / 3.0).abs() <= 1e-12 * first.0, "{dw}");
     let (_, _, trials) = run(1e9);
     assert_eq!(trials, 2, "below the threshold delta_w = 0 is tried again");
+}
+
+#[test]
+fn zero_diagonal_unknowns_become_2x2_pivots() {
+    // A collocation-like chain: x_{k+1} - x_k - h d_k = 0 with W = 1 on the
+    // x and nothing (no Hessian entry, no bound) on the slopes d. AMD puts
+    // each d_k (degree 1) first; alone it would be a zero pivot. Paired
+    // with its row, the factor is exact with delta_w = delta_c = 0 and the
+    // inertia is (n, m, 0) (W is positive definite on J's null space).
+    let k = 30;
+    let (n, m, h) = (2 * k + 1, k, 0.05);
+    let x = |i: usize| i;
+    let d = |i: usize| k + 1 + i;
+    let hr: Vec<usize> = (0..=k).map(x).collect();
+    let hv = vec![1.0; k + 1];
+    let (mut jr, mut jc, mut jv) = (vec![], vec![], vec![]);
+    for r in 0..k {
+        for (c, v) in [(x(r + 1), 1.0), (x(r), -1.0), (d(r), -h)] {
+            jr.push(r);
+            jc.push(c);
+            jv.push(v);
+        }
+    }
+    let mut kkt = KktSystem::new(n, m, &hr, &hr, &jr, &jc, &[]).unwrap();
+    let pairs = kkt.pattern.pair_first.iter().filter(|p| **p).count();
+    assert!(pairs >= k, "{pairs} pairs");
+    kkt.assemble(&hv, &vec![0.0; n], &jv);
+    let want = Inertia {
+        positive: n,
+        negative: m,
+        zero: 0,
+    };
+    assert_eq!(kkt.factorize(0.0, 0.0), want);
+    let a = dense(n, &hr, &hr, &hv, &vec![0.0; n], &jr, &jc, &jv, m);
+    let rhs: Vec<f64> = (0..n + m).map(|i| (i as f64 * 0.37).cos()).collect();
+    let mut sol = rhs.clone();
+    let mut p: Vec<f64> = kkt.pattern.fwd.iter().map(|&i| rhs[i]).collect();
+    kkt.raw_solve(&mut p);
+    for (q, &i) in kkt.pattern.fwd.iter().enumerate() {
+        sol[i] = p[q];
+    }
+    let res = a
+        .iter()
+        .zip(&rhs)
+        .map(|(row, b)| (row.iter().zip(&sol).map(|(v, x)| v * x).sum::<f64>() - b).abs())
+        .fold(0.0, f64::max);
+    assert!(res < 1e-12, "residual {res:e} of the factor's own solve");
 }

@@ -1,5 +1,11 @@
 //! Sparse LDL^T without pivoting for one fixed pattern, factorised again at
-//! every interior-point iteration.
+//! every interior-point iteration, with D block diagonal: 1x1 pivots and
+//! 2x2 pivots at pairs of positions chosen with the ordering
+//! (`kkt_pattern.rs`: an unknown with a structurally zero diagonal and its
+//! first neighbour). A 2x2 pivot is inverted through its eigenvalues (a
+//! Jacobi rotation; the smaller from the determinant, so that a singular
+//! block gives an exact zero), which are what the inertia counts; both
+//! columns of a pair have the same structure below the block.
 //!
 //! The pattern of L comes from faer's simplicial symbolic analysis (the
 //! elimination tree and the row structure, computed once in
@@ -8,11 +14,12 @@
 //! visited stack) at every call: on corner90 that was a quarter of the
 //! factorisation time. Here the row structure is stored once, as the slot of
 //! every L entry, so the numeric factorisation is the arithmetic alone, with
-//! 32-bit indices (half the index traffic of the solves as well). The
+//! 32-bit indices (half the index traffic of the solves as well). The 1x1
 //! arithmetic is faer's: same pivot rule (`|d| <= eps` replaced by
-//! `delta` with its sign; a zero or non-finite pivot fails), same
-//! reciprocal-then-multiply, columns of a row visited in increasing order
-//! (a valid topological order of the elimination tree).
+//! `delta` with its sign, at 2x2 pivots each eigenvalue so; a zero or
+//! non-finite pivot fails), same reciprocal-then-multiply, columns of a row
+//! visited in increasing order (a valid topological order of the
+//! elimination tree).
 //!
 //! This module knows only a compressed-column upper triangle and vectors;
 //! the KKT layout and the inertia correction live in `kkt.rs`.
@@ -42,10 +49,65 @@ pub(crate) struct Ldlt {
     r_ptr: Vec<u32>,
     r_col: Vec<u32>,
     r_slot: Vec<u32>,
-    /// D and its reciprocals.
+    /// Pivot of each position: [`SINGLE`], [`PAIR_FIRST`] or [`PAIR_SECOND`].
+    kind: Vec<u8>,
+    /// The eigenvalues of D's blocks (D itself at 1x1 pivots).
     d: Vec<f64>,
+    /// D^{-1}: its diagonal, and at the first position of each 2x2 block
+    /// the block's off-diagonal entry (zero elsewhere).
     d_inv: Vec<f64>,
+    d_inv_off: Vec<f64>,
     work: Vec<f64>,
+}
+
+/// A 1x1 pivot.
+const SINGLE: u8 = 0;
+/// The first position of a 2x2 pivot.
+const PAIR_FIRST: u8 = 1;
+/// The second position of a 2x2 pivot.
+const PAIR_SECOND: u8 = 2;
+
+/// The inverse of the symmetric 2x2 pivot `[[a, b], [b, c]]` as (diagonal,
+/// diagonal, off-diagonal) and its eigenvalues, each with `|lambda| <= eps`
+/// replaced by `delta` with its sign when `delta > 0` (as 1x1 pivots are).
+fn invert_block(a: f64, b: f64, c: f64, eps: f64, delta: f64) -> Option<([f64; 3], [f64; 2])> {
+    // A Jacobi rotation diagonalises the block: Q^T B Q = diag(l1, l2),
+    // with l1 = t + r the larger eigenvalue for this angle (b = 0 included).
+    let theta = 0.5 * (2.0 * b).atan2(a - c);
+    let (cs, sn) = (theta.cos(), theta.sin());
+    let fix = |l: f64| {
+        if delta > 0.0 && l.abs() <= eps {
+            if l < 0.0 {
+                -delta
+            } else {
+                delta
+            }
+        } else {
+            l
+        }
+    };
+    // l1 = t + r >= l2 = t - r; the one of smaller magnitude from the
+    // determinant, so that an exactly singular block gives an exact zero.
+    let (t, r) = (0.5 * (a + c), (0.5 * (a - c)).hypot(b));
+    let det = a.mul_add(c, -b * b);
+    let (l1, l2) = if t >= 0.0 {
+        let l1 = t + r;
+        (l1, if l1 == 0.0 { 0.0 } else { det / l1 })
+    } else {
+        let l2 = t - r;
+        (det / l2, l2)
+    };
+    let (l1, l2) = (fix(l1), fix(l2));
+    if l1 == 0.0 || l2 == 0.0 || !l1.is_finite() || !l2.is_finite() {
+        return None;
+    }
+    let (i1, i2) = (l1.recip(), l2.recip());
+    let inv = [
+        i1 * cs * cs + i2 * sn * sn,
+        i1 * sn * sn + i2 * cs * cs,
+        (i1 - i2) * cs * sn,
+    ];
+    Some((inv, [l1, l2]))
 }
 
 /// sum_k vals[k] * x[idx[k]], with four partial sums (the sequential sum is
@@ -77,15 +139,32 @@ impl Ldlt {
     /// pointers `a_ptr` and rows `a_row` (sorted, diagonal included), with
     /// L's structure from faer's simplicial symbolic factorisation
     /// (`l_ptr`, `l_row`: each column's diagonal first, then rows ascending).
+    /// `pair_first[p]` makes positions p and p + 1 one 2x2 pivot; the
+    /// column of p must then hold p + 1 and every row of the column of p + 1.
     pub fn new(
         a_ptr: &[usize],
         a_row: &[usize],
         l_ptr: &[usize],
         l_row: &[usize],
+        pair_first: &[bool],
     ) -> Result<Self, LdltError> {
         let n = a_ptr.len().saturating_sub(1);
-        if l_ptr.len() != n + 1 || l_row.len() != l_ptr[n] || a_row.len() != a_ptr[n] {
+        if l_ptr.len() != n + 1
+            || l_row.len() != l_ptr[n]
+            || a_row.len() != a_ptr[n]
+            || pair_first.len() != n
+        {
             return Err(LdltError::Pattern);
+        }
+        for (j, _) in pair_first.iter().enumerate().filter(|(_, f)| **f) {
+            let ok = j + 1 < n && !pair_first[j + 1] && {
+                let first = &l_row[l_ptr[j] + 1..l_ptr[j + 1]];
+                let second = &l_row[l_ptr[j + 1] + 1..l_ptr[j + 2]];
+                first.first() == Some(&(j + 1)) && first[1..] == *second
+            };
+            if !ok {
+                return Err(LdltError::Pattern);
+            }
         }
         // Drop the diagonal of every column of L.
         let mut ptr = Vec::with_capacity(n + 1);
@@ -126,8 +205,20 @@ impl Ldlt {
             r_ptr: to_u32(&count)?,
             r_col: to_u32(&r_col)?,
             r_slot: to_u32(&r_slot)?,
+            kind: (0..n)
+                .map(|j| {
+                    if pair_first[j] {
+                        PAIR_FIRST
+                    } else if j > 0 && pair_first[j - 1] {
+                        PAIR_SECOND
+                    } else {
+                        SINGLE
+                    }
+                })
+                .collect(),
             d: vec![0.0; n],
             d_inv: vec![0.0; n],
+            d_inv_off: vec![0.0; n],
             work: vec![0.0; n],
         })
     }
@@ -137,8 +228,9 @@ impl Ldlt {
         self.l_val.len() + self.n
     }
 
-    /// The pivots D of the last factorisation.
-    pub fn diagonal(&self) -> &[f64] {
+    /// The eigenvalues of the pivots of the last factorisation (D itself
+    /// where all pivots are 1x1): their signs are the matrix's inertia.
+    pub fn eigenvalues(&self) -> &[f64] {
         &self.d
     }
 
@@ -159,18 +251,54 @@ impl Ldlt {
             }
             let mut d = x[k];
             x[k] = 0.0;
-            let (r0, r1) = (self.r_ptr[k] as usize, self.r_ptr[k + 1] as usize);
+            // Row k of the second position of a pair: its last entry, at the
+            // first position, is the block's off-diagonal, not an entry of L.
+            let partner = (k > 0 && self.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
+            // L[k, j + 1] of a pair starting at j, computed with L[k, j].
+            let mut pending = 0.0;
+            let (r0, mut r1) = (self.r_ptr[k] as usize, self.r_ptr[k + 1] as usize);
+            let mut off = 0.0;
+            if partner.is_some() {
+                r1 -= 1;
+                let j = self.r_col[r1] as usize;
+                off = x[j];
+                x[j] = 0.0;
+                self.l_val[self.r_slot[r1] as usize] = 0.0;
+            }
             for (&j, &slot) in self.r_col[r0..r1].iter().zip(&self.r_slot[r0..r1]) {
                 let (j, slot) = (j as usize, slot as usize);
                 let xj = x[j];
                 x[j] = 0.0;
-                let lkj = xj * self.d_inv[j];
+                let lkj = match self.kind[j] {
+                    SINGLE => xj * self.d_inv[j],
+                    PAIR_FIRST => {
+                        let xn = x[j + 1];
+                        pending = self.d_inv_off[j] * xj + self.d_inv[j + 1] * xn;
+                        self.d_inv[j] * xj + self.d_inv_off[j] * xn
+                    }
+                    _ => pending,
+                };
                 let p0 = self.l_ptr[j] as usize;
                 for (&i, &lij) in self.l_row[p0..slot].iter().zip(&self.l_val[p0..slot]) {
                     x[i as usize] -= lij * xj;
                 }
                 d -= lkj * xj;
                 self.l_val[slot] = lkj;
+            }
+            if let Some(p) = partner {
+                let (inv, lambda) =
+                    invert_block(self.d[p], off, d, eps, delta).ok_or(LdltError::Pivot)?;
+                self.d_inv[p] = inv[0];
+                self.d_inv[k] = inv[1];
+                self.d_inv_off[p] = inv[2];
+                self.d[p] = lambda[0];
+                self.d[k] = lambda[1];
+                continue;
+            }
+            if self.kind[k] == PAIR_FIRST {
+                // The block's first diagonal entry; inverted with the next row.
+                self.d[k] = d;
+                continue;
             }
             if delta > 0.0 && d.abs() <= eps {
                 d = if d < 0.0 { -delta } else { delta };
@@ -180,6 +308,7 @@ impl Ldlt {
             }
             self.d[k] = d;
             self.d_inv[k] = d.recip();
+            self.d_inv_off[k] = 0.0;
         }
         Ok(())
     }
@@ -195,8 +324,18 @@ impl Ldlt {
                 }
             }
         }
-        for (v, d) in x.iter_mut().zip(&self.d_inv) {
-            *v *= d;
+        let mut j = 0;
+        while j < self.n {
+            if self.kind[j] == PAIR_FIRST {
+                let (a, b) = (x[j], x[j + 1]);
+                let off = self.d_inv_off[j];
+                x[j] = self.d_inv[j] * a + off * b;
+                x[j + 1] = off * a + self.d_inv[j + 1] * b;
+                j += 2;
+            } else {
+                x[j] *= self.d_inv[j];
+                j += 1;
+            }
         }
         for j in (0..self.n).rev() {
             let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
@@ -243,7 +382,7 @@ mod tests {
         let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
             panic!("simplicial")
         };
-        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx()).unwrap();
+        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx(), &vec![false; n]).unwrap();
         (f, vals)
     }
 
@@ -288,7 +427,7 @@ mod tests {
             let a = quasi_definite(9, 5, seed);
             let (mut f, vals) = setup(&a);
             f.factorize(&vals, 0.0, 0.0).unwrap();
-            let d = f.diagonal();
+            let d = f.eigenvalues();
             assert_eq!(d.iter().filter(|v| **v > 0.0).count(), 9);
             assert_eq!(d.iter().filter(|v| **v < 0.0).count(), 5);
             let b: Vec<f64> = (0..14).map(|i| (i as f64 * 0.7).sin()).collect();
@@ -313,11 +452,11 @@ mod tests {
         let (mut f, vals) = setup(&a);
         assert_eq!(f.factorize(&vals, 0.0, 0.0), Err(LdltError::Pivot));
         f.factorize(&vals, 1e-12, 1e-7).unwrap();
-        assert_eq!(f.diagonal(), &[1.0, 1e-7]);
+        assert_eq!(f.eigenvalues(), &[1.0, 1e-7]);
         // [[1, 1], [1, 1 - 1e-14]]: a tiny negative pivot keeps its sign.
         let (mut f, _) = setup(&a);
         f.factorize(&[1.0, 1.0, 1.0 - 1e-14], 1e-12, 1e-7).unwrap();
-        assert_eq!(f.diagonal(), &[1.0, -1e-7]);
+        assert_eq!(f.eigenvalues(), &[1.0, -1e-7]);
         assert_eq!(
             f.factorize(&[1.0, f64::NAN, 1.0], 0.0, 0.0),
             Err(LdltError::Pivot)
@@ -329,13 +468,48 @@ mod tests {
     fn a_pattern_that_is_not_a_factor_is_rejected() {
         // L's structure must start each column with its diagonal.
         assert_eq!(
-            Ldlt::new(&[0, 1, 3], &[0, 0, 1], &[0, 1, 2], &[1, 1]).err(),
+            Ldlt::new(&[0, 1, 3], &[0, 0, 1], &[0, 1, 2], &[1, 1], &[false; 2]).err(),
             Some(LdltError::Pattern)
         );
         assert_eq!(
-            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1]).err(),
+            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1], &[false]).err(),
             Some(LdltError::Pattern)
         );
+    }
+
+    #[test]
+    fn two_by_two_pivots_invert_and_count_eigenvalues() {
+        for &(a, b, c) in &[
+            (0.0, 1.0, 0.0),
+            (2.0, -0.5, -1e-6),
+            (1e-12, 0.022, -1.7e5),
+            (3.0, 1.0, 2.0),
+            (-4.0, 0.0, -1.0),
+        ] {
+            let (inv, l) = invert_block(a, b, c, 0.0, 0.0).unwrap();
+            // B * B^{-1} = I.
+            let (i00, i11, i01) = (inv[0], inv[1], inv[2]);
+            let e = [
+                a * i00 + b * i01 - 1.0,
+                a * i01 + b * i11,
+                b * i00 + c * i01,
+                b * i01 + c * i11 - 1.0,
+            ];
+            let scale =
+                1.0 + a.abs().max(b.abs()).max(c.abs()) * i00.abs().max(i11.abs()).max(i01.abs());
+            assert!(
+                e.iter().all(|v| v.abs() < 1e-12 * scale),
+                "{a} {b} {c}: {e:?}"
+            );
+            // Eigenvalues: trace and determinant.
+            assert!((l[0] + l[1] - (a + c)).abs() < 1e-12 * (1.0 + a.abs() + c.abs()));
+            assert!((l[0] * l[1] - (a * c - b * b)).abs() < 1e-9 * (1.0 + (a * c).abs() + b * b));
+        }
+        // An exactly singular block has an exact zero eigenvalue and fails,
+        // unless small eigenvalues are replaced.
+        assert!(invert_block(1.0, 1.0, 1.0, 0.0, 0.0).is_none());
+        let (_, l) = invert_block(1.0, 1.0, 1.0, 1e-12, 1e-7).unwrap();
+        assert_eq!(l, [2.0, 1e-7]);
     }
 
     #[test]
