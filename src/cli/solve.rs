@@ -53,7 +53,8 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value_t = Mu::Monotone)]
     mu: Mu,
     /// Initial barrier parameter [default: 0.1 from the problem's own guess,
-    /// 1e-4 from a previous solution (a chain step or --guess)]
+    /// 1e-5 from a solution of another problem (a chain step or --guess),
+    /// 1e-4 from the same problem on a coarser grid]
     #[arg(long, value_name = "MU")]
     mu_init: Option<f64>,
     /// NLP solver: vdm's own, or IPOPT on the same NLP (needs a build with
@@ -135,10 +136,22 @@ const OCP_PIVOT_TOL: f64 = 1e-12;
 /// Value of a replaced pivot on collocation problems.
 const OCP_PIVOT_DELTA: f64 = 1e-7;
 
-/// Initial barrier parameter of a solve that starts from a previous solution:
-/// the guess is already near a solution, and a large mu would first push it
-/// away from its active bounds.
-const WARM_MU_INIT: f64 = 1e-4;
+/// Initial barrier parameter of a solve that starts from a previous solution
+/// of another problem (a homotopy step of the chain, or `--guess`): the guess
+/// is already near a solution, and a large mu would first push it away from
+/// its active bounds. Measured (docs/performance.md, session 5): the stated
+/// steps of corner90_lsd and corner90_open from the same relaxed solutions at
+/// N = 200 ... 1200 (22 solves) took 1227 iterations with 1e-4, 869 with
+/// 1e-5, 712 with 3e-6; the relaxed steps from kinematic solutions at N =
+/// 200 ... 600 (8 solves) 579, 540, 474; but with 3e-6 corner90_open from the
+/// kinematic solution hit the iteration limit (1e-4: 87, 1e-5: 48).
+const WARM_MU_INIT: f64 = 1e-5;
+
+/// Initial barrier parameter of a step that refines the same problem onto a
+/// finer grid (`intervals ... after`): the coarse solution interpolated is a
+/// rougher start. corner90_kinematic from the default guess through 40 and
+/// 120 intervals on 31 grids: all solve with 1e-4, 29 with 1e-5, 30 with 3e-6.
+const REFINE_MU_INIT: f64 = 1e-4;
 
 /// The steps that `guess from` and `intervals ... after` ask for, the requested problem last.
 fn plan(
@@ -333,10 +346,10 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         }
         let mut log = std::io::stdout();
         let step_settings = Settings {
-            mu_init: a.mu_init.unwrap_or(if guess.is_some() {
-                WARM_MU_INIT
-            } else {
-                settings.mu_init
+            mu_init: a.mu_init.unwrap_or(match (&guess, k.checked_sub(1)) {
+                (None, _) => settings.mu_init,
+                (Some(_), Some(j)) if steps[j].problem == step.problem => REFINE_MU_INIT,
+                (Some(_), _) => WARM_MU_INIT,
             }),
             ..settings.clone()
         };
