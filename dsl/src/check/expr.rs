@@ -651,6 +651,22 @@ fn literal_hint(e: &Expr, found: Dim, expected: Dim) -> Option<String> {
     None
 }
 
+/// `name` (used at `span`) is not declared: the diagnostic, with the closest
+/// of the declared `names` as a suggestion.
+pub(crate) fn undeclared(
+    span: Span,
+    name: &str,
+    names: &[String],
+    hint: Option<String>,
+) -> Diagnostic {
+    Diagnostic::Undeclared {
+        span,
+        name: name.to_string(),
+        suggestion: suggest(name, names),
+        hint,
+    }
+}
+
 /// The closest name by edit distance, if close enough.
 pub(crate) fn suggest(name: &str, names: &[String]) -> Option<String> {
     let mut best: Option<(usize, &String)> = None;

@@ -88,12 +88,12 @@ fn flatten<'a>(
         }
         let Some(bm) = all.iter().find(|x| x.name.name == base.name) else {
             let names: Vec<String> = all.iter().map(|x| x.name.name.clone()).collect();
-            diags.push(Diagnostic::Undeclared {
-                span: base.span,
-                name: base.name.clone(),
-                suggestion: super::expr::suggest(&base.name, &names),
-                hint: Some("`extends` names a model".into()),
-            });
+            diags.push(super::expr::undeclared(
+                base.span,
+                &base.name,
+                &names,
+                Some("`extends` names a model".into()),
+            ));
             return None;
         };
         chain.push(m.name.name.clone());

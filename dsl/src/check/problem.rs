@@ -91,12 +91,12 @@ pub(crate) fn check_all(
                     .map(|i| i.span)
                     .unwrap_or(p.span);
                 let names: Vec<String> = pspans.keys().cloned().collect();
-                diags.push(Diagnostic::Undeclared {
+                diags.push(super::expr::undeclared(
                     span,
-                    name: n.clone(),
-                    suggestion: super::expr::suggest(n, &names),
-                    hint: Some("`guess from` names a problem".into()),
-                });
+                    n,
+                    &names,
+                    Some("`guess from` names a problem".into()),
+                ));
             }
         }
     }
@@ -208,12 +208,7 @@ fn model_and_track(
                     None if model_spans.contains_key(&id.name) => return None,
                     None => {
                         let names: Vec<String> = model_spans.keys().cloned().collect();
-                        diags.push(Diagnostic::Undeclared {
-                            span: id.span,
-                            name: id.name.clone(),
-                            suggestion: super::expr::suggest(&id.name, &names),
-                            hint: None,
-                        });
+                        diags.push(super::expr::undeclared(id.span, &id.name, &names, None));
                         return None;
                     }
                 }
@@ -233,12 +228,7 @@ fn model_and_track(
                     None if track_spans.contains_key(&name.name) => return None,
                     None => {
                         let names: Vec<String> = track_spans.keys().cloned().collect();
-                        diags.push(Diagnostic::Undeclared {
-                            span: name.span,
-                            name: name.name.clone(),
-                            suggestion: super::expr::suggest(&name.name, &names),
-                            hint: None,
-                        });
+                        diags.push(super::expr::undeclared(name.span, &name.name, &names, None));
                         return None;
                     }
                 }
@@ -335,12 +325,12 @@ fn flatten<'a>(
         }
         let Some(bp) = all.iter().find(|x| x.name.name == base.name) else {
             let names: Vec<String> = all.iter().map(|x| x.name.name.clone()).collect();
-            diags.push(Diagnostic::Undeclared {
-                span: base.span,
-                name: base.name.clone(),
-                suggestion: super::expr::suggest(&base.name, &names),
-                hint: Some("`extends` names a problem here".into()),
-            });
+            diags.push(super::expr::undeclared(
+                base.span,
+                &base.name,
+                &names,
+                Some("`extends` names a problem here".into()),
+            ));
             return None;
         };
         chain.push(p.name.name.clone());

@@ -143,12 +143,7 @@ fn target(
             } else {
                 None
             };
-            diags.push(Diagnostic::Undeclared {
-                span: id.span,
-                name: id.name.clone(),
-                suggestion: super::expr::suggest(&id.name, &names),
-                hint,
-            });
+            diags.push(super::expr::undeclared(id.span, &id.name, &names, hint));
         }
     }
     None
@@ -287,12 +282,7 @@ fn set(
         None => {
             let names: Vec<String> = m.params.iter().map(|q| q.name.clone()).collect();
             let hint = Some(format!("model `{}` uses no parameter of this name", m.name));
-            diags.push(Diagnostic::Undeclared {
-                span: id.span,
-                name: id.name.clone(),
-                suggestion: super::expr::suggest(&id.name, &names),
-                hint,
-            });
+            diags.push(super::expr::undeclared(id.span, &id.name, &names, hint));
         }
     }
 }
@@ -323,12 +313,7 @@ fn fix(
                 });
             } else {
                 let names: Vec<String> = m.controls.iter().map(|c| c.name.clone()).collect();
-                diags.push(Diagnostic::Undeclared {
-                    span: id.span,
-                    name: id.name.clone(),
-                    suggestion: super::expr::suggest(&id.name, &names),
-                    hint: None,
-                });
+                diags.push(super::expr::undeclared(id.span, &id.name, &names, None));
             }
         }
     }

@@ -71,7 +71,6 @@ fn compress(
     mut entries: Vec<(usize, usize, Source)>,
     nh: usize,
     nj: usize,
-    pattern_only: bool,
 ) -> (SymbolicSparseColMat<usize>, [Vec<usize>; 3]) {
     entries.sort_unstable_by_key(|e| (e.0, e.1));
     let mut col_ptr = vec![0usize; dim + 1];
@@ -85,9 +84,6 @@ fn compress(
             last = Some((c, r));
         }
         let slot = row_idx.len() - 1;
-        if pattern_only {
-            continue;
-        }
         match src {
             Source::Diag(i) => slots[0][i] = slot,
             Source::Hess(k) => slots[1][k] = slot,
@@ -118,8 +114,9 @@ fn symbolic(
     .map_err(|_| KktError::Symbolic)
 }
 
-/// Row-wise pattern of the whole symmetric matrix whose upper triangle is
-/// `upper`: row pointers, columns and the upper slot of each entry.
+/// Row-wise pattern of the whole symmetric matrix of which `upper` stores one
+/// triangle (either): row pointers, columns, the slot in `upper` of each
+/// entry, and the position of each row's diagonal.
 fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktError> {
     let dim = upper.ncols();
     let (ptr, rows) = (upper.col_ptr(), upper.row_idx());
@@ -159,8 +156,8 @@ fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktEr
     Ok([ptr, col, slot, diag])
 }
 
-/// The fill-reducing order of the `dim` unknowns (`entries`: the lower
-/// triangle, unpermuted) and whether each position starts a 2x2 pivot.
+/// The fill-reducing order of the unknowns of the unpermuted pattern `lower`
+/// and whether each position starts a 2x2 pivot.
 ///
 /// AMD orders the whole pattern. The factorisation does not pivot, so an
 /// unknown whose diagonal is structurally zero (`zero_diag`: a constraint
@@ -176,11 +173,10 @@ fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktEr
 /// an eliminated neighbour (then their pivot is no longer structurally zero).
 fn paired_order(
     n: usize,
-    dim: usize,
-    entries: &[(usize, usize, Source)],
+    lower: &SymbolicSparseColMat<usize>,
     zero_diag: &[bool],
 ) -> Result<(Vec<usize>, Vec<bool>), KktError> {
-    let (lower, _) = compress(dim, entries.to_vec(), 0, 0, true);
+    let dim = lower.ncols();
     let amd = symbolic(lower.as_ref(), Side::Lower, SymmetricOrdering::Amd)?;
     let (fwd, inv) = match amd.perm() {
         Some(p) => {
@@ -189,33 +185,14 @@ fn paired_order(
         }
         None => ((0..dim).collect(), (0..dim).collect()),
     };
-    // Neighbours of every unknown (both triangles, no diagonal).
-    let (ptr, rows) = (lower.col_ptr(), lower.row_idx());
-    let mut count = vec![0usize; dim + 1];
-    for c in 0..dim {
-        for &r in &rows[ptr[c]..ptr[c + 1]] {
-            if r != c {
-                count[r + 1] += 1;
-                count[c + 1] += 1;
-            }
-        }
-    }
-    for u in 0..dim {
-        count[u + 1] += count[u];
-    }
-    let mut next = count.clone();
-    let mut adj = vec![0usize; count[dim]];
-    for c in 0..dim {
-        for &r in &rows[ptr[c]..ptr[c + 1]] {
-            if r != c {
-                adj[next[r]] = c;
-                next[r] += 1;
-                adj[next[c]] = r;
-                next[c] += 1;
-            }
-        }
-    }
-    let neighbours = |u: usize| &adj[count[u]..count[u + 1]];
+    // Neighbours of every unknown: its row of the whole symmetric pattern.
+    let [ptr, col, _, _] = full_rows(lower)?;
+    let neighbours = |u: usize| {
+        col[ptr[u] as usize..ptr[u + 1] as usize]
+            .iter()
+            .map(|&v| v as usize)
+            .filter(move |&v| v != u)
+    };
     let (mut done, mut touched) = (vec![false; dim], vec![false; dim]);
     let (mut order, mut first) = (Vec::with_capacity(dim), Vec::with_capacity(dim));
     for &u in &fwd {
@@ -224,8 +201,6 @@ fn paired_order(
         }
         let partner = if zero_diag[u] && !touched[u] {
             neighbours(u)
-                .iter()
-                .copied()
                 .filter(|&v| !done[v])
                 .min_by_key(|&v| ((v < n) == (u < n), inv[v]))
         } else {
@@ -234,7 +209,7 @@ fn paired_order(
         for w in std::iter::once(u).chain(partner) {
             done[w] = true;
             order.push(w);
-            for &x in neighbours(w) {
+            for x in neighbours(w) {
                 touched[x] = true;
             }
         }
@@ -315,7 +290,8 @@ impl KktPattern {
                 zero_diag[r] = false;
             }
         }
-        let (fwd, pair_first) = paired_order(n, dim, &entries, &zero_diag)?;
+        let (lower, _) = compress(dim, entries.clone(), nh, nj);
+        let (fwd, pair_first) = paired_order(n, &lower, &zero_diag)?;
         let mut inv = vec![0usize; dim];
         for (p, &u) in fwd.iter().enumerate() {
             inv[u] = p;
@@ -325,7 +301,7 @@ impl KktPattern {
             let (pc, pr) = (inv[e.0], inv[e.1]);
             *e = (pc.max(pr), pc.min(pr), e.2);
         }
-        let (upper, [diag_slot, hess_slot, jac_slot]) = compress(dim, entries, nh, nj, false);
+        let (upper, [diag_slot, hess_slot, jac_slot]) = compress(dim, entries, nh, nj);
         let symbolic = symbolic(upper.as_ref(), Side::Upper, SymmetricOrdering::Identity)?;
         let (l_ptr, l_row) = match symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {

@@ -225,6 +225,15 @@ mod tests {
         }
     }
 
+    /// max_i |(A x - b)_i| of the operator.
+    fn max_residual(op: &impl Preconditioned, x: &[f64], b: &[f64]) -> f64 {
+        let mut y = vec![0.0; x.len()];
+        op.apply(x, &mut y);
+        y.iter()
+            .zip(b)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()))
+    }
+
     #[test]
     fn gmres_solves_a_nonsymmetric_system_to_tolerance() {
         let n = 50;
@@ -234,12 +243,7 @@ mod tests {
         let mut k = Krylov::new(n, 20);
         let residual = k.solve(&mut op, &b, &mut x, 1e-12, 200);
         assert!(residual <= 1e-12, "{residual:e}");
-        let mut y = vec![0.0; n];
-        op.apply(&x, &mut y);
-        let err = y
-            .iter()
-            .zip(&b)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let err = max_residual(&op, &x, &b);
         assert!(err <= 1e-12);
     }
 
@@ -276,12 +280,7 @@ mod tests {
         let mut k = Krylov::new(n, 20);
         let residual = k.solve(&mut op, &b, &mut x, 1e-11, 100);
         assert!(residual <= 1e-11, "{residual:e}");
-        let mut y = vec![0.0; n];
-        op.apply(&x, &mut y);
-        let err = y
-            .iter()
-            .zip(&b)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        let err = max_residual(&op, &x, &b);
         assert!(err <= 1e-11, "{err:e}");
     }
 
