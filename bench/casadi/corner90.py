@@ -25,8 +25,9 @@ directly, der(x) and the algebraics at the mid-points are recovered from
 their node values (vdm interpolates them linearly, extrapolating at the
 ends: a least-squares inverse of that map); note that such a file holds
 vdm's start after its push into the bounds. Otherwise the file is
-interpolated by name in normalised time as vdm's `guess_from` does (missing
-names take the default guess). Without --guess: vdm's default guess.
+interpolated by name in normalised time as vdm's `guess_from` does (point
+unknowns from the file's `points` where it has them; missing names take the
+default guess). Without --guess: vdm's default guess.
 
 Prints one JSON object (see the README).
 """
@@ -463,25 +464,35 @@ class Transcription:
         guessed states as slopes, everything clamped into the bounds."""
         m = self.m
         xg = np.zeros(self.n)
-        prev_tau, traj = None, {}
+        prev_tau, traj, pts, pt_tau = None, {}, {}, None
         if prev is not None:
             traj = prev["trajectories"]
             t = traj["time"]
             if t and t[-1] and t[-1] > 0:
                 prev_tau = [v / t[-1] for v in t]
+            pts = prev.get("points") or {}
+            T_prev = prev.get("final_time")
+            if pts.get("time") and T_prev and math.isfinite(T_prev) and T_prev > 0:
+                pt_tau = [v / T_prev for v in pts["time"]]
 
-        def from_prev(name, tau):
-            if prev_tau is None or name not in traj:
+        def from_prev(name, tau, at_point):
+            # Point unknowns read the previous point values where it has them.
+            if at_point and pt_tau is not None and name in pts:
+                times, series = pt_tau, pts[name]
+            elif prev_tau is not None and name in traj:
+                times, series = prev_tau, traj[name]
+            else:
                 return None
-            vals = [math.nan if v is None else v for v in traj[name]]
-            v = interpolate(prev_tau, vals, tau)
+            vals = [math.nan if v is None else v for v in series]
+            v = interpolate(times, vals, tau)
             return v if math.isfinite(v) else None
 
         derivs = []
         for name, lo, hi, nom, start in m.vars + [("s", 0, 0, 0, 0.0), ("w", 0, 0, 0, 0.0)]:
             kind, i = self.target(name)
+            at_point = kind in ("deriv", "alg", "control")
             for g, tau in self.instances(name):
-                v = from_prev(name, tau)
+                v = from_prev(name, tau, at_point)
                 if v is None:
                     if kind == "deriv":
                         derivs.append((g, i, tau))

@@ -6,7 +6,9 @@
 //! status name in snake case), `final_time`, `objective`, `iterations`,
 //! `solve_seconds`, `nodes`, `scheme`, `trajectories` (name -> array over the
 //! grid, `"time"` among them), `units` (name -> unit), `multipliers` (row name
-//! -> array over the collocation points, with their `"time"`), `statistics`.
+//! -> array over the collocation points, with their `"time"`), `points`
+//! (algebraic unknowns, derivatives, controls and outputs at the collocation
+//! points, with their `"time"`: what a warm start reads), `statistics`.
 //! Non-finite numbers are written as `null` and read back as NaN.
 //! This module knows nothing of models or of the solver.
 
@@ -118,6 +120,13 @@ pub struct OcpSolution {
     pub trajectories: Vec<Column>,
     /// Multipliers of the model rows at the collocation points, `time` first.
     pub multipliers: Vec<Column>,
+    /// Every algebraic unknown, state derivative, control and output at the
+    /// collocation points, `time` first: the values the NLP holds, which
+    /// `trajectories` interpolates onto the nodes. A warm start reads the
+    /// derivatives and algebraics from here, so that a midpoint solution
+    /// seeds its own grid exactly (empty in files written before they were
+    /// added).
+    pub points: Vec<Column>,
     /// Solver statistics.
     pub statistics: Statistics,
 }
@@ -230,6 +239,14 @@ impl OcpSolution {
             .map(|c| c.values.as_slice())
     }
 
+    /// The values of `name` at the collocation points, if present.
+    pub fn at_points(&self, name: &str) -> Option<&[f64]> {
+        self.points
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values.as_slice())
+    }
+
     /// The unit of trajectory `name`, if present.
     pub fn unit(&self, name: &str) -> Option<&str> {
         self.trajectories
@@ -263,6 +280,7 @@ impl OcpSolution {
             .collect();
         o.insert("units".into(), Value::Object(units));
         o.insert("multipliers".into(), columns_json(&self.multipliers));
+        o.insert("points".into(), columns_json(&self.points));
         let stats = serde_json::to_value(&self.statistics).unwrap_or(Value::Null);
         o.insert("statistics".into(), stats);
         Value::Object(o)
@@ -290,6 +308,10 @@ impl OcpSolution {
             Some(m) => read_columns(m, "multipliers", &BTreeMap::new())?,
             None => Vec::new(),
         };
+        let points = match o.get("points") {
+            Some(m) => read_columns(m, "points", &units)?,
+            None => Vec::new(),
+        };
         let statistics = match o.get("statistics") {
             Some(s) if !s.is_null() => serde_json::from_value(s.clone())
                 .map_err(|e| SolutionError::Format(format!("statistics: {e}")))?,
@@ -307,6 +329,7 @@ impl OcpSolution {
             scheme: as_str(get(o, "scheme")?, "scheme")?,
             trajectories,
             multipliers,
+            points,
             statistics,
         })
     }
@@ -412,6 +435,18 @@ mod tests {
                 unit: String::new(),
                 values: vec![0.5, 1.5],
             }],
+            points: vec![
+                Column {
+                    name: "time".into(),
+                    unit: "s".into(),
+                    values: vec![0.5, 1.5],
+                },
+                Column {
+                    name: "der(x)".into(),
+                    unit: "m/s".into(),
+                    values: vec![0.5, 0.5],
+                },
+            ],
             statistics: Statistics {
                 intervals: 2,
                 ..Statistics::default()
@@ -428,6 +463,8 @@ mod tests {
         assert!(back.trajectory("x").unwrap()[1].is_nan());
         assert_eq!(back.unit("der(x)"), Some("m/s"));
         assert_eq!(back.statistics.intervals, 2);
+        assert_eq!(back.at_points("der(x)"), Some(&[0.5, 0.5][..]));
+        assert_eq!(back.points[0].name, "time");
         assert_eq!((back.final_time, back.iterations, back.nodes), (2.0, 7, 3));
         assert!(OcpSolution::from_json_str("{\"problem\": 1}").is_err());
         assert!(OcpSolution::from_json_str("nonsense").is_err());

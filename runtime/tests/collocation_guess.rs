@@ -4,43 +4,18 @@
 
 mod collocation_util;
 
-use collocation_util::{car, corner90, double_integrator, eq, obj, vars, Hd, TestModel};
-use vdm_runtime::collocation::{
-    solve, Condition, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec, Transcription,
+use collocation_util::{
+    car, corner90, corner_spec, double_integrator, eq, obj, vars, Hd, TestModel,
 };
+use vdm_runtime::collocation::{solve, Condition, ObjectiveTerm, OcpSpec, Scheme, Transcription};
 use vdm_runtime::nlp::Settings;
 use vdm_runtime::solution::{interpolate, OcpSolution};
-
-fn corner_spec(n: usize) -> OcpSpec {
-    let mut s = OcpSpec::new("car_corner90", n, Scheme::Midpoint)
-        .initial("s", Condition::Fixed(0.0))
-        .initial("w", Condition::Fixed(-4.25))
-        .initial("psi", Condition::Fixed(std::f64::consts::FRAC_PI_2))
-        .initial("v", Condition::Fixed(10.0))
-        .terminal("s", Condition::Fixed(corner90().length()))
-        .bound("acc", -10.0, 5.0)
-        .bound("kap", -0.2, 0.2)
-        .hold("gain", HeldControl::Constant(1.0))
-        .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
-        .minimize(ObjectiveTerm::ControlRate {
-            control: "kap".into(),
-            weight: 1e-3,
-        });
-    s.track = Some(TrackSpec {
-        track: corner90(),
-        x: "X".into(),
-        y: "Y".into(),
-        heading: Some("psi".into()),
-        speed: Some("v".into()),
-    });
-    s
-}
 
 #[test]
 fn default_guess_runs_along_the_centre_line() {
     let model = car();
     let track = corner90();
-    let spec = corner_spec(10);
+    let spec = corner_spec(10, Scheme::Midpoint);
     let tr = Transcription::new(&model, &spec).unwrap();
     let g = tr.trajectories_at(&tr.default_guess()).unwrap();
     assert!((g.final_time - track.length() / 20.0).abs() < 1e-12);
@@ -89,7 +64,7 @@ fn coarse_solution_seeds_a_fine_grid() {
     let settings = Settings::default();
     let coarse = solve(
         &model,
-        &corner_spec(20),
+        &corner_spec(20, Scheme::Midpoint),
         &settings,
         None,
         &mut std::io::sink(),
@@ -98,7 +73,7 @@ fn coarse_solution_seeds_a_fine_grid() {
     assert_eq!(coarse.status, "solved");
     let cold = solve(
         &model,
-        &corner_spec(80),
+        &corner_spec(80, Scheme::Midpoint),
         &settings,
         None,
         &mut std::io::sink(),
@@ -106,7 +81,7 @@ fn coarse_solution_seeds_a_fine_grid() {
     .unwrap();
     let warm = solve(
         &model,
-        &corner_spec(80),
+        &corner_spec(80, Scheme::Midpoint),
         &settings,
         Some(&coarse),
         &mut std::io::sink(),
@@ -124,7 +99,7 @@ fn coarse_solution_seeds_a_fine_grid() {
         cold.iterations
     );
     // The guess is the coarse solution interpolated in normalised time.
-    let tr = Transcription::new(&model, &corner_spec(80)).unwrap();
+    let tr = Transcription::new(&model, &corner_spec(80, Scheme::Midpoint)).unwrap();
     let g = tr.trajectories_at(&tr.guess_from(&coarse)).unwrap();
     assert_eq!(g.final_time, coarse.final_time);
     let tc: Vec<f64> = coarse

@@ -5,6 +5,7 @@
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
 
+use vdm_runtime::collocation::{Condition, HeldControl, ObjectiveTerm, OcpSpec, Scheme, TrackSpec};
 use vdm_runtime::model::{
     check_len, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo, RowInfo, RowKind, VarInfo,
     VarKind,
@@ -442,4 +443,31 @@ pub fn corner90() -> Track {
         margin: 0.75,
     })
     .unwrap()
+}
+
+/// The car model's corner90 problem: minimum time from 10 m/s on the
+/// outer edge, bounded acceleration and curvature, a curvature-rate penalty.
+pub fn corner_spec(n: usize, scheme: Scheme) -> OcpSpec {
+    let mut s = OcpSpec::new("car_corner90", n, scheme)
+        .initial("s", Condition::Fixed(0.0))
+        .initial("w", Condition::Fixed(-4.25))
+        .initial("psi", Condition::Fixed(std::f64::consts::FRAC_PI_2))
+        .initial("v", Condition::Fixed(10.0))
+        .terminal("s", Condition::Fixed(corner90().length()))
+        .bound("acc", -10.0, 5.0)
+        .bound("kap", -0.2, 0.2)
+        .hold("gain", HeldControl::Constant(1.0))
+        .minimize(ObjectiveTerm::FinalTime { weight: 1.0 })
+        .minimize(ObjectiveTerm::ControlRate {
+            control: "kap".into(),
+            weight: 1e-3,
+        });
+    s.track = Some(TrackSpec {
+        track: corner90(),
+        x: "X".into(),
+        y: "Y".into(),
+        heading: Some("psi".into()),
+        speed: Some("v".into()),
+    });
+    s
 }

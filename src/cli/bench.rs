@@ -9,7 +9,9 @@
 //! Each vdm run is a child process of this binary (`vdm solve`), timed from
 //! process start to result written; CasADi's time is its `solver(...)` call
 //! alone. The seed is vdm's solution of the first step of the chain (the
-//! kinematic model for corner90, the linear tyre for the half circle). This module only runs commands and reads their JSON.
+//! kinematic model for corner90, the linear tyre for the half circle) on the
+//! stated problems' 200 intervals. This module only runs commands and reads
+//! their JSON.
 //!
 //! With `--nodes N1,N2,...` it runs the scaling study of `scaling.rs`
 //! instead: the problem at each number of intervals, vdm compiled against
@@ -259,7 +261,9 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             seed: c.seed,
         };
         let mut rows: Vec<(String, Vec<Run>)> = Vec::new();
-        let have_seed = match vdm_run(&a.root, &seed_case, &[], &seed) {
+        // The seed on the stated problems' grid (PROBLEMS.md: N = 200), as
+        // CasADi gets it: corner90_kinematic's own grid is coarser.
+        let have_seed = match vdm_run(&a.root, &seed_case, &["--nodes", "200"], &seed) {
             Ok(_) => true,
             Err(e) => {
                 eprintln!("error: seed {}: {e}", c.seed);

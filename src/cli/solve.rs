@@ -53,8 +53,9 @@ pub struct SolveArgs {
     #[arg(long, value_enum, default_value_t = Mu::Monotone)]
     mu: Mu,
     /// Initial barrier parameter [default: 0.1 from the problem's own guess,
-    /// 1e-5 from a solution of another problem (a chain step or --guess),
-    /// 1e-4 from the same problem on a coarser grid]
+    /// 1e-5 from a solution of another model (a chain step or --guess),
+    /// 1e-7 from the previous step's solution and multipliers (same model:
+    /// a homotopy step, or the same problem on a coarser grid)]
     #[arg(long, value_name = "MU")]
     mu_init: Option<f64>,
     /// NLP solver: vdm's own, or IPOPT on the same NLP (needs a build with
@@ -80,15 +81,18 @@ fn solve_ipopt(
     spec: &collocation::OcpSpec,
     settings: &Settings,
     guess: Option<&OcpSolution>,
+    warm: Option<&collocation::WarmPoint>,
     log: &mut dyn std::io::Write,
-) -> Result<OcpSolution, collocation::OcpError> {
+) -> Result<(OcpSolution, collocation::WarmPoint), collocation::OcpError> {
     let mut tr = collocation::Transcription::new(model, spec)?;
     if let Some(g) = guess {
         let x = tr.guess_from(g);
         tr.set_initial_point(x)?;
     }
-    let raw = vdm_runtime::nlp::ipopt::solve_with(&mut tr, settings, None, log)?;
-    tr.solution(&raw)
+    let warm = warm.and_then(|w| tr.warm_start(w));
+    let raw = vdm_runtime::nlp::ipopt::solve_with(&mut tr, settings, warm.as_ref(), log)?;
+    let sol = tr.solution(&raw)?;
+    Ok((sol, tr.warm_point(raw)))
 }
 
 /// The barrier strategies, as the command line names them.
@@ -147,11 +151,17 @@ const OCP_PIVOT_DELTA: f64 = 1e-7;
 /// kinematic solution hit the iteration limit (1e-4: 87, 1e-5: 48).
 const WARM_MU_INIT: f64 = 1e-5;
 
-/// Initial barrier parameter of a step that refines the same problem onto a
-/// finer grid (`intervals ... after`): the coarse solution interpolated is a
-/// rougher start. corner90_kinematic from the default guess through 40 and
-/// 120 intervals on 31 grids: all solve with 1e-4, 29 with 1e-5, 30 with 3e-6.
-const REFINE_MU_INIT: f64 = 1e-4;
+/// Initial barrier parameter of a step that starts from the previous step's
+/// multipliers as well (the same model: a homotopy step on the same grid, or
+/// the same problem refined onto a finer one; `Transcription::warm_start`):
+/// that start is near a solution in primal and dual, so the barrier starts
+/// small. Measured (docs/performance.md, session 6), with multipliers: the
+/// corner90_kinematic refinements from the default guess on 31 grids took
+/// 690 / 627 / 499 / 466 / 445 iterations with 1e-4 / 1e-5 / 1e-6 / 1e-7 /
+/// 1e-8 (all solve); the corner90_lsd and corner90_open chains at N = 200,
+/// 400, 800, 1600 1,779 / 1,522 / 1,362 / 1,365 / 1,659 (1e-8: the open
+/// relaxed step 124 iterations instead of 45-58).
+const MULTIPLIER_MU_INIT: f64 = 1e-7;
 
 /// The steps that `guess from` and `intervals ... after` ask for, the requested problem last.
 fn plan(
@@ -174,7 +184,10 @@ fn plan(
     } else {
         pr.intervals
     };
-    for &n in &pr.intervals_after {
+    // A finer grid than the file's is solved on the file's grid first: the
+    // finer step then starts from that solution and its multipliers.
+    let file_grid = (last > pr.intervals).then_some(pr.intervals);
+    for n in pr.intervals_after.iter().copied().chain(file_grid) {
         if n < last {
             out.push(Step {
                 problem,
@@ -296,6 +309,9 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         PrintLevel::Iterations
     };
     let mut last: Option<OcpSolution> = None;
+    // The raw result of the previous step: a step of the same model starts
+    // from its multipliers as well (collocation::Transcription::warm_start).
+    let mut last_raw: Option<collocation::WarmPoint> = None;
     let total = steps.len();
     for (k, step) in steps.iter().enumerate() {
         let pr = &program.problems[step.problem];
@@ -327,6 +343,9 @@ pub fn solve(a: SolveArgs) -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
+        let warm = last_raw
+            .as_ref()
+            .filter(|w| w.model() == program.models[pr.model].name);
         println!(
             "[{}/{}] {}: model {} ({how}), {} intervals, {}{}",
             k + 1,
@@ -335,10 +354,10 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             program.models[pr.model].name,
             spec.intervals,
             spec.scheme.name(),
-            if guess.is_some() {
-                ", from the previous solution"
-            } else {
-                ", from the default guess"
+            match (&guess, warm) {
+                (_, Some(_)) => ", from the previous solution and its multipliers",
+                (Some(_), None) => ", from the previous solution",
+                (None, _) => ", from the default guess",
             }
         );
         if a.solver == Solver::Ipopt {
@@ -346,19 +365,20 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         }
         let mut log = std::io::stdout();
         let step_settings = Settings {
-            mu_init: a.mu_init.unwrap_or(match (&guess, k.checked_sub(1)) {
+            mu_init: a.mu_init.unwrap_or(match (&guess, warm.is_some()) {
                 (None, _) => settings.mu_init,
-                (Some(_), Some(j)) if steps[j].problem == step.problem => REFINE_MU_INIT,
-                (Some(_), _) => WARM_MU_INIT,
+                (Some(_), true) => MULTIPLIER_MU_INIT,
+                (Some(_), false) => WARM_MU_INIT,
             }),
             ..settings.clone()
         };
         let result = match a.solver {
-            Solver::Vdm => collocation::solve(
+            Solver::Vdm => collocation::solve_from(
                 model.as_ref(),
                 &spec,
                 &step_settings,
                 guess.as_ref(),
+                warm,
                 &mut log,
             ),
             #[cfg(feature = "ipopt")]
@@ -367,13 +387,17 @@ pub fn solve(a: SolveArgs) -> ExitCode {
                 &spec,
                 &step_settings,
                 guess.as_ref(),
+                warm,
                 &mut log,
             ),
             #[cfg(not(feature = "ipopt"))]
             Solver::Ipopt => unreachable!("rejected above"),
         };
         let sol = match result {
-            Ok(s) => s,
+            Ok((s, raw)) => {
+                last_raw = Some(raw);
+                s
+            }
             Err(e) => {
                 eprintln!("error: problem `{}`: {e}", pr.name);
                 return ExitCode::FAILURE;

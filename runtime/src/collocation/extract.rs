@@ -1,7 +1,8 @@
 //! From an NLP iterate back to an [`OcpSolution`]: states at the mesh nodes,
 //! point quantities (derivatives, algebraics, outputs) interpolated onto the
-//! nodes, control values, track variables, multipliers of the model rows, and
-//! the solver's status and statistics. Also the solve entry points.
+//! nodes (and kept at the points as well, for warm starts), control values,
+//! track variables, multipliers of the model rows, and the solver's status
+//! and statistics. Also the solve entry points.
 
 use std::io::Write;
 
@@ -11,6 +12,7 @@ use crate::solution::{Column, OcpSolution, Statistics};
 use super::error::OcpError;
 use super::spec::ControlInterpolation;
 use super::transcribe::Transcription;
+use super::warm::WarmPoint;
 
 /// The snake-case name of a solver status (`solved`, `max_iterations`, ...).
 pub fn status_name(s: Status) -> String {
@@ -186,6 +188,30 @@ impl Transcription<'_> {
                 });
             }
         }
+        let mut points = vec![Column {
+            name: "time".into(),
+            unit: "s".into(),
+            values: tp.clone(),
+        }];
+        let at_points = |src: &[f64], stride: usize, i: usize| -> Vec<f64> {
+            (0..lay.n_pt).map(|p| src[p * stride + i]).collect()
+        };
+        for (i, var) in info.vars.iter().enumerate() {
+            if !(lay.n_x..2 * lay.n_x).contains(&i) {
+                points.push(Column {
+                    name: var.name.to_string(),
+                    unit: var.unit.to_string(),
+                    values: at_points(&pv, lay.n_v, i),
+                });
+            }
+        }
+        for (o, out) in info.outputs.iter().enumerate() {
+            points.push(Column {
+                name: out.name.to_string(),
+                unit: out.unit.to_string(),
+                values: at_points(&po, n_out, o),
+            });
+        }
         let statistics = Statistics {
             intervals: lay.intervals,
             controls: self.spec.controls.name().into(),
@@ -211,6 +237,7 @@ impl Transcription<'_> {
                 unit: "s".into(),
                 values: tp,
             }],
+            points,
             statistics,
         })
     }
@@ -238,10 +265,29 @@ pub fn solve(
     guess: Option<&OcpSolution>,
     log: &mut dyn Write,
 ) -> Result<OcpSolution, OcpError> {
+    Ok(solve_from(model, spec, settings, guess, None, log)?.0)
+}
+
+/// As [`solve`], and with `warm` (a previous step's result) started from it
+/// as [`Transcription::warm_start`] allows: exactly on the same
+/// transcription, its multipliers on the interpolated guess for the same
+/// model on another midpoint grid, else from `guess` alone. Returns the
+/// solver's raw result as well, kept for the next step.
+pub fn solve_from(
+    model: &dyn crate::model::Model,
+    spec: &super::spec::OcpSpec,
+    settings: &Settings,
+    guess: Option<&OcpSolution>,
+    warm: Option<&WarmPoint>,
+    log: &mut dyn Write,
+) -> Result<(OcpSolution, WarmPoint), OcpError> {
     let mut tr = Transcription::new(model, spec)?;
     if let Some(g) = guess {
         let x = tr.guess_from(g);
         tr.set_initial_point(x)?;
     }
-    Ok(tr.solve(settings, log)?.0)
+    let warm = warm.and_then(|w| tr.warm_start(w));
+    let raw = nlp::solve_with(&mut tr, settings, warm.as_ref(), log)?;
+    let sol = tr.solution(&raw)?;
+    Ok((sol, tr.warm_point(raw)))
 }

@@ -18,6 +18,7 @@ struct LocalPoint {
 }
 
 /// One relation of an interval: `sum c X - h sum d xdot = 0` (local indices).
+#[derive(Clone)]
 pub(crate) struct LocalRelation {
     pub x: Vec<(usize, f64)>,
     pub xdot: Vec<(usize, f64)>,
@@ -104,6 +105,7 @@ fn tableau(scheme: Scheme) -> Tableau {
 }
 
 /// The global grid of a problem with `n` intervals.
+#[derive(Clone)]
 pub(crate) struct Grid {
     /// Number of intervals.
     pub n: usize,

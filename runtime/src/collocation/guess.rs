@@ -1,6 +1,9 @@
 //! Initial guesses for the transcribed NLP: a default that needs nothing from
 //! the user, and one interpolated from a previous solution (matched by name,
-//! in normalised time), falling back to the default for missing names.
+//! in normalised time; derivatives and algebraics from its point values,
+//! piecewise-constant controls as a step function of its nodes, the others
+//! from its node trajectories), falling back to the default for missing
+//! names.
 //!
 //! Default: with a track, the vehicle runs along the centre line at the guess
 //! speed (positions from `p_s(s) + w n(s)`, heading `psi_s`, speed state at the
@@ -124,9 +127,29 @@ impl Transcription<'_> {
             let last = *t.last()?;
             (last > 0.0).then(|| t.iter().map(|v| v / last).collect())
         });
-        let from_prev = |name: &str, tau: f64| -> Option<f64> {
-            let vals = prev?.trajectory(name)?;
-            let v = interpolate(prev_tau.as_ref()?, vals, tau);
+        let prev_pt_tau: Option<Vec<f64>> = prev.and_then(|p| {
+            let t = p.at_points("time")?;
+            let last = p.final_time;
+            (last.is_finite() && last > 0.0).then(|| t.iter().map(|v| v / last).collect())
+        });
+        // Derivatives and algebraics read the previous point values where it
+        // has them: on the same grid they are exact, where the node
+        // trajectories would smooth them twice (onto the nodes, then back).
+        // Piecewise-constant controls are a step function of the nodes (node
+        // k holds interval k's value), also exact on the same grid.
+        let steps = prev.is_some_and(|p| p.statistics.controls == "piecewise_constant");
+        let from_prev = |name: &str, tau: f64, t: Target| -> Option<f64> {
+            let p = prev?;
+            let at_point = matches!(t, Target::Deriv(_) | Target::Alg(_));
+            let v = match (at_point, p.at_points(name), prev_pt_tau.as_ref()) {
+                (true, Some(vals), Some(pt)) => interpolate(pt, vals, tau),
+                _ if steps && matches!(t, Target::Control(_)) => {
+                    let (nt, vals) = (prev_tau.as_ref()?, p.trajectory(name)?);
+                    let k = nt.partition_point(|&s| s <= tau).saturating_sub(1);
+                    vals.get(k.min(vals.len().saturating_sub(1))).copied()?
+                }
+                _ => interpolate(prev_tau.as_ref()?, p.trajectory(name)?, tau),
+            };
             v.is_finite().then_some(v)
         };
         let has_track = self.spec.track.is_some();
@@ -143,7 +166,7 @@ impl Transcription<'_> {
                 .map(|i| info.vars[i].start)
                 .unwrap_or(0.0);
             for (g, tau) in lay.instances(t, &self.grid) {
-                let v = match (t, from_prev(name, tau)) {
+                let v = match (t, from_prev(name, tau, t)) {
                     (_, Some(v)) => v,
                     (Target::Deriv(i), None) => {
                         derivs.push((g, i, tau));

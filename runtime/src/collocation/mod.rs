@@ -27,11 +27,13 @@ mod layout;
 mod spec;
 mod terms;
 mod transcribe;
+mod warm;
 
 pub use error::OcpError;
-pub use extract::{solve, status_name};
+pub use extract::{solve, solve_from, status_name};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
     OcpSpec, Scheme, TrackSpec,
 };
 pub use transcribe::Transcription;
+pub use warm::WarmPoint;

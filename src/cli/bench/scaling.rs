@@ -300,7 +300,7 @@ pub(super) fn scaling(
     for c in cases {
         let seed = dir.join(format!("{}_seed.json", c.problem));
         if casadi {
-            if let Err(e) = vdm_point(root, c.file, c.seed, None, &seed, dir) {
+            if let Err(e) = vdm_point(root, c.file, c.seed, Some(200), &seed, dir) {
                 eprintln!("error: seed {}: {e}", c.seed);
                 ok = false;
                 continue;
