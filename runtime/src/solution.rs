@@ -123,9 +123,9 @@ pub struct OcpSolution {
     /// Every algebraic unknown, state derivative, control and output at the
     /// collocation points, `time` first: the values the NLP holds, which
     /// `trajectories` interpolates onto the nodes. A warm start reads the
-    /// derivatives and algebraics from here, so that a midpoint solution
-    /// seeds its own grid exactly (empty in files written before they were
-    /// added).
+    /// derivatives, algebraics and controls from here, so that a midpoint
+    /// solution seeds its own grid exactly (empty in files written before
+    /// they were added).
     pub points: Vec<Column>,
     /// Solver statistics.
     pub statistics: Statistics,

@@ -1,9 +1,8 @@
 //! Initial guesses for the transcribed NLP: a default that needs nothing from
 //! the user, and one interpolated from a previous solution (matched by name,
-//! in normalised time; derivatives and algebraics from its point values,
-//! piecewise-constant controls as a step function of its nodes, the others
-//! from its node trajectories), falling back to the default for missing
-//! names.
+//! in normalised time; derivatives, algebraics and controls from its point
+//! values, states and track variables from its node trajectories), falling
+//! back to the default for missing names.
 //!
 //! Default: with a track, the vehicle runs along the centre line at the guess
 //! speed (positions from `p_s(s) + w n(s)`, heading `psi_s`, speed state at the
@@ -132,22 +131,15 @@ impl Transcription<'_> {
             let last = p.final_time;
             (last.is_finite() && last > 0.0).then(|| t.iter().map(|v| v / last).collect())
         });
-        // Derivatives and algebraics read the previous point values where it
-        // has them: on the same grid they are exact, where the node
-        // trajectories would smooth them twice (onto the nodes, then back).
-        // Piecewise-constant controls are a step function of the nodes (node
-        // k holds interval k's value), also exact on the same grid.
-        let steps = prev.is_some_and(|p| p.statistics.controls == "piecewise_constant");
+        // Derivatives, algebraics and controls read the previous point values
+        // where it has them: on the same midpoint grid they are exact, where
+        // the node trajectories would smooth them twice (onto the nodes, then
+        // back) and average each piecewise-constant control with the next.
         let from_prev = |name: &str, tau: f64, t: Target| -> Option<f64> {
             let p = prev?;
-            let at_point = matches!(t, Target::Deriv(_) | Target::Alg(_));
+            let at_point = matches!(t, Target::Deriv(_) | Target::Alg(_) | Target::Control(_));
             let v = match (at_point, p.at_points(name), prev_pt_tau.as_ref()) {
                 (true, Some(vals), Some(pt)) => interpolate(pt, vals, tau),
-                _ if steps && matches!(t, Target::Control(_)) => {
-                    let (nt, vals) = (prev_tau.as_ref()?, p.trajectory(name)?);
-                    let k = nt.partition_point(|&s| s <= tau).saturating_sub(1);
-                    vals.get(k.min(vals.len().saturating_sub(1))).copied()?
-                }
                 _ => interpolate(prev_tau.as_ref()?, p.trajectory(name)?, tau),
             };
             v.is_finite().then_some(v)
