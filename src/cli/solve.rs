@@ -25,7 +25,8 @@ pub struct SolveArgs {
     /// The problem to solve.
     #[arg(long)]
     problem: String,
-    /// Number of intervals of the final grid (default: the problem's).
+    /// Number of intervals of the final grid (default: the problem's; a finer
+    /// one is reached from the problem's own grid in steps of at most 4x).
     #[arg(long, value_name = "N")]
     nodes: Option<usize>,
     /// Collocation scheme: midpoint, trapezoidal, hermite_simpson, radau3 (default: the problem's).
@@ -163,6 +164,14 @@ const WARM_MU_INIT: f64 = 1e-5;
 /// relaxed step 124 iterations instead of 45-58).
 const MULTIPLIER_MU_INIT: f64 = 1e-7;
 
+/// Refinement per step of `--nodes` above a problem's own grid. corner90_lsd
+/// from its 200 intervals (docs/performance.md, session 6): at N = 3200 the
+/// last step took 25 iterations with 144 GMRES products in one step of 16x,
+/// 18 with 54 through 800 (factor 4), 26 with 118 through 400, 800, 1600
+/// (factor 2); the whole solve 6.5 s against 4.7 s with factor 4; N = 1600
+/// 2.2-2.3 s either way.
+const REFINE_FACTOR: usize = 4;
+
 /// The steps that `guess from` and `intervals ... after` ask for, the requested problem last.
 fn plan(
     p: &Program,
@@ -184,10 +193,18 @@ fn plan(
     } else {
         pr.intervals
     };
-    // A finer grid than the file's is solved on the file's grid first: the
-    // finer step then starts from that solution and its multipliers.
-    let file_grid = (last > pr.intervals).then_some(pr.intervals);
-    for n in pr.intervals_after.iter().copied().chain(file_grid) {
+    // A finer grid than the file's is solved on the file's grid first, then
+    // on grids REFINE_FACTOR times finer: each step starts from the coarser
+    // solution and its multipliers.
+    let mut finer = Vec::new();
+    if last > pr.intervals {
+        let mut g = pr.intervals;
+        while g < last {
+            finer.push(g);
+            g = g.saturating_mul(REFINE_FACTOR);
+        }
+    }
+    for n in pr.intervals_after.iter().copied().chain(finer) {
         if n < last {
             out.push(Step {
                 problem,
@@ -345,7 +362,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         };
         let warm = last_raw
             .as_ref()
-            .filter(|w| w.model() == program.models[pr.model].name);
+            .filter(|w| w.seeds(&program.models[pr.model].name, spec.scheme, spec.intervals));
         println!(
             "[{}/{}] {}: model {} ({how}), {} intervals, {}{}",
             k + 1,

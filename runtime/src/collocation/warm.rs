@@ -38,9 +38,14 @@ impl WarmPoint {
     pub fn solution(&self) -> &nlp::Solution {
         &self.sol
     }
-    /// Name of the model it solved.
-    pub fn model(&self) -> &str {
-        &self.model
+    /// Whether it can seed the multipliers of a transcription of `model` on
+    /// `intervals` intervals of `scheme`: the same model, and the same grid
+    /// or two midpoint grids ([`Transcription::warm_start`] checks the
+    /// dimensions as well).
+    pub fn seeds(&self, model: &str, scheme: Scheme, intervals: usize) -> bool {
+        self.model == model
+            && ((self.scheme, self.lay.intervals) == (scheme, intervals)
+                || (self.scheme, scheme) == (Scheme::Midpoint, Scheme::Midpoint))
     }
 }
 
@@ -91,8 +96,12 @@ impl Transcription<'_> {
     pub fn warm_start(&self, prev: &WarmPoint) -> Option<WarmStart> {
         let (old, new) = (&prev.lay, &self.lay);
         let w = &prev.sol;
-        let same_model = prev.model == self.model.info().name.as_ref()
-            && (old.n_x, old.n_z, old.n_u, old.n_mc) == (new.n_x, new.n_z, new.n_u, new.n_mc)
+        let same_model = prev.seeds(
+            self.model.info().name.as_ref(),
+            self.spec.scheme,
+            new.intervals,
+        ) && (old.n_x, old.n_z, old.n_u, old.n_mc)
+            == (new.n_x, new.n_z, new.n_u, new.n_mc)
             && prev.n_bc == self.bc.len()
             && old.tr_off.is_some() == new.tr_off.is_some()
             && old.t_idx.is_some() == new.t_idx.is_some();
@@ -112,10 +121,8 @@ impl Transcription<'_> {
                 z_upper: w.z_upper.clone(),
             });
         }
-        if (prev.scheme, self.spec.scheme) != (Scheme::Midpoint, Scheme::Midpoint) {
-            return None;
-        }
-        Some(self.refined_warm_start(prev))
+        let midpoint = (prev.scheme, self.spec.scheme) == (Scheme::Midpoint, Scheme::Midpoint);
+        midpoint.then(|| self.refined_warm_start(prev))
     }
 
     /// Multipliers of `prev` (another midpoint grid) resampled onto this one.
