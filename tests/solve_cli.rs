@@ -204,3 +204,33 @@ fn compare_reports_where_two_solutions_differ() {
     let at: f64 = line.split_whitespace().nth(2).unwrap().parse().unwrap();
     assert!((0.1..0.2).contains(&at), "{line}");
 }
+
+#[test]
+fn a_finer_grid_is_reached_from_the_problems_own_in_steps_of_at_most_4x() {
+    let (j, o) = solve(
+        "halfcircle.vdm",
+        "halfcircle_linear_40",
+        &["--nodes", "900"],
+    );
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        (j["status"].as_str(), j["nodes"].as_u64()),
+        (Some("solved"), Some(901))
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let starts: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.starts_with('[') && l.contains(" intervals, "))
+        .collect();
+    assert_eq!(starts.len(), 3, "{stdout}");
+    for (line, (n, from)) in starts.iter().zip([
+        (200, "from the default guess"),
+        (800, "from the previous solution and its multipliers"),
+        (900, "from the previous solution and its multipliers"),
+    ]) {
+        assert!(
+            line.contains(&format!(" {n} intervals, ")) && line.ends_with(from),
+            "{line}"
+        );
+    }
+}
