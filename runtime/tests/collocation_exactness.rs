@@ -6,10 +6,10 @@
 
 mod collocation_util;
 
-use collocation_util::{car, corner90, Lcg};
+use collocation_util::{car, car_track, Lcg};
 use vdm_runtime::collocation::{
     Condition, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm, OcpSpec, Scheme,
-    TrackSpec, Transcription,
+    Transcription,
 };
 use vdm_runtime::nlp::Problem;
 
@@ -43,13 +43,7 @@ fn spec(scheme: Scheme, ci: ControlInterpolation) -> OcpSpec {
             weight: -0.5,
         });
     s.controls = ci;
-    s.track = Some(TrackSpec {
-        track: corner90(),
-        x: "X".into(),
-        y: "Y".into(),
-        heading: Some("psi".into()),
-        speed: Some("v".into()),
-    });
+    s.track = Some(car_track());
     s
 }
 

@@ -462,12 +462,17 @@ pub fn corner_spec(n: usize, scheme: Scheme) -> OcpSpec {
             control: "kap".into(),
             weight: 1e-3,
         });
-    s.track = Some(TrackSpec {
+    s.track = Some(car_track());
+    s
+}
+
+/// The car model on the corner90 track: positions X, Y, heading psi, speed v.
+pub fn car_track() -> TrackSpec {
+    TrackSpec {
         track: corner90(),
         x: "X".into(),
         y: "Y".into(),
         heading: Some("psi".into()),
         speed: Some("v".into()),
-    });
-    s
+    }
 }

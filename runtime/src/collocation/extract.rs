@@ -121,8 +121,11 @@ impl Transcription<'_> {
                 &mut po[p * n_out..(p + 1) * n_out],
             )?;
         }
+        let at_points = |src: &[f64], stride: usize, i: usize| -> Vec<f64> {
+            (0..lay.n_pt).map(|p| src[p * stride + i]).collect()
+        };
         let interp = |src: &[f64], stride: usize, i: usize| -> Vec<f64> {
-            let vals: Vec<f64> = (0..lay.n_pt).map(|p| src[p * stride + i]).collect();
+            let vals = at_points(src, stride, i);
             tn.iter().map(|&tk| to_node(&tp, &vals, tk)).collect()
         };
         let mut cols = vec![Column {
@@ -193,9 +196,6 @@ impl Transcription<'_> {
             unit: "s".into(),
             values: tp.clone(),
         }];
-        let at_points = |src: &[f64], stride: usize, i: usize| -> Vec<f64> {
-            (0..lay.n_pt).map(|p| src[p * stride + i]).collect()
-        };
         for (i, var) in info.vars.iter().enumerate() {
             if !(lay.n_x..2 * lay.n_x).contains(&i) {
                 points.push(Column {
