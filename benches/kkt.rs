@@ -1,8 +1,10 @@
 //! The KKT matrix of corner90_lsd's NLP at N = 200 intervals (the stated
 //! problem of `models/corner90.vdm`, compiled model, at its default guess):
-//! the numeric LDL^T factorisation the solver does every iteration, one solve
-//! with the factor, the solver's GMRES-refined solve, and for comparison one
-//! evaluation of the rows, Jacobian and Hessian. The same at N =
+//! the symbolic analysis done once per solve (pattern, ordering, index maps,
+//! structure of L, workspace), the numeric LDL^T factorisation the solver
+//! does every iteration, one solve with the factor, the solver's
+//! GMRES-refined solve, and for comparison one evaluation of the rows,
+//! Jacobian and Hessian. The same at N =
 //! 400 ... 3200 shows how each grows with the grid (the scaling study of
 //! `vdm bench --nodes`, docs/performance.md).
 //!
@@ -73,9 +75,19 @@ fn problem(n_int: usize) -> (Box<dyn Model>, OcpSpec) {
     (model(&program, top), spec)
 }
 
+/// What the solver's symbolic analysis starts from: n, m, the Hessian and
+/// Jacobian patterns and which primal unknowns have a barrier term.
+type Analysis = (
+    usize,
+    usize,
+    Vec<(usize, usize)>,
+    Vec<(usize, usize)>,
+    Vec<bool>,
+);
+
 /// The assembled KKT matrix of `tr` at its initial point, a right-hand
-/// side, and the point.
-fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>) {
+/// side, the point, and the inputs of the analysis.
+fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>, Analysis) {
     let (nx, m) = (tr.num_variables(), tr.num_constraints());
     let mut x = vec![0.0; nx];
     tr.initial_point(&mut x);
@@ -129,7 +141,7 @@ fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>) {
         k.factor_len()
     );
     let rhs: Vec<f64> = (0..k.dim()).map(|i| 1.0 + (i % 7) as f64).collect();
-    (k, rhs, x)
+    (k, rhs, x, (n, m, hp, jp, bounded))
 }
 
 fn bench(c: &mut Criterion) {
@@ -141,7 +153,7 @@ fn bench(c: &mut Criterion) {
 fn bench_grid(c: &mut Criterion, n_int: usize) {
     let (model, spec) = problem(n_int);
     let mut tr = Transcription::new(model.as_ref(), &spec).expect("transcription");
-    let (mut k, rhs, x0) = kkt(&mut tr);
+    let (mut k, rhs, x0, (n, m, hp, jp, bounded)) = kkt(&mut tr);
     let settings = Settings {
         static_delta_c: DELTA_C,
         pivot_tol: PIVOT_TOL,
@@ -150,6 +162,9 @@ fn bench_grid(c: &mut Criterion, n_int: usize) {
     };
     let mut group = c.benchmark_group(format!("kkt_corner90_lsd/N{n_int}"));
     group.sample_size(20);
+    group.bench_function("analyse", |b| {
+        b.iter(|| KktMatrix::new(n, m, black_box(&hp), &jp, &bounded).expect("KKT pattern"))
+    });
     group.bench_function("factorize", |b| {
         b.iter(|| k.factorize(black_box(0.0), black_box(DELTA_C)))
     });

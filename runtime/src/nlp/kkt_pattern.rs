@@ -3,21 +3,25 @@
 //! The AMD ordering is computed once from the pattern of the lower triangle,
 //! then adjusted so that no unknown of structurally zero diagonal is
 //! eliminated alone before its neighbours (it is paired with one into a 2x2
-//! pivot; see `paired_order`); the matrix is then stored already permuted, as the upper triangle of a
-//! compressed-column matrix, so that the numeric factorisation and the
-//! solves of every iteration run with the identity ordering: no
-//! per-iteration permutation or copy of the matrix, and no re-check of the
-//! pattern. Index maps send every Hessian, Jacobian and diagonal entry of the
-//! unpermuted system to its slot. faer's simplicial symbolic analysis gives
-//! the structure of L, widened at each pair (`ldlt.rs` factorises with it), and a row-wise copy
-//! of the whole symmetric pattern serves the refinement's matrix-vector
-//! products. This module only builds patterns; values live in `kkt.rs`.
+//! pivot; see `paired_order`); the matrix is then stored already permuted,
+//! as the upper triangle of a compressed-column matrix, so that the numeric
+//! factorisation and the solves (`ldlt.rs`) of every iteration run with the
+//! identity ordering: no per-iteration permutation or copy of the matrix,
+//! and no re-check of the pattern. Index maps send every Hessian, Jacobian
+//! and diagonal entry of the unpermuted system to its slot. faer's
+//! simplicial symbolic analysis gives the structure of L, widened at each
+//! pair, and a row-wise copy of the whole symmetric pattern serves the
+//! refinement's products. The analysis runs once per solve and costs about
+//! as much as seven to ten factorisations, so every step is linear in the
+//! number of entries (counting sorts, no comparison sort of all entries).
+//! This module only builds patterns; values live in `kkt.rs`.
 
+use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, SymbolicCholesky, SymbolicCholeskyRaw,
     SymmetricOrdering,
 };
-use faer::sparse::linalg::SupernodalThreshold;
+use faer::sparse::linalg::{amd, SupernodalThreshold};
 use faer::sparse::{SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::Side;
 
@@ -56,42 +60,50 @@ pub(crate) struct KktPattern {
     pub pair_first: Vec<bool>,
 }
 
-/// Where an entry of the unpermuted system came from.
-#[derive(Clone, Copy)]
-enum Source {
-    Diag(usize),
-    Hess(usize),
-    Jac(usize),
+/// The entries of one triangle of the unpermuted system: column, row and
+/// source of each. Sources are numbered diagonal entries first (`0..dim`),
+/// then Hessian entries (`dim..dim + nh`), then Jacobian entries.
+struct Entries {
+    col: Vec<usize>,
+    row: Vec<usize>,
 }
 
-/// A compressed-column pattern from (col, row, source) triples, sorted and
-/// with duplicates merged; returns it and the slot of every source.
-fn compress(
-    dim: usize,
-    mut entries: Vec<(usize, usize, Source)>,
-    nh: usize,
-    nj: usize,
-) -> (SymbolicSparseColMat<usize>, [Vec<usize>; 3]) {
-    entries.sort_unstable_by_key(|e| (e.0, e.1));
-    let mut col_ptr = vec![0usize; dim + 1];
-    let mut row_idx = Vec::with_capacity(entries.len());
-    let mut slots = [vec![0usize; dim], vec![0usize; nh], vec![0usize; nj]];
-    let mut last: Option<(usize, usize)> = None;
-    for &(c, r, src) in &entries {
-        if last != Some((c, r)) {
-            row_idx.push(r);
-            col_ptr[c + 1] += 1;
-            last = Some((c, r));
-        }
-        let slot = row_idx.len() - 1;
-        match src {
-            Source::Diag(i) => slots[0][i] = slot,
-            Source::Hess(k) => slots[1][k] = slot,
-            Source::Jac(k) => slots[2][k] = slot,
-        }
+/// A compressed-column pattern of `dim` columns from `entries` (in source
+/// order), rows sorted and duplicates merged; returns it and the slot of
+/// every source. Linear in the number of entries: a counting sort by column,
+/// then each column's few rows sorted in place.
+fn compress(dim: usize, entries: &Entries) -> (SymbolicSparseColMat<usize>, Vec<usize>) {
+    let total = entries.col.len();
+    let mut start = vec![0usize; dim + 1];
+    for &c in &entries.col {
+        start[c + 1] += 1;
     }
     for c in 0..dim {
-        col_ptr[c + 1] += col_ptr[c];
+        start[c + 1] += start[c];
+    }
+    // (row, source) of every entry, bucketed by column.
+    let mut next = start.clone();
+    let mut bucket = vec![(0usize, 0usize); total];
+    for (src, (&c, &r)) in entries.col.iter().zip(&entries.row).enumerate() {
+        bucket[next[c]] = (r, src);
+        next[c] += 1;
+    }
+    let mut col_ptr = Vec::with_capacity(dim + 1);
+    let mut row_idx = Vec::with_capacity(total);
+    let mut slots = vec![0usize; total];
+    col_ptr.push(0);
+    for c in 0..dim {
+        let col = &mut bucket[start[c]..start[c + 1]];
+        col.sort_unstable();
+        let mut last = None;
+        for &(r, src) in col.iter() {
+            if last != Some(r) {
+                row_idx.push(r);
+                last = Some(r);
+            }
+            slots[src] = row_idx.len() - 1;
+        }
+        col_ptr.push(row_idx.len());
     }
     let pattern = SymbolicSparseColMat::new_checked(dim, dim, col_ptr, None, row_idx);
     (pattern, slots)
@@ -112,6 +124,38 @@ fn symbolic(
         },
     )
     .map_err(|_| KktError::Symbolic)
+}
+
+/// The neighbours of every unknown in the whole symmetric pattern of which
+/// `lower` stores one triangle: row pointers and columns, diagonal left out.
+fn adjacency(lower: &SymbolicSparseColMat<usize>) -> (Vec<usize>, Vec<u32>) {
+    let dim = lower.ncols();
+    let (ptr, rows) = (lower.col_ptr(), lower.row_idx());
+    let mut count = vec![0usize; dim + 1];
+    for j in 0..dim {
+        for &i in &rows[ptr[j]..ptr[j + 1]] {
+            if i != j {
+                count[i + 1] += 1;
+                count[j + 1] += 1;
+            }
+        }
+    }
+    for i in 0..dim {
+        count[i + 1] += count[i];
+    }
+    let mut next = count.clone();
+    let mut col = vec![0u32; count[dim]];
+    for j in 0..dim {
+        for &i in &rows[ptr[j]..ptr[j + 1]] {
+            if i != j {
+                col[next[i]] = j as u32;
+                next[i] += 1;
+                col[next[j]] = i as u32;
+                next[j] += 1;
+            }
+        }
+    }
+    (count, col)
 }
 
 /// Row-wise pattern of the whole symmetric matrix of which `upper` stores one
@@ -177,41 +221,39 @@ fn paired_order(
     zero_diag: &[bool],
 ) -> Result<(Vec<usize>, Vec<bool>), KktError> {
     let dim = lower.ncols();
-    let amd = symbolic(lower.as_ref(), Side::Lower, SymmetricOrdering::Amd)?;
-    let (fwd, inv) = match amd.perm() {
-        Some(p) => {
-            let (f, i) = p.arrays();
-            (f.to_vec(), i.to_vec())
-        }
-        None => ((0..dim).collect(), (0..dim).collect()),
-    };
-    // Neighbours of every unknown: its row of the whole symmetric pattern.
-    let [ptr, col, _, _] = full_rows(lower)?;
-    let neighbours = |u: usize| {
-        col[ptr[u] as usize..ptr[u + 1] as usize]
-            .iter()
-            .map(|&v| v as usize)
-            .filter(move |&v| v != u)
-    };
-    let (mut done, mut touched) = (vec![false; dim], vec![false; dim]);
+    if dim > u32::MAX as usize {
+        return Err(KktError::Pattern);
+    }
+    let (ptr, col) = adjacency(lower);
+    let (mut fwd, mut inv) = (vec![0usize; dim], vec![0usize; dim]);
+    let nnz = lower.row_idx().len();
+    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(dim, nnz))
+        .map_err(|_| KktError::Symbolic)?;
+    amd::order(
+        &mut fwd,
+        &mut inv,
+        lower.as_ref(),
+        amd::Control::default(),
+        MemStack::new(&mut mem),
+    )
+    .map_err(|_| KktError::Symbolic)?;
+    let neighbours = |u: usize| col[ptr[u]..ptr[u + 1]].iter().map(|&v| v as usize);
+    let mut done = vec![false; dim];
     let (mut order, mut first) = (Vec::with_capacity(dim), Vec::with_capacity(dim));
     for &u in &fwd {
         if done[u] {
             continue;
         }
-        let partner = if zero_diag[u] && !touched[u] {
-            neighbours(u)
-                .filter(|&v| !done[v])
-                .min_by_key(|&v| ((v < n) == (u < n), inv[v]))
+        // An eliminated neighbour has updated u's pivot: it is no longer
+        // structurally zero.
+        let partner = if zero_diag[u] && !neighbours(u).any(|v| done[v]) {
+            neighbours(u).min_by_key(|&v| ((v < n) == (u < n), inv[v]))
         } else {
             None
         };
         for w in std::iter::once(u).chain(partner) {
             done[w] = true;
             order.push(w);
-            for x in neighbours(w) {
-                touched[x] = true;
-            }
         }
         first.push(partner.is_some());
         if partner.is_some() {
@@ -265,20 +307,27 @@ impl KktPattern {
             return Err(KktError::Pattern);
         }
         let (nh, nj) = (hess_rows.len(), jac_rows.len());
-        // (col, row, source) of the unpermuted lower triangle.
-        let mut entries = Vec::with_capacity(dim + nh + nj);
-        entries.extend((0..dim).map(|i| (i, i, Source::Diag(i))));
-        for (k, (&r, &c)) in hess_rows.iter().zip(hess_cols).enumerate() {
+        // (col, row) of the unpermuted lower triangle, in source order.
+        let total = dim + nh + nj;
+        let mut entries = Entries {
+            col: Vec::with_capacity(total),
+            row: Vec::with_capacity(total),
+        };
+        entries.col.extend(0..dim);
+        entries.row.extend(0..dim);
+        for (&r, &c) in hess_rows.iter().zip(hess_cols) {
             if r >= n || c >= n {
                 return Err(KktError::Pattern);
             }
-            entries.push((r.min(c), r.max(c), Source::Hess(k)));
+            entries.col.push(r.min(c));
+            entries.row.push(r.max(c));
         }
-        for (k, (&r, &c)) in jac_rows.iter().zip(jac_cols).enumerate() {
+        for (&r, &c) in jac_rows.iter().zip(jac_cols) {
             if r >= m || c >= n {
                 return Err(KktError::Pattern);
             }
-            entries.push((c, n + r, Source::Jac(k)));
+            entries.col.push(c);
+            entries.row.push(n + r);
         }
         // Structurally zero diagonals: rows, and variables with neither a
         // barrier term nor a Hessian diagonal entry.
@@ -290,18 +339,21 @@ impl KktPattern {
                 zero_diag[r] = false;
             }
         }
-        let (lower, _) = compress(dim, entries.clone(), nh, nj);
+        let (lower, _) = compress(dim, &entries);
         let (fwd, pair_first) = paired_order(n, &lower, &zero_diag)?;
         let mut inv = vec![0usize; dim];
         for (p, &u) in fwd.iter().enumerate() {
             inv[u] = p;
         }
         // Entry (r, c) moves to (inv[r], inv[c]); keep the upper triangle.
-        for e in entries.iter_mut() {
-            let (pc, pr) = (inv[e.0], inv[e.1]);
-            *e = (pc.max(pr), pc.min(pr), e.2);
+        for (c, r) in entries.col.iter_mut().zip(entries.row.iter_mut()) {
+            let (pc, pr) = (inv[*c], inv[*r]);
+            (*c, *r) = (pc.max(pr), pc.min(pr));
         }
-        let (upper, [diag_slot, hess_slot, jac_slot]) = compress(dim, entries, nh, nj);
+        let (upper, mut slots) = compress(dim, &entries);
+        let jac_slot = slots.split_off(dim + nh);
+        let hess_slot = slots.split_off(dim);
+        let diag_slot = slots;
         let symbolic = symbolic(upper.as_ref(), Side::Upper, SymmetricOrdering::Identity)?;
         let (l_ptr, l_row) = match symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {

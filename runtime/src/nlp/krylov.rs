@@ -9,7 +9,8 @@
 //! The preconditioned vectors are kept (flexible GMRES), so the update is
 //! formed from the very products whose residual the iteration tracks.
 //! This module knows only vectors: the operator and the preconditioner come
-//! from the caller, and all workspace is allocated once.
+//! from the caller; the workspace is allocated once (the basis vectors on
+//! first use, as most solves need only a few) and kept.
 
 /// A linear operator with a preconditioner (an approximate inverse).
 pub(crate) trait Preconditioned {
@@ -61,8 +62,8 @@ impl Krylov {
             products: 0,
             unconverged: 0,
             restart: k,
-            basis: vec![vec![0.0; dim]; k + 1],
-            z: vec![vec![0.0; dim]; k],
+            basis: vec![vec![0.0; dim]],
+            z: Vec::with_capacity(k),
             h: vec![0.0; (k + 1) * k],
             cs: vec![0.0; k],
             sn: vec![0.0; k],
@@ -113,7 +114,12 @@ impl Krylov {
                 if used >= max_iter {
                     break;
                 }
-                // z_j = M^{-1} v_j, w = A z_j
+                // z_j = M^{-1} v_j, w = A z_j (the vectors of the basis are
+                // allocated when first needed: most solves use a few).
+                if self.z.len() == j {
+                    self.z.push(vec![0.0; self.w.len()]);
+                    self.basis.push(vec![0.0; self.w.len()]);
+                }
                 self.z[j].copy_from_slice(&self.basis[j]);
                 op.precondition(&mut self.z[j]);
                 let mut w = std::mem::take(&mut self.r);

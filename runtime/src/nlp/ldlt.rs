@@ -166,45 +166,50 @@ impl Ldlt {
                 return Err(LdltError::Pattern);
             }
         }
-        // Drop the diagonal of every column of L.
+        if l_ptr[n] > u32::MAX as usize || a_ptr[n] > u32::MAX as usize {
+            return Err(LdltError::Pattern);
+        }
+        // Drop the diagonal of every column of L (32-bit indices).
         let mut ptr = Vec::with_capacity(n + 1);
         let mut rows = Vec::with_capacity(l_row.len().saturating_sub(n));
-        ptr.push(0);
+        ptr.push(0u32);
         for j in 0..n {
             let col = &l_row[l_ptr[j]..l_ptr[j + 1]];
-            if col.first() != Some(&j) || col.windows(2).any(|w| w[0] >= w[1]) {
+            if col.first() != Some(&j) || col.windows(2).any(|w| w[0] >= w[1] || w[1] >= n) {
                 return Err(LdltError::Pattern);
             }
-            rows.extend_from_slice(&col[1..]);
-            ptr.push(rows.len());
+            rows.extend(col[1..].iter().map(|&r| r as u32));
+            ptr.push(rows.len() as u32);
         }
         // Transpose: row k lists (j, slot) for every L[k, j], j ascending.
-        let mut count = vec![0usize; n + 1];
+        let mut count = vec![0u32; n + 1];
         for &r in &rows {
-            count[r + 1] += 1;
+            count[r as usize + 1] += 1;
         }
         for k in 0..n {
             count[k + 1] += count[k];
         }
         let mut next = count.clone();
-        let (mut r_col, mut r_slot) = (vec![0usize; rows.len()], vec![0usize; rows.len()]);
+        let (mut r_col, mut r_slot) = (vec![0u32; rows.len()], vec![0u32; rows.len()]);
         for j in 0..n {
-            for (p, &r) in rows.iter().enumerate().take(ptr[j + 1]).skip(ptr[j]) {
-                r_col[next[r]] = j;
-                r_slot[next[r]] = p;
-                next[r] += 1;
+            let (p0, p1) = (ptr[j] as usize, ptr[j + 1] as usize);
+            for (p, &r) in rows.iter().enumerate().take(p1).skip(p0) {
+                let q = &mut next[r as usize];
+                r_col[*q as usize] = j as u32;
+                r_slot[*q as usize] = p as u32;
+                *q += 1;
             }
         }
         Ok(Self {
             n,
             a_ptr: to_u32(a_ptr)?,
             a_row: to_u32(a_row)?,
-            l_ptr: to_u32(&ptr)?,
-            l_row: to_u32(&rows)?,
             l_val: vec![0.0; rows.len()],
-            r_ptr: to_u32(&count)?,
-            r_col: to_u32(&r_col)?,
-            r_slot: to_u32(&r_slot)?,
+            l_ptr: ptr,
+            l_row: rows,
+            r_ptr: count,
+            r_col,
+            r_slot,
             kind: (0..n)
                 .map(|j| {
                     if pair_first[j] {
