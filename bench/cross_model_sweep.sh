@@ -27,8 +27,9 @@ line="$PROBLEM"
 for mu in 1e-3 5e-4 2e-4 1e-4 5e-5 2e-5 1e-5 5e-6 2e-6 1e-6 5e-7 2e-7 1e-7; do
   result=$("$BIN" solve "$FILE" --problem "$PROBLEM" --nodes "$NODES" --guess "$DIR/kin.json" \
     --mu-init "$mu" --max-iter 1000 --quiet "$@" --out "$DIR/step.json" 2>&1 \
-    | sed -nE 's/^\[[0-9]+\/[0-9]+\] [a-z0-9_]+: ([a-z_ ]+) after ([0-9]+) iterations.*/\1:\2/p' | tail -1)
+    | sed -nE 's/^\[[0-9]+\/[0-9]+\] [a-z0-9_]+: ([a-z_ ]+) after ([0-9]+) iterations.*/\1:\2/p' | tail -1 || true)
   line="$line $result"
-  total=$(( total + ${result##*:} ))
+  n=${result##*:}
+  total=$(( total + ${n:-0} ))  # a failed solve counts its iterations too
 done
 echo "$line (total $total)"
