@@ -6,7 +6,7 @@
 //! `evaluate.rs`) is then only model calls and scatters into preallocated
 //! buffers.
 
-use std::collections::HashMap;
+use rustc_hash::FxHashMap;
 
 use crate::model::{Model, RowKind};
 use crate::track::Track;
@@ -61,13 +61,18 @@ pub(crate) struct Work {
 }
 
 /// Assigns one slot per distinct `(row, col)`, in order of first use.
-#[derive(Default)]
 struct Slots {
-    map: HashMap<(usize, usize), usize>,
+    map: FxHashMap<(usize, usize), usize>,
     pat: Vec<(usize, usize)>,
 }
 
 impl Slots {
+    fn with_capacity(n: usize) -> Slots {
+        Slots {
+            map: FxHashMap::with_capacity_and_hasher(n, Default::default()),
+            pat: Vec::with_capacity(n),
+        }
+    }
     fn get(&mut self, r: usize, c: usize) -> usize {
         let n = self.pat.len();
         let s = *self.map.entry((r, c)).or_insert(n);
@@ -455,8 +460,10 @@ impl<'m> Transcription<'m> {
             &self.vmap[self.vmap_start[p * n_v + i]..self.vmap_start[p * n_v + i + 1]]
         };
         let obj0 = info.obj_range().start;
-        let mut js = Slots::default();
-        let mut hs = Slots::default();
+        // About one slot per model entry and point (the shared node
+        // states merge some): sized up front, no rehashing.
+        let mut js = Slots::with_capacity(lay.n_pt * mjp.len());
+        let mut hs = Slots::with_capacity(lay.n_pt * mhp.len());
         let mut jm = Vec::new();
         let mut jm_start = vec![0];
         let mut hm = Vec::new();

@@ -53,8 +53,8 @@ pub(crate) struct Ipm<'a, N: Nlp> {
     pub(super) has_lo: Vec<bool>,
     pub(super) has_up: Vec<bool>,
     pub(super) n_bounds: usize,
-    pub(super) jr: Vec<usize>,
-    pub(super) jc: Vec<usize>,
+    pub(super) jr: Vec<u32>,
+    pub(super) jc: Vec<u32>,
     pub(super) y: Vec<f64>,
     pub(super) lam: Vec<f64>,
     pub(super) zl: Vec<f64>,
@@ -134,6 +134,9 @@ impl<'a, N: Nlp> Ipm<'a, N> {
                 KktSystem::new(n, m, hr, hc, &jr, &jc, &bounded)?
             }
         };
+        // 32-bit copies for J^T products (the KKT system's indices fit).
+        let to_u32 = |v: &[usize]| v.iter().map(|&i| i as u32).collect::<Vec<u32>>();
+        let (jr, jc) = (to_u32(&jr), to_u32(&jc));
         let nj = jr.len();
         let mu = set.mu_init;
         let free_mode = set.mu_strategy == MuStrategy::Adaptive;
@@ -209,8 +212,8 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     /// out = J^T v for the Jacobian values `jac`.
     pub(super) fn jt_mult(&self, jac: &[f64], v: &[f64], out: &mut [f64]) {
         out.iter_mut().for_each(|o| *o = 0.0);
-        for k in 0..jac.len() {
-            out[self.jc[k]] += jac[k] * v[self.jr[k]];
+        for ((&a, &r), &c) in jac.iter().zip(&self.jr).zip(&self.jc) {
+            out[c as usize] += a * v[r as usize];
         }
     }
 
