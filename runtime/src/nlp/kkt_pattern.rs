@@ -60,9 +60,9 @@ pub(crate) struct KktPattern {
     pub pair_first: Vec<bool>,
 }
 
-/// The entries of one triangle of the unpermuted system: column, row and
-/// source of each. Sources are numbered diagonal entries first (`0..dim`),
-/// then Hessian entries (`dim..dim + nh`), then Jacobian entries.
+/// The entries of one triangle of the system, column and row of each, in
+/// source order: an entry's index is its source, diagonal entries first
+/// (`0..dim`), then Hessian entries (`dim..dim + nh`), then Jacobian ones.
 struct Entries {
     col: Vec<usize>,
     row: Vec<usize>,
