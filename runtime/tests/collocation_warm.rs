@@ -1,13 +1,14 @@
 //! Warm starts between solves: a solution seeds its own grid exactly (point
 //! values kept in the solution, through JSON too), a solve restarts from its
-//! own multipliers, and a coarse midpoint solution's multipliers, resampled
-//! and scaled with h, approximate the fine grid's.
+//! own multipliers, a coarse midpoint solution's multipliers, resampled
+//! and scaled with h, approximate the fine grid's, and a step of the same
+//! pattern reuses the previous step's KKT analysis with the same iterates.
 
 mod collocation_util;
 
 use collocation_util::{car, corner_spec};
-use vdm_runtime::collocation::{solve_from, Scheme, Transcription, WarmPoint};
-use vdm_runtime::nlp::Settings;
+use vdm_runtime::collocation::{solve_from, solve_from_reusing, Scheme, Transcription, WarmPoint};
+use vdm_runtime::nlp::{KktReuse, Settings};
 use vdm_runtime::solution::OcpSolution;
 
 fn cold(n: usize, scheme: Scheme) -> (OcpSolution, WarmPoint) {
@@ -163,4 +164,42 @@ fn coarse_multipliers_approximate_the_fine_grid() {
         with.iterations,
         without.iterations
     );
+}
+
+#[test]
+fn a_kept_kkt_analysis_gives_the_same_iterates() {
+    let model = car();
+    let spec = corner_spec(16, Scheme::Midpoint);
+    let settings = Settings::default();
+    let sink = &mut std::io::sink();
+    let mut reuse = KktReuse::new();
+    let (first, wp) =
+        solve_from_reusing(&model, &spec, &settings, None, None, &mut reuse, sink).unwrap();
+    assert_eq!(reuse.hits(), 0);
+    // The same problem again from the first solution: the kept system is
+    // reused, and the solve is the one a new analysis gives.
+    let again = |reuse: &mut KktReuse, sink: &mut std::io::Sink| {
+        solve_from_reusing(
+            &model,
+            &spec,
+            &settings,
+            Some(&first),
+            Some(&wp),
+            reuse,
+            sink,
+        )
+        .unwrap()
+    };
+    let (reused, raw_reused) = again(&mut reuse, sink);
+    assert_eq!(reuse.hits(), 1);
+    let (fresh, raw_fresh) = again(&mut KktReuse::new(), sink);
+    assert_eq!(reused.iterations, fresh.iterations);
+    assert_eq!(raw_reused.solution().x, raw_fresh.solution().x);
+    assert_eq!(reused.final_time, fresh.final_time);
+    // Another grid has another pattern: nothing is reused.
+    let other = corner_spec(20, Scheme::Midpoint);
+    let (sol, _) =
+        solve_from_reusing(&model, &other, &settings, None, None, &mut reuse, sink).unwrap();
+    assert_eq!(sol.status, "solved");
+    assert_eq!(reuse.hits(), 1);
 }

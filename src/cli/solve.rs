@@ -14,7 +14,7 @@ use vdm_codegen::{build::fingerprint, lower, tape::Tape};
 use vdm_dsl::checked::{Guess, Program};
 use vdm_runtime::collocation;
 use vdm_runtime::model::Model;
-use vdm_runtime::nlp::{MuStrategy, PrintLevel, Settings};
+use vdm_runtime::nlp::{KktReuse, MuStrategy, PrintLevel, Settings};
 use vdm_runtime::solution::OcpSolution;
 
 /// Arguments of `vdm solve`.
@@ -329,6 +329,9 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     // The raw result of the previous step: a step of the same model starts
     // from its multipliers as well (collocation::Transcription::warm_start).
     let mut last_raw: Option<collocation::WarmPoint> = None;
+    // The KKT system of the last step, for a step of the same pattern (the
+    // stated problem after the relaxed one on the same grid).
+    let mut kkt_reuse = KktReuse::new();
     let total = steps.len();
     for (k, step) in steps.iter().enumerate() {
         let pr = &program.problems[step.problem];
@@ -390,12 +393,13 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             ..settings.clone()
         };
         let result = match a.solver {
-            Solver::Vdm => collocation::solve_from(
+            Solver::Vdm => collocation::solve_from_reusing(
                 model.as_ref(),
                 &spec,
                 &step_settings,
                 guess.as_ref(),
                 warm,
+                &mut kkt_reuse,
                 &mut log,
             ),
             #[cfg(feature = "ipopt")]

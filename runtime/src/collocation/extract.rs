@@ -281,13 +281,29 @@ pub fn solve_from(
     warm: Option<&WarmPoint>,
     log: &mut dyn Write,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
+    let mut reuse = nlp::KktReuse::new();
+    solve_from_reusing(model, spec, settings, guess, warm, &mut reuse, log)
+}
+
+/// As [`solve_from`], with the KKT system `reuse` kept from the previous
+/// step when its pattern is this step's (a homotopy step on the same grid:
+/// [`nlp::solve_reusing`]); keeps this step's system in `reuse`.
+pub fn solve_from_reusing(
+    model: &dyn crate::model::Model,
+    spec: &super::spec::OcpSpec,
+    settings: &Settings,
+    guess: Option<&OcpSolution>,
+    warm: Option<&WarmPoint>,
+    reuse: &mut nlp::KktReuse,
+    log: &mut dyn Write,
+) -> Result<(OcpSolution, WarmPoint), OcpError> {
     let mut tr = Transcription::new(model, spec)?;
     if let Some(g) = guess {
         let x = tr.guess_from(g);
         tr.set_initial_point(x)?;
     }
     let warm = warm.and_then(|w| tr.warm_start(w));
-    let raw = nlp::solve_with(&mut tr, settings, warm.as_ref(), log)?;
+    let raw = nlp::solve_reusing(&mut tr, settings, warm.as_ref(), log, reuse)?;
     let sol = tr.solution(&raw)?;
     Ok((sol, tr.warm_point(raw)))
 }

@@ -30,7 +30,7 @@ mod transcribe;
 mod warm;
 
 pub use error::OcpError;
-pub use extract::{solve, solve_from, status_name};
+pub use extract::{solve, solve_from, solve_from_reusing, status_name};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
     OcpSpec, Scheme, TrackSpec,

@@ -149,6 +149,27 @@ impl KktSystem {
         })
     }
 
+    /// Back to the state of a new system of the same pattern: no
+    /// factorisation, no perturbation history, counters and timers at zero
+    /// (the symbolic analysis and the workspace are kept).
+    pub fn reset(&mut self) {
+        self.factored = false;
+        self.pivot_tol = 0.0;
+        self.pivot_delta = 0.0;
+        self.delta_w = 0.0;
+        self.delta_c = 0.0;
+        self.delta_w_last = 0.0;
+        self.delta_c_last = false;
+        self.inertia = Inertia::default();
+        self.t_assembly = Duration::ZERO;
+        self.t_factor = Duration::ZERO;
+        self.t_solve = Duration::ZERO;
+        self.n_factorizations = 0;
+        self.n_solves = 0;
+        self.krylov.products = 0;
+        self.krylov.unconverged = 0;
+    }
+
     /// Preconditioned products spent refining all solves so far.
     pub fn n_products(&self) -> usize {
         self.krylov.products

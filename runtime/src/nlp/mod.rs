@@ -36,6 +36,7 @@ mod linesearch;
 mod log;
 mod problem;
 mod restoration;
+mod reuse;
 mod scaling;
 mod settings;
 mod solver;
@@ -43,6 +44,7 @@ mod status;
 
 pub use kkt::KktMatrix;
 pub use problem::{ClosureProblem, EvalError, Problem};
+pub use reuse::KktReuse;
 pub use settings::{MuStrategy, PrintLevel, ScalingMethod, Settings};
-pub use solver::{solve, solve_with};
+pub use solver::{solve, solve_reusing, solve_with};
 pub use status::{NlpError, Solution, Status, Timings, WarmStart};

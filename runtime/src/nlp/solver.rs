@@ -9,6 +9,7 @@ use super::formulation::{Formulation, Nlp};
 use super::ipm::Ipm;
 use super::log::write_summary;
 use super::problem::Problem;
+use super::reuse::{KktKey, KktReuse};
 use super::settings::{PrintLevel, Settings};
 use super::status::{NlpError, Solution, Status, Timings, WarmStart};
 
@@ -32,6 +33,20 @@ pub fn solve_with<P: Problem + ?Sized>(
     settings: &Settings,
     warm: Option<&WarmStart>,
     log: &mut dyn Write,
+) -> Result<Solution, NlpError> {
+    solve_reusing(problem, settings, warm, log, &mut KktReuse::new())
+}
+
+/// As [`solve_with`], starting from the KKT system `reuse` kept from the
+/// previous solve when its pattern is this problem's (the symbolic analysis
+/// is then skipped; the iterates are the same), and keeping this solve's
+/// system in `reuse` for the next one.
+pub fn solve_reusing<P: Problem + ?Sized>(
+    problem: &mut P,
+    settings: &Settings,
+    warm: Option<&WarmStart>,
+    log: &mut dyn Write,
+    reuse: &mut KktReuse,
 ) -> Result<Solution, NlpError> {
     let start = Instant::now();
     settings.validate().map_err(NlpError::InvalidSetting)?;
@@ -118,7 +133,9 @@ pub fn solve_with<P: Problem + ?Sized>(
         None
     };
     let result = {
-        let mut ipm = match Ipm::new(&mut form, settings.clone(), log_opt, start, false, None) {
+        let key = KktKey::of(&form);
+        let kept = key.as_ref().and_then(|k| reuse.take(k));
+        let mut ipm = match Ipm::new(&mut form, settings.clone(), log_opt, start, false, kept) {
             Ok(ipm) => ipm,
             Err(_) => {
                 return Ok(finish(
@@ -159,7 +176,7 @@ pub fn solve_with<P: Problem + ?Sized>(
             counts[2] += k.n_products();
             counts[3] += k.n_inaccurate();
         }
-        IpmResult {
+        let r = IpmResult {
             status,
             y: ipm.y.clone(),
             lam: ipm.lam.clone(),
@@ -172,7 +189,11 @@ pub fn solve_with<P: Problem + ?Sized>(
             compl: e.unscaled.2,
             t,
             counts,
+        };
+        if let Some(key) = key {
+            reuse.keep(key, ipm.kkt);
         }
+        r
     };
     let status = result.status;
     Ok(finish(
