@@ -126,38 +126,6 @@ fn symbolic(
     .map_err(|_| KktError::Symbolic)
 }
 
-/// The neighbours of every unknown in the whole symmetric pattern of which
-/// `lower` stores one triangle: row pointers and columns, diagonal left out.
-fn adjacency(lower: &SymbolicSparseColMat<usize>) -> (Vec<usize>, Vec<u32>) {
-    let dim = lower.ncols();
-    let (ptr, rows) = (lower.col_ptr(), lower.row_idx());
-    let mut count = vec![0usize; dim + 1];
-    for j in 0..dim {
-        for &i in &rows[ptr[j]..ptr[j + 1]] {
-            if i != j {
-                count[i + 1] += 1;
-                count[j + 1] += 1;
-            }
-        }
-    }
-    for i in 0..dim {
-        count[i + 1] += count[i];
-    }
-    let mut next = count.clone();
-    let mut col = vec![0u32; count[dim]];
-    for j in 0..dim {
-        for &i in &rows[ptr[j]..ptr[j + 1]] {
-            if i != j {
-                col[next[i]] = j as u32;
-                next[i] += 1;
-                col[next[j]] = i as u32;
-                next[j] += 1;
-            }
-        }
-    }
-    (count, col)
-}
-
 /// Row-wise pattern of the whole symmetric matrix of which `upper` stores one
 /// triangle (either): row pointers, columns, the slot in `upper` of each
 /// entry, and the position of each row's diagonal.
@@ -221,10 +189,8 @@ fn paired_order(
     zero_diag: &[bool],
 ) -> Result<(Vec<usize>, Vec<bool>), KktError> {
     let dim = lower.ncols();
-    if dim > u32::MAX as usize {
-        return Err(KktError::Pattern);
-    }
-    let (ptr, col) = adjacency(lower);
+    // Neighbours of every unknown: its row of the whole symmetric pattern.
+    let [ptr, col, _, _] = full_rows(lower)?;
     let (mut fwd, mut inv) = (vec![0usize; dim], vec![0usize; dim]);
     let nnz = lower.row_idx().len();
     let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(dim, nnz))
@@ -237,7 +203,12 @@ fn paired_order(
         MemStack::new(&mut mem),
     )
     .map_err(|_| KktError::Symbolic)?;
-    let neighbours = |u: usize| col[ptr[u]..ptr[u + 1]].iter().map(|&v| v as usize);
+    let neighbours = |u: usize| {
+        col[ptr[u] as usize..ptr[u + 1] as usize]
+            .iter()
+            .map(|&v| v as usize)
+            .filter(move |&v| v != u)
+    };
     let mut done = vec![false; dim];
     let (mut order, mut first) = (Vec::with_capacity(dim), Vec::with_capacity(dim));
     for &u in &fwd {
