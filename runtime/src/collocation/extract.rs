@@ -281,8 +281,7 @@ pub fn solve_from(
     warm: Option<&WarmPoint>,
     log: &mut dyn Write,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
-    let mut reuse = nlp::KktReuse::new();
-    solve_from_reusing(model, spec, settings, guess, warm, &mut reuse, log)
+    solve_step(model, spec, settings, guess, warm, None, log)
 }
 
 /// As [`solve_from`], with the KKT system `reuse` kept from the previous
@@ -297,13 +296,29 @@ pub fn solve_from_reusing(
     reuse: &mut nlp::KktReuse,
     log: &mut dyn Write,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
+    solve_step(model, spec, settings, guess, warm, Some(reuse), log)
+}
+
+/// One step: transcribe, seed, solve (reusing the KKT system if asked), extract.
+fn solve_step(
+    model: &dyn crate::model::Model,
+    spec: &super::spec::OcpSpec,
+    settings: &Settings,
+    guess: Option<&OcpSolution>,
+    warm: Option<&WarmPoint>,
+    reuse: Option<&mut nlp::KktReuse>,
+    log: &mut dyn Write,
+) -> Result<(OcpSolution, WarmPoint), OcpError> {
     let mut tr = Transcription::new(model, spec)?;
     if let Some(g) = guess {
         let x = tr.guess_from(g);
         tr.set_initial_point(x)?;
     }
     let warm = warm.and_then(|w| tr.warm_start(w));
-    let raw = nlp::solve_reusing(&mut tr, settings, warm.as_ref(), log, reuse)?;
+    let raw = match reuse {
+        Some(r) => nlp::solve_reusing(&mut tr, settings, warm.as_ref(), log, r)?,
+        None => nlp::solve_with(&mut tr, settings, warm.as_ref(), log)?,
+    };
     let sol = tr.solution(&raw)?;
     Ok((sol, tr.warm_point(raw)))
 }

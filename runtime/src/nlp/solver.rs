@@ -34,7 +34,7 @@ pub fn solve_with<P: Problem + ?Sized>(
     warm: Option<&WarmStart>,
     log: &mut dyn Write,
 ) -> Result<Solution, NlpError> {
-    solve_reusing(problem, settings, warm, log, &mut KktReuse::new())
+    solve_impl(problem, settings, warm, log, None)
 }
 
 /// As [`solve_with`], starting from the KKT system `reuse` kept from the
@@ -47,6 +47,17 @@ pub fn solve_reusing<P: Problem + ?Sized>(
     warm: Option<&WarmStart>,
     log: &mut dyn Write,
     reuse: &mut KktReuse,
+) -> Result<Solution, NlpError> {
+    solve_impl(problem, settings, warm, log, Some(reuse))
+}
+
+/// The solve; the pattern is compared and kept only when there is a `reuse`.
+fn solve_impl<P: Problem + ?Sized>(
+    problem: &mut P,
+    settings: &Settings,
+    warm: Option<&WarmStart>,
+    log: &mut dyn Write,
+    mut reuse: Option<&mut KktReuse>,
 ) -> Result<Solution, NlpError> {
     let start = Instant::now();
     settings.validate().map_err(NlpError::InvalidSetting)?;
@@ -133,8 +144,11 @@ pub fn solve_reusing<P: Problem + ?Sized>(
         None
     };
     let result = {
-        let key = KktKey::of(&form);
-        let kept = key.as_ref().and_then(|k| reuse.take(k));
+        let key = reuse.as_ref().and_then(|_| KktKey::of(&form));
+        let kept = match (reuse.as_deref_mut(), &key) {
+            (Some(r), Some(k)) => r.take(k),
+            _ => None,
+        };
         let mut ipm = match Ipm::new(&mut form, settings.clone(), log_opt, start, false, kept) {
             Ok(ipm) => ipm,
             Err(_) => {
@@ -190,8 +204,8 @@ pub fn solve_reusing<P: Problem + ?Sized>(
             t,
             counts,
         };
-        if let Some(key) = key {
-            reuse.keep(key, ipm.kkt);
+        if let (Some(r), Some(key)) = (reuse, key) {
+            r.keep(key, ipm.kkt);
         }
         r
     };
