@@ -68,22 +68,24 @@ fn bench_rejects_an_unknown_problem() {
 }
 
 /// Fields of a `vdm compiled` row of the scaling table (the variant is two
-/// words): N, iterations of the last step, T, time per iteration, its four
-/// parts, growth per doubling, time per factorisation and per solve pair,
-/// peak memory.
+/// words): N, iterations of the last step, T, time per iteration with and
+/// without the symbolic analysis, its five parts (evaluation, analysis,
+/// factorisation, solves, rest), growth per doubling of both times, time per
+/// factorisation and per solve pair, peak memory.
 struct ScalingRow {
     n: usize,
     iters: u64,
     t: f64,
-    split: [f64; 5],
+    split: [f64; 7],
     per_doubling: Option<f64>,
+    per_doubling_star: Option<f64>,
     per_op: [f64; 2],
     peak_mb: f64,
 }
 
 fn scaling_row(r: &str) -> ScalingRow {
     let w: Vec<&str> = r.split_whitespace().collect();
-    assert_eq!(w.len(), 18, "{r}");
+    assert_eq!(w.len(), 21, "{r}");
     assert_eq!((w[2], w[3]), ("vdm", "compiled"), "{r}");
     let f = |k: usize| {
         w[k].parse::<f64>()
@@ -93,10 +95,11 @@ fn scaling_row(r: &str) -> ScalingRow {
         n: w[1].parse().unwrap(),
         iters: w[7].parse().unwrap(),
         t: f(8),
-        split: [f(9), f(10), f(11), f(12), f(13)],
-        per_doubling: w[14].parse().ok(),
-        per_op: [f(15), f(16)],
-        peak_mb: f(17),
+        split: [f(9), f(10), f(11), f(12), f(13), f(14), f(15)],
+        per_doubling: w[16].parse().ok(),
+        per_doubling_star: w[17].parse().ok(),
+        per_op: [f(18), f(19)],
+        peak_mb: f(20),
     }
 }
 
@@ -126,10 +129,16 @@ fn bench_nodes_prints_a_scaling_row_per_n() {
     assert!((rows[0].t - rows[1].t).abs() > 1e-4, "{out}");
     for r in &rows {
         assert!(r.iters > 0 && r.peak_mb > 1.0, "{out}");
-        let [it, eval, fact, solve, rest] = r.split;
+        let [it, it_star, eval, anl, fact, solve, rest] = r.split;
         assert!(it > 0.0 && eval > 0.0 && fact > 0.0 && solve > 0.0, "{out}");
-        // The parts add up to the time per iteration (two decimals each).
-        assert!((eval + fact + solve + rest - it).abs() < 0.05, "{out}");
+        assert!(anl >= 0.0, "{out}");
+        // The parts add up to the time per iteration (two decimals each),
+        // and it* leaves the analysis out.
+        assert!(
+            (eval + anl + fact + solve + rest - it).abs() < 0.05,
+            "{out}"
+        );
+        assert!((it - anl - it_star).abs() < 0.02, "{out}");
         // At least one factorisation and one solve pair per iteration: each
         // costs at most the iteration's share.
         let [per_fact, per_solve] = r.per_op;
@@ -138,20 +147,33 @@ fn bench_nodes_prints_a_scaling_row_per_n() {
     }
     // The growth column is the ratio of the times per iteration.
     assert_eq!(rows[0].per_doubling, None, "{out}");
-    let g = rows[1].per_doubling.expect("growth at the second N");
-    assert!(
-        (g - rows[1].split[0] / rows[0].split[0]).abs() < 0.02 * g + 0.01,
-        "{out}"
-    );
+    assert_eq!(rows[0].per_doubling_star, None, "{out}");
+    for (k, g) in [rows[1].per_doubling, rows[1].per_doubling_star]
+        .into_iter()
+        .enumerate()
+    {
+        let g = g.expect("growth at the second N");
+        assert!(
+            (g - rows[1].split[k] / rows[0].split[k]).abs() < 0.02 * g + 0.01,
+            "{out}"
+        );
+    }
     // The growth table has the second N, with one ratio per part, per
-    // operation and of memory.
+    // operation and of memory (the analysis's is `-` where the first N
+    // reused an earlier step's analysis: no time to grow from).
     let growth = out
         .lines()
         .skip_while(|l| !l.starts_with("growth per doubling"))
         .find(|l| l.starts_with("halfcircle_mf_40") && l.contains("vdm compiled"))
         .unwrap_or_else(|| panic!("no growth row: {out}"));
     let w: Vec<&str> = growth.split_whitespace().collect();
-    assert_eq!(w.len(), 12, "{growth}");
+    assert_eq!(w.len(), 14, "{growth}");
     assert_eq!(w[1], "200");
-    assert!(w[4..].iter().all(|v| v.parse::<f64>().is_ok()), "{growth}");
+    assert!(
+        w[4..]
+            .iter()
+            .enumerate()
+            .all(|(k, v)| v.parse::<f64>().is_ok() || (k == 3 && *v == "-")),
+        "{growth}"
+    );
 }

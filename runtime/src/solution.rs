@@ -83,7 +83,9 @@ pub struct Statistics {
     pub constraint_evaluations: usize,
     /// Seconds in function evaluations.
     pub function_seconds: f64,
-    /// Seconds in factorisations.
+    /// Seconds in the symbolic analysis of the KKT matrix (zero when reused).
+    pub analysis_seconds: f64,
+    /// Seconds in numeric factorisations.
     pub factorization_seconds: f64,
     /// Seconds in KKT solves (their iterative refinement included).
     pub kkt_solve_seconds: f64,

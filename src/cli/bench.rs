@@ -142,7 +142,10 @@ fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, Str
         final_time: j["final_time"].as_f64().unwrap_or(f64::NAN),
         status: j["status"].as_str().unwrap_or("?").to_string(),
         eval_ms: 1e3 * st["function_seconds"].as_f64().unwrap_or(f64::NAN) / last_iters,
-        factor_ms: 1e3 * st["factorization_seconds"].as_f64().unwrap_or(f64::NAN) / last_iters,
+        factor_ms: 1e3
+            * (st["factorization_seconds"].as_f64().unwrap_or(f64::NAN)
+                + st["analysis_seconds"].as_f64().unwrap_or(0.0))
+            / last_iters,
     })
 }
 
@@ -329,7 +332,7 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             );
         }
     }
-    println!("vdm compiled / interpreted: process start to result (whole chain); from seed: process start to result of the stated problem alone from the seed CasADi gets (the kinematic solution for corner90, the linear-tyre one for the half circle); CasADi: solver call alone, from that seed; eval/fact per iteration of the last step; ratio = CasADi wall / this wall");
+    println!("vdm compiled / interpreted: process start to result (whole chain); from seed: process start to result of the stated problem alone from the seed CasADi gets (the kinematic solution for corner90, the linear-tyre one for the half circle); CasADi: solver call alone, from that seed; eval/fact per iteration of the last step (fact: numeric factorisations and the one symbolic analysis); ratio = CasADi wall / this wall");
     let _ = std::fs::remove_dir_all(&dir);
     if failed {
         ExitCode::FAILURE

@@ -84,6 +84,7 @@ impl Transcription<'_> {
             objective_evaluations: sol.objective_evaluations,
             constraint_evaluations: sol.constraint_evaluations,
             function_seconds: sol.timings.function_evaluations.as_secs_f64(),
+            analysis_seconds: sol.timings.analysis.as_secs_f64(),
             factorization_seconds: sol.timings.factorization.as_secs_f64(),
             kkt_solve_seconds: sol.timings.solves.as_secs_f64(),
             factorizations: sol.timings.factorizations,

@@ -82,7 +82,10 @@ pub(crate) struct KktSystem {
     pub inertia: Inertia,
     /// Time spent assembling.
     pub t_assembly: Duration,
-    /// Time spent factorising (symbolic analysis included).
+    /// Time of the symbolic analysis (`new`; zero once `reset` for a
+    /// solve that reuses it).
+    pub t_analysis: Duration,
+    /// Time spent in numeric factorisations.
     pub t_factor: Duration,
     /// Time spent in solves.
     pub t_solve: Duration,
@@ -142,7 +145,8 @@ impl KktSystem {
             delta_c_last: false,
             inertia: Inertia::default(),
             t_assembly: Duration::ZERO,
-            t_factor: t0.elapsed(),
+            t_analysis: t0.elapsed(),
+            t_factor: Duration::ZERO,
             t_solve: Duration::ZERO,
             n_factorizations: 0,
             n_solves: 0,
@@ -151,7 +155,8 @@ impl KktSystem {
 
     /// Back to the state of a new system of the same pattern: no
     /// factorisation, no perturbation history, counters and timers at zero
-    /// (the symbolic analysis and the workspace are kept).
+    /// (the symbolic analysis and the workspace are kept; the new solve
+    /// spends no time on analysis).
     pub fn reset(&mut self) {
         self.factored = false;
         self.pivot_tol = 0.0;
@@ -162,6 +167,7 @@ impl KktSystem {
         self.delta_c_last = false;
         self.inertia = Inertia::default();
         self.t_assembly = Duration::ZERO;
+        self.t_analysis = Duration::ZERO;
         self.t_factor = Duration::ZERO;
         self.t_solve = Duration::ZERO;
         self.n_factorizations = 0;

@@ -120,6 +120,11 @@ pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
     );
     let _ = writeln!(
         out,
+        "  KKT analysis..................: {:.4}",
+        secs(t.analysis)
+    );
+    let _ = writeln!(
+        out,
         "  factorization.................: {:.4}",
         secs(t.factorization)
     );

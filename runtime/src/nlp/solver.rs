@@ -173,7 +173,12 @@ fn solve_impl<P: Problem + ?Sized>(
             Err(s) => s,
         };
         let e = ipm.errors(0.0);
-        let mut t = (ipm.kkt.t_assembly, ipm.kkt.t_factor, ipm.kkt.t_solve);
+        let mut t = (
+            ipm.kkt.t_assembly,
+            ipm.kkt.t_factor,
+            ipm.kkt.t_solve,
+            ipm.kkt.t_analysis,
+        );
         let k = &ipm.kkt;
         let mut counts = [
             k.n_factorizations,
@@ -185,6 +190,7 @@ fn solve_impl<P: Problem + ?Sized>(
             t.0 += k.t_assembly;
             t.1 += k.t_factor;
             t.2 += k.t_solve;
+            t.3 += k.t_analysis;
             counts[0] += k.n_factorizations;
             counts[1] += k.n_solves;
             counts[2] += k.n_products();
@@ -233,7 +239,8 @@ struct IpmResult {
     opt: f64,
     dual: f64,
     compl: f64,
-    t: (Duration, Duration, Duration),
+    /// Assembly, numeric factorisation, solves and symbolic analysis.
+    t: (Duration, Duration, Duration, Duration),
     /// Factorisations, solves, refinement products and inaccurate solves.
     counts: [usize; 4],
 }
@@ -257,7 +264,12 @@ fn finish<P: Problem + ?Sized>(
     let mut z_upper = vec![0.0; n];
     let (mut iterations, mut mu, mut opt, mut dual, mut compl) =
         (0, 0.0, f64::INFINITY, f64::INFINITY, f64::INFINITY);
-    let mut t = (Duration::ZERO, Duration::ZERO, Duration::ZERO);
+    let mut t = (
+        Duration::ZERO,
+        Duration::ZERO,
+        Duration::ZERO,
+        Duration::ZERO,
+    );
     let mut counts = [0; 4];
     if let Some(r) = &r {
         form.user_x(&r.y, &mut x);
@@ -295,11 +307,12 @@ fn finish<P: Problem + ?Sized>(
         viol = viol.max(form.x_lower[j] - x[j]).max(x[j] - form.x_upper[j]);
     }
     let total = start.elapsed();
-    let used = form.eval_time + t.0 + t.1 + t.2;
+    let used = form.eval_time + t.0 + t.1 + t.2 + t.3;
     let timings = Timings {
         total,
         function_evaluations: form.eval_time,
         kkt_assembly: t.0,
+        analysis: t.3,
         factorization: t.1,
         solves: t.2,
         other: total.saturating_sub(used),

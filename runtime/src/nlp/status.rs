@@ -50,7 +50,12 @@ pub struct Timings {
     pub function_evaluations: Duration,
     /// Assembly of the KKT matrix.
     pub kkt_assembly: Duration,
-    /// Numeric factorisations (including the symbolic analysis).
+    /// The symbolic analysis of the KKT matrix: ordering, pattern and the
+    /// structure of the factor, once per solve (zero for a solve that reuses
+    /// an earlier one's, `nlp::solve_reusing`; the restoration phase's own
+    /// system included).
+    pub analysis: Duration,
+    /// Numeric factorisations.
     pub factorization: Duration,
     /// Triangular solves and iterative refinement.
     pub solves: Duration,

@@ -107,17 +107,18 @@ struct Point {
     iterations: u64,
     final_time: f64,
     status: String,
-    /// Per iteration of the last step, in ms: total, evaluation,
-    /// factorisation, solves, rest.
-    split: [f64; 5],
-    /// ms per KKT factorisation and per triangular-solve pair (each solve
-    /// and each refinement product has one) of the last step.
+    /// Per iteration of the last step, in ms: total, total without the
+    /// symbolic analysis, evaluation, the analysis, numeric factorisation,
+    /// solves, rest.
+    split: [f64; 7],
+    /// ms per numeric KKT factorisation and per triangular-solve pair (each
+    /// solve and each refinement product has one) of the last step.
     per_op: [f64; 2],
     peak_mb: f64,
 }
 
 /// Names of the parts of [`Point::split`].
-const SPLIT: [&str; 5] = ["it", "eval", "fact", "solve", "rest"];
+const SPLIT: [&str; 7] = ["it", "it*", "eval", "anl", "fact", "solve", "rest"];
 
 /// The last value of the solver summary line starting with `label`.
 fn summary_value(stdout: &str, label: &str) -> f64 {
@@ -177,7 +178,9 @@ fn vdm_point(
         status: j["status"].as_str().unwrap_or("?").to_string(),
         split: [
             per_it(part("Total wall time")),
+            per_it(part("Total wall time") - part("KKT analysis")),
             per_it(part("function evaluations")),
+            per_it(part("KKT analysis")),
             per_it(part("factorization")),
             per_it(part("solves")),
             per_it(part("KKT assembly") + part("other")),
@@ -227,7 +230,9 @@ fn casadi_point(
         },
         split: [
             per_it(wall),
+            per_it(wall),
             per_it(eval),
+            f64::NAN,
             f64::NAN,
             f64::NAN,
             per_it(wall - eval),
@@ -277,7 +282,7 @@ pub(super) fn scaling(
 ) -> bool {
     let mut ok = true;
     println!(
-        "{:<16} {:>5} {:<16} {:>4} {:>9} {:>6} {:>6} {:>10} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>7} {:>8}",
+        "{:<16} {:>5} {:<16} {:>4} {:>9} {:>6} {:>6} {:>10} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>7} {:>7} {:>8}",
         "problem",
         "N",
         "variant",
@@ -287,11 +292,14 @@ pub(super) fn scaling(
         "iters",
         "T [s]",
         "it [ms]",
+        "it* [ms]",
         "eval",
+        "anl",
         "fact",
         "solve",
         "rest",
         "x/dbl",
+        "x/dbl*",
         "ms/fact",
         "ms/sol",
         "peak[MB]"
@@ -306,15 +314,15 @@ pub(super) fn scaling(
                 continue;
             }
         }
-        // (variant, N, median point) in the order measured.
-        let mut table: Vec<(&str, usize, Point)> = Vec::new();
-        for &n in nodes {
-            let mut vdm_runs = Vec::new();
-            let mut casadi_runs = Vec::new();
-            for round in 0..runs.max(1) {
+        // Rounds outermost: each round runs every N once, so that a slow
+        // phase of a shared machine falls on all N alike, not on one.
+        let mut vdm_runs: Vec<Vec<Point>> = vec![Vec::new(); nodes.len()];
+        let mut casadi_runs: Vec<Vec<Point>> = vec![Vec::new(); nodes.len()];
+        for round in 0..runs.max(1) {
+            for (i, &n) in nodes.iter().enumerate() {
                 let out = dir.join(format!("{}_{n}_{round}.json", c.problem));
                 match vdm_point(root, c.file, &c.problem, Some(n), &out, dir) {
-                    Ok(p) => vdm_runs.push(p),
+                    Ok(p) => vdm_runs[i].push(p),
                     Err(e) => {
                         eprintln!("error: {e}");
                         ok = false;
@@ -323,7 +331,7 @@ pub(super) fn scaling(
                 if casadi {
                     let stem = format!("{}_{n}_{round}_casadi", c.problem);
                     match casadi_point(root, c, n, &seed, dir, &stem) {
-                        Ok(p) => casadi_runs.push(p),
+                        Ok(p) => casadi_runs[i].push(p),
                         Err(e) => {
                             eprintln!("error: {e}");
                             ok = false;
@@ -331,17 +339,25 @@ pub(super) fn scaling(
                     }
                 }
             }
-            for (name, rs) in [("vdm compiled", vdm_runs), ("CasADi + IPOPT", casadi_runs)] {
+        }
+        // (variant, N, median point) in the order of N.
+        let mut table: Vec<(&str, usize, Point)> = Vec::new();
+        for (i, &n) in nodes.iter().enumerate() {
+            for (name, rs) in [
+                ("vdm compiled", &vdm_runs[i]),
+                ("CasADi + IPOPT", &casadi_runs[i]),
+            ] {
                 if rs.is_empty() {
                     continue;
                 }
-                let p = median_point(&rs);
+                let p = median_point(rs);
                 let prev = table.iter().rev().find(|(v, _, _)| *v == name);
-                let dbl = prev
-                    .map(|(_, na, q)| per_doubling(q.split[0], p.split[0], *na, n))
-                    .unwrap_or(f64::NAN);
+                let dbl = |k: usize| {
+                    prev.map(|(_, na, q)| per_doubling(q.split[k], p.split[k], *na, n))
+                        .unwrap_or(f64::NAN)
+                };
                 println!(
-                    "{:<16} {:>5} {:<16} {:>4} {:>9.3} {:>6} {:>6} {:>10.6} {:>8} {:>7} {:>7} {:>7} {:>7} {:>6} {:>7} {:>7} {:>8}{}",
+                    "{:<16} {:>5} {:<16} {:>4} {:>9.3} {:>6} {:>6} {:>10.6} {:>8} {:>8} {:>7} {:>7} {:>7} {:>7} {:>7} {:>6} {:>6} {:>7} {:>7} {:>8}{}",
                     c.problem,
                     n,
                     name,
@@ -355,7 +371,10 @@ pub(super) fn scaling(
                     num(p.split[2], 2),
                     num(p.split[3], 2),
                     num(p.split[4], 2),
-                    num(dbl, 2),
+                    num(p.split[5], 2),
+                    num(p.split[6], 2),
+                    num(dbl(0), 2),
+                    num(dbl(1), 2),
                     num(p.per_op[0], 3),
                     num(p.per_op[1], 3),
                     num(p.peak_mb, 0),
@@ -395,13 +414,13 @@ pub(super) fn scaling(
     if !growth.is_empty() {
         println!();
         println!(
-            "growth per doubling of N (from the previous N)\n{:<16} {:>5} {:<16} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
-            "problem", "N", "variant", "it", "eval", "fact", "solve", "rest", "ms/fact", "ms/sol", "peak"
+            "growth per doubling of N (from the previous N)\n{:<16} {:>5} {:<16} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7} {:>7}",
+            "problem", "N", "variant", "it", "it*", "eval", "anl", "fact", "solve", "rest", "ms/fact", "ms/sol", "peak"
         );
         for l in &growth {
             println!("{l}");
         }
     }
-    println!("vdm: `vdm solve --nodes N`, process start to result (whole chain; earlier steps on their own grids); CasADi: solver call alone at N, from vdm's seed; chain = iterations of all steps, iters = of the last step; it [ms] = time per iteration of the last step = eval + fact + solve + rest (CasADi: rest = IPOPT + MUMPS); x/dbl = growth of it per doubling of N; ms/fact = per KKT factorisation, ms/sol = per triangular-solve pair (one per solve and per refinement product), of the last step; peak = maximum resident memory of the process");
+    println!("vdm: `vdm solve --nodes N`, process start to result (whole chain; earlier steps on their own grids); CasADi: solver call alone at N, from vdm's seed; chain = iterations of all steps, iters = of the last step; it [ms] = time per iteration of the last step = eval + anl + fact + solve + rest (CasADi: rest = IPOPT + MUMPS, its analysis included); it* = it - anl, without the one symbolic analysis of the KKT matrix (anl = 0 where the last step reuses the previous step's, as the stated step after the relaxed one on the same grid does); x/dbl, x/dbl* = growth of it, it* per doubling of N; ms/fact = per numeric KKT factorisation, ms/sol = per triangular-solve pair (one per solve and per refinement product), of the last step; peak = maximum resident memory of the process");
     ok
 }
