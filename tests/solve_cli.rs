@@ -234,3 +234,44 @@ fn a_finer_grid_is_reached_from_the_problems_own_in_steps_of_at_most_4x() {
         );
     }
 }
+
+#[test]
+fn a_failed_step_from_a_previous_solution_is_tried_again_from_a_larger_barrier_parameter() {
+    // Four iterations are too few for either step: the first starts from the
+    // default guess (nothing to try again), the second from the first's
+    // solution, and is solved a second time from mu_init = 1e-4.
+    let (j, o) = solve("halfcircle.vdm", "halfcircle_mf_40", &["--max-iter", "4"]);
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert_eq!(j["status"].as_str(), Some("max_iterations"));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let again: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.contains("again from"))
+        .collect();
+    assert_eq!(
+        again,
+        ["[2/2] halfcircle_mf_40: max_iterations after 4 iterations from mu_init = 1e-5; again from the same start with mu_init = 1e-4"],
+        "{stdout}"
+    );
+    // Both attempts are on the step's record: the retry line, then the result.
+    let results: Vec<&str> = stdout
+        .lines()
+        .filter(|l| {
+            l.starts_with("[2/2] halfcircle_mf_40: max_iterations after 4 iterations, T = ")
+        })
+        .collect();
+    assert_eq!(results.len(), 1, "{stdout}");
+    // A barrier parameter the user chose is kept: no second attempt.
+    let (_, o) = solve(
+        "halfcircle.vdm",
+        "halfcircle_mf_40",
+        &["--max-iter", "4", "--mu-init", "1e-3"],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(!stdout.contains("again from"), "{stdout}");
+}

@@ -56,7 +56,9 @@ pub struct SolveArgs {
     /// Initial barrier parameter [default: 0.1 from the problem's own guess,
     /// 1e-5 from a solution of another model (a chain step or --guess),
     /// 1e-7 from the previous step's solution and multipliers (same model:
-    /// a homotopy step, or the same problem on a coarser grid)]
+    /// a homotopy step, or the same problem on a coarser grid); a step from a
+    /// previous solution that fails is solved once more from 1e-4, unless
+    /// this is given]
     #[arg(long, value_name = "MU")]
     mu_init: Option<f64>,
     /// NLP solver: vdm's own, or IPOPT on the same NLP (needs a build with
@@ -163,6 +165,30 @@ const WARM_MU_INIT: f64 = 1e-5;
 /// 400, 800, 1600 1,779 / 1,522 / 1,362 / 1,365 / 1,659 (1e-8: the open
 /// relaxed step 124 iterations instead of 45-58).
 const MULTIPLIER_MU_INIT: f64 = 1e-7;
+
+/// Initial barrier parameter of the second attempt at a step that started
+/// from a previous solution and failed. The cross-model step of corner90_lsd
+/// converges from every one of 13 initial barrier parameters with this
+/// build's arithmetic, but a perturbation of the linear algebra's rounding
+/// (GMRES stopped at 0.01 or 1 times its tolerance instead of 0.1) made two
+/// of the 13 fail (the iteration limit, a failed restoration) while 1e-4
+/// solved in 46-55 iterations every time (docs/performance.md, session 8):
+/// a larger barrier parameter first moves the guess away from its active
+/// bounds, a slower but surer start.
+const RETRY_MU_INIT: f64 = 1e-4;
+
+/// Whether a step that ended with `status` is attempted again with
+/// [`RETRY_MU_INIT`]: it started from a previous solution (`warm`), the
+/// user did not choose the barrier parameter, and it failed in a way a
+/// different start can change (not `acceptable`, nor the wall-time limit,
+/// nor a step too small to make progress, which ends next to a solution).
+fn retry_mu(status: &str, warm: bool, user_mu: Option<f64>, mu: f64) -> Option<f64> {
+    let failed = !matches!(
+        status,
+        "solved" | "acceptable" | "max_time" | "step_too_small"
+    );
+    (failed && warm && user_mu.is_none() && mu != RETRY_MU_INIT).then_some(RETRY_MU_INIT)
+}
 
 /// Refinement per step of `--nodes` above a problem's own grid. corner90_lsd
 /// from its 200 intervals (docs/performance.md, session 6): at N = 3200 the
@@ -384,36 +410,58 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             println!("[{}/{}] solver: IPOPT", k + 1, total);
         }
         let mut log = std::io::stdout();
-        let step_settings = Settings {
-            mu_init: a.mu_init.unwrap_or(match (&guess, warm.is_some()) {
-                (None, _) => settings.mu_init,
-                (Some(_), true) => MULTIPLIER_MU_INIT,
-                (Some(_), false) => WARM_MU_INIT,
-            }),
-            ..settings.clone()
+        let first_mu = a.mu_init.unwrap_or(match (&guess, warm.is_some()) {
+            (None, _) => settings.mu_init,
+            (Some(_), true) => MULTIPLIER_MU_INIT,
+            (Some(_), false) => WARM_MU_INIT,
+        });
+        let mut attempt = |mu_init: f64, log: &mut dyn std::io::Write| {
+            let step_settings = Settings {
+                mu_init,
+                ..settings.clone()
+            };
+            match a.solver {
+                Solver::Vdm => collocation::solve_from_reusing(
+                    model.as_ref(),
+                    &spec,
+                    &step_settings,
+                    guess.as_ref(),
+                    warm,
+                    &mut kkt_reuse,
+                    log,
+                ),
+                #[cfg(feature = "ipopt")]
+                Solver::Ipopt => solve_ipopt(
+                    model.as_ref(),
+                    &spec,
+                    &step_settings,
+                    guess.as_ref(),
+                    warm,
+                    log,
+                ),
+                #[cfg(not(feature = "ipopt"))]
+                Solver::Ipopt => unreachable!("rejected above"),
+            }
         };
-        let result = match a.solver {
-            Solver::Vdm => collocation::solve_from_reusing(
-                model.as_ref(),
-                &spec,
-                &step_settings,
-                guess.as_ref(),
-                warm,
-                &mut kkt_reuse,
-                &mut log,
-            ),
-            #[cfg(feature = "ipopt")]
-            Solver::Ipopt => solve_ipopt(
-                model.as_ref(),
-                &spec,
-                &step_settings,
-                guess.as_ref(),
-                warm,
-                &mut log,
-            ),
-            #[cfg(not(feature = "ipopt"))]
-            Solver::Ipopt => unreachable!("rejected above"),
-        };
+        let mut result = attempt(first_mu, &mut log);
+        if let Ok((s, _)) = &result {
+            if let Some(mu) = retry_mu(&s.status, guess.is_some(), a.mu_init, first_mu) {
+                println!(
+                    "[{}/{}] {}: {} after {} iterations from mu_init = {first_mu:e}; again from the same start with mu_init = {mu:e}",
+                    k + 1,
+                    total,
+                    pr.name,
+                    s.status,
+                    s.iterations
+                );
+                // The chain goes on from the second attempt (the step's
+                // line below is its result; the line above, the first's).
+                let second = attempt(mu, &mut log);
+                if second.is_ok() {
+                    result = second;
+                }
+            }
+        }
         let sol = match result {
             Ok((s, raw)) => {
                 last_raw = Some(raw);
@@ -464,5 +512,40 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{retry_mu, RETRY_MU_INIT};
+
+    #[test]
+    fn only_failed_warm_steps_without_a_chosen_barrier_parameter_are_tried_again() {
+        for status in [
+            "max_iterations",
+            "restoration_failed",
+            "infeasible",
+            "diverging",
+            "numerical_error",
+            "evaluation_error",
+        ] {
+            assert_eq!(
+                retry_mu(status, true, None, 1e-5),
+                Some(RETRY_MU_INIT),
+                "{status}"
+            );
+            // From the default guess, or with the user's mu_init: never.
+            assert_eq!(retry_mu(status, false, None, 1e-5), None, "{status}");
+            assert_eq!(retry_mu(status, true, Some(1e-5), 1e-5), None, "{status}");
+            // A first attempt that already used the retry's value: no repeat.
+            assert_eq!(
+                retry_mu(status, true, None, RETRY_MU_INIT),
+                None,
+                "{status}"
+            );
+        }
+        for status in ["solved", "acceptable", "max_time", "step_too_small"] {
+            assert_eq!(retry_mu(status, true, None, 1e-5), None, "{status}");
+        }
     }
 }
