@@ -89,6 +89,12 @@ fn result_files_have_the_stable_keys() {
             "statistics.{k}: {st}"
         );
     }
+    // The symbolic analysis is timed apart (zero where a step reuses the
+    // previous step's, never absent).
+    assert!(
+        st["analysis_seconds"].as_f64().is_some_and(|v| v >= 0.0),
+        "statistics.analysis_seconds: {st}"
+    );
     for v in [
         "time", "X", "Y", "psi", "u", "v", "r", "dv", "omega2", "Y1_out", "Y2_out",
     ] {
