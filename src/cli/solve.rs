@@ -172,7 +172,8 @@ const MULTIPLIER_MU_INIT: f64 = 1e-7;
 /// build's arithmetic, but a perturbation of the linear algebra's rounding
 /// (GMRES stopped at 0.01 or 1 times its tolerance instead of 0.1) made two
 /// of the 13 fail (the iteration limit, a failed restoration) while 1e-4
-/// solved in 46-55 iterations every time (docs/performance.md, session 8):
+/// solved it in 41-61 iterations in each variant (55 as built;
+/// docs/performance.md, session 8):
 /// a larger barrier parameter first moves the guess away from its active
 /// bounds, a slower but surer start.
 const RETRY_MU_INIT: f64 = 1e-4;
