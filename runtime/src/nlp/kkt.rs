@@ -95,6 +95,37 @@ pub(crate) struct KktSystem {
     pub n_solves: usize,
 }
 
+/// What one or more KKT systems spent: times of assembly, symbolic
+/// analysis, numeric factorisations and solves; factorisations, solves,
+/// refinement products and solves left above the refinement tolerance.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct KktWork {
+    pub assembly: Duration,
+    pub analysis: Duration,
+    pub factorization: Duration,
+    pub solves: Duration,
+    pub factorizations: usize,
+    pub kkt_solves: usize,
+    pub products: usize,
+    pub inaccurate: usize,
+}
+
+impl std::ops::Add for KktWork {
+    type Output = KktWork;
+    fn add(self, o: KktWork) -> KktWork {
+        KktWork {
+            assembly: self.assembly + o.assembly,
+            analysis: self.analysis + o.analysis,
+            factorization: self.factorization + o.factorization,
+            solves: self.solves + o.solves,
+            factorizations: self.factorizations + o.factorizations,
+            kkt_solves: self.kkt_solves + o.kkt_solves,
+            products: self.products + o.products,
+            inaccurate: self.inaccurate + o.inaccurate,
+        }
+    }
+}
+
 impl KktSystem {
     /// Builds the pattern, the index maps, the symbolic factorisation and all
     /// workspace for `n` primal and `m` dual unknowns. Hessian entries are
@@ -184,6 +215,20 @@ impl KktSystem {
     /// Solves whose refinement ended above the tolerance.
     pub fn n_inaccurate(&self) -> usize {
         self.krylov.unconverged
+    }
+
+    /// The time and the counts of this system's work so far.
+    pub fn work(&self) -> KktWork {
+        KktWork {
+            assembly: self.t_assembly,
+            analysis: self.t_analysis,
+            factorization: self.t_factor,
+            solves: self.t_solve,
+            factorizations: self.n_factorizations,
+            kkt_solves: self.n_solves,
+            products: self.n_products(),
+            inaccurate: self.n_inaccurate(),
+        }
     }
 
     /// Dimension n + m of the system.

@@ -3,10 +3,11 @@
 //! iterate into a [`Solution`] in user units.
 
 use std::io::Write;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use super::formulation::{Formulation, Nlp};
 use super::ipm::Ipm;
+use super::kkt::KktWork;
 use super::log::write_summary;
 use super::problem::Problem;
 use super::reuse::{KktKey, KktReuse};
@@ -173,28 +174,9 @@ fn solve_impl<P: Problem + ?Sized>(
             Err(s) => s,
         };
         let e = ipm.errors(0.0);
-        let mut t = (
-            ipm.kkt.t_assembly,
-            ipm.kkt.t_factor,
-            ipm.kkt.t_solve,
-            ipm.kkt.t_analysis,
-        );
-        let k = &ipm.kkt;
-        let mut counts = [
-            k.n_factorizations,
-            k.n_solves,
-            k.n_products(),
-            k.n_inaccurate(),
-        ];
+        let mut work = ipm.kkt.work();
         if let Some(k) = &ipm.resto_kkt {
-            t.0 += k.t_assembly;
-            t.1 += k.t_factor;
-            t.2 += k.t_solve;
-            t.3 += k.t_analysis;
-            counts[0] += k.n_factorizations;
-            counts[1] += k.n_solves;
-            counts[2] += k.n_products();
-            counts[3] += k.n_inaccurate();
+            work = work + k.work();
         }
         let r = IpmResult {
             status,
@@ -207,8 +189,7 @@ fn solve_impl<P: Problem + ?Sized>(
             opt: e.opt,
             dual: e.unscaled.1,
             compl: e.unscaled.2,
-            t,
-            counts,
+            work,
         };
         if let (Some(r), Some(key)) = (reuse, key) {
             r.keep(key, ipm.kkt);
@@ -239,10 +220,8 @@ struct IpmResult {
     opt: f64,
     dual: f64,
     compl: f64,
-    /// Assembly, numeric factorisation, solves and symbolic analysis.
-    t: (Duration, Duration, Duration, Duration),
-    /// Factorisations, solves, refinement products and inaccurate solves.
-    counts: [usize; 4],
+    /// The KKT systems' work (the restoration phase's included).
+    work: KktWork,
 }
 
 /// Builds the [`Solution`] in user units (from `x0` if the iteration never
@@ -264,13 +243,7 @@ fn finish<P: Problem + ?Sized>(
     let mut z_upper = vec![0.0; n];
     let (mut iterations, mut mu, mut opt, mut dual, mut compl) =
         (0, 0.0, f64::INFINITY, f64::INFINITY, f64::INFINITY);
-    let mut t = (
-        Duration::ZERO,
-        Duration::ZERO,
-        Duration::ZERO,
-        Duration::ZERO,
-    );
-    let mut counts = [0; 4];
+    let mut w = KktWork::default();
     if let Some(r) = &r {
         form.user_x(&r.y, &mut x);
         let s = &form.scaling;
@@ -286,8 +259,7 @@ fn finish<P: Problem + ?Sized>(
         opt = r.opt;
         dual = r.dual;
         compl = r.compl;
-        t = r.t;
-        counts = r.counts;
+        w = r.work;
     }
     let mut g = vec![f64::NAN; m];
     if !form.user_g(&x, &mut g) {
@@ -307,19 +279,19 @@ fn finish<P: Problem + ?Sized>(
         viol = viol.max(form.x_lower[j] - x[j]).max(x[j] - form.x_upper[j]);
     }
     let total = start.elapsed();
-    let used = form.eval_time + t.0 + t.1 + t.2 + t.3;
+    let used = form.eval_time + w.assembly + w.analysis + w.factorization + w.solves;
     let timings = Timings {
         total,
         function_evaluations: form.eval_time,
-        kkt_assembly: t.0,
-        analysis: t.3,
-        factorization: t.1,
-        solves: t.2,
+        kkt_assembly: w.assembly,
+        analysis: w.analysis,
+        factorization: w.factorization,
+        solves: w.solves,
         other: total.saturating_sub(used),
-        factorizations: counts[0],
-        kkt_solves: counts[1],
-        refinement_products: counts[2],
-        inaccurate_solves: counts[3],
+        factorizations: w.factorizations,
+        kkt_solves: w.kkt_solves,
+        refinement_products: w.products,
+        inaccurate_solves: w.inaccurate,
     };
     let sol = Solution {
         status,
