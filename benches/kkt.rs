@@ -83,6 +83,7 @@ type Analysis = (
     Vec<(usize, usize)>,
     Vec<(usize, usize)>,
     Vec<bool>,
+    Option<Vec<Option<u32>>>,
 );
 
 /// The assembled KKT matrix of `tr` at its initial point, a right-hand
@@ -114,6 +115,15 @@ fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>, Analysis) {
     for (v, &(r, c)) in j.iter_mut().zip(&jp) {
         *v *= dg[r] / dx[c];
     }
+    // The solver's stages: the transcription's, a slack its row's latest.
+    let mut stages = tr.variable_stages();
+    if let Some(st) = stages.as_mut() {
+        let mut row = vec![None; m];
+        for &(r, c) in &jp {
+            row[r] = row[r].max(st[c]);
+        }
+        st.extend(slack_rows.iter().map(|&i| row[i]));
+    }
     let mut sigma: Vec<f64> = (0..nx)
         .map(|k| barrier(dx[k] * (x[k] - xl[k])) + barrier(dx[k] * (xu[k] - x[k])))
         .collect();
@@ -127,7 +137,7 @@ fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>, Analysis) {
         .map(|k| xl[k].is_finite() || xu[k].is_finite())
         .collect();
     bounded.resize(n, true);
-    let mut k = KktMatrix::new(n, m, &hp, &jp, &bounded).expect("KKT pattern");
+    let mut k = KktMatrix::new(n, m, &hp, &jp, &bounded, stages.as_deref()).expect("KKT pattern");
     k.set_pivot_regularization(PIVOT_TOL, PIVOT_DELTA);
     k.assemble(&h, &sigma, &j);
     let inertia = k.factorize(0.0, DELTA_C);
@@ -141,7 +151,7 @@ fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>, Analysis) {
         k.factor_len()
     );
     let rhs: Vec<f64> = (0..k.dim()).map(|i| 1.0 + (i % 7) as f64).collect();
-    (k, rhs, x, (n, m, hp, jp, bounded))
+    (k, rhs, x, (n, m, hp, jp, bounded, stages))
 }
 
 fn bench(c: &mut Criterion) {
@@ -153,7 +163,7 @@ fn bench(c: &mut Criterion) {
 fn bench_grid(c: &mut Criterion, n_int: usize) {
     let (model, spec) = problem(n_int);
     let mut tr = Transcription::new(model.as_ref(), &spec).expect("transcription");
-    let (mut k, rhs, x0, (n, m, hp, jp, bounded)) = kkt(&mut tr);
+    let (mut k, rhs, x0, (n, m, hp, jp, bounded, stages)) = kkt(&mut tr);
     let settings = Settings {
         static_delta_c: DELTA_C,
         pivot_tol: PIVOT_TOL,
@@ -163,7 +173,10 @@ fn bench_grid(c: &mut Criterion, n_int: usize) {
     let mut group = c.benchmark_group(format!("kkt_corner90_lsd/N{n_int}"));
     group.sample_size(20);
     group.bench_function("analyse", |b| {
-        b.iter(|| KktMatrix::new(n, m, black_box(&hp), &jp, &bounded).expect("KKT pattern"))
+        b.iter(|| {
+            KktMatrix::new(n, m, black_box(&hp), &jp, &bounded, stages.as_deref())
+                .expect("KKT pattern")
+        })
     });
     group.bench_function("factorize", |b| {
         b.iter(|| k.factorize(black_box(0.0), black_box(DELTA_C)))

@@ -403,4 +403,8 @@ impl Problem for Transcription<'_> {
     fn constraint_scaling(&self) -> Option<Vec<f64>> {
         self.spec.scaling.then(|| self.g_scale.clone())
     }
+
+    fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
+        Some(self.lay.stages(&self.grid))
+    }
 }

@@ -125,6 +125,22 @@ pub(crate) struct Grid {
     pub cp_tau: Vec<f64>,
     /// Relations of every interval, in global indices (state nodes, points).
     pub relations: Vec<LocalRelation>,
+    /// Stage of every state node, point and control parameter for the KKT
+    /// ordering: its interval, or for what sits on a mesh node (shared by
+    /// two intervals) the interval that ends there (the first interval for
+    /// the initial node).
+    pub stages: GridStages,
+}
+
+/// Stages of the grid's unknowns (see [`Grid::stages`]).
+#[derive(Clone)]
+pub(crate) struct GridStages {
+    /// Stage of every state node.
+    pub sn: Vec<u32>,
+    /// Stage of every point.
+    pub pt: Vec<u32>,
+    /// Stage of every control parameter.
+    pub cp: Vec<u32>,
 }
 
 impl Grid {
@@ -154,6 +170,8 @@ impl Grid {
         let mut pt_x = vec![Vec::new(); n_pt];
         let mut pt_weight = vec![0.0; n_pt];
         let mut pt_u = vec![Vec::new(); n_pt];
+        let mut pt_stage = vec![0u32; n_pt];
+        let ending = |k: usize| k.saturating_sub(1) as u32;
         let mut relations = Vec::with_capacity(n * tab.relations.len());
         for k in 0..n {
             let sn0 = k * (inner + 1);
@@ -165,6 +183,11 @@ impl Grid {
                     continue;
                 }
                 pt_tau[g] = (k as f64 + p.tau) / nf;
+                pt_stage[g] = if shared && j == 0 {
+                    ending(k)
+                } else {
+                    k as u32
+                };
                 pt_x[g] = p.x.iter().map(|&(i, c)| (sn0 + i, c)).collect();
                 pt_u[g] = match ci {
                     ControlInterpolation::PiecewiseConstant => vec![(k, 1.0)],
@@ -186,6 +209,14 @@ impl Grid {
             }
             ControlInterpolation::PiecewiseLinear => (0..=n).map(|k| k as f64 / nf).collect(),
         };
+        let mut sn_stage: Vec<u32> = (0..n)
+            .flat_map(|k| std::iter::once(ending(k)).chain(std::iter::repeat_n(k as u32, inner)))
+            .collect();
+        sn_stage.push(ending(n));
+        let cp_stage = match ci {
+            ControlInterpolation::PiecewiseConstant => (0..n as u32).collect(),
+            ControlInterpolation::PiecewiseLinear => (0..=n).map(ending).collect(),
+        };
         Grid {
             n,
             sn_tau,
@@ -196,6 +227,11 @@ impl Grid {
             pt_u,
             cp_tau,
             relations,
+            stages: GridStages {
+                sn: sn_stage,
+                pt: pt_stage,
+                cp: cp_stage,
+            },
         }
     }
 

@@ -155,6 +155,31 @@ impl Layout {
         (self.tr_row_off + 2 * sn, self.tr_row_off + 2 * sn + 1)
     }
 
+    /// The stage of every NLP variable (see [`Grid::stages`]); the final
+    /// time has none.
+    pub fn stages(&self, grid: &Grid) -> Vec<Option<u32>> {
+        let st = &grid.stages;
+        let mut out = vec![None; self.n];
+        for sn in 0..self.n_sn {
+            for i in 0..self.n_x {
+                out[self.x(sn, i)] = Some(st.sn[sn]);
+            }
+            for v in self.s(sn).into_iter().chain(self.w(sn)) {
+                out[v] = Some(st.sn[sn]);
+            }
+        }
+        for p in 0..self.n_pt {
+            let first = self.xdot(p, 0);
+            out[first..first + self.n_x + self.n_z].fill(Some(st.pt[p]));
+        }
+        for cp in 0..self.n_cp {
+            for f in 0..self.n_uf {
+                out[self.u(cp, f)] = Some(st.cp[cp]);
+            }
+        }
+        out
+    }
+
     /// The NLP variable a target takes at the start (`last = false`) or the end.
     /// `None` for a held control or a track variable without a track.
     pub fn boundary_var(&self, t: Target, last: bool) -> Option<usize> {

@@ -55,6 +55,11 @@ pub(crate) trait Nlp {
     fn set_barrier_parameter(&mut self, _mu: f64) -> bool {
         false
     }
+    /// The stage of every variable for the KKT matrix's ordering (see
+    /// [`Problem::variable_stages`]; `None`: AMD).
+    fn stages(&self) -> Option<&[Option<u32>]> {
+        None
+    }
 }
 
 fn inf(v: &[f64]) -> f64 {
@@ -93,12 +98,34 @@ pub(crate) struct Formulation<'p, P: Problem + ?Sized> {
     hess_cols: Vec<usize>,
     x_buf: Vec<f64>,
     lam_buf: Vec<f64>,
+    /// Stages of the variables and slacks (see [`Nlp::stages`]).
+    stages: Option<Vec<Option<u32>>>,
     /// Time spent in user callbacks.
     pub eval_time: Duration,
     /// Number of objective evaluations.
     pub n_f: usize,
     /// Number of constraint evaluations.
     pub n_c: usize,
+}
+
+/// The stages of the internal variables from the user variables' `var`: a
+/// slack takes the latest stage of its row's variables (none if none has
+/// one), as the row itself will in the KKT ordering.
+fn internal_stages(
+    var: Vec<Option<u32>>,
+    row_slack: &[usize],
+    ns: usize,
+    jac: &[(usize, usize)],
+) -> Vec<Option<u32>> {
+    let mut slack = vec![None; ns];
+    for &(r, c) in jac {
+        if let Some(k) = row_slack.get(r).copied().filter(|&k| k != usize::MAX) {
+            slack[k] = slack[k].max(var[c]);
+        }
+    }
+    let mut all = var;
+    all.extend(slack);
+    all
 }
 
 fn check_bounds(which: &'static str, lo: &[f64], up: &[f64]) -> Result<(), NlpError> {
@@ -211,6 +238,17 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                 jac_cols.push(nx + row_slack[i]);
             }
         }
+        let stages = match prob.variable_stages() {
+            Some(v) if v.len() != nx => {
+                return Err(NlpError::DimensionMismatch {
+                    what: "variable stages",
+                    expected: nx,
+                    found: v.len(),
+                })
+            }
+            Some(v) => Some(internal_stages(v, &row_slack, ns, &jp)),
+            None => None,
+        };
         let hess_rows = hp.iter().map(|e| e.0.max(e.1)).collect();
         let hess_cols = hp.iter().map(|e| e.0.min(e.1)).collect();
         let mut me = Self {
@@ -236,6 +274,7 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             hess_cols,
             x_buf: vec![0.0; nx],
             lam_buf: vec![0.0; m],
+            stages,
             eval_time: Duration::ZERO,
             n_f: 0,
             n_c: 0,
@@ -462,6 +501,9 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
             }
         }
         (viol, dual, compl / s.df)
+    }
+    fn stages(&self) -> Option<&[Option<u32>]> {
+        self.stages.as_deref()
     }
     fn unscaled_objective(&self, f: f64) -> f64 {
         f / self.scaling.df

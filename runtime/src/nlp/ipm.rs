@@ -131,7 +131,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             _ => {
                 let bounded: Vec<bool> =
                     has_lo.iter().zip(&has_up).map(|(a, b)| *a || *b).collect();
-                KktSystem::new(n, m, hr, hc, &jr, &jc, &bounded)?
+                KktSystem::new(n, m, hr, hc, &jr, &jc, &bounded, nlp.stages())?
             }
         };
         // 32-bit copies for J^T products (the KKT system's indices fit).

@@ -131,7 +131,10 @@ impl KktSystem {
     /// workspace for `n` primal and `m` dual unknowns. Hessian entries are
     /// `(hess_rows[k], hess_cols[k])` (either triangle), Jacobian entries
     /// `(jac_rows[k], jac_cols[k])` with row < m, col < n; `bounded[i]`:
-    /// primal unknown i has a barrier term (missing entries: it has not).
+    /// primal unknown i has a barrier term (missing entries: it has not);
+    /// `stages`: the stage of every primal unknown, for the stage-wise
+    /// ordering (`stage_order.rs`; `None`: AMD).
+    #[allow(clippy::too_many_arguments)]
     pub fn new(
         n: usize,
         m: usize,
@@ -140,10 +143,18 @@ impl KktSystem {
         jac_rows: &[usize],
         jac_cols: &[usize],
         bounded: &[bool],
+        stages: Option<&[Option<u32>]>,
     ) -> Result<Self, KktError> {
         let t0 = Instant::now();
         let dim = n + m;
-        let pattern = KktPattern::new(n, m, (hess_rows, hess_cols), (jac_rows, jac_cols), bounded)?;
+        let pattern = KktPattern::new(
+            n,
+            m,
+            (hess_rows, hess_cols),
+            (jac_rows, jac_cols),
+            bounded,
+            stages,
+        )?;
         let nnz = pattern.upper.row_idx().len();
         let upper = &pattern.upper;
         let ldlt = Ldlt::new(
@@ -444,14 +455,14 @@ fn count_inertia(d: &[f64]) -> Inertia {
 }
 
 /// The solver's KKT matrix, for benchmarks and tools outside the solver: the
-/// same pattern, AMD ordering, symbolic analysis, numeric LDL^T without
+/// same pattern, ordering (stage-wise or AMD), symbolic analysis, numeric LDL^T without
 /// pivoting and refined solve as in every interior-point iteration, on a
 /// matrix the caller assembles.
 ///
 /// ```
 /// use vdm_runtime::nlp::{KktMatrix, Settings};
 /// // min x0^2 + x1^2 subject to x0 + x1 = 1: the KKT matrix [2 0 1; 0 2 1; 1 1 0].
-/// let mut k = KktMatrix::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0), (0, 1)], &[]).unwrap();
+/// let mut k = KktMatrix::new(2, 1, &[(0, 0), (1, 1)], &[(0, 0), (0, 1)], &[], None).unwrap();
 /// k.assemble(&[2.0, 2.0], &[0.0, 0.0], &[1.0, 1.0]);
 /// assert_eq!(k.factorize(0.0, 0.0), (2, 1, 0));
 /// let mut x = vec![0.0, 0.0, 1.0];
@@ -464,7 +475,10 @@ impl KktMatrix {
     /// The pattern and symbolic factorisation for `n` primal and `m` dual
     /// unknowns: Hessian entries `(row, col)` (either triangle, `< n`) and
     /// Jacobian entries `(row < m, col < n)`; `bounded[i]`: primal unknown
-    /// i has a barrier term on the diagonal (missing entries: it has not).
+    /// i has a barrier term on the diagonal (missing entries: it has not);
+    /// `stages`: the stage of every primal unknown, as the solver takes
+    /// them from [`Problem::variable_stages`](super::Problem::variable_stages)
+    /// plus a slack's from its row (`None`: AMD ordering).
     /// `None` if an entry is out of range or the analysis fails.
     pub fn new(
         n: usize,
@@ -472,10 +486,11 @@ impl KktMatrix {
         hessian: &[(usize, usize)],
         jacobian: &[(usize, usize)],
         bounded: &[bool],
+        stages: Option<&[Option<u32>]>,
     ) -> Option<Self> {
         let (hr, hc): (Vec<usize>, Vec<usize>) = hessian.iter().copied().unzip();
         let (jr, jc): (Vec<usize>, Vec<usize>) = jacobian.iter().copied().unzip();
-        KktSystem::new(n, m, &hr, &hc, &jr, &jc, bounded)
+        KktSystem::new(n, m, &hr, &hc, &jr, &jc, bounded, stages)
             .ok()
             .map(Self)
     }

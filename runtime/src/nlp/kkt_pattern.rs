@@ -1,7 +1,8 @@
 //! The KKT matrix's pattern, stored once in the fill-reducing order.
 //!
-//! The AMD ordering is computed once from the pattern of the lower triangle,
-//! then adjusted so that no unknown of structurally zero diagonal is
+//! The fill-reducing ordering is computed once from the pattern of the
+//! lower triangle (stage by stage, `stage_order.rs`, when the problem gives
+//! its unknowns' stages; AMD otherwise), then adjusted so that no unknown of structurally zero diagonal is
 //! eliminated alone before its neighbours (it is paired with one into a 2x2
 //! pivot; see `paired_order`); the matrix is then stored already permuted,
 //! as the upper triangle of a compressed-column matrix, so that the numeric
@@ -26,6 +27,7 @@ use faer::sparse::{SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::Side;
 
 use super::kkt::KktError;
+use super::stage_order::staged_order;
 
 /// The permuted pattern, the index maps and the symbolic factorisation.
 pub(crate) struct KktPattern {
@@ -187,22 +189,33 @@ fn paired_order(
     n: usize,
     lower: &SymbolicSparseColMat<usize>,
     zero_diag: &[bool],
+    stages: Option<&[Option<u32>]>,
 ) -> Result<(Vec<usize>, Vec<bool>), KktError> {
     let dim = lower.ncols();
     // Neighbours of every unknown: its row of the whole symmetric pattern.
     let [ptr, col, _, _] = full_rows(lower)?;
     let (mut fwd, mut inv) = (vec![0usize; dim], vec![0usize; dim]);
-    let nnz = lower.row_idx().len();
-    let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(dim, nnz))
-        .map_err(|_| KktError::Symbolic)?;
-    amd::order(
-        &mut fwd,
-        &mut inv,
-        lower.as_ref(),
-        amd::Control::default(),
-        MemStack::new(&mut mem),
-    )
-    .map_err(|_| KktError::Symbolic)?;
+    match stages {
+        Some(stage) if stage.len() == dim => {
+            fwd = staged_order(&ptr, &col, stage);
+            for (p, &u) in fwd.iter().enumerate() {
+                inv[u] = p;
+            }
+        }
+        _ => {
+            let nnz = lower.row_idx().len();
+            let mut mem = MemBuffer::try_new(amd::order_scratch::<usize>(dim, nnz))
+                .map_err(|_| KktError::Symbolic)?;
+            amd::order(
+                &mut fwd,
+                &mut inv,
+                lower.as_ref(),
+                amd::Control::default(),
+                MemStack::new(&mut mem),
+            )
+            .map_err(|_| KktError::Symbolic)?;
+        }
+    }
     let neighbours = |u: usize| {
         col[ptr[u] as usize..ptr[u + 1] as usize]
             .iter()
@@ -263,13 +276,17 @@ fn pair_columns(l_ptr: &[usize], l_row: &[usize], first: &[bool]) -> (Vec<usize>
 impl KktPattern {
     /// The pattern of the KKT matrix of `n` primal and `m` dual unknowns with
     /// Hessian entries `(hess_rows[k], hess_cols[k])` (either triangle) and
-    /// Jacobian entries `(jac_rows[k], jac_cols[k])` (row < m, col < n).
+    /// Jacobian entries `(jac_rows[k], jac_cols[k])` (row < m, col < n);
+    /// `stages`: the stage of every primal unknown for the stage-wise
+    /// ordering (`stage_order.rs`; a row takes the latest of its
+    /// variables'), `None` (or of another length than n) for AMD.
     pub fn new(
         n: usize,
         m: usize,
         hess: (&[usize], &[usize]),
         jac: (&[usize], &[usize]),
         bounded: &[bool],
+        stages: Option<&[Option<u32>]>,
     ) -> Result<Self, KktError> {
         let dim = n + m;
         let (hess_rows, hess_cols) = hess;
@@ -311,7 +328,16 @@ impl KktPattern {
             }
         }
         let (lower, _) = compress(dim, &entries);
-        let (fwd, pair_first) = paired_order(n, &lower, &zero_diag)?;
+        let stages = stages.filter(|s| s.len() == n).map(|s| {
+            // A row takes the latest stage of its variables.
+            let mut all = s.to_vec();
+            all.resize(dim, None);
+            for (&r, &c) in jac_rows.iter().zip(jac_cols) {
+                all[n + r] = all[n + r].max(s[c]);
+            }
+            all
+        });
+        let (fwd, pair_first) = paired_order(n, &lower, &zero_diag, stages.as_deref())?;
         let mut inv = vec![0usize; dim];
         for (p, &u) in fwd.iter().enumerate() {
             inv[u] = p;

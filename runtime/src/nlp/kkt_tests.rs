@@ -48,7 +48,7 @@ fn scatter_sums_duplicates_and_solves() {
     let jc = [0, 1];
     let jv = [1.0, 2.0];
     let d = [0.5, 0.5];
-    let mut kkt = KktSystem::new(2, 1, &hr, &hc, &jr, &jc, &[]).unwrap();
+    let mut kkt = KktSystem::new(2, 1, &hr, &hc, &jr, &jc, &[], None).unwrap();
     assert_eq!(kkt.nnz(), 6);
     kkt.assemble(&hv, &d, &jv);
     kkt.factorize_corrected(&settings(), 0.1).unwrap();
@@ -67,7 +67,7 @@ fn scatter_sums_duplicates_and_solves() {
 #[test]
 fn inertia_of_known_matrices() {
     // [[2, 0, 1], [0, -1, 1], [1, 1, 0]]: eigenvalue signs.
-    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1], &[]).unwrap();
+    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1], &[], None).unwrap();
     kkt.assemble(&[2.0, -1.0], &[0.0, 0.0], &[1.0, 1.0]);
     let inertia = kkt.factorize(0.0, 0.0);
     // det = 2*(0-1) - 0 + 1*(0+1) = -1 <0; the matrix restricted to null(J) =
@@ -95,7 +95,7 @@ fn inertia_of_known_matrices() {
 
 #[test]
 fn correction_increases_delta_w_for_negative_curvature() {
-    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0], &[0], &[]).unwrap();
+    let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0], &[0], &[], None).unwrap();
     // W = diag(1, -5), J = [1, 0]: null space direction e2 has curvature -5.
     kkt.assemble(&[1.0, -5.0], &[0.0, 0.0], &[1.0]);
     kkt.factorize_corrected(&settings(), 0.1).unwrap();
@@ -114,8 +114,17 @@ fn correction_increases_delta_w_for_negative_curvature() {
 #[test]
 fn rank_deficient_jacobian_gets_delta_c() {
     // Two identical constraint rows.
-    let mut kkt =
-        KktSystem::new(2, 2, &[0, 1], &[0, 1], &[0, 0, 1, 1], &[0, 1, 0, 1], &[]).unwrap();
+    let mut kkt = KktSystem::new(
+        2,
+        2,
+        &[0, 1],
+        &[0, 1],
+        &[0, 0, 1, 1],
+        &[0, 1, 0, 1],
+        &[],
+        None,
+    )
+    .unwrap();
     kkt.assemble(&[1.0, 1.0], &[0.0, 0.0], &[1.0, 1.0, 1.0, 1.0]);
     // Singular: a pivot is zero, or (rounded off zero, in a 2x2 pivot) the
     // inertia has too few negative eigenvalues; either way it is rejected.
@@ -174,7 +183,7 @@ fn inertia_matches_a_known_dense_case() {
         negative: neg + m,
         zero: 0,
     };
-    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[]).unwrap();
+    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[], None).unwrap();
     kkt.assemble(&hv, &vec![0.0; n], &jv);
     assert_eq!(kkt.factorize(0.0, 1e-3), want);
     // And the correction then makes the (1,1) block positive definite.
@@ -185,11 +194,11 @@ fn inertia_matches_a_known_dense_case() {
 #[test]
 fn out_of_range_pattern_is_an_error() {
     assert_eq!(
-        KktSystem::new(2, 1, &[2], &[0], &[], &[], &[]).err(),
+        KktSystem::new(2, 1, &[2], &[0], &[], &[], &[], None).err(),
         Some(KktError::Pattern)
     );
     assert_eq!(
-        KktSystem::new(2, 1, &[], &[], &[1], &[0], &[]).err(),
+        KktSystem::new(2, 1, &[], &[], &[1], &[0], &[], None).err(),
         Some(KktError::Pattern)
     );
 }
@@ -223,7 +232,7 @@ fn larger_banded_system_inertia() {
         jc.push(2 * r + 1);
         jv.push(-1.0);
     }
-    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[]).unwrap();
+    let mut kkt = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[], None).unwrap();
     kkt.assemble(&hv, &vec![0.0; n], &jv);
     // With delta_w = 10 the (1,1) block is positive definite and with a
     // small delta_c the matrix is quasi-definite: inertia (n, m, 0).
@@ -264,7 +273,7 @@ fn zero_pivots_of_a_kkt_matrix_are_regularised_and_refined_away() {
     // [[0, 1], [1, 0]] with the variable's zero diagonal first: no pivoting
     // would divide by zero; the replaced pivot and delta_c must leave an
     // exact solve of the unperturbed system after refinement.
-    let mut kkt = KktSystem::new(1, 1, &[], &[], &[0], &[0], &[]).unwrap();
+    let mut kkt = KktSystem::new(1, 1, &[], &[], &[0], &[0], &[], None).unwrap();
     kkt.assemble(&[], &[0.0], &[1.0]);
     let s = Settings {
         static_delta_c: 1e-6,
@@ -292,7 +301,7 @@ fn a_delta_c_floor_applies_from_the_first_factorisation() {
     // first factorisation on (the no-pivot inertia read at delta_c = 0 cannot
     // be trusted on large KKT systems), and delta_w stays 0.
     let build = || {
-        let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1], &[]).unwrap();
+        let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0, 0], &[0, 1], &[], None).unwrap();
         kkt.assemble(&[2.0, 2.0], &[0.0, 0.0], &[1.0, 1.0]);
         kkt
     };
@@ -320,7 +329,7 @@ fn skipping_the_zero_trial_after_a_perturbed_factorisation() {
             perturb_skip_zero_above: skip,
             ..settings()
         };
-        let mut kkt = KktSystem::new(1, 0, &[0], &[0], &[], &[], &[]).unwrap();
+        let mut kkt = KktSystem::new(1, 0, &[0], &[0], &[], &[], &[], None).unwrap();
         kkt.assemble(&[-1.0], &[0.0], &[]);
         kkt.factorize_corrected(&s, 0.1).unwrap();
         let first = (kkt.delta_w, kkt.n_factorizations);
@@ -362,7 +371,7 @@ fn zero_diagonal_unknowns_become_2x2_pivots() {
             jv.push(v);
         }
     }
-    let mut kkt = KktSystem::new(n, m, &hr, &hr, &jr, &jc, &[]).unwrap();
+    let mut kkt = KktSystem::new(n, m, &hr, &hr, &jr, &jc, &[], None).unwrap();
     let pairs = kkt.pattern.pair_first.iter().filter(|p| **p).count();
     assert!(pairs >= k, "{pairs} pairs");
     kkt.assemble(&hv, &vec![0.0; n], &jv);

@@ -40,6 +40,7 @@ mod reuse;
 mod scaling;
 mod settings;
 mod solver;
+mod stage_order;
 mod status;
 
 pub use kkt::KktMatrix;

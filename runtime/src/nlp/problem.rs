@@ -85,6 +85,17 @@ pub trait Problem {
     fn objective_scaling(&self) -> f64 {
         1.0
     }
+    /// Optional stage of every variable (length `n`) for the KKT matrix's
+    /// ordering: for a problem that is a chain of stages (the mesh intervals
+    /// of a transcribed optimal-control problem), the index of the stage a
+    /// variable belongs to, `None` for a global one (a free final time).
+    /// The solver then eliminates stage by stage, last stage first, instead
+    /// of by AMD over the whole matrix; a constraint takes the latest stage
+    /// of its variables. Only the order of elimination changes, not the
+    /// iterates' mathematics.
+    fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
+        None
+    }
 }
 
 type ScalarFn<'a> = Box<dyn FnMut(&[f64]) -> f64 + 'a>;
