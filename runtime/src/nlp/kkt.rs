@@ -24,7 +24,7 @@ use std::time::{Duration, Instant};
 
 use super::kkt_pattern::KktPattern;
 use super::krylov::{Krylov, Preconditioned};
-use super::ldlt::{sparse_dot, Ldlt};
+use super::ldlt::Ldlt;
 use super::settings::Settings;
 
 /// Inner iterations of GMRES before a restart.
@@ -58,10 +58,15 @@ pub(crate) struct KktSystem {
     m: usize,
     dim: usize,
     pattern: KktPattern,
+    /// The unperturbed matrix (upper triangle, permuted).
     base: Vec<f64>,
-    values: Vec<f64>,
-    /// The factorised matrix without delta_c, row-wise (`KktPattern::full_ptr`).
-    full_values: Vec<f64>,
+    /// Whether each permuted position is a constraint row.
+    dual: Vec<bool>,
+    /// The diagonal perturbation of the factorised matrix by permuted
+    /// position (delta_w on the primal, -delta_c on the dual ones), and
+    /// that of the system the refinement aims at (delta_w, and 0).
+    shift: Vec<f64>,
+    target_shift: Vec<f64>,
     ldlt: Ldlt,
     krylov: Krylov,
     /// Right-hand side and solution in the permuted order.
@@ -165,15 +170,19 @@ impl KktSystem {
             &pattern.pair_first,
         )
         .map_err(|_| KktError::Symbolic)?;
-        let full_values = vec![0.0; pattern.full_col.len()];
+        let mut dual = vec![false; dim];
+        for &p in &pattern.dual_positions {
+            dual[p] = true;
+        }
         Ok(Self {
             n,
             m,
             dim,
             pattern,
             base: vec![0.0; nnz],
-            values: vec![0.0; nnz],
-            full_values,
+            dual,
+            shift: vec![0.0; dim],
+            target_shift: vec![0.0; dim],
             ldlt,
             krylov: Krylov::new(dim, KRYLOV_RESTART),
             prhs: vec![0.0; dim],
@@ -249,7 +258,7 @@ impl KktSystem {
 
     /// Number of nonzeros of the stored triangle.
     pub fn nnz(&self) -> usize {
-        self.values.len()
+        self.base.len()
     }
 
     /// Assembles the unperturbed matrix: Hessian values (in pattern order),
@@ -276,13 +285,17 @@ impl KktSystem {
     /// not finite as zero eigenvalues.
     pub fn factorize(&mut self, delta_w: f64, delta_c: f64) -> Inertia {
         let t0 = Instant::now();
-        self.values.copy_from_slice(&self.base);
-        let (primal, dual) = self.pattern.diag_slot.split_at(self.n);
-        for &slot in primal {
-            self.values[slot] += delta_w;
-        }
-        for &slot in dual {
-            self.values[slot] -= delta_c;
+        for ((s, t), &d) in self
+            .shift
+            .iter_mut()
+            .zip(&mut self.target_shift)
+            .zip(&self.dual)
+        {
+            (*s, *t) = if d {
+                (-delta_c, 0.0)
+            } else {
+                (delta_w, delta_w)
+            };
         }
         self.delta_w = delta_w;
         self.delta_c = delta_c;
@@ -294,18 +307,10 @@ impl KktSystem {
         };
         let ok = self
             .ldlt
-            .factorize(&self.values, self.pivot_tol, self.pivot_delta)
+            .factorize(&self.base, &self.shift, self.pivot_tol, self.pivot_delta)
             .is_ok();
         if ok {
             inertia = count_inertia(self.ldlt.eigenvalues());
-            let p = &self.pattern;
-            for (f, &slot) in self.full_values.iter_mut().zip(&p.full_slot) {
-                *f = self.values[slot as usize];
-            }
-            // The refinement aims at the system without delta_c.
-            for &d in &p.dual_positions {
-                self.full_values[p.full_diag[d] as usize] += delta_c;
-            }
         }
         self.factored = ok && inertia.zero == 0;
         self.inertia = inertia;
@@ -380,13 +385,9 @@ impl KktSystem {
 
     /// y = A x with the current factorised matrix, except that delta_c is
     /// left out (the unregularised system that refinement aims at); x and y
-    /// in the permuted order. Row-wise, so that each y_i is one gathered sum.
+    /// in the permuted order.
     fn matvec_unregularised(&self, x: &[f64], y: &mut [f64]) {
-        let p = &self.pattern;
-        for (i, yi) in y.iter_mut().enumerate().take(self.dim) {
-            let (q0, q1) = (p.full_ptr[i] as usize, p.full_ptr[i + 1] as usize);
-            *yi = sparse_dot(&p.full_col[q0..q1], &self.full_values[q0..q1], x);
-        }
+        self.ldlt.sym_matvec(&self.base, &self.target_shift, x, y);
     }
 
     fn raw_solve(&mut self, x: &mut [f64]) {

@@ -11,9 +11,8 @@
 //! and no re-check of the pattern. Index maps send every Hessian, Jacobian
 //! and diagonal entry of the unpermuted system to its slot. faer's
 //! simplicial symbolic analysis gives the structure of L, widened at each
-//! pair, and a row-wise copy of the whole symmetric pattern serves the
-//! refinement's products. The analysis runs once per solve and costs about
-//! as much as seven to ten factorisations, so every step is linear in the
+//! pair. The analysis runs once per solve and costs about as much as seven
+//! to ten factorisations, so every step is linear in the
 //! number of entries (counting sorts, no comparison sort of all entries).
 //! This module only builds patterns; values live in `kkt.rs`.
 
@@ -48,15 +47,6 @@ pub(crate) struct KktPattern {
     pub l_ptr: Vec<usize>,
     /// See `l_ptr`.
     pub l_row: Vec<usize>,
-    /// The whole symmetric matrix by rows: row pointers, columns, and the
-    /// slot in `upper` of each entry (for a gathering matrix-vector product).
-    pub full_ptr: Vec<u32>,
-    /// See `full_ptr`.
-    pub full_col: Vec<u32>,
-    /// See `full_ptr`.
-    pub full_slot: Vec<u32>,
-    /// Position in `full_col` of each row's diagonal entry.
-    pub full_diag: Vec<u32>,
     /// `pair_first[p]`: positions p and p + 1 are a constraint row and a
     /// variable of it, factorised together as one 2x2 pivot.
     pub pair_first: Vec<bool>,
@@ -130,7 +120,7 @@ fn symbolic(
 
 /// Row-wise pattern of the whole symmetric matrix of which `upper` stores one
 /// triangle (either): row pointers, columns, the slot in `upper` of each
-/// entry, and the position of each row's diagonal.
+/// entry, and the position of each row's diagonal (the ordering's graph).
 fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktError> {
     let dim = upper.ncols();
     let (ptr, rows) = (upper.col_ptr(), upper.row_idx());
@@ -358,7 +348,6 @@ impl KktPattern {
             }
             SymbolicCholeskyRaw::Supernodal(_) => return Err(KktError::Symbolic),
         };
-        let [full_ptr, full_col, full_slot, full_diag] = full_rows(&upper)?;
         let dual_positions = (n..dim).map(|i| inv[i]).collect();
         Ok(Self {
             upper,
@@ -369,10 +358,6 @@ impl KktPattern {
             dual_positions,
             l_ptr,
             l_row,
-            full_ptr,
-            full_col,
-            full_slot,
-            full_diag,
             pair_first,
         })
     }

@@ -240,10 +240,18 @@ impl Ldlt {
     }
 
     /// Factorises the matrix with upper-triangle values `a_val` (in the
-    /// pattern's order). Pivots with `|d| <= eps` become `delta` with their
-    /// sign (zero counts as positive) when `delta > 0`.
-    pub fn factorize(&mut self, a_val: &[f64], eps: f64, delta: f64) -> Result<(), LdltError> {
-        if a_val.len() != self.a_row.len() {
+    /// pattern's order) plus `shift` on the diagonal (one per position: the
+    /// perturbations are added here, so the matrix is never copied).
+    /// Pivots with `|d| <= eps` become `delta` with their sign (zero counts
+    /// as positive) when `delta > 0`.
+    pub fn factorize(
+        &mut self,
+        a_val: &[f64],
+        shift: &[f64],
+        eps: f64,
+        delta: f64,
+    ) -> Result<(), LdltError> {
+        if a_val.len() != self.a_row.len() || shift.len() != self.n {
             return Err(LdltError::Pattern);
         }
         let (eps, delta) = (eps.abs(), delta.abs());
@@ -254,7 +262,7 @@ impl Ldlt {
             for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
                 x[i as usize] += v;
             }
-            let mut d = x[k];
+            let mut d = x[k] + shift[k];
             x[k] = 0.0;
             // Row k of the second position of a pair: its last entry, at the
             // first position, is the block's off-diagonal, not an entry of L.
@@ -316,6 +324,31 @@ impl Ldlt {
             self.d_inv_off[k] = 0.0;
         }
         Ok(())
+    }
+
+    /// y = (A + diag(shift)) x for the symmetric matrix whose upper
+    /// triangle has values `a_val` (the pattern's order): each column's
+    /// entries scatter to their rows and gather into its own row, so the
+    /// matrix is read once, in the order the factorisation reads it.
+    pub fn sym_matvec(&self, a_val: &[f64], shift: &[f64], x: &[f64], y: &mut [f64]) {
+        let n = self.n;
+        let (x, y, shift) = (&x[..n], &mut y[..n], &shift[..n]);
+        y.iter_mut().for_each(|v| *v = 0.0);
+        for j in 0..n {
+            let (a0, a1) = (self.a_ptr[j] as usize, self.a_ptr[j + 1] as usize);
+            let xj = x[j];
+            let mut acc = shift[j] * xj;
+            for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
+                let i = i as usize;
+                if i == j {
+                    acc += v * xj;
+                } else {
+                    y[i] += v * xj;
+                    acc += v * x[i];
+                }
+            }
+            y[j] += acc;
+        }
     }
 
     /// Overwrites `x` with the solution of L D L^T x = x.
@@ -431,7 +464,7 @@ mod tests {
         for seed in 1..6 {
             let a = quasi_definite(9, 5, seed);
             let (mut f, vals) = setup(&a);
-            f.factorize(&vals, 0.0, 0.0).unwrap();
+            f.factorize(&vals, &vec![0.0; f.n], 0.0, 0.0).unwrap();
             let d = f.eigenvalues();
             assert_eq!(d.iter().filter(|v| **v > 0.0).count(), 9);
             assert_eq!(d.iter().filter(|v| **v < 0.0).count(), 5);
@@ -441,7 +474,7 @@ mod tests {
             assert!(residual(&a, &x, &b) < 1e-12, "seed {seed}");
             // Refactorising new values with the same pattern gives their solution.
             let scaled: Vec<f64> = vals.iter().map(|v| 2.0 * v).collect();
-            f.factorize(&scaled, 0.0, 0.0).unwrap();
+            f.factorize(&scaled, &vec![0.0; f.n], 0.0, 0.0).unwrap();
             let mut y = b.clone();
             f.solve_in_place(&mut y);
             for (x, y) in x.iter().zip(&y) {
@@ -451,22 +484,56 @@ mod tests {
     }
 
     #[test]
+    fn the_shift_perturbs_the_diagonal_and_the_product_is_the_matrix() {
+        let a = quasi_definite(6, 3, 7);
+        let (mut f, vals) = setup(&a);
+        let shift: Vec<f64> = (0..9).map(|i| if i < 6 { 0.5 } else { -0.25 }).collect();
+        let mut shifted = a.clone();
+        for (i, row) in shifted.iter_mut().enumerate() {
+            row[i] += shift[i];
+        }
+        let x: Vec<f64> = (0..9).map(|i| (i as f64 * 1.3).cos()).collect();
+        let mut y = vec![f64::NAN; 9];
+        f.sym_matvec(&vals, &shift, &x, &mut y);
+        let want: Vec<f64> = shifted
+            .iter()
+            .map(|row| row.iter().zip(&x).map(|(v, x)| v * x).sum())
+            .collect();
+        for (y, w) in y.iter().zip(&want) {
+            assert!((y - w).abs() < 1e-12, "{y} against {w}");
+        }
+        f.factorize(&vals, &shift, 0.0, 0.0).unwrap();
+        let mut z = want.clone();
+        f.solve_in_place(&mut z);
+        for (z, x) in z.iter().zip(&x) {
+            assert!((z - x).abs() < 1e-10, "{z} against {x}");
+        }
+    }
+
+    #[test]
     fn small_pivots_are_replaced_and_zero_pivots_fail() {
         // [[1, 1], [1, 1]]: the second pivot is exactly 0.
         let a = vec![vec![1.0, 1.0], vec![1.0, 1.0]];
         let (mut f, vals) = setup(&a);
-        assert_eq!(f.factorize(&vals, 0.0, 0.0), Err(LdltError::Pivot));
-        f.factorize(&vals, 1e-12, 1e-7).unwrap();
+        assert_eq!(
+            f.factorize(&vals, &[0.0; 2], 0.0, 0.0),
+            Err(LdltError::Pivot)
+        );
+        f.factorize(&vals, &[0.0; 2], 1e-12, 1e-7).unwrap();
         assert_eq!(f.eigenvalues(), &[1.0, 1e-7]);
         // [[1, 1], [1, 1 - 1e-14]]: a tiny negative pivot keeps its sign.
         let (mut f, _) = setup(&a);
-        f.factorize(&[1.0, 1.0, 1.0 - 1e-14], 1e-12, 1e-7).unwrap();
+        f.factorize(&[1.0, 1.0, 1.0 - 1e-14], &[0.0; 2], 1e-12, 1e-7)
+            .unwrap();
         assert_eq!(f.eigenvalues(), &[1.0, -1e-7]);
         assert_eq!(
-            f.factorize(&[1.0, f64::NAN, 1.0], 0.0, 0.0),
+            f.factorize(&[1.0, f64::NAN, 1.0], &[0.0; 2], 0.0, 0.0),
             Err(LdltError::Pivot)
         );
-        assert_eq!(f.factorize(&[1.0], 0.0, 0.0), Err(LdltError::Pattern));
+        assert_eq!(
+            f.factorize(&[1.0], &[0.0; 2], 0.0, 0.0),
+            Err(LdltError::Pattern)
+        );
     }
 
     #[test]
