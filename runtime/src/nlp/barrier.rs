@@ -25,6 +25,7 @@ impl<N: Nlp> Ipm<'_, N> {
                 self.f = f;
             }
             let _ = self.nlp.grad(&self.y, &mut self.grad);
+            self.rd_current = false;
         }
     }
 
@@ -59,7 +60,14 @@ impl<N: Nlp> Ipm<'_, N> {
         }
         let adaptive = self.set.mu_strategy == super::settings::MuStrategy::Adaptive;
         loop {
-            let e_mu = self.errors(self.mu).opt;
+            // The point has not moved since `e0` (the iteration's first
+            // `errors`): only the complementarity term changes with mu,
+            // unless the objective does as well.
+            let e_mu = if self.rd_current {
+                self.errors_with_dual_residual(self.mu).opt
+            } else {
+                self.errors(self.mu).opt
+            };
             if !(e_mu <= self.set.barrier_tol_factor * self.mu || self.force_mu_decrease) {
                 break;
             }

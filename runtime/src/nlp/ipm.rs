@@ -65,6 +65,11 @@ pub(crate) struct Ipm<'a, N: Nlp> {
     pub(super) jac: Vec<f64>,
     pub(super) hess: Vec<f64>,
     pub(super) rd: Vec<f64>,
+    /// `rd` is the dual residual of the objective in use (set by `errors`,
+    /// cleared when the objective changes with mu). Only the barrier update
+    /// reads it, right after the iteration's first `errors`, before the
+    /// point moves.
+    pub(super) rd_current: bool,
     pub(super) dy: Vec<f64>,
     pub(super) dlam: Vec<f64>,
     pub(super) dzl: Vec<f64>,
@@ -166,6 +171,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             jac: vec![0.0; nj],
             hess: vec![0.0; nh],
             rd: vec![0.0; n],
+            rd_current: false,
             dy: vec![0.0; n],
             dlam: vec![0.0; m],
             dzl: vec![0.0; n],
@@ -254,11 +260,23 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     pub(super) fn errors(&mut self, mu: f64) -> Errors {
         let mut rd = std::mem::take(&mut self.rd);
         self.jt_mult(&self.jac, &self.lam, &mut rd);
+        for j in 0..self.n {
+            rd[j] += self.grad[j] - self.zl[j] + self.zu[j];
+        }
+        self.rd = rd;
+        self.rd_current = true;
+        self.errors_with_dual_residual(mu)
+    }
+
+    /// As [`Ipm::errors`] with the dual residual `rd` that the last call of
+    /// `errors` left, for another `mu` at the same point (the barrier
+    /// update's loop: J^T lambda, the costly part, is the same).
+    pub(super) fn errors_with_dual_residual(&mut self, mu: f64) -> Errors {
+        let rd = std::mem::take(&mut self.rd);
         let mut compl = 0.0f64;
         let mut compl0 = 0.0f64;
         let mut z1 = 0.0;
         for j in 0..self.n {
-            rd[j] += self.grad[j] - self.zl[j] + self.zu[j];
             if self.has_lo[j] {
                 let p = (self.y[j] - self.lo[j]) * self.zl[j];
                 compl = compl.max((p - mu).abs());
