@@ -152,3 +152,77 @@ fn watchdog_steps_are_taken_and_the_solve_still_converges() {
         "watchdog not used:\n{text}"
     );
 }
+
+mod collocation_util;
+
+/// The tag of each iteration line of a log (the letter after alpha_pr) and
+/// whether the line is a restoration iteration.
+fn step_tags(text: &str) -> Vec<(char, bool)> {
+    text.lines()
+        .filter(|l| l.len() > 70 && l[..4].trim().parse::<usize>().is_ok())
+        .filter_map(|l| {
+            let alpha_pr = l.split_whitespace().nth(8)?;
+            let tag = alpha_pr.chars().last().filter(|c| c.is_alphabetic())?;
+            Some((tag, l.get(4..5) == Some("r")))
+        })
+        .collect()
+}
+
+#[test]
+fn soft_restoration_steps_come_before_the_restoration_phase() {
+    // The corner on 80 intervals from the 20-interval solution: the line
+    // search fails early; IPOPT's soft restoration takes full steps that
+    // reduce the primal-dual error ('s') before any restoration iteration,
+    // and the solve ends where the one without them does.
+    use collocation_util::{car, corner_spec};
+    use vdm_runtime::collocation::{solve, Scheme};
+    let model = car();
+    let coarse = solve(
+        &model,
+        &corner_spec(20, Scheme::Midpoint),
+        &Settings::default(),
+        None,
+        &mut std::io::sink(),
+    )
+    .unwrap();
+    let run = |max_soft_resto_iters: usize| {
+        let settings = Settings {
+            print_level: vdm_runtime::nlp::PrintLevel::Iterations,
+            max_soft_resto_iters,
+            ..Settings::default()
+        };
+        let mut log = Vec::new();
+        let sol = solve(
+            &model,
+            &corner_spec(80, Scheme::Midpoint),
+            &settings,
+            Some(&coarse),
+            &mut log,
+        )
+        .unwrap();
+        (sol, String::from_utf8(log).unwrap())
+    };
+    let ((soft, soft_log), (plain, plain_log)) = (run(10), run(0));
+    assert_eq!(
+        (soft.status.as_str(), plain.status.as_str()),
+        ("solved", "solved")
+    );
+    assert!((soft.final_time - plain.final_time).abs() < 1e-6 * plain.final_time);
+    let tags = step_tags(&soft_log);
+    let first_soft = tags.iter().position(|t| t.0 == 's' || t.0 == 'S');
+    let first_resto = tags.iter().position(|t| t.1);
+    assert!(
+        first_soft.is_some(),
+        "no soft restoration step:\n{soft_log}"
+    );
+    assert!(
+        first_resto.is_none_or(|r| first_soft < Some(r)),
+        "restoration before the soft restoration:\n{soft_log}"
+    );
+    assert!(
+        step_tags(&plain_log)
+            .iter()
+            .all(|t| t.0 != 's' && t.0 != 'S'),
+        "soft steps with max_soft_resto_iters = 0:\n{plain_log}"
+    );
+}

@@ -102,6 +102,8 @@ pub(crate) struct Ipm<'a, N: Nlp> {
     pub(super) tiny_steps: usize,
     pub(super) shortened: usize,
     pub(super) watchdog: Option<super::linesearch::Watchdog>,
+    /// Soft restoration steps taken in a row (`None`: not in the phase).
+    pub(super) soft_resto: Option<usize>,
     pub(super) info: StepInfo,
     pub(super) last_errors: Errors,
     /// Iterations spent in restoration phases.
@@ -201,6 +203,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             tiny_steps: 0,
             shortened: 0,
             watchdog: None,
+            soft_resto: None,
             info: StepInfo {
                 tag: ' ',
                 ..Default::default()

@@ -227,7 +227,7 @@ impl Handle {
 
 /// The [`Settings`] as IPOPT options of the same names.
 fn set_options(h: &Handle, s: &Settings, o: &Options, warm: bool) -> Result<(), NlpError> {
-    let nums: [(&'static str, f64); 46] = [
+    let nums: [(&'static str, f64); 47] = [
         ("tol", s.tol),
         ("dual_inf_tol", s.dual_inf_tol),
         ("constr_viol_tol", s.constr_viol_tol),
@@ -286,6 +286,10 @@ fn set_options(h: &Handle, s: &Settings, o: &Options, warm: bool) -> Result<(), 
             "required_infeasibility_reduction",
             s.required_infeasibility_reduction,
         ),
+        (
+            "soft_resto_pderror_reduction_factor",
+            s.soft_resto_pderror_reduction_factor,
+        ),
     ];
     for (k, v) in nums {
         h.num(k, v)?;
@@ -297,8 +301,9 @@ fn set_options(h: &Handle, s: &Settings, o: &Options, warm: bool) -> Result<(), 
         h.num("warm_start_mult_bound_push", s.warm_start_mult_bound_push)?;
         h.str("warm_start_init_point", "yes")?;
     }
-    let ints: [(&'static str, usize); 5] = [
+    let ints: [(&'static str, usize); 6] = [
         ("max_iter", s.max_iter),
+        ("max_soft_resto_iters", s.max_soft_resto_iters),
         ("acceptable_iter", s.acceptable_iter),
         ("max_soc", s.max_soc),
         (

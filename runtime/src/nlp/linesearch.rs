@@ -125,6 +125,12 @@ impl<N: Nlp> Ipm<'_, N> {
 
     /// Moves to the trial point: primal step `alpha`, multipliers, z safeguard.
     fn accept_trial(&mut self, alpha: f64, tag: char, ls: usize) {
+        self.accept_trial_with(alpha, None, tag, ls);
+    }
+
+    /// As `accept_trial`, the bound multipliers' step `alpha_z` (the
+    /// fraction to the boundary of their own direction when `None`).
+    fn accept_trial_with(&mut self, alpha: f64, alpha_z: Option<f64>, tag: char, ls: usize) {
         std::mem::swap(&mut self.y, &mut self.y_t);
         std::mem::swap(&mut self.c, &mut self.c_t);
         std::mem::swap(&mut self.grad, &mut self.grad_t);
@@ -143,7 +149,7 @@ impl<N: Nlp> Ipm<'_, N> {
                 self.up[j] = self.y[j] + s_move * self.up[j].abs().max(1.0);
             }
         }
-        let alpha_z = self.max_step_dual(self.tau);
+        let alpha_z = alpha_z.unwrap_or_else(|| self.max_step_dual(self.tau));
         for i in 0..self.m {
             self.lam[i] += alpha * self.dlam[i];
         }
@@ -188,6 +194,22 @@ impl<N: Nlp> Ipm<'_, N> {
             self.force_mu_decrease = true;
             return true;
         }
+        if let Some(k) = self.soft_resto {
+            // In the soft restoration phase: its step again, until one is
+            // acceptable to the filter, at most `max_soft_resto_iters`.
+            self.soft_resto = None;
+            if k < self.set.max_soft_resto_iters {
+                match self.soft_resto_step(r) {
+                    Some(true) => return true,
+                    Some(false) => {
+                        self.soft_resto = Some(k + 1);
+                        return true;
+                    }
+                    None => {}
+                }
+            }
+            return false;
+        }
         if let Some(wd) = self.watchdog.take() {
             return self.watchdog_step(wd, r, alpha_max);
         }
@@ -206,7 +228,88 @@ impl<N: Nlp> Ipm<'_, N> {
                 return true;
             }
         }
-        self.backtrack(r, alpha_max, alpha_max, true)
+        if self.backtrack(r, alpha_max, alpha_max, true) {
+            return true;
+        }
+        if self.is_resto || self.set.max_soft_resto_iters == 0 {
+            return false;
+        }
+        match self.soft_resto_step(r) {
+            Some(filter) => {
+                if !filter {
+                    self.soft_resto = Some(1);
+                }
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// IPOPT's soft restoration step: the full step (primal and dual of the
+    /// same length, the largest the bounds allow), taken if the filter
+    /// accepts it (`Some(true)`, the phase ends) or if it reduces the
+    /// primal-dual error of the barrier problem by
+    /// `soft_resto_pderror_reduction_factor` (`Some(false)`); `None` if
+    /// neither (the feasibility restoration follows).
+    fn soft_resto_step(&mut self, r: Reference) -> Option<bool> {
+        let alpha = self
+            .max_step_primal(&self.dy, self.tau)
+            .min(self.max_step_dual(self.tau));
+        if !(self.eval_trial(alpha) && self.eval_trial_derivatives()) {
+            return None;
+        }
+        let theta_t = self.theta(&self.c_t);
+        let phi_t = self.barrier(self.f_t, &self.y_t);
+        if self.acceptable_trial(r, alpha, theta_t, phi_t).is_some() {
+            self.accept_trial_soft(alpha, 'S');
+            return Some(true);
+        }
+        let current = self.pd_error(false, 0.0);
+        let trial = self.pd_error(true, alpha);
+        if trial <= self.set.soft_resto_pderror_reduction_factor * current {
+            self.accept_trial_soft(alpha, 's');
+            return Some(false);
+        }
+        None
+    }
+
+    /// The primal-dual error of the barrier problem (1-norms of the dual
+    /// residual, the constraints and the complementarity minus mu) at the
+    /// current point, or at the trial point with multipliers moved by
+    /// `alpha` along the direction.
+    fn pd_error(&self, trial: bool, alpha: f64) -> f64 {
+        let (y, grad, jac, c) = if trial {
+            (&self.y_t, &self.grad_t, &self.jac_t, &self.c_t)
+        } else {
+            (&self.y, &self.grad, &self.jac, &self.c)
+        };
+        let a = if trial { alpha } else { 0.0 };
+        let lam: Vec<f64> = (0..self.m)
+            .map(|i| self.lam[i] + a * self.dlam[i])
+            .collect();
+        let mut rd = vec![0.0; self.n];
+        self.jt_mult(jac, &lam, &mut rd);
+        let (mut dual, mut compl) = (0.0, 0.0);
+        for j in 0..self.n {
+            let (zl, zu) = (self.zl[j] + a * self.dzl[j], self.zu[j] + a * self.dzu[j]);
+            let mut d = rd[j] + grad[j];
+            if self.has_lo[j] {
+                d -= zl;
+                compl += ((y[j] - self.lo[j]) * zl - self.mu).abs();
+            }
+            if self.has_up[j] {
+                d += zu;
+                compl += ((self.up[j] - y[j]) * zu - self.mu).abs();
+            }
+            dual += d.abs();
+        }
+        dual + self.theta(c) + compl
+    }
+
+    /// Accepts the trial point of a soft restoration step: primal and dual
+    /// step of the same length `alpha`.
+    fn accept_trial_soft(&mut self, alpha: f64, tag: char) {
+        self.accept_trial_with(alpha, Some(alpha), tag, 1);
     }
 
     /// Backtracking from `alpha_start` (alpha_max is the fraction-to-the-boundary

@@ -173,6 +173,13 @@ pub struct Settings {
     pub required_infeasibility_reduction: f64,
     /// Whether the feasibility restoration phase may be used.
     pub restoration: bool,
+    /// Iterations of IPOPT's soft restoration phase before the feasibility
+    /// restoration (0 = none): when the line search fails, the step of the
+    /// largest length the bounds allow is taken if it reduces the
+    /// primal-dual error of the barrier problem enough.
+    pub max_soft_resto_iters: usize,
+    /// Required reduction of the primal-dual error by a soft restoration step.
+    pub soft_resto_pderror_reduction_factor: f64,
     /// Absolute push of a warm-started point into the bounds.
     pub warm_start_bound_push: f64,
     /// Relative push of a warm-started point into the bounds.
@@ -249,6 +256,8 @@ impl Default for Settings {
             resto_penalty_parameter: 1000.0,
             required_infeasibility_reduction: 0.9,
             restoration: true,
+            max_soft_resto_iters: 10,
+            soft_resto_pderror_reduction_factor: 0.9999,
             warm_start_bound_push: 1e-3,
             warm_start_bound_frac: 1e-3,
             warm_start_mult_bound_push: 1e-3,
