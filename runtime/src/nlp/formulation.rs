@@ -96,6 +96,11 @@ pub(crate) struct Formulation<'p, P: Problem + ?Sized> {
     user_jac_nnz: usize,
     hess_rows: Vec<usize>,
     hess_cols: Vec<usize>,
+    /// Scale factor of every user Jacobian entry (`dg[row] / dx[col]`) and
+    /// divisor of every Hessian entry (`dx[row] dx[col]`), fixed once the
+    /// scaling is (streamed instead of gathered at every evaluation).
+    jac_factor: Vec<f64>,
+    hess_divisor: Vec<f64>,
     x_buf: Vec<f64>,
     lam_buf: Vec<f64>,
     /// Stages of the variables and slacks (see [`Nlp::stages`]).
@@ -272,6 +277,8 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             user_jac_nnz,
             hess_rows,
             hess_cols,
+            jac_factor: Vec::new(),
+            hess_divisor: Vec::new(),
             x_buf: vec![0.0; nx],
             lam_buf: vec![0.0; m],
             stages,
@@ -283,6 +290,13 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             me.apply_gradient_scaling(settings, x0);
         }
         me.set_internal_bounds(settings);
+        let sc = &me.scaling;
+        me.jac_factor = (0..me.user_jac_nnz)
+            .map(|k| sc.dg[me.jac_rows[k]] / sc.dx[me.jac_cols[k]])
+            .collect();
+        me.hess_divisor = (me.hess_rows.iter().zip(&me.hess_cols))
+            .map(|(&r, &c)| sc.dx[r] * sc.dx[c])
+            .collect();
         Ok(me)
     }
 
@@ -463,11 +477,13 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
             .jacobian_values(&self.x_buf, &mut out[..nnz])
             .is_ok();
         self.eval_time += t0.elapsed();
-        for k in 0..nnz {
-            out[k] *= self.scaling.dg[self.jac_rows[k]] / self.scaling.dx[self.jac_cols[k]];
+        let mut fin = true;
+        for (v, f) in out[..nnz].iter_mut().zip(&self.jac_factor) {
+            *v *= f;
+            fin &= v.is_finite();
         }
         out[nnz..].iter_mut().for_each(|v| *v = -1.0);
-        ok && finite(out)
+        ok && fin
     }
     fn hess(&mut self, y: &[f64], sigma: f64, lambda: &[f64], out: &mut [f64]) -> bool {
         self.load_x(y);
@@ -480,10 +496,12 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
             .hessian_values(&self.x_buf, sigma * self.scaling.df, &self.lam_buf, out)
             .is_ok();
         self.eval_time += t0.elapsed();
-        for k in 0..out.len() {
-            out[k] /= self.scaling.dx[self.hess_rows[k]] * self.scaling.dx[self.hess_cols[k]];
+        let mut fin = true;
+        for (v, d) in out.iter_mut().zip(&self.hess_divisor) {
+            *v /= d;
+            fin &= v.is_finite();
         }
-        ok && finite(out)
+        ok && fin
     }
     fn unscaled_errors(&self, c: &[f64], rd: &[f64], compl: f64) -> (f64, f64, f64) {
         let s = &self.scaling;
