@@ -30,6 +30,26 @@ fn solve(n_int: usize) -> (Solution, f64) {
 }
 
 #[test]
+fn the_stage_wise_ordering_solves_to_the_same_point() {
+    let solve = |p: &mut Tracking| {
+        solve_with(p, &Settings::default(), None, &mut std::io::sink()).expect("valid input")
+    };
+    let amd = solve(&mut Tracking::new(200));
+    let staged = solve(&mut Tracking::new(200).with_stages());
+    assert_eq!(
+        (amd.status, staged.status),
+        (Status::Solved, Status::Solved)
+    );
+    assert!((amd.objective - staged.objective).abs() <= 1e-9 * amd.objective.abs());
+    let diff = amd
+        .x
+        .iter()
+        .zip(&staged.x)
+        .fold(0.0f64, |a, (p, q)| a.max((p - q).abs()));
+    assert!(diff < 1e-6, "solutions differ by {diff:e}");
+}
+
+#[test]
 fn tracking_problem_is_solved() {
     let (sol, _) = solve(2000);
     assert_eq!(

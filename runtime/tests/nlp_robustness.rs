@@ -265,6 +265,16 @@ fn bad_input_is_an_error_not_a_panic() {
             ..
         })
     ));
+    // Stages for another number of variables.
+    let mut p = base().with_stages(vec![Some(0)]);
+    assert!(matches!(
+        run(&mut p, &s),
+        Err(NlpError::DimensionMismatch {
+            what: "variable stages",
+            expected: 2,
+            found: 1
+        })
+    ));
 }
 
 #[test]

@@ -14,6 +14,7 @@ use vdm_runtime::nlp::{EvalError, Problem};
 pub struct Tracking {
     n_int: usize,
     h: f64,
+    staged: bool,
 }
 
 impl Tracking {
@@ -22,6 +23,7 @@ impl Tracking {
         Self {
             n_int,
             h: 2.0 / n_int as f64,
+            staged: false,
         }
     }
     fn r(&self, i: usize) -> f64 {
@@ -30,11 +32,25 @@ impl Tracking {
     fn u(&self, i: usize) -> usize {
         self.n_int + 1 + i
     }
+
+    /// The same problem naming its variables' stages (interval i holds u_i
+    /// and x_{i+1}; x_0 goes with the first), for the stage-wise ordering.
+    #[allow(dead_code)]
+    pub fn with_stages(mut self) -> Self {
+        self.staged = true;
+        self
+    }
 }
 
 impl Problem for Tracking {
     fn num_variables(&self) -> usize {
         2 * self.n_int + 1
+    }
+    fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
+        self.staged.then(|| {
+            let x = (0..=self.n_int).map(|j| Some(j.saturating_sub(1) as u32));
+            x.chain((0..self.n_int).map(|i| Some(i as u32))).collect()
+        })
     }
     fn num_constraints(&self) -> usize {
         self.n_int + 1

@@ -124,6 +124,7 @@ pub struct ClosureProblem<'a> {
     x_scaling: Option<Vec<f64>>,
     g_scaling: Option<Vec<f64>>,
     f_scaling: f64,
+    stages: Option<Vec<Option<u32>>>,
 }
 
 impl<'a> ClosureProblem<'a> {
@@ -148,6 +149,7 @@ impl<'a> ClosureProblem<'a> {
             x_scaling: None,
             g_scaling: None,
             f_scaling: 1.0,
+            stages: None,
         }
     }
 
@@ -219,6 +221,12 @@ impl<'a> ClosureProblem<'a> {
         self.f_scaling = f_scaling;
         self
     }
+
+    /// Sets the stage of every variable (see [`Problem::variable_stages`]).
+    pub fn with_stages(mut self, stages: Vec<Option<u32>>) -> Self {
+        self.stages = Some(stages);
+        self
+    }
 }
 
 /// Copies `src` into `dst`; on a length mismatch fills `dst` with NaN, which
@@ -288,5 +296,8 @@ impl Problem for ClosureProblem<'_> {
     }
     fn objective_scaling(&self) -> f64 {
         self.f_scaling
+    }
+    fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
+        self.stages.clone()
     }
 }
