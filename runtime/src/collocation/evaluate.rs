@@ -115,7 +115,7 @@ impl Transcription<'_> {
                 .hessian(&v[..lay.n_v], &self.params, lam, hv)
                 .map_err(|_| EvalError)?;
             for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
-                values[sc.slot] += sc.coeff * hv[sc.src];
+                values[sc.slot as usize] += sc.coeff * hv[sc.src as usize];
             }
             if lagrange && lay.t_idx.is_some() {
                 let jac = &self.work.jac[p * nj..(p + 1) * nj];
@@ -298,7 +298,7 @@ impl Problem for Transcription<'_> {
         for p in 0..self.lay.n_pt {
             let jac = &self.work.jac[p * nj..(p + 1) * nj];
             for sc in &self.jm[self.jm_start[p]..self.jm_start[p + 1]] {
-                values[sc.slot] += sc.coeff * jac[sc.src];
+                values[sc.slot as usize] += sc.coeff * jac[sc.src as usize];
             }
         }
         for &(slot, c) in &self.jc {

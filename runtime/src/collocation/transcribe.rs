@@ -16,12 +16,23 @@ use super::grid::Grid;
 use super::layout::{check_info, resolve, Layout, Target};
 use super::spec::{Condition, FinalTime, OcpSpec};
 
-/// One scatter entry: `values[slot] += coeff * local[src]`.
+/// One scatter entry: `values[slot] += coeff * local[src]` (32-bit indices:
+/// 16 bytes an entry, streamed at every evaluation).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Sc {
-    pub slot: usize,
-    pub src: usize,
+    pub slot: u32,
+    pub src: u32,
     pub coeff: f64,
+}
+
+/// A slot or a model-local index as 32 bits, or an error for a problem
+/// beyond them.
+fn idx32(v: usize) -> Result<u32, OcpError> {
+    u32::try_from(v).map_err(|_| {
+        OcpError::BadModel(format!(
+            "index {v} of the transcribed NLP does not fit 32 bits"
+        ))
+    })
 }
 
 /// A control-rate penalty `weight * sum_k ((c_{k+1} - c_k)^2) / h` on NLP columns `cols`.
@@ -477,8 +488,8 @@ impl<'m> Transcription<'m> {
                 for &(g, a) in vm(p, c) {
                     if r < lay.n_mc {
                         jm.push(Sc {
-                            slot: js.get(lay.point_row(p) + r, g),
-                            src: e,
+                            slot: idx32(js.get(lay.point_row(p) + r, g))?,
+                            src: idx32(e)?,
                             coeff: a,
                         });
                     } else if r >= obj0 && self.lw[r - obj0] != 0.0 {
@@ -506,8 +517,8 @@ impl<'m> Transcription<'m> {
                             ai * aj
                         };
                         hm.push(Sc {
-                            slot: hs.lower(gi, gj),
-                            src: e,
+                            slot: idx32(hs.lower(gi, gj))?,
+                            src: idx32(e)?,
                             coeff,
                         });
                     }

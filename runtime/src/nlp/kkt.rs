@@ -268,13 +268,13 @@ impl KktSystem {
         self.base.iter_mut().for_each(|v| *v = 0.0);
         let p = &self.pattern;
         for (slot, v) in p.hess_slot.iter().zip(hess) {
-            self.base[*slot] += *v;
+            self.base[*slot as usize] += *v;
         }
         for (slot, v) in p.diag_slot.iter().zip(diag_x) {
-            self.base[*slot] += *v;
+            self.base[*slot as usize] += *v;
         }
         for (slot, v) in p.jac_slot.iter().zip(jac) {
-            self.base[*slot] += *v;
+            self.base[*slot as usize] += *v;
         }
         self.factored = false;
         self.t_assembly += t0.elapsed();

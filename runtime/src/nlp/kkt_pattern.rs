@@ -33,11 +33,11 @@ pub(crate) struct KktPattern {
     /// Upper triangle of the permuted matrix, rows sorted within a column.
     pub upper: SymbolicSparseColMat<usize>,
     /// Slot of Hessian entry k.
-    pub hess_slot: Vec<usize>,
+    pub hess_slot: Vec<u32>,
     /// Slot of Jacobian entry k.
-    pub jac_slot: Vec<usize>,
+    pub jac_slot: Vec<u32>,
     /// Slot of the diagonal entry of unknown i (unpermuted index).
-    pub diag_slot: Vec<usize>,
+    pub diag_slot: Vec<u32>,
     /// `fwd[p]`: the unknown at permuted position p.
     pub fwd: Vec<usize>,
     /// Permuted positions of the m constraint rows.
@@ -337,10 +337,16 @@ impl KktPattern {
             let (pc, pr) = (inv[*c], inv[*r]);
             (*c, *r) = (pc.max(pr), pc.min(pr));
         }
-        let (upper, mut slots) = compress(dim, &entries);
-        let jac_slot = slots.split_off(dim + nh);
-        let hess_slot = slots.split_off(dim);
-        let diag_slot = slots;
+        let (upper, slots) = compress(dim, &entries);
+        // 32-bit slots: half the index traffic of every assembly.
+        let to32 = |v: &[usize]| {
+            v.iter()
+                .map(|&x| u32::try_from(x).map_err(|_| KktError::Pattern))
+                .collect::<Result<Vec<u32>, _>>()
+        };
+        let diag_slot = to32(&slots[..dim])?;
+        let hess_slot = to32(&slots[dim..dim + nh])?;
+        let jac_slot = to32(&slots[dim + nh..])?;
         let symbolic = symbolic(upper.as_ref(), Side::Upper, SymmetricOrdering::Identity)?;
         let (l_ptr, l_row) = match symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
