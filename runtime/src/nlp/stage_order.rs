@@ -19,9 +19,9 @@
 
 /// The elimination order of the `dim` unknowns of the symmetric pattern
 /// given by rows (`ptr`, `col`: the whole matrix, diagonal included, no
-/// duplicates) with
-/// `stage[u]` the stage of unknown u (`None`: none): stages in descending
-/// order, minimum degree within a stage, the unstaged last.
+/// duplicates) with `stage[u]` the stage of unknown u (`None`: none):
+/// stages in descending order, minimum degree within a stage, the
+/// unstaged last.
 pub(crate) fn staged_order(ptr: &[u32], col: &[u32], stage: &[Option<u32>]) -> Vec<usize> {
     let dim = stage.len();
     let mut adj: Vec<Vec<u32>> = (0..dim)
