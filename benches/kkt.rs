@@ -24,7 +24,6 @@ use std::hint::black_box;
 use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use vdm_codegen::{build::fingerprint, lower, tape::Tape};
 use vdm_runtime::collocation::{OcpSpec, Transcription};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktMatrix, Problem, Settings};
@@ -38,17 +37,6 @@ const DELTA_C: f64 = 1e-6;
 const PIVOT_TOL: f64 = 1e-12;
 const PIVOT_DELTA: f64 = 1e-7;
 
-/// corner90_lsd's model: compiled when it matches the file, else interpreted.
-fn model(program: &vdm_dsl::checked::Program, problem: usize) -> Box<dyn Model> {
-    let pr = &program.problems[problem];
-    let m = &program.models[pr.model];
-    let ir = lower::lower(program, m, Some(pr)).expect("lowers");
-    match vdm_models::model(&m.name) {
-        Some(c) if vdm_models::fingerprint(&m.name) == Some(fingerprint(&ir)) => c,
-        _ => Box::new(Tape::from_ir(&ir).expect("compiles")),
-    }
-}
-
 /// Barrier term `mu / d^2` of a distance to a bound (none if infinite).
 fn barrier(d: f64) -> f64 {
     if d.is_finite() {
@@ -58,21 +46,11 @@ fn barrier(d: f64) -> f64 {
     }
 }
 
-/// corner90_lsd's model and its problem at `n_int` intervals.
+/// corner90_lsd's model (compiled when it matches the file) and its problem
+/// at `n_int` intervals.
 fn problem(n_int: usize) -> (Box<dyn Model>, OcpSpec) {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/corner90.vdm");
-    let program = vdm_dsl::check_files(&[file])
-        .program
-        .expect("corner90.vdm checks");
-    let top = program
-        .problems
-        .iter()
-        .position(|p| p.name == "corner90_lsd")
-        .expect("corner90_lsd");
-    let pr = &program.problems[top];
-    let params = vdm::problem::parameter_values(&program, pr, None).expect("parameters");
-    let spec = vdm::problem::ocp_spec(&program, pr, &params, Some(n_int), None).expect("spec");
-    (model(&program, top), spec)
+    vdm::load::problem(&file, "corner90_lsd", Some(n_int), None).expect("corner90_lsd")
 }
 
 /// What the solver's symbolic analysis starts from: n, m, the Hessian and

@@ -3,5 +3,6 @@
 //! and other tools.
 #![warn(missing_docs)]
 
+pub mod load;
 pub mod params;
 pub mod problem;

@@ -6,7 +6,6 @@
 
 use std::path::PathBuf;
 
-use vdm_codegen::{build::fingerprint, lower, tape::Tape};
 use vdm_runtime::collocation::{Scheme, Transcription};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktMatrix, Problem, Settings};
@@ -18,24 +17,7 @@ fn transcription_parts(
     scheme: Option<Scheme>,
 ) -> (Box<dyn Model>, vdm_runtime::collocation::OcpSpec) {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/corner90.vdm");
-    let program = vdm_dsl::check_files(&[file])
-        .program
-        .expect("corner90.vdm checks");
-    let top = program
-        .problems
-        .iter()
-        .position(|p| p.name == "corner90_lsd")
-        .expect("corner90_lsd");
-    let pr = &program.problems[top];
-    let params = vdm::problem::parameter_values(&program, pr, None).expect("parameters");
-    let spec = vdm::problem::ocp_spec(&program, pr, &params, Some(n_int), scheme).expect("spec");
-    let m = &program.models[pr.model];
-    let ir = lower::lower(&program, m, Some(pr)).expect("lowers");
-    let model: Box<dyn Model> = match vdm_models::model(&m.name) {
-        Some(c) if vdm_models::fingerprint(&m.name) == Some(fingerprint(&ir)) => c,
-        _ => Box::new(Tape::from_ir(&ir).expect("compiles")),
-    };
-    (model, spec)
+    vdm::load::problem(&file, "corner90_lsd", Some(n_int), scheme).expect("corner90_lsd")
 }
 
 #[test]

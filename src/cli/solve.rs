@@ -10,10 +10,8 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use clap::Args;
-use vdm_codegen::{build::fingerprint, lower, tape::Tape};
 use vdm_dsl::checked::{Guess, Program};
 use vdm_runtime::collocation;
-use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktReuse, MuStrategy, PrintLevel, Settings};
 use vdm_runtime::solution::OcpSolution;
 
@@ -245,24 +243,6 @@ fn plan(
     });
 }
 
-/// The compiled model when it matches the file, else the interpreter.
-fn model_for(
-    p: &Program,
-    problem: usize,
-    interpreted: bool,
-) -> Result<(Box<dyn Model>, &'static str), String> {
-    let pr = &p.problems[problem];
-    let m = &p.models[pr.model];
-    let ir = lower::lower(p, m, Some(pr)).map_err(|e| e.to_string())?;
-    if !interpreted && vdm_models::fingerprint(&m.name) == Some(fingerprint(&ir)) {
-        if let Some(c) = vdm_models::model(&m.name) {
-            return Ok((c, "compiled"));
-        }
-    }
-    let tape = Tape::from_ir(&ir).map_err(|e| format!("model `{}`: {e}", m.name))?;
-    Ok((Box::new(tape), "interpreted"))
-}
-
 fn write(sol: &OcpSolution, out: &std::path::Path) -> Result<(), String> {
     sol.write_json(out)
         .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
@@ -383,7 +363,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
                 return ExitCode::FAILURE;
             }
         };
-        let (model, how) = match model_for(&program, step.problem, a.interpreted) {
+        let (model, how) = match vdm::load::model_for(&program, step.problem, a.interpreted) {
             Ok(m) => m,
             Err(e) => {
                 eprintln!("error: {e}");
