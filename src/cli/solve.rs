@@ -78,7 +78,7 @@ pub enum Solver {
 /// `collocation::solve`, only the NLP solver differs.
 #[cfg(feature = "ipopt")]
 fn solve_ipopt(
-    model: &dyn Model,
+    model: &dyn vdm_runtime::model::Model,
     spec: &collocation::OcpSpec,
     settings: &Settings,
     guess: Option<&OcpSolution>,
