@@ -6,9 +6,7 @@
 //! the problem is built as `vdm solve` builds its last step, default parameters).
 //! POINTS.json: {"points": [[x...], ...], "lambda": [...]}  (lambda optional)
 use serde_json::{json, Value};
-use vdm_codegen::{build::fingerprint, lower, tape::Tape};
 use vdm_runtime::collocation::Transcription;
-use vdm_runtime::model::Model;
 use vdm_runtime::nlp::Problem;
 use vdm_runtime::solution::OcpSolution;
 
@@ -20,14 +18,7 @@ fn main() {
     let pr = &p.problems[pi];
     let params = vdm::problem::parameter_values(&p, pr, None).unwrap();
     let spec = vdm::problem::ocp_spec(&p, pr, &params, None, None).unwrap();
-    let m = &p.models[pr.model];
-    let ir = lower::lower(&p, m, Some(pr)).unwrap();
-    let (model, how): (Box<dyn Model>, &str) =
-        if vdm_models::fingerprint(&m.name) == Some(fingerprint(&ir)) {
-            (vdm_models::model(&m.name).unwrap(), "compiled")
-        } else {
-            (Box::new(Tape::from_ir(&ir).unwrap()), "interpreted")
-        };
+    let (model, how) = vdm::load::model_for(&p, pi, false).unwrap();
     let mut tr = Transcription::new(model.as_ref(), &spec).unwrap();
     if a.len() > 4 {
         let g = OcpSolution::read_json(std::path::Path::new(&a[4])).unwrap();
