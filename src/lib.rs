@@ -6,3 +6,4 @@
 pub mod load;
 pub mod params;
 pub mod problem;
+pub mod spatial;

@@ -6,8 +6,8 @@
 
 use std::path::Path;
 
-use vdm_codegen::{build::fingerprint, lower, tape::Tape};
-use vdm_dsl::checked::Program;
+use vdm_codegen::{build::fingerprint, lower, spatial, tape::Tape};
+use vdm_dsl::checked::{Independent, Problem, Program};
 use vdm_runtime::collocation::{OcpSpec, Scheme};
 use vdm_runtime::model::Model;
 
@@ -21,13 +21,26 @@ pub fn model_for(
     let pr = &p.problems[problem];
     let m = &p.models[pr.model];
     let ir = lower::lower(p, m, Some(pr)).map_err(|e| e.to_string())?;
-    if !interpreted && vdm_models::fingerprint(&m.name) == Some(fingerprint(&ir)) {
-        if let Some(c) = vdm_models::model(&m.name) {
+    let ir = match pr.independent {
+        Independent::Time => ir,
+        Independent::Space => spatial::to_spatial(&ir, &pose(pr)).map_err(|e| e.to_string())?,
+    };
+    if !interpreted && vdm_models::fingerprint(&ir.name) == Some(fingerprint(&ir)) {
+        if let Some(c) = vdm_models::model(&ir.name) {
             return Ok((c, "compiled"));
         }
     }
-    let tape = Tape::from_ir(&ir).map_err(|e| format!("model `{}`: {e}", m.name))?;
+    let tape = Tape::from_ir(&ir).map_err(|e| format!("model `{}`: {e}", ir.name))?;
     Ok((Box::new(tape), "interpreted"))
+}
+
+/// The pose a spatial problem replaces: its track's position states and the heading.
+pub fn pose(pr: &Problem) -> spatial::Pose {
+    let mut pose = spatial::Pose::default();
+    if let Some((_, x, y)) = &pr.track {
+        (pose.x, pose.y) = (x.clone(), y.clone());
+    }
+    pose
 }
 
 /// Problem `name` of `file` with its default parameters on `intervals`

@@ -172,14 +172,28 @@ pub fn apply_text(
         if !value.is_finite() {
             return Err(bad(format!("the value {value} is not a finite number")));
         }
-        if let Some(lo) = p.min.filter(|lo| value < *lo) {
+        let (lo, hi) = (
+            p.min.unwrap_or(f64::NEG_INFINITY),
+            p.max.unwrap_or(f64::INFINITY),
+        );
+        if !(lo..=hi).contains(&value) {
+            let unit = if p.unit_text == "1" {
+                String::new()
+            } else {
+                format!(" {}", p.unit_text)
+            };
+            let end = |x: f64| {
+                if x.is_infinite() {
+                    format!("{}inf", if x < 0.0 { "-" } else { "" })
+                } else {
+                    format!("{x}{unit}")
+                }
+            };
             return Err(bad(format!(
-                "{value} is below the parameter's minimum {lo}"
-            )));
-        }
-        if let Some(hi) = p.max.filter(|hi| value > *hi) {
-            return Err(bad(format!(
-                "{value} is above the parameter's maximum {hi}"
+                "{value}{unit} is outside [{}, {}], the valid range of parameter `{}` declared in the model",
+                end(lo),
+                end(hi),
+                p.name
             )));
         }
         values[i] = value;

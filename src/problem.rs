@@ -160,31 +160,30 @@ pub fn ocp_spec(
     spec.objective = objective;
     if let Some((ti, x, y)) = &pr.track {
         let t = &program.tracks[*ti];
-        if t.csv.is_some() {
-            return Err(format!(
-                "track `{}`: centre lines from CSV files are not supported by the runtime yet",
-                t.name
-            ));
-        }
-        let pieces = t
-            .segments
-            .iter()
-            .map(|s| match s {
-                Segment::Straight(l) => Piece::Straight { length: *l },
-                Segment::Arc { radius, angle } => Piece::Arc {
-                    radius: *radius,
-                    angle: *angle,
-                },
-            })
-            .collect();
-        let def = TrackDef {
-            start: [t.start.0, t.start.1],
-            heading: t.heading,
-            pieces,
-            width: t.width,
-            margin: t.margin,
+        let track = if let Some(c) = &t.csv {
+            // Read, smoothed and validated by the checker from the file's points.
+            c.track.clone()
+        } else {
+            let pieces = t
+                .segments
+                .iter()
+                .map(|s| match s {
+                    Segment::Straight(l) => Piece::Straight { length: *l },
+                    Segment::Arc { radius, angle } => Piece::Arc {
+                        radius: *radius,
+                        angle: *angle,
+                    },
+                })
+                .collect();
+            let def = TrackDef {
+                start: [t.start.0, t.start.1],
+                heading: t.heading,
+                pieces,
+                width: t.width,
+                margin: t.margin,
+            };
+            Track::new(def).map_err(|e| format!("track `{}`: {e}", t.name))?
         };
-        let track = Track::new(def).map_err(|e| format!("track `{}`: {e}", t.name))?;
         let has = |n: &str| m.states.iter().any(|v| v.name == n);
         spec.track = Some(TrackSpec {
             track,
@@ -193,6 +192,9 @@ pub fn ocp_spec(
             heading: has("psi").then(|| "psi".to_string()),
             speed: has("u").then(|| "u".to_string()),
         });
+    }
+    if pr.independent == checked::Independent::Space {
+        crate::spatial::apply(&mut spec, program, pr)?;
     }
     Ok(spec)
 }

@@ -5,7 +5,7 @@
 
 use std::path::PathBuf;
 
-use vdm_codegen::{lower, tape::Tape};
+use vdm_codegen::{lower, spatial, tape::Tape};
 use vdm_runtime::model::Model;
 
 /// A small deterministic generator (xorshift), so failures reproduce.
@@ -65,8 +65,15 @@ fn compiled_and_interpreted() -> Vec<(String, Box<dyn Model>, Tape)> {
     vdm_models::MODELS
         .iter()
         .map(|name| {
-            let m = p.model(name).unwrap();
-            let ir = lower::lower(&p, m, None).unwrap();
+            // A spatial form is the spatial pass applied to its base model.
+            let ir = match p.model(name) {
+                Some(m) => lower::lower(&p, m, None).unwrap(),
+                None => {
+                    let base = name.strip_suffix("_spatial").unwrap();
+                    let ir = lower::lower(&p, p.model(base).unwrap(), None).unwrap();
+                    spatial::to_spatial(&ir, &spatial::Pose::default()).unwrap()
+                }
+            };
             (
                 name.to_string(),
                 vdm_models::model(name).unwrap(),

@@ -87,6 +87,9 @@ const TOKENS: &[&str] = &[
     "arc",
     "left",
     "width",
+    "\u{feff}",
+    "\u{0}",
+    "\u{200b}",
 ];
 
 fn model_texts() -> Vec<String> {
@@ -159,6 +162,20 @@ fn deep_nesting_is_an_error_not_a_crash() {
         format!("constant c = 2{};", "^2".repeat(100_000)),
         format!("constant c = {}1;", "- ".repeat(100_000)),
         format!("constant c = {}1 > 0;", "not ".repeat(100_000)),
+        format!("constant c = 0{};", " + 1".repeat(12_000)),
+        format!("constant c = {}0;", "if 1 > 0 then 1 else ".repeat(600)),
+        format!("constant c = {}0;", "if 1 > 0 then 1 else ".repeat(5_000)),
+        format!(
+            "constant c = {}1{};",
+            "sqrt(".repeat(10_000),
+            ")".repeat(10_000)
+        ),
+        format!(
+            "model m {{ state x: m; let a0 = x; {} equation der(x) = a4999 / 1 s; }}",
+            (1..5_000)
+                .map(|i| format!("let a{i} = a{} + 1 m;", i - 1))
+                .collect::<String>()
+        ),
     ] {
         let c = vdm_dsl::check_source("deep.vdm", &text, &[]);
         assert!(c.has_errors());

@@ -106,3 +106,16 @@ fn nan_and_wrong_types_are_errors() {
     let (r, _) = run("not toml [");
     assert!(matches!(r, Err(ParamError::Toml(..))));
 }
+
+#[test]
+fn a_value_outside_the_declared_range_is_named_with_the_range() {
+    // `models/fsae.vdm` declares `chassis.m` with `min = 1 kg`.
+    let (r, _) = run("[chassis]\nm = 0\n");
+    let e = r.unwrap_err().to_string();
+    assert!(
+        e.contains("`chassis.m`") && e.contains("0 kg is outside [1 kg, inf]"),
+        "{e}"
+    );
+    let (r, _) = run("[chassis]\nm = 280\n");
+    r.unwrap();
+}

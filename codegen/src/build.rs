@@ -16,6 +16,7 @@ use std::path::{Path, PathBuf};
 use crate::emit::{self, EmitOptions};
 use crate::ir::{CompiledIr, ModelIr};
 use crate::lower;
+use crate::spatial;
 
 /// Why a folder could not be compiled.
 #[derive(Debug)]
@@ -92,6 +93,29 @@ pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildE
             .map_err(|e| BuildError::Compile(format!("model `{}`: {e}", m.name)))?;
         prints.push(fingerprint(&ir));
         names.push(m.name.clone());
+        compiled.push(c);
+    }
+    // The spatial form of every model a problem solves in s.
+    for pr in &program.problems {
+        if pr.independent != vdm_dsl::checked::Independent::Space {
+            continue;
+        }
+        let m = &program.models[pr.model];
+        let mut pose = spatial::Pose::default();
+        if let Some((_, x, y)) = &pr.track {
+            (pose.x, pose.y) = (x.clone(), y.clone());
+        }
+        let name = spatial::spatial_name(&m.name);
+        if names.contains(&name) {
+            continue;
+        }
+        let ir = lower::lower(&program, m, None).map_err(|e| BuildError::Compile(e.to_string()))?;
+        let ir = spatial::to_spatial(&ir, &pose).map_err(|e| BuildError::Compile(e.to_string()))?;
+        let c = ir
+            .compile()
+            .map_err(|e| BuildError::Compile(format!("model `{name}`: {e}")))?;
+        prints.push(fingerprint(&ir));
+        names.push(name);
         compiled.push(c);
     }
     let refs: Vec<&CompiledIr> = compiled.iter().collect();

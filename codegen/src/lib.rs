@@ -25,4 +25,5 @@ mod program;
 pub mod schedule;
 pub mod simplify;
 pub mod sparsity;
+pub mod spatial;
 pub mod tape;

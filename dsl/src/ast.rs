@@ -393,8 +393,15 @@ pub enum TrackItemKind {
         /// Angle swept.
         angle: Expr,
     },
-    /// `csv "file";`
-    Csv(String),
+    /// `csv "file" [open];`
+    Csv {
+        /// The path as written (relative to the file of the track).
+        path: String,
+        /// `open`: an open piece rather than a closed circuit.
+        open: bool,
+    },
+    /// `smoothing d;` (the smoothing tolerance of a `csv` centre line).
+    Smoothing(Expr),
 }
 
 /// `problem name { ... }`
@@ -460,6 +467,10 @@ pub enum ProblemItemKind {
     Controls(Ident),
     /// `guess ...;`
     Guess(Guess),
+    /// `independent s;` or `independent time;`
+    Independent(Ident),
+    /// `periodic [names];` (empty: every state but the time)
+    Periodic(Vec<Ident>),
 }
 
 /// A boundary condition.

@@ -401,21 +401,38 @@ pub struct Track {
     pub start: (f64, f64),
     /// Start heading (rad from +X).
     pub heading: f64,
-    /// Full road width (m).
+    /// Full road width (m); for a `csv` track the narrowest full width of the curve.
     pub width: f64,
     /// Distance the centre of gravity keeps from each edge (m).
     pub margin: f64,
     /// Pieces, in order.
     pub segments: Vec<Segment>,
-    /// A centre-line file instead of pieces.
-    pub csv: Option<String>,
+    /// A centre line from a file instead of pieces, read and built.
+    pub csv: Option<CsvTrack>,
     /// Source.
     pub span: Span,
 }
 
+/// A track whose centre line comes from a file: the path and the track built
+/// from the file's points (it holds the points, closed or open, the
+/// smoothing and the margin: see [`vdm_track::PointsDef`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvTrack {
+    /// The file's path as written in the `csv` statement.
+    pub path: String,
+    /// The file as loaded (relative to the working directory), for messages.
+    pub file: String,
+    /// The smoothed centre line with its widths and margin.
+    pub track: vdm_track::Track,
+}
+
 impl Track {
-    /// Centre-line length (pieces only).
+    /// Centre-line length (m): the sum of the pieces, or the length of the
+    /// smoothed curve of a `csv` track.
     pub fn length(&self) -> f64 {
+        if let Some(c) = &self.csv {
+            return c.track.length();
+        }
         self.segments
             .iter()
             .map(|s| match s {
@@ -423,6 +440,16 @@ impl Track {
                 Segment::Arc { radius, angle } => radius * angle.abs(),
             })
             .sum()
+    }
+
+    /// Bounds `(lo, hi)` of the lateral offset `w` valid along the whole
+    /// track: `±(width/2 - margin)` for pieces, the narrowest for a curve.
+    pub fn w_bounds(&self) -> (f64, f64) {
+        if let Some(c) = &self.csv {
+            return c.track.w_bounds();
+        }
+        let room = self.width / 2.0 - self.margin;
+        (-room, room)
     }
 }
 
@@ -512,8 +539,25 @@ pub struct Problem {
     pub controls: String,
     /// Initial guess.
     pub guess: Guess,
+    /// The quasi-steady speed profile of a centre-line guess: lateral,
+    /// longitudinal and braking accelerations (m/s^2); `speed` is its top speed.
+    pub guess_profile: Option<[f64; 3]>,
+    /// The independent variable: time, or the arc length along the track.
+    pub independent: Independent,
+    /// Periodic states (`periodic;`): `Some(empty)` for every state but the
+    /// time, `Some(names)` for those, `None` when not periodic.
+    pub periodic: Option<Vec<String>>,
     /// Source.
     pub span: Span,
+}
+
+/// A problem's independent variable.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Independent {
+    /// Time (the model as written).
+    Time,
+    /// The arc length `s` along the problem's track (the spatial formulation).
+    Space,
 }
 
 /// Everything a set of files declares, checked.

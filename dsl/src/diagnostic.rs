@@ -311,6 +311,44 @@ pub enum Diagnostic {
         /// What is wrong.
         message: String,
     },
+    /// A statement that contradicts a declaration or another statement (an
+    /// `initial` value outside the variable's `min`/`max` or a `bound`, a
+    /// `set` value outside the parameter's valid range, a model variable
+    /// named like one a track adds).
+    ValueConflict {
+        /// The value.
+        span: Span,
+        /// What is wrong.
+        message: String,
+        /// The declaration or statement it contradicts.
+        other: Span,
+        /// What that is.
+        other_label: String,
+    },
+    /// Input nested deeper than the front end or the compiler accepts
+    /// (lets and function calls inlined).
+    TooDeep {
+        /// The expression, let or function.
+        span: Span,
+        /// What is too deep.
+        what: String,
+        /// How deep it is.
+        depth: usize,
+        /// The limit.
+        limit: usize,
+        /// What the depth counts ("levels", "functions").
+        unit: &'static str,
+    },
+    /// A construct the checker accepts in the language but the solver does
+    /// not run (yet).
+    Unsupported {
+        /// The construct.
+        span: Span,
+        /// What is not supported.
+        message: String,
+        /// What to write instead.
+        help: String,
+    },
     /// A constraint like `a <= b >= c`.
     ConstraintShape {
         /// The constraint.
@@ -346,6 +384,19 @@ pub enum Diagnostic {
         name: String,
         /// The choices.
         choices: &'static str,
+    },
+    /// A track file (`csv`) is not a usable centre line: a bad row, a bad
+    /// point, or a curve that fails a check.
+    TrackFile {
+        /// The place in the track file (the `csv` statement when the error
+        /// has no line of its own).
+        span: Span,
+        /// What is wrong.
+        message: String,
+        /// The `csv` statement that names the file.
+        statement: Span,
+        /// A second place the error involves, with what it is.
+        related: Option<(Span, String)>,
     },
     /// `guess from` problems that loop.
     GuessCycle {
@@ -414,10 +465,14 @@ impl Diagnostic {
             | UnknownAttribute { span, .. }
             | NotConstant { span, .. }
             | BadValue { span, .. }
+            | ValueConflict { span, .. }
+            | TooDeep { span, .. }
+            | Unsupported { span, .. }
             | ConstraintShape { span, .. }
             | WrongKind { span, .. }
             | Missing { span, .. }
             | UnknownChoice { span, .. }
+            | TrackFile { span, .. }
             | GuessCycle { span, .. }
             | UnusedParameter { span, .. }
             | UnusedLet { span, .. }
@@ -471,10 +526,14 @@ impl Diagnostic {
             UnknownAttribute { .. } => "unknown-attribute",
             NotConstant { .. } => "not-constant",
             BadValue { .. } => "bad-value",
+            ValueConflict { .. } => "conflict",
+            TooDeep { .. } => "too-deep",
+            Unsupported { .. } => "unsupported",
             ConstraintShape { .. } => "constraint-shape",
             WrongKind { .. } => "wrong-kind",
             Missing { .. } => "missing",
             UnknownChoice { .. } => "unknown-choice",
+            TrackFile { .. } => "track-file",
             GuessCycle { .. } => "guess-cycle",
             UnusedParameter { .. } => "unused-parameter",
             UnusedLet { .. } => "unused-let",
@@ -487,8 +546,10 @@ impl Diagnostic {
         use Diagnostic::*;
         match self {
             Syntax { expected, found, .. } => {
-                if expected.is_empty() {
+                if expected.is_empty() && (found.starts_with('`') || found.starts_with("end ")) {
                     format!("unexpected {found}")
+                } else if expected.is_empty() {
+                    format!("found {found}")
                 } else {
                     format!("expected {}, found {found}", or_list(expected))
                 }
@@ -540,11 +601,16 @@ impl Diagnostic {
             ExtendsCycle { model, .. } => format!("`{model}` extends itself, directly or through others"),
             UnknownAttribute { name, allowed, .. } => format!("unknown attribute `{name}` (allowed: {allowed})"),
             NotConstant { context, name, .. } => format!("{context} must be known before solving, but `{name}` is not"),
-            BadValue { message, .. } => message.clone(),
+            BadValue { message, .. } | ValueConflict { message, .. } => message.clone(),
+            TooDeep { what, depth, limit, unit, .. } => {
+                format!("nested too deeply: {what}: {depth} {unit} deep, at most {limit}")
+            }
+            Unsupported { message, .. } => message.clone(),
             ConstraintShape { message, .. } => message.clone(),
             WrongKind { name, expected, found, .. } => format!("`{name}` is a {found}, but {expected} is needed here"),
             Missing { what, .. } => format!("missing {what}"),
             UnknownChoice { what, name, choices, .. } => format!("unknown {what} `{name}` (known: {choices})"),
+            TrackFile { message, .. } => message.clone(),
             GuessCycle { problem, .. } => format!("the `guess from` chain of `{problem}` loops back to it"),
             UnusedParameter { name, .. } => format!("parameter `{name}` is never used"),
             UnusedLet { name, .. } => format!("`let {name}` is never used"),
@@ -600,6 +666,21 @@ impl Diagnostic {
                 vec![(*inherited, "inherited from here".into())],
             ),
             Undetermined { .. } => ("declared here".into(), vec![]),
+            TrackFile {
+                span,
+                statement,
+                related,
+                ..
+            } => {
+                let mut v: Vec<(Span, String)> = related.iter().cloned().collect();
+                if span != statement {
+                    v.push((*statement, "the track file of this statement".into()));
+                }
+                (String::new(), v)
+            }
+            ValueConflict {
+                other, other_label, ..
+            } => (String::new(), vec![(*other, other_label.clone())]),
             _ => (String::new(), vec![]),
         }
     }
@@ -626,6 +707,9 @@ impl Diagnostic {
             CyclicLet { .. } => vec!["note: a `let` is a definition; write an `algebraic` unknown and an `equation` for an implicit relation".into()],
             StateWithoutDer { .. } => vec!["help: declare it `algebraic`, or write a differential equation with `der()`".into()],
             NonSiUnit { .. } => vec!["help: write the value with its unit instead, e.g. `90 deg` in an expression is converted to rad".into()],
+            TooDeep { unit: "levels", .. } => vec!["note: the compiler inlines every `let` where it is used and every function call, so their depths add up; a long sum is best split into `let`s that are added at the end".into()],
+            TooDeep { unit: "functions", .. } => vec!["note: the compiler inlines every call of a user function".into()],
+            Unsupported { help, .. } => vec![format!("help: {help}")],
             UnknownAttribute { .. } | NotConstant { .. } => vec![],
             _ => vec![],
         }

@@ -275,6 +275,59 @@ pub fn function(f: &Function, p: &Program) -> String {
     }
 }
 
+/// Prints one track: its kind, length, curvature range and width range.
+pub fn track(t: &Track) -> String {
+    let (kind, (k0, k1), (w0, w1)) = match &t.csv {
+        Some(c) => {
+            let d = c.track.points().map(|d| (d.points.len(), d.smoothing));
+            let (n, sm) = d.unwrap_or((0, 0.0));
+            (
+                format!(
+                    "{} curve from `{}` ({n} points, smoothing {sm} m)",
+                    if c.track.closed() { "closed" } else { "open" },
+                    c.file
+                ),
+                c.track.curvature_range(),
+                c.track.width_range(),
+            )
+        }
+        None => {
+            let k = t
+                .segments
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), s| {
+                    let k = match s {
+                        Segment::Straight(_) => 0.0,
+                        Segment::Arc { radius, angle } => angle.signum() / radius,
+                    };
+                    (lo.min(k), hi.max(k))
+                });
+            (
+                format!("open, {} pieces", t.segments.len()),
+                k,
+                (t.width, t.width),
+            )
+        }
+    };
+    let fixed = |v: f64, d: usize| {
+        let s = format!("{v:.d$}");
+        match s.strip_prefix('-') {
+            Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+            _ => s,
+        }
+    };
+    format!(
+        "track {}: {kind}, length {} m, curvature [{}, {}] 1/m, width [{}, {}] m, margin {} m\n",
+        t.name,
+        fixed(t.length(), 3),
+        fixed(k0, 5),
+        fixed(k1, 5),
+        fixed(w0, 3),
+        fixed(w1, 3),
+        num(t.margin)
+    )
+}
+
 /// Prints one problem.
 pub fn problem(pr: &Problem, p: &Program) -> String {
     let m = &p.models[pr.model];
@@ -286,13 +339,14 @@ pub fn problem(pr: &Problem, p: &Program) -> String {
     );
     if let Some((t, x, y)) = &pr.track {
         let tr = &p.tracks[*t];
+        let (lo, hi) = tr.w_bounds();
         let _ = writeln!(
             out,
             "  track {} on ({x}, {y}): length {} m, w in [{}, {}]",
             tr.name,
             num(tr.length()),
-            num(-(tr.width / 2.0 - tr.margin)),
-            num(tr.width / 2.0 - tr.margin)
+            num(lo),
+            num(hi)
         );
     }
     for (i, v) in &pr.set {
@@ -342,6 +396,27 @@ pub fn problem(pr: &Problem, p: &Program) -> String {
         Guess::From(q) => format!("from {q}"),
     };
     let _ = writeln!(out, "  guess {g}");
+    if let Some([lat, acc, brk]) = pr.guess_profile {
+        let _ = writeln!(
+            out,
+            "  guess speed profile: lateral {} m/s^2, accel {} m/s^2, brake {} m/s^2",
+            num(lat),
+            num(acc),
+            num(brk)
+        );
+    }
+    if pr.independent == crate::checked::Independent::Space {
+        let _ = writeln!(out, "  independent s (spatial formulation)");
+    }
+    match &pr.periodic {
+        Some(names) if names.is_empty() => {
+            let _ = writeln!(out, "  periodic: every state but the time");
+        }
+        Some(names) => {
+            let _ = writeln!(out, "  periodic: {}", names.join(", "));
+        }
+        None => {}
+    }
     if !pr.intervals_after.is_empty() {
         let _ = writeln!(
             out,
@@ -360,6 +435,9 @@ pub fn program(p: &Program) -> String {
     }
     for m in &p.models {
         out.push_str(&model(m, p));
+    }
+    for t in &p.tracks {
+        out.push_str(&track(t));
     }
     for pr in &p.problems {
         out.push_str(&problem(pr, p));

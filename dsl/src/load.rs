@@ -1,15 +1,20 @@
 //! Loading: reads a root file and, depth first, every file it imports
 //! (paths relative to the importing file), parses each once, and reports
-//! unreadable files and import cycles. Files come from disk or, for tests
-//! and tools, from memory.
+//! unreadable files and import cycles. The track files a `csv` statement
+//! names (relative to the file of the track) are read too and added to the
+//! source map unparsed, for the checker and for messages on their lines.
+//! Files come from disk or, for tests and tools, from memory.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use crate::ast::{Item, Module};
+use crate::ast::{Item, Module, TrackItemKind};
 use crate::diagnostic::Diagnostic;
 use crate::parse::parse;
 use crate::source::{FileId, SourceMap, Span};
+
+/// Longest chain of imports (a file importing one that imports another ...).
+pub const MAX_IMPORT_DEPTH: usize = 256;
 
 /// Where file texts come from.
 pub trait Loader {
@@ -113,6 +118,16 @@ impl State {
         if let Some(id) = self.done.get(path) {
             return Some(*id);
         }
+        if self.stack.len() >= MAX_IMPORT_DEPTH {
+            self.diagnostics.push(Diagnostic::TooDeep {
+                span: from.unwrap_or_default(),
+                what: format!("the import of `{}`", path.display()),
+                depth: self.stack.len() + 1,
+                limit: MAX_IMPORT_DEPTH,
+                unit: "files",
+            });
+            return None;
+        }
         let text = match loader.read(path) {
             Ok(t) => t,
             Err(e) => {
@@ -144,6 +159,7 @@ impl State {
                 return Some(id);
             }
         };
+        self.read_track_files(path, &module, loader);
         self.stack.push(path.to_path_buf());
         let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
         for item in &module.items {
@@ -156,4 +172,37 @@ impl State {
         self.modules.push((id, module));
         Some(id)
     }
+
+    /// Reads the files of the `csv` statements of `module` (once each).
+    fn read_track_files(&mut self, path: &Path, module: &Module, loader: &dyn Loader) {
+        for item in &module.items {
+            let Item::Track(t) = item else { continue };
+            for it in &t.items {
+                let TrackItemKind::Csv { path: rel, .. } = &it.kind else {
+                    continue;
+                };
+                let target = track_file(path, rel);
+                if self.sources.find_path(&target).is_some() {
+                    continue;
+                }
+                match loader.read(&target) {
+                    Ok(text) => {
+                        self.sources
+                            .add(target.display().to_string(), Some(target), text);
+                    }
+                    Err(e) => self.diagnostics.push(Diagnostic::Io {
+                        span: it.span,
+                        path: target.display().to_string(),
+                        message: e.to_string(),
+                    }),
+                }
+            }
+        }
+    }
+}
+
+/// The path of the track file `rel` named in the file at `from`.
+pub(crate) fn track_file(from: &Path, rel: &str) -> PathBuf {
+    let dir = from.parent().map(Path::to_path_buf).unwrap_or_default();
+    normalise(&dir.join(rel))
 }

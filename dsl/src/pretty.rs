@@ -239,7 +239,10 @@ pub fn module(m: &Module) -> String {
                             paren_if_needed(radius),
                             paren_if_needed(angle)
                         ),
-                        TrackItemKind::Csv(p) => format!("csv \"{p}\";"),
+                        TrackItemKind::Csv { path, open } => {
+                            format!("csv \"{path}\"{};", if *open { " open" } else { "" })
+                        }
+                        TrackItemKind::Smoothing(e) => format!("smoothing {};", expr(e)),
                     };
                     let _ = writeln!(out, "    {s}");
                 }
@@ -424,6 +427,12 @@ fn problem(p: &Problem, out: &mut String) {
                 Guess::File(f, _) => format!("guess file \"{f}\";"),
                 Guess::From(p) => format!("guess from {};", p.name),
             },
+            ProblemItemKind::Independent(v) => format!("independent {};", v.name),
+            ProblemItemKind::Periodic(names) if names.is_empty() => "periodic;".to_string(),
+            ProblemItemKind::Periodic(names) => {
+                let n: Vec<&str> = names.iter().map(|x| x.name.as_str()).collect();
+                format!("periodic {};", n.join(", "))
+            }
         };
         let _ = writeln!(out, "    {s}");
     }

@@ -372,7 +372,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         };
         let warm = last_raw
             .as_ref()
-            .filter(|w| w.seeds(&program.models[pr.model].name, spec.scheme, spec.intervals));
+            .filter(|w| w.seeds(model.info().name.as_ref(), spec.scheme, spec.intervals));
         println!(
             "[{}/{}] {}: model {} ({how}), {} intervals, {}{}",
             k + 1,

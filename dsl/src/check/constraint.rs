@@ -37,6 +37,21 @@ pub(crate) fn normalise(
     if any_err {
         return Vec::new();
     }
+    // A constant side must have a value (`1 / 0` would silently drop the bound).
+    for (k, (e, _)) in sides.iter().enumerate() {
+        if !refs_of(e).is_empty() {
+            continue;
+        }
+        if let Err(super::consteval::EvalError::Meaningless(why)) =
+            super::consteval::eval_checked(e, &|_| None)
+        {
+            cx.diags.push(Diagnostic::BadValue {
+                span: c.sides[k].span,
+                message: format!("a side of this constraint cannot be computed: {why}"),
+            });
+            return Vec::new();
+        }
+    }
     let is_const = |e: &CExpr| refs_of(e).is_empty() && super::consteval::eval(e, &[]).is_ok();
     let val = |e: &CExpr| super::consteval::eval(e, &[]).unwrap_or(f64::NAN);
     let sub =

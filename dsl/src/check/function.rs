@@ -101,6 +101,7 @@ pub(crate) fn check_functions(
     for i in 0..n {
         find_cycle(i, &calls, &mut state, &mut stack, &valid, diags);
     }
+    g.fn_depths = super::depth::functions(&g.functions, diags);
     // Parameters used transitively.
     for _ in 0..n {
         for i in 0..n {
@@ -120,40 +121,56 @@ pub(crate) fn check_functions(
     }
 }
 
+/// Depth-first search from `root` (iterative: call chains may be long),
+/// reporting the first cycle through each function on it.
 fn find_cycle(
-    i: usize,
+    root: usize,
     calls: &[Vec<usize>],
-    state: &mut Vec<u8>,
+    state: &mut [u8],
     stack: &mut Vec<usize>,
     fns: &[&ast::Function],
     diags: &mut Vec<Diagnostic>,
 ) {
-    if state[i] == 2 {
+    if state[root] != 0 {
         return;
     }
-    if state[i] == 1 {
-        if let Some(pos) = stack.iter().position(|&x| x == i) {
-            let mut cycle: Vec<String> = stack[pos..]
-                .iter()
-                .map(|&k| fns[k].name.name.clone())
-                .collect();
-            cycle.push(fns[i].name.name.clone());
-            diags.push(Diagnostic::RecursiveFunction {
-                span: fns[i].name.span,
-                cycle,
-            });
+    // The functions on the current path, each with the next callee to visit.
+    let mut next: Vec<usize> = vec![0];
+    state[root] = 1;
+    stack.push(root);
+    while let (Some(&i), Some(k)) = (stack.last(), next.last_mut()) {
+        let Some(&c) = calls.get(i).and_then(|v| v.get(*k)) else {
+            stack.pop();
+            next.pop();
+            state[i] = 2;
+            continue;
+        };
+        *k += 1;
+        if c >= state.len() {
+            continue;
         }
-        return;
-    }
-    state[i] = 1;
-    stack.push(i);
-    for &c in calls.get(i).map(|v| v.as_slice()).unwrap_or(&[]) {
-        if c < state.len() {
-            find_cycle(c, calls, state, stack, fns, diags);
+        match state[c] {
+            0 => {
+                state[c] = 1;
+                stack.push(c);
+                next.push(0);
+            }
+            1 => {
+                if let Some(pos) = stack.iter().position(|&x| x == c) {
+                    let mut cycle: Vec<String> = stack[pos..]
+                        .iter()
+                        .map(|&k| fns[k].name.name.clone())
+                        .collect();
+                    cycle.push(fns[c].name.name.clone());
+                    diags.push(Diagnostic::RecursiveFunction {
+                        span: fns[c].name.span,
+                        cycle,
+                    });
+                }
+            }
+            _ => {}
         }
     }
-    stack.pop();
-    state[i] = 2;
 }
 
 fn body(

@@ -10,13 +10,16 @@
 
 pub mod consteval;
 mod constraint;
+mod depth;
 pub(crate) mod expr;
 mod function;
 mod model;
 mod problem;
+mod spatial;
 mod statement;
 mod structure;
 mod track;
+mod values;
 
 use std::collections::HashMap;
 
@@ -25,6 +28,11 @@ use crate::checked::{self, Builtin, Program};
 use crate::diagnostic::Diagnostic;
 use crate::source::{FileId, SourceMap, Span};
 use crate::units::{self, Dim};
+pub use depth::{MAX_CALL_NESTING, MAX_EXPANDED_DEPTH};
+
+/// Longest chain of `extends` (a model or problem extending one that
+/// extends another ...).
+pub const MAX_EXTENDS: usize = 256;
 use expr::{ExprChecker, Mode, Scope, Sym};
 
 /// The outcome of checking: a program when there is no error, and every diagnostic.
@@ -45,8 +53,12 @@ pub(crate) struct Globals {
     pub fn_sigs: Vec<(Vec<Dim>, Dim)>,
     /// Global parameters each function uses (transitively).
     pub fn_params: Vec<Vec<usize>>,
+    /// The sources (with the track files the loader read), for tracks.
+    pub sources: SourceMap,
     /// Spans of every top-level value name, for shadowing.
     pub value_spans: HashMap<String, Span>,
+    /// How deep each function is once inlined.
+    pub fn_depths: depth::FnDepths,
 }
 
 impl Scope for Globals {
@@ -119,8 +131,15 @@ pub(crate) fn const_value(
     if diags.len() > before || t.err {
         return None;
     }
-    match consteval::eval(&c, &[]) {
+    match consteval::eval_checked(&c, &|_| None) {
         Ok(v) => Some((v, unit.unwrap_or(t.dim))),
+        Err(consteval::EvalError::Meaningless(why)) => {
+            diags.push(Diagnostic::BadValue {
+                span: e.span,
+                message: format!("{what} cannot be computed: {why}"),
+            });
+            None
+        }
         Err(_) => {
             diags.push(Diagnostic::BadValue {
                 span: e.span,
@@ -146,7 +165,9 @@ pub fn check(
         fn_index: HashMap::new(),
         fn_sigs: Vec::new(),
         fn_params: Vec::new(),
+        sources,
         value_spans: HashMap::new(),
+        fn_depths: depth::FnDepths::default(),
     };
     let items: Vec<(FileId, &Item)> = modules
         .iter()
@@ -274,7 +295,7 @@ pub fn check(
         None
     } else {
         Some(Program {
-            sources,
+            sources: g.sources,
             params: g.params,
             functions: g.functions,
             models: checked_models,

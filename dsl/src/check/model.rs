@@ -51,7 +51,7 @@ pub(crate) fn parameter(
         Some(g) => format!("{g}.{}", p.name.name),
         None => p.name.name.clone(),
     };
-    Some(checked::Param {
+    let param = checked::Param {
         name: p.name.name.clone(),
         key,
         unit,
@@ -61,7 +61,34 @@ pub(crate) fn parameter(
         max,
         doc: p.doc.clone(),
         span: p.name.span,
-    })
+    };
+    // The default and the valid range: a finite default within `[min, max]`.
+    if !default.is_finite() {
+        diags.push(Diagnostic::BadValue {
+            span: p.value.span,
+            message: format!(
+                "the default value of parameter `{}` must be a finite number, not {default}",
+                param.name
+            ),
+        });
+    } else if let Some((lo, hi)) = min.zip(max).filter(|(lo, hi)| lo > hi) {
+        diags.push(Diagnostic::BadValue {
+            span: p.name.span,
+            message: format!(
+                "parameter `{}` has `min` {lo} above `max` {hi}: no value is valid",
+                param.name
+            ),
+        });
+    } else if let Some(why) = super::values::param_range_violation(&param, default) {
+        diags.push(Diagnostic::BadValue {
+            span: p.value.span,
+            message: format!(
+                "the default value {} is {why}",
+                super::values::qty(default, &param.unit_text)
+            ),
+        });
+    }
+    Some(param)
 }
 
 /// An item of the flattened model and whether this model (not a base) wrote it.
@@ -83,6 +110,16 @@ fn flatten<'a>(
             diags.push(Diagnostic::ExtendsCycle {
                 span: base.span,
                 model: m.name.name.clone(),
+            });
+            return None;
+        }
+        if chain.len() >= super::MAX_EXTENDS {
+            diags.push(Diagnostic::TooDeep {
+                span: base.span,
+                what: format!("the `extends` chain of `{}`", m.name.name),
+                depth: chain.len() + 1,
+                limit: super::MAX_EXTENDS,
+                unit: "models",
             });
             return None;
         }
@@ -220,7 +257,15 @@ fn var_from(
         match a.key.name.as_str() {
             "min" => v.min = val,
             "max" => v.max = val,
-            "start" => v.start = val,
+            "start" => {
+                if let Some(x) = val.filter(|x| !x.is_finite()) {
+                    diags.push(Diagnostic::BadValue {
+                        span: a.value.span,
+                        message: format!("a `start` value must be a finite number, not {x}"),
+                    });
+                }
+                v.start = val
+            }
             _ => {
                 if let Some(n) = val {
                     if !(n.is_finite() && n > 0.0) {
@@ -473,7 +518,7 @@ pub(crate) fn check_model(
             param_used.extend(ps.iter().copied());
         }
     }
-    let uses_of_lets = let_closure(&lets);
+    let controls_of_lets = let_controls(&lets, &order);
     let reach_controls: HashSet<usize> = {
         let mut s = HashSet::new();
         for r in &control_uses {
@@ -482,11 +527,7 @@ pub(crate) fn check_model(
                     s.insert(*i);
                 }
                 Ref::Let(i) => {
-                    for x in uses_of_lets.get(*i).map(|v| v.as_slice()).unwrap_or(&[]) {
-                        if let Ref::Control(k) = x {
-                            s.insert(*k);
-                        }
-                    }
+                    s.extend(controls_of_lets.get(*i).into_iter().flatten().copied());
                 }
                 _ => {}
             }
@@ -559,6 +600,14 @@ pub(crate) fn check_model(
     for c in constraints.iter_mut() {
         remap_expr(&mut c.expr, &remap, &position);
     }
+    expanded_depths(
+        &g.fn_depths,
+        diags,
+        &lets,
+        &outputs,
+        &equations,
+        &constraints,
+    );
     let mut model = checked::Model {
         name: mname,
         extends: m.extends.as_ref().map(|e| e.name.clone()),
@@ -577,42 +626,100 @@ pub(crate) fn check_model(
     Some(model)
 }
 
-/// For each let (by index), every reference it reaches through other lets.
-fn let_closure(lets: &[Option<checked::Named>]) -> Vec<Vec<Ref>> {
-    let direct: Vec<Vec<Ref>> = lets
-        .iter()
-        .map(|l| l.as_ref().map(|l| refs_of(&l.value)).unwrap_or_default())
-        .collect();
-    let mut memo: Vec<Option<Vec<Ref>>> = vec![None; lets.len()];
-    fn go(
-        i: usize,
-        direct: &[Vec<Ref>],
-        memo: &mut Vec<Option<Vec<Ref>>>,
-        depth: usize,
-    ) -> Vec<Ref> {
-        if let Some(v) = &memo[i] {
-            return v.clone();
-        }
-        if depth > direct.len() {
-            return Vec::new();
-        }
-        let mut out = Vec::new();
-        for r in &direct[i] {
-            out.push(*r);
-            if let Ref::Let(j) = r {
-                if *j < direct.len() {
-                    out.extend(go(*j, direct, memo, depth + 1));
-                }
+/// For each let (by index), the controls it reaches through other lets:
+/// one sweep in dependency order (`order`), so long chains of lets need no
+/// stack (a let on a reported cycle may miss some).
+fn let_controls(lets: &[Option<checked::Named>], order: &[usize]) -> Vec<Vec<usize>> {
+    let mut out: Vec<Vec<usize>> = vec![Vec::new(); lets.len()];
+    for &i in order {
+        let Some(l) = lets.get(i).and_then(|l| l.as_ref()) else {
+            continue;
+        };
+        let mut v = Vec::new();
+        for r in refs_of(&l.value) {
+            match r {
+                Ref::Control(k) => v.push(k),
+                Ref::Let(j) if j != i => v.extend(out.get(j).into_iter().flatten().copied()),
+                _ => {}
             }
         }
-        out.sort_by_key(|r| format!("{r:?}"));
-        out.dedup();
-        memo[i] = Some(out.clone());
-        out
+        v.sort_unstable();
+        v.dedup();
+        out[i] = v;
     }
-    (0..lets.len())
-        .map(|i| go(i, &direct, &mut memo, 0))
-        .collect()
+    out
+}
+
+/// Reports the lets, outputs, equations and constraints of a model that
+/// are too deep once the lets and functions they use are inlined (the first
+/// of a chain: the lets that use it are not reported again).
+fn expanded_depths(
+    fns: &super::depth::FnDepths,
+    diags: &mut Vec<Diagnostic>,
+    lets: &[checked::Named],
+    outputs: &[checked::Named],
+    equations: &[checked::Equation],
+    constraints: &[checked::Constraint],
+) {
+    use super::depth::{depth, report, MAX_EXPANDED_DEPTH};
+    let mut ld: Vec<usize> = vec![0; lets.len()];
+    for (k, l) in lets.iter().enumerate() {
+        let (d, _) = depth(&l.value, &ld, fns);
+        // A let over a reported one counts as shallow, so that only the first is reported.
+        ld[k] = if report(diags, d, l.span, || {
+            format!(
+                "`let {}`, with the lets and functions it uses inlined",
+                l.name
+            )
+        }) {
+            1
+        } else {
+            d
+        };
+    }
+    for o in outputs {
+        report(diags, depth(&o.value, &ld, fns).0, o.span, || {
+            format!(
+                "`output {}`, with the lets and functions it uses inlined",
+                o.name
+            )
+        });
+    }
+    for e in equations {
+        let d = depth(&e.lhs, &ld, fns).0.max(depth(&e.rhs, &ld, fns).0);
+        report(diags, d, e.span, || {
+            format!(
+                "equation `{}`, with the lets and functions it uses inlined",
+                e.name
+            )
+        });
+    }
+    for c in constraints {
+        let d = depth(&c.expr, &ld, fns).0;
+        if d > MAX_EXPANDED_DEPTH
+            && !diags
+                .iter()
+                .any(|x| matches!(x, Diagnostic::TooDeep { span, .. } if *span == c.span))
+        {
+            report(diags, d, c.span, || {
+                format!(
+                    "constraint `{}`, with the lets and functions it uses inlined",
+                    c.name
+                )
+            });
+        }
+    }
+}
+
+/// The inlined depth of every let of a checked model (in its order).
+pub(crate) fn let_depths(m: &checked::Model, fns: &super::depth::FnDepths) -> Vec<usize> {
+    let mut ld: Vec<usize> = vec![0; m.lets.len()];
+    for (k, l) in m.lets.iter().enumerate() {
+        ld[k] = super::depth::depth(&l.value, &ld, fns)
+            .0
+            .min(super::depth::MAX_EXPANDED_DEPTH);
+    }
+    ld
 }
 
 /// Every reference in an expression.

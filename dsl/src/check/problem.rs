@@ -119,6 +119,7 @@ pub(crate) fn check_all(
             }
         }
     }
+    super::spatial::guess_chains(&out, diags);
     (out_tracks, out)
 }
 
@@ -178,6 +179,8 @@ fn problem(
     let cx = Ctx::new(g, m, tracks, track_ref.as_ref());
     let mut cp = defaults(p, mi, track_ref);
     statement::all(&cx, diags, &mut once, items, &mut cp);
+    super::values::check(m, tracks, items, &cp, diags);
+    super::spatial::check(m, tracks, diags, &mut once, items, &mut cp);
     Some(cp)
 }
 
@@ -284,6 +287,9 @@ fn defaults(p: &ast::Problem, model: usize, track: Option<TrackRef>) -> checked:
         scheme: "midpoint".into(),
         controls: "constant".into(),
         guess: checked::Guess::Centerline(None),
+        guess_profile: None,
+        independent: checked::Independent::Time,
+        periodic: None,
         span: p.name.span,
     }
 }
@@ -304,6 +310,8 @@ fn key(k: &ProblemItemKind) -> String {
         ProblemItemKind::Scheme(_) => "scheme".into(),
         ProblemItemKind::Controls(_) => "controls".into(),
         ProblemItemKind::Guess(_) => "guess".into(),
+        ProblemItemKind::Independent(_) => "independent".into(),
+        ProblemItemKind::Periodic(_) => "periodic".into(),
     }
 }
 
@@ -320,6 +328,16 @@ fn flatten<'a>(
             diags.push(Diagnostic::ExtendsCycle {
                 span: base.span,
                 model: p.name.name.clone(),
+            });
+            return None;
+        }
+        if chain.len() >= super::MAX_EXTENDS {
+            diags.push(Diagnostic::TooDeep {
+                span: base.span,
+                what: format!("the `extends` chain of `{}`", p.name.name),
+                depth: chain.len() + 1,
+                limit: super::MAX_EXTENDS,
+                unit: "problems",
             });
             return None;
         }

@@ -169,10 +169,9 @@ impl<'a> Ctx<'a> {
         tracks: &[checked::Track],
         track: Option<&(usize, String, String)>,
     ) -> Self {
-        // A centre line from a file has its length only once the file is read.
+        // A centre line from a file has the length of its smoothed curve.
         let track_length = track
             .and_then(|(i, _, _)| tracks.get(*i))
-            .filter(|t| t.csv.is_none())
             .map(|t| t.length());
         Ctx {
             g,
@@ -216,7 +215,10 @@ pub(super) fn all(
 ) {
     for it in items {
         match &it.kind {
-            ProblemItemKind::Model(_) | ProblemItemKind::Track { .. } => {}
+            ProblemItemKind::Model(_)
+            | ProblemItemKind::Track { .. }
+            | ProblemItemKind::Independent(_)
+            | ProblemItemKind::Periodic(_) => {}
             ProblemItemKind::Set(id, e) => set(cx, diags, id, e, cp),
             ProblemItemKind::Fix(id, e) => fix(cx, diags, id, e, cp),
             ProblemItemKind::Initial(c) => {
@@ -258,7 +260,7 @@ pub(super) fn all(
             }
             ProblemItemKind::Guess(gs) => {
                 if !once.dup(diags, "guess", it.span) {
-                    cp.guess = guess(cx.g, diags, gs);
+                    (cp.guess, cp.guess_profile) = guess(cx.g, diags, gs, it.span);
                 }
             }
         }
@@ -341,18 +343,28 @@ fn objective(
     let m = cx.m;
     for t in terms {
         let w = match &t.weight {
-            Some(e) => {
-                let mut ec = ExprChecker::new(cx.g, diags, Mode::constant("an objective weight"));
-                let (c, _) = ec.number(e);
-                super::consteval::eval(&c, &[]).unwrap_or(1.0)
-            }
+            Some(e) => match const_value(cx.g, diags, e, None, "an objective weight") {
+                Some((v, _)) if v.is_finite() => v,
+                Some((v, _)) => {
+                    diags.push(Diagnostic::BadValue {
+                        span: e.span,
+                        message: format!("an objective weight must be a finite number, not {v}"),
+                    });
+                    1.0
+                }
+                None => 1.0,
+            },
             None => 1.0,
         } * t.sign;
         match &t.atom {
             ObjAtom::FinalTime => cp.objective.push(checked::Objective::FinalTime(w)),
             ObjAtom::Integral(e) | ObjAtom::Terminal(e) => {
+                let before = diags.len();
                 let mut ec = ExprChecker::new(&cx.model_scope, diags, Mode::model());
                 let (c, _) = ec.number(e);
+                if diags.len() == before {
+                    objective_term(cx, diags, t, e, &c);
+                }
                 cp.objective
                     .push(if matches!(t.atom, ObjAtom::Integral(_)) {
                         checked::Objective::Integral(w, c)
@@ -381,6 +393,40 @@ fn objective(
     }
 }
 
+/// An objective term's expression: not too deep once inlined, and for
+/// `terminal`, a state (the only Mayer term the solver has).
+fn objective_term(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    t: &ast::ObjTerm,
+    e: &ast::Expr,
+    c: &CExpr,
+) {
+    let lets = super::model::let_depths(cx.m, &cx.g.fn_depths);
+    let d = super::depth::depth(c, &lets, &cx.g.fn_depths).0;
+    if super::depth::report(diags, d, e.span, || {
+        "this objective term, with the lets and functions it uses inlined".into()
+    }) {
+        return;
+    }
+    if !matches!(t.atom, ObjAtom::Terminal(_)) {
+        return;
+    }
+    let what = match c {
+        CExpr::Ref(Ref::State(_)) => return,
+        CExpr::Ref(Ref::Control(_)) => "a control",
+        CExpr::Ref(Ref::Algebraic(_)) => "an algebraic unknown",
+        CExpr::Ref(Ref::Let(_)) => "a `let`",
+        CExpr::Ref(Ref::Param(_)) | CExpr::Const(_) => "a constant or parameter",
+        _ => "an expression",
+    };
+    diags.push(Diagnostic::Unsupported {
+        span: t.span,
+        message: format!("`terminal(...)` takes a state, not {what}"),
+        help: "write `terminal(x)` with a state `x` (a weighted sum of states is a sum of `terminal` terms); for another quantity at the final time, add a state whose equation tracks it".into(),
+    });
+}
+
 /// `time free|T|in [a, b];`: the final time; free when its value is wrong.
 fn final_time(
     g: &Globals,
@@ -392,11 +438,15 @@ fn final_time(
         ast::TimeSpec::Free => checked::FinalTime::Free,
         ast::TimeSpec::Fixed(e) => {
             match const_value(g, diags, e, Some(seconds()), "the final time") {
-                Some((v, _)) if v > 0.0 => checked::FinalTime::Fixed(v),
+                Some((v, _)) if v > 0.0 && v.is_finite() => checked::FinalTime::Fixed(v),
                 Some((v, _)) => {
                     diags.push(Diagnostic::BadValue {
                         span: e.span,
-                        message: format!("the final time must be positive, found {v}"),
+                        message: if v > 0.0 {
+                            format!("the final time must be a finite number, not {v}")
+                        } else {
+                            format!("the final time must be positive, found {v}")
+                        },
                     });
                     checked::FinalTime::Free
                 }
@@ -409,7 +459,14 @@ fn final_time(
             let hi =
                 const_value(g, diags, b, Some(seconds()), "a bound of the final time").map(|x| x.0);
             match (lo, hi) {
-                (Some(l), Some(h)) if l <= h => checked::FinalTime::Range(l, h),
+                (Some(l), Some(_)) if l < 0.0 => {
+                    diags.push(Diagnostic::BadValue {
+                        span: a.span,
+                        message: format!("the final time cannot be negative: the lower end is {l}"),
+                    });
+                    checked::FinalTime::Free
+                }
+                (Some(l), Some(h)) if l <= h && l.is_finite() => checked::FinalTime::Range(l, h),
                 (Some(l), Some(h)) => {
                     diags.push(Diagnostic::BadValue {
                         span,
@@ -476,31 +533,73 @@ fn controls(diags: &mut Vec<Diagnostic>, id: &ast::Ident, cp: &mut checked::Prob
 }
 
 /// `guess file|from problem|centerline(speed = v);`: where the solver starts.
-fn guess(g: &Globals, diags: &mut Vec<Diagnostic>, gs: &ast::Guess) -> checked::Guess {
+/// The guess, and the quasi-steady speed profile of a centre-line guess
+/// (`lateral`, `accel`, `brake`: all three or none).
+fn guess(
+    g: &Globals,
+    diags: &mut Vec<Diagnostic>,
+    gs: &ast::Guess,
+    span: Span,
+) -> (checked::Guess, Option<[f64; 3]>) {
     match gs {
-        ast::Guess::File(f, _) => checked::Guess::File(f.clone()),
-        ast::Guess::From(id) => checked::Guess::From(id.name.clone()),
+        ast::Guess::File(f, _) => (checked::Guess::File(f.clone()), None),
+        ast::Guess::From(id) => (checked::Guess::From(id.name.clone()), None),
         ast::Guess::Centerline(attrs) => {
             let mut speed = None;
+            let mut prof = [None; 3];
+            let accel = Dim::of(0, 1, -2, 0, 0);
             for a in attrs {
-                if a.key.name == "speed" {
-                    speed = const_value(
-                        g,
-                        diags,
-                        &a.value,
-                        Some(Dim::of(0, 1, -1, 0, 0)),
-                        "the guess speed",
-                    )
-                    .map(|x| x.0);
-                } else {
-                    diags.push(Diagnostic::UnknownAttribute {
-                        span: a.key.span,
-                        name: a.key.name.clone(),
-                        allowed: "speed",
-                    });
+                let slot = match a.key.name.as_str() {
+                    "speed" => None,
+                    "lateral" => Some(0),
+                    "accel" => Some(1),
+                    "brake" => Some(2),
+                    _ => {
+                        diags.push(Diagnostic::UnknownAttribute {
+                            span: a.key.span,
+                            name: a.key.name.clone(),
+                            allowed: "speed, lateral, accel, brake",
+                        });
+                        continue;
+                    }
+                };
+                let (dim, what) = match slot {
+                    None => (Dim::of(0, 1, -1, 0, 0), "the guess speed"),
+                    Some(_) => (accel, "an acceleration of the guess"),
+                };
+                let v = const_value(g, diags, &a.value, Some(dim), what).map(|x| x.0);
+                if let Some(x) = v {
+                    if !(x.is_finite() && x > 0.0) {
+                        diags.push(Diagnostic::BadValue {
+                            span: a.value.span,
+                            message: format!("{what} must be positive, found {x}"),
+                        });
+                        continue;
+                    }
+                }
+                match slot {
+                    None => speed = v,
+                    Some(k) => prof[k] = v,
                 }
             }
-            checked::Guess::Centerline(speed)
+            let profile = match prof {
+                [Some(a), Some(b), Some(c)] => Some([a, b, c]),
+                [None, None, None] => None,
+                _ => {
+                    diags.push(Diagnostic::BadValue {
+                        span,
+                        message: "a speed-profile guess needs all of `lateral`, `accel` and `brake` (and `speed` as its top speed)".into(),
+                    });
+                    None
+                }
+            };
+            if profile.is_some() && speed.is_none() {
+                diags.push(Diagnostic::BadValue {
+                    span,
+                    message: "a speed-profile guess needs `speed`, its top speed".into(),
+                });
+            }
+            (checked::Guess::Centerline(speed), profile)
         }
     }
 }

@@ -20,16 +20,36 @@ fn unknowns(e: &CExpr, let_unknowns: &[Vec<usize>], nx: usize, out: &mut Vec<usi
     }
 }
 
-/// Augmenting-path search (Kuhn's algorithm) from one equation.
+/// Augmenting-path search (Kuhn's algorithm) from one equation, with an
+/// explicit stack: a path may run through every equation of a large model.
 fn augment(eq: usize, inc: &[Vec<usize>], seen: &mut [bool], owner: &mut [Option<usize>]) -> bool {
-    for &u in &inc[eq] {
+    // The equations on the path, each with the next unknown to try, and the
+    // unknown through which each equation but the first was reached.
+    let mut stack: Vec<(usize, usize)> = vec![(eq, 0)];
+    let mut via: Vec<usize> = Vec::new();
+    while let Some(&mut (e, ref mut k)) = stack.last_mut() {
+        let Some(&u) = inc[e].get(*k) else {
+            stack.pop();
+            via.pop();
+            continue;
+        };
+        *k += 1;
         if seen[u] {
             continue;
         }
         seen[u] = true;
-        if owner[u].is_none_or(|other| augment(other, inc, seen, owner)) {
-            owner[u] = Some(eq);
-            return true;
+        match owner[u] {
+            Some(other) => {
+                via.push(u);
+                stack.push((other, 0));
+            }
+            None => {
+                owner[u] = Some(e);
+                for (level, &w) in via.iter().enumerate() {
+                    owner[w] = Some(stack[level].0);
+                }
+                return true;
+            }
         }
     }
     false

@@ -1,13 +1,25 @@
 //! Tracks: a track's start, heading, width, margin and segments (straights
-//! and arcs, or a CSV centre line), each checked for its unit and sign. Used by
-//! `problem.rs` before the problems that bind the tracks.
+//! and arcs), or a centre line from a CSV file (read by the loader, parsed,
+//! smoothed and validated here through `vdm-track`), each value checked for
+//! its unit and sign. Errors in a track file are reported on the file's line
+//! with a label on the `csv` statement. Used by `problem.rs` before the
+//! problems that bind the tracks.
 
 use super::problem::M;
 use super::{const_value, Globals};
 use crate::ast::{self, TrackItemKind, Turn};
 use crate::checked;
 use crate::diagnostic::Diagnostic;
+use crate::source::{SourceFile, Span};
 use crate::units::Dim;
+use vdm_track::{At, PointsDef, TrackError};
+
+/// The `csv` statement of a track: where it is, the path, open or closed.
+struct CsvStatement<'a> {
+    span: Span,
+    path: &'a str,
+    open: bool,
+}
 
 /// The checked track of `t`, or `None` (with diagnostics) if a value is wrong.
 pub(super) fn track(
@@ -40,9 +52,13 @@ pub(super) fn track(
         }
         Some(v)
     };
+    let mut csv: Option<CsvStatement> = None;
+    let (mut start_span, mut piece_span) = (None, None);
+    let (mut margin_expr, mut smoothing) = (None, None);
     for it in &t.items {
         match &it.kind {
             TrackItemKind::Start { x, y, heading } => {
+                start_span = Some(it.span);
                 let xv = const_value(g, diags, x, Some(M), "the start of a track");
                 let yv = const_value(g, diags, y, Some(M), "the start of a track");
                 let hv = const_value(g, diags, heading, Some(Dim::ONE), "the heading of a track");
@@ -56,11 +72,13 @@ pub(super) fn track(
                 ct.width = positive(diags, e, v, "the width of a track").unwrap_or(1.0);
             }
             TrackItemKind::Margin(e) => {
+                margin_expr = Some(e);
                 if let Some((v, _)) = const_value(g, diags, e, Some(M), "the margin of a track") {
                     ct.margin = v;
                 }
             }
             TrackItemKind::Straight(e) => {
+                piece_span.get_or_insert(it.span);
                 let v = const_value(g, diags, e, Some(M), "the length of a straight");
                 if let Some(l) = positive(diags, e, v, "the length of a straight") {
                     ct.segments.push(checked::Segment::Straight(l));
@@ -71,6 +89,7 @@ pub(super) fn track(
                 radius,
                 angle,
             } => {
+                piece_span.get_or_insert(it.span);
                 let r = const_value(g, diags, radius, Some(M), "the radius of an arc");
                 let r = positive(diags, radius, r, "the radius of an arc");
                 let a = const_value(g, diags, angle, Some(Dim::ONE), "the angle of an arc");
@@ -80,25 +99,110 @@ pub(super) fn track(
                     ct.segments.push(checked::Segment::Arc { radius: r, angle });
                 }
             }
-            TrackItemKind::Csv(path) => ct.csv = Some(path.clone()),
+            TrackItemKind::Csv { path, open } => {
+                if let Some(prev) = &csv {
+                    diags.push(Diagnostic::Duplicate {
+                        span: it.span,
+                        name: "csv".into(),
+                        previous: prev.span,
+                    });
+                    continue;
+                }
+                csv = Some(CsvStatement {
+                    span: it.span,
+                    path,
+                    open: *open,
+                });
+            }
+            TrackItemKind::Smoothing(e) => {
+                let what = "the smoothing of a track";
+                if let Some((v, _)) = const_value(g, diags, e, Some(M), what) {
+                    if !(v.is_finite() && v >= 0.0) {
+                        diags.push(Diagnostic::BadValue {
+                            span: e.span,
+                            message: format!("{what} must be a length >= 0 m, found {v}"),
+                        });
+                    } else {
+                        smoothing = Some((v, it.span));
+                    }
+                }
+            }
         }
     }
-    if ct.width.is_nan() {
-        if ct.csv.is_none() {
-            diags.push(Diagnostic::Missing {
-                span: t.name.span,
-                what: "`width` in this track".into(),
+    let Some(st) = csv else {
+        if let Some((_, span)) = smoothing {
+            diags.push(Diagnostic::BadValue {
+                span,
+                message: "`smoothing` applies only to a track from a `csv` file".into(),
             });
         }
+        segment_track(diags, t, &mut ct);
+        return Some(ct);
+    };
+    let conflict = |span: Span, message: &str| Diagnostic::ValueConflict {
+        span,
+        message: message.into(),
+        other: st.span,
+        other_label: "the centre line comes from this file".into(),
+    };
+    let mut ok = true;
+    if let Some(span) = start_span {
+        diags.push(conflict(
+            span,
+            "`start` and `heading` cannot be given with `csv`: the file places the centre line",
+        ));
+        ok = false;
+    }
+    if let Some(span) = piece_span {
+        diags.push(conflict(
+            span,
+            "a track is made of `straight` and `arc` pieces or of a `csv` file, not both",
+        ));
+        ok = false;
+    }
+    if let Some(e) = margin_expr {
+        if !(ct.margin.is_finite() && ct.margin >= 0.0) {
+            diags.push(Diagnostic::BadValue {
+                span: e.span,
+                message: format!(
+                    "the margin of a track must be a length >= 0 m, found {}",
+                    ct.margin
+                ),
+            });
+            ok = false;
+        }
+    }
+    if ok {
+        let smoothing = smoothing.map_or(vdm_track::DEFAULT_SMOOTHING, |s| s.0);
+        ct.csv = csv_track(g, diags, &st, &ct, smoothing);
+    }
+    if let Some(c) = &ct.csv {
+        let def = c.track.def();
+        ct.start = (def.start[0], def.start[1]);
+        ct.heading = def.heading;
+        ct.width = def.width;
+    } else if ct.width.is_nan() {
         ct.width = 0.0;
     }
-    if ct.segments.is_empty() && ct.csv.is_none() {
+    Some(ct)
+}
+
+/// The checks of a track of pieces after its statements.
+fn segment_track(diags: &mut Vec<Diagnostic>, t: &ast::Track, ct: &mut checked::Track) {
+    if ct.width.is_nan() {
+        diags.push(Diagnostic::Missing {
+            span: t.name.span,
+            what: "`width` in this track".into(),
+        });
+        ct.width = 0.0;
+    }
+    if ct.segments.is_empty() {
         diags.push(Diagnostic::Missing {
             span: t.name.span,
             what: "a `straight`, `arc` or `csv` in this track".into(),
         });
     }
-    if ct.csv.is_none() && 2.0 * ct.margin >= ct.width && ct.width > 0.0 {
+    if 2.0 * ct.margin >= ct.width && ct.width > 0.0 {
         diags.push(Diagnostic::BadValue {
             span: t.name.span,
             message: format!(
@@ -107,5 +211,103 @@ pub(super) fn track(
             ),
         });
     }
-    Some(ct)
+}
+
+/// Reads, smooths and checks the track file of `st` (already loaded into
+/// the sources); `None` with a diagnostic if it is not a usable centre line.
+fn csv_track(
+    g: &Globals,
+    diags: &mut Vec<Diagnostic>,
+    st: &CsvStatement,
+    ct: &checked::Track,
+    smoothing: f64,
+) -> Option<checked::CsvTrack> {
+    let from = g.sources.file(st.span.file);
+    let from_path = from
+        .path
+        .clone()
+        .unwrap_or_else(|| std::path::PathBuf::from(&from.name));
+    let target = crate::load::track_file(&from_path, st.path);
+    let Some(id) = g.sources.find_path(&target) else {
+        diags.push(Diagnostic::Io {
+            span: st.span,
+            path: target.display().to_string(),
+            message: "the file was not loaded".into(),
+        });
+        return None;
+    };
+    let file = g.sources.file(id);
+    let report = |e: TrackError| {
+        let place = |at: At| at_span(file, id, at).unwrap_or(st.span);
+        Diagnostic::TrackFile {
+            span: e.at().map_or(st.span, place),
+            message: e.message(),
+            statement: st.span,
+            related: e.related().map(|(at, what)| (place(at), what.to_string())),
+        }
+    };
+    let mut points = match vdm_track::parse_csv(&file.text) {
+        Ok(p) => p,
+        Err(e) => {
+            diags.push(report(e));
+            return None;
+        }
+    };
+    if ct.width.is_finite() {
+        // `width w;` replaces the file's widths by w/2 on each side.
+        for p in &mut points.points {
+            p.left = ct.width / 2.0;
+            p.right = ct.width / 2.0;
+        }
+    }
+    let def = PointsDef {
+        points: points.points,
+        closed: !st.open,
+        smoothing,
+        margin: ct.margin,
+        lines: points.lines,
+    };
+    match vdm_track::Track::from_points(def) {
+        Ok(track) => Some(checked::CsvTrack {
+            path: st.path.to_string(),
+            file: file.name.clone(),
+            track,
+        }),
+        Err(e) => {
+            diags.push(report(e));
+            None
+        }
+    }
+}
+
+/// The span of a place in a track file: the field at the column (up to the
+/// next comma or blank), or the line without its end.
+fn at_span(file: &SourceFile, id: crate::source::FileId, at: At) -> Option<Span> {
+    let line = at.line?;
+    let start = file
+        .text
+        .split_inclusive('\n')
+        .take(line.saturating_sub(1))
+        .map(str::len)
+        .sum::<usize>();
+    let rest = file.text.get(start..)?;
+    let row = rest.split('\n').next().unwrap_or("");
+    let row = row.strip_suffix('\r').unwrap_or(row);
+    let (from, to) = match at.column {
+        Some(c) => {
+            let from = row
+                .char_indices()
+                .nth(c.saturating_sub(1))
+                .map_or(row.len(), |(i, _)| i);
+            let len = row[from..]
+                .find(|ch: char| ch == ',' || ch.is_whitespace())
+                .unwrap_or(row.len() - from);
+            (from, from + len.max(usize::from(from < row.len())))
+        }
+        None => {
+            let lead = row.len() - row.trim_start().len();
+            (lead, row.trim_end().len().max(lead))
+        }
+    };
+    Some(Span::new(id, start + from, start + to))
 }

@@ -5,6 +5,14 @@ use pest::iterators::Pair;
 use super::{internal, Builder, Rule, R};
 use crate::ast::*;
 use crate::diagnostic::Diagnostic;
+use crate::source::Span;
+
+/// Deepest expression tree the parser builds: operators, calls and `if`s
+/// nested in one written expression (a flat chain `a + b + c` nests to the
+/// left, one level per operator). Every later stage recurses over
+/// expressions, and this bound keeps that recursion within any thread's
+/// stack.
+pub const MAX_EXPR_DEPTH: usize = 500;
 
 impl Builder {
     pub(super) fn unit_annot(&self, p: Pair<Rule>) -> R<UnitExpr> {
@@ -22,7 +30,10 @@ impl Builder {
         let mut it = p.into_inner();
         let first = it.next().ok_or_else(|| internal(span, "a unit"))?;
         let mut acc = self.unit_term(first)?;
+        let mut factors = 1;
         while let (Some(op), Some(t)) = (it.next(), it.next()) {
+            factors += 1;
+            self.unit_factors(factors, &op)?;
             let rhs = self.unit_term(t)?;
             let s = acc.span.to(rhs.span);
             acc = UnitExpr {
@@ -35,6 +46,21 @@ impl Builder {
             };
         }
         Ok(acc)
+    }
+
+    /// A unit is a left-nested chain of its factors: at most [`MAX_EXPR_DEPTH`] of them.
+    fn unit_factors(&self, n: usize, at: &Pair<Rule>) -> R<()> {
+        if n <= MAX_EXPR_DEPTH {
+            return Ok(());
+        }
+        Err(Diagnostic::Syntax {
+            span: self.span(at),
+            expected: vec![],
+            found: format!(
+                "`{}` (nested too deeply: a unit may have at most {MAX_EXPR_DEPTH} factors)",
+                at.as_str().chars().take(20).collect::<String>()
+            ),
+        })
     }
 
     pub(super) fn unit_term(&self, p: Pair<Rule>) -> R<UnitExpr> {
@@ -93,6 +119,7 @@ impl Builder {
         let span = self.span(&p);
         let mut acc: Option<UnitExpr> = None;
         let mut pending_op: Option<String> = None;
+        let mut factors = 0;
         for q in p.into_inner() {
             match q.as_rule() {
                 Rule::unit_expr => return self.unit_expr(q),
@@ -100,6 +127,8 @@ impl Builder {
                     pending_op = Some(q.as_str().trim().chars().next().unwrap_or('*').to_string())
                 }
                 Rule::unit_word => {
+                    factors += 1;
+                    self.unit_factors(factors, &q)?;
                     let ws = self.span(&q);
                     let mut it = q.into_inner();
                     let name = it.next().ok_or_else(|| internal(ws, "a unit"))?;
@@ -133,7 +162,39 @@ impl Builder {
         acc.ok_or_else(|| internal(span, "a unit"))
     }
 
+    /// An expression, at most [`MAX_EXPR_DEPTH`] nodes deep.
     pub(super) fn expr(&self, p: Pair<Rule>) -> R<Expr> {
+        self.expr_d(p).map(|(e, _)| e)
+    }
+
+    /// An additive expression (a side of an equation or a constraint).
+    pub(super) fn arith(&self, p: Pair<Rule>) -> R<Expr> {
+        self.expr_d(p).map(|(e, _)| e)
+    }
+
+    /// A factor (an objective weight).
+    pub(super) fn factor(&self, p: Pair<Rule>) -> R<Expr> {
+        self.factor_d(p).map(|(e, _)| e)
+    }
+
+    /// A node over children of depth `below`: an error past the limit, at `at`.
+    fn node(&self, kind: ExprKind, span: Span, below: usize, at: (Span, &str)) -> R<(Expr, usize)> {
+        let depth = below + 1;
+        if depth > MAX_EXPR_DEPTH {
+            let (at, text) = at;
+            return Err(Diagnostic::Syntax {
+                span: at,
+                expected: vec![],
+                found: format!(
+                    "`{text}` (nested too deeply: an expression may be at most {MAX_EXPR_DEPTH} operations deep; split a long sum or chain into `let`s)"
+                ),
+            });
+        }
+        Ok((Expr { kind, span }, depth))
+    }
+
+    /// Each builder returns the expression and its depth (a leaf is 1).
+    fn expr_d(&self, p: Pair<Rule>) -> R<(Expr, usize)> {
         match p.as_rule() {
             Rule::expr | Rule::paren => {
                 let span = self.span(&p);
@@ -141,7 +202,7 @@ impl Builder {
                     .into_inner()
                     .next()
                     .ok_or_else(|| internal(span, "an expression"))?;
-                self.expr(inner)
+                self.expr_d(inner)
             }
             Rule::disj | Rule::conj => self.left_assoc(p),
             Rule::negation => {
@@ -151,40 +212,32 @@ impl Builder {
                 for q in p.into_inner() {
                     match q.as_rule() {
                         Rule::not_op => nots.push(self.span(&q)),
-                        _ => body = Some(self.expr(q)?),
+                        _ => body = Some(self.expr_d(q)?),
                     }
                 }
-                let mut e = body.ok_or_else(|| internal(span, "an expression"))?;
+                let (mut e, mut d) = body.ok_or_else(|| internal(span, "an expression"))?;
                 for s in nots.into_iter().rev() {
                     let sp = s.to(e.span);
-                    e = Expr {
-                        kind: ExprKind::Unary(UnOp::Not, Box::new(e)),
-                        span: sp,
-                    };
+                    (e, d) =
+                        self.node(ExprKind::Unary(UnOp::Not, Box::new(e)), sp, d, (s, "not"))?;
                 }
-                Ok(e)
+                Ok((e, d))
             }
-            Rule::comparison => self.left_assoc(p),
-            Rule::arith => self.arith(p),
-            Rule::term => self.left_assoc(p),
-            Rule::factor => self.factor(p),
-            _ => self.atom(p),
+            Rule::comparison | Rule::arith | Rule::term => self.left_assoc(p),
+            Rule::factor => self.factor_d(p),
+            _ => self.atom_d(p),
         }
     }
 
-    pub(super) fn arith(&self, p: Pair<Rule>) -> R<Expr> {
-        self.left_assoc(p)
-    }
-
     /// Folds `a op b op c` left to right, for every binary level.
-    pub(super) fn left_assoc(&self, p: Pair<Rule>) -> R<Expr> {
+    fn left_assoc(&self, p: Pair<Rule>) -> R<(Expr, usize)> {
         let span = self.span(&p);
         let mut it = p.into_inner();
         let first = it.next().ok_or_else(|| internal(span, "an expression"))?;
-        let mut acc = self.expr(first)?;
+        let (mut acc, mut depth) = self.expr_d(first)?;
         while let Some(op) = it.next() {
             let rhs = it.next().ok_or_else(|| internal(span, "an operand"))?;
-            let rhs = self.expr(rhs)?;
+            let (rhs, rd) = self.expr_d(rhs)?;
             let bop = match op.as_str() {
                 "+" => BinOp::Add,
                 "-" => BinOp::Sub,
@@ -201,15 +254,17 @@ impl Builder {
                 _ => return Err(internal(self.span(&op), "an operator")),
             };
             let s = acc.span.to(rhs.span);
-            acc = Expr {
-                kind: ExprKind::Binary(bop, Box::new(acc), Box::new(rhs)),
-                span: s,
-            };
+            (acc, depth) = self.node(
+                ExprKind::Binary(bop, Box::new(acc), Box::new(rhs)),
+                s,
+                depth.max(rd),
+                (self.span(&op), op.as_str()),
+            )?;
         }
-        Ok(acc)
+        Ok((acc, depth))
     }
 
-    pub(super) fn factor(&self, p: Pair<Rule>) -> R<Expr> {
+    fn factor_d(&self, p: Pair<Rule>) -> R<(Expr, usize)> {
         let span = self.span(&p);
         let mut negs = Vec::new();
         let mut body = None;
@@ -220,45 +275,63 @@ impl Builder {
                 _ => {}
             }
         }
-        let mut e = body.ok_or_else(|| internal(span, "an expression"))?;
+        let (mut e, mut d) = body.ok_or_else(|| internal(span, "an expression"))?;
         for s in negs.into_iter().rev() {
             let sp = s.to(e.span);
-            e = Expr {
-                kind: ExprKind::Unary(UnOp::Neg, Box::new(e)),
-                span: sp,
-            };
+            (e, d) = self.node(ExprKind::Unary(UnOp::Neg, Box::new(e)), sp, d, (s, "-"))?;
         }
-        Ok(e)
+        Ok((e, d))
     }
 
-    pub(super) fn power(&self, p: Pair<Rule>) -> R<Expr> {
+    fn power(&self, p: Pair<Rule>) -> R<(Expr, usize)> {
         let span = self.span(&p);
         let mut it = p.into_inner();
-        let base = self.atom(it.next().ok_or_else(|| internal(span, "an expression"))?)?;
+        let (base, bd) = self.atom_d(it.next().ok_or_else(|| internal(span, "an expression"))?)?;
         match it.next() {
-            None => Ok(base),
+            None => Ok((base, bd)),
             Some(exp) => {
-                let exp = self.factor(exp)?;
-                Ok(Expr {
-                    kind: ExprKind::Binary(BinOp::Pow, Box::new(base), Box::new(exp)),
+                let at = Span::new(self.file, base.span.end as usize, exp.as_span().start());
+                let (exp, ed) = self.factor_d(exp)?;
+                self.node(
+                    ExprKind::Binary(BinOp::Pow, Box::new(base), Box::new(exp)),
                     span,
-                })
+                    bd.max(ed),
+                    (at, "^"),
+                )
             }
         }
     }
 
+    /// An operand (also a quantity given as text, see `parse_quantity`).
     pub(super) fn atom(&self, p: Pair<Rule>) -> R<Expr> {
+        self.atom_d(p).map(|(e, _)| e)
+    }
+
+    fn atom_d(&self, p: Pair<Rule>) -> R<(Expr, usize)> {
         let span = self.span(&p);
         let kind = match p.as_rule() {
-            Rule::paren | Rule::expr => return self.expr(p),
+            Rule::paren | Rule::expr => return self.expr_d(p),
             Rule::if_expr => {
-                let mut e = self.exprs(p)?.into_iter();
-                match (e.next(), e.next(), e.next()) {
-                    (Some(c), Some(a), Some(b)) => {
-                        ExprKind::If(Box::new(c), Box::new(a), Box::new(b))
-                    }
-                    _ => return Err(internal(span, "`if c then a else b`")),
+                let mut depth = 0;
+                let mut e = Vec::new();
+                for q in p.into_inner().filter(|q| q.as_rule() == Rule::expr) {
+                    let (x, d) = self.expr_d(q)?;
+                    depth = depth.max(d);
+                    e.push(x);
                 }
+                let mut e = e.into_iter();
+                return match (e.next(), e.next(), e.next()) {
+                    (Some(c), Some(a), Some(b)) => self.node(
+                        ExprKind::If(Box::new(c), Box::new(a), Box::new(b)),
+                        span,
+                        depth,
+                        (
+                            Span::new(self.file, span.start as usize, span.start as usize + 2),
+                            "if",
+                        ),
+                    ),
+                    _ => Err(internal(span, "`if c then a else b`")),
+                };
             }
             Rule::quantity => {
                 let mut it = p.into_inner();
@@ -278,12 +351,19 @@ impl Builder {
             Rule::call => {
                 let mut it = p.into_inner();
                 let func = self.ident(it.next().ok_or_else(|| internal(span, "a function name"))?);
-                let args = it.map(|a| self.expr(a)).collect::<R<Vec<_>>>()?;
-                ExprKind::Call { func, args }
+                let mut depth = 0;
+                let mut args = Vec::new();
+                for a in it {
+                    let (x, d) = self.expr_d(a)?;
+                    depth = depth.max(d);
+                    args.push(x);
+                }
+                let (at, name) = (func.span, func.name.clone());
+                return self.node(ExprKind::Call { func, args }, span, depth, (at, &name));
             }
             Rule::name => ExprKind::Name(p.as_str().to_string()),
             _ => return Err(internal(span, "an expression")),
         };
-        Ok(Expr { kind, span })
+        Ok((Expr { kind, span }, 1))
     }
 }

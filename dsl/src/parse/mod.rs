@@ -26,8 +26,16 @@ mod grammar {
 pub use grammar::Rule;
 use grammar::VdmParser;
 
-/// Parses one file's text.
+pub use errors::{invisible, MAX_NESTING};
+pub use exprs::MAX_EXPR_DEPTH;
+
+/// Parses one file's text (on a thread with a large stack, see
+/// [`crate::with_front_end_stack`]).
 pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
+    crate::with_front_end_stack(|| parse_here(file, text))
+}
+
+fn parse_here(file: FileId, text: &str) -> Result<Module, Diagnostic> {
     errors::nesting_guard(file, text)?;
     // Error detail (the tokens that were expected) costs time: parse fast
     // first, and only on failure again with detail. The flag is global to

@@ -44,7 +44,10 @@ impl Builder {
                     _ => return Err(internal(span, "`start (x, y) heading a;`")),
                 }
             }
-            Rule::track_width | Rule::track_margin | Rule::track_straight => {
+            Rule::track_width
+            | Rule::track_margin
+            | Rule::track_straight
+            | Rule::track_smoothing => {
                 let e = self
                     .exprs(p)?
                     .into_iter()
@@ -53,6 +56,7 @@ impl Builder {
                 match rule {
                     Rule::track_width => TrackItemKind::Width(e),
                     Rule::track_margin => TrackItemKind::Margin(e),
+                    Rule::track_smoothing => TrackItemKind::Smoothing(e),
                     _ => TrackItemKind::Straight(e),
                 }
             }
@@ -74,12 +78,15 @@ impl Builder {
                 }
             }
             Rule::track_csv => {
-                let s = p
-                    .into_inner()
-                    .find(|q| q.as_rule() == Rule::string)
-                    .map(string_text)
-                    .unwrap_or_default();
-                TrackItemKind::Csv(s)
+                let (mut path, mut open) = (String::new(), false);
+                for q in p.into_inner() {
+                    match q.as_rule() {
+                        Rule::string => path = string_text(q),
+                        Rule::kw_open => open = true,
+                        _ => {}
+                    }
+                }
+                TrackItemKind::Csv { path, open }
             }
             _ => return Err(internal(span, "a track statement")),
         };
@@ -243,7 +250,21 @@ impl Builder {
                 }
             }
             Rule::p_scheme => ProblemItemKind::Scheme(self.first_ident(&p)?),
-            Rule::p_controls => ProblemItemKind::Controls(self.first_ident(&p)?),
+            Rule::p_controls => {
+                let id = p
+                    .into_inner()
+                    .find(|q| matches!(q.as_rule(), Rule::ident | Rule::kw_constant))
+                    .map(|q| self.ident(q))
+                    .ok_or_else(|| internal(span, "`constant` or `linear`"))?;
+                ProblemItemKind::Controls(id)
+            }
+            Rule::p_independent => ProblemItemKind::Independent(self.first_ident(&p)?),
+            Rule::p_periodic => ProblemItemKind::Periodic(
+                p.into_inner()
+                    .filter(|q| q.as_rule() == Rule::ident)
+                    .map(|q| self.ident(q))
+                    .collect(),
+            ),
             Rule::p_guess => {
                 let g = p
                     .into_inner()

@@ -133,7 +133,8 @@ impl Transcription<'_> {
         self.rates[r]
             .cols
             .windows(2)
-            .map(|c| (x[c[1]] - x[c[0]]).powi(2))
+            .zip(&self.grid.cp_gap)
+            .map(|(c, g)| (x[c[1]] - x[c[0]]).powi(2) / g)
             .sum()
     }
 }
@@ -192,6 +193,7 @@ impl Problem for Transcription<'_> {
         for &(g, w) in &self.mayer {
             f += w * x[g];
         }
+        f += self.time_rate_value(x);
         Ok(f)
     }
 
@@ -229,7 +231,7 @@ impl Problem for Transcription<'_> {
         for (r, rate) in self.rates.iter().enumerate() {
             let c = &rate.cols;
             for q in 0..c.len().saturating_sub(1) {
-                let d = 2.0 * rate.weight * (x[c[q + 1]] - x[c[q]]) / h;
+                let d = 2.0 * rate.weight * (x[c[q + 1]] - x[c[q]]) / (h * self.grid.cp_gap[q]);
                 grad[c[q + 1]] += d;
                 grad[c[q]] -= d;
             }
@@ -238,6 +240,7 @@ impl Problem for Transcription<'_> {
         for &(g, w) in &self.mayer {
             grad[g] += w;
         }
+        self.time_rate_gradient(x, grad);
         if let Some(ti) = self.lay.t_idx {
             grad[ti] += dt;
         }
@@ -282,6 +285,10 @@ impl Problem for Transcription<'_> {
         }
         for (b, &col) in self.bc.iter().enumerate() {
             g[lay.bc_off + b] = x[col];
+        }
+        let per_off = lay.bc_off + self.bc.len();
+        for (q, &(first, last)) in self.periodic.iter().enumerate() {
+            g[per_off + q] = x[last] - x[first];
         }
         Ok(())
     }
@@ -367,16 +374,24 @@ impl Problem for Transcription<'_> {
                 values[slots[1]] -= lx * f.dn[0] + ly * f.dn[1];
             }
         }
+        self.time_rate_hessian(x, sigma, values);
         for (r, rate) in self.rates.iter().enumerate() {
             let c = &rate.cols;
             let k = c.len();
             let a = sigma * 2.0 * rate.weight / h;
+            let gap = &self.grid.cp_gap;
             for q in 0..k {
-                let deg = (q > 0) as usize + (q + 1 < k) as usize;
-                values[rate.diag[q]] += a * deg as f64;
+                let mut deg = 0.0;
+                if q > 0 {
+                    deg += 1.0 / gap[q - 1];
+                }
+                if q + 1 < k {
+                    deg += 1.0 / gap[q];
+                }
+                values[rate.diag[q]] += a * deg;
             }
             for q in 0..k.saturating_sub(1) {
-                values[rate.off[q]] -= a;
+                values[rate.off[q]] -= a / gap[q];
             }
             if let Some(tt) = rate.tt {
                 let f = rate.weight * self.rate_sum(r, x) / h;
@@ -384,10 +399,10 @@ impl Problem for Transcription<'_> {
                 for q in 0..k {
                     let mut d = 0.0;
                     if q > 0 {
-                        d += x[c[q]] - x[c[q - 1]];
+                        d += (x[c[q]] - x[c[q - 1]]) / gap[q - 1];
                     }
                     if q + 1 < k {
-                        d -= x[c[q + 1]] - x[c[q]];
+                        d -= (x[c[q + 1]] - x[c[q]]) / gap[q];
                     }
                     values[rate.tcol[q]] -= sigma * 2.0 * rate.weight * d / (h * t);
                 }

@@ -108,9 +108,19 @@ impl Transcription<'_> {
             )));
         }
         let t = self.final_time_at(x);
-        let nf = lay.intervals as f64;
-        let tn: Vec<f64> = (0..=lay.intervals).map(|k| t * k as f64 / nf).collect();
+        let tn: Vec<f64> = self
+            .grid
+            .mesh_sn
+            .iter()
+            .map(|&sn| t * self.grid.sn_tau[sn])
+            .collect();
         let tp: Vec<f64> = self.grid.pt_tau.iter().map(|s| s * t).collect();
+        // The independent variable's column: time, or the arc length.
+        let (grid_name, grid_unit, s0) = match &self.spec.spatial {
+            Some(sp) => ("s", "m", sp.s0),
+            None => ("time", "s", 0.0),
+        };
+        let shift = |v: &[f64]| -> Vec<f64> { v.iter().map(|a| a + s0).collect() };
         let n_out = info.n_out();
         let mut pv = vec![0.0; lay.n_pt * lay.n_v];
         let mut po = vec![0.0; lay.n_pt * n_out];
@@ -130,9 +140,9 @@ impl Transcription<'_> {
             tn.iter().map(|&tk| to_node(&tp, &vals, tk)).collect()
         };
         let mut cols = vec![Column {
-            name: "time".into(),
-            unit: "s".into(),
-            values: tn.clone(),
+            name: grid_name.into(),
+            unit: grid_unit.into(),
+            values: shift(&tn),
         }];
         let u0 = 2 * lay.n_x + lay.n_z;
         for (i, var) in info.vars.iter().enumerate() {
@@ -153,12 +163,10 @@ impl Transcription<'_> {
                             ControlInterpolation::PiecewiseLinear => x[lay.u(k, f)],
                         })
                         .collect(),
-                    None => {
-                        let held = self.spec.held.get(var.name.as_ref());
-                        tn.iter()
-                            .map(|&tk| held.map(|h| h.value(tk)).unwrap_or(f64::NAN))
-                            .collect()
-                    }
+                    None => tn
+                        .iter()
+                        .map(|&tk| self.held_at(var.name.as_ref(), tk).unwrap_or(f64::NAN))
+                        .collect(),
                 }
             } else {
                 interp(&pv, lay.n_v, i)
@@ -193,9 +201,9 @@ impl Transcription<'_> {
             }
         }
         let mut points = vec![Column {
-            name: "time".into(),
-            unit: "s".into(),
-            values: tp.clone(),
+            name: grid_name.into(),
+            unit: grid_unit.into(),
+            values: shift(&tp),
         }];
         for (i, var) in info.vars.iter().enumerate() {
             if !(lay.n_x..2 * lay.n_x).contains(&i) {
@@ -222,11 +230,19 @@ impl Transcription<'_> {
             hessian_nonzeros: self.hpat.len(),
             ..Statistics::default()
         };
+        let final_time = match &self.spec.spatial {
+            Some(sp) => {
+                let time = cols.iter().find(|c| c.name == sp.time);
+                time.and_then(|c| Some(c.values.last()? - c.values.first()?))
+                    .unwrap_or(f64::NAN)
+            }
+            None => t,
+        };
         Ok(OcpSolution {
             problem: self.spec.name.clone(),
             model: info.name.to_string(),
             status: "not_solved".into(),
-            final_time: t,
+            final_time,
             objective: f64::NAN,
             iterations: 0,
             solve_seconds: 0.0,
@@ -234,9 +250,9 @@ impl Transcription<'_> {
             scheme: self.spec.scheme.name().into(),
             trajectories: cols,
             multipliers: vec![Column {
-                name: "time".into(),
-                unit: "s".into(),
-                values: tp,
+                name: grid_name.into(),
+                unit: grid_unit.into(),
+                values: shift(&tp),
             }],
             points,
             statistics,

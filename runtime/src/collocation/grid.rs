@@ -123,6 +123,9 @@ pub(crate) struct Grid {
     pub pt_u: Vec<Vec<(usize, f64)>>,
     /// Normalised time that each control parameter represents.
     pub cp_tau: Vec<f64>,
+    /// Distance between consecutive control parameters, in units of `h`
+    /// (all 1 on an equal mesh).
+    pub cp_gap: Vec<f64>,
     /// Relations of every interval, in global indices (state nodes, points).
     pub relations: Vec<LocalRelation>,
     /// Stage of every state node, point and control parameter for the KKT
@@ -144,18 +147,44 @@ pub(crate) struct GridStages {
 }
 
 impl Grid {
-    /// The grid of `scheme` on `n >= 1` intervals with controls interpolated by `ci`.
+    /// The grid of `scheme` on `n >= 1` equal intervals with controls interpolated by `ci`.
     pub fn new(scheme: Scheme, n: usize, ci: ControlInterpolation) -> Grid {
+        Grid::build(scheme, n, None, ci)
+    }
+
+    /// The grid of `scheme` on the mesh `mesh` (normalised node positions,
+    /// `0 = mesh[0] < mesh[1] < ... < mesh[n] = 1`, `n >= 1`). Interval `k`
+    /// has the length `f_k h` with `h = T/n` and `f_k = n (mesh[k+1] -
+    /// mesh[k])`: the relations' `xdot` coefficients and the quadrature
+    /// weights carry `f_k`, so that every use of `h` stays `T/n`.
+    pub fn with_mesh(scheme: Scheme, mesh: &[f64], ci: ControlInterpolation) -> Grid {
+        Grid::build(scheme, mesh.len().saturating_sub(1).max(1), Some(mesh), ci)
+    }
+
+    fn build(scheme: Scheme, n: usize, mesh: Option<&[f64]>, ci: ControlInterpolation) -> Grid {
         let tab = tableau(scheme);
         let inner = tab.inner_tau.len();
         let nf = n as f64;
+        let ends = |k: usize| mesh.and_then(|m| Some((*m.get(k)?, *m.get(k + 1)?)));
+        let at = |k: usize, t: f64| -> f64 {
+            match ends(k) {
+                Some((a, b)) => a + t * (b - a),
+                None => (k as f64 + t) / nf,
+            }
+        };
+        let factor = |k: usize| -> f64 {
+            match ends(k) {
+                Some((a, b)) => nf * (b - a),
+                None => 1.0,
+            }
+        };
         let mut sn_tau = Vec::with_capacity(n * (inner + 1) + 1);
         let mut mesh_sn = Vec::with_capacity(n + 1);
         for k in 0..n {
             mesh_sn.push(sn_tau.len());
-            sn_tau.push(k as f64 / nf);
+            sn_tau.push(at(k, 0.0));
             for t in &tab.inner_tau {
-                sn_tau.push((k as f64 + t) / nf);
+                sn_tau.push(at(k, *t));
             }
         }
         mesh_sn.push(sn_tau.len());
@@ -178,11 +207,11 @@ impl Grid {
             for (j, p) in tab.points.iter().enumerate() {
                 let g = k * stride + j;
                 let owner = !shared || j + 1 < npl || k + 1 == n;
-                pt_weight[g] += p.weight;
+                pt_weight[g] += p.weight * factor(k);
                 if !owner {
                     continue;
                 }
-                pt_tau[g] = (k as f64 + p.tau) / nf;
+                pt_tau[g] = at(k, p.tau);
                 pt_stage[g] = if shared && j == 0 {
                     ending(k)
                 } else {
@@ -199,15 +228,22 @@ impl Grid {
             for r in &tab.relations {
                 relations.push(LocalRelation {
                     x: r.x.iter().map(|&(i, c)| (sn0 + i, c)).collect(),
-                    xdot: r.xdot.iter().map(|&(j, d)| (k * stride + j, d)).collect(),
+                    xdot: r
+                        .xdot
+                        .iter()
+                        .map(|&(j, d)| (k * stride + j, d * factor(k)))
+                        .collect(),
                 });
             }
         }
-        let cp_tau = match ci {
-            ControlInterpolation::PiecewiseConstant => {
-                (0..n).map(|k| (k as f64 + 0.5) / nf).collect()
-            }
-            ControlInterpolation::PiecewiseLinear => (0..=n).map(|k| k as f64 / nf).collect(),
+        let cp_tau: Vec<f64> = match ci {
+            ControlInterpolation::PiecewiseConstant => (0..n).map(|k| at(k, 0.5)).collect(),
+            ControlInterpolation::PiecewiseLinear => (0..=n)
+                .map(|k| {
+                    mesh.and_then(|m| m.get(k).copied())
+                        .unwrap_or(k as f64 / nf)
+                })
+                .collect(),
         };
         let mut sn_stage: Vec<u32> = (0..n)
             .flat_map(|k| std::iter::once(ending(k)).chain(std::iter::repeat_n(k as u32, inner)))
@@ -217,8 +253,13 @@ impl Grid {
             ControlInterpolation::PiecewiseConstant => (0..n as u32).collect(),
             ControlInterpolation::PiecewiseLinear => (0..=n).map(ending).collect(),
         };
+        let cp_gap = match mesh {
+            Some(_) => cp_tau.windows(2).map(|w| nf * (w[1] - w[0])).collect(),
+            None => vec![1.0; cp_tau.len().saturating_sub(1)],
+        };
         Grid {
             n,
+            cp_gap,
             sn_tau,
             mesh_sn,
             pt_tau,

@@ -16,6 +16,7 @@ use crate::solution::{interpolate, OcpSolution};
 
 use super::error::OcpError;
 use super::layout::{resolve, Target};
+use super::profile::Profile;
 use super::spec::{Condition, FinalTime};
 use super::transcribe::Transcription;
 
@@ -80,10 +81,91 @@ impl Transcription<'_> {
         }
     }
 
-    /// The default value of a non-derivative target at normalised time `tau`.
-    fn default_value(&self, t: Target, name: &str, tau: f64, start: f64) -> f64 {
-        let Some(ts) = &self.spec.track else {
+    /// The spatial formulation's speed profile (see `profile.rs`).
+    pub(crate) fn spatial_profile(&self) -> Option<Profile> {
+        let sp = self.spec.spatial.as_ref()?;
+        let len = self.t_fixed;
+        let v_start = sp
+            .speed
+            .as_ref()
+            .and_then(|n| fixed(self.spec.initial.get(n)));
+        Some(match &sp.profile {
+            Some(p) => Profile::quasi_steady(
+                &sp.track,
+                sp.s0,
+                len,
+                p,
+                v_start,
+                !self.spec.periodic.is_empty(),
+            ),
+            None => Profile::constant(len, self.spec.guess_speed),
+        })
+    }
+
+    /// The default value at normalised `tau` in the spatial formulation: the
+    /// profile's speed and time along the centre line.
+    fn spatial_value(&self, name: &str, tau: f64, start: f64, prev_v: Option<f64>) -> f64 {
+        let (Some(sp), Some(pr)) = (&self.spec.spatial, &self.profile) else {
             return self.profile(name, tau, start);
+        };
+        let x = tau * self.t_fixed;
+        let (v, t) = pr.at(x);
+        let v = prev_v.unwrap_or(v);
+        let f = sp.track.frame(sp.s0 + x);
+        if name == sp.time {
+            t
+        } else if sp.speed.as_deref() == Some(name) || name == sp.velocity[3] {
+            v
+        } else if name == sp.velocity[0] {
+            v * f.psi.cos()
+        } else if name == sp.velocity[1] {
+            v * f.psi.sin()
+        } else if name == sp.velocity[2] {
+            v * f.kappa
+        } else {
+            self.profile(name, tau, self.with_speed(name, start, v))
+        }
+    }
+
+    /// A model's start value of a speed (m/s) or an angular speed (rad/s),
+    /// scaled by the guessed speed over the speed state's start value: the
+    /// start values describe one consistent operating point (wheel speeds
+    /// with the car's speed), which the profile moves along.
+    fn with_speed(&self, name: &str, start: f64, v: f64) -> f64 {
+        let info = self.model.info();
+        let speed = self
+            .spec
+            .spatial
+            .as_ref()
+            .and_then(|sp| sp.speed.as_deref());
+        let v0 = speed
+            .and_then(|n| info.var_index(n))
+            .map(|i| info.vars[i].start)
+            .filter(|s| s.is_finite() && *s > 0.0);
+        let unit = info
+            .var_index(name)
+            .map(|i| info.vars[i].unit.as_ref())
+            .unwrap_or("");
+        match v0 {
+            Some(v0) if start != 0.0 && (unit == "rad/s" || unit == "m/s") => start * v / v0,
+            _ => start,
+        }
+    }
+
+    /// The default value of a non-derivative target at normalised time `tau`.
+    /// In the spatial formulation, `prev_v` is the car's speed in a previous
+    /// solution, which speeds the model's start values scale with instead
+    /// of the profile's speed.
+    fn default_value_at(
+        &self,
+        t: Target,
+        name: &str,
+        tau: f64,
+        start: f64,
+        prev_v: Option<f64>,
+    ) -> f64 {
+        let Some(ts) = &self.spec.track else {
+            return self.spatial_value(name, tau, start, prev_v);
         };
         let (s0, s1) = self.s_range(ts.track.length());
         let s = s0 + (s1 - s0) * tau;
@@ -121,15 +203,21 @@ impl Transcription<'_> {
         let info = self.model.info();
         let lay = &self.lay;
         let mut x = vec![0.0; lay.n];
+        let axis = if self.spec.spatial.is_some() {
+            "s"
+        } else {
+            "time"
+        };
         let prev_tau: Option<Vec<f64>> = prev.and_then(|p| {
-            let t = p.trajectory("time")?;
-            let last = *t.last()?;
-            (last > 0.0).then(|| t.iter().map(|v| v / last).collect())
+            let t = p.trajectory(axis)?;
+            let (first, last) = (*t.first()?, *t.last()?);
+            (last > first).then(|| t.iter().map(|v| (v - first) / (last - first)).collect())
         });
         let prev_pt_tau: Option<Vec<f64>> = prev.and_then(|p| {
-            let t = p.at_points("time")?;
-            let last = p.final_time;
-            (last.is_finite() && last > 0.0).then(|| t.iter().map(|v| v / last).collect())
+            let t = p.at_points(axis)?;
+            let first = *p.trajectory(axis)?.first()?;
+            let last = *p.trajectory(axis)?.last()?;
+            (last > first).then(|| t.iter().map(|v| (v - first) / (last - first)).collect())
         });
         // Derivatives, algebraics and controls read the previous point values
         // where it has them: on the same midpoint grid they are exact, where
@@ -145,6 +233,11 @@ impl Transcription<'_> {
             v.is_finite().then_some(v)
         };
         let has_track = self.spec.track.is_some();
+        let speed = self
+            .spec
+            .spatial
+            .as_ref()
+            .and_then(|sp| sp.speed.as_deref());
         let mut names: Vec<String> = info.vars.iter().map(|v| v.name.to_string()).collect();
         if has_track {
             names.extend(["s".to_string(), "w".to_string()]);
@@ -164,7 +257,10 @@ impl Transcription<'_> {
                         derivs.push((g, i, tau));
                         continue;
                     }
-                    (_, None) => self.default_value(t, name, tau, start),
+                    (_, None) => {
+                        let v = speed.and_then(|n| from_prev(n, tau, Target::State(0)));
+                        self.default_value_at(t, name, tau, start, v)
+                    }
                 };
                 x[g] = v;
             }

@@ -67,7 +67,11 @@ impl Layout {
         let mut n_uf = 0;
         for (j, f) in free_u.iter_mut().enumerate() {
             let name = &info.vars[2 * n_x + n_z + j].name;
-            if !spec.held.contains_key(name.as_ref()) {
+            let input = spec
+                .spatial
+                .as_ref()
+                .is_some_and(|sp| sp.inputs.iter().any(|n| n == name.as_ref()));
+            if !spec.held.contains_key(name.as_ref()) && !input {
                 *f = Some(n_uf);
                 n_uf += 1;
             }

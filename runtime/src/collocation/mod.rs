@@ -24,8 +24,10 @@ mod extract;
 mod grid;
 mod guess;
 mod layout;
+mod profile;
 mod spec;
 mod terms;
+mod time_rate;
 mod transcribe;
 mod warm;
 
@@ -33,7 +35,7 @@ pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, status_name};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
-    OcpSpec, Scheme, TrackSpec,
+    OcpSpec, Scheme, SpatialSpec, SpeedProfile, TrackSpec,
 };
 pub use transcribe::Transcription;
 pub use warm::WarmPoint;

@@ -259,6 +259,60 @@ pub struct OcpSpec {
     pub guess_speed: f64,
     /// Whether to pass nominal-value scaling of variables and rows to the solver.
     pub scaling: bool,
+    /// Normalised positions of the mesh nodes (`0 = m[0] < ... < m[N] = 1`,
+    /// `N = intervals`); `None` for equal intervals.
+    pub mesh: Option<Vec<f64>>,
+    /// The spatial formulation: the model's independent variable is the arc
+    /// length along this track (see [`SpatialSpec`]); `None` in time.
+    pub spatial: Option<SpatialSpec>,
+    /// States whose final value equals their initial value (closed laps).
+    pub periodic: Vec<String>,
+}
+
+/// A problem in the spatial formulation: the model (made by the compiler's
+/// spatial pass) has the arc length `s` as its independent variable, the
+/// horizon `[s0, s0 + L]` is the fixed "final time" `L`, the offset state is
+/// bounded at every node by the track's edges, and the final time reported
+/// is the time state's increase.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpatialSpec {
+    /// The track.
+    pub track: Track,
+    /// Arc length at the start of the horizon (m).
+    pub s0: f64,
+    /// The state of the lateral offset (bounded by the track's edges).
+    pub offset: String,
+    /// The state of the time.
+    pub time: String,
+    /// The held controls the track gives at every point: curvature, heading
+    /// and centre-line point, in this order.
+    pub inputs: [String; 4],
+    /// The model's speed state (guessed as the profile's speed), if any.
+    #[serde(default)]
+    pub speed: Option<String>,
+    /// The algebraic unknowns of the velocity: `Xdot`, `Ydot`, `psidot` and
+    /// `ds/dt` (guessed from the profile along the centre line).
+    pub velocity: [String; 4],
+    /// A speed profile for the default guess (see `profile.rs`); `None` for
+    /// the constant guess speed.
+    #[serde(default)]
+    pub profile: Option<SpeedProfile>,
+}
+
+/// A quasi-steady speed profile on the centre line, the default guess of a
+/// lap: the speed allowed by the lateral acceleration `lateral` on the
+/// curvature, capped by `top_speed`, then limited by forward (`accel`) and
+/// backward (`brake`) passes, each scaled by the friction ellipse.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SpeedProfile {
+    /// Lateral acceleration limit (m/s^2).
+    pub lateral: f64,
+    /// Longitudinal acceleration limit (m/s^2).
+    pub accel: f64,
+    /// Braking deceleration limit (m/s^2, positive).
+    pub brake: f64,
+    /// Top speed (m/s).
+    pub top_speed: f64,
 }
 
 impl Default for OcpSpec {
@@ -278,6 +332,9 @@ impl Default for OcpSpec {
             track: None,
             guess_speed: 20.0,
             scaling: true,
+            mesh: None,
+            spatial: None,
+            periodic: Vec::new(),
         }
     }
 }

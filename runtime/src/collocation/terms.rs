@@ -8,7 +8,30 @@ use super::layout::{resolve, Target};
 use super::spec::{HeldControl, ObjectiveTerm};
 use super::transcribe::{Rate, Transcription};
 
+/// Input `q` of the spatial formulation at arc length `s`: the centre line's
+/// curvature, heading, X and Y.
+pub(crate) fn track_input(track: &crate::track::Track, q: usize, s: f64) -> f64 {
+    let f = track.frame(s);
+    match q {
+        0 => f.kappa,
+        1 => f.psi,
+        2 => f.p[0],
+        _ => f.p[1],
+    }
+}
+
 impl Transcription<'_> {
+    /// The value of held control `name` at time (or arc length from the
+    /// start) `t`, if it is held.
+    pub(crate) fn held_at(&self, name: &str, t: f64) -> Option<f64> {
+        if let Some(sp) = &self.spec.spatial {
+            if let Some(q) = sp.inputs.iter().position(|n| n == name) {
+                return Some(track_input(&sp.track, q, sp.s0 + t));
+            }
+        }
+        self.spec.held.get(name).map(|h| h.value(t))
+    }
+
     /// Values of the held controls at every point.
     pub(crate) fn held_values(&mut self) -> Result<(), OcpError> {
         let info = self.model.info();
@@ -16,6 +39,15 @@ impl Transcription<'_> {
         self.held_val = vec![f64::NAN; n_pt * n_u];
         for j in 0..n_u {
             let name = &info.vars[2 * info.n_x + info.n_z + j].name;
+            if let Some(sp) = &self.spec.spatial {
+                if let Some(q) = sp.inputs.iter().position(|n| n == name.as_ref()) {
+                    for p in 0..n_pt {
+                        let s = sp.s0 + self.grid.pt_tau[p] * self.t_fixed;
+                        self.held_val[p * n_u + j] = track_input(&sp.track, q, s);
+                    }
+                    continue;
+                }
+            }
             let Some(h) = self.spec.held.get(name.as_ref()) else {
                 continue;
             };
@@ -72,7 +104,19 @@ impl Transcription<'_> {
                             expected: "a control",
                         });
                     };
-                    if let Some(f) = self.lay.free_u[j] {
+                    if let (Some(f), Some(sp)) = (self.lay.free_u[j], &self.spec.spatial) {
+                        let Target::State(ti) = resolve(info, false, "spatial", &sp.time)? else {
+                            continue;
+                        };
+                        let cols: Vec<usize> =
+                            (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
+                        let (lay, grid) = (&self.lay, &self.grid);
+                        let pairs = super::time_rate::pairs(&cols, self.spec.controls, |k| {
+                            lay.x(grid.mesh_sn[k], ti)
+                        });
+                        self.time_rates
+                            .push(super::time_rate::TimeRate { weight, pairs });
+                    } else if let Some(f) = self.lay.free_u[j] {
                         let cols = (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
                         self.rates.push(Rate {
                             cols,

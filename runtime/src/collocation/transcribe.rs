@@ -115,6 +115,9 @@ pub struct Transcription<'m> {
     pub(crate) t_fixed: f64,
     /// Variable of each boundary-condition row.
     pub(crate) bc: Vec<usize>,
+    /// Periodic rows `x_last - x_first = 0` (after the boundary-condition
+    /// rows): the two variables of each.
+    pub(crate) periodic: Vec<(usize, usize)>,
     /// Values of held controls, `n_pt * n_u` (NaN where free).
     pub(crate) held_val: Vec<f64>,
     pub(crate) vmap_start: Vec<usize>,
@@ -123,6 +126,8 @@ pub struct Transcription<'m> {
     pub(crate) lw: Vec<f64>,
     pub(crate) w_time: f64,
     pub(crate) rates: Vec<Rate>,
+    /// Control rates weighted by the time state (the spatial formulation).
+    pub(crate) time_rates: Vec<super::time_rate::TimeRate>,
     pub(crate) mayer: Vec<(usize, f64)>,
     pub(crate) track: Option<TrackMap>,
     pub(crate) jpat: Vec<(usize, usize)>,
@@ -141,6 +146,8 @@ pub struct Transcription<'m> {
     pub(crate) hr: Vec<(usize, usize, f64)>,
     pub(crate) work: Work,
     pub(crate) x0: Vec<f64>,
+    /// The spatial formulation's default speed and time along the horizon.
+    pub(crate) profile: Option<super::profile::Profile>,
 }
 
 pub(crate) fn finite_pos(v: f64) -> bool {
@@ -203,7 +210,47 @@ impl<'m> Transcription<'m> {
                 f64::NAN
             }
         };
-        let grid = Grid::new(spec.scheme, spec.intervals, spec.controls);
+        let grid = match &spec.mesh {
+            None => Grid::new(spec.scheme, spec.intervals, spec.controls),
+            Some(m) => {
+                let ok = m.len() == spec.intervals + 1
+                    && m.first() == Some(&0.0)
+                    && m.last() == Some(&1.0)
+                    && m.windows(2).all(|w| w[0] < w[1]);
+                if !ok {
+                    return Err(OcpError::Invalid(format!(
+                        "the mesh needs {} increasing positions from 0 to 1",
+                        spec.intervals + 1
+                    )));
+                }
+                Grid::with_mesh(spec.scheme, m, spec.controls)
+            }
+        };
+        if let Some(sp) = &spec.spatial {
+            if has_track || t_fixed.is_nan() {
+                return Err(OcpError::Invalid(
+                    "the spatial formulation needs a fixed horizon (the final time is the length along the track) and no time-domain track".into(),
+                ));
+            }
+            for n in [&sp.offset, &sp.time] {
+                if !matches!(resolve(info, false, "spatial", n)?, Target::State(_)) {
+                    return Err(OcpError::WrongKind {
+                        context: "spatial",
+                        name: n.clone(),
+                        expected: "a state",
+                    });
+                }
+            }
+            for n in &sp.inputs {
+                if !matches!(resolve(info, false, "spatial", n)?, Target::Control(_)) {
+                    return Err(OcpError::WrongKind {
+                        context: "spatial",
+                        name: n.clone(),
+                        expected: "a control (a track input)",
+                    });
+                }
+            }
+        }
         let lay = Layout::new(info, &grid, spec);
         let mut t = Transcription {
             model,
@@ -219,12 +266,14 @@ impl<'m> Transcription<'m> {
             g_scale: Vec::new(),
             t_fixed,
             bc: Vec::new(),
+            periodic: Vec::new(),
             held_val: Vec::new(),
             vmap_start: Vec::new(),
             vmap: Vec::new(),
             lw: vec![0.0; info.n_obj],
             w_time: 0.0,
             rates: Vec::new(),
+            time_rates: Vec::new(),
             mayer: Vec::new(),
             track: None,
             jpat: Vec::new(),
@@ -242,11 +291,13 @@ impl<'m> Transcription<'m> {
             hr: Vec::new(),
             work: Work::default(),
             x0: Vec::new(),
+            profile: None,
         };
         t.held_values()?;
         t.bounds_and_conditions()?;
         t.objective_terms()?;
         t.build_maps()?;
+        t.profile = t.spatial_profile();
         t.x0 = t.default_guess();
         Ok(t)
     }
@@ -300,6 +351,9 @@ impl<'m> Transcription<'m> {
                 self.x_hi[g] = hi;
                 self.x_scale[g] = 1.0 / nominal;
             }
+        }
+        if let Some(sp) = self.spec.spatial.clone() {
+            self.offset_bounds(&sp)?;
         }
         let t0 = self.time_guess();
         if let Some(ti) = lay.t_idx {
@@ -358,7 +412,18 @@ impl<'m> Transcription<'m> {
                 Condition::Free => {}
             }
         }
-        let m = lay.bc_off + fixed.len();
+        let mut periodic = Vec::new();
+        for name in &self.spec.periodic {
+            let Target::State(i) = resolve(info, has_track, "periodic", name)? else {
+                return Err(OcpError::WrongKind {
+                    context: "periodic",
+                    name: name.clone(),
+                    expected: "a state",
+                });
+            };
+            periodic.push((lay.x(0, i), lay.x(lay.n_sn - 1, i)));
+        }
+        let m = lay.bc_off + fixed.len() + periodic.len();
         self.g_lo = vec![0.0; m];
         self.g_hi = vec![0.0; m];
         self.g_scale = vec![1.0; m];
@@ -383,6 +448,11 @@ impl<'m> Transcription<'m> {
             self.g_scale[lay.bc_off + b] = self.x_scale[g];
             self.bc.push(g);
         }
+        let per_off = lay.bc_off + fixed.len();
+        for (q, &(first, _)) in periodic.iter().enumerate() {
+            self.g_scale[per_off + q] = self.x_scale[first];
+        }
+        self.periodic = periodic;
         if let Some(ts) = &self.spec.track {
             let xi = match resolve(info, true, "track x", &ts.x)? {
                 Target::State(i) => i,
@@ -423,6 +493,37 @@ impl<'m> Transcription<'m> {
         if !self.spec.scaling {
             self.x_scale.iter_mut().for_each(|d| *d = 1.0);
             self.g_scale.iter_mut().for_each(|d| *d = 1.0);
+        }
+        Ok(())
+    }
+
+    /// The spatial formulation's offset at every state node: within the
+    /// track's edges (and the declared bounds), and on the inner side of a
+    /// bend no farther than 0.9 of its radius, so that `1 - w kappa` stays
+    /// positive.
+    fn offset_bounds(&mut self, sp: &super::spec::SpatialSpec) -> Result<(), OcpError> {
+        let info = self.model.info();
+        let Target::State(i) = resolve(info, false, "spatial", &sp.offset)? else {
+            return Ok(());
+        };
+        for sn in 0..self.lay.n_sn {
+            let s = sp.s0 + self.grid.sn_tau[sn] * self.t_fixed;
+            let (mut lo, mut hi) = sp.track.offset_bounds(s);
+            let kappa = sp.track.frame(s).kappa;
+            if kappa > 0.0 {
+                hi = hi.min(0.9 / kappa);
+            } else if kappa < 0.0 {
+                lo = lo.max(0.9 / kappa);
+            }
+            let g = self.lay.x(sn, i);
+            self.x_lo[g] = self.x_lo[g].max(lo);
+            self.x_hi[g] = self.x_hi[g].min(hi);
+            if !(self.x_lo[g] <= self.x_hi[g]) {
+                return Err(OcpError::Invalid(format!(
+                    "the track leaves no room for `{}` at s = {s:.3} m",
+                    sp.offset
+                )));
+            }
         }
         Ok(())
     }
@@ -557,6 +658,24 @@ impl<'m> Transcription<'m> {
         }
         for (b, &g) in self.bc.iter().enumerate() {
             self.jc.push((js.get(lay.bc_off + b, g), 1.0));
+        }
+        let per_off = lay.bc_off + self.bc.len();
+        for (q, &(first, last)) in self.periodic.iter().enumerate() {
+            self.jc.push((js.get(per_off + q, last), 1.0));
+            self.jc.push((js.get(per_off + q, first), -1.0));
+        }
+        for r in &mut self.time_rates {
+            for p in &mut r.pairs {
+                let ([c0, c1], [(t0, _), (t1, _)]) = (p.c, p.t);
+                p.cc = [hs.lower(c0, c0), hs.lower(c1, c1), hs.lower(c1, c0)];
+                p.ct = [
+                    hs.lower(c0, t0),
+                    hs.lower(c0, t1),
+                    hs.lower(c1, t0),
+                    hs.lower(c1, t1),
+                ];
+                p.tt = [hs.lower(t0, t0), hs.lower(t1, t1), hs.lower(t1, t0)];
+            }
         }
         for rate in &mut self.rates {
             let k = rate.cols.len();

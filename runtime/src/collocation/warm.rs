@@ -28,6 +28,7 @@ pub struct WarmPoint {
     lay: Layout,
     grid: Grid,
     n_bc: usize,
+    n_periodic: usize,
     m: usize,
     /// The raw result: unscaled primal values and multipliers.
     sol: nlp::Solution,
@@ -84,6 +85,7 @@ impl Transcription<'_> {
             lay: self.lay.clone(),
             grid: self.grid.clone(),
             n_bc: self.bc.len(),
+            n_periodic: self.periodic.len(),
             m: self.g_lo.len(),
             sol,
         }
@@ -103,6 +105,7 @@ impl Transcription<'_> {
         ) && (old.n_x, old.n_z, old.n_u, old.n_mc)
             == (new.n_x, new.n_z, new.n_u, new.n_mc)
             && prev.n_bc == self.bc.len()
+            && prev.n_periodic == self.periodic.len()
             && old.tr_off.is_some() == new.tr_off.is_some()
             && old.t_idx.is_some() == new.t_idx.is_some();
         let complete = w.x.len() == old.n
@@ -162,7 +165,7 @@ impl Transcription<'_> {
                 }
             }
         }
-        for b in 0..self.bc.len() {
+        for b in 0..self.bc.len() + self.periodic.len() {
             lambda[new.bc_off + b] = w.lambda[old.bc_off + b];
         }
         let (mut z_lower, mut z_upper) = (vec![0.0; new.n], vec![0.0; new.n]);

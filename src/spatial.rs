@@ -1,0 +1,245 @@
+//! A problem in the spatial formulation (`independent s;`): its time-domain
+//! [`OcpSpec`] rewritten for the model the compiler's spatial pass makes
+//! (`vdm_codegen::spatial`).
+//!
+//! The horizon is the arc length from `initial s` (default 0) to `final s`
+//! (default one track length on), fixed, so the spec's final time becomes
+//! that length; the time is a state starting at 0, and `final_time` in the
+//! objective is its final value. Conditions on the heading `psi` become
+//! conditions on the relative heading `xi = psi - psi_s(s)`; `time = T` and
+//! `time in [a, b]` become final conditions on the time state. On a segment
+//! track the mesh puts a node on every join of two pieces (where the
+//! curvature jumps), the intervals shared among the pieces by length.
+//! This module only rewrites values: it reads no file and solves nothing.
+
+use vdm_codegen::spatial::names;
+use vdm_dsl::checked::{self, Program};
+use vdm_runtime::collocation::{
+    Condition, FinalTime, ObjectiveTerm, OcpSpec, SpatialSpec, SpeedProfile,
+};
+use vdm_runtime::track::Track;
+
+/// The heading state of a model in the spatial formulation.
+pub const HEADING: &str = "psi";
+
+fn take_fixed(map: &mut std::collections::BTreeMap<String, Condition>, name: &str) -> Option<f64> {
+    match map.remove(name) {
+        Some(Condition::Fixed(v)) => Some(v),
+        _ => None,
+    }
+}
+
+fn shifted(c: Condition, by: f64) -> Condition {
+    match c {
+        Condition::Fixed(v) => Condition::Fixed(v - by),
+        Condition::Bounded { lower, upper } => Condition::Bounded {
+            lower: lower - by,
+            upper: upper - by,
+        },
+        Condition::Free => Condition::Free,
+    }
+}
+
+/// The mesh on `[s0, s1]` with `n` intervals: equal, or on a track with
+/// breakpoints, a node on each breakpoint inside the horizon and the
+/// intervals shared among the pieces in proportion to their lengths (at
+/// least one each; largest remainders first).
+pub fn mesh(track: &Track, s0: f64, s1: f64, n: usize) -> Option<Vec<f64>> {
+    let len = s1 - s0;
+    let mut cuts: Vec<f64> = track
+        .breakpoints()
+        .into_iter()
+        .filter(|&b| b > s0 + 1e-9 * len && b < s1 - 1e-9 * len)
+        .collect();
+    if cuts.is_empty() || cuts.len() + 1 > n {
+        return None;
+    }
+    cuts.insert(0, s0);
+    cuts.push(s1);
+    let pieces: Vec<f64> = cuts.windows(2).map(|w| w[1] - w[0]).collect();
+    let k = pieces.len();
+    let share: Vec<f64> = pieces.iter().map(|l| l / len * n as f64).collect();
+    let mut counts: Vec<usize> = share.iter().map(|x| (x.floor() as usize).max(1)).collect();
+    while counts.iter().sum::<usize>() > n {
+        let i = (0..k).filter(|&i| counts[i] > 1).max_by(|&a, &b| {
+            (counts[a] as f64 - share[a]).total_cmp(&(counts[b] as f64 - share[b]))
+        })?;
+        counts[i] -= 1;
+    }
+    while counts.iter().sum::<usize>() < n {
+        let i = (0..k).max_by(|&a, &b| {
+            (share[a] - counts[a] as f64).total_cmp(&(share[b] - counts[b] as f64))
+        })?;
+        counts[i] += 1;
+    }
+    let mut out = Vec::with_capacity(n + 1);
+    for (p, &c) in counts.iter().enumerate() {
+        for j in 0..c {
+            out.push((cuts[p] - s0 + pieces[p] * j as f64 / c as f64) / len);
+        }
+    }
+    out.push(1.0);
+    out[0] = 0.0;
+    Some(out)
+}
+
+/// Whether the centre line is a closed circuit: a closed curve, or pieces
+/// whose end meets their start with the heading turned by whole turns.
+pub fn closes(track: &Track) -> bool {
+    if track.closed() {
+        return true;
+    }
+    let len = track.length();
+    let (a, b) = (track.frame(0.0), track.frame(len));
+    let gap = ((b.p[0] - a.p[0]).powi(2) + (b.p[1] - a.p[1]).powi(2)).sqrt();
+    let turns = track.total_turning() / std::f64::consts::TAU;
+    gap <= 1e-6 * len.max(1.0) && (turns - turns.round()).abs() < 1e-9 && turns.round() != 0.0
+}
+
+/// Rewrites `spec` (built in time by `problem::ocp_spec`) for problem `pr`
+/// in the spatial formulation.
+pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Result<(), String> {
+    let m = &program.models[pr.model];
+    let ts = spec
+        .track
+        .take()
+        .ok_or_else(|| format!("problem `{}`: `independent s` needs a track", pr.name))?;
+    let track = ts.track;
+    let s0 = take_fixed(&mut spec.initial, "s").unwrap_or(0.0);
+    let s1 = take_fixed(&mut spec.terminal, "s").unwrap_or(s0 + track.length());
+    let len = s1 - s0;
+    if !(len.is_finite() && len > 0.0) {
+        return Err(format!(
+            "problem `{}`: the horizon from s = {s0} m to s = {s1} m is empty",
+            pr.name
+        ));
+    }
+    let time = names::TIME.to_string();
+    match spec.final_time {
+        FinalTime::Fixed(t) => {
+            spec.terminal.insert(time.clone(), Condition::Fixed(t));
+        }
+        FinalTime::Bounded { lower, upper, .. } => {
+            spec.terminal
+                .insert(time.clone(), Condition::Bounded { lower, upper });
+        }
+        FinalTime::Free { .. } => {}
+    }
+    spec.final_time = FinalTime::Fixed(len);
+    spec.initial.insert(time.clone(), Condition::Fixed(0.0));
+    for (map, s) in [(&mut spec.initial, s0), (&mut spec.terminal, s1)] {
+        if let Some(c) = map.remove(HEADING) {
+            map.insert(
+                names::REL_HEADING.to_string(),
+                shifted(c, track.frame(s).psi),
+            );
+        }
+    }
+    for term in &mut spec.objective {
+        if let ObjectiveTerm::FinalTime { weight } = *term {
+            *term = ObjectiveTerm::Final {
+                state: time.clone(),
+                weight,
+            };
+        }
+    }
+    if let Some(list) = &pr.periodic {
+        if !closes(&track) {
+            return Err(format!(
+                "problem `{}`: `periodic` needs a closed track",
+                pr.name
+            ));
+        }
+        let (x, y) = pr
+            .track
+            .as_ref()
+            .map(|(_, x, y)| (x.as_str(), y.as_str()))
+            .unwrap_or(("X", "Y"));
+        let rename = |n: &str| {
+            if n == HEADING {
+                names::REL_HEADING.to_string()
+            } else {
+                n.to_string()
+            }
+        };
+        spec.periodic = if list.is_empty() {
+            m.states
+                .iter()
+                .map(|v| v.name.as_str())
+                .filter(|n| *n != x && *n != y)
+                .map(rename)
+                .chain(std::iter::once(names::OFFSET.to_string()))
+                .collect()
+        } else {
+            list.iter().map(|n| rename(n)).collect()
+        };
+        spec.periodic.sort();
+        spec.periodic.dedup();
+    }
+    spec.mesh = mesh(&track, s0, s1, spec.intervals);
+    let speed = m
+        .states
+        .iter()
+        .any(|v| v.name == "u")
+        .then(|| "u".to_string());
+    let profile = pr
+        .guess_profile
+        .map(|[lateral, accel, brake]| SpeedProfile {
+            lateral,
+            accel,
+            brake,
+            top_speed: spec.guess_speed,
+        });
+    spec.spatial = Some(SpatialSpec {
+        track,
+        s0,
+        offset: names::OFFSET.to_string(),
+        time,
+        inputs: names::INPUTS.map(String::from),
+        speed,
+        velocity: [
+            "Xdot".to_string(),
+            "Ydot".to_string(),
+            "psidot".to_string(),
+            names::SDOT.to_string(),
+        ],
+        profile,
+    });
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vdm_runtime::track::{Piece, TrackDef};
+
+    #[test]
+    fn mesh_has_a_node_on_every_join() {
+        let tr = Track::new(TrackDef {
+            start: [0.0, 0.0],
+            heading: 0.0,
+            pieces: vec![
+                Piece::Straight { length: 50.0 },
+                Piece::Arc {
+                    radius: 20.0,
+                    angle: std::f64::consts::FRAC_PI_2,
+                },
+                Piece::Straight { length: 50.0 },
+            ],
+            width: 10.0,
+            margin: 0.75,
+        })
+        .expect("track");
+        let len = tr.length();
+        let m = mesh(&tr, 0.0, len, 40).expect("mesh");
+        assert_eq!(m.len(), 41);
+        assert!(m.windows(2).all(|w| w[0] < w[1]));
+        for b in [50.0, 50.0 + 10.0 * std::f64::consts::PI] {
+            assert!(
+                m.iter().any(|&t| (t * len - b).abs() < 1e-9),
+                "no node at {b}"
+            );
+        }
+        assert!(mesh(&tr, 0.0, len, 2).is_none());
+    }
+}

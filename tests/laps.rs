@@ -1,0 +1,147 @@
+//! Laps: the spatial formulation (`independent s`) and periodic conditions.
+//! A flying lap of a closed ring with a known optimum, the corner solved in
+//! time and in s to the same minimum time, a coarse flying lap of a real
+//! circuit (a CSV track) from no user guess, and the statements that the
+//! formulation refuses.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// Solves `problem` of `file` (relative to the repository) from no guess,
+/// with extra arguments; the result file.
+fn solve(file: &str, problem: &str, extra: &[&str]) -> serde_json::Value {
+    let out = std::env::temp_dir().join(format!("vdm-laps-{problem}-{}.json", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(root().join(file))
+        .args(["--problem", problem, "--quiet", "--out"])
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(j["status"], "solved", "{problem}");
+    j
+}
+
+fn series(j: &serde_json::Value, n: &str) -> Vec<f64> {
+    j["trajectories"][n]
+        .as_array()
+        .unwrap_or_else(|| panic!("no trajectory {n}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// `vdm check` of a source written to a temporary file: exit code, output.
+fn check(name: &str, text: &str) -> (i32, String) {
+    let dir = std::env::temp_dir().join(format!("vdm-laps-check-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let f = dir.join(name);
+    std::fs::write(&f, text).unwrap();
+    std::fs::copy(root().join("tests/fixtures/ring.vdm"), dir.join("ring.vdm")).unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("check")
+        .arg(Path::new(&f))
+        .output()
+        .unwrap();
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stdout).to_string() + &String::from_utf8_lossy(&o.stderr),
+    )
+}
+
+#[test]
+fn a_flying_lap_of_a_ring_keeps_to_the_inner_edge_at_the_grip_limit() {
+    let j = solve("tests/fixtures/ring.vdm", "ring_lap", &[]);
+    let exact = 2.0 * std::f64::consts::PI * (47.5f64 / 12.0).sqrt();
+    let t = j["final_time"].as_f64().unwrap();
+    assert!((t - exact).abs() < 1e-5 * exact, "T = {t}, exact {exact}");
+    let (w, u, s) = (series(&j, "w"), series(&j, "u"), series(&j, "s"));
+    // The ring turns left: its inner edge is on the left, w = +2.5 m.
+    assert!(w.iter().all(|w| (w - 2.5).abs() < 1e-3), "{w:?}");
+    let v = (12.0f64 * 47.5).sqrt();
+    assert!(u.iter().all(|u| (u - v).abs() < 1e-3 * v), "{u:?}");
+    // Periodic: the lap ends as it starts; the grid is the arc length.
+    assert!((u[0] - u[u.len() - 1]).abs() < 1e-9);
+    assert!((s[s.len() - 1] - 100.0 * std::f64::consts::PI).abs() < 1e-9);
+    // The time is a state of the solution, from 0 to T.
+    let time = series(&j, "time");
+    assert!(time[0].abs() < 1e-9 && (time[time.len() - 1] - t).abs() < 1e-9);
+}
+
+#[test]
+fn the_corner_in_time_and_in_s_has_the_same_minimum_time() {
+    let t = solve("models/corner90.vdm", "corner90_lsd", &[]);
+    let s = solve("models/corner90.vdm", "corner90_lsd_s", &[]);
+    let (tt, ts) = (
+        t["final_time"].as_f64().unwrap(),
+        s["final_time"].as_f64().unwrap(),
+    );
+    assert!((tt - ts).abs() < 1e-4 * tt, "time {tt}, spatial {ts}");
+    // The spatial result reports the pose as the time domain does (outputs
+    // are evaluated at the collocation points and carried to the nodes).
+    let (x, y) = (series(&s, "X"), series(&s, "Y"));
+    assert!((x[0] - 4.25).abs() < 1e-3 && y[0].abs() < 1e-3, "{} {}", x[0], y[0]);
+    let w = series(&s, "w");
+    assert!(w.iter().all(|w| w.abs() <= 4.25 + 1e-6));
+}
+
+#[test]
+fn a_coarse_flying_lap_of_catalunya_solves_from_no_guess() {
+    let j = solve("models/laps.vdm", "catalunya_st_relaxed", &[]);
+    let t = j["final_time"].as_f64().unwrap();
+    assert!(t > 100.0 && t < 150.0, "T = {t}");
+    let (u, w, s) = (series(&j, "u"), series(&j, "w"), series(&j, "s"));
+    assert!((u[0] - u[u.len() - 1]).abs() < 1e-6, "not periodic");
+    assert!((w[0] - w[w.len() - 1]).abs() < 1e-6, "not periodic");
+    assert!((s[s.len() - 1] - 4647.0).abs() < 5.0, "length {}", s[s.len() - 1]);
+    // Within the track's widths at every node (less the margin).
+    assert!(w.iter().all(|w| w.abs() < 9.0));
+    assert!(u.iter().cloned().fold(0.0, f64::max) > 30.0);
+}
+
+#[test]
+fn periodic_needs_s_and_a_closed_track() {
+    let (code, out) = check(
+        "p1.vdm",
+        "import \"ring.vdm\";\nproblem p1 extends ring_lap {\n    independent time;\n}\n",
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("`periodic` needs the spatial formulation"), "{out}");
+    let (code, out) = check(
+        "p2.vdm",
+        "import \"ring.vdm\";\ntrack half { width 6 m; arc left 50 m 180 deg; }\nproblem p2 extends ring_lap {\n    track half;\n}\n",
+    );
+    assert_eq!(code, 1, "{out}");
+    assert!(out.contains("which is not closed"), "{out}");
+}
+
+#[test]
+fn the_spatial_formulation_refuses_what_it_cannot_honour() {
+    let (code, out) = check(
+        "p3.vdm",
+        "import \"ring.vdm\";\nproblem p3 extends ring_open_piece {\n    initial X = 0 m;\n    bound s in [0 m, 10 m];\n    fix c = if time < 1 s then 0 [1/m] else 0.01 [1/m];\n}\nproblem p4 extends ring_open_piece {\n    independent t;\n}\nproblem p5 extends ring_open_piece {\n    independent time;\n    guess from ring_lap;\n}\n",
+    );
+    assert_eq!(code, 1, "{out}");
+    for m in [
+        "the position is (s, w)",
+        "`bound s` is not available",
+        "cannot depend on `time`",
+        "unknown independent variable `t`",
+        "`guess from` needs the same independent variable",
+    ] {
+        assert!(out.contains(m), "missing {m:?} in {out}");
+    }
+}

@@ -1,0 +1,242 @@
+//! The reader of track files in the format of the TUM racetrack-database
+//! (<https://github.com/TUMFTM/racetrack-database>):
+//!
+//! ```text
+//! # x_m,y_m,w_tr_right_m,w_tr_left_m
+//! -0.473164,0.749307,5.894,5.830
+//! -3.182628,-3.451582,5.889,5.830
+//! ```
+//!
+//! One point of the centre line per row: `x_m, y_m` (m), then the distance
+//! from the centre line to the right and to the left edge of the road (m).
+//! Fields are separated by commas, with optional spaces or tabs around them.
+//! Lines whose first non-blank character is `#` are comments; blank lines are
+//! skipped; `\r\n` line ends are accepted. Every error names the 1-based line
+//! and the column of the offending field.
+//!
+//! The reader checks each row on its own (four finite numbers, positive
+//! widths); what concerns several points (repeats, count, the curve) is
+//! checked when the track is built ([`Track::from_points`](crate::Track::from_points)).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{At, TrackError};
+
+/// The names of the four fields, in file order.
+pub const FIELDS: [&str; 4] = ["x_m", "y_m", "w_tr_right_m", "w_tr_left_m"];
+
+/// One point of a centre line with the road's extent to each side.
+/// Serialized as `[x, y, right, left]`, the order of a file row.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "[f64; 4]", into = "[f64; 4]")]
+pub struct TrackPoint {
+    /// X of the centre line (m).
+    pub x: f64,
+    /// Y of the centre line (m).
+    pub y: f64,
+    /// Distance from the centre line to the right edge (m, positive).
+    pub right: f64,
+    /// Distance from the centre line to the left edge (m, positive).
+    pub left: f64,
+}
+
+impl From<[f64; 4]> for TrackPoint {
+    fn from(a: [f64; 4]) -> TrackPoint {
+        TrackPoint {
+            x: a[0],
+            y: a[1],
+            right: a[2],
+            left: a[3],
+        }
+    }
+}
+
+impl From<TrackPoint> for [f64; 4] {
+    fn from(p: TrackPoint) -> [f64; 4] {
+        [p.x, p.y, p.right, p.left]
+    }
+}
+
+impl TrackPoint {
+    /// Checks that the point is finite and its widths positive; `columns`
+    /// gives the column of each field when the point was read from a file.
+    pub(crate) fn check(
+        &self,
+        point: usize,
+        line: Option<usize>,
+        columns: Option<[usize; 4]>,
+    ) -> Result<(), TrackError> {
+        let values: [f64; 4] = (*self).into();
+        let at = |i: usize| At {
+            point,
+            line,
+            column: columns.map(|c| c[i]),
+        };
+        for (i, v) in values.iter().enumerate() {
+            if !v.is_finite() {
+                return Err(TrackError::NonFinite {
+                    at: at(i),
+                    field: FIELDS[i],
+                });
+            }
+        }
+        for i in [2, 3] {
+            if values[i] <= 0.0 {
+                return Err(TrackError::NonPositiveWidth {
+                    at: at(i),
+                    field: FIELDS[i],
+                    value: values[i],
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The points of a track file, with the line each came from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CsvPoints {
+    /// The points, in file order.
+    pub points: Vec<TrackPoint>,
+    /// The 1-based line of each point.
+    pub lines: Vec<usize>,
+}
+
+/// Reads a track file's text. Checks every row (four fields, finite
+/// numbers, positive widths); the first bad row is the error.
+pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let mut out = CsvPoints {
+        points: Vec::new(),
+        lines: Vec::new(),
+    };
+    for (i, raw) in text.split('\n').enumerate() {
+        let line = i + 1;
+        let row = raw.strip_suffix('\r').unwrap_or(raw);
+        let trimmed = row.trim_start();
+        if trimmed.is_empty() || trimmed.starts_with('#') {
+            continue;
+        }
+        let (point, columns) = parse_row(row, line)?;
+        point.check(out.points.len(), Some(line), Some(columns))?;
+        out.points.push(point);
+        out.lines.push(line);
+    }
+    Ok(out)
+}
+
+/// One data row: four numbers and the column of each.
+fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackError> {
+    let mut values = [0.0; 4];
+    let mut columns = [0; 4];
+    let mut start = 0; // byte offset of the current field
+    let mut count = 0;
+    for field in row.split(',') {
+        let lead = field.len() - field.trim_start().len();
+        let column = row[..start + lead].chars().count() + 1;
+        if count == 4 {
+            return Err(TrackError::Syntax {
+                line,
+                column,
+                message: format!(
+                    "expected 4 fields ({}), found {}",
+                    FIELDS.join(", "),
+                    row.split(',').count()
+                ),
+            });
+        }
+        let t = field.trim();
+        let v = t.parse::<f64>().map_err(|_| TrackError::Syntax {
+            line,
+            column,
+            message: if t.is_empty() {
+                format!("expected a number for `{}`, found nothing", FIELDS[count])
+            } else {
+                format!(
+                    "expected a number for `{}`, found `{}`{}",
+                    FIELDS[count],
+                    t,
+                    if count == 0 && t.starts_with(|c: char| c.is_alphabetic()) {
+                        " (comment lines start with `#`)"
+                    } else {
+                        ""
+                    }
+                )
+            },
+        })?;
+        values[count] = v;
+        columns[count] = column;
+        count += 1;
+        start += field.len() + 1;
+    }
+    if count < 4 {
+        return Err(TrackError::Syntax {
+            line,
+            column: row.trim_end().chars().count() + 1,
+            message: format!("expected 4 fields ({}), found {count}", FIELDS.join(", ")),
+        });
+    }
+    Ok((values.into(), columns))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rows_comments_and_spaces() {
+        let c = parse_csv("# x_m,y_m,w_tr_right_m,w_tr_left_m\n1,2,3,4\n\n  5 , 6,\t7 ,8.5\r\n")
+            .unwrap();
+        assert_eq!(c.lines, vec![2, 4]);
+        assert_eq!(
+            c.points[1],
+            TrackPoint {
+                x: 5.0,
+                y: 6.0,
+                right: 7.0,
+                left: 8.5
+            }
+        );
+    }
+
+    #[test]
+    fn columns_of_errors() {
+        let e = parse_csv("1,2,3,4\n1, x,3,4\n").unwrap_err();
+        assert_eq!(e.at().and_then(|a| a.line), Some(2));
+        assert_eq!(e.at().and_then(|a| a.column), Some(4));
+        let e = parse_csv("1,2,3\n").unwrap_err();
+        assert!(
+            matches!(
+                e,
+                TrackError::Syntax {
+                    line: 1,
+                    column: 6,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        let e = parse_csv("1,2,3,4,5\n").unwrap_err();
+        assert!(
+            matches!(
+                e,
+                TrackError::Syntax {
+                    line: 1,
+                    column: 9,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        let e = parse_csv("1,2,3,inf\n").unwrap_err();
+        assert!(matches!(
+            e,
+            TrackError::NonFinite {
+                field: "w_tr_left_m",
+                ..
+            }
+        ));
+        let e = parse_csv("1,2,-3,4\n").unwrap_err();
+        assert_eq!(e.at().and_then(|a| a.column), Some(5));
+    }
+}

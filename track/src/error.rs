@@ -1,0 +1,249 @@
+//! Why a track cannot be built: [`TrackError`], with the place ([`At`]) of
+//! every error that comes from one point or one line of a file.
+
+use std::fmt;
+
+/// Where an error that comes from the input points is: the point and, when
+/// the points were read from a file, its line and column.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct At {
+    /// Index of the point (0-based, in the order given).
+    pub point: usize,
+    /// 1-based line in the file, when the points came from one.
+    pub line: Option<usize>,
+    /// 1-based column (in characters) of the field at fault, when one is.
+    pub column: Option<usize>,
+}
+
+impl At {
+    /// The place of point `point` read from `line` (if known), no column.
+    pub fn point(point: usize, line: Option<usize>) -> At {
+        At {
+            point,
+            line,
+            column: None,
+        }
+    }
+}
+
+impl fmt::Display for At {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match (self.line, self.column) {
+            (Some(l), Some(c)) => write!(f, "line {l}, column {c}"),
+            (Some(l), None) => write!(f, "line {l}"),
+            (None, _) => write!(f, "point {}", self.point + 1),
+        }
+    }
+}
+
+/// Why a [`TrackDef`](crate::TrackDef) or a set of points is not a valid track.
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrackError {
+    /// The track has no pieces.
+    NoPieces,
+    /// A piece has a non-finite or non-positive length or radius, or a zero or
+    /// non-finite angle.
+    BadPiece {
+        /// Index of the piece.
+        index: usize,
+    },
+    /// The start point or heading is not finite.
+    BadStart,
+    /// The width or margin is not finite, or leaves no room (`width/2 - margin <= 0`).
+    BadWidth {
+        /// Width (m).
+        width: f64,
+        /// Margin (m).
+        margin: f64,
+    },
+    /// A line of a track file is not a row of four numbers.
+    Syntax {
+        /// 1-based line.
+        line: usize,
+        /// 1-based column (characters) of the offending field or character.
+        column: usize,
+        /// What was expected and what was found.
+        message: String,
+    },
+    /// A coordinate or width is infinite or NaN.
+    NonFinite {
+        /// The point (and field).
+        at: At,
+        /// The field's name (`x_m`, `y_m`, `w_tr_right_m`, `w_tr_left_m`).
+        field: &'static str,
+    },
+    /// A width is zero or negative.
+    NonPositiveWidth {
+        /// The point (and field).
+        at: At,
+        /// The field's name (`w_tr_right_m` or `w_tr_left_m`).
+        field: &'static str,
+        /// The value (m).
+        value: f64,
+    },
+    /// A point is at the same place as the one before it (closer than
+    /// [`REPEAT_DISTANCE`](crate::REPEAT_DISTANCE)); for a closed track, also
+    /// the first point after the last.
+    RepeatedPoint {
+        /// The repeated point.
+        at: At,
+        /// The point it repeats.
+        previous: At,
+    },
+    /// Too few points for a curve.
+    TooFewPoints {
+        /// Points given (after dropping a closing repeat of the first).
+        found: usize,
+        /// Points needed.
+        minimum: usize,
+    },
+    /// The smoothing tolerance is negative or not finite.
+    BadSmoothing {
+        /// The value given (m).
+        value: f64,
+    },
+    /// The margin is negative or not finite.
+    BadMargin {
+        /// The value given (m).
+        value: f64,
+    },
+    /// The smoothed centre line stops (zero speed along its parameter): the
+    /// smoothing is far too strong for the spacing of the points.
+    Cusp {
+        /// The point nearest to the place.
+        at: At,
+    },
+    /// The smoothed centre line crosses itself.
+    SelfCrossing {
+        /// The point before the first of the two crossing stretches.
+        first: At,
+        /// The point before the second stretch.
+        second: At,
+        /// Where they cross (m).
+        point: [f64; 2],
+    },
+    /// The margin leaves no road: `2 margin >= left + right` somewhere.
+    NoRoad {
+        /// The point at (or just before) the place.
+        at: At,
+        /// Full width there (m).
+        width: f64,
+        /// The margin (m).
+        margin: f64,
+    },
+    /// On the inside of a turn the usable road is wider than the turn's
+    /// radius: the lateral offset `w` would pass the centre of curvature,
+    /// where the coordinates along the centre line are singular.
+    Folds {
+        /// The point at (or just before) the place.
+        at: At,
+        /// Radius of curvature of the centre line there (m).
+        radius: f64,
+        /// Usable width on the inside of the turn (half-width minus margin, m).
+        half_width: f64,
+    },
+    /// The spline systems could not be solved (points so irregular that
+    /// the arithmetic fails); the message says which.
+    Degenerate {
+        /// What failed.
+        message: String,
+    },
+}
+
+impl TrackError {
+    /// The place the error comes from, when it comes from one point or line.
+    pub fn at(&self) -> Option<At> {
+        match self {
+            TrackError::Syntax { line, column, .. } => Some(At {
+                point: 0,
+                line: Some(*line),
+                column: Some(*column),
+            }),
+            TrackError::NonFinite { at, .. }
+            | TrackError::NonPositiveWidth { at, .. }
+            | TrackError::RepeatedPoint { at, .. }
+            | TrackError::Cusp { at }
+            | TrackError::NoRoad { at, .. }
+            | TrackError::Folds { at, .. } => Some(*at),
+            TrackError::SelfCrossing { first, .. } => Some(*first),
+            _ => None,
+        }
+    }
+
+    /// A second place the error involves, with what it is.
+    pub fn related(&self) -> Option<(At, &'static str)> {
+        match self {
+            TrackError::RepeatedPoint { previous, .. } => Some((*previous, "the same point")),
+            TrackError::SelfCrossing { second, .. } => Some((*second, "crosses this stretch")),
+            _ => None,
+        }
+    }
+
+    /// The message without the place (for diagnostics that show the place).
+    pub fn message(&self) -> String {
+        match self {
+            TrackError::NoPieces => "the track has no pieces".into(),
+            TrackError::BadPiece { index } => format!(
+                "track piece {index} needs a positive finite length or radius and a non-zero finite angle"
+            ),
+            TrackError::BadStart => "the track start point and heading must be finite".into(),
+            TrackError::BadWidth { width, margin } => format!(
+                "track width {width} with margin {margin} leaves no room (need width/2 - margin > 0)"
+            ),
+            TrackError::Syntax { message, .. } => message.clone(),
+            TrackError::NonFinite { field, .. } => format!("`{field}` must be a finite number"),
+            TrackError::NonPositiveWidth { field, value, .. } => {
+                format!("the width `{field}` must be positive, found {value}")
+            }
+            TrackError::RepeatedPoint { previous, .. } => format!(
+                "this point repeats the point of {previous} (a centre line needs distinct consecutive points)"
+            ),
+            TrackError::TooFewPoints { found, minimum } => format!(
+                "a centre line needs at least {minimum} points, found {found}"
+            ),
+            TrackError::BadSmoothing { value } => format!(
+                "the smoothing tolerance must be a finite length >= 0 m, found {value}"
+            ),
+            TrackError::BadMargin { value } => {
+                format!("the margin must be a finite length >= 0 m, found {value}")
+            }
+            TrackError::Cusp { .. } => {
+                "the smoothed centre line stops here: the smoothing is too strong for the spacing of the points".into()
+            }
+            TrackError::SelfCrossing { second, point, .. } => format!(
+                "the centre line crosses itself: the stretch after this point crosses the stretch after {second}, at ({}, {}) m",
+                fixed(point[0]),
+                fixed(point[1])
+            ),
+            TrackError::NoRoad { width, margin, .. } => format!(
+                "the margin {margin} m leaves no road of width {width} m (need 2 margin < left + right)"
+            ),
+            TrackError::Folds {
+                radius, half_width, ..
+            } => format!(
+                "the usable road inside this turn ({half_width:.3} m) is wider than its radius ({radius:.3} m): the track's coordinates fold over"
+            ),
+            TrackError::Degenerate { message } => message.clone(),
+        }
+    }
+}
+
+/// `v` with 3 decimals, without a minus sign on zero.
+fn fixed(v: f64) -> String {
+    let s = format!("{v:.3}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
+impl fmt::Display for TrackError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.at() {
+            Some(at) => write!(f, "{at}: {}", self.message()),
+            None => write!(f, "{}", self.message()),
+        }
+    }
+}
+
+impl std::error::Error for TrackError {}

@@ -1,0 +1,247 @@
+//! [`Track`]: a centre line of either kind (pieces, or a smoothed curve
+//! through points) behind one API, with its serialized form.
+
+use serde::{Deserialize, Serialize};
+
+use crate::centerline::{Curve, PointsDef};
+use crate::csv::parse_csv;
+use crate::error::TrackError;
+use crate::segments::{Segments, TrackDef};
+use crate::Frame;
+
+/// A centre line with its widths, ready for evaluation at any `s`.
+///
+/// Serialized as its description: a [`TrackDef`] for a track of pieces (the
+/// form result files have always had), a [`PointsDef`] for a track through
+/// points; deserializing validates and rebuilds it identically.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "Repr", into = "Repr")]
+pub struct Track {
+    /// The pieces' description, or a summary for a curve (see [`Track::def`]).
+    def: TrackDef,
+    shape: Shape,
+}
+
+#[derive(Clone, Debug, PartialEq)]
+enum Shape {
+    Segments(Segments),
+    Curve(Box<Curve>),
+}
+
+/// The serialized form: either description.
+#[derive(Serialize, Deserialize)]
+#[serde(untagged)]
+enum Repr {
+    Segments(TrackDef),
+    Points(PointsDef),
+}
+
+impl TryFrom<Repr> for Track {
+    type Error = TrackError;
+    fn try_from(r: Repr) -> Result<Self, TrackError> {
+        match r {
+            Repr::Segments(def) => Track::new(def),
+            Repr::Points(def) => Track::from_points(def),
+        }
+    }
+}
+
+impl From<Track> for Repr {
+    fn from(t: Track) -> Repr {
+        match t.shape {
+            Shape::Segments(_) => Repr::Segments(t.def),
+            Shape::Curve(c) => Repr::Points(c.def),
+        }
+    }
+}
+
+impl Track {
+    /// Validates `def` and places its pieces.
+    pub fn new(def: TrackDef) -> Result<Track, TrackError> {
+        let segments = Segments::new(&def)?;
+        Ok(Track {
+            def,
+            shape: Shape::Segments(segments),
+        })
+    }
+
+    /// Builds the smoothed centre line through points and checks it (see the
+    /// crate documentation for the construction and the checks).
+    pub fn from_points(def: PointsDef) -> Result<Track, TrackError> {
+        let curve = Curve::new(def)?;
+        let start = curve.frame(0.0);
+        let summary = TrackDef {
+            start: start.p,
+            heading: curve.start_heading(),
+            pieces: Vec::new(),
+            width: curve.width_range.0,
+            margin: curve.def.margin,
+        };
+        Ok(Track {
+            def: summary,
+            shape: Shape::Curve(Box::new(curve)),
+        })
+    }
+
+    /// Reads a track file (TUM format, see [`crate::csv`]) and builds the
+    /// track through its points; errors name the file's lines.
+    pub fn from_csv(
+        text: &str,
+        closed: bool,
+        smoothing: f64,
+        margin: f64,
+    ) -> Result<Track, TrackError> {
+        let c = parse_csv(text)?;
+        Track::from_points(PointsDef {
+            points: c.points,
+            closed,
+            smoothing,
+            margin,
+            lines: c.lines,
+        })
+    }
+
+    /// The description of a track of pieces. For a track through points, a
+    /// summary in the same shape: `start` and `heading` of the curve at
+    /// `s = 0`, no pieces, `width` the narrowest full width, and the margin
+    /// (see [`Track::points`] for the full description).
+    pub fn def(&self) -> &TrackDef {
+        &self.def
+    }
+
+    /// The description of a track through points (`None` for pieces).
+    pub fn points(&self) -> Option<&PointsDef> {
+        match &self.shape {
+            Shape::Segments(_) => None,
+            Shape::Curve(c) => Some(&c.def),
+        }
+    }
+
+    /// Length of the centre line (m): from the start to the end of the last
+    /// piece, or one lap of a closed curve.
+    pub fn length(&self) -> f64 {
+        match &self.shape {
+            Shape::Segments(s) => s.length,
+            Shape::Curve(c) => c.length(),
+        }
+    }
+
+    /// A closed circuit: `frame(s)` is periodic with period [`Track::length`]
+    /// (the heading gains [`Track::total_turning`] per lap). Tracks of pieces
+    /// are open, even when their pieces happen to close.
+    pub fn closed(&self) -> bool {
+        match &self.shape {
+            Shape::Segments(_) => false,
+            Shape::Curve(c) => c.def.closed,
+        }
+    }
+
+    /// Heading at the end of one lap (or of the track) minus heading at the
+    /// start (rad): `±2π` for a simple closed circuit, positive when it is
+    /// driven counter-clockwise.
+    pub fn total_turning(&self) -> f64 {
+        match &self.shape {
+            Shape::Segments(s) => s.total_turning(),
+            Shape::Curve(c) => c.turning,
+        }
+    }
+
+    /// Constant bounds of the lateral offset `w` valid along the whole track:
+    /// `±(width/2 - margin)` for pieces; for a curve the narrowest of
+    /// [`Track::offset_bounds`] over the track (sampled, 8 per spline piece).
+    pub fn w_bounds(&self) -> (f64, f64) {
+        match &self.shape {
+            Shape::Segments(_) => {
+                let room = self.def.width / 2.0 - self.def.margin;
+                (-room, room)
+            }
+            Shape::Curve(c) => c.w_bounds,
+        }
+    }
+
+    /// Distances from the centre line to the left and right edges at `s`
+    /// (m, before the margin): `width/2` each for pieces.
+    pub fn half_widths(&self, s: f64) -> (f64, f64) {
+        match &self.shape {
+            Shape::Segments(_) => (self.def.width / 2.0, self.def.width / 2.0),
+            Shape::Curve(c) => c.half_widths(s).0,
+        }
+    }
+
+    /// Derivatives of [`Track::half_widths`] with respect to `s` (m/m):
+    /// `(d left/ds, d right/ds)`, zero for pieces.
+    pub fn half_width_slopes(&self, s: f64) -> (f64, f64) {
+        match &self.shape {
+            Shape::Segments(_) => (0.0, 0.0),
+            Shape::Curve(c) => c.half_widths(s).1,
+        }
+    }
+
+    /// Bounds `(lo, hi)` of the lateral offset `w` (positive left) at `s`:
+    /// `(-(right(s) - margin), left(s) - margin)`.
+    pub fn offset_bounds(&self, s: f64) -> (f64, f64) {
+        let (l, r) = self.half_widths(s);
+        (-(r - self.def.margin), l - self.def.margin)
+    }
+
+    /// Arc lengths strictly inside `(0, length)` where the curvature jumps:
+    /// the joins of pieces of different curvature; empty for a curve (its
+    /// curvature is continuous).
+    pub fn breakpoints(&self) -> Vec<f64> {
+        match &self.shape {
+            Shape::Segments(s) => s.breakpoints(),
+            Shape::Curve(_) => Vec::new(),
+        }
+    }
+
+    /// Smallest and largest curvature (1/m, left turns positive): of the
+    /// pieces, or of a curve sampled 8 times per spline piece.
+    pub fn curvature_range(&self) -> (f64, f64) {
+        match &self.shape {
+            Shape::Segments(s) => s.curvature_range(),
+            Shape::Curve(c) => c.kappa_range,
+        }
+    }
+
+    /// Smallest and largest full width `left + right` (m, before the margin):
+    /// `(width, width)` for pieces; for a curve sampled 8 times per spline piece.
+    pub fn width_range(&self) -> (f64, f64) {
+        match &self.shape {
+            Shape::Segments(_) => (self.def.width, self.def.width),
+            Shape::Curve(c) => c.width_range,
+        }
+    }
+
+    /// For a curve, the RMS distance between the given points and the
+    /// smoothed curve at the same parameter (m): the smoothing tolerance
+    /// when it was reachable. 0 for pieces.
+    pub fn rms_deviation(&self) -> f64 {
+        match &self.shape {
+            Shape::Segments(_) => 0.0,
+            Shape::Curve(c) => c.rms,
+        }
+    }
+
+    /// Centre-line point, normal, heading and their derivatives at arc length `s`.
+    pub fn frame(&self, s: f64) -> Frame {
+        match &self.shape {
+            Shape::Segments(seg) => seg.frame(s),
+            Shape::Curve(c) => c.frame(s),
+        }
+    }
+
+    /// Centre-line point `p_s(s)`.
+    pub fn position(&self, s: f64) -> [f64; 2] {
+        self.frame(s).p
+    }
+
+    /// Left unit normal `n(s)`.
+    pub fn normal(&self, s: f64) -> [f64; 2] {
+        self.frame(s).n
+    }
+
+    /// Heading `psi_s(s)` (rad, continuous, not wrapped to `(-pi, pi]`).
+    pub fn heading(&self, s: f64) -> f64 {
+        self.frame(s).psi
+    }
+}
