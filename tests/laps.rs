@@ -93,7 +93,12 @@ fn the_corner_in_time_and_in_s_has_the_same_minimum_time() {
     // The spatial result reports the pose as the time domain does (outputs
     // are evaluated at the collocation points and carried to the nodes).
     let (x, y) = (series(&s, "X"), series(&s, "Y"));
-    assert!((x[0] - 4.25).abs() < 1e-3 && y[0].abs() < 1e-3, "{} {}", x[0], y[0]);
+    assert!(
+        (x[0] - 4.25).abs() < 1e-3 && y[0].abs() < 1e-3,
+        "{} {}",
+        x[0],
+        y[0]
+    );
     let w = series(&s, "w");
     assert!(w.iter().all(|w| w.abs() <= 4.25 + 1e-6));
 }
@@ -106,7 +111,11 @@ fn a_coarse_flying_lap_of_catalunya_solves_from_no_guess() {
     let (u, w, s) = (series(&j, "u"), series(&j, "w"), series(&j, "s"));
     assert!((u[0] - u[u.len() - 1]).abs() < 1e-6, "not periodic");
     assert!((w[0] - w[w.len() - 1]).abs() < 1e-6, "not periodic");
-    assert!((s[s.len() - 1] - 4647.0).abs() < 5.0, "length {}", s[s.len() - 1]);
+    assert!(
+        (s[s.len() - 1] - 4647.0).abs() < 5.0,
+        "length {}",
+        s[s.len() - 1]
+    );
     // Within the track's widths at every node (less the margin).
     assert!(w.iter().all(|w| w.abs() < 9.0));
     assert!(u.iter().cloned().fold(0.0, f64::max) > 30.0);
@@ -119,7 +128,10 @@ fn periodic_needs_s_and_a_closed_track() {
         "import \"ring.vdm\";\nproblem p1 extends ring_lap {\n    independent time;\n}\n",
     );
     assert_eq!(code, 1, "{out}");
-    assert!(out.contains("`periodic` needs the spatial formulation"), "{out}");
+    assert!(
+        out.contains("`periodic` needs the spatial formulation"),
+        "{out}"
+    );
     let (code, out) = check(
         "p2.vdm",
         "import \"ring.vdm\";\ntrack half { width 6 m; arc left 50 m 180 deg; }\nproblem p2 extends ring_lap {\n    track half;\n}\n",

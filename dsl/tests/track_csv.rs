@@ -168,6 +168,7 @@ track ring {
 problem lap {
     model car;
     track ring on (X, Y);
+    independent s;
     final s = track_length;
     minimize final_time;
     intervals 20;

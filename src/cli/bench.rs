@@ -56,19 +56,34 @@ struct Case {
     problem: String,
     file: &'static str,
     seed: &'static str,
+    /// The grid the seed is solved on: PROBLEMS.md's 200 intervals for the
+    /// thesis's problems, the seed problem's own for the laps.
+    seed_nodes: Option<&'static str>,
 }
 
+/// The benchmark problems (see [`case`]).
+const PROBLEMS: &str = "corner90_lsd, corner90_open, halfcircle_mf_82, halfcircle_mf_40, catalunya_lsd, brands_hatch_lsd, spielberg_lsd, monza_lsd, catalunya_st, brands_hatch_st, spielberg_st, monza_st";
+
 fn case(problem: &str) -> Option<Case> {
-    let (file, seed) = match problem {
-        "corner90_lsd" | "corner90_open" => ("models/corner90.vdm", "corner90_kinematic"),
-        "halfcircle_mf_82" => ("models/halfcircle.vdm", "halfcircle_linear_82"),
-        "halfcircle_mf_40" => ("models/halfcircle.vdm", "halfcircle_linear_40"),
+    let (file, seed, seed_nodes) = match problem {
+        "corner90_lsd" | "corner90_open" => {
+            ("models/corner90.vdm", "corner90_kinematic", Some("200"))
+        }
+        "halfcircle_mf_82" => ("models/halfcircle.vdm", "halfcircle_linear_82", Some("200")),
+        "halfcircle_mf_40" => ("models/halfcircle.vdm", "halfcircle_linear_40", Some("200")),
+        "catalunya_lsd" | "catalunya_st" => ("models/laps.vdm", "catalunya_st_relaxed", None),
+        "brands_hatch_lsd" | "brands_hatch_st" => {
+            ("models/laps.vdm", "brands_hatch_st_relaxed", None)
+        }
+        "spielberg_lsd" | "spielberg_st" => ("models/laps.vdm", "spielberg_st_relaxed", None),
+        "monza_lsd" | "monza_st" => ("models/laps.vdm", "monza_st_relaxed", None),
         _ => return None,
     };
     Some(Case {
         problem: problem.to_string(),
         file,
         seed,
+        seed_nodes,
     })
 }
 
@@ -208,7 +223,7 @@ pub fn bench(a: BenchArgs) -> ExitCode {
         match case(n) {
             Some(c) => cases.push(c),
             None => {
-                eprintln!("error: `{n}` is not a benchmark problem (corner90_lsd, corner90_open, halfcircle_mf_82, halfcircle_mf_40)");
+                eprintln!("error: `{n}` is not a benchmark problem ({PROBLEMS})");
                 return ExitCode::FAILURE;
             }
         }
@@ -262,11 +277,13 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             problem: c.seed.to_string(),
             file: c.file,
             seed: c.seed,
+            seed_nodes: c.seed_nodes,
         };
         let mut rows: Vec<(String, Vec<Run>)> = Vec::new();
         // The seed on the stated problems' grid (PROBLEMS.md: N = 200), as
         // CasADi gets it: corner90_kinematic's own grid is coarser.
-        let have_seed = match vdm_run(&a.root, &seed_case, &["--nodes", "200"], &seed) {
+        let nodes: Vec<&str> = c.seed_nodes.map(|n| vec!["--nodes", n]).unwrap_or_default();
+        let have_seed = match vdm_run(&a.root, &seed_case, &nodes, &seed) {
             Ok(_) => true,
             Err(e) => {
                 eprintln!("error: seed {}: {e}", c.seed);
@@ -293,7 +310,8 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                     }
                 }
             }
-            if casadi && have_seed {
+            // bench/casadi states the thesis's problems, not the laps.
+            if casadi && have_seed && c.file != "models/laps.vdm" {
                 match casadi_run(&a.root, c, &seed) {
                     Ok(r) => push(&mut rows, "CasADi + IPOPT", r),
                     Err(e) => {

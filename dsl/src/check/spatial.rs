@@ -94,6 +94,18 @@ pub(super) fn check(
         }
     }
     let track = cp.track.as_ref().and_then(|(i, _, _)| tracks.get(*i));
+    if let (Independent::Time, Some(t)) = (cp.independent, track) {
+        if t.csv.is_some() {
+            bad(
+                diags,
+                cp.span,
+                format!(
+                    "track `{}` comes from a CSV file, whose widths vary along the track: solve it in the spatial formulation (add `independent s;`)",
+                    t.name
+                ),
+            );
+        }
+    }
     if cp.independent == Independent::Space {
         let span = independent_span.unwrap_or(cp.span);
         let Some((_, x, y)) = cp.track.clone() else {
