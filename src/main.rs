@@ -1,4 +1,12 @@
 //! `vdm`: the command line of the vdm toolchain.
+//!
+//! Exit codes, the same for every subcommand: 0 success (`solve`: solved),
+//! 1 bad input (a file that does not check or read, a refused `--out`, a
+//! failed write), 2 `solve`: not converged (the last iterate is written),
+//! 64 a usage error of the command line (EX_USAGE: an unknown option, a
+//! missing or malformed argument; clap's own code 2 would read as "not
+//! converged"), 128 + N `solve` stopped by signal N (130 SIGINT, 143
+//! SIGTERM; the last iterate is written with status `interrupted`).
 #![warn(missing_docs)]
 
 mod cli;
@@ -33,8 +41,23 @@ enum Command {
     Plot(cli::plot::PlotArgs),
 }
 
+/// Exit code of a command line that cannot be parsed (BSD's EX_USAGE).
+const EXIT_USAGE: u8 = 64;
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // --help and --version print to stdout and succeed; every real
+            // usage error goes to stderr with EX_USAGE.
+            let _ = e.print();
+            return if e.use_stderr() {
+                ExitCode::from(EXIT_USAGE)
+            } else {
+                ExitCode::SUCCESS
+            };
+        }
+    };
     match cli.command {
         Command::Check(a) => cli::check::check(a),
         Command::Dump(a) => cli::check::dump(a),

@@ -1,8 +1,8 @@
 //! `vdm plot` end to end: figures of real solutions (single-track simulation,
 //! single-track on a track, four-wheel car on the 90-degree corner, two
-//! solutions compared), as PNG and SVG files with the right signatures;
-//! figures a model cannot give are skipped with a note; bad input is a clear
-//! error, never a panic.
+//! solutions compared, a coarse lap of Catalunya in the spatial formulation),
+//! as PNG and SVG files with the right signatures; figures a model cannot
+//! give are skipped with a note; bad input is a clear error, never a panic.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -240,6 +240,152 @@ fn four_wheel_solutions_get_friction_circles_and_overlay() {
     assert_figure(&kfigs, "pedals");
     let fc = std::fs::read_to_string(kfigs.join("friction_circles.svg")).unwrap();
     assert!(fc.contains("rear left") && !fc.contains("front left"));
+}
+
+/// The bytes of `dir/NAME.png`, after checking the figure in both formats.
+fn png_size(dir: &Path, name: &str) -> usize {
+    assert_figure(dir, name);
+    std::fs::read(dir.join(format!("{name}.png")))
+        .unwrap()
+        .len()
+}
+
+#[test]
+fn a_lap_gets_the_race_engineers_figures() {
+    let dir = scratch("lap");
+    let result = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "lap", &[]);
+    let file = root().join("models/laps.vdm");
+    let figs = dir.join("figs");
+    let o = plot(&result, &figs, &["--file", file.to_str().unwrap()]);
+    let out = text(&o);
+    assert!(!out.contains("without the track edges"), "{out}");
+    assert!(
+        out.contains("recomputed from the model: sx1, sy1, sx2, sy2"),
+        "{out}"
+    );
+    // The circuit maps are large pictures (a 4.6 km lap in colour), the
+    // traces against s wide ones.
+    for (name, bytes) in [
+        ("map_speed", 60_000),
+        ("map_pedals", 60_000),
+        ("speed", 20_000),
+        ("gg", 20_000),
+        ("offset", 20_000),
+        ("slips", 20_000),
+        ("vertical_loads", 20_000),
+        ("pedals", 10_000),
+    ] {
+        let n = png_size(&figs, name);
+        assert!(n > bytes, "{name}.png is only {n} bytes");
+    }
+    // The lap's maps replace the corner's trajectory figure.
+    assert!(!figs.join("trajectory.png").exists());
+    let svg = |n: &str| std::fs::read_to_string(figs.join(format!("{n}.svg"))).unwrap();
+    let map = svg("map_speed");
+    for s in [
+        "track edges",
+        "centre line",
+        "speed u [m/s]",
+        "start, s = 0 m",
+        "every 500 m of s",
+        "2500",
+    ] {
+        assert!(map.contains(s), "map_speed.svg lacks {s}");
+    }
+    assert!(svg("map_pedals").contains("throttle a (green)"));
+    let gg = svg("gg");
+    for s in [
+        "lateral acceleration ay [m/s²]",
+        "longitudinal acceleration ax [m/s²]",
+        "1 g",
+    ] {
+        assert!(gg.contains(s), "gg.svg lacks {s}");
+    }
+    // One dot per node of the lap (234 nodes), coloured.
+    assert!(
+        gg.matches("<circle").count() >= 234,
+        "gg.svg has too few dots"
+    );
+    let offset = svg("offset");
+    assert!(offset.contains("lateral offset w [m] (left +)") && offset.contains("track edges"));
+    assert!(offset.contains("edges - margin (0.75 m)"));
+    let speed = svg("speed");
+    assert!(speed.contains("s [m]") && speed.contains("speed u [m/s]"));
+
+    // Without the .vdm file the maps draw the solution's centre line and say
+    // that the edges need it.
+    let bare = plot(&result, &dir.join("bare"), &["--format", "svg"]);
+    let out = text(&bare);
+    assert!(
+        out.contains("map_speed: drawn without the track edges"),
+        "{out}"
+    );
+    assert!(
+        out.contains("offset: drawn without the track edges"),
+        "{out}"
+    );
+    let map = std::fs::read_to_string(dir.join("bare/map_speed.svg")).unwrap();
+    assert!(map.contains("centre line") && !map.contains("track edges"));
+
+    // A `track` key holding the CSV track (a Track serialized through its
+    // PointsDef) gives the edges, varying along s, without the .vdm file.
+    let csv = std::fs::read_to_string(root().join("models/tracks/Catalunya.csv")).unwrap();
+    let track = vdm_runtime::track::Track::from_csv(&csv, true, 0.1, 0.75).unwrap();
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&result).unwrap()).unwrap();
+    j["track"] = serde_json::to_value(&track).unwrap();
+    assert!(
+        j["track"]["points"].is_array(),
+        "not a PointsDef: {}",
+        j["track"]
+    );
+    let keyed = dir.join("keyed.json");
+    std::fs::write(&keyed, j.to_string()).unwrap();
+    let o = plot(&keyed, &dir.join("keyed"), &["--format", "svg"]);
+    assert!(
+        !text(&o).contains("without the track edges"),
+        "{}",
+        text(&o)
+    );
+    let offset = std::fs::read_to_string(dir.join("keyed/offset.svg")).unwrap();
+    assert!(offset.contains("track edges"));
+}
+
+#[test]
+fn two_laps_get_the_time_difference_along_s() {
+    let dir = scratch("laps2");
+    let light = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "light", &[]);
+    let toml = dir.join("heavy.toml");
+    std::fs::write(&toml, "[chassis]\nm = 300.0\n").unwrap();
+    let heavy = solve(
+        &dir,
+        "laps.vdm",
+        "catalunya_st_relaxed",
+        "heavy",
+        &["--params", toml.to_str().unwrap()],
+    );
+    let figs = dir.join("figs");
+    let o = plot(
+        &light,
+        &figs,
+        &["--compare", heavy.to_str().unwrap(), "--format", "svg"],
+    );
+    let out = text(&o);
+    assert!(out.contains("delta_time.svg"), "{out}");
+    let svg = std::fs::read_to_string(figs.join("delta_time.svg")).unwrap();
+    for s in [
+        "time difference t_B - t_A [s]",
+        "heavy (B) - light (A)",
+        "speed u [m/s]",
+    ] {
+        assert!(svg.contains(s), "delta_time.svg lacks {s}");
+    }
+    // One map per lap.
+    let map = std::fs::read_to_string(figs.join("map_speed.svg")).unwrap();
+    assert!(
+        map.contains(">light<") || map.contains("light\n"),
+        "no panel title light"
+    );
 }
 
 #[test]

@@ -29,7 +29,7 @@ fn solve(file: &str, problem: &str, extra: &[&str]) -> (serde_json::Value, std::
     (serde_json::from_str(&text).unwrap(), o)
 }
 
-fn series<'a>(j: &'a serde_json::Value, name: &str) -> Vec<f64> {
+fn series(j: &serde_json::Value, name: &str) -> Vec<f64> {
     j["trajectories"][name]
         .as_array()
         .unwrap_or_else(|| panic!("no trajectory {name}"))
@@ -280,4 +280,105 @@ fn a_failed_step_from_a_previous_solution_is_tried_again_from_a_larger_barrier_p
     );
     let stdout = String::from_utf8_lossy(&o.stdout);
     assert!(!stdout.contains("again from"), "{stdout}");
+}
+
+#[test]
+fn usage_errors_exit_64_for_every_subcommand_and_never_2() {
+    // 2 means "not converged"; a command line that cannot be parsed is
+    // EX_USAGE (64), whichever the subcommand.
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let ring = root.join("tests/fixtures/ring.vdm");
+    let ring = ring.to_str().unwrap();
+    let out = std::env::temp_dir().join(format!("vdm-usage-{}.json", std::process::id()));
+    let out = out.to_str().unwrap();
+    let cases: &[&[&str]] = &[
+        &[],
+        &["nonesuch"],
+        &["check"],
+        &["check", "--bench", "many", ring],
+        &["dump"],
+        &["compile", "--bogus", ring],
+        &["solve", ring, "--problem", "ring_lap"],
+        &[
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--bogus",
+        ],
+        &[
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--max-iter",
+            "many",
+        ],
+        &[
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--scheme",
+            "euler",
+        ],
+        &[
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--mu",
+            "fast",
+        ],
+        &["compare", "a.json"],
+        &["plot"],
+        &["plot", "a.json", "--format", "gif"],
+        &["bench", "--runs", "x"],
+    ];
+    for args in cases {
+        let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+            .args(*args)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(64), "vdm {}: {err}", args.join(" "));
+        assert!(err.contains("error:") || err.contains("Usage:"), "{err}");
+    }
+    assert!(!std::path::Path::new(out).exists());
+    // The unknown scheme is named with the known ones.
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .args([
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--scheme",
+            "euler",
+        ])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("euler") && err.contains("hermite_simpson"),
+        "{err}"
+    );
+    // Help and version are not errors.
+    for args in [&["--help"][..], &["--version"], &["solve", "--help"]] {
+        let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(0), "vdm {}", args.join(" "));
+        assert!(!o.stdout.is_empty());
+    }
 }

@@ -9,12 +9,24 @@
 //! -> array over the collocation points, with their `"time"`), `points`
 //! (algebraic unknowns, derivatives, controls and outputs at the collocation
 //! points, with their `"time"`: what a warm start reads), `statistics`.
-//! Non-finite numbers are written as `null` and read back as NaN.
+//! Non-finite numbers are written as `null` and read back as NaN (in
+//! `statistics` too, so that the file of a failed solve reads back).
+//! A JSON written with its CSV ([`OcpSolution::to_json_string_linked`]) also
+//! has `csv`: `{"file", "fnv1a64", "run"}`, the CSV's file name, the FNV-1a
+//! hash of its bytes and the id of the run that wrote both, so that a reader
+//! can tell whether the CSV beside a JSON is the one written with it
+//! ([`check_pair`]).
+//!
+//! Files are written atomically: to a temporary file in the same folder
+//! ([`write_temp`]), then renamed over the target ([`write_atomic`]), so
+//! that a reader (or a crash) never sees half a file.
 //! This module knows nothing of models or of the solver.
 
 use std::collections::BTreeMap;
 use std::fmt;
-use std::path::Path;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
@@ -51,6 +63,11 @@ pub struct Column {
     pub values: Vec<f64>,
 }
 
+/// A number that may be `null` (how a non-finite one is written): NaN.
+fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+    Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
 /// Solver statistics of a solve.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(default)]
@@ -70,24 +87,32 @@ pub struct Statistics {
     /// Nonzeros of the lower triangle of the Hessian of the Lagrangian.
     pub hessian_nonzeros: usize,
     /// Largest violation of constraints and bounds at the returned point.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub constraint_violation: f64,
     /// Dual infeasibility at the returned point.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub dual_infeasibility: f64,
     /// Complementarity at the returned point.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub complementarity: f64,
     /// Scaled optimality error.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub optimality_error: f64,
     /// Objective evaluations.
     pub objective_evaluations: usize,
     /// Constraint evaluations.
     pub constraint_evaluations: usize,
     /// Seconds in function evaluations.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub function_seconds: f64,
     /// Seconds in the symbolic analysis of the KKT matrix (zero when reused).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub analysis_seconds: f64,
     /// Seconds in numeric factorisations.
+    #[serde(deserialize_with = "f64_or_nan")]
     pub factorization_seconds: f64,
     /// Seconds in KKT solves (their iterative refinement included).
+    #[serde(deserialize_with = "f64_or_nan")]
     pub kkt_solve_seconds: f64,
     /// Numeric factorisations of the KKT matrix (inertia-correction trials included).
     pub factorizations: usize,
@@ -155,6 +180,147 @@ impl fmt::Display for SolutionError {
 }
 
 impl std::error::Error for SolutionError {}
+
+/// What a result JSON records of the CSV written with it (its key `csv`).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct CsvLink {
+    /// The CSV's file name, in the JSON's folder.
+    pub file: String,
+    /// FNV-1a (64 bits) of the CSV's bytes, 16 hexadecimal digits.
+    pub fnv1a64: String,
+    /// The id of the run that wrote both files.
+    pub run: String,
+}
+
+impl CsvLink {
+    /// The link of `csv_text`, to be written as `file` by run `run`.
+    pub fn new(file: &str, csv_text: &str, run: &str) -> CsvLink {
+        CsvLink {
+            file: file.to_string(),
+            fnv1a64: fnv1a64_hex(csv_text.as_bytes()),
+            run: run.to_string(),
+        }
+    }
+
+    fn to_json(&self) -> Value {
+        let mut o = Map::new();
+        o.insert("file".into(), Value::String(self.file.clone()));
+        o.insert("fnv1a64".into(), Value::String(self.fnv1a64.clone()));
+        o.insert("run".into(), Value::String(self.run.clone()));
+        Value::Object(o)
+    }
+
+    /// The link a result JSON text records, if any (files written before
+    /// links were added have none).
+    pub fn from_json_str(text: &str) -> Result<Option<CsvLink>, SolutionError> {
+        let v: Value = serde_json::from_str(text).map_err(SolutionError::Json)?;
+        let Some(c) = v.get("csv") else {
+            return Ok(None);
+        };
+        let field = |k: &str| {
+            c.get(k)
+                .and_then(Value::as_str)
+                .map(str::to_string)
+                .ok_or_else(|| SolutionError::Format(format!("`csv.{k}` is not a string")))
+        };
+        Ok(Some(CsvLink {
+            file: field("file")?,
+            fnv1a64: field("fnv1a64")?,
+            run: field("run")?,
+        }))
+    }
+}
+
+/// FNV-1a, 64 bits, of `bytes` as 16 hexadecimal digits (a check that two
+/// files were written together, not a cryptographic hash).
+pub fn fnv1a64_hex(bytes: &[u8]) -> String {
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for &b in bytes {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    format!("{h:016x}")
+}
+
+/// Whether the CSV beside the result JSON `json` is the one written with it:
+/// `Ok(Some(link))` when the JSON records a link and the CSV's bytes match
+/// it, `Ok(None)` when the JSON records none, an error naming the mismatch
+/// otherwise.
+pub fn check_pair(json: &Path) -> Result<Option<CsvLink>, String> {
+    let text = std::fs::read_to_string(json).map_err(|e| format!("{}: {e}", json.display()))?;
+    let Some(link) =
+        CsvLink::from_json_str(&text).map_err(|e| format!("{}: {e}", json.display()))?
+    else {
+        return Ok(None);
+    };
+    let csv = json.parent().unwrap_or(Path::new(".")).join(&link.file);
+    let bytes = std::fs::read(&csv).map_err(|e| format!("{}: {e}", csv.display()))?;
+    let found = fnv1a64_hex(&bytes);
+    if found != link.fnv1a64 {
+        return Err(format!(
+            "{} is not the CSV written with {} (run {}): FNV-1a {found}, the JSON records {}",
+            csv.display(),
+            json.display(),
+            link.run,
+            link.fnv1a64
+        ));
+    }
+    Ok(Some(link))
+}
+
+/// Temporary files made by this process (for unique names).
+static TEMPS: AtomicUsize = AtomicUsize::new(0);
+
+/// The hidden temporary file names beside `path` start with this.
+pub fn temp_prefix(path: &Path) -> String {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    format!(".{name}.")
+}
+
+/// Writes `bytes` to a new hidden temporary file in `path`'s folder
+/// (`.NAME.PID-K.tmp`; the same folder, so that renaming it over `path` is
+/// atomic), synced to disk, and returns its path. Removed again on error.
+pub fn write_temp(path: &Path, bytes: &[u8]) -> std::io::Result<PathBuf> {
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let prefix = temp_prefix(path);
+    loop {
+        let k = TEMPS.fetch_add(1, Ordering::Relaxed);
+        let tmp = dir.join(format!("{prefix}{}-{k}.tmp", std::process::id()));
+        let mut f = match std::fs::OpenOptions::new()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)
+        {
+            Ok(f) => f,
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e),
+        };
+        let written = f.write_all(bytes).and_then(|()| f.sync_all());
+        drop(f);
+        return match written {
+            Ok(()) => Ok(tmp),
+            Err(e) => {
+                let _ = std::fs::remove_file(&tmp);
+                Err(e)
+            }
+        };
+    }
+}
+
+/// Writes `bytes` to `path` atomically: [`write_temp`], then a rename over
+/// `path` (a reader sees the old file or the new one, never part of one).
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let tmp = write_temp(path, bytes)?;
+    std::fs::rename(&tmp, path).inspect_err(|_| {
+        let _ = std::fs::remove_file(&tmp);
+    })
+}
 
 fn num(v: f64) -> Value {
     serde_json::Number::from_f64(v)
@@ -293,6 +459,16 @@ impl OcpSolution {
         serde_json::to_string_pretty(&self.to_json()).unwrap_or_default()
     }
 
+    /// The solution as pretty-printed JSON text with the key `csv`: the
+    /// CSV written with it (see [`CsvLink`]).
+    pub fn to_json_string_linked(&self, link: &CsvLink) -> String {
+        let mut v = self.to_json();
+        if let Value::Object(o) = &mut v {
+            o.insert("csv".into(), link.to_json());
+        }
+        serde_json::to_string_pretty(&v).unwrap_or_default()
+    }
+
     /// Reads a solution from JSON text (as written by [`OcpSolution::to_json_string`]).
     pub fn from_json_str(text: &str) -> Result<Self, SolutionError> {
         let v: Value = serde_json::from_str(text).map_err(SolutionError::Json)?;
@@ -336,9 +512,9 @@ impl OcpSolution {
         })
     }
 
-    /// Writes the JSON to `path`.
+    /// Writes the JSON to `path` (atomically, [`write_atomic`]).
     pub fn write_json(&self, path: &Path) -> Result<(), SolutionError> {
-        std::fs::write(path, self.to_json_string()).map_err(SolutionError::Io)
+        write_atomic(path, self.to_json_string().as_bytes()).map_err(SolutionError::Io)
     }
 
     /// Reads a solution JSON file.
@@ -394,9 +570,9 @@ impl OcpSolution {
         out
     }
 
-    /// Writes the CSV to `path`.
+    /// Writes the CSV to `path` (atomically, [`write_atomic`]).
     pub fn write_csv(&self, path: &Path) -> Result<(), SolutionError> {
-        std::fs::write(path, self.to_csv()).map_err(SolutionError::Io)
+        write_atomic(path, self.to_csv().as_bytes()).map_err(SolutionError::Io)
     }
 }
 
@@ -470,6 +646,65 @@ mod tests {
         assert_eq!((back.final_time, back.iterations, back.nodes), (2.0, 7, 3));
         assert!(OcpSolution::from_json_str("{\"problem\": 1}").is_err());
         assert!(OcpSolution::from_json_str("nonsense").is_err());
+    }
+
+    #[test]
+    fn non_finite_statistics_are_written_as_null_and_read_back_as_nan() {
+        // The file of a failed solve: NaN where the solver had no value.
+        let mut s = sample();
+        s.status = "evaluation_error".into();
+        s.final_time = f64::NAN;
+        s.objective = f64::INFINITY;
+        s.statistics.constraint_violation = f64::NAN;
+        s.statistics.dual_infeasibility = f64::INFINITY;
+        s.statistics.optimality_error = f64::NAN;
+        let text = s.to_json_string();
+        let v: Value = serde_json::from_str(&text).unwrap();
+        assert!(v["statistics"]["constraint_violation"].is_null(), "{text}");
+        let back = OcpSolution::from_json_str(&text).unwrap();
+        assert_eq!(back.status, "evaluation_error");
+        assert!(back.final_time.is_nan() && back.objective.is_nan());
+        assert!(back.statistics.constraint_violation.is_nan());
+        assert!(back.statistics.dual_infeasibility.is_nan());
+        assert!(back.statistics.optimality_error.is_nan());
+        assert_eq!(back.statistics.complementarity, 0.0);
+        // A number where one is expected is still required.
+        let bad = text.replace(
+            "\"constraint_violation\": null",
+            "\"constraint_violation\": \"x\"",
+        );
+        assert!(OcpSolution::from_json_str(&bad).is_err());
+    }
+
+    #[test]
+    fn a_linked_json_names_its_csv_and_the_pair_is_checked() {
+        let dir = std::env::temp_dir().join(format!("vdm-solution-link-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let s = sample();
+        let csv = s.to_csv();
+        let link = CsvLink::new("r.csv", &csv, "run-1");
+        let json = s.to_json_string_linked(&link);
+        assert_eq!(CsvLink::from_json_str(&json).unwrap(), Some(link.clone()));
+        assert_eq!(CsvLink::from_json_str(&s.to_json_string()).unwrap(), None);
+        // The linked JSON reads as any other.
+        assert_eq!(
+            OcpSolution::from_json_str(&json).unwrap().to_json_string(),
+            s.to_json_string()
+        );
+        write_atomic(&dir.join("r.json"), json.as_bytes()).unwrap();
+        write_atomic(&dir.join("r.csv"), csv.as_bytes()).unwrap();
+        assert_eq!(check_pair(&dir.join("r.json")), Ok(Some(link)));
+        write_atomic(&dir.join("r.csv"), b"time\n0\n").unwrap();
+        let e = check_pair(&dir.join("r.json")).unwrap_err();
+        assert!(e.contains("is not the CSV written with"), "{e}");
+        // No temporary file is left behind.
+        let mut names: Vec<String> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        names.sort();
+        assert_eq!(names, ["r.csv", "r.json"]);
+        let _ = std::fs::remove_dir_all(&dir);
     }
 
     #[test]

@@ -1,13 +1,25 @@
 //! `vdm compare A.json B.json`: where and by how much two solutions differ
 //! (final time, objective, every common trajectory, peak values, braking and
 //! full-throttle phases), aligned on the track's arc length when both have one
-//! and on normalised time otherwise.
+//! and on normalised time otherwise; B is interpolated onto A's grid, on the
+//! stretch both grids cover.
+//!
+//! Trajectories that one file lacks, or holds with a length other than its
+//! grid's, are listed as not compared (never as a difference of zero). When
+//! both solutions have the arc length `s` and the time, the time difference
+//! along the track `t_B(s) - t_A(s)` is reported: its value at the end, and
+//! where it is won or lost, in sectors of a fixed length (`--sector`) and in
+//! the sections between the points where it changes trend (`--min-swing`);
+//! `--plot DIR` draws it (see [`super::plot::delta`]).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
 use vdm_runtime::solution::{interpolate, OcpSolution};
+
+use super::plot::delta::{self, Section};
+use super::plot::{is_spatial, Format};
 
 /// Arguments of `vdm compare`.
 #[derive(Args)]
@@ -19,16 +31,33 @@ pub struct CompareArgs {
     /// How many of the most different trajectories to list.
     #[arg(long, default_value_t = 12)]
     top: usize,
+    /// Length of the sectors of the time-difference table (m; default 200,
+    /// or a fifth of a stretch shorter than 1 km); the stretch is cut into
+    /// the whole number of equal sectors nearest to it.
+    #[arg(long, value_name = "M")]
+    sector: Option<f64>,
+    /// The smallest swing of the time difference (s) that starts a new
+    /// section of the trend table; smaller wiggles stay inside a section.
+    #[arg(long, default_value_t = 0.002, value_name = "SECONDS")]
+    min_swing: f64,
+    /// Draw the time difference along s (and the two speed traces) into DIR.
+    #[arg(long, value_name = "DIR")]
+    plot: Option<PathBuf>,
+    /// Which files `--plot` writes.
+    #[arg(long, value_enum, default_value_t = Format::Both, requires = "plot")]
+    format: Format,
 }
 
-fn read(p: &PathBuf) -> Result<OcpSolution, String> {
+fn read(p: &Path) -> Result<OcpSolution, String> {
     OcpSolution::read_json(p).map_err(|e| format!("{}: {e}", p.display()))
 }
 
 /// The abscissa both solutions are compared on: arc length, or time / T.
-fn abscissa(s: &OcpSolution) -> (Vec<f64>, &'static str) {
-    if let Some(x) = s.trajectory("s") {
-        return (x.to_vec(), "s [m]");
+fn abscissa(s: &OcpSolution, use_s: bool) -> Vec<f64> {
+    if use_s {
+        if let Some(x) = s.trajectory("s") {
+            return x.to_vec();
+        }
     }
     let t = s.trajectory("time").unwrap_or(&[]);
     let tf = if s.final_time > 0.0 {
@@ -36,7 +65,12 @@ fn abscissa(s: &OcpSolution) -> (Vec<f64>, &'static str) {
     } else {
         1.0
     };
-    (t.iter().map(|x| x / tf).collect(), "t/T")
+    t.iter().map(|x| x / tf).collect()
+}
+
+/// Whether `x` never decreases (what [`interpolate`] needs of its table).
+fn sorted(x: &[f64]) -> bool {
+    x.iter().all(|v| v.is_finite()) && x.windows(2).all(|w| w[1] >= w[0])
 }
 
 /// The ranges of the abscissa where `pred` holds, as text.
@@ -63,15 +97,194 @@ fn phases(x: &[f64], y: &[f64], pred: impl Fn(f64) -> bool) -> String {
     }
 }
 
-/// Runs `vdm compare`.
-pub fn compare(a: CompareArgs) -> ExitCode {
-    let (sa, sb) = match (read(&a.a), read(&a.b)) {
-        (Ok(x), Ok(y)) => (x, y),
-        (Err(e), _) | (_, Err(e)) => {
-            eprintln!("error: {e}");
-            return ExitCode::FAILURE;
+/// The names of `s`'s trajectories other than the grid's.
+fn names(s: &OcpSolution) -> Vec<&str> {
+    s.trajectories
+        .iter()
+        .map(|c| c.name.as_str())
+        .filter(|n| !matches!(*n, "time" | "s"))
+        .collect()
+}
+
+/// Prints the trajectories not compared: missing in one file, or with a
+/// length other than the grid's; returns the names that are compared.
+fn availability<'a>(sa: &'a OcpSolution, sb: &OcpSolution, na: usize, nb: usize) -> Vec<&'a str> {
+    let (a, b) = (names(sa), names(sb));
+    let only_a: Vec<&str> = a.iter().copied().filter(|n| !b.contains(n)).collect();
+    let only_b: Vec<&str> = b.iter().copied().filter(|n| !a.contains(n)).collect();
+    for (tag, list) in [("A", &only_a), ("B", &only_b)] {
+        if !list.is_empty() {
+            println!("only in {tag} (not compared): {}", list.join(", "));
+        }
+    }
+    let mut bad = Vec::new();
+    let mut ok = Vec::new();
+    for n in a.iter().copied().filter(|n| b.contains(n)) {
+        let la = sa.trajectory(n).map_or(0, <[f64]>::len);
+        let lb = sb.trajectory(n).map_or(0, <[f64]>::len);
+        let mut why = Vec::new();
+        if la != na {
+            why.push(format!("A has {la} values on a grid of {na}"));
+        }
+        if lb != nb {
+            why.push(format!("B has {lb} values on a grid of {nb}"));
+        }
+        if why.is_empty() {
+            ok.push(n);
+        } else {
+            bad.push(format!("{n} ({})", why.join("; ")));
+        }
+    }
+    if !bad.is_empty() {
+        println!(
+            "not compared, a length other than the grid's: {}",
+            bad.join(", ")
+        );
+    }
+    ok
+}
+
+fn faster(gain: f64) -> &'static str {
+    if gain.abs() < 5e-7 {
+        "same"
+    } else if gain > 0.0 {
+        "A"
+    } else {
+        "B"
+    }
+}
+
+/// `x` with a rounding error's distance from zero shown as 0 (not `-0.0`).
+fn clean(x: f64) -> f64 {
+    if x.abs() < 1e-9 {
+        0.0
+    } else {
+        x
+    }
+}
+
+fn table(rows: &[Section], total: f64) {
+    println!(
+        "  {:>7} {:>10} {:>10} {:>12} {:>12} {:>12}  faster",
+        "#", "s from", "s to", "A [s]", "B [s]", "B - A [s]"
+    );
+    for (k, r) in rows.iter().enumerate() {
+        println!(
+            "  {:>7} {:>10.1} {:>10.1} {:>12.6} {:>12.6} {:>+12.6}  {}",
+            k + 1,
+            clean(r.from),
+            clean(r.to),
+            r.time_a,
+            r.time_b,
+            r.gain(),
+            faster(r.gain())
+        );
+    }
+    let (ta, tb): (f64, f64) = rows
+        .iter()
+        .fold((0.0, 0.0), |(a, b), r| (a + r.time_a, b + r.time_b));
+    println!(
+        "  {:>7} {:>10.1} {:>10.1} {:>12.6} {:>12.6} {:>+12.6}  {}",
+        "total",
+        clean(rows.first().map_or(0.0, |r| r.from)),
+        clean(rows.last().map_or(0.0, |r| r.to)),
+        ta,
+        tb,
+        total,
+        faster(total)
+    );
+}
+
+/// The time difference along `s`, when both solutions have `s` and `time`.
+fn time_difference(sa: &OcpSolution, sb: &OcpSolution, a: &CompareArgs) {
+    let get = |s: &OcpSolution, n: &str| s.trajectory(n).map(<[f64]>::to_vec);
+    let (Some(s_a), Some(t_a), Some(s_b), Some(t_b)) =
+        (get(sa, "s"), get(sa, "time"), get(sb, "s"), get(sb, "time"))
+    else {
+        return;
+    };
+    println!(
+        "\ntime difference along the track t_B(s) - t_A(s) (B's time interpolated onto A's s):"
+    );
+    let d = match delta::delta(&s_a, &t_a, &s_b, &t_b) {
+        Ok(d) => d,
+        Err(e) => {
+            println!("  not computed: {e}");
+            return;
         }
     };
+    let (lo, hi) = d.stretch();
+    let [ca, cb] = d.covers;
+    let tol = 1e-9 * (ca.1 - ca.0).abs().max(1.0);
+    if (ca.0 - cb.0).abs() > tol || (ca.1 - cb.1).abs() > tol {
+        println!(
+            "  on the common stretch s = {lo:.3} .. {hi:.3} m (A covers {:.3} .. {:.3} m, B {:.3} .. {:.3} m)",
+            ca.0, ca.1, cb.0, cb.1
+        );
+    }
+    let end = clean(d.delta[d.delta.len() - 1]);
+    println!(
+        "  at s = {hi:.3} m: {end:+.6} s (final times B - A: {:+.6} s)",
+        sb.final_time - sa.final_time
+    );
+    let (kmax, kmin) = (0..d.delta.len()).fold((0, 0), |(i, j), k| {
+        (
+            if d.delta[k] > d.delta[i] { k } else { i },
+            if d.delta[k] < d.delta[j] { k } else { j },
+        )
+    });
+    println!(
+        "  largest {:+.6} s at s = {:.1} m, smallest {:+.6} s at s = {:.1} m",
+        clean(d.delta[kmax]),
+        clean(d.s[kmax]),
+        clean(d.delta[kmin]),
+        clean(d.s[kmin])
+    );
+    if d.delta[0].abs() >= 5e-7 {
+        println!(
+            "  at the start of the stretch: {:+.6} s (the tables count from there)",
+            d.delta[0]
+        );
+    }
+    let length = a.sector.unwrap_or(if hi - lo < 1000.0 {
+        (hi - lo) / 5.0
+    } else {
+        200.0
+    });
+    if (hi - lo) / length > 10_000.0 {
+        println!("\nno sector table: sectors of {length} m make more than 10 000 of them");
+    } else {
+        let sectors = d.sectors(length);
+        println!(
+            "\nsectors of {:.1} m (time on the sector; B - A > 0: A faster there):",
+            (hi - lo) / sectors.len() as f64
+        );
+        table(&sectors, d.total());
+    }
+    let trends = d.trends(a.min_swing);
+    println!(
+        "\nwhere the gap changes trend (sections between turning points of t_B - t_A with swings of at least {} s):",
+        a.min_swing
+    );
+    table(&trends, d.total());
+}
+
+fn run(a: &CompareArgs) -> Result<(), String> {
+    if let Some(m) = a.sector {
+        if !(m.is_finite() && m > 0.0) {
+            return Err(format!(
+                "--sector {m}: a sector length must be positive (m)"
+            ));
+        }
+    }
+    if !(a.min_swing.is_finite() && a.min_swing >= 0.0) {
+        return Err(format!(
+            "--min-swing {}: the swing must be zero or positive (s)",
+            a.min_swing
+        ));
+    }
+    let sa = read(&a.a)?;
+    let sb = read(&a.b)?;
     for (tag, s) in [("A", &sa), ("B", &sb)] {
         println!(
             "{tag}: {} (model {}): {}, T = {:.6} s, objective {:.6}, {} iterations, {} nodes, {}",
@@ -90,64 +303,105 @@ pub fn compare(a: CompareArgs) -> ExitCode {
         "final time: B - A = {dt:+.6} s ({:+.4} %)",
         100.0 * dt / sa.final_time
     );
-    let (xa, label) = abscissa(&sa);
-    let (xb, label_b) = abscissa(&sb);
-    if label != label_b {
-        eprintln!("error: one solution has a track and the other has not; they cannot be aligned");
-        return ExitCode::FAILURE;
-    }
-    let mut rows = Vec::new();
-    for col in &sa.trajectories {
-        if matches!(col.name.as_str(), "time" | "s") {
-            continue;
-        }
-        let Some(yb) = sb.trajectory(&col.name) else {
-            continue;
-        };
-        if yb.len() != xb.len() || col.values.len() != xa.len() {
-            continue;
-        }
-        let (mut worst, mut at, mut lo, mut hi) = (0.0f64, 0.0, f64::INFINITY, f64::NEG_INFINITY);
-        for (x, ya) in xa.iter().zip(&col.values) {
-            let d = interpolate(&xb, yb, *x) - ya;
-            lo = lo.min(*ya);
-            hi = hi.max(*ya);
-            if d.abs() > worst.abs() {
-                worst = d;
-                at = *x;
-            }
-        }
-        let range = (hi - lo).abs().max(1e-12);
-        let peak = |v: &[f64]| {
-            v.iter()
-                .fold(0.0f64, |m, x| if x.abs() > m.abs() { *x } else { m })
-        };
-        rows.push((
-            worst.abs() / range,
-            col.name.clone(),
-            col.unit.clone(),
-            worst,
-            at,
-            peak(&col.values),
-            peak(yb),
-        ));
-    }
-    rows.sort_by(|p, q| q.0.total_cmp(&p.0));
-    println!("\nlargest differences (B - A, on {label}; relative to A's range):");
-    println!(
-        "{:<16} {:>12} {:>10} {:>10} {:>14} {:>14}",
-        "variable", "max diff", "at", "rel", "peak A", "peak B"
-    );
-    for (rel, name, unit, worst, at, pa, pb) in rows.iter().take(a.top) {
-        println!(
-            "{:<16} {:>12.4e} {:>10.2} {:>9.2}% {:>14.4e} {:>14.4e}  {unit}",
-            name,
-            worst,
-            at,
-            100.0 * rel,
-            pa,
-            pb
+    let (has_a, has_b) = (sa.trajectory("s").is_some(), sb.trajectory("s").is_some());
+    if has_a != has_b {
+        return Err(
+            "one solution has a track (`s`) and the other has not; they cannot be aligned".into(),
         );
+    }
+    let mut use_s = has_a;
+    if use_s && !sorted(sb.trajectory("s").unwrap_or(&[])) {
+        println!("note: B's arc length `s` decreases somewhere along its grid: compared on t/T");
+        use_s = false;
+    }
+    let label = if use_s { "s [m]" } else { "t/T" };
+    let (xa, xb) = (abscissa(&sa, use_s), abscissa(&sb, use_s));
+    let mut common = availability(&sa, &sb, xa.len(), xb.len());
+    let (spa, spb) = (is_spatial(&sa), is_spatial(&sb));
+    if spa != spb {
+        // der(x) is dx/dt of a result in time and dx/ds of one in s.
+        let ders: Vec<&str> = common
+            .iter()
+            .copied()
+            .filter(|n| n.starts_with("der("))
+            .collect();
+        common.retain(|n| !n.starts_with("der("));
+        if !ders.is_empty() {
+            let (t, s) = if spa { ("B", "A") } else { ("A", "B") };
+            println!(
+                "not compared, d/dt in {t} (solved in time) and d/ds in {s} (solved in s): {}",
+                ders.join(", ")
+            );
+        }
+    }
+    let (lo, hi) = match (xa.first(), xa.last(), xb.first(), xb.last()) {
+        (Some(a0), Some(a1), Some(b0), Some(b1)) => (a0.max(*b0), a1.min(*b1)),
+        _ => (f64::NAN, f64::NAN),
+    };
+    let tol = 1e-9
+        * (xa.last().unwrap_or(&1.0) - xa.first().unwrap_or(&0.0))
+            .abs()
+            .max(1e-9);
+    let inside: Vec<usize> = (0..xa.len())
+        .filter(|&k| xa[k] >= lo - tol && xa[k] <= hi + tol)
+        .collect();
+    if hi.is_nan() || lo.is_nan() || hi <= lo || inside.is_empty() {
+        println!(
+            "\nthe grids do not overlap (A: {label} = {:.3} .. {:.3}, B: {:.3} .. {:.3}): no trajectory compared",
+            xa.first().unwrap_or(&f64::NAN),
+            xa.last().unwrap_or(&f64::NAN),
+            xb.first().unwrap_or(&f64::NAN),
+            xb.last().unwrap_or(&f64::NAN)
+        );
+    } else {
+        let partial = inside.len() < xa.len()
+            || xb.first().is_some_and(|b| *b < lo - tol)
+            || xb.last().is_some_and(|b| *b > hi + tol);
+        if partial {
+            println!("\ncompared on the common stretch {label} = {lo:.3} .. {hi:.3} only");
+        }
+        let mut rows = Vec::new();
+        for name in &common {
+            let (Some(ya), Some(yb)) = (sa.trajectory(name), sb.trajectory(name)) else {
+                continue;
+            };
+            let (mut worst, mut at, mut lo, mut hi) =
+                (0.0f64, xa[inside[0]], f64::INFINITY, f64::NEG_INFINITY);
+            for &k in &inside {
+                let d = interpolate(&xb, yb, xa[k]) - ya[k];
+                lo = lo.min(ya[k]);
+                hi = hi.max(ya[k]);
+                if d.abs() > worst.abs() {
+                    worst = d;
+                    at = xa[k];
+                }
+            }
+            let range = (hi - lo).abs().max(1e-12);
+            let peak = |v: &[f64]| {
+                v.iter()
+                    .fold(0.0f64, |m, x| if x.abs() > m.abs() { *x } else { m })
+            };
+            let rel = worst.abs() / range;
+            let unit = sa.unit(name).unwrap_or("").to_string();
+            rows.push((rel, name, unit, worst, at, peak(ya), peak(yb)));
+        }
+        rows.sort_by(|p, q| q.0.total_cmp(&p.0));
+        println!("\nlargest differences (B - A, on {label}; relative to A's range):");
+        println!(
+            "{:<16} {:>12} {:>10} {:>10} {:>14} {:>14}",
+            "variable", "max diff", "at", "rel", "peak A", "peak B"
+        );
+        for (rel, name, unit, worst, at, pa, pb) in rows.iter().take(a.top) {
+            println!(
+                "{:<16} {:>12.4e} {:>10.2} {:>9.2}% {:>14.4e} {:>14.4e}  {unit}",
+                name,
+                worst,
+                at,
+                100.0 * rel,
+                pa,
+                pb
+            );
+        }
     }
     for (pedal, what, pred) in [
         (
@@ -158,12 +412,36 @@ pub fn compare(a: CompareArgs) -> ExitCode {
         ("a", "full throttle (a > 0.95)", |v| v > 0.95),
     ] {
         if let (Some(pa), Some(pb)) = (sa.trajectory(pedal), sb.trajectory(pedal)) {
-            println!(
-                "\n{what} on {label}:\n  A: {}\n  B: {}",
-                phases(&xa, pa, pred),
-                phases(&xb, pb, pred)
-            );
+            if pa.len() == xa.len() && pb.len() == xb.len() {
+                println!(
+                    "\n{what} on {label}:\n  A: {}\n  B: {}",
+                    phases(&xa, pa, pred),
+                    phases(&xb, pb, pred)
+                );
+            }
         }
     }
-    ExitCode::SUCCESS
+    if has_a {
+        time_difference(&sa, &sb, a);
+    }
+    if let Some(dir) = &a.plot {
+        let written =
+            super::plot::delta_plot(&[a.a.as_path(), a.b.as_path()], [sa, sb], dir, a.format)?;
+        println!("\nwrote {} files:", written.len());
+        for w in &written {
+            println!("  {}", w.display());
+        }
+    }
+    Ok(())
+}
+
+/// Runs `vdm compare`.
+pub fn compare(a: CompareArgs) -> ExitCode {
+    match run(&a) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
 }

@@ -4,5 +4,7 @@ pub mod bench;
 pub mod check;
 pub mod compare;
 pub mod compile;
+pub mod interrupt;
+pub mod output;
 pub mod plot;
 pub mod solve;

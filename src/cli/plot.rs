@@ -2,18 +2,26 @@
 //! SVG file per figure: the trajectory on the track, pedals, steering, tyre
 //! slips, tyre forces, vertical loads, wheel speeds, drive torques, the
 //! speeds `u`, `v`, `r`, and the friction circles. `--compare OTHER.json`
-//! overlays a second solution (dashed) on every figure.
+//! overlays a second solution (dashed) on every figure. A lap (a result of
+//! the spatial formulation) gets the race engineer's figures of [`lap`]
+//! instead of the trajectory: the circuit coloured by speed and by pedal,
+//! speed against `s`, the g-g diagram, the lateral offset between the edges,
+//! and with `--compare` the time difference along `s`.
 //!
-//! A solution holds the model's unknowns and outputs, not its `let`s, and no
-//! track: `--file FILE.vdm` (the file of the solution's problem) gives the
-//! track edges and recomputes the per-wheel `let`s the figures need (the
-//! four-wheel models' slips and tyre forces) from the model, see
+//! A solution holds the model's unknowns and outputs, not its `let`s, and a
+//! track only in a `track` key: `--file FILE.vdm` (the file of the
+//! solution's problem) gives the track edges and recomputes the per-wheel
+//! `let`s the figures need (the slips and tyre forces) from the model, see
 //! [`data`]. Which variable goes in which figure is decided by name, see
 //! [`figures`]; a figure whose variables are absent is skipped with a note.
 
 mod data;
+pub(crate) mod delta;
 mod figures;
+mod lap;
 mod render;
+
+pub(crate) use data::is_spatial;
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -137,19 +145,44 @@ fn run(a: &PlotArgs) -> Result<(), String> {
     }
     let out = a.out.clone().unwrap_or_else(|| default_out(&a.result));
     std::fs::create_dir_all(&out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let formats = render::Formats {
-        png: matches!(a.format, Format::Png | Format::Both),
-        svg: matches!(a.format, Format::Svg | Format::Both),
-    };
     let mut written = Vec::new();
     for f in &figs {
-        written.extend(render::write(f, &out, formats)?);
+        written.extend(render::write(f, &out, formats(a.format))?);
     }
     println!("wrote {} files:", written.len());
     for w in &written {
         println!("  {}", w.display());
     }
     Ok(())
+}
+
+/// The formats `f` asks for.
+fn formats(f: Format) -> render::Formats {
+    render::Formats {
+        png: matches!(f, Format::Png | Format::Both),
+        svg: matches!(f, Format::Svg | Format::Both),
+    }
+}
+
+/// `vdm compare --plot DIR`: the time difference of two solutions along `s`
+/// under their speed traces, `DIR/delta_time.png` and/or `.svg`; the files written.
+pub(crate) fn delta_plot(
+    paths: &[&Path],
+    solutions: [vdm_runtime::solution::OcpSolution; 2],
+    dir: &Path,
+    format: Format,
+) -> Result<Vec<PathBuf>, String> {
+    render::register_fonts()?;
+    let mut notes = Vec::new();
+    let mut runs = solutions
+        .into_iter()
+        .map(|s| data::run(s, None, None, &|_, _| false, &mut notes))
+        .collect::<Result<Vec<_>, _>>()?;
+    tags(&mut runs, paths);
+    let cx = figures::Ctx::new(&runs);
+    let fig = lap::delta_figure(&cx).map_err(|e| format!("no time difference to draw: {e}"))?;
+    std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
+    render::write(&fig, dir, formats(format))
 }
 
 /// Runs `vdm plot`.

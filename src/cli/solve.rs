@@ -3,7 +3,10 @@
 //! each step started from the previous solution, with the compiled model when
 //! the build has one that matches the file and the interpreter otherwise.
 //! The result (every step's last iterate, even on failure) is written as JSON
-//! and CSV.
+//! and CSV: where is checked before the first solve, and how is atomic, the
+//! two files as one run's pair (`output`). SIGINT or SIGTERM stops the solve
+//! at its next iteration; the last iterate is then written with status
+//! `interrupted` (`interrupt`).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,6 +17,18 @@ use vdm_dsl::checked::{Guess, Program};
 use vdm_runtime::collocation;
 use vdm_runtime::nlp::{KktReuse, MuStrategy, PrintLevel, Settings};
 use vdm_runtime::solution::OcpSolution;
+
+use super::{interrupt, output};
+
+/// `println!` that ignores a failed write: with standard output closed
+/// (`vdm solve ... | head`), std's would panic and lose the result, which
+/// is the point of the run; the solve goes on and writes its files.
+macro_rules! println {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
 
 /// Arguments of `vdm solve`.
 #[derive(Args)]
@@ -28,7 +43,7 @@ pub struct SolveArgs {
     #[arg(long, value_name = "N")]
     nodes: Option<usize>,
     /// Collocation scheme: midpoint, trapezoidal, hermite_simpson, radau3 (default: the problem's).
-    #[arg(long, value_name = "S")]
+    #[arg(long, value_name = "S", value_parser = scheme_name)]
     scheme: Option<String>,
     /// A TOML parameter file (dotted keys, e.g. ../shared/reference/fsae.toml).
     #[arg(long, value_name = "FILE.toml")]
@@ -36,7 +51,9 @@ pub struct SolveArgs {
     /// Start from a previous solution instead of the problem's guess.
     #[arg(long, value_name = "FILE.json")]
     guess: Option<PathBuf>,
-    /// Where to write the result (JSON; a CSV is written beside it).
+    /// Where to write the result (JSON; a CSV is written beside it, as
+    /// RESULT.csv). Checked before solving: it may not be an input, nor end
+    /// in .csv, and its folder must be writable.
     #[arg(long, value_name = "RESULT.json")]
     out: PathBuf,
     /// Use the interpreter even when a compiled model exists.
@@ -63,6 +80,19 @@ pub struct SolveArgs {
     /// `--features ipopt`).
     #[arg(long, value_enum, default_value_t = Solver::Vdm)]
     solver: Solver,
+}
+
+/// `--scheme`: a scheme's name, checked by the command line's parser (an
+/// unknown one is a usage error, exit code 64, as any other).
+fn scheme_name(s: &str) -> Result<String, String> {
+    vdm::problem::scheme(s)
+        .map(|_| s.to_string())
+        .ok_or_else(|| "known: midpoint, trapezoidal, hermite_simpson, radau3".to_string())
+}
+
+/// Exit code of a solve stopped by signal `sig` (the shell's 128 + number).
+fn interrupted_code(sig: i32) -> ExitCode {
+    ExitCode::from(u8::try_from(128 + sig).unwrap_or(130))
 }
 
 /// The NLP solvers, as the command line names them.
@@ -243,18 +273,10 @@ fn plan(
     });
 }
 
-fn write(sol: &OcpSolution, out: &std::path::Path) -> Result<(), String> {
-    sol.write_json(out)
-        .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
-    let csv = out.with_extension("csv");
-    sol.write_csv(&csv)
-        .map_err(|e| format!("cannot write {}: {e}", csv.display()))?;
-    Ok(())
-}
-
 /// Runs `vdm solve`.
 pub fn solve(a: SolveArgs) -> ExitCode {
     let started = Instant::now();
+    let stop = interrupt::install();
     if a.solver == Solver::Ipopt && !cfg!(feature = "ipopt") {
         eprintln!("error: vdm was built without the `ipopt` feature; rebuild with `cargo build --release --features ipopt`");
         return ExitCode::FAILURE;
@@ -311,6 +333,38 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             }
         }
     };
+    // The result files: checked against every input, and their folder shown
+    // to be writable, before any solve.
+    let mut inputs: Vec<(String, PathBuf)> = program
+        .tracks
+        .iter()
+        .filter_map(|t| t.csv.as_ref())
+        .map(|c| ("track file".to_string(), PathBuf::from(&c.file)))
+        .collect();
+    for (i, f) in checked.sources.files().iter().enumerate() {
+        let Some(p) = &f.path else { continue };
+        if i == 0 {
+            inputs.push(("model file".into(), p.clone()));
+        } else if !inputs.iter().any(|(_, q)| q == p) {
+            inputs.push(("imported file".into(), p.clone()));
+        }
+    }
+    if let Some(p) = &a.params {
+        inputs.push(("--params file".into(), p.clone()));
+    }
+    if let Some(g) = &a.guess {
+        inputs.push(("--guess file".into(), g.clone()));
+    } else if let Guess::File(f) = &program.problems[top].guess {
+        let path = a.file.parent().unwrap_or(std::path::Path::new(".")).join(f);
+        inputs.push(("guess file".into(), path));
+    }
+    let paths = match output::plan(&a.out, &inputs) {
+        Ok(p) => p,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    };
     let mut steps = Vec::new();
     plan(&program, top, guess.is_some(), a.nodes, true, &mut steps, 0);
     let mu_strategy = match a.mu {
@@ -325,6 +379,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         pivot_tol: OCP_PIVOT_TOL,
         pivot_delta: OCP_PIVOT_DELTA,
         perturb_skip_zero_above: OCP_PERTURB_SKIP_ZERO_ABOVE,
+        stop: Some(stop),
         ..Settings::default()
     };
     settings.print_level = if a.quiet {
@@ -340,7 +395,13 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     // stated problem after the relaxed one on the same grid).
     let mut kkt_reuse = KktReuse::new();
     let total = steps.len();
+    // The step a signal stopped (its index), if one did.
+    let mut stopped: Option<usize> = None;
     for (k, step) in steps.iter().enumerate() {
+        if interrupt::requested().is_some() {
+            stopped = Some(k);
+            break;
+        }
         let pr = &program.problems[step.problem];
         let is_last = k + 1 == total;
         let params = match vdm::problem::parameter_values(&program, pr, a.params.as_deref()) {
@@ -425,7 +486,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             }
         };
         let mut result = attempt(first_mu, &mut log);
-        if let Ok((s, _)) = &result {
+        if let (Ok((s, _)), None) = (&result, interrupt::requested()) {
             if let Some(mu) = retry_mu(&s.status, guess.is_some(), a.mu_init, first_mu) {
                 println!(
                     "[{}/{}] {}: {} after {} iterations from mu_init = {first_mu:e}; again from the same start with mu_init = {mu:e}",
@@ -464,6 +525,20 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             sol.objective,
             sol.solve_seconds
         );
+        if sol.status == "interrupted" {
+            // Stopped before its first iteration: the step before, if
+            // there is one, says more than this step's starting point.
+            if sol.iterations > 0 || last.is_none() {
+                last = Some(sol);
+            }
+            stopped = Some(k);
+            break;
+        }
+        if !is_last && interrupt::requested().is_some() {
+            last = Some(sol);
+            stopped = Some(k + 1);
+            break;
+        }
         if !sol.is_solved() && !is_last {
             eprintln!(
                 "warning: step {} of the chain did not converge; continuing from its last iterate",
@@ -473,10 +548,38 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         guess = Some(sol.clone());
         last = Some(sol);
     }
-    let Some(sol) = last else {
+    let signal = stopped.and_then(|_| interrupt::requested());
+    let Some(mut sol) = last else {
+        if let Some(sig) = signal {
+            eprintln!(
+                "{}: interrupted by {} before the first step finished; nothing written",
+                a.problem,
+                interrupt::name(sig)
+            );
+            return interrupted_code(sig);
+        }
         return ExitCode::FAILURE;
     };
-    if let Err(e) = write(&sol, &a.out) {
+    if let (Some(k), Some(sig)) = (stopped, signal) {
+        // The chain did not finish: the last iterate (of the step that was
+        // stopped, or the last step that finished), marked as interrupted;
+        // `statistics.solver_status` keeps how that solve itself ended.
+        eprintln!(
+            "{}: interrupted by {} at step {}/{total}; writing the last iterate (problem `{}`, {} after {} iterations)",
+            a.problem,
+            interrupt::name(sig),
+            k + 1,
+            sol.problem,
+            sol.statistics.solver_status,
+            sol.iterations
+        );
+        sol.status = "interrupted".into();
+    }
+    let written = {
+        let _writing = interrupt::Writing::start();
+        output::write_pair(&sol, &paths)
+    };
+    if let Err(e) = written {
         eprintln!("error: {e}");
         return ExitCode::FAILURE;
     }
@@ -485,10 +588,13 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         a.problem,
         sol.status,
         sol.final_time,
-        a.out.display(),
-        a.out.with_extension("csv").display(),
+        paths.json.display(),
+        paths.csv.display(),
         started.elapsed().as_secs_f64()
     );
+    if let (Some(_), Some(sig)) = (stopped, signal) {
+        return interrupted_code(sig);
+    }
     if sol.is_solved() {
         ExitCode::SUCCESS
     } else {

@@ -486,6 +486,11 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             if self.start.elapsed().as_secs_f64() >= self.set.max_wall_time {
                 return Status::MaxTime;
             }
+            if let Some(stop) = &self.set.stop {
+                if stop.load(std::sync::atomic::Ordering::Relaxed) {
+                    return Status::Interrupted;
+                }
+            }
             if self.nlp.unscaled_objective(self.f) < -1e20
                 && e0.unscaled.0 <= self.set.constr_viol_tol
             {

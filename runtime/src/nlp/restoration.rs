@@ -334,6 +334,7 @@ impl<N: Nlp> Ipm<'_, N> {
                 }
                 Status::MaxIterations => Status::MaxIterations,
                 Status::MaxTime => Status::MaxTime,
+                Status::Interrupted => Status::Interrupted,
                 Status::EvaluationError => Status::EvaluationError,
                 _ => Status::RestorationFailed,
             });

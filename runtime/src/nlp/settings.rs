@@ -1,5 +1,8 @@
 //! Solver settings, with IPOPT's documented defaults.
 
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
 /// How the barrier parameter mu is updated.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum MuStrategy {
@@ -188,6 +191,12 @@ pub struct Settings {
     pub warm_start_mult_bound_push: f64,
     /// Log verbosity.
     pub print_level: PrintLevel,
+    /// A flag set from outside the solve (a signal handler, another
+    /// thread): once it is true, the solve stops at the start of its next
+    /// iteration (restoration iterations included) with
+    /// [`Status::Interrupted`](super::Status::Interrupted) and the iterate it
+    /// has. `None`: never.
+    pub stop: Option<Arc<AtomicBool>>,
 }
 
 impl Default for Settings {
@@ -262,6 +271,7 @@ impl Default for Settings {
             warm_start_bound_frac: 1e-3,
             warm_start_mult_bound_push: 1e-3,
             print_level: PrintLevel::None,
+            stop: None,
         }
     }
 }

@@ -15,6 +15,9 @@ pub enum Status {
     MaxIterations,
     /// The wall-time limit was reached.
     MaxTime,
+    /// The stop flag of the settings (`Settings::stop`) was set: the solve
+    /// was interrupted from outside (for example by SIGINT).
+    Interrupted,
     /// The iterates converged to a stationary point of the infeasibility:
     /// the problem is locally infeasible.
     Infeasible,

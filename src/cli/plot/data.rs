@@ -4,21 +4,30 @@
 //! outputs), recomputed from the model of a `.vdm` file at every grid node.
 //!
 //! The track comes from the solution's `track` key when it has one (a
-//! [`TrackDef`] as JSON), else from the problem of `--file` that the
-//! solution's `problem` names. The recomputation lowers a copy of the
+//! [`Track`] as JSON: the [`TrackDef`] of a track of pieces or the
+//! `PointsDef` of a track through points), else from the problem of `--file`
+//! that the solution's `problem` names. The recomputation lowers a copy of the
 //! problem's model whose outputs are the wanted `let`s, evaluates it with the
 //! interpreter ([`Tape`]) at the solution's `der(x)`, `x`, `z`, `u` of each
 //! node, with the parameter values of the problem (defaults, `--params`,
 //! `set`), and keeps the model's parameter values for the friction limits.
+//!
+//! A result of the spatial formulation (`independent s`: its grid is the arc
+//! length `s`, see [`is_spatial`]) holds the model `NAME_spatial`, whose
+//! derivatives are with respect to `s`: the time-domain model's `let`s are
+//! evaluated at `der(x) = x' sdot` and at `der(X)`, `der(Y)`, `der(psi)` =
+//! `Xdot`, `Ydot`, `psidot`, the algebraic unknowns the spatial form adds.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
 use vdm_codegen::{lower, tape::Tape};
-use vdm_dsl::checked::{CExpr, Named, Program, Ref};
+use vdm_dsl::checked::{CExpr, Independent, Named, Program, Ref};
 use vdm_runtime::model::Model;
 use vdm_runtime::solution::{Column, OcpSolution};
-use vdm_runtime::track::{Track, TrackDef};
+use vdm_runtime::track::Track;
+#[cfg(doc)]
+use vdm_runtime::track::TrackDef;
 
 /// One solution ready to draw.
 pub struct Run {
@@ -28,6 +37,8 @@ pub struct Run {
     pub model: String,
     /// The trajectories, `time` first, then the recomputed `let`s.
     pub columns: Vec<Column>,
+    /// A result of the spatial formulation: the grid is `s`, `time` a state.
+    pub spatial: bool,
     /// Names of the columns recomputed from the model (not in the file).
     pub recomputed: Vec<String>,
     /// The track, when the file or `--file` gives one.
@@ -70,8 +81,22 @@ pub struct Source<'a> {
     pub params_file: Option<&'a Path>,
 }
 
+/// Whether `sol` is a result of the spatial formulation: its grid (the
+/// first column of its collocation points) is the arc length `s`, not
+/// `time`; for files without points, `time` is a state (`der(time)`).
+pub fn is_spatial(sol: &OcpSolution) -> bool {
+    if sol.trajectory("s").is_none() {
+        return false;
+    }
+    let has = |n: &str| sol.points.iter().any(|c| c.name == n);
+    if has("s") || has("time") {
+        return has("s") && !has("time");
+    }
+    sol.trajectory("der(time)").is_some()
+}
+
 /// Reads a solution file; an error for anything that is not a usable solution.
-pub fn read(path: &Path) -> Result<(OcpSolution, Option<TrackDef>), String> {
+pub fn read(path: &Path) -> Result<(OcpSolution, Option<Track>), String> {
     let shown = path.display();
     let text = std::fs::read_to_string(path).map_err(|e| format!("cannot read {shown}: {e}"))?;
     let sol = OcpSolution::from_json_str(&text).map_err(|e| format!("{shown}: {e}"))?;
@@ -89,7 +114,7 @@ pub fn read(path: &Path) -> Result<(OcpSolution, Option<TrackDef>), String> {
     let track = match value.get("track") {
         None | Some(serde_json::Value::Null) => None,
         Some(t) => Some(
-            serde_json::from_value::<TrackDef>(t.clone())
+            serde_json::from_value::<Track>(t.clone())
                 .map_err(|e| format!("{shown}: the `track` key is not a track: {e}"))?,
         ),
     };
@@ -100,7 +125,7 @@ pub fn read(path: &Path) -> Result<(OcpSolution, Option<TrackDef>), String> {
 /// recompute when the solution lacks them. Notes go to `notes`.
 pub fn run(
     sol: OcpSolution,
-    track: Option<TrackDef>,
+    track: Option<Track>,
     source: Option<&Source>,
     wanted: &dyn Fn(&str, &[&str]) -> bool,
     notes: &mut Vec<String>,
@@ -109,14 +134,12 @@ pub fn run(
         tag: sol.problem.clone(),
         model: sol.model.clone(),
         columns: sol.trajectories.clone(),
+        spatial: is_spatial(&sol),
         recomputed: Vec::new(),
-        track: None,
+        track,
         position: ("X".into(), "Y".into()),
         params: BTreeMap::new(),
     };
-    if let Some(def) = track {
-        r.track = Some(Track::new(def).map_err(|e| format!("the solution's `track` key: {e}"))?);
-    }
     let Some(src) = source else {
         return Ok(r);
     };
@@ -130,10 +153,16 @@ pub fn run(
     };
     let values = vdm::problem::parameter_values(p, pr, src.params_file)?;
     let m = &p.models[pr.model];
-    if m.name != sol.model {
+    let spatial = pr.independent == Independent::Space;
+    let name = if spatial {
+        vdm_codegen::spatial::spatial_name(&m.name)
+    } else {
+        m.name.clone()
+    };
+    if name != sol.model {
         notes.push(format!(
             "problem `{}` of the .vdm file uses model `{}`, the solution `{}`: not recomputing from it",
-            pr.name, m.name, sol.model
+            pr.name, name, sol.model
         ));
         return Ok(r);
     }
@@ -146,11 +175,15 @@ pub fn run(
     if pr.track.is_some() {
         match vdm::problem::ocp_spec(p, pr, &values, None, None) {
             Ok(spec) => {
-                if let Some(t) = spec.track {
-                    r.position = (t.x.clone(), t.y.clone());
-                    if r.track.is_none() {
-                        r.track = Some(t.track);
-                    }
+                if let Some((_, x, y)) = &pr.track {
+                    r.position = (x.clone(), y.clone());
+                }
+                let track = spec
+                    .track
+                    .map(|t| t.track)
+                    .or(spec.spatial.map(|t| t.track));
+                if r.track.is_none() {
+                    r.track = track;
                 }
             }
             Err(e) => notes.push(format!("problem `{}`: no track: {e}", pr.name)),
@@ -198,15 +231,43 @@ fn recompute(
     let ir = lower::lower(p, model, Some(pr)).map_err(|e| e.to_string())?;
     let tape = Tape::from_ir(&ir).map_err(|e| e.to_string())?;
     let info = tape.info();
+    let column = |name: &str| {
+        r.columns
+            .iter()
+            .find(|c| c.name == name && c.values.len() == r.len())
+            .map(|c| c.values.clone())
+            .ok_or_else(|| format!("the solution has no trajectory `{name}`"))
+    };
+    let pose = vdm::load::pose(pr);
     let inputs = info
         .vars
         .iter()
         .map(|v| {
-            r.columns
-                .iter()
-                .find(|c| c.name == v.name && c.values.len() == r.len())
-                .map(|c| c.values.as_slice())
-                .ok_or_else(|| format!("the solution has no trajectory `{}`", v.name))
+            let state = v
+                .name
+                .strip_prefix("der(")
+                .and_then(|n| n.strip_suffix(')'));
+            match state {
+                // The spatial form's derivatives are d/ds: d/dt = sdot d/ds,
+                // and the pose's time derivatives are its algebraic unknowns.
+                Some(x) if r.spatial => {
+                    if x == pose.x {
+                        column("Xdot")
+                    } else if x == pose.y {
+                        column("Ydot")
+                    } else if x == pose.heading {
+                        column("psidot")
+                    } else {
+                        let sdot = column("sdot")?;
+                        Ok(column(&v.name)?
+                            .iter()
+                            .zip(&sdot)
+                            .map(|(d, sd)| d * sd)
+                            .collect())
+                    }
+                }
+                _ => column(&v.name),
+            }
         })
         .collect::<Result<Vec<_>, _>>()?;
     let n_out = info.n_out();

@@ -26,6 +26,12 @@
 //! friction ellipse keeps inside the unit circle. Curves are drawn against
 //! the arc length `s` when every run has one, else against time. A figure
 //! none of whose variables a run holds is skipped with a note.
+//!
+//! A result of the spatial formulation (a lap: its grid is `s`) gets the
+//! figures of [`super::lap`] instead of `trajectory`: the circuit coloured
+//! by speed and by pedal, speed against `s`, the g-g diagram, the lateral
+//! offset between the edges, and with a second lap the time difference
+//! along `s`; the figures against `s` are wider.
 
 use super::data::Run;
 
@@ -52,6 +58,89 @@ pub struct Pen {
     pub width: u32,
     /// Dash pattern.
     pub dash: Dash,
+}
+
+/// A line whose pieces have their own colours, or a cloud of coloured dots.
+pub struct Painted {
+    /// Points `(x, y)`; non-finite points are left out.
+    pub points: Vec<(f64, f64)>,
+    /// The colour of each dot, or of the piece from point `k` to `k + 1`.
+    pub colors: Vec<Rgb>,
+    /// Line width, or dot radius, in pixels.
+    pub width: u32,
+    /// Dots rather than a line.
+    pub dots: bool,
+}
+
+/// A colour scale: which colour a value has.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Scale {
+    /// Dark blue (low) through green and yellow to dark red (high), "turbo".
+    Turbo,
+    /// Negative red (brake), positive green (throttle), grey near zero.
+    Pedal,
+}
+
+/// Stops of the turbo colour map at 0, 0.1, ..., 1.
+const TURBO: [Rgb; 11] = [
+    (48, 18, 59),
+    (70, 98, 216),
+    (54, 170, 249),
+    (26, 228, 182),
+    (114, 254, 94),
+    (190, 244, 52),
+    (245, 196, 58),
+    (254, 138, 39),
+    (228, 70, 10),
+    (170, 23, 2),
+    (122, 4, 3),
+];
+
+fn mix(a: Rgb, b: Rgb, t: f64) -> Rgb {
+    let f = |x: u8, y: u8| (f64::from(x) + (f64::from(y) - f64::from(x)) * t).round() as u8;
+    (f(a.0, b.0), f(a.1, b.1), f(a.2, b.2))
+}
+
+impl Scale {
+    /// The colour of `v` on the scale over `(lo, hi)`, in 64 steps (so that
+    /// neighbouring pieces of one colour draw as one line).
+    pub fn color(self, v: f64, (lo, hi): (f64, f64)) -> Rgb {
+        let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
+        let t = (t.clamp(0.0, 1.0) * 63.0).round() / 63.0;
+        match self {
+            Scale::Turbo => {
+                let x = t * 10.0;
+                let k = (x.floor() as usize).min(9);
+                mix(TURBO[k], TURBO[k + 1], x - k as f64)
+            }
+            Scale::Pedal => {
+                let u = 2.0 * t - 1.0;
+                if u >= 0.0 {
+                    mix((185, 185, 185), (0, 130, 40), u)
+                } else {
+                    mix((185, 185, 185), (205, 0, 0), -u)
+                }
+            }
+        }
+    }
+}
+
+/// A colour bar beside a panel.
+pub struct ColorBar {
+    /// What the colours are, with unit.
+    pub label: String,
+    /// The values at the ends of the bar.
+    pub range: (f64, f64),
+    /// The scale.
+    pub scale: Scale,
+}
+
+/// A text at a point of the data, centred on it.
+pub struct Note {
+    /// Where, in data coordinates.
+    pub at: (f64, f64),
+    /// The text.
+    pub text: String,
 }
 
 /// One polyline; non-finite points break it.
@@ -82,6 +171,35 @@ pub struct Panel {
     pub range: Option<[f64; 4]>,
     /// Fixed vertical range, else from the data.
     pub y_range: Option<(f64, f64)>,
+    /// Coloured lines and dots, drawn after the curves.
+    pub painted: Vec<Painted>,
+    /// The colour bar of the painted lines, if any.
+    pub colorbar: Option<ColorBar>,
+    /// Texts in the data, drawn last.
+    pub notes: Vec<Note>,
+}
+
+impl Panel {
+    /// A panel of `curves` with the ranges from the data and nothing else.
+    pub fn new(
+        x_label: impl Into<String>,
+        y_label: impl Into<String>,
+        curves: Vec<Curve>,
+    ) -> Panel {
+        Panel {
+            title: None,
+            x_label: x_label.into(),
+            y_label: y_label.into(),
+            curves,
+            keys: Vec::new(),
+            equal_aspect: false,
+            range: None,
+            y_range: None,
+            painted: Vec::new(),
+            colorbar: None,
+            notes: Vec::new(),
+        }
+    }
 }
 
 /// One output file: panels on a grid under a title.
@@ -116,13 +234,13 @@ const CORNER_COLORS: [Rgb; 6] = [
     (148, 103, 189),
     (140, 86, 75),
 ];
-const BLUE: Rgb = (31, 119, 180);
-const RED: Rgb = (214, 39, 40);
+pub(super) const BLUE: Rgb = (31, 119, 180);
+pub(super) const RED: Rgb = (214, 39, 40);
 const GREEN: Rgb = (44, 160, 44);
-const BLACK: Rgb = (0, 0, 0);
-const GREY: Rgb = (120, 120, 120);
+pub(super) const BLACK: Rgb = (0, 0, 0);
+pub(super) const GREY: Rgb = (120, 120, 120);
 /// Colours of the trajectories of the runs.
-const RUN_COLORS: [Rgb; 2] = [BLUE, RED];
+pub(super) const RUN_COLORS: [Rgb; 2] = [BLUE, RED];
 
 /// Longitudinal slip names.
 const SLIP_X: &[&str] = &["sx", "kappa"];
@@ -169,22 +287,42 @@ pub fn unit_text(u: &str) -> String {
 }
 
 /// What the figures share: the runs and the abscissa.
-struct Ctx<'a> {
-    runs: &'a [Run],
-    use_s: bool,
-    x_label: &'static str,
-    subtitle: String,
+pub(super) struct Ctx<'a> {
+    pub runs: &'a [Run],
+    pub use_s: bool,
+    pub x_label: &'static str,
+    pub subtitle: String,
     /// Whether the model of a run was read (`--file`).
-    from_model: bool,
+    pub from_model: bool,
+    /// Every run is a lap (spatial formulation).
+    pub spatial: bool,
 }
 
-impl Ctx<'_> {
-    fn x<'r>(&self, r: &'r Run) -> &'r [f64] {
+impl<'a> Ctx<'a> {
+    /// The context of `runs`.
+    pub fn new(runs: &'a [Run]) -> Ctx<'a> {
+        let use_s = runs.iter().all(|r| r.get("s").is_some());
+        let subtitle = match runs {
+            [a] => format!("{} ({})", a.tag, a.model),
+            [a, b] => format!("{} (solid) vs {} (dashed)", a.tag, b.tag),
+            _ => String::new(),
+        };
+        Ctx {
+            runs,
+            use_s,
+            x_label: if use_s { "s [m]" } else { "time [s]" },
+            subtitle,
+            from_model: runs.iter().any(|r| !r.params.is_empty()),
+            spatial: !runs.is_empty() && runs.iter().all(|r| r.spatial),
+        }
+    }
+
+    pub fn x<'r>(&self, r: &'r Run) -> &'r [f64] {
         let name = if self.use_s { "s" } else { "time" };
         r.get(name).map_or(&[], |c| c.values.as_slice())
     }
 
-    fn pen(&self, run: usize, color: Rgb) -> Pen {
+    pub fn pen(&self, run: usize, color: Rgb) -> Pen {
         Pen {
             color,
             width: 2,
@@ -193,7 +331,7 @@ impl Ctx<'_> {
     }
 
     /// Legend entries telling the solutions apart, when there are two.
-    fn keys(&self) -> Vec<(String, Pen)> {
+    pub fn keys(&self) -> Vec<(String, Pen)> {
         if self.runs.len() < 2 {
             return Vec::new();
         }
@@ -204,7 +342,7 @@ impl Ctx<'_> {
             .collect()
     }
 
-    fn curve(&self, run: usize, y: &[f64], color: Rgb, label: Option<String>) -> Curve {
+    pub fn curve(&self, run: usize, y: &[f64], color: Rgb, label: Option<String>) -> Curve {
         let x = self.x(&self.runs[run]);
         Curve {
             points: x.iter().copied().zip(y.iter().copied()).collect(),
@@ -213,16 +351,10 @@ impl Ctx<'_> {
         }
     }
 
-    fn panel(&self, y_label: String, curves: Vec<Curve>) -> Panel {
+    pub fn panel(&self, y_label: String, curves: Vec<Curve>) -> Panel {
         Panel {
-            title: None,
-            x_label: self.x_label.into(),
-            y_label,
-            curves,
             keys: self.keys(),
-            equal_aspect: false,
-            range: None,
-            y_range: None,
+            ..Panel::new(self.x_label, y_label, curves)
         }
     }
 
@@ -272,7 +404,7 @@ impl Ctx<'_> {
     }
 
     /// The panels that exist, stacked; `None` when there are none.
-    fn stacked(
+    pub fn stacked(
         &self,
         name: &'static str,
         title: &str,
@@ -284,28 +416,33 @@ impl Ctx<'_> {
             name,
             title: format!("{title} — {}", self.subtitle),
             grid: (panels.len(), 1),
-            size: (1400, 120 + 420 * n),
+            size: (if self.spatial { 1800 } else { 1400 }, 120 + 420 * n),
             panels,
         })
     }
 }
 
-/// The track's edges and centre line as curves.
-fn track_curves(t: &vdm_runtime::track::Track) -> Vec<Curve> {
-    let n = ((t.length() / 0.25).ceil() as usize).clamp(200, 20_000);
-    let half = t.def().width / 2.0;
+/// The track's edges and centre line as curves, the edges `edge_width`
+/// pixels wide: sampled every 0.25 m on a track of pieces, every metre on a
+/// track through points (at most 20 000 samples), each edge at the track's
+/// half width on its side at that `s`.
+pub(super) fn track_curves(t: &vdm_runtime::track::Track, edge_width: u32) -> Vec<Curve> {
+    let step = if t.points().is_some() { 1.0 } else { 0.25 };
+    let n = ((t.length() / step).ceil() as usize).clamp(200, 20_000);
     let mut left = Vec::with_capacity(n + 1);
     let mut right = Vec::with_capacity(n + 1);
     let mut centre = Vec::with_capacity(n + 1);
     for k in 0..=n {
-        let f = t.frame(t.length() * k as f64 / n as f64);
+        let s = t.length() * k as f64 / n as f64;
+        let f = t.frame(s);
+        let (hl, hr) = t.half_widths(s);
         centre.push((f.p[0], f.p[1]));
-        left.push((f.p[0] + half * f.n[0], f.p[1] + half * f.n[1]));
-        right.push((f.p[0] - half * f.n[0], f.p[1] - half * f.n[1]));
+        left.push((f.p[0] + hl * f.n[0], f.p[1] + hl * f.n[1]));
+        right.push((f.p[0] - hr * f.n[0], f.p[1] - hr * f.n[1]));
     }
     let edge = Pen {
         color: BLACK,
-        width: 2,
+        width: edge_width,
         dash: Dash::Solid,
     };
     vec![
@@ -334,7 +471,7 @@ fn track_curves(t: &vdm_runtime::track::Track) -> Vec<Curve> {
 fn trajectory(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
     let mut curves = Vec::new();
     if let Some(t) = cx.runs.iter().find_map(|r| r.track.as_ref()) {
-        curves.extend(track_curves(t));
+        curves.extend(track_curves(t, 2));
     } else if cx.runs.iter().any(|r| r.get("s").is_some()) {
         notes.push(
             "trajectory: drawn without the track edges: the solution has no `track` key; \
@@ -369,14 +506,8 @@ fn trajectory(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
         return None;
     }
     let panel = Panel {
-        title: None,
-        x_label: "X [m]".into(),
-        y_label: "Y [m]".into(),
-        curves,
-        keys: Vec::new(),
         equal_aspect: true,
-        range: None,
-        y_range: None,
+        ..Panel::new("X [m]", "Y [m]", curves)
     };
     Some(Figure {
         name: "trajectory",
@@ -450,25 +581,46 @@ fn friction_circles(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
             },
             label: None,
         }];
+        let (mut keys, mut painted) = (Vec::new(), Vec::new());
         for (i, r) in cx.runs.iter().enumerate() {
             if let Some(points) = friction(r, c) {
                 let label = (cx.runs.len() > 1).then(|| r.tag.clone());
-                curves.push(Curve {
-                    points,
-                    pen: cx.pen(i, CORNER_COLORS[c]),
-                    label,
-                });
+                if cx.spatial {
+                    // A lap: one dot per node (a line through hundreds of
+                    // nodes hides where the tyre works).
+                    let color = if i == 0 { CORNER_COLORS[c] } else { GREY };
+                    if let Some(l) = label {
+                        keys.push((
+                            l,
+                            Pen {
+                                color,
+                                width: 4,
+                                dash: Dash::Solid,
+                            },
+                        ));
+                    }
+                    painted.push(Painted {
+                        colors: vec![color; points.len()],
+                        points,
+                        width: 2,
+                        dots: true,
+                    });
+                } else {
+                    curves.push(Curve {
+                        points,
+                        pen: cx.pen(i, CORNER_COLORS[c]),
+                        label,
+                    });
+                }
             }
         }
         panels.push(Some(Panel {
             title: Some(CORNERS[c].1.to_string()),
-            x_label: "μy/μy,max [-]".into(),
-            y_label: "μx/μx,max [-]".into(),
-            curves,
-            keys: Vec::new(),
             equal_aspect: true,
             range: Some([-1.15, 1.15, -1.15, 1.15]),
-            y_range: None,
+            keys,
+            painted,
+            ..Panel::new("μy/μy,max [-]", "μx/μx,max [-]", curves)
         }));
     }
     let cols = if cells.len() == 4 { 2 } else { cells.len() };
@@ -487,19 +639,7 @@ fn friction_circles(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
 
 /// Every figure the runs allow, in a fixed order, and a note for each skipped one.
 pub fn build(runs: &[Run]) -> (Vec<Figure>, Vec<String>) {
-    let use_s = runs.iter().all(|r| r.get("s").is_some());
-    let subtitle = match runs {
-        [a] => format!("{} ({})", a.tag, a.model),
-        [a, b] => format!("{} (solid) vs {} (dashed)", a.tag, b.tag),
-        _ => String::new(),
-    };
-    let cx = Ctx {
-        runs,
-        use_s,
-        x_label: if use_s { "s [m]" } else { "time [s]" },
-        subtitle,
-        from_model: runs.iter().any(|r| !r.params.is_empty()),
-    };
+    let cx = Ctx::new(runs);
     let mut notes = Vec::new();
     let mut out = Vec::new();
     let model = runs.first().map_or("", |r| r.model.as_str());
@@ -511,7 +651,11 @@ pub fn build(runs: &[Run]) -> (Vec<Figure>, Vec<String>) {
     } else {
         "in the solution; pass --file FILE.vdm to recompute them from the model's lets"
     };
-    out.extend(trajectory(&cx, &mut notes));
+    if cx.spatial {
+        out.extend(super::lap::figures(&cx, &mut notes));
+    } else {
+        out.extend(trajectory(&cx, &mut notes));
+    }
     let pedals = cx
         .named(
             "pedal",

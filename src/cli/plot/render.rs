@@ -1,7 +1,8 @@
 //! Drawing the figures of [`super::figures`] with `plotters`, to PNG and to
 //! SVG, the same layout on both: a title, panels on a grid, axis labels with
 //! units, a light grid, a legend in the emptiest corner of each panel, equal
-//! scales where a panel asks for them. Text is laid out with `ab_glyph` in
+//! scales where a panel asks for them, coloured lines and dots with their
+//! colour bar beside the axes, texts in the data. Text is laid out with `ab_glyph` in
 //! the DejaVu Sans font the `dejavu` crate embeds, so nothing is read from
 //! the system (no fontconfig, no font files).
 
@@ -9,12 +10,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Once;
 
 use plotters::chart::SeriesAnno;
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::element::DashedPathElement;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::{register_font, FontStyle};
 
-use super::figures::{Dash, Figure, Panel, Pen};
+use super::figures::{ColorBar, Dash, Figure, Painted, Panel, Pen, Rgb};
 
 const FONT: &str = "sans-serif";
 const TITLE_SIZE: u32 = 30;
@@ -28,6 +31,9 @@ const X_LABEL_AREA: u32 = 64;
 const Y_LABEL_AREA: u32 = 96;
 const X_LABELS: usize = 12;
 const Y_LABELS: usize = 8;
+const NOTE_SIZE: u32 = 17;
+/// Width of a colour bar with its labels (pixels).
+const BAR_AREA: u32 = 150;
 
 /// Registers the embedded font once (the text of every figure uses it).
 pub fn register_fonts() -> Result<(), String> {
@@ -126,6 +132,47 @@ fn segments(points: &[(f64, f64)]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// The pieces of `points` to stroke as separate lines: the finite runs, with
+/// points on the pixel of the point before left out, and cut where the line
+/// turns back by more than 120 degrees on the page. (A wide stroke of a
+/// path is a polygon with mitred joins: a repeated pixel or a turn back
+/// makes `plotters` draw spikes far outside the line.)
+fn pieces<DB: DrawingBackend>(
+    chart: &Chart<'_, DB>,
+    points: &[(f64, f64)],
+) -> Vec<Vec<(f64, f64)>> {
+    let mut out = Vec::new();
+    for seg in segments(points) {
+        let mut cur: Vec<(f64, f64)> = Vec::new();
+        let mut px: Vec<(i32, i32)> = Vec::new();
+        for q in seg {
+            let p = chart.backend_coord(&q);
+            if px.last() == Some(&p) {
+                continue;
+            }
+            if let [.., a, b] = px[..] {
+                let (u, v) = (
+                    (f64::from(b.0 - a.0), f64::from(b.1 - a.1)),
+                    (f64::from(p.0 - b.0), f64::from(p.1 - b.1)),
+                );
+                let dot = u.0 * v.0 + u.1 * v.1;
+                if dot < -0.5 * u.0.hypot(u.1) * v.0.hypot(v.1) {
+                    let last = *cur.last().expect("a point");
+                    out.push(std::mem::replace(&mut cur, vec![last]));
+                    px = vec![b];
+                }
+            }
+            cur.push(q);
+            px.push(p);
+        }
+        out.push(cur);
+    }
+    out.retain(|s| s.len() >= 2);
+    out
+}
+
 /// `(lo, hi)` of the finite values, `None` when there are none.
 fn extent(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     values
@@ -147,22 +194,44 @@ fn pad((lo, hi): (f64, f64), frac: f64) -> (f64, f64) {
     (lo - d, hi + d)
 }
 
-/// The tick spacing `plotters` picks for at most `max` labels over `(lo, hi)`:
-/// the smallest of 1, 2, 5 times a power of ten that gives no more.
+/// The tick spacing `plotters` picks for at most `max` labels over `(lo, hi)`
+/// (its `compute_f64_key_points`): the smallest of 1, 2, 5 times a power of
+/// ten whose multiples inside the range are at most `max`.
 fn tick_step(lo: f64, hi: f64, max: usize) -> f64 {
-    let span = (hi - lo).abs();
-    if !(span > 0.0 && span.is_finite()) {
+    let (lo, hi) = (lo.min(hi), lo.max(hi));
+    let span = hi - lo;
+    if !(span > f64::EPSILON && span.is_finite()) || max == 0 {
         return 1.0;
     }
-    let mut p = 10f64.powf((span / max as f64).log10().floor());
-    loop {
-        for m in [1.0, 2.0, 5.0] {
-            if span / (m * p) <= max as f64 {
-                return m * p;
-            }
+    let rem = |a: f64, b: f64| {
+        let r = a - (a / b).floor() * b;
+        if (r - b).abs() < f64::EPSILON {
+            0.0
+        } else {
+            r
         }
-        p *= 10.0;
+    };
+    let mut scale = 10f64.powf(span.log10().floor());
+    if 1 + (span / scale).floor() as usize > max {
+        scale *= 10.0;
     }
+    for _ in 0..64 {
+        let old = scale;
+        for nxt in [2.0, 5.0, 10.0] {
+            let step = old / nxt;
+            let mut left = lo - rem(lo, step);
+            if left < lo {
+                left += step;
+            }
+            let right = hi - rem(hi, step);
+            let points = 1.0 + (right - left) / step;
+            if points.round() as usize > max {
+                return scale;
+            }
+            scale = step;
+        }
+    }
+    scale
 }
 
 /// Tick labels with as many decimals as the tick spacing needs.
@@ -192,6 +261,14 @@ fn legend_size(p: &Panel) -> (usize, usize) {
     labels.fold((0, 0), |(n, w), l| (n + 1, w.max(l.chars().count())))
 }
 
+/// Every point of the panel's curves and painted lines.
+fn all_points(p: &Panel) -> impl Iterator<Item = &(f64, f64)> {
+    p.curves
+        .iter()
+        .flat_map(|c| c.points.iter())
+        .chain(p.painted.iter().flat_map(|c| c.points.iter()))
+}
+
 /// Where the legend goes: the corner whose legend-sized box over the data
 /// range `r` (plotting area `px` pixels) holds the fewest points, and how
 /// many it holds.
@@ -212,10 +289,7 @@ fn legend_corner(p: &Panel, r: [f64; 4], px: (u32, u32)) -> (SeriesLabelPosition
     for (pos, fx, fy) in boxes {
         let (x0, y0) = (r[0] + fx * w, r[2] + fy * h);
         let (x1, y1) = (x0 + bw * w, y0 + bh * h);
-        let n = p
-            .curves
-            .iter()
-            .flat_map(|c| c.points.iter())
+        let n = all_points(p)
             .filter(|(x, y)| *x >= x0 && *x <= x1 && *y >= y0 && *y <= y1)
             .count();
         if n < best.1 {
@@ -237,7 +311,7 @@ fn headroom(p: &Panel, px: (u32, u32)) -> f64 {
 /// the height left empty above the data; equal scales use the pixel size
 /// `(w, h)` of the plotting area.
 fn ranges(p: &Panel, (w, h): (u32, u32), top: f64) -> [f64; 4] {
-    let pts = || p.curves.iter().flat_map(|c| c.points.iter());
+    let pts = || all_points(p);
     let (mut x, mut y) = match p.range {
         Some(r) => ((r[0], r[1]), (r[2], r[3])),
         None => {
@@ -281,6 +355,15 @@ fn draw_panel<DB: DrawingBackend>(
             .map_err(err)?,
         None => area.clone(),
     };
+    let area = match &p.colorbar {
+        Some(bar) => {
+            let (aw, _) = area.dim_in_pixel();
+            let (main, side) = area.split_horizontally(aw.saturating_sub(BAR_AREA));
+            draw_colorbar(&side, bar)?;
+            main
+        }
+        None => area,
+    };
     let (aw, ah) = area.dim_in_pixel();
     let plot_w = aw.saturating_sub(MARGIN + MARGIN_RIGHT + Y_LABEL_AREA);
     let plot_h = ah.saturating_sub(2 * MARGIN + X_LABEL_AREA);
@@ -319,7 +402,7 @@ fn draw_panel<DB: DrawingBackend>(
     let mut legend = false;
     for c in &p.curves {
         let st = style(&c.pen);
-        for (k, seg) in segments(&c.points).into_iter().enumerate() {
+        for (k, seg) in pieces(&chart, &c.points).into_iter().enumerate() {
             let anno = match c.pen.dash {
                 Dash::Solid => chart.draw_series(LineSeries::new(seg, st)),
                 Dash::Dashed => chart.draw_series(DashedLineSeries::new(seg, 14, 8, st)),
@@ -332,6 +415,20 @@ fn draw_panel<DB: DrawingBackend>(
             }
         }
     }
+    for line in &p.painted {
+        draw_painted(&mut chart, line)?;
+    }
+    let note_style = TextStyle::from((FONT, NOTE_SIZE).into_font())
+        .color(&RGBColor(60, 60, 60))
+        .pos(Pos::new(HPos::Center, VPos::Center));
+    chart
+        .draw_series(
+            p.notes
+                .iter()
+                .filter(|n| n.at.0.is_finite() && n.at.1.is_finite())
+                .map(|n| Text::new(n.text.clone(), n.at, note_style.clone())),
+        )
+        .map_err(err)?;
     for (label, pen) in &p.keys {
         legend = true;
         let anno = chart
@@ -350,6 +447,113 @@ fn draw_panel<DB: DrawingBackend>(
             .draw()
             .map_err(err)?;
     }
+    Ok(())
+}
+
+fn rgb((r, g, b): Rgb) -> RGBColor {
+    RGBColor(r, g, b)
+}
+
+/// A line of coloured pieces (neighbouring pieces of one colour drawn as
+/// one polyline), or coloured dots.
+fn draw_painted<DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    line: &Painted,
+) -> Result<(), String> {
+    let ok = |q: &(f64, f64)| q.0.is_finite() && q.1.is_finite();
+    if line.dots {
+        let dots = line
+            .points
+            .iter()
+            .zip(&line.colors)
+            .filter(|(q, _)| ok(q))
+            .map(|(q, c)| Circle::new(*q, line.width, rgb(*c).filled()));
+        chart.draw_series(dots).map_err(err)?;
+        return Ok(());
+    }
+    let mut run: Vec<(f64, f64)> = Vec::new();
+    let mut color: Option<Rgb> = None;
+    let mut flush = |run: &mut Vec<(f64, f64)>, color: Option<Rgb>| -> Result<(), String> {
+        if let (Some(c), true) = (color, run.len() >= 2) {
+            let st = ShapeStyle {
+                color: rgb(c).to_rgba(),
+                filled: false,
+                stroke_width: line.width,
+            };
+            for piece in pieces(chart, run) {
+                chart.draw_series(LineSeries::new(piece, st)).map_err(err)?;
+            }
+        }
+        run.clear();
+        Ok(())
+    };
+    for (k, c) in line.colors.iter().enumerate() {
+        let (Some(a), Some(b)) = (line.points.get(k), line.points.get(k + 1)) else {
+            break;
+        };
+        if !(ok(a) && ok(b)) {
+            flush(&mut run, color)?;
+            continue;
+        }
+        if color != Some(*c) || run.last() != Some(a) {
+            flush(&mut run, color)?;
+            color = Some(*c);
+            run.push(*a);
+        }
+        run.push(*b);
+    }
+    flush(&mut run, color)
+}
+
+/// A vertical colour bar with its scale and label, aligned with the axes
+/// beside it.
+fn draw_colorbar<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    bar: &ColorBar,
+) -> Result<(), String> {
+    let (lo, hi) = if bar.range.1 > bar.range.0 {
+        bar.range
+    } else {
+        pad(bar.range, 0.0)
+    };
+    let mut chart = ChartBuilder::on(area)
+        .margin(MARGIN)
+        .margin_left(0)
+        .margin_right(8)
+        .x_label_area_size(X_LABEL_AREA)
+        .right_y_label_area_size(BAR_AREA - 70)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(err)?;
+    let fy = ticks(lo, hi, Y_LABELS);
+    chart
+        .configure_mesh()
+        .disable_x_mesh()
+        .disable_y_mesh()
+        .disable_x_axis()
+        .y_labels(Y_LABELS)
+        .y_label_formatter(&fy)
+        .y_desc(bar.label.as_str())
+        .label_style((FONT, TICK_SIZE))
+        .axis_desc_style((FONT, DESC_SIZE))
+        .draw()
+        .map_err(err)?;
+    let n = 128;
+    chart
+        .draw_series((0..n).map(|k| {
+            let (y0, y1) = (
+                lo + (hi - lo) * k as f64 / n as f64,
+                lo + (hi - lo) * (k + 1) as f64 / n as f64,
+            );
+            let c = bar.scale.color(0.5 * (y0 + y1), (lo, hi));
+            Rectangle::new([(0.0, y0), (1.0, y1)], rgb(c).filled())
+        }))
+        .map_err(err)?;
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(0.0, lo), (1.0, hi)],
+            RGBColor(120, 120, 120).stroke_width(1),
+        )))
+        .map_err(err)?;
     Ok(())
 }
 

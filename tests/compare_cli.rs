@@ -1,0 +1,319 @@
+//! `vdm compare` end to end: the time difference along the track of two laps
+//! (a coarse lap of Catalunya against the same lap with a heavier car) and of
+//! two corner results solved in time, its end equal to the difference of the
+//! final times and its tables summing to it; trajectories missing in one
+//! file or too short are named, not reported as equal; grids that do not
+//! overlap are said to; results without a track keep the old report.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vdm-compare-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn vdm(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "{}{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// Solves `problem` of `models/FILE` into `dir/OUT.json`; its final time.
+fn solve(dir: &Path, file: &str, problem: &str, out: &str, extra: &[&str]) -> (PathBuf, f64) {
+    let path = dir.join(format!("{out}.json"));
+    let model = root().join("models").join(file);
+    let mut args = vec![
+        "solve",
+        model.to_str().unwrap(),
+        "--problem",
+        problem,
+        "--quiet",
+        "--out",
+        path.to_str().unwrap(),
+    ];
+    args.extend_from_slice(extra);
+    let o = vdm(&args);
+    assert!(o.status.success(), "solve failed: {}", text(&o));
+    let j = json(&path);
+    assert_eq!(j["status"], "solved", "{problem}");
+    (path, j["final_time"].as_f64().unwrap())
+}
+
+fn json(p: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+fn compare(a: &Path, b: &Path, extra: &[&str]) -> String {
+    let mut args = vec!["compare", a.to_str().unwrap(), b.to_str().unwrap()];
+    args.extend_from_slice(extra);
+    let o = vdm(&args);
+    assert!(o.status.success(), "vdm compare failed: {}", text(&o));
+    text(&o)
+}
+
+/// The `B - A` column of the table after the line starting with `title`:
+/// its rows, and its total.
+fn table(out: &str, title: &str) -> (Vec<f64>, f64) {
+    let lines: Vec<&str> = out.lines().collect();
+    let start = lines
+        .iter()
+        .position(|l| l.starts_with(title))
+        .unwrap_or_else(|| panic!("no table `{title}`:\n{out}"));
+    let mut rows = Vec::new();
+    for l in &lines[start + 2..] {
+        let t: Vec<&str> = l.split_whitespace().collect();
+        let gain: f64 = t[5].parse().unwrap_or_else(|_| panic!("row {l}"));
+        if t[0] == "total" {
+            return (rows, gain);
+        }
+        rows.push(gain);
+    }
+    panic!("table `{title}` has no total:\n{out}")
+}
+
+/// The time difference at the end of the common stretch, as printed.
+fn end_delta(out: &str) -> f64 {
+    let l = out
+        .lines()
+        .find(|l| l.trim_start().starts_with("at s = ") && l.contains("final times B - A"))
+        .unwrap_or_else(|| panic!("no end of the time difference:\n{out}"));
+    let v = l
+        .split(": ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap();
+    v.parse().unwrap()
+}
+
+/// The delta at the end equals the difference of the final times, and both
+/// tables sum to it (each row printed to 1e-6 s).
+fn check_delta(out: &str, dt: f64) {
+    let end = end_delta(out);
+    assert!(
+        (end - dt).abs() <= 1e-6,
+        "delta at the end {end}, T_B - T_A {dt}"
+    );
+    for title in ["sectors of", "where the gap changes trend"] {
+        let (rows, total) = table(out, title);
+        assert!(!rows.is_empty());
+        assert!(
+            (total - dt).abs() <= 1e-6,
+            "{title}: total {total}, T_B - T_A {dt}"
+        );
+        let sum: f64 = rows.iter().sum();
+        let tol = 5e-7 * rows.len() as f64 + 1e-9;
+        assert!(
+            (sum - dt).abs() <= tol,
+            "{title}: rows sum to {sum}, T_B - T_A {dt}"
+        );
+    }
+}
+
+#[test]
+fn two_laps_time_difference_ends_at_the_lap_time_difference() {
+    let dir = scratch("laps");
+    let (light, ta) = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "light", &[]);
+    let toml = dir.join("heavy.toml");
+    std::fs::write(&toml, "[chassis]\nm = 300.0\n").unwrap();
+    let (heavy, tb) = solve(
+        &dir,
+        "laps.vdm",
+        "catalunya_st_relaxed",
+        "heavy",
+        &["--params", toml.to_str().unwrap()],
+    );
+    assert!(tb > ta + 0.1, "20 kg more is not slower: {ta} {tb}");
+    let figs = dir.join("figs");
+    let out = compare(&light, &heavy, &["--plot", figs.to_str().unwrap()]);
+    assert!(
+        out.contains("time difference along the track t_B(s) - t_A(s)"),
+        "{out}"
+    );
+    check_delta(&out, tb - ta);
+    // Sectors of about 200 m over the 4.6 km lap.
+    let (rows, _) = table(&out, "sectors of");
+    assert_eq!(rows.len(), 23, "{out}");
+    // The heavier car is slower in every sector.
+    assert!(rows.iter().all(|g| *g > 0.0), "{out}");
+    assert!(!out.contains("only in"), "{out}");
+    for ext in ["png", "svg"] {
+        let f = figs.join(format!("delta_time.{ext}"));
+        let n = std::fs::metadata(&f).map(|m| m.len()).unwrap_or(0);
+        assert!(n > 10_000, "{} is {n} bytes", f.display());
+    }
+    // A sector length of the user's.
+    let out = compare(&light, &heavy, &["--sector", "1000"]);
+    let (rows, _) = table(&out, "sectors of");
+    assert_eq!(rows.len(), 5, "{out}");
+    check_delta(&out, tb - ta);
+}
+
+#[test]
+fn two_corners_in_time_get_the_time_difference_along_s() {
+    let dir = scratch("corner");
+    let (open, ta) = solve(&dir, "corner90.vdm", "corner90_open", "open", &[]);
+    let (lsd, tb) = solve(&dir, "corner90.vdm", "corner90_lsd", "lsd", &[]);
+    let out = compare(&open, &lsd, &["--sector", "20"]);
+    // The report of before is still there.
+    assert!(
+        out.contains("largest differences (B - A, on s [m]"),
+        "{out}"
+    );
+    assert!(out.contains("braking (b > 0.05) on s [m]"), "{out}");
+    check_delta(&out, tb - ta);
+    // The limited-slip car loses a little into the corner and gains out of it.
+    let (rows, _) = table(&out, "where the gap changes trend");
+    assert!(rows.len() >= 2, "{out}");
+    assert!(rows[0] > 0.0 && rows[rows.len() - 1] < 0.0, "{out}");
+    // A stretch shorter than 1 km gets five sectors by default.
+    let out = compare(&open, &lsd, &[]);
+    assert_eq!(table(&out, "sectors of").0.len(), 5, "{out}");
+    // The same corner solved in s: the derivatives mean other things.
+    let (in_s, ts) = solve(&dir, "corner90.vdm", "corner90_lsd_s", "in_s", &[]);
+    let out = compare(&lsd, &in_s, &[]);
+    assert!(
+        out.contains("not compared, d/dt in A (solved in time) and d/ds in B (solved in s): "),
+        "{out}"
+    );
+    assert!(
+        out.contains("only in B (not compared): Xdot, Ydot"),
+        "{out}"
+    );
+    check_delta(&out, ts - tb);
+}
+
+#[test]
+fn missing_short_and_disjoint_trajectories_are_said_so() {
+    let dir = scratch("missing");
+    let (a, _) = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "a", &[]);
+    let mut j = json(&a);
+    let t = j["trajectories"].as_object_mut().unwrap();
+    t.remove("dv");
+    let u: Vec<serde_json::Value> = t["u"].as_array().unwrap()[..10].to_vec();
+    t.insert("u".into(), serde_json::Value::Array(u));
+    let b = dir.join("b.json");
+    std::fs::write(&b, j.to_string()).unwrap();
+    let out = compare(&a, &b, &[]);
+    assert!(out.contains("only in A (not compared): dv"), "{out}");
+    assert!(
+        out.contains(
+            "not compared, a length other than the grid's: u (B has 10 values on a grid of 234)"
+        ),
+        "{out}"
+    );
+    // Neither is listed among the differences (as a difference of 0).
+    let diffs = out
+        .split("largest differences")
+        .nth(1)
+        .unwrap()
+        .split("\n\n")
+        .next()
+        .unwrap();
+    for l in diffs.lines() {
+        let name = l.split_whitespace().next().unwrap_or("");
+        assert!(name != "dv" && name != "u", "{l}");
+    }
+    // Swapped: only in B.
+    let out = compare(&b, &a, &[]);
+    assert!(out.contains("only in B (not compared): dv"), "{out}");
+    assert!(
+        out.contains("u (A has 10 values on a grid of 234)"),
+        "{out}"
+    );
+
+    // B's track moved 10 km on: nothing overlaps.
+    let mut j = json(&a);
+    let s: Vec<f64> = j["trajectories"]["s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() + 10_000.0)
+        .collect();
+    j["trajectories"]["s"] = serde_json::json!(s);
+    let far = dir.join("far.json");
+    std::fs::write(&far, j.to_string()).unwrap();
+    let out = compare(&a, &far, &[]);
+    assert!(out.contains("the grids do not overlap"), "{out}");
+    assert!(out.contains("no trajectory compared"), "{out}");
+    assert!(
+        out.contains("not computed: the grids do not overlap"),
+        "{out}"
+    );
+
+    // Half a lap on: compared on the common stretch only.
+    let mut j = json(&a);
+    let s: Vec<f64> = j["trajectories"]["s"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap() + 2000.0)
+        .collect();
+    j["trajectories"]["s"] = serde_json::json!(s);
+    let half = dir.join("half.json");
+    std::fs::write(&half, j.to_string()).unwrap();
+    let out = compare(&a, &half, &[]);
+    assert!(
+        out.contains("compared on the common stretch s [m] = 2000.000 .. 4647.101 only"),
+        "{out}"
+    );
+    assert!(
+        out.contains("on the common stretch s = 2000.000 .. 4647.101 m"),
+        "{out}"
+    );
+}
+
+#[test]
+fn results_without_a_track_keep_the_report_without_a_time_difference() {
+    let dir = scratch("time");
+    let (a, _) = solve(
+        &dir,
+        "stepsteer.vdm",
+        "stepsteer_mf",
+        "a",
+        &["--nodes", "50"],
+    );
+    let (b, _) = solve(
+        &dir,
+        "stepsteer.vdm",
+        "stepsteer_transient",
+        "b",
+        &["--nodes", "50"],
+    );
+    let out = compare(&a, &b, &[]);
+    assert!(out.contains("largest differences (B - A, on t/T"), "{out}");
+    assert!(!out.contains("time difference along the track"), "{out}");
+    // The transient model's extra states are named, not compared as zero.
+    assert!(out.contains("only in B (not compared):"), "{out}");
+    // --plot needs an arc length.
+    let o = vdm(&[
+        "compare",
+        a.to_str().unwrap(),
+        b.to_str().unwrap(),
+        "--plot",
+        dir.join("figs").to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        text(&o).contains("no time difference to draw"),
+        "{}",
+        text(&o)
+    );
+}
