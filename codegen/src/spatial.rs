@@ -24,7 +24,9 @@
 //! `L time'` (`integral L dt = integral L dt/ds ds`). The centre-line values
 //! at a point (`track_kappa`, `track_psi`, `track_x`, `track_y`) are inputs,
 //! appended as controls that the transcription holds at the track's values;
-//! `X`, `Y` and `psi` are added as outputs.
+//! `X`, `Y` and `psi` are added as outputs. `sdot` is bounded below by 5 %
+//! of the model's speed nominal: the car moves forward along the track,
+//! and the transformed equations stay regular.
 //!
 //! This pass reads and writes only [`ModelIr`]: it knows nothing of the
 //! language, of tracks or of the solver.
