@@ -53,6 +53,18 @@ fn solve(dir: &Path, file: &str, problem: &str, out: &str, extra: &[&str]) -> Pa
     path
 }
 
+/// A copy of result file `result` without its `track` key (as a file of
+/// another tool, or of an older vdm, may be): `vdm solve` writes the track.
+fn without_track(result: &Path) -> PathBuf {
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(result).unwrap()).unwrap();
+    assert!(j.get("track").is_some(), "vdm solve wrote no track");
+    j.as_object_mut().unwrap().remove("track");
+    let out = result.with_file_name("without_track.json");
+    std::fs::write(&out, j.to_string()).unwrap();
+    out
+}
+
 fn plot(result: &Path, out: &Path, extra: &[&str]) -> Output {
     let mut args = vec![
         "plot",
@@ -135,7 +147,18 @@ fn track_problem_gets_its_edges_and_slips_from_the_vdm_file() {
         "hc",
         &["--nodes", "40"],
     );
-    let bare = plot(&result, &dir.join("bare"), &["--format", "png"]);
+    // The result carries its track: the edges without the .vdm file.
+    let own = plot(&result, &dir.join("own"), &["--format", "png"]);
+    assert!(
+        !text(&own).contains("without the track edges"),
+        "{}",
+        text(&own)
+    );
+    let bare = plot(
+        &without_track(&result),
+        &dir.join("bare"),
+        &["--format", "png"],
+    );
     assert!(
         text(&bare).contains("without the track edges"),
         "{}",
@@ -312,9 +335,20 @@ fn a_lap_gets_the_race_engineers_figures() {
     let speed = svg("speed");
     assert!(speed.contains("s [m]") && speed.contains("speed u [m/s]"));
 
-    // Without the .vdm file the maps draw the solution's centre line and say
-    // that the edges need it.
-    let bare = plot(&result, &dir.join("bare"), &["--format", "svg"]);
+    // The result carries its track: the edges without the .vdm file.
+    let own = plot(&result, &dir.join("own"), &["--format", "svg"]);
+    assert!(
+        !text(&own).contains("without the track edges"),
+        "{}",
+        text(&own)
+    );
+    // Without a track (in the file or from the .vdm) the maps draw the
+    // solution's centre line and say that the edges need it.
+    let bare = plot(
+        &without_track(&result),
+        &dir.join("bare"),
+        &["--format", "svg"],
+    );
     let out = text(&bare);
     assert!(
         out.contains("map_speed: drawn without the track edges"),

@@ -156,6 +156,10 @@ pub struct OcpSolution {
     pub points: Vec<Column>,
     /// Solver statistics.
     pub statistics: Statistics,
+    /// The track the problem was solved on, if any (the key `track`: a
+    /// track of pieces or a CSV centre line with its points), so that a
+    /// result draws on its circuit without the `.vdm` file.
+    pub track: Option<crate::track::Track>,
 }
 
 /// Why a solution could not be read or written.
@@ -451,6 +455,12 @@ impl OcpSolution {
         o.insert("points".into(), columns_json(&self.points));
         let stats = serde_json::to_value(&self.statistics).unwrap_or(Value::Null);
         o.insert("statistics".into(), stats);
+        if let Some(t) = &self.track {
+            o.insert(
+                "track".into(),
+                serde_json::to_value(t).unwrap_or(Value::Null),
+            );
+        }
         Value::Object(o)
     }
 
@@ -495,6 +505,13 @@ impl OcpSolution {
                 .map_err(|e| SolutionError::Format(format!("statistics: {e}")))?,
             _ => Statistics::default(),
         };
+        let track = match o.get("track") {
+            Some(t) if !t.is_null() => Some(
+                serde_json::from_value(t.clone())
+                    .map_err(|e| SolutionError::Format(format!("track: {e}")))?,
+            ),
+            _ => None,
+        };
         Ok(OcpSolution {
             problem: as_str(get(o, "problem")?, "problem")?,
             model: as_str(get(o, "model")?, "model")?,
@@ -509,6 +526,7 @@ impl OcpSolution {
             multipliers,
             points,
             statistics,
+            track,
         })
     }
 
@@ -629,7 +647,24 @@ mod tests {
                 intervals: 2,
                 ..Statistics::default()
             },
+            track: None,
         }
+    }
+
+    #[test]
+    fn the_track_round_trips_and_is_optional() {
+        let mut s = sample();
+        assert!(!s.to_json_string().contains("\"track\""));
+        let def = crate::track::TrackDef {
+            start: [0.0, 0.0],
+            heading: 0.0,
+            pieces: vec![crate::track::Piece::Straight { length: 10.0 }],
+            width: 4.0,
+            margin: 0.5,
+        };
+        s.track = Some(crate::track::Track::new(def).unwrap());
+        let back = OcpSolution::from_json_str(&s.to_json_string()).unwrap();
+        assert_eq!(back.track.map(|t| t.length()), Some(10.0));
     }
 
     #[test]

@@ -256,6 +256,11 @@ impl Transcription<'_> {
             }],
             points,
             statistics,
+            track: match (&self.spec.spatial, &self.spec.track) {
+                (Some(sp), _) => Some(sp.track.clone()),
+                (None, Some(ts)) => Some(ts.track.clone()),
+                (None, None) => None,
+            },
         })
     }
 
