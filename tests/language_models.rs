@@ -92,14 +92,12 @@ fn four_wheel_models_balance() {
 }
 
 #[test]
-fn parameter_keys_match_the_reference_toml() {
-    let toml_text = std::fs::read_to_string(
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/fsae.toml"),
-    );
-    let Ok(text) = toml_text else {
-        // The reference file lives beside the project; without it there is nothing to compare.
-        return;
-    };
+fn parameter_keys_match_the_shipped_toml() {
+    // models/fsae.toml is a copy of the reference (tests/params.rs checks
+    // that they are equal where the reference exists).
+    let text =
+        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/fsae.toml"))
+            .expect("models/fsae.toml is shipped");
     let table: toml::Table = text.parse().expect("fsae.toml parses");
     let c = vdm_dsl::check_files(&[path("fsae"), path("corner90")]);
     let p = c.program.expect("checks");

@@ -34,12 +34,29 @@ fn index(key: &str) -> usize {
     model_params().iter().position(|p| p.key == key).unwrap()
 }
 
+/// The parameter file shipped in `models/` (the one a user copies and edits
+/// for `--params`), and the reference beside the project when it is there.
+fn parameter_files() -> Vec<(PathBuf, String)> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let shipped = root.join("models/fsae.toml");
+    let text = std::fs::read_to_string(&shipped).expect("models/fsae.toml is shipped");
+    let mut out = vec![(shipped, text)];
+    let reference = root.join("../shared/reference/fsae.toml");
+    if let Ok(r) = std::fs::read_to_string(&reference) {
+        assert_eq!(r, out[0].1, "models/fsae.toml differs from the reference");
+        out.push((reference, r));
+    }
+    out
+}
+
 #[test]
-fn the_reference_file_applies_cleanly() {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/reference/fsae.toml");
-    let Ok(text) = std::fs::read_to_string(path) else {
-        return;
-    };
+fn the_shipped_parameter_file_applies_cleanly() {
+    for (_, text) in parameter_files() {
+        the_file_applies_cleanly(&text);
+    }
+}
+
+fn the_file_applies_cleanly(text: &str) {
     let params = model_params();
     let mut values: Vec<f64> = params.iter().map(|p| p.default).collect();
     let c =
@@ -51,7 +68,7 @@ fn the_reference_file_applies_cleanly() {
         .iter()
         .map(|p| p.key.clone())
         .collect();
-    apply_text("fsae.toml", &text, &params, &all, &mut values).unwrap();
+    apply_text("fsae.toml", text, &params, &all, &mut values).unwrap();
     for (p, v) in params.iter().zip(&values) {
         assert_eq!(p.default, *v, "{}", p.key);
     }

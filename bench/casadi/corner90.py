@@ -53,7 +53,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
 import four_wheel  # noqa: E402  (the four-wheel rows, checked against vdm to 1e-9)
 
-TOML = os.path.join(HERE, "../../../shared/reference/fsae.toml")
+TOML = os.path.join(HERE, "../../models/fsae.toml")
 INF = math.inf
 PI = math.pi
 DEG = PI / 180.0  # dsl/src/units.rs

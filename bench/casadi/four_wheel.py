@@ -23,7 +23,7 @@ import tomllib
 import casadi as ca
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-TOML = os.path.join(HERE, "../../../shared/reference/fsae.toml")
+TOML = os.path.join(HERE, "../../models/fsae.toml")
 BATCH = 100  # calls per timed batch, as in eval_point.rs
 
 STATES = ["X", "Y", "psi", "u", "v", "r", "omega11", "omega12", "omega21", "omega22"]
