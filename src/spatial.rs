@@ -83,19 +83,6 @@ pub fn mesh(track: &Track, s0: f64, s1: f64, n: usize) -> Option<Vec<f64>> {
     Some(out)
 }
 
-/// Whether the centre line is a closed circuit: a closed curve, or pieces
-/// whose end meets their start with the heading turned by whole turns.
-pub fn closes(track: &Track) -> bool {
-    if track.closed() {
-        return true;
-    }
-    let len = track.length();
-    let (a, b) = (track.frame(0.0), track.frame(len));
-    let gap = ((b.p[0] - a.p[0]).powi(2) + (b.p[1] - a.p[1]).powi(2)).sqrt();
-    let turns = track.total_turning() / std::f64::consts::TAU;
-    gap <= 1e-6 * len.max(1.0) && (turns - turns.round()).abs() < 1e-9 && turns.round() != 0.0
-}
-
 /// Rewrites `spec` (built in time by `problem::ocp_spec`) for problem `pr`
 /// in the spatial formulation.
 pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Result<(), String> {
@@ -144,7 +131,7 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
         }
     }
     if let Some(list) = &pr.periodic {
-        if !closes(&track) {
+        if !track.is_circuit() {
             return Err(format!(
                 "problem `{}`: `periodic` needs a closed track",
                 pr.name

@@ -136,6 +136,20 @@ impl Track {
         }
     }
 
+    /// A circuit a lap can be driven on: a closed curve, or pieces whose
+    /// end meets their start (to 1e-6 of the length) with the heading
+    /// turned by a non-zero number of whole turns.
+    pub fn is_circuit(&self) -> bool {
+        if self.closed() {
+            return true;
+        }
+        let len = self.length();
+        let (a, b) = (self.frame(0.0), self.frame(len));
+        let gap = ((b.p[0] - a.p[0]).powi(2) + (b.p[1] - a.p[1]).powi(2)).sqrt();
+        let turns = self.total_turning() / std::f64::consts::TAU;
+        gap <= 1e-6 * len.max(1.0) && (turns - turns.round()).abs() < 1e-9 && turns.round() != 0.0
+    }
+
     /// Heading at the end of one lap (or of the track) minus heading at the
     /// start (rad): `±2π` for a simple closed circuit, positive when it is
     /// driven counter-clockwise.

@@ -250,34 +250,26 @@ fn name(i: Independent) -> &'static str {
     }
 }
 
-/// Whether a track is a closed circuit: a closed CSV centre line, or pieces
-/// whose end meets their start with the start's heading plus whole turns
-/// (to 1e-6 of the length).
+/// Whether a track is a circuit a lap can be driven on
+/// ([`vdm_track::Track::is_circuit`]).
 pub(crate) fn closed(t: &checked::Track) -> bool {
     if let Some(c) = &t.csv {
-        return c.track.closed();
+        return c.track.is_circuit();
     }
-    let (mut x, mut y, mut h) = (t.start.0, t.start.1, t.heading);
-    for s in &t.segments {
-        match *s {
-            checked::Segment::Straight(l) => {
-                x += l * h.cos();
-                y += l * h.sin();
-            }
-            checked::Segment::Arc { radius, angle } => {
-                let side = angle.signum();
-                let (cx, cy) = (x - side * radius * h.sin(), y + side * radius * h.cos());
-                h += angle;
-                x = cx + side * radius * h.sin();
-                y = cy - side * radius * h.cos();
-            }
-        }
-    }
-    let tol = 1e-6 * t.length().max(1.0);
-    let turns = (h - t.heading) / std::f64::consts::TAU;
-    let gap = ((x - t.start.0).powi(2) + (y - t.start.1).powi(2)).sqrt();
-    !t.segments.is_empty()
-        && gap <= tol
-        && (turns - turns.round()).abs() < 1e-9
-        && turns.round() != 0.0
+    let pieces = t
+        .segments
+        .iter()
+        .map(|s| match *s {
+            checked::Segment::Straight(length) => vdm_track::Piece::Straight { length },
+            checked::Segment::Arc { radius, angle } => vdm_track::Piece::Arc { radius, angle },
+        })
+        .collect();
+    let def = vdm_track::TrackDef {
+        start: [t.start.0, t.start.1],
+        heading: t.heading,
+        pieces,
+        width: t.width,
+        margin: t.margin,
+    };
+    vdm_track::Track::new(def).is_ok_and(|tr| tr.is_circuit())
 }

@@ -105,7 +105,7 @@ impl Transcription<'_> {
     /// The default value at normalised `tau` in the spatial formulation: the
     /// profile's speed and time along the centre line.
     fn spatial_value(&self, name: &str, tau: f64, start: f64, prev_v: Option<f64>) -> f64 {
-        let (Some(sp), Some(pr)) = (&self.spec.spatial, &self.profile) else {
+        let (Some(sp), Some(pr)) = (&self.spec.spatial, &self.speed_profile) else {
             return self.profile(name, tau, start);
         };
         let x = tau * self.t_fixed;

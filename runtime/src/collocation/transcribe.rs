@@ -147,7 +147,7 @@ pub struct Transcription<'m> {
     pub(crate) work: Work,
     pub(crate) x0: Vec<f64>,
     /// The spatial formulation's default speed and time along the horizon.
-    pub(crate) profile: Option<super::profile::Profile>,
+    pub(crate) speed_profile: Option<super::profile::Profile>,
 }
 
 pub(crate) fn finite_pos(v: f64) -> bool {
@@ -291,13 +291,13 @@ impl<'m> Transcription<'m> {
             hr: Vec::new(),
             work: Work::default(),
             x0: Vec::new(),
-            profile: None,
+            speed_profile: None,
         };
         t.held_values()?;
         t.bounds_and_conditions()?;
         t.objective_terms()?;
         t.build_maps()?;
-        t.profile = t.spatial_profile();
+        t.speed_profile = t.spatial_profile();
         t.x0 = t.default_guess();
         Ok(t)
     }
