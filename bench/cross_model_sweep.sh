@@ -12,7 +12,7 @@
 #   NODES=200 bench/cross_model_sweep.sh target/release/vdm corner90_lsd
 #   FILE=variant.vdm bench/cross_model_sweep.sh    # another corner90 file
 #
-# Run from the repository's root (docs/performance.md, session 7).
+# Run from the repository's root (docs/performance.md).
 set -euo pipefail
 BIN=${1:-target/release/vdm}
 PROBLEM=${2:-corner90_lsd_relaxed}

@@ -27,15 +27,14 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use vdm_runtime::collocation::{OcpSpec, Transcription};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktMatrix, Problem, Settings};
+use vdm_runtime::nlp::{
+    COLLOCATION_PIVOT_DELTA, COLLOCATION_PIVOT_TOL, COLLOCATION_STATIC_DELTA_C,
+};
 
 /// Intervals of the grids.
 const GRIDS: [usize; 5] = [200, 400, 800, 1600, 3200];
 /// Barrier parameter of the diagonal Sigma.
 const MU: f64 = 0.1;
-/// vdm solve's `static_delta_c`, `pivot_tol` and `pivot_delta` (src/cli/solve.rs).
-const DELTA_C: f64 = 1e-6;
-const PIVOT_TOL: f64 = 1e-12;
-const PIVOT_DELTA: f64 = 1e-7;
 
 /// Barrier term `mu / d^2` of a distance to a bound (none if infinite).
 fn barrier(d: f64) -> f64 {
@@ -50,7 +49,14 @@ fn barrier(d: f64) -> f64 {
 /// at `n_int` intervals.
 fn problem(n_int: usize) -> (Box<dyn Model>, OcpSpec) {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/corner90.vdm");
-    vdm::load::problem(&file, "corner90_lsd", Some(n_int), None).expect("corner90_lsd")
+    vdm::load::problem(
+        &file,
+        "corner90_lsd",
+        &vdm_models::Models,
+        Some(n_int),
+        None,
+    )
+    .expect("corner90_lsd")
 }
 
 /// What the solver's symbolic analysis starts from: n, m, the Hessian and
@@ -116,9 +122,9 @@ fn kkt(tr: &mut Transcription) -> (KktMatrix, Vec<f64>, Vec<f64>, Analysis) {
         .collect();
     bounded.resize(n, true);
     let mut k = KktMatrix::new(n, m, &hp, &jp, &bounded, stages.as_deref()).expect("KKT pattern");
-    k.set_pivot_regularization(PIVOT_TOL, PIVOT_DELTA);
+    k.set_pivot_regularization(COLLOCATION_PIVOT_TOL, COLLOCATION_PIVOT_DELTA);
     k.assemble(&h, &sigma, &j);
-    let inertia = k.factorize(0.0, DELTA_C);
+    let inertia = k.factorize(0.0, COLLOCATION_STATIC_DELTA_C);
     eprintln!(
         "corner90_lsd N = {}: n = {n} ({nx} + {} slacks), m = {m}, KKT dim {}, \
          nnz(lower) {}, factor values {}, inertia {inertia:?}",
@@ -142,12 +148,7 @@ fn bench_grid(c: &mut Criterion, n_int: usize) {
     let (model, spec) = problem(n_int);
     let mut tr = Transcription::new(model.as_ref(), &spec).expect("transcription");
     let (mut k, rhs, x0, (n, m, hp, jp, bounded, stages)) = kkt(&mut tr);
-    let settings = Settings {
-        static_delta_c: DELTA_C,
-        pivot_tol: PIVOT_TOL,
-        pivot_delta: PIVOT_DELTA,
-        ..Settings::default()
-    };
+    let settings = Settings::collocation();
     let mut group = c.benchmark_group(format!("kkt_corner90_lsd/N{n_int}"));
     group.sample_size(20);
     group.bench_function("analyse", |b| {
@@ -157,7 +158,7 @@ fn bench_grid(c: &mut Criterion, n_int: usize) {
         })
     });
     group.bench_function("factorize", |b| {
-        b.iter(|| k.factorize(black_box(0.0), black_box(DELTA_C)))
+        b.iter(|| k.factorize(black_box(0.0), black_box(COLLOCATION_STATIC_DELTA_C)))
     });
     let mut work = rhs.clone();
     group.bench_function("solve", |b| {

@@ -17,7 +17,14 @@ fn transcription_parts(
     scheme: Option<Scheme>,
 ) -> (Box<dyn Model>, vdm_runtime::collocation::OcpSpec) {
     let file = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/corner90.vdm");
-    vdm::load::problem(&file, "corner90_lsd", Some(n_int), scheme).expect("corner90_lsd")
+    vdm::load::problem(
+        &file,
+        "corner90_lsd",
+        &vdm_models::Models,
+        Some(n_int),
+        scheme,
+    )
+    .expect("corner90_lsd")
 }
 
 #[test]

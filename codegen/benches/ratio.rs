@@ -6,7 +6,7 @@ use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 #[path = "../tests/common/mod.rs"]
 mod common;

@@ -3,7 +3,7 @@
 
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 #[path = "../tests/common/mod.rs"]
 mod common;

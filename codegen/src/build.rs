@@ -71,7 +71,12 @@ pub fn vdm_files(dir: &Path) -> Result<Vec<PathBuf>, BuildError> {
     Ok(out)
 }
 
-/// Compiles every model of the `.vdm` files under `dir` into one Rust source.
+/// Compiles every model of the `.vdm` files under `dir` into one Rust source:
+/// each model as declared; the spatial form (`<model>_spatial`) of every
+/// model a problem solves in s; and, for a problem with `integral(...)`
+/// terms, its model with those terms as objective rows. The variants of one
+/// model share its name and differ by fingerprint, which is how a solve
+/// finds the one it needs (`vdm_model::Registry`).
 pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildError> {
     let inputs = vdm_files(dir)?;
     let checked = vdm_dsl::check_files(&inputs);
@@ -80,53 +85,77 @@ pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildE
     }
     let rendered = checked.render();
     let program = checked.program.ok_or(BuildError::Diagnostics(rendered))?;
-    let mut compiled: Vec<CompiledIr> = Vec::new();
-    let mut names = Vec::new();
-    let mut prints = Vec::new();
+    let mut irs: Vec<ModelIr> = Vec::new();
+    let mut prints: Vec<u64> = Vec::new();
+    let mut add = |ir: ModelIr| {
+        let f = fingerprint(&ir);
+        if !irs
+            .iter()
+            .zip(&prints)
+            .any(|(m, g)| m.name == ir.name && *g == f)
+        {
+            irs.push(ir);
+            prints.push(f);
+        }
+    };
+    let compile_err = |e: lower::LowerError| BuildError::Compile(e.to_string());
     for m in &program.models {
-        if names.contains(&m.name) {
-            continue;
-        }
-        let ir = lower::lower(&program, m, None).map_err(|e| BuildError::Compile(e.to_string()))?;
-        let c = ir
-            .compile()
-            .map_err(|e| BuildError::Compile(format!("model `{}`: {e}", m.name)))?;
-        prints.push(fingerprint(&ir));
-        names.push(m.name.clone());
-        compiled.push(c);
+        add(lower::lower(&program, m, None).map_err(compile_err)?);
     }
-    // The spatial form of every model a problem solves in s.
     for pr in &program.problems {
-        if pr.independent != vdm_dsl::checked::Independent::Space {
-            continue;
-        }
         let m = &program.models[pr.model];
-        let mut pose = spatial::Pose::default();
-        if let Some((_, x, y)) = &pr.track {
-            (pose.x, pose.y) = (x.clone(), y.clone());
+        let with_terms = pr
+            .objective
+            .iter()
+            .any(|o| matches!(o, vdm_dsl::checked::Objective::Integral(..)));
+        let ir = lower::lower(&program, m, with_terms.then_some(pr)).map_err(compile_err)?;
+        match pr.independent {
+            vdm_dsl::checked::Independent::Time => add(ir),
+            vdm_dsl::checked::Independent::Space => {
+                let ir = spatial::to_spatial(&ir, &pose(pr))
+                    .map_err(|e| BuildError::Compile(e.to_string()))?;
+                add(ir);
+            }
         }
-        let name = spatial::spatial_name(&m.name);
-        if names.contains(&name) {
-            continue;
-        }
-        let ir = lower::lower(&program, m, None).map_err(|e| BuildError::Compile(e.to_string()))?;
-        let ir = spatial::to_spatial(&ir, &pose).map_err(|e| BuildError::Compile(e.to_string()))?;
-        let c = ir
-            .compile()
-            .map_err(|e| BuildError::Compile(format!("model `{name}`: {e}")))?;
-        prints.push(fingerprint(&ir));
-        names.push(name);
-        compiled.push(c);
+    }
+    let mut compiled: Vec<CompiledIr> = Vec::new();
+    for ir in &irs {
+        compiled.push(
+            ir.compile()
+                .map_err(|e| BuildError::Compile(format!("model `{}`: {e}", ir.name)))?,
+        );
     }
     let refs: Vec<&CompiledIr> = compiled.iter().collect();
     let mut source =
         emit::emit_models(&refs, opts).map_err(|e| BuildError::Compile(e.to_string()))?;
-    source.push_str(&registry(&names, &prints, &opts.runtime_path));
+    let names: Vec<&str> = irs.iter().map(|m| m.name.as_str()).collect();
+    source.push_str(&registry(
+        &names,
+        &emit::item_names(&refs),
+        &prints,
+        &opts.model_path,
+    ));
+    let mut models: Vec<String> = Vec::new();
+    for n in names {
+        if !models.iter().any(|m| m == n) {
+            models.push(n.to_string());
+        }
+    }
     Ok(BuildOutput {
         inputs,
-        models: names,
+        models,
         source,
     })
+}
+
+/// The pose a spatial problem replaces: its track's position states (the
+/// model's heading is found by name, see [`spatial::Pose`]).
+pub fn pose(pr: &vdm_dsl::checked::Problem) -> spatial::Pose {
+    let mut pose = spatial::Pose::default();
+    if let Some((_, x, y)) = &pr.track {
+        (pose.x, pose.y) = (x.clone(), y.clone());
+    }
+    pose
 }
 
 /// A hash of everything a lowered model computes (its DAG, rows, variables
@@ -167,30 +196,58 @@ pub fn fingerprint(ir: &ModelIr) -> u64 {
     h
 }
 
-/// `MODELS`, `model(name)` and `fingerprint(name)`: every compiled model by name.
-fn registry(names: &[String], prints: &[u64], rt: &str) -> String {
+/// `MODELS`, `model(name)`, `fingerprint(name)` and the registry `Models`:
+/// every compiled model by name (the first entry of a name is the model as
+/// declared, without a problem's terms) and by name and fingerprint.
+fn registry(names: &[&str], items: &[(String, String)], prints: &[u64], rt: &str) -> String {
+    let mut unique: Vec<&str> = Vec::new();
+    for n in names {
+        if !unique.contains(n) {
+            unique.push(n);
+        }
+    }
+    let path = |k: usize| format!("{}::{}", items[k].0, items[k].1);
     let mut s =
         String::from("\n/// The names of every compiled model.\npub const MODELS: &[&str] = &[");
-    for n in names {
+    for n in &unique {
         s.push_str(&format!("{n:?}, "));
     }
-    s.push_str("];\n\n/// The compiled model of a name.\n");
+    s.push_str(
+        "];\n\n/// The compiled model of a name (as declared, without a problem's terms).\n",
+    );
     s.push_str(&format!(
-        "pub fn model(name: &str) -> Option<Box<dyn {rt}::model::Model>> {{\n    match name {{\n"
+        "pub fn model(name: &str) -> Option<Box<dyn {rt}::Model>> {{\n    match name {{\n"
     ));
-    for n in names {
+    for n in &unique {
+        let k = names.iter().position(|m| m == n).unwrap_or(0);
+        s.push_str(&format!("        {n:?} => Some(Box::new({})),\n", path(k)));
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
+    s.push_str("\n/// The fingerprint (`vdm_codegen::build::fingerprint`) of the model `model(name)` was generated from.\n");
+    s.push_str("pub fn fingerprint(name: &str) -> Option<u64> {\n    match name {\n");
+    for n in &unique {
+        let k = names.iter().position(|m| m == n).unwrap_or(0);
+        s.push_str(&format!("        {n:?} => Some({}),\n", prints[k]));
+    }
+    s.push_str("        _ => None,\n    }\n}\n");
+    s.push_str("\n/// Every compiled model of this crate, by name and fingerprint.\n");
+    s.push_str("#[derive(Clone, Copy, Debug, Default)]\npub struct Models;\n\n");
+    s.push_str(&format!("impl {rt}::Registry for Models {{\n"));
+    s.push_str("    fn entries(&self) -> &[(&'static str, u64)] {\n        &[\n");
+    for (n, f) in names.iter().zip(prints) {
+        s.push_str(&format!("            ({n:?}, {f}),\n"));
+    }
+    s.push_str("        ]\n    }\n\n");
+    s.push_str(&format!(
+        "    fn model(&self, name: &str, fingerprint: u64) -> Option<Box<dyn {rt}::Model>> {{\n        match (name, fingerprint) {{\n"
+    ));
+    for (k, (n, f)) in names.iter().zip(prints).enumerate() {
         s.push_str(&format!(
-            "        {n:?} => Some(Box::new({})),\n",
-            emit::type_name(n)
+            "            ({n:?}, {f}) => Some(Box::new({})),\n",
+            path(k)
         ));
     }
-    s.push_str("        _ => None,\n    }\n}\n");
-    s.push_str("\n/// The fingerprint (`vdm_codegen::build::fingerprint`) of the model each compiled type was generated from.\n");
-    s.push_str("pub fn fingerprint(name: &str) -> Option<u64> {\n    match name {\n");
-    for (n, f) in names.iter().zip(prints) {
-        s.push_str(&format!("        {n:?} => Some({f}),\n"));
-    }
-    s.push_str("        _ => None,\n    }\n}\n");
+    s.push_str("            _ => None,\n        }\n    }\n}\n");
     s
 }
 

@@ -1,8 +1,9 @@
 //! Emission of Rust source for compiled models.
 //!
 //! For each model, a module holding a unit type that implements
-//! `<runtime>::model::Model` (the runtime path is configurable, default
-//! `::vdm_runtime`; it must be absolute, e.g. `::vdm_runtime` or `crate::rt`),
+//! `<contract>::Model` (the path of the model contract, crate `vdm-model`, is
+//! configurable, default `::vdm_model`; it must be absolute, e.g.
+//! `::vdm_runtime::model` or `crate::rt`),
 //! with the metadata and the sparsity patterns as `static`s, index constants of
 //! every variable, parameter, row and output, and one function per schedule of
 //! [`crate::ir::Schedules`]. Slices are turned into fixed-size arrays once at
@@ -29,8 +30,8 @@ use crate::schedule::Schedule;
 /// How to emit.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct EmitOptions {
-    /// Absolute path of the runtime crate in the generated code.
-    pub runtime_path: String,
+    /// Absolute path of the model contract (crate `vdm-model`) in the generated code.
+    pub model_path: String,
     /// Functions with more nodes than this use a temporaries array instead of locals.
     pub locals_limit: usize,
 }
@@ -38,7 +39,7 @@ pub struct EmitOptions {
 impl Default for EmitOptions {
     fn default() -> Self {
         EmitOptions {
-            runtime_path: "::vdm_runtime".into(),
+            model_path: "::vdm_model".into(),
             locals_limit: 4000,
         }
     }
@@ -47,8 +48,8 @@ impl Default for EmitOptions {
 /// Why emission failed.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum EmitError {
-    /// The runtime path is not a Rust path.
-    BadRuntimePath(String),
+    /// The model path is not a Rust path.
+    BadModelPath(String),
     /// The generated tokens did not parse as a Rust file (a bug of this module).
     Unparsable(String),
 }
@@ -56,7 +57,7 @@ pub enum EmitError {
 impl fmt::Display for EmitError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
-            EmitError::BadRuntimePath(p) => write!(f, "`{p}` is not a Rust path"),
+            EmitError::BadModelPath(p) => write!(f, "`{p}` is not a Rust path"),
             EmitError::Unparsable(e) => write!(f, "generated code does not parse: {e}"),
         }
     }
@@ -289,7 +290,7 @@ fn model_tokens(
         #[allow(unused, clippy::all)]
         pub mod #module {
             use ::std::borrow::Cow;
-            use #rt::model::{
+            use #rt::{
                 as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo, RowInfo,
                 RowKind, VarInfo, VarKind,
             };
@@ -395,22 +396,34 @@ fn model_tokens(
     }
 }
 
-/// The tokens of several models in one file (type names from the models' names, made unique).
-pub fn emit_tokens(models: &[&CompiledIr], opts: &EmitOptions) -> Result<TokenStream, EmitError> {
-    let rt: syn::Path = syn::parse_str(&opts.runtime_path)
-        .map_err(|_| EmitError::BadRuntimePath(opts.runtime_path.clone()))?;
+/// The module and type names that [`emit_tokens`] gives to each of `models`
+/// (from the models' names, made unique in order), to refer to a model as
+/// `module::Type` beside the emitted source.
+pub fn item_names(models: &[&CompiledIr]) -> Vec<(String, String)> {
     let mut modules = Namer::new();
     for reserved in RESERVED_MODULES {
         modules.reserve(reserved);
     }
     let mut types = Namer::new();
+    models
+        .iter()
+        .map(|c| {
+            (
+                modules.fresh(&c.info.name, Case::Snake),
+                types.fresh(&type_name(&c.info.name), Case::Camel),
+            )
+        })
+        .collect()
+}
+
+/// The tokens of several models in one file (names from [`item_names`]).
+pub fn emit_tokens(models: &[&CompiledIr], opts: &EmitOptions) -> Result<TokenStream, EmitError> {
+    let rt: syn::Path = syn::parse_str(&opts.model_path)
+        .map_err(|_| EmitError::BadModelPath(opts.model_path.clone()))?;
     let mut out = TokenStream::new();
-    for c in models {
-        let module = Ident::new(&modules.fresh(&c.info.name, Case::Snake), Span::call_site());
-        let ty = Ident::new(
-            &types.fresh(&type_name(&c.info.name), Case::Camel),
-            Span::call_site(),
-        );
+    for (c, (module, ty)) in models.iter().zip(item_names(models)) {
+        let module = Ident::new(&module, Span::call_site());
+        let ty = Ident::new(&ty, Span::call_site());
         out.extend(model_tokens(c, &rt, &module, &ty, opts));
     }
     Ok(out)
@@ -432,7 +445,7 @@ pub fn emit(model: &CompiledIr, opts: &EmitOptions) -> Result<String, EmitError>
 }
 
 /// Names a generated model module may not take: they would shadow crates at the include site.
-const RESERVED_MODULES: &[&str] = &["std", "core", "alloc", "vdm_runtime"];
+const RESERVED_MODULES: &[&str] = &["std", "core", "alloc", "vdm_model"];
 
 /// Names a generated model type may not take: the names its module imports or uses unqualified.
 const RESERVED_TYPES: &[&str] = &[

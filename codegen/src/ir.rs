@@ -12,7 +12,7 @@
 use std::collections::HashSet;
 use std::fmt;
 
-use vdm_runtime::model::{ModelInfo, OutputInfo, ParamInfo, RowInfo, RowKind, VarInfo, VarKind};
+use vdm_model::{ModelInfo, OutputInfo, ParamInfo, RowInfo, RowKind, VarInfo, VarKind};
 
 use crate::dag::{Dag, ExprId, Node};
 use crate::diff::Entry;

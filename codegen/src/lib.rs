@@ -4,7 +4,7 @@
 //! expression [`dag::Dag`] plus metadata); [`ir::ModelIr::compile`] differentiates
 //! it ([`forward`], with the rules of [`diff`]), finds the exact sparsity
 //! ([`sparsity`]) and schedules the evaluation ([`schedule`]); the result is
-//! either emitted as Rust source ([`emit`]) or interpreted ([`tape`]). Both implement `vdm_runtime::model::Model`.
+//! either emitted as Rust source ([`emit`]) or interpreted ([`tape`]). Both implement `vdm_model::Model`.
 #![warn(missing_docs)]
 
 pub mod build;
@@ -24,6 +24,7 @@ pub mod print;
 mod program;
 pub mod schedule;
 pub mod simplify;
+pub mod snapshot;
 pub mod sparsity;
 pub mod spatial;
 pub mod tape;

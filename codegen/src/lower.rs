@@ -11,7 +11,7 @@
 use std::fmt;
 
 use vdm_dsl::checked::{Builtin, CExpr, Model, Objective, Op, Problem, Program, Ref};
-use vdm_runtime::model::{ParamInfo, VarInfo, VarKind};
+use vdm_model::{ParamInfo, VarInfo, VarKind};
 
 use crate::dag::{Dag, ExprId};
 use crate::ir::{ConstraintIr, ModelIr, OutputIr, RowIr};

@@ -5,7 +5,7 @@
 
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::quote;
-use vdm_runtime::model::{ModelInfo, RowKind, VarKind};
+use vdm_model::{ModelInfo, RowKind, VarKind};
 
 use crate::emit::float;
 use crate::namer::{Case, Namer};
@@ -126,7 +126,7 @@ pub fn index_consts(info: &ModelInfo) -> TokenStream {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use vdm_runtime::model::{OutputInfo, ParamInfo, RowInfo, VarInfo};
+    use vdm_model::{OutputInfo, ParamInfo, RowInfo, VarInfo};
 
     fn info() -> ModelInfo {
         ModelInfo {

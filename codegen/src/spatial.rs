@@ -34,7 +34,7 @@
 use std::borrow::Cow;
 use std::fmt;
 
-use vdm_runtime::model::{VarInfo, VarKind};
+use vdm_model::{VarInfo, VarKind};
 
 use crate::dag::{Dag, ExprId, Node};
 use crate::ir::{ModelIr, OutputIr, RowIr};

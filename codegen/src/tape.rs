@@ -6,7 +6,7 @@
 //! (one temporary per instruction; the instruction set, fused and batched by
 //! operation, is in the private `program` module). The array lives in a
 //! [`Workspace`], allocated once and reused; [`Tape`] implements
-//! `vdm_runtime::model::Model` with an internal workspace (or a fresh one when
+//! `vdm_model::Model` with an internal workspace (or a fresh one when
 //! that one is busy in another thread), and the `*_with` methods take the
 //! caller's. Numeric semantics are those of [`crate::ops`]. This module reads a
 //! compiled model; it builds no expressions.
@@ -14,7 +14,7 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
 
-use vdm_runtime::model::{check_batch, check_len, Arg, EvalError, Model, ModelInfo};
+use vdm_model::{check_batch, check_len, Arg, EvalError, Model, ModelInfo};
 
 use crate::interp::run;
 use crate::ir::{CompiledIr, IrError, ModelIr};
@@ -436,7 +436,7 @@ impl Model for Tape {
 mod tests {
     use super::*;
     use crate::ir::RowIr;
-    use vdm_runtime::model::{VarInfo, VarKind};
+    use vdm_model::{VarInfo, VarKind};
 
     #[test]
     fn products_fuse_with_their_single_consumer() {

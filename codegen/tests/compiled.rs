@@ -18,7 +18,7 @@ mod flat {
 use common::{fd, Rng};
 use vdm_codegen::ir::ModelIr;
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 fn close(a: &[f64], b: &[f64]) -> bool {
     a.len() == b.len()

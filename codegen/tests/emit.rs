@@ -70,26 +70,26 @@ fn emitted_code_parses() {
 }
 
 #[test]
-fn runtime_path_is_configurable() {
+fn model_path_is_configurable() {
     let m = common::small().compile().unwrap();
     let code = emit(
         &m,
         &EmitOptions {
-            runtime_path: "crate::rt".into(),
+            model_path: "crate::rt".into(),
             ..EmitOptions::default()
         },
     )
     .unwrap();
-    assert!(code.contains("use crate::rt::model::"));
-    assert!(!code.contains("vdm_runtime"));
+    assert!(code.contains("use crate::rt::{"));
+    assert!(!code.contains("vdm_model"));
     let bad = emit(
         &m,
         &EmitOptions {
-            runtime_path: "not a path".into(),
+            model_path: "not a path".into(),
             ..EmitOptions::default()
         },
     );
-    assert_eq!(bad, Err(EmitError::BadRuntimePath("not a path".into())));
+    assert_eq!(bad, Err(EmitError::BadModelPath("not a path".into())));
 }
 
 #[test]

@@ -8,7 +8,7 @@ use vdm_codegen::emit::{emit, EmitOptions};
 use vdm_codegen::ir::{ConstraintIr, IrError, ModelIr, OutputIr, RowIr};
 use vdm_codegen::ops::UnaryOp;
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::{Model, ParamInfo, VarInfo, VarKind};
+use vdm_model::{Model, ParamInfo, VarInfo, VarKind};
 
 #[test]
 fn out_of_order_variables_are_rejected() {

@@ -12,7 +12,7 @@ use common::{fd, Rng};
 use vdm_codegen::emit::{emit, EmitOptions};
 use vdm_codegen::lower;
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 fn model_files() -> Vec<PathBuf> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../models");

@@ -8,7 +8,7 @@ mod common;
 use common::{fd, Rng, Spec, TYRE_PARAMS};
 use vdm_codegen::emit::{emit, EmitOptions};
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 /// (x position, y position, steered) of the four wheels.
 const WHEELS: [(f64, f64, bool); 4] = [

@@ -8,7 +8,7 @@ use vdm_codegen::dag::Dag;
 use vdm_codegen::diff;
 use vdm_codegen::emit::{emit, EmitOptions};
 use vdm_codegen::ir::CompiledIr;
-use vdm_codegen::print::{infix, with_bindings, Names};
+use vdm_codegen::print::{infix, Names};
 
 #[test]
 fn derivatives_of_small_cases() {
@@ -48,19 +48,11 @@ fn derivatives_of_small_cases() {
 }
 
 fn labelled(c: &CompiledIr, hessian: bool) -> String {
-    let entries = if hessian { &c.hessian } else { &c.jacobian };
-    let roots: Vec<_> = entries.iter().map(|e| e.expr).collect();
-    let var = |i: u32| c.names.vars[i as usize].clone();
-    let mut out = String::new();
-    for (k, e) in entries.iter().enumerate() {
-        let row = if hessian {
-            var(e.row)
-        } else {
-            c.names.rows[e.row as usize].clone()
-        };
-        out += &format!("[{k}] = d({row})/d({})\n", var(e.col));
+    if hessian {
+        vdm_codegen::snapshot::hessian(c)
+    } else {
+        vdm_codegen::snapshot::jacobian(c)
     }
-    out + "\n" + &with_bindings(&c.dag, &roots, &c.names)
 }
 
 #[test]

@@ -8,7 +8,7 @@ use common::{fd, Rng};
 use vdm_codegen::ir::ModelIr;
 use vdm_codegen::sparsity;
 use vdm_codegen::tape::Tape;
-use vdm_runtime::model::{Arg, EvalError, Model};
+use vdm_model::{Arg, EvalError, Model};
 
 fn check_model(ir: &ModelIr, point: fn(&mut Rng) -> Vec<f64>, points: usize) {
     let tape = Tape::from_ir(ir).expect("valid model");

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use vdm_codegen::{lower, tape::Tape};
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 fn setup(name: &str) -> (Box<dyn Model>, Tape, Vec<f64>, Vec<f64>, Vec<f64>) {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));

@@ -18,7 +18,7 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use vdm_codegen::{lower, tape::Tape};
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 /// Calls per timed batch; the reported time is the median over batches of batch time / BATCH.
 const BATCH: usize = 100;

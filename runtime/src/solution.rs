@@ -8,7 +8,9 @@
 //! grid, `"time"` among them), `units` (name -> unit), `multipliers` (row name
 //! -> array over the collocation points, with their `"time"`), `points`
 //! (algebraic unknowns, derivatives, controls and outputs at the collocation
-//! points, with their `"time"`: what a warm start reads), `statistics`.
+//! points, with their `"time"`: what a warm start reads), `statistics`,
+//! `track` (when solved on one) and `chain` (one record per solve of the
+//! chain that produced it, [`ChainStep`]; when produced by one).
 //! Non-finite numbers are written as `null` and read back as NaN (in
 //! `statistics` too, so that the file of a failed solve reads back).
 //! A JSON written with its CSV ([`OcpSolution::to_json_string_linked`]) also
@@ -114,6 +116,13 @@ pub struct Statistics {
     /// Seconds in KKT solves (their iterative refinement included).
     #[serde(deserialize_with = "f64_or_nan")]
     pub kkt_solve_seconds: f64,
+    /// Seconds assembling KKT matrices.
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub kkt_assembly_seconds: f64,
+    /// Seconds of the solve outside evaluations and the KKT systems (line
+    /// search, barrier updates, bookkeeping).
+    #[serde(deserialize_with = "f64_or_nan")]
+    pub other_seconds: f64,
     /// Numeric factorisations of the KKT matrix (inertia-correction trials included).
     pub factorizations: usize,
     /// Solves with the KKT factor.
@@ -160,6 +169,55 @@ pub struct OcpSolution {
     /// track of pieces or a CSV centre line with its points), so that a
     /// result draws on its circuit without the `.vdm` file.
     pub track: Option<crate::track::Track>,
+    /// How the solution was reached: one record per solve of the chain
+    /// that produced it, this one last (the key `chain`; empty when the
+    /// solution was not produced by a chain, and in older files).
+    pub chain: Vec<ChainStep>,
+}
+
+/// Where a solve of a chain started.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Start {
+    /// The problem's own guess (`guess centerline`, the model's `start`s).
+    DefaultGuess,
+    /// A previous solution (another model's, a file's).
+    Solution,
+    /// The previous step's solution and its multipliers (the same model).
+    SolutionAndMultipliers,
+}
+
+/// One solve of a chain: what was solved, from where, and how it ended.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ChainStep {
+    /// The problem solved.
+    pub problem: String,
+    /// The model evaluated (the runtime's name: `<model>_spatial` in s).
+    pub model: String,
+    /// Whether the model was compiled code (else the interpreter).
+    pub compiled: bool,
+    /// Intervals of the grid.
+    pub intervals: usize,
+    /// Collocation scheme.
+    pub scheme: String,
+    /// Where the solve started.
+    pub start: Start,
+    /// Initial barrier parameter of the attempt that counts.
+    pub mu_init: f64,
+    /// How it ended (as [`OcpSolution::status`]).
+    pub status: String,
+    /// Iterations of the attempt that counts.
+    pub iterations: usize,
+    /// Wall time of the step, every attempt included (s).
+    pub seconds: f64,
+    /// Final time reached (s).
+    pub final_time: f64,
+    /// Objective reached.
+    pub objective: f64,
+    /// A first attempt that failed and was repeated from another barrier
+    /// parameter: its `mu_init`, status and iterations.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub failed_attempt: Option<(f64, String, usize)>,
 }
 
 /// Why a solution could not be read or written.
@@ -461,6 +519,10 @@ impl OcpSolution {
                 serde_json::to_value(t).unwrap_or(Value::Null),
             );
         }
+        if !self.chain.is_empty() {
+            let chain = serde_json::to_value(&self.chain).unwrap_or(Value::Null);
+            o.insert("chain".into(), chain);
+        }
         Value::Object(o)
     }
 
@@ -512,6 +574,11 @@ impl OcpSolution {
             ),
             _ => None,
         };
+        let chain = match o.get("chain") {
+            Some(c) if !c.is_null() => serde_json::from_value(c.clone())
+                .map_err(|e| SolutionError::Format(format!("chain: {e}")))?,
+            _ => Vec::new(),
+        };
         Ok(OcpSolution {
             problem: as_str(get(o, "problem")?, "problem")?,
             model: as_str(get(o, "model")?, "model")?,
@@ -527,6 +594,7 @@ impl OcpSolution {
             points,
             statistics,
             track,
+            chain,
         })
     }
 
@@ -648,6 +716,7 @@ mod tests {
                 ..Statistics::default()
             },
             track: None,
+            chain: Vec::new(),
         }
     }
 

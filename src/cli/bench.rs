@@ -106,14 +106,17 @@ fn median(mut v: Vec<f64>) -> f64 {
     }
 }
 
-/// Total iterations over a chain: the sum of the `[k/n] ... after N iterations`
-/// lines `vdm solve --quiet` prints.
-fn chain_iterations(stdout: &str) -> u64 {
-    stdout
-        .lines()
-        .filter(|l| l.starts_with('['))
-        .filter_map(|l| l.split(" after ").nth(1))
-        .filter_map(|r| r.split_whitespace().next()?.parse::<u64>().ok())
+/// Total iterations over a chain: the sum over the result's `chain`
+/// records (every attempt of a retried step counted).
+fn chain_iterations(j: &Value) -> u64 {
+    let Some(steps) = j["chain"].as_array() else {
+        return j["iterations"].as_u64().unwrap_or(0);
+    };
+    steps
+        .iter()
+        .map(|s| {
+            s["iterations"].as_u64().unwrap_or(0) + s["failed_attempt"][2].as_u64().unwrap_or(0)
+        })
         .sum()
 }
 
@@ -139,8 +142,6 @@ fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, Str
         .output()
         .map_err(|e| e.to_string())?;
     let wall = t0.elapsed().as_secs_f64();
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    let iterations = chain_iterations(&stdout);
     let text = std::fs::read_to_string(out).map_err(|e| {
         format!(
             "{}: no result ({e}); vdm said: {}",
@@ -149,6 +150,7 @@ fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, Str
         )
     })?;
     let j: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
+    let iterations = chain_iterations(&j);
     let last_iters = j["iterations"].as_f64().unwrap_or(f64::NAN).max(1.0);
     let st = &j["statistics"];
     Ok(Run {

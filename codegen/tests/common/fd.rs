@@ -1,6 +1,6 @@
 //! Central finite-difference checks of a `Model`'s Jacobian and Hessian.
 
-use vdm_runtime::model::Model;
+use vdm_model::Model;
 
 /// Step for `x`: scaled to the variable.
 fn step(x: f64) -> f64 {

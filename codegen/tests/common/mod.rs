@@ -6,7 +6,7 @@ pub mod fd;
 pub mod parse;
 
 use vdm_codegen::ir::{ConstraintIr, ModelIr, OutputIr, RowIr};
-use vdm_runtime::model::{ParamInfo, VarInfo, VarKind};
+use vdm_model::{ParamInfo, VarInfo, VarKind};
 
 /// A deterministic xorshift64* generator.
 pub struct Rng(u64);

@@ -4,7 +4,7 @@
 #[allow(unused, clippy::all)]
 pub mod tyre {
     use ::std::borrow::Cow;
-    use ::vdm_runtime::model::{
+    use ::vdm_model::{
         as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
         RowInfo, RowKind, VarInfo, VarKind,
     };
@@ -1254,7 +1254,7 @@ pub use tyre::Tyre;
 #[allow(unused, clippy::all)]
 pub mod small {
     use ::std::borrow::Cow;
-    use ::vdm_runtime::model::{
+    use ::vdm_model::{
         as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
         RowInfo, RowKind, VarInfo, VarKind,
     };
@@ -1728,7 +1728,7 @@ pub use small::Small;
 #[allow(unused, clippy::all)]
 pub mod all_ops {
     use ::std::borrow::Cow;
-    use ::vdm_runtime::model::{
+    use ::vdm_model::{
         as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
         RowInfo, RowKind, VarInfo, VarKind,
     };
@@ -3383,7 +3383,7 @@ pub use all_ops::AllOps;
 #[allow(unused, clippy::all)]
 pub mod model {
     use ::std::borrow::Cow;
-    use ::vdm_runtime::model::{
+    use ::vdm_model::{
         as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
         RowInfo, RowKind, VarInfo, VarKind,
     };

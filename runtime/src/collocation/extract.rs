@@ -87,6 +87,8 @@ impl Transcription<'_> {
             analysis_seconds: sol.timings.analysis.as_secs_f64(),
             factorization_seconds: sol.timings.factorization.as_secs_f64(),
             kkt_solve_seconds: sol.timings.solves.as_secs_f64(),
+            kkt_assembly_seconds: sol.timings.kkt_assembly.as_secs_f64(),
+            other_seconds: sol.timings.other.as_secs_f64(),
             factorizations: sol.timings.factorizations,
             kkt_solves: sol.timings.kkt_solves,
             refinement_products: sol.timings.refinement_products,
@@ -261,6 +263,7 @@ impl Transcription<'_> {
                 (None, Some(ts)) => Some(ts.track.clone()),
                 (None, None) => None,
             },
+            chain: Vec::new(),
         })
     }
 

@@ -46,6 +46,10 @@ mod status;
 pub use kkt::KktMatrix;
 pub use problem::{ClosureProblem, EvalError, Problem};
 pub use reuse::KktReuse;
-pub use settings::{MuStrategy, PrintLevel, ScalingMethod, Settings};
+pub use settings::{
+    MuStrategy, PrintLevel, ScalingMethod, Settings, COLLOCATION_MAX_REFINEMENT_STEPS,
+    COLLOCATION_PERTURB_SKIP_ZERO_ABOVE, COLLOCATION_PIVOT_DELTA, COLLOCATION_PIVOT_TOL,
+    COLLOCATION_STATIC_DELTA_C,
+};
 pub use solver::{solve, solve_reusing, solve_with};
 pub use status::{NlpError, Solution, Status, Timings, WarmStart};

@@ -276,7 +276,53 @@ impl Default for Settings {
     }
 }
 
+/// Smallest delta_c of the KKT factorisation on collocation problems: 1e-6
+/// took corner90_kinematic + corner90_open from 1962 (failed) + 3000
+/// (failed) iterations to 210 + 163 (see [`Settings::static_delta_c`]).
+pub const COLLOCATION_STATIC_DELTA_C: f64 = 1e-6;
+
+/// After an iteration that needed delta_w > 0, the next factorisation of a
+/// collocation problem starts at delta_w_last / 3 while that is at least
+/// this, skipping IPOPT's delta_w = 0 trial, which fails there most of the
+/// time. Over the robustness sweep (corner90_kinematic at N = 40 ... 400 and
+/// the corner90 and half-circle chains): corner90_lsd's chain 126 + 99 + 37
+/// -> 126 + 74 + 33 iterations and 540 -> 375 factorisations; 1e-6 and 1e-5
+/// each failed or slowed one kinematic grid, 1e-3 did as well as 1e-4.
+pub const COLLOCATION_PERTURB_SKIP_ZERO_ABOVE: f64 = 1e-4;
+
+/// GMRES products allowed per KKT solve on collocation problems (the
+/// general default is 10). With flexible GMRES the products are effective
+/// to the last: corner90_lsd's stated step from one relaxed solution took 63
+/// instead of 138 iterations at N = 1600 and 81 instead of 207 at N = 3200
+/// (inaccurate solves 29 -> 1 of 234 -> 85).
+pub const COLLOCATION_MAX_REFINEMENT_STEPS: usize = 20;
+
+/// Pivots replaced in the KKT factorisation of collocation problems (see
+/// [`Settings::pivot_tol`]); with 0 corner90_kinematic fails.
+pub const COLLOCATION_PIVOT_TOL: f64 = 1e-12;
+
+/// Value of a replaced pivot on collocation problems.
+pub const COLLOCATION_PIVOT_DELTA: f64 = 1e-7;
+
 impl Settings {
+    /// The settings for transcribed optimal-control problems: IPOPT's
+    /// defaults plus what the LDL^T of their KKT systems needs to give the
+    /// right inertia (a floor on delta_c, replaced tiny pivots) and to solve
+    /// accurately (more GMRES products), and the perturbation policy that
+    /// saves factorisations there. `vdm solve` and the library's solve chain
+    /// use exactly these; the general defaults ([`Settings::default`]) are
+    /// IPOPT's and give wrong inertia on some collocation problems.
+    pub fn collocation() -> Settings {
+        Settings {
+            static_delta_c: COLLOCATION_STATIC_DELTA_C,
+            max_refinement_steps: COLLOCATION_MAX_REFINEMENT_STEPS,
+            pivot_tol: COLLOCATION_PIVOT_TOL,
+            pivot_delta: COLLOCATION_PIVOT_DELTA,
+            perturb_skip_zero_above: COLLOCATION_PERTURB_SKIP_ZERO_ABOVE,
+            ..Settings::default()
+        }
+    }
+
     /// Checks that the settings make sense; returns the name of the first bad one.
     /// (Comparisons are written so that NaN fails them.)
     #[allow(clippy::nonminimal_bool)]

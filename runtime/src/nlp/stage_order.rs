@@ -7,8 +7,8 @@
 //! track cluster (arc length, offset, position) is then eliminated while
 //! moving along the track costs only the offset's barrier term and the
 //! track's curvature, which vanish with the barrier parameter, and gives
-//! pivots of 1e-12 that the refinement must correct (docs/performance.md,
-//! "Session 9"). Here the stages are eliminated one after the other, from
+//! pivots of 1e-12 that the refinement must correct (docs/solver.md,
+//! "Linear algebra"). Here the stages are eliminated one after the other, from
 //! the last to the first, so that every unknown of an interval is
 //! eliminated after the next interval has passed its stiffness on through
 //! the shared states; within a stage, by exact minimum degree on the

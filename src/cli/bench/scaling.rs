@@ -120,17 +120,6 @@ struct Point {
 /// Names of the parts of [`Point::split`].
 const SPLIT: [&str; 7] = ["it", "it*", "eval", "anl", "fact", "solve", "rest"];
 
-/// The last value of the solver summary line starting with `label`.
-fn summary_value(stdout: &str, label: &str) -> f64 {
-    stdout
-        .lines()
-        .rev()
-        .find(|l| l.trim_start().starts_with(label))
-        .and_then(|l| l.rsplit(": ").next())
-        .and_then(|v| v.trim().parse().ok())
-        .unwrap_or(f64::NAN)
-}
-
 fn read_json(path: &Path, what: &str, stderr: &str) -> Result<Value, String> {
     let text = std::fs::read_to_string(path)
         .map_err(|e| format!("{what}: no result ({e}); it said: {stderr}"))?;
@@ -159,16 +148,16 @@ fn vdm_point(
     let f = run(&mut cmd, dir, stem)?;
     let what = format!("{problem} at N = {nodes:?}");
     let j = read_json(out, &what, &f.stderr)?;
-    let chain_iterations = chain_iterations(&f.stdout);
+    let chain_iterations = chain_iterations(&j);
     let iterations = j["iterations"].as_u64().unwrap_or(0);
     let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;
-    let part = |label: &str| summary_value(&f.stdout, label);
-    // The result's counts of the last step (the summary's last lines).
-    let count = |k: &str| j["statistics"][k].as_f64().unwrap_or(f64::NAN);
-    let solve_pairs = count("kkt_solves") + count("refinement_products");
+    // The last step's times and counts, from the result's statistics.
+    let stat = |k: &str| j["statistics"][k].as_f64().unwrap_or(f64::NAN);
+    let total = j["solve_seconds"].as_f64().unwrap_or(f64::NAN);
+    let solve_pairs = stat("kkt_solves") + stat("refinement_products");
     let per_op = [
-        1e3 * part("factorization") / count("factorizations"),
-        1e3 * part("solves") / solve_pairs,
+        1e3 * stat("factorization_seconds") / stat("factorizations"),
+        1e3 * stat("kkt_solve_seconds") / solve_pairs,
     ];
     Ok(Point {
         wall: f.wall,
@@ -177,13 +166,13 @@ fn vdm_point(
         final_time: j["final_time"].as_f64().unwrap_or(f64::NAN),
         status: j["status"].as_str().unwrap_or("?").to_string(),
         split: [
-            per_it(part("Total wall time")),
-            per_it(part("Total wall time") - part("KKT analysis")),
-            per_it(part("function evaluations")),
-            per_it(part("KKT analysis")),
-            per_it(part("factorization")),
-            per_it(part("solves")),
-            per_it(part("KKT assembly") + part("other")),
+            per_it(total),
+            per_it(total - stat("analysis_seconds")),
+            per_it(stat("function_seconds")),
+            per_it(stat("analysis_seconds")),
+            per_it(stat("factorization_seconds")),
+            per_it(stat("kkt_solve_seconds")),
+            per_it(stat("kkt_assembly_seconds") + stat("other_seconds")),
         ],
         per_op,
         peak_mb: f.peak_mb,

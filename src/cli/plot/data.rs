@@ -238,7 +238,7 @@ fn recompute(
             .map(|c| c.values.clone())
             .ok_or_else(|| format!("the solution has no trajectory `{name}`"))
     };
-    let pose = vdm::load::pose(pr);
+    let pose = vdm_codegen::build::pose(pr);
     let inputs = info
         .vars
         .iter()
