@@ -19,7 +19,7 @@ use vdm_model::Registry;
 use vdm_runtime::collocation::{self, OcpSpec, Scheme, WarmPoint};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktReuse, Settings};
-use vdm_runtime::solution::{ChainStep, OcpSolution, Start};
+use vdm_runtime::solution::{ChainStep, OcpSolution, SolveStatus, Start};
 
 use crate::load::{model_for, ModelSource};
 use crate::Error;
@@ -171,12 +171,15 @@ impl BarrierPolicy {
     /// from `start` with `first` and ended with `status`: only from a
     /// previous solution, without a fixed value, with a value that changes
     /// something, and after a failure that a different start can change
-    /// (not `acceptable`, the wall-time limit, a step too small to make
+    /// (not solved or acceptable, the wall-time limit, a step too small to make
     /// progress, which ends next to a solution, nor an interruption).
-    pub fn retry(&self, status: &str, start: Start, first: f64) -> Option<f64> {
+    pub fn retry(&self, status: SolveStatus, start: Start, first: f64) -> Option<f64> {
         let failed = !matches!(
             status,
-            "solved" | "acceptable" | "max_time" | "step_too_small" | "interrupted"
+            SolveStatus::Solved
+                | SolveStatus::MaxTime
+                | SolveStatus::StepTooSmall
+                | SolveStatus::Interrupted
         );
         let mu = self.retry?;
         (failed && start != Start::DefaultGuess && self.fixed.is_none() && mu != first)
@@ -420,11 +423,11 @@ pub fn run(
         let (mut sol, mut raw) = attempt(first_mu, obs).map_err(to_error)?;
         let mut mu_used = first_mu;
         let mut failed_attempt = None;
-        if let (Some(mu), false) = (opts.barrier.retry(&sol.status, start, first_mu), stop_set()) {
+        if let (Some(mu), false) = (opts.barrier.retry(sol.status, start, first_mu), stop_set()) {
             obs.retrying(k, total, &sol, first_mu, mu);
             // The chain goes on from the second attempt.
             let (s2, r2) = attempt(mu, obs).map_err(to_error)?;
-            failed_attempt = Some((first_mu, sol.status.clone(), sol.iterations));
+            failed_attempt = Some((first_mu, sol.status, sol.iterations));
             (sol, raw, mu_used) = (s2, r2, mu);
         }
         last_raw = Some(raw);
@@ -433,10 +436,10 @@ pub fn run(
             model: model.info().name.to_string(),
             compiled: source == ModelSource::Compiled,
             intervals: spec.intervals,
-            scheme: spec.scheme.name().to_string(),
+            scheme: spec.scheme,
             start,
             mu_init: mu_used,
-            status: sol.status.clone(),
+            status: sol.status,
             iterations: sol.iterations,
             seconds: t0.elapsed().as_secs_f64(),
             final_time: sol.final_time,
@@ -445,7 +448,7 @@ pub fn run(
         };
         obs.step_finished(k, total, &record);
         records.push(record);
-        if sol.status == "interrupted" {
+        if sol.status == SolveStatus::Interrupted {
             // Stopped before its first iteration: the step before, if there
             // is one, says more than this step's starting point.
             if sol.iterations > 0 || last.is_none() {
@@ -466,7 +469,7 @@ pub fn run(
         sol.chain = records.clone();
         if stopped.is_some() {
             // `statistics.solver_status` keeps how that solve itself ended.
-            sol.status = "interrupted".into();
+            sol.status = SolveStatus::Interrupted;
         }
     }
     Ok(Outcome {
@@ -535,19 +538,20 @@ fn solve_ipopt(
 
 #[cfg(test)]
 mod tests {
-    use super::{BarrierPolicy, Start};
+    use super::{BarrierPolicy, SolveStatus as S, Start};
 
     #[test]
     fn only_failed_steps_from_a_solution_without_a_fixed_barrier_are_tried_again() {
         let p = BarrierPolicy::default();
         let retry = p.retry.unwrap();
         for status in [
-            "max_iterations",
-            "restoration_failed",
-            "infeasible",
-            "diverging",
-            "numerical_error",
-            "evaluation_error",
+            S::MaxIterations,
+            S::RestorationFailed,
+            S::Infeasible,
+            S::Diverging,
+            S::NumericalError,
+            S::EvaluationError,
+            S::Unbounded,
         ] {
             for start in [Start::Solution, Start::SolutionAndMultipliers] {
                 assert_eq!(p.retry(status, start, 1e-5), Some(retry), "{status}");
@@ -564,13 +568,7 @@ mod tests {
             let none = BarrierPolicy { retry: None, ..p };
             assert_eq!(none.retry(status, Start::Solution, 1e-5), None);
         }
-        for status in [
-            "solved",
-            "acceptable",
-            "max_time",
-            "step_too_small",
-            "interrupted",
-        ] {
+        for status in [S::Solved, S::MaxTime, S::StepTooSmall, S::Interrupted] {
             assert_eq!(p.retry(status, Start::Solution, 1e-5), None, "{status}");
         }
     }

@@ -37,7 +37,7 @@ pub use vdm_dsl as dsl;
 pub use vdm_model as model;
 pub use vdm_model::{NoModels, Registry};
 pub use vdm_runtime as runtime;
-pub use vdm_runtime::solution::{ChainStep, OcpSolution, Start};
+pub use vdm_runtime::solution::{ChainStep, OcpSolution, SolveStatus, Start};
 
 /// Solves problem `problem` of the `.vdm` file `file` (and its imports)
 /// through its chain, with the models of `registry` where they match the

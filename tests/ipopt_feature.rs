@@ -127,7 +127,7 @@ fn ipopt_and_vdm_agree_on_the_minimum_time_double_integrator() {
     let raw = ipopt::solve_with(&mut tr, &Settings::default(), None, &mut std::io::sink()).unwrap();
     assert_eq!(raw.status, Status::Solved);
     let sol = tr.solution(&raw).unwrap();
-    assert_eq!(sol.status, "solved");
+    assert_eq!(sol.status, vdm::SolveStatus::Solved);
     assert!(
         (sol.final_time - 2.0).abs() < 1e-6,
         "T = {}",

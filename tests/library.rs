@@ -41,7 +41,10 @@ fn the_library_solves_corner90_lsd_as_the_command_line_does() {
         );
         assert_eq!(a.final_time.to_bits(), b.final_time.to_bits());
     }
-    assert!(lib.steps.iter().all(|s| s.compiled && s.status == "solved"));
+    assert!(lib
+        .steps
+        .iter()
+        .all(|s| s.compiled && s.status == vdm::SolveStatus::Solved));
     assert_eq!(lib.steps[0].start, Start::DefaultGuess);
     assert_eq!(lib.steps[1].start, Start::Solution);
     assert_eq!(lib.steps[3].start, Start::SolutionAndMultipliers);

@@ -10,6 +10,8 @@ use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
+use vdm::runtime::collocation::Scheme;
+use vdm::SolveStatus;
 
 use vdm_runtime::solution::{check_pair, CsvLink, OcpSolution};
 
@@ -304,7 +306,7 @@ fn a_closed_standard_output_loses_no_result() {
     drop(child.stdout.take());
     let o = child.wait_with_output().unwrap();
     assert_eq!(o.status.code(), Some(0), "{}", text(&o));
-    assert_eq!(assert_pair(&out).status, "solved");
+    assert_eq!(assert_pair(&out).status, SolveStatus::Solved);
     let _ = std::fs::remove_dir_all(&d);
 }
 
@@ -340,7 +342,7 @@ fn concurrent_solves_to_one_out_leave_one_runs_pair() {
         // CSV holds the JSON's trajectories.
         let sol = assert_pair(&out);
         assert!(
-            ["midpoint", "trapezoidal"].contains(&sol.scheme.as_str()),
+            [Scheme::Midpoint, Scheme::Trapezoidal].contains(&sol.scheme),
             "round {round}: {}",
             sol.scheme
         );
@@ -428,7 +430,7 @@ fn an_interrupted_solve_writes_its_last_iterate_as_interrupted() {
         // The pair, whole, and nothing else (no temporary file).
         assert_eq!(names(&d), ["lap.csv", "lap.json"], "{all}");
         let sol = assert_pair(&out);
-        assert_eq!(sol.status, "interrupted", "{all}");
+        assert_eq!(sol.status, SolveStatus::Interrupted, "{all}");
         assert!(sol.problem.starts_with("catalunya_"), "{all}");
         assert!(sol.iterations > 0, "{all}");
         // It reads back into vdm: compare, and a guess for another solve.
@@ -502,7 +504,7 @@ fn the_result_file_of_every_status_reads_back_into_vdm() {
         let code = if status == "solved" { 0 } else { 2 };
         assert_eq!(o.status.code(), Some(code), "{name}: {}", text(&o));
         let sol = assert_pair(&out);
-        assert_eq!(sol.status, status, "{name}");
+        assert_eq!(sol.status.name(), status, "{name}");
         if name == "nan" {
             let v: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();

@@ -33,6 +33,8 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value};
 
+use crate::collocation::{ControlInterpolation, Scheme};
+
 /// Linear interpolation of `(times, values)` at `t`, constant beyond the ends;
 /// NaN when the table is empty or its lengths differ.
 pub fn interpolate(times: &[f64], values: &[f64], t: f64) -> f64 {
@@ -79,7 +81,7 @@ pub struct Statistics {
     /// Number of intervals `N`.
     pub intervals: usize,
     /// Interpolation of the free controls (`piecewise_constant` or `piecewise_linear`).
-    pub controls: String,
+    pub controls: ControlInterpolation,
     /// Number of NLP variables.
     pub variables: usize,
     /// Number of NLP constraints.
@@ -131,6 +133,103 @@ pub struct Statistics {
     pub refinement_products: usize,
 }
 
+/// How a solve (or a chain of solves) ended, as a result says it: the key
+/// `status`, in snake case. A solver's `acceptable` is [`SolveStatus::Solved`]
+/// here; `Statistics::solver_status` keeps the solver's own word.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SolveStatus {
+    /// A KKT point to the tolerances (or the acceptable ones).
+    Solved,
+    /// The iteration limit.
+    MaxIterations,
+    /// The wall-time limit.
+    MaxTime,
+    /// Stopped from outside (SIGINT, SIGTERM, `Settings::stop`).
+    Interrupted,
+    /// Locally infeasible: a stationary point of the infeasibility.
+    Infeasible,
+    /// The objective went below -1e20 at a feasible point.
+    Unbounded,
+    /// The iterates grew without bound.
+    Diverging,
+    /// The feasibility restoration found no better point.
+    RestorationFailed,
+    /// The step became too small to make progress (usually near a solution).
+    StepTooSmall,
+    /// The linear algebra failed.
+    NumericalError,
+    /// The model could not be evaluated where the solver could not recover.
+    EvaluationError,
+    /// Not solved: a starting point or an extraction before any solve.
+    NotSolved,
+}
+
+impl SolveStatus {
+    /// Every status, in declaration order.
+    pub const ALL: [SolveStatus; 12] = [
+        SolveStatus::Solved,
+        SolveStatus::MaxIterations,
+        SolveStatus::MaxTime,
+        SolveStatus::Interrupted,
+        SolveStatus::Infeasible,
+        SolveStatus::Unbounded,
+        SolveStatus::Diverging,
+        SolveStatus::RestorationFailed,
+        SolveStatus::StepTooSmall,
+        SolveStatus::NumericalError,
+        SolveStatus::EvaluationError,
+        SolveStatus::NotSolved,
+    ];
+
+    /// The snake-case name that files use.
+    pub fn name(self) -> &'static str {
+        match self {
+            SolveStatus::Solved => "solved",
+            SolveStatus::MaxIterations => "max_iterations",
+            SolveStatus::MaxTime => "max_time",
+            SolveStatus::Interrupted => "interrupted",
+            SolveStatus::Infeasible => "infeasible",
+            SolveStatus::Unbounded => "unbounded",
+            SolveStatus::Diverging => "diverging",
+            SolveStatus::RestorationFailed => "restoration_failed",
+            SolveStatus::StepTooSmall => "step_too_small",
+            SolveStatus::NumericalError => "numerical_error",
+            SolveStatus::EvaluationError => "evaluation_error",
+            SolveStatus::NotSolved => "not_solved",
+        }
+    }
+
+    /// The status of a name, if it is one.
+    pub fn from_name(name: &str) -> Option<SolveStatus> {
+        SolveStatus::ALL.into_iter().find(|s| s.name() == name)
+    }
+
+    /// The result status of an NLP solver's status (`acceptable` is solved).
+    pub fn from_nlp(s: crate::nlp::Status) -> SolveStatus {
+        use crate::nlp::Status as N;
+        match s {
+            N::Solved | N::Acceptable => SolveStatus::Solved,
+            N::MaxIterations => SolveStatus::MaxIterations,
+            N::MaxTime => SolveStatus::MaxTime,
+            N::Interrupted => SolveStatus::Interrupted,
+            N::Infeasible => SolveStatus::Infeasible,
+            N::Unbounded => SolveStatus::Unbounded,
+            N::Diverging => SolveStatus::Diverging,
+            N::RestorationFailed => SolveStatus::RestorationFailed,
+            N::StepTooSmall => SolveStatus::StepTooSmall,
+            N::NumericalError => SolveStatus::NumericalError,
+            N::EvaluationError => SolveStatus::EvaluationError,
+        }
+    }
+}
+
+impl fmt::Display for SolveStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// The solution of an optimal-control problem (also of a failed solve: the last iterate).
 #[derive(Clone, Debug, PartialEq)]
 pub struct OcpSolution {
@@ -138,8 +237,8 @@ pub struct OcpSolution {
     pub problem: String,
     /// Name of the model.
     pub model: String,
-    /// `"solved"` on success (solved or acceptable), otherwise the solver status in snake case.
-    pub status: String,
+    /// How the solve ended.
+    pub status: SolveStatus,
     /// Final time `T` (s).
     pub final_time: f64,
     /// Objective value.
@@ -150,8 +249,8 @@ pub struct OcpSolution {
     pub solve_seconds: f64,
     /// Number of grid nodes of the trajectories (`N + 1`).
     pub nodes: usize,
-    /// Collocation scheme (`midpoint`, `trapezoidal`, `hermite_simpson`, `radau3`).
-    pub scheme: String,
+    /// Collocation scheme.
+    pub scheme: Scheme,
     /// Trajectories on the grid nodes, `time` first.
     pub trajectories: Vec<Column>,
     /// Multipliers of the model rows at the collocation points, `time` first.
@@ -199,13 +298,13 @@ pub struct ChainStep {
     /// Intervals of the grid.
     pub intervals: usize,
     /// Collocation scheme.
-    pub scheme: String,
+    pub scheme: Scheme,
     /// Where the solve started.
     pub start: Start,
     /// Initial barrier parameter of the attempt that counts.
     pub mu_init: f64,
-    /// How it ended (as [`OcpSolution::status`]).
-    pub status: String,
+    /// How it ended.
+    pub status: SolveStatus,
     /// Iterations of the attempt that counts.
     pub iterations: usize,
     /// Wall time of the step, every attempt included (s).
@@ -217,7 +316,7 @@ pub struct ChainStep {
     /// A first attempt that failed and was repeated from another barrier
     /// parameter: its `mu_init`, status and iterations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub failed_attempt: Option<(f64, String, usize)>,
+    pub failed_attempt: Option<(f64, SolveStatus, usize)>,
 }
 
 /// Why a solution could not be read or written.
@@ -487,7 +586,7 @@ impl OcpSolution {
 
     /// Whether the solver reported success.
     pub fn is_solved(&self) -> bool {
-        self.status == "solved"
+        self.status == SolveStatus::Solved
     }
 
     /// The solution as a JSON value with the documented keys.
@@ -495,13 +594,13 @@ impl OcpSolution {
         let mut o = Map::new();
         o.insert("problem".into(), Value::String(self.problem.clone()));
         o.insert("model".into(), Value::String(self.model.clone()));
-        o.insert("status".into(), Value::String(self.status.clone()));
+        o.insert("status".into(), Value::String(self.status.name().into()));
         o.insert("final_time".into(), num(self.final_time));
         o.insert("objective".into(), num(self.objective));
         o.insert("iterations".into(), Value::from(self.iterations as u64));
         o.insert("solve_seconds".into(), num(self.solve_seconds));
         o.insert("nodes".into(), Value::from(self.nodes as u64));
-        o.insert("scheme".into(), Value::String(self.scheme.clone()));
+        o.insert("scheme".into(), Value::String(self.scheme.name().into()));
         o.insert("trajectories".into(), columns_json(&self.trajectories));
         let units = self
             .trajectories
@@ -582,13 +681,23 @@ impl OcpSolution {
         Ok(OcpSolution {
             problem: as_str(get(o, "problem")?, "problem")?,
             model: as_str(get(o, "model")?, "model")?,
-            status: as_str(get(o, "status")?, "status")?,
+            status: {
+                let name = as_str(get(o, "status")?, "status")?;
+                SolveStatus::from_name(&name)
+                    .ok_or_else(|| SolutionError::Format(format!("unknown status `{name}`")))?
+            },
             final_time: as_f64(get(o, "final_time")?, "final_time")?,
             objective: as_f64(get(o, "objective")?, "objective")?,
             iterations: as_usize(get(o, "iterations")?, "iterations")?,
             solve_seconds: as_f64(get(o, "solve_seconds")?, "solve_seconds")?,
             nodes: as_usize(get(o, "nodes")?, "nodes")?,
-            scheme: as_str(get(o, "scheme")?, "scheme")?,
+            scheme: {
+                let name = as_str(get(o, "scheme")?, "scheme")?;
+                Scheme::ALL
+                    .into_iter()
+                    .find(|x| x.name() == name)
+                    .ok_or_else(|| SolutionError::Format(format!("unknown scheme `{name}`")))?
+            },
             trajectories,
             multipliers,
             points,
@@ -670,13 +779,13 @@ mod tests {
         OcpSolution {
             problem: "p".into(),
             model: "m".into(),
-            status: "solved".into(),
+            status: SolveStatus::Solved,
             final_time: 2.0,
             objective: 2.5,
             iterations: 7,
             solve_seconds: 0.01,
             nodes: 3,
-            scheme: "midpoint".into(),
+            scheme: Scheme::Midpoint,
             trajectories: vec![
                 Column {
                     name: "time".into(),
@@ -753,10 +862,24 @@ mod tests {
     }
 
     #[test]
+    fn every_status_reads_back_and_an_unknown_one_is_an_error() {
+        for st in SolveStatus::ALL {
+            let mut s = sample();
+            s.status = st;
+            let back = OcpSolution::from_json_str(&s.to_json_string()).unwrap();
+            assert_eq!(back.status, st);
+            assert_eq!(serde_json::to_value(st).unwrap(), Value::from(st.name()));
+        }
+        let text = sample().to_json_string().replace("\"solved\"", "\"done\"");
+        let e = OcpSolution::from_json_str(&text).unwrap_err();
+        assert!(e.to_string().contains("unknown status `done`"), "{e}");
+    }
+
+    #[test]
     fn non_finite_statistics_are_written_as_null_and_read_back_as_nan() {
         // The file of a failed solve: NaN where the solver had no value.
         let mut s = sample();
-        s.status = "evaluation_error".into();
+        s.status = SolveStatus::EvaluationError;
         s.final_time = f64::NAN;
         s.objective = f64::INFINITY;
         s.statistics.constraint_violation = f64::NAN;
@@ -766,7 +889,7 @@ mod tests {
         let v: Value = serde_json::from_str(&text).unwrap();
         assert!(v["statistics"]["constraint_violation"].is_null(), "{text}");
         let back = OcpSolution::from_json_str(&text).unwrap();
-        assert_eq!(back.status, "evaluation_error");
+        assert_eq!(back.status, SolveStatus::EvaluationError);
         assert!(back.final_time.is_nan() && back.objective.is_nan());
         assert!(back.statistics.constraint_violation.is_nan());
         assert!(back.statistics.dual_infeasibility.is_nan());

@@ -85,7 +85,11 @@ fn brachistochrone_matches_the_cycloid() {
             &mut std::io::sink(),
         )
         .unwrap();
-        assert_eq!(sol.status, "solved", "{scheme:?}");
+        assert_eq!(
+            sol.status,
+            vdm_runtime::solution::SolveStatus::Solved,
+            "{scheme:?}"
+        );
         let rel = (sol.final_time - exact).abs() / exact;
         eprintln!(
             "brachistochrone {scheme:?} N = {n}: T = {} (exact {exact}), rel {rel:e}, {} it",
@@ -133,7 +137,11 @@ fn bryson_denham_reaches_four() {
             &mut std::io::sink(),
         )
         .unwrap();
-        assert_eq!(sol.status, "solved", "{scheme:?}");
+        assert_eq!(
+            sol.status,
+            vdm_runtime::solution::SolveStatus::Solved,
+            "{scheme:?}"
+        );
         let rel = (sol.objective - exact).abs() / exact;
         eprintln!(
             "bryson-denham {scheme:?}: J = {}, rel {rel:e}, {} it",

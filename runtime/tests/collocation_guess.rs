@@ -37,7 +37,7 @@ fn default_guess_runs_along_the_centre_line() {
         assert!((psi[k] - f.psi).abs() < 1e-12);
         assert_eq!(v[k], 20.0);
     }
-    assert_eq!(g.status, "not_solved");
+    assert_eq!(g.status, vdm_runtime::solution::SolveStatus::NotSolved);
     // Without a track: linear between fixed end values, start values elsewhere.
     let di = double_integrator();
     let spec = OcpSpec::new("di", 4, Scheme::Trapezoidal)
@@ -70,7 +70,7 @@ fn coarse_solution_seeds_a_fine_grid() {
         &mut std::io::sink(),
     )
     .unwrap();
-    assert_eq!(coarse.status, "solved");
+    assert_eq!(coarse.status, vdm_runtime::solution::SolveStatus::Solved);
     let cold = solve(
         &model,
         &corner_spec(80, Scheme::Midpoint),
@@ -88,7 +88,7 @@ fn coarse_solution_seeds_a_fine_grid() {
     )
     .unwrap();
     assert_eq!(
-        (cold.status.as_str(), warm.status.as_str()),
+        (cold.status.name(), warm.status.name()),
         ("solved", "solved")
     );
     assert!((cold.final_time - warm.final_time).abs() < 1e-4 * cold.final_time);
@@ -183,7 +183,7 @@ fn simpler_model_seeds_a_richer_one_through_json() {
     let back = OcpSolution::read_json(&path).unwrap();
     assert_eq!(back.trajectory("pos"), simple.trajectory("pos"));
     assert_eq!(
-        (back.final_time, back.status.as_str(), back.nodes),
+        (back.final_time, back.status.name(), back.nodes),
         (simple.final_time, "solved", 21)
     );
     let text = std::fs::read_to_string(&path).unwrap();
@@ -235,7 +235,7 @@ fn simpler_model_seeds_a_richer_one_through_json() {
         &mut std::io::sink(),
     )
     .unwrap();
-    assert_eq!(sol.status, "solved");
+    assert_eq!(sol.status, vdm_runtime::solution::SolveStatus::Solved);
     assert!((sol.final_time - 2.0).abs() < 1e-6);
     // The energy integrates u^2 = 1 from its free start value.
     let e = sol.trajectory("energy").unwrap();

@@ -32,7 +32,11 @@ fn minimum_time_is_two_for_every_scheme() {
             &mut std::io::sink(),
         )
         .unwrap();
-        assert_eq!(sol.status, "solved", "{scheme:?}");
+        assert_eq!(
+            sol.status,
+            vdm_runtime::solution::SolveStatus::Solved,
+            "{scheme:?}"
+        );
         assert!(
             (sol.final_time - 2.0).abs() < 1e-6,
             "{scheme:?}: T = {}",
@@ -51,7 +55,7 @@ fn minimum_time_is_two_for_every_scheme() {
         );
         let pos = sol.trajectory("pos").unwrap();
         assert!((pos[10] - 0.5).abs() < 1e-6, "{scheme:?}");
-        assert_eq!(sol.scheme, scheme.name());
+        assert_eq!(sol.scheme, scheme);
     }
 }
 
@@ -70,7 +74,7 @@ fn unreachable_final_condition_reports_infeasibility() {
     )
     .unwrap();
     assert!(
-        matches!(sol.status.as_str(), "infeasible" | "restoration_failed"),
+        matches!(sol.status.name(), "infeasible" | "restoration_failed"),
         "status {}",
         sol.status
     );

@@ -81,7 +81,11 @@ fn error(scheme: Scheme, n: usize) -> f64 {
         ..Settings::default()
     };
     let sol = solve(&model, &spec, &settings, None, &mut std::io::sink()).unwrap();
-    assert_eq!(sol.status, "solved", "{scheme:?} N = {n}");
+    assert_eq!(
+        sol.status,
+        vdm_runtime::solution::SolveStatus::Solved,
+        "{scheme:?} N = {n}"
+    );
     let reference = rk4(n, 64_000);
     let (q, p) = (sol.trajectory("q").unwrap(), sol.trajectory("p").unwrap());
     assert_eq!(q.len(), reference.len());

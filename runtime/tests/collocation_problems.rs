@@ -73,7 +73,11 @@ fn car_minimum_time_on_corner90() {
             &mut std::io::sink(),
         )
         .unwrap();
-        assert_eq!(sol.status, "solved", "{ci:?}");
+        assert_eq!(
+            sol.status,
+            vdm_runtime::solution::SolveStatus::Solved,
+            "{ci:?}"
+        );
         // Faster than 10 m/s throughout, slower than full acceleration (5 m/s^2
         // from 10 m/s: 131.4 = 10 T + 2.5 T^2 gives T = 5.52 s).
         assert!(
@@ -131,7 +135,7 @@ fn simulation_on_the_track_follows_the_held_controls() {
         &mut std::io::sink(),
     )
     .unwrap();
-    assert_eq!(sol.status, "solved");
+    assert_eq!(sol.status, vdm_runtime::solution::SolveStatus::Solved);
     let (s, w, v) = (
         sol.trajectory("s").unwrap(),
         sol.trajectory("w").unwrap(),

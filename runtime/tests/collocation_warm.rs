@@ -22,7 +22,7 @@ fn cold(n: usize, scheme: Scheme) -> (OcpSolution, WarmPoint) {
         &mut std::io::sink(),
     )
     .unwrap();
-    assert_eq!(r.0.status, "solved");
+    assert_eq!(r.0.status, vdm_runtime::solution::SolveStatus::Solved);
     r
 }
 
@@ -96,7 +96,7 @@ fn a_solve_restarts_from_its_own_multipliers() {
     )
     .unwrap()
     .0;
-    assert_eq!(warm.status, "solved");
+    assert_eq!(warm.status, vdm_runtime::solution::SolveStatus::Solved);
     assert!((warm.final_time - sol.final_time).abs() < 1e-7 * sol.final_time);
     // Not zero: the start is pushed 1e-3 into the bounds (an active one
     // included) and mu starts above the solution's.
@@ -157,7 +157,7 @@ fn coarse_multipliers_approximate_the_fine_grid() {
         .0
     };
     let (with, without) = (run(Some(&wp_coarse)), run(None));
-    assert_eq!(with.status, "solved");
+    assert_eq!(with.status, vdm_runtime::solution::SolveStatus::Solved);
     assert!(
         with.iterations < without.iterations,
         "with multipliers {} iterations, primal alone {}",
@@ -200,6 +200,6 @@ fn a_kept_kkt_analysis_gives_the_same_iterates() {
     let other = corner_spec(20, Scheme::Midpoint);
     let (sol, _) =
         solve_from_reusing(&model, &other, &settings, None, None, &mut reuse, sink).unwrap();
-    assert_eq!(sol.status, "solved");
+    assert_eq!(sol.status, vdm_runtime::solution::SolveStatus::Solved);
     assert_eq!(reuse.hits(), 1);
 }

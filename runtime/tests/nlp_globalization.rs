@@ -204,7 +204,7 @@ fn soft_restoration_steps_come_before_the_restoration_phase() {
     };
     let ((soft, soft_log), (plain, plain_log)) = (run(10), run(0));
     assert_eq!(
-        (soft.status.as_str(), plain.status.as_str()),
+        (soft.status.name(), plain.status.name()),
         ("solved", "solved")
     );
     assert!((soft.final_time - plain.final_time).abs() < 1e-6 * plain.final_time);

@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use clap::Args;
 use vdm::chain::{BarrierPolicy, NlpSolver, Observer, Options, StepStart};
-use vdm::{ChainStep, Start};
+use vdm::{ChainStep, SolveStatus, Start};
 use vdm_dsl::checked::Guess;
 use vdm_runtime::nlp::{MuStrategy, PrintLevel, Settings};
 use vdm_runtime::solution::OcpSolution;
@@ -165,7 +165,7 @@ impl Observer for Printer {
             r.objective,
             r.seconds
         );
-        if !matches!(r.status.as_str(), "solved" | "interrupted") && k + 1 < total {
+        if !matches!(r.status, SolveStatus::Solved | SolveStatus::Interrupted) && k + 1 < total {
             eprintln!(
                 "warning: step {} of the chain did not converge; continuing from its last iterate",
                 k + 1

@@ -32,7 +32,7 @@ fn the_compiled_model_solves_the_hairpin_as_the_interpreter_does() {
         "the registry's model is used (fingerprint matches)"
     );
     assert!(!i.compiled);
-    assert_eq!(c.status, "solved");
+    assert_eq!(c.status, vdm::SolveStatus::Solved);
     assert_eq!(c.iterations, i.iterations);
     assert!((c.final_time - i.final_time).abs() <= 1e-9 * i.final_time);
     // The slowest point is in the hairpin, where the friction circle

@@ -7,7 +7,7 @@
 use std::io::Write;
 
 use crate::nlp::{self, Settings, Status};
-use crate::solution::{Column, OcpSolution, Statistics};
+use crate::solution::{Column, OcpSolution, SolveStatus, Statistics};
 
 use super::error::OcpError;
 use super::spec::ControlInterpolation;
@@ -67,11 +67,7 @@ impl Transcription<'_> {
                 });
             }
         }
-        out.status = if sol.status.is_success() {
-            "solved".into()
-        } else {
-            status_name(sol.status)
-        };
+        out.status = SolveStatus::from_nlp(sol.status);
         out.objective = sol.objective;
         out.iterations = sol.iterations;
         out.solve_seconds = sol.timings.total.as_secs_f64();
@@ -225,7 +221,7 @@ impl Transcription<'_> {
         }
         let statistics = Statistics {
             intervals: lay.intervals,
-            controls: self.spec.controls.name().into(),
+            controls: self.spec.controls,
             variables: lay.n,
             constraints: self.g_lo.len(),
             jacobian_nonzeros: self.jpat.len(),
@@ -243,13 +239,13 @@ impl Transcription<'_> {
         Ok(OcpSolution {
             problem: self.spec.name.clone(),
             model: info.name.to_string(),
-            status: "not_solved".into(),
+            status: SolveStatus::NotSolved,
             final_time,
             objective: f64::NAN,
             iterations: 0,
             solve_seconds: 0.0,
             nodes: lay.intervals + 1,
-            scheme: self.spec.scheme.name().into(),
+            scheme: self.spec.scheme,
             trajectories: cols,
             multipliers: vec![Column {
                 name: grid_name.into(),
