@@ -410,6 +410,17 @@ impl<N: Nlp> Ipm<'_, N> {
                 break;
             }
             let a = self.max_step_primal(&self.dy, self.tau);
+            // The corrected point is judged by the tests of the step alpha0
+            // it corrects. A correction that the fraction-to-the-boundary
+            // rule cuts to a small part of alpha0 is larger than the step
+            // itself along a bounded variable: the constraints' second-order
+            // terms are not small, the case the correction is not for, and
+            // its point is a short step in another direction (a free final
+            // time sent from 2 s to 0.02 s in one such step). The line
+            // search then backtracks along the original direction.
+            if a < self.set.soc_min_step_ratio * alpha0 {
+                break;
+            }
             if !self.eval_trial(a) {
                 break;
             }

@@ -107,6 +107,10 @@ pub struct Settings {
     pub max_soc: usize,
     /// kappa_soc: required infeasibility reduction of a second-order correction.
     pub kappa_soc: f64,
+    /// A second-order correction is taken only if the fraction-to-the-boundary
+    /// rule lets it go at least this fraction of the step length it corrects
+    /// (not an IPOPT option: IPOPT takes any; 0 is IPOPT's rule).
+    pub soc_min_step_ratio: f64,
     /// Backtracking factor of the line search.
     pub alpha_red_factor: f64,
     /// Number of consecutive shortened steps that triggers the watchdog (0 = off).
@@ -236,6 +240,7 @@ impl Default for Settings {
             nlp_scaling_min_value: 1e-8,
             max_soc: 4,
             kappa_soc: 0.99,
+            soc_min_step_ratio: 0.1,
             alpha_red_factor: 0.5,
             watchdog_shortened_iter_trigger: 10,
             watchdog_trial_iter_max: 3,
@@ -336,6 +341,9 @@ impl Settings {
             && self.required_infeasibility_reduction < 1.0)
         {
             return Err("required_infeasibility_reduction");
+        }
+        if !(self.soc_min_step_ratio >= 0.0 && self.soc_min_step_ratio <= 1.0) {
+            return Err("soc_min_step_ratio");
         }
         if !pos(self.mu_min) || !(self.mu_max > self.mu_min) {
             return Err("mu_min/mu_max");
