@@ -32,7 +32,15 @@ use crate::schedule::Schedule;
 pub struct EmitOptions {
     /// Absolute path of the model contract (crate `vdm-model`) in the generated code.
     pub model_path: String,
-    /// Functions with more nodes than this use a temporaries array instead of locals.
+    /// Functions with more nodes than this use a temporaries array instead
+    /// of locals. Each `let` opens a lexical scope nested in the previous
+    /// one, and rustc's debug-info pass recurses over that nesting: a
+    /// function of 3,900 locals overflowed rustc's stack in a debug build
+    /// (`debuginfo=2`, opt-level 0) of the thesis models, which build with
+    /// this limit of 1,000. The array path costs nothing measurable in
+    /// release: `vdm solve` of catalunya_st and corner90_lsd took 0.95x and
+    /// 1.05x the time of the 4,000 limit (farm-bench, 7 and 9 paired runs,
+    /// within the noise).
     pub locals_limit: usize,
 }
 
@@ -40,7 +48,7 @@ impl Default for EmitOptions {
     fn default() -> Self {
         EmitOptions {
             model_path: "::vdm_model".into(),
-            locals_limit: 4000,
+            locals_limit: 1000,
         }
     }
 }

@@ -96,7 +96,7 @@ fn model_texts() -> Vec<String> {
     ["single_track", "four_wheel", "corner90", "stepsteer"]
         .iter()
         .map(|f| {
-            std::fs::read_to_string(format!("{}/models/{f}.vdm", env!("CARGO_MANIFEST_DIR")))
+            std::fs::read_to_string(format!("{}/../models/{f}.vdm", env!("CARGO_MANIFEST_DIR")))
                 .unwrap()
         })
         .collect()

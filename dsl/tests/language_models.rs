@@ -13,10 +13,16 @@ const FILES: &[&str] = &[
     "stepsteer",
 ];
 
-fn path(name: &str) -> PathBuf {
+/// The repository's `models/` (beside this crate).
+fn models_dir() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("the dsl crate is in the repository")
         .join("models")
-        .join(format!("{name}.vdm"))
+}
+
+fn path(name: &str) -> PathBuf {
+    models_dir().join(format!("{name}.vdm"))
 }
 
 #[test]
@@ -95,9 +101,8 @@ fn four_wheel_models_balance() {
 fn parameter_keys_match_the_shipped_toml() {
     // models/fsae.toml is a copy of the reference (tests/params.rs checks
     // that they are equal where the reference exists).
-    let text =
-        std::fs::read_to_string(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/fsae.toml"))
-            .expect("models/fsae.toml is shipped");
+    let text = std::fs::read_to_string(models_dir().join("fsae.toml"))
+        .expect("models/fsae.toml is shipped");
     let table: toml::Table = text.parse().expect("fsae.toml parses");
     let c = vdm_dsl::check_files(&[path("fsae"), path("corner90")]);
     let p = c.program.expect("checks");
