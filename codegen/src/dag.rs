@@ -31,7 +31,8 @@ pub enum Node {
     Const(u64),
     /// Entry `i` of the evaluation point `v` (differentiated).
     Var(u32),
-    /// Entry `i` of the parameter vector `p` (not differentiated).
+    /// Entry `i` of the parameter vector `p` (differentiated for the parameter
+    /// derivatives only, see [`crate::forward::param_jacobian`]).
     Param(u32),
     /// Multiplier `i` of the rows (only in Hessian expressions, made by [`crate::diff`]).
     Lambda(u32),
@@ -88,6 +89,7 @@ impl Node {
 pub struct Dag {
     nodes: Vec<Node>,
     var_dependent: Vec<bool>,
+    param_dependent: Vec<bool>,
     index: HashMap<Node, ExprId>,
 }
 
@@ -132,6 +134,14 @@ impl Dag {
         self.var_dependent.get(id.index()).copied().unwrap_or(false)
     }
 
+    /// Whether `id` depends on some `Param` (false for ids not in the DAG).
+    pub fn depends_on_param(&self, id: ExprId) -> bool {
+        self.param_dependent
+            .get(id.index())
+            .copied()
+            .unwrap_or(false)
+    }
+
     /// The id of `node` if it is already stored.
     pub fn find(&self, node: &Node) -> Option<ExprId> {
         self.index.get(node).copied()
@@ -153,8 +163,13 @@ impl Dag {
             Node::Var(_) => true,
             _ => node.children().any(|c| self.depends_on_var(c)),
         };
+        let param_dep = match node {
+            Node::Param(_) => true,
+            _ => node.children().any(|c| self.depends_on_param(c)),
+        };
         self.nodes.push(node);
         self.var_dependent.push(dep);
+        self.param_dependent.push(param_dep);
         self.index.insert(node, id);
         id
     }
@@ -403,6 +418,8 @@ mod tests {
         let e = d.add(pp, x);
         assert!(!d.depends_on_var(pp));
         assert!(d.depends_on_var(e));
+        assert!(d.depends_on_param(pp) && d.depends_on_param(e));
+        assert!(!d.depends_on_param(x) && !d.depends_on_param(ExprId(999)));
         assert_eq!(d.eval(e, &[1.0], &[3.0], &[]), 10.0);
         assert!(d.eval(e, &[], &[3.0], &[]).is_nan());
         assert!(d.eval(ExprId(999), &[1.0], &[3.0], &[]).is_nan());

@@ -26,12 +26,14 @@ use std::collections::BinaryHeap;
 use crate::dag::{Dag, ExprId, Node};
 use crate::ops::{BinaryOp, TernaryOp, UnaryOp};
 
-/// One derivative: `d row / d v[col]` (Jacobian) or `d^2 L / d v[row] d v[col]` (Hessian).
+/// One derivative: `d row / d v[col]` (Jacobian), `d^2 L / d v[row] d v[col]`
+/// (Hessian), `d row / d p[col]` (parameter Jacobian) or `d^2 L / d v[row] d p[col]`
+/// (mixed Hessian).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Entry {
-    /// Row index (row of the model, or `v` index for the Hessian).
+    /// Row index (row of the model, or `v` index for the Hessians).
     pub row: u32,
-    /// Column index (`v` index).
+    /// Column index (`v` index, or `p` index for the parameter derivatives).
     pub col: u32,
     /// The derivative expression.
     pub expr: ExprId,
@@ -123,8 +125,14 @@ pub(crate) struct Contributions {
 }
 
 impl Contributions {
+    /// Reverse sweeps want every operand that depends on a `Var`; a forward sweep
+    /// wants its one operand with a nonzero tangent, whatever input (a `Var` or,
+    /// for the parameter derivatives, a `Param`) that tangent comes from.
     fn wants(&self, dag: &Dag, c: ExprId) -> bool {
-        dag.depends_on_var(c) && self.only.is_none_or(|o| o == c)
+        match self.only {
+            Some(o) => o == c,
+            None => dag.depends_on_var(c),
+        }
     }
 
     fn push(&mut self, pair: (ExprId, ExprId)) {

@@ -1,5 +1,5 @@
 //! Forward-mode (tangent) differentiation on the DAG, and the Jacobian and
-//! Hessian built with it.
+//! Hessian built with it, with respect to `v` and to the parameters `p`.
 //!
 //! A forward sweep in the direction of `v[k]` visits, in id order, the nodes that
 //! some roots need and that depend on a `Var`, and builds for each node that
@@ -16,12 +16,19 @@
 //! one reverse sweep seeded with the `Lambda`s. The gradient contains the
 //! model's nodes, so the Hessian's sweeps build the tangents of the model's
 //! nodes again, and get the Jacobian's nodes: evaluating the rows, the Jacobian
-//! and the Hessian together costs little more than the Hessian alone. This
-//! module builds nodes in the DAG and knows nothing of models or code.
+//! and the Hessian together costs little more than the Hessian alone.
+//!
+//! The parameter derivatives are the same sweeps in the direction of a `Param`
+//! (over the nodes that depend on a parameter): the parameter Jacobian is
+//! `Jp[i][j] = tangent_pj(row_i)` and the mixed Hessian is
+//! `Hvp[k][j] = tangent_pj(dL/dv_k)`, forward in `p` over reverse in `v`, from
+//! the gradient the Hessian uses. Again the tangents of the model's nodes in
+//! the direction of `p_j` are built once and shared by both. This module
+//! builds nodes in the DAG and knows nothing of models or code.
 
 use crate::dag::{Dag, ExprId, Node};
 use crate::diff::{self, Contributions, Entry};
-use crate::sparsity::cone;
+use crate::sparsity::{cone, param_cone};
 
 /// Reusable state of forward sweeps (tangent slots).
 #[derive(Debug, Default)]
@@ -70,6 +77,29 @@ impl Forward {
         var: u32,
         roots: &[ExprId],
     ) -> Vec<Option<ExprId>> {
+        self.sweep_from(dag, cone, Node::Var(var), roots)
+    }
+
+    /// Runs one forward sweep in the direction of `p[param]` over `cone` (from
+    /// [`param_cone`]) and returns the tangent of each of `roots` (`None` where it is zero).
+    pub fn sweep_param(
+        &mut self,
+        dag: &mut Dag,
+        cone: &[ExprId],
+        param: u32,
+        roots: &[ExprId],
+    ) -> Vec<Option<ExprId>> {
+        self.sweep_from(dag, cone, Node::Param(param), roots)
+    }
+
+    /// A sweep whose tangent is 1 at the leaf `seed` and 0 at every other leaf.
+    fn sweep_from(
+        &mut self,
+        dag: &mut Dag,
+        cone: &[ExprId],
+        seed: Node,
+        roots: &[ExprId],
+    ) -> Vec<Option<ExprId>> {
         self.tan.clear();
         self.tan.resize(dag.len(), None);
         self.touched.clear();
@@ -79,8 +109,8 @@ impl Forward {
                 continue;
             };
             let t = match node {
-                Node::Var(i) if i == var => Some(one),
-                Node::Var(_) => None,
+                n if n == seed => Some(one),
+                n if n.is_leaf() => None,
                 _ => self.tangent(dag, id, node),
             };
             if let (Some(t), Some(slot)) = (t, self.tan.get_mut(id.index())) {
@@ -144,6 +174,61 @@ pub fn hessian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
         let tangents = fwd.sweep(dag, &cone, col, &roots);
         for (&(row, _), t) in grad.iter().zip(tangents) {
             if let (true, Some(expr)) = (row >= col, t) {
+                entries.push(Entry { row, col, expr });
+            }
+        }
+    }
+    entries
+}
+
+/// The indices of the `Param`s in `cone`, in increasing order.
+fn params_of(dag: &Dag, cone: &[ExprId]) -> Vec<u32> {
+    let mut params: Vec<u32> = cone
+        .iter()
+        .filter_map(|&id| match dag.get(id) {
+            Some(Node::Param(i)) => Some(*i),
+            _ => None,
+        })
+        .collect();
+    params.sort_unstable();
+    params
+}
+
+/// The Jacobian of `rows` w.r.t. `p` by forward sweeps: one entry (`row`, `col` =
+/// parameter index) per row and parameter with a nonzero tangent, in parameter
+/// then row order.
+pub fn param_jacobian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
+    let cone = param_cone(dag, rows);
+    let mut fwd = Forward::new();
+    let mut entries = Vec::new();
+    for col in params_of(dag, &cone) {
+        let tangents = fwd.sweep_param(dag, &cone, col, rows);
+        for (row, t) in tangents.into_iter().enumerate() {
+            if let Some(expr) = t {
+                entries.push(Entry {
+                    row: row as u32,
+                    col,
+                    expr,
+                });
+            }
+        }
+    }
+    entries
+}
+
+/// The mixed second derivatives `d^2 L / (d v[row] d p[col])` of the Lagrangian
+/// `sum_i lambda_i rows[i]`, forward in `p` over reverse in `v`: one entry per
+/// variable and parameter with a nonzero tangent, in parameter then variable order.
+pub fn mixed_hessian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
+    let grad = diff::lagrangian_gradient(dag, rows);
+    let roots: Vec<ExprId> = grad.iter().map(|&(_, g)| g).collect();
+    let cone = param_cone(dag, &roots);
+    let mut fwd = Forward::new();
+    let mut entries = Vec::new();
+    for col in params_of(dag, &cone) {
+        let tangents = fwd.sweep_param(dag, &cone, col, &roots);
+        for (&(row, _), t) in grad.iter().zip(tangents) {
+            if let Some(expr) = t {
                 entries.push(Entry { row, col, expr });
             }
         }

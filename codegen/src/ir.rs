@@ -391,7 +391,8 @@ impl ModelIr {
     }
 
     /// Validates, then differentiates (forward-mode Jacobian, forward-over-reverse
-    /// Hessian, see [`crate::forward`]), finds the sparsity and schedules every function.
+    /// Hessian, and both with respect to the parameters, see [`crate::forward`]),
+    /// finds the sparsity and schedules every function.
     pub fn compile(&self) -> Result<CompiledIr, IrError> {
         self.validate()?;
         let mut dag = self.dag.clone();
@@ -400,9 +401,15 @@ impl ModelIr {
         let jacobian = sparsity::structural(&mut dag, jac);
         let hess = forward::hessian(&mut dag, &rows);
         let hessian = sparsity::structural(&mut dag, hess);
+        let pjac = forward::param_jacobian(&mut dag, &rows);
+        let param_jacobian = sparsity::structural(&mut dag, pjac);
+        let mixed = forward::mixed_hessian(&mut dag, &rows);
+        let mixed_hessian = sparsity::structural(&mut dag, mixed);
         let outputs: Vec<ExprId> = self.outputs.iter().map(|o| o.expr).collect();
         let jac_roots: Vec<ExprId> = jacobian.iter().map(|e| e.expr).collect();
         let hess_roots: Vec<ExprId> = hessian.iter().map(|e| e.expr).collect();
+        let pjac_roots: Vec<ExprId> = param_jacobian.iter().map(|e| e.expr).collect();
+        let mixed_roots: Vec<ExprId> = mixed_hessian.iter().map(|e| e.expr).collect();
         let eval_roots: Vec<ExprId> = rows.iter().chain(&jac_roots).copied().collect();
         let all_roots: Vec<ExprId> = eval_roots.iter().chain(&hess_roots).copied().collect();
         let schedules = Schedules {
@@ -412,6 +419,8 @@ impl ModelIr {
             outputs: Schedule::new(&dag, &outputs),
             eval: Schedule::new(&dag, &eval_roots),
             eval_all: Schedule::new(&dag, &all_roots),
+            param_jacobian: Schedule::new(&dag, &pjac_roots),
+            mixed_hessian: Schedule::new(&dag, &mixed_roots),
         };
         Ok(CompiledIr {
             info: self.info(),
@@ -421,12 +430,14 @@ impl ModelIr {
             outputs,
             jacobian,
             hessian,
+            param_jacobian,
+            mixed_hessian,
             schedules,
         })
     }
 }
 
-/// The schedules of the six functions of a model.
+/// The schedules of the eight functions of a model.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Schedules {
     /// Rows (residual, constraints, objective terms).
@@ -441,6 +452,10 @@ pub struct Schedules {
     pub eval: Schedule,
     /// Rows, Jacobian values, then Hessian values.
     pub eval_all: Schedule,
+    /// Parameter Jacobian values.
+    pub param_jacobian: Schedule,
+    /// Mixed (`v`, `p`) Hessian values.
+    pub mixed_hessian: Schedule,
 }
 
 /// A model ready for emission or interpretation: its DAG extended by the
@@ -461,6 +476,11 @@ pub struct CompiledIr {
     pub jacobian: Vec<Entry>,
     /// Structural lower-triangle Hessian entries of `sum_i lambda_i row_i`, sorted by `(row, col)`.
     pub hessian: Vec<Entry>,
+    /// Structural entries `d row / d p[col]` of the parameter Jacobian, sorted by `(row, col)`.
+    pub param_jacobian: Vec<Entry>,
+    /// Structural entries `d^2 L / (d v[row] d p[col])` of the mixed Hessian of
+    /// `sum_i lambda_i row_i`, sorted by `(row, col)`.
+    pub mixed_hessian: Vec<Entry>,
     /// Evaluation orders.
     pub schedules: Schedules,
 }
@@ -474,6 +494,16 @@ impl CompiledIr {
     /// The Hessian's `(row, col)` pattern (lower triangle).
     pub fn hessian_pattern(&self) -> Vec<(u32, u32)> {
         sparsity::pattern(&self.hessian)
+    }
+
+    /// The parameter Jacobian's `(row, parameter)` pattern.
+    pub fn param_jacobian_pattern(&self) -> Vec<(u32, u32)> {
+        sparsity::pattern(&self.param_jacobian)
+    }
+
+    /// The mixed Hessian's `(variable, parameter)` pattern.
+    pub fn mixed_hessian_pattern(&self) -> Vec<(u32, u32)> {
+        sparsity::pattern(&self.mixed_hessian)
     }
 
     /// `expr` in readable infix form, with the model's names.

@@ -1,7 +1,8 @@
 //! The derivatives a model compiles to, as text for snapshot tests (insta,
-//! or any text diff): every Jacobian and Hessian entry labelled with its
-//! row and variable, then their expressions with shared subexpressions
-//! bound once (`print::with_bindings`). A crate snapshots its own models
+//! or any text diff): every Jacobian and Hessian entry, with respect to the
+//! variables and to the parameters, labelled with its row, variable or
+//! parameter, then their expressions with shared subexpressions bound once
+//! (`print::with_bindings`). A crate snapshots its own models
 //! with one call:
 //!
 //! ```no_run
@@ -22,34 +23,63 @@ use crate::print::with_bindings;
 /// The Jacobian entries of `c`: `[k] = d(row)/d(var)` for each, then the
 /// expressions.
 pub fn jacobian(c: &CompiledIr) -> String {
-    labelled(c, false)
+    labelled(c, Kind::Jacobian)
 }
 
 /// The Hessian entries of `c` (lower triangle of the Hessian of the
 /// multiplier-weighted rows): `[k] = d(var)/d(var)`, then the expressions.
 pub fn hessian(c: &CompiledIr) -> String {
-    labelled(c, true)
+    labelled(c, Kind::Hessian)
 }
 
-fn labelled(c: &CompiledIr, hessian: bool) -> String {
-    let entries = if hessian { &c.hessian } else { &c.jacobian };
+/// The parameter Jacobian entries of `c`: `[k] = d(row)/d(parameter)`, then
+/// the expressions.
+pub fn param_jacobian(c: &CompiledIr) -> String {
+    labelled(c, Kind::ParamJacobian)
+}
+
+/// The mixed Hessian entries of `c` (second derivatives of the
+/// multiplier-weighted rows by a variable and a parameter):
+/// `[k] = d(var)/d(parameter)`, then the expressions.
+pub fn mixed_hessian(c: &CompiledIr) -> String {
+    labelled(c, Kind::MixedHessian)
+}
+
+/// Which derivatives [`labelled`] prints.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Kind {
+    Jacobian,
+    Hessian,
+    ParamJacobian,
+    MixedHessian,
+}
+
+fn labelled(c: &CompiledIr, kind: Kind) -> String {
+    let entries = match kind {
+        Kind::Jacobian => &c.jacobian,
+        Kind::Hessian => &c.hessian,
+        Kind::ParamJacobian => &c.param_jacobian,
+        Kind::MixedHessian => &c.mixed_hessian,
+    };
     let roots: Vec<_> = entries.iter().map(|e| e.expr).collect();
     let var = |i: u32| c.names.vars[i as usize].clone();
+    let param = |i: u32| c.names.params[i as usize].clone();
     let mut out = String::new();
     for (k, e) in entries.iter().enumerate() {
-        let row = if hessian {
-            var(e.row)
-        } else {
-            c.names.rows[e.row as usize].clone()
+        let (row, col) = match kind {
+            Kind::Jacobian => (c.names.rows[e.row as usize].clone(), var(e.col)),
+            Kind::Hessian => (var(e.row), var(e.col)),
+            Kind::ParamJacobian => (c.names.rows[e.row as usize].clone(), param(e.col)),
+            Kind::MixedHessian => (var(e.row), param(e.col)),
         };
-        out += &format!("[{k}] = d({row})/d({})\n", var(e.col));
+        out += &format!("[{k}] = d({row})/d({col})\n");
     }
     out + "\n" + &with_bindings(&c.dag, &roots, &c.names)
 }
 
 /// Model `model` of the `.vdm` file `file` (and its imports), checked,
-/// lowered and compiled as `build.rs` does: its sizes, Jacobian and Hessian
-/// as text.
+/// lowered and compiled as `build.rs` does: its sizes, Jacobian and Hessian,
+/// parameter Jacobian and mixed Hessian as text.
 pub fn derivatives(file: impl AsRef<Path>, model: &str) -> Result<String, BuildError> {
     let file = file.as_ref();
     let checked = vdm_dsl::check_files(&[file.to_path_buf()]);
@@ -76,15 +106,21 @@ pub fn derivatives(file: impl AsRef<Path>, model: &str) -> Result<String, BuildE
         .map_err(|e| BuildError::Compile(format!("model `{model}`: {e}")))?;
     let info = &c.info;
     Ok(format!(
-        "model {}: {} variables, {} rows, {} parameters; {} Jacobian and {} Hessian entries\n\n\
-         == Jacobian ==\n{}\n== Hessian ==\n{}",
+        "model {}: {} variables, {} rows, {} parameters; {} Jacobian and {} Hessian entries; \
+         {} parameter Jacobian and {} mixed Hessian entries\n\n\
+         == Jacobian ==\n{}\n== Hessian ==\n{}\n== Parameter Jacobian ==\n{}\n\
+         == Mixed Hessian ==\n{}",
         info.name,
         info.vars.len(),
         info.rows.len(),
         info.params.len(),
         c.jacobian.len(),
         c.hessian.len(),
+        c.param_jacobian.len(),
+        c.mixed_hessian.len(),
         jacobian(&c),
-        hessian(&c)
+        hessian(&c),
+        param_jacobian(&c),
+        mixed_hessian(&c)
     ))
 }

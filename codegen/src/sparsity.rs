@@ -1,4 +1,5 @@
-//! Exact structural sparsity of the Jacobian and Hessian.
+//! Exact structural sparsity of the derivatives (Jacobian, Hessian and their
+//! parameter counterparts).
 //!
 //! An entry is structurally present iff its symbolic derivative is not
 //! identically zero after simplification (so no dense blocks: the derivative of a
@@ -37,11 +38,23 @@ pub fn pattern(entries: &[Entry]) -> Vec<(u32, u32)> {
 
 /// The nodes that depend on a `Var` and that `roots` need, in id (topological) order.
 pub fn cone(dag: &Dag, roots: &[ExprId]) -> Vec<ExprId> {
+    cone_by(dag, roots, Dag::depends_on_var)
+}
+
+/// The nodes that depend on a `Param` and that `roots` need, in id (topological)
+/// order: the nodes a sweep in the direction of a parameter visits.
+pub fn param_cone(dag: &Dag, roots: &[ExprId]) -> Vec<ExprId> {
+    cone_by(dag, roots, Dag::depends_on_param)
+}
+
+/// The nodes that `roots` need and for which `depends` holds (a node for which it
+/// does not hold cuts the search: its operands do not depend either).
+fn cone_by(dag: &Dag, roots: &[ExprId], depends: fn(&Dag, ExprId) -> bool) -> Vec<ExprId> {
     let mut seen = vec![false; dag.len()];
     let mut stack: Vec<ExprId> = roots.to_vec();
     while let Some(id) = stack.pop() {
         let k = id.index();
-        if k >= seen.len() || seen[k] || !dag.depends_on_var(id) {
+        if k >= seen.len() || seen[k] || !depends(dag, id) {
             continue;
         }
         seen[k] = true;

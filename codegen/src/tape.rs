@@ -1,7 +1,7 @@
 //! An interpreter of the scheduled DAG: a model that runs without compiling Rust.
 //!
-//! Each function of a [`CompiledIr`] (residual, Jacobian, Hessian, outputs and the
-//! two combined evaluations) becomes a program: a flat list of instructions over
+//! Each function of a [`CompiledIr`] (residual, Jacobian, Hessian, outputs, the
+//! two combined evaluations and the two parameter derivatives) becomes a program: a flat list of instructions over
 //! one register array laid out as `[constants | v | p | lambda | temporaries]`
 //! (one temporary per instruction; the instruction set, fused and batched by
 //! operation, is in the private `program` module). The array lives in a
@@ -40,6 +40,8 @@ pub struct Tape {
     info: ModelInfo,
     jac_pattern: Vec<(u32, u32)>,
     hess_pattern: Vec<(u32, u32)>,
+    pjac_pattern: Vec<(u32, u32)>,
+    mixed_pattern: Vec<(u32, u32)>,
     consts: Vec<f64>,
     v_base: usize,
     p_base: usize,
@@ -53,6 +55,8 @@ pub struct Tape {
     outputs: Program,
     eval: Program,
     eval_all: Program,
+    param_jacobian: Program,
+    mixed_hessian: Program,
     workspace: Mutex<Workspace>,
     /// The registers of [`LANES`] points, for batched evaluations (allocated on first use).
     lanes: Mutex<Vec<f64>>,
@@ -92,6 +96,8 @@ impl Tape {
             &s.outputs,
             &s.eval,
             &s.eval_all,
+            &s.param_jacobian,
+            &s.mixed_hessian,
         ]
         .map(|sched| layout.program(sched));
         let n_slots = programs.iter().map(|p| p.n_slots).max().unwrap_or(0);
@@ -102,18 +108,23 @@ impl Tape {
         let fits = programs.iter().all(|p| {
             (p.max_reg as usize) < n_regs && p.roots.iter().all(|r| (r.reg as usize) < n_regs)
         });
-        let [residual, jacobian, hessian, outputs, eval, eval_all] = programs;
+        let [residual, jacobian, hessian, outputs, eval, eval_all, param_jacobian, mixed_hessian] =
+            programs;
         Tape {
             id,
             info: c.info.clone(),
             jac_pattern: c.jacobian_pattern(),
             hess_pattern: c.hessian_pattern(),
+            pjac_pattern: c.param_jacobian_pattern(),
+            mixed_pattern: c.mixed_hessian_pattern(),
             residual,
             jacobian,
             hessian,
             outputs,
             eval,
             eval_all,
+            param_jacobian,
+            mixed_hessian,
             fits,
             consts,
             v_base: v_base as usize,
@@ -233,6 +244,38 @@ impl Tape {
         check_len(Arg::Hessian, values, self.hess_pattern.len())?;
         self.exec(ws, &self.hessian, v, p, Some(lambda));
         Self::write(ws, &self.hessian.roots, values);
+        Ok(())
+    }
+
+    /// [`Model::param_jacobian`] with the caller's workspace.
+    pub fn param_jacobian_with(
+        &self,
+        ws: &mut Workspace,
+        v: &[f64],
+        p: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.check_vp(v, p)?;
+        check_len(Arg::ParamJacobian, out, self.pjac_pattern.len())?;
+        self.exec(ws, &self.param_jacobian, v, p, None);
+        Self::write(ws, &self.param_jacobian.roots, out);
+        Ok(())
+    }
+
+    /// [`Model::mixed_hessian`] with the caller's workspace.
+    pub fn mixed_hessian_with(
+        &self,
+        ws: &mut Workspace,
+        v: &[f64],
+        p: &[f64],
+        lambda: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.check_vp(v, p)?;
+        check_len(Arg::Lambda, lambda, self.info.n_rows())?;
+        check_len(Arg::MixedHessian, out, self.mixed_pattern.len())?;
+        self.exec(ws, &self.mixed_hessian, v, p, Some(lambda));
+        Self::write(ws, &self.mixed_hessian.roots, out);
         Ok(())
     }
 
@@ -401,6 +444,24 @@ impl Model for Tape {
         values: &mut [f64],
     ) -> Result<(), EvalError> {
         self.with_ws(|ws| self.hessian_with(ws, v, p, lambda, values))
+    }
+    fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+        &self.pjac_pattern
+    }
+    fn param_jacobian(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+        self.with_ws(|ws| self.param_jacobian_with(ws, v, p, out))
+    }
+    fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+        &self.mixed_pattern
+    }
+    fn mixed_hessian(
+        &self,
+        v: &[f64],
+        p: &[f64],
+        lambda: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.with_ws(|ws| self.mixed_hessian_with(ws, v, p, lambda, out))
     }
     fn outputs(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
         self.with_ws(|ws| self.outputs_with(ws, v, p, out))

@@ -1,6 +1,7 @@
 //! The emitted code, compiled: `tests/generated/*.rs` (kept up to date by
 //! `tests/emit.rs`) implement `Model` with exactly the patterns and metadata of
-//! the tape and the same values at random points; their derivatives also pass
+//! the tape and the same values at random points (to 1e-14 relative); their
+//! derivatives, with respect to the variables and to the parameters, also pass
 //! the finite-difference checks.
 
 mod common;
@@ -32,6 +33,18 @@ fn compare(ir: &ModelIr, compiled: &dyn Model, point: fn(&mut Rng) -> Vec<f64>) 
     assert_eq!(compiled.info(), tape.info());
     assert_eq!(compiled.jacobian_pattern(), tape.jacobian_pattern());
     assert_eq!(compiled.hessian_pattern(), tape.hessian_pattern());
+    assert_eq!(
+        compiled.param_jacobian_pattern(),
+        tape.param_jacobian_pattern()
+    );
+    assert_eq!(
+        compiled.mixed_hessian_pattern(),
+        tape.mixed_hessian_pattern()
+    );
+    let (npj, nmh) = (
+        tape.param_jacobian_pattern().len(),
+        tape.mixed_hessian_pattern().len(),
+    );
     let info = tape.info();
     let p = info.default_params();
     let (nr, nj, nh, no) = (
@@ -64,6 +77,19 @@ fn compare(ir: &ModelIr, compiled: &dyn Model, point: fn(&mut Rng) -> Vec<f64>) 
         fd::check_jacobian(compiled, &v, &p).unwrap();
         fd::check_hessian(compiled, &v, &p, &lambda).unwrap();
         fd::check_evaluate(compiled, &v, &p, &lambda).unwrap();
+        let mut pa = (vec![0.0; npj], vec![0.0; nmh]);
+        let mut pb = pa.clone();
+        for (m, out) in [(&tape as &dyn Model, &mut pa), (compiled, &mut pb)] {
+            m.param_jacobian(&v, &p, &mut out.0).unwrap();
+            m.mixed_hessian(&v, &p, &lambda, &mut out.1).unwrap();
+        }
+        assert!(
+            close(&pb.0, &pa.0) && close(&pb.1, &pa.1),
+            "{}: parameter derivatives differ at {v:?}",
+            info.name
+        );
+        fd::check_param_jacobian(compiled, &v, &p).unwrap();
+        fd::check_mixed_hessian(compiled, &v, &p, &lambda).unwrap();
     }
 }
 
@@ -90,6 +116,20 @@ fn compiled_all_ops_matches_tape() {
 }
 
 #[test]
+fn compiled_param_ops_matches_tape() {
+    compare(
+        &common::param_ops(),
+        &generated::ParamOps,
+        common::param_ops_point,
+    );
+    compare(
+        &common::param_ops(),
+        &flat::ParamOps,
+        common::param_ops_point,
+    );
+}
+
+#[test]
 fn compiled_wrong_lengths_are_errors() {
     let m = generated::Small;
     let v = [0.0; generated::Small::N_V];
@@ -104,6 +144,15 @@ fn compiled_wrong_lengths_are_errors() {
         .evaluate(&v, &p, &mut out, &mut jac, Some((&lam[1..], &mut hess)))
         .is_err());
     assert!(out.iter().chain(&jac).chain(&hess).all(|&x| x == 5.0));
+    let mut pjac = [5.0; generated::Small::N_PJAC];
+    let mut mixed = [5.0; generated::Small::N_MIXED];
+    assert!(m.param_jacobian(&v, &p, &mut pjac[1..]).is_err());
+    assert!(m.param_jacobian(&v, &p[1..], &mut pjac).is_err());
+    assert!(m.mixed_hessian(&v, &p, &lam[1..], &mut mixed).is_err());
+    assert!(m.mixed_hessian(&v, &p, &lam, &mut mixed[1..]).is_err());
+    assert!(pjac.iter().chain(&mixed).all(|&x| x == 5.0));
+    assert_eq!(generated::small::PARAM_JACOBIAN_PATTERN, [(1, 0), (1, 1)]);
+    assert_eq!(generated::small::MIXED_HESSIAN_PATTERN, [(2, 0), (3, 1)]);
     assert_eq!(generated::Small::V_DER_X, 0);
     let renamed: &dyn Model = &generated::ModelModel;
     assert_eq!(renamed.info().name, "model");

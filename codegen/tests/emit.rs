@@ -11,10 +11,16 @@ use vdm_codegen::ir::CompiledIr;
 fn models() -> Vec<CompiledIr> {
     let mut clashing = common::small();
     clashing.name = "model".into();
-    [common::tyre(), common::small(), common::all_ops(), clashing]
-        .iter()
-        .map(|m| m.compile().expect("valid model"))
-        .collect()
+    [
+        common::tyre(),
+        common::small(),
+        common::all_ops(),
+        clashing,
+        common::param_ops(),
+    ]
+    .iter()
+    .map(|m| m.compile().expect("valid model"))
+    .collect()
 }
 
 fn check_generated(file: &str, opts: &EmitOptions) {

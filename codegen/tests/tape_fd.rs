@@ -1,6 +1,7 @@
-//! Finite-difference checks of every Jacobian and Hessian entry of hand-built
-//! models through the tape, at many random points; structural completeness of
-//! the patterns; the combined evaluation; wrong lengths.
+//! Finite-difference checks of every Jacobian and Hessian entry, with respect
+//! to the variables and to the parameters, of hand-built models through the
+//! tape, at many random points; structural completeness of the patterns; the
+//! combined evaluation; wrong lengths.
 
 mod common;
 
@@ -15,10 +16,14 @@ fn check_model(ir: &ModelIr, point: fn(&mut Rng) -> Vec<f64>, points: usize) {
     let p = tape.info().default_params();
     let n_rows = tape.info().n_rows();
     let mut rng = Rng::new(42);
-    let (mut nj, mut nh) = (0, 0);
+    let (mut nj, mut nh, mut npj, mut nmh) = (0, 0, 0, 0);
     for _ in 0..points {
         let v = point(&mut rng);
         let lambda = common::lambdas(&mut rng, n_rows);
+        npj += fd::check_param_jacobian(&tape, &v, &p)
+            .unwrap_or_else(|e| panic!("{}: {e} at {v:?}", ir.name));
+        nmh += fd::check_mixed_hessian(&tape, &v, &p, &lambda)
+            .unwrap_or_else(|e| panic!("{}: {e} at {v:?}", ir.name));
         nj += fd::check_jacobian(&tape, &v, &p)
             .unwrap_or_else(|e| panic!("{}: {e} at {v:?}", ir.name));
         nh += fd::check_hessian(&tape, &v, &p, &lambda)
@@ -26,6 +31,11 @@ fn check_model(ir: &ModelIr, point: fn(&mut Rng) -> Vec<f64>, points: usize) {
         fd::check_evaluate(&tape, &v, &p, &lambda).unwrap_or_else(|e| panic!("{}: {e}", ir.name));
     }
     assert!(nj > 0 && nh > 0, "{}: nothing checked", ir.name);
+    assert!(
+        npj > 0 && nmh > 0,
+        "{}: no parameter derivative checked",
+        ir.name
+    );
 }
 
 #[test]
@@ -41,6 +51,40 @@ fn small_model_derivatives_match_finite_differences() {
 #[test]
 fn every_operator_derivative_matches_finite_differences() {
     check_model(&common::all_ops(), common::all_ops_point, 300);
+}
+
+#[test]
+fn parameter_derivatives_through_every_operator_match_finite_differences() {
+    check_model(&common::param_ops(), common::param_ops_point, 300);
+}
+
+#[test]
+fn small_parameter_derivatives_are_exact_and_sorted() {
+    // v = [der_x, der_w, x, w, z, u], p = [k, c]; rows kin, dyn, alg, power, effort.
+    let tape = Tape::from_ir(&common::small()).unwrap();
+    assert_eq!(tape.param_jacobian_pattern(), &[(1, 0), (1, 1)]);
+    assert_eq!(tape.mixed_hessian_pattern(), &[(2, 0), (3, 1)]);
+    let (v, p) = ([0.1, 0.2, 0.7, -0.4, 1.5, 0.3], [9.81, 0.5]);
+    let mut jp = [0.0; 2];
+    tape.param_jacobian(&v, &p, &mut jp).unwrap();
+    assert_eq!(jp, [0.7f64.sin(), -0.4]);
+    let lambda = [0.5, -2.0, 3.0, 1.0, 1.0];
+    let mut mh = [0.0; 2];
+    tape.mixed_hessian(&v, &p, &lambda, &mut mh).unwrap();
+    assert_eq!(mh, [-2.0 * 0.7f64.cos(), -2.0]);
+}
+
+#[test]
+fn cancelling_parameters_have_no_entries() {
+    // `cos_only = cos(x) * e + y * (a - a)`: only `e`, and only through `x`.
+    let c = common::param_ops().compile().unwrap();
+    let row = c.info.obj_range().end as u32 - 1;
+    let entries: Vec<(u32, u32)> = c
+        .param_jacobian_pattern()
+        .into_iter()
+        .filter(|&(r, _)| r == row)
+        .collect();
+    assert_eq!(entries, vec![(row, 2)]);
 }
 
 #[test]
@@ -132,6 +176,40 @@ fn wrong_lengths_are_errors_and_write_nothing() {
         .is_err());
     assert!(tape.outputs(&v, &p, &mut []).is_err());
     assert!(out.iter().chain(&jac).chain(&hess).all(|&x| x == 7.0));
+    let (npj, nmh) = (
+        tape.param_jacobian_pattern().len(),
+        tape.mixed_hessian_pattern().len(),
+    );
+    let mut pjac = vec![7.0; npj];
+    let mut mixed = vec![7.0; nmh];
+    assert_eq!(
+        tape.param_jacobian(&v, &p, &mut pjac[1..]),
+        Err(EvalError::Length {
+            arg: Arg::ParamJacobian,
+            expected: npj,
+            found: npj - 1
+        })
+    );
+    assert!(matches!(
+        tape.param_jacobian(&v, &p[1..], &mut pjac),
+        Err(EvalError::Length { arg: Arg::P, .. })
+    ));
+    assert!(matches!(
+        tape.mixed_hessian(&v, &p, &lam, &mut mixed[1..]),
+        Err(EvalError::Length {
+            arg: Arg::MixedHessian,
+            ..
+        })
+    ));
+    assert!(matches!(
+        tape.mixed_hessian(&v, &p, &lam[1..], &mut mixed),
+        Err(EvalError::Length {
+            arg: Arg::Lambda,
+            ..
+        })
+    ));
+    assert!(tape.mixed_hessian(&v[1..], &p, &lam, &mut mixed).is_err());
+    assert!(pjac.iter().chain(&mixed).all(|&x| x == 7.0));
 }
 
 #[test]

@@ -15,7 +15,7 @@ const G: f64 = 9.81;
 
 /// States x, y (down), v; control theta (from the vertical).
 fn brachistochrone() -> TestModel {
-    fn rows(v: &[Hd], _p: &[f64]) -> Vec<Hd> {
+    fn rows(v: &[Hd], _p: &[Hd]) -> Vec<Hd> {
         let (sp, th) = (v[5], v[6]);
         vec![
             v[0] - sp * th.sin(),

@@ -143,7 +143,7 @@ fn coarse_solution_seeds_a_fine_grid() {
 
 /// The double integrator with an extra state `energy`, der(energy) = u^2, start 3.
 fn richer() -> TestModel {
-    fn rows(v: &[Hd], _p: &[f64]) -> Vec<Hd> {
+    fn rows(v: &[Hd], _p: &[Hd]) -> Vec<Hd> {
         vec![v[0] - v[4], v[1] - v[6], v[2] - v[6].sq(), v[6].sq() * 0.5]
     }
     let mut vs = vars(&["pos", "vel", "energy"], &[], &["u"]);

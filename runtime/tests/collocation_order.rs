@@ -16,7 +16,7 @@ const T: f64 = 6.0;
 
 /// q' = p, p' = a, a (1 + 0.1 q^2) + 0.3 p + sin q = f(t).
 fn oscillator() -> TestModel {
-    fn rows(v: &[Hd], _p: &[f64]) -> Vec<Hd> {
+    fn rows(v: &[Hd], _p: &[Hd]) -> Vec<Hd> {
         let (q, p, a, f) = (v[2], v[3], v[4], v[5]);
         vec![
             v[0] - p,

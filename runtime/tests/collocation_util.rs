@@ -1,6 +1,7 @@
 //! Small dense test models for the collocation tests: a model is one generic
 //! row function written once; its exact first and second derivatives come from
-//! hyper-dual numbers (forward mode, exact to rounding — no finite differences).
+//! hyper-dual numbers (forward mode, exact to rounding — no finite differences),
+//! with respect to the variables and to the parameters alike.
 #![allow(dead_code)]
 
 use std::ops::{Add, Div, Mul, Neg, Sub};
@@ -120,8 +121,9 @@ impl Hd {
     }
 }
 
-/// A row function: `rows(v, p)` in the model's row order.
-pub type Rows = fn(&[Hd], &[f64]) -> Vec<Hd>;
+/// A row function: `rows(v, p)` in the model's row order (parameters are
+/// hyper-dual too, for the parameter derivatives).
+pub type Rows = fn(&[Hd], &[Hd]) -> Vec<Hd>;
 
 /// A model defined by a row function, with patterns found by probing at random points.
 pub struct TestModel {
@@ -129,6 +131,8 @@ pub struct TestModel {
     rows: Rows,
     jpat: Vec<(u32, u32)>,
     hpat: Vec<(u32, u32)>,
+    pjpat: Vec<(u32, u32)>,
+    mhpat: Vec<(u32, u32)>,
 }
 
 /// Names and kinds for `v`: derivatives, states, algebraics, controls.
@@ -214,6 +218,8 @@ impl TestModel {
             rows,
             jpat: Vec::new(),
             hpat: Vec::new(),
+            pjpat: Vec::new(),
+            mhpat: Vec::new(),
         };
         let nv = m.info.n_v();
         let nr = m.info.n_rows();
@@ -221,6 +227,8 @@ impl TestModel {
         let mut rng = Lcg(7);
         let mut jnz = vec![false; nr * nv];
         let mut hnz = vec![false; nv * nv];
+        let np = p.len();
+        let (mut pjnz, mut mhnz) = (vec![false; nr * np], vec![false; nv * np]);
         for _ in 0..4 {
             let v: Vec<f64> = (0..nv).map(|_| 0.5 + rng.uniform()).collect();
             let lam: Vec<f64> = (0..nr).map(|_| 0.5 + rng.uniform()).collect();
@@ -231,7 +239,23 @@ impl TestModel {
             for k in 0..nv * nv {
                 hnz[k] |= h[k] != 0.0;
             }
+            let (pj, mh) = m.dense_params(&v, &p, &lam);
+            for k in 0..nr * np {
+                pjnz[k] |= pj[k] != 0.0;
+            }
+            for k in 0..nv * np {
+                mhnz[k] |= mh[k] != 0.0;
+            }
         }
+        let pairs = |n: usize, nz: &[bool]| -> Vec<(u32, u32)> {
+            (0..n)
+                .flat_map(|r| (0..np).map(move |c| (r, c)))
+                .filter(|&(r, c)| nz[r * np + c])
+                .map(|(r, c)| (r as u32, c as u32))
+                .collect()
+        };
+        m.pjpat = pairs(nr, &pjnz);
+        m.mhpat = pairs(nv, &mhnz);
         m.jpat = (0..nr)
             .flat_map(|r| (0..nv).map(move |c| (r, c)))
             .filter(|&(r, c)| jnz[r * nv + c])
@@ -245,9 +269,12 @@ impl TestModel {
         m
     }
 
+    /// The rows with the two hyper-dual directions `i` and `j`, indices into
+    /// `[v; p]` (an index `n_v + k` is the parameter `p[k]`).
     fn eval(&self, v: &[f64], p: &[f64], i: Option<usize>, j: Option<usize>) -> Vec<Hd> {
-        let x: Vec<Hd> = v
+        let mut x: Vec<Hd> = v
             .iter()
+            .chain(p)
             .enumerate()
             .map(|(k, &val)| Hd {
                 v: val,
@@ -256,7 +283,27 @@ impl TestModel {
                 ab: 0.0,
             })
             .collect();
-        (self.rows)(&x, p)
+        let q = x.split_off(v.len());
+        (self.rows)(&x, &q)
+    }
+
+    /// Dense parameter Jacobian (row-major, `n_rows x n_p`) and dense mixed
+    /// Hessian of `lam . rows` (`n_v x n_p`).
+    fn dense_params(&self, v: &[f64], p: &[f64], lam: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let (nv, np, nr) = (v.len(), p.len(), lam.len());
+        let mut pjac = vec![0.0; nr * np];
+        let mut mixed = vec![0.0; nv * np];
+        for j in 0..np {
+            let r = self.eval(v, p, Some(nv + j), None);
+            for k in 0..nr {
+                pjac[k * np + j] = r[k].a;
+            }
+            for i in 0..nv {
+                let r = self.eval(v, p, Some(i), Some(nv + j));
+                mixed[i * np + j] = r.iter().zip(lam).map(|(x, l)| x.ab * l).sum();
+            }
+        }
+        (pjac, mixed)
     }
 
     /// Dense Jacobian (row-major) and dense Hessian of `lam . rows`.
@@ -329,6 +376,38 @@ impl Model for TestModel {
         }
         Ok(())
     }
+    fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+        &self.pjpat
+    }
+    fn param_jacobian(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+        self.check(v, p)?;
+        check_len(Arg::ParamJacobian, out, self.pjpat.len())?;
+        let nv = v.len();
+        for (k, &(r, j)) in self.pjpat.iter().enumerate() {
+            out[k] = self.eval(v, p, Some(nv + j as usize), None)[r as usize].a;
+        }
+        Ok(())
+    }
+    fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+        &self.mhpat
+    }
+    fn mixed_hessian(
+        &self,
+        v: &[f64],
+        p: &[f64],
+        lambda: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), EvalError> {
+        self.check(v, p)?;
+        check_len(Arg::Lambda, lambda, self.info.n_rows())?;
+        check_len(Arg::MixedHessian, out, self.mhpat.len())?;
+        let nv = v.len();
+        for (k, &(i, j)) in self.mhpat.iter().enumerate() {
+            let r = self.eval(v, p, Some(i as usize), Some(nv + j as usize));
+            out[k] = r.iter().zip(lambda).map(|(x, l)| x.ab * l).sum();
+        }
+        Ok(())
+    }
     fn outputs(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
         self.check(v, p)?;
         check_len(Arg::Outputs, out, 1)?;
@@ -365,7 +444,7 @@ pub fn double_integrator() -> TestModel {
     let mut v = vars(&["pos", "vel"], &[], &["u"]);
     v[4].lower = -1.0;
     v[4].upper = 1.0;
-    fn rows(v: &[Hd], _p: &[f64]) -> Vec<Hd> {
+    fn rows(v: &[Hd], _p: &[Hd]) -> Vec<Hd> {
         vec![v[0] - v[3], v[1] - v[4], v[4].sq() * 0.5]
     }
     TestModel::new(
@@ -380,7 +459,7 @@ pub fn double_integrator() -> TestModel {
 
 /// Kinematic car: states X, Y, psi, v; algebraic ay = v^2 kap; controls acc, kap, gain (held).
 pub fn car() -> TestModel {
-    fn rows(v: &[Hd], p: &[f64]) -> Vec<Hd> {
+    fn rows(v: &[Hd], p: &[Hd]) -> Vec<Hd> {
         let (x, y, psi, sp) = (v[4], v[5], v[6], v[7]);
         let ay = v[8];
         let (acc, kap, gain) = (v[9], v[10], v[11]);

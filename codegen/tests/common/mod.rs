@@ -226,3 +226,51 @@ pub fn small_point(rng: &mut Rng) -> Vec<f64> {
 pub fn lambdas(rng: &mut Rng, n: usize) -> Vec<f64> {
     (0..n).map(|_| rng.range(-2.0, 2.0)).collect()
 }
+
+/// A model whose parameters stand in every operand position of the operators
+/// (bases and exponents, divisors, branch conditions, kink arguments, smoothing
+/// widths), to check the parameter derivatives: controls `x, y` in `[0.5, 1.5]`,
+/// parameters `a, b, e` near 1.
+pub fn param_ops() -> ModelIr {
+    build(&Spec {
+        name: "param_ops",
+        states: &["s"],
+        algebraic: &[],
+        controls: &["x", "y"],
+        params: &[("a", 1.3), ("b", 0.8), ("e", 0.2)],
+        equations: &[("ds", "der_s - a * s * x + b^2 * sin(a * y)")],
+        constraints: &[
+            (
+                "quot",
+                "x / a + a / (b + x) - log(a * x) * sqrt(b + y)",
+                -10.0,
+                10.0,
+            ),
+            (
+                "pows",
+                "x^a + a^x + (b * y)^(e + x) + atan2(a, y) * atan(b * x)",
+                0.0,
+                20.0,
+            ),
+            (
+                "kinks",
+                "abs(a - x) + min(b, y) * max(a * x, y) + if(x < b, a * y^2, exp(b * y))",
+                f64::NEG_INFINITY,
+                5.0,
+            ),
+        ],
+        objectives: &[
+            (
+                "smooth",
+                "smin(x, a, e) * smax(b, y, e) + tanh(e * x * y) * tan(b * 0.5)",
+            ),
+            ("cos_only", "cos(x) * e + y * (a - a)"),
+        ],
+        outputs: &[("ab", "a * b")],
+    })
+}
+
+/// A random point of `param_ops`: `[der_s, s, x, y]`.
+pub fn param_ops_point(rng: &mut Rng) -> Vec<f64> {
+    (0..4).map(|_| rng.range(0.5, 1.5)).collect()
+}

@@ -202,6 +202,46 @@ pub mod tyre {
         (4, 3),
         (4, 4),
     ];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 13] = [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (0, 4),
+        (0, 6),
+        (1, 0),
+        (1, 1),
+        (1, 2),
+        (1, 3),
+        (1, 4),
+        (1, 5),
+        (1, 6),
+    ];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 21] = [
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (2, 3),
+        (2, 4),
+        (2, 5),
+        (2, 6),
+        (3, 0),
+        (3, 1),
+        (3, 2),
+        (3, 3),
+        (3, 4),
+        (3, 5),
+        (3, 6),
+        (4, 0),
+        (4, 1),
+        (4, 2),
+        (4, 3),
+        (4, 4),
+        (4, 5),
+        (4, 6),
+    ];
     impl Tyre {
         /// Length of `v`.
         pub const N_V: usize = 5;
@@ -215,6 +255,10 @@ pub mod tyre {
         pub const N_JAC: usize = 12;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 8;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 13;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 21;
         /// Index of the variable `Fx`.
         pub const V_FX: usize = 0;
         /// Index of the variable `Fy`.
@@ -678,6 +722,514 @@ pub mod tyre {
             values[5] = t273;
             values[6] = t369;
             values[7] = t419;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t54 = 0.5f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t429 = t10 * t66;
+            let t431 = t10 - t429;
+            let t432 = p[2] * t431;
+            let t434 = t10 - t432;
+            let t435 = t75 * t434;
+            let t436 = p[1] * t435;
+            let t437 = t78 * t436;
+            let t438 = t18 * t437;
+            let t439 = t37 * t437;
+            let t440 = t27 * t78;
+            let t441 = t18 * t440;
+            let t442 = t37 * t440;
+            let t443 = t23 - t21;
+            let t444 = t75 * t443;
+            let t445 = p[1] * t444;
+            let t446 = t78 * t445;
+            let t447 = t18 * t446;
+            let t448 = t37 * t446;
+            let t449 = t11 * v[4];
+            let t450 = t29 * t449;
+            let t451 = v[4] * t35;
+            let t452 = t29 * t451;
+            let t453 = v[4] * t449;
+            let t454 = t29 * t453;
+            let t455 = v[4] * t451;
+            let t456 = t29 * t455;
+            let t457 = t16 * t34;
+            let t458 = v[4] * t457;
+            let t459 = t29 * t458;
+            let t460 = 2f64 * p[6];
+            let t461 = t54 * t460;
+            let t462 = t57 * t461;
+            let t464 = t16 * t462;
+            let t466 = v[4] * t464;
+            let t468 = p[0] * t461;
+            let t469 = t66 * t468;
+            let t471 = t468 - t469;
+            let t472 = p[2] * t471;
+            let t474 = t468 - t472;
+            let t475 = t75 * t474;
+            let t476 = p[1] * t475;
+            let t477 = t78 * t476;
+            let t478 = t29 * t466;
+            let t480 = t18 * t477;
+            let t481 = t480 - t478;
+            let t482 = t83 * t461;
+            let t484 = p[5] * t482;
+            let t486 = t16 * t484;
+            let t488 = v[4] * t486;
+            let t490 = t37 * t477;
+            let t491 = t29 * t488;
+            let t493 = t490 - t491;
+            out[0] = t438;
+            out[1] = t441;
+            out[2] = t447;
+            out[3] = t450;
+            out[4] = t454;
+            out[5] = t481;
+            out[6] = t439;
+            out[7] = t442;
+            out[8] = t448;
+            out[9] = t452;
+            out[10] = t456;
+            out[11] = t459;
+            out[12] = t493;
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t52 = 2f64 * v[2];
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t144 = t37 * lambda[1];
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t148 = t35 * t147;
+            let t149 = t16 * t147;
+            let t150 = p[5] * t149;
+            let t152 = t83 * t150;
+            let t155 = t29 * lambda[0];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t159 = p[1] * t158;
+            let t160 = t75 * t159;
+            let t162 = p[2] * t160;
+            let t164 = t160 - t162;
+            let t165 = t66 * t162;
+            let t166 = t164 + t165;
+            let t167 = p[0] * t166;
+            let t168 = t167 - t152;
+            let t170 = v[4] * t155;
+            let t172 = t16 * t170;
+            let t173 = t11 * t170;
+            let t174 = t148 + t173;
+            let t178 = t57 * t172;
+            let t180 = t168 - t178;
+            let t189 = t54 / t10;
+            let t192 = t56 / t10;
+            let t196 = t57 / t10;
+            let t200 = 2f64 * t21;
+            let t202 = t66 / t65;
+            let t205 = 2f64 * t26;
+            let t207 = t75 / t74;
+            let t214 = t83 / t10;
+            let t391 = t35 * t145;
+            let t416 = t11 * t155;
+            let t417 = t391 + t416;
+            let t429 = t10 * t66;
+            let t431 = t10 - t429;
+            let t432 = p[2] * t431;
+            let t434 = t10 - t432;
+            let t435 = t75 * t434;
+            let t436 = p[1] * t435;
+            let t437 = t78 * t436;
+            let t440 = t27 * t78;
+            let t443 = t23 - t21;
+            let t444 = t75 * t443;
+            let t445 = p[1] * t444;
+            let t446 = t78 * t445;
+            let t449 = t11 * v[4];
+            let t451 = v[4] * t35;
+            let t453 = v[4] * t449;
+            let t455 = v[4] * t451;
+            let t457 = t16 * t34;
+            let t458 = v[4] * t457;
+            let t460 = 2f64 * p[6];
+            let t461 = t54 * t460;
+            let t462 = t57 * t461;
+            let t464 = t16 * t462;
+            let t466 = v[4] * t464;
+            let t468 = p[0] * t461;
+            let t469 = t66 * t468;
+            let t471 = t468 - t469;
+            let t472 = p[2] * t471;
+            let t474 = t468 - t472;
+            let t475 = t75 * t474;
+            let t476 = p[1] * t475;
+            let t477 = t78 * t476;
+            let t482 = t83 * t461;
+            let t484 = p[5] * t482;
+            let t486 = t16 * t484;
+            let t488 = v[4] * t486;
+            let t494 = t10 * t200;
+            let t495 = t202 * t494;
+            let t497 = t205 * t434;
+            let t498 = t207 * t497;
+            let t500 = t29 * t436;
+            let t502 = lambda[1] * t437;
+            let t503 = t36 * t502;
+            let t504 = v[4] * t502;
+            let t505 = t35 * t504;
+            let t506 = t16 * t504;
+            let t507 = p[5] * t506;
+            let t508 = t56 * t507;
+            let t509 = t83 * t507;
+            let t510 = lambda[0] * t437;
+            let t511 = t157 * t500;
+            let t513 = p[1] * t511;
+            let t515 = t159 * t498;
+            let t516 = -t515;
+            let t517 = t75 * t513;
+            let t519 = t516 - t517;
+            let t520 = p[2] * t519;
+            let t522 = t519 - t520;
+            let t523 = t162 * t495;
+            let t525 = t66 * t520;
+            let t526 = t525 - t523;
+            let t527 = t522 + t526;
+            let t528 = p[0] * t527;
+            let t529 = t166 + t528;
+            let t531 = t529 - t509;
+            let t532 = t17 * t510;
+            let t533 = v[4] * t510;
+            let t534 = t503 + t532;
+            let t535 = t16 * t533;
+            let t536 = t11 * t533;
+            let t537 = t505 + t536;
+            let t538 = p[4] * t537;
+            let t539 = t534 + t538;
+            let t540 = t56 * t535;
+            let t541 = t57 * t535;
+            let t543 = t531 - t541;
+            let t544 = t54 * t543;
+            let t545 = t96 * t544;
+            let t546 = t508 + t545;
+            let t547 = t52 * t544;
+            let t548 = t540 + t547;
+            let t549 = t27 * t29;
+            let t551 = lambda[1] * t440;
+            let t552 = t36 * t551;
+            let t553 = v[4] * t551;
+            let t554 = t35 * t553;
+            let t555 = t16 * t553;
+            let t556 = p[5] * t555;
+            let t557 = t56 * t556;
+            let t558 = t83 * t556;
+            let t559 = lambda[0] * t440;
+            let t560 = t157 * t549;
+            let t562 = p[1] * t560;
+            let t564 = t158 - t562;
+            let t565 = t75 * t564;
+            let t566 = p[2] * t565;
+            let t568 = t565 - t566;
+            let t569 = t66 * t566;
+            let t570 = t568 + t569;
+            let t571 = p[0] * t570;
+            let t573 = t571 - t558;
+            let t574 = t17 * t559;
+            let t575 = v[4] * t559;
+            let t576 = t552 + t574;
+            let t577 = t16 * t575;
+            let t578 = t11 * t575;
+            let t579 = t554 + t578;
+            let t580 = p[4] * t579;
+            let t581 = t576 + t580;
+            let t582 = t56 * t577;
+            let t583 = t57 * t577;
+            let t585 = t573 - t583;
+            let t586 = t54 * t585;
+            let t587 = t96 * t586;
+            let t588 = t557 + t587;
+            let t589 = t52 * t586;
+            let t590 = t582 + t589;
+            let t591 = t205 * t443;
+            let t592 = t207 * t591;
+            let t594 = t29 * t445;
+            let t596 = lambda[1] * t446;
+            let t597 = t36 * t596;
+            let t598 = v[4] * t596;
+            let t599 = t35 * t598;
+            let t600 = t16 * t598;
+            let t601 = p[5] * t600;
+            let t602 = t56 * t601;
+            let t603 = t83 * t601;
+            let t604 = lambda[0] * t446;
+            let t605 = t157 * t594;
+            let t607 = p[1] * t605;
+            let t609 = t159 * t592;
+            let t610 = -t609;
+            let t611 = t75 * t607;
+            let t613 = t610 - t611;
+            let t614 = p[2] * t613;
+            let t615 = t160 + t614;
+            let t617 = t613 - t615;
+            let t618 = t66 * t615;
+            let t619 = t617 + t618;
+            let t620 = p[0] * t619;
+            let t622 = t620 - t603;
+            let t623 = t17 * t604;
+            let t624 = v[4] * t604;
+            let t625 = t597 + t623;
+            let t626 = t16 * t624;
+            let t627 = t11 * t624;
+            let t628 = t599 + t627;
+            let t629 = p[4] * t628;
+            let t630 = t625 + t629;
+            let t631 = t56 * t626;
+            let t632 = t57 * t626;
+            let t634 = t622 - t632;
+            let t635 = t54 * t634;
+            let t636 = t96 * t635;
+            let t637 = t602 + t636;
+            let t638 = t52 * t635;
+            let t639 = t631 + t638;
+            let t640 = lambda[1] * t451;
+            let t641 = p[5] * t147;
+            let t642 = t56 * t641;
+            let t643 = t83 * t641;
+            let t644 = lambda[0] * t449;
+            let t645 = t640 + t644;
+            let t646 = t78 * t645;
+            let t647 = p[1] * t646;
+            let t648 = t75 * t647;
+            let t649 = p[2] * t648;
+            let t651 = t648 - t649;
+            let t652 = t66 * t649;
+            let t653 = t651 + t652;
+            let t654 = p[0] * t653;
+            let t656 = t654 - t643;
+            let t657 = t56 * t170;
+            let t658 = t57 * t170;
+            let t660 = t656 - t658;
+            let t661 = t54 * t660;
+            let t662 = t96 * t661;
+            let t663 = t642 + t662;
+            let t664 = t52 * t661;
+            let t665 = t657 + t664;
+            let t666 = lambda[1] * t455;
+            let t667 = t145 * t451;
+            let t668 = v[4] * t147;
+            let t669 = p[5] * t668;
+            let t670 = t56 * t669;
+            let t671 = t83 * t669;
+            let t672 = lambda[0] * t453;
+            let t673 = t666 + t672;
+            let t674 = t78 * t673;
+            let t675 = p[1] * t674;
+            let t676 = t75 * t675;
+            let t677 = p[2] * t676;
+            let t679 = t676 - t677;
+            let t680 = t66 * t677;
+            let t681 = t679 + t680;
+            let t682 = p[0] * t681;
+            let t684 = t682 - t671;
+            let t685 = t155 * t449;
+            let t686 = t667 + t685;
+            let t687 = v[4] * t170;
+            let t688 = t174 + t686;
+            let t689 = t56 * t687;
+            let t690 = t57 * t687;
+            let t692 = t684 - t690;
+            let t693 = t54 * t692;
+            let t694 = t96 * t693;
+            let t695 = t670 + t694;
+            let t696 = t52 * t693;
+            let t697 = t689 + t696;
+            let t698 = lambda[1] * t458;
+            let t699 = t145 * t457;
+            let t700 = t34 * t147;
+            let t701 = t56 * t149;
+            let t702 = t83 * t149;
+            let t703 = t78 * t698;
+            let t704 = p[1] * t703;
+            let t705 = t75 * t704;
+            let t706 = p[2] * t705;
+            let t708 = t705 - t706;
+            let t709 = t66 * t706;
+            let t710 = t708 + t709;
+            let t711 = p[0] * t710;
+            let t713 = t711 - t702;
+            let t714 = p[4] * t700;
+            let t715 = t699 + t714;
+            let t716 = t54 * t713;
+            let t717 = t96 * t716;
+            let t718 = t701 + t717;
+            let t719 = t52 * t716;
+            let t720 = t189 * t461;
+            let t722 = t192 * t461;
+            let t724 = t56 * t462;
+            let t725 = -t724;
+            let t726 = t196 * t461;
+            let t728 = t725 - t726;
+            let t729 = t200 * t468;
+            let t730 = t202 * t729;
+            let t732 = t205 * t474;
+            let t733 = t207 * t732;
+            let t735 = t29 * t476;
+            let t737 = t56 * t482;
+            let t738 = -t737;
+            let t739 = t214 * t461;
+            let t741 = t738 - t739;
+            let t742 = lambda[1] * t488;
+            let t743 = -t742;
+            let t744 = lambda[1] * t477;
+            let t745 = t145 * t486;
+            let t747 = t36 * t744;
+            let t748 = t747 - t745;
+            let t749 = v[4] * t744;
+            let t750 = t147 * t484;
+            let t752 = t35 * t749;
+            let t753 = t752 - t750;
+            let t754 = t16 * t749;
+            let t755 = p[5] * t754;
+            let t756 = t150 * t722;
+            let t758 = t56 * t755;
+            let t759 = t758 - t756;
+            let t760 = t150 * t741;
+            let t761 = t83 * t755;
+            let t762 = t760 + t761;
+            let t763 = lambda[0] * t477;
+            let t764 = lambda[0] * t466;
+            let t766 = t743 - t764;
+            let t767 = t157 * t735;
+            let t769 = t78 * t766;
+            let t770 = t769 - t767;
+            let t771 = p[1] * t770;
+            let t772 = t159 * t733;
+            let t774 = t75 * t771;
+            let t775 = t774 - t772;
+            let t776 = p[2] * t775;
+            let t778 = t775 - t776;
+            let t779 = t162 * t730;
+            let t781 = t66 * t776;
+            let t782 = t781 - t779;
+            let t783 = t778 + t782;
+            let t784 = p[0] * t783;
+            let t786 = t784 - t762;
+            let t787 = t155 * t464;
+            let t789 = t17 * t763;
+            let t790 = t789 - t787;
+            let t791 = v[4] * t763;
+            let t792 = t748 + t790;
+            let t793 = t16 * t791;
+            let t794 = t170 * t462;
+            let t796 = t11 * t791;
+            let t797 = t796 - t794;
+            let t798 = t753 + t797;
+            let t799 = p[4] * t798;
+            let t800 = t792 + t799;
+            let t801 = t172 * t722;
+            let t803 = t56 * t793;
+            let t804 = t803 - t801;
+            let t805 = t172 * t728;
+            let t806 = t57 * t793;
+            let t807 = t805 + t806;
+            let t809 = t786 - t807;
+            let t810 = t180 * t720;
+            let t812 = t54 * t809;
+            let t813 = t812 - t810;
+            let t814 = t96 * t813;
+            let t815 = t759 + t814;
+            let t816 = t52 * t813;
+            let t817 = t804 + t816;
+            out[0] = t548;
+            out[1] = t590;
+            out[2] = t639;
+            out[3] = t665;
+            out[4] = t697;
+            out[5] = t719;
+            out[6] = t817;
+            out[7] = t546;
+            out[8] = t588;
+            out[9] = t637;
+            out[10] = t663;
+            out[11] = t695;
+            out[12] = t718;
+            out[13] = t815;
+            out[14] = t539;
+            out[15] = t581;
+            out[16] = t630;
+            out[17] = t417;
+            out[18] = t688;
+            out[19] = t715;
+            out[20] = t800;
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 2]) {
@@ -1206,6 +1758,38 @@ pub mod tyre {
             Self::hessian_fixed(v, p, lambda, values);
             Ok(())
         }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<7>(Arg::P, p)?;
+            let out = as_array_mut::<13>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<7>(Arg::P, p)?;
+            let lambda = as_array::<4>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<21>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
         fn outputs(
             &self,
             v: &[f64],
@@ -1414,6 +1998,10 @@ pub mod small {
     ];
     /// Hessian sparsity (lower triangle), `(row, col)` sorted.
     pub static HESSIAN_PATTERN: [(u32, u32); 4] = [(2, 2), (5, 3), (5, 4), (5, 5)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 2] = [(1, 0), (1, 1)];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 2] = [(2, 0), (3, 1)];
     impl Small {
         /// Length of `v`.
         pub const N_V: usize = 6;
@@ -1427,6 +2015,10 @@ pub mod small {
         pub const N_JAC: usize = 12;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 4;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 2;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 2;
         /// Index of the variable `der(x)`.
         pub const V_DER_X: usize = 0;
         /// Index of the variable `der(w)`.
@@ -1515,6 +2107,24 @@ pub mod small {
             values[1] = lambda[3];
             values[2] = t48;
             values[3] = t68;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 2]) {
+            let t6 = v[2].sin();
+            out[0] = t6;
+            out[1] = v[3];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 6],
+            p: &[f64; 2],
+            lambda: &[f64; 5],
+            out: &mut [f64; 2],
+        ) {
+            let t26 = v[2].cos();
+            let t69 = t26 * lambda[1];
+            out[0] = t69;
+            out[1] = lambda[1];
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 1]) {
@@ -1672,6 +2282,38 @@ pub mod small {
             let lambda = as_array::<5>(Arg::Lambda, lambda)?;
             let values = as_array_mut::<4>(Arg::Hessian, values)?;
             Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let lambda = as_array::<5>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<2>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
             Ok(())
         }
         fn outputs(
@@ -1881,6 +2523,10 @@ pub mod all_ops {
         (2, 1),
         (2, 2),
     ];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 3] = [(1, 0), (4, 0), (6, 0)];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 3] = [(0, 0), (1, 0), (2, 0)];
     impl AllOps {
         /// Length of `v`.
         pub const N_V: usize = 3;
@@ -1894,6 +2540,10 @@ pub mod all_ops {
         pub const N_JAC: usize = 21;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 6;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 3;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 3;
         /// Index of the variable `a`.
         pub const V_A: usize = 0;
         /// Index of the variable `b`.
@@ -2557,6 +3207,124 @@ pub mod all_ops {
             values[3] = t398;
             values[4] = t543;
             values[5] = t627;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 3], p: &[f64; 1], out: &mut [f64; 3]) {
+            let t20 = v[2] * p[0];
+            let t21 = t20.tanh();
+            let t54 = {
+                let d = v[0] - v[1];
+                (v[0] + v[1] - (d * d + 0.1f64 * 0.1f64).sqrt()) * 0.5f64
+            };
+            let t56 = {
+                let d = v[1] - v[2];
+                (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
+            };
+            let t57 = t54 * t56;
+            let t80 = v[0] + 2f64;
+            let t81 = t80.powf(p[0]);
+            let t178 = t21 * t21;
+            let t179 = 1f64 - t178;
+            let t202 = v[2] - 0.3f64;
+            let t203 = t202 * t202;
+            let t204 = p[0] * p[0];
+            let t205 = t203 + t204;
+            let t206 = t205.sqrt();
+            let t629 = v[2] * t179;
+            let t630 = 2f64 * t206;
+            let t631 = p[0] / t630;
+            let t633 = t57 * t631;
+            let t634 = -t633;
+            let t635 = t80.ln();
+            let t636 = t81 * t635;
+            out[0] = t629;
+            out[1] = t634;
+            out[2] = t636;
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 3],
+            p: &[f64; 1],
+            lambda: &[f64; 7],
+            out: &mut [f64; 3],
+        ) {
+            let t20 = v[2] * p[0];
+            let t21 = t20.tanh();
+            let t23 = v[0] - v[1];
+            let t54 = {
+                let d = v[0] - v[1];
+                (v[0] + v[1] - (d * d + 0.1f64 * 0.1f64).sqrt()) * 0.5f64
+            };
+            let t56 = {
+                let d = v[1] - v[2];
+                (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
+            };
+            let t57 = t54 * t56;
+            let t80 = v[0] + 2f64;
+            let t108 = t23 * t23;
+            let t110 = t108 + 0.010000000000000002f64;
+            let t111 = t110.sqrt();
+            let t112 = t23 / t111;
+            let t114 = t112 + 1f64;
+            let t115 = 1f64 - t112;
+            let t116 = 0.5f64 * t115;
+            let t127 = p[0] - 1f64;
+            let t128 = t80.powf(t127);
+            let t155 = 0.5f64 * t114;
+            let t156 = v[1] - v[2];
+            let t157 = t156 * t156;
+            let t159 = t157 + 0.04000000000000001f64;
+            let t160 = t159.sqrt();
+            let t161 = t156 / t160;
+            let t162 = t161 + 1f64;
+            let t163 = 1f64 - t161;
+            let t164 = 0.5f64 * t162;
+            let t178 = t21 * t21;
+            let t179 = 1f64 - t178;
+            let t200 = 0.5f64 * t163;
+            let t202 = v[2] - 0.3f64;
+            let t203 = t202 * t202;
+            let t204 = p[0] * p[0];
+            let t205 = t203 + t204;
+            let t206 = t205.sqrt();
+            let t207 = t202 / t206;
+            let t254 = t57 * lambda[4];
+            let t307 = t179 * lambda[1];
+            let t554 = 2f64 * t21;
+            let t569 = 0.5f64 / t206;
+            let t572 = t207 / t206;
+            let t629 = v[2] * t179;
+            let t630 = 2f64 * t206;
+            let t631 = p[0] / t630;
+            let t635 = t80.ln();
+            let t637 = t128 * t635;
+            let t638 = p[0] * t637;
+            let t639 = t128 + t638;
+            let t640 = t554 * t629;
+            let t642 = 2f64 * p[0];
+            let t643 = t569 * t642;
+            let t644 = t572 * t643;
+            let t646 = 0.5f64 * t644;
+            let t647 = lambda[6] * t639;
+            let t648 = lambda[4] * t631;
+            let t650 = t254 * t646;
+            let t651 = t56 * t648;
+            let t653 = t54 * t648;
+            let t655 = t164 * t653;
+            let t656 = -t655;
+            let t657 = t200 * t653;
+            let t659 = t650 - t657;
+            let t660 = t116 * t651;
+            let t662 = t155 * t651;
+            let t664 = t647 - t660;
+            let t665 = t656 - t662;
+            let t666 = lambda[1] * t640;
+            let t668 = p[0] * t666;
+            let t670 = t307 - t668;
+            let t671 = t659 + t670;
+            out[0] = t664;
+            out[1] = t665;
+            out[2] = t671;
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 3], p: &[f64; 1], out: &mut [f64; 1]) {
@@ -3323,6 +4091,38 @@ pub mod all_ops {
             Self::hessian_fixed(v, p, lambda, values);
             Ok(())
         }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<3>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let out = as_array_mut::<3>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<3>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let lambda = as_array::<7>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<3>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
         fn outputs(
             &self,
             v: &[f64],
@@ -3531,6 +4331,10 @@ pub mod model {
     ];
     /// Hessian sparsity (lower triangle), `(row, col)` sorted.
     pub static HESSIAN_PATTERN: [(u32, u32); 4] = [(2, 2), (5, 3), (5, 4), (5, 5)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 2] = [(1, 0), (1, 1)];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 2] = [(2, 0), (3, 1)];
     impl ModelModel {
         /// Length of `v`.
         pub const N_V: usize = 6;
@@ -3544,6 +4348,10 @@ pub mod model {
         pub const N_JAC: usize = 12;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 4;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 2;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 2;
         /// Index of the variable `der(x)`.
         pub const V_DER_X: usize = 0;
         /// Index of the variable `der(w)`.
@@ -3632,6 +4440,24 @@ pub mod model {
             values[1] = lambda[3];
             values[2] = t48;
             values[3] = t68;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 2]) {
+            let t6 = v[2].sin();
+            out[0] = t6;
+            out[1] = v[3];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 6],
+            p: &[f64; 2],
+            lambda: &[f64; 5],
+            out: &mut [f64; 2],
+        ) {
+            let t26 = v[2].cos();
+            let t69 = t26 * lambda[1];
+            out[0] = t69;
+            out[1] = lambda[1];
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 1]) {
@@ -3791,6 +4617,38 @@ pub mod model {
             Self::hessian_fixed(v, p, lambda, values);
             Ok(())
         }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let lambda = as_array::<5>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<2>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
         fn outputs(
             &self,
             v: &[f64],
@@ -3829,3 +4687,1723 @@ pub mod model {
 }
 #[allow(unused_imports)]
 pub use model::ModelModel;
+/// The model `param_ops` (generated by vdm-codegen).
+#[allow(unused, clippy::all)]
+pub mod param_ops {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `param_ops` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct ParamOps;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("param_ops"),
+        n_x: 1,
+        n_z: 0,
+        n_u: 2,
+        n_con: 3,
+        n_obj: 2,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(s)"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("s"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Control,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("y"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Control,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(
+            &[
+                ParamInfo {
+                    name: Cow::Borrowed("a"),
+                    key: Cow::Borrowed("test.a"),
+                    unit: Cow::Borrowed(""),
+                    default: 1.3f64,
+                    description: Cow::Borrowed(""),
+                },
+                ParamInfo {
+                    name: Cow::Borrowed("b"),
+                    key: Cow::Borrowed("test.b"),
+                    unit: Cow::Borrowed(""),
+                    default: 0.8f64,
+                    description: Cow::Borrowed(""),
+                },
+                ParamInfo {
+                    name: Cow::Borrowed("e"),
+                    key: Cow::Borrowed("test.e"),
+                    unit: Cow::Borrowed(""),
+                    default: 0.2f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("ds"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("quot"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: (-10f64),
+                        upper: 10f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("pows"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: 0f64,
+                        upper: 20f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("kinks"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: f64::NEG_INFINITY,
+                        upper: 5f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("smooth"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("cos_only"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(
+            &[
+                OutputInfo {
+                    name: Cow::Borrowed("ab"),
+                    unit: Cow::Borrowed(""),
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 13] = [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (1, 2),
+        (1, 3),
+        (2, 2),
+        (2, 3),
+        (3, 2),
+        (3, 3),
+        (4, 2),
+        (4, 3),
+        (5, 2),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 4] = [(2, 1), (2, 2), (3, 2), (3, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 13] = [
+        (0, 0),
+        (0, 1),
+        (1, 0),
+        (1, 1),
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (3, 0),
+        (3, 1),
+        (4, 0),
+        (4, 1),
+        (4, 2),
+        (5, 2),
+    ];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 7] = [
+        (1, 0),
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (3, 0),
+        (3, 1),
+        (3, 2),
+    ];
+    impl ParamOps {
+        /// Length of `v`.
+        pub const N_V: usize = 4;
+        /// Length of `p`.
+        pub const N_P: usize = 3;
+        /// Number of rows.
+        pub const N_ROWS: usize = 6;
+        /// Number of outputs.
+        pub const N_OUT: usize = 1;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 13;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 4;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 13;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 7;
+        /// Index of the variable `der(s)`.
+        pub const V_DER_S: usize = 0;
+        /// Index of the variable `s`.
+        pub const V_S: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `y`.
+        pub const V_Y: usize = 3;
+        /// Index of the parameter `test.a`.
+        pub const P_TEST_A: usize = 0;
+        /// Index of the parameter `test.b`.
+        pub const P_TEST_B: usize = 1;
+        /// Index of the parameter `test.e`.
+        pub const P_TEST_E: usize = 2;
+        /// Index of the row `ds`.
+        pub const ROW_DS: usize = 0;
+        /// Index of the row `quot`.
+        pub const ROW_QUOT: usize = 1;
+        /// Index of the row `pows`.
+        pub const ROW_POWS: usize = 2;
+        /// Index of the row `kinks`.
+        pub const ROW_KINKS: usize = 3;
+        /// Index of the row `smooth`.
+        pub const ROW_SMOOTH: usize = 4;
+        /// Index of the row `cos_only`.
+        pub const ROW_COS_ONLY: usize = 5;
+        /// Index of the output `ab`.
+        pub const OUT_AB: usize = 0;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 6]) {
+            let t3 = p[0] * v[1];
+            let t5 = t3 * v[2];
+            let t6 = v[0] - t5;
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t13 = t9 * t12;
+            let t14 = t6 + t13;
+            let t15 = v[2] / p[0];
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t18 = t15 + t17;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t23 = t20 * t22;
+            let t24 = t18 - t23;
+            let t25 = v[2].powf(p[0]);
+            let t26 = p[0].powf(v[2]);
+            let t27 = t25 + t26;
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t32 = t27 + t31;
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t36 = t33 * t35;
+            let t37 = t32 + t36;
+            let t38 = p[0] - v[2];
+            let t39 = t38.abs();
+            let t40 = p[1].min(v[3]);
+            let t41 = t19.max(v[3]);
+            let t42 = t40 * t41;
+            let t43 = t39 + t42;
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t46 = p[0] * t45;
+            let t47 = t28.exp();
+            let t48 = if t44 != 0.0f64 { t46 } else { t47 };
+            let t49 = t43 + t48;
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t52 = t50 * t51;
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t59 = t55 * t58;
+            let t60 = t52 + t59;
+            let t61 = v[2].cos();
+            let t62 = p[2] * t61;
+            out[0] = t14;
+            out[1] = t24;
+            out[2] = t37;
+            out[3] = t49;
+            out[4] = t60;
+            out[5] = t62;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 4], p: &[f64; 3], values: &mut [f64; 13]) {
+            let t3 = p[0] * v[1];
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t26 = p[0].powf(v[2]);
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t38 = p[0] - v[2];
+            let t40 = p[1].min(v[3]);
+            let t41 = t19.max(v[3]);
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t47 = t28.exp();
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t66 = -t19;
+            let t67 = -t3;
+            let t68 = 1f64 / p[0];
+            let t69 = t17 / t16;
+            let t71 = t68 - t69;
+            let t72 = 1f64 / t19;
+            let t73 = p[0] * t72;
+            let t74 = t22 * t73;
+            let t76 = t71 - t74;
+            let t77 = p[0] - 1f64;
+            let t78 = v[2].powf(t77);
+            let t79 = p[0] * t78;
+            let t80 = p[0].ln();
+            let t81 = t26 * t80;
+            let t82 = t79 + t81;
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t85 = t82 + t84;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t89 = p[1] * t88;
+            let t90 = t33 * t89;
+            let t91 = t85 + t90;
+            let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t94 = if t93 != 0.0f64 { 1f64 } else { (-1f64) };
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
+            let t97 = t40 * t96;
+            let t98 = t94 + t97;
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t106 = 1f64 - t104;
+            let t107 = 0.5f64 * t106;
+            let t108 = t51 * t107;
+            let t109 = v[3] * p[2];
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t112 = t109 * t111;
+            let t113 = t58 * t112;
+            let t114 = t108 + t113;
+            let t115 = v[2].sin();
+            let t117 = p[2] * t115;
+            let t118 = -t117;
+            let t119 = t11.cos();
+            let t120 = p[0] * t119;
+            let t121 = t9 * t120;
+            let t122 = 0.5f64 / t22;
+            let t123 = t20 * t122;
+            let t124 = -t123;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t128 = p[1] * t127;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t131 = p[0] / t130;
+            let t133 = t35 * t131;
+            let t135 = t128 - t133;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
+            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
+            let t139 = t41 * t137;
+            let t140 = t40 * t138;
+            let t141 = t139 + t140;
+            let t142 = 2f64 * v[3];
+            let t143 = p[0] * t142;
+            let t144 = p[1] * t47;
+            let t145 = if t44 != 0.0f64 { t143 } else { 0f64 };
+            let t146 = if t44 != 0.0f64 { 0f64 } else { t144 };
+            let t147 = t145 + t146;
+            let t148 = t141 + t147;
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t157 = t50 * t156;
+            let t158 = t53 * t111;
+            let t159 = t58 * t158;
+            let t160 = t157 + t159;
+            values[0] = 1f64;
+            values[1] = t66;
+            values[2] = t67;
+            values[3] = t121;
+            values[4] = t76;
+            values[5] = t124;
+            values[6] = t91;
+            values[7] = t135;
+            values[8] = t98;
+            values[9] = t148;
+            values[10] = t114;
+            values[11] = t160;
+            values[12] = t118;
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            values: &mut [f64; 4],
+        ) {
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t26 = p[0].powf(v[2]);
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t47 = t28.exp();
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t61 = v[2].cos();
+            let t69 = t17 / t16;
+            let t72 = 1f64 / t19;
+            let t73 = p[0] * t72;
+            let t77 = p[0] - 1f64;
+            let t80 = p[0].ln();
+            let t81 = t26 * t80;
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t89 = p[1] * t88;
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t106 = 1f64 - t104;
+            let t107 = 0.5f64 * t106;
+            let t109 = v[3] * p[2];
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t112 = t109 * t111;
+            let t122 = 0.5f64 / t22;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t131 = p[0] / t130;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
+            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
+            let t142 = 2f64 * v[3];
+            let t144 = p[1] * t47;
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t158 = t53 * t111;
+            let t167 = p[2] * lambda[5];
+            let t170 = t58 * lambda[4];
+            let t171 = t111 * t170;
+            let t176 = t51 * lambda[4];
+            let t177 = t50 * lambda[4];
+            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
+            let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
+            let t185 = p[0] * t182;
+            let t199 = t35 * lambda[2];
+            let t200 = t33 * lambda[2];
+            let t218 = t22 * lambda[1];
+            let t220 = t20 * lambda[1];
+            let t235 = t9 * lambda[0];
+            let t247 = p[0] * lambda[0];
+            let t248 = -t247;
+            let t249 = 1f64 / t16;
+            let t250 = t69 * t249;
+            let t251 = -t250;
+            let t252 = t69 / t16;
+            let t254 = t251 - t252;
+            let t255 = t72 / t19;
+            let t256 = p[0] * t255;
+            let t258 = t77 - 1f64;
+            let t259 = v[2].powf(t258);
+            let t260 = t77 * t259;
+            let t261 = p[0] * t260;
+            let t262 = t80 * t81;
+            let t263 = t83 * t84;
+            let t264 = 2f64 * t34;
+            let t265 = p[1] * t264;
+            let t266 = t88 / t87;
+            let t267 = t265 * t266;
+            let t269 = 2f64 * t99;
+            let t270 = 0.5f64 / t103;
+            let t271 = t269 * t270;
+            let t272 = 1f64 / t103;
+            let t273 = t104 / t103;
+            let t274 = t271 * t273;
+            let t277 = t274 - t272;
+            let t278 = 0.5f64 * t277;
+            let t279 = 2f64 * t55;
+            let t280 = t112 * t279;
+            let t282 = t83 * t126;
+            let t283 = t30 * t282;
+            let t284 = t126 + t283;
+            let t285 = t61 * t167;
+            let t286 = t170 * t280;
+            let t288 = p[2] * t171;
+            let t289 = t53 * t286;
+            let t291 = t288 - t289;
+            let t292 = v[3] * t286;
+            let t294 = p[2] * t292;
+            let t295 = -t294;
+            let t297 = t295 - t285;
+            let t298 = t107 * lambda[4];
+            let t299 = t156 * t298;
+            let t300 = t291 + t299;
+            let t301 = t176 * t278;
+            let t302 = t297 + t301;
+            let t303 = t96 * lambda[3];
+            let t304 = if t136 != 0.0f64 { 0f64 } else { t303 };
+            let t305 = t300 + t304;
+            let t306 = t89 * lambda[2];
+            let t307 = t200 * t267;
+            let t309 = p[1] * t307;
+            let t311 = t302 - t309;
+            let t312 = t131 * t306;
+            let t314 = t305 - t312;
+            let t315 = lambda[2] * t284;
+            let t316 = lambda[2] * t263;
+            let t317 = t311 + t316;
+            let t318 = p[1] * t315;
+            let t319 = t314 + t318;
+            let t320 = lambda[2] * t262;
+            let t321 = t317 + t320;
+            let t322 = lambda[2] * t261;
+            let t323 = t321 + t322;
+            let t324 = t73 * lambda[1];
+            let t325 = t122 * t324;
+            let t327 = t319 - t325;
+            let t328 = t218 * t256;
+            let t330 = p[0] * t328;
+            let t331 = t323 + t330;
+            let t332 = lambda[1] * t254;
+            let t334 = t331 - t332;
+            let t340 = t158 * t279;
+            let t342 = p[0] * t12;
+            let t344 = t122 / t22;
+            let t345 = t122 * t344;
+            let t347 = t125 - 1f64;
+            let t348 = t28.powf(t347);
+            let t349 = t125 * t348;
+            let t350 = p[1] * t349;
+            let t351 = t30 * t350;
+            let t352 = t131 / t130;
+            let t353 = t142 * t352;
+            let t355 = 2f64 * t149;
+            let t358 = 0.5f64 / t152;
+            let t359 = t355 * t358;
+            let t361 = 1f64 / t152;
+            let t363 = t153 / t152;
+            let t364 = t359 * t363;
+            let t367 = t361 - t364;
+            let t368 = 0.5f64 * t367;
+            let t369 = t170 * t340;
+            let t371 = t53 * t369;
+            let t378 = t177 * t368;
+            let t379 = t378 - t371;
+            let t382 = t144 * t183;
+            let t383 = 2f64 * t185;
+            let t384 = t379 + t383;
+            let t385 = t138 * lambda[3];
+            let t386 = t137 * lambda[3];
+            let t388 = if t95 != 0.0f64 { 0f64 } else { t386 };
+            let t389 = t384 + t388;
+            let t390 = if t136 != 0.0f64 { 0f64 } else { t385 };
+            let t391 = t389 + t390;
+            let t399 = t199 * t353;
+            let t401 = t391 + t399;
+            let t402 = lambda[2] * t351;
+            let t404 = t382 + t402;
+            let t406 = p[1] * t404;
+            let t407 = t401 + t406;
+            let t409 = t220 * t345;
+            let t411 = t407 + t409;
+            let t417 = t235 * t342;
+            let t419 = p[0] * t417;
+            let t421 = t411 - t419;
+            values[0] = t248;
+            values[1] = t334;
+            values[2] = t327;
+            values[3] = t421;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t15 = v[2] / p[0];
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t25 = v[2].powf(p[0]);
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t38 = p[0] - v[2];
+            let t40 = p[1].min(v[3]);
+            let t41 = t19.max(v[3]);
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t47 = t28.exp();
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t61 = v[2].cos();
+            let t69 = t17 / t16;
+            let t70 = -t69;
+            let t72 = 1f64 / t19;
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t105 = t104 + 1f64;
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t119 = t11.cos();
+            let t122 = 0.5f64 / t22;
+            let t123 = t20 * t122;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t154 = t153 + 1f64;
+            let t249 = 1f64 / t16;
+            let t422 = v[1] * v[2];
+            let t424 = v[3] * t119;
+            let t425 = t9 * t424;
+            let t426 = t425 - t422;
+            let t427 = t15 / p[0];
+            let t429 = t249 - t427;
+            let t430 = v[2] * t72;
+            let t431 = t22 * t430;
+            let t433 = t429 - t431;
+            let t434 = v[2].ln();
+            let t435 = t25 * t434;
+            let t436 = v[2] - 1f64;
+            let t437 = p[0].powf(t436);
+            let t438 = v[2] * t437;
+            let t439 = t435 + t438;
+            let t440 = v[3] / t130;
+            let t441 = t35 * t440;
+            let t442 = t439 + t441;
+            let t443 = if t93 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t444 = if t95 != 0.0f64 { v[2] } else { 0f64 };
+            let t445 = t40 * t444;
+            let t446 = t443 + t445;
+            let t447 = if t44 != 0.0f64 { t45 } else { 0f64 };
+            let t448 = t446 + t447;
+            let t449 = 0.5f64 * t105;
+            let t450 = t51 * t449;
+            let t451 = 2f64 * p[1];
+            let t452 = t12 * t451;
+            let t453 = t70 - t123;
+            let t454 = v[3] * t127;
+            let t455 = v[2] * t88;
+            let t456 = t33 * t455;
+            let t457 = t454 + t456;
+            let t458 = if t136 != 0.0f64 { 1f64 } else { 0f64 };
+            let t459 = t41 * t458;
+            let t460 = v[3] * t47;
+            let t461 = if t44 != 0.0f64 { 0f64 } else { t460 };
+            let t462 = t459 + t461;
+            let t463 = 0.5f64 * t154;
+            let t464 = t50 * t463;
+            let t465 = t58 * t58;
+            let t466 = t465 + 1f64;
+            let t467 = 0.5f64 * t466;
+            let t468 = t55 * t467;
+            let t469 = t464 + t468;
+            let t470 = 2f64 * t103;
+            let t471 = p[2] / t470;
+            let t473 = 2f64 * t152;
+            let t474 = p[2] / t473;
+            let t475 = t51 * t471;
+            let t477 = t50 * t474;
+            let t478 = t477 - t475;
+            let t479 = v[2] * v[3];
+            let t480 = t111 * t479;
+            let t481 = t58 * t480;
+            let t482 = t478 + t481;
+            out[0] = t426;
+            out[1] = t452;
+            out[2] = t433;
+            out[3] = t453;
+            out[4] = t442;
+            out[5] = t457;
+            out[6] = t84;
+            out[7] = t448;
+            out[8] = t462;
+            out[9] = t450;
+            out[10] = t469;
+            out[11] = t482;
+            out[12] = t61;
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t26 = p[0].powf(v[2]);
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t40 = p[1].min(v[3]);
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t47 = t28.exp();
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t68 = 1f64 / p[0];
+            let t69 = t17 / t16;
+            let t72 = 1f64 / t19;
+            let t77 = p[0] - 1f64;
+            let t78 = v[2].powf(t77);
+            let t80 = p[0].ln();
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t105 = t104 + 1f64;
+            let t106 = 1f64 - t104;
+            let t107 = 0.5f64 * t106;
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t115 = v[2].sin();
+            let t119 = t11.cos();
+            let t122 = 0.5f64 / t22;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t131 = p[0] / t130;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t142 = 2f64 * v[3];
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t154 = t153 + 1f64;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t170 = t58 * lambda[4];
+            let t171 = t111 * t170;
+            let t173 = v[3] * t171;
+            let t176 = t51 * lambda[4];
+            let t177 = t50 * lambda[4];
+            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
+            let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
+            let t184 = t47 * t183;
+            let t189 = t40 * lambda[3];
+            let t190 = if t95 != 0.0f64 { t189 } else { 0f64 };
+            let t199 = t35 * lambda[2];
+            let t200 = t33 * lambda[2];
+            let t201 = t88 * t200;
+            let t207 = t127 * lambda[2];
+            let t209 = t184 + t207;
+            let t218 = t22 * lambda[1];
+            let t220 = t20 * lambda[1];
+            let t225 = t72 * t218;
+            let t227 = t190 - t225;
+            let t235 = t9 * lambda[0];
+            let t236 = t119 * t235;
+            let t240 = v[2] * lambda[0];
+            let t241 = -t240;
+            let t249 = 1f64 / t16;
+            let t250 = t69 * t249;
+            let t251 = -t250;
+            let t252 = t69 / t16;
+            let t254 = t251 - t252;
+            let t255 = t72 / t19;
+            let t263 = t83 * t84;
+            let t264 = 2f64 * t34;
+            let t266 = t88 / t87;
+            let t269 = 2f64 * t99;
+            let t270 = 0.5f64 / t103;
+            let t271 = t269 * t270;
+            let t272 = 1f64 / t103;
+            let t273 = t104 / t103;
+            let t274 = t271 * t273;
+            let t276 = t272 - t274;
+            let t279 = 2f64 * t55;
+            let t282 = t83 * t126;
+            let t283 = t30 * t282;
+            let t284 = t126 + t283;
+            let t315 = lambda[2] * t284;
+            let t316 = lambda[2] * t263;
+            let t318 = p[1] * t315;
+            let t332 = lambda[1] * t254;
+            let t335 = 1f64 / t28;
+            let t344 = t122 / t22;
+            let t345 = t122 * t344;
+            let t347 = t125 - 1f64;
+            let t348 = t28.powf(t347);
+            let t349 = t125 * t348;
+            let t352 = t131 / t130;
+            let t355 = 2f64 * t149;
+            let t358 = 0.5f64 / t152;
+            let t359 = t355 * t358;
+            let t361 = 1f64 / t152;
+            let t363 = t153 / t152;
+            let t364 = t359 * t363;
+            let t366 = t364 - t361;
+            let t408 = t122 * lambda[1];
+            let t409 = t220 * t345;
+            let t412 = t72 * t408;
+            let t430 = v[2] * t72;
+            let t434 = v[2].ln();
+            let t436 = v[2] - 1f64;
+            let t437 = p[0].powf(t436);
+            let t438 = v[2] * t437;
+            let t440 = v[3] / t130;
+            let t444 = if t95 != 0.0f64 { v[2] } else { 0f64 };
+            let t449 = 0.5f64 * t105;
+            let t451 = 2f64 * p[1];
+            let t454 = v[3] * t127;
+            let t455 = v[2] * t88;
+            let t458 = if t136 != 0.0f64 { 1f64 } else { 0f64 };
+            let t460 = v[3] * t47;
+            let t463 = 0.5f64 * t154;
+            let t465 = t58 * t58;
+            let t466 = t465 + 1f64;
+            let t467 = 0.5f64 * t466;
+            let t470 = 2f64 * t103;
+            let t471 = p[2] / t470;
+            let t473 = 2f64 * t152;
+            let t474 = p[2] / t473;
+            let t479 = v[2] * v[3];
+            let t480 = t111 * t479;
+            let t483 = t68 / p[0];
+            let t485 = t249 * t249;
+            let t486 = v[2] * t255;
+            let t488 = t78 * t434;
+            let t489 = p[0] * t488;
+            let t490 = t78 + t489;
+            let t491 = t80 * t438;
+            let t492 = t26 * t68;
+            let t493 = t491 + t492;
+            let t497 = 0.5f64 * t276;
+            let t498 = v[3] * t12;
+            let t500 = 2f64 * p[0];
+            let t501 = 1f64 / t130;
+            let t502 = t352 * t500;
+            let t504 = t501 - t502;
+            let t505 = lambda[4] * t449;
+            let t506 = t156 * t505;
+            let t507 = t176 * t497;
+            let t508 = t142 * t182;
+            let t509 = t506 + t508;
+            let t510 = lambda[3] * t444;
+            let t511 = if t136 != 0.0f64 { 0f64 } else { t510 };
+            let t512 = t509 + t511;
+            let t513 = lambda[2] * t440;
+            let t514 = t88 * t513;
+            let t515 = p[1] * t514;
+            let t516 = t507 + t515;
+            let t517 = t199 * t504;
+            let t519 = t512 - t517;
+            let t520 = lambda[2] * t493;
+            let t521 = t516 + t520;
+            let t522 = lambda[2] * t490;
+            let t523 = t521 + t522;
+            let t524 = lambda[1] * t430;
+            let t525 = t122 * t524;
+            let t527 = t519 - t525;
+            let t528 = t218 * t486;
+            let t530 = p[0] * t528;
+            let t531 = t227 + t530;
+            let t532 = t523 + t531;
+            let t533 = lambda[1] * t485;
+            let t535 = t532 - t533;
+            let t536 = lambda[1] * t483;
+            let t538 = t535 - t536;
+            let t539 = t235 * t498;
+            let t541 = p[0] * t539;
+            let t543 = t236 - t541;
+            let t544 = t527 + t543;
+            let t545 = v[1] * lambda[0];
+            let t547 = t538 - t545;
+            let t548 = v[3] * t335;
+            let t549 = t83 * t454;
+            let t550 = t31 * t548;
+            let t551 = t549 + t550;
+            let t552 = v[2] * t264;
+            let t553 = t266 * t552;
+            let t555 = v[3] * t349;
+            let t556 = t30 * t555;
+            let t557 = 0.5f64 * t366;
+            let t558 = lambda[4] * t467;
+            let t559 = t111 * t558;
+            let t560 = t53 * t559;
+            let t561 = v[3] * t559;
+            let t562 = p[2] * t561;
+            let t563 = lambda[4] * t463;
+            let t564 = t177 * t557;
+            let t565 = t560 + t564;
+            let t566 = t107 * t563;
+            let t567 = t562 + t566;
+            let t568 = t183 * t460;
+            let t569 = lambda[3] * t458;
+            let t570 = if t95 != 0.0f64 { t569 } else { 0f64 };
+            let t571 = if t95 != 0.0f64 { 0f64 } else { t569 };
+            let t572 = t565 + t571;
+            let t573 = lambda[2] * t455;
+            let t574 = t200 * t553;
+            let t576 = p[1] * t574;
+            let t578 = t201 - t576;
+            let t579 = t567 + t578;
+            let t580 = t131 * t573;
+            let t582 = t572 - t580;
+            let t583 = lambda[2] * t556;
+            let t584 = lambda[2] * t551;
+            let t585 = t568 + t583;
+            let t586 = t579 + t584;
+            let t587 = p[1] * t585;
+            let t588 = t209 + t587;
+            let t589 = t582 + t588;
+            let t590 = t409 + t589;
+            let t591 = t570 - t412;
+            let t592 = p[0] * t591;
+            let t593 = t586 + t592;
+            let t594 = t593 - t332;
+            let t595 = lambda[0] * t451;
+            let t596 = t119 * t595;
+            let t597 = p[0] * t596;
+            let t598 = t590 + t597;
+            let t599 = 2f64 * p[2];
+            let t600 = t270 * t599;
+            let t601 = t273 * t600;
+            let t603 = 0.5f64 * t601;
+            let t604 = t279 * t480;
+            let t606 = t358 * t599;
+            let t607 = t363 * t606;
+            let t609 = 0.5f64 * t607;
+            let t610 = t115 * lambda[5];
+            let t611 = t170 * t604;
+            let t613 = v[2] * t171;
+            let t614 = t53 * t611;
+            let t616 = t613 - t614;
+            let t617 = v[3] * t611;
+            let t619 = p[2] * t617;
+            let t621 = t173 - t619;
+            let t623 = t621 - t610;
+            let t624 = lambda[4] * t474;
+            let t625 = lambda[4] * t471;
+            let t627 = t177 * t609;
+            let t628 = t156 * t625;
+            let t630 = t627 - t628;
+            let t631 = t616 + t630;
+            let t632 = t176 * t603;
+            let t633 = t107 * t624;
+            let t634 = t632 + t633;
+            let t635 = t623 + t634;
+            let t636 = t316 + t635;
+            let t637 = t318 + t631;
+            out[0] = t241;
+            out[1] = t547;
+            out[2] = t594;
+            out[3] = t636;
+            out[4] = t544;
+            out[5] = t598;
+            out[6] = t637;
+        }
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 1]) {
+            let t64 = p[0] * p[1];
+            out[0] = t64;
+        }
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            residual: &mut [f64; 6],
+            jacobian: &mut [f64; 13],
+        ) {
+            let t3 = p[0] * v[1];
+            let t5 = t3 * v[2];
+            let t6 = v[0] - t5;
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t13 = t9 * t12;
+            let t14 = t6 + t13;
+            let t15 = v[2] / p[0];
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t18 = t15 + t17;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t23 = t20 * t22;
+            let t24 = t18 - t23;
+            let t25 = v[2].powf(p[0]);
+            let t26 = p[0].powf(v[2]);
+            let t27 = t25 + t26;
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t32 = t27 + t31;
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t36 = t33 * t35;
+            let t37 = t32 + t36;
+            let t38 = p[0] - v[2];
+            let t39 = t38.abs();
+            let t40 = p[1].min(v[3]);
+            let t41 = t19.max(v[3]);
+            let t42 = t40 * t41;
+            let t43 = t39 + t42;
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t46 = p[0] * t45;
+            let t47 = t28.exp();
+            let t48 = if t44 != 0.0f64 { t46 } else { t47 };
+            let t49 = t43 + t48;
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t52 = t50 * t51;
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t59 = t55 * t58;
+            let t60 = t52 + t59;
+            let t61 = v[2].cos();
+            let t62 = p[2] * t61;
+            let t66 = -t19;
+            let t67 = -t3;
+            let t68 = 1f64 / p[0];
+            let t69 = t17 / t16;
+            let t71 = t68 - t69;
+            let t72 = 1f64 / t19;
+            let t73 = p[0] * t72;
+            let t74 = t22 * t73;
+            let t76 = t71 - t74;
+            let t77 = p[0] - 1f64;
+            let t78 = v[2].powf(t77);
+            let t79 = p[0] * t78;
+            let t80 = p[0].ln();
+            let t81 = t26 * t80;
+            let t82 = t79 + t81;
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t85 = t82 + t84;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t89 = p[1] * t88;
+            let t90 = t33 * t89;
+            let t91 = t85 + t90;
+            let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t94 = if t93 != 0.0f64 { 1f64 } else { (-1f64) };
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
+            let t97 = t40 * t96;
+            let t98 = t94 + t97;
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t106 = 1f64 - t104;
+            let t107 = 0.5f64 * t106;
+            let t108 = t51 * t107;
+            let t109 = v[3] * p[2];
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t112 = t109 * t111;
+            let t113 = t58 * t112;
+            let t114 = t108 + t113;
+            let t115 = v[2].sin();
+            let t117 = p[2] * t115;
+            let t118 = -t117;
+            let t119 = t11.cos();
+            let t120 = p[0] * t119;
+            let t121 = t9 * t120;
+            let t122 = 0.5f64 / t22;
+            let t123 = t20 * t122;
+            let t124 = -t123;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t128 = p[1] * t127;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t131 = p[0] / t130;
+            let t133 = t35 * t131;
+            let t135 = t128 - t133;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
+            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
+            let t139 = t41 * t137;
+            let t140 = t40 * t138;
+            let t141 = t139 + t140;
+            let t142 = 2f64 * v[3];
+            let t143 = p[0] * t142;
+            let t144 = p[1] * t47;
+            let t145 = if t44 != 0.0f64 { t143 } else { 0f64 };
+            let t146 = if t44 != 0.0f64 { 0f64 } else { t144 };
+            let t147 = t145 + t146;
+            let t148 = t141 + t147;
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t157 = t50 * t156;
+            let t158 = t53 * t111;
+            let t159 = t58 * t158;
+            let t160 = t157 + t159;
+            residual[0] = t14;
+            residual[1] = t24;
+            residual[2] = t37;
+            residual[3] = t49;
+            residual[4] = t60;
+            residual[5] = t62;
+            jacobian[0] = 1f64;
+            jacobian[1] = t66;
+            jacobian[2] = t67;
+            jacobian[3] = t121;
+            jacobian[4] = t76;
+            jacobian[5] = t124;
+            jacobian[6] = t91;
+            jacobian[7] = t135;
+            jacobian[8] = t98;
+            jacobian[9] = t148;
+            jacobian[10] = t114;
+            jacobian[11] = t160;
+            jacobian[12] = t118;
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            residual: &mut [f64; 6],
+            jacobian: &mut [f64; 13],
+            values: &mut [f64; 4],
+        ) {
+            let t3 = p[0] * v[1];
+            let t5 = t3 * v[2];
+            let t6 = v[0] - t5;
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t13 = t9 * t12;
+            let t14 = t6 + t13;
+            let t15 = v[2] / p[0];
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t18 = t15 + t17;
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t23 = t20 * t22;
+            let t24 = t18 - t23;
+            let t25 = v[2].powf(p[0]);
+            let t26 = p[0].powf(v[2]);
+            let t27 = t25 + t26;
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t32 = t27 + t31;
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t36 = t33 * t35;
+            let t37 = t32 + t36;
+            let t38 = p[0] - v[2];
+            let t39 = t38.abs();
+            let t40 = p[1].min(v[3]);
+            let t41 = t19.max(v[3]);
+            let t42 = t40 * t41;
+            let t43 = t39 + t42;
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t46 = p[0] * t45;
+            let t47 = t28.exp();
+            let t48 = if t44 != 0.0f64 { t46 } else { t47 };
+            let t49 = t43 + t48;
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t52 = t50 * t51;
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t59 = t55 * t58;
+            let t60 = t52 + t59;
+            let t61 = v[2].cos();
+            let t62 = p[2] * t61;
+            let t66 = -t19;
+            let t67 = -t3;
+            let t68 = 1f64 / p[0];
+            let t69 = t17 / t16;
+            let t71 = t68 - t69;
+            let t72 = 1f64 / t19;
+            let t73 = p[0] * t72;
+            let t74 = t22 * t73;
+            let t76 = t71 - t74;
+            let t77 = p[0] - 1f64;
+            let t78 = v[2].powf(t77);
+            let t79 = p[0] * t78;
+            let t80 = p[0].ln();
+            let t81 = t26 * t80;
+            let t82 = t79 + t81;
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t85 = t82 + t84;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t89 = p[1] * t88;
+            let t90 = t33 * t89;
+            let t91 = t85 + t90;
+            let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t94 = if t93 != 0.0f64 { 1f64 } else { (-1f64) };
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
+            let t97 = t40 * t96;
+            let t98 = t94 + t97;
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t106 = 1f64 - t104;
+            let t107 = 0.5f64 * t106;
+            let t108 = t51 * t107;
+            let t109 = v[3] * p[2];
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t112 = t109 * t111;
+            let t113 = t58 * t112;
+            let t114 = t108 + t113;
+            let t115 = v[2].sin();
+            let t117 = p[2] * t115;
+            let t118 = -t117;
+            let t119 = t11.cos();
+            let t120 = p[0] * t119;
+            let t121 = t9 * t120;
+            let t122 = 0.5f64 / t22;
+            let t123 = t20 * t122;
+            let t124 = -t123;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t128 = p[1] * t127;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t131 = p[0] / t130;
+            let t133 = t35 * t131;
+            let t135 = t128 - t133;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
+            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
+            let t139 = t41 * t137;
+            let t140 = t40 * t138;
+            let t141 = t139 + t140;
+            let t142 = 2f64 * v[3];
+            let t143 = p[0] * t142;
+            let t144 = p[1] * t47;
+            let t145 = if t44 != 0.0f64 { t143 } else { 0f64 };
+            let t146 = if t44 != 0.0f64 { 0f64 } else { t144 };
+            let t147 = t145 + t146;
+            let t148 = t141 + t147;
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t157 = t50 * t156;
+            let t158 = t53 * t111;
+            let t159 = t58 * t158;
+            let t160 = t157 + t159;
+            let t167 = p[2] * lambda[5];
+            let t170 = t58 * lambda[4];
+            let t171 = t111 * t170;
+            let t176 = t51 * lambda[4];
+            let t177 = t50 * lambda[4];
+            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
+            let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
+            let t185 = p[0] * t182;
+            let t199 = t35 * lambda[2];
+            let t200 = t33 * lambda[2];
+            let t218 = t22 * lambda[1];
+            let t220 = t20 * lambda[1];
+            let t235 = t9 * lambda[0];
+            let t247 = p[0] * lambda[0];
+            let t248 = -t247;
+            let t249 = 1f64 / t16;
+            let t250 = t69 * t249;
+            let t251 = -t250;
+            let t252 = t69 / t16;
+            let t254 = t251 - t252;
+            let t255 = t72 / t19;
+            let t256 = p[0] * t255;
+            let t258 = t77 - 1f64;
+            let t259 = v[2].powf(t258);
+            let t260 = t77 * t259;
+            let t261 = p[0] * t260;
+            let t262 = t80 * t81;
+            let t263 = t83 * t84;
+            let t264 = 2f64 * t34;
+            let t265 = p[1] * t264;
+            let t266 = t88 / t87;
+            let t267 = t265 * t266;
+            let t269 = 2f64 * t99;
+            let t270 = 0.5f64 / t103;
+            let t271 = t269 * t270;
+            let t272 = 1f64 / t103;
+            let t273 = t104 / t103;
+            let t274 = t271 * t273;
+            let t277 = t274 - t272;
+            let t278 = 0.5f64 * t277;
+            let t279 = 2f64 * t55;
+            let t280 = t112 * t279;
+            let t282 = t83 * t126;
+            let t283 = t30 * t282;
+            let t284 = t126 + t283;
+            let t285 = t61 * t167;
+            let t286 = t170 * t280;
+            let t288 = p[2] * t171;
+            let t289 = t53 * t286;
+            let t291 = t288 - t289;
+            let t292 = v[3] * t286;
+            let t294 = p[2] * t292;
+            let t295 = -t294;
+            let t297 = t295 - t285;
+            let t298 = t107 * lambda[4];
+            let t299 = t156 * t298;
+            let t300 = t291 + t299;
+            let t301 = t176 * t278;
+            let t302 = t297 + t301;
+            let t303 = t96 * lambda[3];
+            let t304 = if t136 != 0.0f64 { 0f64 } else { t303 };
+            let t305 = t300 + t304;
+            let t306 = t89 * lambda[2];
+            let t307 = t200 * t267;
+            let t309 = p[1] * t307;
+            let t311 = t302 - t309;
+            let t312 = t131 * t306;
+            let t314 = t305 - t312;
+            let t315 = lambda[2] * t284;
+            let t316 = lambda[2] * t263;
+            let t317 = t311 + t316;
+            let t318 = p[1] * t315;
+            let t319 = t314 + t318;
+            let t320 = lambda[2] * t262;
+            let t321 = t317 + t320;
+            let t322 = lambda[2] * t261;
+            let t323 = t321 + t322;
+            let t324 = t73 * lambda[1];
+            let t325 = t122 * t324;
+            let t327 = t319 - t325;
+            let t328 = t218 * t256;
+            let t330 = p[0] * t328;
+            let t331 = t323 + t330;
+            let t332 = lambda[1] * t254;
+            let t334 = t331 - t332;
+            let t340 = t158 * t279;
+            let t342 = p[0] * t12;
+            let t344 = t122 / t22;
+            let t345 = t122 * t344;
+            let t347 = t125 - 1f64;
+            let t348 = t28.powf(t347);
+            let t349 = t125 * t348;
+            let t350 = p[1] * t349;
+            let t351 = t30 * t350;
+            let t352 = t131 / t130;
+            let t353 = t142 * t352;
+            let t355 = 2f64 * t149;
+            let t358 = 0.5f64 / t152;
+            let t359 = t355 * t358;
+            let t361 = 1f64 / t152;
+            let t363 = t153 / t152;
+            let t364 = t359 * t363;
+            let t367 = t361 - t364;
+            let t368 = 0.5f64 * t367;
+            let t369 = t170 * t340;
+            let t371 = t53 * t369;
+            let t378 = t177 * t368;
+            let t379 = t378 - t371;
+            let t382 = t144 * t183;
+            let t383 = 2f64 * t185;
+            let t384 = t379 + t383;
+            let t385 = t138 * lambda[3];
+            let t386 = t137 * lambda[3];
+            let t388 = if t95 != 0.0f64 { 0f64 } else { t386 };
+            let t389 = t384 + t388;
+            let t390 = if t136 != 0.0f64 { 0f64 } else { t385 };
+            let t391 = t389 + t390;
+            let t399 = t199 * t353;
+            let t401 = t391 + t399;
+            let t402 = lambda[2] * t351;
+            let t404 = t382 + t402;
+            let t406 = p[1] * t404;
+            let t407 = t401 + t406;
+            let t409 = t220 * t345;
+            let t411 = t407 + t409;
+            let t417 = t235 * t342;
+            let t419 = p[0] * t417;
+            let t421 = t411 - t419;
+            residual[0] = t14;
+            residual[1] = t24;
+            residual[2] = t37;
+            residual[3] = t49;
+            residual[4] = t60;
+            residual[5] = t62;
+            jacobian[0] = 1f64;
+            jacobian[1] = t66;
+            jacobian[2] = t67;
+            jacobian[3] = t121;
+            jacobian[4] = t76;
+            jacobian[5] = t124;
+            jacobian[6] = t91;
+            jacobian[7] = t135;
+            jacobian[8] = t98;
+            jacobian[9] = t148;
+            jacobian[10] = t114;
+            jacobian[11] = t160;
+            jacobian[12] = t118;
+            values[0] = t248;
+            values[1] = t334;
+            values[2] = t327;
+            values[3] = t421;
+        }
+    }
+    impl Model for ParamOps {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let out = as_array_mut::<6>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let values = as_array_mut::<13>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let lambda = as_array::<6>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<4>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let out = as_array_mut::<13>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let lambda = as_array::<6>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<7>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let out = as_array_mut::<1>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let residual = as_array_mut::<6>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<13>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<6>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<4>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use param_ops::ParamOps;

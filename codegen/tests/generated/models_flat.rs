@@ -202,6 +202,46 @@ pub mod tyre {
         (4, 3),
         (4, 4),
     ];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 13] = [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (0, 4),
+        (0, 6),
+        (1, 0),
+        (1, 1),
+        (1, 2),
+        (1, 3),
+        (1, 4),
+        (1, 5),
+        (1, 6),
+    ];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 21] = [
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (2, 3),
+        (2, 4),
+        (2, 5),
+        (2, 6),
+        (3, 0),
+        (3, 1),
+        (3, 2),
+        (3, 3),
+        (3, 4),
+        (3, 5),
+        (3, 6),
+        (4, 0),
+        (4, 1),
+        (4, 2),
+        (4, 3),
+        (4, 4),
+        (4, 5),
+        (4, 6),
+    ];
     impl Tyre {
         /// Length of `v`.
         pub const N_V: usize = 5;
@@ -215,6 +255,10 @@ pub mod tyre {
         pub const N_JAC: usize = 12;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 8;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 13;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 21;
         /// Index of the variable `Fx`.
         pub const V_FX: usize = 0;
         /// Index of the variable `Fy`.
@@ -681,6 +725,516 @@ pub mod tyre {
             values[5] = t[28];
             values[6] = t[56];
             values[7] = t[53];
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let mut t = [0.0f64; 22];
+            t[0] = v[2] * v[2];
+            t[1] = v[3] * v[3];
+            t[1] = t[0] + t[1];
+            t[0] = p[6] * p[6];
+            t[0] = t[1] + t[0];
+            t[0] = t[0].sqrt();
+            t[1] = v[2] / t[0];
+            t[2] = p[4] * v[4];
+            t[2] = p[3] + t[2];
+            t[3] = t[1] * t[2];
+            t[3] = v[4] * t[3];
+            t[4] = t[0] * p[0];
+            t[5] = t[4].atan();
+            t[6] = t[4] - t[5];
+            t[6] = p[2] * t[6];
+            t[6] = t[4] - t[6];
+            t[7] = t[6].atan();
+            t[8] = p[1] * t[7];
+            t[9] = t[8].sin();
+            t[10] = v[3] / t[0];
+            t[11] = p[5] * t[10];
+            t[12] = t[2] * t[11];
+            t[12] = v[4] * t[12];
+            t[13] = 0.5f64 / t[0];
+            t[14] = t[1] / t[0];
+            t[15] = t[4] * t[4];
+            t[15] = t[15] + 1f64;
+            t[15] = 1f64 / t[15];
+            t[6] = t[6] * t[6];
+            t[6] = t[6] + 1f64;
+            t[6] = 1f64 / t[6];
+            t[8] = t[8].cos();
+            t[16] = t[10] / t[0];
+            t[17] = t[0] * t[15];
+            t[17] = t[0] - t[17];
+            t[17] = p[2] * t[17];
+            t[17] = t[0] - t[17];
+            t[17] = t[6] * t[17];
+            t[17] = p[1] * t[17];
+            t[17] = t[8] * t[17];
+            t[0] = t[3] * t[17];
+            t[17] = t[12] * t[17];
+            t[7] = t[7] * t[8];
+            t[18] = t[3] * t[7];
+            t[7] = t[12] * t[7];
+            t[4] = t[5] - t[4];
+            t[4] = t[6] * t[4];
+            t[4] = p[1] * t[4];
+            t[4] = t[8] * t[4];
+            t[5] = t[3] * t[4];
+            t[4] = t[12] * t[4];
+            t[1] = t[1] * v[4];
+            t[19] = t[9] * t[1];
+            t[11] = v[4] * t[11];
+            t[20] = t[9] * t[11];
+            t[1] = v[4] * t[1];
+            t[1] = t[9] * t[1];
+            t[11] = v[4] * t[11];
+            t[11] = t[9] * t[11];
+            t[10] = t[2] * t[10];
+            t[10] = v[4] * t[10];
+            t[10] = t[9] * t[10];
+            t[21] = 2f64 * p[6];
+            t[21] = t[13] * t[21];
+            t[14] = t[14] * t[21];
+            t[14] = t[2] * t[14];
+            t[14] = v[4] * t[14];
+            t[13] = p[0] * t[21];
+            t[15] = t[15] * t[13];
+            t[15] = t[13] - t[15];
+            t[15] = p[2] * t[15];
+            t[15] = t[13] - t[15];
+            t[15] = t[6] * t[15];
+            t[15] = p[1] * t[15];
+            t[15] = t[8] * t[15];
+            t[14] = t[9] * t[14];
+            t[3] = t[3] * t[15];
+            t[14] = t[3] - t[14];
+            t[21] = t[16] * t[21];
+            t[21] = p[5] * t[21];
+            t[21] = t[2] * t[21];
+            t[21] = v[4] * t[21];
+            t[15] = t[12] * t[15];
+            t[21] = t[9] * t[21];
+            t[21] = t[15] - t[21];
+            out[0] = t[0];
+            out[1] = t[18];
+            out[2] = t[5];
+            out[3] = t[19];
+            out[4] = t[1];
+            out[5] = t[14];
+            out[6] = t[17];
+            out[7] = t[7];
+            out[8] = t[4];
+            out[9] = t[20];
+            out[10] = t[11];
+            out[11] = t[10];
+            out[12] = t[21];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let mut t = [0.0f64; 71];
+            t[0] = v[2] * v[2];
+            t[1] = v[3] * v[3];
+            t[1] = t[0] + t[1];
+            t[0] = p[6] * p[6];
+            t[0] = t[1] + t[0];
+            t[0] = t[0].sqrt();
+            t[1] = v[2] / t[0];
+            t[2] = p[4] * v[4];
+            t[2] = p[3] + t[2];
+            t[3] = t[1] * t[2];
+            t[4] = v[4] * t[3];
+            t[5] = t[0] * p[0];
+            t[6] = t[5].atan();
+            t[7] = t[5] - t[6];
+            t[7] = p[2] * t[7];
+            t[7] = t[5] - t[7];
+            t[8] = t[7].atan();
+            t[9] = p[1] * t[8];
+            t[10] = t[9].sin();
+            t[11] = v[3] / t[0];
+            t[12] = p[5] * t[11];
+            t[13] = t[2] * t[12];
+            t[14] = v[4] * t[13];
+            t[15] = 2f64 * v[2];
+            t[16] = 0.5f64 / t[0];
+            t[17] = 1f64 / t[0];
+            t[18] = t[1] / t[0];
+            t[19] = t[5] * t[5];
+            t[19] = t[19] + 1f64;
+            t[20] = 1f64 / t[19];
+            t[21] = t[7] * t[7];
+            t[21] = t[21] + 1f64;
+            t[22] = 1f64 / t[21];
+            t[9] = t[9].cos();
+            t[23] = t[11] / t[0];
+            t[24] = 2f64 * v[3];
+            t[14] = t[14] * lambda[1];
+            t[25] = t[10] * lambda[1];
+            t[26] = v[4] * t[25];
+            t[27] = t[12] * t[26];
+            t[28] = t[2] * t[26];
+            t[29] = p[5] * t[28];
+            t[30] = t[23] * t[29];
+            t[31] = t[10] * lambda[0];
+            t[4] = t[4] * lambda[0];
+            t[4] = t[14] + t[4];
+            t[14] = t[9] * t[4];
+            t[32] = p[1] * t[14];
+            t[33] = t[22] * t[32];
+            t[34] = p[2] * t[33];
+            t[35] = t[33] - t[34];
+            t[36] = t[20] * t[34];
+            t[36] = t[35] + t[36];
+            t[35] = p[0] * t[36];
+            t[30] = t[35] - t[30];
+            t[35] = v[4] * t[31];
+            t[37] = t[2] * t[35];
+            t[38] = t[1] * t[35];
+            t[38] = t[27] + t[38];
+            t[27] = t[18] * t[37];
+            t[27] = t[30] - t[27];
+            t[30] = t[16] / t[0];
+            t[39] = t[17] / t[0];
+            t[40] = t[18] / t[0];
+            t[41] = 2f64 * t[5];
+            t[19] = t[20] / t[19];
+            t[7] = 2f64 * t[7];
+            t[21] = t[22] / t[21];
+            t[42] = t[23] / t[0];
+            t[43] = t[12] * t[25];
+            t[44] = t[1] * t[31];
+            t[44] = t[43] + t[44];
+            t[43] = t[0] * t[20];
+            t[43] = t[0] - t[43];
+            t[43] = p[2] * t[43];
+            t[43] = t[0] - t[43];
+            t[45] = t[22] * t[43];
+            t[45] = p[1] * t[45];
+            t[46] = t[9] * t[45];
+            t[47] = t[8] * t[9];
+            t[5] = t[6] - t[5];
+            t[6] = t[22] * t[5];
+            t[6] = p[1] * t[6];
+            t[48] = t[9] * t[6];
+            t[49] = t[1] * v[4];
+            t[50] = v[4] * t[12];
+            t[51] = v[4] * t[49];
+            t[52] = v[4] * t[50];
+            t[53] = t[2] * t[11];
+            t[54] = v[4] * t[53];
+            t[55] = 2f64 * p[6];
+            t[55] = t[16] * t[55];
+            t[56] = t[18] * t[55];
+            t[57] = t[2] * t[56];
+            t[58] = v[4] * t[57];
+            t[59] = p[0] * t[55];
+            t[60] = t[20] * t[59];
+            t[60] = t[59] - t[60];
+            t[60] = p[2] * t[60];
+            t[60] = t[59] - t[60];
+            t[61] = t[22] * t[60];
+            t[61] = p[1] * t[61];
+            t[62] = t[9] * t[61];
+            t[63] = t[23] * t[55];
+            t[64] = p[5] * t[63];
+            t[65] = t[2] * t[64];
+            t[66] = v[4] * t[65];
+            t[0] = t[0] * t[41];
+            t[0] = t[19] * t[0];
+            t[43] = t[7] * t[43];
+            t[43] = t[21] * t[43];
+            t[45] = t[10] * t[45];
+            t[67] = lambda[1] * t[46];
+            t[68] = t[13] * t[67];
+            t[67] = v[4] * t[67];
+            t[69] = t[12] * t[67];
+            t[67] = t[2] * t[67];
+            t[67] = p[5] * t[67];
+            t[70] = t[17] * t[67];
+            t[67] = t[23] * t[67];
+            t[46] = lambda[0] * t[46];
+            t[45] = t[4] * t[45];
+            t[45] = p[1] * t[45];
+            t[43] = t[32] * t[43];
+            t[43] = -t[43];
+            t[45] = t[22] * t[45];
+            t[45] = t[43] - t[45];
+            t[43] = p[2] * t[45];
+            t[45] = t[45] - t[43];
+            t[0] = t[34] * t[0];
+            t[43] = t[20] * t[43];
+            t[0] = t[43] - t[0];
+            t[0] = t[45] + t[0];
+            t[0] = p[0] * t[0];
+            t[0] = t[36] + t[0];
+            t[67] = t[0] - t[67];
+            t[0] = t[3] * t[46];
+            t[46] = v[4] * t[46];
+            t[0] = t[68] + t[0];
+            t[68] = t[2] * t[46];
+            t[46] = t[1] * t[46];
+            t[46] = t[69] + t[46];
+            t[46] = p[4] * t[46];
+            t[46] = t[0] + t[46];
+            t[0] = t[17] * t[68];
+            t[68] = t[18] * t[68];
+            t[68] = t[67] - t[68];
+            t[68] = t[16] * t[68];
+            t[67] = t[24] * t[68];
+            t[67] = t[70] + t[67];
+            t[68] = t[15] * t[68];
+            t[68] = t[0] + t[68];
+            t[8] = t[8] * t[10];
+            t[0] = lambda[1] * t[47];
+            t[70] = t[13] * t[0];
+            t[0] = v[4] * t[0];
+            t[69] = t[12] * t[0];
+            t[0] = t[2] * t[0];
+            t[0] = p[5] * t[0];
+            t[36] = t[17] * t[0];
+            t[0] = t[23] * t[0];
+            t[47] = lambda[0] * t[47];
+            t[8] = t[4] * t[8];
+            t[8] = p[1] * t[8];
+            t[8] = t[14] - t[8];
+            t[8] = t[22] * t[8];
+            t[14] = p[2] * t[8];
+            t[8] = t[8] - t[14];
+            t[14] = t[20] * t[14];
+            t[14] = t[8] + t[14];
+            t[14] = p[0] * t[14];
+            t[0] = t[14] - t[0];
+            t[14] = t[3] * t[47];
+            t[47] = v[4] * t[47];
+            t[14] = t[70] + t[14];
+            t[70] = t[2] * t[47];
+            t[47] = t[1] * t[47];
+            t[47] = t[69] + t[47];
+            t[47] = p[4] * t[47];
+            t[47] = t[14] + t[47];
+            t[14] = t[17] * t[70];
+            t[70] = t[18] * t[70];
+            t[70] = t[0] - t[70];
+            t[70] = t[16] * t[70];
+            t[0] = t[24] * t[70];
+            t[0] = t[36] + t[0];
+            t[70] = t[15] * t[70];
+            t[70] = t[14] + t[70];
+            t[5] = t[7] * t[5];
+            t[5] = t[21] * t[5];
+            t[6] = t[10] * t[6];
+            t[14] = lambda[1] * t[48];
+            t[36] = t[13] * t[14];
+            t[14] = v[4] * t[14];
+            t[69] = t[12] * t[14];
+            t[14] = t[2] * t[14];
+            t[14] = p[5] * t[14];
+            t[8] = t[17] * t[14];
+            t[14] = t[23] * t[14];
+            t[48] = lambda[0] * t[48];
+            t[6] = t[4] * t[6];
+            t[6] = p[1] * t[6];
+            t[5] = t[32] * t[5];
+            t[5] = -t[5];
+            t[6] = t[22] * t[6];
+            t[6] = t[5] - t[6];
+            t[5] = p[2] * t[6];
+            t[5] = t[33] + t[5];
+            t[6] = t[6] - t[5];
+            t[5] = t[20] * t[5];
+            t[5] = t[6] + t[5];
+            t[5] = p[0] * t[5];
+            t[14] = t[5] - t[14];
+            t[5] = t[3] * t[48];
+            t[48] = v[4] * t[48];
+            t[5] = t[36] + t[5];
+            t[36] = t[2] * t[48];
+            t[48] = t[1] * t[48];
+            t[48] = t[69] + t[48];
+            t[48] = p[4] * t[48];
+            t[48] = t[5] + t[48];
+            t[5] = t[17] * t[36];
+            t[36] = t[18] * t[36];
+            t[36] = t[14] - t[36];
+            t[36] = t[16] * t[36];
+            t[14] = t[24] * t[36];
+            t[14] = t[8] + t[14];
+            t[36] = t[15] * t[36];
+            t[36] = t[5] + t[36];
+            t[5] = lambda[1] * t[50];
+            t[8] = p[5] * t[26];
+            t[69] = t[17] * t[8];
+            t[8] = t[23] * t[8];
+            t[6] = lambda[0] * t[49];
+            t[6] = t[5] + t[6];
+            t[6] = t[9] * t[6];
+            t[6] = p[1] * t[6];
+            t[6] = t[22] * t[6];
+            t[5] = p[2] * t[6];
+            t[6] = t[6] - t[5];
+            t[5] = t[20] * t[5];
+            t[5] = t[6] + t[5];
+            t[5] = p[0] * t[5];
+            t[8] = t[5] - t[8];
+            t[5] = t[17] * t[35];
+            t[6] = t[18] * t[35];
+            t[6] = t[8] - t[6];
+            t[6] = t[16] * t[6];
+            t[8] = t[24] * t[6];
+            t[8] = t[69] + t[8];
+            t[6] = t[15] * t[6];
+            t[6] = t[5] + t[6];
+            t[52] = lambda[1] * t[52];
+            t[50] = t[25] * t[50];
+            t[5] = v[4] * t[26];
+            t[5] = p[5] * t[5];
+            t[69] = t[17] * t[5];
+            t[5] = t[23] * t[5];
+            t[51] = lambda[0] * t[51];
+            t[51] = t[52] + t[51];
+            t[51] = t[9] * t[51];
+            t[51] = p[1] * t[51];
+            t[51] = t[22] * t[51];
+            t[52] = p[2] * t[51];
+            t[51] = t[51] - t[52];
+            t[52] = t[20] * t[52];
+            t[52] = t[51] + t[52];
+            t[52] = p[0] * t[52];
+            t[5] = t[52] - t[5];
+            t[49] = t[31] * t[49];
+            t[49] = t[50] + t[49];
+            t[50] = v[4] * t[35];
+            t[49] = t[38] + t[49];
+            t[38] = t[17] * t[50];
+            t[50] = t[18] * t[50];
+            t[50] = t[5] - t[50];
+            t[50] = t[16] * t[50];
+            t[5] = t[24] * t[50];
+            t[5] = t[69] + t[5];
+            t[50] = t[15] * t[50];
+            t[50] = t[38] + t[50];
+            t[54] = lambda[1] * t[54];
+            t[53] = t[25] * t[53];
+            t[11] = t[11] * t[26];
+            t[38] = t[17] * t[28];
+            t[28] = t[23] * t[28];
+            t[54] = t[9] * t[54];
+            t[54] = p[1] * t[54];
+            t[54] = t[22] * t[54];
+            t[69] = p[2] * t[54];
+            t[54] = t[54] - t[69];
+            t[69] = t[20] * t[69];
+            t[69] = t[54] + t[69];
+            t[69] = p[0] * t[69];
+            t[28] = t[69] - t[28];
+            t[11] = p[4] * t[11];
+            t[11] = t[53] + t[11];
+            t[28] = t[16] * t[28];
+            t[53] = t[24] * t[28];
+            t[53] = t[38] + t[53];
+            t[28] = t[15] * t[28];
+            t[30] = t[30] * t[55];
+            t[39] = t[39] * t[55];
+            t[38] = t[17] * t[56];
+            t[38] = -t[38];
+            t[40] = t[40] * t[55];
+            t[40] = t[38] - t[40];
+            t[59] = t[41] * t[59];
+            t[59] = t[19] * t[59];
+            t[60] = t[7] * t[60];
+            t[60] = t[21] * t[60];
+            t[61] = t[10] * t[61];
+            t[63] = t[17] * t[63];
+            t[63] = -t[63];
+            t[55] = t[42] * t[55];
+            t[55] = t[63] - t[55];
+            t[66] = lambda[1] * t[66];
+            t[66] = -t[66];
+            t[63] = lambda[1] * t[62];
+            t[65] = t[25] * t[65];
+            t[13] = t[13] * t[63];
+            t[65] = t[13] - t[65];
+            t[63] = v[4] * t[63];
+            t[64] = t[26] * t[64];
+            t[12] = t[12] * t[63];
+            t[64] = t[12] - t[64];
+            t[63] = t[2] * t[63];
+            t[63] = p[5] * t[63];
+            t[12] = t[29] * t[39];
+            t[26] = t[17] * t[63];
+            t[12] = t[26] - t[12];
+            t[55] = t[29] * t[55];
+            t[63] = t[23] * t[63];
+            t[63] = t[55] + t[63];
+            t[62] = lambda[0] * t[62];
+            t[58] = lambda[0] * t[58];
+            t[58] = t[66] - t[58];
+            t[61] = t[4] * t[61];
+            t[58] = t[9] * t[58];
+            t[61] = t[58] - t[61];
+            t[61] = p[1] * t[61];
+            t[60] = t[32] * t[60];
+            t[61] = t[22] * t[61];
+            t[60] = t[61] - t[60];
+            t[61] = p[2] * t[60];
+            t[60] = t[60] - t[61];
+            t[59] = t[34] * t[59];
+            t[61] = t[20] * t[61];
+            t[59] = t[61] - t[59];
+            t[59] = t[60] + t[59];
+            t[59] = p[0] * t[59];
+            t[63] = t[59] - t[63];
+            t[57] = t[31] * t[57];
+            t[3] = t[3] * t[62];
+            t[57] = t[3] - t[57];
+            t[62] = v[4] * t[62];
+            t[57] = t[65] + t[57];
+            t[2] = t[2] * t[62];
+            t[56] = t[35] * t[56];
+            t[62] = t[1] * t[62];
+            t[56] = t[62] - t[56];
+            t[56] = t[64] + t[56];
+            t[56] = p[4] * t[56];
+            t[56] = t[57] + t[56];
+            t[39] = t[37] * t[39];
+            t[17] = t[17] * t[2];
+            t[39] = t[17] - t[39];
+            t[40] = t[37] * t[40];
+            t[2] = t[18] * t[2];
+            t[2] = t[40] + t[2];
+            t[2] = t[63] - t[2];
+            t[30] = t[27] * t[30];
+            t[2] = t[16] * t[2];
+            t[30] = t[2] - t[30];
+            t[24] = t[24] * t[30];
+            t[24] = t[12] + t[24];
+            t[30] = t[15] * t[30];
+            t[30] = t[39] + t[30];
+            out[0] = t[68];
+            out[1] = t[70];
+            out[2] = t[36];
+            out[3] = t[6];
+            out[4] = t[50];
+            out[5] = t[28];
+            out[6] = t[30];
+            out[7] = t[67];
+            out[8] = t[0];
+            out[9] = t[14];
+            out[10] = t[8];
+            out[11] = t[5];
+            out[12] = t[53];
+            out[13] = t[24];
+            out[14] = t[46];
+            out[15] = t[47];
+            out[16] = t[48];
+            out[17] = t[44];
+            out[18] = t[49];
+            out[19] = t[11];
+            out[20] = t[56];
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 2]) {
@@ -1212,6 +1766,38 @@ pub mod tyre {
             Self::hessian_fixed(v, p, lambda, values);
             Ok(())
         }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<7>(Arg::P, p)?;
+            let out = as_array_mut::<13>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<7>(Arg::P, p)?;
+            let lambda = as_array::<4>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<21>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
         fn outputs(
             &self,
             v: &[f64],
@@ -1420,6 +2006,10 @@ pub mod small {
     ];
     /// Hessian sparsity (lower triangle), `(row, col)` sorted.
     pub static HESSIAN_PATTERN: [(u32, u32); 4] = [(2, 2), (5, 3), (5, 4), (5, 5)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 2] = [(1, 0), (1, 1)];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 2] = [(2, 0), (3, 1)];
     impl Small {
         /// Length of `v`.
         pub const N_V: usize = 6;
@@ -1433,6 +2023,10 @@ pub mod small {
         pub const N_JAC: usize = 12;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 4;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 2;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 2;
         /// Index of the variable `der(x)`.
         pub const V_DER_X: usize = 0;
         /// Index of the variable `der(w)`.
@@ -1524,6 +2118,26 @@ pub mod small {
             values[1] = lambda[3];
             values[2] = t[1];
             values[3] = t[0];
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 2]) {
+            let mut t = [0.0f64; 1];
+            t[0] = v[2].sin();
+            out[0] = t[0];
+            out[1] = v[3];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 6],
+            p: &[f64; 2],
+            lambda: &[f64; 5],
+            out: &mut [f64; 2],
+        ) {
+            let mut t = [0.0f64; 1];
+            t[0] = v[2].cos();
+            t[0] = t[0] * lambda[1];
+            out[0] = t[0];
+            out[1] = lambda[1];
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 1]) {
@@ -1684,6 +2298,38 @@ pub mod small {
             let lambda = as_array::<5>(Arg::Lambda, lambda)?;
             let values = as_array_mut::<4>(Arg::Hessian, values)?;
             Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let lambda = as_array::<5>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<2>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
             Ok(())
         }
         fn outputs(
@@ -1893,6 +2539,10 @@ pub mod all_ops {
         (2, 1),
         (2, 2),
     ];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 3] = [(1, 0), (4, 0), (6, 0)];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 3] = [(0, 0), (1, 0), (2, 0)];
     impl AllOps {
         /// Length of `v`.
         pub const N_V: usize = 3;
@@ -1906,6 +2556,10 @@ pub mod all_ops {
         pub const N_JAC: usize = 21;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 6;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 3;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 3;
         /// Index of the variable `a`.
         pub const V_A: usize = 0;
         /// Index of the variable `b`.
@@ -2572,6 +3226,126 @@ pub mod all_ops {
             values[3] = t[36];
             values[4] = t[48];
             values[5] = t[10];
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 3], p: &[f64; 1], out: &mut [f64; 3]) {
+            let mut t = [0.0f64; 6];
+            t[0] = v[2] * p[0];
+            t[0] = t[0].tanh();
+            t[1] = {
+                let d = v[0] - v[1];
+                (v[0] + v[1] - (d * d + 0.1f64 * 0.1f64).sqrt()) * 0.5f64
+            };
+            t[2] = {
+                let d = v[1] - v[2];
+                (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
+            };
+            t[2] = t[1] * t[2];
+            t[1] = v[0] + 2f64;
+            t[3] = t[1].powf(p[0]);
+            t[0] = t[0] * t[0];
+            t[0] = 1f64 - t[0];
+            t[4] = v[2] - 0.3f64;
+            t[4] = t[4] * t[4];
+            t[5] = p[0] * p[0];
+            t[5] = t[4] + t[5];
+            t[5] = t[5].sqrt();
+            t[0] = v[2] * t[0];
+            t[5] = 2f64 * t[5];
+            t[5] = p[0] / t[5];
+            t[5] = t[2] * t[5];
+            t[5] = -t[5];
+            t[1] = t[1].ln();
+            t[1] = t[3] * t[1];
+            out[0] = t[0];
+            out[1] = t[5];
+            out[2] = t[1];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 3],
+            p: &[f64; 1],
+            lambda: &[f64; 7],
+            out: &mut [f64; 3],
+        ) {
+            let mut t = [0.0f64; 15];
+            t[0] = v[2] * p[0];
+            t[0] = t[0].tanh();
+            t[1] = v[0] - v[1];
+            t[2] = {
+                let d = v[0] - v[1];
+                (v[0] + v[1] - (d * d + 0.1f64 * 0.1f64).sqrt()) * 0.5f64
+            };
+            t[3] = {
+                let d = v[1] - v[2];
+                (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
+            };
+            t[4] = t[2] * t[3];
+            t[5] = v[0] + 2f64;
+            t[6] = t[1] * t[1];
+            t[6] = t[6] + 0.010000000000000002f64;
+            t[6] = t[6].sqrt();
+            t[6] = t[1] / t[6];
+            t[1] = t[6] + 1f64;
+            t[6] = 1f64 - t[6];
+            t[6] = 0.5f64 * t[6];
+            t[7] = p[0] - 1f64;
+            t[7] = t[5].powf(t[7]);
+            t[1] = 0.5f64 * t[1];
+            t[8] = v[1] - v[2];
+            t[9] = t[8] * t[8];
+            t[9] = t[9] + 0.04000000000000001f64;
+            t[9] = t[9].sqrt();
+            t[9] = t[8] / t[9];
+            t[8] = t[9] + 1f64;
+            t[9] = 1f64 - t[9];
+            t[8] = 0.5f64 * t[8];
+            t[10] = t[0] * t[0];
+            t[10] = 1f64 - t[10];
+            t[9] = 0.5f64 * t[9];
+            t[11] = v[2] - 0.3f64;
+            t[12] = t[11] * t[11];
+            t[13] = p[0] * p[0];
+            t[13] = t[12] + t[13];
+            t[13] = t[13].sqrt();
+            t[11] = t[11] / t[13];
+            t[4] = t[4] * lambda[4];
+            t[12] = t[10] * lambda[1];
+            t[0] = 2f64 * t[0];
+            t[14] = 0.5f64 / t[13];
+            t[11] = t[11] / t[13];
+            t[10] = v[2] * t[10];
+            t[13] = 2f64 * t[13];
+            t[13] = p[0] / t[13];
+            t[5] = t[5].ln();
+            t[5] = t[7] * t[5];
+            t[5] = p[0] * t[5];
+            t[5] = t[7] + t[5];
+            t[10] = t[0] * t[10];
+            t[0] = 2f64 * p[0];
+            t[0] = t[14] * t[0];
+            t[0] = t[11] * t[0];
+            t[0] = 0.5f64 * t[0];
+            t[5] = lambda[6] * t[5];
+            t[13] = lambda[4] * t[13];
+            t[0] = t[4] * t[0];
+            t[3] = t[3] * t[13];
+            t[13] = t[2] * t[13];
+            t[8] = t[8] * t[13];
+            t[8] = -t[8];
+            t[13] = t[9] * t[13];
+            t[13] = t[0] - t[13];
+            t[6] = t[6] * t[3];
+            t[3] = t[1] * t[3];
+            t[6] = t[5] - t[6];
+            t[3] = t[8] - t[3];
+            t[10] = lambda[1] * t[10];
+            t[10] = p[0] * t[10];
+            t[10] = t[12] - t[10];
+            t[10] = t[13] + t[10];
+            out[0] = t[6];
+            out[1] = t[3];
+            out[2] = t[10];
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 3], p: &[f64; 1], out: &mut [f64; 1]) {
@@ -3341,6 +4115,38 @@ pub mod all_ops {
             Self::hessian_fixed(v, p, lambda, values);
             Ok(())
         }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<3>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let out = as_array_mut::<3>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<3>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let lambda = as_array::<7>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<3>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
         fn outputs(
             &self,
             v: &[f64],
@@ -3549,6 +4355,10 @@ pub mod model {
     ];
     /// Hessian sparsity (lower triangle), `(row, col)` sorted.
     pub static HESSIAN_PATTERN: [(u32, u32); 4] = [(2, 2), (5, 3), (5, 4), (5, 5)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 2] = [(1, 0), (1, 1)];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 2] = [(2, 0), (3, 1)];
     impl ModelModel {
         /// Length of `v`.
         pub const N_V: usize = 6;
@@ -3562,6 +4372,10 @@ pub mod model {
         pub const N_JAC: usize = 12;
         /// Number of Hessian entries.
         pub const N_HESS: usize = 4;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 2;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 2;
         /// Index of the variable `der(x)`.
         pub const V_DER_X: usize = 0;
         /// Index of the variable `der(w)`.
@@ -3653,6 +4467,26 @@ pub mod model {
             values[1] = lambda[3];
             values[2] = t[1];
             values[3] = t[0];
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 2]) {
+            let mut t = [0.0f64; 1];
+            t[0] = v[2].sin();
+            out[0] = t[0];
+            out[1] = v[3];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 6],
+            p: &[f64; 2],
+            lambda: &[f64; 5],
+            out: &mut [f64; 2],
+        ) {
+            let mut t = [0.0f64; 1];
+            t[0] = v[2].cos();
+            t[0] = t[0] * lambda[1];
+            out[0] = t[0];
+            out[1] = lambda[1];
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 6], p: &[f64; 2], out: &mut [f64; 1]) {
@@ -3815,6 +4649,38 @@ pub mod model {
             Self::hessian_fixed(v, p, lambda, values);
             Ok(())
         }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<6>(Arg::V, v)?;
+            let p = as_array::<2>(Arg::P, p)?;
+            let lambda = as_array::<5>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<2>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
         fn outputs(
             &self,
             v: &[f64],
@@ -3853,3 +4719,1731 @@ pub mod model {
 }
 #[allow(unused_imports)]
 pub use model::ModelModel;
+/// The model `param_ops` (generated by vdm-codegen).
+#[allow(unused, clippy::all)]
+pub mod param_ops {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `param_ops` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct ParamOps;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("param_ops"),
+        n_x: 1,
+        n_z: 0,
+        n_u: 2,
+        n_con: 3,
+        n_obj: 2,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(s)"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("s"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Control,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("y"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Control,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(
+            &[
+                ParamInfo {
+                    name: Cow::Borrowed("a"),
+                    key: Cow::Borrowed("test.a"),
+                    unit: Cow::Borrowed(""),
+                    default: 1.3f64,
+                    description: Cow::Borrowed(""),
+                },
+                ParamInfo {
+                    name: Cow::Borrowed("b"),
+                    key: Cow::Borrowed("test.b"),
+                    unit: Cow::Borrowed(""),
+                    default: 0.8f64,
+                    description: Cow::Borrowed(""),
+                },
+                ParamInfo {
+                    name: Cow::Borrowed("e"),
+                    key: Cow::Borrowed("test.e"),
+                    unit: Cow::Borrowed(""),
+                    default: 0.2f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("ds"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("quot"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: (-10f64),
+                        upper: 10f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("pows"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: 0f64,
+                        upper: 20f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("kinks"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: f64::NEG_INFINITY,
+                        upper: 5f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("smooth"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("cos_only"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(
+            &[
+                OutputInfo {
+                    name: Cow::Borrowed("ab"),
+                    unit: Cow::Borrowed(""),
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 13] = [
+        (0, 0),
+        (0, 1),
+        (0, 2),
+        (0, 3),
+        (1, 2),
+        (1, 3),
+        (2, 2),
+        (2, 3),
+        (3, 2),
+        (3, 3),
+        (4, 2),
+        (4, 3),
+        (5, 2),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 4] = [(2, 1), (2, 2), (3, 2), (3, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 13] = [
+        (0, 0),
+        (0, 1),
+        (1, 0),
+        (1, 1),
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (3, 0),
+        (3, 1),
+        (4, 0),
+        (4, 1),
+        (4, 2),
+        (5, 2),
+    ];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 7] = [
+        (1, 0),
+        (2, 0),
+        (2, 1),
+        (2, 2),
+        (3, 0),
+        (3, 1),
+        (3, 2),
+    ];
+    impl ParamOps {
+        /// Length of `v`.
+        pub const N_V: usize = 4;
+        /// Length of `p`.
+        pub const N_P: usize = 3;
+        /// Number of rows.
+        pub const N_ROWS: usize = 6;
+        /// Number of outputs.
+        pub const N_OUT: usize = 1;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 13;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 4;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 13;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 7;
+        /// Index of the variable `der(s)`.
+        pub const V_DER_S: usize = 0;
+        /// Index of the variable `s`.
+        pub const V_S: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `y`.
+        pub const V_Y: usize = 3;
+        /// Index of the parameter `test.a`.
+        pub const P_TEST_A: usize = 0;
+        /// Index of the parameter `test.b`.
+        pub const P_TEST_B: usize = 1;
+        /// Index of the parameter `test.e`.
+        pub const P_TEST_E: usize = 2;
+        /// Index of the row `ds`.
+        pub const ROW_DS: usize = 0;
+        /// Index of the row `quot`.
+        pub const ROW_QUOT: usize = 1;
+        /// Index of the row `pows`.
+        pub const ROW_POWS: usize = 2;
+        /// Index of the row `kinks`.
+        pub const ROW_KINKS: usize = 3;
+        /// Index of the row `smooth`.
+        pub const ROW_SMOOTH: usize = 4;
+        /// Index of the row `cos_only`.
+        pub const ROW_COS_ONLY: usize = 5;
+        /// Index of the output `ab`.
+        pub const OUT_AB: usize = 0;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 6]) {
+            let mut t = [0.0f64; 7];
+            t[0] = p[0] * v[1];
+            t[0] = t[0] * v[2];
+            t[0] = v[0] - t[0];
+            t[1] = p[1] * p[1];
+            t[2] = p[0] * v[3];
+            t[2] = t[2].sin();
+            t[2] = t[1] * t[2];
+            t[2] = t[0] + t[2];
+            t[0] = v[2] / p[0];
+            t[1] = v[2] + p[1];
+            t[1] = p[0] / t[1];
+            t[1] = t[0] + t[1];
+            t[0] = p[0] * v[2];
+            t[3] = t[0].ln();
+            t[4] = p[1] + v[3];
+            t[4] = t[4].sqrt();
+            t[4] = t[3] * t[4];
+            t[4] = t[1] - t[4];
+            t[1] = v[2].powf(p[0]);
+            t[3] = p[0].powf(v[2]);
+            t[3] = t[1] + t[3];
+            t[1] = p[1] * v[3];
+            t[5] = v[2] + p[2];
+            t[5] = t[1].powf(t[5]);
+            t[5] = t[3] + t[5];
+            t[3] = p[0].atan2(v[3]);
+            t[6] = v[2] * p[1];
+            t[6] = t[6].atan();
+            t[6] = t[3] * t[6];
+            t[6] = t[5] + t[6];
+            t[5] = p[0] - v[2];
+            t[5] = t[5].abs();
+            t[3] = p[1].min(v[3]);
+            t[0] = t[0].max(v[3]);
+            t[0] = t[3] * t[0];
+            t[0] = t[5] + t[0];
+            t[5] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[3] = v[3] * v[3];
+            t[3] = p[0] * t[3];
+            t[1] = t[1].exp();
+            t[1] = if t[5] != 0.0f64 { t[3] } else { t[1] };
+            t[1] = t[0] + t[1];
+            t[0] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[3] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[3] = t[0] * t[3];
+            t[0] = v[2] * p[2];
+            t[0] = v[3] * t[0];
+            t[0] = t[0].tanh();
+            t[5] = 0.5f64 * p[1];
+            t[5] = t[5].tan();
+            t[5] = t[0] * t[5];
+            t[5] = t[3] + t[5];
+            t[3] = v[2].cos();
+            t[3] = p[2] * t[3];
+            out[0] = t[2];
+            out[1] = t[4];
+            out[2] = t[6];
+            out[3] = t[1];
+            out[4] = t[5];
+            out[5] = t[3];
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 4], p: &[f64; 3], values: &mut [f64; 13]) {
+            let mut t = [0.0f64; 28];
+            t[0] = p[0] * v[1];
+            t[1] = p[1] * p[1];
+            t[2] = p[0] * v[3];
+            t[3] = v[2] + p[1];
+            t[4] = p[0] / t[3];
+            t[5] = p[0] * v[2];
+            t[6] = t[5].ln();
+            t[7] = p[1] + v[3];
+            t[7] = t[7].sqrt();
+            t[8] = p[0].powf(v[2]);
+            t[9] = p[1] * v[3];
+            t[10] = v[2] + p[2];
+            t[11] = t[9].powf(t[10]);
+            t[12] = p[0].atan2(v[3]);
+            t[13] = v[2] * p[1];
+            t[14] = t[13].atan();
+            t[15] = p[0] - v[2];
+            t[16] = p[1].min(v[3]);
+            t[17] = t[5].max(v[3]);
+            t[18] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[19] = v[3] * v[3];
+            t[20] = t[9].exp();
+            t[21] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[22] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[23] = v[2] * p[2];
+            t[24] = v[3] * t[23];
+            t[24] = t[24].tanh();
+            t[25] = 0.5f64 * p[1];
+            t[25] = t[25].tan();
+            t[26] = -t[5];
+            t[0] = -t[0];
+            t[27] = 1f64 / p[0];
+            t[3] = t[4] / t[3];
+            t[3] = t[27] - t[3];
+            t[27] = 1f64 / t[5];
+            t[27] = p[0] * t[27];
+            t[27] = t[7] * t[27];
+            t[27] = t[3] - t[27];
+            t[3] = p[0] - 1f64;
+            t[3] = v[2].powf(t[3]);
+            t[3] = p[0] * t[3];
+            t[4] = p[0].ln();
+            t[4] = t[8] * t[4];
+            t[4] = t[3] + t[4];
+            t[3] = t[9].ln();
+            t[3] = t[11] * t[3];
+            t[3] = t[4] + t[3];
+            t[13] = t[13] * t[13];
+            t[13] = t[13] + 1f64;
+            t[13] = 1f64 / t[13];
+            t[13] = p[1] * t[13];
+            t[13] = t[12] * t[13];
+            t[13] = t[3] + t[13];
+            t[15] = if t[15] < 0f64 { 1.0f64 } else { 0.0f64 };
+            t[15] = if t[15] != 0.0f64 { 1f64 } else { (-1f64) };
+            t[5] = if t[5] >= v[3] { 1.0f64 } else { 0.0f64 };
+            t[3] = if t[5] != 0.0f64 { p[0] } else { 0f64 };
+            t[3] = t[16] * t[3];
+            t[3] = t[15] + t[3];
+            t[15] = v[2] - p[0];
+            t[12] = t[15] * t[15];
+            t[4] = p[2] * p[2];
+            t[12] = t[12] + t[4];
+            t[12] = t[12].sqrt();
+            t[12] = t[15] / t[12];
+            t[12] = 1f64 - t[12];
+            t[12] = 0.5f64 * t[12];
+            t[12] = t[22] * t[12];
+            t[22] = v[3] * p[2];
+            t[24] = t[24] * t[24];
+            t[24] = 1f64 - t[24];
+            t[22] = t[22] * t[24];
+            t[22] = t[25] * t[22];
+            t[22] = t[12] + t[22];
+            t[12] = v[2].sin();
+            t[12] = p[2] * t[12];
+            t[12] = -t[12];
+            t[2] = t[2].cos();
+            t[2] = p[0] * t[2];
+            t[2] = t[1] * t[2];
+            t[7] = 0.5f64 / t[7];
+            t[7] = t[6] * t[7];
+            t[7] = -t[7];
+            t[6] = t[10] - 1f64;
+            t[6] = t[9].powf(t[6]);
+            t[6] = t[10] * t[6];
+            t[6] = p[1] * t[6];
+            t[10] = p[0] * p[0];
+            t[10] = t[19] + t[10];
+            t[10] = p[0] / t[10];
+            t[10] = t[14] * t[10];
+            t[10] = t[6] - t[10];
+            t[6] = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            t[6] = if t[6] != 0.0f64 { 0f64 } else { 1f64 };
+            t[5] = if t[5] != 0.0f64 { 0f64 } else { 1f64 };
+            t[6] = t[17] * t[6];
+            t[5] = t[16] * t[5];
+            t[5] = t[6] + t[5];
+            t[6] = 2f64 * v[3];
+            t[6] = p[0] * t[6];
+            t[20] = p[1] * t[20];
+            t[6] = if t[18] != 0.0f64 { t[6] } else { 0f64 };
+            t[20] = if t[18] != 0.0f64 { 0f64 } else { t[20] };
+            t[20] = t[6] + t[20];
+            t[20] = t[5] + t[20];
+            t[5] = p[1] - v[3];
+            t[6] = t[5] * t[5];
+            t[6] = t[4] + t[6];
+            t[6] = t[6].sqrt();
+            t[6] = t[5] / t[6];
+            t[6] = 1f64 - t[6];
+            t[6] = 0.5f64 * t[6];
+            t[6] = t[21] * t[6];
+            t[24] = t[23] * t[24];
+            t[24] = t[25] * t[24];
+            t[24] = t[6] + t[24];
+            values[0] = 1f64;
+            values[1] = t[26];
+            values[2] = t[0];
+            values[3] = t[2];
+            values[4] = t[27];
+            values[5] = t[7];
+            values[6] = t[13];
+            values[7] = t[10];
+            values[8] = t[3];
+            values[9] = t[20];
+            values[10] = t[22];
+            values[11] = t[24];
+            values[12] = t[12];
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            values: &mut [f64; 4],
+        ) {
+            let mut t = [0.0f64; 57];
+            t[0] = p[1] * p[1];
+            t[1] = p[0] * v[3];
+            t[1] = t[1].sin();
+            t[2] = v[2] + p[1];
+            t[3] = p[0] / t[2];
+            t[4] = p[0] * v[2];
+            t[5] = t[4].ln();
+            t[6] = p[1] + v[3];
+            t[6] = t[6].sqrt();
+            t[7] = p[0].powf(v[2]);
+            t[8] = p[1] * v[3];
+            t[9] = v[2] + p[2];
+            t[10] = t[8].powf(t[9]);
+            t[11] = p[0].atan2(v[3]);
+            t[12] = v[2] * p[1];
+            t[13] = t[12].atan();
+            t[14] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[15] = v[3] * v[3];
+            t[16] = t[8].exp();
+            t[17] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[18] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[19] = v[2] * p[2];
+            t[20] = v[3] * t[19];
+            t[20] = t[20].tanh();
+            t[21] = 0.5f64 * p[1];
+            t[21] = t[21].tan();
+            t[22] = v[2].cos();
+            t[3] = t[3] / t[2];
+            t[23] = 1f64 / t[4];
+            t[24] = p[0] * t[23];
+            t[25] = p[0] - 1f64;
+            t[26] = p[0].ln();
+            t[7] = t[7] * t[26];
+            t[27] = t[8].ln();
+            t[10] = t[10] * t[27];
+            t[28] = t[12] * t[12];
+            t[28] = t[28] + 1f64;
+            t[29] = 1f64 / t[28];
+            t[30] = p[1] * t[29];
+            t[31] = if t[4] >= v[3] { 1.0f64 } else { 0.0f64 };
+            t[32] = if t[31] != 0.0f64 { p[0] } else { 0f64 };
+            t[33] = v[2] - p[0];
+            t[34] = t[33] * t[33];
+            t[35] = p[2] * p[2];
+            t[34] = t[34] + t[35];
+            t[34] = t[34].sqrt();
+            t[36] = t[33] / t[34];
+            t[37] = 1f64 - t[36];
+            t[37] = 0.5f64 * t[37];
+            t[38] = v[3] * p[2];
+            t[39] = t[20] * t[20];
+            t[39] = 1f64 - t[39];
+            t[38] = t[38] * t[39];
+            t[40] = 0.5f64 / t[6];
+            t[41] = t[9] - 1f64;
+            t[42] = t[8].powf(t[41]);
+            t[43] = p[0] * p[0];
+            t[43] = t[15] + t[43];
+            t[15] = p[0] / t[43];
+            t[44] = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            t[45] = if t[44] != 0.0f64 { 0f64 } else { 1f64 };
+            t[46] = if t[31] != 0.0f64 { 0f64 } else { 1f64 };
+            t[47] = 2f64 * v[3];
+            t[16] = p[1] * t[16];
+            t[48] = p[1] - v[3];
+            t[49] = t[48] * t[48];
+            t[49] = t[35] + t[49];
+            t[49] = t[49].sqrt();
+            t[35] = t[48] / t[49];
+            t[50] = 1f64 - t[35];
+            t[50] = 0.5f64 * t[50];
+            t[51] = t[19] * t[39];
+            t[52] = p[2] * lambda[5];
+            t[21] = t[21] * lambda[4];
+            t[39] = t[39] * t[21];
+            t[18] = t[18] * lambda[4];
+            t[17] = t[17] * lambda[4];
+            t[53] = if t[14] != 0.0f64 { lambda[3] } else { 0f64 };
+            t[14] = if t[14] != 0.0f64 { 0f64 } else { lambda[3] };
+            t[53] = p[0] * t[53];
+            t[13] = t[13] * lambda[2];
+            t[11] = t[11] * lambda[2];
+            t[54] = t[6] * lambda[1];
+            t[5] = t[5] * lambda[1];
+            t[0] = t[0] * lambda[0];
+            t[55] = p[0] * lambda[0];
+            t[55] = -t[55];
+            t[56] = 1f64 / t[2];
+            t[56] = t[3] * t[56];
+            t[56] = -t[56];
+            t[2] = t[3] / t[2];
+            t[2] = t[56] - t[2];
+            t[4] = t[23] / t[4];
+            t[4] = p[0] * t[4];
+            t[23] = t[25] - 1f64;
+            t[23] = v[2].powf(t[23]);
+            t[23] = t[25] * t[23];
+            t[23] = p[0] * t[23];
+            t[7] = t[26] * t[7];
+            t[10] = t[27] * t[10];
+            t[12] = 2f64 * t[12];
+            t[12] = p[1] * t[12];
+            t[28] = t[29] / t[28];
+            t[28] = t[12] * t[28];
+            t[33] = 2f64 * t[33];
+            t[12] = 0.5f64 / t[34];
+            t[12] = t[33] * t[12];
+            t[33] = 1f64 / t[34];
+            t[34] = t[36] / t[34];
+            t[34] = t[12] * t[34];
+            t[33] = t[34] - t[33];
+            t[33] = 0.5f64 * t[33];
+            t[20] = 2f64 * t[20];
+            t[38] = t[38] * t[20];
+            t[27] = t[27] * t[42];
+            t[27] = t[9] * t[27];
+            t[27] = t[42] + t[27];
+            t[52] = t[22] * t[52];
+            t[38] = t[21] * t[38];
+            t[39] = p[2] * t[39];
+            t[22] = t[19] * t[38];
+            t[22] = t[39] - t[22];
+            t[38] = v[3] * t[38];
+            t[38] = p[2] * t[38];
+            t[38] = -t[38];
+            t[52] = t[38] - t[52];
+            t[37] = t[37] * lambda[4];
+            t[37] = t[50] * t[37];
+            t[37] = t[22] + t[37];
+            t[33] = t[18] * t[33];
+            t[33] = t[52] + t[33];
+            t[32] = t[32] * lambda[3];
+            t[32] = if t[44] != 0.0f64 { 0f64 } else { t[32] };
+            t[32] = t[37] + t[32];
+            t[30] = t[30] * lambda[2];
+            t[28] = t[11] * t[28];
+            t[28] = p[1] * t[28];
+            t[28] = t[33] - t[28];
+            t[30] = t[15] * t[30];
+            t[30] = t[32] - t[30];
+            t[27] = lambda[2] * t[27];
+            t[10] = lambda[2] * t[10];
+            t[10] = t[28] + t[10];
+            t[27] = p[1] * t[27];
+            t[27] = t[30] + t[27];
+            t[7] = lambda[2] * t[7];
+            t[7] = t[10] + t[7];
+            t[23] = lambda[2] * t[23];
+            t[23] = t[7] + t[23];
+            t[24] = t[24] * lambda[1];
+            t[24] = t[40] * t[24];
+            t[24] = t[27] - t[24];
+            t[4] = t[54] * t[4];
+            t[4] = p[0] * t[4];
+            t[4] = t[23] + t[4];
+            t[2] = lambda[1] * t[2];
+            t[2] = t[4] - t[2];
+            t[20] = t[51] * t[20];
+            t[1] = p[0] * t[1];
+            t[6] = t[40] / t[6];
+            t[6] = t[40] * t[6];
+            t[40] = t[41] - 1f64;
+            t[40] = t[8].powf(t[40]);
+            t[40] = t[41] * t[40];
+            t[40] = p[1] * t[40];
+            t[40] = t[9] * t[40];
+            t[43] = t[15] / t[43];
+            t[43] = t[47] * t[43];
+            t[48] = 2f64 * t[48];
+            t[47] = 0.5f64 / t[49];
+            t[47] = t[48] * t[47];
+            t[48] = 1f64 / t[49];
+            t[49] = t[35] / t[49];
+            t[49] = t[47] * t[49];
+            t[49] = t[48] - t[49];
+            t[49] = 0.5f64 * t[49];
+            t[20] = t[21] * t[20];
+            t[20] = t[19] * t[20];
+            t[49] = t[17] * t[49];
+            t[20] = t[49] - t[20];
+            t[14] = t[16] * t[14];
+            t[53] = 2f64 * t[53];
+            t[53] = t[20] + t[53];
+            t[46] = t[46] * lambda[3];
+            t[45] = t[45] * lambda[3];
+            t[45] = if t[31] != 0.0f64 { 0f64 } else { t[45] };
+            t[45] = t[53] + t[45];
+            t[46] = if t[44] != 0.0f64 { 0f64 } else { t[46] };
+            t[46] = t[45] + t[46];
+            t[43] = t[13] * t[43];
+            t[43] = t[46] + t[43];
+            t[40] = lambda[2] * t[40];
+            t[40] = t[14] + t[40];
+            t[40] = p[1] * t[40];
+            t[40] = t[43] + t[40];
+            t[6] = t[5] * t[6];
+            t[6] = t[40] + t[6];
+            t[1] = t[0] * t[1];
+            t[1] = p[0] * t[1];
+            t[1] = t[6] - t[1];
+            values[0] = t[55];
+            values[1] = t[2];
+            values[2] = t[24];
+            values[3] = t[1];
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
+            let mut t = [0.0f64; 35];
+            t[0] = p[1] * p[1];
+            t[1] = p[0] * v[3];
+            t[2] = t[1].sin();
+            t[3] = v[2] / p[0];
+            t[4] = v[2] + p[1];
+            t[5] = p[0] / t[4];
+            t[6] = p[0] * v[2];
+            t[7] = t[6].ln();
+            t[8] = p[1] + v[3];
+            t[8] = t[8].sqrt();
+            t[9] = v[2].powf(p[0]);
+            t[10] = p[1] * v[3];
+            t[11] = v[2] + p[2];
+            t[12] = t[10].powf(t[11]);
+            t[13] = p[0].atan2(v[3]);
+            t[14] = v[2] * p[1];
+            t[15] = t[14].atan();
+            t[16] = p[0] - v[2];
+            t[17] = p[1].min(v[3]);
+            t[18] = t[6].max(v[3]);
+            t[19] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[20] = v[3] * v[3];
+            t[21] = t[10].exp();
+            t[22] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[23] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[24] = v[2] * p[2];
+            t[24] = v[3] * t[24];
+            t[24] = t[24].tanh();
+            t[25] = 0.5f64 * p[1];
+            t[25] = t[25].tan();
+            t[26] = v[2].cos();
+            t[5] = t[5] / t[4];
+            t[5] = -t[5];
+            t[27] = 1f64 / t[6];
+            t[28] = t[10].ln();
+            t[28] = t[12] * t[28];
+            t[14] = t[14] * t[14];
+            t[14] = t[14] + 1f64;
+            t[14] = 1f64 / t[14];
+            t[16] = if t[16] < 0f64 { 1.0f64 } else { 0.0f64 };
+            t[6] = if t[6] >= v[3] { 1.0f64 } else { 0.0f64 };
+            t[12] = v[2] - p[0];
+            t[29] = t[12] * t[12];
+            t[30] = p[2] * p[2];
+            t[29] = t[29] + t[30];
+            t[29] = t[29].sqrt();
+            t[12] = t[12] / t[29];
+            t[12] = t[12] + 1f64;
+            t[31] = t[24] * t[24];
+            t[31] = 1f64 - t[31];
+            t[1] = t[1].cos();
+            t[32] = 0.5f64 / t[8];
+            t[32] = t[7] * t[32];
+            t[7] = t[11] - 1f64;
+            t[7] = t[10].powf(t[7]);
+            t[7] = t[11] * t[7];
+            t[11] = p[0] * p[0];
+            t[11] = t[20] + t[11];
+            t[10] = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            t[33] = p[1] - v[3];
+            t[34] = t[33] * t[33];
+            t[34] = t[30] + t[34];
+            t[34] = t[34].sqrt();
+            t[33] = t[33] / t[34];
+            t[33] = t[33] + 1f64;
+            t[4] = 1f64 / t[4];
+            t[30] = v[1] * v[2];
+            t[1] = v[3] * t[1];
+            t[1] = t[0] * t[1];
+            t[30] = t[1] - t[30];
+            t[3] = t[3] / p[0];
+            t[3] = t[4] - t[3];
+            t[27] = v[2] * t[27];
+            t[27] = t[8] * t[27];
+            t[27] = t[3] - t[27];
+            t[3] = v[2].ln();
+            t[3] = t[9] * t[3];
+            t[9] = v[2] - 1f64;
+            t[9] = p[0].powf(t[9]);
+            t[9] = v[2] * t[9];
+            t[9] = t[3] + t[9];
+            t[11] = v[3] / t[11];
+            t[11] = t[15] * t[11];
+            t[11] = t[9] + t[11];
+            t[16] = if t[16] != 0.0f64 { (-1f64) } else { 1f64 };
+            t[6] = if t[6] != 0.0f64 { v[2] } else { 0f64 };
+            t[6] = t[17] * t[6];
+            t[6] = t[16] + t[6];
+            t[20] = if t[19] != 0.0f64 { t[20] } else { 0f64 };
+            t[20] = t[6] + t[20];
+            t[12] = 0.5f64 * t[12];
+            t[12] = t[23] * t[12];
+            t[6] = 2f64 * p[1];
+            t[6] = t[2] * t[6];
+            t[32] = t[5] - t[32];
+            t[7] = v[3] * t[7];
+            t[14] = v[2] * t[14];
+            t[14] = t[13] * t[14];
+            t[14] = t[7] + t[14];
+            t[10] = if t[10] != 0.0f64 { 1f64 } else { 0f64 };
+            t[10] = t[18] * t[10];
+            t[21] = v[3] * t[21];
+            t[21] = if t[19] != 0.0f64 { 0f64 } else { t[21] };
+            t[21] = t[10] + t[21];
+            t[33] = 0.5f64 * t[33];
+            t[33] = t[22] * t[33];
+            t[10] = t[25] * t[25];
+            t[10] = t[10] + 1f64;
+            t[10] = 0.5f64 * t[10];
+            t[10] = t[24] * t[10];
+            t[10] = t[33] + t[10];
+            t[29] = 2f64 * t[29];
+            t[29] = p[2] / t[29];
+            t[34] = 2f64 * t[34];
+            t[34] = p[2] / t[34];
+            t[29] = t[23] * t[29];
+            t[34] = t[22] * t[34];
+            t[29] = t[34] - t[29];
+            t[34] = v[2] * v[3];
+            t[34] = t[31] * t[34];
+            t[34] = t[25] * t[34];
+            t[34] = t[29] + t[34];
+            out[0] = t[30];
+            out[1] = t[6];
+            out[2] = t[27];
+            out[3] = t[32];
+            out[4] = t[11];
+            out[5] = t[14];
+            out[6] = t[28];
+            out[7] = t[20];
+            out[8] = t[21];
+            out[9] = t[12];
+            out[10] = t[10];
+            out[11] = t[34];
+            out[12] = t[26];
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            let mut t = [0.0f64; 73];
+            t[0] = p[1] * p[1];
+            t[1] = p[0] * v[3];
+            t[2] = t[1].sin();
+            t[3] = v[2] + p[1];
+            t[4] = p[0] / t[3];
+            t[5] = p[0] * v[2];
+            t[6] = t[5].ln();
+            t[7] = p[1] + v[3];
+            t[7] = t[7].sqrt();
+            t[8] = p[0].powf(v[2]);
+            t[9] = p[1] * v[3];
+            t[10] = v[2] + p[2];
+            t[11] = t[9].powf(t[10]);
+            t[12] = p[0].atan2(v[3]);
+            t[13] = v[2] * p[1];
+            t[14] = t[13].atan();
+            t[15] = p[1].min(v[3]);
+            t[16] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[17] = v[3] * v[3];
+            t[18] = t[9].exp();
+            t[19] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[20] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[21] = v[2] * p[2];
+            t[22] = v[3] * t[21];
+            t[22] = t[22].tanh();
+            t[23] = 0.5f64 * p[1];
+            t[23] = t[23].tan();
+            t[24] = 1f64 / p[0];
+            t[4] = t[4] / t[3];
+            t[25] = 1f64 / t[5];
+            t[26] = p[0] - 1f64;
+            t[26] = v[2].powf(t[26]);
+            t[27] = p[0].ln();
+            t[28] = t[9].ln();
+            t[29] = t[11] * t[28];
+            t[30] = t[13] * t[13];
+            t[30] = t[30] + 1f64;
+            t[31] = 1f64 / t[30];
+            t[32] = if t[5] >= v[3] { 1.0f64 } else { 0.0f64 };
+            t[33] = v[2] - p[0];
+            t[34] = t[33] * t[33];
+            t[35] = p[2] * p[2];
+            t[34] = t[34] + t[35];
+            t[34] = t[34].sqrt();
+            t[36] = t[33] / t[34];
+            t[37] = t[36] + 1f64;
+            t[38] = 1f64 - t[36];
+            t[38] = 0.5f64 * t[38];
+            t[39] = t[22] * t[22];
+            t[39] = 1f64 - t[39];
+            t[40] = v[2].sin();
+            t[1] = t[1].cos();
+            t[41] = 0.5f64 / t[7];
+            t[42] = t[10] - 1f64;
+            t[43] = t[9].powf(t[42]);
+            t[44] = t[10] * t[43];
+            t[45] = p[0] * p[0];
+            t[45] = t[17] + t[45];
+            t[17] = p[0] / t[45];
+            t[46] = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            t[47] = 2f64 * v[3];
+            t[48] = p[1] - v[3];
+            t[49] = t[48] * t[48];
+            t[49] = t[35] + t[49];
+            t[49] = t[49].sqrt();
+            t[35] = t[48] / t[49];
+            t[50] = t[35] + 1f64;
+            t[51] = 1f64 - t[35];
+            t[51] = 0.5f64 * t[51];
+            t[52] = t[23] * lambda[4];
+            t[53] = t[39] * t[52];
+            t[54] = v[3] * t[53];
+            t[20] = t[20] * lambda[4];
+            t[19] = t[19] * lambda[4];
+            t[55] = if t[16] != 0.0f64 { lambda[3] } else { 0f64 };
+            t[16] = if t[16] != 0.0f64 { 0f64 } else { lambda[3] };
+            t[56] = t[18] * t[16];
+            t[15] = t[15] * lambda[3];
+            t[15] = if t[32] != 0.0f64 { t[15] } else { 0f64 };
+            t[14] = t[14] * lambda[2];
+            t[12] = t[12] * lambda[2];
+            t[57] = t[31] * t[12];
+            t[58] = t[44] * lambda[2];
+            t[58] = t[56] + t[58];
+            t[56] = t[7] * lambda[1];
+            t[6] = t[6] * lambda[1];
+            t[59] = t[25] * t[56];
+            t[59] = t[15] - t[59];
+            t[0] = t[0] * lambda[0];
+            t[15] = t[1] * t[0];
+            t[60] = v[2] * lambda[0];
+            t[60] = -t[60];
+            t[61] = 1f64 / t[3];
+            t[62] = t[4] * t[61];
+            t[62] = -t[62];
+            t[3] = t[4] / t[3];
+            t[3] = t[62] - t[3];
+            t[5] = t[25] / t[5];
+            t[29] = t[28] * t[29];
+            t[13] = 2f64 * t[13];
+            t[30] = t[31] / t[30];
+            t[33] = 2f64 * t[33];
+            t[62] = 0.5f64 / t[34];
+            t[33] = t[33] * t[62];
+            t[4] = 1f64 / t[34];
+            t[36] = t[36] / t[34];
+            t[33] = t[33] * t[36];
+            t[33] = t[4] - t[33];
+            t[22] = 2f64 * t[22];
+            t[4] = t[28] * t[43];
+            t[4] = t[10] * t[4];
+            t[4] = t[43] + t[4];
+            t[4] = lambda[2] * t[4];
+            t[29] = lambda[2] * t[29];
+            t[4] = p[1] * t[4];
+            t[3] = lambda[1] * t[3];
+            t[43] = 1f64 / t[9];
+            t[7] = t[41] / t[7];
+            t[7] = t[41] * t[7];
+            t[63] = t[42] - 1f64;
+            t[63] = t[9].powf(t[63]);
+            t[63] = t[42] * t[63];
+            t[42] = t[17] / t[45];
+            t[48] = 2f64 * t[48];
+            t[9] = 0.5f64 / t[49];
+            t[48] = t[48] * t[9];
+            t[64] = 1f64 / t[49];
+            t[35] = t[35] / t[49];
+            t[48] = t[48] * t[35];
+            t[64] = t[48] - t[64];
+            t[48] = t[41] * lambda[1];
+            t[7] = t[6] * t[7];
+            t[48] = t[25] * t[48];
+            t[25] = v[2] * t[25];
+            t[6] = v[2].ln();
+            t[65] = v[2] - 1f64;
+            t[65] = p[0].powf(t[65]);
+            t[65] = v[2] * t[65];
+            t[66] = v[3] / t[45];
+            t[67] = if t[32] != 0.0f64 { v[2] } else { 0f64 };
+            t[37] = 0.5f64 * t[37];
+            t[68] = 2f64 * p[1];
+            t[44] = v[3] * t[44];
+            t[69] = v[2] * t[31];
+            t[70] = if t[46] != 0.0f64 { 1f64 } else { 0f64 };
+            t[18] = v[3] * t[18];
+            t[50] = 0.5f64 * t[50];
+            t[23] = t[23] * t[23];
+            t[23] = t[23] + 1f64;
+            t[23] = 0.5f64 * t[23];
+            t[34] = 2f64 * t[34];
+            t[34] = p[2] / t[34];
+            t[49] = 2f64 * t[49];
+            t[49] = p[2] / t[49];
+            t[71] = v[2] * v[3];
+            t[71] = t[39] * t[71];
+            t[72] = t[24] / p[0];
+            t[61] = t[61] * t[61];
+            t[5] = v[2] * t[5];
+            t[6] = t[26] * t[6];
+            t[6] = p[0] * t[6];
+            t[6] = t[26] + t[6];
+            t[65] = t[27] * t[65];
+            t[24] = t[8] * t[24];
+            t[24] = t[65] + t[24];
+            t[33] = 0.5f64 * t[33];
+            t[2] = v[3] * t[2];
+            t[65] = 2f64 * p[0];
+            t[45] = 1f64 / t[45];
+            t[65] = t[42] * t[65];
+            t[65] = t[45] - t[65];
+            t[37] = lambda[4] * t[37];
+            t[37] = t[51] * t[37];
+            t[33] = t[20] * t[33];
+            t[55] = t[47] * t[55];
+            t[55] = t[37] + t[55];
+            t[67] = lambda[3] * t[67];
+            t[67] = if t[46] != 0.0f64 { 0f64 } else { t[67] };
+            t[67] = t[55] + t[67];
+            t[66] = lambda[2] * t[66];
+            t[66] = t[31] * t[66];
+            t[66] = p[1] * t[66];
+            t[66] = t[33] + t[66];
+            t[65] = t[14] * t[65];
+            t[65] = t[67] - t[65];
+            t[24] = lambda[2] * t[24];
+            t[24] = t[66] + t[24];
+            t[6] = lambda[2] * t[6];
+            t[6] = t[24] + t[6];
+            t[25] = lambda[1] * t[25];
+            t[25] = t[41] * t[25];
+            t[25] = t[65] - t[25];
+            t[5] = t[56] * t[5];
+            t[5] = p[0] * t[5];
+            t[5] = t[59] + t[5];
+            t[5] = t[6] + t[5];
+            t[61] = lambda[1] * t[61];
+            t[61] = t[5] - t[61];
+            t[72] = lambda[1] * t[72];
+            t[72] = t[61] - t[72];
+            t[2] = t[0] * t[2];
+            t[2] = p[0] * t[2];
+            t[2] = t[15] - t[2];
+            t[2] = t[25] + t[2];
+            t[25] = v[1] * lambda[0];
+            t[25] = t[72] - t[25];
+            t[43] = v[3] * t[43];
+            t[44] = t[28] * t[44];
+            t[43] = t[11] * t[43];
+            t[43] = t[44] + t[43];
+            t[13] = v[2] * t[13];
+            t[13] = t[30] * t[13];
+            t[63] = v[3] * t[63];
+            t[63] = t[10] * t[63];
+            t[64] = 0.5f64 * t[64];
+            t[23] = lambda[4] * t[23];
+            t[23] = t[39] * t[23];
+            t[39] = t[21] * t[23];
+            t[23] = v[3] * t[23];
+            t[23] = p[2] * t[23];
+            t[50] = lambda[4] * t[50];
+            t[64] = t[19] * t[64];
+            t[64] = t[39] + t[64];
+            t[50] = t[38] * t[50];
+            t[50] = t[23] + t[50];
+            t[18] = t[16] * t[18];
+            t[70] = lambda[3] * t[70];
+            t[16] = if t[32] != 0.0f64 { t[70] } else { 0f64 };
+            t[70] = if t[32] != 0.0f64 { 0f64 } else { t[70] };
+            t[70] = t[64] + t[70];
+            t[69] = lambda[2] * t[69];
+            t[13] = t[12] * t[13];
+            t[13] = p[1] * t[13];
+            t[13] = t[57] - t[13];
+            t[13] = t[50] + t[13];
+            t[69] = t[17] * t[69];
+            t[69] = t[70] - t[69];
+            t[63] = lambda[2] * t[63];
+            t[43] = lambda[2] * t[43];
+            t[63] = t[18] + t[63];
+            t[43] = t[13] + t[43];
+            t[63] = p[1] * t[63];
+            t[63] = t[58] + t[63];
+            t[63] = t[69] + t[63];
+            t[63] = t[7] + t[63];
+            t[48] = t[16] - t[48];
+            t[48] = p[0] * t[48];
+            t[48] = t[43] + t[48];
+            t[3] = t[48] - t[3];
+            t[68] = lambda[0] * t[68];
+            t[68] = t[1] * t[68];
+            t[68] = p[0] * t[68];
+            t[68] = t[63] + t[68];
+            t[63] = 2f64 * p[2];
+            t[62] = t[62] * t[63];
+            t[62] = t[36] * t[62];
+            t[62] = 0.5f64 * t[62];
+            t[71] = t[22] * t[71];
+            t[63] = t[9] * t[63];
+            t[63] = t[35] * t[63];
+            t[63] = 0.5f64 * t[63];
+            t[40] = t[40] * lambda[5];
+            t[71] = t[52] * t[71];
+            t[53] = v[2] * t[53];
+            t[21] = t[21] * t[71];
+            t[21] = t[53] - t[21];
+            t[71] = v[3] * t[71];
+            t[71] = p[2] * t[71];
+            t[71] = t[54] - t[71];
+            t[40] = t[71] - t[40];
+            t[49] = lambda[4] * t[49];
+            t[34] = lambda[4] * t[34];
+            t[63] = t[19] * t[63];
+            t[34] = t[51] * t[34];
+            t[34] = t[63] - t[34];
+            t[34] = t[21] + t[34];
+            t[62] = t[20] * t[62];
+            t[49] = t[38] * t[49];
+            t[49] = t[62] + t[49];
+            t[49] = t[40] + t[49];
+            t[49] = t[29] + t[49];
+            t[34] = t[4] + t[34];
+            out[0] = t[60];
+            out[1] = t[25];
+            out[2] = t[3];
+            out[3] = t[49];
+            out[4] = t[2];
+            out[5] = t[68];
+            out[6] = t[34];
+        }
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 1]) {
+            let mut t = [0.0f64; 1];
+            t[0] = p[0] * p[1];
+            out[0] = t[0];
+        }
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            residual: &mut [f64; 6],
+            jacobian: &mut [f64; 13],
+        ) {
+            let mut t = [0.0f64; 34];
+            t[0] = p[0] * v[1];
+            t[1] = t[0] * v[2];
+            t[1] = v[0] - t[1];
+            t[2] = p[1] * p[1];
+            t[3] = p[0] * v[3];
+            t[4] = t[3].sin();
+            t[4] = t[2] * t[4];
+            t[4] = t[1] + t[4];
+            t[1] = v[2] / p[0];
+            t[5] = v[2] + p[1];
+            t[6] = p[0] / t[5];
+            t[1] = t[1] + t[6];
+            t[7] = p[0] * v[2];
+            t[8] = t[7].ln();
+            t[9] = p[1] + v[3];
+            t[9] = t[9].sqrt();
+            t[10] = t[8] * t[9];
+            t[10] = t[1] - t[10];
+            t[1] = v[2].powf(p[0]);
+            t[11] = p[0].powf(v[2]);
+            t[1] = t[1] + t[11];
+            t[12] = p[1] * v[3];
+            t[13] = v[2] + p[2];
+            t[14] = t[12].powf(t[13]);
+            t[1] = t[1] + t[14];
+            t[15] = p[0].atan2(v[3]);
+            t[16] = v[2] * p[1];
+            t[17] = t[16].atan();
+            t[18] = t[15] * t[17];
+            t[18] = t[1] + t[18];
+            t[1] = p[0] - v[2];
+            t[19] = t[1].abs();
+            t[20] = p[1].min(v[3]);
+            t[21] = t[7].max(v[3]);
+            t[22] = t[20] * t[21];
+            t[22] = t[19] + t[22];
+            t[19] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[23] = v[3] * v[3];
+            t[24] = p[0] * t[23];
+            t[25] = t[12].exp();
+            t[24] = if t[19] != 0.0f64 { t[24] } else { t[25] };
+            t[24] = t[22] + t[24];
+            t[22] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[26] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[27] = t[22] * t[26];
+            t[28] = v[2] * p[2];
+            t[29] = v[3] * t[28];
+            t[29] = t[29].tanh();
+            t[30] = 0.5f64 * p[1];
+            t[30] = t[30].tan();
+            t[31] = t[29] * t[30];
+            t[31] = t[27] + t[31];
+            t[27] = v[2].cos();
+            t[27] = p[2] * t[27];
+            t[32] = -t[7];
+            t[0] = -t[0];
+            t[33] = 1f64 / p[0];
+            t[5] = t[6] / t[5];
+            t[5] = t[33] - t[5];
+            t[33] = 1f64 / t[7];
+            t[33] = p[0] * t[33];
+            t[33] = t[9] * t[33];
+            t[33] = t[5] - t[33];
+            t[5] = p[0] - 1f64;
+            t[5] = v[2].powf(t[5]);
+            t[5] = p[0] * t[5];
+            t[6] = p[0].ln();
+            t[6] = t[11] * t[6];
+            t[6] = t[5] + t[6];
+            t[5] = t[12].ln();
+            t[5] = t[14] * t[5];
+            t[5] = t[6] + t[5];
+            t[16] = t[16] * t[16];
+            t[16] = t[16] + 1f64;
+            t[16] = 1f64 / t[16];
+            t[16] = p[1] * t[16];
+            t[16] = t[15] * t[16];
+            t[16] = t[5] + t[16];
+            t[1] = if t[1] < 0f64 { 1.0f64 } else { 0.0f64 };
+            t[1] = if t[1] != 0.0f64 { 1f64 } else { (-1f64) };
+            t[7] = if t[7] >= v[3] { 1.0f64 } else { 0.0f64 };
+            t[5] = if t[7] != 0.0f64 { p[0] } else { 0f64 };
+            t[5] = t[20] * t[5];
+            t[5] = t[1] + t[5];
+            t[1] = v[2] - p[0];
+            t[15] = t[1] * t[1];
+            t[6] = p[2] * p[2];
+            t[15] = t[15] + t[6];
+            t[15] = t[15].sqrt();
+            t[15] = t[1] / t[15];
+            t[15] = 1f64 - t[15];
+            t[15] = 0.5f64 * t[15];
+            t[15] = t[26] * t[15];
+            t[26] = v[3] * p[2];
+            t[29] = t[29] * t[29];
+            t[29] = 1f64 - t[29];
+            t[26] = t[26] * t[29];
+            t[26] = t[30] * t[26];
+            t[26] = t[15] + t[26];
+            t[15] = v[2].sin();
+            t[15] = p[2] * t[15];
+            t[15] = -t[15];
+            t[3] = t[3].cos();
+            t[3] = p[0] * t[3];
+            t[3] = t[2] * t[3];
+            t[9] = 0.5f64 / t[9];
+            t[9] = t[8] * t[9];
+            t[9] = -t[9];
+            t[8] = t[13] - 1f64;
+            t[8] = t[12].powf(t[8]);
+            t[8] = t[13] * t[8];
+            t[8] = p[1] * t[8];
+            t[13] = p[0] * p[0];
+            t[13] = t[23] + t[13];
+            t[13] = p[0] / t[13];
+            t[13] = t[17] * t[13];
+            t[13] = t[8] - t[13];
+            t[8] = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            t[8] = if t[8] != 0.0f64 { 0f64 } else { 1f64 };
+            t[7] = if t[7] != 0.0f64 { 0f64 } else { 1f64 };
+            t[8] = t[21] * t[8];
+            t[7] = t[20] * t[7];
+            t[7] = t[8] + t[7];
+            t[8] = 2f64 * v[3];
+            t[8] = p[0] * t[8];
+            t[25] = p[1] * t[25];
+            t[8] = if t[19] != 0.0f64 { t[8] } else { 0f64 };
+            t[25] = if t[19] != 0.0f64 { 0f64 } else { t[25] };
+            t[25] = t[8] + t[25];
+            t[25] = t[7] + t[25];
+            t[7] = p[1] - v[3];
+            t[8] = t[7] * t[7];
+            t[8] = t[6] + t[8];
+            t[8] = t[8].sqrt();
+            t[8] = t[7] / t[8];
+            t[8] = 1f64 - t[8];
+            t[8] = 0.5f64 * t[8];
+            t[8] = t[22] * t[8];
+            t[29] = t[28] * t[29];
+            t[29] = t[30] * t[29];
+            t[29] = t[8] + t[29];
+            residual[0] = t[4];
+            residual[1] = t[10];
+            residual[2] = t[18];
+            residual[3] = t[24];
+            residual[4] = t[31];
+            residual[5] = t[27];
+            jacobian[0] = 1f64;
+            jacobian[1] = t[32];
+            jacobian[2] = t[0];
+            jacobian[3] = t[3];
+            jacobian[4] = t[33];
+            jacobian[5] = t[9];
+            jacobian[6] = t[16];
+            jacobian[7] = t[13];
+            jacobian[8] = t[5];
+            jacobian[9] = t[25];
+            jacobian[10] = t[26];
+            jacobian[11] = t[29];
+            jacobian[12] = t[15];
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            residual: &mut [f64; 6],
+            jacobian: &mut [f64; 13],
+            values: &mut [f64; 4],
+        ) {
+            let mut t = [0.0f64; 75];
+            t[0] = p[0] * v[1];
+            t[1] = t[0] * v[2];
+            t[1] = v[0] - t[1];
+            t[2] = p[1] * p[1];
+            t[3] = p[0] * v[3];
+            t[4] = t[3].sin();
+            t[5] = t[2] * t[4];
+            t[5] = t[1] + t[5];
+            t[1] = v[2] / p[0];
+            t[6] = v[2] + p[1];
+            t[7] = p[0] / t[6];
+            t[1] = t[1] + t[7];
+            t[8] = p[0] * v[2];
+            t[9] = t[8].ln();
+            t[10] = p[1] + v[3];
+            t[10] = t[10].sqrt();
+            t[11] = t[9] * t[10];
+            t[11] = t[1] - t[11];
+            t[1] = v[2].powf(p[0]);
+            t[12] = p[0].powf(v[2]);
+            t[1] = t[1] + t[12];
+            t[13] = p[1] * v[3];
+            t[14] = v[2] + p[2];
+            t[15] = t[13].powf(t[14]);
+            t[1] = t[1] + t[15];
+            t[16] = p[0].atan2(v[3]);
+            t[17] = v[2] * p[1];
+            t[18] = t[17].atan();
+            t[19] = t[16] * t[18];
+            t[19] = t[1] + t[19];
+            t[1] = p[0] - v[2];
+            t[20] = t[1].abs();
+            t[21] = p[1].min(v[3]);
+            t[22] = t[8].max(v[3]);
+            t[23] = t[21] * t[22];
+            t[23] = t[20] + t[23];
+            t[20] = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            t[24] = v[3] * v[3];
+            t[25] = p[0] * t[24];
+            t[26] = t[13].exp();
+            t[25] = if t[20] != 0.0f64 { t[25] } else { t[26] };
+            t[25] = t[23] + t[25];
+            t[23] = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[27] = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            t[28] = t[23] * t[27];
+            t[29] = v[2] * p[2];
+            t[30] = v[3] * t[29];
+            t[30] = t[30].tanh();
+            t[31] = 0.5f64 * p[1];
+            t[31] = t[31].tan();
+            t[32] = t[30] * t[31];
+            t[32] = t[28] + t[32];
+            t[28] = v[2].cos();
+            t[33] = p[2] * t[28];
+            t[34] = -t[8];
+            t[0] = -t[0];
+            t[35] = 1f64 / p[0];
+            t[7] = t[7] / t[6];
+            t[35] = t[35] - t[7];
+            t[36] = 1f64 / t[8];
+            t[37] = p[0] * t[36];
+            t[38] = t[10] * t[37];
+            t[38] = t[35] - t[38];
+            t[35] = p[0] - 1f64;
+            t[39] = v[2].powf(t[35]);
+            t[39] = p[0] * t[39];
+            t[40] = p[0].ln();
+            t[12] = t[12] * t[40];
+            t[39] = t[39] + t[12];
+            t[41] = t[13].ln();
+            t[15] = t[15] * t[41];
+            t[39] = t[39] + t[15];
+            t[42] = t[17] * t[17];
+            t[42] = t[42] + 1f64;
+            t[43] = 1f64 / t[42];
+            t[44] = p[1] * t[43];
+            t[45] = t[16] * t[44];
+            t[45] = t[39] + t[45];
+            t[1] = if t[1] < 0f64 { 1.0f64 } else { 0.0f64 };
+            t[1] = if t[1] != 0.0f64 { 1f64 } else { (-1f64) };
+            t[39] = if t[8] >= v[3] { 1.0f64 } else { 0.0f64 };
+            t[46] = if t[39] != 0.0f64 { p[0] } else { 0f64 };
+            t[47] = t[21] * t[46];
+            t[47] = t[1] + t[47];
+            t[1] = v[2] - p[0];
+            t[48] = t[1] * t[1];
+            t[49] = p[2] * p[2];
+            t[48] = t[48] + t[49];
+            t[48] = t[48].sqrt();
+            t[50] = t[1] / t[48];
+            t[51] = 1f64 - t[50];
+            t[51] = 0.5f64 * t[51];
+            t[52] = t[27] * t[51];
+            t[53] = v[3] * p[2];
+            t[54] = t[30] * t[30];
+            t[54] = 1f64 - t[54];
+            t[53] = t[53] * t[54];
+            t[55] = t[31] * t[53];
+            t[55] = t[52] + t[55];
+            t[52] = v[2].sin();
+            t[52] = p[2] * t[52];
+            t[52] = -t[52];
+            t[3] = t[3].cos();
+            t[3] = p[0] * t[3];
+            t[3] = t[2] * t[3];
+            t[56] = 0.5f64 / t[10];
+            t[57] = t[9] * t[56];
+            t[57] = -t[57];
+            t[58] = t[14] - 1f64;
+            t[59] = t[13].powf(t[58]);
+            t[60] = t[14] * t[59];
+            t[60] = p[1] * t[60];
+            t[61] = p[0] * p[0];
+            t[61] = t[24] + t[61];
+            t[24] = p[0] / t[61];
+            t[62] = t[18] * t[24];
+            t[62] = t[60] - t[62];
+            t[60] = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            t[63] = if t[60] != 0.0f64 { 0f64 } else { 1f64 };
+            t[64] = if t[39] != 0.0f64 { 0f64 } else { 1f64 };
+            t[22] = t[22] * t[63];
+            t[21] = t[21] * t[64];
+            t[21] = t[22] + t[21];
+            t[22] = 2f64 * v[3];
+            t[65] = p[0] * t[22];
+            t[26] = p[1] * t[26];
+            t[65] = if t[20] != 0.0f64 { t[65] } else { 0f64 };
+            t[66] = if t[20] != 0.0f64 { 0f64 } else { t[26] };
+            t[66] = t[65] + t[66];
+            t[66] = t[21] + t[66];
+            t[21] = p[1] - v[3];
+            t[65] = t[21] * t[21];
+            t[65] = t[49] + t[65];
+            t[65] = t[65].sqrt();
+            t[49] = t[21] / t[65];
+            t[67] = 1f64 - t[49];
+            t[67] = 0.5f64 * t[67];
+            t[68] = t[23] * t[67];
+            t[69] = t[29] * t[54];
+            t[70] = t[31] * t[69];
+            t[70] = t[68] + t[70];
+            t[68] = p[2] * lambda[5];
+            t[31] = t[31] * lambda[4];
+            t[54] = t[54] * t[31];
+            t[27] = t[27] * lambda[4];
+            t[23] = t[23] * lambda[4];
+            t[71] = if t[20] != 0.0f64 { lambda[3] } else { 0f64 };
+            t[20] = if t[20] != 0.0f64 { 0f64 } else { lambda[3] };
+            t[71] = p[0] * t[71];
+            t[18] = t[18] * lambda[2];
+            t[16] = t[16] * lambda[2];
+            t[72] = t[10] * lambda[1];
+            t[9] = t[9] * lambda[1];
+            t[2] = t[2] * lambda[0];
+            t[73] = p[0] * lambda[0];
+            t[73] = -t[73];
+            t[74] = 1f64 / t[6];
+            t[74] = t[7] * t[74];
+            t[74] = -t[74];
+            t[6] = t[7] / t[6];
+            t[6] = t[74] - t[6];
+            t[8] = t[36] / t[8];
+            t[8] = p[0] * t[8];
+            t[36] = t[35] - 1f64;
+            t[36] = v[2].powf(t[36]);
+            t[36] = t[35] * t[36];
+            t[36] = p[0] * t[36];
+            t[12] = t[40] * t[12];
+            t[15] = t[41] * t[15];
+            t[17] = 2f64 * t[17];
+            t[17] = p[1] * t[17];
+            t[42] = t[43] / t[42];
+            t[42] = t[17] * t[42];
+            t[1] = 2f64 * t[1];
+            t[17] = 0.5f64 / t[48];
+            t[17] = t[1] * t[17];
+            t[1] = 1f64 / t[48];
+            t[48] = t[50] / t[48];
+            t[48] = t[17] * t[48];
+            t[1] = t[48] - t[1];
+            t[1] = 0.5f64 * t[1];
+            t[30] = 2f64 * t[30];
+            t[53] = t[53] * t[30];
+            t[41] = t[41] * t[59];
+            t[41] = t[14] * t[41];
+            t[41] = t[59] + t[41];
+            t[68] = t[28] * t[68];
+            t[53] = t[31] * t[53];
+            t[54] = p[2] * t[54];
+            t[28] = t[29] * t[53];
+            t[28] = t[54] - t[28];
+            t[53] = v[3] * t[53];
+            t[53] = p[2] * t[53];
+            t[53] = -t[53];
+            t[68] = t[53] - t[68];
+            t[51] = t[51] * lambda[4];
+            t[51] = t[67] * t[51];
+            t[51] = t[28] + t[51];
+            t[1] = t[27] * t[1];
+            t[1] = t[68] + t[1];
+            t[46] = t[46] * lambda[3];
+            t[46] = if t[60] != 0.0f64 { 0f64 } else { t[46] };
+            t[46] = t[51] + t[46];
+            t[44] = t[44] * lambda[2];
+            t[42] = t[16] * t[42];
+            t[42] = p[1] * t[42];
+            t[42] = t[1] - t[42];
+            t[44] = t[24] * t[44];
+            t[44] = t[46] - t[44];
+            t[41] = lambda[2] * t[41];
+            t[15] = lambda[2] * t[15];
+            t[15] = t[42] + t[15];
+            t[41] = p[1] * t[41];
+            t[41] = t[44] + t[41];
+            t[12] = lambda[2] * t[12];
+            t[12] = t[15] + t[12];
+            t[36] = lambda[2] * t[36];
+            t[36] = t[12] + t[36];
+            t[37] = t[37] * lambda[1];
+            t[37] = t[56] * t[37];
+            t[37] = t[41] - t[37];
+            t[8] = t[72] * t[8];
+            t[8] = p[0] * t[8];
+            t[8] = t[36] + t[8];
+            t[6] = lambda[1] * t[6];
+            t[6] = t[8] - t[6];
+            t[30] = t[69] * t[30];
+            t[4] = p[0] * t[4];
+            t[10] = t[56] / t[10];
+            t[10] = t[56] * t[10];
+            t[56] = t[58] - 1f64;
+            t[56] = t[13].powf(t[56]);
+            t[56] = t[58] * t[56];
+            t[56] = p[1] * t[56];
+            t[56] = t[14] * t[56];
+            t[61] = t[24] / t[61];
+            t[61] = t[22] * t[61];
+            t[21] = 2f64 * t[21];
+            t[22] = 0.5f64 / t[65];
+            t[22] = t[21] * t[22];
+            t[21] = 1f64 / t[65];
+            t[65] = t[49] / t[65];
+            t[65] = t[22] * t[65];
+            t[65] = t[21] - t[65];
+            t[65] = 0.5f64 * t[65];
+            t[30] = t[31] * t[30];
+            t[30] = t[29] * t[30];
+            t[65] = t[23] * t[65];
+            t[30] = t[65] - t[30];
+            t[20] = t[26] * t[20];
+            t[71] = 2f64 * t[71];
+            t[71] = t[30] + t[71];
+            t[64] = t[64] * lambda[3];
+            t[63] = t[63] * lambda[3];
+            t[63] = if t[39] != 0.0f64 { 0f64 } else { t[63] };
+            t[63] = t[71] + t[63];
+            t[64] = if t[60] != 0.0f64 { 0f64 } else { t[64] };
+            t[64] = t[63] + t[64];
+            t[61] = t[18] * t[61];
+            t[61] = t[64] + t[61];
+            t[56] = lambda[2] * t[56];
+            t[56] = t[20] + t[56];
+            t[56] = p[1] * t[56];
+            t[56] = t[61] + t[56];
+            t[10] = t[9] * t[10];
+            t[10] = t[56] + t[10];
+            t[4] = t[2] * t[4];
+            t[4] = p[0] * t[4];
+            t[4] = t[10] - t[4];
+            residual[0] = t[5];
+            residual[1] = t[11];
+            residual[2] = t[19];
+            residual[3] = t[25];
+            residual[4] = t[32];
+            residual[5] = t[33];
+            jacobian[0] = 1f64;
+            jacobian[1] = t[34];
+            jacobian[2] = t[0];
+            jacobian[3] = t[3];
+            jacobian[4] = t[38];
+            jacobian[5] = t[57];
+            jacobian[6] = t[45];
+            jacobian[7] = t[62];
+            jacobian[8] = t[47];
+            jacobian[9] = t[66];
+            jacobian[10] = t[55];
+            jacobian[11] = t[70];
+            jacobian[12] = t[52];
+            values[0] = t[73];
+            values[1] = t[6];
+            values[2] = t[37];
+            values[3] = t[4];
+        }
+    }
+    impl Model for ParamOps {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let out = as_array_mut::<6>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let values = as_array_mut::<13>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let lambda = as_array::<6>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<4>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let out = as_array_mut::<13>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let lambda = as_array::<6>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<7>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let out = as_array_mut::<1>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<4>(Arg::V, v)?;
+            let p = as_array::<3>(Arg::P, p)?;
+            let residual = as_array_mut::<6>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<13>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<6>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<4>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use param_ops::ParamOps;
