@@ -9,7 +9,9 @@
 //! `sum_i lambda_i row_i` (with `lambda_i` the symbolic [`crate::dag::Node::Lambda`]
 //! inputs), is one sweep for its gradient and then one sweep per gradient entry,
 //! keeping the lower triangle. (Compilation uses [`crate::forward`]'s Jacobian
-//! and Hessian instead, which share their nodes.)
+//! and Hessian instead, which share their nodes.) [`Reverse::sweep_all`] also
+//! runs through the nodes that depend on parameters only, for the gradient of
+//! the Lagrangian with respect to `p` ([`lagrangian_param_gradient`]).
 //!
 //! A division by a denominator `d` in a rule (of `/`, `log`, `atan`, `sqrt`) is
 //! a product with the reciprocal `1 / d`, one node shared by every sweep through
@@ -46,6 +48,10 @@ pub struct Reverse {
     touched: Vec<usize>,
     heap: BinaryHeap<u32>,
     contrib: Contributions,
+    /// Whether the sweep also propagates into the nodes that depend on a `Param`
+    /// only, and reports the adjoints of the `Param`s (see [`Reverse::sweep_all`]).
+    params: bool,
+    param_grads: Vec<(u32, ExprId)>,
 }
 
 impl Reverse {
@@ -55,7 +61,8 @@ impl Reverse {
     }
 
     fn accumulate(&mut self, dag: &mut Dag, node: ExprId, value: ExprId) {
-        if !dag.depends_on_var(node) || dag.is_const(value, 0.0) {
+        let depends = dag.depends_on_var(node) || (self.params && dag.depends_on_param(node));
+        if !depends || dag.is_const(value, 0.0) {
             return;
         }
         let k = node.index();
@@ -97,8 +104,15 @@ impl Reverse {
                 }
                 continue;
             }
+            if let Node::Param(i) = node {
+                if !dag.is_const(g, 0.0) {
+                    self.param_grads.push((i, g));
+                }
+                continue;
+            }
             let mut contrib = std::mem::take(&mut self.contrib);
             contrib.list.clear();
+            contrib.params = self.params;
             local_adjoints(dag, id, node, g, &mut contrib);
             for &(child, value) in &contrib.list {
                 self.accumulate(dag, child, value);
@@ -111,6 +125,24 @@ impl Reverse {
         grads.sort_by_key(|&(i, _)| i);
         grads
     }
+
+    /// [`Reverse::sweep`] through the nodes that depend on a `Var` or on a
+    /// `Param`: the adjoints of the `Var`s and those of the `Param`s, each sorted
+    /// by index. The adjoints of the nodes that depend on a `Var` are those of
+    /// [`Reverse::sweep`] (the same nodes, by hash-consing).
+    pub fn sweep_all(
+        &mut self,
+        dag: &mut Dag,
+        seeds: &[(ExprId, ExprId)],
+    ) -> (Vec<(u32, ExprId)>, Vec<(u32, ExprId)>) {
+        self.params = true;
+        self.param_grads.clear();
+        let grads = self.sweep(dag, seeds);
+        self.params = false;
+        let mut param_grads = std::mem::take(&mut self.param_grads);
+        param_grads.sort_by_key(|&(i, _)| i);
+        (grads, param_grads)
+    }
 }
 
 /// The local adjoint contributions of one node, for the operands they are wanted
@@ -122,6 +154,9 @@ pub(crate) struct Contributions {
     pub(crate) only: Option<ExprId>,
     /// `(operand, contribution)` pairs, in operand order.
     pub(crate) list: Vec<(ExprId, ExprId)>,
+    /// With `only = None`: whether the operands that depend on a `Param` (and
+    /// on no `Var`) are wanted too.
+    pub(crate) params: bool,
 }
 
 impl Contributions {
@@ -131,7 +166,7 @@ impl Contributions {
     fn wants(&self, dag: &Dag, c: ExprId) -> bool {
         match self.only {
             Some(o) => o == c,
-            None => dag.depends_on_var(c),
+            None => dag.depends_on_var(c) || (self.params && dag.depends_on_param(c)),
         }
     }
 
@@ -412,6 +447,18 @@ pub fn lagrangian_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, ExprId)>
         .map(|(i, &r)| (r, dag.lambda(i as u32)))
         .collect();
     Reverse::new().sweep(dag, &seeds)
+}
+
+/// The gradient w.r.t. `p` of the Lagrangian `sum_i lambda_i rows[i]`, with
+/// `lambda_i = Lambda(i)`, as `(parameter index, expression)` sorted by index.
+/// Its nodes that depend on a `Var` are adjoints of [`lagrangian_gradient`].
+pub fn lagrangian_param_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, ExprId)> {
+    let seeds: Vec<(ExprId, ExprId)> = rows
+        .iter()
+        .enumerate()
+        .map(|(i, &r)| (r, dag.lambda(i as u32)))
+        .collect();
+    Reverse::new().sweep_all(dag, &seeds).1
 }
 
 /// The lower triangle (`row >= col`) of the Hessian w.r.t. `v` of the Lagrangian

@@ -18,13 +18,18 @@
 //! nodes again, and get the Jacobian's nodes: evaluating the rows, the Jacobian
 //! and the Hessian together costs little more than the Hessian alone.
 //!
-//! The parameter derivatives are the same sweeps in the direction of a `Param`
-//! (over the nodes that depend on a parameter): the parameter Jacobian is
-//! `Jp[i][j] = tangent_pj(row_i)` and the mixed Hessian is
-//! `Hvp[k][j] = tangent_pj(dL/dv_k)`, forward in `p` over reverse in `v`, from
-//! the gradient the Hessian uses. Again the tangents of the model's nodes in
-//! the direction of `p_j` are built once and shared by both. This module
-//! builds nodes in the DAG and knows nothing of models or code.
+//! The parameter Jacobian is the same sweeps in the direction of a `Param`
+//! (over the nodes that depend on a parameter): `Jp[i][j] = tangent_pj(row_i)`.
+//! The mixed Hessian is forward in `v` over reverse in `p`,
+//! `Hvp[k][j] = tangent_vk(dL/dp_j)`: the reverse sweep seeded with the
+//! `Lambda`s, carried on into the nodes that depend on parameters only, gives
+//! `dL/dp` with the adjoints of the gradient `dL/dv` (the same nodes), and the
+//! sweeps in the directions of `v` then reuse the tangents that the Jacobian
+//! and the Hessian built. (Forward in `p` over reverse in `v` gives the same
+//! values but, on the vehicle models, about 1.6 times the nodes: a model has
+//! more parameters than variables, and the tangents in `p` share nothing with
+//! the Jacobian.) This module builds nodes in the DAG and knows nothing of
+//! models or code.
 
 use crate::dag::{Dag, ExprId, Node};
 use crate::diff::{self, Contributions, Entry};
@@ -217,17 +222,17 @@ pub fn param_jacobian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
 }
 
 /// The mixed second derivatives `d^2 L / (d v[row] d p[col])` of the Lagrangian
-/// `sum_i lambda_i rows[i]`, forward in `p` over reverse in `v`: one entry per
-/// variable and parameter with a nonzero tangent, in parameter then variable order.
+/// `sum_i lambda_i rows[i]`, forward in `v` over reverse in `p`: one entry per
+/// variable and parameter with a nonzero tangent, in variable then parameter order.
 pub fn mixed_hessian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
-    let grad = diff::lagrangian_gradient(dag, rows);
+    let grad = diff::lagrangian_param_gradient(dag, rows);
     let roots: Vec<ExprId> = grad.iter().map(|&(_, g)| g).collect();
-    let cone = param_cone(dag, &roots);
+    let cone = cone(dag, &roots);
     let mut fwd = Forward::new();
     let mut entries = Vec::new();
-    for col in params_of(dag, &cone) {
-        let tangents = fwd.sweep_param(dag, &cone, col, &roots);
-        for (&(row, _), t) in grad.iter().zip(tangents) {
+    for row in vars_of(dag, &cone) {
+        let tangents = fwd.sweep(dag, &cone, row, &roots);
+        for (&(col, _), t) in grad.iter().zip(tangents) {
             if let Some(expr) = t {
                 entries.push(Entry { row, col, expr });
             }
