@@ -11,7 +11,9 @@
 //! the bodies index with constants and cannot panic; they allocate nothing. Each
 //! node is a local `let tK = ...;`, or, for a function with more than
 //! [`EmitOptions::locals_limit`] nodes, a slot of one small stack array reused as
-//! in [`crate::schedule`]. Formulas follow [`crate::ops`] exactly. The tokens are
+//! in [`crate::schedule`]; a parameter-derivative function with more than
+//! [`EmitOptions::part_limit`] nodes is split into several. Formulas follow
+//! [`crate::ops`] exactly. The tokens are
 //! built with `quote` and formatted once with `prettyplease`. This module reads
 //! compiled models only.
 
@@ -34,6 +36,14 @@ pub struct EmitOptions {
     pub model_path: String,
     /// Functions with more nodes than this use a temporaries array instead of locals.
     pub locals_limit: usize,
+    /// The parameter-derivative functions (evaluated once per solution, for
+    /// sensitivities, rather than once per iteration) with more nodes than this
+    /// are emitted as several functions of at most this many nodes each (unless
+    /// one entry alone needs more), each computing a consecutive range of the
+    /// entries and recomputing the nodes it shares with the others: small
+    /// functions with locals compile several times faster than one function over
+    /// a temporaries array. `usize::MAX` never splits.
+    pub part_limit: usize,
 }
 
 impl Default for EmitOptions {
@@ -41,6 +51,7 @@ impl Default for EmitOptions {
         EmitOptions {
             model_path: "::vdm_model".into(),
             locals_limit: 4000,
+            part_limit: 4000,
         }
     }
 }
@@ -91,6 +102,9 @@ struct Body<'a> {
     dag: &'a Dag,
     sched: &'a Schedule,
     flat: bool,
+    /// Added to the index of every output written (a part of a split function
+    /// writes its range of the entries).
+    offset: usize,
 }
 
 impl Body<'_> {
@@ -221,12 +235,56 @@ impl Body<'_> {
                     continue;
                 };
                 let r = self.operand(root);
-                let i = index(i);
+                let i = index(self.offset + i);
                 body.extend(quote!(#name[#i] = #r;));
             }
         }
         body
     }
+}
+
+/// The body of the function `name` of `sched` writing its results to `out`, and
+/// the functions it calls: more than [`EmitOptions::part_limit`] nodes are split
+/// ([`Schedule::split`]) into functions `name_part_k` taking `params` (the
+/// body passes them `args`), kept out of line so that each is compiled alone.
+fn parted(
+    dag: &Dag,
+    sched: &Schedule,
+    name: &str,
+    (params, args): (TokenStream, TokenStream),
+    opts: &EmitOptions,
+) -> (TokenStream, TokenStream) {
+    let out = format_ident!("out");
+    let body = |sched: &Schedule, offset: usize| {
+        let n = sched.roots.len();
+        Body {
+            dag,
+            sched,
+            flat: sched.len() > opts.locals_limit,
+            offset,
+        }
+        .statements(&[(&out, 0..n)])
+    };
+    if sched.len() <= opts.part_limit {
+        return (body(sched, 0), TokenStream::new());
+    }
+    let (mut calls, mut parts) = (TokenStream::new(), TokenStream::new());
+    for (k, range) in Schedule::split(dag, &sched.roots, opts.part_limit)
+        .into_iter()
+        .enumerate()
+    {
+        let part = Schedule::new(dag, &sched.roots[range.clone()]);
+        let f = format_ident!("{name}_part_{k}");
+        let doc = format!(" Entries {}..{} of `{name}`.", range.start, range.end);
+        let b = body(&part, range.start);
+        parts.extend(quote! {
+            #[doc = #doc]
+            #[inline(never)]
+            fn #f(#params) { #b }
+        });
+        calls.extend(quote!(Self::#f(#args);));
+    }
+    (calls, parts)
 }
 
 /// Emits the module of one model; `module` and `type_name` must be fresh identifiers.
@@ -249,6 +307,7 @@ fn model_tokens(
             dag: &c.dag,
             sched,
             flat: sched.len() > opts.locals_limit,
+            offset: 0,
         }
         .statements(outs)
     };
@@ -262,8 +321,26 @@ fn model_tokens(
     let jacobian_body = body(&s.jacobian, &[(&values, 0..n_jac)]);
     let hessian_body = body(&s.hessian, &[(&values, 0..n_hess)]);
     let outputs_body = body(&s.outputs, &[(&out, 0..n_out)]);
-    let pjac_body = body(&s.param_jacobian, &[(&out, 0..n_pjac)]);
-    let mixed_body = body(&s.mixed_hessian, &[(&out, 0..n_mixed)]);
+    let (pjac_body, pjac_parts) = parted(
+        &c.dag,
+        &s.param_jacobian,
+        "param_jacobian",
+        (
+            quote!(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #npj]),
+            quote!(v, p, out),
+        ),
+        opts,
+    );
+    let (mixed_body, mixed_parts) = parted(
+        &c.dag,
+        &s.mixed_hessian,
+        "mixed_hessian",
+        (
+            quote!(v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr], out: &mut [f64; #nmh]),
+            quote!(v, p, lambda, out),
+        ),
+        opts,
+    );
     let eval_body = body(
         &s.eval,
         &[(&residual, 0..n_rows), (&jacobian, n_rows..n_rows + n_jac)],
@@ -345,6 +422,8 @@ fn model_tokens(
                 pub fn param_jacobian_fixed(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #npj]) { #pjac_body }
                 /// Mixed Hessian values at `(v, p, lambda)`.
                 pub fn mixed_hessian_fixed(v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr], out: &mut [f64; #nmh]) { #mixed_body }
+                #pjac_parts
+                #mixed_parts
                 /// Outputs at `(v, p)`.
                 pub fn outputs_fixed(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #no]) { #outputs_body }
                 /// Rows and Jacobian values at `(v, p)`.

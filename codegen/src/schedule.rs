@@ -101,6 +101,51 @@ impl Schedule {
         }
     }
 
+    /// Splits `roots` into consecutive ranges whose schedules each compute at most
+    /// `limit` nodes (a root that alone needs more is a range of its own). The
+    /// ranges cover `roots` in order; a node several ranges need counts in each.
+    pub fn split(dag: &Dag, roots: &[ExprId], limit: usize) -> Vec<std::ops::Range<usize>> {
+        let n = dag.len();
+        let mut needed = vec![false; n];
+        let (mut part, mut stack) = (Vec::new(), Vec::new());
+        // Marks the unmarked non-leaf nodes `root` needs; returns how many.
+        let mut mark = |root: ExprId, needed: &mut Vec<bool>, part: &mut Vec<usize>| {
+            let before = part.len();
+            stack.push(root);
+            while let Some(id) = stack.pop() {
+                let k = id.index();
+                match dag.get(id) {
+                    Some(node) if !needed[k] && !node.is_leaf() => {
+                        needed[k] = true;
+                        part.push(k);
+                        stack.extend(node.children());
+                    }
+                    _ => {}
+                }
+            }
+            part.len() - before
+        };
+        let mut ranges = Vec::new();
+        let mut start = 0;
+        for (k, &root) in roots.iter().enumerate() {
+            let before = part.len();
+            let added = mark(root, &mut needed, &mut part);
+            if k > start && before + added > limit {
+                ranges.push(start..k);
+                start = k;
+                for &i in &part {
+                    needed[i] = false;
+                }
+                part.clear();
+                mark(root, &mut needed, &mut part);
+            }
+        }
+        if start < roots.len() {
+            ranges.push(start..roots.len());
+        }
+        ranges
+    }
+
     /// The slot of `id`, if it is scheduled.
     pub fn slot(&self, id: ExprId) -> Option<u32> {
         self.slots
@@ -143,6 +188,24 @@ mod tests {
         let (sr, se, sl) = (sched.slot(r1), sched.slot(e), sched.slot(l));
         assert_ne!(sr, se);
         assert_ne!(sr, sl);
+    }
+
+    #[test]
+    fn split_bounds_the_nodes_of_each_range() {
+        let mut d = Dag::new();
+        let x = d.var(0);
+        let y = d.var(1);
+        let a = d.mul(x, y);
+        let s = d.sin(a);
+        let c = d.cos(a);
+        let e = d.exp(x);
+        let roots = [s, c, e, x];
+        // s and c need 2 nodes each (a shared), e needs 1, x none.
+        assert_eq!(Schedule::split(&d, &roots, 3), vec![0..2, 2..4]);
+        assert_eq!(Schedule::split(&d, &roots, 2), vec![0..1, 1..2, 2..4]);
+        assert_eq!(Schedule::split(&d, &roots, 1), vec![0..1, 1..2, 2..4]);
+        assert_eq!(Schedule::split(&d, &roots, 100), vec![0..4]);
+        assert!(Schedule::split(&d, &[], 3).is_empty());
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! The emitted Rust: it parses, its runtime path is configurable, and the files
 //! under `tests/generated/` (compiled by `tests/compiled.rs`) are what the
-//! emitter produces now. Run with `VDM_REGENERATE=1` to rewrite them.
+//! emitter produces now: `models.rs` with locals and the parameter derivatives
+//! split into parts of at most [`PART_LIMIT`] nodes, `models_flat.rs` over
+//! temporaries arrays, unsplit. Run with `VDM_REGENERATE=1` to rewrite them.
 
 mod common;
 
@@ -23,6 +25,9 @@ fn models() -> Vec<CompiledIr> {
     .collect()
 }
 
+/// The part limit of `models.rs`: small, so that the compiled tests run split functions.
+const PART_LIMIT: usize = 40;
+
 fn check_generated(file: &str, opts: &EmitOptions) {
     let models = models();
     let refs: Vec<&CompiledIr> = models.iter().collect();
@@ -43,7 +48,13 @@ fn check_generated(file: &str, opts: &EmitOptions) {
 
 #[test]
 fn generated_models_are_up_to_date() {
-    check_generated("models.rs", &EmitOptions::default());
+    check_generated(
+        "models.rs",
+        &EmitOptions {
+            part_limit: PART_LIMIT,
+            ..EmitOptions::default()
+        },
+    );
 }
 
 #[test]
@@ -52,9 +63,31 @@ fn generated_flat_models_are_up_to_date() {
         "models_flat.rs",
         &EmitOptions {
             locals_limit: 0,
+            part_limit: usize::MAX,
             ..EmitOptions::default()
         },
     );
+}
+
+#[test]
+fn large_parameter_derivatives_are_split_into_parts() {
+    let m = common::param_ops().compile().unwrap();
+    let n = m.schedules.mixed_hessian.len();
+    assert!(n > PART_LIMIT, "param_ops is big enough to split");
+    let opts = EmitOptions {
+        part_limit: PART_LIMIT,
+        ..EmitOptions::default()
+    };
+    let code = emit(&m, &opts).unwrap();
+    syn::parse_file(&code).unwrap();
+    assert!(code.contains("fn mixed_hessian_part_0(") && code.contains("fn mixed_hessian_part_1("));
+    assert!(code.contains("Self::mixed_hessian_part_1(v, p, lambda, out);"));
+    assert!(
+        !code.contains("fn residual_part_0("),
+        "only the parameter derivatives split"
+    );
+    let whole = emit(&m, &EmitOptions::default()).unwrap();
+    assert!(!whole.contains("_part_0("));
 }
 
 #[test]

@@ -114,6 +114,8 @@ fn four_wheel_model_compiles_and_its_derivatives_are_right() {
         fd::check_jacobian(&tape, &v, &p).unwrap_or_else(|e| panic!("{e} at {v:?}"));
         fd::check_hessian(&tape, &v, &p, &lambda).unwrap_or_else(|e| panic!("{e} at {v:?}"));
         fd::check_evaluate(&tape, &v, &p, &lambda).unwrap();
+        fd::check_param_jacobian(&tape, &v, &p).unwrap_or_else(|e| panic!("{e} at {v:?}"));
+        fd::check_mixed_hessian(&tape, &v, &p, &lambda).unwrap_or_else(|e| panic!("{e} at {v:?}"));
     }
     for limit in [0, 1_000_000] {
         let code = emit(

@@ -725,6 +725,305 @@ pub mod tyre {
         }
         /// Parameter Jacobian values at `(v, p)`.
         pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            Self::param_jacobian_part_0(v, p, out);
+            Self::param_jacobian_part_1(v, p, out);
+            Self::param_jacobian_part_2(v, p, out);
+            Self::param_jacobian_part_3(v, p, out);
+            Self::param_jacobian_part_4(v, p, out);
+            Self::param_jacobian_part_5(v, p, out);
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            Self::mixed_hessian_part_0(v, p, lambda, out);
+            Self::mixed_hessian_part_1(v, p, lambda, out);
+            Self::mixed_hessian_part_2(v, p, lambda, out);
+            Self::mixed_hessian_part_3(v, p, lambda, out);
+            Self::mixed_hessian_part_4(v, p, lambda, out);
+            Self::mixed_hessian_part_5(v, p, lambda, out);
+            Self::mixed_hessian_part_6(v, p, lambda, out);
+            Self::mixed_hessian_part_7(v, p, lambda, out);
+            Self::mixed_hessian_part_8(v, p, lambda, out);
+            Self::mixed_hessian_part_9(v, p, lambda, out);
+            Self::mixed_hessian_part_10(v, p, lambda, out);
+            Self::mixed_hessian_part_11(v, p, lambda, out);
+            Self::mixed_hessian_part_12(v, p, lambda, out);
+            Self::mixed_hessian_part_13(v, p, lambda, out);
+            Self::mixed_hessian_part_14(v, p, lambda, out);
+            Self::mixed_hessian_part_15(v, p, lambda, out);
+            Self::mixed_hessian_part_16(v, p, lambda, out);
+            Self::mixed_hessian_part_17(v, p, lambda, out);
+        }
+        /// Entries 0..3 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_0(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t429 = t10 * t66;
+            let t431 = t10 - t429;
+            let t432 = p[2] * t431;
+            let t434 = t10 - t432;
+            let t435 = t75 * t434;
+            let t436 = p[1] * t435;
+            let t437 = t78 * t436;
+            let t438 = t18 * t437;
+            let t440 = t27 * t78;
+            let t441 = t18 * t440;
+            let t443 = t23 - t21;
+            let t444 = t75 * t443;
+            let t445 = p[1] * t444;
+            let t446 = t78 * t445;
+            let t447 = t18 * t446;
+            out[0] = t438;
+            out[1] = t441;
+            out[2] = t447;
+        }
+        /// Entries 3..5 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_1(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t449 = t11 * v[4];
+            let t450 = t29 * t449;
+            let t453 = v[4] * t449;
+            let t454 = t29 * t453;
+            out[3] = t450;
+            out[4] = t454;
+        }
+        /// Entries 5..6 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_2(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t54 = 0.5f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t460 = 2f64 * p[6];
+            let t461 = t54 * t460;
+            let t462 = t57 * t461;
+            let t464 = t16 * t462;
+            let t466 = v[4] * t464;
+            let t468 = p[0] * t461;
+            let t469 = t66 * t468;
+            let t471 = t468 - t469;
+            let t472 = p[2] * t471;
+            let t474 = t468 - t472;
+            let t475 = t75 * t474;
+            let t476 = p[1] * t475;
+            let t477 = t78 * t476;
+            let t478 = t29 * t466;
+            let t480 = t18 * t477;
+            let t481 = t480 - t478;
+            out[5] = t481;
+        }
+        /// Entries 6..8 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_3(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t429 = t10 * t66;
+            let t431 = t10 - t429;
+            let t432 = p[2] * t431;
+            let t434 = t10 - t432;
+            let t435 = t75 * t434;
+            let t436 = p[1] * t435;
+            let t437 = t78 * t436;
+            let t439 = t37 * t437;
+            let t440 = t27 * t78;
+            let t442 = t37 * t440;
+            out[6] = t439;
+            out[7] = t442;
+        }
+        /// Entries 8..12 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_4(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t443 = t23 - t21;
+            let t444 = t75 * t443;
+            let t445 = p[1] * t444;
+            let t446 = t78 * t445;
+            let t448 = t37 * t446;
+            let t451 = v[4] * t35;
+            let t452 = t29 * t451;
+            let t455 = v[4] * t451;
+            let t456 = t29 * t455;
+            let t457 = t16 * t34;
+            let t458 = v[4] * t457;
+            let t459 = t29 * t458;
+            out[8] = t448;
+            out[9] = t452;
+            out[10] = t456;
+            out[11] = t459;
+        }
+        /// Entries 12..13 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_5(v: &[f64; 5], p: &[f64; 7], out: &mut [f64; 13]) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t54 = 0.5f64 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t460 = 2f64 * p[6];
+            let t461 = t54 * t460;
+            let t468 = p[0] * t461;
+            let t469 = t66 * t468;
+            let t471 = t468 - t469;
+            let t472 = p[2] * t471;
+            let t474 = t468 - t472;
+            let t475 = t75 * t474;
+            let t476 = p[1] * t475;
+            let t477 = t78 * t476;
+            let t482 = t83 * t461;
+            let t484 = p[5] * t482;
+            let t486 = t16 * t484;
+            let t488 = v[4] * t486;
+            let t490 = t37 * t477;
+            let t491 = t29 * t488;
+            let t493 = t490 - t491;
+            out[12] = t493;
+        }
+        /// Entries 0..1 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_0(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
             let t3 = v[2] * v[2];
             let t5 = v[3] * v[3];
             let t6 = t3 + t5;
@@ -748,84 +1047,429 @@ pub mod tyre {
             let t35 = p[5] * t34;
             let t36 = t16 * t35;
             let t37 = v[4] * t36;
+            let t52 = 2f64 * v[2];
             let t54 = 0.5f64 / t10;
+            let t55 = t52 * t54;
+            let t56 = 1f64 / t10;
             let t57 = t11 / t10;
+            let t58 = t55 * t57;
+            let t60 = t56 - t58;
+            let t61 = t16 * t60;
+            let t62 = v[4] * t61;
+            let t63 = p[0] * t55;
             let t64 = t21 * t21;
             let t65 = t64 + 1f64;
             let t66 = 1f64 / t65;
+            let t67 = t63 * t66;
+            let t69 = t63 - t67;
+            let t70 = p[2] * t69;
+            let t72 = t63 - t70;
             let t73 = t26 * t26;
             let t74 = t73 + 1f64;
             let t75 = 1f64 / t74;
+            let t76 = t72 * t75;
+            let t77 = p[1] * t76;
             let t78 = t28.cos();
             let t83 = t34 / t10;
-            let t429 = t10 * t66;
-            let t431 = t10 - t429;
-            let t432 = p[2] * t431;
-            let t434 = t10 - t432;
-            let t435 = t75 * t434;
-            let t436 = p[1] * t435;
-            let t437 = t78 * t436;
-            let t438 = t18 * t437;
-            let t439 = t37 * t437;
-            let t440 = t27 * t78;
-            let t441 = t18 * t440;
-            let t442 = t37 * t440;
-            let t443 = t23 - t21;
-            let t444 = t75 * t443;
-            let t445 = p[1] * t444;
-            let t446 = t78 * t445;
-            let t447 = t18 * t446;
-            let t448 = t37 * t446;
-            let t449 = t11 * v[4];
-            let t450 = t29 * t449;
-            let t451 = v[4] * t35;
-            let t452 = t29 * t451;
-            let t453 = v[4] * t449;
-            let t454 = t29 * t453;
-            let t455 = v[4] * t451;
-            let t456 = t29 * t455;
-            let t457 = t16 * t34;
-            let t458 = v[4] * t457;
-            let t459 = t29 * t458;
-            let t460 = 2f64 * p[6];
-            let t461 = t54 * t460;
-            let t462 = t57 * t461;
-            let t464 = t16 * t462;
-            let t466 = v[4] * t464;
-            let t468 = p[0] * t461;
-            let t469 = t66 * t468;
-            let t471 = t468 - t469;
-            let t472 = p[2] * t471;
-            let t474 = t468 - t472;
-            let t475 = t75 * t474;
-            let t476 = p[1] * t475;
-            let t477 = t78 * t476;
-            let t478 = t29 * t466;
-            let t480 = t18 * t477;
-            let t481 = t480 - t478;
-            let t482 = t83 * t461;
-            let t484 = p[5] * t482;
-            let t486 = t16 * t484;
-            let t488 = v[4] * t486;
-            let t490 = t37 * t477;
-            let t491 = t29 * t488;
-            let t493 = t490 - t491;
-            out[0] = t438;
-            out[1] = t441;
-            out[2] = t447;
-            out[3] = t450;
-            out[4] = t454;
-            out[5] = t481;
-            out[6] = t439;
-            out[7] = t442;
-            out[8] = t448;
-            out[9] = t452;
-            out[10] = t456;
-            out[11] = t459;
-            out[12] = t493;
+            let t84 = t55 * t83;
+            let t86 = p[5] * t84;
+            let t88 = t16 * t86;
+            let t90 = v[4] * t88;
+            let t144 = t37 * lambda[1];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t159 = p[1] * t158;
+            let t160 = t75 * t159;
+            let t162 = p[2] * t160;
+            let t164 = t160 - t162;
+            let t165 = t66 * t162;
+            let t166 = t164 + t165;
+            let t200 = 2f64 * t21;
+            let t201 = t63 * t200;
+            let t202 = t66 / t65;
+            let t203 = t201 * t202;
+            let t205 = 2f64 * t26;
+            let t206 = t72 * t205;
+            let t207 = t75 / t74;
+            let t208 = t206 * t207;
+            let t210 = t29 * t77;
+            let t218 = t90 * lambda[1];
+            let t240 = t62 * lambda[0];
+            let t241 = t240 - t218;
+            let t242 = t157 * t210;
+            let t244 = t78 * t241;
+            let t245 = t244 - t242;
+            let t246 = p[1] * t245;
+            let t247 = t159 * t208;
+            let t249 = t75 * t246;
+            let t250 = t249 - t247;
+            let t251 = p[2] * t250;
+            let t253 = t250 - t251;
+            let t254 = t162 * t203;
+            let t256 = t66 * t251;
+            let t257 = t256 - t254;
+            let t258 = t253 + t257;
+            let t512 = t55 * t166;
+            let t513 = t10 * t258;
+            let t514 = t512 + t513;
+            out[0] = t514;
         }
-        /// Mixed Hessian values at `(v, p, lambda)`.
-        pub fn mixed_hessian_fixed(
+        /// Entries 1..2 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_1(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t52 = 2f64 * v[2];
+            let t54 = 0.5f64 / t10;
+            let t55 = t52 * t54;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t58 = t55 * t57;
+            let t60 = t56 - t58;
+            let t61 = t16 * t60;
+            let t62 = v[4] * t61;
+            let t63 = p[0] * t55;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t67 = t63 * t66;
+            let t69 = t63 - t67;
+            let t70 = p[2] * t69;
+            let t72 = t63 - t70;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t76 = t72 * t75;
+            let t77 = p[1] * t76;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t84 = t55 * t83;
+            let t86 = p[5] * t84;
+            let t88 = t16 * t86;
+            let t90 = v[4] * t88;
+            let t144 = t37 * lambda[1];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t210 = t29 * t77;
+            let t218 = t90 * lambda[1];
+            let t240 = t62 * lambda[0];
+            let t241 = t240 - t218;
+            let t242 = t157 * t210;
+            let t244 = t78 * t241;
+            let t245 = t244 - t242;
+            let t505 = t76 * t158;
+            let t506 = t27 * t245;
+            let t507 = t505 + t506;
+            out[1] = t507;
+        }
+        /// Entries 2..3 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_2(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t52 = 2f64 * v[2];
+            let t54 = 0.5f64 / t10;
+            let t55 = t52 * t54;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t58 = t55 * t57;
+            let t60 = t56 - t58;
+            let t61 = t16 * t60;
+            let t62 = v[4] * t61;
+            let t63 = p[0] * t55;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t67 = t63 * t66;
+            let t69 = t63 - t67;
+            let t70 = p[2] * t69;
+            let t72 = t63 - t70;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t76 = t72 * t75;
+            let t77 = p[1] * t76;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t84 = t55 * t83;
+            let t86 = p[5] * t84;
+            let t88 = t16 * t86;
+            let t90 = v[4] * t88;
+            let t144 = t37 * lambda[1];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t159 = p[1] * t158;
+            let t160 = t75 * t159;
+            let t205 = 2f64 * t26;
+            let t206 = t72 * t205;
+            let t207 = t75 / t74;
+            let t208 = t206 * t207;
+            let t210 = t29 * t77;
+            let t218 = t90 * lambda[1];
+            let t240 = t62 * lambda[0];
+            let t241 = t240 - t218;
+            let t242 = t157 * t210;
+            let t244 = t78 * t241;
+            let t245 = t244 - t242;
+            let t246 = p[1] * t245;
+            let t247 = t159 * t208;
+            let t249 = t75 * t246;
+            let t250 = t249 - t247;
+            let t508 = t69 * t160;
+            let t509 = t24 * t250;
+            let t510 = t508 + t509;
+            let t511 = -t510;
+            out[2] = t511;
+        }
+        /// Entries 3..4 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_3(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t52 = 2f64 * v[2];
+            let t54 = 0.5f64 / t10;
+            let t55 = t52 * t54;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t58 = t55 * t57;
+            let t60 = t56 - t58;
+            let t63 = p[0] * t55;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t67 = t63 * t66;
+            let t69 = t63 - t67;
+            let t70 = p[2] * t69;
+            let t72 = t63 - t70;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t76 = t72 * t75;
+            let t77 = p[1] * t76;
+            let t78 = t28.cos();
+            let t79 = t77 * t78;
+            let t83 = t34 / t10;
+            let t84 = t55 * t83;
+            let t86 = p[5] * t84;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t155 = t29 * lambda[0];
+            let t170 = v[4] * t155;
+            let t220 = t79 * lambda[1];
+            let t225 = v[4] * t220;
+            let t226 = t86 * t147;
+            let t228 = t35 * t225;
+            let t229 = t228 - t226;
+            let t239 = t79 * lambda[0];
+            let t265 = v[4] * t239;
+            let t268 = t60 * t170;
+            let t269 = t11 * t265;
+            let t270 = t268 + t269;
+            let t271 = t229 + t270;
+            out[3] = t271;
+        }
+        /// Entries 4..5 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_4(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t52 = 2f64 * v[2];
+            let t54 = 0.5f64 / t10;
+            let t55 = t52 * t54;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t58 = t55 * t57;
+            let t60 = t56 - t58;
+            let t63 = p[0] * t55;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t67 = t63 * t66;
+            let t69 = t63 - t67;
+            let t70 = p[2] * t69;
+            let t72 = t63 - t70;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t76 = t72 * t75;
+            let t77 = p[1] * t76;
+            let t78 = t28.cos();
+            let t79 = t77 * t78;
+            let t83 = t34 / t10;
+            let t84 = t55 * t83;
+            let t86 = p[5] * t84;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t155 = t29 * lambda[0];
+            let t170 = v[4] * t155;
+            let t220 = t79 * lambda[1];
+            let t225 = v[4] * t220;
+            let t226 = t86 * t147;
+            let t228 = t35 * t225;
+            let t229 = t228 - t226;
+            let t239 = t79 * lambda[0];
+            let t265 = v[4] * t239;
+            let t268 = t60 * t170;
+            let t269 = t11 * t265;
+            let t270 = t268 + t269;
+            let t271 = t229 + t270;
+            let t515 = v[4] * t271;
+            out[4] = t515;
+        }
+        /// Entries 5..6 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_5(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t52 = 2f64 * v[2];
+            let t54 = 0.5f64 / t10;
+            let t55 = t52 * t54;
+            let t63 = p[0] * t55;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t67 = t63 * t66;
+            let t69 = t63 - t67;
+            let t70 = p[2] * t69;
+            let t72 = t63 - t70;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t76 = t72 * t75;
+            let t77 = p[1] * t76;
+            let t78 = t28.cos();
+            let t79 = t77 * t78;
+            let t83 = t34 / t10;
+            let t84 = t55 * t83;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t149 = t16 * t147;
+            let t220 = t79 * lambda[1];
+            let t225 = v[4] * t220;
+            let t230 = t16 * t225;
+            let t501 = t84 * t149;
+            let t503 = t34 * t230;
+            let t504 = t503 - t501;
+            out[5] = t504;
+        }
+        /// Entries 6..7 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_6(
             v: &[f64; 5],
             p: &[f64; 7],
             lambda: &[f64; 4],
@@ -883,34 +1527,9 @@ pub mod tyre {
             let t86 = p[5] * t84;
             let t88 = t16 * t86;
             let t90 = v[4] * t88;
-            let t96 = 2f64 * v[3];
-            let t97 = t54 * t96;
-            let t98 = t57 * t97;
-            let t100 = t16 * t98;
-            let t102 = v[4] * t100;
-            let t104 = p[0] * t97;
-            let t105 = t66 * t104;
-            let t107 = t104 - t105;
-            let t108 = p[2] * t107;
-            let t110 = t104 - t108;
-            let t111 = t75 * t110;
-            let t112 = p[1] * t111;
-            let t113 = t78 * t112;
-            let t118 = t83 * t97;
-            let t120 = t56 - t118;
-            let t121 = p[5] * t120;
-            let t122 = t16 * t121;
-            let t123 = v[4] * t122;
-            let t127 = t11 * p[4];
-            let t128 = v[4] * t127;
-            let t129 = t17 + t128;
-            let t131 = p[4] * t35;
-            let t132 = v[4] * t131;
-            let t133 = t36 + t132;
             let t144 = t37 * lambda[1];
             let t145 = t29 * lambda[1];
             let t147 = v[4] * t145;
-            let t148 = t35 * t147;
             let t149 = t16 * t147;
             let t150 = p[5] * t149;
             let t152 = t83 * t150;
@@ -928,8 +1547,6 @@ pub mod tyre {
             let t168 = t167 - t152;
             let t170 = v[4] * t155;
             let t172 = t16 * t170;
-            let t173 = t11 * t170;
-            let t174 = t148 + t173;
             let t178 = t57 * t172;
             let t180 = t168 - t178;
             let t189 = t54 / t10;
@@ -955,9 +1572,6 @@ pub mod tyre {
             let t218 = t90 * lambda[1];
             let t220 = t79 * lambda[1];
             let t225 = v[4] * t220;
-            let t226 = t86 * t147;
-            let t228 = t35 * t225;
-            let t229 = t228 - t226;
             let t230 = t16 * t225;
             let t231 = p[5] * t230;
             let t236 = t150 * t217;
@@ -983,10 +1597,6 @@ pub mod tyre {
             let t261 = t259 - t238;
             let t265 = v[4] * t239;
             let t267 = t16 * t265;
-            let t268 = t60 * t170;
-            let t269 = t11 * t265;
-            let t270 = t268 + t269;
-            let t271 = t229 + t270;
             let t278 = t172 * t199;
             let t279 = t57 * t267;
             let t280 = t278 + t279;
@@ -994,6 +1604,552 @@ pub mod tyre {
             let t283 = t180 * t190;
             let t285 = t54 * t282;
             let t286 = t285 - t283;
+            let t460 = 2f64 * p[6];
+            let t516 = t286 * t460;
+            out[6] = t516;
+        }
+        /// Entries 7..8 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_7(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t98 = t57 * t97;
+            let t100 = t16 * t98;
+            let t102 = v[4] * t100;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t121 = p[5] * t120;
+            let t122 = t16 * t121;
+            let t123 = v[4] * t122;
+            let t144 = t37 * lambda[1];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t159 = p[1] * t158;
+            let t160 = t75 * t159;
+            let t162 = p[2] * t160;
+            let t164 = t160 - t162;
+            let t165 = t66 * t162;
+            let t166 = t164 + t165;
+            let t200 = 2f64 * t21;
+            let t202 = t66 / t65;
+            let t205 = 2f64 * t26;
+            let t207 = t75 / t74;
+            let t302 = t104 * t200;
+            let t303 = t202 * t302;
+            let t305 = t110 * t205;
+            let t306 = t207 * t305;
+            let t308 = t29 * t112;
+            let t314 = t123 * lambda[1];
+            let t333 = t102 * lambda[0];
+            let t335 = t314 - t333;
+            let t336 = t157 * t308;
+            let t338 = t78 * t335;
+            let t339 = t338 - t336;
+            let t340 = p[1] * t339;
+            let t341 = t159 * t306;
+            let t343 = t75 * t340;
+            let t344 = t343 - t341;
+            let t345 = p[2] * t344;
+            let t347 = t344 - t345;
+            let t348 = t162 * t303;
+            let t350 = t66 * t345;
+            let t351 = t350 - t348;
+            let t352 = t347 + t351;
+            let t527 = t97 * t166;
+            let t528 = t10 * t352;
+            let t529 = t527 + t528;
+            out[7] = t529;
+        }
+        /// Entries 8..9 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_8(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t98 = t57 * t97;
+            let t100 = t16 * t98;
+            let t102 = v[4] * t100;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t121 = p[5] * t120;
+            let t122 = t16 * t121;
+            let t123 = v[4] * t122;
+            let t144 = t37 * lambda[1];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t308 = t29 * t112;
+            let t314 = t123 * lambda[1];
+            let t333 = t102 * lambda[0];
+            let t335 = t314 - t333;
+            let t336 = t157 * t308;
+            let t338 = t78 * t335;
+            let t339 = t338 - t336;
+            let t520 = t111 * t158;
+            let t521 = t27 * t339;
+            let t522 = t520 + t521;
+            out[8] = t522;
+        }
+        /// Entries 9..10 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_9(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t98 = t57 * t97;
+            let t100 = t16 * t98;
+            let t102 = v[4] * t100;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t121 = p[5] * t120;
+            let t122 = t16 * t121;
+            let t123 = v[4] * t122;
+            let t144 = t37 * lambda[1];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t159 = p[1] * t158;
+            let t160 = t75 * t159;
+            let t205 = 2f64 * t26;
+            let t207 = t75 / t74;
+            let t305 = t110 * t205;
+            let t306 = t207 * t305;
+            let t308 = t29 * t112;
+            let t314 = t123 * lambda[1];
+            let t333 = t102 * lambda[0];
+            let t335 = t314 - t333;
+            let t336 = t157 * t308;
+            let t338 = t78 * t335;
+            let t339 = t338 - t336;
+            let t340 = p[1] * t339;
+            let t341 = t159 * t306;
+            let t343 = t75 * t340;
+            let t344 = t343 - t341;
+            let t523 = t107 * t160;
+            let t524 = t24 * t344;
+            let t525 = t523 + t524;
+            let t526 = -t525;
+            out[9] = t526;
+        }
+        /// Entries 10..11 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_10(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t98 = t57 * t97;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t113 = t78 * t112;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t121 = p[5] * t120;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t155 = t29 * lambda[0];
+            let t170 = v[4] * t155;
+            let t315 = t113 * lambda[1];
+            let t319 = v[4] * t315;
+            let t320 = t121 * t147;
+            let t321 = t35 * t319;
+            let t322 = t320 + t321;
+            let t332 = t113 * lambda[0];
+            let t360 = v[4] * t332;
+            let t363 = t98 * t170;
+            let t365 = t11 * t360;
+            let t366 = t365 - t363;
+            let t367 = t322 + t366;
+            out[10] = t367;
+        }
+        /// Entries 11..12 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_11(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t98 = t57 * t97;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t113 = t78 * t112;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t121 = p[5] * t120;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t155 = t29 * lambda[0];
+            let t170 = v[4] * t155;
+            let t315 = t113 * lambda[1];
+            let t319 = v[4] * t315;
+            let t320 = t121 * t147;
+            let t321 = t35 * t319;
+            let t322 = t320 + t321;
+            let t332 = t113 * lambda[0];
+            let t360 = v[4] * t332;
+            let t363 = t98 * t170;
+            let t365 = t11 * t360;
+            let t366 = t365 - t363;
+            let t367 = t322 + t366;
+            let t530 = v[4] * t367;
+            out[11] = t530;
+        }
+        /// Entries 12..13 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_12(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t113 = t78 * t112;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t149 = t16 * t147;
+            let t315 = t113 * lambda[1];
+            let t319 = v[4] * t315;
+            let t323 = t16 * t319;
+            let t517 = t120 * t149;
+            let t518 = t34 * t323;
+            let t519 = t517 + t518;
+            out[12] = t519;
+        }
+        /// Entries 13..14 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_13(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t18 = v[4] * t17;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t37 = v[4] * t36;
+            let t54 = 0.5f64 / t10;
+            let t56 = 1f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t96 = 2f64 * v[3];
+            let t97 = t54 * t96;
+            let t98 = t57 * t97;
+            let t100 = t16 * t98;
+            let t102 = v[4] * t100;
+            let t104 = p[0] * t97;
+            let t105 = t66 * t104;
+            let t107 = t104 - t105;
+            let t108 = p[2] * t107;
+            let t110 = t104 - t108;
+            let t111 = t75 * t110;
+            let t112 = p[1] * t111;
+            let t113 = t78 * t112;
+            let t118 = t83 * t97;
+            let t120 = t56 - t118;
+            let t121 = p[5] * t120;
+            let t122 = t16 * t121;
+            let t123 = v[4] * t122;
+            let t144 = t37 * lambda[1];
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t149 = t16 * t147;
+            let t150 = p[5] * t149;
+            let t152 = t83 * t150;
+            let t155 = t29 * lambda[0];
+            let t156 = t18 * lambda[0];
+            let t157 = t144 + t156;
+            let t158 = t78 * t157;
+            let t159 = p[1] * t158;
+            let t160 = t75 * t159;
+            let t162 = p[2] * t160;
+            let t164 = t160 - t162;
+            let t165 = t66 * t162;
+            let t166 = t164 + t165;
+            let t167 = p[0] * t166;
+            let t168 = t167 - t152;
+            let t170 = v[4] * t155;
+            let t172 = t16 * t170;
+            let t178 = t57 * t172;
+            let t180 = t168 - t178;
+            let t189 = t54 / t10;
+            let t196 = t57 / t10;
+            let t200 = 2f64 * t21;
+            let t202 = t66 / t65;
+            let t205 = 2f64 * t26;
+            let t207 = t75 / t74;
+            let t214 = t83 / t10;
             let t293 = t97 * t189;
             let t297 = t56 * t98;
             let t298 = -t297;
@@ -1010,9 +2166,6 @@ pub mod tyre {
             let t314 = t123 * lambda[1];
             let t315 = t113 * lambda[1];
             let t319 = v[4] * t315;
-            let t320 = t121 * t147;
-            let t321 = t35 * t319;
-            let t322 = t320 + t321;
             let t323 = t16 * t319;
             let t324 = p[5] * t323;
             let t329 = t150 * t313;
@@ -1038,10 +2191,6 @@ pub mod tyre {
             let t355 = t353 - t331;
             let t360 = v[4] * t332;
             let t362 = t16 * t360;
-            let t363 = t98 * t170;
-            let t365 = t11 * t360;
-            let t366 = t365 - t363;
-            let t367 = t322 + t366;
             let t374 = t172 * t301;
             let t375 = t57 * t362;
             let t376 = t374 + t375;
@@ -1049,8 +2198,211 @@ pub mod tyre {
             let t379 = t180 * t293;
             let t381 = t54 * t378;
             let t382 = t381 - t379;
+            let t460 = 2f64 * p[6];
+            let t531 = t382 * t460;
+            out[13] = t531;
+        }
+        /// Entries 14..15 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_14(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t127 = t11 * p[4];
+            let t128 = v[4] * t127;
+            let t129 = t17 + t128;
+            let t131 = p[4] * t35;
+            let t132 = v[4] * t131;
+            let t133 = t36 + t132;
             let t389 = t133 * lambda[1];
+            let t398 = t129 * lambda[0];
+            let t399 = t389 + t398;
+            let t400 = t78 * t399;
+            let t401 = p[1] * t400;
+            let t402 = t75 * t401;
+            let t403 = p[2] * t402;
+            let t405 = t402 - t403;
+            let t406 = t66 * t403;
+            let t407 = t405 + t406;
+            let t536 = t10 * t407;
+            out[14] = t536;
+        }
+        /// Entries 15..17 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_15(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t127 = t11 * p[4];
+            let t128 = v[4] * t127;
+            let t129 = t17 + t128;
+            let t131 = p[4] * t35;
+            let t132 = v[4] * t131;
+            let t133 = t36 + t132;
+            let t389 = t133 * lambda[1];
+            let t398 = t129 * lambda[0];
+            let t399 = t389 + t398;
+            let t400 = t78 * t399;
+            let t401 = p[1] * t400;
+            let t402 = t75 * t401;
+            let t533 = t27 * t400;
+            let t534 = t24 * t402;
+            let t535 = -t534;
+            out[15] = t533;
+            out[16] = t535;
+        }
+        /// Entries 17..20 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_16(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t148 = t35 * t147;
+            let t155 = t29 * lambda[0];
+            let t170 = v[4] * t155;
+            let t173 = t11 * t170;
+            let t174 = t148 + t173;
             let t391 = t35 * t145;
+            let t392 = p[4] * t147;
+            let t393 = t16 * t145;
+            let t394 = t392 + t393;
+            let t416 = t11 * t155;
+            let t417 = t391 + t416;
+            let t532 = t34 * t394;
+            let t537 = v[4] * t417;
+            let t538 = t174 + t537;
+            out[17] = t417;
+            out[18] = t538;
+            out[19] = t532;
+        }
+        /// Entries 20..21 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_17(
+            v: &[f64; 5],
+            p: &[f64; 7],
+            lambda: &[f64; 4],
+            out: &mut [f64; 21],
+        ) {
+            let t3 = v[2] * v[2];
+            let t5 = v[3] * v[3];
+            let t6 = t3 + t5;
+            let t8 = p[6] * p[6];
+            let t9 = t6 + t8;
+            let t10 = t9.sqrt();
+            let t11 = v[2] / t10;
+            let t15 = p[4] * v[4];
+            let t16 = p[3] + t15;
+            let t17 = t11 * t16;
+            let t21 = t10 * p[0];
+            let t23 = t21.atan();
+            let t24 = t21 - t23;
+            let t25 = p[2] * t24;
+            let t26 = t21 - t25;
+            let t27 = t26.atan();
+            let t28 = p[1] * t27;
+            let t29 = t28.sin();
+            let t34 = v[3] / t10;
+            let t35 = p[5] * t34;
+            let t36 = t16 * t35;
+            let t54 = 0.5f64 / t10;
+            let t57 = t11 / t10;
+            let t64 = t21 * t21;
+            let t65 = t64 + 1f64;
+            let t66 = 1f64 / t65;
+            let t73 = t26 * t26;
+            let t74 = t73 + 1f64;
+            let t75 = 1f64 / t74;
+            let t78 = t28.cos();
+            let t83 = t34 / t10;
+            let t127 = t11 * p[4];
+            let t128 = v[4] * t127;
+            let t129 = t17 + t128;
+            let t131 = p[4] * t35;
+            let t132 = v[4] * t131;
+            let t133 = t36 + t132;
+            let t145 = t29 * lambda[1];
+            let t147 = v[4] * t145;
+            let t155 = t29 * lambda[0];
+            let t170 = v[4] * t155;
+            let t389 = t133 * lambda[1];
             let t392 = p[4] * t147;
             let t393 = t16 * t145;
             let t394 = t392 + t393;
@@ -1070,70 +2422,11 @@ pub mod tyre {
             let t413 = p[4] * t170;
             let t414 = t16 * t155;
             let t415 = t413 + t414;
-            let t416 = t11 * t155;
-            let t417 = t391 + t416;
             let t421 = t57 * t415;
             let t423 = t410 - t421;
             let t424 = t54 * t423;
             let t460 = 2f64 * p[6];
-            let t501 = t84 * t149;
-            let t503 = t34 * t230;
-            let t504 = t503 - t501;
-            let t505 = t76 * t158;
-            let t506 = t27 * t245;
-            let t507 = t505 + t506;
-            let t508 = t69 * t160;
-            let t509 = t24 * t250;
-            let t510 = t508 + t509;
-            let t511 = -t510;
-            let t512 = t55 * t166;
-            let t513 = t10 * t258;
-            let t514 = t512 + t513;
-            let t515 = v[4] * t271;
-            let t516 = t286 * t460;
-            let t517 = t120 * t149;
-            let t518 = t34 * t323;
-            let t519 = t517 + t518;
-            let t520 = t111 * t158;
-            let t521 = t27 * t339;
-            let t522 = t520 + t521;
-            let t523 = t107 * t160;
-            let t524 = t24 * t344;
-            let t525 = t523 + t524;
-            let t526 = -t525;
-            let t527 = t97 * t166;
-            let t528 = t10 * t352;
-            let t529 = t527 + t528;
-            let t530 = v[4] * t367;
-            let t531 = t382 * t460;
-            let t532 = t34 * t394;
-            let t533 = t27 * t400;
-            let t534 = t24 * t402;
-            let t535 = -t534;
-            let t536 = t10 * t407;
-            let t537 = v[4] * t417;
-            let t538 = t174 + t537;
             let t539 = t424 * t460;
-            out[0] = t514;
-            out[1] = t507;
-            out[2] = t511;
-            out[3] = t271;
-            out[4] = t515;
-            out[5] = t504;
-            out[6] = t516;
-            out[7] = t529;
-            out[8] = t522;
-            out[9] = t526;
-            out[10] = t367;
-            out[11] = t530;
-            out[12] = t519;
-            out[13] = t531;
-            out[14] = t536;
-            out[15] = t533;
-            out[16] = t535;
-            out[17] = t417;
-            out[18] = t538;
-            out[19] = t532;
             out[20] = t539;
         }
         /// Outputs at `(v, p)`.
@@ -3153,8 +4446,61 @@ pub mod all_ops {
             lambda: &[f64; 7],
             out: &mut [f64; 3],
         ) {
-            let t20 = v[2] * p[0];
-            let t21 = t20.tanh();
+            Self::mixed_hessian_part_0(v, p, lambda, out);
+            Self::mixed_hessian_part_1(v, p, lambda, out);
+            Self::mixed_hessian_part_2(v, p, lambda, out);
+        }
+        /// Entries 0..1 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_0(
+            v: &[f64; 3],
+            p: &[f64; 1],
+            lambda: &[f64; 7],
+            out: &mut [f64; 3],
+        ) {
+            let t23 = v[0] - v[1];
+            let t56 = {
+                let d = v[1] - v[2];
+                (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
+            };
+            let t80 = v[0] + 2f64;
+            let t81 = t80.powf(p[0]);
+            let t108 = t23 * t23;
+            let t110 = t108 + 0.010000000000000002f64;
+            let t111 = t110.sqrt();
+            let t112 = t23 / t111;
+            let t115 = 1f64 - t112;
+            let t116 = 0.5f64 * t115;
+            let t117 = t56 * t116;
+            let t127 = p[0] - 1f64;
+            let t128 = t80.powf(t127);
+            let t129 = p[0] * t128;
+            let t202 = v[2] - 0.3f64;
+            let t203 = t202 * t202;
+            let t204 = p[0] * p[0];
+            let t205 = t203 + t204;
+            let t206 = t205.sqrt();
+            let t373 = t117 * lambda[4];
+            let t630 = 2f64 * t206;
+            let t631 = p[0] / t630;
+            let t635 = t80.ln();
+            let t643 = 1f64 / t80;
+            let t644 = t129 * t635;
+            let t645 = t81 * t643;
+            let t646 = t644 + t645;
+            let t647 = lambda[6] * t646;
+            let t648 = t373 * t631;
+            let t650 = t647 - t648;
+            out[0] = t650;
+        }
+        /// Entries 1..2 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_1(
+            v: &[f64; 3],
+            p: &[f64; 1],
+            lambda: &[f64; 7],
+            out: &mut [f64; 3],
+        ) {
             let t23 = v[0] - v[1];
             let t54 = {
                 let d = v[0] - v[1];
@@ -3164,20 +4510,11 @@ pub mod all_ops {
                 let d = v[1] - v[2];
                 (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
             };
-            let t57 = t54 * t56;
-            let t80 = v[0] + 2f64;
-            let t81 = t80.powf(p[0]);
             let t108 = t23 * t23;
             let t110 = t108 + 0.010000000000000002f64;
             let t111 = t110.sqrt();
             let t112 = t23 / t111;
             let t114 = t112 + 1f64;
-            let t115 = 1f64 - t112;
-            let t116 = 0.5f64 * t115;
-            let t117 = t56 * t116;
-            let t127 = p[0] - 1f64;
-            let t128 = t80.powf(t127);
-            let t129 = p[0] * t128;
             let t155 = 0.5f64 * t114;
             let t156 = v[1] - v[2];
             let t157 = t156 * t156;
@@ -3185,11 +4522,47 @@ pub mod all_ops {
             let t160 = t159.sqrt();
             let t161 = t156 / t160;
             let t162 = t161 + 1f64;
-            let t163 = 1f64 - t161;
             let t164 = 0.5f64 * t162;
             let t165 = t56 * t155;
             let t166 = t54 * t164;
             let t167 = t165 + t166;
+            let t202 = v[2] - 0.3f64;
+            let t203 = t202 * t202;
+            let t204 = p[0] * p[0];
+            let t205 = t203 + t204;
+            let t206 = t205.sqrt();
+            let t491 = t167 * lambda[4];
+            let t630 = 2f64 * t206;
+            let t631 = p[0] / t630;
+            let t651 = t491 * t631;
+            let t652 = -t651;
+            out[1] = t652;
+        }
+        /// Entries 2..3 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_2(
+            v: &[f64; 3],
+            p: &[f64; 1],
+            lambda: &[f64; 7],
+            out: &mut [f64; 3],
+        ) {
+            let t20 = v[2] * p[0];
+            let t21 = t20.tanh();
+            let t54 = {
+                let d = v[0] - v[1];
+                (v[0] + v[1] - (d * d + 0.1f64 * 0.1f64).sqrt()) * 0.5f64
+            };
+            let t56 = {
+                let d = v[1] - v[2];
+                (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
+            };
+            let t57 = t54 * t56;
+            let t156 = v[1] - v[2];
+            let t157 = t156 * t156;
+            let t159 = t157 + 0.04000000000000001f64;
+            let t160 = t159.sqrt();
+            let t161 = t156 / t160;
+            let t163 = 1f64 - t161;
             let t178 = t21 * t21;
             let t179 = 1f64 - t178;
             let t180 = p[0] * t179;
@@ -3202,8 +4575,6 @@ pub mod all_ops {
             let t206 = t205.sqrt();
             let t254 = t57 * lambda[4];
             let t307 = t179 * lambda[1];
-            let t373 = t117 * lambda[4];
-            let t491 = t167 * lambda[4];
             let t554 = 2f64 * t21;
             let t555 = t180 * t554;
             let t568 = 2f64 * t202;
@@ -3213,16 +4584,6 @@ pub mod all_ops {
             let t621 = lambda[1] * t555;
             let t630 = 2f64 * t206;
             let t631 = p[0] / t630;
-            let t635 = t80.ln();
-            let t643 = 1f64 / t80;
-            let t644 = t129 * t635;
-            let t645 = t81 * t643;
-            let t646 = t644 + t645;
-            let t647 = lambda[6] * t646;
-            let t648 = t373 * t631;
-            let t650 = t647 - t648;
-            let t651 = t491 * t631;
-            let t652 = -t651;
             let t653 = 2f64 * t570;
             let t654 = t631 / t630;
             let t655 = t653 * t654;
@@ -3232,8 +4593,6 @@ pub mod all_ops {
             let t662 = v[2] * t621;
             let t664 = t307 - t662;
             let t665 = t661 + t664;
-            out[0] = t650;
-            out[1] = t652;
             out[2] = t665;
         }
         /// Outputs at `(v, p)`.
@@ -5266,6 +6625,29 @@ pub mod param_ops {
         }
         /// Parameter Jacobian values at `(v, p)`.
         pub fn param_jacobian_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
+            Self::param_jacobian_part_0(v, p, out);
+            Self::param_jacobian_part_1(v, p, out);
+            Self::param_jacobian_part_2(v, p, out);
+            Self::param_jacobian_part_3(v, p, out);
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            Self::mixed_hessian_part_0(v, p, lambda, out);
+            Self::mixed_hessian_part_1(v, p, lambda, out);
+            Self::mixed_hessian_part_2(v, p, lambda, out);
+            Self::mixed_hessian_part_3(v, p, lambda, out);
+            Self::mixed_hessian_part_4(v, p, lambda, out);
+            Self::mixed_hessian_part_5(v, p, lambda, out);
+            Self::mixed_hessian_part_6(v, p, lambda, out);
+        }
+        /// Entries 0..4 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_0(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
             let t9 = p[1] * p[1];
             let t11 = p[0] * v[3];
             let t12 = t11.sin();
@@ -5276,6 +6658,33 @@ pub mod param_ops {
             let t20 = t19.ln();
             let t21 = p[1] + v[3];
             let t22 = t21.sqrt();
+            let t69 = t17 / t16;
+            let t70 = -t69;
+            let t72 = 1f64 / t19;
+            let t119 = t11.cos();
+            let t122 = 0.5f64 / t22;
+            let t123 = t20 * t122;
+            let t249 = 1f64 / t16;
+            let t422 = v[1] * v[2];
+            let t424 = v[3] * t119;
+            let t425 = t9 * t424;
+            let t426 = t425 - t422;
+            let t427 = t15 / p[0];
+            let t429 = t249 - t427;
+            let t430 = v[2] * t72;
+            let t431 = t22 * t430;
+            let t433 = t429 - t431;
+            let t451 = 2f64 * p[1];
+            let t452 = t12 * t451;
+            let t453 = t70 - t123;
+            out[0] = t426;
+            out[1] = t452;
+            out[2] = t433;
+            out[3] = t453;
+        }
+        /// Entries 4..7 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_1(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
             let t25 = v[2].powf(p[0]);
             let t28 = p[1] * v[3];
             let t30 = v[2] + p[2];
@@ -5283,12 +6692,79 @@ pub mod param_ops {
             let t33 = p[0].atan2(v[3]);
             let t34 = v[2] * p[1];
             let t35 = t34.atan();
+            let t45 = v[3] * v[3];
+            let t83 = t28.ln();
+            let t84 = t31 * t83;
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t434 = v[2].ln();
+            let t435 = t25 * t434;
+            let t436 = v[2] - 1f64;
+            let t437 = p[0].powf(t436);
+            let t438 = v[2] * t437;
+            let t439 = t435 + t438;
+            let t440 = v[3] / t130;
+            let t441 = t35 * t440;
+            let t442 = t439 + t441;
+            let t454 = v[3] * t127;
+            let t455 = v[2] * t88;
+            let t456 = t33 * t455;
+            let t457 = t454 + t456;
+            out[4] = t442;
+            out[5] = t457;
+            out[6] = t84;
+        }
+        /// Entries 7..10 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_2(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
+            let t19 = p[0] * v[2];
+            let t28 = p[1] * v[3];
             let t38 = p[0] - v[2];
             let t40 = p[1].min(v[3]);
             let t41 = t19.max(v[3]);
             let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
             let t45 = v[3] * v[3];
             let t47 = t28.exp();
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t105 = t104 + 1f64;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t443 = if t93 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t444 = if t95 != 0.0f64 { v[2] } else { 0f64 };
+            let t445 = t40 * t444;
+            let t446 = t443 + t445;
+            let t447 = if t44 != 0.0f64 { t45 } else { 0f64 };
+            let t448 = t446 + t447;
+            let t449 = 0.5f64 * t105;
+            let t450 = t51 * t449;
+            let t458 = if t136 != 0.0f64 { 1f64 } else { 0f64 };
+            let t459 = t41 * t458;
+            let t460 = v[3] * t47;
+            let t461 = if t44 != 0.0f64 { 0f64 } else { t460 };
+            let t462 = t459 + t461;
+            out[7] = t448;
+            out[8] = t462;
+            out[9] = t450;
+        }
+        /// Entries 10..13 of `param_jacobian`.
+        #[inline(never)]
+        fn param_jacobian_part_3(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
             let t50 = {
                 let d = v[2] - p[0];
                 (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
@@ -5303,79 +6779,19 @@ pub mod param_ops {
             let t57 = 0.5f64 * p[1];
             let t58 = t57.tan();
             let t61 = v[2].cos();
-            let t69 = t17 / t16;
-            let t70 = -t69;
-            let t72 = 1f64 / t19;
-            let t83 = t28.ln();
-            let t84 = t31 * t83;
-            let t86 = t34 * t34;
-            let t87 = t86 + 1f64;
-            let t88 = 1f64 / t87;
-            let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
-            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
             let t99 = v[2] - p[0];
             let t100 = t99 * t99;
             let t101 = p[2] * p[2];
             let t102 = t100 + t101;
             let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t105 = t104 + 1f64;
             let t110 = t55 * t55;
             let t111 = 1f64 - t110;
-            let t119 = t11.cos();
-            let t122 = 0.5f64 / t22;
-            let t123 = t20 * t122;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
             let t149 = p[1] - v[3];
             let t150 = t149 * t149;
             let t151 = t101 + t150;
             let t152 = t151.sqrt();
             let t153 = t149 / t152;
             let t154 = t153 + 1f64;
-            let t249 = 1f64 / t16;
-            let t422 = v[1] * v[2];
-            let t424 = v[3] * t119;
-            let t425 = t9 * t424;
-            let t426 = t425 - t422;
-            let t427 = t15 / p[0];
-            let t429 = t249 - t427;
-            let t430 = v[2] * t72;
-            let t431 = t22 * t430;
-            let t433 = t429 - t431;
-            let t434 = v[2].ln();
-            let t435 = t25 * t434;
-            let t436 = v[2] - 1f64;
-            let t437 = p[0].powf(t436);
-            let t438 = v[2] * t437;
-            let t439 = t435 + t438;
-            let t440 = v[3] / t130;
-            let t441 = t35 * t440;
-            let t442 = t439 + t441;
-            let t443 = if t93 != 0.0f64 { (-1f64) } else { 1f64 };
-            let t444 = if t95 != 0.0f64 { v[2] } else { 0f64 };
-            let t445 = t40 * t444;
-            let t446 = t443 + t445;
-            let t447 = if t44 != 0.0f64 { t45 } else { 0f64 };
-            let t448 = t446 + t447;
-            let t449 = 0.5f64 * t105;
-            let t450 = t51 * t449;
-            let t451 = 2f64 * p[1];
-            let t452 = t12 * t451;
-            let t453 = t70 - t123;
-            let t454 = v[3] * t127;
-            let t455 = v[2] * t88;
-            let t456 = t33 * t455;
-            let t457 = t454 + t456;
-            let t458 = if t136 != 0.0f64 { 1f64 } else { 0f64 };
-            let t459 = t41 * t458;
-            let t460 = v[3] * t47;
-            let t461 = if t44 != 0.0f64 { 0f64 } else { t460 };
-            let t462 = t459 + t461;
             let t463 = 0.5f64 * t154;
             let t464 = t50 * t463;
             let t465 = t58 * t58;
@@ -5394,51 +6810,215 @@ pub mod param_ops {
             let t480 = t111 * t479;
             let t481 = t58 * t480;
             let t482 = t478 + t481;
-            out[0] = t426;
-            out[1] = t452;
-            out[2] = t433;
-            out[3] = t453;
-            out[4] = t442;
-            out[5] = t457;
-            out[6] = t84;
-            out[7] = t448;
-            out[8] = t462;
-            out[9] = t450;
             out[10] = t469;
             out[11] = t482;
             out[12] = t61;
         }
-        /// Mixed Hessian values at `(v, p, lambda)`.
-        pub fn mixed_hessian_fixed(
+        /// Entries 0..1 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_0(
             v: &[f64; 4],
             p: &[f64; 3],
             lambda: &[f64; 6],
             out: &mut [f64; 7],
         ) {
-            let t9 = p[1] * p[1];
-            let t11 = p[0] * v[3];
-            let t12 = t11.sin();
+            let t240 = v[2] * lambda[0];
+            let t241 = -t240;
+            out[0] = t241;
+        }
+        /// Entries 1..2 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_1(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
             let t16 = v[2] + p[1];
-            let t17 = p[0] / t16;
             let t19 = p[0] * v[2];
-            let t20 = t19.ln();
             let t21 = p[1] + v[3];
             let t22 = t21.sqrt();
             let t25 = v[2].powf(p[0]);
+            let t34 = v[2] * p[1];
+            let t40 = p[1].min(v[3]);
+            let t45 = v[3] * v[3];
+            let t51 = {
+                let d = p[1] - v[3];
+                (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t68 = 1f64 / p[0];
+            let t72 = 1f64 / t19;
+            let t77 = p[0] - 1f64;
+            let t78 = v[2].powf(t77);
+            let t79 = p[0] * t78;
+            let t80 = p[0].ln();
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t89 = p[1] * t88;
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t176 = t51 * lambda[4];
+            let t189 = t40 * lambda[3];
+            let t190 = if t95 != 0.0f64 { t189 } else { 0f64 };
+            let t218 = t22 * lambda[1];
+            let t225 = t72 * t218;
+            let t227 = t190 - t225;
+            let t249 = 1f64 / t16;
+            let t255 = t72 / t19;
+            let t256 = p[0] * t255;
+            let t269 = 2f64 * t99;
+            let t270 = 0.5f64 / t103;
+            let t271 = t269 * t270;
+            let t272 = 1f64 / t103;
+            let t273 = t104 / t103;
+            let t274 = t271 * t273;
+            let t276 = t272 - t274;
+            let t306 = t89 * lambda[2];
+            let t328 = t218 * t256;
+            let t434 = v[2].ln();
+            let t436 = v[2] - 1f64;
+            let t437 = p[0].powf(t436);
+            let t440 = v[3] / t130;
+            let t530 = t249 / t16;
+            let t532 = t68 * t68;
+            let t533 = 1f64 / v[2];
+            let t534 = t79 * t434;
+            let t535 = t25 * t533;
+            let t536 = t534 + t535;
+            let t537 = t80 * t437;
+            let t538 = v[2] * t537;
+            let t539 = t437 + t538;
+            let t540 = 0.5f64 * t276;
+            let t558 = t176 * t540;
+            let t568 = t306 * t440;
+            let t569 = t558 + t568;
+            let t573 = lambda[2] * t539;
+            let t574 = t569 + t573;
+            let t575 = lambda[2] * t536;
+            let t576 = t574 + t575;
+            let t578 = v[2] * t328;
+            let t579 = t227 + t578;
+            let t580 = t576 + t579;
+            let t581 = lambda[1] * t530;
+            let t583 = t580 - t581;
+            let t585 = lambda[1] * t532;
+            let t587 = t583 - t585;
+            let t588 = v[1] * lambda[0];
+            let t590 = t587 - t588;
+            out[1] = t590;
+        }
+        /// Entries 2..3 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_2(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            let t16 = v[2] + p[1];
+            let t17 = p[0] / t16;
+            let t19 = p[0] * v[2];
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t33 = p[0].atan2(v[3]);
+            let t34 = v[2] * p[1];
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t69 = t17 / t16;
+            let t72 = 1f64 / t19;
+            let t73 = p[0] * t72;
+            let t83 = t28.ln();
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t106 = 1f64 - t104;
+            let t107 = 0.5f64 * t106;
+            let t109 = v[3] * p[2];
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t112 = t109 * t111;
+            let t122 = 0.5f64 / t22;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t154 = t153 + 1f64;
+            let t200 = t33 * lambda[2];
+            let t201 = t88 * t200;
+            let t249 = 1f64 / t16;
+            let t250 = t69 * t249;
+            let t251 = -t250;
+            let t252 = t69 / t16;
+            let t254 = t251 - t252;
+            let t264 = 2f64 * t34;
+            let t265 = p[1] * t264;
+            let t266 = t88 / t87;
+            let t267 = t265 * t266;
+            let t282 = t83 * t126;
+            let t283 = t30 * t282;
+            let t284 = t126 + t283;
+            let t298 = t107 * lambda[4];
+            let t303 = t96 * lambda[3];
+            let t307 = t200 * t267;
+            let t315 = lambda[2] * t284;
+            let t324 = t73 * lambda[1];
+            let t325 = t122 * t324;
+            let t332 = lambda[1] * t254;
+            let t463 = 0.5f64 * t154;
+            let t465 = t58 * t58;
+            let t466 = t465 + 1f64;
+            let t547 = t112 * lambda[4];
+            let t548 = t466 * t547;
+            let t549 = 0.5f64 * t548;
+            let t554 = t298 * t463;
+            let t556 = t549 + t554;
+            let t562 = if t136 != 0.0f64 { t303 } else { 0f64 };
+            let t563 = t556 + t562;
+            let t564 = v[2] * t307;
+            let t566 = t201 - t564;
+            let t567 = t563 + t566;
+            let t571 = v[3] * t315;
+            let t572 = t567 + t571;
+            let t577 = t572 - t325;
+            let t584 = t577 - t332;
+            out[2] = t584;
+        }
+        /// Entries 3..4 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_3(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
             let t28 = p[1] * v[3];
             let t30 = v[2] + p[2];
             let t31 = t28.powf(t30);
-            let t33 = p[0].atan2(v[3]);
-            let t34 = v[2] * p[1];
-            let t35 = t34.atan();
-            let t40 = p[1].min(v[3]);
-            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
-            let t45 = v[3] * v[3];
-            let t47 = t28.exp();
-            let t50 = {
-                let d = v[2] - p[0];
-                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
-            };
             let t51 = {
                 let d = p[1] - v[3];
                 (p[1] + v[3] + (d * d + p[2] * p[2]).sqrt()) * 0.5f64
@@ -5448,29 +7028,14 @@ pub mod param_ops {
             let t55 = t54.tanh();
             let t57 = 0.5f64 * p[1];
             let t58 = t57.tan();
-            let t68 = 1f64 / p[0];
-            let t69 = t17 / t16;
-            let t72 = 1f64 / t19;
-            let t73 = p[0] * t72;
-            let t77 = p[0] - 1f64;
-            let t78 = v[2].powf(t77);
-            let t79 = p[0] * t78;
-            let t80 = p[0].ln();
             let t83 = t28.ln();
             let t84 = t31 * t83;
-            let t86 = t34 * t34;
-            let t87 = t86 + 1f64;
-            let t88 = 1f64 / t87;
-            let t89 = p[1] * t88;
-            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
             let t99 = v[2] - p[0];
             let t100 = t99 * t99;
             let t101 = p[2] * p[2];
             let t102 = t100 + t101;
             let t103 = t102.sqrt();
             let t104 = t99 / t103;
-            let t105 = t104 + 1f64;
             let t106 = 1f64 - t104;
             let t107 = 0.5f64 * t106;
             let t109 = v[3] * p[2];
@@ -5478,96 +7043,172 @@ pub mod param_ops {
             let t111 = 1f64 - t110;
             let t112 = t109 * t111;
             let t115 = v[2].sin();
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t170 = t58 * lambda[4];
+            let t171 = t111 * t170;
+            let t173 = v[3] * t171;
+            let t176 = t51 * lambda[4];
+            let t263 = t83 * t84;
+            let t269 = 2f64 * t99;
+            let t270 = 0.5f64 / t103;
+            let t271 = t269 * t270;
+            let t279 = 2f64 * t55;
+            let t280 = t112 * t279;
+            let t286 = t170 * t280;
+            let t292 = v[3] * t286;
+            let t298 = t107 * lambda[4];
+            let t316 = lambda[2] * t263;
+            let t470 = 2f64 * t103;
+            let t471 = p[2] / t470;
+            let t473 = 2f64 * t152;
+            let t474 = p[2] / t473;
+            let t541 = 2f64 * t271;
+            let t542 = t471 / t470;
+            let t543 = t541 * t542;
+            let t545 = t115 * lambda[5];
+            let t550 = v[2] * t292;
+            let t552 = t173 - t550;
+            let t553 = t552 - t545;
+            let t555 = t298 * t474;
+            let t557 = t553 + t555;
+            let t559 = t176 * t543;
+            let t561 = t557 + t559;
+            let t570 = t316 + t561;
+            out[3] = t570;
+        }
+        /// Entries 4..5 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_4(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            let t9 = p[1] * p[1];
+            let t11 = p[0] * v[3];
+            let t12 = t11.sin();
+            let t19 = p[0] * v[2];
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t34 = v[2] * p[1];
+            let t35 = t34.atan();
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t72 = 1f64 / t19;
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t104 = t99 / t103;
+            let t105 = t104 + 1f64;
+            let t119 = t11.cos();
+            let t122 = 0.5f64 / t22;
+            let t129 = p[0] * p[0];
+            let t130 = t45 + t129;
+            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
+            let t142 = 2f64 * v[3];
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
+            let t199 = t35 * lambda[2];
+            let t235 = t9 * lambda[0];
+            let t236 = t119 * t235;
+            let t342 = p[0] * t12;
+            let t377 = t156 * lambda[4];
+            let t386 = t137 * lambda[3];
+            let t387 = if t95 != 0.0f64 { t386 } else { 0f64 };
+            let t408 = t122 * lambda[1];
+            let t412 = t72 * t408;
+            let t414 = t387 - t412;
+            let t417 = t235 * t342;
+            let t440 = v[3] / t130;
+            let t449 = 0.5f64 * t105;
+            let t591 = 1f64 / t130;
+            let t592 = t440 / t130;
+            let t593 = t142 * t592;
+            let t595 = t591 - t593;
+            let t610 = t377 * t449;
+            let t614 = t142 * t182;
+            let t615 = t610 + t614;
+            let t621 = t199 * t595;
+            let t622 = t615 + t621;
+            let t628 = v[2] * t414;
+            let t629 = t622 + t628;
+            let t631 = v[3] * t417;
+            let t633 = t236 - t631;
+            let t634 = t629 + t633;
+            out[4] = t634;
+        }
+        /// Entries 5..6 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_5(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            let t11 = p[0] * v[3];
+            let t19 = p[0] * v[2];
+            let t20 = t19.ln();
+            let t21 = p[1] + v[3];
+            let t22 = t21.sqrt();
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t34 = v[2] * p[1];
+            let t44 = if v[2] < p[1] { 1.0f64 } else { 0.0f64 };
+            let t45 = v[3] * v[3];
+            let t47 = t28.exp();
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t86 = t34 * t34;
+            let t87 = t86 + 1f64;
+            let t88 = 1f64 / t87;
+            let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
+            let t101 = p[2] * p[2];
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
             let t119 = t11.cos();
             let t120 = p[0] * t119;
             let t122 = 0.5f64 / t22;
             let t125 = t30 - 1f64;
             let t126 = t28.powf(t125);
             let t127 = t30 * t126;
-            let t128 = p[1] * t127;
             let t129 = p[0] * p[0];
             let t130 = t45 + t129;
             let t131 = p[0] / t130;
             let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
             let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
-            let t142 = 2f64 * v[3];
             let t144 = p[1] * t47;
             let t149 = p[1] - v[3];
             let t150 = t149 * t149;
             let t151 = t101 + t150;
             let t152 = t151.sqrt();
             let t153 = t149 / t152;
-            let t154 = t153 + 1f64;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
             let t158 = t53 * t111;
-            let t170 = t58 * lambda[4];
-            let t171 = t111 * t170;
-            let t173 = v[3] * t171;
-            let t176 = t51 * lambda[4];
             let t177 = t50 * lambda[4];
-            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
             let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
             let t184 = t47 * t183;
-            let t189 = t40 * lambda[3];
-            let t190 = if t95 != 0.0f64 { t189 } else { 0f64 };
-            let t199 = t35 * lambda[2];
-            let t200 = t33 * lambda[2];
-            let t201 = t88 * t200;
             let t207 = t127 * lambda[2];
             let t209 = t184 + t207;
-            let t218 = t22 * lambda[1];
             let t220 = t20 * lambda[1];
-            let t225 = t72 * t218;
-            let t227 = t190 - t225;
-            let t235 = t9 * lambda[0];
-            let t236 = t119 * t235;
-            let t240 = v[2] * lambda[0];
-            let t241 = -t240;
-            let t249 = 1f64 / t16;
-            let t250 = t69 * t249;
-            let t251 = -t250;
-            let t252 = t69 / t16;
-            let t254 = t251 - t252;
-            let t255 = t72 / t19;
-            let t256 = p[0] * t255;
-            let t263 = t83 * t84;
-            let t264 = 2f64 * t34;
-            let t265 = p[1] * t264;
-            let t266 = t88 / t87;
-            let t267 = t265 * t266;
-            let t269 = 2f64 * t99;
-            let t270 = 0.5f64 / t103;
-            let t271 = t269 * t270;
-            let t272 = 1f64 / t103;
-            let t273 = t104 / t103;
-            let t274 = t271 * t273;
-            let t276 = t272 - t274;
-            let t279 = 2f64 * t55;
-            let t280 = t112 * t279;
-            let t282 = t83 * t126;
-            let t283 = t30 * t282;
-            let t284 = t126 + t283;
-            let t286 = t170 * t280;
-            let t292 = v[3] * t286;
-            let t298 = t107 * lambda[4];
-            let t303 = t96 * lambda[3];
-            let t306 = t89 * lambda[2];
-            let t307 = t200 * t267;
-            let t315 = lambda[2] * t284;
-            let t316 = lambda[2] * t263;
-            let t324 = t73 * lambda[1];
-            let t325 = t122 * t324;
-            let t328 = t218 * t256;
-            let t332 = lambda[1] * t254;
-            let t335 = 1f64 / t28;
-            let t336 = p[1] * t335;
-            let t337 = t83 * t128;
-            let t338 = t31 * t336;
-            let t339 = t337 + t338;
-            let t340 = t158 * t279;
-            let t342 = p[0] * t12;
             let t344 = t122 / t22;
             let t345 = t122 * t344;
             let t347 = t125 - 1f64;
@@ -5582,135 +7223,106 @@ pub mod param_ops {
             let t363 = t153 / t152;
             let t364 = t359 * t363;
             let t366 = t364 - t361;
-            let t369 = t170 * t340;
-            let t373 = v[3] * t369;
-            let t375 = t171 - t373;
-            let t377 = t156 * lambda[4];
             let t382 = t144 * t183;
             let t385 = t138 * lambda[3];
-            let t386 = t137 * lambda[3];
-            let t387 = if t95 != 0.0f64 { t386 } else { 0f64 };
             let t392 = t131 * lambda[2];
             let t394 = t88 * t392;
             let t402 = lambda[2] * t351;
-            let t403 = lambda[2] * t339;
             let t404 = t382 + t402;
-            let t408 = t122 * lambda[1];
             let t409 = t220 * t345;
-            let t412 = t72 * t408;
-            let t414 = t387 - t412;
-            let t417 = t235 * t342;
-            let t434 = v[2].ln();
-            let t436 = v[2] - 1f64;
-            let t437 = p[0].powf(t436);
-            let t440 = v[3] / t130;
-            let t449 = 0.5f64 * t105;
             let t451 = 2f64 * p[1];
-            let t463 = 0.5f64 * t154;
             let t465 = t58 * t58;
             let t466 = t465 + 1f64;
-            let t470 = 2f64 * t103;
-            let t471 = p[2] / t470;
-            let t473 = 2f64 * t152;
-            let t474 = p[2] / t473;
-            let t530 = t249 / t16;
-            let t532 = t68 * t68;
-            let t533 = 1f64 / v[2];
-            let t534 = t79 * t434;
-            let t535 = t25 * t533;
-            let t536 = t534 + t535;
-            let t537 = t80 * t437;
-            let t538 = v[2] * t537;
-            let t539 = t437 + t538;
-            let t540 = 0.5f64 * t276;
-            let t541 = 2f64 * t271;
-            let t542 = t471 / t470;
-            let t543 = t541 * t542;
-            let t545 = t115 * lambda[5];
-            let t547 = t112 * lambda[4];
-            let t548 = t466 * t547;
-            let t549 = 0.5f64 * t548;
-            let t550 = v[2] * t292;
-            let t552 = t173 - t550;
-            let t553 = t552 - t545;
-            let t554 = t298 * t463;
-            let t555 = t298 * t474;
-            let t556 = t549 + t554;
-            let t557 = t553 + t555;
-            let t558 = t176 * t540;
-            let t559 = t176 * t543;
-            let t561 = t557 + t559;
-            let t562 = if t136 != 0.0f64 { t303 } else { 0f64 };
-            let t563 = t556 + t562;
-            let t564 = v[2] * t307;
-            let t566 = t201 - t564;
-            let t567 = t563 + t566;
-            let t568 = t306 * t440;
-            let t569 = t558 + t568;
-            let t570 = t316 + t561;
-            let t571 = v[3] * t315;
-            let t572 = t567 + t571;
-            let t573 = lambda[2] * t539;
-            let t574 = t569 + t573;
-            let t575 = lambda[2] * t536;
-            let t576 = t574 + t575;
-            let t577 = t572 - t325;
-            let t578 = v[2] * t328;
-            let t579 = t227 + t578;
-            let t580 = t576 + t579;
-            let t581 = lambda[1] * t530;
-            let t583 = t580 - t581;
-            let t584 = t577 - t332;
-            let t585 = lambda[1] * t532;
-            let t587 = t583 - t585;
-            let t588 = v[1] * lambda[0];
-            let t590 = t587 - t588;
-            let t591 = 1f64 / t130;
-            let t592 = t440 / t130;
-            let t593 = t142 * t592;
-            let t595 = t591 - t593;
             let t596 = 0.5f64 * t366;
-            let t598 = t474 / t473;
-            let t599 = 2f64 * t359;
-            let t600 = t598 * t599;
             let t602 = t158 * lambda[4];
             let t603 = t466 * t602;
             let t604 = 0.5f64 * t603;
-            let t605 = v[2] * t375;
             let t606 = t177 * t596;
-            let t607 = t177 * t600;
             let t608 = t604 + t606;
-            let t609 = t605 + t607;
-            let t610 = t377 * t449;
-            let t611 = t377 * t471;
-            let t613 = t609 - t611;
-            let t614 = t142 * t182;
-            let t615 = t610 + t614;
             let t616 = if t136 != 0.0f64 { t385 } else { 0f64 };
             let t617 = t608 + t616;
             let t618 = v[2] * t394;
             let t620 = t617 - t618;
-            let t621 = t199 * t595;
-            let t622 = t615 + t621;
-            let t623 = t403 + t613;
             let t624 = v[3] * t404;
             let t625 = t209 + t624;
             let t626 = t620 + t625;
             let t627 = t409 + t626;
-            let t628 = v[2] * t414;
-            let t629 = t622 + t628;
             let t630 = t120 * lambda[0];
-            let t631 = v[3] * t417;
-            let t633 = t236 - t631;
-            let t634 = t629 + t633;
             let t635 = t451 * t630;
             let t636 = t627 + t635;
-            out[0] = t241;
-            out[1] = t590;
-            out[2] = t584;
-            out[3] = t570;
-            out[4] = t634;
             out[5] = t636;
+        }
+        /// Entries 6..7 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_6(
+            v: &[f64; 4],
+            p: &[f64; 3],
+            lambda: &[f64; 6],
+            out: &mut [f64; 7],
+        ) {
+            let t28 = p[1] * v[3];
+            let t30 = v[2] + p[2];
+            let t31 = t28.powf(t30);
+            let t50 = {
+                let d = v[2] - p[0];
+                (v[2] + p[0] - (d * d + p[2] * p[2]).sqrt()) * 0.5f64
+            };
+            let t53 = v[2] * p[2];
+            let t54 = v[3] * t53;
+            let t55 = t54.tanh();
+            let t57 = 0.5f64 * p[1];
+            let t58 = t57.tan();
+            let t83 = t28.ln();
+            let t99 = v[2] - p[0];
+            let t100 = t99 * t99;
+            let t101 = p[2] * p[2];
+            let t102 = t100 + t101;
+            let t103 = t102.sqrt();
+            let t110 = t55 * t55;
+            let t111 = 1f64 - t110;
+            let t125 = t30 - 1f64;
+            let t126 = t28.powf(t125);
+            let t127 = t30 * t126;
+            let t128 = p[1] * t127;
+            let t149 = p[1] - v[3];
+            let t150 = t149 * t149;
+            let t151 = t101 + t150;
+            let t152 = t151.sqrt();
+            let t153 = t149 / t152;
+            let t155 = 1f64 - t153;
+            let t156 = 0.5f64 * t155;
+            let t158 = t53 * t111;
+            let t170 = t58 * lambda[4];
+            let t171 = t111 * t170;
+            let t177 = t50 * lambda[4];
+            let t279 = 2f64 * t55;
+            let t335 = 1f64 / t28;
+            let t336 = p[1] * t335;
+            let t337 = t83 * t128;
+            let t338 = t31 * t336;
+            let t339 = t337 + t338;
+            let t340 = t158 * t279;
+            let t355 = 2f64 * t149;
+            let t358 = 0.5f64 / t152;
+            let t359 = t355 * t358;
+            let t369 = t170 * t340;
+            let t373 = v[3] * t369;
+            let t375 = t171 - t373;
+            let t377 = t156 * lambda[4];
+            let t403 = lambda[2] * t339;
+            let t470 = 2f64 * t103;
+            let t471 = p[2] / t470;
+            let t473 = 2f64 * t152;
+            let t474 = p[2] / t473;
+            let t598 = t474 / t473;
+            let t599 = 2f64 * t359;
+            let t600 = t598 * t599;
+            let t605 = v[2] * t375;
+            let t607 = t177 * t600;
+            let t609 = t605 + t607;
+            let t611 = t377 * t471;
+            let t613 = t609 - t611;
+            let t623 = t403 + t613;
             out[6] = t623;
         }
         /// Outputs at `(v, p)`.
