@@ -11,7 +11,9 @@
 //! the bodies index with constants and cannot panic; they allocate nothing. Each
 //! node is a local `let tK = ...;`, or, for a function with more than
 //! [`EmitOptions::locals_limit`] nodes, a slot of one small stack array reused as
-//! in [`crate::schedule`]. Formulas follow [`crate::ops`] exactly. The tokens are
+//! in [`crate::schedule`]; a parameter-derivative function with more than
+//! [`EmitOptions::part_limit`] nodes is split into several. Formulas follow
+//! [`crate::ops`] exactly. The tokens are
 //! built with `quote` and formatted once with `prettyplease`. This module reads
 //! compiled models only.
 
@@ -42,6 +44,14 @@ pub struct EmitOptions {
     /// 1.05x the time of the 4,000 limit (farm-bench, 7 and 9 paired runs,
     /// within the noise).
     pub locals_limit: usize,
+    /// The parameter-derivative functions (evaluated once per solution, for
+    /// sensitivities, rather than once per iteration) with more nodes than this
+    /// are emitted as several functions of at most this many nodes each (unless
+    /// one entry alone needs more), each computing a consecutive range of the
+    /// entries and recomputing the nodes it shares with the others: small
+    /// functions with locals compile several times faster than one function over
+    /// a temporaries array. `usize::MAX` never splits.
+    pub part_limit: usize,
 }
 
 impl Default for EmitOptions {
@@ -49,6 +59,7 @@ impl Default for EmitOptions {
         EmitOptions {
             model_path: "::vdm_model".into(),
             locals_limit: 1000,
+            part_limit: 1000,
         }
     }
 }
@@ -99,6 +110,9 @@ struct Body<'a> {
     dag: &'a Dag,
     sched: &'a Schedule,
     flat: bool,
+    /// Added to the index of every output written (a part of a split function
+    /// writes its range of the entries).
+    offset: usize,
 }
 
 impl Body<'_> {
@@ -229,12 +243,56 @@ impl Body<'_> {
                     continue;
                 };
                 let r = self.operand(root);
-                let i = index(i);
+                let i = index(self.offset + i);
                 body.extend(quote!(#name[#i] = #r;));
             }
         }
         body
     }
+}
+
+/// The body of the function `name` of `sched` writing its results to `out`, and
+/// the functions it calls: more than [`EmitOptions::part_limit`] nodes are split
+/// ([`Schedule::split`]) into functions `name_part_k` taking `params` (the
+/// body passes them `args`), kept out of line so that each is compiled alone.
+fn parted(
+    dag: &Dag,
+    sched: &Schedule,
+    name: &str,
+    (params, args): (TokenStream, TokenStream),
+    opts: &EmitOptions,
+) -> (TokenStream, TokenStream) {
+    let out = format_ident!("out");
+    let body = |sched: &Schedule, offset: usize| {
+        let n = sched.roots.len();
+        Body {
+            dag,
+            sched,
+            flat: sched.len() > opts.locals_limit,
+            offset,
+        }
+        .statements(&[(&out, 0..n)])
+    };
+    if sched.len() <= opts.part_limit {
+        return (body(sched, 0), TokenStream::new());
+    }
+    let (mut calls, mut parts) = (TokenStream::new(), TokenStream::new());
+    for (k, range) in Schedule::split(dag, &sched.roots, opts.part_limit)
+        .into_iter()
+        .enumerate()
+    {
+        let part = Schedule::new(dag, &sched.roots[range.clone()]);
+        let f = format_ident!("{name}_part_{k}");
+        let doc = format!(" Entries {}..{} of `{name}`.", range.start, range.end);
+        let b = body(&part, range.start);
+        parts.extend(quote! {
+            #[doc = #doc]
+            #[inline(never)]
+            fn #f(#params) { #b }
+        });
+        calls.extend(quote!(Self::#f(#args);));
+    }
+    (calls, parts)
 }
 
 /// Emits the module of one model; `module` and `type_name` must be fresh identifiers.
@@ -248,13 +306,16 @@ fn model_tokens(
     let info = &c.info;
     let (n_v, n_p, n_rows, n_out) = (info.n_v(), info.n_p(), info.n_rows(), info.n_out());
     let (n_jac, n_hess) = (c.jacobian.len(), c.hessian.len());
-    let [nv, np, nr, no, nj, nh] = [n_v, n_p, n_rows, n_out, n_jac, n_hess].map(index);
+    let (n_pjac, n_mixed) = (c.param_jacobian.len(), c.mixed_hessian.len());
+    let [nv, np, nr, no, nj, nh, npj, nmh] =
+        [n_v, n_p, n_rows, n_out, n_jac, n_hess, n_pjac, n_mixed].map(index);
     let s = &c.schedules;
     let body = |sched: &Schedule, outs: &[(&Ident, std::ops::Range<usize>)]| {
         Body {
             dag: &c.dag,
             sched,
             flat: sched.len() > opts.locals_limit,
+            offset: 0,
         }
         .statements(outs)
     };
@@ -268,6 +329,26 @@ fn model_tokens(
     let jacobian_body = body(&s.jacobian, &[(&values, 0..n_jac)]);
     let hessian_body = body(&s.hessian, &[(&values, 0..n_hess)]);
     let outputs_body = body(&s.outputs, &[(&out, 0..n_out)]);
+    let (pjac_body, pjac_parts) = parted(
+        &c.dag,
+        &s.param_jacobian,
+        "param_jacobian",
+        (
+            quote!(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #npj]),
+            quote!(v, p, out),
+        ),
+        opts,
+    );
+    let (mixed_body, mixed_parts) = parted(
+        &c.dag,
+        &s.mixed_hessian,
+        "mixed_hessian",
+        (
+            quote!(v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr], out: &mut [f64; #nmh]),
+            quote!(v, p, lambda, out),
+        ),
+        opts,
+    );
     let eval_body = body(
         &s.eval,
         &[(&residual, 0..n_rows), (&jacobian, n_rows..n_rows + n_jac)],
@@ -290,6 +371,8 @@ fn model_tokens(
     };
     let jac_pat = pat(&c.jacobian_pattern());
     let hess_pat = pat(&c.hessian_pattern());
+    let pjac_pat = pat(&c.param_jacobian_pattern());
+    let mixed_pat = pat(&c.mixed_hessian_pattern());
     let info_tokens = meta::model_info(info);
     let index_consts = meta::index_consts(info);
     let doc = format!(" The model `{}` (generated by vdm-codegen).", info.name);
@@ -313,6 +396,10 @@ fn model_tokens(
             pub static JACOBIAN_PATTERN: [(u32, u32); #nj] = #jac_pat;
             /// Hessian sparsity (lower triangle), `(row, col)` sorted.
             pub static HESSIAN_PATTERN: [(u32, u32); #nh] = #hess_pat;
+            /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+            pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); #npj] = #pjac_pat;
+            /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+            pub static MIXED_HESSIAN_PATTERN: [(u32, u32); #nmh] = #mixed_pat;
 
             impl #ty {
                 /// Length of `v`.
@@ -327,6 +414,10 @@ fn model_tokens(
                 pub const N_JAC: usize = #nj;
                 /// Number of Hessian entries.
                 pub const N_HESS: usize = #nh;
+                /// Number of parameter Jacobian entries.
+                pub const N_PJAC: usize = #npj;
+                /// Number of mixed Hessian entries.
+                pub const N_MIXED: usize = #nmh;
                 #index_consts
 
                 /// Rows at `(v, p)`.
@@ -335,6 +426,12 @@ fn model_tokens(
                 pub fn jacobian_fixed(v: &[f64; #nv], p: &[f64; #np], values: &mut [f64; #nj]) { #jacobian_body }
                 /// Hessian values at `(v, p, lambda)`.
                 pub fn hessian_fixed(v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr], values: &mut [f64; #nh]) { #hessian_body }
+                /// Parameter Jacobian values at `(v, p)`.
+                pub fn param_jacobian_fixed(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #npj]) { #pjac_body }
+                /// Mixed Hessian values at `(v, p, lambda)`.
+                pub fn mixed_hessian_fixed(v: &[f64; #nv], p: &[f64; #np], lambda: &[f64; #nr], out: &mut [f64; #nmh]) { #mixed_body }
+                #pjac_parts
+                #mixed_parts
                 /// Outputs at `(v, p)`.
                 pub fn outputs_fixed(v: &[f64; #nv], p: &[f64; #np], out: &mut [f64; #no]) { #outputs_body }
                 /// Rows and Jacobian values at `(v, p)`.
@@ -370,6 +467,23 @@ fn model_tokens(
                     let lambda = as_array::<#nr>(Arg::Lambda, lambda)?;
                     let values = as_array_mut::<#nh>(Arg::Hessian, values)?;
                     Self::hessian_fixed(v, p, lambda, values);
+                    Ok(())
+                }
+                fn param_jacobian_pattern(&self) -> &[(u32, u32)] { &PARAM_JACOBIAN_PATTERN }
+                fn param_jacobian(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let out = as_array_mut::<#npj>(Arg::ParamJacobian, out)?;
+                    Self::param_jacobian_fixed(v, p, out);
+                    Ok(())
+                }
+                fn mixed_hessian_pattern(&self) -> &[(u32, u32)] { &MIXED_HESSIAN_PATTERN }
+                fn mixed_hessian(&self, v: &[f64], p: &[f64], lambda: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
+                    let v = as_array::<#nv>(Arg::V, v)?;
+                    let p = as_array::<#np>(Arg::P, p)?;
+                    let lambda = as_array::<#nr>(Arg::Lambda, lambda)?;
+                    let out = as_array_mut::<#nmh>(Arg::MixedHessian, out)?;
+                    Self::mixed_hessian_fixed(v, p, lambda, out);
                     Ok(())
                 }
                 fn outputs(&self, v: &[f64], p: &[f64], out: &mut [f64]) -> Result<(), EvalError> {
@@ -483,6 +597,8 @@ const RESERVED_TYPES: &[&str] = &[
     "INFO",
     "JACOBIAN_PATTERN",
     "HESSIAN_PATTERN",
+    "PARAM_JACOBIAN_PATTERN",
+    "MIXED_HESSIAN_PATTERN",
 ];
 
 /// The name of the type that [`emit`] gives to a model called `name` (when the
