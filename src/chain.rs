@@ -216,6 +216,9 @@ pub struct Options {
     pub interpreted: bool,
     /// The NLP solver.
     pub solver: NlpSolver,
+    /// After the last step, dJ*/dp of every parameter
+    /// ([`crate::sensitivity`]), in the solution and the outcome.
+    pub sensitivities: bool,
 }
 
 impl Default for Options {
@@ -232,6 +235,7 @@ impl Default for Options {
             guess: None,
             interpreted: false,
             solver: NlpSolver::Vdm,
+            sensitivities: false,
         }
     }
 }
@@ -304,6 +308,8 @@ pub struct Outcome {
     /// The index of the step the stop request ended (or the next one, when
     /// it came between steps), if one did.
     pub stopped: Option<usize>,
+    /// Seconds spent on the sensitivities (zero when not asked for).
+    pub sensitivity_seconds: f64,
 }
 
 /// The solution `--guess`-like start of problem `top`: `opts.guess`, else
@@ -363,14 +369,19 @@ pub fn run(
     // The KKT system of the last step, for a step of the same pattern.
     let mut reuse = KktReuse::new();
     let mut stopped = None;
+    // The last step's model, spec and parameter values before `set`, for
+    // the sensitivities.
+    let mut last_step: Option<(Box<dyn Model>, OcpSpec, Vec<f64>)> = None;
     for (k, step) in steps.iter().enumerate() {
         if stop_set() {
             stopped = Some(k);
             break;
         }
         let pr = &program.problems[step.problem];
-        let params = crate::problem::parameter_values(program, pr, opts.params.as_deref())
+        let file_params = crate::problem::file_values(program, pr, opts.params.as_deref())
             .map_err(Error::Params)?;
+        let params =
+            crate::problem::set_values(program, pr, file_params.clone()).map_err(Error::Params)?;
         let spec =
             crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
                 .map_err(|message| Error::Spec {
@@ -464,7 +475,30 @@ pub fn run(
         }
         guess = Some(sol.clone());
         last = Some(sol);
+        last_step = Some((model, spec, file_params));
     }
+    let t_sens = Instant::now();
+    if let (true, None, Some(sol), Some((model, spec, file_params)), Some(raw)) = (
+        opts.sensitivities,
+        stopped,
+        last.as_mut(),
+        &last_step,
+        &last_raw,
+    ) {
+        sol.sensitivities = crate::sensitivity::sensitivities(
+            program,
+            top,
+            model.as_ref(),
+            spec,
+            raw.solution(),
+            file_params,
+        )?;
+    }
+    let sensitivity_seconds = if opts.sensitivities {
+        t_sens.elapsed().as_secs_f64()
+    } else {
+        0.0
+    };
     if let Some(sol) = &mut last {
         sol.chain = records.clone();
         if stopped.is_some() {
@@ -477,6 +511,7 @@ pub fn run(
         steps: records,
         planned: total,
         stopped,
+        sensitivity_seconds,
     })
 }
 

@@ -25,6 +25,7 @@ mod error;
 pub mod load;
 pub mod params;
 pub mod problem;
+pub mod sensitivity;
 pub mod spatial;
 
 use std::path::Path;
@@ -37,7 +38,7 @@ pub use vdm_dsl as dsl;
 pub use vdm_model as model;
 pub use vdm_model::{NoModels, Registry};
 pub use vdm_runtime as runtime;
-pub use vdm_runtime::solution::{ChainStep, OcpSolution, SolveStatus, Start};
+pub use vdm_runtime::solution::{ChainStep, OcpSolution, Sensitivity, SolveStatus, Start};
 
 /// Solves problem `problem` of the `.vdm` file `file` (and its imports)
 /// through its chain, with the models of `registry` where they match the

@@ -72,7 +72,7 @@ pub fn find_problem(program: &Program, name: &str, file: &Path) -> Result<usize,
 }
 
 /// The model that `problem` solves: lowered with the problem's `integral`
-/// terms as objective rows, in its spatial form when it is solved in s; the
+/// terms as objective rows and its freed parameters as states, in its spatial form when it is solved in s; the
 /// compiled one of `registry` when it has that model (unless
 /// `interpreted`), else the interpreter; with which of the two it is.
 pub fn model_for(
@@ -87,7 +87,8 @@ pub fn model_for(
         .objective
         .iter()
         .any(|o| matches!(o, Objective::Integral(..)));
-    let ir = lower::lower(p, m, terms.then_some(pr)).map_err(|e| Error::Model(e.to_string()))?;
+    let own = terms || !pr.optimize.is_empty();
+    let ir = lower::lower(p, m, own.then_some(pr)).map_err(|e| Error::Model(e.to_string()))?;
     let ir = match pr.independent {
         Independent::Time => ir,
         Independent::Space => {

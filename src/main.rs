@@ -33,6 +33,8 @@ enum Command {
     Compile(cli::compile::CompileArgs),
     /// Solve a problem of a .vdm file (optimal control or simulation); write JSON and CSV.
     Solve(cli::solve::SolveArgs),
+    /// Print the sensitivities of a result (written by `vdm solve --sensitivities`).
+    Sensitivity(cli::sensitivity::SensitivityArgs),
     /// Compare two solutions: final times, trajectories, peaks, pedal phases.
     Compare(cli::compare::CompareArgs),
     /// Solve the reference problems side by side: vdm compiled, interpreted, + IPOPT, CasADi + IPOPT.
@@ -63,6 +65,7 @@ fn main() -> ExitCode {
         Command::Dump(a) => cli::check::dump(a),
         Command::Compile(a) => cli::compile::compile(a),
         Command::Solve(a) => cli::solve::solve(a),
+        Command::Sensitivity(a) => cli::sensitivity::sensitivity(a),
         Command::Compare(a) => cli::compare::compare(a),
         Command::Bench(a) => cli::bench::bench(a),
         Command::Plot(a) => cli::plot::plot(a),

@@ -44,12 +44,33 @@ pub fn parameter_values(
     pr: &checked::Problem,
     file: Option<&std::path::Path>,
 ) -> Result<Vec<f64>, String> {
+    set_values(program, pr, file_values(program, pr, file)?)
+}
+
+/// Parameter values of a problem's model before its `set`: defaults, then
+/// `file` overrides.
+pub fn file_values(
+    program: &Program,
+    pr: &checked::Problem,
+    file: Option<&std::path::Path>,
+) -> Result<Vec<f64>, String> {
     let m = &program.models[pr.model];
     let mut values: Vec<f64> = m.params.iter().map(|p| p.default).collect();
     if let Some(f) = file {
         let known: Vec<String> = program.params.iter().map(|p| p.key.clone()).collect();
         crate::params::apply_file(f, &m.params, &known, &mut values).map_err(|e| e.to_string())?;
     }
+    Ok(values)
+}
+
+/// `values` with the problem's `set`s applied (each evaluated with the
+/// values before any of them).
+pub fn set_values(
+    program: &Program,
+    pr: &checked::Problem,
+    mut values: Vec<f64>,
+) -> Result<Vec<f64>, String> {
+    let m = &program.models[pr.model];
     let before = values.clone();
     for (i, e) in &pr.set {
         let v = value(e, &before, &format!("`set {}`", m.params[*i].name))?;
@@ -96,7 +117,9 @@ pub fn ocp_spec(
     for (i, p) in m.params.iter().enumerate() {
         spec.parameters.insert(p.key.clone(), params[i]);
     }
-    for b in &pr.bounds {
+    // A freed parameter is a state of the model (`lower::lower`), bounded
+    // to its range.
+    for b in pr.bounds.iter().chain(&pr.optimize) {
         let lo = value(&b.lower, params, &format!("the bound on `{}`", b.name))?;
         let hi = value(&b.upper, params, &format!("the bound on `{}`", b.name))?;
         spec.bounds.insert(

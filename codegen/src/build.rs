@@ -74,9 +74,10 @@ pub fn vdm_files(dir: &Path) -> Result<Vec<PathBuf>, BuildError> {
 /// Compiles every model of the `.vdm` files under `dir` into one Rust source:
 /// each model as declared; the spatial form (`<model>_spatial`) of every
 /// model a problem solves in s; and, for a problem with `integral(...)`
-/// terms, its model with those terms as objective rows. The variants of one
-/// model share its name and differ by fingerprint, which is how a solve
-/// finds the one it needs (`vdm_model::Registry`).
+/// terms, its model with those terms as objective rows (and for a problem
+/// that frees parameters, `optimize`, its model with them as states,
+/// `lower::freed_name`). The variants of one name differ by fingerprint,
+/// which is how a solve finds the one it needs (`vdm_model::Registry`).
 pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildError> {
     let inputs = vdm_files(dir)?;
     let checked = vdm_dsl::check_files(&inputs);
@@ -108,7 +109,8 @@ pub fn compile_dir(dir: &Path, opts: &EmitOptions) -> Result<BuildOutput, BuildE
             .objective
             .iter()
             .any(|o| matches!(o, vdm_dsl::checked::Objective::Integral(..)));
-        let ir = lower::lower(&program, m, with_terms.then_some(pr)).map_err(compile_err)?;
+        let own = with_terms || !pr.optimize.is_empty();
+        let ir = lower::lower(&program, m, own.then_some(pr)).map_err(compile_err)?;
         match pr.independent {
             vdm_dsl::checked::Independent::Time => add(ir),
             vdm_dsl::checked::Independent::Space => {

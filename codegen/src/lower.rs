@@ -48,6 +48,11 @@ struct Lowerer<'a> {
     dag: Dag,
     lets: Vec<Option<ExprId>>,
     depth: usize,
+    /// States: the model's, then one per freed parameter.
+    nx: usize,
+    /// The variable (index into `v`) of each parameter a problem frees
+    /// (`optimize`): its state.
+    freed: Vec<Option<u32>>,
 }
 
 fn opt(x: Option<f64>, default: f64) -> f64 {
@@ -63,7 +68,7 @@ impl<'a> Lowerer<'a> {
     }
 
     fn var_index(&self, r: Ref) -> Option<u32> {
-        let (nx, nz) = (self.m.states.len(), self.m.algebraics.len());
+        let (nx, nz) = (self.nx, self.m.algebraics.len());
         Some(match r {
             Ref::Der(i) => i,
             Ref::State(i) => nx + i,
@@ -71,6 +76,14 @@ impl<'a> Lowerer<'a> {
             Ref::Control(k) => 2 * nx + nz + k,
             _ => return None,
         } as u32)
+    }
+
+    /// Parameter `i`: its state when the problem frees it, else the parameter.
+    fn param(&mut self, i: usize) -> ExprId {
+        match self.freed.get(i).copied().flatten() {
+            Some(var) => self.dag.var(var),
+            None => self.dag.param(i as u32),
+        }
     }
 
     fn expr(&mut self, e: &CExpr, frame: Option<&Frame>) -> Result<ExprId, LowerError> {
@@ -232,9 +245,9 @@ impl<'a> Lowerer<'a> {
                             self.p.functions[f.function].name
                         ))
                     })?;
-                Ok(self.dag.param(i as u32))
+                Ok(self.param(i))
             }
-            (Ref::Param(i), None) => Ok(self.dag.param(i as u32)),
+            (Ref::Param(i), None) => Ok(self.param(i)),
             (Ref::Let(i), _) => {
                 if let Some(Some(id)) = self.lets.get(i) {
                     return Ok(*id);
@@ -267,10 +280,44 @@ fn var_info(v: &vdm_dsl::checked::Var, kind: VarKind) -> VarInfo {
     vi
 }
 
-/// Lowers a model of a checked program; with a problem, its `integral` terms become objective rows.
+/// The name of a model with the parameters `freed` as decision variables.
+pub fn freed_name(model: &str, freed: &[String]) -> String {
+    format!("{model}_optimize_{}", freed.join("_"))
+}
+
+/// Lowers a model of a checked program. With a problem, its `integral`
+/// terms become objective rows, and each parameter it frees (`optimize p
+/// in [lo, hi]`) becomes a state `p` with `der(p) = 0` after the model's
+/// states (its value a decision variable, constant over the horizon; the
+/// range is the problem's bound on it), the model then named by
+/// [`freed_name`].
 pub fn lower(p: &Program, model: &Model, problem: Option<&Problem>) -> Result<ModelIr, LowerError> {
     let m = model;
-    let mut ir = ModelIr::new(m.name.clone());
+    let optimize: &[vdm_dsl::checked::Bound] = problem.map_or(&[], |pr| &pr.optimize);
+    let mut freed = vec![None; m.params.len()];
+    let mut freed_params = Vec::new();
+    for (k, b) in optimize.iter().enumerate() {
+        let i = m
+            .params
+            .iter()
+            .position(|q| q.name == b.name)
+            .ok_or_else(|| LowerError {
+                model: m.name.clone(),
+                message: format!("`optimize {}`: no such parameter", b.name),
+            })?;
+        // The state after the model's states and the other freed ones.
+        let nx = m.states.len() + optimize.len();
+        freed[i] = Some((nx + m.states.len() + k) as u32);
+        freed_params.push(&m.params[i]);
+    }
+    let name = if freed_params.is_empty() {
+        m.name.clone()
+    } else {
+        let names: Vec<String> = freed_params.iter().map(|q| q.name.clone()).collect();
+        freed_name(&m.name, &names)
+    };
+    let mut ir = ModelIr::new(name);
+    let n_states = m.states.len();
     for (i, s) in m.states.iter().enumerate() {
         let mut d = VarInfo::new(
             format!("der({})", s.name),
@@ -280,8 +327,32 @@ pub fn lower(p: &Program, model: &Model, problem: Option<&Problem>) -> Result<Mo
         d.nominal = opt(s.nominal, 1.0);
         ir.vars.push(d);
     }
+    for (k, q) in freed_params.iter().enumerate() {
+        let mut d = VarInfo::new(
+            format!("der({})", q.name),
+            VarKind::Derivative {
+                state: (n_states + k) as u32,
+            },
+        );
+        d.unit = format!("{}/s", q.unit_text).into();
+        ir.vars.push(d);
+    }
     ir.vars
         .extend(m.states.iter().map(|v| var_info(v, VarKind::State)));
+    for q in &freed_params {
+        let mut vi = VarInfo::new(q.name.clone(), VarKind::State);
+        vi.unit = q.unit_text.clone().into();
+        vi.lower = opt(q.min, f64::NEG_INFINITY);
+        vi.upper = opt(q.max, f64::INFINITY);
+        vi.nominal = if q.default != 0.0 {
+            q.default.abs()
+        } else {
+            1.0
+        };
+        vi.start = q.default;
+        vi.description = format!("the parameter `{}`, optimised", q.key).into();
+        ir.vars.push(vi);
+    }
     ir.vars
         .extend(m.algebraics.iter().map(|v| var_info(v, VarKind::Algebraic)));
     ir.vars
@@ -298,12 +369,21 @@ pub fn lower(p: &Program, model: &Model, problem: Option<&Problem>) -> Result<Mo
         dag: Dag::new(),
         lets: vec![None; m.lets.len()],
         depth: 0,
+        nx: n_states + freed_params.len(),
+        freed,
     };
     for e in &m.equations {
         let (l, r) = (lw.expr(&e.lhs, None)?, lw.expr(&e.rhs, None)?);
         let res = lw.dag.sub(l, r);
         let mut row = RowIr::new(e.name.clone(), res);
         row.unit = e.unit.to_string();
+        ir.equations.push(row);
+    }
+    for (k, q) in freed_params.iter().enumerate() {
+        // der(p) = 0: the freed parameter is constant over the horizon.
+        let d = lw.dag.var((n_states + k) as u32);
+        let mut row = RowIr::new(format!("constant_{}", q.name), d);
+        row.unit = format!("{}/s", q.unit_text);
         ir.equations.push(row);
     }
     for c in &m.constraints {

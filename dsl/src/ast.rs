@@ -471,6 +471,8 @@ pub enum ProblemItemKind {
     Independent(Ident),
     /// `periodic [names];` (empty: every state but the time)
     Periodic(Vec<Ident>),
+    /// `optimize parameter in [lo, hi];`
+    Optimize(Ident, Expr, Expr),
 }
 
 /// A boundary condition.

@@ -525,6 +525,9 @@ pub struct Problem {
     pub final_: Vec<Bound>,
     /// Bounds over the whole horizon.
     pub bounds: Vec<Bound>,
+    /// Parameters freed as decision variables (`optimize p in [lo, hi]`):
+    /// the parameter's name and its range, in order.
+    pub optimize: Vec<Bound>,
     /// Objective terms (empty: a simulation).
     pub objective: Vec<Objective>,
     /// Final time.

@@ -428,6 +428,9 @@ fn problem(p: &Problem, out: &mut String) {
                 Guess::From(p) => format!("guess from {};", p.name),
             },
             ProblemItemKind::Independent(v) => format!("independent {};", v.name),
+            ProblemItemKind::Optimize(n, a, b) => {
+                format!("optimize {} in [{}, {}];", n.name, expr(a), expr(b))
+            }
             ProblemItemKind::Periodic(names) if names.is_empty() => "periodic;".to_string(),
             ProblemItemKind::Periodic(names) => {
                 let n: Vec<&str> = names.iter().map(|x| x.name.as_str()).collect();

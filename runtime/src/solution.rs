@@ -272,6 +272,34 @@ pub struct OcpSolution {
     /// that produced it, this one last (the key `chain`; empty when the
     /// solution was not produced by a chain, and in older files).
     pub chain: Vec<ChainStep>,
+    /// dJ*/dp of every parameter of the model at this solution (the key
+    /// `sensitivities`; empty when not asked for).
+    pub sensitivities: Vec<Sensitivity>,
+}
+
+/// The sensitivity of the optimum to one parameter.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Sensitivity {
+    /// The parameter's key (`group.name`, as in a parameter file).
+    pub key: String,
+    /// Its unit, as declared.
+    pub unit: String,
+    /// Its value in the solve.
+    pub value: f64,
+    /// dJ*/dp: the objective's change per unit of the parameter.
+    pub d_objective: f64,
+    /// The unit of `d_objective` (e.g. `s/kg` for a minimum-time problem).
+    pub d_unit: String,
+    /// The objective's change for a 1 % change of the parameter
+    /// (`0.01 * value * d_objective`): comparable across units.
+    pub per_percent: f64,
+    /// The problem sets the parameter (`set`), so it is not free: zero.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub set_by_problem: bool,
+    /// The problem optimises the parameter (`optimize`): its value is
+    /// the optimum's, and the objective no longer depends on it (zero).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub optimized: bool,
 }
 
 /// Where a solve of a chain started.
@@ -622,6 +650,10 @@ impl OcpSolution {
             let chain = serde_json::to_value(&self.chain).unwrap_or(Value::Null);
             o.insert("chain".into(), chain);
         }
+        if !self.sensitivities.is_empty() {
+            let sens = serde_json::to_value(&self.sensitivities).unwrap_or(Value::Null);
+            o.insert("sensitivities".into(), sens);
+        }
         Value::Object(o)
     }
 
@@ -678,6 +710,11 @@ impl OcpSolution {
                 .map_err(|e| SolutionError::Format(format!("chain: {e}")))?,
             _ => Vec::new(),
         };
+        let sensitivities = match o.get("sensitivities") {
+            Some(c) if !c.is_null() => serde_json::from_value(c.clone())
+                .map_err(|e| SolutionError::Format(format!("sensitivities: {e}")))?,
+            _ => Vec::new(),
+        };
         Ok(OcpSolution {
             problem: as_str(get(o, "problem")?, "problem")?,
             model: as_str(get(o, "model")?, "model")?,
@@ -704,6 +741,7 @@ impl OcpSolution {
             statistics,
             track,
             chain,
+            sensitivities,
         })
     }
 
@@ -826,6 +864,7 @@ mod tests {
             },
             track: None,
             chain: Vec::new(),
+            sensitivities: Vec::new(),
         }
     }
 

@@ -7,4 +7,5 @@ pub mod compile;
 pub mod interrupt;
 pub mod output;
 pub mod plot;
+pub mod sensitivity;
 pub mod solve;

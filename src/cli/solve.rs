@@ -81,6 +81,11 @@ pub struct SolveArgs {
     /// `--features ipopt`).
     #[arg(long, value_enum, default_value_t = Solver::Vdm)]
     solver: Solver,
+    /// After the solve, dJ*/dp of every parameter of the model (from the
+    /// KKT point, no re-solve): printed sorted by effect, and in the result
+    /// (key `sensitivities`; `vdm sensitivity RESULT.json` prints it again).
+    #[arg(long)]
+    sensitivities: bool,
 }
 
 /// `--scheme`: a scheme's name, checked by the command line's parser (an
@@ -283,6 +288,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             Solver::Vdm => NlpSolver::Vdm,
             Solver::Ipopt => NlpSolver::Ipopt,
         },
+        sensitivities: a.sensitivities,
     };
     let base = a.file.parent().unwrap_or(std::path::Path::new("."));
     let mut printer = Printer {
@@ -326,6 +332,13 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             sol.statistics.solver_status,
             sol.iterations
         );
+    }
+    if !sol.sensitivities.is_empty() {
+        println!(
+            "{}: dJ*/dp at the optimum ({:.3} s; valid while the active set holds):",
+            a.problem, outcome.sensitivity_seconds
+        );
+        print!("{}", super::sensitivity::table(&sol.sensitivities, None));
     }
     let written = {
         let _writing = interrupt::Writing::start();

@@ -280,6 +280,7 @@ fn defaults(p: &ast::Problem, model: usize, track: Option<TrackRef>) -> checked:
         initial: Vec::new(),
         final_: Vec::new(),
         bounds: Vec::new(),
+        optimize: Vec::new(),
         objective: Vec::new(),
         time: checked::FinalTime::Free,
         intervals: 200,
@@ -312,6 +313,9 @@ fn key(k: &ProblemItemKind) -> String {
         ProblemItemKind::Guess(_) => "guess".into(),
         ProblemItemKind::Independent(_) => "independent".into(),
         ProblemItemKind::Periodic(_) => "periodic".into(),
+        // A parameter is either set or optimised: a problem that extends
+        // another replaces one by the other.
+        ProblemItemKind::Optimize(n, ..) => format!("set {}", n.name),
     }
 }
 

@@ -220,6 +220,7 @@ pub(super) fn all(
             | ProblemItemKind::Independent(_)
             | ProblemItemKind::Periodic(_) => {}
             ProblemItemKind::Set(id, e) => set(cx, diags, id, e, cp),
+            ProblemItemKind::Optimize(id, lo, hi) => optimize(cx, diags, id, lo, hi, it.span, cp),
             ProblemItemKind::Fix(id, e) => fix(cx, diags, id, e, cp),
             ProblemItemKind::Initial(c) => {
                 cp.initial
@@ -280,6 +281,39 @@ fn set(
         Some(i) => {
             let v = cx.value(diags, e, m.params[i].unit, "a parameter override");
             cp.set.push((i, v));
+        }
+        None => {
+            let names: Vec<String> = m.params.iter().map(|q| q.name.clone()).collect();
+            let hint = Some(format!("model `{}` uses no parameter of this name", m.name));
+            diags.push(super::expr::undeclared(id.span, &id.name, &names, hint));
+        }
+    }
+}
+
+/// `optimize parameter in [lo, hi];`: frees one of the model's parameters
+/// within a range (a decision variable, constant over the horizon).
+fn optimize(
+    cx: &Ctx,
+    diags: &mut Vec<Diagnostic>,
+    id: &ast::Ident,
+    lo: &ast::Expr,
+    hi: &ast::Expr,
+    span: Span,
+    cp: &mut checked::Problem,
+) {
+    let m = cx.m;
+    match m.params.iter().position(|q| q.name == id.name) {
+        Some(i) => {
+            let unit = m.params[i].unit;
+            let lower = cx.value(diags, lo, unit, "the lower end of an optimised parameter");
+            let upper = cx.value(diags, hi, unit, "the upper end of an optimised parameter");
+            cp.optimize.push(checked::Bound {
+                name: id.name.clone(),
+                lower,
+                upper,
+                fixed: false,
+                span,
+            });
         }
         None => {
             let names: Vec<String> = m.params.iter().map(|q| q.name.clone()).collect();

@@ -140,6 +140,7 @@ pub(super) fn check(
     let track = cp.track.as_ref().and_then(|(i, _, _)| tracks.get(*i));
     names_on_track(m, items, cp, diags);
     params(m, items, cp, diags);
+    optimized(m, items, cp, diags);
     fixed(m, items, cp, diags);
     // The constant `bound`s, by variable, to judge the conditions against.
     let mut bounds: Vec<(String, Limit)> = Vec::new();
@@ -433,6 +434,83 @@ fn fixed(
                 other: u.span,
                 other_label: format!("`{}` is declared here", u.name),
             });
+        }
+    }
+}
+
+/// `optimize p in [lo, hi];`: constant, finite ends with `lo < hi`, within
+/// the parameter's valid range; not also `set`; once per parameter.
+fn optimized(
+    m: &checked::Model,
+    items: &[&ast::ProblemItem],
+    cp: &checked::Problem,
+    diags: &mut Vec<Diagnostic>,
+) {
+    for (k, b) in cp.optimize.iter().enumerate() {
+        let Some(p) = m.params.iter().find(|p| p.name == b.name) else {
+            continue;
+        };
+        if let Some(first) = cp.optimize[..k].iter().find(|o| o.name == b.name) {
+            diags.push(Diagnostic::ValueConflict {
+                span: b.span,
+                message: format!("`{}` is optimised twice", b.name),
+                other: first.span,
+                other_label: "first here".into(),
+            });
+            continue;
+        }
+        let set = items
+            .iter()
+            .find(|it| matches!(&it.kind, ProblemItemKind::Set(id, _) if id.name == b.name));
+        if let Some(set) = set {
+            diags.push(Diagnostic::ValueConflict {
+                span: b.span,
+                message: format!(
+                    "`{}` is optimised here and set to a value by the problem",
+                    b.name
+                ),
+                other: set.span,
+                other_label: "the `set`".into(),
+            });
+            continue;
+        }
+        let ends = [constant(&b.lower), constant(&b.upper)];
+        let [Some(Ok(lo)), Some(Ok(hi))] = ends else {
+            diags.push(Diagnostic::BadValue {
+                span: b.span,
+                message: format!(
+                    "the range of `optimize {}` must be two constants (numbers and parameters)",
+                    b.name
+                ),
+            });
+            continue;
+        };
+        if !(lo.is_finite() && hi.is_finite() && lo < hi) {
+            diags.push(Diagnostic::BadValue {
+                span: b.span,
+                message: format!(
+                    "the range of `optimize {}` must be finite with lower < upper, not [{}, {}]",
+                    b.name,
+                    qty(lo, &p.unit_text),
+                    qty(hi, &p.unit_text)
+                ),
+            });
+            continue;
+        }
+        for v in [lo, hi] {
+            if let Some(why) = param_range_violation(p, v) {
+                diags.push(Diagnostic::ValueConflict {
+                    span: b.span,
+                    message: format!(
+                        "`optimize {}`: the end {} is {why}",
+                        b.name,
+                        qty(v, &p.unit_text)
+                    ),
+                    other: p.span,
+                    other_label: "the valid range is declared here".into(),
+                });
+                break;
+            }
         }
     }
 }

@@ -201,6 +201,15 @@ impl Builder {
                     ProblemItemKind::Final(c)
                 }
             }
+            Rule::p_optimize => {
+                let name = self.first_ident(&p)?;
+                let r = p
+                    .into_inner()
+                    .find(|q| q.as_rule() == Rule::range)
+                    .ok_or_else(|| internal(span, "a range"))?;
+                let (a, b) = self.range(r)?;
+                ProblemItemKind::Optimize(name, a, b)
+            }
             Rule::p_bound => {
                 let name = self.first_ident(&p)?;
                 let r = p

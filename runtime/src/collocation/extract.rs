@@ -260,6 +260,7 @@ impl Transcription<'_> {
                 (None, None) => None,
             },
             chain: Vec::new(),
+            sensitivities: Vec::new(),
         })
     }
 

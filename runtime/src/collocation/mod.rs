@@ -25,6 +25,7 @@ mod grid;
 mod guess;
 mod layout;
 mod profile;
+mod sensitivity;
 mod spec;
 mod terms;
 mod time_rate;

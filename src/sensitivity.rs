@@ -1,0 +1,157 @@
+//! Sensitivities of a solved problem's optimum to every parameter of its
+//! model, from the last step's KKT point and no re-solve: dJ*/dp is the
+//! parameter gradient of the Lagrangian. Through the model it is exact
+//! (`Model::param_jacobian`, weighted by the multipliers:
+//! `Transcription::parameter_gradient`); through the problem's bounds and
+//! boundary conditions that are expressions of parameters (e.g. `initial
+//! omega11 = 20 m/s / R`) it is the multipliers times the bounds' change,
+//! by central differences of those expressions (affine in most problems,
+//! where the difference is exact). A parameter that the problem `set`s is
+//! not free: its entry says so and is zero.
+//!
+//! Valid where the active set does not change with the parameter; a bound
+//! multiplier near zero on an active bound is where it may.
+
+use vdm_dsl::checked::{Objective, Program, Ref};
+use vdm_runtime::collocation::{OcpSpec, Transcription};
+use vdm_runtime::model::Model;
+use vdm_runtime::nlp::Solution;
+use vdm_runtime::solution::Sensitivity;
+
+use crate::Error;
+
+/// The parameters (indices into the model's) that the problem's bounds,
+/// conditions, fixed controls and `set`s refer to.
+fn spec_params(program: &Program, problem: usize) -> Vec<usize> {
+    let pr = &program.problems[problem];
+    let mut exprs: Vec<&vdm_dsl::checked::CExpr> = Vec::new();
+    exprs.extend(pr.set.iter().map(|(_, e)| e));
+    exprs.extend(pr.fixed.iter().map(|(_, e)| e));
+    for b in pr.initial.iter().chain(&pr.final_).chain(&pr.bounds) {
+        exprs.push(&b.lower);
+        exprs.push(&b.upper);
+    }
+    let mut out: Vec<usize> = Vec::new();
+    for e in exprs {
+        for r in e.refs() {
+            if let Ref::Param(i) = r {
+                if !out.contains(&i) {
+                    out.push(i);
+                }
+            }
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// The sensitivities of problem `problem` at the raw result `raw` of
+/// `spec` on `model`, with parameter values `params` (as the solve used:
+/// defaults, file, `set`) and `file_params` (before `set`).
+pub fn sensitivities(
+    program: &Program,
+    problem: usize,
+    model: &dyn Model,
+    spec: &OcpSpec,
+    raw: &Solution,
+    file_params: &[f64],
+) -> Result<Vec<Sensitivity>, Error> {
+    let pr = &program.problems[problem];
+    let m = &program.models[pr.model];
+    let spec_err = |message: String| Error::Spec {
+        problem: pr.name.clone(),
+        message,
+    };
+    let tr = Transcription::new(model, spec).map_err(|source| Error::Solve {
+        problem: pr.name.clone(),
+        source,
+    })?;
+    // With respect to the values the model saw (after the problem's `set`).
+    let model_grad = tr.parameter_gradient(raw).map_err(|source| Error::Solve {
+        problem: pr.name.clone(),
+        source,
+    })?;
+    let mut grad = model_grad.clone();
+    // A parameter the problem's expressions use: central differences of
+    // the values after `set` and of the NLP's bounds.
+    for i in spec_params(program, problem) {
+        let h = 1e-6 * file_params[i].abs().max(1.0);
+        let mut values = Vec::new();
+        let mut bounds = Vec::new();
+        for sign in [1.0, -1.0] {
+            let mut p = file_params.to_vec();
+            p[i] += sign * h;
+            let v = crate::problem::set_values(program, pr, p).map_err(spec_err)?;
+            let s =
+                crate::problem::ocp_spec(program, pr, &v, Some(spec.intervals), Some(spec.scheme))
+                    .map_err(spec_err)?;
+            let t = Transcription::new(model, &s).map_err(|source| Error::Solve {
+                problem: pr.name.clone(),
+                source,
+            })?;
+            bounds.push(t.nlp_bounds());
+            values.push(v);
+        }
+        let d = |a: &[f64], b: &[f64]| -> Vec<f64> {
+            a.iter()
+                .zip(b)
+                .map(|(x, y)| {
+                    let v = (x - y) / (2.0 * h);
+                    if v.is_finite() {
+                        v
+                    } else {
+                        0.0
+                    }
+                })
+                .collect()
+        };
+        let dv = d(&values[0], &values[1]);
+        let (p, q) = (&bounds[0], &bounds[1]);
+        grad[i] = model_grad
+            .iter()
+            .zip(&dv)
+            .map(|(g, dv)| g * dv)
+            .sum::<f64>()
+            + tr.bound_gradient(
+                raw,
+                (&d(&p.0, &q.0), &d(&p.1, &q.1)),
+                (&d(&p.2, &q.2), &d(&p.3, &q.3)),
+            );
+    }
+    let set: Vec<usize> = pr.set.iter().map(|(i, _)| *i).collect();
+    // The objective's unit: seconds when it has the final time (the other
+    // terms' weights carry the units that make the sum one quantity).
+    let j_unit = if pr
+        .objective
+        .iter()
+        .any(|o| matches!(o, Objective::FinalTime(_)))
+    {
+        "s"
+    } else {
+        "J"
+    };
+    Ok(m.params
+        .iter()
+        .enumerate()
+        .map(|(i, q)| {
+            let set_by_problem = set.contains(&i);
+            let d = if set_by_problem { 0.0 } else { grad[i] };
+            let unit = q.unit_text.clone();
+            let d_unit = match unit.as_str() {
+                "" | "1" => j_unit.to_string(),
+                u if u.contains(['*', '/', ' ']) => format!("{j_unit}/({u})"),
+                u => format!("{j_unit}/{u}"),
+            };
+            Sensitivity {
+                key: q.key.clone(),
+                unit,
+                d_unit,
+                value: file_params[i],
+                d_objective: d,
+                per_percent: 0.01 * file_params[i] * d,
+                set_by_problem,
+                optimized: pr.optimize.iter().any(|b| b.name == q.name),
+            }
+        })
+        .collect())
+}
