@@ -18,16 +18,16 @@ impl<N: Nlp> Ipm<'_, N> {
     ) -> Result<(), Status> {
         let (push, frac) = if mult.is_some() {
             (
-                self.set.warm_start_bound_push,
-                self.set.warm_start_bound_frac,
+                self.settings.warm_start_bound_push,
+                self.settings.warm_start_bound_frac,
             )
         } else {
-            (self.set.bound_push, self.set.bound_frac)
+            (self.settings.bound_push, self.settings.bound_frac)
         };
         for j in 0..self.n {
             let mut v = y0.get(j).copied().unwrap_or(0.0);
-            let (l, u) = (self.lo[j], self.up[j]);
-            match (self.has_lo[j], self.has_up[j]) {
+            let (l, u) = (self.bounds.lower[j], self.bounds.upper[j]);
+            match (self.bounds.has_lower[j], self.bounds.has_upper[j]) {
                 (true, true) => {
                     let pl = (push * l.abs().max(1.0)).min(frac * (u - l));
                     let pu = (push * u.abs().max(1.0)).min(frac * (u - l));
@@ -41,25 +41,25 @@ impl<N: Nlp> Ipm<'_, N> {
                 (false, true) => v = v.min(u - push * u.abs().max(1.0)),
                 (false, false) => {}
             }
-            self.y[j] = v;
+            self.iterate.y[j] = v;
         }
-        self.nlp.set_barrier_parameter(self.mu);
+        self.nlp.set_barrier_parameter(self.barrier.mu);
         if !self.eval_point() {
             return Err(Status::EvaluationError);
         }
         match mult {
             Some((lam, zl, zu)) => {
-                let p = self.set.warm_start_mult_bound_push;
+                let p = self.settings.warm_start_mult_bound_push;
                 for i in 0..self.m {
-                    self.lam[i] = lam.get(i).copied().unwrap_or(0.0);
+                    self.iterate.lambda[i] = lam.get(i).copied().unwrap_or(0.0);
                 }
                 for j in 0..self.n {
-                    self.zl[j] = if self.has_lo[j] {
+                    self.iterate.z_lower[j] = if self.bounds.has_lower[j] {
                         zl.get(j).copied().unwrap_or(0.0).max(p)
                     } else {
                         0.0
                     };
-                    self.zu[j] = if self.has_up[j] {
+                    self.iterate.z_upper[j] = if self.bounds.has_upper[j] {
                         zu.get(j).copied().unwrap_or(0.0).max(p)
                     } else {
                         0.0
@@ -68,13 +68,13 @@ impl<N: Nlp> Ipm<'_, N> {
             }
             None => {
                 for j in 0..self.n {
-                    self.zl[j] = if self.has_lo[j] {
-                        self.set.bound_mult_init_val
+                    self.iterate.z_lower[j] = if self.bounds.has_lower[j] {
+                        self.settings.bound_mult_init_val
                     } else {
                         0.0
                     };
-                    self.zu[j] = if self.has_up[j] {
-                        self.set.bound_mult_init_val
+                    self.iterate.z_upper[j] = if self.bounds.has_upper[j] {
+                        self.settings.bound_mult_init_val
                     } else {
                         0.0
                     };
@@ -82,45 +82,54 @@ impl<N: Nlp> Ipm<'_, N> {
                 self.least_squares_multipliers();
             }
         }
-        let theta = self.theta(&self.c);
-        self.theta_max = self.set.theta_max_fact * theta.max(1.0);
-        self.theta_min = self.set.theta_min_fact * theta.max(1.0);
+        let theta = self.theta(&self.iterate.c);
+        self.search.theta_max = self.settings.theta_max_fact * theta.max(1.0);
+        self.search.theta_min = self.settings.theta_min_fact * theta.max(1.0);
         Ok(())
     }
 
-    /// Evaluates f, grad f, c and J at `self.y`.
+    /// Evaluates f, grad f, c and J at `self.iterate.y`.
     pub(super) fn eval_point(&mut self) -> bool {
-        match self.nlp.f(&self.y) {
-            Some(f) => self.f = f,
+        match self.nlp.f(&self.iterate.y) {
+            Some(f) => self.iterate.f = f,
             None => return false,
         }
-        self.nlp.grad(&self.y, &mut self.grad)
-            && self.nlp.c(&self.y, &mut self.c)
-            && self.nlp.jac(&self.y, &mut self.jac)
+        self.nlp.grad(&self.iterate.y, &mut self.iterate.grad_f)
+            && self.nlp.c(&self.iterate.y, &mut self.iterate.c)
+            && self.nlp.jac(&self.iterate.y, &mut self.iterate.jac_c)
     }
 
     /// lambda from min ||grad f + J^T lambda - z_L + z_U||: solves
     /// [[I, J^T], [J, 0]] [w; lambda] = [-(grad f - z_L + z_U); 0]. Discarded
     /// (set to 0) if larger than `constr_mult_init_max`.
     pub(super) fn least_squares_multipliers(&mut self) {
-        self.lam.iter_mut().for_each(|v| *v = 0.0);
+        self.iterate.lambda.iter_mut().for_each(|v| *v = 0.0);
         if self.m == 0 {
             return;
         }
-        self.hess.iter_mut().for_each(|v| *v = 0.0);
-        self.sigma.iter_mut().for_each(|v| *v = 1.0);
-        self.kkt.assemble(&self.hess, &self.sigma, &self.jac);
-        if self.kkt.factorize_corrected(&self.set, self.mu).is_err() {
+        self.work.hess.iter_mut().for_each(|v| *v = 0.0);
+        self.work.sigma.iter_mut().for_each(|v| *v = 1.0);
+        self.kkt
+            .assemble(&self.work.hess, &self.work.sigma, &self.iterate.jac_c);
+        if self
+            .kkt
+            .factorize_corrected(&self.settings, self.barrier.mu)
+            .is_err()
+        {
             return;
         }
         for j in 0..self.n {
-            self.rhs[j] = -(self.grad[j] - self.zl[j] + self.zu[j]);
+            self.work.rhs[j] =
+                -(self.iterate.grad_f[j] - self.iterate.z_lower[j] + self.iterate.z_upper[j]);
         }
-        self.rhs[self.n..].iter_mut().for_each(|v| *v = 0.0);
-        if self.kkt.solve(&self.rhs, &mut self.sol, &self.set) {
-            let lam = &self.sol[self.n..];
-            if inf_norm(lam) <= self.set.constr_mult_init_max {
-                self.lam.copy_from_slice(lam);
+        self.work.rhs[self.n..].iter_mut().for_each(|v| *v = 0.0);
+        if self
+            .kkt
+            .solve(&self.work.rhs, &mut self.work.sol, &self.settings)
+        {
+            let lam = &self.work.sol[self.n..];
+            if inf_norm(lam) <= self.settings.constr_mult_init_max {
+                self.iterate.lambda.copy_from_slice(lam);
             }
         }
     }

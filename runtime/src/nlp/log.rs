@@ -32,11 +32,11 @@ pub(super) const HEADER: &str =
 impl<N: Nlp> Ipm<'_, N> {
     /// Writes the line of the current iterate (and the header every 10 lines).
     pub(super) fn log_iteration(&mut self, e: &Errors) {
-        if self.set.print_level < super::settings::PrintLevel::Iterations {
+        if self.settings.print_level < super::settings::PrintLevel::Iterations {
             return;
         }
         let iter = self.iterations();
-        let obj = self.nlp.unscaled_objective(self.f);
+        let obj = self.nlp.unscaled_objective(self.iterate.f);
         let reg = if self.info.reg > 0.0 {
             format!("{:5.1}", self.info.reg.log10())
         } else {
@@ -49,7 +49,7 @@ impl<N: Nlp> Ipm<'_, N> {
             sci(obj, 7),
             sci(e.unscaled.0, 2),
             sci(e.dual, 2),
-            self.mu.log10(),
+            self.barrier.mu.log10(),
             sci(self.info.dnorm, 2),
             reg,
             sci(self.info.alpha_du, 2),

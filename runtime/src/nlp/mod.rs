@@ -28,6 +28,7 @@ mod init;
 mod ipm;
 #[cfg(feature = "ipopt")]
 pub mod ipopt;
+mod iterate;
 mod kkt;
 mod kkt_pattern;
 mod krylov;

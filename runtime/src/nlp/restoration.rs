@@ -14,6 +14,7 @@
 
 use super::formulation::Nlp;
 use super::ipm::Ipm;
+use super::iterate::Bounds;
 use super::kkt::inf_norm;
 use super::settings::MuStrategy;
 use super::status::Status;
@@ -162,18 +163,11 @@ impl Nlp for RestoNlp<'_> {
     }
 }
 
-/// Barrier function value for given bounds (infinity outside them).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn barrier_value(
-    f: f64,
-    y: &[f64],
-    lo: &[f64],
-    up: &[f64],
-    has_lo: &[bool],
-    has_up: &[bool],
-    mu: f64,
-    kd: f64,
-) -> f64 {
+/// Barrier objective `f - mu sum ln(slack) + kd sum(slack of a one-sided
+/// bound)` for the bounds `bounds` (infinity outside them).
+pub(crate) fn barrier_value(f: f64, y: &[f64], bounds: &Bounds, mu: f64, kd: f64) -> f64 {
+    let (lo, up) = (&bounds.lower, &bounds.upper);
+    let (has_lo, has_up) = (&bounds.has_lower, &bounds.has_upper);
     let mut phi = f;
     for j in 0..y.len() {
         if has_lo[j] {
@@ -207,24 +201,24 @@ impl<N: Nlp> Ipm<'_, N> {
     pub(super) fn restoration(&mut self) -> Option<Status> {
         let n0 = self.n;
         let m = self.m;
-        let theta_k = self.theta(&self.c);
-        let phi_k = self.barrier(self.f, &self.y);
-        self.filter.add(
-            (1.0 - self.set.gamma_theta) * theta_k,
-            phi_k - self.set.gamma_phi * theta_k,
+        let theta_k = self.theta(&self.iterate.c);
+        let phi_k = self.barrier_objective(self.iterate.f, &self.iterate.y);
+        self.search.filter.add(
+            (1.0 - self.settings.gamma_theta) * theta_k,
+            phi_k - self.settings.gamma_phi * theta_k,
         );
-        self.watchdog = None;
-        self.shortened = 0;
-        let mu_r = self.mu.max(inf_norm(&self.c));
-        let rho = self.set.resto_penalty_parameter;
+        self.search.watchdog = None;
+        self.search.shortened = 0;
+        let mu_r = self.barrier.mu.max(inf_norm(&self.iterate.c));
+        let rho = self.settings.resto_penalty_parameter;
         // Starting point: x as now, p and n solving the barrier problem in (p, n).
-        let mut y0 = self.y.clone();
+        let mut y0 = self.iterate.y.clone();
         y0.resize(n0 + 2 * m, 0.0);
         for i in 0..m {
             // Minimiser of rho (p + n) - mu ln p - mu ln n with p - n = c
             // (IPOPT's formula), evaluated without cancellation: the larger
             // of p and n from the root, the other from the difference.
-            let ci = self.c[i];
+            let ci = self.iterate.c[i];
             let root = |c: f64| {
                 let a = (mu_r - rho * c) / (2.0 * rho);
                 a + (a * a + mu_r * c / (2.0 * rho)).sqrt()
@@ -240,32 +234,27 @@ impl<N: Nlp> Ipm<'_, N> {
             y0[n0 + m + i] = nn;
         }
         let lam0 = vec![0.0; m];
-        let mut zl0: Vec<f64> = self.zl.iter().map(|z| z.min(rho)).collect();
-        let mut zu0: Vec<f64> = self.zu.iter().map(|z| z.min(rho)).collect();
+        let mut zl0: Vec<f64> = self.iterate.z_lower.iter().map(|z| z.min(rho)).collect();
+        let mut zu0: Vec<f64> = self.iterate.z_upper.iter().map(|z| z.min(rho)).collect();
         for k in 0..2 * m {
             zl0.push(mu_r / y0[n0 + k].max(f64::MIN_POSITIVE));
             zu0.push(0.0);
         }
-        let mut inner_set = self.set.clone();
+        let mut inner_set = self.settings.clone();
         inner_set.mu_init = mu_r;
         inner_set.restoration = false;
         inner_set.mu_strategy = MuStrategy::Monotone;
         // The inner solver counts from the outer count (`resto_iters` below),
         // so the same limit applies to the total.
-        inner_set.max_iter = self.set.max_iter;
+        inner_set.max_iter = self.settings.max_iter;
         // The starting point is already interior (x from the current iterate,
         // p and n from the formula): do not push it.
         inner_set.warm_start_bound_push = 0.0;
         inner_set.warm_start_bound_frac = 0.0;
-        let kappa = self.set.required_infeasibility_reduction;
-        let filter = self.filter.clone();
-        let (lo, up, has_lo, has_up) = (
-            self.lo.clone(),
-            self.up.clone(),
-            self.has_lo.clone(),
-            self.has_up.clone(),
-        );
-        let (mu, kd) = (self.mu, self.set.kappa_d * self.mu);
+        let kappa = self.settings.required_infeasibility_reduction;
+        let filter = self.search.filter.clone();
+        let bounds = self.bounds.clone();
+        let (mu, kd) = (self.barrier.mu, self.settings.kappa_d * self.barrier.mu);
         let mut accepted = false;
         let mut final_theta_inf = f64::INFINITY;
         let mut hook = |r: &mut RestoNlp<'_>, yr: &[f64], cr: &[f64]| -> bool {
@@ -283,13 +272,13 @@ impl<N: Nlp> Ipm<'_, N> {
             let Some(f) = r.orig.f(&yr[..n0]) else {
                 return false;
             };
-            let phi = barrier_value(f, &yr[..n0], &lo, &up, &has_lo, &has_up, mu, kd);
+            let phi = barrier_value(f, &yr[..n0], &bounds, mu, kd);
             accepted = phi.is_finite() && filter.acceptable(theta, phi);
             accepted
         };
         let base_iters = self.iterations();
         let kkt = self.resto_kkt.take();
-        let x_ref = self.y.clone();
+        let x_ref = self.iterate.y.clone();
         let zeta = mu_r.sqrt();
         let (status, inner_iters, y_new, zl_new, zu_new, kkt) = {
             let mut resto = RestoNlp::new(&mut *self.nlp as &mut dyn Nlp, &x_ref, rho, zeta);
@@ -301,34 +290,34 @@ impl<N: Nlp> Ipm<'_, N> {
                 Ok(ipm) => ipm,
                 Err(_) => return Some(Status::NumericalError),
             };
-            inner.resto_iters = base_iters;
+            inner.counters.resto_iters = base_iters;
             if inner.initialize(&y0, Some((&lam0, &zl0, &zu0))).is_err() {
                 return Some(Status::RestorationFailed);
             }
             let status = inner.run(Some(&mut hook));
-            let y_new = inner.y[..n0].to_vec();
-            let zl_new = inner.zl[..n0].to_vec();
-            let zu_new = inner.zu[..n0].to_vec();
-            let iters = inner.iter;
+            let y_new = inner.iterate.y[..n0].to_vec();
+            let zl_new = inner.iterate.z_lower[..n0].to_vec();
+            let zu_new = inner.iterate.z_upper[..n0].to_vec();
+            let iters = inner.counters.iter;
             (status, iters, y_new, zl_new, zu_new, inner.kkt)
         };
         self.resto_kkt = Some(kkt);
-        self.resto_iters += inner_iters;
+        self.counters.resto_iters += inner_iters;
         if !accepted {
             if matches!(
                 status,
                 Status::Solved | Status::Acceptable | Status::StepTooSmall
             ) {
                 // Return the least-infeasible point found, as IPOPT does.
-                let y_old = std::mem::replace(&mut self.y, y_new);
+                let y_old = std::mem::replace(&mut self.iterate.y, y_new);
                 if !self.eval_point() {
-                    self.y = y_old;
+                    self.iterate.y = y_old;
                     let _ = self.eval_point();
                 }
             }
             return Some(match status {
                 Status::Solved | Status::Acceptable | Status::StepTooSmall
-                    if final_theta_inf > self.set.constr_viol_tol =>
+                    if final_theta_inf > self.settings.constr_viol_tol =>
                 {
                     Status::Infeasible
                 }
@@ -339,23 +328,24 @@ impl<N: Nlp> Ipm<'_, N> {
                 _ => Status::RestorationFailed,
             });
         }
-        self.y.copy_from_slice(&y_new);
+        self.iterate.y.copy_from_slice(&y_new);
         if !self.eval_point() {
             return Some(Status::EvaluationError);
         }
-        let reset = inf_norm(&zl_new).max(inf_norm(&zu_new)) > self.set.bound_mult_reset_threshold;
+        let reset =
+            inf_norm(&zl_new).max(inf_norm(&zu_new)) > self.settings.bound_mult_reset_threshold;
         for j in 0..n0 {
-            self.zl[j] = if !self.has_lo[j] {
+            self.iterate.z_lower[j] = if !self.bounds.has_lower[j] {
                 0.0
             } else if reset {
-                self.set.bound_mult_init_val
+                self.settings.bound_mult_init_val
             } else {
                 zl_new[j]
             };
-            self.zu[j] = if !self.has_up[j] {
+            self.iterate.z_upper[j] = if !self.bounds.has_upper[j] {
                 0.0
             } else if reset {
-                self.set.bound_mult_init_val
+                self.settings.bound_mult_init_val
             } else {
                 zu_new[j]
             };

@@ -180,12 +180,12 @@ fn solve_impl<P: Problem + ?Sized>(
         }
         let r = IpmResult {
             status,
-            y: ipm.y.clone(),
-            lam: ipm.lam.clone(),
-            zl: ipm.zl.clone(),
-            zu: ipm.zu.clone(),
+            y: ipm.iterate.y.clone(),
+            lam: ipm.iterate.lambda.clone(),
+            zl: ipm.iterate.z_lower.clone(),
+            zu: ipm.iterate.z_upper.clone(),
             iterations: ipm.iterations(),
-            mu: ipm.mu,
+            mu: ipm.barrier.mu,
             opt: e.opt,
             dual: e.unscaled.1,
             compl: e.unscaled.2,
