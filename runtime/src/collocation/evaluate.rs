@@ -14,24 +14,24 @@ use super::transcribe::Transcription;
 impl Transcription<'_> {
     /// The final time at `x`.
     pub(crate) fn final_time_at(&self, x: &[f64]) -> f64 {
-        match self.lay.t_idx {
+        match self.layout.t_idx {
             Some(i) => x[i],
-            None => self.t_fixed,
+            None => self.fixed_final_time,
         }
     }
 
     /// Writes the model point `v` of point `p` at `x` into `out`.
     pub(crate) fn point_v(&self, p: usize, x: &[f64], out: &mut [f64]) {
-        let n_v = self.lay.n_v;
-        let u0 = n_v - self.lay.n_u;
+        let n_v = self.layout.n_v;
+        let u0 = n_v - self.layout.n_u;
         for (i, o) in out.iter_mut().enumerate().take(n_v) {
             let k = p * n_v + i;
             let mut s = 0.0;
-            for &(g, a) in &self.vmap[self.vmap_start[k]..self.vmap_start[k + 1]] {
+            for &(g, a) in &self.v_columns[self.v_columns_start[k]..self.v_columns_start[k + 1]] {
                 s += a * x[g];
             }
-            if i >= u0 && self.lay.free_u[i - u0].is_none() {
-                s = self.held_val[p * self.lay.n_u + i - u0];
+            if i >= u0 && self.layout.free_u[i - u0].is_none() {
+                s = self.held_control_values[p * self.layout.n_u + i - u0];
             }
             *o = s;
         }
@@ -39,7 +39,7 @@ impl Transcription<'_> {
 
     /// Makes the cached model rows (and Jacobians when `jac`) valid for `x`.
     fn ensure(&mut self, x: &[f64], jac: bool) -> Result<(), EvalError> {
-        if x.len() != self.lay.n {
+        if x.len() != self.layout.n {
             return Err(EvalError);
         }
         if self.work.last_x.as_slice() != x {
@@ -50,12 +50,12 @@ impl Transcription<'_> {
         if self.work.have_jac || (self.work.have_res && !jac) {
             return Ok(());
         }
-        let (nr, nj) = (self.lay.n_rows, self.model.jacobian_pattern().len());
+        let (nr, nj) = (self.layout.n_rows, self.model.jacobian_pattern().len());
         let mut v = std::mem::take(&mut self.work.v);
         let mut res = std::mem::take(&mut self.work.res);
         let mut jv = std::mem::take(&mut self.work.jac);
-        let n_v = self.lay.n_v;
-        for p in 0..self.lay.n_pt {
+        let n_v = self.layout.n_v;
+        for p in 0..self.layout.n_pt {
             self.point_v(p, x, &mut v[p * n_v..(p + 1) * n_v]);
         }
         let ok = if jac {
@@ -64,12 +64,12 @@ impl Transcription<'_> {
                     &v,
                     &self.params,
                     &mut res,
-                    &mut jv[..self.lay.n_pt * nj],
+                    &mut jv[..self.layout.n_pt * nj],
                     None,
                 )
                 .is_ok()
         } else {
-            (0..self.lay.n_pt).all(|p| {
+            (0..self.layout.n_pt).all(|p| {
                 let r = &mut res[p * nr..(p + 1) * nr];
                 let vp = &v[p * n_v..(p + 1) * n_v];
                 self.model.residual(vp, &self.params, r).is_ok()
@@ -98,8 +98,8 @@ impl Transcription<'_> {
         buf: (&mut [f64], &mut [f64], &mut [f64]),
     ) -> Result<(), EvalError> {
         let (v, lam, hv) = buf;
-        let lay = &self.lay;
-        let lagrange = self.lw.iter().any(|&w| w != 0.0);
+        let lay = &self.layout;
+        let lagrange = self.integral_weights.iter().any(|&w| w != 0.0);
         let nf = lay.intervals as f64;
         let h = self.final_time_at(x) / nf;
         let nj = self.model.jacobian_pattern().len();
@@ -107,20 +107,25 @@ impl Transcription<'_> {
             let b = self.grid.pt_weight[p];
             let r0 = lay.point_row(p);
             lam[..lay.n_mc].copy_from_slice(&lambda[r0..r0 + lay.n_mc]);
-            for (j, w) in self.lw.iter().enumerate() {
+            for (j, w) in self.integral_weights.iter().enumerate() {
                 lam[lay.n_mc + j] = sigma * w * h * b;
             }
             self.point_v(p, x, v);
             self.model
                 .hessian(&v[..lay.n_v], &self.params, lam, hv)
                 .map_err(|_| EvalError)?;
-            for sc in &self.hm[self.hm_start[p]..self.hm_start[p + 1]] {
+            for sc in &self.model_hess_scatter
+                [self.model_hess_scatter_start[p]..self.model_hess_scatter_start[p + 1]]
+            {
                 values[sc.slot as usize] += sc.coeff * hv[sc.src as usize];
             }
             if lagrange && lay.t_idx.is_some() {
                 let jac = &self.work.jac[p * nj..(p + 1) * nj];
-                let range = self.gl_start[p]..self.gl_start[p + 1];
-                for (&(_, e, c), &slot) in self.gl[range.clone()].iter().zip(&self.gl_slot[range]) {
+                let range = self.lagrange_grad_start[p]..self.lagrange_grad_start[p + 1];
+                for (&(_, e, c), &slot) in self.lagrange_grad[range.clone()]
+                    .iter()
+                    .zip(&self.lagrange_time_hess_slots[range])
+                {
                     values[slot] += sigma * b * c * jac[e] / nf;
                 }
             }
@@ -141,45 +146,59 @@ impl Transcription<'_> {
 
 impl Problem for Transcription<'_> {
     fn num_variables(&self) -> usize {
-        self.lay.n
+        self.layout.n
     }
 
     fn num_constraints(&self) -> usize {
-        self.g_lo.len()
+        self.g_lower.len()
     }
 
     fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
-        lower.iter_mut().zip(&self.x_lo).for_each(|(d, s)| *d = *s);
-        upper.iter_mut().zip(&self.x_hi).for_each(|(d, s)| *d = *s);
+        lower
+            .iter_mut()
+            .zip(&self.x_lower)
+            .for_each(|(d, s)| *d = *s);
+        upper
+            .iter_mut()
+            .zip(&self.x_upper)
+            .for_each(|(d, s)| *d = *s);
     }
 
     fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
-        lower.iter_mut().zip(&self.g_lo).for_each(|(d, s)| *d = *s);
-        upper.iter_mut().zip(&self.g_hi).for_each(|(d, s)| *d = *s);
+        lower
+            .iter_mut()
+            .zip(&self.g_lower)
+            .for_each(|(d, s)| *d = *s);
+        upper
+            .iter_mut()
+            .zip(&self.g_upper)
+            .for_each(|(d, s)| *d = *s);
     }
 
     fn initial_point(&self, x: &mut [f64]) {
-        x.iter_mut().zip(&self.x0).for_each(|(d, s)| *d = *s);
+        x.iter_mut()
+            .zip(&self.initial_guess)
+            .for_each(|(d, s)| *d = *s);
     }
 
     fn jacobian_pattern(&self) -> Vec<(usize, usize)> {
-        self.jpat.clone()
+        self.jac_pattern.clone()
     }
 
     fn hessian_pattern(&self) -> Vec<(usize, usize)> {
-        self.hpat.clone()
+        self.hess_pattern.clone()
     }
 
     fn objective(&mut self, x: &[f64]) -> Result<f64, EvalError> {
         self.ensure(x, false)?;
         let t = self.final_time_at(x);
-        let h = t / self.lay.intervals as f64;
-        let mut f = self.w_time * t;
-        let (nr, obj0) = (self.lay.n_rows, self.lay.n_mc);
-        if self.lw.iter().any(|&w| w != 0.0) {
-            for p in 0..self.lay.n_pt {
+        let h = t / self.layout.intervals as f64;
+        let mut f = self.final_time_weight * t;
+        let (nr, obj0) = (self.layout.n_rows, self.layout.n_mc);
+        if self.integral_weights.iter().any(|&w| w != 0.0) {
+            for p in 0..self.layout.n_pt {
                 let l: f64 = self
-                    .lw
+                    .integral_weights
                     .iter()
                     .enumerate()
                     .map(|(j, w)| w * self.work.res[p * nr + obj0 + j])
@@ -190,7 +209,7 @@ impl Problem for Transcription<'_> {
         for r in 0..self.rates.len() {
             f += self.rates[r].weight * self.rate_sum(r, x) / h;
         }
-        for &(g, w) in &self.mayer {
+        for &(g, w) in &self.mayer_terms {
             f += w * x[g];
         }
         f += self.time_rate_value(x);
@@ -198,29 +217,31 @@ impl Problem for Transcription<'_> {
     }
 
     fn gradient(&mut self, x: &[f64], grad: &mut [f64]) -> Result<(), EvalError> {
-        let lagrange = self.lw.iter().any(|&w| w != 0.0);
+        let lagrange = self.integral_weights.iter().any(|&w| w != 0.0);
         self.ensure(x, lagrange)?;
-        if grad.len() != self.lay.n {
+        if grad.len() != self.layout.n {
             return Err(EvalError);
         }
         grad.iter_mut().for_each(|g| *g = 0.0);
         let t = self.final_time_at(x);
-        let nf = self.lay.intervals as f64;
+        let nf = self.layout.intervals as f64;
         let h = t / nf;
         let (nr, obj0, nj) = (
-            self.lay.n_rows,
-            self.lay.n_mc,
+            self.layout.n_rows,
+            self.layout.n_mc,
             self.model.jacobian_pattern().len(),
         );
-        let mut dt = self.w_time;
+        let mut dt = self.final_time_weight;
         if lagrange {
-            for p in 0..self.lay.n_pt {
+            for p in 0..self.layout.n_pt {
                 let b = self.grid.pt_weight[p];
-                for &(g, e, c) in &self.gl[self.gl_start[p]..self.gl_start[p + 1]] {
+                for &(g, e, c) in &self.lagrange_grad
+                    [self.lagrange_grad_start[p]..self.lagrange_grad_start[p + 1]]
+                {
                     grad[g] += h * b * c * self.work.jac[p * nj + e];
                 }
                 let l: f64 = self
-                    .lw
+                    .integral_weights
                     .iter()
                     .enumerate()
                     .map(|(j, w)| w * self.work.res[p * nr + obj0 + j])
@@ -237,11 +258,11 @@ impl Problem for Transcription<'_> {
             }
             dt -= rate.weight * self.rate_sum(r, x) / (h * t);
         }
-        for &(g, w) in &self.mayer {
+        for &(g, w) in &self.mayer_terms {
             grad[g] += w;
         }
         self.time_rate_gradient(x, grad);
-        if let Some(ti) = self.lay.t_idx {
+        if let Some(ti) = self.layout.t_idx {
             grad[ti] += dt;
         }
         Ok(())
@@ -249,10 +270,10 @@ impl Problem for Transcription<'_> {
 
     fn constraints(&mut self, x: &[f64], g: &mut [f64]) -> Result<(), EvalError> {
         self.ensure(x, false)?;
-        if g.len() != self.g_lo.len() {
+        if g.len() != self.g_lower.len() {
             return Err(EvalError);
         }
-        let lay = &self.lay;
+        let lay = &self.layout;
         let h = self.final_time_at(x) / lay.intervals as f64;
         for p in 0..lay.n_pt {
             let r0 = lay.point_row(p);
@@ -283,10 +304,10 @@ impl Problem for Transcription<'_> {
                 g[ry] = x[lay.x(sn, tm.yi)] - f.p[1] - w * f.n[1];
             }
         }
-        for (b, &col) in self.bc.iter().enumerate() {
+        for (b, &col) in self.boundary_vars.iter().enumerate() {
             g[lay.bc_off + b] = x[col];
         }
-        let per_off = lay.bc_off + self.bc.len();
+        let per_off = lay.bc_off + self.boundary_vars.len();
         for (q, &(first, last)) in self.periodic.iter().enumerate() {
             g[per_off + q] = x[last] - x[first];
         }
@@ -295,31 +316,33 @@ impl Problem for Transcription<'_> {
 
     fn jacobian_values(&mut self, x: &[f64], values: &mut [f64]) -> Result<(), EvalError> {
         self.ensure(x, true)?;
-        if values.len() != self.jpat.len() {
+        if values.len() != self.jac_pattern.len() {
             return Err(EvalError);
         }
         values.iter_mut().for_each(|v| *v = 0.0);
         let nj = self.model.jacobian_pattern().len();
-        let nf = self.lay.intervals as f64;
+        let nf = self.layout.intervals as f64;
         let h = self.final_time_at(x) / nf;
-        for p in 0..self.lay.n_pt {
+        for p in 0..self.layout.n_pt {
             let jac = &self.work.jac[p * nj..(p + 1) * nj];
-            for sc in &self.jm[self.jm_start[p]..self.jm_start[p + 1]] {
+            for sc in &self.model_jac_scatter
+                [self.model_jac_scatter_start[p]..self.model_jac_scatter_start[p + 1]]
+            {
                 values[sc.slot as usize] += sc.coeff * jac[sc.src as usize];
             }
         }
-        for &(slot, c) in &self.jc {
+        for &(slot, c) in &self.jac_constants {
             values[slot] += c;
         }
-        for &(slot, d) in &self.jh {
+        for &(slot, d) in &self.jac_step_terms {
             values[slot] -= h * d;
         }
-        for &(slot, col, d) in &self.jt {
+        for &(slot, col, d) in &self.jac_final_time_terms {
             values[slot] -= d * x[col] / nf;
         }
         if let Some(tm) = &self.track {
             for (sn, slots) in tm.jac.iter().enumerate() {
-                let (Some(si), Some(wi)) = (self.lay.s(sn), self.lay.w(sn)) else {
+                let (Some(si), Some(wi)) = (self.layout.s(sn), self.layout.w(sn)) else {
                     continue;
                 };
                 let f = tm.track.frame(x[si]);
@@ -340,9 +363,9 @@ impl Problem for Transcription<'_> {
         lambda: &[f64],
         values: &mut [f64],
     ) -> Result<(), EvalError> {
-        let lagrange = self.lw.iter().any(|&w| w != 0.0);
-        self.ensure(x, lagrange && self.lay.t_idx.is_some())?;
-        if lambda.len() != self.g_lo.len() || values.len() != self.hpat.len() {
+        let lagrange = self.integral_weights.iter().any(|&w| w != 0.0);
+        self.ensure(x, lagrange && self.layout.t_idx.is_some())?;
+        if lambda.len() != self.g_lower.len() || values.len() != self.hess_pattern.len() {
             return Err(EvalError);
         }
         values.iter_mut().for_each(|v| *v = 0.0);
@@ -354,11 +377,11 @@ impl Problem for Transcription<'_> {
         self.work.lam = lam;
         self.work.hess = hv;
         ok?;
-        let lay = &self.lay;
+        let lay = &self.layout;
         let nf = lay.intervals as f64;
         let t = self.final_time_at(x);
         let h = t / nf;
-        for &(slot, row, d) in &self.hr {
+        for &(slot, row, d) in &self.hess_final_time_terms {
             values[slot] -= lambda[row] * d / nf;
         }
         if let Some(tm) = &self.track {
@@ -420,6 +443,6 @@ impl Problem for Transcription<'_> {
     }
 
     fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
-        Some(self.lay.stages(&self.grid))
+        Some(self.layout.stages(&self.grid))
     }
 }

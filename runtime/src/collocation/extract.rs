@@ -52,9 +52,9 @@ impl Transcription<'_> {
     /// The solution at the NLP point of `sol` (whatever its status).
     pub fn solution(&self, sol: &nlp::Solution) -> Result<OcpSolution, OcpError> {
         let mut out = self.trajectories_at(&sol.x)?;
-        let lay = &self.lay;
+        let lay = &self.layout;
         let info = self.model.info();
-        if sol.lambda.len() == self.g_lo.len() {
+        if sol.lambda.len() == self.g_lower.len() {
             for r in 0..lay.n_mc {
                 let row = &info.rows[r];
                 let values = (0..lay.n_pt)
@@ -97,7 +97,7 @@ impl Transcription<'_> {
     /// status `"not_solved"`, objective NaN, no multipliers.
     pub fn trajectories_at(&self, x: &[f64]) -> Result<OcpSolution, OcpError> {
         let info = self.model.info();
-        let lay = &self.lay;
+        let lay = &self.layout;
         if x.len() != lay.n {
             return Err(OcpError::Invalid(format!(
                 "NLP point of length {}, expected {}",
@@ -223,9 +223,9 @@ impl Transcription<'_> {
             intervals: lay.intervals,
             controls: self.spec.controls,
             variables: lay.n,
-            constraints: self.g_lo.len(),
-            jacobian_nonzeros: self.jpat.len(),
-            hessian_nonzeros: self.hpat.len(),
+            constraints: self.g_lower.len(),
+            jacobian_nonzeros: self.jac_pattern.len(),
+            hessian_nonzeros: self.hess_pattern.len(),
             ..Statistics::default()
         };
         let final_time = match &self.spec.spatial {

@@ -84,7 +84,7 @@ impl Transcription<'_> {
     /// The spatial formulation's speed profile (see `profile.rs`).
     pub(crate) fn spatial_profile(&self) -> Option<Profile> {
         let sp = self.spec.spatial.as_ref()?;
-        let len = self.t_fixed;
+        let len = self.fixed_final_time;
         let v_start = sp
             .speed
             .as_ref()
@@ -108,7 +108,7 @@ impl Transcription<'_> {
         let (Some(sp), Some(pr)) = (&self.spec.spatial, &self.speed_profile) else {
             return self.profile(name, tau, start);
         };
-        let x = tau * self.t_fixed;
+        let x = tau * self.fixed_final_time;
         let (v, t) = pr.at(x);
         let v = prev_v.unwrap_or(v);
         let f = sp.track.frame(sp.s0 + x);
@@ -201,7 +201,7 @@ impl Transcription<'_> {
 
     fn guess_with(&self, prev: Option<&OcpSolution>) -> Vec<f64> {
         let info = self.model.info();
-        let lay = &self.lay;
+        let lay = &self.layout;
         let mut x = vec![0.0; lay.n];
         let axis = if self.spec.spatial.is_some() {
             "s"
@@ -265,7 +265,7 @@ impl Transcription<'_> {
                 x[g] = v;
             }
         }
-        let t_guess = match (self.lay.t_idx, prev.map(|p| p.final_time)) {
+        let t_guess = match (self.layout.t_idx, prev.map(|p| p.final_time)) {
             (Some(_), Some(tp)) if tp.is_finite() && tp > 0.0 => tp,
             _ => self.time_guess(),
         };
@@ -275,7 +275,7 @@ impl Transcription<'_> {
         let t_now = if lay.t_idx.is_some() {
             t_guess
         } else {
-            self.t_fixed
+            self.fixed_final_time
         };
         let sn_tau = &self.grid.sn_tau;
         for (g, i, tau) in derivs {
@@ -294,11 +294,11 @@ impl Transcription<'_> {
             if !v.is_finite() {
                 *v = 0.0;
             }
-            if self.x_lo[g].is_finite() && *v < self.x_lo[g] {
-                *v = self.x_lo[g];
+            if self.x_lower[g].is_finite() && *v < self.x_lower[g] {
+                *v = self.x_lower[g];
             }
-            if self.x_hi[g].is_finite() && *v > self.x_hi[g] {
-                *v = self.x_hi[g];
+            if self.x_upper[g].is_finite() && *v > self.x_upper[g] {
+                *v = self.x_upper[g];
             }
         }
         x
@@ -308,19 +308,19 @@ impl Transcription<'_> {
 impl Transcription<'_> {
     /// Sets the starting point of the solver (length: the number of NLP variables).
     pub fn set_initial_point(&mut self, x: Vec<f64>) -> Result<(), OcpError> {
-        if x.len() != self.lay.n {
+        if x.len() != self.layout.n {
             return Err(OcpError::Invalid(format!(
                 "initial point of length {}, expected {}",
                 x.len(),
-                self.lay.n
+                self.layout.n
             )));
         }
-        self.x0 = x;
+        self.initial_guess = x;
         Ok(())
     }
 
     /// The current starting point of the solver.
     pub fn initial_point_values(&self) -> &[f64] {
-        &self.x0
+        &self.initial_guess
     }
 }

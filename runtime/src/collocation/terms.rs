@@ -35,15 +35,15 @@ impl Transcription<'_> {
     /// Values of the held controls at every point.
     pub(crate) fn held_values(&mut self) -> Result<(), OcpError> {
         let info = self.model.info();
-        let (n_u, n_pt) = (self.lay.n_u, self.lay.n_pt);
-        self.held_val = vec![f64::NAN; n_pt * n_u];
+        let (n_u, n_pt) = (self.layout.n_u, self.layout.n_pt);
+        self.held_control_values = vec![f64::NAN; n_pt * n_u];
         for j in 0..n_u {
             let name = &info.vars[2 * info.n_x + info.n_z + j].name;
             if let Some(sp) = &self.spec.spatial {
                 if let Some(q) = sp.inputs.iter().position(|n| n == name.as_ref()) {
                     for p in 0..n_pt {
-                        let s = sp.s0 + self.grid.pt_tau[p] * self.t_fixed;
-                        self.held_val[p * n_u + j] = track_input(&sp.track, q, s);
+                        let s = sp.s0 + self.grid.pt_tau[p] * self.fixed_final_time;
+                        self.held_control_values[p * n_u + j] = track_input(&sp.track, q, s);
                     }
                     continue;
                 }
@@ -59,19 +59,19 @@ impl Transcription<'_> {
                     )));
                 }
             }
-            if !h.is_constant() && self.t_fixed.is_nan() {
+            if !h.is_constant() && self.fixed_final_time.is_nan() {
                 return Err(OcpError::Invalid(format!(
                     "held control `{name}` varies in time, which needs a fixed final time"
                 )));
             }
             for p in 0..n_pt {
-                let v = h.value(self.grid.pt_tau[p] * self.t_fixed);
+                let v = h.value(self.grid.pt_tau[p] * self.fixed_final_time);
                 if !v.is_finite() {
                     return Err(OcpError::Invalid(format!(
                         "held control `{name}` is not finite"
                     )));
                 }
-                self.held_val[p * n_u + j] = v;
+                self.held_control_values[p * n_u + j] = v;
             }
         }
         Ok(())
@@ -83,7 +83,7 @@ impl Transcription<'_> {
         let has_track = self.spec.track.is_some();
         for term in self.spec.objective.clone() {
             match term {
-                ObjectiveTerm::FinalTime { weight } => self.w_time += weight,
+                ObjectiveTerm::FinalTime { weight } => self.final_time_weight += weight,
                 ObjectiveTerm::Integral { row, weight } => {
                     let j = info.rows[info.obj_range()]
                         .iter()
@@ -93,7 +93,7 @@ impl Transcription<'_> {
                             name: row.clone(),
                             expected: "an objective row of the model",
                         })?;
-                    self.lw[j] += weight;
+                    self.integral_weights[j] += weight;
                 }
                 ObjectiveTerm::ControlRate { control, weight } => {
                     let Target::Control(j) = resolve(info, has_track, "objective", &control)?
@@ -104,20 +104,23 @@ impl Transcription<'_> {
                             expected: "a control",
                         });
                     };
-                    if let (Some(f), Some(sp)) = (self.lay.free_u[j], &self.spec.spatial) {
+                    if let (Some(f), Some(sp)) = (self.layout.free_u[j], &self.spec.spatial) {
                         let Target::State(ti) = resolve(info, false, "spatial", &sp.time)? else {
                             continue;
                         };
-                        let cols: Vec<usize> =
-                            (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
-                        let (lay, grid) = (&self.lay, &self.grid);
+                        let cols: Vec<usize> = (0..self.layout.n_cp)
+                            .map(|cp| self.layout.u(cp, f))
+                            .collect();
+                        let (lay, grid) = (&self.layout, &self.grid);
                         let pairs = super::time_rate::pairs(&cols, self.spec.controls, |k| {
                             lay.x(grid.mesh_sn[k], ti)
                         });
                         self.time_rates
                             .push(super::time_rate::TimeRate { weight, pairs });
-                    } else if let Some(f) = self.lay.free_u[j] {
-                        let cols = (0..self.lay.n_cp).map(|cp| self.lay.u(cp, f)).collect();
+                    } else if let Some(f) = self.layout.free_u[j] {
+                        let cols = (0..self.layout.n_cp)
+                            .map(|cp| self.layout.u(cp, f))
+                            .collect();
                         self.rates.push(Rate {
                             cols,
                             weight,
@@ -136,7 +139,8 @@ impl Transcription<'_> {
                             expected: "a state",
                         });
                     };
-                    self.mayer.push((self.lay.x(self.lay.n_sn - 1, i), weight));
+                    self.mayer_terms
+                        .push((self.layout.x(self.layout.n_sn - 1, i), weight));
                 }
             }
         }

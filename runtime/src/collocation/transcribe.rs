@@ -20,8 +20,11 @@ use super::spec::{Condition, FinalTime, OcpSpec};
 /// 16 bytes an entry, streamed at every evaluation).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Sc {
+    /// Slot of the NLP's Jacobian or Hessian.
     pub slot: u32,
+    /// Index of the model's local Jacobian or Hessian entry.
     pub src: u32,
+    /// Factor of the local entry (interpolation weights).
     pub coeff: f64,
 }
 
@@ -38,19 +41,28 @@ fn idx32(v: usize) -> Result<u32, OcpError> {
 /// A control-rate penalty `weight * sum_k ((c_{k+1} - c_k)^2) / h` on NLP columns `cols`.
 #[derive(Clone, Debug)]
 pub(crate) struct Rate {
+    /// The control's NLP columns, in order along the horizon.
     pub cols: Vec<usize>,
+    /// Weight of the penalty.
     pub weight: f64,
+    /// Hessian slot `(c_k, c_k)` of each column.
     pub diag: Vec<usize>,
+    /// Hessian slot `(c_{k+1}, c_k)` of each consecutive pair.
     pub off: Vec<usize>,
+    /// With a free final time, Hessian slot `(T, c_k)` of each column.
     pub tcol: Vec<usize>,
+    /// With a free final time, Hessian slot `(T, T)`.
     pub tt: Option<usize>,
 }
 
 /// The track, which states it constrains, and its slots.
 #[derive(Clone, Debug)]
 pub(crate) struct TrackMap {
+    /// The track.
     pub track: Track,
+    /// The state that is the position x.
     pub xi: usize,
+    /// The state that is the position y.
     pub yi: usize,
     /// Jacobian slots per state node: (row X, s), (row X, w), (row Y, s), (row Y, w).
     pub jac: Vec<[usize; 4]>,
@@ -61,13 +73,21 @@ pub(crate) struct TrackMap {
 /// Evaluation workspace, allocated once.
 #[derive(Clone, Debug, Default)]
 pub(crate) struct Work {
+    /// The model's input vectors of all points, `n_pt * n_v`.
     pub v: Vec<f64>,
+    /// The model's row values of all points, `n_pt * n_rows`.
     pub res: Vec<f64>,
+    /// The model's Jacobian values of all points.
     pub jac: Vec<f64>,
+    /// The model's Hessian values at one point.
     pub hess: Vec<f64>,
+    /// The model's row multipliers at one point.
     pub lam: Vec<f64>,
+    /// The NLP point `res` and `jac` were evaluated at.
     pub last_x: Vec<f64>,
+    /// `res` holds the values at `last_x`.
     pub have_res: bool,
+    /// `jac` (and `res`) hold the values at `last_x`.
     pub have_jac: bool,
 }
 
@@ -99,53 +119,106 @@ impl Slots {
 
 /// A model and an [`OcpSpec`] transcribed into a sparse NLP; implements
 /// [`Problem`](crate::nlp::Problem) with exact derivatives.
+///
+/// The NLP's variables are laid out by `Layout`; its rows are, in order,
+/// the model's constraint rows at every collocation point, the scheme's
+/// relations, the track rows, the boundary conditions and the periodic rows.
+/// "Slot" below is a position in the sparse Jacobian or Hessian pattern.
 pub struct Transcription<'m> {
+    /// The vehicle model.
     pub(crate) model: &'m dyn Model,
+    /// The problem description the transcription was built from.
     pub(crate) spec: OcpSpec,
+    /// The model's parameter vector (its defaults with the spec's values).
     pub(crate) params: Vec<f64>,
+    /// The collocation grid: nodes, points, weights and relations.
     pub(crate) grid: Grid,
-    pub(crate) lay: Layout,
-    pub(crate) x_lo: Vec<f64>,
-    pub(crate) x_hi: Vec<f64>,
-    pub(crate) g_lo: Vec<f64>,
-    pub(crate) g_hi: Vec<f64>,
+    /// Where each state, control, algebraic variable and row lives in the NLP.
+    pub(crate) layout: Layout,
+    /// Lower bound of each NLP variable.
+    pub(crate) x_lower: Vec<f64>,
+    /// Upper bound of each NLP variable.
+    pub(crate) x_upper: Vec<f64>,
+    /// Lower bound of each NLP row.
+    pub(crate) g_lower: Vec<f64>,
+    /// Upper bound of each NLP row.
+    pub(crate) g_upper: Vec<f64>,
+    /// Scaling factor of each variable (1 / nominal value; all 1 without
+    /// scaling).
     pub(crate) x_scale: Vec<f64>,
+    /// Scaling factor of each row (1 / nominal value; all 1 without scaling).
     pub(crate) g_scale: Vec<f64>,
     /// The final time when fixed (NaN when it is an unknown).
-    pub(crate) t_fixed: f64,
+    pub(crate) fixed_final_time: f64,
     /// Variable of each boundary-condition row.
-    pub(crate) bc: Vec<usize>,
+    pub(crate) boundary_vars: Vec<usize>,
     /// Periodic rows `x_last - x_first = 0` (after the boundary-condition
     /// rows): the two variables of each.
     pub(crate) periodic: Vec<(usize, usize)>,
     /// Values of held controls, `n_pt * n_u` (NaN where free).
-    pub(crate) held_val: Vec<f64>,
-    pub(crate) vmap_start: Vec<usize>,
-    pub(crate) vmap: Vec<(usize, f64)>,
-    /// Weight of each model objective row in the integral.
-    pub(crate) lw: Vec<f64>,
-    pub(crate) w_time: f64,
+    pub(crate) held_control_values: Vec<f64>,
+    /// Start of each (point, model input) in `v_columns`, `n_pt * n_v + 1`
+    /// entries.
+    pub(crate) v_columns_start: Vec<usize>,
+    /// The model's input vector `v` at a point as NLP columns: `v[i] =
+    /// sum coeff * x[col]` over the `(col, coeff)` of entry `i` (state
+    /// interpolation and control interpolation weights).
+    pub(crate) v_columns: Vec<(usize, f64)>,
+    /// Weight of each model objective row in the integral (Lagrange term).
+    pub(crate) integral_weights: Vec<f64>,
+    /// Weight of the final time in the objective.
+    pub(crate) final_time_weight: f64,
+    /// Control-rate penalties of the objective.
     pub(crate) rates: Vec<Rate>,
     /// Control rates weighted by the time state (the spatial formulation).
     pub(crate) time_rates: Vec<super::time_rate::TimeRate>,
-    pub(crate) mayer: Vec<(usize, f64)>,
+    /// Mayer terms of the objective: `(variable, weight)` of final values.
+    pub(crate) mayer_terms: Vec<(usize, f64)>,
+    /// The time-domain track and its rows' slots.
     pub(crate) track: Option<TrackMap>,
-    pub(crate) jpat: Vec<(usize, usize)>,
-    pub(crate) hpat: Vec<(usize, usize)>,
-    pub(crate) jm: Vec<Sc>,
-    pub(crate) jm_start: Vec<usize>,
-    pub(crate) jc: Vec<(usize, f64)>,
-    pub(crate) jh: Vec<(usize, f64)>,
-    pub(crate) jt: Vec<(usize, usize, f64)>,
-    pub(crate) hm: Vec<Sc>,
-    pub(crate) hm_start: Vec<usize>,
-    /// Objective-row Jacobian entries per point: (global, src, coeff); `gl_slot` are their (T, global) Hessian slots.
-    pub(crate) gl: Vec<(usize, usize, f64)>,
-    pub(crate) gl_slot: Vec<usize>,
-    pub(crate) gl_start: Vec<usize>,
-    pub(crate) hr: Vec<(usize, usize, f64)>,
+    /// The Jacobian's sparsity pattern, `(row, col)` of each slot.
+    pub(crate) jac_pattern: Vec<(usize, usize)>,
+    /// The Hessian's sparsity pattern (lower triangle), `(row, col)` of
+    /// each slot.
+    pub(crate) hess_pattern: Vec<(usize, usize)>,
+    /// Scatter of the model's constraint-row Jacobian entries, per point,
+    /// into Jacobian slots.
+    pub(crate) model_jac_scatter: Vec<Sc>,
+    /// Start of each point's entries in `model_jac_scatter`, `n_pt + 1`
+    /// entries.
+    pub(crate) model_jac_scatter_start: Vec<usize>,
+    /// Constant Jacobian entries `(slot, value)`: the relations' state
+    /// coefficients, the track rows' position entries, the boundary and
+    /// periodic rows.
+    pub(crate) jac_constants: Vec<(usize, f64)>,
+    /// The relations' derivative terms `(slot, d)`: Jacobian entry `-h d`
+    /// with `h` the interval length.
+    pub(crate) jac_step_terms: Vec<(usize, f64)>,
+    /// With a free final time, the relations' entries in its column:
+    /// `(slot, xdot column, d)`, entry `-d xdot / intervals`.
+    pub(crate) jac_final_time_terms: Vec<(usize, usize, f64)>,
+    /// Scatter of the model's Hessian entries, per point, into Hessian slots.
+    pub(crate) model_hess_scatter: Vec<Sc>,
+    /// Start of each point's entries in `model_hess_scatter`, `n_pt + 1`
+    /// entries.
+    pub(crate) model_hess_scatter_start: Vec<usize>,
+    /// Objective-row Jacobian entries per point, the gradient of the
+    /// integral: `(column, model entry, coeff)`, coeff including the row's
+    /// weight.
+    pub(crate) lagrange_grad: Vec<(usize, usize, f64)>,
+    /// With a free final time, the `(T, column)` Hessian slot of each
+    /// `lagrange_grad` entry.
+    pub(crate) lagrange_time_hess_slots: Vec<usize>,
+    /// Start of each point's entries in `lagrange_grad`, `n_pt + 1` entries.
+    pub(crate) lagrange_grad_start: Vec<usize>,
+    /// With a free final time, the relations' `(T, xdot column)` Hessian
+    /// entries: `(slot, row, d)`, entry `-lambda[row] d / intervals`.
+    pub(crate) hess_final_time_terms: Vec<(usize, usize, f64)>,
+    /// Evaluation buffers.
     pub(crate) work: Work,
-    pub(crate) x0: Vec<f64>,
+    /// The starting point the solver is given: the default guess unless
+    /// `set_initial_point` replaced it.
+    pub(crate) initial_guess: Vec<f64>,
     /// The spatial formulation's default speed and time along the horizon.
     pub(crate) speed_profile: Option<super::profile::Profile>,
 }
@@ -257,40 +330,40 @@ impl<'m> Transcription<'m> {
             spec: spec.clone(),
             params,
             grid,
-            lay,
-            x_lo: Vec::new(),
-            x_hi: Vec::new(),
-            g_lo: Vec::new(),
-            g_hi: Vec::new(),
+            layout: lay,
+            x_lower: Vec::new(),
+            x_upper: Vec::new(),
+            g_lower: Vec::new(),
+            g_upper: Vec::new(),
             x_scale: Vec::new(),
             g_scale: Vec::new(),
-            t_fixed,
-            bc: Vec::new(),
+            fixed_final_time: t_fixed,
+            boundary_vars: Vec::new(),
             periodic: Vec::new(),
-            held_val: Vec::new(),
-            vmap_start: Vec::new(),
-            vmap: Vec::new(),
-            lw: vec![0.0; info.n_obj],
-            w_time: 0.0,
+            held_control_values: Vec::new(),
+            v_columns_start: Vec::new(),
+            v_columns: Vec::new(),
+            integral_weights: vec![0.0; info.n_obj],
+            final_time_weight: 0.0,
             rates: Vec::new(),
             time_rates: Vec::new(),
-            mayer: Vec::new(),
+            mayer_terms: Vec::new(),
             track: None,
-            jpat: Vec::new(),
-            hpat: Vec::new(),
-            jm: Vec::new(),
-            jm_start: Vec::new(),
-            jc: Vec::new(),
-            jh: Vec::new(),
-            jt: Vec::new(),
-            hm: Vec::new(),
-            hm_start: Vec::new(),
-            gl: Vec::new(),
-            gl_slot: Vec::new(),
-            gl_start: Vec::new(),
-            hr: Vec::new(),
+            jac_pattern: Vec::new(),
+            hess_pattern: Vec::new(),
+            model_jac_scatter: Vec::new(),
+            model_jac_scatter_start: Vec::new(),
+            jac_constants: Vec::new(),
+            jac_step_terms: Vec::new(),
+            jac_final_time_terms: Vec::new(),
+            model_hess_scatter: Vec::new(),
+            model_hess_scatter_start: Vec::new(),
+            lagrange_grad: Vec::new(),
+            lagrange_time_hess_slots: Vec::new(),
+            lagrange_grad_start: Vec::new(),
+            hess_final_time_terms: Vec::new(),
             work: Work::default(),
-            x0: Vec::new(),
+            initial_guess: Vec::new(),
             speed_profile: None,
         };
         t.held_values()?;
@@ -298,17 +371,17 @@ impl<'m> Transcription<'m> {
         t.objective_terms()?;
         t.build_maps()?;
         t.speed_profile = t.spatial_profile();
-        t.x0 = t.default_guess();
+        t.initial_guess = t.default_guess();
         Ok(t)
     }
 
     /// Variable bounds, boundary conditions, constraint bounds and scaling.
     fn bounds_and_conditions(&mut self) -> Result<(), OcpError> {
         let info = self.model.info();
-        let lay = self.lay.clone();
+        let lay = self.layout.clone();
         let n = lay.n;
-        self.x_lo = vec![f64::NEG_INFINITY; n];
-        self.x_hi = vec![f64::INFINITY; n];
+        self.x_lower = vec![f64::NEG_INFINITY; n];
+        self.x_upper = vec![f64::INFINITY; n];
         self.x_scale = vec![1.0; n];
         let has_track = self.spec.track.is_some();
         let targets: Vec<(Target, String)> = info
@@ -347,8 +420,8 @@ impl<'m> Transcription<'m> {
                 hi = b.upper;
             }
             for (g, _) in lay.instances(*t, &self.grid) {
-                self.x_lo[g] = lo;
-                self.x_hi[g] = hi;
+                self.x_lower[g] = lo;
+                self.x_upper[g] = hi;
                 self.x_scale[g] = 1.0 / nominal;
             }
         }
@@ -361,8 +434,8 @@ impl<'m> Transcription<'m> {
                 FinalTime::Bounded { lower, upper, .. } => (lower, upper),
                 _ => (0.0, f64::INFINITY),
             };
-            self.x_lo[ti] = lo;
-            self.x_hi[ti] = hi;
+            self.x_lower[ti] = lo;
+            self.x_upper[ti] = hi;
             self.x_scale[ti] = 1.0 / t0;
         }
         let mut fixed = Vec::new();
@@ -390,8 +463,8 @@ impl<'m> Transcription<'m> {
                 })?;
             match c {
                 Condition::Fixed(v) if v.is_finite() => {
-                    self.x_lo[g] = f64::NEG_INFINITY;
-                    self.x_hi[g] = f64::INFINITY;
+                    self.x_lower[g] = f64::NEG_INFINITY;
+                    self.x_upper[g] = f64::INFINITY;
                     fixed.push((g, v));
                 }
                 Condition::Fixed(v) => {
@@ -400,9 +473,11 @@ impl<'m> Transcription<'m> {
                     )))
                 }
                 Condition::Bounded { lower, upper } => {
-                    self.x_lo[g] = self.x_lo[g].max(lower);
-                    self.x_hi[g] = self.x_hi[g].min(upper);
-                    if self.x_lo[g].is_nan() || self.x_hi[g].is_nan() || self.x_lo[g] > self.x_hi[g]
+                    self.x_lower[g] = self.x_lower[g].max(lower);
+                    self.x_upper[g] = self.x_upper[g].min(upper);
+                    if self.x_lower[g].is_nan()
+                        || self.x_upper[g].is_nan()
+                        || self.x_lower[g] > self.x_upper[g]
                     {
                         return Err(OcpError::Invalid(format!(
                             "{context} bounds of `{name}` leave no value"
@@ -424,15 +499,15 @@ impl<'m> Transcription<'m> {
             periodic.push((lay.x(0, i), lay.x(lay.n_sn - 1, i)));
         }
         let m = lay.bc_off + fixed.len() + periodic.len();
-        self.g_lo = vec![0.0; m];
-        self.g_hi = vec![0.0; m];
+        self.g_lower = vec![0.0; m];
+        self.g_upper = vec![0.0; m];
         self.g_scale = vec![1.0; m];
         for p in 0..lay.n_pt {
             for r in 0..lay.n_mc {
                 let row = &info.rows[r];
                 if let RowKind::Constraint { lower, upper } = row.kind {
-                    self.g_lo[lay.point_row(p) + r] = lower;
-                    self.g_hi[lay.point_row(p) + r] = upper;
+                    self.g_lower[lay.point_row(p) + r] = lower;
+                    self.g_upper[lay.point_row(p) + r] = upper;
                 }
                 self.g_scale[lay.point_row(p) + r] = 1.0 / row.nominal;
             }
@@ -443,10 +518,10 @@ impl<'m> Transcription<'m> {
             }
         }
         for (b, &(g, v)) in fixed.iter().enumerate() {
-            self.g_lo[lay.bc_off + b] = v;
-            self.g_hi[lay.bc_off + b] = v;
+            self.g_lower[lay.bc_off + b] = v;
+            self.g_upper[lay.bc_off + b] = v;
             self.g_scale[lay.bc_off + b] = self.x_scale[g];
-            self.bc.push(g);
+            self.boundary_vars.push(g);
         }
         let per_off = lay.bc_off + fixed.len();
         for (q, &(first, _)) in periodic.iter().enumerate() {
@@ -506,8 +581,8 @@ impl<'m> Transcription<'m> {
         let Target::State(i) = resolve(info, false, "spatial", &sp.offset)? else {
             return Ok(());
         };
-        for sn in 0..self.lay.n_sn {
-            let s = sp.s0 + self.grid.sn_tau[sn] * self.t_fixed;
+        for sn in 0..self.layout.n_sn {
+            let s = sp.s0 + self.grid.sn_tau[sn] * self.fixed_final_time;
             let (mut lo, mut hi) = sp.track.offset_bounds(s);
             let kappa = sp.track.frame(s).kappa;
             if kappa > 0.0 {
@@ -515,10 +590,10 @@ impl<'m> Transcription<'m> {
             } else if kappa < 0.0 {
                 lo = lo.max(0.9 / kappa);
             }
-            let g = self.lay.x(sn, i);
-            self.x_lo[g] = self.x_lo[g].max(lo);
-            self.x_hi[g] = self.x_hi[g].min(hi);
-            if !(self.x_lo[g] <= self.x_hi[g]) {
+            let g = self.layout.x(sn, i);
+            self.x_lower[g] = self.x_lower[g].max(lo);
+            self.x_upper[g] = self.x_upper[g].min(hi);
+            if !(self.x_lower[g] <= self.x_upper[g]) {
                 return Err(OcpError::Invalid(format!(
                     "the track leaves no room for `{}` at s = {s:.3} m",
                     sp.offset
@@ -531,7 +606,7 @@ impl<'m> Transcription<'m> {
     /// The map from `v` entries of every point to NLP columns, and every scatter map.
     fn build_maps(&mut self) -> Result<(), OcpError> {
         let info = self.model.info();
-        let lay = self.lay.clone();
+        let lay = self.layout.clone();
         let (n_x, n_v) = (lay.n_x, lay.n_v);
         let mjp = self.model.jacobian_pattern();
         let mhp = self.model.hessian_pattern();
@@ -550,26 +625,27 @@ impl<'m> Transcription<'m> {
             }
         }
         // v -> columns, per point.
-        self.vmap_start.push(0);
+        self.v_columns_start.push(0);
         for p in 0..lay.n_pt {
             for i in 0..n_v {
                 if i < n_x {
-                    self.vmap.push((lay.xdot(p, i), 1.0));
+                    self.v_columns.push((lay.xdot(p, i), 1.0));
                 } else if i < 2 * n_x {
                     let s = i - n_x;
-                    self.vmap
+                    self.v_columns
                         .extend(self.grid.pt_x[p].iter().map(|&(sn, c)| (lay.x(sn, s), c)));
                 } else if i < 2 * n_x + lay.n_z {
-                    self.vmap.push((lay.z(p, i - 2 * n_x), 1.0));
+                    self.v_columns.push((lay.z(p, i - 2 * n_x), 1.0));
                 } else if let Some(f) = lay.free_u[i - 2 * n_x - lay.n_z] {
-                    self.vmap
+                    self.v_columns
                         .extend(self.grid.pt_u[p].iter().map(|&(cp, a)| (lay.u(cp, f), a)));
                 }
-                self.vmap_start.push(self.vmap.len());
+                self.v_columns_start.push(self.v_columns.len());
             }
         }
         let vm = |p: usize, i: usize| {
-            &self.vmap[self.vmap_start[p * n_v + i]..self.vmap_start[p * n_v + i + 1]]
+            &self.v_columns
+                [self.v_columns_start[p * n_v + i]..self.v_columns_start[p * n_v + i + 1]]
         };
         let obj0 = info.obj_range().start;
         // About one slot per model entry and point (the shared node
@@ -593,8 +669,8 @@ impl<'m> Transcription<'m> {
                             src: idx32(e)?,
                             coeff: a,
                         });
-                    } else if r >= obj0 && self.lw[r - obj0] != 0.0 {
-                        gl.push((g, e, a * self.lw[r - obj0]));
+                    } else if r >= obj0 && self.integral_weights[r - obj0] != 0.0 {
+                        gl.push((g, e, a * self.integral_weights[r - obj0]));
                         if let Some(ti) = lay.t_idx {
                             gl_slot.push(hs.lower(ti, g));
                         }
@@ -631,14 +707,14 @@ impl<'m> Transcription<'m> {
             for i in 0..n_x {
                 let row = lay.rel_row(ri, i);
                 for &(sn, c) in &rel.x {
-                    self.jc.push((js.get(row, lay.x(sn, i)), c));
+                    self.jac_constants.push((js.get(row, lay.x(sn, i)), c));
                 }
                 for &(pt, d) in &rel.xdot {
                     let col = lay.xdot(pt, i);
-                    self.jh.push((js.get(row, col), d));
+                    self.jac_step_terms.push((js.get(row, col), d));
                     if let Some(ti) = lay.t_idx {
-                        self.jt.push((js.get(row, ti), col, d));
-                        self.hr.push((hs.lower(ti, col), row, d));
+                        self.jac_final_time_terms.push((js.get(row, ti), col, d));
+                        self.hess_final_time_terms.push((hs.lower(ti, col), row, d));
                     }
                 }
             }
@@ -649,20 +725,20 @@ impl<'m> Transcription<'m> {
                 let (Some(s), Some(w)) = (lay.s(sn), lay.w(sn)) else {
                     continue;
                 };
-                self.jc.push((js.get(rx, lay.x(sn, tm.xi)), 1.0));
-                self.jc.push((js.get(ry, lay.x(sn, tm.yi)), 1.0));
+                self.jac_constants.push((js.get(rx, lay.x(sn, tm.xi)), 1.0));
+                self.jac_constants.push((js.get(ry, lay.x(sn, tm.yi)), 1.0));
                 tm.jac
                     .push([js.get(rx, s), js.get(rx, w), js.get(ry, s), js.get(ry, w)]);
                 tm.hess.push([hs.lower(s, s), hs.lower(w, s)]);
             }
         }
-        for (b, &g) in self.bc.iter().enumerate() {
-            self.jc.push((js.get(lay.bc_off + b, g), 1.0));
+        for (b, &g) in self.boundary_vars.iter().enumerate() {
+            self.jac_constants.push((js.get(lay.bc_off + b, g), 1.0));
         }
-        let per_off = lay.bc_off + self.bc.len();
+        let per_off = lay.bc_off + self.boundary_vars.len();
         for (q, &(first, last)) in self.periodic.iter().enumerate() {
-            self.jc.push((js.get(per_off + q, last), 1.0));
-            self.jc.push((js.get(per_off + q, first), -1.0));
+            self.jac_constants.push((js.get(per_off + q, last), 1.0));
+            self.jac_constants.push((js.get(per_off + q, first), -1.0));
         }
         for r in &mut self.time_rates {
             for p in &mut r.pairs {
@@ -688,10 +764,19 @@ impl<'m> Transcription<'m> {
                 rate.tt = Some(hs.lower(ti, ti));
             }
         }
-        self.jpat = js.pat;
-        self.hpat = hs.pat;
-        (self.jm, self.jm_start, self.hm, self.hm_start) = (jm, jm_start, hm, hm_start);
-        (self.gl, self.gl_slot, self.gl_start) = (gl, gl_slot, gl_start);
+        self.jac_pattern = js.pat;
+        self.hess_pattern = hs.pat;
+        (
+            self.model_jac_scatter,
+            self.model_jac_scatter_start,
+            self.model_hess_scatter,
+            self.model_hess_scatter_start,
+        ) = (jm, jm_start, hm, hm_start);
+        (
+            self.lagrange_grad,
+            self.lagrange_time_hess_slots,
+            self.lagrange_grad_start,
+        ) = (gl, gl_slot, gl_start);
         self.work = Work {
             v: vec![0.0; lay.n_pt * n_v],
             res: vec![0.0; lay.n_pt * lay.n_rows],

@@ -82,11 +82,11 @@ impl Transcription<'_> {
         WarmPoint {
             model: self.model.info().name.to_string(),
             scheme: self.spec.scheme,
-            lay: self.lay.clone(),
+            lay: self.layout.clone(),
             grid: self.grid.clone(),
-            n_bc: self.bc.len(),
+            n_bc: self.boundary_vars.len(),
             n_periodic: self.periodic.len(),
-            m: self.g_lo.len(),
+            m: self.g_lower.len(),
             sol,
         }
     }
@@ -96,7 +96,7 @@ impl Transcription<'_> {
     /// midpoint grid, the current initial point (the interpolated guess)
     /// with `prev`'s multipliers interpolated; otherwise `None`.
     pub fn warm_start(&self, prev: &WarmPoint) -> Option<WarmStart> {
-        let (old, new) = (&prev.lay, &self.lay);
+        let (old, new) = (&prev.lay, &self.layout);
         let w = &prev.sol;
         let same_model = prev.seeds(
             self.model.info().name.as_ref(),
@@ -104,7 +104,7 @@ impl Transcription<'_> {
             new.intervals,
         ) && (old.n_x, old.n_z, old.n_u, old.n_mc)
             == (new.n_x, new.n_z, new.n_u, new.n_mc)
-            && prev.n_bc == self.bc.len()
+            && prev.n_bc == self.boundary_vars.len()
             && prev.n_periodic == self.periodic.len()
             && old.tr_off.is_some() == new.tr_off.is_some()
             && old.t_idx.is_some() == new.t_idx.is_some();
@@ -116,7 +116,7 @@ impl Transcription<'_> {
             return None;
         }
         let same_grid = old.intervals == new.intervals && prev.scheme == self.spec.scheme;
-        if same_grid && (old.n, prev.m) == (new.n, self.g_lo.len()) {
+        if same_grid && (old.n, prev.m) == (new.n, self.g_lower.len()) {
             return Some(WarmStart {
                 x: w.x.clone(),
                 lambda: w.lambda.clone(),
@@ -130,11 +130,11 @@ impl Transcription<'_> {
 
     /// Multipliers of `prev` (another midpoint grid) resampled onto this one.
     fn refined_warm_start(&self, prev: &WarmPoint) -> WarmStart {
-        let (old, new) = (&prev.lay, &self.lay);
+        let (old, new) = (&prev.lay, &self.layout);
         let (og, ng) = (&prev.grid, &self.grid);
         let w = &prev.sol;
         let scale = old.intervals as f64 / new.intervals as f64;
-        let mut lambda = vec![0.0; self.g_lo.len()];
+        let mut lambda = vec![0.0; self.g_lower.len()];
         for r in 0..new.n_mc {
             let vals: Vec<f64> = (0..old.n_pt)
                 .map(|p| w.lambda[old.point_row(p) + r])
@@ -165,7 +165,7 @@ impl Transcription<'_> {
                 }
             }
         }
-        for b in 0..self.bc.len() + self.periodic.len() {
+        for b in 0..self.boundary_vars.len() + self.periodic.len() {
             lambda[new.bc_off + b] = w.lambda[old.bc_off + b];
         }
         let (mut z_lower, mut z_upper) = (vec![0.0; new.n], vec![0.0; new.n]);
@@ -193,7 +193,7 @@ impl Transcription<'_> {
             }
         }
         WarmStart {
-            x: self.x0.clone(),
+            x: self.initial_guess.clone(),
             lambda,
             z_lower,
             z_upper,
