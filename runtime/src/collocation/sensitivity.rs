@@ -21,7 +21,7 @@ impl Transcription<'_> {
     /// parameter.
     pub fn parameter_gradient(&self, raw: &Solution) -> Result<Vec<f64>, OcpError> {
         let model = self.model;
-        let lay = &self.lay;
+        let lay = &self.layout;
         let pat = model.param_jacobian_pattern();
         let n_p = model.info().params.len();
         let mut grad = vec![0.0; n_p];
@@ -48,7 +48,7 @@ impl Transcription<'_> {
                 let weight = if row < lay.n_mc {
                     raw.lambda[r0 + row]
                 } else {
-                    quad * self.lw[row - lay.n_mc]
+                    quad * self.integral_weights[row - lay.n_mc]
                 };
                 grad[param] += weight * d;
             }
