@@ -1,4 +1,5 @@
-//! insta snapshots of derivative expressions (infix print) and of emitted code.
+//! insta snapshots of derivative expressions (infix print), with respect to the
+//! variables and to the parameters, and of emitted code.
 //! Review changes with `cargo insta review` (or `INSTA_UPDATE=always` and `git diff`).
 
 mod common;
@@ -65,6 +66,35 @@ fn tyre_jacobian() {
 fn tyre_hessian() {
     let c = common::tyre().compile().unwrap();
     insta::assert_snapshot!("tyre_hessian", labelled(&c, true));
+}
+
+#[test]
+fn small_parameter_derivatives() {
+    let c = common::small().compile().unwrap();
+    let text = format!(
+        "== Parameter Jacobian ==\n{}\n== Mixed Hessian ==\n{}",
+        vdm_codegen::snapshot::param_jacobian(&c),
+        vdm_codegen::snapshot::mixed_hessian(&c)
+    );
+    insta::assert_snapshot!("small_parameter_derivatives", text);
+}
+
+#[test]
+fn tyre_parameter_jacobian() {
+    let c = common::tyre().compile().unwrap();
+    insta::assert_snapshot!(
+        "tyre_parameter_jacobian",
+        vdm_codegen::snapshot::param_jacobian(&c)
+    );
+}
+
+#[test]
+fn tyre_mixed_hessian() {
+    let c = common::tyre().compile().unwrap();
+    insta::assert_snapshot!(
+        "tyre_mixed_hessian",
+        vdm_codegen::snapshot::mixed_hessian(&c)
+    );
 }
 
 #[test]
