@@ -75,3 +75,49 @@ fn at_the_optimum_the_fixed_parameter_has_no_sensitivity() {
         "{away} against {exact}"
     );
 }
+
+#[test]
+fn the_best_gear_of_corner90_lsd_is_interior_and_has_no_sensitivity() {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("vdm-optimize-gear-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("gear.vdm");
+    let corner90 = root.join("models/corner90.vdm");
+    std::fs::write(
+        &file,
+        format!(
+            "import \"{}\";\n\nproblem corner90_lsd_gear extends corner90_lsd {{\n    optimize gear in [3, 6];\n}}\n",
+            corner90.display()
+        ),
+    )
+    .unwrap();
+    let opts = Options::default();
+    let out = vdm::solve(&file, "corner90_lsd_gear", &vdm_models::Models, &opts).unwrap();
+    let sol = out.solution.unwrap();
+    assert_eq!(sol.status, SolveStatus::Solved);
+    let gear = sol.trajectory("gear").unwrap()[0];
+    assert!(gear > 3.1 && gear < 5.9, "an interior optimum: {gear}");
+    // Better than the default gear's 4.433101 s.
+    assert!(sol.final_time < 4.4331, "{}", sol.final_time);
+    // The fixed problem at that gear: its sensitivity to the gear vanishes
+    // (against -2.9e-2 s per unit at the default 4.4).
+    let params = dir.join("gear.toml");
+    std::fs::write(&params, format!("[engine]\ngear = {gear:e}\n")).unwrap();
+    let opts = Options {
+        params: Some(params),
+        sensitivities: true,
+        ..Options::default()
+    };
+    let fixed = vdm::solve(&corner90, "corner90_lsd", &vdm_models::Models, &opts)
+        .unwrap()
+        .solution
+        .unwrap();
+    let d = fixed
+        .sensitivities
+        .iter()
+        .find(|s| s.key == "engine.gear")
+        .unwrap()
+        .d_objective;
+    assert!(d.abs() < 1e-5, "dJ/dgear at the optimum gear: {d}");
+    assert!((fixed.objective - sol.objective).abs() < 1e-6 * sol.objective);
+}

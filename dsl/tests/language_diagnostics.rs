@@ -249,6 +249,21 @@ bad!(
     &format!("{OSC}problem p {{\n    model osc;\n    time = -1 s;\n}}\n")
 );
 
+bad!(
+    problem_optimize_unknown_parameter,
+    "undeclared",
+    &format!("{OSC}problem p {{\n    model osc;\n    optimize mass in [1 kg, 2 kg];\n}}\n")
+);
+bad!(
+    problem_optimize_and_set,
+    "conflict",
+    &format!("{OSC}problem p {{\n    model osc;\n    set k = 900 N/m;\n    optimize k in [500 N/m, 2000 N/m];\n}}\n")
+);
+bad!(
+    problem_optimize_empty_range,
+    "bad-value",
+    &format!("{OSC}problem p {{\n    model osc;\n    optimize k in [2000 N/m, 500 N/m];\n}}\n")
+);
 // Files.
 bad!(file_import_missing, "io", "import \"nowhere.vdm\";\n");
 bad!(

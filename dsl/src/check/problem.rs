@@ -295,6 +295,16 @@ fn defaults(p: &ast::Problem, model: usize, track: Option<TrackRef>) -> checked:
     }
 }
 
+/// What an inherited statement is replaced by: the same key, except that a
+/// parameter is either set or optimised, so `set p` and `optimize p`
+/// replace each other (in one problem both are a conflict, `values.rs`).
+fn replaces(key: &str) -> String {
+    match key.strip_prefix("optimize ") {
+        Some(name) => format!("set {name}"),
+        None => key.to_string(),
+    }
+}
+
 /// What a statement sets: statements with the same key replace each other.
 fn key(k: &ProblemItemKind) -> String {
     match k {
@@ -313,9 +323,7 @@ fn key(k: &ProblemItemKind) -> String {
         ProblemItemKind::Guess(_) => "guess".into(),
         ProblemItemKind::Independent(_) => "independent".into(),
         ProblemItemKind::Periodic(_) => "periodic".into(),
-        // A parameter is either set or optimised: a problem that extends
-        // another replaces one by the other.
-        ProblemItemKind::Optimize(n, ..) => format!("set {}", n.name),
+        ProblemItemKind::Optimize(n, ..) => format!("optimize {}", n.name),
     }
 }
 
@@ -372,7 +380,11 @@ fn flatten<'a>(
             continue;
         }
         own.insert(k.clone(), it.span);
-        if let Some(i) = out[..inherited].iter().position(|x| key(&x.kind) == k) {
+        let target = replaces(&k);
+        if let Some(i) = out[..inherited]
+            .iter()
+            .position(|x| replaces(&key(&x.kind)) == target)
+        {
             out[i] = it;
         } else {
             out.push(it);
