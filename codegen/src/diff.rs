@@ -460,24 +460,3 @@ pub fn lagrangian_param_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, Ex
         .collect();
     Reverse::new().sweep_all(dag, &seeds).1
 }
-
-/// The lower triangle (`row >= col`) of the Hessian w.r.t. `v` of the Lagrangian
-/// `sum_i lambda_i rows[i]`, in row then column order.
-pub fn hessian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
-    let grad = lagrangian_gradient(dag, rows);
-    let mut rev = Reverse::new();
-    let one = dag.constant(1.0);
-    let mut entries = Vec::new();
-    for (j, gj) in grad {
-        for (k, expr) in rev.sweep(dag, &[(gj, one)]) {
-            if k <= j {
-                entries.push(Entry {
-                    row: j,
-                    col: k,
-                    expr,
-                });
-            }
-        }
-    }
-    entries
-}
