@@ -464,3 +464,25 @@ fn bad_input_is_a_clear_error() {
     }
     assert!(!dir.join("f").exists(), "a failed plot made its folder");
 }
+
+#[test]
+fn a_result_with_sensitivities_draws_their_tornado_chart() {
+    let dir = scratch("sensitivity");
+    let with = solve(
+        &dir,
+        "corner90.vdm",
+        "corner90_kinematic",
+        "with",
+        &["--sensitivities"],
+    );
+    let out = dir.join("with_figures");
+    let o = plot(&with, &out, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert_figure(&out, "sensitivity");
+    // Without sensitivities there is no such figure.
+    let without = solve(&dir, "corner90.vdm", "corner90_kinematic", "without", &[]);
+    let out = dir.join("without_figures");
+    let o = plot(&without, &out, &[]);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(!out.join("sensitivity.png").exists());
+}

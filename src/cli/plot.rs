@@ -20,6 +20,7 @@ pub(crate) mod delta;
 mod figures;
 mod lap;
 mod render;
+mod tornado;
 
 pub(crate) use data::is_spatial;
 

@@ -47,6 +47,8 @@ pub struct Run {
     pub position: (String, String),
     /// The model's parameter values by name (empty without `--file`).
     pub params: BTreeMap<String, f64>,
+    /// The result's sensitivities (`vdm solve --sensitivities`), if any.
+    pub sensitivities: Vec<vdm_runtime::solution::Sensitivity>,
 }
 
 impl Run {
@@ -139,6 +141,7 @@ pub fn run(
         track,
         position: ("X".into(), "Y".into()),
         params: BTreeMap::new(),
+        sensitivities: sol.sensitivities.clone(),
     };
     let Some(src) = source else {
         return Ok(r);

@@ -651,6 +651,9 @@ pub fn build(runs: &[Run]) -> (Vec<Figure>, Vec<String>) {
     } else {
         "in the solution; pass --file FILE.vdm to recompute them from the model's lets"
     };
+    if let Some(f) = runs.first().and_then(super::tornado::figure) {
+        out.push(f);
+    }
     if cx.spatial {
         out.extend(super::lap::figures(&cx, &mut notes));
     } else {
