@@ -557,18 +557,18 @@ fn solve_ipopt(
     Ok((sol, tr.warm_point(raw)))
 }
 
-/// Without the `ipopt` feature [`run`] refuses [`NlpSolver::Ipopt`] before
-/// any step, so this is never reached; it solves with vdm's solver.
+/// Without the `ipopt` feature there is no IPOPT: [`run`] refuses
+/// [`NlpSolver::Ipopt`] before any step, and this says why if reached.
 #[cfg(not(feature = "ipopt"))]
 fn solve_ipopt(
-    model: &dyn Model,
-    spec: &OcpSpec,
-    settings: &Settings,
-    guess: Option<&OcpSolution>,
-    warm: Option<&WarmPoint>,
+    _model: &dyn Model,
+    _spec: &OcpSpec,
+    _settings: &Settings,
+    _guess: Option<&OcpSolution>,
+    _warm: Option<&WarmPoint>,
     _log: &mut dyn Write,
 ) -> Result<(OcpSolution, WarmPoint), collocation::OcpError> {
-    collocation::solve_from(model, spec, settings, guess, warm, &mut std::io::sink())
+    Err(collocation::OcpError::Invalid(Error::NoIpopt.to_string()))
 }
 
 #[cfg(test)]

@@ -10,5 +10,6 @@
 pub mod collocation;
 pub mod model;
 pub mod nlp;
+mod records;
 pub mod solution;
 pub mod track;
