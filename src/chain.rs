@@ -219,6 +219,24 @@ pub struct Options {
     /// After the last step, dJ*/dp of every parameter
     /// ([`crate::sensitivity`]), in the solution and the outcome.
     pub sensitivities: bool,
+    /// Parameter values by key (`chassis.m`, SI), applied after the
+    /// parameter file and before the problem's `set`, in every step whose
+    /// model has the key; each must be a parameter of the requested
+    /// problem's model.
+    pub values: Vec<(String, f64)>,
+    /// Start the requested problem on its final grid from this solution and
+    /// its multipliers (a solved neighbour of a sweep), instead of its chain.
+    pub warm: Option<std::sync::Arc<Warm>>,
+}
+
+/// A solution with its raw result, to start another solve of the same
+/// problem from (primal and dual).
+#[derive(Clone, Debug)]
+pub struct Warm {
+    /// The solution.
+    pub solution: OcpSolution,
+    /// Its raw result: the multipliers.
+    pub point: WarmPoint,
 }
 
 impl Default for Options {
@@ -236,6 +254,8 @@ impl Default for Options {
             interpreted: false,
             solver: NlpSolver::Vdm,
             sensitivities: false,
+            values: Vec::new(),
+            warm: None,
         }
     }
 }
@@ -310,6 +330,9 @@ pub struct Outcome {
     pub stopped: Option<usize>,
     /// Seconds spent on the sensitivities (zero when not asked for).
     pub sensitivity_seconds: f64,
+    /// The last step's solution and raw result, to start another solve
+    /// from; `None` when no step finished.
+    pub warm: Option<Warm>,
 }
 
 /// The solution `--guess`-like start of problem `top`: `opts.guess`, else
@@ -320,6 +343,9 @@ fn first_guess(
     base: &Path,
     opts: &Options,
 ) -> Result<Option<OcpSolution>, Error> {
+    if let Some(w) = &opts.warm {
+        return Ok(Some(w.solution.clone()));
+    }
     if let Some(g) = &opts.guess {
         return Ok(Some(g.clone()));
     }
@@ -352,8 +378,13 @@ pub fn run(
     if opts.solver == NlpSolver::Ipopt && !cfg!(feature = "ipopt") {
         return Err(Error::NoIpopt);
     }
+    check_values(program, top, &opts.values)?;
     let mut guess = first_guess(program, top, base, opts)?;
-    let steps = plan(program, top, guess.is_some(), opts.nodes, opts.scheme);
+    let mut steps = plan(program, top, guess.is_some(), opts.nodes, opts.scheme);
+    if opts.warm.is_some() {
+        // From a solution of the same problem on its final grid: that step alone.
+        steps.drain(..steps.len() - 1);
+    }
     let total = steps.len();
     let stop_set = || {
         opts.settings
@@ -366,6 +397,7 @@ pub fn run(
     // The previous step's raw result: a step of the same model starts from
     // its multipliers as well (`Transcription::warm_start`).
     let mut last_raw: Option<WarmPoint> = None;
+    let given = opts.warm.as_ref().map(|w| &w.point);
     // The KKT system of the last step, for a step of the same pattern.
     let mut reuse = KktReuse::new();
     let mut stopped = None;
@@ -378,8 +410,14 @@ pub fn run(
             break;
         }
         let pr = &program.problems[step.problem];
-        let file_params = crate::problem::file_values(program, pr, opts.params.as_deref())
+        let mut file_params = crate::problem::file_values(program, pr, opts.params.as_deref())
             .map_err(Error::Params)?;
+        let m = &program.models[pr.model];
+        for (key, v) in &opts.values {
+            if let Some(i) = m.params.iter().position(|p| &p.key == key) {
+                file_params[i] = *v;
+            }
+        }
         let params =
             crate::problem::set_values(program, pr, file_params.clone()).map_err(Error::Params)?;
         let spec =
@@ -391,6 +429,7 @@ pub fn run(
         let (model, source) = model_for(program, step.problem, registry, opts.interpreted)?;
         let warm = last_raw
             .as_ref()
+            .or(given.filter(|_| k == 0))
             .filter(|w| w.seeds(model.info().name.as_ref(), spec.scheme, spec.intervals));
         let start = match (&guess, warm) {
             (_, Some(_)) => Start::SolutionAndMultipliers,
@@ -506,13 +545,40 @@ pub fn run(
             sol.status = SolveStatus::Interrupted;
         }
     }
+    let warm = match (&last, last_raw) {
+        (Some(solution), Some(point)) if stopped.is_none() => Some(Warm {
+            solution: solution.clone(),
+            point,
+        }),
+        _ => None,
+    };
     Ok(Outcome {
         solution: last,
         steps: records,
         planned: total,
         stopped,
         sensitivity_seconds,
+        warm,
     })
+}
+
+/// Every key of `values` is a parameter of problem `top`'s model, with a
+/// finite value.
+fn check_values(program: &Program, top: usize, values: &[(String, f64)]) -> Result<(), Error> {
+    let pr = &program.problems[top];
+    let m = &program.models[pr.model];
+    for (key, v) in values {
+        if !m.params.iter().any(|p| &p.key == key) {
+            return Err(Error::Params(format!(
+                "`{key}` is not a parameter of model `{}` (problem `{}`)",
+                m.name, pr.name
+            )));
+        }
+        if !v.is_finite() {
+            return Err(Error::Params(format!("`{key}`: {v} is not a finite value")));
+        }
+    }
+    Ok(())
 }
 
 /// One attempt at a step with the chosen NLP solver.

@@ -65,6 +65,13 @@ pub enum Error {
         #[source]
         source: OcpError,
     },
+    /// A study file (`vdm sweep`) is not valid: every error, each with the
+    /// file, line and column.
+    #[error("{rendered}")]
+    Study {
+        /// The errors, one per line.
+        rendered: String,
+    },
     /// IPOPT was asked for in a build without it.
     #[error(
         "vdm was built without the `ipopt` feature; rebuild with `cargo build --release --features ipopt`"

@@ -16,7 +16,8 @@
 //! Modules: [`load`] (check files, pick the compiled or interpreted model),
 //! [`problem`] and [`spatial`] (a checked problem to the runtime's numeric
 //! spec), [`params`] (parameter files), [`chain`] (the steps, the barrier
-//! and retry policy, the records). The crates underneath are re-exported:
+//! and retry policy, the records), [`sensitivity`] (dJ*/dp at a solution),
+//! [`sweep`] (setup studies: many parameter values, in parallel). The crates underneath are re-exported:
 //! [`dsl`], [`codegen`], [`runtime`], [`model`].
 #![warn(missing_docs)]
 
@@ -27,6 +28,7 @@ pub mod params;
 pub mod problem;
 pub mod sensitivity;
 pub mod spatial;
+pub mod sweep;
 
 use std::path::Path;
 

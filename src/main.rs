@@ -35,6 +35,8 @@ enum Command {
     Solve(cli::solve::SolveArgs),
     /// Print the sensitivities of a result (written by `vdm solve --sensitivities`).
     Sensitivity(cli::sensitivity::SensitivityArgs),
+    /// Solve a setup study: a problem at many parameter values (grid, list, Latin hypercube), in parallel; a table and figures.
+    Sweep(cli::sweep::SweepArgs),
     /// Compare two solutions: final times, trajectories, peaks, pedal phases.
     Compare(cli::compare::CompareArgs),
     /// Solve the reference problems side by side: vdm compiled, interpreted, + IPOPT, CasADi + IPOPT.
@@ -66,6 +68,7 @@ fn main() -> ExitCode {
         Command::Compile(a) => cli::compile::compile(a),
         Command::Solve(a) => cli::solve::solve(a),
         Command::Sensitivity(a) => cli::sensitivity::sensitivity(a),
+        Command::Sweep(a) => cli::sweep::sweep(a),
         Command::Compare(a) => cli::compare::compare(a),
         Command::Bench(a) => cli::bench::bench(a),
         Command::Plot(a) => cli::plot::plot(a),

@@ -77,7 +77,8 @@ fn flatten(prefix: &str, t: &toml::Table, out: &mut BTreeMap<String, toml::Value
     }
 }
 
-fn distance(a: &str, b: &str) -> usize {
+/// The edit distance of two keys, for suggestions.
+pub(crate) fn distance(a: &str, b: &str) -> usize {
     let a: Vec<char> = a.chars().collect();
     let b: Vec<char> = b.chars().collect();
     let mut prev: Vec<usize> = (0..=b.len()).collect();
@@ -142,61 +143,65 @@ pub fn apply_text(
                 suggestion,
             });
         };
-        let p = &params[i];
-        let bad = |message: String| ParamError::BadValue {
+        values[i] = quantity(&params[i], v).map_err(|message| ParamError::BadValue {
             file: file.to_string(),
             key: key.clone(),
             message,
-        };
-        let value = match v {
-            toml::Value::Float(x) => *x,
-            toml::Value::Integer(n) => *n as f64,
-            toml::Value::String(s) => {
-                let (x, dim) =
-                    vdm_dsl::parse::parse_quantity(s).map_err(|e| bad(format!("`{s}`: {e}")))?;
-                if dim != p.unit && !(dim.is_one() && s.trim().parse::<f64>().is_ok()) {
-                    return Err(bad(format!(
-                        "`{s}` is in `{dim}`, but the parameter is in `{}` ({})",
-                        p.unit, p.unit_text
-                    )));
-                }
-                x
-            }
-            other => {
-                return Err(bad(format!(
-                    "expected a number or a quantity such as \"0.23 m\", found {}",
-                    other.type_str()
-                )))
-            }
-        };
-        if !value.is_finite() {
-            return Err(bad(format!("the value {value} is not a finite number")));
-        }
-        let (lo, hi) = (
-            p.min.unwrap_or(f64::NEG_INFINITY),
-            p.max.unwrap_or(f64::INFINITY),
-        );
-        if !(lo..=hi).contains(&value) {
-            let unit = if p.unit_text == "1" {
-                String::new()
-            } else {
-                format!(" {}", p.unit_text)
-            };
-            let end = |x: f64| {
-                if x.is_infinite() {
-                    format!("{}inf", if x < 0.0 { "-" } else { "" })
-                } else {
-                    format!("{x}{unit}")
-                }
-            };
-            return Err(bad(format!(
-                "{value}{unit} is outside [{}, {}], the valid range of parameter `{}` declared in the model",
-                end(lo),
-                end(hi),
-                p.name
-            )));
-        }
-        values[i] = value;
+        })?;
     }
     Ok(())
+}
+
+/// A value of parameter `p` in SI: a number (SI), or a string with a unit
+/// (`"230 mm"`) in the parameter's dimension; finite and inside the range
+/// the model declares. The error says what is wrong with the value.
+pub fn quantity(p: &Param, v: &toml::Value) -> Result<f64, String> {
+    let value = match v {
+        toml::Value::Float(x) => *x,
+        toml::Value::Integer(n) => *n as f64,
+        toml::Value::String(s) => {
+            let (x, dim) = vdm_dsl::parse::parse_quantity(s).map_err(|e| format!("`{s}`: {e}"))?;
+            if dim != p.unit && !(dim.is_one() && s.trim().parse::<f64>().is_ok()) {
+                return Err(format!(
+                    "`{s}` is in `{dim}`, but the parameter is in `{}` ({})",
+                    p.unit, p.unit_text
+                ));
+            }
+            x
+        }
+        other => {
+            return Err(format!(
+                "expected a number or a quantity such as \"0.23 m\", found {}",
+                other.type_str()
+            ))
+        }
+    };
+    if !value.is_finite() {
+        return Err(format!("the value {value} is not a finite number"));
+    }
+    let (lo, hi) = (
+        p.min.unwrap_or(f64::NEG_INFINITY),
+        p.max.unwrap_or(f64::INFINITY),
+    );
+    if !(lo..=hi).contains(&value) {
+        let unit = if p.unit_text == "1" {
+            String::new()
+        } else {
+            format!(" {}", p.unit_text)
+        };
+        let end = |x: f64| {
+            if x.is_infinite() {
+                format!("{}inf", if x < 0.0 { "-" } else { "" })
+            } else {
+                format!("{x}{unit}")
+            }
+        };
+        return Err(format!(
+            "{value}{unit} is outside [{}, {}], the valid range of parameter `{}` declared in the model",
+            end(lo),
+            end(hi),
+            p.name
+        ));
+    }
+    Ok(value)
 }

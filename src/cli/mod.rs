@@ -9,3 +9,4 @@ pub mod output;
 pub mod plot;
 pub mod sensitivity;
 pub mod solve;
+pub mod sweep;

@@ -20,6 +20,7 @@ pub(crate) mod delta;
 mod figures;
 mod lap;
 mod render;
+pub(crate) mod sweep;
 mod tornado;
 
 pub(crate) use data::is_spatial;
@@ -28,6 +29,24 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use clap::Args;
+
+/// Draws the figures of a study ([`sweep`]) into `dir`, PNG and SVG; the
+/// files written.
+pub(crate) fn sweep_figures(study: &sweep::Study<'_>, dir: &Path) -> Result<Vec<PathBuf>, String> {
+    render::register_fonts()?;
+    let mut out = Vec::new();
+    for f in sweep::figures(study) {
+        out.extend(render::write(
+            &f,
+            dir,
+            render::Formats {
+                png: true,
+                svg: true,
+            },
+        )?);
+    }
+    Ok(out)
+}
 
 /// Arguments of `vdm plot`.
 #[derive(Args)]

@@ -289,6 +289,8 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             Solver::Ipopt => NlpSolver::Ipopt,
         },
         sensitivities: a.sensitivities,
+        values: Vec::new(),
+        warm: None,
     };
     let base = a.file.parent().unwrap_or(std::path::Path::new("."));
     let mut printer = Printer {

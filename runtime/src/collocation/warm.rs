@@ -22,6 +22,7 @@ use super::spec::Scheme;
 use super::transcribe::Transcription;
 
 /// What a later solve needs of an earlier one to start from its result.
+#[derive(Clone)]
 pub struct WarmPoint {
     model: String,
     scheme: Scheme,
@@ -32,6 +33,18 @@ pub struct WarmPoint {
     m: usize,
     /// The raw result: unscaled primal values and multipliers.
     sol: nlp::Solution,
+}
+
+impl std::fmt::Debug for WarmPoint {
+    /// The model, scheme and sizes: the vectors are too long to print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WarmPoint")
+            .field("model", &self.model)
+            .field("scheme", &self.scheme)
+            .field("intervals", &self.lay.intervals)
+            .field("variables", &self.sol.x.len())
+            .finish_non_exhaustive()
+    }
 }
 
 impl WarmPoint {

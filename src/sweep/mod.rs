@@ -1,0 +1,489 @@
+//! Setup studies: one problem solved at many parameter values.
+//!
+//! A [`Study`] ([`study`]) lists its points in neighbour order
+//! ([`design`]). The points are cut into segments of `segment` consecutive
+//! points; the first point of a segment is solved through the problem's
+//! chain (kinematic guess, relaxed complementarity, the stated problem),
+//! every other one from the nearest solved point of its segment, with its
+//! solution and multipliers, on the final grid alone. A warm start that
+//! fails is solved again through the chain. Segments are independent, so
+//! they run in parallel (rayon) and shards of a study are contiguous runs
+//! of segments: the result of a point is the same whatever the number of
+//! threads or shards.
+//!
+//! The results go to a [`Store`] as each point finishes (the command line's
+//! is a folder of files), and a point the store already has is not solved
+//! again: an interrupted study resumes where it stopped. This module solves
+//! and reports; it writes no file itself.
+
+pub mod design;
+pub mod study;
+
+use std::ops::Range;
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use vdm_dsl::checked::Program;
+use vdm_model::Registry;
+use vdm_runtime::solution::{OcpSolution, SolveStatus};
+
+use crate::chain::{self, Options, Silent, Warm};
+use crate::Error;
+
+pub use design::Design;
+pub use study::{Study, Swept};
+
+/// How a point was solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PointStart {
+    /// Through the problem's chain, from its own guess.
+    Chain,
+    /// From the solution and multipliers of the solved point `from`.
+    Neighbour,
+    /// From the solution of the solved point `from`, without its
+    /// multipliers (a resumed study: the store keeps solutions only).
+    NeighbourSolution,
+    /// Through the chain, after the start from `from` failed.
+    ChainAfterNeighbour,
+}
+
+impl PointStart {
+    /// The name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            PointStart::Chain => "chain",
+            PointStart::Neighbour => "neighbour",
+            PointStart::NeighbourSolution => "neighbour_solution",
+            PointStart::ChainAfterNeighbour => "chain_after_neighbour",
+        }
+    }
+}
+
+/// The result of one point: a row of the study's table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Its index in the study's neighbour order.
+    pub point: usize,
+    /// The study's parameter values (SI), in the study's order.
+    pub values: Vec<f64>,
+    /// How the solve ended (`not_solved` when it could not start:
+    /// `message` says why).
+    pub status: SolveStatus,
+    /// The final time T (s).
+    #[serde(with = "nan")]
+    pub final_time: f64,
+    /// The objective J.
+    #[serde(with = "nan")]
+    pub objective: f64,
+    /// Iterations of every solve of the point (a failed warm start's too).
+    pub iterations: usize,
+    /// Wall-clock seconds of the point.
+    pub seconds: f64,
+    /// How it was started.
+    pub start: PointStart,
+    /// The point it started from, if any.
+    pub from: Option<usize>,
+    /// dJ*/dp of every parameter of the model, in [`Report::keys`]'s
+    /// order (empty unless the study asks for sensitivities, or when the
+    /// point did not solve).
+    #[serde(with = "nan::list")]
+    pub sensitivities: Vec<f64>,
+    /// Why the point could not be solved at all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+}
+
+/// Numbers that may be NaN (a point that did not solve): `null` in JSON,
+/// which has no NaN.
+mod nan {
+    use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
+        x.is_finite().then_some(*x).serialize(s)
+    }
+
+    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+    }
+
+    pub mod list {
+        use super::*;
+
+        pub fn serialize<S: Serializer>(x: &[f64], s: S) -> Result<S::Ok, S::Error> {
+            let v: Vec<Option<f64>> = x.iter().map(|x| x.is_finite().then_some(*x)).collect();
+            v.serialize(s)
+        }
+
+        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+            let v = Vec::<Option<f64>>::deserialize(d)?;
+            Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
+        }
+    }
+}
+
+/// A deterministic slice of a study: `index` of `count`, from 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This slice, 1 ..= count.
+    pub index: usize,
+    /// The number of slices.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    /// `i/n` with 1 <= i <= n.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not a shard: expected i/n with 1 <= i <= n, e.g. 2/8");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// The segments of a study: runs of `segment` consecutive points.
+pub fn segments(study: &Study) -> Vec<Range<usize>> {
+    let n = study.points.len();
+    (0..n)
+        .step_by(study.segment)
+        .map(|a| a..(a + study.segment).min(n))
+        .collect()
+}
+
+/// The segments of `shard`: the `index`-th of `count` contiguous runs of
+/// segments as equal as they can be (a shard may be empty when there are
+/// more shards than segments).
+pub fn shard_segments(study: &Study, shard: Option<Shard>) -> Vec<Range<usize>> {
+    let all = segments(study);
+    let Some(s) = shard else {
+        return all;
+    };
+    let n = all.len();
+    let a = (s.index - 1) * n / s.count;
+    let b = s.index * n / s.count;
+    all[a..b].to_vec()
+}
+
+/// Where a study keeps its results as they come.
+pub trait Store: Sync {
+    /// The row of `point`, if it was solved before.
+    fn done(&self, point: usize) -> Option<Row>;
+    /// The solution of `point`, if it was solved before and kept.
+    fn solution(&self, point: usize) -> Option<OcpSolution>;
+    /// Keeps the result of a point.
+    fn save(&self, row: &Row, solution: Option<&OcpSolution>) -> Result<(), String>;
+}
+
+/// How to run a study.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// The options of every point's chain (settings, the stop flag,
+    /// interpreter, solver); the study's grid, scheme, parameter file,
+    /// values and sensitivities replace theirs.
+    pub chain: Options,
+    /// Threads: segments solved at once.
+    pub threads: usize,
+    /// Only this slice of the study.
+    pub shard: Option<Shard>,
+}
+
+/// What a run of a study did.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The rows of the points run or found in the store, in point order.
+    pub rows: Vec<Row>,
+    /// The points of this run (its shard's, or all).
+    pub points: Vec<usize>,
+    /// Points skipped because the store had them.
+    pub reused: usize,
+    /// The stop flag ended the run before every point was solved.
+    pub interrupted: bool,
+    /// The keys of the sensitivities' columns (the model's parameters).
+    pub keys: Vec<String>,
+}
+
+/// Runs `study` (checked against `program`) with models from `registry`,
+/// saving each point to `store` and calling `progress` with each new row.
+pub fn run(
+    study: &Study,
+    program: &Program,
+    registry: &(dyn Registry + Sync),
+    opts: &SweepOptions,
+    store: &dyn Store,
+    progress: &(dyn Fn(&Row) + Sync),
+) -> Result<Report, Error> {
+    let top = crate::load::find_problem(program, &study.problem, &study.file)?;
+    let model = &program.models[program.problems[top].model];
+    let keys: Vec<String> = model.params.iter().map(|p| p.key.clone()).collect();
+    let segs = shard_segments(study, opts.shard);
+    let base = Options {
+        nodes: study.intervals,
+        scheme: study.scheme,
+        params: study.params.clone(),
+        sensitivities: study.sensitivities,
+        guess: None,
+        warm: None,
+        values: Vec::new(),
+        ..opts.chain.clone()
+    };
+    let ctx = Context {
+        study,
+        program,
+        top,
+        registry,
+        base,
+        store,
+        progress,
+        keys: &keys,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.max(1))
+        .build()
+        .map_err(|e| Error::Study {
+            rendered: format!("cannot start {} threads: {e}", opts.threads),
+        })?;
+    let results: Vec<Result<(Vec<Row>, usize), Error>> = pool.install(|| {
+        use rayon::prelude::*;
+        segs.par_iter()
+            .map(|seg| ctx.segment(seg.clone()))
+            .collect()
+    });
+    let mut rows = Vec::new();
+    let mut reused = 0;
+    for r in results {
+        let (mut r, k) = r?;
+        rows.append(&mut r);
+        reused += k;
+    }
+    rows.sort_by_key(|r| r.point);
+    let points: Vec<usize> = segs.iter().flat_map(|s| s.clone()).collect();
+    let interrupted = rows.len() < points.len();
+    Ok(Report {
+        rows,
+        points,
+        reused,
+        interrupted,
+        keys,
+    })
+}
+
+/// What every segment shares.
+struct Context<'a> {
+    study: &'a Study,
+    program: &'a Program,
+    top: usize,
+    registry: &'a (dyn Registry + Sync),
+    base: Options,
+    store: &'a dyn Store,
+    progress: &'a (dyn Fn(&Row) + Sync),
+    keys: &'a [String],
+}
+
+/// A solved point of a segment, to start others from.
+enum Seed {
+    /// Solved in this run: solution and multipliers.
+    Warm(Arc<Warm>),
+    /// Found in the store: the solution alone.
+    Solution(OcpSolution),
+}
+
+impl Context<'_> {
+    fn stopped(&self) -> bool {
+        self.base
+            .settings
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+    }
+
+    /// The points of one segment, in order; the rows and how many the
+    /// store had.
+    fn segment(&self, seg: Range<usize>) -> Result<(Vec<Row>, usize), Error> {
+        let mut rows = Vec::new();
+        let mut seeds: Vec<(usize, Seed)> = Vec::new();
+        let mut reused = 0;
+        for p in seg {
+            if let Some(row) = self.store.done(p) {
+                if row.status == SolveStatus::Solved {
+                    if let Some(sol) = self.store.solution(p) {
+                        seeds.push((p, Seed::Solution(sol)));
+                    }
+                }
+                rows.push(row);
+                reused += 1;
+                continue;
+            }
+            if self.stopped() {
+                break;
+            }
+            let (row, solution, warm) = self.point(p, &seeds);
+            if row.status == SolveStatus::Interrupted {
+                // Not a result: solved again when the study resumes.
+                break;
+            }
+            self.store
+                .save(&row, solution.as_ref())
+                .map_err(|rendered| Error::Study { rendered })?;
+            (self.progress)(&row);
+            if let (SolveStatus::Solved, Some(w)) = (row.status, warm) {
+                seeds.push((p, Seed::Warm(Arc::new(w))));
+            }
+            rows.push(row);
+        }
+        Ok((rows, reused))
+    }
+
+    /// Solves point `p` from the nearest of `seeds` (the latest of equally
+    /// near ones), through the chain when there is none or that fails.
+    fn point(&self, p: usize, seeds: &[(usize, Seed)]) -> (Row, Option<OcpSolution>, Option<Warm>) {
+        let t0 = Instant::now();
+        let study = self.study;
+        let values: Vec<(String, f64)> = study
+            .parameters
+            .iter()
+            .zip(&study.points[p])
+            .map(|(s, &v)| (s.key.clone(), v))
+            .collect();
+        let nearest = seeds.iter().rev().min_by(|a, b| {
+            let d =
+                |q: usize| design::distance2(&study.points[q], &study.points[p], &study.parameters);
+            d(a.0).total_cmp(&d(b.0))
+        });
+        let mut iterations = 0;
+        let mut start = PointStart::Chain;
+        let mut from = None;
+        if let Some((q, seed)) = nearest {
+            let (warm, guess, kind) = match seed {
+                Seed::Warm(w) => (Some(w.clone()), None, PointStart::Neighbour),
+                Seed::Solution(s) => (None, Some(s.clone()), PointStart::NeighbourSolution),
+            };
+            let opts = Options {
+                values: values.clone(),
+                warm,
+                guess,
+                ..self.base.clone()
+            };
+            let r = self.solve(&opts);
+            from = Some(*q);
+            if let Ok(out) = &r {
+                iterations += spent(out);
+                if let Some(sol) = &out.solution {
+                    if matches!(sol.status, SolveStatus::Solved | SolveStatus::Interrupted) {
+                        return self.row(p, values, t0, iterations, kind, from, r);
+                    }
+                }
+            }
+            start = PointStart::ChainAfterNeighbour;
+        }
+        if self.stopped() {
+            let r = Ok(chain::Outcome {
+                solution: None,
+                steps: Vec::new(),
+                planned: 0,
+                stopped: Some(0),
+                sensitivity_seconds: 0.0,
+                warm: None,
+            });
+            return self.row(p, values, t0, iterations, start, from, r);
+        }
+        let opts = Options {
+            values: values.clone(),
+            ..self.base.clone()
+        };
+        let r = self.solve(&opts);
+        if let Ok(out) = &r {
+            iterations += spent(out);
+        }
+        self.row(p, values, t0, iterations, start, from, r)
+    }
+
+    fn solve(&self, opts: &Options) -> Result<chain::Outcome, Error> {
+        let base = self
+            .study
+            .file
+            .parent()
+            .unwrap_or(std::path::Path::new("."));
+        chain::run(
+            self.program,
+            self.top,
+            base,
+            self.registry,
+            opts,
+            &mut Silent::default(),
+        )
+    }
+
+    /// The row of point `p` from a chain's outcome (or why it could not run).
+    #[allow(clippy::too_many_arguments)]
+    fn row(
+        &self,
+        p: usize,
+        values: Vec<(String, f64)>,
+        t0: Instant,
+        iterations: usize,
+        start: PointStart,
+        from: Option<usize>,
+        r: Result<chain::Outcome, Error>,
+    ) -> (Row, Option<OcpSolution>, Option<Warm>) {
+        let mut row = Row {
+            point: p,
+            values: values.iter().map(|(_, v)| *v).collect(),
+            status: SolveStatus::NotSolved,
+            final_time: f64::NAN,
+            objective: f64::NAN,
+            iterations,
+            seconds: 0.0,
+            start,
+            from,
+            sensitivities: Vec::new(),
+            message: None,
+        };
+        let mut out = (None, None);
+        match r {
+            Err(e) => row.message = Some(e.to_string()),
+            Ok(o) => match o.solution {
+                None => row.status = SolveStatus::Interrupted,
+                Some(sol) => {
+                    row.status = sol.status;
+                    row.final_time = sol.final_time;
+                    row.objective = sol.objective;
+                    if !sol.sensitivities.is_empty() {
+                        row.sensitivities = self
+                            .keys
+                            .iter()
+                            .map(|k| {
+                                sol.sensitivities
+                                    .iter()
+                                    .find(|s| &s.key == k)
+                                    .map_or(f64::NAN, |s| s.d_objective)
+                            })
+                            .collect();
+                    }
+                    out = (Some(sol), o.warm);
+                }
+            },
+        }
+        row.seconds = t0.elapsed().as_secs_f64();
+        (row, out.0, out.1)
+    }
+}
+
+/// Iterations of every step of a chain, failed first attempts included.
+fn spent(out: &chain::Outcome) -> usize {
+    out.steps
+        .iter()
+        .map(|s| s.iterations + s.failed_attempt.map_or(0, |f| f.2))
+        .sum()
+}
