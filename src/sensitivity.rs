@@ -62,7 +62,7 @@ pub fn sensitivities(
         problem: pr.name.clone(),
         message,
     };
-    let tr = Transcription::new(model, spec).map_err(|source| Error::Solve {
+    let tr = Transcription::for_sensitivities(model, spec).map_err(|source| Error::Solve {
         problem: pr.name.clone(),
         source,
     })?;
@@ -85,11 +85,11 @@ pub fn sensitivities(
             let s =
                 crate::problem::ocp_spec(program, pr, &v, Some(spec.intervals), Some(spec.scheme))
                     .map_err(spec_err)?;
-            let t = Transcription::new(model, &s).map_err(|source| Error::Solve {
+            let b = Transcription::nlp_bounds_of(model, &s).map_err(|source| Error::Solve {
                 problem: pr.name.clone(),
                 source,
             })?;
-            bounds.push(t.nlp_bounds());
+            bounds.push(b);
             values.push(v);
         }
         let d = |a: &[f64], b: &[f64]| -> Vec<f64> {

@@ -122,17 +122,16 @@ fn every_point_has_the_analytic_optimum_of_its_values() {
         }
     }
     assert_eq!(seen, want, "every combination once");
-    // Segments of 3: points 0, 3, 6 through the chain, the rest from the
-    // point before them, each one step away.
+    // The root, point 2 (the lowest of the points nearest the centre),
+    // through the chain; the head of each segment of 3 from the root, the
+    // rest from the nearest solved point, one step away.
     for r in &report.rows {
-        if r.point % 3 == 0 {
-            assert_eq!((r.start, r.from), (PointStart::Chain, None));
-        } else {
-            assert_eq!(
-                (r.start, r.from),
-                (PointStart::Neighbour, Some(r.point - 1))
-            );
-        }
+        let want = match r.point {
+            2 => (PointStart::Chain, None),
+            0 | 1 | 3 | 5 | 6 => (PointStart::Neighbour, Some(2)),
+            p => (PointStart::Neighbour, Some(p - 1)),
+        };
+        assert_eq!((r.start, r.from), want, "point {}", r.point);
     }
     let mean = |chain: bool| {
         let v: Vec<f64> = report
@@ -182,7 +181,6 @@ fn an_interrupted_study_resumes_without_solving_a_point_twice() {
     for (r, old) in second.rows.iter().zip(&first.rows) {
         assert_eq!(timeless(r), timeless(old), "kept as it was");
     }
-    // Point 3 heads a segment; 4 and 5 follow it from its multipliers.
     let whole = run(1, &Memory::default(), None);
     for (r, w) in second.rows.iter().zip(&whole.rows) {
         assert_eq!(r.status, SolveStatus::Solved);
@@ -234,7 +232,8 @@ fn three_shards_as_three_processes_merge_into_the_whole_study() {
     let whole = vdm()
         .arg("sweep")
         .arg(&study)
-        .args(["--quiet", "--threads", "1"])
+        .args(["--quiet", "--threads", "1", "--out"])
+        .arg(d.join("whole"))
         .output()
         .unwrap();
     assert!(whole.status.success(), "{whole:?}");
@@ -260,7 +259,8 @@ fn three_shards_as_three_processes_merge_into_the_whole_study() {
         shards.iter().map(|s| rows(s)).collect::<Vec<_>>(),
         [3, 3, 2]
     );
-    let merged = d.join("merged");
+    // Merged into their default parent, STUDY_sweep, as the Slurm script does.
+    let merged = d.join("study_sweep");
     let out = vdm()
         .args(["sweep", "merge"])
         .args(&shards)
@@ -269,7 +269,7 @@ fn three_shards_as_three_processes_merge_into_the_whole_study() {
         .output()
         .unwrap();
     assert!(out.status.success(), "{out:?}");
-    assert_eq!(table(&merged), table(&d.join("study_sweep")));
+    assert_eq!(table(&merged), table(&d.join("whole")));
     for f in ["table.parquet", "sweep_final_time.png", "sweep_contour.svg"] {
         assert!(merged.join(f).is_file(), "{f}");
     }

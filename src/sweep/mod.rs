@@ -1,15 +1,24 @@
 //! Setup studies: one problem solved at many parameter values.
 //!
 //! A [`Study`] ([`study`]) lists its points in neighbour order
-//! ([`design`]). The points are cut into segments of `segment` consecutive
-//! points; the first point of a segment is solved through the problem's
-//! chain (kinematic guess, relaxed complementarity, the stated problem),
-//! every other one from the nearest solved point of its segment, with its
-//! solution and multipliers, on the final grid alone. A warm start that
-//! fails is solved again through the chain. Segments are independent, so
-//! they run in parallel (rayon) and shards of a study are contiguous runs
-//! of segments: the result of a point is the same whatever the number of
-//! threads or shards.
+//! ([`design`]). First its root, the point nearest the centre of the
+//! design, is solved through the problem's chain (kinematic guess, relaxed
+//! complementarity, the stated problem). The points are cut into segments
+//! of `segment` consecutive points; each point of a segment is solved from
+//! the nearest of the root and the segment's solved points, with its
+//! solution and multipliers, on the final grid alone: the first from the
+//! root, the others from the point before them, one step away. A warm start
+//! that fails is solved again through the chain (so is every point when the
+//! root does not solve). Segments are independent, so they run in parallel
+//! (rayon), and shards of a study are contiguous runs of segments that each
+//! solve the root for themselves: the result of a point is the same
+//! whatever the number of threads or shards.
+//!
+//! Why a root rather than a chain per segment: on corner90_lsd over car
+//! mass and gear ratio (studies/corner90_mass_gear.toml, 8 x 8 points in 8
+//! segments) the chain took 805 iterations a segment on average (its
+//! kinematic first step fails off the nominal mass, and the relaxed step
+//! recovers slowly), the warm starts 10.7.
 //!
 //! The results go to a [`Store`] as each point finishes (the command line's
 //! is a folder of files), and a point the store already has is not solved
@@ -254,10 +263,16 @@ pub fn run(
         .map_err(|e| Error::Study {
             rendered: format!("cannot start {} threads: {e}", opts.threads),
         })?;
+    let mine: Vec<usize> = segs.iter().flat_map(|s| s.clone()).collect();
+    let root = if mine.iter().any(|&p| store.done(p).is_none()) {
+        ctx.root(&mine)?
+    } else {
+        None
+    };
     let results: Vec<Result<(Vec<Row>, usize), Error>> = pool.install(|| {
         use rayon::prelude::*;
         segs.par_iter()
-            .map(|seg| ctx.segment(seg.clone()))
+            .map(|seg| ctx.segment(seg.clone(), root.as_ref()))
             .collect()
     });
     let mut rows = Vec::new();
@@ -268,11 +283,10 @@ pub fn run(
         reused += k;
     }
     rows.sort_by_key(|r| r.point);
-    let points: Vec<usize> = segs.iter().flat_map(|s| s.clone()).collect();
-    let interrupted = rows.len() < points.len();
+    let interrupted = rows.len() < mine.len();
     Ok(Report {
         rows,
-        points,
+        points: mine,
         reused,
         interrupted,
         keys,
@@ -289,6 +303,17 @@ struct Context<'a> {
     store: &'a dyn Store,
     progress: &'a (dyn Fn(&Row) + Sync),
     keys: &'a [String],
+}
+
+/// The study's root: the point nearest the centre of the design, solved
+/// through the chain before the segments, each of which starts from it.
+struct Root {
+    point: usize,
+    /// Its row: the store's when it had one, else this run's.
+    row: Row,
+    /// Whether the store had it before this run.
+    stored: bool,
+    warm: Arc<Warm>,
 }
 
 /// A solved point of a segment, to start others from.
@@ -308,15 +333,67 @@ impl Context<'_> {
             .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
     }
 
-    /// The points of one segment, in order; the rows and how many the
-    /// store had.
-    fn segment(&self, seg: Range<usize>) -> Result<(Vec<Row>, usize), Error> {
+    /// Solves the study's root (the point nearest the centre of the design,
+    /// the lowest index of equally near ones) through the chain, and saves
+    /// it when it is one of `mine` and new; `None` when it does not solve
+    /// (the segments then start through the chain).
+    fn root(&self, mine: &[usize]) -> Result<Option<Root>, Error> {
+        let study = self.study;
+        let n = study.parameters.len();
+        let centre: Vec<f64> = (0..n)
+            .map(|k| {
+                let v = &study.parameters[k].values;
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                0.5 * (lo + hi)
+            })
+            .collect();
+        let point = (0..study.points.len())
+            .min_by(|&a, &b| {
+                let d = |i: usize| design::distance2(&study.points[i], &centre, &study.parameters);
+                d(a).total_cmp(&d(b))
+            })
+            .expect("a study has points");
+        let (row, solution, warm) = self.point(point, &[]);
+        if row.status == SolveStatus::Interrupted {
+            return Ok(None);
+        }
+        let stored = self.store.done(point);
+        if mine.contains(&point) && stored.is_none() {
+            self.store
+                .save(&row, solution.as_ref())
+                .map_err(|rendered| Error::Study { rendered })?;
+            (self.progress)(&row);
+        }
+        Ok(match (row.status, warm) {
+            (SolveStatus::Solved, Some(w)) => Some(Root {
+                point,
+                stored: stored.is_some(),
+                row: stored.unwrap_or(row),
+                warm: Arc::new(w),
+            }),
+            _ => None,
+        })
+    }
+
+    /// The points of one segment, in order, each from the nearest solved
+    /// point of the segment or the root; the rows and how many the store had.
+    fn segment(&self, seg: Range<usize>, root: Option<&Root>) -> Result<(Vec<Row>, usize), Error> {
         let mut rows = Vec::new();
         let mut seeds: Vec<(usize, Seed)> = Vec::new();
+        if let Some(r) = root {
+            seeds.push((r.point, Seed::Warm(r.warm.clone())));
+        }
         let mut reused = 0;
         for p in seg {
+            if let Some(r) = root.filter(|r| r.point == p) {
+                // Solved before the segments (and saved there if new).
+                rows.push(r.row.clone());
+                reused += usize::from(r.stored);
+                continue;
+            }
             if let Some(row) = self.store.done(p) {
-                if row.status == SolveStatus::Solved {
+                if row.status == SolveStatus::Solved && seeds.iter().all(|s| s.0 != p) {
                     if let Some(sol) = self.store.solution(p) {
                         seeds.push((p, Seed::Solution(sol)));
                     }

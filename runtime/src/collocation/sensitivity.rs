@@ -13,9 +13,11 @@
 use crate::nlp::{Problem, Solution};
 
 use super::error::OcpError;
+use super::spec::OcpSpec;
 use super::transcribe::Transcription;
+use crate::model::Model;
 
-impl Transcription<'_> {
+impl<'m> Transcription<'m> {
     /// dL/dp through the model at the raw result `raw` (unscaled primal
     /// values and multipliers of this transcription): one entry per model
     /// parameter.
@@ -83,6 +85,15 @@ impl Transcription<'_> {
             s -= lam * db;
         }
         s
+    }
+
+    /// [`Transcription::nlp_bounds`] of `spec` on `model`, without building
+    /// the rest of its transcription (for the bounds of a perturbed spec).
+    pub fn nlp_bounds_of(
+        model: &'m dyn Model,
+        spec: &OcpSpec,
+    ) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>), OcpError> {
+        Ok(Transcription::bounded(model, spec)?.nlp_bounds())
     }
 
     /// The NLP's bounds: variables' lower and upper, rows' lower and upper

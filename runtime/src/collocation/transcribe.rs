@@ -230,6 +230,18 @@ pub(crate) fn finite_pos(v: f64) -> bool {
 impl<'m> Transcription<'m> {
     /// Transcribes `spec` on `model`; checks every name and number of the spec.
     pub fn new(model: &'m dyn Model, spec: &OcpSpec) -> Result<Self, OcpError> {
+        let mut t = Self::bounded(model, spec)?;
+        t.objective_terms()?;
+        t.build_maps()?;
+        t.speed_profile = t.spatial_profile();
+        t.initial_guess = t.default_guess();
+        Ok(t)
+    }
+
+    /// The checked layout with its bounds, conditions and scaling, without
+    /// the objective terms, the derivative maps and the guess: all that
+    /// [`Transcription::nlp_bounds`] reads, at a fraction of the cost.
+    pub(super) fn bounded(model: &'m dyn Model, spec: &OcpSpec) -> Result<Self, OcpError> {
         let info = model.info();
         check_info(info)?;
         if spec.intervals == 0 {
@@ -368,10 +380,6 @@ impl<'m> Transcription<'m> {
         };
         t.held_values()?;
         t.bounds_and_conditions()?;
-        t.objective_terms()?;
-        t.build_maps()?;
-        t.speed_profile = t.spatial_profile();
-        t.initial_guess = t.default_guess();
         Ok(t)
     }
 
@@ -604,6 +612,43 @@ impl<'m> Transcription<'m> {
     }
 
     /// The map from `v` entries of every point to NLP columns, and every scatter map.
+    /// The model's inputs at every point as combinations of the NLP's
+    /// variables (`v_columns`), what [`Transcription::point_v`] reads.
+    fn input_map(&mut self) {
+        let lay = &self.layout;
+        let (n_x, n_v) = (lay.n_x, lay.n_v);
+        self.v_columns_start.clear();
+        self.v_columns.clear();
+        self.v_columns_start.push(0);
+        for p in 0..lay.n_pt {
+            for i in 0..n_v {
+                if i < n_x {
+                    self.v_columns.push((lay.xdot(p, i), 1.0));
+                } else if i < 2 * n_x {
+                    let s = i - n_x;
+                    self.v_columns
+                        .extend(self.grid.pt_x[p].iter().map(|&(sn, c)| (lay.x(sn, s), c)));
+                } else if i < 2 * n_x + lay.n_z {
+                    self.v_columns.push((lay.z(p, i - 2 * n_x), 1.0));
+                } else if let Some(f) = lay.free_u[i - 2 * n_x - lay.n_z] {
+                    self.v_columns
+                        .extend(self.grid.pt_u[p].iter().map(|&(cp, a)| (lay.u(cp, f), a)));
+                }
+                self.v_columns_start.push(self.v_columns.len());
+            }
+        }
+    }
+
+    /// [`Transcription::bounded`] with the objective terms and the map of
+    /// the model's inputs: what [`Transcription::parameter_gradient`] and
+    /// [`Transcription::bound_gradient`] read, without the derivative maps.
+    pub fn for_sensitivities(model: &'m dyn Model, spec: &OcpSpec) -> Result<Self, OcpError> {
+        let mut t = Self::bounded(model, spec)?;
+        t.objective_terms()?;
+        t.input_map();
+        Ok(t)
+    }
+
     fn build_maps(&mut self) -> Result<(), OcpError> {
         let info = self.model.info();
         let lay = self.layout.clone();
@@ -624,25 +669,7 @@ impl<'m> Transcription<'m> {
                 )));
             }
         }
-        // v -> columns, per point.
-        self.v_columns_start.push(0);
-        for p in 0..lay.n_pt {
-            for i in 0..n_v {
-                if i < n_x {
-                    self.v_columns.push((lay.xdot(p, i), 1.0));
-                } else if i < 2 * n_x {
-                    let s = i - n_x;
-                    self.v_columns
-                        .extend(self.grid.pt_x[p].iter().map(|&(sn, c)| (lay.x(sn, s), c)));
-                } else if i < 2 * n_x + lay.n_z {
-                    self.v_columns.push((lay.z(p, i - 2 * n_x), 1.0));
-                } else if let Some(f) = lay.free_u[i - 2 * n_x - lay.n_z] {
-                    self.v_columns
-                        .extend(self.grid.pt_u[p].iter().map(|&(cp, a)| (lay.u(cp, f), a)));
-                }
-                self.v_columns_start.push(self.v_columns.len());
-            }
-        }
+        self.input_map();
         let vm = |p: usize, i: usize| {
             &self.v_columns
                 [self.v_columns_start[p * n_v + i]..self.v_columns_start[p * n_v + i + 1]]

@@ -148,6 +148,14 @@ fn run(a: &SweepArgs) -> Result<ExitCode, String> {
         dir.display(),
         if threads == 1 { "" } else { "s" }
     );
+    if let (Some(s), true) = (a.shard, mine.is_empty()) {
+        println!(
+            "shard {s} has no point: the study has {} segments of up to {} points, fewer than {} shards",
+            sweep::segments(&study).len(),
+            study.segment,
+            s.count
+        );
+    }
     let t0 = Instant::now();
     let done = Mutex::new(before);
     let total = mine.len();

@@ -94,6 +94,20 @@ impl Manifest {
     }
 }
 
+/// Whether `dir` holds nothing but shard folders (`shard-i-of-n`, the
+/// default place of a study's shards, which merge into it).
+fn only_shards(dir: &Path) -> bool {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return false;
+    };
+    entries.into_iter().all(|e| {
+        e.is_ok_and(|e| {
+            let name = e.file_name().to_string_lossy().into_owned();
+            e.path().is_dir() && name.starts_with("shard-") && name.contains("-of-")
+        })
+    })
+}
+
 /// A folder as a [`Store`].
 pub struct Folder {
     dir: PathBuf,
@@ -122,7 +136,7 @@ impl Folder {
                     name(&manifest.shard)
                 ));
             }
-        } else if dir.exists() && std::fs::read_dir(dir).map_or(true, |mut d| d.next().is_some()) {
+        } else if dir.exists() && !only_shards(dir) {
             return Err(format!(
                 "{} exists and is not a study folder: choose another --out",
                 dir.display()
