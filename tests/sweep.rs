@@ -151,6 +151,33 @@ fn every_point_has_the_analytic_optimum_of_its_values() {
 }
 
 #[test]
+fn without_warm_starts_every_point_is_solved_through_the_chain() {
+    let text = STUDY.replace("segment = 3", "segment = 3\nwarm_start = false");
+    let (study, loaded) = sweep::study::parse(&tests_dir().join("study.toml"), &text).unwrap();
+    let opts = SweepOptions {
+        chain: vdm::Options::default(),
+        threads: 2,
+        shard: None,
+    };
+    let cold = sweep::run(
+        &study,
+        &loaded.program,
+        &vdm::NoModels,
+        &opts,
+        &Memory::default(),
+        &|_| {},
+    )
+    .unwrap();
+    let warm = run(2, &Memory::default(), None);
+    assert_ne!(study.fingerprint, self::study().0.fingerprint);
+    for (c, w) in cold.rows.iter().zip(&warm.rows) {
+        assert_eq!((c.start, c.from), (PointStart::Chain, None));
+        assert_eq!(c.status, SolveStatus::Solved);
+        assert!((c.final_time - w.final_time).abs() < 1e-7, "{c:?} {w:?}");
+    }
+}
+
+#[test]
 fn the_results_do_not_depend_on_the_threads() {
     let one = run(1, &Memory::default(), None);
     let two = run(2, &Memory::default(), None);

@@ -14,6 +14,9 @@
 //! solve the root for themselves: the result of a point is the same
 //! whatever the number of threads or shards.
 //!
+//! With `warm_start = false` every point is solved through the chain, as
+//! `vdm solve` would solve it alone.
+//!
 //! Why a root rather than a chain per segment: on corner90_lsd over car
 //! mass and gear ratio (studies/corner90_mass_gear.toml, 8 x 8 points in 8
 //! segments) the chain took 805 iterations a segment on average (its
@@ -264,7 +267,7 @@ pub fn run(
             rendered: format!("cannot start {} threads: {e}", opts.threads),
         })?;
     let mine: Vec<usize> = segs.iter().flat_map(|s| s.clone()).collect();
-    let root = if mine.iter().any(|&p| store.done(p).is_none()) {
+    let root = if study.warm_start && mine.iter().any(|&p| store.done(p).is_none()) {
         ctx.root(&mine)?
     } else {
         None
@@ -393,7 +396,8 @@ impl Context<'_> {
                 continue;
             }
             if let Some(row) = self.store.done(p) {
-                if row.status == SolveStatus::Solved && seeds.iter().all(|s| s.0 != p) {
+                let seed = self.study.warm_start && seeds.iter().all(|s| s.0 != p);
+                if row.status == SolveStatus::Solved && seed {
                     if let Some(sol) = self.store.solution(p) {
                         seeds.push((p, Seed::Solution(sol)));
                     }
@@ -414,7 +418,8 @@ impl Context<'_> {
                 .save(&row, solution.as_ref())
                 .map_err(|rendered| Error::Study { rendered })?;
             (self.progress)(&row);
-            if let (SolveStatus::Solved, Some(w)) = (row.status, warm) {
+            if let (SolveStatus::Solved, Some(w), true) = (row.status, warm, self.study.warm_start)
+            {
                 seeds.push((p, Seed::Warm(Arc::new(w))));
             }
             rows.push(row);

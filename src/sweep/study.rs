@@ -10,6 +10,8 @@
 //! params = "../models/fsae.toml"    # optional parameter file
 //! intervals = 200                    # optional: the final grid
 //! sensitivities = true               # dJ*/dp of every parameter per point
+//! segment = 8                        # points per warm-start chain
+//! warm_start = true                  # false: every point through the chain
 //! design = "grid"                    # grid (default), list, latin_hypercube
 //!
 //! [[parameter]]
@@ -72,6 +74,9 @@ pub struct Study {
     pub sensitivities: bool,
     /// Points per warm-start chain ([`super::segments`]).
     pub segment: usize,
+    /// Whether points start from solved neighbours (`warm_start = false`:
+    /// every point through the problem's chain, independent of the others).
+    pub warm_start: bool,
     /// How the points are formed.
     pub design: Design,
     /// The parameters, in the file's order.
@@ -95,6 +100,7 @@ struct StudyFile {
     #[serde(default)]
     sensitivities: bool,
     segment: Option<Spanned<i64>>,
+    warm_start: Option<bool>,
     design: Option<Spanned<String>>,
     points: Option<Spanned<i64>>,
     seed: Option<Spanned<i64>>,
@@ -252,6 +258,7 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
         scheme,
         sensitivities: raw.sensitivities,
         segment,
+        warm_start: raw.warm_start.unwrap_or(true),
         design,
         parameters,
         points,
@@ -550,6 +557,7 @@ fn fingerprint(study: &Study, program: &Program) -> Result<u64, Error> {
     h.bytes(format!("{:?} {:?}", study.intervals, study.scheme.map(|s| s.name())).as_bytes());
     h.bytes(&[u8::from(study.sensitivities)]);
     h.bytes(&(study.segment as u64).to_le_bytes());
+    h.bytes(&[u8::from(study.warm_start)]);
     for s in &study.parameters {
         h.bytes(s.key.as_bytes());
     }
