@@ -38,6 +38,20 @@ pub struct Study<'a> {
     pub rows: &'a [Row],
 }
 
+/// A value with at most 6 significant digits, without trailing zeros.
+fn short(v: f64) -> String {
+    let t = format!(
+        "{:.*}",
+        (5 - v.abs().log10().floor().clamp(-9.0, 5.0) as i32).max(0) as usize,
+        v
+    );
+    if t.contains('.') {
+        t.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        t
+    }
+}
+
 fn solved<'a>(s: &'a Study<'_>) -> Vec<&'a Row> {
     s.rows
         .iter()
@@ -102,7 +116,15 @@ fn against_each(s: &Study<'_>) -> Figure {
                 let name: Vec<String> = (0..np)
                     .filter(|&j| j != k)
                     .zip(&others)
-                    .map(|(j, v)| format!("{} = {v}", s.parameters[j].0))
+                    .map(|(j, v)| {
+                        let (key, unit) = s.parameters[j];
+                        let unit = if unit == "1" {
+                            String::new()
+                        } else {
+                            format!(" {unit}")
+                        };
+                        format!("{key} = {}{unit}", short(*v))
+                    })
                     .collect();
                 let color = LINE_COLORS[g];
                 panel.painted.push(Painted {
@@ -272,6 +294,16 @@ fn cell(
 mod tests {
     use super::*;
     use vdm::sweep::PointStart;
+
+    #[test]
+    fn legend_values_are_short() {
+        assert_eq!(short(4.114285714285714), "4.11429");
+        assert_eq!(short(265.7142857142857), "265.714");
+        assert_eq!(short(4.0), "4");
+        assert_eq!(short(0.0), "0");
+        assert_eq!(short(1200.0), "1200");
+        assert_eq!(short(-0.0123456789), "-0.0123457");
+    }
 
     #[test]
     fn a_contour_line_of_a_plane_is_straight_at_its_level() {
