@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use vdm_dsl::checked::{Guess, Program};
 use vdm_model::Registry;
-use vdm_runtime::collocation::{self, OcpSpec, Scheme, WarmPoint};
+use vdm_runtime::collocation::{self, GuessCoverage, OcpSpec, Scheme, WarmPoint};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktReuse, Settings};
 use vdm_runtime::solution::{ChainStep, OcpSolution, SolveStatus, Start};
@@ -292,6 +292,9 @@ pub trait Observer {
         _mu: f64,
     ) {
     }
+    /// The first step starts from a given solution (`Options::guess`, a
+    /// problem's guess file): what it covers of the step's variables.
+    fn guess_coverage(&mut self, _coverage: &GuessCoverage) {}
     /// Step `k` finished.
     fn step_finished(&mut self, _k: usize, _total: usize, _record: &ChainStep) {}
     /// Where the solver writes its log (per `Settings::print_level`).
@@ -436,6 +439,10 @@ pub fn run(
             (Some(_), None) => Start::Solution,
             (None, _) => Start::DefaultGuess,
         };
+        if let (0, Some(g), None) = (k, &guess, &opts.warm) {
+            let cov = check_guess(program, step.problem, model.as_ref(), &spec, g)?;
+            obs.guess_coverage(&cov);
+        }
         obs.step_started(
             k,
             total,
@@ -560,6 +567,48 @@ pub fn run(
         sensitivity_seconds,
         warm,
     })
+}
+
+/// What the given solution `g` covers of the first step; refused when
+/// nothing of it can be used. A solution of another model is allowed (a
+/// kinematic solution seeds a four-wheel problem by their common
+/// variables); the coverage says which variables it gives.
+fn check_guess(
+    program: &Program,
+    problem: usize,
+    model: &dyn Model,
+    spec: &OcpSpec,
+    g: &OcpSolution,
+) -> Result<GuessCoverage, Error> {
+    let pr = &program.problems[problem];
+    let bad = |message: String| Error::BadGuess {
+        problem: pr.name.clone(),
+        message,
+    };
+    let cov = collocation::guess_coverage(model.info(), spec, g);
+    if let Some(why) = &cov.no_axis {
+        return Err(bad(format!("{why}: none of its values can be placed")));
+    }
+    if cov.used.is_empty() {
+        let mut why = Vec::new();
+        if g.model != cov.model {
+            why.push(format!(
+                "it is a solution of model `{}`, the problem's is `{}`",
+                g.model, cov.model
+            ));
+        }
+        if !cov.missing.is_empty() {
+            why.push(format!("it lacks {}", cov.missing.join(", ")));
+        }
+        for (n, w) in &cov.unusable {
+            why.push(format!("`{n}`: {w}"));
+        }
+        return Err(bad(format!(
+            "none of the problem's variables can be taken from it ({})",
+            why.join("; ")
+        )));
+    }
+    Ok(cov)
 }
 
 /// Every key of `values` is a parameter of problem `top`'s model, with a

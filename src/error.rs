@@ -56,6 +56,15 @@ pub enum Error {
         #[source]
         source: SolutionError,
     },
+    /// A guess (a `--guess` solution, a problem's guess file) of another
+    /// model, or of which nothing can be used.
+    #[error("problem `{problem}`: the guess cannot be used: {message}")]
+    BadGuess {
+        /// The problem.
+        problem: String,
+        /// Why.
+        message: String,
+    },
     /// The transcription refused the problem (before any iteration).
     #[error("problem `{problem}`: {source}")]
     Solve {

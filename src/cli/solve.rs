@@ -16,6 +16,7 @@ use clap::Args;
 use vdm::chain::{BarrierPolicy, NlpSolver, Observer, Options, StepStart};
 use vdm::{ChainStep, SolveStatus, Start};
 use vdm_dsl::checked::Guess;
+use vdm_runtime::collocation::GuessCoverage;
 use vdm_runtime::nlp::{MuStrategy, PrintLevel, Settings};
 use vdm_runtime::solution::OcpSolution;
 
@@ -144,6 +145,34 @@ impl Observer for Printer {
         );
         if st.solver == NlpSolver::Ipopt {
             println!("[{}/{}] solver: IPOPT", k + 1, total);
+        }
+    }
+
+    fn guess_coverage(&mut self, c: &GuessCoverage) {
+        let n = c.used.len() + c.missing.len() + c.unusable.len();
+        let of = if c.from_model == c.model {
+            String::new()
+        } else {
+            format!(" (a solution of model {}, not {})", c.from_model, c.model)
+        };
+        println!(
+            "guess: {} of {n} variables from the given solution{of}",
+            c.used.len()
+        );
+        if !c.missing.is_empty() {
+            println!(
+                "guess: not in it, from the default guess: {}",
+                c.missing.join(", ")
+            );
+        }
+        for (name, why) in &c.unusable {
+            println!("guess: `{name}` not used ({why}), from the default guess");
+        }
+        if !c.ignored.is_empty() {
+            println!(
+                "guess: ignored, not of this problem: {}",
+                c.ignored.join(", ")
+            );
         }
     }
 

@@ -18,6 +18,7 @@
 //! This module builds on `model` and `nlp` and may not change them; it knows
 //! nothing of the `.vdm` language or of the compiler.
 
+mod coverage;
 mod error;
 mod evaluate;
 mod extract;
@@ -32,6 +33,7 @@ mod time_rate;
 mod transcribe;
 mod warm;
 
+pub use coverage::{guess_coverage, GuessCoverage};
 pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, status_name};
 pub use spec::{
