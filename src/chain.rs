@@ -227,6 +227,10 @@ pub struct Options {
     /// Start the requested problem on its final grid from this solution and
     /// its multipliers (a solved neighbour of a sweep), instead of its chain.
     pub warm: Option<std::sync::Arc<Warm>>,
+    /// Refuse a step whose estimated peak memory
+    /// ([`collocation::memory_estimate`]) is above this many bytes, before
+    /// it allocates; `None`: no limit.
+    pub max_memory: Option<u64>,
 }
 
 /// A solution with its raw result, to start another solve of the same
@@ -256,6 +260,7 @@ impl Default for Options {
             sensitivities: false,
             values: Vec::new(),
             warm: None,
+            max_memory: None,
         }
     }
 }
@@ -389,6 +394,9 @@ pub fn run(
         steps.drain(..steps.len() - 1);
     }
     let total = steps.len();
+    if let Some(limit) = opts.max_memory {
+        check_memory(program, &steps, registry, opts, limit)?;
+    }
     let stop_set = || {
         opts.settings
             .stop
@@ -567,6 +575,43 @@ pub fn run(
         sensitivity_seconds,
         warm,
     })
+}
+
+/// Refuses the plan before its first step when one of its steps would need
+/// more than `limit` bytes ([`collocation::memory_estimate`]).
+fn check_memory(
+    program: &Program,
+    steps: &[Step],
+    registry: &dyn Registry,
+    opts: &Options,
+    limit: u64,
+) -> Result<(), Error> {
+    for step in steps {
+        let pr = &program.problems[step.problem];
+        let params = crate::problem::parameter_values(program, pr, opts.params.as_deref())
+            .map_err(Error::Params)?;
+        let spec =
+            crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
+                .map_err(|message| Error::Spec {
+                    problem: pr.name.clone(),
+                    message,
+                })?;
+        let (model, _) = model_for(program, step.problem, registry, opts.interpreted)?;
+        let estimate =
+            collocation::memory_estimate(model.as_ref(), &spec).map_err(|source| Error::Solve {
+                problem: pr.name.clone(),
+                source,
+            })?;
+        if estimate > limit {
+            return Err(Error::TooLarge {
+                problem: pr.name.clone(),
+                intervals: spec.intervals,
+                estimate,
+                limit,
+            });
+        }
+    }
+    Ok(())
 }
 
 /// What the given solution `g` covers of the first step; refused when

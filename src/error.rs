@@ -81,6 +81,22 @@ pub enum Error {
         /// The errors, one per line.
         rendered: String,
     },
+    /// A step would need more memory than allowed (`Options::max_memory`).
+    #[error(
+        "problem `{problem}` on {intervals} intervals needs about {} MB, more than the {} MB allowed \
+         (the memory available, or --max-memory): use a coarser grid",
+        estimate >> 20, limit >> 20
+    )]
+    TooLarge {
+        /// The problem.
+        problem: String,
+        /// Its grid.
+        intervals: usize,
+        /// The estimated peak memory, bytes.
+        estimate: u64,
+        /// The limit, bytes.
+        limit: u64,
+    },
     /// IPOPT was asked for in a build without it.
     #[error(
         "vdm was built without the `ipopt` feature; rebuild with `cargo build --release --features ipopt`"

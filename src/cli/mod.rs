@@ -5,6 +5,7 @@ pub mod check;
 pub mod compare;
 pub mod compile;
 pub mod interrupt;
+pub mod memory;
 pub mod output;
 pub mod plot;
 pub mod sensitivity;

@@ -42,8 +42,12 @@ pub struct SolveArgs {
     problem: String,
     /// Number of intervals of the final grid (default: the problem's; a finer
     /// one is reached from the problem's own grid in steps of at most 4x).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
     nodes: Option<usize>,
+    /// The most memory the solve may need (8G, 512M, ...; default: what the
+    /// machine has available): a larger grid is refused before it allocates.
+    #[arg(long, value_name = "SIZE", value_parser = super::memory::parse_size)]
+    max_memory: Option<u64>,
     /// Collocation scheme: midpoint, trapezoidal, hermite_simpson, radau3 (default: the problem's).
     #[arg(long, value_name = "S", value_parser = scheme_name)]
     scheme: Option<String>,
@@ -320,6 +324,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         sensitivities: a.sensitivities,
         values: Vec::new(),
         warm: None,
+        max_memory: a.max_memory.or_else(super::memory::available),
     };
     let base = a.file.parent().unwrap_or(std::path::Path::new("."));
     let mut printer = Printer {

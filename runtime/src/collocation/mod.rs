@@ -27,6 +27,7 @@ mod guess;
 mod layout;
 mod profile;
 mod sensitivity;
+mod size;
 mod spec;
 mod terms;
 mod time_rate;
@@ -36,6 +37,7 @@ mod warm;
 pub use coverage::{guess_coverage, GuessCoverage};
 pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, status_name};
+pub use size::{memory_estimate, nlp_size, BASE_BYTES, BYTES_PER_KKT_ROW};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
     OcpSpec, Scheme, SpatialSpec, SpeedProfile, TrackSpec,

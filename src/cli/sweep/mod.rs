@@ -126,6 +126,8 @@ fn run(a: &SweepArgs) -> Result<ExitCode, String> {
     let mut chain = vdm::Options::default();
     chain.settings.stop = Some(stop);
     chain.interpreted = a.interpreted;
+    // Each thread's solve gets its share of what the machine has.
+    chain.max_memory = super::memory::available().map(|b| b / threads.max(1) as u64);
     let opts = SweepOptions {
         chain,
         threads,
