@@ -300,6 +300,8 @@ pub trait Observer {
     /// The first step starts from a given solution (`Options::guess`, a
     /// problem's guess file): what it covers of the step's variables.
     fn guess_coverage(&mut self, _coverage: &GuessCoverage) {}
+    /// Step `k` found something doubtful before solving (also in its record).
+    fn warning(&mut self, _k: usize, _total: usize, _message: &str) {}
     /// Step `k` finished.
     fn step_finished(&mut self, _k: usize, _total: usize, _record: &ChainStep) {}
     /// Where the solver writes its log (per `Settings::print_level`).
@@ -463,6 +465,10 @@ pub fn run(
                 solver: opts.solver,
             },
         );
+        let warnings = dae_warnings(model.as_ref(), &spec)?;
+        for w in &warnings {
+            obs.warning(k, total, w);
+        }
         let t0 = Instant::now();
         let first_mu = opts.barrier.first(start, opts.settings.mu_init);
         let mut attempt = |mu: f64, obs: &mut dyn Observer| {
@@ -510,6 +516,7 @@ pub fn run(
             final_time: sol.final_time,
             objective: sol.objective,
             failed_attempt,
+            warnings,
         };
         obs.step_finished(k, total, &record);
         records.push(record);
@@ -575,6 +582,26 @@ pub fn run(
         sensitivity_seconds,
         warm,
     })
+}
+
+/// The DAE's rank at the start values of `model` with `spec`'s parameters
+/// ([`collocation::dae_rank`]), as warnings.
+fn dae_warnings(model: &dyn Model, spec: &OcpSpec) -> Result<Vec<String>, Error> {
+    let info = model.info();
+    let mut p = info.default_params();
+    for (k, &v) in &spec.parameters {
+        if let Some(i) = info.param_index(k) {
+            p[i] = v;
+        }
+    }
+    let found = collocation::dae_rank(model, &p).map_err(|source| Error::Solve {
+        problem: spec.name.clone(),
+        source,
+    })?;
+    Ok(found
+        .map(|d| format!("model `{}`: {d}", info.name))
+        .into_iter()
+        .collect())
 }
 
 /// Refuses the plan before its first step when one of its steps would need

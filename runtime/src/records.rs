@@ -177,4 +177,8 @@ pub struct ChainStep {
     /// parameter: its `mu_init`, status and iterations.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub failed_attempt: Option<(f64, SolveStatus, usize)>,
+    /// What the step found doubtful before solving (a DAE that does not
+    /// determine its unknowns at the start values).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }

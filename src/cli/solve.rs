@@ -152,6 +152,10 @@ impl Observer for Printer {
         }
     }
 
+    fn warning(&mut self, k: usize, total: usize, message: &str) {
+        println!("[{}/{}] warning: {message}", k + 1, total);
+    }
+
     fn guess_coverage(&mut self, c: &GuessCoverage) {
         let n = c.used.len() + c.missing.len() + c.unusable.len();
         let of = if c.from_model == c.model {

@@ -19,6 +19,7 @@
 //! nothing of the `.vdm` language or of the compiler.
 
 mod coverage;
+mod dae_rank;
 mod error;
 mod evaluate;
 mod extract;
@@ -35,6 +36,7 @@ mod transcribe;
 mod warm;
 
 pub use coverage::{guess_coverage, GuessCoverage};
+pub use dae_rank::{dae_rank, RankDeficiency, RANK_TOLERANCE};
 pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, status_name};
 pub use size::{memory_estimate, nlp_size, BASE_BYTES, BYTES_PER_KKT_ROW};

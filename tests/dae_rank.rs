@@ -1,0 +1,64 @@
+//! A DAE that the structural test accepts but whose equations do not
+//! determine its derivatives and algebraic unknowns (two equations that are
+//! multiples of each other) is solved with a warning that names the
+//! dependent equations, on the log and in the result's chain records
+//! (issue 20); none of the reference models gets it.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use vdm::runtime::collocation::dae_rank;
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+}
+
+#[test]
+fn dependent_equations_are_named_in_a_warning() {
+    let dir = std::env::temp_dir().join(format!("vdm-dae-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join("r.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(root().join("tests/fixtures/singular.vdm"))
+        .args(["--problem", "split_time", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("warning: model `split`: the DAE's 4 equations determine only 3")
+            && text.contains("equations eq3, eq4 are dependent"),
+        "{text}"
+    );
+    let sol = vdm::OcpSolution::read_json(&out).unwrap();
+    assert_eq!(sol.chain[0].warnings.len(), 1);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_reference_model_is_rank_deficient() {
+    for file in [
+        "corner90.vdm",
+        "laps.vdm",
+        "stepsteer.vdm",
+        "halfcircle.vdm",
+    ] {
+        let path = root().join("models").join(file);
+        let loaded = vdm::load::check(&[path.clone()]).unwrap();
+        for (k, pr) in loaded.program.problems.iter().enumerate() {
+            let (model, _) =
+                vdm::load::model_for(&loaded.program, k, &vdm_models::Models, false).unwrap();
+            let info = model.info();
+            let mut p = info.default_params();
+            let values = vdm::problem::parameter_values(&loaded.program, pr, None).unwrap();
+            for (q, v) in loaded.program.models[pr.model].params.iter().zip(values) {
+                if let Some(i) = info.param_index(&q.key) {
+                    p[i] = v;
+                }
+            }
+            let found = dae_rank(model.as_ref(), &p).unwrap();
+            assert!(found.is_none(), "{file} {}: {}", pr.name, found.unwrap());
+        }
+    }
+}
