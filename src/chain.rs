@@ -396,7 +396,9 @@ pub fn run(
         steps.drain(..steps.len() - 1);
     }
     let total = steps.len();
-    if let Some(limit) = opts.max_memory {
+    // From a neighbour's solution, its own grid has been solved in this
+    // process already.
+    if let (Some(limit), None) = (opts.max_memory, &opts.warm) {
         check_memory(program, &steps, registry, opts, limit)?;
     }
     let stop_set = || {
