@@ -328,7 +328,9 @@ pub struct Outcome {
     /// The index of the step the stop request ended (or the next one, when
     /// it came between steps), if one did.
     pub stopped: Option<usize>,
-    /// Seconds spent on the sensitivities (zero when not asked for).
+    /// Seconds spent on the sensitivities, the last step's KKT part
+    /// (`collocation::KktSensitivity::seconds`) included (zero when not
+    /// asked for).
     pub sensitivity_seconds: f64,
     /// The last step's solution and raw result, to start another solve
     /// from; `None` when no step finished.
@@ -464,6 +466,8 @@ pub fn run(
                 warm,
                 &mut reuse,
                 obs.log(),
+                // The KKT matrix's sensitivities at the last step's solution.
+                opts.sensitivities && k + 1 == total,
             )
         };
         let to_error = |source| Error::Solve {
@@ -530,11 +534,17 @@ pub fn run(
             model.as_ref(),
             spec,
             raw.solution(),
+            raw.kkt_sensitivity(),
             file_params,
         )?;
     }
+    // The last step's KKT part of the sensitivities included.
     let sensitivity_seconds = if opts.sensitivities {
         t_sens.elapsed().as_secs_f64()
+            + last_raw
+                .as_ref()
+                .and_then(|r| r.kkt_sensitivity())
+                .map_or(0.0, |k| k.seconds)
     } else {
         0.0
     };
@@ -592,8 +602,12 @@ fn solve_step(
     warm: Option<&WarmPoint>,
     reuse: &mut KktReuse,
     log: &mut dyn Write,
+    sensitivities: bool,
 ) -> Result<(OcpSolution, WarmPoint), collocation::OcpError> {
     match solver {
+        NlpSolver::Vdm if sensitivities => {
+            collocation::solve_with_sensitivities(model, spec, settings, guess, warm, reuse, log)
+        }
         NlpSolver::Vdm => {
             collocation::solve_from_reusing(model, spec, settings, guess, warm, reuse, log)
         }

@@ -9,11 +9,21 @@
 //! where the difference is exact). A parameter that the problem `set`s is
 //! not free: its entry says so and is zero.
 //!
-//! Valid where the active set does not change with the parameter; a bound
-//! multiplier near zero on an active bound is where it may.
+//! dT*/dp, the derivative of the optimal final time, is the first-order
+//! change of the solution (sIPOPT's): one adjoint solve with the KKT
+//! matrix at the solution, done by the last step's solve
+//! (`collocation::solve_with_sensitivities`, which gives the model's part:
+//! `KktSensitivity`), plus here the part through the bounds that move with
+//! a parameter (`KktSensitivity::bound_final_time`, with the same central
+//! differences of the bounds as dJ*/dp). Where J = T (no regularisation
+//! terms) the two agree.
+//!
+//! Valid where the active set does not change with the parameter; the same
+//! KKT matrix says where a 1 % step would change it (through the model):
+//! `Sensitivity::active_set_changes`.
 
 use vdm_dsl::checked::{Objective, Program, Ref};
-use vdm_runtime::collocation::{OcpSpec, Transcription};
+use vdm_runtime::collocation::{KktSensitivity, OcpSpec, Transcription};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::Solution;
 use vdm_runtime::solution::Sensitivity;
@@ -45,15 +55,26 @@ fn spec_params(program: &Program, problem: usize) -> Vec<usize> {
     out
 }
 
+/// `q` per `unit`: `s/kg`, `s/(N*m)`, or `s` for a unit of one.
+pub fn per_unit(q: &str, unit: &str) -> String {
+    match unit {
+        "" | "1" => q.to_string(),
+        u if u.contains(['*', '/', ' ']) => format!("{q}/({u})"),
+        u => format!("{q}/{u}"),
+    }
+}
+
 /// The sensitivities of problem `problem` at the raw result `raw` of
-/// `spec` on `model`, with parameter values `params` (as the solve used:
-/// defaults, file, `set`) and `file_params` (before `set`).
+/// `spec` on `model`, with parameter values `file_params` (before the
+/// problem's `set`); `kkt`: what the KKT matrix at `raw` gave (dT*/dp and
+/// the active-set test; `None`: no dT*/dp).
 pub fn sensitivities(
     program: &Program,
     problem: usize,
     model: &dyn Model,
     spec: &OcpSpec,
     raw: &Solution,
+    kkt: Option<&KktSensitivity>,
     file_params: &[f64],
 ) -> Result<Vec<Sensitivity>, Error> {
     let pr = &program.problems[problem];
@@ -72,6 +93,12 @@ pub fn sensitivities(
         source,
     })?;
     let mut grad = model_grad.clone();
+    // dT*/dp and the active-set test through the model, per model parameter.
+    let model_dt: Option<Vec<f64>> = kkt.map(|k| k.d_final_time.clone());
+    let mut dt = model_dt.clone();
+    let mut active: Vec<usize> = kkt
+        .map(|k| k.active_set_changes.clone())
+        .unwrap_or_else(|| vec![0; grad.len()]);
     // A parameter the problem's expressions use: central differences of
     // the values after `set` and of the NLP's bounds.
     for i in spec_params(program, problem) {
@@ -107,16 +134,22 @@ pub fn sensitivities(
         };
         let dv = d(&values[0], &values[1]);
         let (p, q) = (&bounds[0], &bounds[1]);
+        let (dxl, dxu, dgl, dgu) = (d(&p.0, &q.0), d(&p.1, &q.1), d(&p.2, &q.2), d(&p.3, &q.3));
+        if let (Some(dt), Some(model_dt), Some(k)) = (dt.as_mut(), &model_dt, kkt) {
+            dt[i] = model_dt.iter().zip(&dv).map(|(g, dv)| g * dv).sum::<f64>()
+                + k.bound_final_time((&dxl, &dxu), (&dgl, &dgu));
+            active[i] = (0..dv.len())
+                .filter(|&j| dv[j] != 0.0)
+                .map(|j| k.active_set_changes[j])
+                .max()
+                .unwrap_or(0);
+        }
         grad[i] = model_grad
             .iter()
             .zip(&dv)
             .map(|(g, dv)| g * dv)
             .sum::<f64>()
-            + tr.bound_gradient(
-                raw,
-                (&d(&p.0, &q.0), &d(&p.1, &q.1)),
-                (&d(&p.2, &q.2), &d(&p.3, &q.3)),
-            );
+            + tr.bound_gradient(raw, (&dxl, &dxu), (&dgl, &dgu));
     }
     let set: Vec<usize> = pr.set.iter().map(|(i, _)| *i).collect();
     // The objective's unit: seconds when it has the final time (the other
@@ -135,13 +168,12 @@ pub fn sensitivities(
         .enumerate()
         .map(|(i, q)| {
             let set_by_problem = set.contains(&i);
+            let optimized = pr.optimize.iter().any(|b| b.name == q.name);
             let d = if set_by_problem { 0.0 } else { grad[i] };
             let unit = q.unit_text.clone();
-            let d_unit = match unit.as_str() {
-                "" | "1" => j_unit.to_string(),
-                u if u.contains(['*', '/', ' ']) => format!("{j_unit}/({u})"),
-                u => format!("{j_unit}/{u}"),
-            };
+            let d_unit = per_unit(j_unit, &unit);
+            let free = !set_by_problem && !optimized;
+            let d_t = dt.as_ref().map(|dt| if free { dt[i] } else { 0.0 });
             Sensitivity {
                 key: q.key.clone(),
                 unit,
@@ -150,7 +182,10 @@ pub fn sensitivities(
                 d_objective: d,
                 per_percent: 0.01 * file_params[i] * d,
                 set_by_problem,
-                optimized: pr.optimize.iter().any(|b| b.name == q.name),
+                optimized,
+                d_final_time: d_t,
+                final_time_per_percent: d_t.map(|d| 0.01 * file_params[i] * d),
+                active_set_changes: if free { active[i] } else { 0 },
             }
         })
         .collect())

@@ -132,6 +132,26 @@ pub struct Sensitivity {
     /// the optimum's, and the objective no longer depends on it (zero).
     #[serde(default, skip_serializing_if = "std::ops::Not::not")]
     pub optimized: bool,
+    /// dT*/dp: the optimal final time's change per unit of the parameter
+    /// (s per the parameter's unit), from the first-order change of the
+    /// solution; `None` for a fixed final time or a result without it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub d_final_time: Option<f64>,
+    /// The final time's change for a 1 % change of the parameter (s).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub final_time_per_percent: Option<f64>,
+    /// Bounds whose status a +-1 % step of the parameter would change to
+    /// first order (an inactive bound reached, or an active bound's
+    /// multiplier through zero): where nonzero, the derivatives hold for
+    /// smaller steps only, and a 1 % re-solve can differ from
+    /// `per_percent` beyond first order.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub active_set_changes: usize,
+}
+
+/// Whether a count is zero (to leave it out of a file).
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Where a solve of a chain started.

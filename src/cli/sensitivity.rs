@@ -1,5 +1,7 @@
 //! `vdm sensitivity RESULT.json`, and the table `vdm solve --sensitivities`
-//! prints: dJ*/dp of every parameter, sorted by the effect of a 1 % change.
+//! prints: dJ*/dp and dT*/dp of every parameter, sorted by the effect of a
+//! 1 % change on J, and a warning for the parameters whose 1 % step would
+//! change the active set.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -18,8 +20,11 @@ pub struct SensitivityArgs {
 }
 
 /// The table of `sens`, largest effect first (parameters the problem sets
-/// last, marked).
+/// last, marked): dJ/dp, J per +1 %, and where the result has them dT/dp
+/// and T per +1 % (a `!` marks a parameter whose 1 % step changes the
+/// active set, explained under the table).
 pub fn table(sens: &[Sensitivity], top: Option<usize>) -> String {
+    let with_t = sens.iter().any(|s| s.d_final_time.is_some());
     let mut rows: Vec<&Sensitivity> = sens.iter().collect();
     rows.sort_by(|a, b| {
         (a.set_by_problem || a.optimized, -a.per_percent.abs())
@@ -34,11 +39,21 @@ pub fn table(sens: &[Sensitivity], top: Option<usize>) -> String {
         .max()
         .unwrap_or(4)
         .max(4);
+    let t_units: Vec<String> = rows
+        .iter()
+        .map(|s| vdm::sensitivity::per_unit("s", &s.unit))
+        .collect();
+    let t_w = t_units.iter().map(|u| u.len()).max().unwrap_or(4).max(4);
     let mut out = format!(
-        "{:<key_w$}  {:>12} {:<unit_w$}  {:>13} {:<d_w$}  {:>11}\n",
+        "{:<key_w$}  {:>12} {:<unit_w$}  {:>13} {:<d_w$}  {:>11}",
         "parameter", "value", "", "dJ/dp", "", "J per +1 %"
     );
-    for s in rows.iter().take(top.unwrap_or(usize::MAX)) {
+    if with_t {
+        out += &format!("  {:>13} {:<t_w$}  {:>11}", "dT/dp", "", "T per +1 %");
+    }
+    out += "\n";
+    let mut flagged = 0;
+    for (s, t_unit) in rows.iter().zip(&t_units).take(top.unwrap_or(usize::MAX)) {
         let unit = if s.unit == "1" { "" } else { s.unit.as_str() };
         if s.optimized {
             out += &format!(
@@ -52,10 +67,23 @@ pub fn table(sens: &[Sensitivity], top: Option<usize>) -> String {
             );
         } else {
             out += &format!(
-                "{:<key_w$}  {:>12.5e} {unit:<unit_w$}  {:>13.6e} {:<d_w$}  {:>11.3e}\n",
+                "{:<key_w$}  {:>12.5e} {unit:<unit_w$}  {:>13.6e} {:<d_w$}  {:>11.3e}",
                 s.key, s.value, s.d_objective, s.d_unit, s.per_percent
             );
+            if let (Some(d), Some(pp)) = (s.d_final_time, s.final_time_per_percent) {
+                out += &format!("  {d:>13.6e} {t_unit:<t_w$}  {pp:>11.3e}");
+            }
+            if s.active_set_changes > 0 {
+                out += &format!("  ! {}", s.active_set_changes);
+                flagged += 1;
+            }
+            out += "\n";
         }
+    }
+    if flagged > 0 {
+        out += &format!(
+            "! N: for {flagged} parameter(s) a 1 % step changes the active set to first order (N bounds reached or released); the derivatives hold for smaller steps, a 1 % re-solve may differ beyond first order\n"
+        );
     }
     out
 }
@@ -77,7 +105,7 @@ pub fn sensitivity(a: SensitivityArgs) -> ExitCode {
         return ExitCode::FAILURE;
     }
     println!(
-        "{}: {}, J = {:.6}, T = {:.6} s; dJ*/dp at the optimum (valid while the active set holds)",
+        "{}: {}, J = {:.6}, T = {:.6} s; dJ*/dp and dT*/dp at the optimum (valid while the active set holds)",
         sol.problem, sol.status, sol.objective, sol.final_time
     );
     print!("{}", table(&sol.sensitivities, a.top));

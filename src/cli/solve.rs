@@ -337,7 +337,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     }
     if !sol.sensitivities.is_empty() {
         println!(
-            "{}: dJ*/dp at the optimum ({:.3} s; valid while the active set holds):",
+            "{}: dJ*/dp and dT*/dp at the optimum ({:.3} s; valid while the active set holds):",
             a.problem, outcome.sensitivity_seconds
         );
         print!("{}", super::sensitivity::table(&sol.sensitivities, None));

@@ -303,7 +303,7 @@ pub fn solve_from(
     warm: Option<&WarmPoint>,
     log: &mut dyn Write,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
-    solve_step(model, spec, settings, guess, warm, None, log)
+    solve_step(model, spec, settings, guess, warm, None, log, false)
 }
 
 /// As [`solve_from`], with the KKT system `reuse` kept from the previous
@@ -318,18 +318,37 @@ pub fn solve_from_reusing(
     reuse: &mut nlp::KktReuse,
     log: &mut dyn Write,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
-    solve_step(model, spec, settings, guess, warm, Some(reuse), log)
+    solve_step(model, spec, settings, guess, warm, Some(reuse), log, false)
 }
 
-/// One step: transcribe, seed, solve (reusing the KKT system if asked), extract.
+/// As [`solve_from_reusing`], and then the sensitivities that need the KKT
+/// matrix at the solution ([`Transcription::kkt_sensitivity`]), kept in the
+/// returned [`WarmPoint`] (`kkt_sensitivity`); the iterates are the same.
+pub fn solve_with_sensitivities(
+    model: &dyn crate::model::Model,
+    spec: &super::spec::OcpSpec,
+    settings: &Settings,
+    guess: Option<&OcpSolution>,
+    warm: Option<&WarmPoint>,
+    reuse: &mut nlp::KktReuse,
+    log: &mut dyn Write,
+) -> Result<(OcpSolution, WarmPoint), OcpError> {
+    solve_step(model, spec, settings, guess, warm, Some(reuse), log, true)
+}
+
+/// One step: transcribe, seed, solve (reusing the KKT system if asked),
+/// extract; with `sensitivities`, the KKT matrix's sensitivities of a
+/// successful solve.
+#[allow(clippy::too_many_arguments)]
 fn solve_step(
     model: &dyn crate::model::Model,
     spec: &super::spec::OcpSpec,
     settings: &Settings,
     guess: Option<&OcpSolution>,
     warm: Option<&WarmPoint>,
-    reuse: Option<&mut nlp::KktReuse>,
+    mut reuse: Option<&mut nlp::KktReuse>,
     log: &mut dyn Write,
+    sensitivities: bool,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
     let mut tr = Transcription::new(model, spec)?;
     if let Some(g) = guess {
@@ -337,10 +356,17 @@ fn solve_step(
         tr.set_initial_point(x)?;
     }
     let warm = warm.and_then(|w| tr.warm_start(w));
-    let raw = match reuse {
+    let raw = match reuse.as_deref_mut() {
         Some(r) => nlp::solve_reusing(&mut tr, settings, warm.as_ref(), log, r)?,
         None => nlp::solve_with(&mut tr, settings, warm.as_ref(), log)?,
     };
+    let sensitivity = if sensitivities && raw.status.is_success() {
+        tr.kkt_sensitivity(&raw, settings, reuse)?
+    } else {
+        None
+    };
     let sol = tr.solution(&raw)?;
-    Ok((sol, tr.warm_point(raw)))
+    let mut point = tr.warm_point(raw);
+    point.sensitivity = sensitivity;
+    Ok((sol, point))
 }

@@ -33,7 +33,8 @@ mod transcribe;
 mod warm;
 
 pub use error::OcpError;
-pub use extract::{solve, solve_from, solve_from_reusing, status_name};
+pub use extract::{solve, solve_from, solve_from_reusing, solve_with_sensitivities, status_name};
+pub use sensitivity::KktSensitivity;
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
     OcpSpec, Scheme, SpatialSpec, SpeedProfile, TrackSpec,

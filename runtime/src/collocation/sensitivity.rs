@@ -10,12 +10,15 @@
 //! the caller's (they are numbers here): [`Transcription::bound_gradient`]
 //! turns the change of the NLP's bounds into the same kind of term.
 
-use crate::nlp::{Problem, Solution};
+use crate::nlp::{KktAt, KktAtError, KktReuse, KktVector, Problem, Settings, Solution};
 
 use super::error::OcpError;
 use super::spec::OcpSpec;
 use super::transcribe::Transcription;
 use crate::model::Model;
+
+/// Right-hand sides solved together in the active-set test.
+const FORWARD_BLOCK: usize = 8;
 
 impl<'m> Transcription<'m> {
     /// dL/dp through the model at the raw result `raw` (unscaled primal
@@ -105,5 +108,276 @@ impl<'m> Transcription<'m> {
         self.variable_bounds(&mut xl, &mut xu);
         self.constraint_bounds(&mut gl, &mut gu);
         (xl, xu, gl, gu)
+    }
+}
+
+/// What the KKT matrix at a solution adds to dJ*/dp (see
+/// [`Transcription::kkt_sensitivity`]): dT*/dp through the model, the
+/// adjoint of the final time for the bounds' part of dT*/dp, and where a
+/// 1 % step of a parameter would change the active set.
+#[derive(Clone, Debug)]
+pub struct KktSensitivity {
+    /// dT*/dp through the model (its equations, constraints and integrand
+    /// rows), one entry per model parameter.
+    pub d_final_time: Vec<f64>,
+    /// Per model parameter: the bounds (variables' and inequality rows')
+    /// whose first-order change for a +-1 % step of the parameter crosses
+    /// complementarity: an inactive bound reached, or an active bound's
+    /// multiplier through zero (see [`Transcription::kkt_sensitivity`]).
+    pub active_set_changes: Vec<usize>,
+    /// The Hessian regularisation the factorisation needed (0: none, the
+    /// first-order change is that of the barrier problem itself).
+    pub delta_w: f64,
+    /// Wall time of the factorisation, the solves and the contractions (s).
+    pub seconds: f64,
+    /// `w` with `K w = e_T` (the final time as a function of the NLP's
+    /// variables), in the NLP's units.
+    adjoint: KktVector,
+    /// `Sigma` of the variables' bounds and of the rows' slacks.
+    sigma_x: (Vec<f64>, Vec<f64>),
+    sigma_g: (Vec<f64>, Vec<f64>),
+    /// Whether each row is an equality (`g_L = g_U`: no slack).
+    equality: Vec<bool>,
+}
+
+impl KktSensitivity {
+    /// dT*/dp through the NLP's bounds that moved by `(d x_L, d x_U)` per
+    /// unit of a parameter (variables) and `(d g_L, d g_U)` (rows):
+    /// `-w^T r_p` with the bounds' part of `r_p` (`-Sigma d x_L - Sigma
+    /// d x_U` for the variables and the slacks, `-d g_L` for an equality
+    /// row); what [`Transcription::bound_gradient`] is to dJ*/dp.
+    pub fn bound_final_time(&self, dx: (&[f64], &[f64]), dg: (&[f64], &[f64])) -> f64 {
+        let w = &self.adjoint;
+        let mut s = 0.0;
+        for (k, (&dl, &du)) in dx.0.iter().zip(dx.1).enumerate() {
+            s += w.x[k] * (self.sigma_x.0[k] * dl + self.sigma_x.1[k] * du);
+        }
+        for (i, (&dl, &du)) in dg.0.iter().zip(dg.1).enumerate() {
+            if self.equality[i] {
+                s += w.lambda[i] * dl;
+            } else {
+                s += w.slack[i] * (self.sigma_g.0[i] * dl + self.sigma_g.1[i] * du);
+            }
+        }
+        s
+    }
+}
+
+impl<'m> Transcription<'m> {
+    /// The columns and coefficients of the final time as a linear function
+    /// of the NLP's variables: `T` itself, or in the spatial formulation
+    /// the time state's last value minus its first; `None` when the final
+    /// time is fixed (or the time state is not a state).
+    fn final_time_functional(&self) -> Option<Vec<(usize, f64)>> {
+        let lay = &self.layout;
+        match &self.spec.spatial {
+            Some(sp) => {
+                let info = self.model.info();
+                match super::layout::resolve(info, self.track.is_some(), "time", &sp.time).ok()? {
+                    super::layout::Target::State(i) => {
+                        Some(vec![(lay.x(lay.n_sn - 1, i), 1.0), (lay.x(0, i), -1.0)])
+                    }
+                    _ => None,
+                }
+            }
+            None => lay.t_idx.map(|t| vec![(t, 1.0)]),
+        }
+    }
+
+    /// The model's part of `r_p` (see [`KktAt`]) for every model parameter
+    /// at the raw result `raw`: `d(grad_x L)/dp` from the mixed second
+    /// derivatives (`Model::mixed_hessian`, the rows weighted by their
+    /// multipliers and the integrand rows by the quadrature) mapped to the
+    /// NLP's columns, the final time's column from the quadrature's
+    /// `h = T / N`, and `dg/dp` of the model rows (`Model::param_jacobian`).
+    fn model_param_residuals(&self, raw: &Solution) -> Result<Vec<KktVector>, OcpError> {
+        let model = self.model;
+        let lay = &self.layout;
+        let (n, m) = (lay.n, self.g_lower.len());
+        let n_p = model.info().params.len();
+        let pj_pat = model.param_jacobian_pattern();
+        let mh_pat = model.mixed_hessian_pattern();
+        let mut r: Vec<KktVector> = (0..n_p).map(|_| KktVector::zeros(n, m)).collect();
+        let nf = lay.intervals as f64;
+        let h = self.final_time_at(&raw.x) / nf;
+        let mut v = vec![0.0; lay.n_v];
+        let mut lam = vec![0.0; lay.n_rows];
+        let mut pj = vec![0.0; pj_pat.len()];
+        let mut mh = vec![0.0; mh_pat.len()];
+        for p in 0..lay.n_pt {
+            self.point_v(p, &raw.x, &mut v);
+            let r0 = lay.point_row(p);
+            let b = self.grid.pt_weight[p];
+            lam[..lay.n_mc].copy_from_slice(&raw.lambda[r0..r0 + lay.n_mc]);
+            for (j, w) in self.integral_weights.iter().enumerate() {
+                lam[lay.n_mc + j] = w * h * b;
+            }
+            model
+                .mixed_hessian(&v, &self.params, &lam, &mut mh)
+                .map_err(OcpError::Eval)?;
+            for (&(vi, param), &d) in mh_pat.iter().zip(&mh) {
+                if d == 0.0 {
+                    continue;
+                }
+                let k = p * lay.n_v + vi as usize;
+                let rx = &mut r[param as usize].x;
+                for &(col, a) in
+                    &self.v_columns[self.v_columns_start[k]..self.v_columns_start[k + 1]]
+                {
+                    rx[col] += a * d;
+                }
+            }
+            model
+                .param_jacobian(&v, &self.params, &mut pj)
+                .map_err(OcpError::Eval)?;
+            for (&(row, param), &d) in pj_pat.iter().zip(&pj) {
+                let (row, param) = (row as usize, param as usize);
+                if row < lay.n_mc {
+                    r[param].lambda[r0 + row] += d;
+                } else if let Some(t) = lay.t_idx {
+                    // d/dT of the quadrature weight h b = T b / N.
+                    r[param].x[t] += b / nf * self.integral_weights[row - lay.n_mc] * d;
+                }
+            }
+        }
+        Ok(r)
+    }
+
+    /// The first-order sensitivities of the solution `raw` of this
+    /// transcription that need its KKT matrix `K` (see [`KktAt`]; `settings`
+    /// as the solve had them, the symbolic analysis from `reuse` when it
+    /// holds this pattern's, given back): dT*/dp through the model by one
+    /// adjoint solve `K w = e_T`, `dT/dp_j = -w^T r_{p_j}`; and, from one
+    /// solve `du_j = -K^{-1} r_{p_j}` per parameter the model depends on,
+    /// the bounds whose complementarity pair `(d, z)` (distance and
+    /// multiplier, `d z = mu` on the barrier path) a step of `+-1 %` of the
+    /// parameter would take through zero: `0.01 |p_j dx| >= d`, which on
+    /// the barrier's linearisation (`dz = -Sigma dx`) is the same test as
+    /// `0.01 |p_j dz| >= z`. Both through the model only: bounds that move
+    /// with a parameter are the caller's ([`KktSensitivity::bound_final_time`]).
+    /// `None` when the final time is fixed.
+    pub fn kkt_sensitivity(
+        &mut self,
+        raw: &Solution,
+        settings: &Settings,
+        reuse: Option<&mut KktReuse>,
+    ) -> Result<Option<KktSensitivity>, OcpError> {
+        let t0 = std::time::Instant::now();
+        let Some(e_t) = self.final_time_functional() else {
+            return Ok(None);
+        };
+        let (n, m) = (self.layout.n, self.g_lower.len());
+        if raw.x.len() != n || raw.lambda.len() != m {
+            return Err(OcpError::Invalid(format!(
+                "a result of {} variables and {} multipliers is not one of this transcription ({n} variables)",
+                raw.x.len(),
+                raw.lambda.len(),
+            )));
+        }
+        let r = self.model_param_residuals(raw)?;
+        let bad = |e: KktAtError| OcpError::Invalid(format!("the KKT matrix at the solution: {e}"));
+        let mut reuse = reuse;
+        let mut kkt = KktAt::new(self, settings, raw, reuse.as_deref_mut()).map_err(bad)?;
+        let mut e = KktVector::zeros(n, m);
+        for &(c, a) in &e_t {
+            e.x[c] = a;
+        }
+        let w = kkt.solve(&e);
+        // The forward directions of the parameters the model depends on,
+        // in blocks (one pass over the factor per block).
+        let mut active = vec![0; r.len()];
+        let wanted: Vec<usize> = (0..r.len())
+            .filter(|&j| {
+                self.params[j] != 0.0 && r[j].x.iter().chain(&r[j].lambda).any(|&v| v != 0.0)
+            })
+            .collect();
+        for block in wanted.chunks(FORWARD_BLOCK) {
+            let rhs: Vec<&KktVector> = block.iter().map(|&j| &r[j]).collect();
+            let Some(du) = kkt.solve_many_unrefined(&rhs) else {
+                continue;
+            };
+            for (&j, du) in block.iter().zip(&du) {
+                let step = 0.01 * self.params[j].abs();
+                active[j] = self.complementarity_crossings(raw, &kkt, du, step);
+            }
+        }
+        let delta_w = kkt.delta_w();
+        let (sigma_x, sigma_g) = (kkt.sigma_x.clone(), kkt.sigma_g.clone());
+        if let Some(reuse) = reuse {
+            kkt.give_back(reuse);
+        }
+        let Some(w) = w else {
+            return Err(bad(KktAtError::Factorization));
+        };
+        let d_final_time = r.iter().map(|rj| -w.dot(rj)).collect();
+        let equality = self
+            .g_lower
+            .iter()
+            .zip(&self.g_upper)
+            .map(|(l, u)| l == u)
+            .collect();
+        Ok(Some(KktSensitivity {
+            d_final_time,
+            active_set_changes: active,
+            delta_w,
+            seconds: t0.elapsed().as_secs_f64(),
+            adjoint: w,
+            sigma_x,
+            sigma_g,
+            equality,
+        }))
+    }
+
+    /// How many bounds the step `step * du` (`du = K^{-1} r`, the negated
+    /// first-order change) takes through complementarity (see
+    /// [`Transcription::kkt_sensitivity`]): the distance to a bound is
+    /// `z / Sigma` where the bound has a multiplier, else the distance in
+    /// the NLP's bounds.
+    fn complementarity_crossings(
+        &self,
+        raw: &Solution,
+        kkt: &KktAt,
+        du: &KktVector,
+        step: f64,
+    ) -> usize {
+        let distance = |z: f64, sigma: f64, plain: f64| {
+            if z > 0.0 && sigma > 0.0 {
+                z / sigma
+            } else {
+                plain
+            }
+        };
+        let mut count = 0;
+        for k in 0..raw.x.len() {
+            let dx = step * du.x[k].abs();
+            if self.x_lower[k].is_finite() {
+                let d = distance(raw.z_lower[k], kkt.sigma_x.0[k], raw.x[k] - self.x_lower[k]);
+                count += usize::from(dx >= d);
+            }
+            if self.x_upper[k].is_finite() {
+                let d = distance(raw.z_upper[k], kkt.sigma_x.1[k], self.x_upper[k] - raw.x[k]);
+                count += usize::from(dx >= d);
+            }
+        }
+        for i in 0..raw.lambda.len() {
+            if self.g_lower[i] == self.g_upper[i] {
+                continue;
+            }
+            let ds = step * du.slack[i].abs();
+            let lam = raw.lambda[i];
+            if self.g_lower[i].is_finite() {
+                let d = distance(
+                    (-lam).max(0.0),
+                    kkt.sigma_g.0[i],
+                    raw.g[i] - self.g_lower[i],
+                );
+                count += usize::from(ds >= d);
+            }
+            if self.g_upper[i].is_finite() {
+                let d = distance(lam.max(0.0), kkt.sigma_g.1[i], self.g_upper[i] - raw.g[i]);
+                count += usize::from(ds >= d);
+            }
+        }
+        count
     }
 }

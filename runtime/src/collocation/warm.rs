@@ -33,6 +33,9 @@ pub struct WarmPoint {
     m: usize,
     /// The raw result: unscaled primal values and multipliers.
     sol: nlp::Solution,
+    /// The sensitivities from the KKT matrix at `sol`, when the solve was
+    /// asked for them ([`super::solve_with_sensitivities`]).
+    pub(crate) sensitivity: Option<super::KktSensitivity>,
 }
 
 impl std::fmt::Debug for WarmPoint {
@@ -51,6 +54,12 @@ impl WarmPoint {
     /// The raw solver result this warm start carries.
     pub fn solution(&self) -> &nlp::Solution {
         &self.sol
+    }
+
+    /// The sensitivities from the KKT matrix at the result, when its solve
+    /// computed them (and the final time is free).
+    pub fn kkt_sensitivity(&self) -> Option<&super::KktSensitivity> {
+        self.sensitivity.as_ref()
     }
     /// Whether it can seed the multipliers of a transcription of `model` on
     /// `intervals` intervals of `scheme`: the same model, and the same grid
@@ -101,6 +110,7 @@ impl Transcription<'_> {
             n_periodic: self.periodic.len(),
             m: self.g_lower.len(),
             sol,
+            sensitivity: None,
         }
     }
 

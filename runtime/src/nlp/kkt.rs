@@ -425,6 +425,53 @@ impl KktSystem {
     }
 }
 
+impl KktSystem {
+    /// Solves the system for `rhs` into `sol` with the factor alone (no
+    /// refinement: the factorised matrix, delta_c included). Returns false
+    /// if no factorisation is available or the solution is not finite.
+    pub fn solve_unrefined(&mut self, rhs: &[f64], sol: &mut [f64]) -> bool {
+        if !self.factored || rhs.len() != self.dim || sol.len() != self.dim {
+            return false;
+        }
+        let t0 = Instant::now();
+        self.n_solves += 1;
+        let mut psol = std::mem::take(&mut self.psol);
+        for (p, &i) in self.pattern.fwd.iter().enumerate() {
+            psol[p] = rhs[i];
+        }
+        self.raw_solve(&mut psol);
+        for (p, &i) in self.pattern.fwd.iter().enumerate() {
+            sol[i] = psol[p];
+        }
+        self.psol = psol;
+        self.t_solve += t0.elapsed();
+        sol.iter().all(|v| v.is_finite())
+    }
+}
+
+impl KktSystem {
+    /// [`KktSystem::solve_unrefined`] for `k` right-hand sides at once,
+    /// interleaved (entry `i` of right-hand side `c` at `rhs[i * k + c]`,
+    /// and so in `sol`). Returns false as that does.
+    pub fn solve_block_unrefined(&mut self, rhs: &[f64], sol: &mut [f64], k: usize) -> bool {
+        if !self.factored || rhs.len() != self.dim * k || sol.len() != self.dim * k {
+            return false;
+        }
+        let t0 = Instant::now();
+        self.n_solves += k;
+        let mut p = vec![0.0; self.dim * k];
+        for (q, &i) in self.pattern.fwd.iter().enumerate() {
+            p[q * k..(q + 1) * k].copy_from_slice(&rhs[i * k..(i + 1) * k]);
+        }
+        self.ldlt.solve_block_in_place(&mut p, k);
+        for (q, &i) in self.pattern.fwd.iter().enumerate() {
+            sol[i * k..(i + 1) * k].copy_from_slice(&p[q * k..(q + 1) * k]);
+        }
+        self.t_solve += t0.elapsed();
+        sol.iter().all(|v| v.is_finite())
+    }
+}
+
 impl Preconditioned for KktSystem {
     fn apply(&self, x: &[f64], y: &mut [f64]) {
         self.matvec_unregularised(x, y);

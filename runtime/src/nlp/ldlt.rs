@@ -351,6 +351,55 @@ impl Ldlt {
         }
     }
 
+    /// [`Ldlt::solve_in_place`] for `k` right-hand sides at once, `x`
+    /// interleaved (entry `i` of right-hand side `c` at `x[i * k + c]`): L is
+    /// read once for all of them.
+    pub fn solve_block_in_place(&self, x: &mut [f64], k: usize) {
+        let mut xj = vec![0.0; k];
+        for j in 0..self.n {
+            xj.copy_from_slice(&x[j * k..(j + 1) * k]);
+            if xj.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
+                let xi = &mut x[i as usize * k..(i as usize + 1) * k];
+                for (a, b) in xi.iter_mut().zip(&xj) {
+                    *a -= l * b;
+                }
+            }
+        }
+        let mut j = 0;
+        while j < self.n {
+            if self.kind[j] == PAIR_FIRST {
+                let off = self.d_inv_off[j];
+                for c in 0..k {
+                    let (a, b) = (x[j * k + c], x[(j + 1) * k + c]);
+                    x[j * k + c] = self.d_inv[j] * a + off * b;
+                    x[(j + 1) * k + c] = off * a + self.d_inv[j + 1] * b;
+                }
+                j += 2;
+            } else {
+                let d = self.d_inv[j];
+                x[j * k..(j + 1) * k].iter_mut().for_each(|v| *v *= d);
+                j += 1;
+            }
+        }
+        for j in (0..self.n).rev() {
+            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+            xj.iter_mut().for_each(|v| *v = 0.0);
+            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
+                let xi = &x[i as usize * k..(i as usize + 1) * k];
+                for (a, b) in xj.iter_mut().zip(xi) {
+                    *a += l * b;
+                }
+            }
+            for (a, b) in x[j * k..(j + 1) * k].iter_mut().zip(&xj) {
+                *a -= b;
+            }
+        }
+    }
+
     /// Overwrites `x` with the solution of L D L^T x = x.
     pub fn solve_in_place(&self, x: &mut [f64]) {
         for j in 0..self.n {

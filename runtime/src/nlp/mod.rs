@@ -39,6 +39,7 @@ mod problem;
 mod restoration;
 mod reuse;
 mod scaling;
+mod sensitivity;
 mod settings;
 mod solver;
 mod stage_order;
@@ -47,6 +48,7 @@ mod status;
 pub use kkt::KktMatrix;
 pub use problem::{ClosureProblem, EvalError, Problem};
 pub use reuse::KktReuse;
+pub use sensitivity::{KktAt, KktAtError, KktVector};
 pub use settings::{
     MuStrategy, PrintLevel, ScalingMethod, Settings, COLLOCATION_MAX_REFINEMENT_STEPS,
     COLLOCATION_PERTURB_SKIP_ZERO_ABOVE, COLLOCATION_PIVOT_DELTA, COLLOCATION_PIVOT_TOL,

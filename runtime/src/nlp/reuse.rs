@@ -82,6 +82,21 @@ impl KktReuse {
         }
     }
 
+    /// As [`KktReuse::take`] without counting a hit: for a factorisation
+    /// outside a solve (`KktAt`), which gives the system back.
+    pub(crate) fn lend(&mut self, key: &KktKey) -> Option<KktSystem> {
+        match self.kept.take() {
+            Some((k, mut kkt)) if k == *key => {
+                kkt.reset();
+                Some(kkt)
+            }
+            other => {
+                self.kept = other;
+                None
+            }
+        }
+    }
+
     /// Keeps `kkt`, built for `key`, for the next solve.
     pub(crate) fn keep(&mut self, key: KktKey, kkt: KktSystem) {
         self.kept = Some((key, kkt));
