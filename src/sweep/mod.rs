@@ -102,6 +102,10 @@ pub struct Row {
     /// point did not solve).
     #[serde(with = "nan::list")]
     pub sensitivities: Vec<f64>,
+    /// dT*/dp of every parameter of the model, in the same order (empty
+    /// when the study has no sensitivities or the problem's T is fixed).
+    #[serde(default, with = "nan::list")]
+    pub final_time_sensitivities: Vec<f64>,
     /// Why the point could not be solved at all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
@@ -530,6 +534,7 @@ impl Context<'_> {
             start,
             from,
             sensitivities: Vec::new(),
+            final_time_sensitivities: Vec::new(),
             message: None,
         };
         let mut out = (None, None);
@@ -542,16 +547,22 @@ impl Context<'_> {
                     row.final_time = sol.final_time;
                     row.objective = sol.objective;
                     if !sol.sensitivities.is_empty() {
-                        row.sensitivities = self
-                            .keys
-                            .iter()
-                            .map(|k| {
-                                sol.sensitivities
-                                    .iter()
-                                    .find(|s| &s.key == k)
-                                    .map_or(f64::NAN, |s| s.d_objective)
-                            })
-                            .collect();
+                        let column = |pick: &dyn Fn(&vdm_runtime::solution::Sensitivity) -> f64| {
+                            self.keys
+                                .iter()
+                                .map(|k| {
+                                    sol.sensitivities
+                                        .iter()
+                                        .find(|s| &s.key == k)
+                                        .map_or(f64::NAN, pick)
+                                })
+                                .collect::<Vec<f64>>()
+                        };
+                        row.sensitivities = column(&|s| s.d_objective);
+                        if sol.sensitivities.iter().any(|s| s.d_final_time.is_some()) {
+                            row.final_time_sensitivities =
+                                column(&|s| s.d_final_time.unwrap_or(f64::NAN));
+                        }
                     }
                     out = (Some(sol), o.warm);
                 }

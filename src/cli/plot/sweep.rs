@@ -322,6 +322,7 @@ mod tests {
                     start: PointStart::Chain,
                     from: None,
                     sensitivities: vec![],
+                    final_time_sensitivities: vec![],
                     message: None,
                 });
             }

@@ -16,6 +16,7 @@
 //! | `from` | the point it started from |
 //! | `message` | why a point could not be solved at all |
 //! | `dJ/d(KEY)` | the sensitivity of J to each parameter of the model, per its SI unit |
+//! | `dT/d(KEY)` | the sensitivity of T to each parameter (problems with a free final time) |
 //!
 //! The Parquet file's metadata holds the manifest (`vdm.study`, JSON): the
 //! parameters' units among the rest.
@@ -77,6 +78,7 @@ pub fn header(m: &Manifest) -> Vec<String> {
         h.push(c.to_string());
     }
     h.extend(m.sensitivity_keys.iter().map(|k| format!("dJ/d({k})")));
+    h.extend(m.sensitivity_keys.iter().map(|k| format!("dT/d({k})")));
     h
 }
 
@@ -102,6 +104,14 @@ pub fn csv(t: &Table) -> String {
         f.push(field(r.message.as_deref().unwrap_or("")));
         for k in 0..ns {
             f.push(number(r.sensitivities.get(k).copied().unwrap_or(f64::NAN)));
+        }
+        for k in 0..ns {
+            f.push(number(
+                r.final_time_sensitivities
+                    .get(k)
+                    .copied()
+                    .unwrap_or(f64::NAN),
+            ));
         }
         out.push_str(&f.join(","));
         out.push('\n');
@@ -197,6 +207,16 @@ fn columns(t: &Table) -> Vec<(Arc<Type>, Values)> {
             Values::Float(
                 rows.iter()
                     .map(|r| r.sensitivities.get(k).copied().and_then(finite))
+                    .collect(),
+            ),
+        );
+    }
+    for k in 0..t.manifest.sensitivity_keys.len() {
+        push(
+            next(),
+            Values::Float(
+                rows.iter()
+                    .map(|r| r.final_time_sensitivities.get(k).copied().and_then(finite))
                     .collect(),
             ),
         );
@@ -309,6 +329,7 @@ mod tests {
             start: PointStart::Neighbour,
             from: (point > 0).then_some(point - 1),
             sensitivities: if t.is_finite() { vec![0.01] } else { vec![] },
+            final_time_sensitivities: if t.is_finite() { vec![0.02] } else { vec![] },
             message: message.map(String::from),
         };
         Table {
@@ -326,12 +347,15 @@ mod tests {
         let lines: Vec<&str> = text.lines().collect();
         assert_eq!(
             lines[0],
-            "point,chassis.m,status,final_time,objective,iterations,seconds,start,from,message,dJ/d(chassis.m)"
+            "point,chassis.m,status,final_time,objective,iterations,seconds,start,from,message,dJ/d(chassis.m),dT/d(chassis.m)"
         );
-        assert_eq!(lines[1], "0,270,solved,4.5,4.5,12,0.5,neighbour,,,0.01");
+        assert_eq!(
+            lines[1],
+            "0,270,solved,4.5,4.5,12,0.5,neighbour,,,0.01,0.02"
+        );
         assert_eq!(
             lines[2],
-            "1,280,not_solved,,,12,0.5,neighbour,0,\"bad, \"\"very\"\"\","
+            "1,280,not_solved,,,12,0.5,neighbour,0,\"bad, \"\"very\"\"\",,"
         );
     }
 
@@ -363,6 +387,7 @@ mod tests {
         assert_eq!(get(1, "from"), Field::Long(0));
         assert_eq!(get(0, "from"), Field::Null);
         assert_eq!(get(0, "dJ/d(chassis.m)"), Field::Double(0.01));
+        assert_eq!(get(0, "dT/d(chassis.m)"), Field::Double(0.02));
         assert_eq!(get(1, "chassis.m"), Field::Double(280.0));
         let _ = std::fs::remove_file(&path);
     }
