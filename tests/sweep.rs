@@ -114,8 +114,14 @@ fn every_point_has_the_analytic_optimum_of_its_values() {
         assert!((r.sensitivities[0] - ga).abs() < 1e-5 * ga.abs(), "{r:?}");
         assert!((r.sensitivities[1] - gd).abs() < 1e-5 * gd, "{r:?}");
         // J = T here: dT*/dp from the KKT adjoint is the same derivative.
-        assert!((r.final_time_sensitivities[0] - ga).abs() < 1e-5 * ga.abs(), "{r:?}");
-        assert!((r.final_time_sensitivities[1] - gd).abs() < 1e-5 * gd, "{r:?}");
+        assert!(
+            (r.final_time_sensitivities[0] - ga).abs() < 1e-5 * ga.abs(),
+            "{r:?}"
+        );
+        assert!(
+            (r.final_time_sensitivities[1] - gd).abs() < 1e-5 * gd,
+            "{r:?}"
+        );
     }
     seen.sort_by(|x, y| x.partial_cmp(y).unwrap());
     let mut want = Vec::new();
