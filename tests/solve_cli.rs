@@ -6,8 +6,12 @@ use std::path::PathBuf;
 use std::process::Command;
 
 fn solve(file: &str, problem: &str, extra: &[&str]) -> (serde_json::Value, std::process::Output) {
+    // A folder per call: tests run in parallel and may solve the same problem.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
-    let dir = std::env::temp_dir().join(format!("vdm-solve-{}-{problem}", std::process::id()));
+    let dir =
+        std::env::temp_dir().join(format!("vdm-solve-{}-{call}-{problem}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(format!("{problem}.json"));
     let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
