@@ -68,9 +68,16 @@ pub struct Column {
     pub values: Vec<f64>,
 }
 
-/// A number that may be `null` (how a non-finite one is written): NaN.
-fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
+/// A number that may be `null` (how serde_json writes a non-finite one):
+/// NaN. For `#[serde(deserialize_with = ...)]`.
+pub fn f64_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
     Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
+}
+
+/// Numbers that may be `null`, as [`f64_or_nan`].
+pub fn f64s_or_nan<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    let v = Vec::<Option<f64>>::deserialize(d)?;
+    Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
 }
 
 /// Solver statistics of a solve.

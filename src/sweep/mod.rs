@@ -84,10 +84,10 @@ pub struct Row {
     /// `message` says why).
     pub status: SolveStatus,
     /// The final time T (s).
-    #[serde(with = "nan")]
+    #[serde(deserialize_with = "vdm_runtime::solution::f64_or_nan")]
     pub final_time: f64,
     /// The objective J.
-    #[serde(with = "nan")]
+    #[serde(deserialize_with = "vdm_runtime::solution::f64_or_nan")]
     pub objective: f64,
     /// Iterations of every solve of the point (a failed warm start's too).
     pub iterations: usize,
@@ -100,43 +100,15 @@ pub struct Row {
     /// dJ*/dp of every parameter of the model, in [`Report::keys`]'s
     /// order (empty unless the study asks for sensitivities, or when the
     /// point did not solve).
-    #[serde(with = "nan::list")]
+    #[serde(deserialize_with = "vdm_runtime::solution::f64s_or_nan")]
     pub sensitivities: Vec<f64>,
     /// dT*/dp of every parameter of the model, in the same order (empty
     /// when the study has no sensitivities or the problem's T is fixed).
-    #[serde(default, with = "nan::list")]
+    #[serde(default, deserialize_with = "vdm_runtime::solution::f64s_or_nan")]
     pub final_time_sensitivities: Vec<f64>,
     /// Why the point could not be solved at all.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
-}
-
-/// Numbers that may be NaN (a point that did not solve): `null` in JSON,
-/// which has no NaN.
-mod nan {
-    use serde::{Deserialize, Deserializer, Serialize, Serializer};
-
-    pub fn serialize<S: Serializer>(x: &f64, s: S) -> Result<S::Ok, S::Error> {
-        x.is_finite().then_some(*x).serialize(s)
-    }
-
-    pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-        Ok(Option::<f64>::deserialize(d)?.unwrap_or(f64::NAN))
-    }
-
-    pub mod list {
-        use super::*;
-
-        pub fn serialize<S: Serializer>(x: &[f64], s: S) -> Result<S::Ok, S::Error> {
-            let v: Vec<Option<f64>> = x.iter().map(|x| x.is_finite().then_some(*x)).collect();
-            v.serialize(s)
-        }
-
-        pub fn deserialize<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-            let v = Vec::<Option<f64>>::deserialize(d)?;
-            Ok(v.into_iter().map(|x| x.unwrap_or(f64::NAN)).collect())
-        }
-    }
 }
 
 /// A deterministic slice of a study: `index` of `count`, from 1.
@@ -579,4 +551,34 @@ fn spent(out: &chain::Outcome) -> usize {
         .iter()
         .map(|s| s.iterations + s.failed_attempt.map_or(0, |f| f.2))
         .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_of_a_point_that_did_not_solve_reads_back_with_its_nans() {
+        let row = Row {
+            point: 3,
+            values: vec![1.0],
+            status: SolveStatus::NotSolved,
+            final_time: f64::NAN,
+            objective: f64::NAN,
+            iterations: 0,
+            seconds: 0.1,
+            start: PointStart::Chain,
+            from: None,
+            sensitivities: vec![0.5, f64::NAN],
+            final_time_sensitivities: Vec::new(),
+            message: Some("why".into()),
+        };
+        let text = serde_json::to_string(&row).unwrap();
+        assert!(text.contains("\"final_time\":null"), "{text}");
+        let back: Row = serde_json::from_str(&text).unwrap();
+        assert!(back.final_time.is_nan() && back.objective.is_nan());
+        assert_eq!(back.sensitivities[0], 0.5);
+        assert!(back.sensitivities[1].is_nan());
+        assert_eq!(back.message, row.message);
+    }
 }
