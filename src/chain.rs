@@ -398,10 +398,16 @@ pub fn run(
         steps.drain(..steps.len() - 1);
     }
     let total = steps.len();
-    // From a neighbour's solution, its own grid has been solved in this
-    // process already.
+    // Every step's model and spec before the first solve: bad input in a
+    // later step is an error before minutes of work, and so is a step too
+    // large for the memory (from a neighbour's solution, its own grid has
+    // been solved in this process already).
+    let prepared: Vec<Prepared> = steps
+        .iter()
+        .map(|s| prepare(program, s, registry, opts))
+        .collect::<Result<_, _>>()?;
     if let (Some(limit), None) = (opts.max_memory, &opts.warm) {
-        check_memory(program, &steps, registry, opts, limit)?;
+        check_memory(program, &steps, &prepared, limit)?;
     }
     let stop_set = || {
         opts.settings
@@ -421,29 +427,18 @@ pub fn run(
     // The last step's model, spec and parameter values before `set`, for
     // the sensitivities.
     let mut last_step: Option<(Box<dyn Model>, OcpSpec, Vec<f64>)> = None;
-    for (k, step) in steps.iter().enumerate() {
+    for (k, (step, prepared)) in steps.iter().zip(prepared).enumerate() {
         if stop_set() {
             stopped = Some(k);
             break;
         }
         let pr = &program.problems[step.problem];
-        let mut file_params = crate::problem::file_values(program, pr, opts.params.as_deref())
-            .map_err(Error::Params)?;
-        let m = &program.models[pr.model];
-        for (key, v) in &opts.values {
-            if let Some(i) = m.params.iter().position(|p| &p.key == key) {
-                file_params[i] = *v;
-            }
-        }
-        let params =
-            crate::problem::set_values(program, pr, file_params.clone()).map_err(Error::Params)?;
-        let spec =
-            crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
-                .map_err(|message| Error::Spec {
-                    problem: pr.name.clone(),
-                    message,
-                })?;
-        let (model, source) = model_for(program, step.problem, registry, opts.interpreted)?;
+        let Prepared {
+            model,
+            source,
+            spec,
+            file_params,
+        } = prepared;
         let warm = last_raw
             .as_ref()
             .or(given.filter(|_| k == 0))
@@ -616,35 +611,68 @@ fn dae_warnings(model: &dyn Model, spec: &OcpSpec) -> Result<Vec<String>, Error>
         .collect())
 }
 
+/// A step ready to solve: its model, spec and parameter values before `set`.
+struct Prepared {
+    model: Box<dyn Model>,
+    source: ModelSource,
+    spec: OcpSpec,
+    file_params: Vec<f64>,
+}
+
+/// The model and spec of `step`: parameter values from the defaults, the
+/// parameter file and `opts.values`, then the problem's `set`.
+fn prepare(
+    program: &Program,
+    step: &Step,
+    registry: &dyn Registry,
+    opts: &Options,
+) -> Result<Prepared, Error> {
+    let pr = &program.problems[step.problem];
+    let mut file_params =
+        crate::problem::file_values(program, pr, opts.params.as_deref()).map_err(Error::Params)?;
+    let m = &program.models[pr.model];
+    for (key, v) in &opts.values {
+        if let Some(i) = m.params.iter().position(|p| &p.key == key) {
+            file_params[i] = *v;
+        }
+    }
+    let params =
+        crate::problem::set_values(program, pr, file_params.clone()).map_err(Error::Params)?;
+    let spec = crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
+        .map_err(|message| Error::Spec {
+            problem: pr.name.clone(),
+            message,
+        })?;
+    let (model, source) = model_for(program, step.problem, registry, opts.interpreted)?;
+    Ok(Prepared {
+        model,
+        source,
+        spec,
+        file_params,
+    })
+}
+
 /// Refuses the plan before its first step when one of its steps would need
 /// more than `limit` bytes ([`collocation::memory_estimate`]).
 fn check_memory(
     program: &Program,
     steps: &[Step],
-    registry: &dyn Registry,
-    opts: &Options,
+    prepared: &[Prepared],
     limit: u64,
 ) -> Result<(), Error> {
-    for step in steps {
-        let pr = &program.problems[step.problem];
-        let params = crate::problem::parameter_values(program, pr, opts.params.as_deref())
-            .map_err(Error::Params)?;
-        let spec =
-            crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
-                .map_err(|message| Error::Spec {
-                    problem: pr.name.clone(),
-                    message,
-                })?;
-        let (model, _) = model_for(program, step.problem, registry, opts.interpreted)?;
+    for (step, p) in steps.iter().zip(prepared) {
+        let name = &program.problems[step.problem].name;
         let estimate =
-            collocation::memory_estimate(model.as_ref(), &spec).map_err(|source| Error::Solve {
-                problem: pr.name.clone(),
-                source,
+            collocation::memory_estimate(p.model.as_ref(), &p.spec).map_err(|source| {
+                Error::Solve {
+                    problem: name.clone(),
+                    source,
+                }
             })?;
         if estimate > limit {
             return Err(Error::TooLarge {
-                problem: pr.name.clone(),
-                intervals: spec.intervals,
+                problem: name.clone(),
+                intervals: p.spec.intervals,
                 estimate,
                 limit,
             });
