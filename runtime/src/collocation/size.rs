@@ -32,17 +32,12 @@ pub fn nlp_size(model: &dyn Model, spec: &OcpSpec) -> Result<(usize, usize), Ocp
         Ok((t.layout.n, t.g_lower.len()))
     };
     let (a, b) = (at(2)?, at(4)?);
+    // x(N) = x0 + per * N, from x(2) and x(4); saturating, since a size
+    // past usize is refused as too large anyway.
     let grow = |x2: usize, x4: usize| -> usize {
-        let per = (x4 - x2) / 2;
-        let n = spec.intervals as u128;
-        // Saturates: a size past usize is refused as too large anyway.
-        let v = x2 as u128 + per as u128 * n.saturating_sub(2);
-        let v = if spec.intervals < 2 {
-            x2.saturating_sub(per * (2 - spec.intervals)) as u128
-        } else {
-            v
-        };
-        usize::try_from(v).unwrap_or(usize::MAX)
+        let per = ((x4 - x2) / 2) as u128;
+        let x0 = x2 as u128 - 2 * per;
+        usize::try_from(x0 + per * spec.intervals as u128).unwrap_or(usize::MAX)
     };
     Ok((grow(a.0, b.0), grow(a.1, b.1)))
 }
