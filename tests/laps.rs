@@ -82,6 +82,32 @@ fn a_flying_lap_of_a_ring_keeps_to_the_inner_edge_at_the_grip_limit() {
 }
 
 #[test]
+fn a_lap_held_on_the_centre_line_by_equal_bounds_is_the_exact_optimum() {
+    // `bound w in [0 m, 0 m]` fixes a variable at every node: the solver
+    // takes them as constants (not a tiny box whose multipliers could make
+    // a poor point pass the convergence test).
+    let j = solve("tests/fixtures/ring.vdm", "ring_centre_line", &[]);
+    let exact = 2.0 * std::f64::consts::PI * (50.0f64 / 12.0).sqrt();
+    let t = j["final_time"].as_f64().unwrap();
+    assert!((t - exact).abs() < 1e-5 * exact, "T = {t}, exact {exact}");
+    assert!(series(&j, "w").iter().all(|w| *w == 0.0));
+    let its = j["iterations"].as_u64().unwrap();
+    assert!(its < 60, "{its} iterations");
+}
+
+#[test]
+fn a_stadium_lap_on_the_centre_line_solves_near_its_continuous_optimum() {
+    // With the fixed offsets as a 1e-8 box this ended at the iteration
+    // limit, T = 82.9 s.
+    let j = solve("tests/fixtures/stadium.vdm", "centre_line", &[]);
+    let t = j["final_time"].as_f64().unwrap();
+    assert!((t - 17.775).abs() < 0.03, "T = {t}");
+    assert!(series(&j, "w").iter().all(|w| *w == 0.0));
+    let its = j["iterations"].as_u64().unwrap();
+    assert!(its < 150, "{its} iterations");
+}
+
+#[test]
 fn the_corner_in_time_and_in_s_has_the_same_minimum_time() {
     let t = solve("models/corner90.vdm", "corner90_lsd", &[]);
     let s = solve("models/corner90.vdm", "corner90_lsd_s", &[]);

@@ -435,11 +435,45 @@ fn fixed_variables_are_handled() {
         )
         .unwrap();
         assert_eq!(sol.status, Status::Solved, "relax {relax}");
+        // The fixed variable is a constant of the iteration: exactly its
+        // value, whatever the start, and its multipliers are the
+        // Lagrangian's gradient (grad f + J^T lambda = z_L - z_U).
+        assert_eq!(sol.x[1], 2.0);
+        assert!((sol.x[0] - 0.5).abs() < 1e-6, "{:?}", sol.x);
+        let lagrangian_gradient = 2.0 * (sol.x[1] - 3.0) + sol.lambda[0];
         assert!(
-            (sol.x[1] - 2.0).abs() < 1e-7 && (sol.x[0] - 0.5).abs() < 1e-6,
-            "{:?}",
-            sol.x
+            (sol.z_lower[1] - sol.z_upper[1] - lagrangian_gradient).abs() < 1e-9
+                && sol.z_lower[1].min(sol.z_upper[1]) == 0.0
+                && (lagrangian_gradient + 1.0).abs() < 1e-6,
+            "z_L {} z_U {} lambda {}",
+            sol.z_lower[1],
+            sol.z_upper[1],
+            sol.lambda[0]
         );
+        assert!(sol.iterations < 15, "{} iterations", sol.iterations);
+    }
+}
+
+#[test]
+fn all_variables_fixed_is_a_feasibility_question() {
+    // With every variable fixed there is nothing to iterate on: solved
+    // when the constraints hold at the fixed point, infeasible otherwise.
+    for (bound, expected) in [(3.0, Status::Solved), (2.0, Status::Infeasible)] {
+        let mut p = ClosureProblem::new(2, 1)
+            .with_start(vec![0.0, 0.0])
+            .with_bounds(vec![1.0, 2.0], vec![1.0, 2.0])
+            .with_constraint_bounds(vec![-INF], vec![bound])
+            .with_objective(|x| x[0] * x[1], |x, g| g.copy_from_slice(&[x[1], x[0]]))
+            .with_constraints(
+                |x, g| g[0] = x[0] + x[1],
+                vec![(0, 0), (0, 1)],
+                |_, v| v.copy_from_slice(&[1.0, 1.0]),
+            )
+            .with_hessian(vec![(1, 0)], |_, s, _, h| h[0] = s);
+        let sol = run(&mut p, &Settings::default()).unwrap();
+        assert_eq!(sol.status, expected, "g <= {bound}");
+        assert_eq!((sol.x[0], sol.x[1], sol.iterations), (1.0, 2.0, 0));
+        assert!((sol.objective - 2.0).abs() < 1e-15);
     }
 }
 

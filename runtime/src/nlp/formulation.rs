@@ -8,6 +8,16 @@
 //! `bound_relax_factor`), treats NaN and infinity in any returned value as an
 //! evaluation error, and times the evaluations. The restoration phase wraps
 //! another [`Nlp`] (see `restoration.rs`).
+//!
+//! A variable whose bounds are equal is *fixed*: it is not an unknown of the
+//! internal problem but a constant of it (IPOPT's default
+//! `fixed_variable_treatment = make_parameter`). Relaxing its bounds to a
+//! tiny box instead would leave a bound multiplier of any size on it, and
+//! that both ruins the KKT system's conditioning and inflates the
+//! multiplier average that scales the optimality error, so that a point far
+//! from optimal could pass the convergence test. The internal vector is
+//! `y = (free x, slacks)`; [`Formulation::fixed_bound_multipliers`] gives the
+//! fixed variables' multipliers afterwards, from the Lagrangian's gradient.
 
 use std::time::{Duration, Instant};
 
@@ -75,6 +85,19 @@ pub(crate) struct Formulation<'p, P: Problem + ?Sized> {
     prob: &'p mut P,
     /// Number of user variables.
     pub nx: usize,
+    /// The user index of every free (not fixed) variable, in internal order.
+    free: Vec<usize>,
+    /// The internal index of every user variable (`usize::MAX`: fixed).
+    internal: Vec<usize>,
+    /// The user Jacobian entries kept (those of free columns), in order.
+    jac_keep: Vec<usize>,
+    /// The user Hessian entries kept (free row and column), in order.
+    hess_keep: Vec<usize>,
+    /// Buffers for the user's full gradient, Jacobian and Hessian values
+    /// when some variable is fixed (empty otherwise).
+    grad_buf: Vec<f64>,
+    jac_buf: Vec<f64>,
+    hess_buf: Vec<f64>,
     /// Number of user constraints.
     pub m: usize,
     /// Slack index of each row (`usize::MAX` for equality rows).
@@ -226,6 +249,16 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                 index: 0,
             });
         }
+        let mut internal = vec![usize::MAX; nx];
+        let mut free = Vec::with_capacity(nx);
+        for j in 0..nx {
+            if x_lower[j] != x_upper[j] {
+                internal[j] = free.len();
+                free.push(j);
+            }
+        }
+        let nf = free.len();
+        let some_fixed = nf < nx;
         let mut row_slack = vec![usize::MAX; m];
         let mut ns = 0;
         for i in 0..m {
@@ -234,13 +267,16 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                 ns += 1;
             }
         }
-        let mut jac_rows: Vec<usize> = jp.iter().map(|e| e.0).collect();
-        let mut jac_cols: Vec<usize> = jp.iter().map(|e| e.1).collect();
+        let jac_keep: Vec<usize> = (0..jp.len())
+            .filter(|&k| internal[jp[k].1] != usize::MAX)
+            .collect();
+        let mut jac_rows: Vec<usize> = jac_keep.iter().map(|&k| jp[k].0).collect();
+        let mut jac_cols: Vec<usize> = jac_keep.iter().map(|&k| internal[jp[k].1]).collect();
         let user_jac_nnz = jp.len();
         for i in 0..m {
             if row_slack[i] != usize::MAX {
                 jac_rows.push(i);
-                jac_cols.push(nx + row_slack[i]);
+                jac_cols.push(nf + row_slack[i]);
             }
         }
         let stages = match prob.variable_stages() {
@@ -251,14 +287,50 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                     found: v.len(),
                 })
             }
-            Some(v) => Some(internal_stages(v, &row_slack, ns, &jp)),
+            Some(v) => {
+                let var = free.iter().map(|&j| v[j]).collect();
+                let kept: Vec<(usize, usize)> = (jac_rows.iter().zip(&jac_cols))
+                    .take(jac_keep.len())
+                    .map(|(&r, &c)| (r, c))
+                    .collect();
+                Some(internal_stages(var, &row_slack, ns, &kept))
+            }
             None => None,
         };
-        let hess_rows = hp.iter().map(|e| e.0.max(e.1)).collect();
-        let hess_cols = hp.iter().map(|e| e.0.min(e.1)).collect();
+        let hess_keep: Vec<usize> = (0..hp.len())
+            .filter(|&k| internal[hp[k].0] != usize::MAX && internal[hp[k].1] != usize::MAX)
+            .collect();
+        let hess_rows = hess_keep
+            .iter()
+            .map(|&k| internal[hp[k].0].max(internal[hp[k].1]))
+            .collect();
+        let hess_cols = hess_keep
+            .iter()
+            .map(|&k| internal[hp[k].0].min(internal[hp[k].1]))
+            .collect();
+        let mut x_buf = vec![0.0; nx];
+        for j in 0..nx {
+            if internal[j] == usize::MAX {
+                x_buf[j] = x_lower[j];
+            }
+        }
+        let buf = |len: usize| {
+            if some_fixed {
+                vec![0.0; len]
+            } else {
+                Vec::new()
+            }
+        };
         let mut me = Self {
             prob,
             nx,
+            grad_buf: buf(nx),
+            jac_buf: buf(user_jac_nnz),
+            hess_buf: buf(hp.len()),
+            free,
+            internal,
+            jac_keep,
+            hess_keep,
             m,
             row_slack,
             x_lower,
@@ -270,8 +342,8 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                 dg: user_dg.unwrap_or_else(|| vec![1.0; m]),
                 df: user_df,
             },
-            lower: vec![0.0; nx + ns],
-            upper: vec![0.0; nx + ns],
+            lower: vec![0.0; nf + ns],
+            upper: vec![0.0; nf + ns],
             jac_rows,
             jac_cols,
             user_jac_nnz,
@@ -279,7 +351,7 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             hess_cols,
             jac_factor: Vec::new(),
             hess_divisor: Vec::new(),
-            x_buf: vec![0.0; nx],
+            x_buf,
             lam_buf: vec![0.0; m],
             stages,
             eval_time: Duration::ZERO,
@@ -291,11 +363,11 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
         }
         me.set_internal_bounds(settings);
         let sc = &me.scaling;
-        me.jac_factor = (0..me.user_jac_nnz)
-            .map(|k| sc.dg[me.jac_rows[k]] / sc.dx[me.jac_cols[k]])
+        me.jac_factor = (me.jac_keep.iter())
+            .map(|&k| sc.dg[jp[k].0] / sc.dx[jp[k].1])
             .collect();
-        me.hess_divisor = (me.hess_rows.iter().zip(&me.hess_cols))
-            .map(|(&r, &c)| sc.dx[r] * sc.dx[c])
+        me.hess_divisor = (me.hess_keep.iter())
+            .map(|&k| sc.dx[hp[k].0] * sc.dx[hp[k].1])
             .collect();
         Ok(me)
     }
@@ -312,15 +384,21 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
         let ok_g = self.prob.gradient(&x, &mut grad).is_ok() && finite(&grad);
         let ok_j = self.prob.jacobian_values(&x, &mut jac).is_ok() && finite(&jac);
         self.eval_time += t0.elapsed();
+        // The scaling sees the free variables only (a fixed one is a constant).
+        for j in 0..self.nx {
+            if self.internal[j] == usize::MAX {
+                grad[j] = 0.0;
+            }
+        }
+        let jp = self.prob.jacobian_pattern();
+        let rows: Vec<usize> = self.jac_keep.iter().map(|&k| jp[k].0).collect();
+        let cols: Vec<usize> = self.jac_keep.iter().map(|&k| jp[k].1).collect();
+        let vals: Vec<f64> = self.jac_keep.iter().map(|&k| jac[k]).collect();
         gradient_scaling(
             &mut self.scaling,
             settings,
             ok_g.then_some(grad.as_slice()),
-            ok_j.then_some((
-                &self.jac_rows[..self.user_jac_nnz],
-                &self.jac_cols[..self.user_jac_nnz],
-                jac.as_slice(),
-            )),
+            ok_j.then_some((rows.as_slice(), cols.as_slice(), vals.as_slice())),
         );
     }
 
@@ -333,31 +411,82 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                 b
             }
         };
-        for j in 0..self.nx {
+        for (i, &j) in self.free.iter().enumerate() {
             let d = self.scaling.dx[j];
-            self.lower[j] = relax(self.x_lower[j] * d, -1.0);
-            self.upper[j] = relax(self.x_upper[j] * d, 1.0);
-            if self.lower[j] == self.upper[j] {
-                // A fixed variable needs an interior: relax it even when
-                // bound_relax_factor is 0.
-                let w = 1e-8 * self.lower[j].abs().max(1.0);
-                self.lower[j] -= w;
-                self.upper[j] += w;
-            }
+            self.lower[i] = relax(self.x_lower[j] * d, -1.0);
+            self.upper[i] = relax(self.x_upper[j] * d, 1.0);
         }
+        let nf = self.free.len();
         for i in 0..self.m {
             let k = self.row_slack[i];
             if k != usize::MAX {
                 let d = self.scaling.dg[i];
-                self.lower[self.nx + k] = relax(self.g_lower[i] * d, -1.0);
-                self.upper[self.nx + k] = relax(self.g_upper[i] * d, 1.0);
+                self.lower[nf + k] = relax(self.g_lower[i] * d, -1.0);
+                self.upper[nf + k] = relax(self.g_upper[i] * d, 1.0);
             }
         }
     }
 
     /// Number of slacks.
     pub fn ns(&self) -> usize {
-        self.lower.len() - self.nx
+        self.lower.len() - self.free.len()
+    }
+
+    /// Number of free (internal) variables: the user's less the fixed ones.
+    pub fn n_free(&self) -> usize {
+        self.free.len()
+    }
+
+    /// The internal index of user variable `j`; `None` if it is fixed.
+    pub fn internal_of(&self, j: usize) -> Option<usize> {
+        self.internal.get(j).copied().filter(|&i| i != usize::MAX)
+    }
+
+    /// The internal index of the slack of row `i`, if it is an inequality.
+    pub fn slack_index_of_row(&self, i: usize) -> Option<usize> {
+        self.slack_of_row(i).map(|k| self.free.len() + k)
+    }
+
+    /// Sets the fixed variables of a user point to their value.
+    pub fn fix(&self, x: &mut [f64]) {
+        for j in 0..self.nx {
+            if self.internal[j] == usize::MAX {
+                x[j] = self.x_lower[j];
+            }
+        }
+    }
+
+    /// The bound multipliers `(z_L, z_U)` (user units) of every fixed
+    /// variable at user point `x` with constraint multipliers `lambda`: the
+    /// Lagrangian's gradient `grad f + J^T lambda = z_L - z_U` split by sign.
+    /// `None` if the derivatives cannot be evaluated.
+    pub fn fixed_bound_multipliers(
+        &mut self,
+        x: &[f64],
+        lambda: &[f64],
+    ) -> Option<Vec<(usize, f64, f64)>> {
+        if self.free.len() == self.nx {
+            return Some(Vec::new());
+        }
+        let t0 = Instant::now();
+        let mut grad = vec![0.0; self.nx];
+        let mut jac = vec![0.0; self.user_jac_nnz];
+        let ok = self.prob.gradient(x, &mut grad).is_ok()
+            && self.prob.jacobian_values(x, &mut jac).is_ok();
+        self.eval_time += t0.elapsed();
+        if !ok {
+            return None;
+        }
+        for (&(r, c), v) in self.prob.jacobian_pattern().iter().zip(&jac) {
+            grad[c] += v * lambda[r];
+        }
+        let out: Vec<(usize, f64, f64)> = (0..self.nx)
+            .filter(|&j| self.internal[j] == usize::MAX)
+            .map(|j| (j, grad[j].max(0.0), (-grad[j]).max(0.0)))
+            .collect();
+        out.iter()
+            .all(|e| e.1.is_finite() && e.2.is_finite())
+            .then_some(out)
     }
 
     /// Slack index of row `i`, if it is an inequality.
@@ -367,27 +496,34 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
 
     /// Internal point from a user point: scaled x, slacks at the scaled
     /// constraint values. `None` if g cannot be evaluated.
+    /// (Fixed variables are read at their value, whatever `x` holds.)
     pub fn internal_point(&mut self, x: &[f64]) -> Option<Vec<f64>> {
-        let mut y = vec![0.0; self.nx + self.ns()];
-        for j in 0..self.nx {
-            y[j] = x[j] * self.scaling.dx[j];
+        let nf = self.free.len();
+        let mut y = vec![0.0; nf + self.ns()];
+        for (i, &j) in self.free.iter().enumerate() {
+            y[i] = x[j] * self.scaling.dx[j];
         }
+        let mut x = x.to_vec();
+        self.fix(&mut x);
         let mut g = vec![0.0; self.m];
-        if !self.user_g(x, &mut g) {
+        if !self.user_g(&x, &mut g) {
             return None;
         }
         for i in 0..self.m {
             if let Some(k) = self.slack_of_row(i) {
-                y[self.nx + k] = g[i] * self.scaling.dg[i];
+                y[nf + k] = g[i] * self.scaling.dg[i];
             }
         }
         Some(y)
     }
 
-    /// User x from internal y.
+    /// User x from internal y (fixed variables at their value).
     pub fn user_x(&self, y: &[f64], x: &mut [f64]) {
         for j in 0..self.nx {
-            x[j] = y[j] / self.scaling.dx[j];
+            x[j] = match self.internal[j] {
+                usize::MAX => self.x_lower[j],
+                i => y[i] / self.scaling.dx[j],
+            };
         }
     }
 
@@ -410,8 +546,8 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
     }
 
     fn load_x(&mut self, y: &[f64]) {
-        for j in 0..self.nx {
-            self.x_buf[j] = y[j] / self.scaling.dx[j];
+        for (i, &j) in self.free.iter().enumerate() {
+            self.x_buf[j] = y[i] / self.scaling.dx[j];
         }
     }
 }
@@ -444,13 +580,22 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
     }
     fn grad(&mut self, y: &[f64], out: &mut [f64]) -> bool {
         self.load_x(y);
+        let (nx, nf) = (self.nx, self.free.len());
         let t0 = Instant::now();
-        let ok = self.prob.gradient(&self.x_buf, &mut out[..self.nx]).is_ok();
+        let ok = if nf == nx {
+            self.prob.gradient(&self.x_buf, &mut out[..nx]).is_ok()
+        } else {
+            let ok = self.prob.gradient(&self.x_buf, &mut self.grad_buf).is_ok();
+            for (i, &j) in self.free.iter().enumerate() {
+                out[i] = self.grad_buf[j];
+            }
+            ok
+        };
         self.eval_time += t0.elapsed();
-        for j in 0..self.nx {
-            out[j] *= self.scaling.df / self.scaling.dx[j];
+        for (i, &j) in self.free.iter().enumerate() {
+            out[i] *= self.scaling.df / self.scaling.dx[j];
         }
-        out[self.nx..].iter_mut().for_each(|v| *v = 0.0);
+        out[nf..].iter_mut().for_each(|v| *v = 0.0);
         ok && finite(out)
     }
     fn c(&mut self, y: &[f64], out: &mut [f64]) -> bool {
@@ -461,8 +606,8 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
         for i in 0..self.m {
             let d = self.scaling.dg[i];
             out[i] *= d;
-            match self.slack_of_row(i) {
-                Some(k) => out[i] -= y[self.nx + k],
+            match self.slack_index_of_row(i) {
+                Some(k) => out[i] -= y[k],
                 None => out[i] -= self.g_lower[i] * d,
             }
         }
@@ -470,12 +615,22 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
     }
     fn jac(&mut self, y: &[f64], out: &mut [f64]) -> bool {
         self.load_x(y);
-        let nnz = self.user_jac_nnz;
+        let nnz = self.jac_keep.len();
         let t0 = Instant::now();
-        let ok = self
-            .prob
-            .jacobian_values(&self.x_buf, &mut out[..nnz])
-            .is_ok();
+        let ok = if nnz == self.user_jac_nnz {
+            self.prob
+                .jacobian_values(&self.x_buf, &mut out[..nnz])
+                .is_ok()
+        } else {
+            let ok = self
+                .prob
+                .jacobian_values(&self.x_buf, &mut self.jac_buf)
+                .is_ok();
+            for (v, &k) in out.iter_mut().zip(&self.jac_keep) {
+                *v = self.jac_buf[k];
+            }
+            ok
+        };
         self.eval_time += t0.elapsed();
         let mut fin = true;
         for (v, f) in out[..nnz].iter_mut().zip(&self.jac_factor) {
@@ -491,10 +646,21 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
             self.lam_buf[i] = lambda[i] * self.scaling.dg[i];
         }
         let t0 = Instant::now();
-        let ok = self
-            .prob
-            .hessian_values(&self.x_buf, sigma * self.scaling.df, &self.lam_buf, out)
-            .is_ok();
+        let sigma = sigma * self.scaling.df;
+        let ok = if self.hess_buf.is_empty() {
+            self.prob
+                .hessian_values(&self.x_buf, sigma, &self.lam_buf, out)
+                .is_ok()
+        } else {
+            let ok = self
+                .prob
+                .hessian_values(&self.x_buf, sigma, &self.lam_buf, &mut self.hess_buf)
+                .is_ok();
+            for (v, &k) in out.iter_mut().zip(&self.hess_keep) {
+                *v = self.hess_buf[k];
+            }
+            ok
+        };
         self.eval_time += t0.elapsed();
         let mut fin = true;
         for (v, d) in out.iter_mut().zip(&self.hess_divisor) {
@@ -510,12 +676,12 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
             .enumerate()
             .fold(0.0f64, |a, (i, v)| a.max((v / s.dg[i]).abs()));
         let mut dual = 0.0f64;
-        for j in 0..self.nx {
-            dual = dual.max((rd[j] * s.dx[j] / s.df).abs());
+        for (i, &j) in self.free.iter().enumerate() {
+            dual = dual.max((rd[i] * s.dx[j] / s.df).abs());
         }
         for i in 0..self.m {
-            if let Some(k) = self.slack_of_row(i) {
-                dual = dual.max((rd[self.nx + k] * s.dg[i] / s.df).abs());
+            if let Some(k) = self.slack_index_of_row(i) {
+                dual = dual.max((rd[k] * s.dg[i] / s.df).abs());
             }
         }
         (viol, dual, compl / s.df)

@@ -34,7 +34,8 @@ use super::status::{NlpError, Solution};
 /// row's multiplier.
 #[derive(Clone, Debug, PartialEq)]
 pub struct KktVector {
-    /// The variables' part (length n).
+    /// The variables' part (length n; a variable fixed by equal bounds is
+    /// a constant of the system: ignored in, zero out).
     pub x: Vec<f64>,
     /// The slacks' part (length m; equality rows have no slack).
     pub slack: Vec<f64>,
@@ -102,6 +103,8 @@ pub struct KktAt {
     settings: Settings,
     n: usize,
     m: usize,
+    /// Internal index of each variable (`None`: fixed, a constant).
+    internal: Vec<Option<usize>>,
     /// Internal index of each row's slack (`None`: an equality row).
     slack_of_row: Vec<Option<usize>>,
     dx: Vec<f64>,
@@ -162,18 +165,22 @@ impl KktAt {
         let ny = form.n();
         let mu = at.mu;
         let lam: Vec<f64> = (0..m).map(|i| at.lambda[i] * s.df / s.dg[i]).collect();
-        let slack_of_row: Vec<Option<usize>> = (0..m).map(|i| form.slack_of_row(i)).collect();
-        // Internal bound multipliers: the variables' scaled, the slacks'
-        // from their rows' multipliers (lambda = z_U - z_L at a solution).
+        let slack_of_row: Vec<Option<usize>> = (0..m).map(|i| form.slack_index_of_row(i)).collect();
+        let internal: Vec<Option<usize>> = (0..n).map(|j| form.internal_of(j)).collect();
+        // Internal bound multipliers: the free variables' scaled, the
+        // slacks' from their rows' multipliers (lambda = z_U - z_L at a
+        // solution). A fixed variable is a constant of the system.
         let (mut zl, mut zu) = (vec![0.0; ny], vec![0.0; ny]);
-        for j in 0..n {
-            zl[j] = at.z_lower[j] * s.df / s.dx[j];
-            zu[j] = at.z_upper[j] * s.df / s.dx[j];
+        for (j, i) in internal.iter().enumerate() {
+            if let Some(i) = *i {
+                zl[i] = at.z_lower[j] * s.df / s.dx[j];
+                zu[i] = at.z_upper[j] * s.df / s.dx[j];
+            }
         }
         for (i, k) in slack_of_row.iter().enumerate() {
             if let Some(k) = *k {
-                zl[n + k] = (-lam[i]).max(0.0);
-                zu[n + k] = lam[i].max(0.0);
+                zl[k] = (-lam[i]).max(0.0);
+                zu[k] = lam[i].max(0.0);
             }
         }
         let (lo, up) = (form.lower().to_vec(), form.upper().to_vec());
@@ -219,17 +226,19 @@ impl KktAt {
             .map_err(|_| KktAtError::Factorization)?;
         // Sigma in the problem's units: x = y / dx, f = f~ / df.
         let mut sigma_x = (vec![0.0; n], vec![0.0; n]);
-        for j in 0..n {
-            let c = s.dx[j] * s.dx[j] / s.df;
-            sigma_x.0[j] = sl[j] * c;
-            sigma_x.1[j] = su[j] * c;
+        for (j, i) in internal.iter().enumerate() {
+            if let Some(i) = *i {
+                let c = s.dx[j] * s.dx[j] / s.df;
+                sigma_x.0[j] = sl[i] * c;
+                sigma_x.1[j] = su[i] * c;
+            }
         }
         let mut sigma_g = (vec![0.0; m], vec![0.0; m]);
         for (i, k) in slack_of_row.iter().enumerate() {
             if let Some(k) = *k {
                 let c = s.dg[i] * s.dg[i] / s.df;
-                sigma_g.0[i] = sl[n + k] * c;
-                sigma_g.1[i] = su[n + k] * c;
+                sigma_g.0[i] = sl[k] * c;
+                sigma_g.1[i] = su[k] * c;
             }
         }
         Ok(KktAt {
@@ -238,6 +247,7 @@ impl KktAt {
             settings: settings.clone(),
             n,
             m,
+            internal,
             slack_of_row,
             dx: s.dx,
             dg: s.dg,
@@ -284,11 +294,13 @@ impl KktAt {
         let mut b = vec![0.0; dim * k];
         for (c, r) in rhs.iter().enumerate() {
             for j in 0..n {
-                b[j * k + c] = r.x[j] * self.df / self.dx[j];
+                if let Some(q) = self.internal[j] {
+                    b[q * k + c] = r.x[j] * self.df / self.dx[j];
+                }
             }
             for i in 0..m {
                 if let Some(q) = self.slack_of_row[i] {
-                    b[(n + q) * k + c] = r.slack[i] * self.df / self.dg[i];
+                    b[q * k + c] = r.slack[i] * self.df / self.dg[i];
                 }
                 b[(ny + i) * k + c] = r.lambda[i] * self.dg[i];
             }
@@ -302,11 +314,13 @@ impl KktAt {
                 .map(|c| {
                     let mut out = KktVector::zeros(n, m);
                     for j in 0..n {
-                        out.x[j] = u[j * k + c] / self.dx[j];
+                        if let Some(q) = self.internal[j] {
+                            out.x[j] = u[q * k + c] / self.dx[j];
+                        }
                     }
                     for i in 0..m {
                         if let Some(q) = self.slack_of_row[i] {
-                            out.slack[i] = u[(n + q) * k + c] / self.dg[i];
+                            out.slack[i] = u[q * k + c] / self.dg[i];
                         }
                         out.lambda[i] = u[(ny + i) * k + c] * self.dg[i] / self.df;
                     }
@@ -327,11 +341,13 @@ impl KktAt {
         // R = diag(1 / dx, 1 / dg, dg / df) (see the module docs).
         self.rhs.iter_mut().for_each(|v| *v = 0.0);
         for j in 0..n {
-            self.rhs[j] = rhs.x[j] * self.df / self.dx[j];
+            if let Some(q) = self.internal[j] {
+                self.rhs[q] = rhs.x[j] * self.df / self.dx[j];
+            }
         }
         for i in 0..m {
             if let Some(k) = self.slack_of_row[i] {
-                self.rhs[n + k] = rhs.slack[i] * self.df / self.dg[i];
+                self.rhs[k] = rhs.slack[i] * self.df / self.dg[i];
             }
             self.rhs[ny + i] = rhs.lambda[i] * self.dg[i];
         }
@@ -345,11 +361,13 @@ impl KktAt {
         }
         let mut out = KktVector::zeros(n, m);
         for j in 0..n {
-            out.x[j] = self.sol[j] / self.dx[j];
+            if let Some(q) = self.internal[j] {
+                out.x[j] = self.sol[q] / self.dx[j];
+            }
         }
         for i in 0..m {
             if let Some(k) = self.slack_of_row[i] {
-                out.slack[i] = self.sol[n + k] / self.dg[i];
+                out.slack[i] = self.sol[k] / self.dg[i];
             }
             out.lambda[i] = self.sol[ny + i] * self.dg[i] / self.df;
         }

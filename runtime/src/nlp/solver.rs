@@ -99,15 +99,39 @@ fn solve_impl<P: Problem + ?Sized>(
         }
     };
     let mut form = Formulation::new(problem, settings, &x0)?;
+    let mut x0 = x0;
+    form.fix(&mut x0);
     let print = settings.print_level;
     if print >= PrintLevel::Iterations {
+        let fixed = form.nx - form.n_free();
         let _ = writeln!(
             log,
-            "vdm interior-point solver: {} variables, {} constraints ({} inequalities)",
+            "vdm interior-point solver: {} variables{}, {} constraints ({} inequalities)",
             form.nx,
+            if fixed > 0 {
+                format!(" ({fixed} fixed by equal bounds: constants of the iteration)")
+            } else {
+                String::new()
+            },
             form.m,
             form.ns()
         );
+    }
+    if form.n_free() == 0 {
+        // Nothing to optimise: the point is the bounds' and only its
+        // feasibility is a question (IPOPT does the same).
+        let mut g = vec![0.0; m];
+        let feasible = form.user_g(&x0, &mut g)
+            && (0..m).all(|i| {
+                g[i] >= form.g_lower[i] - settings.constr_viol_tol
+                    && g[i] <= form.g_upper[i] + settings.constr_viol_tol
+            });
+        let status = if feasible {
+            Status::Solved
+        } else {
+            Status::Infeasible
+        };
+        return Ok(finish(&mut form, &x0, None, status, start, log, print));
     }
     let Some(y0) = form.internal_point(&x0) else {
         return Ok(finish(
@@ -128,13 +152,15 @@ fn solve_impl<P: Problem + ?Sized>(
         let mut zl = vec![0.0; ny];
         let mut zu = vec![0.0; ny];
         for j in 0..n {
-            zl[j] = w.z_lower[j] * s.df / s.dx[j];
-            zu[j] = w.z_upper[j] * s.df / s.dx[j];
+            if let Some(i) = form.internal_of(j) {
+                zl[i] = w.z_lower[j] * s.df / s.dx[j];
+                zu[i] = w.z_upper[j] * s.df / s.dx[j];
+            }
         }
         for i in 0..m {
-            if let Some(k) = form.slack_of_row(i) {
-                zl[n + k] = (-lam[i]).max(0.0);
-                zu[n + k] = lam[i].max(0.0);
+            if let Some(k) = form.slack_index_of_row(i) {
+                zl[k] = (-lam[i]).max(0.0);
+                zu[k] = lam[i].max(0.0);
             }
         }
         (lam, zl, zu)
@@ -251,8 +277,10 @@ fn finish<P: Problem + ?Sized>(
             lambda[i] = r.lam[i] * s.dg[i] / s.df;
         }
         for j in 0..n {
-            z_lower[j] = r.zl[j] * s.dx[j] / s.df;
-            z_upper[j] = r.zu[j] * s.dx[j] / s.df;
+            if let Some(i) = form.internal_of(j) {
+                z_lower[j] = r.zl[i] * s.dx[j] / s.df;
+                z_upper[j] = r.zu[i] * s.dx[j] / s.df;
+            }
         }
         iterations = r.iterations;
         mu = r.mu;
@@ -260,6 +288,15 @@ fn finish<P: Problem + ?Sized>(
         dual = r.dual;
         compl = r.compl;
         w = r.work;
+    }
+    // The fixed variables' multipliers, from the Lagrangian's gradient
+    // (zero where it cannot be evaluated: the status says why).
+    for (j, zl, zu) in form
+        .fixed_bound_multipliers(&x, &lambda)
+        .unwrap_or_default()
+    {
+        z_lower[j] = zl;
+        z_upper[j] = zu;
     }
     let mut g = vec![f64::NAN; m];
     if !form.user_g(&x, &mut g) {
