@@ -13,13 +13,19 @@ use serde::{Deserialize, Serialize};
 use crate::collocation::Scheme;
 
 /// How a solve (or a chain of solves) ended, as a result says it: the key
-/// `status`, in snake case. A solver's `acceptable` is [`SolveStatus::Solved`]
-/// here; `Statistics::solver_status` keeps the solver's own word.
+/// `status`, in snake case. `solved` means a KKT point to the stated
+/// tolerances; a point that met only the looser acceptable ones (IPOPT's
+/// `acceptable_*`: a constraint violation up to 1e-2, any dual
+/// infeasibility) is `acceptable`, a success that says so.
+/// `Statistics::solver_status` keeps the solver's own word.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SolveStatus {
-    /// A KKT point to the tolerances (or the acceptable ones).
+    /// A KKT point to the tolerances, checked on the unscaled problem.
     Solved,
+    /// The acceptable tolerances held for several iterations in a row, the
+    /// stated ones did not (a success, but a looser one).
+    Acceptable,
     /// The iteration limit.
     MaxIterations,
     /// The wall-time limit.
@@ -46,8 +52,9 @@ pub enum SolveStatus {
 
 impl SolveStatus {
     /// Every status, in declaration order.
-    pub const ALL: [SolveStatus; 12] = [
+    pub const ALL: [SolveStatus; 13] = [
         SolveStatus::Solved,
+        SolveStatus::Acceptable,
         SolveStatus::MaxIterations,
         SolveStatus::MaxTime,
         SolveStatus::Interrupted,
@@ -65,6 +72,7 @@ impl SolveStatus {
     pub fn name(self) -> &'static str {
         match self {
             SolveStatus::Solved => "solved",
+            SolveStatus::Acceptable => "acceptable",
             SolveStatus::MaxIterations => "max_iterations",
             SolveStatus::MaxTime => "max_time",
             SolveStatus::Interrupted => "interrupted",
@@ -84,11 +92,17 @@ impl SolveStatus {
         SolveStatus::ALL.into_iter().find(|s| s.name() == name)
     }
 
-    /// The result status of an NLP solver's status (`acceptable` is solved).
+    /// Whether the solve succeeded: `solved` or `acceptable`.
+    pub fn is_success(self) -> bool {
+        matches!(self, SolveStatus::Solved | SolveStatus::Acceptable)
+    }
+
+    /// The result status of an NLP solver's status.
     pub fn from_nlp(s: crate::nlp::Status) -> SolveStatus {
         use crate::nlp::Status as N;
         match s {
-            N::Solved | N::Acceptable => SolveStatus::Solved,
+            N::Solved => SolveStatus::Solved,
+            N::Acceptable => SolveStatus::Acceptable,
             N::MaxIterations => SolveStatus::MaxIterations,
             N::MaxTime => SolveStatus::MaxTime,
             N::Interrupted => SolveStatus::Interrupted,

@@ -2,7 +2,8 @@
 //! objective, status, statistics and multipliers, written as JSON (stable
 //! top-level keys) and CSV, and read back from JSON (to seed guesses).
 //!
-//! JSON layout: `problem`, `model`, `status` (`"solved"` on success, else the
+//! JSON layout: `problem`, `model`, `status` (`"solved"` or `"acceptable"` on
+//! success, else the
 //! status name in snake case), `final_time`, `objective`, `iterations`,
 //! `solve_seconds`, `nodes`, `scheme`, `trajectories` (name -> array over the
 //! grid, `"time"` among them), `units` (name -> unit), `multipliers` (row name
@@ -453,9 +454,9 @@ impl OcpSolution {
             .map(|c| c.unit.as_str())
     }
 
-    /// Whether the solver reported success.
+    /// Whether the solver reported success (`solved` or `acceptable`).
     pub fn is_solved(&self) -> bool {
-        self.status == SolveStatus::Solved
+        self.status.is_success()
     }
 
     /// The solution as a JSON value with the documented keys.

@@ -207,7 +207,7 @@ impl Observer for Printer {
             r.objective,
             r.seconds
         );
-        if !matches!(r.status, SolveStatus::Solved | SolveStatus::Interrupted) && k + 1 < total {
+        if !(r.status.is_success() || r.status == SolveStatus::Interrupted) && k + 1 < total {
             eprintln!(
                 "warning: step {} of the chain did not converge; continuing from its last iterate",
                 k + 1
@@ -399,6 +399,14 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     );
     if let (Some(_), Some(sig)) = (stopped, signal) {
         return interrupted_code(sig);
+    }
+    if sol.status == SolveStatus::Acceptable {
+        eprintln!(
+            "warning: only the acceptable tolerances were met (constraint violation {:.1e}, \
+             dual infeasibility {:.1e}), not the stated ones: check the result, or solve it \
+             again from it (--guess) or on another grid",
+            sol.statistics.constraint_violation, sol.statistics.dual_infeasibility
+        );
     }
     if sol.is_solved() {
         ExitCode::SUCCESS

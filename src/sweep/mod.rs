@@ -344,8 +344,8 @@ impl Context<'_> {
                 .map_err(|rendered| Error::Study { rendered })?;
             (self.progress)(&row);
         }
-        Ok(match (row.status, warm) {
-            (SolveStatus::Solved, Some(w)) => Some(Root {
+        Ok(match (row.status.is_success(), warm) {
+            (true, Some(w)) => Some(Root {
                 point,
                 stored: stored.is_some(),
                 row: stored.unwrap_or(row),
@@ -373,7 +373,7 @@ impl Context<'_> {
             }
             if let Some(row) = self.store.done(p) {
                 let seed = self.study.warm_start && seeds.iter().all(|s| s.0 != p);
-                if row.status == SolveStatus::Solved && seed {
+                if row.status.is_success() && seed {
                     if let Some(sol) = self.store.solution(p) {
                         seeds.push((p, Seed::Solution(sol)));
                     }
@@ -394,8 +394,7 @@ impl Context<'_> {
                 .save(&row, solution.as_ref())
                 .map_err(|rendered| Error::Study { rendered })?;
             (self.progress)(&row);
-            if let (SolveStatus::Solved, Some(w), true) = (row.status, warm, self.study.warm_start)
-            {
+            if let (true, Some(w), true) = (row.status.is_success(), warm, self.study.warm_start) {
                 seeds.push((p, Seed::Warm(Arc::new(w))));
             }
             rows.push(row);
@@ -438,7 +437,7 @@ impl Context<'_> {
             if let Ok(out) = &r {
                 iterations += spent(out);
                 if let Some(sol) = &out.solution {
-                    if matches!(sol.status, SolveStatus::Solved | SolveStatus::Interrupted) {
+                    if sol.status.is_success() || sol.status == SolveStatus::Interrupted {
                         return self.row(p, values, t0, iterations, kind, from, r);
                     }
                 }

@@ -7,7 +7,6 @@
 //! did not solve are left out and counted in the title.
 
 use vdm::sweep::Row;
-use vdm::SolveStatus;
 
 use super::figures::{ColorBar, Curve, Dash, Figure, Note, Painted, Panel, Pen, Scale, BLACK};
 
@@ -55,7 +54,7 @@ fn short(v: f64) -> String {
 fn solved<'a>(s: &'a Study<'_>) -> Vec<&'a Row> {
     s.rows
         .iter()
-        .filter(|r| r.status == SolveStatus::Solved && r.final_time.is_finite())
+        .filter(|r| r.status.is_success() && r.final_time.is_finite())
         .collect()
 }
 
@@ -211,7 +210,7 @@ fn lines(rows: &[Row], lo: f64, hi: f64) -> (Vec<Curve>, Vec<Note>) {
     for r in rows {
         let i = xs.iter().position(|&x| x == r.values[0]);
         let j = ys.iter().position(|&y| y == r.values[1]);
-        if let (Some(i), Some(j), SolveStatus::Solved) = (i, j, r.status) {
+        if let (Some(i), Some(j), true) = (i, j, r.status.is_success()) {
             z[i][j] = r.final_time;
         }
     }
@@ -294,6 +293,7 @@ fn cell(
 mod tests {
     use super::*;
     use vdm::sweep::PointStart;
+    use vdm::SolveStatus;
 
     #[test]
     fn legend_values_are_short() {

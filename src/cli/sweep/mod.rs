@@ -194,7 +194,7 @@ fn run(a: &SweepArgs) -> Result<ExitCode, String> {
         );
         return Ok(ExitCode::from((128 + sig) as u8));
     }
-    Ok(if rows.iter().all(|r| r.status == SolveStatus::Solved) {
+    Ok(if rows.iter().all(|r| r.status.is_success()) {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(2)
@@ -258,10 +258,7 @@ fn finish(manifest: &Manifest, rows: Vec<Row>, dir: &Path) -> Result<Vec<PathBuf
 
 /// The run's summary: statuses, iterations of chain and warm starts, times.
 fn summary(rows: &[Row], total: usize, reused: usize, seconds: f64) {
-    let solved = rows
-        .iter()
-        .filter(|r| r.status == SolveStatus::Solved)
-        .count();
+    let solved = rows.iter().filter(|r| r.status.is_success()).count();
     println!("{solved} of {total} points solved ({reused} from an earlier run)");
     for r in rows.iter().filter(|r| r.status != SolveStatus::Solved) {
         println!(
@@ -365,10 +362,7 @@ fn merge(dirs: &[PathBuf], out: &Path) -> Result<ExitCode, String> {
     }
     rows.extend(folder.rows(&whole.shard_points));
     let written = finish(&whole, rows.clone(), out)?;
-    let solved = rows
-        .iter()
-        .filter(|r| r.status == SolveStatus::Solved)
-        .count();
+    let solved = rows.iter().filter(|r| r.status.is_success()).count();
     println!(
         "merged {} shards: {} points, {solved} solved",
         dirs.len(),
