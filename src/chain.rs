@@ -177,6 +177,7 @@ impl BarrierPolicy {
         let failed = !matches!(
             status,
             SolveStatus::Solved
+                | SolveStatus::Acceptable
                 | SolveStatus::MaxTime
                 | SolveStatus::StepTooSmall
                 | SolveStatus::Interrupted
@@ -402,9 +403,16 @@ pub fn run(
     // later step is an error before minutes of work, and so is a step too
     // large for the memory (from a neighbour's solution, its own grid has
     // been solved in this process already).
+    // The parameter file is read once: every step sees the same values,
+    // also when the file is a pipe (`--params <(...)`).
+    let param_text = match opts.params.as_deref() {
+        Some(f) => Some(crate::params::read_file(f).map_err(|e| Error::Params(e.to_string()))?),
+        None => None,
+    };
+    let param_file = opts.params.as_deref().zip(param_text.as_deref());
     let prepared: Vec<Prepared> = steps
         .iter()
-        .map(|s| prepare(program, s, registry, opts))
+        .map(|s| prepare(program, s, registry, opts, param_file))
         .collect::<Result<_, _>>()?;
     if let (Some(limit), None) = (opts.max_memory, &opts.warm) {
         check_memory(program, &steps, &prepared, limit)?;
@@ -464,7 +472,7 @@ pub fn run(
                 solver: opts.solver,
             },
         );
-        let warnings = dae_warnings(model.as_ref(), &spec)?;
+        let mut warnings = dae_warnings(model.as_ref(), &spec)?;
         for w in &warnings {
             obs.warning(k, total, w);
         }
@@ -501,6 +509,13 @@ pub fn run(
             let (s2, r2) = attempt(mu, obs).map_err(to_error)?;
             failed_attempt = Some((first_mu, sol.status, sol.iterations));
             (sol, raw, mu_used) = (s2, r2, mu);
+        }
+        if sol.status == SolveStatus::EvaluationError {
+            let model_src = &program.models[pr.model];
+            if let Some(m) = evaluation_message(program, model_src, model.as_ref(), &spec, &raw) {
+                obs.warning(k, total, &m);
+                warnings.push(m);
+            }
         }
         last_raw = Some(raw);
         let record = ChainStep {
@@ -591,6 +606,26 @@ pub fn run(
     })
 }
 
+/// Where an `evaluation_error` step could not evaluate its model, at the
+/// solver's last iterate, in the source's terms (see [`crate::evaluation`]);
+/// `None` when no collocation point fails there (a track or boundary row).
+fn evaluation_message(
+    program: &Program,
+    source: &vdm_dsl::checked::Model,
+    model: &dyn Model,
+    spec: &OcpSpec,
+    raw: &WarmPoint,
+) -> Option<String> {
+    let tr = collocation::Transcription::new(model, spec).ok()?;
+    let site = tr.evaluation_site(&raw.solution().x)?;
+    Some(crate::evaluation::describe(
+        program,
+        source,
+        &site,
+        spec.spatial.is_some(),
+    ))
+}
+
 /// The DAE's rank at the start values of `model` with `spec`'s parameters
 /// ([`collocation::dae_rank`]), as warnings.
 fn dae_warnings(model: &dyn Model, spec: &OcpSpec) -> Result<Vec<String>, Error> {
@@ -626,10 +661,11 @@ fn prepare(
     step: &Step,
     registry: &dyn Registry,
     opts: &Options,
+    param_file: Option<(&Path, &str)>,
 ) -> Result<Prepared, Error> {
     let pr = &program.problems[step.problem];
     let mut file_params =
-        crate::problem::file_values(program, pr, opts.params.as_deref()).map_err(Error::Params)?;
+        crate::problem::file_values_of_text(program, pr, param_file).map_err(Error::Params)?;
     let m = &program.models[pr.model];
     for (key, v) in &opts.values {
         if let Some(i) = m.params.iter().position(|p| &p.key == key) {

@@ -23,6 +23,7 @@
 
 pub mod chain;
 mod error;
+pub mod evaluation;
 pub mod load;
 pub mod params;
 pub mod problem;

@@ -106,10 +106,20 @@ pub fn apply_file(
     known_keys: &[String],
     values: &mut [f64],
 ) -> Result<(), ParamError> {
-    let file = path.display().to_string();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| ParamError::Io(file.clone(), e.to_string()))?;
-    apply_text(&file, &text, params, known_keys, values)
+    let text = read_file(path)?;
+    apply_text(
+        &path.display().to_string(),
+        &text,
+        params,
+        known_keys,
+        values,
+    )
+}
+
+/// The text of a parameter file.
+pub fn read_file(path: &Path) -> Result<String, ParamError> {
+    std::fs::read_to_string(path)
+        .map_err(|e| ParamError::Io(path.display().to_string(), e.to_string()))
 }
 
 /// Applies the text of a parameter file; see [`apply_file`].

@@ -48,17 +48,39 @@ pub fn parameter_values(
 }
 
 /// Parameter values of a problem's model before its `set`: defaults, then
-/// `file` overrides.
+/// `file` overrides (the file read here; see [`file_values_of_text`]).
 pub fn file_values(
     program: &Program,
     pr: &checked::Problem,
     file: Option<&std::path::Path>,
 ) -> Result<Vec<f64>, String> {
+    let text = match file {
+        Some(f) => Some(crate::params::read_file(f).map_err(|e| e.to_string())?),
+        None => None,
+    };
+    file_values_of_text(program, pr, file.zip(text.as_deref()))
+}
+
+/// As [`file_values`] with the file's text already read (`(path, text)`):
+/// a caller that needs the values of several problems reads a file once,
+/// so that every problem sees the same values, also from a pipe.
+pub fn file_values_of_text(
+    program: &Program,
+    pr: &checked::Problem,
+    file: Option<(&std::path::Path, &str)>,
+) -> Result<Vec<f64>, String> {
     let m = &program.models[pr.model];
     let mut values: Vec<f64> = m.params.iter().map(|p| p.default).collect();
-    if let Some(f) = file {
+    if let Some((f, text)) = file {
         let known: Vec<String> = program.params.iter().map(|p| p.key.clone()).collect();
-        crate::params::apply_file(f, &m.params, &known, &mut values).map_err(|e| e.to_string())?;
+        crate::params::apply_text(
+            &f.display().to_string(),
+            text,
+            &m.params,
+            &known,
+            &mut values,
+        )
+        .map_err(|e| e.to_string())?;
     }
     Ok(values)
 }

@@ -136,3 +136,65 @@ fn a_value_outside_the_declared_range_is_named_with_the_range() {
     let (r, _) = run("[chassis]\nm = 280\n");
     r.unwrap();
 }
+
+/// `vdm solve` of corner90_lsd (a chain of four steps) with `--params
+/// FILE`; the final time.
+fn corner_final_time(params: &std::path::Path) -> f64 {
+    let out = std::env::temp_dir().join(format!(
+        "vdm-params-{}-{}.json",
+        std::process::id(),
+        params.file_name().unwrap().to_string_lossy()
+    ));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("models/corner90.vdm"))
+        .args(["--problem", "corner90_lsd", "--quiet", "--params"])
+        .arg(params)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    j["final_time"].as_f64().unwrap()
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn a_parameter_file_is_read_once_so_a_pipe_reaches_every_step() {
+    // `--params <(...)` is a pipe: it can be read once. Every step of the
+    // chain must see its values (a read per step gave the later steps the
+    // defaults, silently).
+    let dir = std::env::temp_dir().join(format!("vdm-params-pipe-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let text = "chassis.m = \"250 kg\"\n";
+    let file = dir.join("file.toml");
+    std::fs::write(&file, text).unwrap();
+    let pipe = dir.join("pipe.toml");
+    let made = std::process::Command::new("mkfifo")
+        .arg(&pipe)
+        .status()
+        .unwrap();
+    assert!(made.success());
+    let writer = {
+        let pipe = pipe.clone();
+        std::thread::spawn(move || std::fs::write(pipe, text).unwrap())
+    };
+    let from_pipe = corner_final_time(&pipe);
+    {
+        // A writer still waiting for a reader (the file never opened) is
+        // let go by a non-blocking reader instead of hanging the test.
+        use std::os::unix::fs::OpenOptionsExt;
+        const O_NONBLOCK: i32 = 0o4000;
+        let _ = std::fs::OpenOptions::new()
+            .read(true)
+            .custom_flags(O_NONBLOCK)
+            .open(&pipe);
+    }
+    let _ = writer.join();
+    let from_file = corner_final_time(&file);
+    assert_eq!(from_pipe, from_file);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -466,6 +466,36 @@ fn edited_ring(d: &Path, name: &str, edit: &[(&str, &str)]) -> PathBuf {
 }
 
 #[test]
+fn an_evaluation_error_names_the_let_its_line_the_operation_and_the_point() {
+    let d = fresh("evaluation");
+    let f = d.join("cart.vdm");
+    std::fs::write(
+        &f,
+        "model cart {\n    state x: m (start = 0);\n    state v: m/s (start = 1);\n    \
+         control a: m/s^2 (min = -1, max = 1);\n    let drag = sqrt((v - 2 m/s) * 1 [m/s]);\n    \
+         equation der(x) = v;\n    equation der(v) = a - drag * 0.1 [1/s];\n}\n\
+         problem go {\n    model cart;\n    time free;\n    initial x = 0 m;\n    \
+         initial v = 1 m/s;\n    final x = 10 m;\n    final v = 0 m/s;\n    \
+         minimize final_time;\n    intervals 20;\n}\n",
+    )
+    .unwrap();
+    let out = d.join("go.json");
+    let o = solve(&f, "go", &out, &[]);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let sol = assert_pair(&out);
+    assert_eq!(sol.status.name(), "evaluation_error");
+    let expected = "cart.vdm:5:9: `let drag`: the square root of a negative number in \
+                    `sqrt(-1.025)`, at collocation point 0 (t = 0.025000 s); there (SI) x = \
+                    0.250000, v = 0.975000, a = 0.000000";
+    assert!(
+        sol.chain[0].warnings.iter().any(|w| w.ends_with(expected)),
+        "{:?}",
+        sol.chain[0].warnings
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
 fn the_result_file_of_every_status_reads_back_into_vdm() {
     let d = fresh("statuses");
     let ring = ring_in(&d);
@@ -510,6 +540,13 @@ fn the_result_file_of_every_status_reads_back_into_vdm() {
                 serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
             assert!(v["statistics"]["constraint_violation"].is_null(), "{v}");
             assert!(sol.statistics.constraint_violation.is_nan());
+            // The log and the chain's record say where, in the source's terms.
+            let said = &sol.chain[0].warnings;
+            assert!(
+                said.iter().any(|w| w.contains(":21:5: equation `eq3`: the square root of a negative number in `sqrt(-19)`, at collocation point 0 (s = ")),
+                "{said:?}"
+            );
+            assert!(text(&o).contains("equation `eq3`"), "{}", text(&o));
         }
         // Read back by vdm itself: compare, plot, and a guess.
         let c = vdm(&[OsStr::new("compare"), out.as_os_str(), out.as_os_str()]);

@@ -28,6 +28,7 @@ mod guess;
 mod layout;
 mod profile;
 mod sensitivity;
+mod site;
 mod size;
 mod spec;
 mod terms;
@@ -40,6 +41,7 @@ pub use dae_rank::{dae_rank, RankDeficiency, RANK_TOLERANCE};
 pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, solve_with_sensitivities, status_name};
 pub use sensitivity::KktSensitivity;
+pub use site::{EvaluationSite, SiteKind};
 pub use size::{memory_estimate, nlp_size, BASE_BYTES, BYTES_PER_KKT_ROW};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
