@@ -123,21 +123,17 @@ impl Transcription<'_> {
         } else if name == sp.velocity[2] {
             v * f.kappa
         } else {
-            self.profile(name, tau, self.with_speed(name, start, v))
+            let speed = sp.speed.as_deref();
+            self.profile(name, tau, self.with_speed(name, start, speed, v))
         }
     }
 
     /// A model's start value of a speed (m/s) or an angular speed (rad/s),
-    /// scaled by the guessed speed over the speed state's start value: the
-    /// start values describe one consistent operating point (wheel speeds
-    /// with the car's speed), which the profile moves along.
-    fn with_speed(&self, name: &str, start: f64, v: f64) -> f64 {
+    /// scaled by the guessed speed `v` over the start value of the speed
+    /// state `speed`: the start values describe one consistent operating
+    /// point (wheel speeds with the car's speed), which the guess moves along.
+    fn with_speed(&self, name: &str, start: f64, speed: Option<&str>, v: f64) -> f64 {
         let info = self.model.info();
-        let speed = self
-            .spec
-            .spatial
-            .as_ref()
-            .and_then(|sp| sp.speed.as_deref());
         let v0 = speed
             .and_then(|n| info.var_index(n))
             .map(|i| info.vars[i].start)
@@ -184,7 +180,11 @@ impl Transcription<'_> {
             }
             _ if ts.heading.as_deref() == Some(name) => ts.track.heading(s),
             _ if ts.speed.as_deref() == Some(name) => self.spec.guess_speed,
-            _ => self.profile(name, tau, start),
+            _ => {
+                let start =
+                    self.with_speed(name, start, ts.speed.as_deref(), self.spec.guess_speed);
+                self.profile(name, tau, start)
+            }
         }
     }
 
