@@ -99,12 +99,23 @@ fn a_lap_held_on_the_centre_line_by_equal_bounds_is_the_exact_optimum() {
 fn a_stadium_lap_on_the_centre_line_solves_near_its_continuous_optimum() {
     // With the fixed offsets as a 1e-8 box this ended at the iteration
     // limit, T = 82.9 s.
-    let j = solve("tests/fixtures/stadium.vdm", "centre_line", &[]);
+    let j = solve(
+        "tests/fixtures/stadium.vdm",
+        "centre_line",
+        &["--sensitivities"],
+    );
     let t = j["final_time"].as_f64().unwrap();
     assert!((t - 17.775).abs() < 0.03, "T = {t}");
     assert!(series(&j, "w").iter().all(|w| *w == 0.0));
     let its = j["iterations"].as_u64().unwrap();
     assert!(its < 150, "{its} iterations");
+    // More grip, less time; the fixed offsets cannot switch a bound (the
+    // active-set check skips them), so few bounds are flagged.
+    let grip = &j["sensitivities"][0];
+    assert_eq!(grip["key"], "grip");
+    assert!(grip["d_final_time"].as_f64().unwrap() < 0.0, "{grip}");
+    let flagged = grip["active_set_changes"].as_u64().unwrap_or(0);
+    assert!(flagged < 20, "{grip}");
 }
 
 #[test]

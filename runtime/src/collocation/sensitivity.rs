@@ -349,6 +349,10 @@ impl<'m> Transcription<'m> {
         };
         let mut count = 0;
         for k in 0..raw.x.len() {
+            if self.x_lower[k] == self.x_upper[k] {
+                // Fixed: a constant of the problem, whatever the parameter.
+                continue;
+            }
             let dx = step * du.x[k].abs();
             if self.x_lower[k].is_finite() {
                 let d = distance(raw.z_lower[k], kkt.sigma_x.0[k], raw.x[k] - self.x_lower[k]);
