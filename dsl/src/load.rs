@@ -155,7 +155,7 @@ impl State {
         let module = match parse(id, &self.sources.file(id).text) {
             Ok(m) => m,
             Err(d) => {
-                self.diagnostics.push(d);
+                self.diagnostics.push(*d);
                 return Some(id);
             }
         };

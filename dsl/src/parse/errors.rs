@@ -27,7 +27,7 @@ enum Level {
 /// [`MAX_NESTING`]. Comments and strings are skipped. Long flat chains
 /// (`a + b + ...`, `- - x`, `not not c`) are the expression builder's to
 /// bound (see `MAX_EXPR_DEPTH`).
-pub(super) fn nesting_guard(file: FileId, text: &str) -> Result<(), Diagnostic> {
+pub(super) fn nesting_guard(file: FileId, text: &str) -> Result<(), Box<Diagnostic>> {
     let b = text.as_bytes();
     // Open levels, each with the `^` chained at it.
     let mut levels: Vec<(Level, usize)> = Vec::new();
@@ -168,13 +168,13 @@ pub(super) fn nesting_guard(file: FileId, text: &str) -> Result<(), Diagnostic> 
             let depth = root_pow + levels.iter().map(|l| 1 + l.1).sum::<usize>();
             if depth > MAX_NESTING {
                 let tok = word.unwrap_or(&text[start..start + 1]);
-                return Err(Diagnostic::Syntax {
+                return Err(Box::new(Diagnostic::Syntax {
                     span: Span::new(file, start, start + tok.len()),
                     expected: vec![],
                     found: format!(
                         "`{tok}` (nested too deeply: at most {MAX_NESTING} levels of brackets, `if` and chained `^` in one statement; an `else if` chain nests too)"
                     ),
-                });
+                }));
             }
         }
     }

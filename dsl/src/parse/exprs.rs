@@ -53,14 +53,14 @@ impl Builder {
         if n <= MAX_EXPR_DEPTH {
             return Ok(());
         }
-        Err(Diagnostic::Syntax {
+        Err(Box::new(Diagnostic::Syntax {
             span: self.span(at),
             expected: vec![],
             found: format!(
                 "`{}` (nested too deeply: a unit may have at most {MAX_EXPR_DEPTH} factors)",
                 at.as_str().chars().take(20).collect::<String>()
             ),
-        })
+        }))
     }
 
     pub(super) fn unit_term(&self, p: Pair<Rule>) -> R<UnitExpr> {
@@ -98,10 +98,12 @@ impl Builder {
         } else {
             p.into_inner().map(|q| q.as_str()).collect()
         };
-        let bad = || Diagnostic::Syntax {
-            span,
-            expected: vec!["a small integer power".into()],
-            found: "a power out of range".into(),
+        let bad = || {
+            Box::new(Diagnostic::Syntax {
+                span,
+                expected: vec!["a small integer power".into()],
+                found: "a power out of range".into(),
+            })
         };
         let n: i32 = nums.first().ok_or_else(bad)?.parse().map_err(|_| bad())?;
         let d: i32 = match nums.get(1) {
@@ -182,13 +184,13 @@ impl Builder {
         let depth = below + 1;
         if depth > MAX_EXPR_DEPTH {
             let (at, text) = at;
-            return Err(Diagnostic::Syntax {
+            return Err(Box::new(Diagnostic::Syntax {
                 span: at,
                 expected: vec![],
                 found: format!(
                     "`{text}` (nested too deeply: an expression may be at most {MAX_EXPR_DEPTH} operations deep; split a long sum or chain into `let`s)"
                 ),
-            });
+            }));
         }
         Ok((Expr { kind, span }, depth))
     }

@@ -30,12 +30,13 @@ pub use errors::{invisible, MAX_NESTING};
 pub use exprs::MAX_EXPR_DEPTH;
 
 /// Parses one file's text (on a thread with a large stack, see
-/// [`crate::with_front_end_stack`]).
-pub fn parse(file: FileId, text: &str) -> Result<Module, Diagnostic> {
+/// [`crate::with_front_end_stack`]). The error is boxed: a [`Diagnostic`] is
+/// large, and a parse returns at most one.
+pub fn parse(file: FileId, text: &str) -> Result<Module, Box<Diagnostic>> {
     crate::with_front_end_stack(|| parse_here(file, text))
 }
 
-fn parse_here(file: FileId, text: &str) -> Result<Module, Diagnostic> {
+fn parse_here(file: FileId, text: &str) -> R<Module> {
     errors::nesting_guard(file, text)?;
     // Error detail (the tokens that were expected) costs time: parse fast
     // first, and only on failure again with detail. The flag is global to
@@ -49,14 +50,14 @@ fn parse_here(file: FileId, text: &str) -> Result<Module, Diagnostic> {
             let e = VdmParser::parse(Rule::file, text).err();
             pest::set_error_detail(false);
             drop(guard);
-            return Err(match e {
+            return Err(Box::new(match e {
                 Some(e) => errors::syntax_error(file, text, e),
                 None => Diagnostic::Syntax {
                     span: Span::new(file, 0, 0),
                     expected: vec![],
                     found: "input the parser rejects".into(),
                 },
-            });
+            }));
         }
     };
     let root = pairs.next().ok_or_else(|| Diagnostic::Syntax {
@@ -108,14 +109,17 @@ struct Builder {
     file: FileId,
 }
 
-type R<T> = Result<T, Diagnostic>;
+/// The parser's result. The error is boxed: a [`Diagnostic`] is large (a
+/// unit mismatch holds two dimensions), parsing returns at most one, and the
+/// `Ok` path of every builder stays small.
+type R<T> = Result<T, Box<Diagnostic>>;
 
-fn internal(span: Span, what: &str) -> Diagnostic {
-    Diagnostic::Syntax {
+fn internal(span: Span, what: &str) -> Box<Diagnostic> {
+    Box::new(Diagnostic::Syntax {
         span,
         expected: vec![what.to_string()],
         found: "something else".into(),
-    }
+    })
 }
 
 impl Builder {
