@@ -51,7 +51,8 @@ fn check(problem: &str, grids: &[usize], t_exact: f64, c: f64) {
         for &n in grids {
             let (status, t) = solve(problem, n, scheme);
             let tol = c / n as f64;
-            if status != "solved" || !((t - t_exact).abs() <= tol) {
+            let err = (t - t_exact).abs();
+            if status != "solved" || err.is_nan() || err > tol {
                 bad.push(format!(
                     "{scheme} N={n}: {status}, T = {t} (want {t_exact} +- {tol:.1e})"
                 ));

@@ -9,6 +9,10 @@
 //! }
 //! // src/lib.rs: include!(concat!(env!("OUT_DIR"), "/vdm_models.rs"));
 //! ```
+#![allow(
+    clippy::needless_doctest_main,
+    reason = "the example is a whole build script, `fn main` included"
+)]
 
 use std::fmt;
 use std::path::{Path, PathBuf};

@@ -5,11 +5,11 @@
 //! on a `Var`, once, in decreasing id order, pushing to each operand its adjoint
 //! contribution (built with the simplifying constructors, so the new nodes are
 //! shared with the existing ones). A gradient therefore costs a small multiple of
-//! the function. [`jacobian`] is one sweep per row; [`hessian`], of the Lagrangian
-//! `sum_i lambda_i row_i` (with `lambda_i` the symbolic [`crate::dag::Node::Lambda`]
-//! inputs), is one sweep for its gradient and then one sweep per gradient entry,
-//! keeping the lower triangle. (Compilation uses [`crate::forward`]'s Jacobian
-//! and Hessian instead, which share their nodes.) [`Reverse::sweep_all`] also
+//! the function. [`jacobian`] is one sweep per row; [`lagrangian_gradient`], the
+//! gradient of the Lagrangian `sum_i lambda_i row_i` (with `lambda_i` the
+//! symbolic [`crate::dag::Node::Lambda`] inputs), is one sweep. (Compilation
+//! uses [`crate::forward`]'s Jacobian and Hessian, which share their nodes; its
+//! Hessian is forward mode over that gradient.) [`Reverse::sweep_all`] also
 //! runs through the nodes that depend on parameters only, for the gradient of
 //! the Lagrangian with respect to `p` ([`lagrangian_param_gradient`]).
 //!
@@ -41,6 +41,10 @@ pub struct Entry {
     pub expr: ExprId,
 }
 
+/// `(index, expression)` pairs sorted by index: the adjoints (the derivatives)
+/// of the `Var`s or of the `Param`s that a sweep reaches.
+pub type Adjoints = Vec<(u32, ExprId)>;
+
 /// Reusable state of reverse sweeps (adjoint slots and the work queue).
 #[derive(Debug, Default)]
 pub struct Reverse {
@@ -51,7 +55,7 @@ pub struct Reverse {
     /// Whether the sweep also propagates into the nodes that depend on a `Param`
     /// only, and reports the adjoints of the `Param`s (see [`Reverse::sweep_all`]).
     params: bool,
-    param_grads: Vec<(u32, ExprId)>,
+    param_grads: Adjoints,
 }
 
 impl Reverse {
@@ -82,7 +86,7 @@ impl Reverse {
     /// Runs one reverse sweep from `seeds` (`(root, seed)` pairs: the adjoint of
     /// `root` starts at `seed`) and returns `(var index, adjoint)` for every `Var`
     /// reached, sorted by var index. Adjoints that simplify to zero are left out.
-    pub fn sweep(&mut self, dag: &mut Dag, seeds: &[(ExprId, ExprId)]) -> Vec<(u32, ExprId)> {
+    pub fn sweep(&mut self, dag: &mut Dag, seeds: &[(ExprId, ExprId)]) -> Adjoints {
         self.adj.clear();
         self.adj.resize(dag.len(), None);
         self.touched.clear();
@@ -130,11 +134,7 @@ impl Reverse {
     /// `Param`: the adjoints of the `Var`s and those of the `Param`s, each sorted
     /// by index. The adjoints of the nodes that depend on a `Var` are those of
     /// [`Reverse::sweep`] (the same nodes, by hash-consing).
-    pub fn sweep_all(
-        &mut self,
-        dag: &mut Dag,
-        seeds: &[(ExprId, ExprId)],
-    ) -> (Vec<(u32, ExprId)>, Vec<(u32, ExprId)>) {
+    pub fn sweep_all(&mut self, dag: &mut Dag, seeds: &[(ExprId, ExprId)]) -> (Adjoints, Adjoints) {
         self.params = true;
         self.param_grads.clear();
         let grads = self.sweep(dag, seeds);
@@ -440,7 +440,7 @@ pub fn jacobian(dag: &mut Dag, rows: &[ExprId]) -> Vec<Entry> {
 
 /// The gradient w.r.t. `v` of the Lagrangian `sum_i lambda_i rows[i]`, with
 /// `lambda_i = Lambda(i)`, as `(var index, expression)` sorted by var index.
-pub fn lagrangian_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, ExprId)> {
+pub fn lagrangian_gradient(dag: &mut Dag, rows: &[ExprId]) -> Adjoints {
     let seeds: Vec<(ExprId, ExprId)> = rows
         .iter()
         .enumerate()
@@ -452,7 +452,7 @@ pub fn lagrangian_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, ExprId)>
 /// The gradient w.r.t. `p` of the Lagrangian `sum_i lambda_i rows[i]`, with
 /// `lambda_i = Lambda(i)`, as `(parameter index, expression)` sorted by index.
 /// Its nodes that depend on a `Var` are adjoints of [`lagrangian_gradient`].
-pub fn lagrangian_param_gradient(dag: &mut Dag, rows: &[ExprId]) -> Vec<(u32, ExprId)> {
+pub fn lagrangian_param_gradient(dag: &mut Dag, rows: &[ExprId]) -> Adjoints {
     let seeds: Vec<(ExprId, ExprId)> = rows
         .iter()
         .enumerate()

@@ -2,7 +2,7 @@
 //!
 //! Stages, each handing the next a typed value:
 //! text --[`parse`]--> [`ast::Module`] --[`load`] (imports)--> modules
-//! --[`check()`]--> [`checked::Program`]. Every stage reports
+//! --[`check::check`]--> [`checked::Program`]. Every stage reports
 //! [`Diagnostic`]s with spans; [`diagnostic::render`] prints them.
 #![warn(missing_docs)]
 

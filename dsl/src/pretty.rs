@@ -293,7 +293,7 @@ fn model(m: &Model, out: &mut String) {
                 out.push_str(ov);
                 let mut s = String::new();
                 param(p, "", &mut s);
-                out.push_str(&s.replace('\n', "\n    ").trim_end_matches(' ').to_string());
+                out.push_str(s.replace('\n', "\n    ").trim_end_matches(' '));
             }
             ModelItemKind::Constant(c) => {
                 let mut s = String::new();

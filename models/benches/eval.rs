@@ -9,7 +9,16 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use vdm_codegen::{lower, tape::Tape};
 use vdm_model::Model;
 
-fn setup(name: &str) -> (Box<dyn Model>, Tape, Vec<f64>, Vec<f64>, Vec<f64>) {
+/// One model, compiled and interpreted, and the point it is evaluated at.
+struct Setup {
+    compiled: Box<dyn Model>,
+    tape: Tape,
+    v: Vec<f64>,
+    p: Vec<f64>,
+    lambda: Vec<f64>,
+}
+
+fn setup(name: &str) -> Setup {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let files = vdm_codegen::build::vdm_files(&dir).expect("models folder");
     let checked = vdm_dsl::check_files(&files);
@@ -31,12 +40,24 @@ fn setup(name: &str) -> (Box<dyn Model>, Tape, Vec<f64>, Vec<f64>, Vec<f64>) {
         .collect();
     let p: Vec<f64> = info.params.iter().map(|q| q.default).collect();
     let lambda: Vec<f64> = (0..info.n_rows()).map(|i| 1.0 + 0.1 * i as f64).collect();
-    (compiled, tape, v, p, lambda)
+    Setup {
+        compiled,
+        tape,
+        v,
+        p,
+        lambda,
+    }
 }
 
 fn bench(c: &mut Criterion) {
     for name in ["four_wheel_lsd", "single_track_mf"] {
-        let (compiled, tape, v, p, lambda) = setup(name);
+        let Setup {
+            compiled,
+            tape,
+            v,
+            p,
+            lambda,
+        } = setup(name);
         let info = compiled.info().clone();
         let (nr, nj, nh) = (
             info.n_rows(),

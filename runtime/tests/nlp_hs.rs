@@ -146,8 +146,8 @@ fn hs071_multipliers_satisfy_kkt() {
     assert_eq!(sol.status, Status::Solved);
     // Published solution x* = (1, 4.7429994, 3.8211503, 1.3794082).
     let xs = [1.0, 4.7429994, 3.8211503, 1.3794082];
-    for j in 0..4 {
-        assert!((sol.x[j] - xs[j]).abs() < 1e-6, "x[{j}] = {}", sol.x[j]);
+    for (j, want) in xs.iter().enumerate() {
+        assert!((sol.x[j] - want).abs() < 1e-6, "x[{j}] = {}", sol.x[j]);
     }
     // grad f + J^T lambda - z_L + z_U = 0 in user units.
     let x = &sol.x;

@@ -463,7 +463,7 @@ fn gradient_based_scaling_handles_a_badly_scaled_objective() {
         sol.objective
     );
     let xs = [1.0, 4.7429994, 3.8211503, 1.3794082];
-    for j in 0..4 {
-        assert!((sol.x[j] - xs[j]).abs() < 1e-6, "{:?}", sol.x);
+    for (j, want) in xs.iter().enumerate() {
+        assert!((sol.x[j] - want).abs() < 1e-6, "{:?}", sol.x);
     }
 }

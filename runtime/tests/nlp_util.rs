@@ -114,6 +114,10 @@ impl Mul for Hd {
 }
 impl Div for Hd {
     type Output = Hd;
+    #[allow(
+        clippy::suspicious_arithmetic_impl,
+        reason = "a hyper-dual quotient is the product with the reciprocal"
+    )]
     fn div(self, o: Hd) -> Hd {
         self * o.recip()
     }
@@ -188,8 +192,8 @@ impl TestProblem {
             .with_objective(
                 move |x| obj(&seeded(x, usize::MAX, usize::MAX)).v,
                 move |x, g| {
-                    for j in 0..x.len() {
-                        g[j] = obj(&seeded(x, j, usize::MAX)).a;
+                    for (j, gj) in g.iter_mut().enumerate() {
+                        *gj = obj(&seeded(x, j, usize::MAX)).a;
                     }
                 },
             )

@@ -104,9 +104,9 @@ pub(crate) fn check_functions(
     g.fn_depths = super::depth::functions(&g.functions, diags);
     // Parameters used transitively.
     for _ in 0..n {
-        for i in 0..n {
+        for (i, callees) in calls.iter().enumerate() {
             let mut extra = Vec::new();
-            for &c in &calls[i] {
+            for &c in callees {
                 if let Some(ps) = g.fn_params.get(c) {
                     extra.extend(ps.iter().copied());
                 }
@@ -238,8 +238,8 @@ fn body(
                     &format!("the definition of `{}`", l.name.name),
                 );
             }
-            used.extend(cx.used.drain(..));
-            called.extend(cx.called.drain(..));
+            used.append(&mut cx.used);
+            called.append(&mut cx.called);
             (c, t)
         };
         drop_undeclared(diags, &forward);
@@ -253,8 +253,8 @@ fn body(
     let body = {
         let mut cx = ExprChecker::new(&scope, diags, Mode::function());
         let c = cx.expect(&f.body, ret, &format!("the result of `{}`", f.name.name));
-        used.extend(cx.used.drain(..));
-        called.extend(cx.called.drain(..));
+        used.append(&mut cx.used);
+        called.append(&mut cx.called);
         c
     };
     drop_undeclared(diags, &forward);

@@ -797,20 +797,18 @@ fn let_order(lets: &[(&ast::LetDecl, bool)], diags: &mut Vec<Diagnostic>) -> Vec
                         state[d] = 1;
                         stack.push((d, 0));
                     }
-                    1 => {
-                        if !reported {
-                            let pos = stack.iter().position(|(n, _)| *n == d).unwrap_or(0);
-                            let mut cycle: Vec<String> = stack[pos..]
-                                .iter()
-                                .map(|(n, _)| lets[*n].0.name.name.clone())
-                                .collect();
-                            cycle.push(lets[d].0.name.name.clone());
-                            diags.push(Diagnostic::CyclicLet {
-                                span: lets[d].0.name.span,
-                                cycle,
-                            });
-                            reported = true;
-                        }
+                    1 if !reported => {
+                        let pos = stack.iter().position(|(n, _)| *n == d).unwrap_or(0);
+                        let mut cycle: Vec<String> = stack[pos..]
+                            .iter()
+                            .map(|(n, _)| lets[*n].0.name.name.clone())
+                            .collect();
+                        cycle.push(lets[d].0.name.name.clone());
+                        diags.push(Diagnostic::CyclicLet {
+                            span: lets[d].0.name.span,
+                            cycle,
+                        });
+                        reported = true;
                     }
                     _ => {}
                 }

@@ -111,9 +111,9 @@ pub(crate) fn analyse(m: &mut Model, diags: &mut Vec<Diagnostic>) {
 
     let mut owner: Vec<Option<usize>> = vec![None; n_unknowns];
     let mut matched = vec![false; m.equations.len()];
-    for eq in 0..m.equations.len() {
+    for (eq, is_matched) in matched.iter_mut().enumerate() {
         let mut seen = vec![false; n_unknowns];
-        matched[eq] = augment(eq, &inc, &mut seen, &mut owner);
+        *is_matched = augment(eq, &inc, &mut seen, &mut owner);
     }
     for (u, o) in owner.iter().enumerate() {
         match o {

@@ -593,7 +593,8 @@ impl<'m> Transcription<'m> {
             let g = self.layout.x(sn, i);
             self.x_lower[g] = self.x_lower[g].max(lo);
             self.x_upper[g] = self.x_upper[g].min(hi);
-            if !(self.x_lower[g] <= self.x_upper[g]) {
+            let (lower, upper) = (self.x_lower[g], self.x_upper[g]);
+            if lower.is_nan() || upper.is_nan() || lower > upper {
                 return Err(OcpError::Invalid(format!(
                     "the track leaves no room for `{}` at s = {s:.3} m",
                     sp.offset
