@@ -5,6 +5,5 @@
 //! [`Models`] is the registry (by name and fingerprint) that a solve looks
 //! models up in.
 #![warn(missing_docs)]
-#![allow(clippy::all)]
 
 include!(concat!(env!("OUT_DIR"), "/vdm_models.rs"));
