@@ -16,7 +16,7 @@ use std::time::Instant;
 
 use vdm_dsl::checked::{Guess, Program};
 use vdm_model::Registry;
-use vdm_runtime::collocation::{self, OcpSpec, Scheme, WarmPoint};
+use vdm_runtime::collocation::{self, GuessCoverage, OcpSpec, Scheme, WarmPoint};
 use vdm_runtime::model::Model;
 use vdm_runtime::nlp::{KktReuse, Settings};
 use vdm_runtime::solution::{ChainStep, OcpSolution, SolveStatus, Start};
@@ -219,6 +219,28 @@ pub struct Options {
     /// After the last step, dJ*/dp of every parameter
     /// ([`crate::sensitivity`]), in the solution and the outcome.
     pub sensitivities: bool,
+    /// Parameter values by key (`chassis.m`, SI), applied after the
+    /// parameter file and before the problem's `set`, in every step whose
+    /// model has the key; each must be a parameter of the requested
+    /// problem's model.
+    pub values: Vec<(String, f64)>,
+    /// Start the requested problem on its final grid from this solution and
+    /// its multipliers (a solved neighbour of a sweep), instead of its chain.
+    pub warm: Option<std::sync::Arc<Warm>>,
+    /// Refuse a step whose estimated peak memory
+    /// ([`collocation::memory_estimate`]) is above this many bytes, before
+    /// it allocates; `None`: no limit.
+    pub max_memory: Option<u64>,
+}
+
+/// A solution with its raw result, to start another solve of the same
+/// problem from (primal and dual).
+#[derive(Clone, Debug)]
+pub struct Warm {
+    /// The solution.
+    pub solution: OcpSolution,
+    /// Its raw result: the multipliers.
+    pub point: WarmPoint,
 }
 
 impl Default for Options {
@@ -236,6 +258,9 @@ impl Default for Options {
             interpreted: false,
             solver: NlpSolver::Vdm,
             sensitivities: false,
+            values: Vec::new(),
+            warm: None,
+            max_memory: None,
         }
     }
 }
@@ -272,6 +297,11 @@ pub trait Observer {
         _mu: f64,
     ) {
     }
+    /// The first step starts from a given solution (`Options::guess`, a
+    /// problem's guess file): what it covers of the step's variables.
+    fn guess_coverage(&mut self, _coverage: &GuessCoverage) {}
+    /// Step `k` found something doubtful before solving (also in its record).
+    fn warning(&mut self, _k: usize, _total: usize, _message: &str) {}
     /// Step `k` finished.
     fn step_finished(&mut self, _k: usize, _total: usize, _record: &ChainStep) {}
     /// Where the solver writes its log (per `Settings::print_level`).
@@ -308,8 +338,13 @@ pub struct Outcome {
     /// The index of the step the stop request ended (or the next one, when
     /// it came between steps), if one did.
     pub stopped: Option<usize>,
-    /// Seconds spent on the sensitivities (zero when not asked for).
+    /// Seconds spent on the sensitivities, the last step's KKT part
+    /// (`collocation::KktSensitivity::seconds`) included (zero when not
+    /// asked for).
     pub sensitivity_seconds: f64,
+    /// The last step's solution and raw result, to start another solve
+    /// from; `None` when no step finished.
+    pub warm: Option<Warm>,
 }
 
 /// The solution `--guess`-like start of problem `top`: `opts.guess`, else
@@ -320,6 +355,9 @@ fn first_guess(
     base: &Path,
     opts: &Options,
 ) -> Result<Option<OcpSolution>, Error> {
+    if let Some(w) = &opts.warm {
+        return Ok(Some(w.solution.clone()));
+    }
     if let Some(g) = &opts.guess {
         return Ok(Some(g.clone()));
     }
@@ -352,9 +390,25 @@ pub fn run(
     if opts.solver == NlpSolver::Ipopt && !cfg!(feature = "ipopt") {
         return Err(Error::NoIpopt);
     }
+    check_values(program, top, &opts.values)?;
     let mut guess = first_guess(program, top, base, opts)?;
-    let steps = plan(program, top, guess.is_some(), opts.nodes, opts.scheme);
+    let mut steps = plan(program, top, guess.is_some(), opts.nodes, opts.scheme);
+    if opts.warm.is_some() {
+        // From a solution of the same problem on its final grid: that step alone.
+        steps.drain(..steps.len() - 1);
+    }
     let total = steps.len();
+    // Every step's model and spec before the first solve: bad input in a
+    // later step is an error before minutes of work, and so is a step too
+    // large for the memory (from a neighbour's solution, its own grid has
+    // been solved in this process already).
+    let prepared: Vec<Prepared> = steps
+        .iter()
+        .map(|s| prepare(program, s, registry, opts))
+        .collect::<Result<_, _>>()?;
+    if let (Some(limit), None) = (opts.max_memory, &opts.warm) {
+        check_memory(program, &steps, &prepared, limit)?;
+    }
     let stop_set = || {
         opts.settings
             .stop
@@ -366,37 +420,38 @@ pub fn run(
     // The previous step's raw result: a step of the same model starts from
     // its multipliers as well (`Transcription::warm_start`).
     let mut last_raw: Option<WarmPoint> = None;
+    let given = opts.warm.as_ref().map(|w| &w.point);
     // The KKT system of the last step, for a step of the same pattern.
     let mut reuse = KktReuse::new();
     let mut stopped = None;
     // The last step's model, spec and parameter values before `set`, for
     // the sensitivities.
     let mut last_step: Option<(Box<dyn Model>, OcpSpec, Vec<f64>)> = None;
-    for (k, step) in steps.iter().enumerate() {
+    for (k, (step, prepared)) in steps.iter().zip(prepared).enumerate() {
         if stop_set() {
             stopped = Some(k);
             break;
         }
         let pr = &program.problems[step.problem];
-        let file_params = crate::problem::file_values(program, pr, opts.params.as_deref())
-            .map_err(Error::Params)?;
-        let params =
-            crate::problem::set_values(program, pr, file_params.clone()).map_err(Error::Params)?;
-        let spec =
-            crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
-                .map_err(|message| Error::Spec {
-                    problem: pr.name.clone(),
-                    message,
-                })?;
-        let (model, source) = model_for(program, step.problem, registry, opts.interpreted)?;
+        let Prepared {
+            model,
+            source,
+            spec,
+            file_params,
+        } = prepared;
         let warm = last_raw
             .as_ref()
+            .or(given.filter(|_| k == 0))
             .filter(|w| w.seeds(model.info().name.as_ref(), spec.scheme, spec.intervals));
         let start = match (&guess, warm) {
             (_, Some(_)) => Start::SolutionAndMultipliers,
             (Some(_), None) => Start::Solution,
             (None, _) => Start::DefaultGuess,
         };
+        if let (0, Some(g), None) = (k, &guess, &opts.warm) {
+            let cov = check_guess(program, step.problem, model.as_ref(), &spec, g)?;
+            obs.guess_coverage(&cov);
+        }
         obs.step_started(
             k,
             total,
@@ -409,6 +464,10 @@ pub fn run(
                 solver: opts.solver,
             },
         );
+        let warnings = dae_warnings(model.as_ref(), &spec)?;
+        for w in &warnings {
+            obs.warning(k, total, w);
+        }
         let t0 = Instant::now();
         let first_mu = opts.barrier.first(start, opts.settings.mu_init);
         let mut attempt = |mu: f64, obs: &mut dyn Observer| {
@@ -425,6 +484,8 @@ pub fn run(
                 warm,
                 &mut reuse,
                 obs.log(),
+                // The KKT matrix's sensitivities at the last step's solution.
+                opts.sensitivities && k + 1 == total,
             )
         };
         let to_error = |source| Error::Solve {
@@ -456,6 +517,7 @@ pub fn run(
             final_time: sol.final_time,
             objective: sol.objective,
             failed_attempt,
+            warnings,
         };
         obs.step_finished(k, total, &record);
         records.push(record);
@@ -491,11 +553,17 @@ pub fn run(
             model.as_ref(),
             spec,
             raw.solution(),
+            raw.kkt_sensitivity(),
             file_params,
         )?;
     }
+    // The last step's KKT part of the sensitivities included.
     let sensitivity_seconds = if opts.sensitivities {
         t_sens.elapsed().as_secs_f64()
+            + last_raw
+                .as_ref()
+                .and_then(|r| r.kkt_sensitivity())
+                .map_or(0.0, |k| k.seconds)
     } else {
         0.0
     };
@@ -506,13 +574,172 @@ pub fn run(
             sol.status = SolveStatus::Interrupted;
         }
     }
+    let warm = match (&last, last_raw) {
+        (Some(solution), Some(point)) if stopped.is_none() => Some(Warm {
+            solution: solution.clone(),
+            point,
+        }),
+        _ => None,
+    };
     Ok(Outcome {
         solution: last,
         steps: records,
         planned: total,
         stopped,
         sensitivity_seconds,
+        warm,
     })
+}
+
+/// The DAE's rank at the start values of `model` with `spec`'s parameters
+/// ([`collocation::dae_rank`]), as warnings.
+fn dae_warnings(model: &dyn Model, spec: &OcpSpec) -> Result<Vec<String>, Error> {
+    let info = model.info();
+    let mut p = info.default_params();
+    for (k, &v) in &spec.parameters {
+        if let Some(i) = info.param_index(k) {
+            p[i] = v;
+        }
+    }
+    let found = collocation::dae_rank(model, &p).map_err(|source| Error::Solve {
+        problem: spec.name.clone(),
+        source,
+    })?;
+    Ok(found
+        .map(|d| format!("model `{}`: {d}", info.name))
+        .into_iter()
+        .collect())
+}
+
+/// A step ready to solve: its model, spec and parameter values before `set`.
+struct Prepared {
+    model: Box<dyn Model>,
+    source: ModelSource,
+    spec: OcpSpec,
+    file_params: Vec<f64>,
+}
+
+/// The model and spec of `step`: parameter values from the defaults, the
+/// parameter file and `opts.values`, then the problem's `set`.
+fn prepare(
+    program: &Program,
+    step: &Step,
+    registry: &dyn Registry,
+    opts: &Options,
+) -> Result<Prepared, Error> {
+    let pr = &program.problems[step.problem];
+    let mut file_params =
+        crate::problem::file_values(program, pr, opts.params.as_deref()).map_err(Error::Params)?;
+    let m = &program.models[pr.model];
+    for (key, v) in &opts.values {
+        if let Some(i) = m.params.iter().position(|p| &p.key == key) {
+            file_params[i] = *v;
+        }
+    }
+    let params =
+        crate::problem::set_values(program, pr, file_params.clone()).map_err(Error::Params)?;
+    let spec = crate::problem::ocp_spec(program, pr, &params, Some(step.intervals), step.scheme)
+        .map_err(|message| Error::Spec {
+            problem: pr.name.clone(),
+            message,
+        })?;
+    let (model, source) = model_for(program, step.problem, registry, opts.interpreted)?;
+    Ok(Prepared {
+        model,
+        source,
+        spec,
+        file_params,
+    })
+}
+
+/// Refuses the plan before its first step when one of its steps would need
+/// more than `limit` bytes ([`collocation::memory_estimate`]).
+fn check_memory(
+    program: &Program,
+    steps: &[Step],
+    prepared: &[Prepared],
+    limit: u64,
+) -> Result<(), Error> {
+    for (step, p) in steps.iter().zip(prepared) {
+        let name = &program.problems[step.problem].name;
+        let estimate =
+            collocation::memory_estimate(p.model.as_ref(), &p.spec).map_err(|source| {
+                Error::Solve {
+                    problem: name.clone(),
+                    source,
+                }
+            })?;
+        if estimate > limit {
+            return Err(Error::TooLarge {
+                problem: name.clone(),
+                intervals: p.spec.intervals,
+                estimate,
+                limit,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// What the given solution `g` covers of the first step; refused when
+/// nothing of it can be used. A solution of another model is allowed (a
+/// kinematic solution seeds a four-wheel problem by their common
+/// variables); the coverage says which variables it gives.
+fn check_guess(
+    program: &Program,
+    problem: usize,
+    model: &dyn Model,
+    spec: &OcpSpec,
+    g: &OcpSolution,
+) -> Result<GuessCoverage, Error> {
+    let pr = &program.problems[problem];
+    let bad = |message: String| Error::BadGuess {
+        problem: pr.name.clone(),
+        message,
+    };
+    let cov = collocation::guess_coverage(model.info(), spec, g);
+    if let Some(why) = &cov.no_axis {
+        return Err(bad(format!("{why}: none of its values can be placed")));
+    }
+    if cov.used.is_empty() {
+        let mut why = Vec::new();
+        if g.model != cov.model {
+            why.push(format!(
+                "it is a solution of model `{}`, the problem's is `{}`",
+                g.model, cov.model
+            ));
+        }
+        if !cov.missing.is_empty() {
+            why.push(format!("it lacks {}", cov.missing.join(", ")));
+        }
+        for (n, w) in &cov.unusable {
+            why.push(format!("`{n}`: {w}"));
+        }
+        return Err(bad(format!(
+            "none of the problem's variables can be taken from it ({})",
+            why.join("; ")
+        )));
+    }
+    Ok(cov)
+}
+
+/// Every key of `values` is a parameter of problem `top`'s model, with a
+/// finite value.
+fn check_values(program: &Program, top: usize, values: &[(String, f64)]) -> Result<(), Error> {
+    let pr = &program.problems[top];
+    let m = &program.models[pr.model];
+    for (key, v) in values {
+        if !m.params.iter().any(|p| &p.key == key) {
+            return Err(Error::Params(format!(
+                "`{key}` is not a parameter of model `{}` (problem `{}`)",
+                m.name, pr.name
+            )));
+        }
+        if !v.is_finite() {
+            return Err(Error::Params(format!("`{key}`: {v} is not a finite value")));
+        }
+    }
+    Ok(())
 }
 
 /// One attempt at a step with the chosen NLP solver.
@@ -526,8 +753,12 @@ fn solve_step(
     warm: Option<&WarmPoint>,
     reuse: &mut KktReuse,
     log: &mut dyn Write,
+    sensitivities: bool,
 ) -> Result<(OcpSolution, WarmPoint), collocation::OcpError> {
     match solver {
+        NlpSolver::Vdm if sensitivities => {
+            collocation::solve_with_sensitivities(model, spec, settings, guess, warm, reuse, log)
+        }
         NlpSolver::Vdm => {
             collocation::solve_from_reusing(model, spec, settings, guess, warm, reuse, log)
         }

@@ -56,6 +56,15 @@ pub enum Error {
         #[source]
         source: SolutionError,
     },
+    /// A guess (a `--guess` solution, a problem's guess file) of another
+    /// model, or of which nothing can be used.
+    #[error("problem `{problem}`: the guess cannot be used: {message}")]
+    BadGuess {
+        /// The problem.
+        problem: String,
+        /// Why.
+        message: String,
+    },
     /// The transcription refused the problem (before any iteration).
     #[error("problem `{problem}`: {source}")]
     Solve {
@@ -64,6 +73,29 @@ pub enum Error {
         /// Why.
         #[source]
         source: OcpError,
+    },
+    /// A study file (`vdm sweep`) is not valid: every error, each with the
+    /// file, line and column.
+    #[error("{rendered}")]
+    Study {
+        /// The errors, one per line.
+        rendered: String,
+    },
+    /// A step would need more memory than allowed (`Options::max_memory`).
+    #[error(
+        "problem `{problem}` on {intervals} intervals needs about {} MB, more than the {} MB allowed \
+         (the memory available, or --max-memory): use a coarser grid",
+        estimate >> 20, limit >> 20
+    )]
+    TooLarge {
+        /// The problem.
+        problem: String,
+        /// Its grid.
+        intervals: usize,
+        /// The estimated peak memory, bytes.
+        estimate: u64,
+        /// The limit, bytes.
+        limit: u64,
     },
     /// IPOPT was asked for in a build without it.
     #[error(

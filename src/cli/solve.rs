@@ -16,6 +16,7 @@ use clap::Args;
 use vdm::chain::{BarrierPolicy, NlpSolver, Observer, Options, StepStart};
 use vdm::{ChainStep, SolveStatus, Start};
 use vdm_dsl::checked::Guess;
+use vdm_runtime::collocation::GuessCoverage;
 use vdm_runtime::nlp::{MuStrategy, PrintLevel, Settings};
 use vdm_runtime::solution::OcpSolution;
 
@@ -41,8 +42,12 @@ pub struct SolveArgs {
     problem: String,
     /// Number of intervals of the final grid (default: the problem's; a finer
     /// one is reached from the problem's own grid in steps of at most 4x).
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
     nodes: Option<usize>,
+    /// The most memory the solve may need (8G, 512M, ...; default: what the
+    /// machine has available): a larger grid is refused before it allocates.
+    #[arg(long, value_name = "SIZE", value_parser = super::memory::parse_size)]
+    max_memory: Option<u64>,
     /// Collocation scheme: midpoint, trapezoidal, hermite_simpson, radau3 (default: the problem's).
     #[arg(long, value_name = "S", value_parser = scheme_name)]
     scheme: Option<String>,
@@ -144,6 +149,38 @@ impl Observer for Printer {
         );
         if st.solver == NlpSolver::Ipopt {
             println!("[{}/{}] solver: IPOPT", k + 1, total);
+        }
+    }
+
+    fn warning(&mut self, k: usize, total: usize, message: &str) {
+        println!("[{}/{}] warning: {message}", k + 1, total);
+    }
+
+    fn guess_coverage(&mut self, c: &GuessCoverage) {
+        let n = c.used.len() + c.missing.len() + c.unusable.len();
+        let of = if c.from_model == c.model {
+            String::new()
+        } else {
+            format!(" (a solution of model {}, not {})", c.from_model, c.model)
+        };
+        println!(
+            "guess: {} of {n} variables from the given solution{of}",
+            c.used.len()
+        );
+        if !c.missing.is_empty() {
+            println!(
+                "guess: not in it, from the default guess: {}",
+                c.missing.join(", ")
+            );
+        }
+        for (name, why) in &c.unusable {
+            println!("guess: `{name}` not used ({why}), from the default guess");
+        }
+        if !c.ignored.is_empty() {
+            println!(
+                "guess: ignored, not of this problem: {}",
+                c.ignored.join(", ")
+            );
         }
     }
 
@@ -289,6 +326,9 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             Solver::Ipopt => NlpSolver::Ipopt,
         },
         sensitivities: a.sensitivities,
+        values: Vec::new(),
+        warm: None,
+        max_memory: a.max_memory.or_else(super::memory::available),
     };
     let base = a.file.parent().unwrap_or(std::path::Path::new("."));
     let mut printer = Printer {
@@ -335,7 +375,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     }
     if !sol.sensitivities.is_empty() {
         println!(
-            "{}: dJ*/dp at the optimum ({:.3} s; valid while the active set holds):",
+            "{}: dJ*/dp and dT*/dp at the optimum ({:.3} s; valid while the active set holds):",
             a.problem, outcome.sensitivity_seconds
         );
         print!("{}", super::sensitivity::table(&sol.sensitivities, None));

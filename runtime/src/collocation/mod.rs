@@ -18,6 +18,8 @@
 //! This module builds on `model` and `nlp` and may not change them; it knows
 //! nothing of the `.vdm` language or of the compiler.
 
+mod coverage;
+mod dae_rank;
 mod error;
 mod evaluate;
 mod extract;
@@ -26,14 +28,19 @@ mod guess;
 mod layout;
 mod profile;
 mod sensitivity;
+mod size;
 mod spec;
 mod terms;
 mod time_rate;
 mod transcribe;
 mod warm;
 
+pub use coverage::{guess_coverage, GuessCoverage};
+pub use dae_rank::{dae_rank, RankDeficiency, RANK_TOLERANCE};
 pub use error::OcpError;
-pub use extract::{solve, solve_from, solve_from_reusing, status_name};
+pub use extract::{solve, solve_from, solve_from_reusing, solve_with_sensitivities, status_name};
+pub use sensitivity::KktSensitivity;
+pub use size::{memory_estimate, nlp_size, BASE_BYTES, BYTES_PER_KKT_ROW};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,
     OcpSpec, Scheme, SpatialSpec, SpeedProfile, TrackSpec,

@@ -22,6 +22,7 @@ use super::spec::Scheme;
 use super::transcribe::Transcription;
 
 /// What a later solve needs of an earlier one to start from its result.
+#[derive(Clone)]
 pub struct WarmPoint {
     model: String,
     scheme: Scheme,
@@ -32,12 +33,33 @@ pub struct WarmPoint {
     m: usize,
     /// The raw result: unscaled primal values and multipliers.
     sol: nlp::Solution,
+    /// The sensitivities from the KKT matrix at `sol`, when the solve was
+    /// asked for them ([`super::solve_with_sensitivities`]).
+    pub(crate) sensitivity: Option<super::KktSensitivity>,
+}
+
+impl std::fmt::Debug for WarmPoint {
+    /// The model, scheme and sizes: the vectors are too long to print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WarmPoint")
+            .field("model", &self.model)
+            .field("scheme", &self.scheme)
+            .field("intervals", &self.lay.intervals)
+            .field("variables", &self.sol.x.len())
+            .finish_non_exhaustive()
+    }
 }
 
 impl WarmPoint {
     /// The raw solver result this warm start carries.
     pub fn solution(&self) -> &nlp::Solution {
         &self.sol
+    }
+
+    /// The sensitivities from the KKT matrix at the result, when its solve
+    /// computed them (and the final time is free).
+    pub fn kkt_sensitivity(&self) -> Option<&super::KktSensitivity> {
+        self.sensitivity.as_ref()
     }
     /// Whether it can seed the multipliers of a transcription of `model` on
     /// `intervals` intervals of `scheme`: the same model, and the same grid
@@ -88,6 +110,7 @@ impl Transcription<'_> {
             n_periodic: self.periodic.len(),
             m: self.g_lower.len(),
             sol,
+            sensitivity: None,
         }
     }
 

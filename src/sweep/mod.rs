@@ -1,0 +1,584 @@
+//! Setup studies: one problem solved at many parameter values.
+//!
+//! A [`Study`] ([`study`]) lists its points in neighbour order
+//! ([`design`]). First its root, the point nearest the centre of the
+//! design, is solved through the problem's chain (kinematic guess, relaxed
+//! complementarity, the stated problem). The points are cut into segments
+//! of `segment` consecutive points; each point of a segment is solved from
+//! the nearest of the root and the segment's solved points, with its
+//! solution and multipliers, on the final grid alone: the first from the
+//! root, the others from the point before them, one step away. A warm start
+//! that fails is solved again through the chain (so is every point when the
+//! root does not solve). Segments are independent, so they run in parallel
+//! (rayon), and shards of a study are contiguous runs of segments that each
+//! solve the root for themselves: the result of a point is the same
+//! whatever the number of threads or shards.
+//!
+//! With `warm_start = false` every point is solved through the chain, as
+//! `vdm solve` would solve it alone.
+//!
+//! Why a root rather than a chain per segment: on corner90_lsd over car
+//! mass and gear ratio (studies/corner90_mass_gear.toml, 8 x 8 points in 8
+//! segments) the chain took 805 iterations a segment on average (its
+//! kinematic first step fails off the nominal mass, and the relaxed step
+//! recovers slowly), the warm starts 10.7.
+//!
+//! The results go to a [`Store`] as each point finishes (the command line's
+//! is a folder of files), and a point the store already has is not solved
+//! again: an interrupted study resumes where it stopped. This module solves
+//! and reports; it writes no file itself.
+
+pub mod design;
+pub mod study;
+
+use std::ops::Range;
+use std::sync::Arc;
+use std::time::Instant;
+
+use serde::{Deserialize, Serialize};
+use vdm_dsl::checked::Program;
+use vdm_model::Registry;
+use vdm_runtime::solution::{OcpSolution, SolveStatus};
+
+use crate::chain::{self, Options, Silent, Warm};
+use crate::Error;
+
+pub use design::Design;
+pub use study::{Study, Swept};
+
+/// How a point was solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PointStart {
+    /// Through the problem's chain, from its own guess.
+    Chain,
+    /// From the solution and multipliers of the solved point `from`.
+    Neighbour,
+    /// From the solution of the solved point `from`, without its
+    /// multipliers (a resumed study: the store keeps solutions only).
+    NeighbourSolution,
+    /// Through the chain, after the start from `from` failed.
+    ChainAfterNeighbour,
+}
+
+impl PointStart {
+    /// The name in tables.
+    pub fn name(self) -> &'static str {
+        match self {
+            PointStart::Chain => "chain",
+            PointStart::Neighbour => "neighbour",
+            PointStart::NeighbourSolution => "neighbour_solution",
+            PointStart::ChainAfterNeighbour => "chain_after_neighbour",
+        }
+    }
+}
+
+/// The result of one point: a row of the study's table.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Row {
+    /// Its index in the study's neighbour order.
+    pub point: usize,
+    /// The study's parameter values (SI), in the study's order.
+    pub values: Vec<f64>,
+    /// How the solve ended (`not_solved` when it could not start:
+    /// `message` says why).
+    pub status: SolveStatus,
+    /// The final time T (s).
+    #[serde(deserialize_with = "vdm_runtime::solution::f64_or_nan")]
+    pub final_time: f64,
+    /// The objective J.
+    #[serde(deserialize_with = "vdm_runtime::solution::f64_or_nan")]
+    pub objective: f64,
+    /// Iterations of every solve of the point (a failed warm start's too).
+    pub iterations: usize,
+    /// Wall-clock seconds of the point.
+    pub seconds: f64,
+    /// How it was started.
+    pub start: PointStart,
+    /// The point it started from, if any.
+    pub from: Option<usize>,
+    /// dJ*/dp of every parameter of the model, in [`Report::keys`]'s
+    /// order (empty unless the study asks for sensitivities, or when the
+    /// point did not solve).
+    #[serde(deserialize_with = "vdm_runtime::solution::f64s_or_nan")]
+    pub sensitivities: Vec<f64>,
+    /// dT*/dp of every parameter of the model, in the same order (empty
+    /// when the study has no sensitivities or the problem's T is fixed).
+    #[serde(default, deserialize_with = "vdm_runtime::solution::f64s_or_nan")]
+    pub final_time_sensitivities: Vec<f64>,
+    /// Why the point could not be solved at all.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub message: Option<String>,
+}
+
+/// A deterministic slice of a study: `index` of `count`, from 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shard {
+    /// This slice, 1 ..= count.
+    pub index: usize,
+    /// The number of slices.
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    /// `i/n` with 1 <= i <= n.
+    fn from_str(s: &str) -> Result<Self, String> {
+        let bad = || format!("`{s}` is not a shard: expected i/n with 1 <= i <= n, e.g. 2/8");
+        let (i, n) = s.split_once('/').ok_or_else(bad)?;
+        let index: usize = i.trim().parse().map_err(|_| bad())?;
+        let count: usize = n.trim().parse().map_err(|_| bad())?;
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// The segments of a study: runs of `segment` consecutive points.
+pub fn segments(study: &Study) -> Vec<Range<usize>> {
+    let n = study.points.len();
+    (0..n)
+        .step_by(study.segment)
+        .map(|a| a..(a + study.segment).min(n))
+        .collect()
+}
+
+/// The segments of `shard`: the `index`-th of `count` contiguous runs of
+/// segments as equal as they can be (a shard may be empty when there are
+/// more shards than segments).
+pub fn shard_segments(study: &Study, shard: Option<Shard>) -> Vec<Range<usize>> {
+    let all = segments(study);
+    let Some(s) = shard else {
+        return all;
+    };
+    let n = all.len();
+    let a = (s.index - 1) * n / s.count;
+    let b = s.index * n / s.count;
+    all[a..b].to_vec()
+}
+
+/// Where a study keeps its results as they come.
+pub trait Store: Sync {
+    /// The row of `point`, if it was solved before.
+    fn done(&self, point: usize) -> Option<Row>;
+    /// The solution of `point`, if it was solved before and kept.
+    fn solution(&self, point: usize) -> Option<OcpSolution>;
+    /// Keeps the result of a point.
+    fn save(&self, row: &Row, solution: Option<&OcpSolution>) -> Result<(), String>;
+}
+
+/// How to run a study.
+#[derive(Clone, Debug)]
+pub struct SweepOptions {
+    /// The options of every point's chain (settings, the stop flag,
+    /// interpreter, solver); the study's grid, scheme, parameter file,
+    /// values and sensitivities replace theirs.
+    pub chain: Options,
+    /// Threads: segments solved at once.
+    pub threads: usize,
+    /// Only this slice of the study.
+    pub shard: Option<Shard>,
+}
+
+/// What a run of a study did.
+#[derive(Clone, Debug)]
+pub struct Report {
+    /// The rows of the points run or found in the store, in point order.
+    pub rows: Vec<Row>,
+    /// The points of this run (its shard's, or all).
+    pub points: Vec<usize>,
+    /// Points skipped because the store had them.
+    pub reused: usize,
+    /// The stop flag ended the run before every point was solved.
+    pub interrupted: bool,
+    /// The keys of the sensitivities' columns (the model's parameters).
+    pub keys: Vec<String>,
+}
+
+/// Runs `study` (checked against `program`) with models from `registry`,
+/// saving each point to `store` and calling `progress` with each new row.
+pub fn run(
+    study: &Study,
+    program: &Program,
+    registry: &(dyn Registry + Sync),
+    opts: &SweepOptions,
+    store: &dyn Store,
+    progress: &(dyn Fn(&Row) + Sync),
+) -> Result<Report, Error> {
+    let top = crate::load::find_problem(program, &study.problem, &study.file)?;
+    let model = &program.models[program.problems[top].model];
+    let keys: Vec<String> = model.params.iter().map(|p| p.key.clone()).collect();
+    let segs = shard_segments(study, opts.shard);
+    let base = Options {
+        nodes: study.intervals,
+        scheme: study.scheme,
+        params: study.params.clone(),
+        sensitivities: study.sensitivities,
+        guess: None,
+        warm: None,
+        values: Vec::new(),
+        ..opts.chain.clone()
+    };
+    let ctx = Context {
+        study,
+        program,
+        top,
+        registry,
+        base,
+        store,
+        progress,
+        keys: &keys,
+    };
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(opts.threads.max(1))
+        .build()
+        .map_err(|e| Error::Study {
+            rendered: format!("cannot start {} threads: {e}", opts.threads),
+        })?;
+    let mine: Vec<usize> = segs.iter().flat_map(|s| s.clone()).collect();
+    let root = if study.warm_start && mine.iter().any(|&p| store.done(p).is_none()) {
+        ctx.root(&mine)?
+    } else {
+        None
+    };
+    let results: Vec<Result<(Vec<Row>, usize), Error>> = pool.install(|| {
+        use rayon::prelude::*;
+        segs.par_iter()
+            .map(|seg| ctx.segment(seg.clone(), root.as_ref()))
+            .collect()
+    });
+    let mut rows = Vec::new();
+    let mut reused = 0;
+    for r in results {
+        let (mut r, k) = r?;
+        rows.append(&mut r);
+        reused += k;
+    }
+    rows.sort_by_key(|r| r.point);
+    let interrupted = rows.len() < mine.len();
+    Ok(Report {
+        rows,
+        points: mine,
+        reused,
+        interrupted,
+        keys,
+    })
+}
+
+/// What every segment shares.
+struct Context<'a> {
+    study: &'a Study,
+    program: &'a Program,
+    top: usize,
+    registry: &'a (dyn Registry + Sync),
+    base: Options,
+    store: &'a dyn Store,
+    progress: &'a (dyn Fn(&Row) + Sync),
+    keys: &'a [String],
+}
+
+/// The study's root: the point nearest the centre of the design, solved
+/// through the chain before the segments, each of which starts from it.
+struct Root {
+    point: usize,
+    /// Its row: the store's when it had one, else this run's.
+    row: Row,
+    /// Whether the store had it before this run.
+    stored: bool,
+    warm: Arc<Warm>,
+}
+
+/// A solved point of a segment, to start others from.
+enum Seed {
+    /// Solved in this run: solution and multipliers.
+    Warm(Arc<Warm>),
+    /// Found in the store: the solution alone.
+    Solution(OcpSolution),
+}
+
+impl Context<'_> {
+    fn stopped(&self) -> bool {
+        self.base
+            .settings
+            .stop
+            .as_ref()
+            .is_some_and(|f| f.load(std::sync::atomic::Ordering::SeqCst))
+    }
+
+    /// Solves the study's root (the point nearest the centre of the design,
+    /// the lowest index of equally near ones) through the chain, and saves
+    /// it when it is one of `mine` and new; `None` when it does not solve
+    /// (the segments then start through the chain).
+    fn root(&self, mine: &[usize]) -> Result<Option<Root>, Error> {
+        let study = self.study;
+        let n = study.parameters.len();
+        let centre: Vec<f64> = (0..n)
+            .map(|k| {
+                let v = &study.parameters[k].values;
+                let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                0.5 * (lo + hi)
+            })
+            .collect();
+        let point = (0..study.points.len())
+            .min_by(|&a, &b| {
+                let d = |i: usize| design::distance2(&study.points[i], &centre, &study.parameters);
+                d(a).total_cmp(&d(b))
+            })
+            .expect("a study has points");
+        let (row, solution, warm) = self.point(point, &[]);
+        if row.status == SolveStatus::Interrupted {
+            return Ok(None);
+        }
+        let stored = self.store.done(point);
+        if mine.contains(&point) && stored.is_none() {
+            self.store
+                .save(&row, solution.as_ref())
+                .map_err(|rendered| Error::Study { rendered })?;
+            (self.progress)(&row);
+        }
+        Ok(match (row.status, warm) {
+            (SolveStatus::Solved, Some(w)) => Some(Root {
+                point,
+                stored: stored.is_some(),
+                row: stored.unwrap_or(row),
+                warm: Arc::new(w),
+            }),
+            _ => None,
+        })
+    }
+
+    /// The points of one segment, in order, each from the nearest solved
+    /// point of the segment or the root; the rows and how many the store had.
+    fn segment(&self, seg: Range<usize>, root: Option<&Root>) -> Result<(Vec<Row>, usize), Error> {
+        let mut rows = Vec::new();
+        let mut seeds: Vec<(usize, Seed)> = Vec::new();
+        if let Some(r) = root {
+            seeds.push((r.point, Seed::Warm(r.warm.clone())));
+        }
+        let mut reused = 0;
+        for p in seg {
+            if let Some(r) = root.filter(|r| r.point == p) {
+                // Solved before the segments (and saved there if new).
+                rows.push(r.row.clone());
+                reused += usize::from(r.stored);
+                continue;
+            }
+            if let Some(row) = self.store.done(p) {
+                let seed = self.study.warm_start && seeds.iter().all(|s| s.0 != p);
+                if row.status == SolveStatus::Solved && seed {
+                    if let Some(sol) = self.store.solution(p) {
+                        seeds.push((p, Seed::Solution(sol)));
+                    }
+                }
+                rows.push(row);
+                reused += 1;
+                continue;
+            }
+            if self.stopped() {
+                break;
+            }
+            let (row, solution, warm) = self.point(p, &seeds);
+            if row.status == SolveStatus::Interrupted {
+                // Not a result: solved again when the study resumes.
+                break;
+            }
+            self.store
+                .save(&row, solution.as_ref())
+                .map_err(|rendered| Error::Study { rendered })?;
+            (self.progress)(&row);
+            if let (SolveStatus::Solved, Some(w), true) = (row.status, warm, self.study.warm_start)
+            {
+                seeds.push((p, Seed::Warm(Arc::new(w))));
+            }
+            rows.push(row);
+        }
+        Ok((rows, reused))
+    }
+
+    /// Solves point `p` from the nearest of `seeds` (the latest of equally
+    /// near ones), through the chain when there is none or that fails.
+    fn point(&self, p: usize, seeds: &[(usize, Seed)]) -> (Row, Option<OcpSolution>, Option<Warm>) {
+        let t0 = Instant::now();
+        let study = self.study;
+        let values: Vec<(String, f64)> = study
+            .parameters
+            .iter()
+            .zip(&study.points[p])
+            .map(|(s, &v)| (s.key.clone(), v))
+            .collect();
+        let nearest = seeds.iter().rev().min_by(|a, b| {
+            let d =
+                |q: usize| design::distance2(&study.points[q], &study.points[p], &study.parameters);
+            d(a.0).total_cmp(&d(b.0))
+        });
+        let mut iterations = 0;
+        let mut start = PointStart::Chain;
+        let mut from = None;
+        if let Some((q, seed)) = nearest {
+            let (warm, guess, kind) = match seed {
+                Seed::Warm(w) => (Some(w.clone()), None, PointStart::Neighbour),
+                Seed::Solution(s) => (None, Some(s.clone()), PointStart::NeighbourSolution),
+            };
+            let opts = Options {
+                values: values.clone(),
+                warm,
+                guess,
+                ..self.base.clone()
+            };
+            let r = self.solve(&opts);
+            from = Some(*q);
+            if let Ok(out) = &r {
+                iterations += spent(out);
+                if let Some(sol) = &out.solution {
+                    if matches!(sol.status, SolveStatus::Solved | SolveStatus::Interrupted) {
+                        return self.row(p, values, t0, iterations, kind, from, r);
+                    }
+                }
+            }
+            start = PointStart::ChainAfterNeighbour;
+        }
+        if self.stopped() {
+            let r = Ok(chain::Outcome {
+                solution: None,
+                steps: Vec::new(),
+                planned: 0,
+                stopped: Some(0),
+                sensitivity_seconds: 0.0,
+                warm: None,
+            });
+            return self.row(p, values, t0, iterations, start, from, r);
+        }
+        let opts = Options {
+            values: values.clone(),
+            ..self.base.clone()
+        };
+        let r = self.solve(&opts);
+        if let Ok(out) = &r {
+            iterations += spent(out);
+        }
+        self.row(p, values, t0, iterations, start, from, r)
+    }
+
+    fn solve(&self, opts: &Options) -> Result<chain::Outcome, Error> {
+        let base = self
+            .study
+            .file
+            .parent()
+            .unwrap_or(std::path::Path::new("."));
+        chain::run(
+            self.program,
+            self.top,
+            base,
+            self.registry,
+            opts,
+            &mut Silent::default(),
+        )
+    }
+
+    /// The row of point `p` from a chain's outcome (or why it could not run).
+    #[allow(clippy::too_many_arguments)]
+    fn row(
+        &self,
+        p: usize,
+        values: Vec<(String, f64)>,
+        t0: Instant,
+        iterations: usize,
+        start: PointStart,
+        from: Option<usize>,
+        r: Result<chain::Outcome, Error>,
+    ) -> (Row, Option<OcpSolution>, Option<Warm>) {
+        let mut row = Row {
+            point: p,
+            values: values.iter().map(|(_, v)| *v).collect(),
+            status: SolveStatus::NotSolved,
+            final_time: f64::NAN,
+            objective: f64::NAN,
+            iterations,
+            seconds: 0.0,
+            start,
+            from,
+            sensitivities: Vec::new(),
+            final_time_sensitivities: Vec::new(),
+            message: None,
+        };
+        let mut out = (None, None);
+        match r {
+            Err(e) => row.message = Some(e.to_string()),
+            Ok(o) => match o.solution {
+                None => row.status = SolveStatus::Interrupted,
+                Some(sol) => {
+                    row.status = sol.status;
+                    row.final_time = sol.final_time;
+                    row.objective = sol.objective;
+                    if !sol.sensitivities.is_empty() {
+                        let column = |pick: &dyn Fn(&vdm_runtime::solution::Sensitivity) -> f64| {
+                            self.keys
+                                .iter()
+                                .map(|k| {
+                                    sol.sensitivities
+                                        .iter()
+                                        .find(|s| &s.key == k)
+                                        .map_or(f64::NAN, pick)
+                                })
+                                .collect::<Vec<f64>>()
+                        };
+                        row.sensitivities = column(&|s| s.d_objective);
+                        if sol.sensitivities.iter().any(|s| s.d_final_time.is_some()) {
+                            row.final_time_sensitivities =
+                                column(&|s| s.d_final_time.unwrap_or(f64::NAN));
+                        }
+                    }
+                    out = (Some(sol), o.warm);
+                }
+            },
+        }
+        row.seconds = t0.elapsed().as_secs_f64();
+        (row, out.0, out.1)
+    }
+}
+
+/// Iterations of every step of a chain, failed first attempts included.
+fn spent(out: &chain::Outcome) -> usize {
+    out.steps
+        .iter()
+        .map(|s| s.iterations + s.failed_attempt.map_or(0, |f| f.2))
+        .sum()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_row_of_a_point_that_did_not_solve_reads_back_with_its_nans() {
+        let row = Row {
+            point: 3,
+            values: vec![1.0],
+            status: SolveStatus::NotSolved,
+            final_time: f64::NAN,
+            objective: f64::NAN,
+            iterations: 0,
+            seconds: 0.1,
+            start: PointStart::Chain,
+            from: None,
+            sensitivities: vec![0.5, f64::NAN],
+            final_time_sensitivities: Vec::new(),
+            message: Some("why".into()),
+        };
+        let text = serde_json::to_string(&row).unwrap();
+        assert!(text.contains("\"final_time\":null"), "{text}");
+        let back: Row = serde_json::from_str(&text).unwrap();
+        assert!(back.final_time.is_nan() && back.objective.is_nan());
+        assert_eq!(back.sensitivities[0], 0.5);
+        assert!(back.sensitivities[1].is_nan());
+        assert_eq!(back.message, row.message);
+    }
+}
