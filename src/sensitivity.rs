@@ -134,7 +134,8 @@ pub fn sensitivities(
         };
         let dv = d(&values[0], &values[1]);
         let (p, q) = (&bounds[0], &bounds[1]);
-        let (dxl, dxu, dgl, dgu) = (d(&p.0, &q.0), d(&p.1, &q.1), d(&p.2, &q.2), d(&p.3, &q.3));
+        let (dxl, dxu) = (d(&p.x_lower, &q.x_lower), d(&p.x_upper, &q.x_upper));
+        let (dgl, dgu) = (d(&p.g_lower, &q.g_lower), d(&p.g_upper, &q.g_upper));
         if let (Some(dt), Some(model_dt), Some(k)) = (dt.as_mut(), &model_dt, kkt) {
             dt[i] = model_dt.iter().zip(&dv).map(|(g, dv)| g * dv).sum::<f64>()
                 + k.bound_final_time((&dxl, &dxu), (&dgl, &dgu));

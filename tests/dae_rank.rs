@@ -45,7 +45,7 @@ fn no_reference_model_is_rank_deficient() {
         "halfcircle.vdm",
     ] {
         let path = root().join("models").join(file);
-        let loaded = vdm::load::check(&[path.clone()]).unwrap();
+        let loaded = vdm::load::check(&[path]).unwrap();
         for (k, pr) in loaded.program.problems.iter().enumerate() {
             let (model, _) =
                 vdm::load::model_for(&loaded.program, k, &vdm_models::Models, false).unwrap();

@@ -299,8 +299,9 @@ struct Root {
 enum Seed {
     /// Solved in this run: solution and multipliers.
     Warm(Arc<Warm>),
-    /// Found in the store: the solution alone.
-    Solution(OcpSolution),
+    /// Found in the store: the solution alone (boxed: its trajectories
+    /// make it several times the size of the other variant).
+    Solution(Box<OcpSolution>),
 }
 
 impl Context<'_> {
@@ -375,7 +376,7 @@ impl Context<'_> {
                 let seed = self.study.warm_start && seeds.iter().all(|s| s.0 != p);
                 if row.status == SolveStatus::Solved && seed {
                     if let Some(sol) = self.store.solution(p) {
-                        seeds.push((p, Seed::Solution(sol)));
+                        seeds.push((p, Seed::Solution(Box::new(sol))));
                     }
                 }
                 rows.push(row);
@@ -425,7 +426,7 @@ impl Context<'_> {
         if let Some((q, seed)) = nearest {
             let (warm, guess, kind) = match seed {
                 Seed::Warm(w) => (Some(w.clone()), None, PointStart::Neighbour),
-                Seed::Solution(s) => (None, Some(s.clone()), PointStart::NeighbourSolution),
+                Seed::Solution(s) => (None, Some((**s).clone()), PointStart::NeighbourSolution),
             };
             let opts = Options {
                 values: values.clone(),

@@ -39,7 +39,7 @@ pub use coverage::{guess_coverage, GuessCoverage};
 pub use dae_rank::{dae_rank, RankDeficiency, RANK_TOLERANCE};
 pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, solve_with_sensitivities, status_name};
-pub use sensitivity::KktSensitivity;
+pub use sensitivity::{KktSensitivity, NlpBounds};
 pub use size::{memory_estimate, nlp_size, BASE_BYTES, BYTES_PER_KKT_ROW};
 pub use spec::{
     Bounds, Condition, ControlFn, ControlInterpolation, FinalTime, HeldControl, ObjectiveTerm,

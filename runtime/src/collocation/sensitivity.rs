@@ -92,23 +92,37 @@ impl<'m> Transcription<'m> {
 
     /// [`Transcription::nlp_bounds`] of `spec` on `model`, without building
     /// the rest of its transcription (for the bounds of a perturbed spec).
-    pub fn nlp_bounds_of(
-        model: &'m dyn Model,
-        spec: &OcpSpec,
-    ) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>), OcpError> {
+    pub fn nlp_bounds_of(model: &'m dyn Model, spec: &OcpSpec) -> Result<NlpBounds, OcpError> {
         Ok(Transcription::bounded(model, spec)?.nlp_bounds())
     }
 
-    /// The NLP's bounds: variables' lower and upper, rows' lower and upper
-    /// (what [`Transcription::bound_gradient`] differentiates).
-    pub fn nlp_bounds(&self) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
+    /// The NLP's bounds (what [`Transcription::bound_gradient`]
+    /// differentiates).
+    pub fn nlp_bounds(&self) -> NlpBounds {
         let (n, m) = (self.num_variables(), self.num_constraints());
-        let (mut xl, mut xu) = (vec![0.0; n], vec![0.0; n]);
-        let (mut gl, mut gu) = (vec![0.0; m], vec![0.0; m]);
-        self.variable_bounds(&mut xl, &mut xu);
-        self.constraint_bounds(&mut gl, &mut gu);
-        (xl, xu, gl, gu)
+        let mut b = NlpBounds {
+            x_lower: vec![0.0; n],
+            x_upper: vec![0.0; n],
+            g_lower: vec![0.0; m],
+            g_upper: vec![0.0; m],
+        };
+        self.variable_bounds(&mut b.x_lower, &mut b.x_upper);
+        self.constraint_bounds(&mut b.g_lower, &mut b.g_upper);
+        b
     }
+}
+
+/// The bounds of a transcription's NLP (see [`Transcription::nlp_bounds`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct NlpBounds {
+    /// The variables' lower bounds, one per NLP variable.
+    pub x_lower: Vec<f64>,
+    /// The variables' upper bounds.
+    pub x_upper: Vec<f64>,
+    /// The constraint rows' lower bounds, one per row.
+    pub g_lower: Vec<f64>,
+    /// The constraint rows' upper bounds.
+    pub g_upper: Vec<f64>,
 }
 
 /// What the KKT matrix at a solution adds to dJ*/dp (see

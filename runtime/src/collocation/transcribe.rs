@@ -640,9 +640,11 @@ impl<'m> Transcription<'m> {
         }
     }
 
-    /// [`Transcription::bounded`] with the objective terms and the map of
-    /// the model's inputs: what [`Transcription::parameter_gradient`] and
-    /// [`Transcription::bound_gradient`] read, without the derivative maps.
+    /// The checked layout with its bounds, conditions and scaling, the
+    /// objective terms and the map of the model's inputs: what
+    /// [`Transcription::parameter_gradient`] and
+    /// [`Transcription::bound_gradient`] read, without the derivative maps
+    /// and the guess of [`Transcription::new`].
     pub fn for_sensitivities(model: &'m dyn Model, spec: &OcpSpec) -> Result<Self, OcpError> {
         let mut t = Self::bounded(model, spec)?;
         t.objective_terms()?;

@@ -93,6 +93,13 @@ pub fn figures(s: &Study<'_>) -> Vec<Figure> {
     out
 }
 
+/// The solved points of one combination of the other parameters' values
+/// (`others`): (this parameter's value, T) each.
+struct Group {
+    others: Vec<f64>,
+    points: Vec<(f64, f64)>,
+}
+
 /// T against each parameter, a panel each.
 fn against_each(s: &Study<'_>) -> Figure {
     let rows = solved(s);
@@ -100,19 +107,22 @@ fn against_each(s: &Study<'_>) -> Figure {
     let mut panels = Vec::new();
     for k in 0..np {
         // The combinations of the other parameters' values.
-        let mut groups: Vec<(Vec<f64>, Vec<(f64, f64)>)> = Vec::new();
+        let mut groups: Vec<Group> = Vec::new();
         for r in &rows {
             let others: Vec<f64> = (0..np).filter(|&j| j != k).map(|j| r.values[j]).collect();
             let at = (r.values[k], r.final_time);
-            match groups.iter_mut().find(|g| g.0 == others) {
-                Some(g) => g.1.push(at),
-                None => groups.push((others, vec![at])),
+            match groups.iter_mut().find(|g| g.others == others) {
+                Some(g) => g.points.push(at),
+                None => groups.push(Group {
+                    others,
+                    points: vec![at],
+                }),
             }
         }
         let mut panel = Panel::new(label(s.parameters[k]), "final time T [s]", Vec::new());
         if s.grid && groups.len() <= LINE_COLORS.len() {
-            for (g, (others, mut pts)) in groups.into_iter().enumerate() {
-                pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+            for (g, Group { others, mut points }) in groups.into_iter().enumerate() {
+                points.sort_by(|a, b| a.0.total_cmp(&b.0));
                 let name: Vec<String> = (0..np)
                     .filter(|&j| j != k)
                     .zip(&others)
@@ -128,13 +138,13 @@ fn against_each(s: &Study<'_>) -> Figure {
                     .collect();
                 let color = LINE_COLORS[g];
                 panel.painted.push(Painted {
-                    colors: vec![color; pts.len()],
-                    points: pts.clone(),
+                    colors: vec![color; points.len()],
+                    points: points.clone(),
                     width: 4,
                     dots: true,
                 });
                 panel.curves.push(Curve {
-                    points: pts,
+                    points,
                     pen: Pen {
                         color,
                         width: 2,
