@@ -601,7 +601,8 @@ impl<'m> Transcription<'m> {
             let g = self.layout.x(sn, i);
             self.x_lower[g] = self.x_lower[g].max(lo);
             self.x_upper[g] = self.x_upper[g].min(hi);
-            if !(self.x_lower[g] <= self.x_upper[g]) {
+            let (lower, upper) = (self.x_lower[g], self.x_upper[g]);
+            if lower.is_nan() || upper.is_nan() || lower > upper {
                 return Err(OcpError::Invalid(format!(
                     "the track leaves no room for `{}` at s = {s:.3} m",
                     sp.offset
@@ -639,9 +640,11 @@ impl<'m> Transcription<'m> {
         }
     }
 
-    /// [`Transcription::bounded`] with the objective terms and the map of
-    /// the model's inputs: what [`Transcription::parameter_gradient`] and
-    /// [`Transcription::bound_gradient`] read, without the derivative maps.
+    /// The checked layout with its bounds, conditions and scaling, the
+    /// objective terms and the map of the model's inputs: what
+    /// [`Transcription::parameter_gradient`] and
+    /// [`Transcription::bound_gradient`] read, without the derivative maps
+    /// and the guess of [`Transcription::new`].
     pub fn for_sensitivities(model: &'m dyn Model, spec: &OcpSpec) -> Result<Self, OcpError> {
         let mut t = Self::bounded(model, spec)?;
         t.objective_terms()?;
