@@ -498,6 +498,9 @@ impl<'a, N: Nlp> Ipm<'a, N> {
                 return Status::NumericalError;
             }
             self.info.reg = self.kkt.delta_w;
+            if self.kkt.delta_w > 0.0 {
+                self.counters.profile.regularised += 1;
+            }
             if self.barrier.free_mode && !self.probing_mu() {
                 return Status::NumericalError;
             }
@@ -507,6 +510,9 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             self.info.dnorm = inf_norm(&self.step.dy);
             let tiny_before = self.search.tiny_steps;
             let searched = self.line_search();
+            if self.info.ls >= super::status::CUT_STEP_TRIALS {
+                self.counters.profile.cut_steps += 1;
+            }
             if self.search.tiny_steps == tiny_before {
                 self.search.tiny_steps = 0;
             } else if self.search.tiny_steps >= 2

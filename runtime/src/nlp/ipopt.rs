@@ -616,6 +616,7 @@ pub fn solve_with_options<P: Problem + ?Sized>(
             f64::INFINITY
         },
         iterations: info.iter,
+        profile: super::status::IterationProfile::default(),
         mu: info.mu,
         objective_evaluations: n_f,
         constraint_evaluations: n_c,

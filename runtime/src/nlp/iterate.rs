@@ -198,6 +198,8 @@ pub(crate) struct Counters {
     pub resto_iters: usize,
     /// Consecutive iterates that met the acceptable tolerances.
     pub acceptable: usize,
+    /// What the iterations had to do (see `IterationProfile`).
+    pub profile: super::status::IterationProfile,
 }
 
 /// Buffers the iteration reuses, allocated once.

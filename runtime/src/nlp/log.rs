@@ -145,12 +145,115 @@ pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
             t.factorizations, t.kkt_solves, t.inaccurate_solves, t.refinement_products
         );
     }
+    if let Some(why) = why_so_many(sol) {
+        let _ = writeln!(out, "{why}");
+    }
     let _ = writeln!(out, "EXIT: {:?}", sol.status);
+}
+
+/// From this many iterations on, the summary says what they had to do.
+pub(crate) const MANY_ITERATIONS: usize = 100;
+
+/// Why a solve took [`MANY_ITERATIONS`] or more: what its iterations had
+/// to do besides full Newton steps, with what usually helps. `None` for a
+/// shorter solve, or when nothing was out of the ordinary.
+pub(crate) fn why_so_many(sol: &Solution) -> Option<String> {
+    let p = &sol.profile;
+    let t = &sol.timings;
+    if sol.iterations < MANY_ITERATIONS {
+        return None;
+    }
+    let mut parts = Vec::new();
+    if p.cut_steps > 0 {
+        parts.push(format!(
+            "{} cut the step four times or more in the line search (the start is far from \
+             where the constraints hold: a guess from a coarser grid or an easier problem \
+             usually helps)",
+            p.cut_steps
+        ));
+    }
+    if p.regularised > 0 {
+        parts.push(format!(
+            "{} needed a Hessian regularisation (negative curvature: the problem is not \
+             convex there)",
+            p.regularised
+        ));
+    }
+    if p.restorations > 0 {
+        parts.push(format!(
+            "{} feasibility restoration phase{} (the steps could not reduce the violation)",
+            p.restorations,
+            if p.restorations == 1 { "" } else { "s" }
+        ));
+    }
+    if t.inaccurate_solves > 0 {
+        parts.push(format!(
+            "{} of {} KKT solves stayed inaccurate after refinement (an ill-conditioned \
+             KKT matrix)",
+            t.inaccurate_solves, t.kkt_solves
+        ));
+    }
+    (!parts.is_empty()).then(|| format!("Why {} iterations: {}.", sol.iterations, parts.join("; ")))
 }
 
 #[cfg(test)]
 mod tests {
     use super::sci;
+
+    #[test]
+    fn a_long_solve_says_what_its_iterations_had_to_do() {
+        use super::super::status::{IterationProfile, Solution, Status, Timings};
+        let mut sol = Solution {
+            status: Status::Solved,
+            x: vec![],
+            lambda: vec![],
+            z_lower: vec![],
+            z_upper: vec![],
+            g: vec![],
+            objective: 0.0,
+            constraint_violation: 0.0,
+            dual_infeasibility: 0.0,
+            complementarity: 0.0,
+            optimality_error: 0.0,
+            iterations: 365,
+            mu: 0.0,
+            objective_evaluations: 0,
+            constraint_evaluations: 0,
+            timings: Timings {
+                kkt_solves: 400,
+                inaccurate_solves: 12,
+                ..Timings::default()
+            },
+            profile: IterationProfile {
+                cut_steps: 120,
+                regularised: 51,
+                restorations: 1,
+            },
+        };
+        let why = super::why_so_many(&sol).unwrap();
+        assert!(
+            why.starts_with("Why 365 iterations: 120 cut the step"),
+            "{why}"
+        );
+        assert!(
+            why.contains("; 51 needed a Hessian regularisation"),
+            "{why}"
+        );
+        assert!(
+            why.contains("; 1 feasibility restoration phase (the"),
+            "{why}"
+        );
+        assert!(
+            why.contains("; 12 of 400 KKT solves stayed inaccurate"),
+            "{why}"
+        );
+        sol.iterations = 99;
+        assert_eq!(super::why_so_many(&sol), None);
+        sol.iterations = 365;
+        sol.profile = IterationProfile::default();
+        sol.timings = Timings::default();
+        assert_eq!(super::why_so_many(&sol), None);
+    }
 
     #[test]
     fn scientific_format_matches_c() {

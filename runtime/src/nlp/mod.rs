@@ -55,4 +55,6 @@ pub use settings::{
     COLLOCATION_STATIC_DELTA_C,
 };
 pub use solver::{solve, solve_reusing, solve_with};
-pub use status::{NlpError, Solution, Status, Timings, WarmStart};
+pub use status::{
+    IterationProfile, NlpError, Solution, Status, Timings, WarmStart, CUT_STEP_TRIALS,
+};

@@ -199,6 +199,7 @@ impl<N: Nlp> Ipm<'_, N> {
     /// found an acceptable point (now the current iterate), else the status
     /// the whole solve ends with.
     pub(super) fn restoration(&mut self) -> Option<Status> {
+        self.counters.profile.restorations += 1;
         let n0 = self.n;
         let m = self.m;
         let theta_k = self.theta(&self.iterate.c);

@@ -12,7 +12,7 @@ use super::log::write_summary;
 use super::problem::Problem;
 use super::reuse::{KktKey, KktReuse};
 use super::settings::{PrintLevel, Settings};
-use super::status::{NlpError, Solution, Status, Timings, WarmStart};
+use super::status::{IterationProfile, NlpError, Solution, Status, Timings, WarmStart};
 
 /// Solves `problem` from its initial point, logging to standard output
 /// according to `settings.print_level`.
@@ -211,6 +211,7 @@ fn solve_impl<P: Problem + ?Sized>(
             zl: ipm.iterate.z_lower.clone(),
             zu: ipm.iterate.z_upper.clone(),
             iterations: ipm.iterations(),
+            profile: ipm.counters.profile,
             mu: ipm.barrier.mu,
             opt: e.opt,
             dual: e.unscaled.1,
@@ -242,6 +243,7 @@ struct IpmResult {
     zl: Vec<f64>,
     zu: Vec<f64>,
     iterations: usize,
+    profile: IterationProfile,
     mu: f64,
     opt: f64,
     dual: f64,
@@ -269,6 +271,7 @@ fn finish<P: Problem + ?Sized>(
     let mut z_upper = vec![0.0; n];
     let (mut iterations, mut mu, mut opt, mut dual, mut compl) =
         (0, 0.0, f64::INFINITY, f64::INFINITY, f64::INFINITY);
+    let mut profile = IterationProfile::default();
     let mut w = KktWork::default();
     if let Some(r) = &r {
         form.user_x(&r.y, &mut x);
@@ -283,6 +286,7 @@ fn finish<P: Problem + ?Sized>(
             }
         }
         iterations = r.iterations;
+        profile = r.profile;
         mu = r.mu;
         opt = r.opt;
         dual = r.dual;
@@ -343,6 +347,7 @@ fn finish<P: Problem + ?Sized>(
         complementarity: compl,
         optimality_error: opt,
         iterations,
+        profile,
         mu,
         objective_evaluations: form.n_f,
         constraint_evaluations: form.n_c,

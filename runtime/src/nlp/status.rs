@@ -110,7 +110,28 @@ pub struct Solution {
     pub constraint_evaluations: usize,
     /// Time split.
     pub timings: Timings,
+    /// What the iterations had to do: the log's answer to "why so many".
+    pub profile: IterationProfile,
 }
+
+/// What a solve's iterations had to do besides full Newton steps (zero for
+/// a solver that does not report them, such as IPOPT through its bridge).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct IterationProfile {
+    /// Iterations whose line search cut the step four times or more
+    /// ([`CUT_STEP_TRIALS`] trial points or more): far from where the
+    /// constraints hold, or a poorly scaled problem.
+    pub cut_steps: usize,
+    /// Iterations whose KKT matrix needed a Hessian regularisation
+    /// (`delta_w > 0`): negative curvature, the problem is not convex there.
+    pub regularised: usize,
+    /// Feasibility restoration phases entered.
+    pub restorations: usize,
+}
+
+/// The number of line-search trial points from which an iteration counts
+/// in [`IterationProfile::cut_steps`] (the step halved four times or more).
+pub const CUT_STEP_TRIALS: usize = 5;
 
 impl Solution {
     /// The data to warm-start another solve from this one's last iterate.
