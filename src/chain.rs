@@ -211,6 +211,10 @@ pub struct Options {
     pub scheme: Option<Scheme>,
     /// A TOML parameter file (dotted keys), applied to every step.
     pub params: Option<std::path::PathBuf>,
+    /// The text of `params` when the caller has read it already (a study
+    /// reads its file once, for its fingerprint and every point); `None`:
+    /// [`run`] reads the file, once for all its steps.
+    pub params_text: Option<std::sync::Arc<str>>,
     /// A solution to start from instead of the problem's guess.
     pub guess: Option<OcpSolution>,
     /// Use the interpreter even where the registry has the model.
@@ -255,6 +259,7 @@ impl Default for Options {
             nodes: None,
             scheme: None,
             params: None,
+            params_text: None,
             guess: None,
             interpreted: false,
             solver: NlpSolver::Vdm,
@@ -405,9 +410,15 @@ pub fn run(
     // been solved in this process already).
     // The parameter file is read once: every step sees the same values,
     // also when the file is a pipe (`--params <(...)`).
-    let param_text = match opts.params.as_deref() {
-        Some(f) => Some(crate::params::read_file(f).map_err(|e| Error::Params(e.to_string()))?),
-        None => None,
+    let param_text: Option<std::sync::Arc<str>> = match (opts.params.as_deref(), &opts.params_text)
+    {
+        (Some(_), Some(text)) => Some(text.clone()),
+        (Some(f), None) => Some(
+            crate::params::read_file(f)
+                .map_err(|e| Error::Params(e.to_string()))?
+                .into(),
+        ),
+        (None, _) => None,
     };
     let param_file = opts.params.as_deref().zip(param_text.as_deref());
     let prepared: Vec<Prepared> = steps

@@ -402,6 +402,7 @@ fn bad_studies_are_refused_with_their_line_and_column() {
         ("no parameter", head.to_string()),
         ("unknown problem", "file = \"fixtures/sweep.vdm\"\nproblem = \"cart\"\n".to_string()),
         ("missing file", "file = \"fixtures/none.vdm\"\nproblem = \"cart\"\n".to_string()),
+        ("missing parameter file", format!("{head}params = \"fixtures/none.toml\"\n[[parameter]]\nkey = \"amax\"\nvalues = [1.0]\n")),
         ("set by the problem", "file = \"fixtures/sweep.vdm\"\nproblem = \"cart_set\"\n[[parameter]]\nkey = \"amax\"\nvalues = [1.0]\n".to_string()),
         ("unknown field", format!("{head}segmnet = 3\n")),
         ("zero segment", format!("{head}segment = 0\n[[parameter]]\nkey = \"amax\"\nvalues = [1.0]\n")),

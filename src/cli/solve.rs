@@ -319,6 +319,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         nodes: a.nodes,
         scheme,
         params: a.params.clone(),
+        params_text: None,
         guess,
         interpreted: a.interpreted,
         solver: match a.solver {

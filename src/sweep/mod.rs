@@ -220,6 +220,7 @@ pub fn run(
         nodes: study.intervals,
         scheme: study.scheme,
         params: study.params.clone(),
+        params_text: study.params_text.clone(),
         sensitivities: study.sensitivities,
         guess: None,
         warm: None,

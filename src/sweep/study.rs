@@ -66,6 +66,9 @@ pub struct Study {
     pub problem: String,
     /// The parameter file applied to every point, if any.
     pub params: Option<PathBuf>,
+    /// Its text, read once when the study is loaded: the fingerprint and
+    /// every point use these values, whatever happens to the file later.
+    pub params_text: Option<std::sync::Arc<str>>,
     /// The final grid (the problem's where `None`).
     pub intervals: Option<usize>,
     /// The final step's scheme (the problem's where `None`).
@@ -191,9 +194,11 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
         return Err(study_error(errs));
     };
     let params = raw.params.as_ref().map(|p| base.join(p.get_ref()));
+    let mut params_text = None;
     if let (Some(p), Some(f)) = (&raw.params, &params) {
-        if !f.is_file() {
-            errs.of(p, format!("no such file: {}", f.display()));
+        match std::fs::read_to_string(f) {
+            Ok(text) => params_text = Some(text.into()),
+            Err(e) => errs.of(p, format!("cannot read {}: {e}", f.display())),
         }
     }
     let intervals = raw.intervals.as_ref().and_then(|n| {
@@ -254,6 +259,7 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
         file,
         problem: raw.problem.into_inner(),
         params,
+        params_text,
         intervals,
         scheme,
         sensitivities: raw.sensitivities,
@@ -548,11 +554,8 @@ fn fingerprint(study: &Study, program: &Program) -> Result<u64, Error> {
     for f in program.sources.files() {
         h.bytes(f.text.as_bytes());
     }
-    if let Some(p) = &study.params {
-        let text = std::fs::read(p).map_err(|e| Error::Study {
-            rendered: format!("{}: cannot read: {e}", p.display()),
-        })?;
-        h.bytes(&text);
+    if let Some(text) = &study.params_text {
+        h.bytes(text.as_bytes());
     }
     h.bytes(format!("{:?} {:?}", study.intervals, study.scheme.map(|s| s.name())).as_bytes());
     h.bytes(&[u8::from(study.sensitivities)]);
