@@ -149,9 +149,9 @@ impl Transcription<'_> {
     }
 
     /// The default value of a non-derivative target at normalised time `tau`.
-    /// In the spatial formulation, `prev_v` is the car's speed in a previous
-    /// solution, which speeds the model's start values scale with instead
-    /// of the profile's speed.
+    /// `prev_v` is the car's speed in a previous solution, which speeds the
+    /// model's start values scale with instead of the guess's (or in the
+    /// spatial formulation the profile's) speed.
     fn default_value_at(
         &self,
         t: Target,
@@ -181,8 +181,8 @@ impl Transcription<'_> {
             _ if ts.heading.as_deref() == Some(name) => ts.track.heading(s),
             _ if ts.speed.as_deref() == Some(name) => self.spec.guess_speed,
             _ => {
-                let start =
-                    self.with_speed(name, start, ts.speed.as_deref(), self.spec.guess_speed);
+                let v = prev_v.unwrap_or(self.spec.guess_speed);
+                let start = self.with_speed(name, start, ts.speed.as_deref(), v);
                 self.profile(name, tau, start)
             }
         }
@@ -233,11 +233,13 @@ impl Transcription<'_> {
             v.is_finite().then_some(v)
         };
         let has_track = self.spec.track.is_some();
-        let speed = self
-            .spec
-            .spatial
-            .as_ref()
-            .and_then(|sp| sp.speed.as_deref());
+        // The car's speed, whose value in `prev` the speeds that `prev`
+        // lacks scale with (wheel speeds from a kinematic solution).
+        let speed = match (&self.spec.spatial, &self.spec.track) {
+            (Some(sp), _) => sp.speed.as_deref(),
+            (None, Some(ts)) => ts.speed.as_deref(),
+            (None, None) => None,
+        };
         let mut names: Vec<String> = info.vars.iter().map(|v| v.name.to_string()).collect();
         if has_track {
             names.extend(["s".to_string(), "w".to_string()]);

@@ -89,9 +89,13 @@ pub(crate) struct Formulation<'p, P: Problem + ?Sized> {
     free: Vec<usize>,
     /// The internal index of every user variable (`usize::MAX`: fixed).
     internal: Vec<usize>,
-    /// The user Jacobian entries kept (those of free columns), in order.
+    /// The user Jacobian entries kept (those of free columns), in order;
+    /// empty when no variable is fixed (every entry is kept).
     jac_keep: Vec<usize>,
-    /// The user Hessian entries kept (free row and column), in order.
+    /// How many user Jacobian entries are kept.
+    jac_kept: usize,
+    /// The user Hessian entries kept (free row and column), in order; empty
+    /// when no variable is fixed.
     hess_keep: Vec<usize>,
     /// Buffers for the user's full gradient, Jacobian and Hessian values
     /// when some variable is fixed (empty otherwise).
@@ -329,8 +333,9 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             hess_buf: buf(hp.len()),
             free,
             internal,
-            jac_keep,
-            hess_keep,
+            jac_kept: jac_keep.len(),
+            jac_keep: if some_fixed { jac_keep } else { Vec::new() },
+            hess_keep: if some_fixed { hess_keep } else { Vec::new() },
             m,
             row_slack,
             x_lower,
@@ -363,11 +368,13 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
         }
         me.set_internal_bounds(settings);
         let sc = &me.scaling;
-        me.jac_factor = (me.jac_keep.iter())
-            .map(|&k| sc.dg[jp[k].0] / sc.dx[jp[k].1])
+        me.jac_factor = (0..me.jac_kept)
+            .map(|i| me.jac_entry(i))
+            .map(|k| sc.dg[jp[k].0] / sc.dx[jp[k].1])
             .collect();
-        me.hess_divisor = (me.hess_keep.iter())
-            .map(|&k| sc.dx[hp[k].0] * sc.dx[hp[k].1])
+        me.hess_divisor = (0..me.hess_rows.len())
+            .map(|i| me.hess_keep.get(i).copied().unwrap_or(i))
+            .map(|k| sc.dx[hp[k].0] * sc.dx[hp[k].1])
             .collect();
         Ok(me)
     }
@@ -391,9 +398,10 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             }
         }
         let jp = self.prob.jacobian_pattern();
-        let rows: Vec<usize> = self.jac_keep.iter().map(|&k| jp[k].0).collect();
-        let cols: Vec<usize> = self.jac_keep.iter().map(|&k| jp[k].1).collect();
-        let vals: Vec<f64> = self.jac_keep.iter().map(|&k| jac[k]).collect();
+        let kept: Vec<usize> = (0..self.jac_kept).map(|i| self.jac_entry(i)).collect();
+        let rows: Vec<usize> = kept.iter().map(|&k| jp[k].0).collect();
+        let cols: Vec<usize> = kept.iter().map(|&k| jp[k].1).collect();
+        let vals: Vec<f64> = kept.iter().map(|&k| jac[k]).collect();
         gradient_scaling(
             &mut self.scaling,
             settings,
@@ -425,6 +433,11 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
                 self.upper[nf + k] = relax(self.g_upper[i] * d, 1.0);
             }
         }
+    }
+
+    /// The user Jacobian entry of kept entry `i`.
+    fn jac_entry(&self, i: usize) -> usize {
+        self.jac_keep.get(i).copied().unwrap_or(i)
     }
 
     /// Number of slacks.
@@ -615,7 +628,7 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
     }
     fn jac(&mut self, y: &[f64], out: &mut [f64]) -> bool {
         self.load_x(y);
-        let nnz = self.jac_keep.len();
+        let nnz = self.jac_kept;
         let t0 = Instant::now();
         let ok = if nnz == self.user_jac_nnz {
             self.prob
