@@ -4,6 +4,8 @@
 //! which it cannot use (a trajectory of another length than the file's time,
 //! or without a finite value) and which of the file's trajectories are
 //! nothing of the problem; a file of which nothing can be used is refused.
+//! The default values of what a guess lacks follow its speed: a wheel speed
+//! scales with the guess's speed, or with a previous solution's.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -117,5 +119,43 @@ fn a_guess_of_which_nothing_can_be_used_is_refused() {
     assert!(
         e.contains("none of the problem's variables can be taken from it"),
         "{e}"
+    );
+}
+
+/// The start point of `problem` of tests/fixtures/wheel_guess.vdm (a solve
+/// of no iteration writes it): trajectory `name`.
+fn guessed(problem: &str, name: &str) -> Vec<f64> {
+    let d = fresh(&format!("wheel-{problem}"));
+    let out = d.join("g.json");
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(fixture("wheel_guess.vdm"))
+        .args(["--problem", problem, "--max-iter", "0", "--quiet", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", stdout(&o));
+    let j: Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let v = j["trajectories"][name]
+        .as_array()
+        .unwrap_or_else(|| panic!("no {name}"))
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    let _ = std::fs::remove_dir_all(&d);
+    v
+}
+
+#[test]
+fn wheel_speeds_of_a_guess_follow_its_speed() {
+    // Start values 20 m/s and 80 rad/s: at a guess speed of 10 m/s the
+    // wheel turns at 40 rad/s; from a solution of a model without a wheel,
+    // driving at 16 m/s, at 64 rad/s.
+    let at_10 = guessed("wheeled_at_10", "omega");
+    assert!(at_10.iter().all(|w| (w - 40.0).abs() < 1e-12), "{at_10:?}");
+    let from_point = guessed("wheeled_from_point", "omega");
+    assert!(
+        from_point.iter().all(|w| (w - 64.0).abs() < 1e-12),
+        "{from_point:?}"
     );
 }
