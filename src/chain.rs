@@ -523,7 +523,9 @@ pub fn run(
         }
         if sol.status == SolveStatus::EvaluationError {
             let model_src = &program.models[pr.model];
-            if let Some(m) = evaluation_message(program, model_src, model.as_ref(), &spec, &raw) {
+            if let Some(m) =
+                crate::evaluation::message(program, model_src, model.as_ref(), &spec, &raw)
+            {
                 obs.warning(k, total, &m);
                 warnings.push(m);
             }
@@ -615,26 +617,6 @@ pub fn run(
         sensitivity_seconds,
         warm,
     })
-}
-
-/// Where an `evaluation_error` step could not evaluate its model, at the
-/// solver's last iterate, in the source's terms (see [`crate::evaluation`]);
-/// `None` when no collocation point fails there (a track or boundary row).
-fn evaluation_message(
-    program: &Program,
-    source: &vdm_dsl::checked::Model,
-    model: &dyn Model,
-    spec: &OcpSpec,
-    raw: &WarmPoint,
-) -> Option<String> {
-    let tr = collocation::Transcription::new(model, spec).ok()?;
-    let site = tr.evaluation_site(&raw.solution().x)?;
-    Some(crate::evaluation::describe(
-        program,
-        source,
-        &site,
-        spec.spatial.is_some(),
-    ))
 }
 
 /// The DAE's rank at the start values of `model` with `spec`'s parameters

@@ -3,16 +3,33 @@
 //! [`EvaluationSite`], found at the solver's last iterate) becomes the
 //! `let`, equation or constraint with its file, line and column, the
 //! operation that failed with its values, and the point along the horizon.
-//! This module reads the checked program and the site; it changes nothing.
+//! This module reads the checked program, the model and the last iterate;
+//! it changes nothing.
 
 use std::collections::HashMap;
 
 use vdm_dsl::check::consteval::{eval_checked, EvalError};
 use vdm_dsl::checked::{CExpr, Model, Program, Ref};
-use vdm_runtime::collocation::EvaluationSite;
+use vdm_runtime::collocation::{self, EvaluationSite, OcpSpec, WarmPoint};
 
 /// The most entries of the model point that a message lists.
 const SHOWN_VALUES: usize = 12;
+
+/// Where a step that ended `evaluation_error` could not evaluate its model
+/// (`model`, compiled or interpreted, of `source` in `program`), at the
+/// solver's last iterate `raw`, described by [`describe`]; `None` when no
+/// collocation point fails there (a track or boundary row).
+pub fn message(
+    program: &Program,
+    source: &Model,
+    model: &dyn vdm_runtime::model::Model,
+    spec: &OcpSpec,
+    raw: &WarmPoint,
+) -> Option<String> {
+    let tr = collocation::Transcription::new(model, spec).ok()?;
+    let site = tr.evaluation_site(&raw.solution().x)?;
+    Some(describe(program, source, &site, spec.spatial.is_some()))
+}
 
 /// Describes `site` of `model` (a model of `program`) for a user: the first
 /// `let` whose value is not a number there, else the row itself, with its

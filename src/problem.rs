@@ -196,7 +196,8 @@ pub fn ocp_spec(
             },
             Objective::Terminal(..) => {
                 return Err(
-                    "`terminal(...)` of anything but a state is not supported by the runtime yet"
+                    "`terminal(...)` of anything but a state (the checker refuses it; \
+                     reached only with an unchecked program)"
                         .into(),
                 )
             }

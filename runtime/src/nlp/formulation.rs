@@ -373,7 +373,7 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
             .map(|k| sc.dg[jp[k].0] / sc.dx[jp[k].1])
             .collect();
         me.hess_divisor = (0..me.hess_rows.len())
-            .map(|i| me.hess_keep.get(i).copied().unwrap_or(i))
+            .map(|i| me.hess_entry(i))
             .map(|k| sc.dx[hp[k].0] * sc.dx[hp[k].1])
             .collect();
         Ok(me)
@@ -438,6 +438,11 @@ impl<'p, P: Problem + ?Sized> Formulation<'p, P> {
     /// The user Jacobian entry of kept entry `i`.
     fn jac_entry(&self, i: usize) -> usize {
         self.jac_keep.get(i).copied().unwrap_or(i)
+    }
+
+    /// The user Hessian entry of kept entry `i`.
+    fn hess_entry(&self, i: usize) -> usize {
+        self.hess_keep.get(i).copied().unwrap_or(i)
     }
 
     /// Number of slacks.
