@@ -1,0 +1,145 @@
+#!/usr/bin/env python3
+"""Element-wise check that lap.py builds vdm's NLP of catalunya_lsd.
+
+Has vdm evaluate its own transcription (`vdm_nlp_eval`, which links the vdm
+crates) and compares it with lap.py's CasADi NLP: the model's variables and
+rows (names, bounds, nominals) and parameters; the variable and constraint
+bounds and the scaling factors of the NLP; and at every point the objective,
+its gradient, every constraint row, the Jacobian and the Hessian of the
+Lagrangian (sigma = 1, vdm_nlp_eval's multipliers 1 + 1e-3 i), the last two
+over the union of the two sparsity patterns. The points are vdm's start
+point (guess_from(--guess), which lap.py takes over) and the NLP vectors of
+the given files ({"points": [[x...], ...]}: `vdm_nlp_eval --solve --x-out`,
+`lap.py --x-out`). Prints JSON; exit 1 if a difference exceeds --tol.
+
+    python3 lap_check.py --eval BIN --guess seed465.json [--nodes N] vdm_x.json cas_x.json
+"""
+import argparse
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import casadi as ca
+import numpy as np
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import lap  # noqa: E402
+from nlp_check import arr, rel_diff, sparse_diff  # noqa: E402
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--eval", required=True, help="the vdm_nlp_eval binary")
+    ap.add_argument("--guess", required=True, help="the file vdm's start point is interpolated from")
+    ap.add_argument("--nodes", type=int)
+    ap.add_argument("--tol", type=float, default=1e-9)
+    ap.add_argument("points", nargs="*", help="JSON files of NLP points ({\"points\": [x, ...]})")
+    a = ap.parse_args()
+
+    consts = lap.export(a.eval, a.guess, a.nodes)
+    P = lap.load_params()
+    tr = lap.LapTranscription(consts, P)
+    m = tr.m
+    x, f, g = tr.build(sx=True)
+    lam = ca.MX.sym("lam", g.shape[0])
+    hess = ca.tril(ca.hessian(f + ca.dot(lam, g), x)[0])
+    fun = ca.Function("all", [x, lam], [f, ca.gradient(f, x), g, ca.jacobian(g, x), hess],
+                      {"cse": True}).expand()
+
+    x0 = np.array(consts["x0"], float)
+    pts, names = [list(map(float, x0))], ["vdm start: guess_from(%s)" % a.guess]
+    for p in a.points:
+        for k, xv in enumerate(json.load(open(p))["points"]):
+            pts.append([float(v) for v in xv])
+            names.append(p if k == 0 else "%s[%d]" % (p, k))
+    with tempfile.TemporaryDirectory() as d:
+        pf = os.path.join(d, "points.json")
+        json.dump({"points": pts}, open(pf, "w"))
+        cmd = [a.eval] + (["--nodes", str(a.nodes)] if a.nodes else []) + \
+            [lap.VDM_FILE, lap.PROBLEM, pf, a.guess]
+        vd = json.loads(subprocess.run(cmd, check=True, capture_output=True, text=True).stdout)
+
+    out = {"problem": lap.PROBLEM, "intervals": tr.N, "vdm_model": vd["model"],
+           "n": [vd["n"], tr.n], "m": [vd["m"], len(tr.g_lo)]}
+    worst = 0.0 if (vd["n"], vd["m"]) == (tr.n, len(tr.g_lo)) else np.inf
+
+    # The model: variables and rows in vdm's order, with their bounds and nominals.
+    fl = lambda v: float(v)
+    vv = consts["vars"]
+    ours_v = m.vars + [(n, -np.inf, np.inf, 1.0, 0.0) for n in m.INPUTS]
+    model_diff = {
+        "var_names": [v["name"] for v in vv] == [v[0] for v in ours_v],
+        "var_bounds": max(max(abs(fl(v["lower"]) - o[1]) if fl(v["lower"]) != o[1] else 0.0,
+                              abs(fl(v["upper"]) - o[2]) if fl(v["upper"]) != o[2] else 0.0)
+                          for v, o in zip(vv, ours_v)),
+        "var_nominals": max(abs(v["nominal"] - o[3]) for v, o in zip(vv, ours_v)),
+        "row_names": [r["name"] for r in consts["rows"]] == m.rows,
+        "row_nominals": max(abs(r["nominal"] - n) for r, n in zip(consts["rows"], m.row_nominal)),
+        "periodic": consts["periodic"] == [nm for _, _, nm in tr.periodic],
+    }
+    pd = [abs(v - P[name]) for _, name, v in consts["params"]]
+    model_diff["params_max_abs_diff"] = max(pd)
+    out["model"] = model_diff
+    if not (model_diff["var_names"] and model_diff["row_names"] and model_diff["periodic"]):
+        worst = np.inf
+    worst = max(worst, model_diff["var_bounds"], model_diff["var_nominals"],
+                model_diff["row_nominals"], model_diff["params_max_abs_diff"])
+
+    def check(name, r):
+        nonlocal worst
+        worst = max(worst, r[0])
+        out[name] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2]}
+
+    same_inf = lambda u, v: bool(np.all(np.isinf(u) == np.isinf(v)) and
+                                 np.all(np.sign(u[np.isinf(u)]) == np.sign(v[np.isinf(v)])))
+    for name, ours in [("x_lower", tr.x_lo), ("x_upper", tr.x_hi), ("g_lower", tr.g_lo),
+                       ("g_upper", tr.g_hi)]:
+        theirs = arr(vd[name])
+        fin = np.isfinite(theirs) & np.isfinite(ours)
+        check(name, rel_diff(theirs[fin], ours[fin]))
+        out[name]["same_infinities"] = same_inf(theirs, ours)
+        if not out[name]["same_infinities"]:
+            worst = np.inf
+    check("x_scale", rel_diff(arr(vd["x_scale"]), tr.x_scale))
+    check("g_scale", rel_diff(arr(vd["g_scale"]), tr.g_scale))
+    check("start_point", rel_diff(arr(vd["x0"]), x0))
+    out["start_point"]["what"] = "vdm guess_from(--guess), exported and taken over by lap.py"
+
+    jp = [tuple(e) for e in vd["jac_pattern"]]
+    hp = [tuple(e) for e in vd["hess_pattern"]]
+    lv = arr(vd["lambda"])
+    out["points"] = []
+    for name, xv, ev in zip(names, pts, vd["evals"]):
+        fv, gr, gv, J, H = fun(xv, lv)
+        Jt, Ht = J.sparsity().get_triplet(), H.sparsity().get_triplet()
+        res = {"point": name}
+        r = rel_diff(np.array([ev["f"]]), np.array([float(fv)]))
+        res["objective"] = {"vdm": ev["f"], "casadi": float(fv), "rel_diff": r[0]}
+        worst = max(worst, r[0])
+        gt, go = arr(ev["grad"]), np.array(gr).ravel()
+        r = rel_diff(gt, go)
+        res["gradient"] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2],
+                           "max_abs_diff_rel_to_max": r[2] / max(np.max(np.abs(gt)), 1e-300)}
+        gtheirs, gours = arr(ev["g"]), np.array(gv).ravel()
+        r = rel_diff(gtheirs, gours)
+        res["constraints"] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2],
+                              "max_abs_diff_scaled": float(np.max(np.abs(gtheirs - gours) * tr.g_scale))}
+        res["jacobian"] = sparse_diff(jp, arr(ev["jac"]), list(zip(*Jt)), np.array(J.nonzeros()))
+        res["hessian"] = sparse_diff(hp, arr(ev["hess"]), list(zip(*Ht)), np.array(H.nonzeros()),
+                                     symmetric=True)
+        worst = max(worst, res["gradient"]["max_abs_diff_rel_to_max"],
+                    res["jacobian"]["max_diff_rel_to_row_max"],
+                    res["hessian"]["max_diff_rel_to_row_max"],
+                    res["constraints"]["max_abs_diff_scaled"] / max(1.0, np.max(np.abs(gours))))
+        out["points"].append(res)
+    out["worst"] = worst
+    out["agree"] = bool(worst <= a.tol)
+    json.dump(out, sys.stdout, indent=1)
+    print()
+    sys.exit(0 if out["agree"] else 1)
+
+
+if __name__ == "__main__":
+    main()
