@@ -157,7 +157,9 @@ fn evaluate(tr: &mut Transcription, points: &str, how: &str) {
         tr.jacobian_values(&x, &mut jv).unwrap();
         let mut hv = vec![0.0; hp.len()];
         tr.hessian_values(&x, 1.0, &lam, &mut hv).unwrap();
-        evals.push(json!({"f": f, "grad": arr(&gr), "g": arr(&g), "jac": arr(&jv), "hess": arr(&hv)}));
+        evals.push(
+            json!({"f": f, "grad": arr(&gr), "g": arr(&g), "jac": arr(&jv), "hess": arr(&hv)}),
+        );
     }
     let out = json!({
         "model": how, "n": n, "m": mm,
@@ -176,7 +178,10 @@ fn export(tr: &Transcription, model: &dyn Model, spec: &OcpSpec, how: &str) {
         .spatial
         .as_ref()
         .expect("--export is for the spatial formulation");
-    assert!(spec.mesh.is_none(), "a non-uniform mesh (a track of pieces)");
+    assert!(
+        spec.mesh.is_none(),
+        "a non-uniform mesh (a track of pieces)"
+    );
     let info = model.info();
     let nf = spec.intervals as f64;
     // The midpoint grid on equal intervals (runtime/src/collocation/grid.rs):
@@ -188,9 +193,7 @@ fn export(tr: &Transcription, model: &dyn Model, spec: &OcpSpec, how: &str) {
         .map(|k| k as f64 / nf)
         .chain(std::iter::once(1.0))
         .collect();
-    let pt_tau: Vec<f64> = (0..spec.intervals)
-        .map(|k| (k as f64 + 0.5) / nf)
-        .collect();
+    let pt_tau: Vec<f64> = (0..spec.intervals).map(|k| (k as f64 + 0.5) / nf).collect();
     let at = |tau: &[f64]| -> Vec<f64> { tau.iter().map(|t| sp.s0 + t * len).collect() };
     let (s_sn, s_pt) = (at(&sn_tau), at(&pt_tau));
     let frames: Vec<_> = s_pt.iter().map(|&s| sp.track.frame(s)).collect();
