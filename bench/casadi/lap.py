@@ -99,7 +99,6 @@ class SpatialModel:
 
     def rows_at(self, v, P):
         """The rows at v = [der(x); x; z; u; track inputs] (a symbolic vector)."""
-        nx, nz, nu = self.n_x, self.n_z, self.n_u
         V = {n: v[i] for i, n in enumerate(self.names)}
         kappa, psi_s, px, py = (V[n] for n in self.INPUTS)
         w, xi, sdot = V["w"], V["xi"], V["sdot"]
@@ -121,7 +120,6 @@ class SpatialModel:
             V["der(xi)"] * sdot - (psidot - kappa * sdot),
             V["der(time)"] * sdot - 1,
         ]
-        del nx, nz, nu
         return ca.vertcat(F[0:F.shape[0] - 1], *spatial, F[F.shape[0] - 1])
 
 
