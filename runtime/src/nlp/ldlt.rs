@@ -171,8 +171,18 @@ struct Out<'a> {
     d_inv_off: &'a mut [f64],
 }
 
+/// The separator's rows after the two parts have done their share
+/// (`ldlt/split.rs`): the rows and columns before `from` are done, and
+/// `parts` holds each part's contribution to the rest of every separator
+/// row (dense, row k - from, the diagonal included), to be subtracted.
+struct Schur<'a> {
+    from: usize,
+    parts: [&'a [f64]; 2],
+}
+
 /// Rows `rows` of the up-looking factorisation: every row that one of them
-/// reads must be in `o`'s share, and the work vector zero there.
+/// reads must be in `o`'s share, and the work vector zero there. With
+/// `schur`, only the separator's own columns remain to be eliminated.
 #[allow(clippy::too_many_arguments)]
 fn factor_rows(
     s: &Rows<'_>,
@@ -182,13 +192,27 @@ fn factor_rows(
     shift: &[f64],
     eps: f64,
     delta: f64,
+    schur: Option<&Schur<'_>>,
 ) -> Result<(), LdltError> {
     let (c0, s0) = (o.col0, o.slot0);
     let x = &mut *o.x;
+    let from = schur.map_or(0, |c| c.from);
     for k in rows {
         let (a0, a1) = (s.a_ptr[k] as usize, s.a_ptr[k + 1] as usize);
         for (&i, &v) in s.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
-            x[i as usize - c0] += v;
+            if i as usize >= from {
+                x[i as usize - c0] += v;
+            }
+        }
+        if let Some(c) = schur {
+            let w = s.n - from;
+            let (p, q) = (
+                &c.parts[0][(k - from) * w..(k - from + 1) * w],
+                &c.parts[1][(k - from) * w..(k - from + 1) * w],
+            );
+            for i in from..=k {
+                x[i - c0] -= p[i - from] + q[i - from];
+            }
         }
         let mut d = x[k - c0] + shift[k];
         x[k - c0] = 0.0;
@@ -197,7 +221,8 @@ fn factor_rows(
         let partner = (k > 0 && s.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
         // L[k, j + 1] of a pair starting at j, computed with L[k, j].
         let mut pending = 0.0;
-        let (r0, mut r1) = (s.r_ptr[k] as usize, s.r_ptr[k + 1] as usize);
+        let (mut r0, mut r1) = (s.r_ptr[k] as usize, s.r_ptr[k + 1] as usize);
+        r0 += s.r_col[r0..r1].partition_point(|&j| (j as usize) < from);
         let mut off = 0.0;
         if partner.is_some() {
             r1 -= 1;
@@ -384,7 +409,7 @@ impl Ldlt {
             return self.factorize_split(a_val, shift, eps, delta);
         }
         let (rows, mut out) = self.views();
-        factor_rows(&rows, &mut out, 0..rows.n, a_val, shift, eps, delta)
+        factor_rows(&rows, &mut out, 0..rows.n, a_val, shift, eps, delta, None)
     }
 
     /// The structure and the values of the factorisation, borrowed apart.

@@ -7,12 +7,18 @@
 //! Each part owns a contiguous share of every array it writes: the
 //! positions of its rows (work vector, D) and the slots of its columns (L's
 //! values), so the split is `split_at_mut` and needs no synchronisation.
-//! Every row's arithmetic is the sequential one, in the same order: the
-//! factor is the same to the last bit. The solves differ from the
-//! sequential ones only in the order in which the parts' updates of the
-//! separator's entries are summed.
+//! The separator's rows reach into every column that carries them along
+//! (on a lap, most of both parts'), so each part also computes its share of
+//! them: their entries in its columns and its contribution to the rest of
+//! each row (a dense block of the separator's size, the Schur complement's
+//! part); the separator's rows then only subtract both and eliminate their
+//! own columns. Left to the separator's rows, that share was most of the
+//! work, on one thread. Every row of a part is computed as the sequential
+//! factorisation computes it; the separator's rows differ from it only in
+//! the order in which the two parts' contributions are summed, and so do
+//! the solves.
 
-use super::{factor_rows, Ldlt, LdltError, Out};
+use super::{factor_rows, Ldlt, LdltError, Out, Rows, Schur, PAIR_FIRST, SINGLE};
 
 /// The split (kept only if it is valid for L's columns `ptr`/`rows`,
 /// diagonal dropped, and no pair straddles a boundary) and, for every column
@@ -44,6 +50,69 @@ pub(super) fn columns(
     (Some((b1, b2)), mid)
 }
 
+/// One part's share of the separator's rows (the part's positions `range`,
+/// its arrays in `o`, its rows already factorised): for every separator row
+/// k (from `b2`), its entries in the part's columns, stored in the part's
+/// slots, and the part's contribution to the rest of the row, written to
+/// row `k - b2` of the dense block `c` (`sum_j L[i, j] y_j` at every
+/// separator position i <= k, y_j the row's solved entry at column j, the
+/// diagonal's `sum_j L[k, j] y_j` included): what the up-looking step for
+/// row k would subtract while it passes the part's columns.
+fn separator_share(
+    s: &Rows<'_>,
+    o: &mut Out<'_>,
+    l_mid: &[u32],
+    range: std::ops::Range<usize>,
+    b2: usize,
+    a_val: &[f64],
+    c: &mut [f64],
+) {
+    let (c0, s0) = (o.col0, o.slot0);
+    let w = s.n - b2;
+    let x = &mut *o.x;
+    for k in b2..s.n {
+        let row_c = &mut c[(k - b2) * w..(k - b2 + 1) * w];
+        row_c.fill(0.0);
+        let (a0, a1) = (s.a_ptr[k] as usize, s.a_ptr[k + 1] as usize);
+        for (&i, &v) in s.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
+            if range.contains(&(i as usize)) {
+                x[i as usize - c0] += v;
+            }
+        }
+        let (r0, r1) = (s.r_ptr[k] as usize, s.r_ptr[k + 1] as usize);
+        let mut pending = 0.0;
+        for (&j, &slot) in s.r_col[r0..r1].iter().zip(&s.r_slot[r0..r1]) {
+            let (j, slot) = (j as usize, slot as usize);
+            if j < range.start {
+                continue;
+            }
+            if j >= range.end {
+                break;
+            }
+            let xj = x[j - c0];
+            x[j - c0] = 0.0;
+            let lkj = match s.kind[j] {
+                SINGLE => xj * o.d_inv[j - c0],
+                PAIR_FIRST => {
+                    let xn = x[j + 1 - c0];
+                    pending = o.d_inv_off[j - c0] * xj + o.d_inv[j + 1 - c0] * xn;
+                    o.d_inv[j - c0] * xj + o.d_inv_off[j - c0] * xn
+                }
+                _ => pending,
+            };
+            let (p0, pm) = (s.l_ptr[j] as usize, l_mid[j] as usize);
+            for (&i, &lij) in s.l_row[p0..pm].iter().zip(&o.l_val[p0 - s0..pm - s0]) {
+                x[i as usize - c0] -= lij * xj;
+            }
+            for (&i, &lij) in s.l_row[pm..slot].iter().zip(&o.l_val[pm - s0..slot - s0]) {
+                row_c[i as usize - b2] += lij * xj;
+            }
+            row_c[k - b2] += lkj * xj;
+            o.l_val[slot - s0] = lkj;
+        }
+    }
+}
+
 impl Ldlt {
     /// [`Ldlt::factorize`] with the parts on two threads (work vector zero).
     pub(super) fn factorize_split(
@@ -57,6 +126,8 @@ impl Ldlt {
             return Err(LdltError::Pattern);
         };
         let (s1, s2) = (self.l_ptr[b1] as usize, self.l_ptr[b2] as usize);
+        let l_mid = std::mem::take(&mut self.l_mid);
+        let (mut c0, mut c1) = (Vec::new(), Vec::new());
         let (rows, mut all) = self.views();
         {
             let (l0, l_rest) = all.l_val.split_at_mut(s1);
@@ -87,16 +158,38 @@ impl Ldlt {
                 d_inv: i1,
                 d_inv_off: o1,
             };
-            let rows = &rows;
+            let (rows, l_mid) = (&rows, &l_mid[..]);
+            let w = rows.n - b2;
+            let part = |o: &mut Out<'_>, range: std::ops::Range<usize>, c: &mut Vec<f64>| {
+                factor_rows(rows, o, range.clone(), a_val, shift, eps, delta, None)?;
+                c.resize(w * w, 0.0);
+                separator_share(rows, o, l_mid, range, b2, a_val, c);
+                Ok::<(), LdltError>(())
+            };
             let (r0, r1) = rayon::join(
-                || factor_rows(rows, &mut first, 0..b1, a_val, shift, eps, delta),
-                || factor_rows(rows, &mut second, b1..b2, a_val, shift, eps, delta),
+                || part(&mut first, 0..b1, &mut c0),
+                || part(&mut second, b1..b2, &mut c1),
             );
             r0?;
             r1?;
         }
         let n = rows.n;
-        factor_rows(&rows, &mut all, b2..n, a_val, shift, eps, delta)
+        let schur = Schur {
+            from: b2,
+            parts: [&c0, &c1],
+        };
+        let done = factor_rows(
+            &rows,
+            &mut all,
+            b2..n,
+            a_val,
+            shift,
+            eps,
+            delta,
+            Some(&schur),
+        );
+        self.l_mid = l_mid;
+        done
     }
 
     /// [`Ldlt::solve_in_place`] with the parts on two threads.
@@ -217,7 +310,7 @@ mod tests {
     }
 
     #[test]
-    fn the_split_factor_is_the_sequential_one_and_solves_alike() {
+    fn the_split_factor_and_solves_are_the_sequential_ones() {
         let (k, s) = (40, 5);
         let (ptr, rows, vals) = arrow(k, s);
         let n = 2 * k + s;
@@ -227,8 +320,19 @@ mod tests {
         assert_eq!(par.split, Some((k, 2 * k)));
         seq.factorize(&vals, &shift, 0.0, 0.0).unwrap();
         par.factorize(&vals, &shift, 0.0, 0.0).unwrap();
-        assert_eq!(seq.l_val, par.l_val);
-        assert_eq!(seq.d, par.d);
+        // The parts' rows to the bit; the separator's up to the order of
+        // the two parts' sums.
+        let s2 = seq.l_ptr[2 * k] as usize;
+        assert_eq!(seq.d[..2 * k], par.d[..2 * k]);
+        for (a, c) in seq
+            .l_val
+            .iter()
+            .zip(&par.l_val)
+            .chain(seq.d.iter().zip(&par.d))
+        {
+            assert!((a - c).abs() <= 1e-13 * a.abs().max(1.0), "{a} {c}");
+        }
+        assert_ne!(seq.l_val[..s2], vec![0.0; s2][..]);
         let b: Vec<f64> = (0..n).map(|i| (i as f64 * 0.37).sin()).collect();
         let (mut x1, mut x2) = (b.clone(), b.clone());
         seq.solve_in_place(&mut x1);
