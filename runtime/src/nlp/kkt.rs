@@ -168,7 +168,6 @@ impl KktSystem {
             &pattern.l_ptr,
             &pattern.l_row,
             &pattern.pair_first,
-            pattern.split,
         )
         .map_err(|_| KktError::Symbolic)?;
         let mut dual = vec![false; dim];

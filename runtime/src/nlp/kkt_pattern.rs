@@ -2,8 +2,7 @@
 //!
 //! The fill-reducing ordering is computed once from the pattern of the
 //! lower triangle (stage by stage, `stage_order.rs`, when the problem gives
-//! its unknowns' stages, in two independent parts when it is large,
-//! `stage_split.rs`; AMD otherwise), then adjusted so that no unknown of structurally zero diagonal is
+//! its unknowns' stages; AMD otherwise), then adjusted so that no unknown of structurally zero diagonal is
 //! eliminated alone before its neighbours (it is paired with one into a 2x2
 //! pivot; see `paired_order`); the matrix is then stored already permuted,
 //! as the upper triangle of a compressed-column matrix, so that the numeric
@@ -27,8 +26,7 @@ use faer::sparse::{SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::Side;
 
 use super::kkt::KktError;
-use super::stage_order::{descending, staged_order};
-use super::stage_split::split_stages;
+use super::stage_order::staged_order;
 
 /// The permuted pattern, the index maps and the symbolic factorisation.
 pub(crate) struct KktPattern {
@@ -52,10 +50,6 @@ pub(crate) struct KktPattern {
     /// `pair_first[p]`: positions p and p + 1 are a constraint row and a
     /// variable of it, factorised together as one 2x2 pivot.
     pub pair_first: Vec<bool>,
-    /// `(b1, b2)`: positions `[0, b1)` and `[b1, b2)` are meant to be
-    /// independent parts of the factor (`stage_split.rs`), factorised on two
-    /// threads; `ldlt.rs` checks it against L's structure.
-    pub split: Option<(usize, usize)>,
 }
 
 /// The entries of one triangle of the system, column and row of each, in
@@ -166,10 +160,6 @@ fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktEr
     Ok([ptr, col, slot, diag])
 }
 
-/// The elimination order, whether each position starts a 2x2 pivot, and
-/// the two independent parts (`stage_split.rs`) as positions `(b1, b2)`.
-type PairedOrder = (Vec<usize>, Vec<bool>, Option<(usize, usize)>);
-
 /// The fill-reducing order of the unknowns of the unpermuted pattern `lower`
 /// and whether each position starts a 2x2 pivot.
 ///
@@ -185,28 +175,19 @@ type PairedOrder = (Vec<usize>, Vec<bool>, Option<(usize, usize)>);
 /// moved to just after it, and the two are one 2x2 pivot of determinant
 /// about -J^2. The walk tracks which unknowns have received an update from
 /// an eliminated neighbour (then their pivot is no longer structurally zero).
-/// With two independent parts (`stage_split.rs`), the partner is of the
-/// same part where it can be; an unknown whose partner is in the separator
-/// joins the separator, so that the parts stay independent.
 fn paired_order(
     n: usize,
     lower: &SymbolicSparseColMat<usize>,
     zero_diag: &[bool],
     stages: Option<&[Option<u32>]>,
-) -> Result<PairedOrder, KktError> {
+) -> Result<(Vec<usize>, Vec<bool>), KktError> {
     let dim = lower.ncols();
     // Neighbours of every unknown: its row of the whole symmetric pattern.
     let [ptr, col, _, _] = full_rows(lower)?;
     let (mut fwd, mut inv) = (vec![0usize; dim], vec![0usize; dim]);
-    let mut part: Option<Vec<Option<u8>>> = None;
     match stages {
         Some(stage) if stage.len() == dim => {
-            let split = split_stages(&ptr, &col, stage);
-            fwd = match &split {
-                Some(s) => staged_order(&ptr, &col, &s.bucket),
-                None => staged_order(&ptr, &col, &descending(stage)),
-            };
-            part = split.map(|s| s.part);
+            fwd = staged_order(&ptr, &col, stage);
             for (p, &u) in fwd.iter().enumerate() {
                 inv[u] = p;
             }
@@ -231,39 +212,19 @@ fn paired_order(
             .map(|&v| v as usize)
             .filter(move |&v| v != u)
     };
-    let part_of = |u: usize| part.as_ref().and_then(|p| p[u]);
     let mut done = vec![false; dim];
     let (mut order, mut first) = (Vec::with_capacity(dim), Vec::with_capacity(dim));
-    // Unknowns of a part whose partner is in the separator: they join the
-    // separator, so that the parts stay independent.
-    let (mut deferred, mut in_separator) = (Vec::new(), false);
-    let mut sizes = [0usize; 2];
-    let mut k = 0;
-    while k < fwd.len() || !deferred.is_empty() {
-        let u = if !in_separator && (k == fwd.len() || part_of(fwd[k]).is_none()) {
-            in_separator = true;
-            sizes = [0, 1].map(|p| order.iter().filter(|&&w| part_of(w) == Some(p)).count());
-            fwd.splice(k..k, deferred.drain(..));
-            continue;
-        } else {
-            k += 1;
-            fwd[k - 1]
-        };
+    for &u in &fwd {
         if done[u] {
             continue;
         }
         // An eliminated neighbour has updated u's pivot: it is no longer
-        // structurally zero. The partner: of the other kind, of the same
-        // part, first in the order.
+        // structurally zero.
         let partner = if zero_diag[u] && !neighbours(u).any(|v| done[v]) {
-            neighbours(u).min_by_key(|&v| ((v < n) == (u < n), part_of(v) != part_of(u), inv[v]))
+            neighbours(u).min_by_key(|&v| ((v < n) == (u < n), inv[v]))
         } else {
             None
         };
-        if !in_separator && partner.is_some_and(|v| part_of(v) != part_of(u)) {
-            deferred.push(u);
-            continue;
-        }
         for w in std::iter::once(u).chain(partner) {
             done[w] = true;
             order.push(w);
@@ -273,8 +234,7 @@ fn paired_order(
             first.push(false);
         }
     }
-    let split = part.is_some().then(|| (sizes[0], sizes[0] + sizes[1]));
-    Ok((order, first, split))
+    Ok((order, first))
 }
 
 /// L's column structure with the first column of every pair given the
@@ -367,7 +327,7 @@ impl KktPattern {
             }
             all
         });
-        let (fwd, pair_first, split) = paired_order(n, &lower, &zero_diag, stages.as_deref())?;
+        let (fwd, pair_first) = paired_order(n, &lower, &zero_diag, stages.as_deref())?;
         let mut inv = vec![0usize; dim];
         for (p, &u) in fwd.iter().enumerate() {
             inv[u] = p;
@@ -405,7 +365,6 @@ impl KktPattern {
             l_ptr,
             l_row,
             pair_first,
-            split,
         })
     }
 }

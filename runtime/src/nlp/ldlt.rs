@@ -21,13 +21,8 @@
 //! visited in increasing order (a valid topological order of the
 //! elimination tree).
 //!
-//! Two independent parts of the matrix (`stage_split.rs`) are factorised
-//! and solved on two threads (`ldlt/split.rs`).
-//!
 //! This module knows only a compressed-column upper triangle and vectors;
 //! the KKT layout and the inertia correction live in `kkt.rs`.
-
-mod split;
 
 /// Why a factor could not be set up or computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -63,12 +58,6 @@ pub(crate) struct Ldlt {
     d_inv: Vec<f64>,
     d_inv_off: Vec<f64>,
     work: Vec<f64>,
-    /// `(b1, b2)`: positions `[0, b1)` and `[b1, b2)` are independent parts
-    /// (`split.rs`), factorised and solved on two threads.
-    split: Option<(usize, usize)>,
-    /// For each column before `b2`: the first slot of its rows at or after
-    /// `b2` (the separator's share of the column).
-    l_mid: Vec<u32>,
 }
 
 /// A 1x1 pivot.
@@ -145,140 +134,6 @@ fn to_u32(v: &[usize]) -> Result<Vec<u32>, LdltError> {
         .collect()
 }
 
-/// The structure a factorisation reads.
-struct Rows<'a> {
-    n: usize,
-    a_ptr: &'a [u32],
-    a_row: &'a [u32],
-    l_ptr: &'a [u32],
-    l_row: &'a [u32],
-    r_ptr: &'a [u32],
-    r_col: &'a [u32],
-    r_slot: &'a [u32],
-    kind: &'a [u8],
-}
-
-/// The values a range of rows writes and reads: the work vector, D and its
-/// inverse from position `col0`, L's values from slot `slot0` (the whole
-/// arrays from 0, or one independent part's share of them).
-struct Out<'a> {
-    col0: usize,
-    slot0: usize,
-    l_val: &'a mut [f64],
-    x: &'a mut [f64],
-    d: &'a mut [f64],
-    d_inv: &'a mut [f64],
-    d_inv_off: &'a mut [f64],
-}
-
-/// The separator's rows after the two parts have done their share
-/// (`ldlt/split.rs`): the rows and columns before `from` are done, and
-/// `parts` holds each part's contribution to the rest of every separator
-/// row (dense, row k - from, the diagonal included), to be subtracted.
-struct Schur<'a> {
-    from: usize,
-    parts: [&'a [f64]; 2],
-}
-
-/// Rows `rows` of the up-looking factorisation: every row that one of them
-/// reads must be in `o`'s share, and the work vector zero there. With
-/// `schur`, only the separator's own columns remain to be eliminated.
-#[allow(clippy::too_many_arguments)]
-fn factor_rows(
-    s: &Rows<'_>,
-    o: &mut Out<'_>,
-    rows: std::ops::Range<usize>,
-    a_val: &[f64],
-    shift: &[f64],
-    eps: f64,
-    delta: f64,
-    schur: Option<&Schur<'_>>,
-) -> Result<(), LdltError> {
-    let (c0, s0) = (o.col0, o.slot0);
-    let x = &mut *o.x;
-    let from = schur.map_or(0, |c| c.from);
-    for k in rows {
-        let (a0, a1) = (s.a_ptr[k] as usize, s.a_ptr[k + 1] as usize);
-        for (&i, &v) in s.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
-            if i as usize >= from {
-                x[i as usize - c0] += v;
-            }
-        }
-        if let Some(c) = schur {
-            let w = s.n - from;
-            let (p, q) = (
-                &c.parts[0][(k - from) * w..(k - from + 1) * w],
-                &c.parts[1][(k - from) * w..(k - from + 1) * w],
-            );
-            for i in from..=k {
-                x[i - c0] -= p[i - from] + q[i - from];
-            }
-        }
-        let mut d = x[k - c0] + shift[k];
-        x[k - c0] = 0.0;
-        // Row k of the second position of a pair: its last entry, at the
-        // first position, is the block's off-diagonal, not an entry of L.
-        let partner = (k > 0 && s.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
-        // L[k, j + 1] of a pair starting at j, computed with L[k, j].
-        let mut pending = 0.0;
-        let (mut r0, mut r1) = (s.r_ptr[k] as usize, s.r_ptr[k + 1] as usize);
-        r0 += s.r_col[r0..r1].partition_point(|&j| (j as usize) < from);
-        let mut off = 0.0;
-        if partner.is_some() {
-            r1 -= 1;
-            let j = s.r_col[r1] as usize;
-            off = x[j - c0];
-            x[j - c0] = 0.0;
-            o.l_val[s.r_slot[r1] as usize - s0] = 0.0;
-        }
-        for (&j, &slot) in s.r_col[r0..r1].iter().zip(&s.r_slot[r0..r1]) {
-            let (j, slot) = (j as usize, slot as usize);
-            let xj = x[j - c0];
-            x[j - c0] = 0.0;
-            let lkj = match s.kind[j] {
-                SINGLE => xj * o.d_inv[j - c0],
-                PAIR_FIRST => {
-                    let xn = x[j + 1 - c0];
-                    pending = o.d_inv_off[j - c0] * xj + o.d_inv[j + 1 - c0] * xn;
-                    o.d_inv[j - c0] * xj + o.d_inv_off[j - c0] * xn
-                }
-                _ => pending,
-            };
-            let p0 = s.l_ptr[j] as usize;
-            for (&i, &lij) in s.l_row[p0..slot].iter().zip(&o.l_val[p0 - s0..slot - s0]) {
-                x[i as usize - c0] -= lij * xj;
-            }
-            d -= lkj * xj;
-            o.l_val[slot - s0] = lkj;
-        }
-        if let Some(p) = partner {
-            let (inv, lambda) =
-                invert_block(o.d[p - c0], off, d, eps, delta).ok_or(LdltError::Pivot)?;
-            o.d_inv[p - c0] = inv[0];
-            o.d_inv[k - c0] = inv[1];
-            o.d_inv_off[p - c0] = inv[2];
-            o.d[p - c0] = lambda[0];
-            o.d[k - c0] = lambda[1];
-            continue;
-        }
-        if s.kind[k] == PAIR_FIRST {
-            // The block's first diagonal entry; inverted with the next row.
-            o.d[k - c0] = d;
-            continue;
-        }
-        if delta > 0.0 && d.abs() <= eps {
-            d = if d < 0.0 { -delta } else { delta };
-        }
-        if d == 0.0 || !d.is_finite() {
-            return Err(LdltError::Pivot);
-        }
-        o.d[k - c0] = d;
-        o.d_inv[k - c0] = d.recip();
-        o.d_inv_off[k - c0] = 0.0;
-    }
-    Ok(())
-}
-
 impl Ldlt {
     /// The factor of the `n x n` matrix whose upper triangle has column
     /// pointers `a_ptr` and rows `a_row` (sorted, diagonal included), with
@@ -292,7 +147,6 @@ impl Ldlt {
         l_ptr: &[usize],
         l_row: &[usize],
         pair_first: &[bool],
-        split: Option<(usize, usize)>,
     ) -> Result<Self, LdltError> {
         let n = a_ptr.len().saturating_sub(1);
         if l_ptr.len() != n + 1
@@ -346,11 +200,8 @@ impl Ldlt {
                 *q += 1;
             }
         }
-        let (split, l_mid) = split::columns(&ptr, &rows, pair_first, split);
         Ok(Self {
             n,
-            split,
-            l_mid,
             a_ptr: to_u32(a_ptr)?,
             a_row: to_u32(a_row)?,
             l_val: vec![0.0; rows.len()],
@@ -404,38 +255,75 @@ impl Ldlt {
             return Err(LdltError::Pattern);
         }
         let (eps, delta) = (eps.abs(), delta.abs());
-        self.work.iter_mut().for_each(|v| *v = 0.0);
-        if self.split.is_some() {
-            return self.factorize_split(a_val, shift, eps, delta);
+        let x = &mut self.work;
+        x.iter_mut().for_each(|v| *v = 0.0);
+        for k in 0..self.n {
+            let (a0, a1) = (self.a_ptr[k] as usize, self.a_ptr[k + 1] as usize);
+            for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
+                x[i as usize] += v;
+            }
+            let mut d = x[k] + shift[k];
+            x[k] = 0.0;
+            // Row k of the second position of a pair: its last entry, at the
+            // first position, is the block's off-diagonal, not an entry of L.
+            let partner = (k > 0 && self.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
+            // L[k, j + 1] of a pair starting at j, computed with L[k, j].
+            let mut pending = 0.0;
+            let (r0, mut r1) = (self.r_ptr[k] as usize, self.r_ptr[k + 1] as usize);
+            let mut off = 0.0;
+            if partner.is_some() {
+                r1 -= 1;
+                let j = self.r_col[r1] as usize;
+                off = x[j];
+                x[j] = 0.0;
+                self.l_val[self.r_slot[r1] as usize] = 0.0;
+            }
+            for (&j, &slot) in self.r_col[r0..r1].iter().zip(&self.r_slot[r0..r1]) {
+                let (j, slot) = (j as usize, slot as usize);
+                let xj = x[j];
+                x[j] = 0.0;
+                let lkj = match self.kind[j] {
+                    SINGLE => xj * self.d_inv[j],
+                    PAIR_FIRST => {
+                        let xn = x[j + 1];
+                        pending = self.d_inv_off[j] * xj + self.d_inv[j + 1] * xn;
+                        self.d_inv[j] * xj + self.d_inv_off[j] * xn
+                    }
+                    _ => pending,
+                };
+                let p0 = self.l_ptr[j] as usize;
+                for (&i, &lij) in self.l_row[p0..slot].iter().zip(&self.l_val[p0..slot]) {
+                    x[i as usize] -= lij * xj;
+                }
+                d -= lkj * xj;
+                self.l_val[slot] = lkj;
+            }
+            if let Some(p) = partner {
+                let (inv, lambda) =
+                    invert_block(self.d[p], off, d, eps, delta).ok_or(LdltError::Pivot)?;
+                self.d_inv[p] = inv[0];
+                self.d_inv[k] = inv[1];
+                self.d_inv_off[p] = inv[2];
+                self.d[p] = lambda[0];
+                self.d[k] = lambda[1];
+                continue;
+            }
+            if self.kind[k] == PAIR_FIRST {
+                // The block's first diagonal entry; inverted with the next row.
+                self.d[k] = d;
+                continue;
+            }
+            if delta > 0.0 && d.abs() <= eps {
+                d = if d < 0.0 { -delta } else { delta };
+            }
+            if d == 0.0 || !d.is_finite() {
+                return Err(LdltError::Pivot);
+            }
+            self.d[k] = d;
+            self.d_inv[k] = d.recip();
+            self.d_inv_off[k] = 0.0;
         }
-        let (rows, mut out) = self.views();
-        factor_rows(&rows, &mut out, 0..rows.n, a_val, shift, eps, delta, None)
-    }
-
-    /// The structure and the values of the factorisation, borrowed apart.
-    fn views(&mut self) -> (Rows<'_>, Out<'_>) {
-        (
-            Rows {
-                n: self.n,
-                a_ptr: &self.a_ptr,
-                a_row: &self.a_row,
-                l_ptr: &self.l_ptr,
-                l_row: &self.l_row,
-                r_ptr: &self.r_ptr,
-                r_col: &self.r_col,
-                r_slot: &self.r_slot,
-                kind: &self.kind,
-            },
-            Out {
-                col0: 0,
-                slot0: 0,
-                l_val: &mut self.l_val,
-                x: &mut self.work,
-                d: &mut self.d,
-                d_inv: &mut self.d_inv,
-                d_inv_off: &mut self.d_inv_off,
-            },
-        )
+        Ok(())
     }
 
     /// y = (A + diag(shift)) x for the symmetric matrix whose upper
@@ -514,17 +402,7 @@ impl Ldlt {
 
     /// Overwrites `x` with the solution of L D L^T x = x.
     pub fn solve_in_place(&self, x: &mut [f64]) {
-        if let Some(s) = self.split {
-            return self.solve_split(x, s);
-        }
-        self.forward(x, 0..self.n);
-        self.diagonal(x);
-        self.backward(x, 0..self.n);
-    }
-
-    /// x := L^{-1} x over the columns `cols` (all of L's rows updated).
-    fn forward(&self, x: &mut [f64], cols: std::ops::Range<usize>) {
-        for j in cols {
+        for j in 0..self.n {
             let xj = x[j];
             if xj != 0.0 {
                 let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
@@ -533,10 +411,6 @@ impl Ldlt {
                 }
             }
         }
-    }
-
-    /// x := D^{-1} x.
-    fn diagonal(&self, x: &mut [f64]) {
         let mut j = 0;
         while j < self.n {
             if self.kind[j] == PAIR_FIRST {
@@ -550,11 +424,7 @@ impl Ldlt {
                 j += 1;
             }
         }
-    }
-
-    /// x := L^{-T} x over the rows `rows`, last first.
-    fn backward(&self, x: &mut [f64], rows: std::ops::Range<usize>) {
-        for j in rows.rev() {
+        for j in (0..self.n).rev() {
             let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
             x[j] -= sparse_dot(&self.l_row[p0..p1], &self.l_val[p0..p1], x);
         }
@@ -585,14 +455,7 @@ mod tests {
             }
             ptr.push(rows.len());
         }
-        (factor_of(&ptr, &rows, None), vals)
-    }
-
-    /// The factor of the upper-triangle pattern (`ptr`, `rows`) with faer's
-    /// simplicial structure, split as given.
-    pub(super) fn factor_of(ptr: &[usize], rows: &[usize], split: Option<(usize, usize)>) -> Ldlt {
-        let n = ptr.len() - 1;
-        let upper = SymbolicSparseColMat::new_checked(n, n, ptr.to_vec(), None, rows.to_vec());
+        let upper = SymbolicSparseColMat::new_checked(n, n, ptr.clone(), None, rows.clone());
         let symbolic = factorize_symbolic_cholesky(
             upper.as_ref(),
             Side::Upper,
@@ -606,7 +469,8 @@ mod tests {
         let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
             panic!("simplicial")
         };
-        Ldlt::new(ptr, rows, s.col_ptr(), s.row_idx(), &vec![false; n], split).unwrap()
+        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx(), &vec![false; n]).unwrap();
+        (f, vals)
     }
 
     /// A sparse symmetric quasi-definite matrix: a positive definite block
@@ -725,19 +589,11 @@ mod tests {
     fn a_pattern_that_is_not_a_factor_is_rejected() {
         // L's structure must start each column with its diagonal.
         assert_eq!(
-            Ldlt::new(
-                &[0, 1, 3],
-                &[0, 0, 1],
-                &[0, 1, 2],
-                &[1, 1],
-                &[false; 2],
-                None
-            )
-            .err(),
+            Ldlt::new(&[0, 1, 3], &[0, 0, 1], &[0, 1, 2], &[1, 1], &[false; 2]).err(),
             Some(LdltError::Pattern)
         );
         assert_eq!(
-            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1], &[false], None).err(),
+            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1], &[false]).err(),
             Some(LdltError::Pattern)
         );
     }

@@ -43,7 +43,6 @@ mod sensitivity;
 mod settings;
 mod solver;
 mod stage_order;
-mod stage_split;
 mod status;
 
 pub use kkt::KktMatrix;

@@ -19,12 +19,10 @@
 
 /// The elimination order of the `dim` unknowns of the symmetric pattern
 /// given by rows (`ptr`, `col`: the whole matrix, diagonal included, no
-/// duplicates) with `bucket[u]` the bucket of unknown u (`None`: none):
-/// buckets in ascending order (a stage each, or a stage of one part of a
-/// split, `stage_split.rs`), minimum degree within a bucket, the unbucketed
-/// last.
-pub(crate) fn staged_order(ptr: &[u32], col: &[u32], bucket: &[Option<u32>]) -> Vec<usize> {
-    let stage = bucket;
+/// duplicates) with `stage[u]` the stage of unknown u (`None`: none):
+/// stages in descending order, minimum degree within a stage, the
+/// unstaged last.
+pub(crate) fn staged_order(ptr: &[u32], col: &[u32], stage: &[Option<u32>]) -> Vec<usize> {
     let dim = stage.len();
     let mut adj: Vec<Vec<u32>> = (0..dim)
         .map(|u| {
@@ -38,10 +36,10 @@ pub(crate) fn staged_order(ptr: &[u32], col: &[u32], bucket: &[Option<u32>]) -> 
                 .collect()
         })
         .collect();
-    // The bucketed unknowns by bucket, each bucket in index order.
+    // The staged unknowns bucketed by stage, each bucket in index order.
     let mut by_stage: Vec<(u32, usize)> =
         (0..dim).filter_map(|u| stage[u].map(|s| (s, u))).collect();
-    by_stage.sort_unstable();
+    by_stage.sort_unstable_by_key(|&(s, u)| (std::cmp::Reverse(s), u));
     let mut order = Vec::with_capacity(dim);
     let mut mark = vec![u32::MAX; dim];
     let mut mass = Vec::new();
@@ -89,11 +87,6 @@ pub(crate) fn staged_order(ptr: &[u32], col: &[u32], bucket: &[Option<u32>]) -> 
     }
     order.extend((0..dim).filter(|&u| stage[u].is_none()));
     order
-}
-
-/// Buckets that eliminate the stages in descending order (the last first).
-pub(crate) fn descending(stage: &[Option<u32>]) -> Vec<Option<u32>> {
-    stage.iter().map(|s| s.map(|s| u32::MAX - s)).collect()
 }
 
 /// Makes `list`, the neighbours of `a`, into (`list` ∪ `nbrs`) without `a`
@@ -145,10 +138,7 @@ mod tests {
         edges.extend((0..5).map(|u| (u, 5)));
         let (ptr, col) = rows(6, &edges);
         let stage = [Some(0), Some(0), Some(1), Some(1), Some(2), None];
-        assert_eq!(
-            staged_order(&ptr, &col, &descending(&stage)),
-            vec![4, 3, 2, 0, 1, 5]
-        );
+        assert_eq!(staged_order(&ptr, &col, &stage), vec![4, 3, 2, 0, 1, 5]);
     }
 
     #[test]
