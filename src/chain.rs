@@ -841,6 +841,7 @@ mod tests {
         let retry = p.retry.unwrap();
         for status in [
             S::MaxIterations,
+            S::Stalled,
             S::RestorationFailed,
             S::Infeasible,
             S::Diverging,

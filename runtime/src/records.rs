@@ -42,6 +42,9 @@ pub enum SolveStatus {
     RestorationFailed,
     /// The step became too small to make progress (usually near a solution).
     StepTooSmall,
+    /// The iterates crawled: the line search cut nearly every step for a
+    /// window of iterations (a different start usually helps).
+    Stalled,
     /// The linear algebra failed.
     NumericalError,
     /// The model could not be evaluated where the solver could not recover.
@@ -52,7 +55,7 @@ pub enum SolveStatus {
 
 impl SolveStatus {
     /// Every status, in declaration order.
-    pub const ALL: [SolveStatus; 13] = [
+    pub const ALL: [SolveStatus; 14] = [
         SolveStatus::Solved,
         SolveStatus::Acceptable,
         SolveStatus::MaxIterations,
@@ -63,6 +66,7 @@ impl SolveStatus {
         SolveStatus::Diverging,
         SolveStatus::RestorationFailed,
         SolveStatus::StepTooSmall,
+        SolveStatus::Stalled,
         SolveStatus::NumericalError,
         SolveStatus::EvaluationError,
         SolveStatus::NotSolved,
@@ -81,6 +85,7 @@ impl SolveStatus {
             SolveStatus::Diverging => "diverging",
             SolveStatus::RestorationFailed => "restoration_failed",
             SolveStatus::StepTooSmall => "step_too_small",
+            SolveStatus::Stalled => "stalled",
             SolveStatus::NumericalError => "numerical_error",
             SolveStatus::EvaluationError => "evaluation_error",
             SolveStatus::NotSolved => "not_solved",
@@ -111,6 +116,7 @@ impl SolveStatus {
             N::Diverging => SolveStatus::Diverging,
             N::RestorationFailed => SolveStatus::RestorationFailed,
             N::StepTooSmall => SolveStatus::StepTooSmall,
+            N::Stalled => SolveStatus::Stalled,
             N::NumericalError => SolveStatus::NumericalError,
             N::EvaluationError => SolveStatus::EvaluationError,
         }

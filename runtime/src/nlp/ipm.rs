@@ -329,6 +329,20 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         true
     }
 
+    /// Records whether this iteration's line search `cut` the step and
+    /// says whether the last `stall_window` iterations stalled (half of them
+    /// cut; see [`Status::Stalled`]).
+    fn stalled(&mut self, cut: bool) -> bool {
+        let w = self.settings.stall_window;
+        if w == 0 {
+            return false;
+        }
+        let c = &mut self.counters;
+        let stalled;
+        (c.stall_bits, stalled) = stall_window_push(c.stall_bits, cut, w);
+        c.iter + 1 >= w && stalled
+    }
+
     /// Largest step in (0, 1] keeping y + alpha d at least (1 - tau) of its
     /// distance to the bounds.
     pub(super) fn max_step_primal(&self, d: &[f64], tau: f64) -> f64 {
@@ -397,14 +411,17 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     }
 
     /// The main loop. Returns how it ended; the iterate stays in `self`.
-    /// When the line search, restoration or the factorisation fail after an
-    /// acceptable iterate was seen, that iterate is restored and the status is
+    /// When the line search, restoration or the factorisation fail (or the
+    /// iterates stall) after an acceptable iterate was seen, that iterate is restored and the status is
     /// `Acceptable`, as IPOPT does.
     pub fn run(&mut self, hook: Option<Hook<'_, N>>) -> Status {
         let status = self.iterate_until_done(hook);
         let failed = matches!(
             status,
-            Status::RestorationFailed | Status::StepTooSmall | Status::NumericalError
+            Status::RestorationFailed
+                | Status::StepTooSmall
+                | Status::Stalled
+                | Status::NumericalError
         );
         if failed && !self.is_resto {
             if let Some(p) = self.acceptable_point.take() {
@@ -510,8 +527,13 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             self.info.dnorm = inf_norm(&self.step.dy);
             let tiny_before = self.search.tiny_steps;
             let searched = self.line_search();
-            if self.info.ls >= super::status::CUT_STEP_TRIALS {
+            let cut = self.info.ls >= super::status::CUT_STEP_TRIALS;
+            if cut {
                 self.counters.profile.cut_steps += 1;
+            }
+            if self.stalled(cut) {
+                self.counters.iter += 1;
+                return Status::Stalled;
             }
             if self.search.tiny_steps == tiny_before {
                 self.search.tiny_steps = 0;
@@ -544,5 +566,53 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             }
             self.counters.iter += 1;
         }
+    }
+}
+
+/// The stall test's window `bits` (bit k: the iteration k back cut its
+/// step) after one more iteration, and whether half of the last `w` cut (a
+/// window that is not full yet counts its missing iterations as not cut).
+fn stall_window_push(bits: u128, cut: bool, w: usize) -> (u128, bool) {
+    let mask = if w >= 128 {
+        u128::MAX
+    } else {
+        (1u128 << w) - 1
+    };
+    let bits = ((bits << 1) | u128::from(cut)) & mask;
+    (bits, w > 0 && 2 * bits.count_ones() as usize >= w)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::stall_window_push;
+
+    /// Feeds `cuts` through a window of `w` and returns the first iteration
+    /// (0-based) at which it reports a stall.
+    fn first_stall(cuts: impl Iterator<Item = bool>, w: usize) -> Option<usize> {
+        let mut bits = 0;
+        for (k, cut) in cuts.enumerate() {
+            let stalled;
+            (bits, stalled) = stall_window_push(bits, cut, w);
+            if stalled {
+                return Some(k);
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn a_stall_is_half_the_window_cut() {
+        // Every step cut: the 50th of a window of 100.
+        assert_eq!(first_stall(std::iter::repeat_n(true, 300), 100), Some(49));
+        // Ten cut, then three watchdog trials not (the crawl of a lap's
+        // refinement): a stall.
+        let crawl = (0..300).map(|k| k % 13 < 10);
+        assert!(first_stall(crawl, 100).is_some());
+        // Two in five cut: never; nor a few scattered cuts.
+        assert_eq!(first_stall((0..1000).map(|k| k % 5 < 2), 100), None);
+        assert_eq!(first_stall((0..1000).map(|k| k % 37 == 0), 100), None);
+        // The whole width of the ring, and off.
+        assert_eq!(first_stall(std::iter::repeat_n(true, 300), 128), Some(63));
+        assert_eq!(first_stall(std::iter::repeat_n(true, 300), 0), None);
     }
 }

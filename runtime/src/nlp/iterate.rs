@@ -200,6 +200,9 @@ pub(crate) struct Counters {
     pub acceptable: usize,
     /// What the iterations had to do (see `IterationProfile`).
     pub profile: super::status::IterationProfile,
+    /// Whether each of the last `Settings::stall_window` iterations cut its
+    /// step: bit k for the iteration k back.
+    pub stall_bits: u128,
 }
 
 /// Buffers the iteration reuses, allocated once.

@@ -113,6 +113,11 @@ pub struct Settings {
     pub soc_min_step_ratio: f64,
     /// Backtracking factor of the line search.
     pub alpha_red_factor: f64,
+    /// The stall test's window: the solve ends `Stalled` when the line
+    /// search cut the step `CUT_STEP_TRIALS` times or more in at least half
+    /// of the last `stall_window` iterations (at most 128; 0 = off,
+    /// IPOPT's behaviour: it has no such test).
+    pub stall_window: usize,
     /// Number of consecutive shortened steps that triggers the watchdog (0 = off).
     pub watchdog_shortened_iter_trigger: usize,
     /// Number of watchdog trial iterations.
@@ -242,6 +247,7 @@ impl Default for Settings {
             kappa_soc: 0.99,
             soc_min_step_ratio: 0.1,
             alpha_red_factor: 0.5,
+            stall_window: 0,
             watchdog_shortened_iter_trigger: 10,
             watchdog_trial_iter_max: 3,
             theta_max_fact: 1e4,
@@ -295,6 +301,17 @@ pub const COLLOCATION_STATIC_DELTA_C: f64 = 1e-6;
 /// each failed or slowed one kinematic grid, 1e-3 did as well as 1e-4.
 pub const COLLOCATION_PERTURB_SKIP_ZERO_ABOVE: f64 = 1e-4;
 
+/// The stall test's window in the collocation preset (`Settings::stall_window`).
+/// A lap's refinement step that had been sent elsewhere by a change of
+/// rounding (Catalunya, 465 intervals from 233) crawled after a restoration
+/// phase, the line search cutting the step in 2,075 of its 3,000 iterations
+/// (88 s; ten cut steps, then watchdog trials that are not cut: about 77 of
+/// every 100), where a retry from a larger barrier parameter solved it in
+/// 152. Half of 100 would have stopped it at iteration 392 or so; the eight
+/// reference laps and corner90's chains cut the step in at most 2 of any 100
+/// consecutive iterations.
+pub const COLLOCATION_STALL_WINDOW: usize = 100;
+
 /// GMRES products allowed per KKT solve on collocation problems (the
 /// general default is 10). With flexible GMRES the products are effective
 /// to the last: corner90_lsd's stated step from one relaxed solution took 63
@@ -324,6 +341,7 @@ impl Settings {
             pivot_tol: COLLOCATION_PIVOT_TOL,
             pivot_delta: COLLOCATION_PIVOT_DELTA,
             perturb_skip_zero_above: COLLOCATION_PERTURB_SKIP_ZERO_ABOVE,
+            stall_window: COLLOCATION_STALL_WINDOW,
             ..Settings::default()
         }
     }
@@ -344,6 +362,9 @@ impl Settings {
         }
         if !pos(self.mu_init) {
             return Err("mu_init");
+        }
+        if self.stall_window > 128 {
+            return Err("stall_window");
         }
         if !(self.mu_linear_decrease_factor > 0.0 && self.mu_linear_decrease_factor < 1.0) {
             return Err("mu_linear_decrease_factor");

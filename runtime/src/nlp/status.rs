@@ -30,6 +30,13 @@ pub enum Status {
     /// The search direction became too small to make progress (IPOPT's
     /// "search direction becomes too small"); the point is usually close to optimal.
     StepTooSmall,
+    /// The iterates crawled: the line search cut the step
+    /// [`CUT_STEP_TRIALS`] times or more in at least half of the last
+    /// `Settings::stall_window` iterations (for example after a restoration
+    /// phase that ended where the filter and negative curvature leave only
+    /// tiny steps). A different start (a larger barrier parameter) usually
+    /// helps.
+    Stalled,
     /// The linear algebra failed (for example no inertia correction helped).
     NumericalError,
     /// The problem functions could not be evaluated (NaN, infinity or
