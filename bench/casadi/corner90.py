@@ -238,7 +238,25 @@ def problems(P):
 # transcribe.rs, evaluate.rs) for the mid-point scheme, piecewise-constant
 # controls, free T.
 
-class Transcription:
+class MidpointIndex:
+    """vdm's layout.rs index maps of the midpoint scheme: states at the
+    nodes, then der(x) and z at the points, then the free controls (needs
+    m.n_x, m.n_z, pt_off, u_off, n_uf)."""
+
+    def x(self, sn, i):
+        return sn * self.m.n_x + i
+
+    def xdot(self, p, i):
+        return self.pt_off + p * (self.m.n_x + self.m.n_z) + i
+
+    def z(self, p, i):
+        return self.pt_off + p * (self.m.n_x + self.m.n_z) + self.m.n_x + i
+
+    def u(self, cp, f):
+        return self.u_off + cp * self.n_uf + f
+
+
+class Transcription(MidpointIndex):
     def __init__(self, prob, model, N, P):
         self.prob, self.m, self.N, self.P = prob, model, N, P
         m = model
@@ -260,19 +278,6 @@ class Transcription:
         self.sn_tau = [k / N for k in range(N)] + [1.0]
         self.pt_tau = [(k + 0.5) / N for k in range(N)]
         self._bounds_and_conditions()
-
-    # index maps
-    def x(self, sn, i):
-        return sn * self.m.n_x + i
-
-    def xdot(self, p, i):
-        return self.pt_off + p * (self.m.n_x + self.m.n_z) + i
-
-    def z(self, p, i):
-        return self.pt_off + p * (self.m.n_x + self.m.n_z) + self.m.n_x + i
-
-    def u(self, cp, f):
-        return self.u_off + cp * self.n_uf + f
 
     def s(self, sn):
         return self.tr_off + 2 * sn

@@ -127,7 +127,7 @@ class SpatialModel:
 # The transcription (runtime/src/collocation) in s: midpoint scheme on equal
 # intervals, piecewise-constant controls, the horizon (one lap) fixed.
 
-class LapTranscription:
+class LapTranscription(c90.MidpointIndex):
     def __init__(self, consts, P):
         m = self.m = SpatialModel()
         self.P = P
@@ -146,18 +146,6 @@ class LapTranscription:
         self.state = {s[0]: i for i, s in enumerate(m.states)}
         self.held = np.array([consts[k] for k in m.INPUTS], float)  # 4 x N
         self._bounds()
-
-    def x(self, sn, i):
-        return sn * self.m.n_x + i
-
-    def xdot(self, p, i):
-        return self.pt_off + p * (self.m.n_x + self.m.n_z) + i
-
-    def z(self, p, i):
-        return self.pt_off + p * (self.m.n_x + self.m.n_z) + self.m.n_x + i
-
-    def u(self, cp, f):
-        return self.u_off + cp * self.n_uf + f
 
     def _bounds(self):
         m, n, N = self.m, self.n, self.N

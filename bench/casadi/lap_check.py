@@ -26,7 +26,7 @@ import numpy as np
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import lap  # noqa: E402
-from nlp_check import arr, rel_diff, sparse_diff  # noqa: E402
+from nlp_check import compare  # noqa: E402
 
 
 def main():
@@ -87,53 +87,8 @@ def main():
     worst = max(worst, model_diff["var_bounds"], model_diff["var_nominals"],
                 model_diff["row_nominals"], model_diff["params_max_abs_diff"])
 
-    def check(name, r):
-        nonlocal worst
-        worst = max(worst, r[0])
-        out[name] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2]}
-
-    same_inf = lambda u, v: bool(np.all(np.isinf(u) == np.isinf(v)) and
-                                 np.all(np.sign(u[np.isinf(u)]) == np.sign(v[np.isinf(v)])))
-    for name, ours in [("x_lower", tr.x_lo), ("x_upper", tr.x_hi), ("g_lower", tr.g_lo),
-                       ("g_upper", tr.g_hi)]:
-        theirs = arr(vd[name])
-        fin = np.isfinite(theirs) & np.isfinite(ours)
-        check(name, rel_diff(theirs[fin], ours[fin]))
-        out[name]["same_infinities"] = same_inf(theirs, ours)
-        if not out[name]["same_infinities"]:
-            worst = np.inf
-    check("x_scale", rel_diff(arr(vd["x_scale"]), tr.x_scale))
-    check("g_scale", rel_diff(arr(vd["g_scale"]), tr.g_scale))
-    check("start_point", rel_diff(arr(vd["x0"]), x0))
-    out["start_point"]["what"] = "vdm guess_from(--guess), exported and taken over by lap.py"
-
-    jp = [tuple(e) for e in vd["jac_pattern"]]
-    hp = [tuple(e) for e in vd["hess_pattern"]]
-    lv = arr(vd["lambda"])
-    out["points"] = []
-    for name, xv, ev in zip(names, pts, vd["evals"]):
-        fv, gr, gv, J, H = fun(xv, lv)
-        Jt, Ht = J.sparsity().get_triplet(), H.sparsity().get_triplet()
-        res = {"point": name}
-        r = rel_diff(np.array([ev["f"]]), np.array([float(fv)]))
-        res["objective"] = {"vdm": ev["f"], "casadi": float(fv), "rel_diff": r[0]}
-        worst = max(worst, r[0])
-        gt, go = arr(ev["grad"]), np.array(gr).ravel()
-        r = rel_diff(gt, go)
-        res["gradient"] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2],
-                           "max_abs_diff_rel_to_max": r[2] / max(np.max(np.abs(gt)), 1e-300)}
-        gtheirs, gours = arr(ev["g"]), np.array(gv).ravel()
-        r = rel_diff(gtheirs, gours)
-        res["constraints"] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2],
-                              "max_abs_diff_scaled": float(np.max(np.abs(gtheirs - gours) * tr.g_scale))}
-        res["jacobian"] = sparse_diff(jp, arr(ev["jac"]), list(zip(*Jt)), np.array(J.nonzeros()))
-        res["hessian"] = sparse_diff(hp, arr(ev["hess"]), list(zip(*Ht)), np.array(H.nonzeros()),
-                                     symmetric=True)
-        worst = max(worst, res["gradient"]["max_abs_diff_rel_to_max"],
-                    res["jacobian"]["max_diff_rel_to_row_max"],
-                    res["hessian"]["max_diff_rel_to_row_max"],
-                    res["constraints"]["max_abs_diff_scaled"] / max(1.0, np.max(np.abs(gours))))
-        out["points"].append(res)
+    what = "vdm guess_from(--guess), exported and taken over by lap.py"
+    worst = compare(out, tr, vd, fun, x0, what, names, pts, worst)
     out["worst"] = worst
     out["agree"] = bool(worst <= a.tol)
     json.dump(out, sys.stdout, indent=1)

@@ -66,6 +66,66 @@ def sparse_diff(pat_v, val_v, pat_c, val_c, symmetric=False):
             "pattern_vdm": len(A), "pattern_casadi": len(B)}
 
 
+def compare(out, tr, vd, fun, x0, what, names, pts, worst):
+    """Compares vdm's NLP (`vd`, vdm_nlp_eval's output at `pts`) with the
+    CasADi one (`tr`, `fun` = (f, grad f, g, J, tril H) of (x, lambda)) into
+    `out`: variable and row bounds (same infinities, same signs), scale
+    factors, the start point `x0` (`what` it is), and at every point the
+    objective, its gradient, the rows, the Jacobian and the Hessian of the
+    Lagrangian over the union of the patterns. Returns the worst of `worst`
+    and every difference that decides the check."""
+
+    def check(name, r):
+        nonlocal worst
+        worst = max(worst, r[0])
+        out[name] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2]}
+
+    same_inf = lambda u, v: bool(np.all(np.isinf(u) == np.isinf(v)) and
+                                 np.all(np.sign(u[np.isinf(u)]) == np.sign(v[np.isinf(v)])))
+    for name, ours in [("x_lower", tr.x_lo), ("x_upper", tr.x_hi), ("g_lower", tr.g_lo),
+                       ("g_upper", tr.g_hi)]:
+        theirs = arr(vd[name])
+        fin = np.isfinite(theirs) & np.isfinite(ours)
+        check(name, rel_diff(theirs[fin], ours[fin]))
+        out[name]["same_infinities"] = same_inf(theirs, ours)
+        if not out[name]["same_infinities"]:
+            worst = np.inf
+    check("x_scale", rel_diff(arr(vd["x_scale"]), tr.x_scale))
+    check("g_scale", rel_diff(arr(vd["g_scale"]), tr.g_scale))
+    check("start_point", rel_diff(arr(vd["x0"]), x0))
+    out["start_point"]["what"] = what
+
+    jp = [tuple(e) for e in vd["jac_pattern"]]
+    hp = [tuple(e) for e in vd["hess_pattern"]]
+    lv = arr(vd["lambda"])
+    out["points"] = []
+    for name, xv, ev in zip(names, pts, vd["evals"]):
+        fv, gr, gv, J, H = fun(xv, lv)
+        Jt, Ht = J.sparsity().get_triplet(), H.sparsity().get_triplet()
+        res = {"point": name}
+        r = rel_diff(np.array([ev["f"]]), np.array([float(fv)]))
+        res["objective"] = {"vdm": ev["f"], "casadi": float(fv), "rel_diff": r[0]}
+        worst = max(worst, r[0])
+        gt, go = arr(ev["grad"]), np.array(gr).ravel()
+        r = rel_diff(gt, go)
+        res["gradient"] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2],
+                           "max_abs_diff_rel_to_max": r[2] / max(np.max(np.abs(gt)), 1e-300)}
+        # absolute differences matter for residuals near 0: report both
+        gtheirs, gours = arr(ev["g"]), np.array(gv).ravel()
+        r = rel_diff(gtheirs, gours)
+        res["constraints"] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2],
+                              "max_abs_diff_scaled": float(np.max(np.abs(gtheirs - gours) * tr.g_scale))}
+        res["jacobian"] = sparse_diff(jp, arr(ev["jac"]), list(zip(*Jt)), np.array(J.nonzeros()))
+        res["hessian"] = sparse_diff(hp, arr(ev["hess"]), list(zip(*Ht)), np.array(H.nonzeros()),
+                                     symmetric=True)
+        worst = max(worst, res["gradient"]["max_abs_diff_rel_to_max"],
+                    res["jacobian"]["max_diff_rel_to_row_max"],
+                    res["hessian"]["max_diff_rel_to_row_max"],
+                    res["constraints"]["max_abs_diff_scaled"] / max(1.0, np.max(np.abs(gours))))
+        out["points"].append(res)
+    return worst
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--problem", required=True)
@@ -98,54 +158,10 @@ def main():
 
     out = {"problem": a.problem, "vdm_model": vd["model"], "n": [vd["n"], tr.n],
            "m": [vd["m"], len(tr.g_lo)]}
-    worst = 0.0
 
-    def check(name, r):
-        nonlocal worst
-        worst = max(worst, r[0])
-        out[name] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2]}
-
-    same_inf = lambda u, v: bool(np.all(np.isinf(u) == np.isinf(v)))
-    for name, ours in [("x_lower", tr.x_lo), ("x_upper", tr.x_hi), ("g_lower", tr.g_lo),
-                       ("g_upper", tr.g_hi)]:
-        theirs = arr(vd[name])
-        fin = np.isfinite(theirs) & np.isfinite(ours)
-        check(name, rel_diff(theirs[fin], ours[fin]))
-        out[name]["same_infinities"] = same_inf(theirs, ours)
-        if not out[name]["same_infinities"]:
-            worst = np.inf
-    check("x_scale", rel_diff(arr(vd["x_scale"]), tr.x_scale))
-    check("g_scale", rel_diff(arr(vd["g_scale"]), tr.g_scale))
     ours0 = tr.guess(json.load(open(a.guess)) if a.guess else None)
-    check("start_point", rel_diff(arr(vd["x0"]), ours0))
-    out["start_point"]["what"] = "vdm guess_from(--guess)" if a.guess else "vdm default guess"
-
-    jp = [tuple(e) for e in vd["jac_pattern"]]
-    hp = [tuple(e) for e in vd["hess_pattern"]]
-    lv = arr(vd["lambda"])
-    out["points"] = []
-    for p, xv, ev in zip(a.points, pts, vd["evals"]):
-        fv, gr, gv, J, H = fun(xv, lv)
-        Jt = J.sparsity().get_triplet()
-        Ht = H.sparsity().get_triplet()
-        res = {"file": p}
-        r = rel_diff(np.array([ev["f"]]), np.array([float(fv)]))
-        res["objective"] = {"vdm": ev["f"], "casadi": float(fv), "rel_diff": r[0]}
-        worst = max(worst, r[0])
-        for name, theirs, ours in [("gradient", arr(ev["grad"]), np.array(gr).ravel()),
-                                   ("constraints", arr(ev["g"]), np.array(gv).ravel())]:
-            r = rel_diff(theirs, ours)
-            # absolute differences matter for residuals near 0: report both
-            res[name] = {"max_rel_diff": r[0], "at": r[1], "max_abs_diff": r[2]}
-        gtheirs, gours = arr(ev["g"]), np.array(gv).ravel()
-        res["constraints"]["max_abs_diff_scaled"] = float(np.max(np.abs(gtheirs - gours) * tr.g_scale))
-        res["jacobian"] = sparse_diff(jp, arr(ev["jac"]), list(zip(*Jt)), np.array(J.nonzeros()))
-        res["hessian"] = sparse_diff(hp, arr(ev["hess"]), list(zip(*Ht)), np.array(H.nonzeros()),
-                                     symmetric=True)
-        worst = max(worst, res["jacobian"]["max_diff_rel_to_row_max"],
-                    res["hessian"]["max_diff_rel_to_row_max"],
-                    res["constraints"]["max_abs_diff_scaled"] / max(1.0, np.max(np.abs(gours))))
-        out["points"].append(res)
+    what = "vdm guess_from(--guess)" if a.guess else "vdm default guess"
+    worst = compare(out, tr, vd, fun, ours0, what, a.points, pts, 0.0)
     out["worst"] = worst
     out["agree"] = bool(worst <= a.tol)
     json.dump(out, sys.stdout, indent=1)

@@ -340,7 +340,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         let c = &mut self.counters;
         let stalled;
         (c.stall_bits, stalled) = stall_window_push(c.stall_bits, cut, w);
-        c.iter + 1 >= w && stalled
+        c.iter >= w && stalled
     }
 
     /// Largest step in (0, 1] keeping y + alpha d at least (1 - tau) of its
@@ -412,8 +412,8 @@ impl<'a, N: Nlp> Ipm<'a, N> {
 
     /// The main loop. Returns how it ended; the iterate stays in `self`.
     /// When the line search, restoration or the factorisation fail (or the
-    /// iterates stall) after an acceptable iterate was seen, that iterate is restored and the status is
-    /// `Acceptable`, as IPOPT does.
+    /// iterates stall) after an acceptable iterate was seen, that iterate is
+    /// restored and the status is `Acceptable`, as IPOPT does.
     pub fn run(&mut self, hook: Option<Hook<'_, N>>) -> Status {
         let status = self.iterate_until_done(hook);
         let failed = matches!(
@@ -531,10 +531,6 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             if cut {
                 self.counters.profile.cut_steps += 1;
             }
-            if self.stalled(cut) {
-                self.counters.iter += 1;
-                return Status::Stalled;
-            }
             if self.search.tiny_steps == tiny_before {
                 self.search.tiny_steps = 0;
             } else if self.search.tiny_steps >= 2
@@ -565,13 +561,19 @@ impl<'a, N: Nlp> Ipm<'a, N> {
                 }
             }
             self.counters.iter += 1;
+            // After the tests that end next to a solution and after a
+            // restoration phase the failed line search asked for.
+            if self.stalled(cut) {
+                return Status::Stalled;
+            }
         }
     }
 }
 
 /// The stall test's window `bits` (bit k: the iteration k back cut its
 /// step) after one more iteration, and whether half of the last `w` cut (a
-/// window that is not full yet counts its missing iterations as not cut).
+/// window that is not full yet counts its missing iterations as not cut;
+/// the solver asks only once `w` iterations are done).
 fn stall_window_push(bits: u128, cut: bool, w: usize) -> (u128, bool) {
     let mask = if w >= 128 {
         u128::MAX
