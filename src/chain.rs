@@ -348,6 +348,9 @@ pub struct Outcome {
     /// (`collocation::KktSensitivity::seconds`) included (zero when not
     /// asked for).
     pub sensitivity_seconds: f64,
+    /// Wall time of the chain, from the check of its input to the last
+    /// step's end, the sensitivities excluded (s).
+    pub solve_seconds: f64,
     /// The last step's solution and raw result, to start another solve
     /// from; `None` when no step finished.
     pub warm: Option<Warm>,
@@ -396,6 +399,7 @@ pub fn run(
     if opts.solver == NlpSolver::Ipopt && !cfg!(feature = "ipopt") {
         return Err(Error::NoIpopt);
     }
+    let started = Instant::now();
     check_values(program, top, &opts.values)?;
     let mut guess = first_guess(program, top, base, opts)?;
     let mut steps = plan(program, top, guess.is_some(), opts.nodes, opts.scheme);
@@ -568,6 +572,11 @@ pub fn run(
         last_step = Some((model, spec, file_params));
     }
     let t_sens = Instant::now();
+    let kkt_seconds = last_raw
+        .as_ref()
+        .and_then(|r| r.kkt_sensitivity())
+        .map_or(0.0, |k| k.seconds);
+    let solve_seconds = started.elapsed().as_secs_f64() - kkt_seconds;
     if let (true, None, Some(sol), Some((model, spec, file_params)), Some(raw)) = (
         opts.sensitivities,
         stopped,
@@ -587,11 +596,7 @@ pub fn run(
     }
     // The last step's KKT part of the sensitivities included.
     let sensitivity_seconds = if opts.sensitivities {
-        t_sens.elapsed().as_secs_f64()
-            + last_raw
-                .as_ref()
-                .and_then(|r| r.kkt_sensitivity())
-                .map_or(0.0, |k| k.seconds)
+        t_sens.elapsed().as_secs_f64() + kkt_seconds
     } else {
         0.0
     };
@@ -614,6 +619,7 @@ pub fn run(
         steps: records,
         planned: total,
         stopped,
+        solve_seconds,
         sensitivity_seconds,
         warm,
     })

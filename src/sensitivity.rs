@@ -87,11 +87,15 @@ pub fn sensitivities(
         problem: pr.name.clone(),
         source,
     })?;
-    // With respect to the values the model saw (after the problem's `set`).
-    let model_grad = tr.parameter_gradient(raw).map_err(|source| Error::Solve {
-        problem: pr.name.clone(),
-        source,
-    })?;
+    // With respect to the values the model saw (after the problem's `set`);
+    // the KKT part computed it already when there is one.
+    let model_grad = match kkt {
+        Some(k) => k.model_gradient.clone(),
+        None => tr.parameter_gradient(raw).map_err(|source| Error::Solve {
+            problem: pr.name.clone(),
+            source,
+        })?,
+    };
     let mut grad = model_grad.clone();
     // dT*/dp and the active-set test through the model, per model parameter.
     let model_dt: Option<Vec<f64>> = kkt.map(|k| k.d_final_time.clone());

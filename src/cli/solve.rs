@@ -376,8 +376,11 @@ pub fn solve(a: SolveArgs) -> ExitCode {
     }
     if !sol.sensitivities.is_empty() {
         println!(
-            "{}: dJ*/dp and dT*/dp at the optimum ({:.3} s; valid while the active set holds):",
-            a.problem, outcome.sensitivity_seconds
+            "{}: dJ*/dp and dT*/dp at the optimum ({:.3} s, {:.1} % of the solve's {:.3} s; valid while the active set holds):",
+            a.problem,
+            outcome.sensitivity_seconds,
+            100.0 * outcome.sensitivity_seconds / outcome.solve_seconds,
+            outcome.solve_seconds
         );
         print!("{}", super::sensitivity::table(&sol.sensitivities, None));
     }

@@ -452,6 +452,7 @@ impl Context<'_> {
                 steps: Vec::new(),
                 planned: 0,
                 stopped: Some(0),
+                solve_seconds: 0.0,
                 sensitivity_seconds: 0.0,
                 warm: None,
             });

@@ -346,7 +346,7 @@ fn solve_step(
     settings: &Settings,
     guess: Option<&OcpSolution>,
     warm: Option<&WarmPoint>,
-    mut reuse: Option<&mut nlp::KktReuse>,
+    reuse: Option<&mut nlp::KktReuse>,
     log: &mut dyn Write,
     sensitivities: bool,
 ) -> Result<(OcpSolution, WarmPoint), OcpError> {
@@ -356,14 +356,37 @@ fn solve_step(
         tr.set_initial_point(x)?;
     }
     let warm = warm.and_then(|w| tr.warm_start(w));
-    let raw = match reuse.as_deref_mut() {
-        Some(r) => nlp::solve_reusing(&mut tr, settings, warm.as_ref(), log, r)?,
-        None => nlp::solve_with(&mut tr, settings, warm.as_ref(), log)?,
-    };
-    let sensitivity = if sensitivities && raw.status.is_success() {
-        tr.kkt_sensitivity(&raw, settings, reuse)?
-    } else {
-        None
+    let (raw, sensitivity) = match reuse {
+        Some(r) if sensitivities && tr.final_time_functional().is_some() => {
+            let (raw, kkt) = nlp::solve_with_kkt(&mut tr, settings, warm.as_ref(), log, r)?;
+            let sensitivity = match kkt {
+                Some(Ok(mut kkt)) => {
+                    let s = tr.kkt_sensitivity_at(&raw, &mut kkt);
+                    kkt.give_back(r);
+                    s?
+                }
+                Some(Err(e)) => {
+                    return Err(OcpError::Invalid(format!(
+                        "the KKT matrix at the solution: {e}"
+                    )))
+                }
+                None => None,
+            };
+            (raw, sensitivity)
+        }
+        Some(r) => (
+            nlp::solve_reusing(&mut tr, settings, warm.as_ref(), log, r)?,
+            None,
+        ),
+        None => {
+            let raw = nlp::solve_with(&mut tr, settings, warm.as_ref(), log)?;
+            let sensitivity = if sensitivities && raw.status.is_success() {
+                tr.kkt_sensitivity(&raw, settings, None)?
+            } else {
+                None
+            };
+            (raw, sensitivity)
+        }
     };
     let sol = tr.solution(&raw)?;
     let mut point = tr.warm_point(raw);

@@ -17,8 +17,10 @@ use super::spec::OcpSpec;
 use super::transcribe::Transcription;
 use crate::model::Model;
 
-/// Right-hand sides solved together in the active-set test.
-const FORWARD_BLOCK: usize = 8;
+/// A KKT matrix that could not be had, as an error of the transcription.
+fn kkt_error(e: KktAtError) -> OcpError {
+    OcpError::Invalid(format!("the KKT matrix at the solution: {e}"))
+}
 
 impl<'m> Transcription<'m> {
     /// dL/dp through the model at the raw result `raw` (unscaled primal
@@ -131,6 +133,9 @@ pub struct NlpBounds {
 /// 1 % step of a parameter would change the active set.
 #[derive(Clone, Debug)]
 pub struct KktSensitivity {
+    /// dL/dp through the model, as [`Transcription::parameter_gradient`]
+    /// gives it (from the same evaluations), one entry per model parameter.
+    pub model_gradient: Vec<f64>,
     /// dT*/dp through the model (its equations, constraints and integrand
     /// rows), one entry per model parameter.
     pub d_final_time: Vec<f64>,
@@ -182,7 +187,7 @@ impl<'m> Transcription<'m> {
     /// of the NLP's variables: `T` itself, or in the spatial formulation
     /// the time state's last value minus its first; `None` when the final
     /// time is fixed (or the time state is not a state).
-    fn final_time_functional(&self) -> Option<Vec<(usize, f64)>> {
+    pub(super) fn final_time_functional(&self) -> Option<Vec<(usize, f64)>> {
         let lay = &self.layout;
         match &self.spec.spatial {
             Some(sp) => {
@@ -204,7 +209,13 @@ impl<'m> Transcription<'m> {
     /// multipliers and the integrand rows by the quadrature) mapped to the
     /// NLP's columns, the final time's column from the quadrature's
     /// `h = T / N`, and `dg/dp` of the model rows (`Model::param_jacobian`).
-    fn model_param_residuals(&self, raw: &Solution) -> Result<Vec<KktVector>, OcpError> {
+    ///
+    /// Also returns [`Transcription::parameter_gradient`] (dL/dp through the
+    /// model), from the same evaluations of the parameter Jacobian.
+    fn model_param_residuals(
+        &self,
+        raw: &Solution,
+    ) -> Result<(Vec<KktVector>, Vec<f64>), OcpError> {
         let model = self.model;
         let lay = &self.layout;
         let (n, m) = (lay.n, self.g_lower.len());
@@ -212,6 +223,7 @@ impl<'m> Transcription<'m> {
         let pj_pat = model.param_jacobian_pattern();
         let mh_pat = model.mixed_hessian_pattern();
         let mut r: Vec<KktVector> = (0..n_p).map(|_| KktVector::zeros(n, m)).collect();
+        let mut grad = vec![0.0; n_p];
         let nf = lay.intervals as f64;
         let h = self.final_time_at(&raw.x) / nf;
         let mut v = vec![0.0; lay.n_v];
@@ -248,13 +260,18 @@ impl<'m> Transcription<'m> {
                 let (row, param) = (row as usize, param as usize);
                 if row < lay.n_mc {
                     r[param].lambda[r0 + row] += d;
-                } else if let Some(t) = lay.t_idx {
-                    // d/dT of the quadrature weight h b = T b / N.
-                    r[param].x[t] += b / nf * self.integral_weights[row - lay.n_mc] * d;
+                    grad[param] += raw.lambda[r0 + row] * d;
+                } else {
+                    let w = self.integral_weights[row - lay.n_mc];
+                    grad[param] += h * b * w * d;
+                    if let Some(t) = lay.t_idx {
+                        // d/dT of the quadrature weight h b = T b / N.
+                        r[param].x[t] += b / nf * w * d;
+                    }
                 }
             }
         }
-        Ok(r)
+        Ok((r, grad))
     }
 
     /// The first-order sensitivities of the solution `raw` of this
@@ -276,6 +293,26 @@ impl<'m> Transcription<'m> {
         settings: &Settings,
         reuse: Option<&mut KktReuse>,
     ) -> Result<Option<KktSensitivity>, OcpError> {
+        if self.final_time_functional().is_none() {
+            return Ok(None);
+        }
+        let mut reuse = reuse;
+        let mut kkt = KktAt::new(self, settings, raw, reuse.as_deref_mut()).map_err(kkt_error)?;
+        let out = self.kkt_sensitivity_at(raw, &mut kkt);
+        if let Some(reuse) = reuse {
+            kkt.give_back(reuse);
+        }
+        out
+    }
+
+    /// As [`Transcription::kkt_sensitivity`] with the KKT matrix `kkt` at
+    /// `raw` already factorised (by [`crate::nlp::solve_with_kkt`]); its
+    /// factorisation's time is counted in `seconds`.
+    pub fn kkt_sensitivity_at(
+        &self,
+        raw: &Solution,
+        kkt: &mut KktAt,
+    ) -> Result<Option<KktSensitivity>, OcpError> {
         let t0 = std::time::Instant::now();
         let Some(e_t) = self.final_time_functional() else {
             return Ok(None);
@@ -288,10 +325,7 @@ impl<'m> Transcription<'m> {
                 raw.lambda.len(),
             )));
         }
-        let r = self.model_param_residuals(raw)?;
-        let bad = |e: KktAtError| OcpError::Invalid(format!("the KKT matrix at the solution: {e}"));
-        let mut reuse = reuse;
-        let mut kkt = KktAt::new(self, settings, raw, reuse.as_deref_mut()).map_err(bad)?;
+        let (r, model_gradient) = self.model_param_residuals(raw)?;
         let mut e = KktVector::zeros(n, m);
         for &(c, a) in &e_t {
             e.x[c] = a;
@@ -305,23 +339,20 @@ impl<'m> Transcription<'m> {
                 self.params[j] != 0.0 && r[j].x.iter().chain(&r[j].lambda).any(|&v| v != 0.0)
             })
             .collect();
-        for block in wanted.chunks(FORWARD_BLOCK) {
-            let rhs: Vec<&KktVector> = block.iter().map(|&j| &r[j]).collect();
-            let Some(du) = kkt.solve_many_unrefined(&rhs) else {
-                continue;
-            };
-            for (&j, du) in block.iter().zip(&du) {
-                let step = 0.01 * self.params[j].abs();
-                active[j] = self.complementarity_crossings(raw, &kkt, du, step);
+        let rhs: Vec<&KktVector> = wanted.iter().map(|&j| &r[j]).collect();
+        let steps: Vec<f64> = wanted
+            .iter()
+            .map(|&j| 0.01 * self.params[j].abs())
+            .collect();
+        if let Some(counts) = kkt.bound_crossings(&rhs, &steps) {
+            for (&j, c) in wanted.iter().zip(counts) {
+                active[j] = c;
             }
         }
         let delta_w = kkt.delta_w();
         let (sigma_x, sigma_g) = (kkt.sigma_x.clone(), kkt.sigma_g.clone());
-        if let Some(reuse) = reuse {
-            kkt.give_back(reuse);
-        }
         let Some(w) = w else {
-            return Err(bad(KktAtError::Factorization));
+            return Err(kkt_error(KktAtError::Factorization));
         };
         let d_final_time = r.iter().map(|rj| -w.dot(rj)).collect();
         let equality = self
@@ -331,71 +362,15 @@ impl<'m> Transcription<'m> {
             .map(|(l, u)| l == u)
             .collect();
         Ok(Some(KktSensitivity {
+            model_gradient,
             d_final_time,
             active_set_changes: active,
             delta_w,
-            seconds: t0.elapsed().as_secs_f64(),
+            seconds: kkt.seconds() + t0.elapsed().as_secs_f64(),
             adjoint: w,
             sigma_x,
             sigma_g,
             equality,
         }))
-    }
-
-    /// How many bounds the step `step * du` (`du = K^{-1} r`, the negated
-    /// first-order change) takes through complementarity (see
-    /// [`Transcription::kkt_sensitivity`]): the distance to a bound is
-    /// `z / Sigma` where the bound has a multiplier, else the distance in
-    /// the NLP's bounds.
-    fn complementarity_crossings(
-        &self,
-        raw: &Solution,
-        kkt: &KktAt,
-        du: &KktVector,
-        step: f64,
-    ) -> usize {
-        let distance = |z: f64, sigma: f64, plain: f64| {
-            if z > 0.0 && sigma > 0.0 {
-                z / sigma
-            } else {
-                plain
-            }
-        };
-        let mut count = 0;
-        for k in 0..raw.x.len() {
-            if self.x_lower[k] == self.x_upper[k] {
-                // Fixed: a constant of the problem, whatever the parameter.
-                continue;
-            }
-            let dx = step * du.x[k].abs();
-            if self.x_lower[k].is_finite() {
-                let d = distance(raw.z_lower[k], kkt.sigma_x.0[k], raw.x[k] - self.x_lower[k]);
-                count += usize::from(dx >= d);
-            }
-            if self.x_upper[k].is_finite() {
-                let d = distance(raw.z_upper[k], kkt.sigma_x.1[k], self.x_upper[k] - raw.x[k]);
-                count += usize::from(dx >= d);
-            }
-        }
-        for i in 0..raw.lambda.len() {
-            if self.g_lower[i] == self.g_upper[i] {
-                continue;
-            }
-            let ds = step * du.slack[i].abs();
-            let lam = raw.lambda[i];
-            if self.g_lower[i].is_finite() {
-                let d = distance(
-                    (-lam).max(0.0),
-                    kkt.sigma_g.0[i],
-                    raw.g[i] - self.g_lower[i],
-                );
-                count += usize::from(ds >= d);
-            }
-            if self.g_upper[i].is_finite() {
-                let d = distance(lam.max(0.0), kkt.sigma_g.1[i], self.g_upper[i] - raw.g[i]);
-                count += usize::from(ds >= d);
-            }
-        }
-        count
     }
 }

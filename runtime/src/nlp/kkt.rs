@@ -450,25 +450,32 @@ impl KktSystem {
 }
 
 impl KktSystem {
-    /// [`KktSystem::solve_unrefined`] for `k` right-hand sides at once,
-    /// interleaved (entry `i` of right-hand side `c` at `rhs[i * k + c]`,
-    /// and so in `sol`). Returns false as that does.
-    pub fn solve_block_unrefined(&mut self, rhs: &[f64], sol: &mut [f64], k: usize) -> bool {
-        if !self.factored || rhs.len() != self.dim * k || sol.len() != self.dim * k {
+    /// The position in the factor's order of every unknown (primal, then
+    /// dual): the layout [`KktSystem::solve_block_permuted_unrefined`]
+    /// works in.
+    pub fn positions(&self) -> Vec<usize> {
+        let mut pos = vec![0; self.dim];
+        for (q, &i) in self.pattern.fwd.iter().enumerate() {
+            pos[i] = q;
+        }
+        pos
+    }
+
+    /// [`KktSystem::solve_unrefined`] for `k` right-hand sides at once, in
+    /// place, in the factor's order and interleaved: entry `i` of
+    /// right-hand side `c` at `x[positions()[i] * k + c]` (the caller
+    /// gathers into that layout directly, with no copy here). Widths 4 and
+    /// 8 are solved as vectors (pad a block with zero right-hand sides to
+    /// them). Returns false as that does.
+    pub fn solve_block_permuted_unrefined(&mut self, x: &mut [f64], k: usize) -> bool {
+        if !self.factored || x.len() != self.dim * k {
             return false;
         }
         let t0 = Instant::now();
         self.n_solves += k;
-        let mut p = vec![0.0; self.dim * k];
-        for (q, &i) in self.pattern.fwd.iter().enumerate() {
-            p[q * k..(q + 1) * k].copy_from_slice(&rhs[i * k..(i + 1) * k]);
-        }
-        self.ldlt.solve_block_in_place(&mut p, k);
-        for (q, &i) in self.pattern.fwd.iter().enumerate() {
-            sol[i * k..(i + 1) * k].copy_from_slice(&p[q * k..(q + 1) * k]);
-        }
+        self.ldlt.solve_block_in_place(x, k);
         self.t_solve += t0.elapsed();
-        sol.iter().all(|v| v.is_finite())
+        x.iter().all(|v| v.is_finite())
     }
 }
 

@@ -355,6 +355,12 @@ impl Ldlt {
     /// interleaved (entry `i` of right-hand side `c` at `x[i * k + c]`): L is
     /// read once for all of them.
     pub fn solve_block_in_place(&self, x: &mut [f64], k: usize) {
+        match k {
+            1 => return self.solve_in_place(x),
+            8 => return self.solve_block_fixed::<8>(x),
+            4 => return self.solve_block_fixed::<4>(x),
+            _ => {}
+        }
         let mut xj = vec![0.0; k];
         for j in 0..self.n {
             xj.copy_from_slice(&x[j * k..(j + 1) * k]);
@@ -396,6 +402,58 @@ impl Ldlt {
             }
             for (a, b) in x[j * k..(j + 1) * k].iter_mut().zip(&xj) {
                 *a -= b;
+            }
+        }
+    }
+
+    /// [`Ldlt::solve_block_in_place`] for `K` known at compile time: the
+    /// right-hand sides of one row are a `[f64; K]`, so each update of a
+    /// row is one vector operation.
+    fn solve_block_fixed<const K: usize>(&self, x: &mut [f64]) {
+        fn row<const K: usize>(x: &mut [f64], i: usize) -> &mut [f64; K] {
+            (&mut x[i * K..(i + 1) * K]).try_into().expect("K entries")
+        }
+        for j in 0..self.n {
+            let xj = *row::<K>(x, j);
+            if xj.iter().all(|v| *v == 0.0) {
+                continue;
+            }
+            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
+                let xi = row::<K>(x, i as usize);
+                for c in 0..K {
+                    xi[c] -= l * xj[c];
+                }
+            }
+        }
+        let mut j = 0;
+        while j < self.n {
+            if self.kind[j] == PAIR_FIRST {
+                let (off, d0, d1) = (self.d_inv_off[j], self.d_inv[j], self.d_inv[j + 1]);
+                let (a, b) = (*row::<K>(x, j), *row::<K>(x, j + 1));
+                for c in 0..K {
+                    row::<K>(x, j)[c] = d0 * a[c] + off * b[c];
+                    row::<K>(x, j + 1)[c] = off * a[c] + d1 * b[c];
+                }
+                j += 2;
+            } else {
+                let d = self.d_inv[j];
+                row::<K>(x, j).iter_mut().for_each(|v| *v *= d);
+                j += 1;
+            }
+        }
+        for j in (0..self.n).rev() {
+            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+            let mut acc = [0.0; K];
+            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
+                let xi = row::<K>(x, i as usize);
+                for c in 0..K {
+                    acc[c] += l * xi[c];
+                }
+            }
+            let xj = row::<K>(x, j);
+            for c in 0..K {
+                xj[c] -= acc[c];
             }
         }
     }
@@ -444,6 +502,11 @@ mod tests {
     /// A factor for the upper triangle of dense symmetric `a` (entries with
     /// `a[i][j] != 0` or on the diagonal), and the upper values.
     fn setup(a: &[Vec<f64>]) -> (Ldlt, Vec<f64>) {
+        setup_pairs(a, &[])
+    }
+
+    /// As `setup`, with a 2 x 2 pivot starting at each column of `pairs`.
+    fn setup_pairs(a: &[Vec<f64>], pairs: &[usize]) -> (Ldlt, Vec<f64>) {
         let n = a.len();
         let (mut ptr, mut rows, mut vals) = (vec![0usize], vec![], vec![]);
         for j in 0..n {
@@ -469,7 +532,9 @@ mod tests {
         let SymbolicCholeskyRaw::Simplicial(s) = symbolic.raw() else {
             panic!("simplicial")
         };
-        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx(), &vec![false; n]).unwrap();
+        let mut first = vec![false; n];
+        pairs.iter().for_each(|&j| first[j] = true);
+        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx(), &first).unwrap();
         (f, vals)
     }
 
@@ -631,6 +696,50 @@ mod tests {
         assert!(invert_block(1.0, 1.0, 1.0, 0.0, 0.0).is_none());
         let (_, l) = invert_block(1.0, 1.0, 1.0, 1e-12, 1e-7).unwrap();
         assert_eq!(l, [2.0, 1e-7]);
+    }
+
+    #[test]
+    fn block_solves_equal_one_right_hand_side_at_a_time() {
+        // A dense indefinite matrix (every L pattern full, so 2 x 2 pivots
+        // are allowed anywhere) and a sparse quasi-definite one.
+        let mut dense = quasi_definite(5, 4, 3);
+        for (i, row) in dense.iter_mut().enumerate() {
+            for (j, v) in row.iter_mut().enumerate() {
+                if *v == 0.0 {
+                    *v = 0.01 * (1 + i + j) as f64;
+                }
+            }
+        }
+        let sparse = quasi_definite(8, 5, 11);
+        for (a, pairs) in [(&dense, vec![1usize, 5]), (&sparse, vec![])] {
+            let (mut f, vals) = setup_pairs(a, &pairs);
+            let n = a.len();
+            f.factorize(&vals, &vec![0.0; n], 1e-14, 1e-10).unwrap();
+            for k in [1, 3, 4, 8] {
+                // Right-hand side c is zero for c = 1 (the skipped rows).
+                let b: Vec<f64> = (0..n * k)
+                    .map(|q| {
+                        if q % k == 1 {
+                            0.0
+                        } else {
+                            (q as f64 * 0.37).sin()
+                        }
+                    })
+                    .collect();
+                let mut x = b.clone();
+                f.solve_block_in_place(&mut x, k);
+                for c in 0..k {
+                    let mut one: Vec<f64> = (0..n).map(|i| b[i * k + c]).collect();
+                    f.solve_in_place(&mut one);
+                    for i in 0..n {
+                        assert!(
+                            (x[i * k + c] - one[i]).abs() < 1e-12,
+                            "k {k} column {c} row {i}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]

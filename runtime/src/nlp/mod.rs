@@ -54,7 +54,7 @@ pub use settings::{
     COLLOCATION_PERTURB_SKIP_ZERO_ABOVE, COLLOCATION_PIVOT_DELTA, COLLOCATION_PIVOT_TOL,
     COLLOCATION_STATIC_DELTA_C,
 };
-pub use solver::{solve, solve_reusing, solve_with};
+pub use solver::{solve, solve_reusing, solve_with, solve_with_kkt};
 pub use status::{
     IterationProfile, NlpError, Solution, Status, Timings, WarmStart, CUT_STEP_TRIALS,
 };

@@ -117,6 +117,25 @@ pub struct KktAt {
     pub sigma_g: (Vec<f64>, Vec<f64>),
     rhs: Vec<f64>,
     sol: Vec<f64>,
+    /// Every bound with its internal unknown (see [`KktAt::bound_crossings`]).
+    gaps: Vec<BoundGap>,
+    /// Workspace of the block solves (interleaved, in the factor's order),
+    /// and every unknown's position in that order (filled on first use).
+    block: Vec<f64>,
+    positions: Vec<usize>,
+    seconds: f64,
+}
+
+/// Right-hand sides solved together by [`KktAt::bound_crossings`].
+const BLOCK: usize = 8;
+
+/// One bound as [`KktAt::bound_crossings`] tests it: the internal unknown
+/// it bounds (a free variable or a row's slack), the factor from internal
+/// to problem units, and the distance a change must reach to cross it.
+struct BoundGap {
+    at: usize,
+    scale: f64,
+    distance: f64,
 }
 
 /// `Sigma` of one bound: the multiplier over the distance, or (where the
@@ -160,6 +179,27 @@ impl KktAt {
             }
         }
         let mut form = Formulation::new(problem, settings, &at.x).map_err(KktAtError::Input)?;
+        let key = KktKey::of(&form);
+        let kept = match (reuse, &key) {
+            (Some(r), Some(k)) => r.lend(k),
+            _ => None,
+        };
+        KktAt::of_formulation(&mut form, settings, at, kept, key)
+    }
+
+    /// [`KktAt::new`] on the internal form `form` of the problem (the
+    /// solver's own at the end of a solve: no second set-up), with the
+    /// analysed system `kept` (reset) when there is one; `key` is the
+    /// pattern's, for [`KktAt::give_back`].
+    pub(crate) fn of_formulation<P: Problem + ?Sized>(
+        form: &mut Formulation<'_, P>,
+        settings: &Settings,
+        at: &Solution,
+        kept: Option<KktSystem>,
+        key: Option<KktKey>,
+    ) -> Result<KktAt, KktAtError> {
+        let t0 = std::time::Instant::now();
+        let (n, m) = (form.nx, form.m);
         let y = form.internal_point(&at.x).ok_or(KktAtError::Evaluation)?;
         let s = form.scaling.clone();
         let ny = form.n();
@@ -195,20 +235,11 @@ impl KktAt {
             }
             sigma[j] = sl[j] + su[j];
         }
-        let (hr, hc) = form.hess_pattern();
-        let (hr, hc) = (hr.to_vec(), hc.to_vec());
-        let (jr, jc) = form.jac_pattern();
-        let (jr, jc) = (jr.to_vec(), jc.to_vec());
-        let mut hess = vec![0.0; hr.len()];
-        let mut jac = vec![0.0; jr.len()];
+        let mut hess = vec![0.0; form.hess_pattern().0.len()];
+        let mut jac = vec![0.0; form.jac_pattern().0.len()];
         if !form.hess(&y, 1.0, &lam, &mut hess) || !form.jac(&y, &mut jac) {
             return Err(KktAtError::Evaluation);
         }
-        let key = KktKey::of(&form);
-        let kept = match (reuse, &key) {
-            (Some(r), Some(k)) => r.lend(k),
-            _ => None,
-        };
         let mut kkt = match kept {
             Some(k) => k,
             None => {
@@ -217,7 +248,8 @@ impl KktAt {
                     .zip(&up)
                     .map(|(l, u)| l.is_finite() || u.is_finite())
                     .collect();
-                KktSystem::new(ny, m, &hr, &hc, &jr, &jc, &bounded, form.stages())
+                let ((hr, hc), (jr, jc)) = (form.hess_pattern(), form.jac_pattern());
+                KktSystem::new(ny, m, hr, hc, jr, jc, &bounded, form.stages())
                     .map_err(|_| KktAtError::Factorization)?
             }
         };
@@ -241,6 +273,41 @@ impl KktAt {
                 sigma_g.1[i] = su[k] * c;
             }
         }
+        // The distances of the active-set test, in the problem's units:
+        // z / Sigma where the bound has a multiplier, else the distance.
+        let mut gaps = Vec::new();
+        let mut gap = |at: usize, scale: f64, bound: f64, z: f64, sigma: f64, plain: f64| {
+            if bound.is_finite() {
+                let distance = if z > 0.0 && sigma > 0.0 {
+                    z / sigma
+                } else {
+                    plain
+                };
+                gaps.push(BoundGap {
+                    at,
+                    scale,
+                    distance,
+                });
+            }
+        };
+        for (j, q) in internal.iter().enumerate() {
+            let Some(q) = *q else { continue };
+            let (x, lo, up, c) = (at.x[j], form.x_lower[j], form.x_upper[j], 1.0 / s.dx[j]);
+            gap(q, c, lo, at.z_lower[j], sigma_x.0[j], x - lo);
+            gap(q, c, up, at.z_upper[j], sigma_x.1[j], up - x);
+        }
+        for (i, q) in slack_of_row.iter().enumerate() {
+            let Some(q) = *q else { continue };
+            let g = at.g.get(i).copied().unwrap_or(f64::NAN);
+            let (lam, lo, up, c) = (
+                at.lambda[i],
+                form.g_lower[i],
+                form.g_upper[i],
+                1.0 / s.dg[i],
+            );
+            gap(q, c, lo, (-lam).max(0.0), sigma_g.0[i], g - lo);
+            gap(q, c, up, lam.max(0.0), sigma_g.1[i], up - g);
+        }
         Ok(KktAt {
             kkt,
             key,
@@ -256,7 +323,16 @@ impl KktAt {
             sigma_g,
             rhs: vec![0.0; ny + m],
             sol: vec![0.0; ny + m],
+            gaps,
+            block: Vec::new(),
+            positions: Vec::new(),
+            seconds: t0.elapsed().as_secs_f64(),
         })
+    }
+
+    /// Wall time of the assembly and factorisation (s).
+    pub fn seconds(&self) -> f64 {
+        self.seconds
     }
 
     /// The Hessian regularisation `delta_w` the factorisation needed (0:
@@ -282,52 +358,112 @@ impl KktAt {
     /// is read once per block of them: cheaper than one by one); `None` as
     /// that.
     pub fn solve_many_unrefined(&mut self, rhs: &[&KktVector]) -> Option<Vec<KktVector>> {
+        let (n, m) = (self.n, self.m);
+        let mut out = Vec::with_capacity(rhs.len());
+        for r in rhs.chunks(BLOCK) {
+            let kp = self.solve_block(r)?;
+            let (x, pos, ny) = (&self.block, &self.positions, self.rhs.len() - m);
+            for c in 0..r.len() {
+                let mut o = KktVector::zeros(n, m);
+                for j in 0..n {
+                    if let Some(q) = self.internal[j] {
+                        o.x[j] = x[pos[q] * kp + c] / self.dx[j];
+                    }
+                }
+                for i in 0..m {
+                    if let Some(q) = self.slack_of_row[i] {
+                        o.slack[i] = x[pos[q] * kp + c] / self.dg[i];
+                    }
+                    o.lambda[i] = x[pos[ny + i] * kp + c] * self.dg[i] / self.df;
+                }
+                out.push(o);
+            }
+        }
+        Some(out)
+    }
+
+    /// For each right-hand side `rhs[c]` (a parameter's `r_p`) and step
+    /// `steps[c]`, how many bounds of the problem the first-order change
+    /// `steps[c] * K^{-1} rhs[c]` (unrefined) takes through
+    /// complementarity: a bound with a multiplier `z` is crossed when the
+    /// change of its distance reaches `z / Sigma` (on the barrier's
+    /// linearisation `dz = -Sigma dx`, the multiplier's change reaches
+    /// `z`), a bound without one when it reaches the distance itself.
+    /// Fixed variables and equality rows have none. Solved in blocks of
+    /// 8; `None` if the lengths are wrong or a solution is not finite.
+    pub fn bound_crossings(&mut self, rhs: &[&KktVector], steps: &[f64]) -> Option<Vec<usize>> {
+        if rhs.len() != steps.len() {
+            return None;
+        }
+        let mut count = vec![0; rhs.len()];
+        for (block, (r, st)) in count
+            .chunks_mut(BLOCK)
+            .zip(rhs.chunks(BLOCK).zip(steps.chunks(BLOCK)))
+        {
+            let kp = self.solve_block(r)?;
+            let (x, pos) = (&self.block, &self.positions);
+            for g in &self.gaps {
+                let at = pos[g.at] * kp;
+                for (c, (n, &step)) in block.iter_mut().zip(st).enumerate() {
+                    *n += usize::from(step * (x[at + c] * g.scale).abs() >= g.distance);
+                }
+            }
+        }
+        Some(count)
+    }
+
+    /// Solves `K u = rhs[c]` for every `c` at once (unrefined) into
+    /// `self.block` (kept from one call to the next), interleaved in the
+    /// factor's order and padded to the width returned (4 or 8 up to 8
+    /// right-hand sides); `None` if the lengths are wrong or a solution is
+    /// not finite.
+    fn solve_block(&mut self, rhs: &[&KktVector]) -> Option<usize> {
         let (n, m, k) = (self.n, self.m, rhs.len());
-        if rhs
+        if !rhs
             .iter()
-            .any(|r| r.x.len() != n || r.slack.len() != m || r.lambda.len() != m)
+            .all(|r| r.x.len() == n && r.slack.len() == m && r.lambda.len() == m)
         {
             return None;
         }
+        // A block of up to 7 is padded with zero right-hand sides to the
+        // next width the factor solves as vectors.
+        let kp = match k {
+            1..=4 => 4,
+            5..=8 => 8,
+            _ => k,
+        };
         let ny = self.rhs.len() - m;
-        let dim = ny + m;
-        let mut b = vec![0.0; dim * k];
-        for (c, r) in rhs.iter().enumerate() {
-            for j in 0..n {
-                if let Some(q) = self.internal[j] {
-                    b[q * k + c] = r.x[j] * self.df / self.dx[j];
+        if self.positions.is_empty() {
+            self.positions = self.kkt.positions();
+        }
+        let pos = &self.positions;
+        let mut x = std::mem::take(&mut self.block);
+        x.clear();
+        x.resize((ny + m) * kp, 0.0);
+        // Row by row, every right-hand side of a row at once.
+        for j in 0..n {
+            if let Some(q) = self.internal[j] {
+                let (f, at) = (self.df / self.dx[j], pos[q] * kp);
+                for (c, r) in rhs.iter().enumerate() {
+                    x[at + c] = r.x[j] * f;
                 }
             }
-            for i in 0..m {
-                if let Some(q) = self.slack_of_row[i] {
-                    b[q * k + c] = r.slack[i] * self.df / self.dg[i];
+        }
+        for i in 0..m {
+            if let Some(q) = self.slack_of_row[i] {
+                let (f, at) = (self.df / self.dg[i], pos[q] * kp);
+                for (c, r) in rhs.iter().enumerate() {
+                    x[at + c] = r.slack[i] * f;
                 }
-                b[(ny + i) * k + c] = r.lambda[i] * self.dg[i];
+            }
+            let at = pos[ny + i] * kp;
+            for (c, r) in rhs.iter().enumerate() {
+                x[at + c] = r.lambda[i] * self.dg[i];
             }
         }
-        let mut u = vec![0.0; dim * k];
-        if !self.kkt.solve_block_unrefined(&b, &mut u, k) {
-            return None;
-        }
-        Some(
-            (0..k)
-                .map(|c| {
-                    let mut out = KktVector::zeros(n, m);
-                    for j in 0..n {
-                        if let Some(q) = self.internal[j] {
-                            out.x[j] = u[q * k + c] / self.dx[j];
-                        }
-                    }
-                    for i in 0..m {
-                        if let Some(q) = self.slack_of_row[i] {
-                            out.slack[i] = u[q * k + c] / self.dg[i];
-                        }
-                        out.lambda[i] = u[(ny + i) * k + c] * self.dg[i] / self.df;
-                    }
-                    out
-                })
-                .collect(),
-        )
+        let ok = self.kkt.solve_block_permuted_unrefined(&mut x, kp);
+        self.block = x;
+        ok.then_some(kp)
     }
 
     /// The solve, refined or not.
@@ -380,5 +516,105 @@ impl KktAt {
         if let Some(key) = self.key {
             reuse.keep(key, self.kkt);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::nlp::{solve_with_kkt, ClosureProblem};
+
+    /// min sum (x_i - c_i)^2 + x0 x1 s.t. x0 + x1 + x2 = 1, x2 - x3 >= -0.5,
+    /// 0 <= x <= 0.6 and x3 <= 0.2: some bounds active, some not.
+    fn problem() -> ClosureProblem<'static> {
+        const C: [f64; 4] = [0.9, 0.8, -0.3, 0.7];
+        ClosureProblem::new(4, 2)
+            .with_bounds(vec![0.0; 4], vec![0.6, 0.6, 0.6, 0.2])
+            .with_constraint_bounds(vec![1.0, -0.5], vec![1.0, f64::INFINITY])
+            .with_start(vec![0.3; 4])
+            .with_objective(
+                |x| (0..4).map(|i| (x[i] - C[i]).powi(2)).sum::<f64>() + x[0] * x[1],
+                |x, g| {
+                    for i in 0..4 {
+                        g[i] = 2.0 * (x[i] - C[i]);
+                    }
+                    g[0] += x[1];
+                    g[1] += x[0];
+                },
+            )
+            .with_constraints(
+                |x, g| {
+                    g[0] = x[0] + x[1] + x[2];
+                    g[1] = x[2] - x[3];
+                },
+                vec![(0, 0), (0, 1), (0, 2), (1, 2), (1, 3)],
+                |_, v| v.copy_from_slice(&[1.0, 1.0, 1.0, 1.0, -1.0]),
+            )
+            .with_hessian(
+                vec![(0, 0), (1, 0), (1, 1), (2, 2), (3, 3)],
+                |_, s, _, h| h.copy_from_slice(&[2.0 * s, s, 2.0 * s, 2.0 * s, 2.0 * s]),
+            )
+    }
+
+    fn rhs(k: usize) -> KktVector {
+        let f = |i: usize| ((i + 3 * k) as f64 * 0.77).sin();
+        KktVector {
+            x: (0..4).map(f).collect(),
+            slack: vec![0.0, f(9)],
+            lambda: vec![f(5), f(6)],
+        }
+    }
+
+    #[test]
+    fn the_solvers_own_factor_equals_a_new_one_and_blocks_equal_single_solves() {
+        let settings = Settings {
+            print_level: crate::nlp::PrintLevel::None,
+            ..Settings::default()
+        };
+        let mut reuse = KktReuse::new();
+        let mut p = problem();
+        let (sol, kkt) =
+            solve_with_kkt(&mut p, &settings, None, &mut std::io::sink(), &mut reuse).unwrap();
+        assert!(sol.status.is_success());
+        let mut own = kkt.expect("a solved problem has its KKT matrix").unwrap();
+        let mut p = problem();
+        let mut fresh = KktAt::new(&mut p, &settings, &sol, None).unwrap();
+        let e = rhs(0);
+        let (a, b) = (own.solve(&e).unwrap(), fresh.solve(&e).unwrap());
+        let scale = 1.0 + a.dot(&a).sqrt();
+        for (u, v) in a.x.iter().chain(&a.lambda).zip(b.x.iter().chain(&b.lambda)) {
+            assert!((u - v).abs() < 1e-8 * scale, "{u} against {v}");
+        }
+        // Blocks of 1 to 11 right-hand sides (padded to 4 and 8, and split).
+        for k in [1, 3, 5, 8, 11] {
+            let r: Vec<KktVector> = (0..k).map(rhs).collect();
+            let refs: Vec<&KktVector> = r.iter().collect();
+            let many = own.solve_many_unrefined(&refs).unwrap();
+            for (ri, mi) in r.iter().zip(&many) {
+                let one = own.solve_unrefined(ri).unwrap();
+                assert!(
+                    one == *mi || {
+                        let d = |u: &[f64], v: &[f64]| {
+                            u.iter()
+                                .zip(v)
+                                .all(|(a, b)| (a - b).abs() < 1e-12 * (1.0 + a.abs()))
+                        };
+                        d(&one.x, &mi.x) && d(&one.slack, &mi.slack) && d(&one.lambda, &mi.lambda)
+                    }
+                );
+            }
+            // No step crosses nothing; the count grows with the step, and a
+            // huge one crosses every bound that the direction moves.
+            let mut counts = |st: f64| own.bound_crossings(&refs, &vec![st; k]).unwrap();
+            assert!(counts(0.0).iter().all(|&c| c == 0));
+            let (small, large) = (counts(1e-3), counts(1e12));
+            for ((s, l), mi) in small.iter().zip(&large).zip(&many) {
+                assert!(s <= l);
+                let moved =
+                    mi.x.iter().filter(|v| **v != 0.0).count() + usize::from(mi.slack[1] != 0.0);
+                assert!(*l >= moved, "{l} of {moved}");
+            }
+        }
+        own.give_back(&mut reuse);
     }
 }

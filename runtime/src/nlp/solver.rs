@@ -11,6 +11,7 @@ use super::kkt::KktWork;
 use super::log::write_summary;
 use super::problem::Problem;
 use super::reuse::{KktKey, KktReuse};
+use super::sensitivity::{KktAt, KktAtError};
 use super::settings::{PrintLevel, Settings};
 use super::status::{IterationProfile, NlpError, Solution, Status, Timings, WarmStart};
 
@@ -35,7 +36,7 @@ pub fn solve_with<P: Problem + ?Sized>(
     warm: Option<&WarmStart>,
     log: &mut dyn Write,
 ) -> Result<Solution, NlpError> {
-    solve_impl(problem, settings, warm, log, None)
+    solve_impl(problem, settings, warm, log, None, false).map(|(s, _)| s)
 }
 
 /// As [`solve_with`], starting from the KKT system `reuse` kept from the
@@ -49,17 +50,38 @@ pub fn solve_reusing<P: Problem + ?Sized>(
     log: &mut dyn Write,
     reuse: &mut KktReuse,
 ) -> Result<Solution, NlpError> {
-    solve_impl(problem, settings, warm, log, Some(reuse))
+    solve_impl(problem, settings, warm, log, Some(reuse), false).map(|(s, _)| s)
 }
 
-/// The solve; the pattern is compared and kept only when there is a `reuse`.
+/// As [`solve_reusing`], and for a successful solve the KKT matrix of the
+/// barrier problem at the solution, factorised ([`KktAt`], as
+/// [`KktAt::new`] gives it) on the solver's own internal form and analysed
+/// system: no second set-up. Give the system back to `reuse` with
+/// [`KktAt::give_back`] when done. `None` when the solve did not succeed.
+pub fn solve_with_kkt<P: Problem + ?Sized>(
+    problem: &mut P,
+    settings: &Settings,
+    warm: Option<&WarmStart>,
+    log: &mut dyn Write,
+    reuse: &mut KktReuse,
+) -> Result<(Solution, Option<Result<KktAt, KktAtError>>), NlpError> {
+    solve_impl(problem, settings, warm, log, Some(reuse), true)
+}
+
+/// What [`solve_impl`] returns: the solution, and with `want_kkt` the KKT
+/// matrix at a successful solution.
+type Solved = (Solution, Option<Result<KktAt, KktAtError>>);
+
+/// The solve; the pattern is compared and kept only when there is a `reuse`;
+/// with `want_kkt`, the KKT matrix at a successful solution.
 fn solve_impl<P: Problem + ?Sized>(
     problem: &mut P,
     settings: &Settings,
     warm: Option<&WarmStart>,
     log: &mut dyn Write,
     mut reuse: Option<&mut KktReuse>,
-) -> Result<Solution, NlpError> {
+    want_kkt: bool,
+) -> Result<Solved, NlpError> {
     let start = Instant::now();
     settings.validate().map_err(NlpError::InvalidSetting)?;
     let n = problem.num_variables();
@@ -131,10 +153,13 @@ fn solve_impl<P: Problem + ?Sized>(
         } else {
             Status::Infeasible
         };
-        return Ok(finish(&mut form, &x0, None, status, start, log, print));
+        return Ok((
+            finish(&mut form, &x0, None, status, start, log, print),
+            None,
+        ));
     }
     let Some(y0) = form.internal_point(&x0) else {
-        return Ok(finish(
+        let sol = finish(
             &mut form,
             &x0,
             None,
@@ -142,7 +167,8 @@ fn solve_impl<P: Problem + ?Sized>(
             start,
             log,
             print,
-        ));
+        );
+        return Ok((sol, None));
     };
     // Multipliers in internal units: lambda~ = lambda * df / dg, z~ = z * df / dx.
     let warm_mult = warm.map(|w| {
@@ -179,7 +205,7 @@ fn solve_impl<P: Problem + ?Sized>(
         let mut ipm = match Ipm::new(&mut form, settings.clone(), log_opt, start, false, kept) {
             Ok(ipm) => ipm,
             Err(_) => {
-                return Ok(finish(
+                let sol = finish(
                     &mut form,
                     &x0,
                     None,
@@ -187,7 +213,8 @@ fn solve_impl<P: Problem + ?Sized>(
                     start,
                     log,
                     print,
-                ));
+                );
+                return Ok((sol, None));
             }
         };
         let status = match ipm.initialize(
@@ -218,21 +245,22 @@ fn solve_impl<P: Problem + ?Sized>(
             compl: e.unscaled.2,
             work,
         };
-        if let (Some(r), Some(key)) = (reuse, key) {
-            r.keep(key, ipm.kkt);
-        }
-        r
+        let kkt = ipm.kkt;
+        (r, kkt, key)
     };
+    let (result, kkt, key) = result;
     let status = result.status;
-    Ok(finish(
-        &mut form,
-        &x0,
-        Some(result),
-        status,
-        start,
-        log,
-        print,
-    ))
+    let sol = finish(&mut form, &x0, Some(result), status, start, log, print);
+    if want_kkt && status.is_success() {
+        let mut kkt = kkt;
+        kkt.reset();
+        let at = KktAt::of_formulation(&mut form, settings, &sol, Some(kkt), key);
+        return Ok((sol, Some(at)));
+    }
+    if let (Some(r), Some(key)) = (reuse, key) {
+        r.keep(key, kkt);
+    }
+    Ok((sol, None))
 }
 
 /// What the iteration hands back.
