@@ -465,7 +465,7 @@ pub fn run(
         let warm = last_raw
             .as_ref()
             .or(given.filter(|_| k == 0))
-            .filter(|w| w.seeds(model.info().name.as_ref(), spec.scheme, spec.intervals));
+            .filter(|w| w.seeds(model.info(), spec.scheme, spec.intervals));
         let start = match (&guess, warm) {
             (_, Some(_)) => Start::SolutionAndMultipliers,
             (Some(_), None) => Start::Solution,

@@ -119,5 +119,46 @@ fn the_best_gear_of_corner90_lsd_is_interior_and_has_no_sensitivity() {
         .unwrap()
         .d_objective;
     assert!(d.abs() < 1e-5, "dJ/dgear at the optimum gear: {d}");
-    assert!((fixed.objective - sol.objective).abs() < 1e-6 * sol.objective);
+    // The same optimum to the level at which the pedal complementarity's
+    // local optima differ (docs/studies.md: 1.3e-5 relative, median).
+    assert!(
+        (fixed.objective - sol.objective).abs() < 1e-5 * sol.objective,
+        "{} against {}",
+        fixed.objective,
+        sol.objective
+    );
+}
+
+#[test]
+fn a_freed_parameter_starts_from_the_fixed_problems_values_and_multipliers() {
+    // The chain solves the fixed cart at the best capacity first, then the
+    // problem that frees it, on the same grid: the freed model extends the
+    // fixed one (a state `amax` more), so its step starts from the fixed
+    // solution and its multipliers, copied by name, at the optimum already.
+    let dir = std::env::temp_dir().join(format!("vdm-optimize-warm-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("chain.vdm");
+    std::fs::write(
+        &file,
+        format!(
+            "import \"{}\";\n\nproblem cart_capacity_chain extends cart_capacity {{\n    guess from cart_fixed;\n}}\n",
+            fixture().display()
+        ),
+    )
+    .unwrap();
+    let out = vdm::solve(&file, "cart_capacity_chain", &NoModels, &Options::default()).unwrap();
+    let [fixed, freed] = &out.steps[..] else {
+        panic!("two steps: {:?}", out.steps)
+    };
+    assert_eq!(
+        (fixed.model.as_str(), freed.model.as_str()),
+        ("cart", "cart_optimize_amax")
+    );
+    assert_eq!(freed.start, vdm::Start::SolutionAndMultipliers);
+    assert_eq!(freed.status, SolveStatus::Solved);
+    // From the optimum (the freed state at the value the fixed problem
+    // set) with its multipliers: a few iterations.
+    assert!(freed.iterations <= 4, "{} iterations", freed.iterations);
+    let sol = out.solution.unwrap();
+    assert!((sol.trajectory("amax").unwrap()[0] - 2.0).abs() < 1e-4);
 }

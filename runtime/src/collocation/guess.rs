@@ -28,6 +28,22 @@ fn fixed(c: Option<&Condition>) -> Option<f64> {
 }
 
 impl Transcription<'_> {
+    /// The start value of variable `i` of the model: its declared `start`,
+    /// but for a parameter freed as a state (`optimize p`: a state named as
+    /// a parameter) the parameter's value in this problem, which is where
+    /// the problem without `optimize` would be.
+    fn start_value(&self, i: usize) -> f64 {
+        let info = self.model.info();
+        let v = &info.vars[i];
+        let freed = matches!(v.kind, crate::model::VarKind::State)
+            .then(|| info.params.iter().position(|q| q.name == v.name))
+            .flatten();
+        match freed {
+            Some(k) => self.params[k],
+            None => v.start,
+        }
+    }
+
     /// The default guess of the final time.
     pub(crate) fn time_guess(&self) -> f64 {
         let track_t = self.spec.track.as_ref().map(|ts| {
@@ -250,7 +266,7 @@ impl Transcription<'_> {
                 continue;
             };
             let start = super::layout::v_index(info, t)
-                .map(|i| info.vars[i].start)
+                .map(|i| self.start_value(i))
                 .unwrap_or(0.0);
             for (g, tau) in lay.instances(t, &self.grid) {
                 let v = match (t, from_prev(name, tau, t)) {

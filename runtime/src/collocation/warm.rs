@@ -1,8 +1,12 @@
 //! Warm starts of the transcribed NLP from the raw result of an earlier
 //! solve, primal and dual: exact on the same transcription (same model, grid
-//! and scheme: a homotopy step that changes only bounds or parameters), and,
-//! for the same model on another midpoint grid (mesh refinement), its
-//! multipliers interpolated in normalised time.
+//! and scheme: a homotopy step that changes only bounds or parameters); for
+//! the same model on another midpoint grid (mesh refinement), its
+//! multipliers interpolated in normalised time; and on the same grid for a
+//! model that extends the earlier one (every variable and row of it, by
+//! name, and more: the model with a parameter freed by `optimize`), its
+//! values and multipliers copied by name, the new unknowns' from the guess
+//! and the new rows' zero.
 //!
 //! On a uniform grid of N intervals the multipliers of the relations are the
 //! costates (independent of h), while those of the model rows, the track rows
@@ -20,16 +24,25 @@ use super::grid::Grid;
 use super::layout::{Layout, Target};
 use super::spec::Scheme;
 use super::transcribe::Transcription;
+use crate::model::ModelInfo;
 
 /// What a later solve needs of an earlier one to start from its result.
 #[derive(Clone)]
 pub struct WarmPoint {
     model: String,
+    /// The names of the model's variables (its `v`) and of its rows at a
+    /// point (equations, then constraints), for a model that extends it.
+    vars: Vec<String>,
+    rows: Vec<String>,
+    /// The parameters' names and values: a model that frees one starts
+    /// it at the value this solve had.
+    params: Vec<(String, f64)>,
     scheme: Scheme,
     lay: Layout,
     grid: Grid,
-    n_bc: usize,
-    n_periodic: usize,
+    /// The unknowns the boundary rows pin, and the periodic rows' pairs.
+    boundary_vars: Vec<usize>,
+    periodic: Vec<(usize, usize)>,
     m: usize,
     /// The raw result: unscaled primal values and multipliers.
     sol: nlp::Solution,
@@ -62,13 +75,30 @@ impl WarmPoint {
         self.sensitivity.as_ref()
     }
     /// Whether it can seed the multipliers of a transcription of `model` on
-    /// `intervals` intervals of `scheme`: the same model, and the same grid
-    /// or two midpoint grids ([`Transcription::warm_start`] checks the
-    /// dimensions as well).
-    pub fn seeds(&self, model: &str, scheme: Scheme, intervals: usize) -> bool {
-        self.model == model
-            && ((self.scheme, self.lay.intervals) == (scheme, intervals)
-                || (self.scheme, scheme) == (Scheme::Midpoint, Scheme::Midpoint))
+    /// `intervals` intervals of `scheme`: the same model on the same grid
+    /// or two midpoint grids, or a model that extends this one on the same
+    /// grid ([`Transcription::warm_start`] checks the dimensions as well).
+    pub fn seeds(&self, model: &ModelInfo, scheme: Scheme, intervals: usize) -> bool {
+        let same_grid = (self.scheme, self.lay.intervals) == (scheme, intervals);
+        if self.model == model.name.as_ref() {
+            same_grid || (self.scheme, scheme) == (Scheme::Midpoint, Scheme::Midpoint)
+        } else {
+            same_grid && self.extended_by(model)
+        }
+    }
+
+    /// Whether `model` has every variable and point row of this one's, by
+    /// name and kind, and more (a parameter freed as a state).
+    fn extended_by(&self, model: &ModelInfo) -> bool {
+        let (vars, rows) = names(model);
+        let has = |all: &[String], n: &String| all.contains(n);
+        vars.len() > self.vars.len()
+            && self.vars.iter().all(|n| has(&vars, n))
+            && self.rows.iter().all(|n| has(&rows, n))
+            && (0..self.lay.n_x).all(|i| {
+                let at = vars.iter().position(|n| *n == self.vars[self.lay.n_x + i]);
+                at.is_some_and(|k| k >= model.n_x && k < 2 * model.n_x)
+            })
     }
 }
 
@@ -101,13 +131,20 @@ fn targets(lay: &Layout) -> Vec<Target> {
 impl Transcription<'_> {
     /// Keeps the raw result `sol` of solving this transcription for a warm start.
     pub fn warm_point(&self, sol: nlp::Solution) -> WarmPoint {
+        let (vars, rows) = names(self.model.info());
         WarmPoint {
             model: self.model.info().name.to_string(),
+            vars,
+            rows,
+            params: (self.model.info().params.iter())
+                .map(|q| q.name.to_string())
+                .zip(self.params.iter().copied())
+                .collect(),
             scheme: self.spec.scheme,
             lay: self.layout.clone(),
             grid: self.grid.clone(),
-            n_bc: self.boundary_vars.len(),
-            n_periodic: self.periodic.len(),
+            boundary_vars: self.boundary_vars.clone(),
+            periodic: self.periodic.clone(),
             m: self.g_lower.len(),
             sol,
             sensitivity: None,
@@ -121,20 +158,23 @@ impl Transcription<'_> {
     pub fn warm_start(&self, prev: &WarmPoint) -> Option<WarmStart> {
         let (old, new) = (&prev.lay, &self.layout);
         let w = &prev.sol;
-        let same_model = prev.seeds(
-            self.model.info().name.as_ref(),
-            self.spec.scheme,
-            new.intervals,
-        ) && (old.n_x, old.n_z, old.n_u, old.n_mc)
-            == (new.n_x, new.n_z, new.n_u, new.n_mc)
-            && prev.n_bc == self.boundary_vars.len()
-            && prev.n_periodic == self.periodic.len()
-            && old.tr_off.is_some() == new.tr_off.is_some()
-            && old.t_idx.is_some() == new.t_idx.is_some();
         let complete = w.x.len() == old.n
             && w.lambda.len() == prev.m
             && w.z_lower.len() == old.n
             && w.z_upper.len() == old.n;
+        let info = self.model.info();
+        if prev.model != info.name.as_ref() {
+            let fits = prev.seeds(info, self.spec.scheme, new.intervals)
+                && old.tr_off.is_some() == new.tr_off.is_some()
+                && old.t_idx.is_some() == new.t_idx.is_some();
+            return (fits && complete).then(|| self.extended_warm_start(prev));
+        }
+        let same_model = prev.seeds(info, self.spec.scheme, new.intervals)
+            && (old.n_x, old.n_z, old.n_u, old.n_mc) == (new.n_x, new.n_z, new.n_u, new.n_mc)
+            && prev.boundary_vars.len() == self.boundary_vars.len()
+            && prev.periodic.len() == self.periodic.len()
+            && old.tr_off.is_some() == new.tr_off.is_some()
+            && old.t_idx.is_some() == new.t_idx.is_some();
         if !same_model || !complete {
             return None;
         }
@@ -222,4 +262,134 @@ impl Transcription<'_> {
             z_upper,
         }
     }
+
+    /// The values and multipliers of `prev` (a model this one extends, on
+    /// the same grid) copied by name: every variable instance of a variable
+    /// of both (and the final time and the track's unknowns), the rows of
+    /// both at every point, the relations of the states of both, the track
+    /// rows, and the boundary and periodic rows of variables of both; the
+    /// other unknowns from the initial point, the other multipliers zero.
+    fn extended_warm_start(&self, prev: &WarmPoint) -> WarmStart {
+        let (old, new) = (&prev.lay, &self.layout);
+        let info = self.model.info();
+        let (vars, rows) = names(info);
+        let w = &prev.sol;
+        let grid = &self.grid;
+        let mut x = self.initial_guess.clone();
+        let (mut z_lower, mut z_upper) = (vec![0.0; new.n], vec![0.0; new.n]);
+        // The new index of every old unknown.
+        let mut to_new = vec![None; old.n];
+        let old_index = |name: &String| prev.vars.iter().position(|n| n == name);
+        for t in targets(new) {
+            let name = match t {
+                Target::State(i) => &vars[new.n_x + i],
+                Target::Deriv(i) => &vars[i],
+                Target::Alg(i) => &vars[2 * new.n_x + i],
+                Target::Control(j) => &vars[2 * new.n_x + new.n_z + j],
+                Target::S | Target::W => {
+                    for ((o, _), (g, _)) in
+                        old.instances(t, grid).iter().zip(new.instances(t, grid))
+                    {
+                        to_new[*o] = Some(g);
+                    }
+                    continue;
+                }
+            };
+            let Some(k) = old_index(name) else {
+                // A parameter freed as a state: at the value it had.
+                if let (Target::State(_), Some((_, value))) =
+                    (t, prev.params.iter().find(|(n, _)| n == name))
+                {
+                    for (g, _) in new.instances(t, grid) {
+                        x[g] = *value;
+                    }
+                }
+                continue;
+            };
+            let ot = match k {
+                k if k < old.n_x => Target::Deriv(k),
+                k if k < 2 * old.n_x => Target::State(k - old.n_x),
+                k if k < 2 * old.n_x + old.n_z => Target::Alg(k - 2 * old.n_x),
+                k => Target::Control(k - 2 * old.n_x - old.n_z),
+            };
+            let (oi, ni) = (old.instances(ot, grid), new.instances(t, grid));
+            if oi.len() == ni.len() {
+                for ((o, _), (g, _)) in oi.iter().zip(ni) {
+                    to_new[*o] = Some(g);
+                }
+            }
+        }
+        if let (Some(a), Some(b)) = (old.t_idx, new.t_idx) {
+            to_new[a] = Some(b);
+        }
+        if let (Some(a), Some(b)) = (old.tr_off, new.tr_off) {
+            for k in 0..2 * old.n_sn {
+                to_new[a + k] = Some(b + k);
+            }
+        }
+        for (o, g) in to_new.iter().enumerate() {
+            if let Some(g) = *g {
+                x[g] = w.x[o];
+                z_lower[g] = w.z_lower[o];
+                z_upper[g] = w.z_upper[o];
+            }
+        }
+        let mut lambda = vec![0.0; self.g_lower.len()];
+        for (r, name) in rows.iter().enumerate() {
+            if let Some(ro) = prev.rows.iter().position(|n| n == name) {
+                for p in 0..new.n_pt {
+                    lambda[new.point_row(p) + r] = w.lambda[old.point_row(p) + ro];
+                }
+            }
+        }
+        for i in 0..new.n_x {
+            if let Some(io) = old_index(&vars[new.n_x + i]).map(|k| k - old.n_x) {
+                for r in 0..grid.relations.len() {
+                    lambda[new.rel_row(r, i)] = w.lambda[old.rel_row(r, io)];
+                }
+            }
+        }
+        if old.tr_off.is_some() {
+            for sn in 0..new.n_sn {
+                let (a, b) = (old.track_rows(sn).0, new.track_rows(sn).0);
+                lambda[b] = w.lambda[a];
+                lambda[b + 1] = w.lambda[a + 1];
+            }
+        }
+        let old_bc: Vec<Option<usize>> = prev.boundary_vars.iter().map(|&g| to_new[g]).collect();
+        for (b, g) in self.boundary_vars.iter().enumerate() {
+            if let Some(ob) = old_bc.iter().position(|o| *o == Some(*g)) {
+                lambda[new.bc_off + b] = w.lambda[old.bc_off + ob];
+            }
+        }
+        let per_old = old.bc_off + prev.boundary_vars.len();
+        let per_new = new.bc_off + self.boundary_vars.len();
+        for (q, &(first, last)) in self.periodic.iter().enumerate() {
+            let found = prev
+                .periodic
+                .iter()
+                .position(|&(f, l)| to_new[f] == Some(first) && to_new[l] == Some(last));
+            if let Some(oq) = found {
+                lambda[per_new + q] = w.lambda[per_old + oq];
+            }
+        }
+        WarmStart {
+            x,
+            lambda,
+            z_lower,
+            z_upper,
+        }
+    }
+}
+
+/// The names of `model`'s variables (its `v`) and of its rows at a point.
+fn names(model: &ModelInfo) -> (Vec<String>, Vec<String>) {
+    let n_mc = model.n_eq() + model.n_con;
+    (
+        model.vars.iter().map(|v| v.name.to_string()).collect(),
+        model.rows[..n_mc]
+            .iter()
+            .map(|r| r.name.to_string())
+            .collect(),
+    )
 }
