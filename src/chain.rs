@@ -45,17 +45,26 @@ pub struct Step {
 /// The steps that `guess from` and `intervals ... after` ask for, the
 /// requested problem `top` last, on `nodes` intervals (its own where
 /// `None`) and `scheme` (its own where `None`). With `from_solution` (the
-/// caller starts from a solution of its own), `top`'s `guess from` is not
-/// solved.
+/// caller starts from a solution of its own, on that many intervals),
+/// `top`'s `guess from` is not solved, nor its steps on grids no finer than
+/// the solution's: the solution is a start at least as good as theirs.
 pub fn plan(
     p: &Program,
     top: usize,
-    from_solution: bool,
+    from_solution: Option<usize>,
     nodes: Option<usize>,
     scheme: Option<Scheme>,
 ) -> Vec<Step> {
     let mut out = Vec::new();
-    plan_into(p, top, from_solution, nodes, true, &mut out, 0);
+    plan_into(p, top, from_solution.is_some(), nodes, true, &mut out, 0);
+    if let Some(n) = from_solution {
+        let last = out.len() - 1;
+        let mut k = 0;
+        out.retain(|s| {
+            k += 1;
+            k - 1 == last || s.problem != top || s.intervals > n
+        });
+    }
     if let Some(last) = out.last_mut() {
         last.scheme = scheme;
     }
@@ -402,7 +411,8 @@ pub fn run(
     let started = Instant::now();
     check_values(program, top, &opts.values)?;
     let mut guess = first_guess(program, top, base, opts)?;
-    let mut steps = plan(program, top, guess.is_some(), opts.nodes, opts.scheme);
+    let from = guess.as_ref().map(|g| g.nodes.saturating_sub(1));
+    let mut steps = plan(program, top, from, opts.nodes, opts.scheme);
     if opts.warm.is_some() {
         // From a solution of the same problem on its final grid: that step alone.
         steps.drain(..steps.len() - 1);
@@ -839,7 +849,41 @@ fn solve_ipopt(
 
 #[cfg(test)]
 mod tests {
-    use super::{BarrierPolicy, SolveStatus as S, Start};
+    use super::{plan, BarrierPolicy, SolveStatus as S, Start};
+
+    #[test]
+    fn a_solution_as_fine_as_a_refinement_step_replaces_it() {
+        let file = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("models/laps.vdm");
+        let loaded = crate::load::check(&[file]).unwrap();
+        let p = &loaded.program;
+        let top = p
+            .problems
+            .iter()
+            .position(|q| q.name == "catalunya_lsd")
+            .unwrap();
+        let steps = |from: Option<usize>| -> Vec<(String, usize)> {
+            plan(p, top, from, None, None)
+                .iter()
+                .map(|s| (p.problems[s.problem].name.clone(), s.intervals))
+                .collect()
+        };
+        let step = |name: &str, n: usize| (name.to_string(), n);
+        // From nothing: the relaxed problem's chain, then 465 and 930.
+        let all = steps(None);
+        assert_eq!(all.len(), 5, "{all:?}");
+        assert_eq!(
+            all[3..],
+            [step("catalunya_lsd", 465), step("catalunya_lsd", 930)]
+        );
+        // From a solution: no `guess from`; the 465 step only when the
+        // solution is coarser.
+        assert_eq!(
+            steps(Some(233)),
+            [step("catalunya_lsd", 465), step("catalunya_lsd", 930)]
+        );
+        assert_eq!(steps(Some(465)), [step("catalunya_lsd", 930)]);
+        assert_eq!(steps(Some(2000)), [step("catalunya_lsd", 930)]);
+    }
 
     #[test]
     fn only_failed_steps_from_a_solution_without_a_fixed_barrier_are_tried_again() {

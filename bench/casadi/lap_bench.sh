@@ -2,7 +2,8 @@
 # The Catalunya lap side by side, interleaved: ROUNDS rounds (default 3) of
 #   1. vdm's solver on catalunya_lsd's last step (930 intervals) from
 #      guess_from(SEED) (vdm_nlp_eval --solve: the solver call alone, and the
-#      same through `vdm solve` on bench/casadi/lap_step.vdm, whole process);
+#      same through `vdm solve --guess SEED`, which solves that step alone,
+#      whole process);
 #   2. CasADi + IPOPT on the same NLP from the same point (lap.py: the
 #      solver(...) call alone, with building the NLP, and the whole process);
 #   3. vdm's whole chain of catalunya_lsd from no guess (`vdm solve`, whole
@@ -29,7 +30,7 @@ for r in $(seq 1 "$ROUNDS"); do
     # vdm, the solver call alone
     echo "{\"round\": $r, \"what\": \"vdm solver call\", \"result\": $("$EVAL" --solve "$ROOT/models/laps.vdm" catalunya_lsd "$SEED")}"
     # vdm, the same step through the command line, whole process
-    read -r s rc < <(wall "$VDM" solve "$HERE/lap_step.vdm" --problem catalunya_lsd_step \
+    read -r s rc < <(wall "$VDM" solve "$ROOT/models/laps.vdm" --problem catalunya_lsd \
         --guess "$SEED" --quiet --out "$TMP/step.json")
     T=$(python3 -c "import json,sys; d=json.load(open(sys.argv[1])); print(d['final_time'], d['iterations'], d['status'])" "$TMP/step.json")
     echo "{\"round\": $r, \"what\": \"vdm solve --guess, one step, whole process\", \"seconds\": $s, \"rc\": $rc, \"T_iterations_status\": \"$T\"}"
