@@ -14,7 +14,13 @@ fn root() -> PathBuf {
 /// Solves `problem` of `file` (relative to the repository) from no guess,
 /// with extra arguments; the result file.
 fn solve(file: &str, problem: &str, extra: &[&str]) -> serde_json::Value {
-    let out = std::env::temp_dir().join(format!("vdm-laps-{problem}-{}.json", std::process::id()));
+    // One file per call: tests of the same problem run in parallel.
+    static CALLS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+    let call = CALLS.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+    let out = std::env::temp_dir().join(format!(
+        "vdm-laps-{problem}-{}-{call}.json",
+        std::process::id()
+    ));
     let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
         .arg("solve")
         .arg(root().join(file))
@@ -116,6 +122,26 @@ fn a_stadium_lap_on_the_centre_line_solves_near_its_continuous_optimum() {
     assert!(grip["d_final_time"].as_f64().unwrap() < 0.0, "{grip}");
     let flagged = grip["active_set_changes"].as_u64().unwrap_or(0);
     assert!(flagged < 20, "{grip}");
+}
+
+#[test]
+fn the_schemes_with_points_on_the_nodes_see_each_segments_own_curvature() {
+    // On the centre line the point's path curvature must equal the track's
+    // at every collocation point. A point on a node where a straight meets
+    // an arc belongs to one interval, and samples the curvature inside it:
+    // sampled at the node itself, the straight's last point saw the arc's,
+    // so that the trapezoidal lap cut the corners (17.61 s at 100 intervals,
+    // below the continuous 17.775 s) and Hermite-Simpson's was infeasible.
+    for scheme in ["trapezoidal", "hermite_simpson"] {
+        let j = solve(
+            "tests/fixtures/stadium.vdm",
+            "centre_line",
+            &["--scheme", scheme],
+        );
+        assert_eq!(j["status"], "solved", "{scheme}");
+        let t = j["final_time"].as_f64().unwrap();
+        assert!((t - 17.775).abs() < 0.02, "{scheme}: T = {t}");
+    }
 }
 
 #[test]

@@ -10,6 +10,10 @@
 
 use super::spec::{ControlInterpolation, Scheme};
 
+/// How far inside its interval (a fraction of it) a point on a mesh node
+/// samples the inputs that may jump there (see [`Grid::pt_sample`]).
+const INSIDE: f64 = 1e-9;
+
 /// One collocation point of an interval (local indices).
 struct LocalPoint {
     tau: f64,
@@ -115,6 +119,12 @@ pub(crate) struct Grid {
     pub mesh_sn: Vec<usize>,
     /// Normalised time of every point.
     pub pt_tau: Vec<f64>,
+    /// Where a point samples the inputs that may jump at a mesh node (the
+    /// track's curvature at a segment's end, a held control's step): its
+    /// own time, but for a point on a mesh node that only its interval has
+    /// (piecewise-constant controls) a hair inside that interval, so that
+    /// each side of the node sees its own one-sided value.
+    pub pt_sample: Vec<f64>,
     /// State combination of every point: `(state node, coefficient)`.
     pub pt_x: Vec<Vec<(usize, f64)>>,
     /// Quadrature weight of every point, in units of `h` (summed over the intervals sharing it).
@@ -196,6 +206,7 @@ impl Grid {
         let stride = if shared { npl - 1 } else { npl };
         let n_pt = if shared { n * stride + 1 } else { n * stride };
         let mut pt_tau = vec![0.0; n_pt];
+        let mut pt_sample = vec![0.0; n_pt];
         let mut pt_x = vec![Vec::new(); n_pt];
         let mut pt_weight = vec![0.0; n_pt];
         let mut pt_u = vec![Vec::new(); n_pt];
@@ -212,6 +223,11 @@ impl Grid {
                     continue;
                 }
                 pt_tau[g] = at(k, p.tau);
+                pt_sample[g] = if shared {
+                    pt_tau[g]
+                } else {
+                    at(k, p.tau.clamp(INSIDE, 1.0 - INSIDE))
+                };
                 pt_stage[g] = if shared && j == 0 {
                     ending(k)
                 } else {
@@ -263,6 +279,7 @@ impl Grid {
             sn_tau,
             mesh_sn,
             pt_tau,
+            pt_sample,
             pt_x,
             pt_weight,
             pt_u,
@@ -295,6 +312,30 @@ impl Grid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn points_on_a_node_sample_inside_their_own_interval() {
+        let n = 4;
+        for scheme in [Scheme::Trapezoidal, Scheme::HermiteSimpson, Scheme::Radau3] {
+            let g = Grid::new(scheme, n, ControlInterpolation::PiecewiseConstant);
+            for (p, (&t, &at)) in g.pt_tau.iter().zip(&g.pt_sample).enumerate() {
+                let k = g.stages.pt[p] as f64;
+                let (a, b) = (k / n as f64, (k + 1.0) / n as f64);
+                // Inside the point's own interval, and at its own time
+                // unless that is a node.
+                assert!(at > a && at < b, "{scheme:?} point {p}: {at} in ({a}, {b})");
+                let on_node = (t - a).abs() < 1e-15 || (t - b).abs() < 1e-15;
+                assert!(on_node || at == t, "{scheme:?} point {p}");
+                assert!((at - t).abs() < 1e-9, "{scheme:?} point {p}");
+            }
+        }
+        // Node points shared by two intervals (continuous controls) sample
+        // at the node.
+        for scheme in [Scheme::Trapezoidal, Scheme::HermiteSimpson] {
+            let g = Grid::new(scheme, n, ControlInterpolation::PiecewiseLinear);
+            assert_eq!(g.pt_sample, g.pt_tau, "{scheme:?}");
+        }
+    }
 
     #[test]
     fn quadrature_weights_sum_to_n_and_points_are_ordered() {

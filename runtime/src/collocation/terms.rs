@@ -42,7 +42,7 @@ impl Transcription<'_> {
             if let Some(sp) = &self.spec.spatial {
                 if let Some(q) = sp.inputs.iter().position(|n| n == name.as_ref()) {
                     for p in 0..n_pt {
-                        let s = sp.s0 + self.grid.pt_tau[p] * self.fixed_final_time;
+                        let s = sp.s0 + self.grid.pt_sample[p] * self.fixed_final_time;
                         self.held_control_values[p * n_u + j] = track_input(&sp.track, q, s);
                     }
                     continue;
@@ -65,7 +65,7 @@ impl Transcription<'_> {
                 )));
             }
             for p in 0..n_pt {
-                let v = h.value(self.grid.pt_tau[p] * self.fixed_final_time);
+                let v = h.value(self.grid.pt_sample[p] * self.fixed_final_time);
                 if !v.is_finite() {
                     return Err(OcpError::Invalid(format!(
                         "held control `{name}` is not finite"
