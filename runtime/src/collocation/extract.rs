@@ -365,11 +365,7 @@ fn solve_step(
                     kkt.give_back(r);
                     s?
                 }
-                Some(Err(e)) => {
-                    return Err(OcpError::Invalid(format!(
-                        "the KKT matrix at the solution: {e}"
-                    )))
-                }
+                Some(Err(e)) => return Err(super::sensitivity::kkt_error(e)),
                 None => None,
             };
             (raw, sensitivity)

@@ -18,7 +18,7 @@ use super::transcribe::Transcription;
 use crate::model::Model;
 
 /// A KKT matrix that could not be had, as an error of the transcription.
-fn kkt_error(e: KktAtError) -> OcpError {
+pub(super) fn kkt_error(e: KktAtError) -> OcpError {
     OcpError::Invalid(format!("the KKT matrix at the solution: {e}"))
 }
 
