@@ -17,7 +17,7 @@ guess (runtime/src/collocation/guess.rs).
     python3 corner90.py --problem halfcircle_mf_82 --guess lin82.json --expand
     python3 corner90.py --problem corner90_open --expand              # vdm's default guess
 
---guess FILE: a vdm solution JSON (runtime/src/solution.rs). If it is a point
+--guess FILE: a vdm solution JSON (runtime/src/solution/json.rs). If it is a point
 of this problem on this grid (same problem, model and N, e.g. written by
 `vdm solve ... --guess kin.json --max-iter 0`), it is mapped exactly onto the
 NLP unknowns: states, s, w at the nodes and controls per interval are read
@@ -235,8 +235,8 @@ def problems(P):
 
 # ---------------------------------------------------------------------------
 # The transcription (runtime/src/collocation/layout.rs, grid.rs,
-# transcribe.rs, evaluate.rs) for the mid-point scheme, piecewise-constant
-# controls, free T.
+# transcribe.rs, bounds.rs, evaluate.rs) for the mid-point scheme,
+# piecewise-constant controls, free T.
 
 class MidpointIndex:
     """vdm's layout.rs index maps of the midpoint scheme: states at the
@@ -583,7 +583,7 @@ class Transcription(MidpointIndex):
 
 
 def interpolate(times, values, t):
-    """runtime/src/solution.rs `interpolate`."""
+    """runtime/src/solution/mod.rs `interpolate`."""
     n = len(times)
     if n == 0 or n != len(values):
         return math.nan

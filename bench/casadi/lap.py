@@ -162,7 +162,7 @@ class LapTranscription(c90.MidpointIndex):
                 idx = [self.u(cp, i - 2 * nx - nz) for cp in range(self.n_cp)]
             lo[idx], hi[idx], sc[idx] = a, b, 1.0 / nom
         # The offset within the track's edges, and within 0.9 of the radius
-        # on the inside of a bend (transcribe.rs, offset_bounds).
+        # on the inside of a bend (bounds.rs, offset_bounds).
         wi = self.state["w"]
         for sn in range(self.n_sn):
             a, b = self.c["node_offset_lower"][sn], self.c["node_offset_upper"][sn]

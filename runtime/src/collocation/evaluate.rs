@@ -1,6 +1,6 @@
 //! The transcribed NLP as a [`Problem`]: model evaluations at every
 //! collocation point, composed with the constant linear maps built in
-//! `transcribe.rs`, plus the scheme's bilinear `h * xdot` terms, the track rows
+//! `scatter.rs`, plus the scheme's bilinear `h * xdot` terms, the track rows
 //! and the objective terms. Every derivative is exact; nothing is
 //! differentiated numerically. The rows and Jacobians of all collocation points
 //! come from one [`crate::model::Model::evaluate_batch`] (an interpreted model

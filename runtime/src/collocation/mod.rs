@@ -18,6 +18,7 @@
 //! This module builds on `model` and `nlp` and may not change them; it knows
 //! nothing of the `.vdm` language or of the compiler.
 
+mod bounds;
 mod coverage;
 mod dae_rank;
 mod error;
@@ -27,6 +28,7 @@ mod grid;
 mod guess;
 mod layout;
 mod profile;
+mod scatter;
 mod sensitivity;
 mod site;
 mod size;

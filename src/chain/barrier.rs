@@ -1,0 +1,134 @@
+//! The barrier policy: the initial barrier parameter of each step by where
+//! it starts, and the barrier parameter of a failed step's second attempt.
+
+use vdm_runtime::solution::{SolveStatus, Start};
+
+/// The initial barrier parameter of each step, by where it starts, and the
+/// retry of a failed step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BarrierPolicy {
+    /// The user's value for every step, replacing the rest (no retry).
+    pub fixed: Option<f64>,
+    /// From the problem's own guess: `Settings::mu_init` (IPOPT's 0.1).
+    pub from_guess: Option<f64>,
+    /// From a solution of another model (a chain step or a file): the guess
+    /// is near a solution, and a large mu would first push it away from its
+    /// active bounds. The stated steps of corner90_lsd and corner90_open from
+    /// the same relaxed solutions at N = 200 ... 1200 (22 solves) took 1227
+    /// iterations with 1e-4, 869 with 1e-5, 712 with 3e-6; but with 3e-6
+    /// corner90_open from the kinematic solution hit the iteration limit
+    /// (1e-4: 87, 1e-5: 48).
+    pub from_solution: f64,
+    /// From the previous step's solution and its multipliers (the same
+    /// model: a homotopy step on the same grid, or a refinement): near a
+    /// solution in primal and dual. The corner90_kinematic refinements from
+    /// the default guess on 31 grids took 690 / 627 / 499 / 466 / 445
+    /// iterations with 1e-4 / 1e-5 / 1e-6 / 1e-7 / 1e-8; the corner90_lsd and
+    /// corner90_open chains at N = 200 ... 1600 1,779 / 1,522 / 1,362 / 1,365
+    /// / 1,659.
+    pub from_multipliers: f64,
+    /// A step from a previous solution that failed is solved once more from
+    /// this (when it differs from the first attempt's): a larger barrier
+    /// parameter first moves the guess away from its active bounds, a
+    /// slower but surer start. With the linear algebra's rounding perturbed
+    /// (GMRES stopped at 0.01 or 1 times its tolerance), corner90_lsd's
+    /// cross-model step failed from 2 of 13 initial values while 1e-4 solved
+    /// it in 41-61 iterations in each variant.
+    pub retry: Option<f64>,
+}
+
+impl Default for BarrierPolicy {
+    fn default() -> Self {
+        BarrierPolicy {
+            fixed: None,
+            from_guess: None,
+            from_solution: 1e-5,
+            from_multipliers: 1e-7,
+            retry: Some(1e-4),
+        }
+    }
+}
+
+impl BarrierPolicy {
+    /// The first attempt's initial barrier parameter from `start`
+    /// (`default` is the settings' `mu_init`).
+    pub fn first(&self, start: Start, default: f64) -> f64 {
+        self.fixed.unwrap_or(match start {
+            Start::DefaultGuess => self.from_guess.unwrap_or(default),
+            Start::Solution => self.from_solution,
+            Start::SolutionAndMultipliers => self.from_multipliers,
+        })
+    }
+
+    /// The barrier parameter of a second attempt at a step that started
+    /// from `start` with `first` and ended with `status`: only from a
+    /// previous solution, without a fixed value, with a value that changes
+    /// something, and after a failure that a different start can change
+    /// (not solved or acceptable, the wall-time limit, a step too small to make
+    /// progress, which ends next to a solution, nor an interruption).
+    pub fn retry(&self, status: SolveStatus, start: Start, first: f64) -> Option<f64> {
+        let failed = !matches!(
+            status,
+            SolveStatus::Solved
+                | SolveStatus::Acceptable
+                | SolveStatus::MaxTime
+                | SolveStatus::StepTooSmall
+                | SolveStatus::Interrupted
+        );
+        let mu = self.retry?;
+        (failed && start != Start::DefaultGuess && self.fixed.is_none() && mu != first)
+            .then_some(mu)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{BarrierPolicy, SolveStatus as S, Start};
+
+    #[test]
+    fn only_failed_steps_from_a_solution_without_a_fixed_barrier_are_tried_again() {
+        let p = BarrierPolicy::default();
+        let retry = p.retry.unwrap();
+        for status in [
+            S::MaxIterations,
+            S::Stalled,
+            S::RestorationFailed,
+            S::Infeasible,
+            S::Diverging,
+            S::NumericalError,
+            S::EvaluationError,
+            S::Unbounded,
+        ] {
+            for start in [Start::Solution, Start::SolutionAndMultipliers] {
+                assert_eq!(p.retry(status, start, 1e-5), Some(retry), "{status}");
+                // A first attempt that already used the retry's value: no repeat.
+                assert_eq!(p.retry(status, start, retry), None, "{status}");
+            }
+            // From the default guess, or with the user's mu_init: never.
+            assert_eq!(p.retry(status, Start::DefaultGuess, 1e-5), None);
+            let fixed = BarrierPolicy {
+                fixed: Some(1e-5),
+                ..p
+            };
+            assert_eq!(fixed.retry(status, Start::Solution, 1e-5), None);
+            let none = BarrierPolicy { retry: None, ..p };
+            assert_eq!(none.retry(status, Start::Solution, 1e-5), None);
+        }
+        for status in [S::Solved, S::MaxTime, S::StepTooSmall, S::Interrupted] {
+            assert_eq!(p.retry(status, Start::Solution, 1e-5), None, "{status}");
+        }
+    }
+
+    #[test]
+    fn the_first_barrier_parameter_follows_the_start() {
+        let p = BarrierPolicy::default();
+        assert_eq!(p.first(Start::DefaultGuess, 0.1), 0.1);
+        assert_eq!(p.first(Start::Solution, 0.1), 1e-5);
+        assert_eq!(p.first(Start::SolutionAndMultipliers, 0.1), 1e-7);
+        let fixed = BarrierPolicy {
+            fixed: Some(3e-3),
+            ..p
+        };
+        assert_eq!(fixed.first(Start::SolutionAndMultipliers, 0.1), 3e-3);
+    }
+}
