@@ -34,12 +34,9 @@ pub fn plan(
     let mut out = Vec::new();
     plan_into(p, top, from_solution.is_some(), nodes, true, &mut out, 0);
     if let Some(n) = from_solution {
-        let last = out.len() - 1;
-        let mut k = 0;
-        out.retain(|s| {
-            k += 1;
-            k - 1 == last || s.problem != top || s.intervals > n
-        });
+        let last = out.pop();
+        out.retain(|s| s.problem != top || s.intervals > n);
+        out.extend(last);
     }
     if let Some(last) = out.last_mut() {
         last.scheme = scheme;

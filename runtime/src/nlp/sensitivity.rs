@@ -358,25 +358,12 @@ impl KktAt {
     /// is read once per block of them: cheaper than one by one); `None` as
     /// that.
     pub fn solve_many_unrefined(&mut self, rhs: &[&KktVector]) -> Option<Vec<KktVector>> {
-        let (n, m) = (self.n, self.m);
         let mut out = Vec::with_capacity(rhs.len());
         for r in rhs.chunks(BLOCK) {
             let kp = self.solve_block(r)?;
-            let (x, pos, ny) = (&self.block, &self.positions, self.rhs.len() - m);
+            let (x, pos) = (&self.block, &self.positions);
             for c in 0..r.len() {
-                let mut o = KktVector::zeros(n, m);
-                for j in 0..n {
-                    if let Some(q) = self.internal[j] {
-                        o.x[j] = x[pos[q] * kp + c] / self.dx[j];
-                    }
-                }
-                for i in 0..m {
-                    if let Some(q) = self.slack_of_row[i] {
-                        o.slack[i] = x[pos[q] * kp + c] / self.dg[i];
-                    }
-                    o.lambda[i] = x[pos[ny + i] * kp + c] * self.dg[i] / self.df;
-                }
-                out.push(o);
+                out.push(self.to_problem(|q| x[pos[q] * kp + c]));
             }
         }
         Some(out)
@@ -495,19 +482,28 @@ impl KktAt {
         if !ok {
             return None;
         }
+        Some(self.to_problem(|q| self.sol[q]))
+    }
+
+    /// A vector of the system in the problem's units from its internal
+    /// entries, `get(q)` for internal index `q` (`u = R u~`, see
+    /// [`KktAt::solve`]'s scaling).
+    fn to_problem(&self, get: impl Fn(usize) -> f64) -> KktVector {
+        let (n, m) = (self.n, self.m);
+        let ny = self.rhs.len() - m;
         let mut out = KktVector::zeros(n, m);
         for j in 0..n {
             if let Some(q) = self.internal[j] {
-                out.x[j] = self.sol[q] / self.dx[j];
+                out.x[j] = get(q) / self.dx[j];
             }
         }
         for i in 0..m {
             if let Some(k) = self.slack_of_row[i] {
-                out.slack[i] = self.sol[k] / self.dg[i];
+                out.slack[i] = get(k) / self.dg[i];
             }
-            out.lambda[i] = self.sol[ny + i] * self.dg[i] / self.df;
+            out.lambda[i] = get(ny + i) * self.dg[i] / self.df;
         }
-        Some(out)
+        out
     }
 
     /// Hands the system (its symbolic analysis) back to `reuse`, for the
