@@ -116,7 +116,9 @@ fn coarse_solution_seeds_a_fine_grid() {
         t_seed < 0.1 * t_default && p_seed < 0.1 * p_default,
         "seed: final time off by {t_seed:e}, path by {p_seed} m; default guess: {t_default:e}, {p_default} m"
     );
-    // The guess is the coarse solution interpolated in normalised time.
+    // The guess is the coarse solution interpolated in normalised time,
+    // its nodes read through its points: the first node, the mean of each
+    // two neighbours at their middle, the last node.
     let tr = Transcription::new(&model, &corner_spec(80, Scheme::Midpoint)).unwrap();
     let g = tr.trajectories_at(&tr.guess_from(&coarse)).unwrap();
     assert_eq!(g.final_time, coarse.final_time);
@@ -132,9 +134,17 @@ fn coarse_solution_seeds_a_fine_grid() {
             coarse.trajectory(name).unwrap(),
             g.trajectory(name).unwrap(),
         );
+        let mut taus = vec![tc[0]];
+        let mut vals = vec![c[0]];
+        for k in 0..20 {
+            taus.push(0.5 * (tc[k] + tc[k + 1]));
+            vals.push(0.5 * (c[k] + c[k + 1]));
+        }
+        taus.push(tc[20]);
+        vals.push(c[20]);
         for k in 0..=80 {
             assert!(
-                (f[k] - interpolate(&tc, c, tf[k] / g.final_time)).abs() < 1e-9,
+                (f[k] - interpolate(&taus, &vals, tf[k] / g.final_time)).abs() < 1e-9,
                 "{name} at {k}"
             );
         }
@@ -240,4 +250,90 @@ fn simpler_model_seeds_a_richer_one_through_json() {
     // The energy integrates u^2 = 1 from its free start value.
     let e = sol.trajectory("energy").unwrap();
     assert!((e[20] - e[0] - 2.0).abs() < 1e-6);
+}
+
+#[test]
+fn a_midpoint_solution_seeds_through_its_points() {
+    // The model at a midpoint sees only the mean of two neighbouring nodes:
+    // a component alternating from node to node is invisible to it, and
+    // the finer grid's guess must not carry it onto its own points.
+    let model = car();
+    let settings = Settings::default();
+    let coarse = solve(
+        &model,
+        &corner_spec(20, Scheme::Midpoint),
+        &settings,
+        None,
+        &mut std::io::sink(),
+    )
+    .unwrap();
+    let mut zigzag = coarse.clone();
+    for c in zigzag.trajectories.iter_mut().filter(|c| c.name == "v") {
+        for (k, v) in c.values.iter_mut().enumerate() {
+            *v += if k % 2 == 0 { 0.5 } else { -0.5 };
+        }
+    }
+    let tr = Transcription::new(&model, &corner_spec(80, Scheme::Midpoint)).unwrap();
+    let (a, b) = (
+        tr.trajectories_at(&tr.guess_from(&coarse)).unwrap(),
+        tr.trajectories_at(&tr.guess_from(&zigzag)).unwrap(),
+    );
+    let (va, vb) = (a.trajectory("v").unwrap(), b.trajectory("v").unwrap());
+    // Between the first and the last point of the coarse grid (tau 1/40
+    // and 39/40: fine nodes 2 to 78) only the means are read.
+    for k in 2..=78 {
+        assert!(
+            (va[k] - vb[k]).abs() < 1e-9,
+            "v at node {k}: {} against {}",
+            va[k],
+            vb[k]
+        );
+    }
+    // The end nodes keep their own values.
+    assert!((vb[0] - va[0] - 0.5).abs() < 1e-9);
+}
+
+#[test]
+fn the_rows_violated_most_are_named_with_their_place() {
+    let di = double_integrator();
+    let spec = OcpSpec::new("di", 4, Scheme::Trapezoidal)
+        .initial("pos", Condition::Fixed(0.0))
+        .terminal("pos", Condition::Fixed(1.0))
+        .initial("vel", Condition::Fixed(0.5));
+    let mut tr = Transcription::new(&di, &spec).unwrap();
+    let mut x = tr.default_guess();
+    let rows = |tr: &mut Transcription, x: &[f64]| tr.largest_violations(x, 3);
+    // The default guess of this problem satisfies every row but the
+    // dynamics (`der(vel)` = 0 against u = 0: those hold too).
+    let before = rows(&mut tr, &x);
+    let g = tr.trajectories_at(&x).unwrap();
+    let pos = g.trajectory("pos").unwrap().to_vec();
+    // Move `pos` at the node at t = T/2 by 1: the relations of `pos` of the
+    // two intervals beside it break by 1 each, more than anything else.
+    // (State nodes come first, node by node: `pos` of node 2 is entry 4.)
+    x[4] = pos[2] + 1.0;
+    let found = rows(&mut tr, &x);
+    assert!(found.len() >= 2, "{before:?} then {found:?}");
+    let t = g.final_time;
+    for v in &found[..2] {
+        assert_eq!(v.row, "collocation relation of `pos`", "{found:?}");
+        assert_eq!(v.axis, "time");
+        assert!((v.amount - 1.0).abs() < 1e-12, "{v}");
+        assert!(
+            (v.at - 0.375 * t).abs() < 1e-12 || (v.at - 0.625 * t).abs() < 1e-12,
+            "{v}"
+        );
+    }
+    assert!(found[0]
+        .to_string()
+        .starts_with("collocation relation of `pos` at time = "));
+    // The initial condition, by its state.
+    x[0] = 5.0;
+    let found = rows(&mut tr, &x);
+    assert!(
+        found
+            .iter()
+            .any(|v| v.row == "boundary condition on `pos`" && v.at == 0.0),
+        "{found:?}"
+    );
 }

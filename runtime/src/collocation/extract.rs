@@ -384,8 +384,27 @@ fn solve_step(
             (raw, sensitivity)
         }
     };
+    if !raw.status.is_success() && settings.print_level != nlp::PrintLevel::None {
+        report_violations(&mut tr, &raw.x, log);
+    }
     let sol = tr.solution(&raw)?;
     let mut point = tr.warm_point(raw);
     point.sensitivity = sensitivity;
     Ok((sol, point))
+}
+
+/// How many of the rows violated most a failed solve names.
+const VIOLATIONS_SHOWN: usize = 5;
+
+/// The rows violated most at the last iterate `x` of a failed solve, by
+/// name and place, to `log` (nothing when every row holds).
+fn report_violations(tr: &mut Transcription<'_>, x: &[f64], log: &mut dyn Write) {
+    let found = tr.largest_violations(x, VIOLATIONS_SHOWN);
+    if found.is_empty() {
+        return;
+    }
+    let _ = writeln!(log, "The rows violated most at the last iterate:");
+    for v in found {
+        let _ = writeln!(log, "  {v}");
+    }
 }

@@ -239,11 +239,27 @@ impl Transcription<'_> {
         // where it has them: on the same midpoint grid they are exact, where
         // the node trajectories would smooth them twice (onto the nodes, then
         // back) and average each piecewise-constant control with the next.
+        // The node values of a midpoint solution on another grid are read
+        // through its points (the mean of each two neighbours, with the two
+        // end nodes): the model saw only those, and a stiff mode (tyre
+        // slip, wheel spin on intervals of metres) leaves the nodes
+        // alternating about them, which interpolating the nodes themselves
+        // would carry onto the new points. On its own grid the nodes are
+        // taken as they are: there they reproduce its points exactly.
+        let midpoint_prev = prev.is_some_and(|p| {
+            p.scheme == super::spec::Scheme::Midpoint
+                && (self.spec.scheme != super::spec::Scheme::Midpoint
+                    || p.nodes != self.grid.n_sn())
+        });
         let from_prev = |name: &str, tau: f64, t: Target| -> Option<f64> {
             let p = prev?;
             let at_point = matches!(t, Target::Deriv(_) | Target::Alg(_) | Target::Control(_));
             let v = match (at_point, p.at_points(name), prev_pt_tau.as_ref()) {
                 (true, Some(vals), Some(pt)) => interpolate(pt, vals, tau),
+                _ if midpoint_prev => {
+                    let (taus, vals) = through_midpoints(prev_tau.as_ref()?, p.trajectory(name)?);
+                    interpolate(&taus, &vals, tau)
+                }
                 _ => interpolate(prev_tau.as_ref()?, p.trajectory(name)?, tau),
             };
             v.is_finite().then_some(v)
@@ -341,4 +357,25 @@ impl Transcription<'_> {
     pub fn initial_point_values(&self) -> &[f64] {
         &self.initial_guess
     }
+}
+
+/// The node values `vals` at `tau` as a midpoint scheme's points see them:
+/// the first node, the mean of every two neighbours (at the middle of the
+/// two), the last node.
+fn through_midpoints(tau: &[f64], vals: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = tau.len().min(vals.len());
+    if n < 3 {
+        return (tau[..n].to_vec(), vals[..n].to_vec());
+    }
+    let mut t = Vec::with_capacity(n + 1);
+    let mut v = Vec::with_capacity(n + 1);
+    t.push(tau[0]);
+    v.push(vals[0]);
+    for k in 0..n - 1 {
+        t.push(0.5 * (tau[k] + tau[k + 1]));
+        v.push(0.5 * (vals[k] + vals[k + 1]));
+    }
+    t.push(tau[n - 1]);
+    v.push(vals[n - 1]);
+    (t, v)
 }

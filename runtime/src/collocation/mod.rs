@@ -36,6 +36,7 @@ mod spec;
 mod terms;
 mod time_rate;
 mod transcribe;
+mod violation;
 mod warm;
 
 pub use coverage::{guess_coverage, GuessCoverage};
@@ -50,4 +51,5 @@ pub use spec::{
     OcpSpec, Scheme, SpatialSpec, SpeedProfile, TrackSpec,
 };
 pub use transcribe::Transcription;
+pub use violation::Violation;
 pub use warm::WarmPoint;

@@ -10,7 +10,7 @@
 //! the caller's (they are numbers here): [`Transcription::bound_gradient`]
 //! turns the change of the NLP's bounds into the same kind of term.
 
-use crate::nlp::{KktAt, KktAtError, KktReuse, KktVector, Problem, Settings, Solution};
+use crate::nlp::{KktAt, KktAtError, KktEntries, KktReuse, KktVector, Problem, Settings, Solution};
 
 use super::error::OcpError;
 use super::spec::OcpSpec;
@@ -215,14 +215,13 @@ impl<'m> Transcription<'m> {
     fn model_param_residuals(
         &self,
         raw: &Solution,
-    ) -> Result<(Vec<KktVector>, Vec<f64>), OcpError> {
+    ) -> Result<(Vec<KktEntries>, Vec<f64>), OcpError> {
         let model = self.model;
         let lay = &self.layout;
-        let (n, m) = (lay.n, self.g_lower.len());
         let n_p = model.info().params.len();
         let pj_pat = model.param_jacobian_pattern();
         let mh_pat = model.mixed_hessian_pattern();
-        let mut r: Vec<KktVector> = (0..n_p).map(|_| KktVector::zeros(n, m)).collect();
+        let mut r: Vec<KktEntries> = vec![KktEntries::default(); n_p];
         let mut grad = vec![0.0; n_p];
         let nf = lay.intervals as f64;
         let h = self.final_time_at(&raw.x) / nf;
@@ -250,7 +249,7 @@ impl<'m> Transcription<'m> {
                 for &(col, a) in
                     &self.v_columns[self.v_columns_start[k]..self.v_columns_start[k + 1]]
                 {
-                    rx[col] += a * d;
+                    rx.push((col, a * d));
                 }
             }
             model
@@ -259,14 +258,14 @@ impl<'m> Transcription<'m> {
             for (&(row, param), &d) in pj_pat.iter().zip(&pj) {
                 let (row, param) = (row as usize, param as usize);
                 if row < lay.n_mc {
-                    r[param].lambda[r0 + row] += d;
+                    r[param].lambda.push((r0 + row, d));
                     grad[param] += raw.lambda[r0 + row] * d;
                 } else {
                     let w = self.integral_weights[row - lay.n_mc];
                     grad[param] += h * b * w * d;
                     if let Some(t) = lay.t_idx {
                         // d/dT of the quadrature weight h b = T b / N.
-                        r[param].x[t] += b / nf * w * d;
+                        r[param].x.push((t, b / nf * w * d));
                     }
                 }
             }
@@ -335,11 +334,9 @@ impl<'m> Transcription<'m> {
         // in blocks (one pass over the factor per block).
         let mut active = vec![0; r.len()];
         let wanted: Vec<usize> = (0..r.len())
-            .filter(|&j| {
-                self.params[j] != 0.0 && r[j].x.iter().chain(&r[j].lambda).any(|&v| v != 0.0)
-            })
+            .filter(|&j| self.params[j] != 0.0 && !r[j].is_zero())
             .collect();
-        let rhs: Vec<&KktVector> = wanted.iter().map(|&j| &r[j]).collect();
+        let rhs: Vec<&KktEntries> = wanted.iter().map(|&j| &r[j]).collect();
         let steps: Vec<f64> = wanted
             .iter()
             .map(|&j| 0.01 * self.params[j].abs())
@@ -354,7 +351,7 @@ impl<'m> Transcription<'m> {
         let Some(w) = w else {
             return Err(kkt_error(KktAtError::Factorization));
         };
-        let d_final_time = r.iter().map(|rj| -w.dot(rj)).collect();
+        let d_final_time = r.iter().map(|rj| -rj.dot(&w)).collect();
         let equality = self
             .g_lower
             .iter()

@@ -48,7 +48,7 @@ mod status;
 pub use kkt::KktMatrix;
 pub use problem::{ClosureProblem, EvalError, Problem};
 pub use reuse::KktReuse;
-pub use sensitivity::{KktAt, KktAtError, KktVector};
+pub use sensitivity::{KktAt, KktAtError, KktEntries, KktVector};
 pub use settings::{
     MuStrategy, PrintLevel, ScalingMethod, Settings, COLLOCATION_MAX_REFINEMENT_STEPS,
     COLLOCATION_PERTURB_SKIP_ZERO_ABOVE, COLLOCATION_PIVOT_DELTA, COLLOCATION_PIVOT_TOL,

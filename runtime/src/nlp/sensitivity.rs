@@ -60,6 +60,59 @@ impl KktVector {
     }
 }
 
+/// A sparse vector of the KKT system, in the problem's units: its nonzero
+/// entries as `(index, value)` in each part (an index may repeat: its
+/// values add). A parameter's right-hand side touches a few rows at each
+/// collocation point, so a study of dozens of parameters keeps these
+/// instead of as many dense [`KktVector`]s.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct KktEntries {
+    /// The variables' entries.
+    pub x: Vec<(usize, f64)>,
+    /// The slacks' entries.
+    pub slack: Vec<(usize, f64)>,
+    /// The rows' entries.
+    pub lambda: Vec<(usize, f64)>,
+}
+
+impl KktEntries {
+    /// The nonzero entries of `v`.
+    pub fn of_dense(v: &KktVector) -> KktEntries {
+        let nz = |a: &[f64]| -> Vec<(usize, f64)> {
+            a.iter()
+                .enumerate()
+                .filter(|(_, v)| **v != 0.0)
+                .map(|(i, &v)| (i, v))
+                .collect()
+        };
+        KktEntries {
+            x: nz(&v.x),
+            slack: nz(&v.slack),
+            lambda: nz(&v.lambda),
+        }
+    }
+
+    /// Whether every entry is zero.
+    pub fn is_zero(&self) -> bool {
+        self.x
+            .iter()
+            .chain(&self.slack)
+            .chain(&self.lambda)
+            .all(|e| e.1 == 0.0)
+    }
+
+    /// The dot product with the dense `o`.
+    pub fn dot(&self, o: &KktVector) -> f64 {
+        let d = |a: &[(usize, f64)], b: &[f64]| a.iter().map(|&(i, v)| v * b[i]).sum::<f64>();
+        d(&self.x, &o.x) + d(&self.slack, &o.slack) + d(&self.lambda, &o.lambda)
+    }
+
+    /// Whether every index fits a system of `n` variables and `m` rows.
+    fn fits(&self, n: usize, m: usize) -> bool {
+        self.x.iter().all(|e| e.0 < n) && self.slack.iter().chain(&self.lambda).all(|e| e.0 < m)
+    }
+}
+
 /// Why [`KktAt::new`] could not factorise the KKT system at a solution.
 #[derive(Clone, Debug, PartialEq)]
 pub enum KktAtError {
@@ -358,9 +411,18 @@ impl KktAt {
     /// is read once per block of them: cheaper than one by one); `None` as
     /// that.
     pub fn solve_many_unrefined(&mut self, rhs: &[&KktVector]) -> Option<Vec<KktVector>> {
+        let (n, m) = (self.n, self.m);
+        if !rhs
+            .iter()
+            .all(|r| r.x.len() == n && r.slack.len() == m && r.lambda.len() == m)
+        {
+            return None;
+        }
+        let sparse: Vec<KktEntries> = rhs.iter().map(|r| KktEntries::of_dense(r)).collect();
         let mut out = Vec::with_capacity(rhs.len());
-        for r in rhs.chunks(BLOCK) {
-            let kp = self.solve_block(r)?;
+        for r in sparse.chunks(BLOCK) {
+            let r: Vec<&KktEntries> = r.iter().collect();
+            let kp = self.solve_block(&r)?;
             let (x, pos) = (&self.block, &self.positions);
             for c in 0..r.len() {
                 out.push(self.to_problem(|q| x[pos[q] * kp + c]));
@@ -378,7 +440,7 @@ impl KktAt {
     /// `z`), a bound without one when it reaches the distance itself.
     /// Fixed variables and equality rows have none. Solved in blocks of
     /// 8; `None` if the lengths are wrong or a solution is not finite.
-    pub fn bound_crossings(&mut self, rhs: &[&KktVector], steps: &[f64]) -> Option<Vec<usize>> {
+    pub fn bound_crossings(&mut self, rhs: &[&KktEntries], steps: &[f64]) -> Option<Vec<usize>> {
         if rhs.len() != steps.len() {
             return None;
         }
@@ -404,12 +466,9 @@ impl KktAt {
     /// factor's order and padded to the width returned (4 or 8 up to 8
     /// right-hand sides); `None` if the lengths are wrong or a solution is
     /// not finite.
-    fn solve_block(&mut self, rhs: &[&KktVector]) -> Option<usize> {
+    fn solve_block(&mut self, rhs: &[&KktEntries]) -> Option<usize> {
         let (n, m, k) = (self.n, self.m, rhs.len());
-        if !rhs
-            .iter()
-            .all(|r| r.x.len() == n && r.slack.len() == m && r.lambda.len() == m)
-        {
+        if !rhs.iter().all(|r| r.fits(n, m)) {
             return None;
         }
         // A block of up to 7 is padded with zero right-hand sides to the
@@ -427,25 +486,21 @@ impl KktAt {
         let mut x = std::mem::take(&mut self.block);
         x.clear();
         x.resize((ny + m) * kp, 0.0);
-        // Row by row, every right-hand side of a row at once.
-        for j in 0..n {
-            if let Some(q) = self.internal[j] {
-                let (f, at) = (self.df / self.dx[j], pos[q] * kp);
-                for (c, r) in rhs.iter().enumerate() {
-                    x[at + c] = r.x[j] * f;
+        // Column c of the block holds right-hand side c, in the factor's
+        // order and the internal scaling (see `solve_as`).
+        for (c, r) in rhs.iter().enumerate() {
+            for &(j, v) in &r.x {
+                if let Some(q) = self.internal[j] {
+                    x[pos[q] * kp + c] += v * self.df / self.dx[j];
                 }
             }
-        }
-        for i in 0..m {
-            if let Some(q) = self.slack_of_row[i] {
-                let (f, at) = (self.df / self.dg[i], pos[q] * kp);
-                for (c, r) in rhs.iter().enumerate() {
-                    x[at + c] = r.slack[i] * f;
+            for &(i, v) in &r.slack {
+                if let Some(q) = self.slack_of_row[i] {
+                    x[pos[q] * kp + c] += v * self.df / self.dg[i];
                 }
             }
-            let at = pos[ny + i] * kp;
-            for (c, r) in rhs.iter().enumerate() {
-                x[at + c] = r.lambda[i] * self.dg[i];
+            for &(i, v) in &r.lambda {
+                x[pos[ny + i] * kp + c] += v * self.dg[i];
             }
         }
         let ok = self.kkt.solve_block_permuted_unrefined(&mut x, kp);
@@ -586,6 +641,8 @@ mod tests {
             let r: Vec<KktVector> = (0..k).map(rhs).collect();
             let refs: Vec<&KktVector> = r.iter().collect();
             let many = own.solve_many_unrefined(&refs).unwrap();
+            let sparse: Vec<KktEntries> = r.iter().map(KktEntries::of_dense).collect();
+            let sparse: Vec<&KktEntries> = sparse.iter().collect();
             for (ri, mi) in r.iter().zip(&many) {
                 let one = own.solve_unrefined(ri).unwrap();
                 assert!(
@@ -601,7 +658,7 @@ mod tests {
             }
             // No step crosses nothing; the count grows with the step, and a
             // huge one crosses every bound that the direction moves.
-            let mut counts = |st: f64| own.bound_crossings(&refs, &vec![st; k]).unwrap();
+            let mut counts = |st: f64| own.bound_crossings(&sparse, &vec![st; k]).unwrap();
             assert!(counts(0.0).iter().all(|&c| c == 0));
             let (small, large) = (counts(1e-3), counts(1e12));
             for ((s, l), mi) in small.iter().zip(&large).zip(&many) {
