@@ -386,3 +386,42 @@ fn usage_errors_exit_64_for_every_subcommand_and_never_2() {
         assert!(!o.stdout.is_empty());
     }
 }
+
+#[test]
+fn a_failed_solve_names_the_rows_violated_most_at_its_last_iterate() {
+    let (j, o) = solve(
+        "corner90.vdm",
+        "corner90_kinematic",
+        &["--max-iter", "3", "--mu-init", "0.1"],
+    );
+    assert_eq!(j["status"], "max_iterations");
+    let text = String::from_utf8_lossy(&o.stdout);
+    let at = text
+        .find("The rows violated most at the last iterate:")
+        .unwrap_or_else(|| panic!("{text}"));
+    let rows: Vec<&str> = text[at..].lines().skip(1).take(5).collect();
+    assert!(
+        rows.iter().all(|l| l.starts_with("  ")
+            && l.contains(" at time = ")
+            && l.contains(": off by ")
+            && (l.contains("equation `") || l.contains("collocation relation of `"))),
+        "{rows:?}"
+    );
+    // None exceeds the largest violation the solver reports.
+    let reported = j["statistics"]["constraint_violation"].as_f64().unwrap();
+    for l in &rows {
+        let amount: f64 = l
+            .split("off by ")
+            .nth(1)
+            .unwrap()
+            .split(' ')
+            .next()
+            .unwrap()
+            .parse()
+            .unwrap();
+        assert!(
+            amount > 0.0 && amount <= reported * (1.0 + 1e-3),
+            "{l} against {reported}"
+        );
+    }
+}

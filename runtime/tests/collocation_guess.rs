@@ -58,19 +58,25 @@ fn default_guess_runs_along_the_centre_line() {
         .all(|&d| (d - 1.0).abs() < 1e-12));
 }
 
-#[test]
-fn coarse_solution_seeds_a_fine_grid() {
-    let model = car();
-    let settings = Settings::default();
+/// The car's corner solved on 20 midpoint intervals.
+fn coarse_corner() -> OcpSolution {
     let coarse = solve(
-        &model,
+        &car(),
         &corner_spec(20, Scheme::Midpoint),
-        &settings,
+        &Settings::default(),
         None,
         &mut std::io::sink(),
     )
     .unwrap();
     assert_eq!(coarse.status, vdm_runtime::solution::SolveStatus::Solved);
+    coarse
+}
+
+#[test]
+fn coarse_solution_seeds_a_fine_grid() {
+    let model = car();
+    let settings = Settings::default();
+    let coarse = coarse_corner();
     let cold = solve(
         &model,
         &corner_spec(80, Scheme::Midpoint),
@@ -258,15 +264,7 @@ fn a_midpoint_solution_seeds_through_its_points() {
     // a component alternating from node to node is invisible to it, and
     // the finer grid's guess must not carry it onto its own points.
     let model = car();
-    let settings = Settings::default();
-    let coarse = solve(
-        &model,
-        &corner_spec(20, Scheme::Midpoint),
-        &settings,
-        None,
-        &mut std::io::sink(),
-    )
-    .unwrap();
+    let coarse = coarse_corner();
     let mut zigzag = coarse.clone();
     for c in zigzag.trajectories.iter_mut().filter(|c| c.name == "v") {
         for (k, v) in c.values.iter_mut().enumerate() {

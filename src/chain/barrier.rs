@@ -1,6 +1,8 @@
 //! The barrier policy: the initial barrier parameter of each step by where
-//! it starts, and the barrier parameter of a failed step's second attempt.
+//! it starts, the perturbation rule of a step from a solution, and the
+//! barrier parameter of a failed step's second attempt.
 
+use vdm_runtime::nlp::Settings;
 use vdm_runtime::solution::{SolveStatus, Start};
 
 /// The initial barrier parameter of each step, by where it starts, and the
@@ -35,6 +37,17 @@ pub struct BarrierPolicy {
     /// cross-model step failed from 2 of 13 initial values while 1e-4 solved
     /// it in 41-61 iterations in each variant.
     pub retry: Option<f64>,
+    /// Steps from a solution of another model or a file try the exact
+    /// Newton step (`delta_w = 0`) at every iteration, as IPOPT does
+    /// (`Settings::perturb_skip_zero_above` infinite for them), instead of
+    /// the collocation preset's skip of that trial after a large
+    /// perturbation, which is for starts far from a minimum (the kinematic
+    /// step from the centre line). From the 465-interval Catalunya
+    /// solution, the 930-interval step took 170 iterations with the skip
+    /// and 100 without, IPOPT's count from the same point; the chains of
+    /// the reference laps and corners, whose cross-model steps start so,
+    /// took 2,875 iterations with it and 2,869 without.
+    pub exact_newton_from_solution: bool,
 }
 
 impl Default for BarrierPolicy {
@@ -45,6 +58,7 @@ impl Default for BarrierPolicy {
             from_solution: 1e-5,
             from_multipliers: 1e-7,
             retry: Some(1e-4),
+            exact_newton_from_solution: true,
         }
     }
 }
@@ -58,6 +72,17 @@ impl BarrierPolicy {
             Start::Solution => self.from_solution,
             Start::SolutionAndMultipliers => self.from_multipliers,
         })
+    }
+
+    /// The settings of a step that starts from `start`: `base` with the
+    /// exact Newton step tried first from a solution (see
+    /// `exact_newton_from_solution`).
+    pub fn settings_for(&self, start: Start, base: &Settings) -> Settings {
+        let mut s = base.clone();
+        if self.exact_newton_from_solution && start == Start::Solution {
+            s.perturb_skip_zero_above = f64::INFINITY;
+        }
+        s
     }
 
     /// The barrier parameter of a second attempt at a step that started
@@ -83,7 +108,27 @@ impl BarrierPolicy {
 
 #[cfg(test)]
 mod tests {
-    use super::{BarrierPolicy, SolveStatus as S, Start};
+    use super::{BarrierPolicy, Settings, SolveStatus as S, Start};
+
+    #[test]
+    fn only_steps_from_a_solution_try_the_exact_newton_step_every_iteration() {
+        let p = BarrierPolicy::default();
+        let base = Settings::collocation();
+        assert!(base.perturb_skip_zero_above.is_finite());
+        let from = |start| p.settings_for(start, &base).perturb_skip_zero_above;
+        assert_eq!(from(Start::Solution), f64::INFINITY);
+        assert_eq!(from(Start::DefaultGuess), base.perturb_skip_zero_above);
+        assert_eq!(
+            from(Start::SolutionAndMultipliers),
+            base.perturb_skip_zero_above
+        );
+        let off = BarrierPolicy {
+            exact_newton_from_solution: false,
+            ..p
+        };
+        let s = off.settings_for(Start::Solution, &base);
+        assert_eq!(s.perturb_skip_zero_above, base.perturb_skip_zero_above);
+    }
 
     #[test]
     fn only_failed_steps_from_a_solution_without_a_fixed_barrier_are_tried_again() {

@@ -345,10 +345,11 @@ pub fn run(
         }
         let t0 = Instant::now();
         let first_mu = opts.barrier.first(start, opts.settings.mu_init);
+        let base = opts.barrier.settings_for(start, &opts.settings);
         let mut attempt = |mu: f64, obs: &mut dyn Observer| {
             let settings = Settings {
                 mu_init: mu,
-                ..opts.settings.clone()
+                ..base.clone()
             };
             solve_step(
                 model.as_ref(),

@@ -385,7 +385,7 @@ fn solve_step(
         }
     };
     if !raw.status.is_success() && settings.print_level != nlp::PrintLevel::None {
-        report_violations(&mut tr, &raw.x, log);
+        report_violations(&mut tr, &raw, settings, log);
     }
     let sol = tr.solution(&raw)?;
     let mut point = tr.warm_point(raw);
@@ -396,13 +396,27 @@ fn solve_step(
 /// How many of the rows violated most a failed solve names.
 const VIOLATIONS_SHOWN: usize = 5;
 
-/// The rows violated most at the last iterate `x` of a failed solve, by
-/// name and place, to `log` (nothing when every row holds).
-fn report_violations(tr: &mut Transcription<'_>, x: &[f64], log: &mut dyn Write) {
-    let found = tr.largest_violations(x, VIOLATIONS_SHOWN);
-    if found.is_empty() {
+/// The rows violated most at the last iterate of a failed solve `raw`, by
+/// name and place, to `log`; when every row holds to `constr_viol_tol`,
+/// that it is the optimality conditions that did not converge.
+fn report_violations(
+    tr: &mut Transcription<'_>,
+    raw: &nlp::Solution,
+    settings: &Settings,
+    log: &mut dyn Write,
+) {
+    let worst = raw.constraint_violation;
+    if worst <= settings.constr_viol_tol {
+        let _ = writeln!(
+            log,
+            "Every row holds to {worst:.1e} at the last iterate (the tolerance is {:.0e}): the \
+             optimality conditions did not converge (dual infeasibility {:.3e}, \
+             complementarity {:.3e}).",
+            settings.constr_viol_tol, raw.dual_infeasibility, raw.complementarity
+        );
         return;
     }
+    let found = tr.largest_violations(&raw.x, VIOLATIONS_SHOWN);
     let _ = writeln!(log, "The rows violated most at the last iterate:");
     for v in found {
         let _ = writeln!(log, "  {v}");

@@ -7,7 +7,7 @@
 //! vdm_nlp_eval [--nodes N] FILE.vdm PROBLEM POINTS.json [GUESS.json] > out.json
 //! vdm_nlp_eval --export [--nodes N] FILE.vdm PROBLEM [GUESS.json] > consts.json
 //! vdm_nlp_eval --solve [--nodes N] [--mu-init MU] [--max-iter K] [--x-out X.json]
-//!     [--out SOL.json] FILE.vdm PROBLEM GUESS.json > stats.json
+//!     [--out SOL.json] [--setting NAME=VALUE ...] FILE.vdm PROBLEM GUESS.json > stats.json
 //! ```
 //!
 //! Evaluate (the default): bounds, scaling, start point and, at every point
@@ -22,9 +22,11 @@
 //! rows with their bounds and nominals, the parameters, and the start point.
 //!
 //! `--solve`: vdm's solver on that transcription from guess_from(GUESS.json),
-//! with `vdm solve`'s settings (`Settings::collocation()`, max_iter 3000,
-//! monotone mu, initial mu 1e-5 as `vdm solve --guess` from a solution of
-//! another grid). Prints the solve's iterations, status, objective, final
+//! with `vdm solve`'s settings (`Settings::collocation()` as the chain sets
+//! it for a step from a solution, `BarrierPolicy::settings_for`; max_iter
+//! 3000, monotone mu, initial mu 1e-5 as `vdm solve --guess` from a solution
+//! of another grid). `--setting NAME=VALUE` changes one of the preset's
+//! values after that (for experiments). Prints the solve's iterations, status, objective, final
 //! time and the wall time of the solver call alone and with the
 //! transcription; `--x-out` writes the raw last iterate (and multipliers).
 use std::time::Instant;
@@ -42,6 +44,8 @@ struct Args {
     max_iter: usize,
     x_out: Option<String>,
     out: Option<String>,
+    /// `--setting NAME=VALUE`: a collocation-preset setting changed.
+    settings: Vec<(String, f64)>,
     pos: Vec<String>,
 }
 
@@ -53,6 +57,7 @@ fn args() -> Args {
         max_iter: 3000,
         x_out: None,
         out: None,
+        settings: Vec::new(),
         pos: Vec::new(),
     };
     let mut it = std::env::args().skip(1);
@@ -66,6 +71,11 @@ fn args() -> Args {
             "--max-iter" => a.max_iter = val().parse().expect("--max-iter K"),
             "--x-out" => a.x_out = Some(val()),
             "--out" => a.out = Some(val()),
+            "--setting" => {
+                let v = val();
+                let (k, x) = v.split_once('=').expect("--setting NAME=VALUE");
+                a.settings.push((k.to_string(), x.parse().expect("a number")));
+            }
             _ => a.pos.push(s),
         }
     }
@@ -239,12 +249,27 @@ fn export(tr: &Transcription, model: &dyn Model, spec: &OcpSpec, how: &str) {
 }
 
 fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f64) {
-    let settings = Settings {
-        max_iter: a.max_iter,
-        mu_init: a.mu_init,
-        print_level: PrintLevel::None,
-        ..Settings::collocation()
-    };
+    // As `vdm solve --guess`: a step from a solution.
+    let mut settings = vdm::chain::BarrierPolicy::default().settings_for(
+        vdm_runtime::solution::Start::Solution,
+        &Settings {
+            max_iter: a.max_iter,
+            mu_init: a.mu_init,
+            print_level: PrintLevel::None,
+            ..Settings::collocation()
+        },
+    );
+    for (k, v) in &a.settings {
+        match k.as_str() {
+            "static_delta_c" => settings.static_delta_c = *v,
+            "perturb_skip_zero_above" => settings.perturb_skip_zero_above = *v,
+            "pivot_tol" => settings.pivot_tol = *v,
+            "pivot_delta" => settings.pivot_delta = *v,
+            "max_refinement_steps" => settings.max_refinement_steps = *v as usize,
+            "stall_window" => settings.stall_window = *v as usize,
+            _ => panic!("--setting {k}: one of static_delta_c, perturb_skip_zero_above, pivot_tol, pivot_delta, max_refinement_steps, stall_window"),
+        }
+    }
     let t0 = Instant::now();
     let raw = nlp::solve_with(tr, &settings, None, &mut std::io::sink()).unwrap();
     let solve_s = t0.elapsed().as_secs_f64();
