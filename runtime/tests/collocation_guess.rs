@@ -289,6 +289,19 @@ fn a_midpoint_solution_seeds_through_its_points() {
     }
     // The end nodes keep their own values.
     assert!((vb[0] - va[0] - 0.5).abs() < 1e-9);
+    // The derivatives at the fine points are the fine nodes' differences:
+    // the relations hold exactly.
+    let (t, dv) = (
+        b.trajectory("time").unwrap(),
+        b.at_points("der(v)").unwrap(),
+    );
+    for k in 0..80 {
+        let h = t[k + 1] - t[k];
+        assert!(
+            (dv[k] * h - (vb[k + 1] - vb[k])).abs() < 1e-9 * (1.0 + vb[k].abs()),
+            "interval {k}"
+        );
+    }
 }
 
 #[test]

@@ -170,14 +170,17 @@ fn step_tags(text: &str) -> Vec<(char, bool)> {
 
 #[test]
 fn soft_restoration_steps_come_before_the_restoration_phase() {
-    // The corner on 80 intervals from the 20-interval solution: the line
+    // The corner on 80 intervals from the 20-interval solution, its nodes
+    // and point values interpolated as they are (the solution labelled as
+    // of another scheme: a midpoint solution is read through its points,
+    // a start from which this solve never needs a restoration): the line
     // search fails early; IPOPT's soft restoration takes full steps that
     // reduce the primal-dual error ('s') before any restoration iteration,
     // and the solve ends where the one without them does.
     use collocation_util::{car, corner_spec};
     use vdm_runtime::collocation::{solve, Scheme};
     let model = car();
-    let coarse = solve(
+    let mut coarse = solve(
         &model,
         &corner_spec(20, Scheme::Midpoint),
         &Settings::default(),
@@ -185,6 +188,7 @@ fn soft_restoration_steps_come_before_the_restoration_phase() {
         &mut std::io::sink(),
     )
     .unwrap();
+    coarse.scheme = Scheme::Trapezoidal;
     let run = |max_soft_resto_iters: usize| {
         let settings = Settings {
             print_level: vdm_runtime::nlp::PrintLevel::Iterations,

@@ -244,8 +244,11 @@ impl Transcription<'_> {
         // end nodes): the model saw only those, and a stiff mode (tyre
         // slip, wheel spin on intervals of metres) leaves the nodes
         // alternating about them, which interpolating the nodes themselves
-        // would carry onto the new points. On its own grid the nodes are
-        // taken as they are: there they reproduce its points exactly.
+        // would carry onto the new points. Its derivatives at the points
+        // alternate with the nodes, so the new points' derivatives are the
+        // new nodes' differences instead, which the new relations hold
+        // exactly. On its own grid nodes and derivatives are taken as they
+        // are: there they reproduce its points exactly.
         let midpoint_prev = prev.is_some_and(|p| {
             p.scheme == super::spec::Scheme::Midpoint
                 && (self.spec.scheme != super::spec::Scheme::Midpoint
@@ -253,6 +256,10 @@ impl Transcription<'_> {
         });
         let from_prev = |name: &str, tau: f64, t: Target| -> Option<f64> {
             let p = prev?;
+            if midpoint_prev && matches!(t, Target::Deriv(_)) {
+                // From the differences of the new nodes instead.
+                return None;
+            }
             let at_point = matches!(t, Target::Deriv(_) | Target::Alg(_) | Target::Control(_));
             let v = match (at_point, p.at_points(name), prev_pt_tau.as_ref()) {
                 (true, Some(vals), Some(pt)) => interpolate(pt, vals, tau),
