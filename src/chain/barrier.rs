@@ -42,11 +42,9 @@ pub struct BarrierPolicy {
     /// (`Settings::perturb_skip_zero_above` infinite for them), instead of
     /// the collocation preset's skip of that trial after a large
     /// perturbation, which is for starts far from a minimum (the kinematic
-    /// step from the centre line). From the 465-interval Catalunya
-    /// solution, the 930-interval step took 170 iterations with the skip
-    /// and 100 without, IPOPT's count from the same point; the chains of
-    /// the reference laps and corners, whose cross-model steps start so,
-    /// took 2,875 iterations with it and 2,869 without.
+    /// step from the centre line). Measured in docs/performance.md ("What
+    /// was tried"): corner90_lsd's cross-model step 56 -> 40 iterations;
+    /// from a lap's coarser solution, as many iterations or fewer.
     pub exact_newton_from_solution: bool,
 }
 
