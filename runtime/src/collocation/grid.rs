@@ -293,6 +293,12 @@ impl Grid {
         }
     }
 
+    /// The normalised time of relation `r`: the mean of its state nodes'.
+    pub fn relation_tau(&self, r: usize) -> f64 {
+        let x = &self.relations[r].x;
+        x.iter().map(|&(sn, _)| self.sn_tau[sn]).sum::<f64>() / x.len().max(1) as f64
+    }
+
     /// Number of state nodes.
     pub fn n_sn(&self) -> usize {
         self.sn_tau.len()

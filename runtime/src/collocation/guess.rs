@@ -254,6 +254,17 @@ impl Transcription<'_> {
                 && (self.spec.scheme != super::spec::Scheme::Midpoint
                     || p.nodes != self.grid.n_sn())
         });
+        // Those node trajectories through the points, once for all.
+        let (mid_tau, mid_vals): (Option<Vec<f64>>, Vec<Vec<f64>>) = match (prev, &prev_tau) {
+            (Some(p), Some(tau)) if midpoint_prev => (
+                Some(through_midpoints(tau)),
+                p.trajectories
+                    .iter()
+                    .map(|c| through_midpoints(&c.values))
+                    .collect(),
+            ),
+            _ => (None, Vec::new()),
+        };
         let from_prev = |name: &str, tau: f64, t: Target| -> Option<f64> {
             let p = prev?;
             if midpoint_prev && matches!(t, Target::Deriv(_)) {
@@ -264,8 +275,8 @@ impl Transcription<'_> {
             let v = match (at_point, p.at_points(name), prev_pt_tau.as_ref()) {
                 (true, Some(vals), Some(pt)) => interpolate(pt, vals, tau),
                 _ if midpoint_prev => {
-                    let (taus, vals) = through_midpoints(prev_tau.as_ref()?, p.trajectory(name)?);
-                    interpolate(&taus, &vals, tau)
+                    let c = p.trajectories.iter().position(|c| c.name == name)?;
+                    interpolate(mid_tau.as_ref()?, &mid_vals[c], tau)
                 }
                 _ => interpolate(prev_tau.as_ref()?, p.trajectory(name)?, tau),
             };
@@ -366,23 +377,17 @@ impl Transcription<'_> {
     }
 }
 
-/// The node values `vals` at `tau` as a midpoint scheme's points see them:
-/// the first node, the mean of every two neighbours (at the middle of the
-/// two), the last node.
-fn through_midpoints(tau: &[f64], vals: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let n = tau.len().min(vals.len());
+/// Node values (or the nodes' normalised times) as a midpoint scheme's
+/// points see them: the first node, the mean of every two neighbours, the
+/// last node.
+fn through_midpoints(vals: &[f64]) -> Vec<f64> {
+    let n = vals.len();
     if n < 3 {
-        return (tau[..n].to_vec(), vals[..n].to_vec());
+        return vals.to_vec();
     }
-    let mut t = Vec::with_capacity(n + 1);
     let mut v = Vec::with_capacity(n + 1);
-    t.push(tau[0]);
     v.push(vals[0]);
-    for k in 0..n - 1 {
-        t.push(0.5 * (tau[k] + tau[k + 1]));
-        v.push(0.5 * (vals[k] + vals[k + 1]));
-    }
-    t.push(tau[n - 1]);
+    v.extend(vals.windows(2).map(|w| 0.5 * (w[0] + w[1])));
     v.push(vals[n - 1]);
-    (t, v)
+    v
 }

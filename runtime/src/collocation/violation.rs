@@ -24,8 +24,8 @@ pub struct Violation {
     pub amount: f64,
     /// That unit (empty when dimensionless or not known).
     pub unit: String,
-    /// The same, divided by the row's nominal magnitude (what the ranking
-    /// uses, so that rows of different units compare).
+    /// The same in the solver's scaling of the row (its nominal magnitude;
+    /// what the ranking uses, so that rows of different units compare).
     pub scaled: f64,
 }
 
@@ -48,15 +48,16 @@ impl std::fmt::Display for Violation {
 
 impl Transcription<'_> {
     /// The `k` rows violated most at `x` (NLP variables), ranked by their
-    /// violation over their nominal size; empty when the rows cannot be
-    /// evaluated there or none is violated.
+    /// violation in the solver's row scaling (over their nominal size;
+    /// unscaled when the problem turns scaling off); empty when the rows
+    /// cannot be evaluated there or none is violated.
     pub fn largest_violations(&mut self, x: &[f64], k: usize) -> Vec<Violation> {
         let m = self.g_lower.len();
         let mut g = vec![0.0; m];
         if x.len() != self.layout.n || self.constraints(x, &mut g).is_err() {
             return Vec::new();
         }
-        let scale = self.row_nominal_inverse();
+        let scale = &self.g_scale;
         let mut found: Vec<(usize, f64, f64)> = (0..m)
             .filter_map(|r| {
                 let amount = (self.g_lower[r] - g[r]).max(g[r] - self.g_upper[r]);
@@ -73,36 +74,24 @@ impl Transcription<'_> {
         };
         found
             .into_iter()
-            .map(|(r, amount, scaled)| Violation {
-                unit: self.row_unit(r),
-                row: self.row_name(r),
-                axis,
-                at: self.row_tau(r) * horizon,
-                amount,
-                scaled,
+            .map(|(r, amount, scaled)| {
+                let (row, unit) = self.describe_row(r);
+                Violation {
+                    row,
+                    axis,
+                    at: self.row_tau(r) * horizon,
+                    amount,
+                    unit,
+                    scaled,
+                }
             })
             .collect()
     }
 
-    /// `1 / nominal` of every row, whether or not the solve scales them.
-    fn row_nominal_inverse(&self) -> Vec<f64> {
-        let (lay, info) = (&self.layout, self.model.info());
-        let mut s = vec![1.0; self.g_lower.len()];
-        for p in 0..lay.n_pt {
-            for r in 0..lay.n_mc {
-                s[lay.point_row(p) + r] = 1.0 / info.rows[r].nominal;
-            }
-        }
-        for r in 0..self.grid.relations.len() {
-            for i in 0..lay.n_x {
-                s[lay.rel_row(r, i)] = 1.0 / info.vars[lay.n_x + i].nominal;
-            }
-        }
-        s
-    }
-
-    /// What row `r` is, by the model's names.
-    fn row_name(&self, r: usize) -> String {
+    /// What row `r` is, by the model's names, and its unit: a model row's
+    /// own, a relation's state's, metres for a track row, the pinned
+    /// variable's for a boundary or periodic row.
+    fn describe_row(&self, r: usize) -> (String, String) {
         let (lay, info) = (&self.layout, self.model.info());
         let per_off = lay.bc_off + self.boundary_vars.len();
         if r < lay.rel_off {
@@ -112,50 +101,37 @@ impl Transcription<'_> {
             } else {
                 "constraint"
             };
-            format!("{kind} `{}`", row.name)
+            (format!("{kind} `{}`", row.name), row.unit.to_string())
         } else if r < lay.tr_row_off {
-            let i = (r - lay.rel_off) % lay.n_x;
-            format!("collocation relation of `{}`", info.vars[lay.n_x + i].name)
+            let state = &info.vars[lay.n_x + (r - lay.rel_off) % lay.n_x];
+            (
+                format!("collocation relation of `{}`", state.name),
+                state.unit.to_string(),
+            )
         } else if r < lay.bc_off {
             let axis = if (r - lay.tr_row_off) % 2 == 0 {
                 "x"
             } else {
                 "y"
             };
-            format!("track row ({axis} of the car on the track's frame)")
-        } else if r < per_off {
-            format!(
-                "boundary condition on {}",
-                self.variable_name(self.boundary_vars[r - lay.bc_off])
+            (
+                format!("track row ({axis} of the car on the track's frame)"),
+                "m".into(),
             )
         } else {
-            let (first, _) = self.periodic[r - per_off];
-            format!("periodic condition on {}", self.variable_name(first))
-        }
-    }
-
-    /// The unit of row `r`: the model row's, a relation's state's, metres
-    /// for a track row, the pinned variable's for a boundary row.
-    fn row_unit(&self, r: usize) -> String {
-        let (lay, info) = (&self.layout, self.model.info());
-        let per_off = lay.bc_off + self.boundary_vars.len();
-        if r < lay.rel_off {
-            info.rows[r % lay.n_mc].unit.to_string()
-        } else if r < lay.tr_row_off {
-            info.vars[lay.n_x + (r - lay.rel_off) % lay.n_x]
-                .unit
-                .to_string()
-        } else if r < lay.bc_off {
-            "m".into()
-        } else {
-            let g = if r < per_off {
-                self.boundary_vars[r - lay.bc_off]
+            let (what, g) = if r < per_off {
+                ("boundary", self.boundary_vars[r - lay.bc_off])
             } else {
-                self.periodic[r - per_off].0
+                ("periodic", self.periodic[r - per_off].0)
             };
-            self.variable_index(g)
+            let unit = self
+                .variable_index(g)
                 .map(|i| info.vars[i].unit.to_string())
-                .unwrap_or_default()
+                .unwrap_or_default();
+            (
+                format!("{what} condition on {}", self.variable_name(g)),
+                unit,
+            )
         }
     }
 
@@ -201,9 +177,7 @@ impl Transcription<'_> {
         if r < lay.rel_off {
             self.grid.pt_tau[r / lay.n_mc]
         } else if r < lay.tr_row_off {
-            let rel = &self.grid.relations[(r - lay.rel_off) / lay.n_x];
-            let sum: f64 = rel.x.iter().map(|&(sn, _)| self.grid.sn_tau[sn]).sum();
-            sum / rel.x.len().max(1) as f64
+            self.grid.relation_tau((r - lay.rel_off) / lay.n_x)
         } else if r < lay.bc_off {
             self.grid.sn_tau[(r - lay.tr_row_off) / 2]
         } else {

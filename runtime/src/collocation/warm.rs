@@ -109,11 +109,10 @@ fn resample(from: &[f64], vals: &[f64], to: &[f64], scale: f64) -> Vec<f64> {
         .collect()
 }
 
-/// The normalised time of each relation: the mean of its state nodes'.
+/// The normalised time of each relation ([`Grid::relation_tau`]).
 fn relation_tau(grid: &Grid) -> Vec<f64> {
-    grid.relations
-        .iter()
-        .map(|r| r.x.iter().map(|&(sn, _)| grid.sn_tau[sn]).sum::<f64>() / r.x.len().max(1) as f64)
+    (0..grid.relations.len())
+        .map(|r| grid.relation_tau(r))
         .collect()
 }
 
