@@ -2,7 +2,7 @@
 //! it starts, the perturbation rule of a step from a solution, and the
 //! barrier parameter of a failed step's second attempt.
 
-use vdm_runtime::nlp::Settings;
+use vdm_runtime::nlp::{AlphaForY, Settings};
 use vdm_runtime::solution::{SolveStatus, Start};
 
 /// The initial barrier parameter of each step, by where it starts, and the
@@ -46,6 +46,21 @@ pub struct BarrierPolicy {
     /// was tried"): corner90_lsd's cross-model step 56 -> 40 iterations;
     /// from a lap's coarser solution, as many iterations or fewer.
     pub exact_newton_from_solution: bool,
+    /// Steps from a solution (of any model, with or without its
+    /// multipliers) move the constraint multipliers by the smaller of the
+    /// primal and the bound multipliers' step lengths (IPOPT's `alpha_for_y
+    /// = min`), not by the primal one. Near a solution the pedal
+    /// complementarity `a b <= eps` has a slack at its bound whose
+    /// multiplier must grow to follow its row's; with the primal step
+    /// length the row's multiplier jumped by 1e3 in one iteration where
+    /// the bound multiplier's step was cut to 1e-6, and Catalunya's
+    /// 930-interval step crawled for 130 iterations under a Hessian
+    /// regularisation of 10 to 20. Measured in docs/performance.md ("What
+    /// was tried"): the eight lap chains 2,608 -> 1,683 iterations, the
+    /// three corner chains 513 -> 498. From the default guess the primal
+    /// step length stays: with `min` corner90's kinematic step from the
+    /// centre line fails.
+    pub min_multiplier_step_from_solution: bool,
 }
 
 impl Default for BarrierPolicy {
@@ -57,6 +72,7 @@ impl Default for BarrierPolicy {
             from_multipliers: 1e-7,
             retry: Some(1e-4),
             exact_newton_from_solution: true,
+            min_multiplier_step_from_solution: true,
         }
     }
 }
@@ -74,11 +90,15 @@ impl BarrierPolicy {
 
     /// The settings of a step that starts from `start`: `base` with the
     /// exact Newton step tried first from a solution (see
-    /// `exact_newton_from_solution`).
+    /// `exact_newton_from_solution`) and the multipliers' step length of a
+    /// start from a solution (`min_multiplier_step_from_solution`).
     pub fn settings_for(&self, start: Start, base: &Settings) -> Settings {
         let mut s = base.clone();
         if self.exact_newton_from_solution && start == Start::Solution {
             s.perturb_skip_zero_above = f64::INFINITY;
+        }
+        if self.min_multiplier_step_from_solution && start != Start::DefaultGuess {
+            s.alpha_for_y = AlphaForY::Min;
         }
         s
     }
@@ -106,7 +126,23 @@ impl BarrierPolicy {
 
 #[cfg(test)]
 mod tests {
-    use super::{BarrierPolicy, Settings, SolveStatus as S, Start};
+    use super::{AlphaForY, BarrierPolicy, Settings, SolveStatus as S, Start};
+
+    #[test]
+    fn steps_from_a_solution_move_the_multipliers_by_the_smaller_step() {
+        let p = BarrierPolicy::default();
+        let base = Settings::collocation();
+        assert_eq!(base.alpha_for_y, AlphaForY::Primal);
+        let from = |p: &BarrierPolicy, start| p.settings_for(start, &base).alpha_for_y;
+        assert_eq!(from(&p, Start::DefaultGuess), AlphaForY::Primal);
+        assert_eq!(from(&p, Start::Solution), AlphaForY::Min);
+        assert_eq!(from(&p, Start::SolutionAndMultipliers), AlphaForY::Min);
+        let off = BarrierPolicy {
+            min_multiplier_step_from_solution: false,
+            ..p
+        };
+        assert_eq!(from(&off, Start::Solution), AlphaForY::Primal);
+    }
 
     #[test]
     fn only_steps_from_a_solution_try_the_exact_newton_step_every_iteration() {

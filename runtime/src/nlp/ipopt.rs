@@ -51,7 +51,7 @@ use std::time::Instant;
 use super::formulation::Formulation;
 use super::log::write_summary;
 use super::problem::Problem;
-use super::settings::{MuStrategy, PrintLevel, Settings};
+use super::settings::{AlphaForY, MuStrategy, PrintLevel, Settings};
 use super::status::{NlpError, Solution, Status, Timings, WarmStart};
 
 /// The C interface of IPOPT (`IpStdCInterface.h`, `IpReturnCodes_inc.h`).
@@ -321,6 +321,10 @@ fn set_options(h: &Handle, s: &Settings, o: &Options, warm: bool) -> Result<(), 
             h.str("mu_strategy", "adaptive")?;
             h.str("mu_oracle", "probing")?;
         }
+    }
+    match s.alpha_for_y {
+        AlphaForY::Primal => h.str("alpha_for_y", "primal")?,
+        AlphaForY::Min => h.str("alpha_for_y", "min")?,
     }
     h.str("nlp_scaling_method", "user-scaling")?;
     h.str("hessian_approximation", "exact")?;

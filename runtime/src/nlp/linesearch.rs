@@ -7,6 +7,7 @@
 use super::formulation::Nlp;
 use super::ipm::Ipm;
 use super::iterate::{Iterate, Step};
+use super::settings::AlphaForY;
 
 /// The filter (Waechter & Biegler 2006, section 2.3): (theta, phi) pairs,
 /// constraint violation and barrier objective, that trial points must not be
@@ -165,9 +166,13 @@ impl<N: Nlp> Ipm<'_, N> {
             }
         }
         let alpha_z = alpha_z.unwrap_or_else(|| self.max_step_dual(self.barrier.tau));
+        let alpha_y = match self.settings.alpha_for_y {
+            AlphaForY::Primal => alpha,
+            AlphaForY::Min => alpha.min(alpha_z),
+        };
         let (cur, trial, d, b) = (&self.iterate, &mut self.trial, &self.step, &self.bounds);
         for i in 0..self.m {
-            trial.lambda[i] = cur.lambda[i] + alpha * d.dlambda[i];
+            trial.lambda[i] = cur.lambda[i] + alpha_y * d.dlambda[i];
         }
         // The bound multipliers, kept within kappa_sigma of mu / slack
         // (Waechter & Biegler 2006, eq. 16); unchanged where there is no bound.

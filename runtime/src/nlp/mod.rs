@@ -50,7 +50,7 @@ pub use problem::{ClosureProblem, EvalError, Problem};
 pub use reuse::KktReuse;
 pub use sensitivity::{KktAt, KktAtError, KktEntries, KktVector};
 pub use settings::{
-    MuStrategy, PrintLevel, ScalingMethod, Settings, COLLOCATION_MAX_REFINEMENT_STEPS,
+    AlphaForY, MuStrategy, PrintLevel, ScalingMethod, Settings, COLLOCATION_MAX_REFINEMENT_STEPS,
     COLLOCATION_PERTURB_SKIP_ZERO_ABOVE, COLLOCATION_PIVOT_DELTA, COLLOCATION_PIVOT_TOL,
     COLLOCATION_STATIC_DELTA_C,
 };

@@ -14,6 +14,19 @@ pub enum MuStrategy {
     Adaptive,
 }
 
+/// The step length of the constraint multipliers `lambda` (IPOPT's
+/// `alpha_for_y`); the bound multipliers always take their own fraction to
+/// the boundary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum AlphaForY {
+    /// The primal step length (IPOPT's default, `primal`).
+    Primal,
+    /// The smaller of the primal and the bound multipliers' step lengths
+    /// (IPOPT's `min`): where a bound multiplier blocks its own step, the
+    /// constraint multipliers do not run ahead of it.
+    Min,
+}
+
 /// How much the solver writes to its log sink.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
 pub enum PrintLevel {
@@ -65,6 +78,8 @@ pub struct Settings {
     pub diverging_iterates_tol: f64,
     /// Barrier parameter update strategy.
     pub mu_strategy: MuStrategy,
+    /// Step length of the constraint multipliers.
+    pub alpha_for_y: AlphaForY,
     /// Initial barrier parameter.
     pub mu_init: f64,
     /// Smallest barrier parameter (adaptive strategy).
@@ -224,6 +239,7 @@ impl Default for Settings {
             acceptable_compl_inf_tol: 1e-2,
             diverging_iterates_tol: 1e20,
             mu_strategy: MuStrategy::Monotone,
+            alpha_for_y: AlphaForY::Primal,
             mu_init: 0.1,
             mu_min: 1e-11,
             mu_max: 1e5,
