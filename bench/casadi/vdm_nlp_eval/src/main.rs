@@ -26,7 +26,8 @@
 //! it for a step from a solution, `BarrierPolicy::settings_for`; max_iter
 //! 3000, monotone mu, initial mu 1e-5 as `vdm solve --guess` from a solution
 //! of another grid). `--setting NAME=VALUE` changes one of the preset's
-//! values after that (for experiments). Prints the solve's iterations, status, objective, final
+//! values after that (for experiments; `alpha_for_y_min` and
+//! `mu_strategy_adaptive` take 0 or 1). Prints the solve's iterations, status, objective, final
 //! time and the wall time of the solver call alone and with the
 //! transcription; `--x-out` writes the raw last iterate (and multipliers).
 use std::time::Instant;
@@ -74,7 +75,8 @@ fn args() -> Args {
             "--setting" => {
                 let v = val();
                 let (k, x) = v.split_once('=').expect("--setting NAME=VALUE");
-                a.settings.push((k.to_string(), x.parse().expect("a number")));
+                a.settings
+                    .push((k.to_string(), x.parse().expect("a number")));
             }
             _ => a.pos.push(s),
         }
@@ -267,7 +269,23 @@ fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f
             "pivot_delta" => settings.pivot_delta = *v,
             "max_refinement_steps" => settings.max_refinement_steps = *v as usize,
             "stall_window" => settings.stall_window = *v as usize,
-            _ => panic!("--setting {k}: one of static_delta_c, perturb_skip_zero_above, pivot_tol, pivot_delta, max_refinement_steps, stall_window"),
+            // 0: IPOPT's `primal`, 1: `min`.
+            "alpha_for_y_min" => {
+                settings.alpha_for_y = if *v != 0.0 {
+                    vdm_runtime::nlp::AlphaForY::Min
+                } else {
+                    vdm_runtime::nlp::AlphaForY::Primal
+                }
+            }
+            // 0: monotone, 1: adaptive.
+            "mu_strategy_adaptive" => {
+                settings.mu_strategy = if *v != 0.0 {
+                    vdm_runtime::nlp::MuStrategy::Adaptive
+                } else {
+                    vdm_runtime::nlp::MuStrategy::Monotone
+                }
+            }
+            _ => panic!("--setting {k}: one of static_delta_c, perturb_skip_zero_above, pivot_tol, pivot_delta, max_refinement_steps, stall_window, alpha_for_y_min, mu_strategy_adaptive"),
         }
     }
     let t0 = Instant::now();
