@@ -132,11 +132,12 @@ fn every_point_has_the_analytic_optimum_of_its_values() {
     }
     assert_eq!(seen, want, "every combination once");
     // The root, point 2 (the lowest of the points nearest the centre),
-    // through the chain; the head of each segment of 3 from the root, the
-    // rest from the nearest solved point, one step away.
+    // from the problem with its own values (solved through the chain); the
+    // head of each segment of 3 from the root, the rest from the nearest
+    // solved point, one step away.
     for r in &report.rows {
         let want = match r.point {
-            2 => (PointStart::Chain, None),
+            2 => (PointStart::Nominal, None),
             0 | 1 | 3 | 5 | 6 => (PointStart::Neighbour, Some(2)),
             p => (PointStart::Neighbour, Some(p - 1)),
         };
@@ -146,7 +147,7 @@ fn every_point_has_the_analytic_optimum_of_its_values() {
         let v: Vec<f64> = report
             .rows
             .iter()
-            .filter(|r| (r.start == PointStart::Chain) == chain)
+            .filter(|r| (r.start != PointStart::Neighbour) == chain)
             .map(|r| r.iterations as f64)
             .collect();
         v.iter().sum::<f64>() / v.len() as f64

@@ -2,8 +2,10 @@
 //!
 //! A [`Study`] ([`study`]) lists its points in neighbour order
 //! ([`design`]). First its root, the point nearest the centre of the
-//! design, is solved through the problem's chain (kinematic guess, relaxed
-//! complementarity, the stated problem). The points are cut into segments
+//! design, is solved: from the problem with its own parameter values,
+//! solved through its chain (kinematic guess, relaxed complementarity, the
+//! stated problem), or through the chain at the root's values when that
+//! does not solve. The points are cut into segments
 //! of `segment` consecutive points; each point of a segment is solved from
 //! the nearest of the root and the segment's solved points, with its
 //! solution and multipliers, on the final grid alone: the first from the
@@ -59,6 +61,10 @@ pub enum PointStart {
     NeighbourSolution,
     /// Through the chain, after the start from `from` failed.
     ChainAfterNeighbour,
+    /// The root, from the solution and multipliers of the problem with its
+    /// own parameter values (solved through the chain first; its
+    /// iterations are counted in the root's).
+    Nominal,
 }
 
 impl PointStart {
@@ -69,6 +75,7 @@ impl PointStart {
             PointStart::Neighbour => "neighbour",
             PointStart::NeighbourSolution => "neighbour_solution",
             PointStart::ChainAfterNeighbour => "chain_after_neighbour",
+            PointStart::Nominal => "nominal",
         }
     }
 }
@@ -315,9 +322,11 @@ impl Context<'_> {
     }
 
     /// Solves the study's root (the point nearest the centre of the design,
-    /// the lowest index of equally near ones) through the chain, and saves
-    /// it when it is one of `mine` and new; `None` when it does not solve
-    /// (the segments then start through the chain).
+    /// the lowest index of equally near ones) from the problem with its own
+    /// parameter values ([`Context::nominal`]), or through the chain when
+    /// that does not solve, and saves it when it is one of `mine` and new;
+    /// `None` when it does not solve (the segments then start through the
+    /// chain).
     fn root(&self, mine: &[usize]) -> Result<Option<Root>, Error> {
         let study = self.study;
         let n = study.parameters.len();
@@ -335,7 +344,10 @@ impl Context<'_> {
                 d(a).total_cmp(&d(b))
             })
             .expect("a study has points");
-        let (row, solution, warm) = self.point(point, &[]);
+        let (row, solution, warm) = match self.nominal() {
+            Some((w, iterations)) => self.point_from(point, Some((None, &w)), iterations),
+            None => self.point(point, &[]),
+        };
         if row.status == SolveStatus::Interrupted {
             return Ok(None);
         }
@@ -355,6 +367,25 @@ impl Context<'_> {
             }),
             _ => None,
         })
+    }
+
+    /// The problem with its own parameter values (the study's none),
+    /// solved through the chain, as the root's start: the chain's guesses
+    /// and steps are made for those values, and off them its first step
+    /// can fail (corner90_lsd's kinematic step at 277 or 283 kg, the centre
+    /// of studies/corner90_mass_gear.toml: 725 iterations through the chain
+    /// there against 160 at the fsae.toml mass). Its solution and
+    /// multipliers and its iterations; `None` when it does not solve.
+    fn nominal(&self) -> Option<(Seed, usize)> {
+        let opts = Options {
+            sensitivities: false,
+            ..self.base.clone()
+        };
+        let out = self.solve(&opts).ok()?;
+        let iterations = spent(&out);
+        let solved = out.solution.as_ref()?.status.is_success();
+        let warm = out.warm.filter(|_| solved)?;
+        Some((Seed::Warm(Arc::new(warm)), iterations))
     }
 
     /// The points of one segment, in order, each from the nearest solved
@@ -407,6 +438,25 @@ impl Context<'_> {
     /// Solves point `p` from the nearest of `seeds` (the latest of equally
     /// near ones), through the chain when there is none or that fails.
     fn point(&self, p: usize, seeds: &[(usize, Seed)]) -> (Row, Option<OcpSolution>, Option<Warm>) {
+        let study = self.study;
+        let nearest = seeds.iter().rev().min_by(|a, b| {
+            let d =
+                |q: usize| design::distance2(&study.points[q], &study.points[p], &study.parameters);
+            d(a.0).total_cmp(&d(b.0))
+        });
+        self.point_from(p, nearest.map(|(q, s)| (Some(*q), s)), 0)
+    }
+
+    /// Solves point `p` from `seed` (of the solved point `from`, or of the
+    /// problem with its own values when `from` is `None`), through the
+    /// chain when there is none or that fails; the `spent_before`
+    /// iterations that made the seed count in the point's.
+    fn point_from(
+        &self,
+        p: usize,
+        seed: Option<(Option<usize>, &Seed)>,
+        spent_before: usize,
+    ) -> (Row, Option<OcpSolution>, Option<Warm>) {
         let t0 = Instant::now();
         let study = self.study;
         let values: Vec<(String, f64)> = study
@@ -415,16 +465,12 @@ impl Context<'_> {
             .zip(&study.points[p])
             .map(|(s, &v)| (s.key.clone(), v))
             .collect();
-        let nearest = seeds.iter().rev().min_by(|a, b| {
-            let d =
-                |q: usize| design::distance2(&study.points[q], &study.points[p], &study.parameters);
-            d(a.0).total_cmp(&d(b.0))
-        });
-        let mut iterations = 0;
+        let mut iterations = spent_before;
         let mut start = PointStart::Chain;
         let mut from = None;
-        if let Some((q, seed)) = nearest {
+        if let Some((q, seed)) = seed {
             let (warm, guess, kind) = match seed {
+                Seed::Warm(w) if q.is_none() => (Some(w.clone()), None, PointStart::Nominal),
                 Seed::Warm(w) => (Some(w.clone()), None, PointStart::Neighbour),
                 Seed::Solution(s) => (None, Some((**s).clone()), PointStart::NeighbourSolution),
             };
@@ -435,7 +481,7 @@ impl Context<'_> {
                 ..self.base.clone()
             };
             let r = self.solve(&opts);
-            from = Some(*q);
+            from = q;
             if let Ok(out) = &r {
                 iterations += spent(out);
                 if let Some(sol) = &out.solution {

@@ -281,6 +281,11 @@ fn summary(rows: &[Row], total: usize, reused: usize, seconds: f64) {
     if let Some((n, m)) = mean(&|r| r.start == PointStart::Chain) {
         println!("  through the chain: {n} points, {m:.1} iterations each");
     }
+    if let Some((_, m)) = mean(&|r| r.start == PointStart::Nominal) {
+        println!(
+            "  the root from the problem's own values: {m:.0} iterations (their chain and one step)"
+        );
+    }
     if let Some((n, m)) = mean(&|r| r.start == PointStart::Neighbour) {
         println!("  from a neighbour:  {n} points, {m:.1} iterations each");
     }
