@@ -344,8 +344,9 @@ impl Context<'_> {
                 d(a).total_cmp(&d(b))
             })
             .expect("a study has points");
+        let t0 = Instant::now();
         let (row, solution, warm) = match self.nominal() {
-            Some((w, iterations)) => self.point_from(point, Some((None, &w)), iterations),
+            Some((w, iterations)) => self.point_from(point, Some((None, &w)), iterations, t0),
             None => self.point(point, &[]),
         };
         if row.status == SolveStatus::Interrupted {
@@ -444,20 +445,21 @@ impl Context<'_> {
                 |q: usize| design::distance2(&study.points[q], &study.points[p], &study.parameters);
             d(a.0).total_cmp(&d(b.0))
         });
-        self.point_from(p, nearest.map(|(q, s)| (Some(*q), s)), 0)
+        self.point_from(p, nearest.map(|(q, s)| (Some(*q), s)), 0, Instant::now())
     }
 
     /// Solves point `p` from `seed` (of the solved point `from`, or of the
     /// problem with its own values when `from` is `None`), through the
-    /// chain when there is none or that fails; the `spent_before`
-    /// iterations that made the seed count in the point's.
+    /// chain when there is none or that fails. The point's iterations and
+    /// time count from `spent_before` iterations and from `t0`: those of
+    /// making the seed, when it was made for this point alone.
     fn point_from(
         &self,
         p: usize,
         seed: Option<(Option<usize>, &Seed)>,
         spent_before: usize,
+        t0: Instant,
     ) -> (Row, Option<OcpSolution>, Option<Warm>) {
-        let t0 = Instant::now();
         let study = self.study;
         let values: Vec<(String, f64)> = study
             .parameters
