@@ -166,6 +166,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
                 dual_residual_current: false,
                 soc_saved_step: Step::zeros(n, m),
                 c_soc: vec![0.0; m],
+                stall_steps: std::collections::VecDeque::new(),
             },
             kkt,
             resto_kkt: None,
@@ -329,18 +330,20 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         true
     }
 
-    /// Records whether this iteration's line search `cut` the step and
-    /// says whether the last `stall_window` iterations stalled (half of them
-    /// cut; see [`Status::Stalled`]).
+    /// Records whether this iteration's line search `cut` the step, and its
+    /// primal step length, and says whether the last `stall_window`
+    /// iterations stalled: half of them cut, or their steps together less
+    /// than [`STALL_STEP_SUM`] of one full step (see [`Status::Stalled`]).
     fn stalled(&mut self, cut: bool) -> bool {
         let w = self.settings.stall_window;
         if w == 0 {
             return false;
         }
+        let jammed = steps_window_push(&mut self.work.stall_steps, self.info.alpha_pr, w);
         let c = &mut self.counters;
         let stalled;
         (c.stall_bits, stalled) = stall_window_push(c.stall_bits, cut, w);
-        c.iter >= w && stalled
+        c.iter >= w && (stalled || jammed)
     }
 
     /// Largest step in (0, 1] keeping y + alpha d at least (1 - tau) of its
@@ -570,6 +573,26 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     }
 }
 
+/// The primal steps of a stall window that add up to less than this are a
+/// stall: the fraction to the boundary holds every step to a small part of
+/// its length. On corner90_lsd from the kinematic solution on 200 intervals
+/// (`mu_init` 2e-5) the steps were held at 1.1e-3 from iteration 94 to the
+/// iteration limit of 1000, the same variable blocking each one; the
+/// slowest lap refinement that converged took steps of 0.02-0.2 for 100
+/// iterations.
+pub(super) const STALL_STEP_SUM: f64 = 0.5;
+
+/// The stall test's window of primal step lengths `steps` after one more
+/// iteration's `alpha`, and whether the last `w` add up to less than
+/// [`STALL_STEP_SUM`] (only once there are `w`).
+fn steps_window_push(steps: &mut std::collections::VecDeque<f64>, alpha: f64, w: usize) -> bool {
+    steps.push_back(alpha);
+    if steps.len() > w {
+        steps.pop_front();
+    }
+    w > 0 && steps.len() == w && steps.iter().sum::<f64>() < STALL_STEP_SUM
+}
+
 /// The stall test's window `bits` (bit k: the iteration k back cut its
 /// step) after one more iteration, and whether half of the last `w` cut (a
 /// window that is not full yet counts its missing iterations as not cut;
@@ -586,7 +609,33 @@ fn stall_window_push(bits: u128, cut: bool, w: usize) -> (u128, bool) {
 
 #[cfg(test)]
 mod tests {
-    use super::stall_window_push;
+    use super::{stall_window_push, steps_window_push};
+
+    /// Feeds `steps` through a window of `w` and returns the first
+    /// iteration (0-based) at which their sum reports a stall.
+    fn first_jam(steps: impl Iterator<Item = f64>, w: usize) -> Option<usize> {
+        let mut window = std::collections::VecDeque::new();
+        steps
+            .enumerate()
+            .find(|&(_, a)| steps_window_push(&mut window, a, w))
+            .map(|(k, _)| k)
+    }
+
+    #[test]
+    fn a_stall_is_also_a_window_of_steps_held_short() {
+        // Every step held at 1.1e-3 (the jammed corner90_lsd start): as
+        // soon as the window is full.
+        assert_eq!(first_jam(std::iter::repeat_n(1.1e-3, 300), 100), Some(99));
+        // Steps of 0.02-0.2 (a slow lap refinement that converged): never.
+        let slow = (0..1000).map(|k| 0.02 + 0.18 * ((k % 7) as f64 / 6.0));
+        assert_eq!(first_jam(slow, 100), None);
+        // Short steps after full ones: only once the full ones have left
+        // the window.
+        let after = (0..400).map(|k| if k < 50 { 1.0 } else { 1e-3 });
+        assert_eq!(first_jam(after, 100), Some(149));
+        // Off.
+        assert_eq!(first_jam(std::iter::repeat_n(0.0, 300), 0), None);
+    }
 
     /// Feeds `cuts` through a window of `w` and returns the first iteration
     /// (0-based) at which it reports a stall.

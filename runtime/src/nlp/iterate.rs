@@ -208,6 +208,9 @@ pub(crate) struct Counters {
 /// Buffers the iteration reuses, allocated once.
 #[derive(Debug, Default)]
 pub(crate) struct Workspace {
+    /// The primal step lengths of the last `Settings::stall_window`
+    /// iterations, oldest first.
+    pub stall_steps: std::collections::VecDeque<f64>,
     /// Hessian of the Lagrangian at the current iterate (values in the
     /// problem's Hessian pattern).
     pub hess: Vec<f64>,

@@ -130,7 +130,8 @@ pub struct Settings {
     pub alpha_red_factor: f64,
     /// The stall test's window: the solve ends `Stalled` when the line
     /// search cut the step `CUT_STEP_TRIALS` times or more in at least half
-    /// of the last `stall_window` iterations (at most 128; 0 = off,
+    /// of the last `stall_window` iterations, or when their primal step
+    /// lengths add up to less than one half (at most 128; 0 = off,
     /// IPOPT's behaviour: it has no such test).
     pub stall_window: usize,
     /// Number of consecutive shortened steps that triggers the watchdog (0 = off).

@@ -34,8 +34,10 @@ pub enum Status {
     /// [`CUT_STEP_TRIALS`] times or more in at least half of the last
     /// `Settings::stall_window` iterations (for example after a restoration
     /// phase that ended where the filter and negative curvature leave only
-    /// tiny steps). A different start (a larger barrier parameter) usually
-    /// helps.
+    /// tiny steps), or the primal steps of those iterations added up to
+    /// less than half of one full step (the fraction to the boundary held
+    /// every step short). A different start (a larger barrier parameter)
+    /// usually helps.
     Stalled,
     /// The linear algebra failed (for example no inertia correction helped).
     NumericalError,
