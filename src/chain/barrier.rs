@@ -1,6 +1,7 @@
 //! The barrier policy: the initial barrier parameter of each step by where
-//! it starts, the perturbation rule of a step from a solution, and the
-//! barrier parameter of a failed step's second attempt.
+//! it starts, the perturbation rule and the multipliers' step length of a
+//! step from a solution, and the barrier parameter of a failed step's
+//! second attempt.
 
 use vdm_runtime::nlp::{AlphaForY, Settings};
 use vdm_runtime::solution::{SolveStatus, Start};

@@ -136,6 +136,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         let (jac_rows, jac_cols) = (to_u32(&jr), to_u32(&jc));
         let nj = jac_rows.len();
         let mu = settings.mu_init;
+        let stall_window = settings.stall_window;
         let barrier = BarrierState {
             mu,
             tau: settings.tau_min.max(1.0 - mu),
@@ -166,7 +167,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
                 dual_residual_current: false,
                 soc_saved_step: Step::zeros(n, m),
                 c_soc: vec![0.0; m],
-                stall_steps: std::collections::VecDeque::new(),
+                stall_steps: std::collections::VecDeque::with_capacity(stall_window + 1),
             },
             kkt,
             resto_kkt: None,
@@ -580,7 +581,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
 /// iteration limit of 1000, the same variable blocking each one; the
 /// slowest lap refinement that converged took steps of 0.02-0.2 for 100
 /// iterations.
-pub(super) const STALL_STEP_SUM: f64 = 0.5;
+const STALL_STEP_SUM: f64 = 0.5;
 
 /// The stall test's window of primal step lengths `steps` after one more
 /// iteration's `alpha`, and whether the last `w` add up to less than
