@@ -21,8 +21,15 @@
 //! visited in increasing order (a valid topological order of the
 //! elimination tree).
 //!
+//! The few long rows of a periodic problem's factor are computed together
+//! (`ldlt/border.rs`), to the same bits.
+//!
 //! This module knows only a compressed-column upper triangle and vectors;
 //! the KKT layout and the inertia correction live in `kkt.rs`.
+
+mod border;
+
+use border::{Border, Columns};
 
 /// Why a factor could not be set up or computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -58,6 +65,8 @@ pub(crate) struct Ldlt {
     d_inv: Vec<f64>,
     d_inv_off: Vec<f64>,
     work: Vec<f64>,
+    /// The long rows, computed together (`border.rs`), if the pattern has them.
+    border: Option<Border>,
 }
 
 /// A 1x1 pivot.
@@ -200,6 +209,18 @@ impl Ldlt {
                 *q += 1;
             }
         }
+        let kind: Vec<u8> = (0..n)
+            .map(|j| {
+                if pair_first[j] {
+                    PAIR_FIRST
+                } else if j > 0 && pair_first[j - 1] {
+                    PAIR_SECOND
+                } else {
+                    SINGLE
+                }
+            })
+            .collect();
+        let border = Border::find(n, &count, &r_col, &kind);
         Ok(Self {
             n,
             a_ptr: to_u32(a_ptr)?,
@@ -210,22 +231,20 @@ impl Ldlt {
             r_ptr: count,
             r_col,
             r_slot,
-            kind: (0..n)
-                .map(|j| {
-                    if pair_first[j] {
-                        PAIR_FIRST
-                    } else if j > 0 && pair_first[j - 1] {
-                        PAIR_SECOND
-                    } else {
-                        SINGLE
-                    }
-                })
-                .collect(),
+            kind,
             d: vec![0.0; n],
             d_inv: vec![0.0; n],
             d_inv_off: vec![0.0; n],
             work: vec![0.0; n],
+            border,
         })
+    }
+
+    /// The same factor with its long rows computed one at a time.
+    #[cfg(test)]
+    fn without_border(mut self) -> Self {
+        self.border = None;
+        self
     }
 
     /// Stored entries of L, diagonal (D) included.
@@ -255,21 +274,46 @@ impl Ldlt {
             return Err(LdltError::Pattern);
         }
         let (eps, delta) = (eps.abs(), delta.abs());
-        let x = &mut self.work;
+        let x = &mut self.work[..];
         x.iter_mut().for_each(|v| *v = 0.0);
         for k in 0..self.n {
-            let (a0, a1) = (self.a_ptr[k] as usize, self.a_ptr[k + 1] as usize);
-            for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
-                x[i as usize] += v;
+            if let Some(b) = self.border.as_mut().filter(|b| b.first_row == k) {
+                b.pass(Columns {
+                    a_ptr: &self.a_ptr,
+                    a_row: &self.a_row,
+                    a_val,
+                    l_ptr: &self.l_ptr,
+                    l_row: &self.l_row,
+                    l_val: &mut self.l_val,
+                    kind: &self.kind,
+                    d_inv: &self.d_inv,
+                    d_inv_off: &self.d_inv_off,
+                    shift,
+                });
             }
-            let mut d = x[k] + shift[k];
-            x[k] = 0.0;
+            let long = self
+                .border
+                .as_mut()
+                .and_then(|b| Some(b.load(b.long_index(k)?, k, x)));
+            // A long row starts as the border's pass left it.
+            let (mut d, r0) = match long {
+                Some(started) => started,
+                None => {
+                    let (a0, a1) = (self.a_ptr[k] as usize, self.a_ptr[k + 1] as usize);
+                    for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
+                        x[i as usize] += v;
+                    }
+                    let d = x[k] + shift[k];
+                    x[k] = 0.0;
+                    (d, self.r_ptr[k] as usize)
+                }
+            };
             // Row k of the second position of a pair: its last entry, at the
             // first position, is the block's off-diagonal, not an entry of L.
             let partner = (k > 0 && self.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
             // L[k, j + 1] of a pair starting at j, computed with L[k, j].
             let mut pending = 0.0;
-            let (r0, mut r1) = (self.r_ptr[k] as usize, self.r_ptr[k + 1] as usize);
+            let mut r1 = self.r_ptr[k + 1] as usize;
             let mut off = 0.0;
             if partner.is_some() {
                 r1 -= 1;
@@ -506,7 +550,7 @@ mod tests {
     }
 
     /// As `setup`, with a 2 x 2 pivot starting at each column of `pairs`.
-    fn setup_pairs(a: &[Vec<f64>], pairs: &[usize]) -> (Ldlt, Vec<f64>) {
+    pub(super) fn setup_pairs(a: &[Vec<f64>], pairs: &[usize]) -> (Ldlt, Vec<f64>) {
         let n = a.len();
         let (mut ptr, mut rows, mut vals) = (vec![0usize], vec![], vec![]);
         for j in 0..n {
