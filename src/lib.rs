@@ -33,7 +33,7 @@ pub mod sweep;
 
 use std::path::Path;
 
-pub use chain::{BarrierPolicy, NlpSolver, Observer, Options, Outcome, Silent};
+pub use chain::{BarrierPolicy, KktCache, NlpSolver, Observer, Options, Outcome, Silent};
 pub use error::Error;
 pub use load::ModelSource;
 pub use vdm_codegen as codegen;

@@ -65,6 +65,43 @@ fn without_a_registry_every_step_is_interpreted_to_the_same_optimum() {
 }
 
 #[test]
+fn runs_sharing_a_kkt_cache_analyse_once_and_give_the_same_results() {
+    let cache = vdm::KktCache::default();
+    let shared = Options {
+        kkt: Some(cache.clone()),
+        ..Options::default()
+    };
+    let alone = vdm::solve(
+        corner90(),
+        "corner90_lsd",
+        &vdm_models::Models,
+        &Options::default(),
+    )
+    .unwrap();
+    let key = |s: &vdm::ChainStep| {
+        (
+            s.intervals,
+            s.iterations,
+            s.final_time.to_bits(),
+            s.objective.to_bits(),
+        )
+    };
+    for run in 0..2 {
+        let r = vdm::solve(corner90(), "corner90_lsd", &vdm_models::Models, &shared).unwrap();
+        let (a, b): (Vec<_>, Vec<_>) = (
+            r.steps.iter().map(key).collect(),
+            alone.steps.iter().map(key).collect(),
+        );
+        assert_eq!(a, b, "run {run}");
+    }
+    // Each chain reuses its 200-interval analysis once (the stated step
+    // after the relaxed one); the second chain's first 40-interval step
+    // does not match the kept 200-interval system, its later steps do as
+    // in the first.
+    assert_eq!(cache.hits(), 2);
+}
+
+#[test]
 fn bad_input_is_a_typed_error() {
     let opts = Options::default();
     match vdm::solve(corner90(), "no_such_problem", &NoModels, &opts) {

@@ -87,6 +87,34 @@ pub struct Options {
     /// ([`collocation::memory_estimate`](vdm_runtime::collocation::memory_estimate))
     /// is above this many bytes, before it allocates; `None`: no limit.
     pub max_memory: Option<u64>,
+    /// The KKT system (its symbolic analysis) kept from one run to the next
+    /// of the same pattern: a study's points solved one after another on a
+    /// thread analyse it once. `None`: each run keeps its own, between its
+    /// steps only.
+    pub kkt: Option<KktCache>,
+}
+
+/// A [`KktReuse`] shared by the runs that are given it, one at a time (a
+/// run holds it while it solves). A reused analysis gives the iterates a
+/// new one would, so sharing changes no result.
+#[derive(Clone, Default)]
+pub struct KktCache(std::sync::Arc<std::sync::Mutex<KktReuse>>);
+
+impl KktCache {
+    /// How many solves of the runs given this cache started from its kept
+    /// system instead of a new analysis.
+    pub fn hits(&self) -> usize {
+        self.0
+            .lock()
+            .map_or_else(|p| p.into_inner().hits(), |r| r.hits())
+    }
+}
+
+impl std::fmt::Debug for KktCache {
+    /// Only that it is there: the kept system is too large to print.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("KktCache")
+    }
 }
 
 /// A solution with its raw result, to start another solve of the same
@@ -118,6 +146,7 @@ impl Default for Options {
             values: Vec::new(),
             warm: None,
             max_memory: None,
+            kkt: None,
         }
     }
 }
@@ -296,8 +325,17 @@ pub fn run(
     // its multipliers as well (`Transcription::warm_start`).
     let mut last_raw: Option<WarmPoint> = None;
     let given = opts.warm.as_ref().map(|w| &w.point);
-    // The KKT system of the last step, for a step of the same pattern.
-    let mut reuse = KktReuse::new();
+    // The KKT system of the last step (or of the last run given the same
+    // cache), for a step of the same pattern.
+    let mut own = KktReuse::new();
+    let mut shared = opts
+        .kkt
+        .as_ref()
+        .map(|c| c.0.lock().unwrap_or_else(|poisoned| poisoned.into_inner()));
+    let reuse: &mut KktReuse = match shared.as_deref_mut() {
+        Some(kept) => kept,
+        None => &mut own,
+    };
     let mut stopped = None;
     // The last step's model, spec and parameter values before `set`, for
     // the sensitivities.
@@ -358,7 +396,7 @@ pub fn run(
                 opts.solver,
                 guess.as_ref(),
                 warm,
-                &mut reuse,
+                reuse,
                 obs.log(),
                 // The KKT matrix's sensitivities at the last step's solution.
                 opts.sensitivities && k + 1 == total,

@@ -330,6 +330,7 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         values: Vec::new(),
         warm: None,
         max_memory: a.max_memory.or_else(super::memory::available),
+        kkt: None,
     };
     let base = a.file.parent().unwrap_or(std::path::Path::new("."));
     let mut printer = Printer {

@@ -42,7 +42,7 @@ use vdm_dsl::checked::Program;
 use vdm_model::Registry;
 use vdm_runtime::solution::{OcpSolution, SolveStatus};
 
-use crate::chain::{self, Options, Silent, Warm};
+use crate::chain::{self, KktCache, Options, Silent, Warm};
 use crate::Error;
 
 pub use design::Design;
@@ -345,9 +345,10 @@ impl Context<'_> {
             })
             .expect("a study has points");
         let t0 = Instant::now();
-        let (row, solution, warm) = match self.nominal() {
-            Some((w, iterations)) => self.point_from(point, Some((None, &w)), iterations, t0),
-            None => self.point(point, &[]),
+        let kkt = KktCache::default();
+        let (row, solution, warm) = match self.nominal(&kkt) {
+            Some((w, iterations)) => self.point_from(point, Some((None, &w)), iterations, t0, &kkt),
+            None => self.point(point, &[], &kkt),
         };
         if row.status == SolveStatus::Interrupted {
             return Ok(None);
@@ -377,9 +378,10 @@ impl Context<'_> {
     /// of studies/corner90_mass_gear.toml: 725 iterations through the chain
     /// there against 160 at the fsae.toml mass). Its solution and
     /// multipliers and its iterations; `None` when it does not solve.
-    fn nominal(&self) -> Option<(Seed, usize)> {
+    fn nominal(&self, kkt: &KktCache) -> Option<(Seed, usize)> {
         let opts = Options {
             sensitivities: false,
+            kkt: Some(kkt.clone()),
             ..self.base.clone()
         };
         let out = self.solve(&opts).ok()?;
@@ -398,6 +400,8 @@ impl Context<'_> {
             seeds.push((r.point, Seed::Warm(r.warm.clone())));
         }
         let mut reused = 0;
+        // One KKT analysis for the segment's points (the same pattern).
+        let kkt = KktCache::default();
         for p in seg {
             if let Some(r) = root.filter(|r| r.point == p) {
                 // Solved before the segments (and saved there if new).
@@ -419,7 +423,7 @@ impl Context<'_> {
             if self.stopped() {
                 break;
             }
-            let (row, solution, warm) = self.point(p, &seeds);
+            let (row, solution, warm) = self.point(p, &seeds, &kkt);
             if row.status == SolveStatus::Interrupted {
                 // Not a result: solved again when the study resumes.
                 break;
@@ -438,14 +442,25 @@ impl Context<'_> {
 
     /// Solves point `p` from the nearest of `seeds` (the latest of equally
     /// near ones), through the chain when there is none or that fails.
-    fn point(&self, p: usize, seeds: &[(usize, Seed)]) -> (Row, Option<OcpSolution>, Option<Warm>) {
+    fn point(
+        &self,
+        p: usize,
+        seeds: &[(usize, Seed)],
+        kkt: &KktCache,
+    ) -> (Row, Option<OcpSolution>, Option<Warm>) {
         let study = self.study;
         let nearest = seeds.iter().rev().min_by(|a, b| {
             let d =
                 |q: usize| design::distance2(&study.points[q], &study.points[p], &study.parameters);
             d(a.0).total_cmp(&d(b.0))
         });
-        self.point_from(p, nearest.map(|(q, s)| (Some(*q), s)), 0, Instant::now())
+        self.point_from(
+            p,
+            nearest.map(|(q, s)| (Some(*q), s)),
+            0,
+            Instant::now(),
+            kkt,
+        )
     }
 
     /// Solves point `p` from `seed` (of the solved point `from`, or of the
@@ -459,6 +474,7 @@ impl Context<'_> {
         seed: Option<(Option<usize>, &Seed)>,
         spent_before: usize,
         t0: Instant,
+        kkt: &KktCache,
     ) -> (Row, Option<OcpSolution>, Option<Warm>) {
         let study = self.study;
         let values: Vec<(String, f64)> = study
@@ -480,6 +496,7 @@ impl Context<'_> {
                 values: values.clone(),
                 warm,
                 guess,
+                kkt: Some(kkt.clone()),
                 ..self.base.clone()
             };
             let r = self.solve(&opts);
@@ -508,6 +525,7 @@ impl Context<'_> {
         }
         let opts = Options {
             values: values.clone(),
+            kkt: Some(kkt.clone()),
             ..self.base.clone()
         };
         let r = self.solve(&opts);
