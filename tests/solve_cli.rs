@@ -346,6 +346,26 @@ fn usage_errors_exit_64_for_every_subcommand_and_never_2() {
         &["plot"],
         &["plot", "a.json", "--format", "gif"],
         &["bench", "--runs", "x"],
+        &["bench", "--runs", "0"],
+        &[
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--mu-init",
+            "nan",
+        ],
+        &[
+            "solve",
+            ring,
+            "--problem",
+            "ring_lap",
+            "--out",
+            out,
+            "--mu-init=0",
+        ],
     ];
     for args in cases {
         let o = Command::new(env!("CARGO_BIN_EXE_vdm"))

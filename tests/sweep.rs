@@ -370,7 +370,7 @@ fn a_second_run_solves_only_what_is_missing() {
 }
 
 #[test]
-fn a_shard_outside_its_count_is_a_usage_error() {
+fn a_shard_outside_its_count_or_no_threads_is_a_usage_error() {
     let d = folder("usage");
     for bad in ["3/2", "0/2", "1/0", "a/b"] {
         let out = vdm()
@@ -380,6 +380,15 @@ fn a_shard_outside_its_count_is_a_usage_error() {
             .output()
             .unwrap();
         assert_eq!(out.status.code(), Some(64), "{bad}");
+    }
+    for bad in ["0", "-1", "two"] {
+        let out = vdm()
+            .arg("sweep")
+            .arg(d.join("study.toml"))
+            .args(["--threads", bad])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(64), "--threads {bad}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

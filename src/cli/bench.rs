@@ -29,8 +29,8 @@ use serde_json::Value;
 /// Arguments of `vdm bench`.
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Runs of each variant (the table shows medians).
-    #[arg(long, default_value_t = 3)]
+    /// Runs of each variant, 1 to 100 (the table shows medians).
+    #[arg(long, default_value_t = 3, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=100))]
     runs: usize,
     /// Problems to run (default: corner90_lsd, corner90_open, halfcircle_mf_82).
     #[arg(long, value_delimiter = ',')]

@@ -80,7 +80,7 @@ pub struct SolveArgs {
     /// a homotopy step, or the same problem on a coarser grid); a step from a
     /// previous solution that fails is solved once more from 1e-4, unless
     /// this is given]
-    #[arg(long, value_name = "MU")]
+    #[arg(long, value_name = "MU", value_parser = positive_number)]
     mu_init: Option<f64>,
     /// NLP solver: vdm's own, or IPOPT on the same NLP (needs a build with
     /// `--features ipopt`).
@@ -417,5 +417,14 @@ pub fn solve(a: SolveArgs) -> ExitCode {
         ExitCode::SUCCESS
     } else {
         ExitCode::from(2)
+    }
+}
+
+/// A finite number above zero (the initial barrier parameter).
+fn positive_number(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(v) => Err(format!("{v} is not a finite number above 0")),
+        Err(e) => Err(format!("not a number: {e}")),
     }
 }

@@ -50,8 +50,8 @@ pub struct SweepArgs {
     /// study's segments, the same points and results on every machine.
     #[arg(long, value_name = "I/N")]
     shard: Option<Shard>,
-    /// Segments solved at once (default: the machine's cores).
-    #[arg(long, value_name = "N")]
+    /// Segments solved at once, 1 to 1024 (default: the machine's cores).
+    #[arg(long, value_name = "N", value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
     threads: Option<usize>,
     /// Use the interpreter even when a compiled model exists.
     #[arg(long)]
