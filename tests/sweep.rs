@@ -372,23 +372,16 @@ fn a_second_run_solves_only_what_is_missing() {
 #[test]
 fn a_shard_outside_its_count_or_no_threads_is_a_usage_error() {
     let d = folder("usage");
-    for bad in ["3/2", "0/2", "1/0", "a/b"] {
+    let shards = ["3/2", "0/2", "1/0", "a/b"].map(|v| ("--shard", v));
+    let threads = ["0", "-1", "two"].map(|v| ("--threads", v));
+    for (flag, bad) in shards.into_iter().chain(threads) {
         let out = vdm()
             .arg("sweep")
             .arg(d.join("study.toml"))
-            .args(["--shard", bad])
+            .args([flag, bad])
             .output()
             .unwrap();
-        assert_eq!(out.status.code(), Some(64), "{bad}");
-    }
-    for bad in ["0", "-1", "two"] {
-        let out = vdm()
-            .arg("sweep")
-            .arg(d.join("study.toml"))
-            .args(["--threads", bad])
-            .output()
-            .unwrap();
-        assert_eq!(out.status.code(), Some(64), "--threads {bad}");
+        assert_eq!(out.status.code(), Some(64), "{flag} {bad}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }
