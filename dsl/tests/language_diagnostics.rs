@@ -239,6 +239,11 @@ bad!(
     "track t {\n    straight 10 m;\n}\n"
 );
 bad!(
+    problem_track_piece_beyond_the_earth,
+    "bad-value",
+    "track t {\n    width 6 m;\n    straight 1e300 m;\n    arc left 1e-300 m 90 deg;\n}\n"
+);
+bad!(
     problem_track_variables_without_track,
     "undeclared",
     &format!("{OSC}problem p {{\n    model osc;\n    initial s = 0 m;\n}}\n")

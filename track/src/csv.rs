@@ -14,8 +14,8 @@
 //! skipped; `\r\n` line ends are accepted. Every error names the 1-based line
 //! and the column of the offending field.
 //!
-//! The reader checks each row on its own (four finite numbers, positive
-//! widths); what concerns several points (repeats, count, the curve) is
+//! The reader checks each row on its own (four finite numbers, none beyond
+//! [`MAX_METRES`] in size, positive widths); what concerns several points (repeats, count, the curve) is
 //! checked when the track is built ([`Track::from_points`](crate::Track::from_points)).
 
 use serde::{Deserialize, Serialize};
@@ -24,6 +24,11 @@ use crate::error::{At, TrackError};
 
 /// The names of the four fields, in file order.
 pub const FIELDS: [&str; 4] = ["x_m", "y_m", "w_tr_right_m", "w_tr_left_m"];
+
+/// The largest size of a coordinate or width (m): more than any map
+/// projection of the Earth needs (UTM northings stay below 1e7 m), and small
+/// enough that the curve's squares and sums over its points stay finite.
+pub const MAX_METRES: f64 = 1e8;
 
 /// One point of a centre line with the road's extent to each side.
 /// Serialized as `[x, y, right, left]`, the order of a file row.
@@ -58,7 +63,8 @@ impl From<TrackPoint> for [f64; 4] {
 }
 
 impl TrackPoint {
-    /// Checks that the point is finite and its widths positive; `columns`
+    /// Checks that the point is finite, within [`MAX_METRES`], and its
+    /// widths positive; `columns`
     /// gives the column of each field when the point was read from a file.
     pub(crate) fn check(
         &self,
@@ -77,6 +83,15 @@ impl TrackPoint {
                 return Err(TrackError::NonFinite {
                     at: at(i),
                     field: FIELDS[i],
+                });
+            }
+        }
+        for (i, v) in values.iter().enumerate() {
+            if v.abs() > MAX_METRES {
+                return Err(TrackError::OutOfRange {
+                    at: at(i),
+                    field: FIELDS[i],
+                    value: *v,
                 });
             }
         }

@@ -3,6 +3,8 @@
 
 use std::fmt;
 
+use crate::csv::MAX_METRES;
+
 /// Where an error that comes from the input points is: the point and, when
 /// the points were read from a file, its line and column.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -41,15 +43,18 @@ impl fmt::Display for At {
 pub enum TrackError {
     /// The track has no pieces.
     NoPieces,
-    /// A piece has a non-finite or non-positive length or radius, or a zero or
-    /// non-finite angle.
+    /// A piece's length is not positive or beyond [`MAX_METRES`], an arc's
+    /// radius is outside `1 / MAX_METRES ..= MAX_METRES`, or its angle is
+    /// zero or not finite.
     BadPiece {
         /// Index of the piece.
         index: usize,
     },
-    /// The start point or heading is not finite.
+    /// The start point is not finite or beyond [`MAX_METRES`] from the
+    /// origin, or the heading is not finite.
     BadStart,
-    /// The width or margin is not finite, or leaves no room (`width/2 - margin <= 0`).
+    /// The width is beyond [`MAX_METRES`] or not finite, the margin is not
+    /// finite, or they leave no room (`width/2 - margin <= 0`).
     BadWidth {
         /// Width (m).
         width: f64,
@@ -71,6 +76,16 @@ pub enum TrackError {
         at: At,
         /// The field's name (`x_m`, `y_m`, `w_tr_right_m`, `w_tr_left_m`).
         field: &'static str,
+    },
+    /// A coordinate or width is finite but beyond [`crate::csv::MAX_METRES`]
+    /// (lengths, sums and squares of the curve would overflow).
+    OutOfRange {
+        /// The point (and field).
+        at: At,
+        /// The field's name (`x_m`, `y_m`, `w_tr_right_m`, `w_tr_left_m`).
+        field: &'static str,
+        /// The value (m).
+        value: f64,
     },
     /// A width is zero or negative.
     NonPositiveWidth {
@@ -160,6 +175,7 @@ impl TrackError {
                 column: Some(*column),
             }),
             TrackError::NonFinite { at, .. }
+            | TrackError::OutOfRange { at, .. }
             | TrackError::NonPositiveWidth { at, .. }
             | TrackError::RepeatedPoint { at, .. }
             | TrackError::Cusp { at }
@@ -184,14 +200,20 @@ impl TrackError {
         match self {
             TrackError::NoPieces => "the track has no pieces".into(),
             TrackError::BadPiece { index } => format!(
-                "track piece {index} needs a positive finite length or radius and a non-zero finite angle"
+                "track piece {index} needs a positive length of at most {MAX_METRES:e} m (an arc: a radius from {:e} to {MAX_METRES:e} m and a non-zero finite angle)",
+                1.0 / MAX_METRES
             ),
-            TrackError::BadStart => "the track start point and heading must be finite".into(),
+            TrackError::BadStart => format!(
+                "the track start point must be finite and within {MAX_METRES:e} m of the origin, and its heading finite"
+            ),
             TrackError::BadWidth { width, margin } => format!(
-                "track width {width} with margin {margin} leaves no room (need width/2 - margin > 0)"
+                "track width {width} with margin {margin} leaves no room (need width/2 - margin > 0, a width of at most {MAX_METRES:e} m)"
             ),
             TrackError::Syntax { message, .. } => message.clone(),
             TrackError::NonFinite { field, .. } => format!("`{field}` must be a finite number"),
+            TrackError::OutOfRange { field, value, .. } => format!(
+                "`{field}` = {value:e} m is beyond {MAX_METRES:e} m in size (a track's coordinates and widths are metres on the ground)"
+            ),
             TrackError::NonPositiveWidth { field, value, .. } => {
                 format!("the width `{field}` must be positive, found {value}")
             }

@@ -6,6 +6,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::csv::MAX_METRES;
 use crate::error::TrackError;
 use crate::Frame;
 
@@ -90,11 +91,12 @@ impl Segments {
         if def.pieces.is_empty() {
             return Err(TrackError::NoPieces);
         }
-        if !(def.start[0].is_finite() && def.start[1].is_finite() && def.heading.is_finite()) {
+        let sized = |v: f64| v.abs() <= MAX_METRES;
+        if !(sized(def.start[0]) && sized(def.start[1]) && def.heading.is_finite()) {
             return Err(TrackError::BadStart);
         }
         let room = def.width / 2.0 - def.margin;
-        if !(def.width.is_finite() && def.margin.is_finite() && def.margin >= 0.0 && room > 0.0) {
+        if !(sized(def.width) && def.margin.is_finite() && def.margin >= 0.0 && room > 0.0) {
             return Err(TrackError::BadWidth {
                 width: def.width,
                 margin: def.margin,
@@ -111,15 +113,16 @@ impl Segments {
             let (len, kappa) = match *piece {
                 Piece::Straight { length } => (length, 0.0),
                 Piece::Arc { radius, angle } => {
-                    let ok =
-                        radius.is_finite() && radius > 0.0 && angle.is_finite() && angle != 0.0;
+                    let ok = (1.0 / MAX_METRES..=MAX_METRES).contains(&radius)
+                        && angle.is_finite()
+                        && angle != 0.0;
                     if !ok {
                         return Err(TrackError::BadPiece { index });
                     }
                     (radius * angle.abs(), angle.signum() / radius)
                 }
             };
-            if !(len.is_finite() && len > 0.0) {
+            if !(len > 0.0 && len <= MAX_METRES) {
                 return Err(TrackError::BadPiece { index });
             }
             cur.kappa = kappa;
@@ -274,7 +277,36 @@ mod tests {
             angle: 0.0,
         }];
         assert!(Track::new(d.clone()).is_err());
+        // Finite sizes whose curve overflows: a straight of 1e300 m put the
+        // nodes at s = 6.5e299 m and solved to `diverging`.
+        for piece in [
+            Piece::Straight { length: 1e300 },
+            Piece::Arc {
+                radius: 1e-300,
+                angle: 1.0,
+            },
+            Piece::Arc {
+                radius: 30.0,
+                angle: 1e300,
+            },
+        ] {
+            d.pieces = vec![piece];
+            assert_eq!(
+                Track::new(d.clone()),
+                Err(TrackError::BadPiece { index: 0 })
+            );
+        }
         d.pieces = vec![Piece::Straight { length: 1.0 }];
+        d.start = [1e300, 0.0];
+        assert_eq!(Track::new(d.clone()), Err(TrackError::BadStart));
+        d.start = [4.6e5, 5.3e6];
+        assert!(Track::new(d.clone()).is_ok());
+        d.width = 1e300;
+        assert!(matches!(
+            Track::new(d.clone()),
+            Err(TrackError::BadWidth { .. })
+        ));
+        d.width = 4.0;
         d.margin = 2.0;
         assert!(matches!(Track::new(d), Err(TrackError::BadWidth { .. })));
     }

@@ -100,6 +100,50 @@ fn non_finite_and_non_positive() {
 }
 
 #[test]
+fn coordinates_and_widths_beyond_the_earth() {
+    // 1e308 is finite, but the spline's squares of it are not.
+    let e = err("0,0,3,3\n1e308,0,3,3\n10,10,3,3\n0,10,3,3\n", true, 0.0);
+    assert_eq!(
+        e,
+        TrackError::OutOfRange {
+            at: At {
+                point: 1,
+                line: Some(2),
+                column: Some(1)
+            },
+            field: "x_m",
+            value: 1e308
+        }
+    );
+    assert_eq!(
+        e.to_string(),
+        "line 2, column 1: `x_m` = 1e308 m is beyond 1e8 m in size (a track's coordinates and widths are metres on the ground)"
+    );
+    let e = err("0,0,3,3\n10,0,3,-2e9\n10,10,3,3\n0,10,3,3\n", true, 0.0);
+    assert!(
+        matches!(
+            e,
+            TrackError::OutOfRange {
+                field: "w_tr_left_m",
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    // UTM-sized coordinates are a track like any other.
+    let utm: String = circle_csv(30, 40.0, 5.0)
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let f: Vec<f64> = l.split(',').map(|v| v.parse().unwrap()).collect();
+            format!("{},{},{},{}\n", f[0] + 4.6e5, f[1] + 5.3e6, f[2], f[3])
+        })
+        .collect();
+    let t = Track::from_csv(&utm, true, 0.1, 1.0).unwrap();
+    assert!((t.length() - TAU * 40.0).abs() < 0.02 * TAU * 40.0);
+}
+
+#[test]
 fn repeated_points() {
     let mut text = circle_csv(20, 30.0, 5.0);
     let third = text.lines().nth(3).unwrap().to_string();

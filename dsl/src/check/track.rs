@@ -52,6 +52,23 @@ pub(super) fn track(
         }
         Some(v)
     };
+    // A length (m) within the sizes the track's arithmetic can hold
+    // (`vdm_track::csv::MAX_METRES`; a radius also at least its inverse).
+    let sized = |diags: &mut Vec<Diagnostic>, e: &ast::Expr, v: f64, what: &str, min: f64| {
+        let (lo, hi) = (min, vdm_track::csv::MAX_METRES);
+        if (lo..=hi).contains(&v.abs()) {
+            return Some(v);
+        }
+        diags.push(Diagnostic::BadValue {
+            span: e.span,
+            message: if v.abs() > hi {
+                format!("{what} must be at most {hi:e} m in size, found {v:e} m")
+            } else {
+                format!("{what} must be at least {lo:e} m, found {v:e} m")
+            },
+        });
+        None
+    };
     let mut csv: Option<CsvStatement> = None;
     let (mut start_span, mut piece_span) = (None, None);
     let (mut margin_expr, mut smoothing) = (None, None);
@@ -62,14 +79,18 @@ pub(super) fn track(
                 let xv = const_value(g, diags, x, Some(M), "the start of a track");
                 let yv = const_value(g, diags, y, Some(M), "the start of a track");
                 let hv = const_value(g, diags, heading, Some(Dim::ONE), "the heading of a track");
+                let xv = xv.and_then(|v| sized(diags, x, v.0, "the start of a track", 0.0));
+                let yv = yv.and_then(|v| sized(diags, y, v.0, "the start of a track", 0.0));
                 if let (Some(a), Some(b), Some(h)) = (xv, yv, hv) {
-                    ct.start = (a.0, b.0);
+                    ct.start = (a, b);
                     ct.heading = h.0;
                 }
             }
             TrackItemKind::Width(e) => {
                 let v = const_value(g, diags, e, Some(M), "the width of a track");
-                ct.width = positive(diags, e, v, "the width of a track").unwrap_or(1.0);
+                ct.width = positive(diags, e, v, "the width of a track")
+                    .and_then(|w| sized(diags, e, w, "the width of a track", 0.0))
+                    .unwrap_or(1.0);
             }
             TrackItemKind::Margin(e) => {
                 margin_expr = Some(e);
@@ -80,7 +101,9 @@ pub(super) fn track(
             TrackItemKind::Straight(e) => {
                 piece_span.get_or_insert(it.span);
                 let v = const_value(g, diags, e, Some(M), "the length of a straight");
-                if let Some(l) = positive(diags, e, v, "the length of a straight") {
+                let l = positive(diags, e, v, "the length of a straight");
+                if let Some(l) = l.and_then(|l| sized(diags, e, l, "the length of a straight", 0.0))
+                {
                     ct.segments.push(checked::Segment::Straight(l));
                 }
             }
@@ -91,9 +114,17 @@ pub(super) fn track(
             } => {
                 piece_span.get_or_insert(it.span);
                 let r = const_value(g, diags, radius, Some(M), "the radius of an arc");
-                let r = positive(diags, radius, r, "the radius of an arc");
+                let min_radius = 1.0 / vdm_track::csv::MAX_METRES;
+                let r = positive(diags, radius, r, "the radius of an arc")
+                    .and_then(|r| sized(diags, radius, r, "the radius of an arc", min_radius));
                 let a = const_value(g, diags, angle, Some(Dim::ONE), "the angle of an arc");
                 let a = positive(diags, angle, a, "the angle of an arc");
+                let a = match (r, a) {
+                    (Some(r), Some(a)) => {
+                        sized(diags, angle, r * a, "the length of an arc", 0.0).map(|_| a)
+                    }
+                    _ => a,
+                };
                 if let (Some(r), Some(a)) = (r, a) {
                     let angle = if *turn == Turn::Left { a } else { -a };
                     ct.segments.push(checked::Segment::Arc { radius: r, angle });
@@ -136,7 +167,7 @@ pub(super) fn track(
                 message: "`smoothing` applies only to a track from a `csv` file".into(),
             });
         }
-        segment_track(diags, t, &mut ct);
+        segment_track(diags, t, &mut ct, piece_span.is_some());
         return Some(ct);
     };
     let conflict = |span: Span, message: &str| Diagnostic::ValueConflict {
@@ -187,8 +218,14 @@ pub(super) fn track(
     Some(ct)
 }
 
-/// The checks of a track of pieces after its statements.
-fn segment_track(diags: &mut Vec<Diagnostic>, t: &ast::Track, ct: &mut checked::Track) {
+/// The checks of a track of pieces after its statements; `pieces`: it has
+/// piece statements (each wrong one has its own error).
+fn segment_track(
+    diags: &mut Vec<Diagnostic>,
+    t: &ast::Track,
+    ct: &mut checked::Track,
+    pieces: bool,
+) {
     if ct.width.is_nan() {
         diags.push(Diagnostic::Missing {
             span: t.name.span,
@@ -196,7 +233,7 @@ fn segment_track(diags: &mut Vec<Diagnostic>, t: &ast::Track, ct: &mut checked::
         });
         ct.width = 0.0;
     }
-    if ct.segments.is_empty() {
+    if ct.segments.is_empty() && !pieces {
         diags.push(Diagnostic::Missing {
             span: t.name.span,
             what: "a `straight`, `arc` or `csv` in this track".into(),
