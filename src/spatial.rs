@@ -43,7 +43,8 @@ fn shifted(c: Condition, by: f64) -> Condition {
 /// The mesh on `[s0, s1]` with `n` intervals: equal, or on a track with
 /// breakpoints, a node on each breakpoint inside the horizon and the
 /// intervals shared among the pieces in proportion to their lengths (at
-/// least one each; largest remainders first).
+/// least one each; largest remainders first); `None` without breakpoints
+/// or with fewer intervals than pieces (which [`apply`] refuses).
 pub fn mesh(track: &Track, s0: f64, s1: f64, n: usize) -> Option<Vec<f64>> {
     let len = s1 - s0;
     let mut cuts: Vec<f64> = track
@@ -162,6 +163,20 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
         };
         spec.periodic.sort();
         spec.periodic.dedup();
+    }
+    // A piece with no interval of its own is sampled at no collocation
+    // point, or only at the curvature of its neighbour: with fewer intervals
+    // than pieces a stadium's arcs vanish and its lap takes 24 us.
+    let pieces = 1 + track
+        .breakpoints()
+        .into_iter()
+        .filter(|&b| b > s0 + 1e-9 * len && b < s1 - 1e-9 * len)
+        .count();
+    if spec.intervals < pieces {
+        return Err(format!(
+            "a grid of {} intervals cannot give each of the {pieces} pieces of the track from s = {s0:.3} m to s = {s1:.3} m an interval of its own (the mesh puts a node where the curvature jumps): use at least {pieces}",
+            spec.intervals
+        ));
     }
     spec.mesh = mesh(&track, s0, s1, spec.intervals);
     let speed = m

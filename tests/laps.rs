@@ -220,3 +220,32 @@ fn the_spatial_formulation_refuses_what_it_cannot_honour() {
         assert!(out.contains(m), "missing {m:?} in {out}");
     }
 }
+
+#[test]
+fn nodes_fewer_than_the_pieces_of_the_track_are_refused_before_solving() {
+    // `--nodes 1` on the stadium (four pieces) solved a lap of 388 m in
+    // 24 us: its one midpoint lay where the arcs end, and no point saw them.
+    let out = std::env::temp_dir().join(format!("vdm-laps-nodes-{}.json", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(root().join("tests/fixtures/stadium.vdm"))
+        .args(["--problem", "centre_line", "--nodes", "3", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("a grid of 3 intervals cannot give each of the 4 pieces")
+            && err.contains("use at least 4"),
+        "{err}"
+    );
+    assert!(!out.exists(), "no result file");
+    let j = solve(
+        "tests/fixtures/stadium.vdm",
+        "centre_line",
+        &["--nodes", "8"],
+    );
+    // Eight intervals: nine nodes.
+    assert_eq!(j["nodes"].as_u64(), Some(9));
+}

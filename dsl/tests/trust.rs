@@ -556,3 +556,53 @@ fn snapshot_parameter_ranges() {
     let b = bad(&problem("    set m_car = 0 kg;\n"), "conflict");
     insta::assert_snapshot!("parameter_ranges", format!("{a}{b}"));
 }
+
+/// A stadium of four pieces and a point driven round it in s.
+fn stadium(grid: &str) -> String {
+    format!(
+        "track stadium {{
+    width 6 m;
+    straight 100 m;
+    arc left 30 m 180 deg;
+    straight 100 m;
+    arc left 30 m 180 deg;
+}}
+model point {{
+    state X: m;
+    state Y: m;
+    state psi: rad;
+    state u: m/s (min = 1, start = 15);
+    control ax: m/s^2 (min = -10, max = 5);
+    control c: 1/m (min = -0.2, max = 0.2);
+    equation der(X) = u * cos(psi);
+    equation der(Y) = u * sin(psi);
+    equation der(psi) = u * c;
+    equation der(u) = ax;
+}}
+problem lap {{
+    model point;
+    track stadium;
+    independent s;
+    periodic;
+    minimize final_time;
+    {grid}
+}}
+"
+    )
+}
+
+#[test]
+fn a_spatial_grid_gives_every_piece_of_its_track_an_interval() {
+    // With 1 interval the arcs were sampled at no point and the lap
+    // "solved" in 24 us.
+    let text = bad(&stadium("intervals 100 after 3;"), "bad-value");
+    assert!(text.contains("a grid of 3 intervals"), "{text}");
+    assert!(text.contains("use at least 4"), "{text}");
+    insta::assert_snapshot!("spatial_grid_coarser_than_its_track", text);
+    ok(&stadium("intervals 4;"));
+    // Half the track (one straight and one arc): two pieces.
+    ok(
+        &stadium("intervals 2;\n    initial s = 0 m;\n    final s = 100 m + pi * 30 m;")
+            .replace("    periodic;\n", ""),
+    );
+}

@@ -9,6 +9,7 @@
 //! start and end only), `w` and `psi` (the heading, converted by the
 //! runtime), never `X` or `Y`; a `fix` cannot depend on `time`.
 
+use super::consteval::eval_checked;
 use super::problem::Once;
 use crate::ast::{self, ProblemItemKind};
 use crate::checked::{self, Independent, Ref};
@@ -139,6 +140,9 @@ pub(super) fn check(
             }
         }
         spatial_statements(m, diags, items, cp, &x, &y);
+        if let Some(t) = track {
+            grids_on_pieces(t, items, cp, diags);
+        }
     }
     if let Some(span) = periodic_span {
         if cp.independent != Independent::Space {
@@ -160,6 +164,78 @@ pub(super) fn check(
             }
         }
     }
+}
+
+/// Every grid of a spatial problem on a track of pieces gives each piece
+/// in its horizon an interval of its own (the runtime's mesh puts a node
+/// where the curvature jumps; with fewer intervals a piece is sampled at no
+/// point, and a stadium's arcs vanish). Horizons that depend on parameters
+/// are checked when the problem is solved.
+fn grids_on_pieces(
+    t: &checked::Track,
+    items: &[&ast::ProblemItem],
+    cp: &checked::Problem,
+    diags: &mut Vec<Diagnostic>,
+) {
+    if t.csv.is_some() || t.segments.is_empty() {
+        return;
+    }
+    let end = |list: &[checked::Bound]| match list.iter().find(|b| b.name == "s" && b.fixed) {
+        Some(b) => eval_checked(&b.lower, &|_| None).ok(),
+        None => Some(f64::NAN),
+    };
+    let (Some(s0), Some(s1)) = (end(&cp.initial), end(&cp.final_)) else {
+        return;
+    };
+    let s0 = if s0.is_nan() { 0.0 } else { s0 };
+    let s1 = if s1.is_nan() { s0 + t.length() } else { s1 };
+    let len = s1 - s0;
+    let Ok(track) = vdm_track::Track::new(vdm_track::TrackDef {
+        start: [t.start.0, t.start.1],
+        heading: t.heading,
+        pieces: pieces_of(t),
+        width: t.width,
+        margin: t.margin,
+    }) else {
+        return;
+    };
+    let pieces = 1 + track
+        .breakpoints()
+        .into_iter()
+        .filter(|&b| b > s0 + 1e-9 * len && b < s1 - 1e-9 * len)
+        .count();
+    let span = items
+        .iter()
+        .find(|it| matches!(it.kind, ProblemItemKind::Intervals { .. }))
+        .map_or(cp.span, |it| it.span);
+    let fewest = cp
+        .intervals_after
+        .iter()
+        .chain(std::iter::once(&cp.intervals))
+        .copied()
+        .min()
+        .unwrap_or(cp.intervals);
+    if fewest < pieces {
+        bad(
+            diags,
+            span,
+            format!(
+                "a grid of {fewest} intervals cannot give each of the {pieces} pieces of track `{}` an interval of its own in the spatial formulation (the mesh puts a node where the curvature jumps): use at least {pieces}",
+                t.name
+            ),
+        );
+    }
+}
+
+/// The pieces of a segment track, as the track crate takes them.
+fn pieces_of(t: &checked::Track) -> Vec<vdm_track::Piece> {
+    t.segments
+        .iter()
+        .map(|s| match *s {
+            checked::Segment::Straight(length) => vdm_track::Piece::Straight { length },
+            checked::Segment::Arc { radius, angle } => vdm_track::Piece::Arc { radius, angle },
+        })
+        .collect()
 }
 
 /// Statements that the spatial formulation cannot honour.
@@ -256,14 +332,7 @@ pub(crate) fn closed(t: &checked::Track) -> bool {
     if let Some(c) = &t.csv {
         return c.track.is_circuit();
     }
-    let pieces = t
-        .segments
-        .iter()
-        .map(|s| match *s {
-            checked::Segment::Straight(length) => vdm_track::Piece::Straight { length },
-            checked::Segment::Arc { radius, angle } => vdm_track::Piece::Arc { radius, angle },
-        })
-        .collect();
+    let pieces = pieces_of(t);
     let def = vdm_track::TrackDef {
         start: [t.start.0, t.start.1],
         heading: t.heading,
