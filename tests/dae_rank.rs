@@ -62,3 +62,23 @@ fn no_reference_model_is_rank_deficient() {
         }
     }
 }
+
+#[test]
+fn a_block_that_overflows_once_scaled_is_not_judged() {
+    // A mass of 1e300 kg overflowed the scaled block and the SVD's failure
+    // ended the run as "invalid problem: the DAE's rank check:
+    // NoConvergence"; the check only warns, and the solve reports the rows.
+    let path = root().join("models/corner90.vdm");
+    let loaded = vdm::load::check(&[path]).unwrap();
+    let k = loaded
+        .program
+        .problems
+        .iter()
+        .position(|p| p.name == "corner90_lsd")
+        .unwrap();
+    let (model, _) = vdm::load::model_for(&loaded.program, k, &vdm_models::Models, false).unwrap();
+    let info = model.info();
+    let mut p = info.default_params();
+    p[info.param_index("chassis.m").expect("the mass")] = 1e300;
+    assert_eq!(dae_rank(model.as_ref(), &p).unwrap(), None);
+}

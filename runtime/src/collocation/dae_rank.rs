@@ -77,9 +77,15 @@ pub fn dae_rank(model: &dyn Model, params: &[f64]) -> Result<Option<RankDeficien
             a[(r, j)] += d * col_scale / row_scale;
         }
     }
-    let svd = a
-        .svd()
-        .map_err(|e| OcpError::Invalid(format!("the DAE's rank check: {e:?}")))?;
+    // A block that overflows once scaled (a parameter of 1e300), or whose
+    // SVD does not converge, is no point to judge the rank at either: the
+    // check only warns, and the solve reports what the values do.
+    if (0..n).any(|j| a.col(j).iter().any(|x| !x.is_finite())) {
+        return Ok(None);
+    }
+    let Ok(svd) = a.svd() else {
+        return Ok(None);
+    };
     let s = svd.S().column_vector();
     let largest = s.iter().copied().fold(0.0, f64::max);
     let rank = s.iter().filter(|&&x| x > RANK_TOLERANCE * largest).count();
