@@ -102,6 +102,14 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
             pr.name
         ));
     }
+    // Only a closed curve repeats its lap beyond its ends; pieces and open
+    // curves continue as straight lines there, which is no track.
+    let l = track.length();
+    if !track.closed() && (s0 < -1e-9 * l || s1 > l * (1.0 + 1e-9)) {
+        return Err(format!(
+            "the horizon from s = {s0:.3} m to s = {s1:.3} m leaves the track, which runs from s = 0 m to s = {l:.3} m (only a closed track from a CSV file repeats beyond its ends)"
+        ));
+    }
     let time = names::TIME.to_string();
     match spec.final_time {
         FinalTime::Fixed(t) => {

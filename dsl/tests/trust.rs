@@ -606,3 +606,24 @@ fn a_spatial_grid_gives_every_piece_of_its_track_an_interval() {
             .replace("    periodic;\n", ""),
     );
 }
+
+#[test]
+fn a_spatial_horizon_stays_on_its_track() {
+    // From s = -50 m the stadium's first straight ran on backwards, and a
+    // periodic speed there made the "lap" take 70 us; past its end the
+    // pieces continue as a straight as well.
+    let before = bad(
+        &stadium("intervals 100;\n    initial s = -50 m;\n    final s = 100 m;"),
+        "bad-value",
+    );
+    assert!(
+        before.contains("the horizon from s = -50 m to s = 100 m leaves track `stadium`"),
+        "{before}"
+    );
+    let past = bad(
+        &stadium("intervals 100;\n    initial s = 300 m;"),
+        "bad-value",
+    );
+    assert!(past.contains("s = 300 m to s = 688.4955"), "{past}");
+    insta::assert_snapshot!("spatial_horizon_off_its_track", before);
+}

@@ -141,7 +141,7 @@ pub(super) fn check(
         }
         spatial_statements(m, diags, items, cp, &x, &y);
         if let Some(t) = track {
-            grids_on_pieces(t, items, cp, diags);
+            horizon_on_track(t, items, cp, diags);
         }
     }
     if let Some(span) = periodic_span {
@@ -166,20 +166,19 @@ pub(super) fn check(
     }
 }
 
-/// Every grid of a spatial problem on a track of pieces gives each piece
-/// in its horizon an interval of its own (the runtime's mesh puts a node
-/// where the curvature jumps; with fewer intervals a piece is sampled at no
-/// point, and a stadium's arcs vanish). Horizons that depend on parameters
-/// are checked when the problem is solved.
-fn grids_on_pieces(
+/// The horizon of a spatial problem lies on its track (only a closed curve
+/// repeats beyond its ends; pieces and open curves continue as straight
+/// lines), and on a track of pieces every grid gives each piece in the
+/// horizon an interval of its own (the runtime's mesh puts a node where the
+/// curvature jumps; with fewer intervals a piece is sampled at no point,
+/// and a stadium's arcs vanish). Horizons that depend on parameters are
+/// checked when the problem is solved.
+fn horizon_on_track(
     t: &checked::Track,
     items: &[&ast::ProblemItem],
     cp: &checked::Problem,
     diags: &mut Vec<Diagnostic>,
 ) {
-    if t.csv.is_some() || t.segments.is_empty() {
-        return;
-    }
     let end = |list: &[checked::Bound]| match list.iter().find(|b| b.name == "s" && b.fixed) {
         Some(b) => eval_checked(&b.lower, &|_| None).ok(),
         None => Some(f64::NAN),
@@ -190,6 +189,32 @@ fn grids_on_pieces(
     let s0 = if s0.is_nan() { 0.0 } else { s0 };
     let s1 = if s1.is_nan() { s0 + t.length() } else { s1 };
     let len = s1 - s0;
+    // Only a closed curve repeats its lap beyond its ends.
+    let repeats = t.csv.as_ref().is_some_and(|c| c.track.closed());
+    let l = t.length();
+    if !repeats && (s0 < -1e-9 * l || s1 > l * (1.0 + 1e-9)) {
+        let span = items
+            .iter()
+            .find_map(|it| match &it.kind {
+                ProblemItemKind::Initial(c) | ProblemItemKind::Final(c) if c.name.name == "s" => {
+                    Some(it.span)
+                }
+                _ => None,
+            })
+            .unwrap_or(cp.span);
+        bad(
+            diags,
+            span,
+            format!(
+                "the horizon from s = {s0} m to s = {s1} m leaves track `{}`, which runs from s = 0 m to s = {l:.3} m (only a closed track from a CSV file repeats beyond its ends)",
+                t.name
+            ),
+        );
+        return;
+    }
+    if t.csv.is_some() || t.segments.is_empty() {
+        return;
+    }
     let Ok(track) = vdm_track::Track::new(vdm_track::TrackDef {
         start: [t.start.0, t.start.1],
         heading: t.heading,
