@@ -409,6 +409,9 @@ pub struct Track {
     pub segments: Vec<Segment>,
     /// A centre line from a file instead of pieces, read and built.
     pub csv: Option<CsvTrack>,
+    /// Every statement of the track was accepted (otherwise what depends on
+    /// its shape, such as whether it is closed, is not judged).
+    pub complete: bool,
     /// Source.
     pub span: Span,
 }

@@ -627,3 +627,17 @@ fn a_spatial_horizon_stays_on_its_track() {
     assert!(past.contains("s = 300 m to s = 688.4955"), "{past}");
     insta::assert_snapshot!("spatial_horizon_off_its_track", before);
 }
+
+#[test]
+fn a_track_with_errors_of_its_own_is_not_also_called_open() {
+    // `periodic` used to add "which is not closed" for a track whose file
+    // or pieces had failed.
+    let text = bad(
+        &stadium("intervals 100;").replacen("straight 100 m", "straight 1e300 m", 1),
+        "bad-value",
+    );
+    assert!(text.contains("at most 1e8 m"), "{text}");
+    assert!(!text.contains("not closed"), "{text}");
+    let c = check(&stadium("intervals 100;").replacen("straight 100 m", "straight 90 m", 1));
+    assert!(c.render().contains("not closed"), "{}", c.render());
+}

@@ -173,6 +173,8 @@ fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackEr
                     t,
                     if count == 0 && t.starts_with(|c: char| c.is_alphabetic()) {
                         " (comment lines start with `#`)"
+                    } else if t.contains(['\t', ';']) || t.split_whitespace().count() > 1 {
+                        " (the fields are separated by commas)"
                     } else {
                         ""
                     }

@@ -71,6 +71,14 @@ fn malformed_rows() {
         e.to_string().contains("comment lines start with `#`"),
         "{e}"
     );
+    for row in ["1\t2\t3\t4\n", "1;2;3;4\n", "1 2 3 4\n"] {
+        let e = err(row, true, 0.0);
+        assert!(
+            e.to_string()
+                .contains("(the fields are separated by commas)"),
+            "{e}"
+        );
+    }
     let e = err("1,2,,4\n", true, 0.0);
     assert!(e.to_string().contains("found nothing"), "{e}");
 }

@@ -152,7 +152,9 @@ pub(super) fn check(
                 "`periodic` needs the spatial formulation: add `independent s;`".into(),
             );
         } else if let Some(t) = track {
-            if !closed(t) {
+            // A track with errors of its own (its file or a piece) is
+            // neither closed nor open.
+            if t.complete && !closed(t) {
                 bad(
                     diags,
                     span,

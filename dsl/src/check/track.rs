@@ -9,7 +9,7 @@ use super::problem::M;
 use super::{const_value, Globals};
 use crate::ast::{self, TrackItemKind, Turn};
 use crate::checked;
-use crate::diagnostic::Diagnostic;
+use crate::diagnostic::{Diagnostic, Severity};
 use crate::source::{SourceFile, Span};
 use crate::units::Dim;
 use vdm_track::{At, PointsDef, TrackError};
@@ -27,6 +27,15 @@ pub(super) fn track(
     diags: &mut Vec<Diagnostic>,
     t: &ast::Track,
 ) -> Option<checked::Track> {
+    let errors = |d: &[Diagnostic]| d.iter().filter(|d| d.severity() == Severity::Error).count();
+    let before = errors(diags);
+    let mut ct = build(g, diags, t)?;
+    ct.complete = errors(diags) == before;
+    Some(ct)
+}
+
+/// [`track`] before it knows whether every statement was accepted.
+fn build(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<checked::Track> {
     let mut ct = checked::Track {
         name: t.name.name.clone(),
         start: (0.0, 0.0),
@@ -35,6 +44,7 @@ pub(super) fn track(
         margin: 0.0,
         segments: Vec::new(),
         csv: None,
+        complete: true,
         span: t.name.span,
     };
     let positive = |diags: &mut Vec<Diagnostic>,
