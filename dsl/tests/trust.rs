@@ -629,7 +629,7 @@ fn a_spatial_horizon_stays_on_its_track() {
 }
 
 #[test]
-fn a_track_with_errors_of_its_own_is_not_also_called_open() {
+fn a_track_with_errors_of_its_own_is_not_also_called_open_or_too_short() {
     // `periodic` used to add "which is not closed" for a track whose file
     // or pieces had failed.
     let text = bad(
@@ -638,6 +638,21 @@ fn a_track_with_errors_of_its_own_is_not_also_called_open() {
     );
     assert!(text.contains("at most 1e8 m"), "{text}");
     assert!(!text.contains("not closed"), "{text}");
+    // Nor is its horizon judged against the pieces that are left.
+    let text = bad(
+        &stadium(
+            "intervals 100;
+    final s = 380 m;",
+        )
+        .replacen("straight 100 m", "straight 1e300 m", 1)
+        .replace(
+            "    periodic;
+",
+            "",
+        ),
+        "bad-value",
+    );
+    assert!(!text.contains("leaves track"), "{text}");
     let c = check(&stadium("intervals 100;").replacen("straight 100 m", "straight 90 m", 1));
     assert!(c.render().contains("not closed"), "{}", c.render());
 }

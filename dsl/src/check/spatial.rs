@@ -7,7 +7,9 @@
 //! `psi` become the lateral offset `w` and the heading relative to the
 //! centre line; the time becomes a state. So conditions name `s` (fixed
 //! start and end only), `w` and `psi` (the heading, converted by the
-//! runtime), never `X` or `Y`; a `fix` cannot depend on `time`.
+//! runtime), never `X` or `Y`; a `fix` cannot depend on `time`. The
+//! horizon stays on the track, and on a track of pieces every grid gives
+//! each piece an interval.
 
 use super::consteval::eval_checked;
 use super::problem::Once;
@@ -181,6 +183,10 @@ fn horizon_on_track(
     cp: &checked::Problem,
     diags: &mut Vec<Diagnostic>,
 ) {
+    // A track with errors of its own has no length to judge against.
+    if !t.complete {
+        return;
+    }
     let end = |list: &[checked::Bound]| match list.iter().find(|b| b.name == "s" && b.fixed) {
         Some(b) => eval_checked(&b.lower, &|_| None).ok(),
         None => Some(f64::NAN),
