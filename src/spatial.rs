@@ -47,11 +47,7 @@ fn shifted(c: Condition, by: f64) -> Condition {
 /// or with fewer intervals than pieces (which [`apply`] refuses).
 pub fn mesh(track: &Track, s0: f64, s1: f64, n: usize) -> Option<Vec<f64>> {
     let len = s1 - s0;
-    let mut cuts: Vec<f64> = track
-        .breakpoints()
-        .into_iter()
-        .filter(|&b| b > s0 + 1e-9 * len && b < s1 - 1e-9 * len)
-        .collect();
+    let mut cuts = track.breakpoints_between(s0, s1);
     if cuts.is_empty() || cuts.len() + 1 > n {
         return None;
     }
@@ -104,10 +100,10 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
     }
     // Only a closed curve repeats its lap beyond its ends; pieces and open
     // curves continue as straight lines there, which is no track.
-    let l = track.length();
-    if !track.closed() && (s0 < -1e-9 * l || s1 > l * (1.0 + 1e-9)) {
+    if !track.covers(s0, s1) {
         return Err(format!(
-            "the horizon from s = {s0:.3} m to s = {s1:.3} m leaves the track, which runs from s = 0 m to s = {l:.3} m (only a closed track from a CSV file repeats beyond its ends)"
+            "the horizon from s = {s0:.3} m to s = {s1:.3} m leaves the track, which runs from s = 0 m to s = {:.3} m (only a closed track from a CSV file repeats beyond its ends)",
+            track.length()
         ));
     }
     let time = names::TIME.to_string();
@@ -175,11 +171,7 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
     // A piece with no interval of its own is sampled at no collocation
     // point, or only at the curvature of its neighbour: with fewer intervals
     // than pieces a stadium's arcs vanish and its lap takes 24 us.
-    let pieces = 1 + track
-        .breakpoints()
-        .into_iter()
-        .filter(|&b| b > s0 + 1e-9 * len && b < s1 - 1e-9 * len)
-        .count();
+    let pieces = 1 + track.breakpoints_between(s0, s1).len();
     if spec.intervals < pieces {
         return Err(format!(
             "a grid of {} intervals cannot give each of the {pieces} pieces of the track from s = {s0:.3} m to s = {s1:.3} m an interval of its own (the mesh puts a node where the curvature jumps): use at least {pieces}",

@@ -259,6 +259,11 @@ mod tests {
         })
         .unwrap();
         assert_eq!(t.breakpoints(), vec![15.0, 25.0]);
+        // A horizon ending on a join does not count it; pieces end at 30 m.
+        assert_eq!(t.breakpoints_between(0.0, 25.0), vec![15.0]);
+        assert_eq!(t.breakpoints_between(16.0, 30.0), vec![25.0]);
+        assert!(t.covers(0.0, 30.0) && t.covers(5.0, 20.0));
+        assert!(!t.covers(-1.0, 20.0) && !t.covers(5.0, 31.0));
         assert_eq!(t.curvature_range(), (0.0, 0.1));
     }
 

@@ -208,6 +208,25 @@ impl Track {
         }
     }
 
+    /// The breakpoints strictly inside the horizon `(s0, s1)` (to 1e-9 of
+    /// its length): where a spatial mesh puts a node, so that each of the
+    /// `len() + 1` pieces of the horizon has an interval of its own.
+    pub fn breakpoints_between(&self, s0: f64, s1: f64) -> Vec<f64> {
+        let tol = 1e-9 * (s1 - s0);
+        self.breakpoints()
+            .into_iter()
+            .filter(|&b| b > s0 + tol && b < s1 - tol)
+            .collect()
+    }
+
+    /// Whether the horizon `[s0, s1]` lies on the track (to 1e-9 of its
+    /// length): a closed curve repeats beyond its ends, pieces and open
+    /// curves continue as straight lines there, which is no track.
+    pub fn covers(&self, s0: f64, s1: f64) -> bool {
+        let l = self.length();
+        self.closed() || (s0 >= -1e-9 * l && s1 <= l * (1.0 + 1e-9))
+    }
+
     /// Smallest and largest curvature (1/m, left turns positive): of the
     /// pieces, or of a curve sampled 8 times per spline piece.
     pub fn curvature_range(&self) -> (f64, f64) {

@@ -196,11 +196,12 @@ fn horizon_on_track(
     };
     let s0 = if s0.is_nan() { 0.0 } else { s0 };
     let s1 = if s1.is_nan() { s0 + t.length() } else { s1 };
-    let len = s1 - s0;
-    // Only a closed curve repeats its lap beyond its ends.
-    let repeats = t.csv.as_ref().is_some_and(|c| c.track.closed());
-    let l = t.length();
-    if !repeats && (s0 < -1e-9 * l || s1 > l * (1.0 + 1e-9)) {
+    let Some((covers, pieces)) = with_track(t, |tr| {
+        (tr.covers(s0, s1), 1 + tr.breakpoints_between(s0, s1).len())
+    }) else {
+        return;
+    };
+    if !covers {
         let span = items
             .iter()
             .find_map(|it| match &it.kind {
@@ -214,29 +215,13 @@ fn horizon_on_track(
             diags,
             span,
             format!(
-                "the horizon from s = {s0} m to s = {s1} m leaves track `{}`, which runs from s = 0 m to s = {l:.3} m (only a closed track from a CSV file repeats beyond its ends)",
-                t.name
+                "the horizon from s = {s0} m to s = {s1} m leaves track `{}`, which runs from s = 0 m to s = {:.3} m (only a closed track from a CSV file repeats beyond its ends)",
+                t.name,
+                t.length()
             ),
         );
         return;
     }
-    if t.csv.is_some() || t.segments.is_empty() {
-        return;
-    }
-    let Ok(track) = vdm_track::Track::new(vdm_track::TrackDef {
-        start: [t.start.0, t.start.1],
-        heading: t.heading,
-        pieces: pieces_of(t),
-        width: t.width,
-        margin: t.margin,
-    }) else {
-        return;
-    };
-    let pieces = 1 + track
-        .breakpoints()
-        .into_iter()
-        .filter(|&b| b > s0 + 1e-9 * len && b < s1 - 1e-9 * len)
-        .count();
     let span = items
         .iter()
         .find(|it| matches!(it.kind, ProblemItemKind::Intervals { .. }))
@@ -260,15 +245,28 @@ fn horizon_on_track(
     }
 }
 
-/// The pieces of a segment track, as the track crate takes them.
-fn pieces_of(t: &checked::Track) -> Vec<vdm_track::Piece> {
-    t.segments
+/// `f` of the track crate's track of `t` (the file's curve, or its pieces
+/// placed); `None` if the pieces do not make one.
+fn with_track<R>(t: &checked::Track, f: impl FnOnce(&vdm_track::Track) -> R) -> Option<R> {
+    if let Some(c) = &t.csv {
+        return Some(f(&c.track));
+    }
+    let pieces = t
+        .segments
         .iter()
         .map(|s| match *s {
             checked::Segment::Straight(length) => vdm_track::Piece::Straight { length },
             checked::Segment::Arc { radius, angle } => vdm_track::Piece::Arc { radius, angle },
         })
-        .collect()
+        .collect();
+    let def = vdm_track::TrackDef {
+        start: [t.start.0, t.start.1],
+        heading: t.heading,
+        pieces,
+        width: t.width,
+        margin: t.margin,
+    };
+    vdm_track::Track::new(def).ok().map(|tr| f(&tr))
 }
 
 /// Statements that the spatial formulation cannot honour.
@@ -362,16 +360,5 @@ fn name(i: Independent) -> &'static str {
 /// Whether a track is a circuit a lap can be driven on
 /// ([`vdm_track::Track::is_circuit`]).
 pub(crate) fn closed(t: &checked::Track) -> bool {
-    if let Some(c) = &t.csv {
-        return c.track.is_circuit();
-    }
-    let pieces = pieces_of(t);
-    let def = vdm_track::TrackDef {
-        start: [t.start.0, t.start.1],
-        heading: t.heading,
-        pieces,
-        width: t.width,
-        margin: t.margin,
-    };
-    vdm_track::Track::new(def).is_ok_and(|tr| tr.is_circuit())
+    with_track(t, vdm_track::Track::is_circuit).unwrap_or(false)
 }
