@@ -416,6 +416,12 @@ pub fn run(
             failed_attempt = Some((first_mu, sol.status, sol.iterations));
             (sol, raw, mu_used) = (s2, r2, mu);
         }
+        for w in std::mem::take(&mut sol.warnings) {
+            if !warnings.contains(&w) {
+                obs.warning(k, total, &w);
+                warnings.push(w);
+            }
+        }
         if sol.status == SolveStatus::EvaluationError {
             let model_src = &program.models[pr.model];
             if let Some(m) =

@@ -214,7 +214,12 @@ fn solve_ipopt(
     }
     let warm = warm.and_then(|w| tr.warm_start(w));
     let raw = vdm_runtime::nlp::ipopt::solve_with(&mut tr, settings, warm.as_ref(), log)?;
-    let sol = tr.solution(&raw)?;
+    let mut sol = tr.solution(&raw)?;
+    sol.warnings = tr
+        .dependent_rows()
+        .map(|d| d.to_string())
+        .into_iter()
+        .collect();
     Ok((sol, tr.warm_point(raw)))
 }
 

@@ -131,7 +131,19 @@ impl Transcription<'_> {
                     expected: "a state",
                 });
             };
-            periodic.push((lay.x(0, i), lay.x(lay.n_sn - 1, i)));
+            let (first, last) = (lay.x(0, i), lay.x(lay.n_sn - 1, i));
+            let fixed_at =
+                |g: usize| (self.x_lower[g] == self.x_upper[g]).then_some(self.x_lower[g]);
+            match (fixed_at(first), fixed_at(last)) {
+                // Both ends fixed at one value by equal bounds: the condition
+                // holds at every point, and its row would have no unknown
+                // (the equality rows dependent, the KKT matrix singular).
+                (Some(a), Some(b)) if a == b => {}
+                (Some(a), Some(b)) => return Err(OcpError::Invalid(format!(
+                    "periodic `{name}`: its bounds fix its first value at {a} and its last at {b}"
+                ))),
+                _ => periodic.push((first, last)),
+            }
         }
         let m = lay.bc_off + fixed.len() + periodic.len();
         self.g_lower = vec![0.0; m];

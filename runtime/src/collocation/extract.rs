@@ -261,6 +261,7 @@ impl Transcription<'_> {
             },
             chain: Vec::new(),
             sensitivities: Vec::new(),
+            warnings: Vec::new(),
         })
     }
 
@@ -387,7 +388,12 @@ fn solve_step(
     if !raw.status.is_success() && settings.print_level != nlp::PrintLevel::None {
         report_violations(&mut tr, &raw, settings, log);
     }
-    let sol = tr.solution(&raw)?;
+    let mut sol = tr.solution(&raw)?;
+    sol.warnings = tr
+        .dependent_rows()
+        .map(|d| d.to_string())
+        .into_iter()
+        .collect();
     let mut point = tr.warm_point(raw);
     point.sensitivity = sensitivity;
     Ok((sol, point))

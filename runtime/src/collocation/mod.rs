@@ -21,6 +21,7 @@
 mod bounds;
 mod coverage;
 mod dae_rank;
+mod dependent;
 mod error;
 mod evaluate;
 mod extract;
@@ -41,6 +42,7 @@ mod warm;
 
 pub use coverage::{guess_coverage, GuessCoverage};
 pub use dae_rank::{dae_rank, RankDeficiency, RANK_TOLERANCE};
+pub use dependent::DependentRows;
 pub use error::OcpError;
 pub use extract::{solve, solve_from, solve_from_reusing, solve_with_sensitivities, status_name};
 pub use sensitivity::{KktSensitivity, NlpBounds};

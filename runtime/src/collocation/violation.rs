@@ -91,7 +91,7 @@ impl Transcription<'_> {
     /// What row `r` is, by the model's names, and its unit: a model row's
     /// own, a relation's state's, metres for a track row, the pinned
     /// variable's for a boundary or periodic row.
-    fn describe_row(&self, r: usize) -> (String, String) {
+    pub(super) fn describe_row(&self, r: usize) -> (String, String) {
         let (lay, info) = (&self.layout, self.model.info());
         let per_off = lay.bc_off + self.boundary_vars.len();
         if r < lay.rel_off {
@@ -172,7 +172,7 @@ impl Transcription<'_> {
 
     /// The normalised time of row `r`: its point's, its relation's (the mean
     /// of its nodes'), its state node's; a boundary or periodic row: 0.
-    fn row_tau(&self, r: usize) -> f64 {
+    pub(super) fn row_tau(&self, r: usize) -> f64 {
         let lay = &self.layout;
         if r < lay.rel_off {
             self.grid.pt_tau[r / lay.n_mc]

@@ -35,6 +35,7 @@ mod krylov;
 mod ldlt;
 mod linesearch;
 mod log;
+mod matching;
 mod problem;
 mod restoration;
 mod reuse;
@@ -46,6 +47,7 @@ mod stage_order;
 mod status;
 
 pub use kkt::KktMatrix;
+pub use matching::unmatched_equalities;
 pub use problem::{ClosureProblem, EvalError, Problem};
 pub use reuse::KktReuse;
 pub use sensitivity::{KktAt, KktAtError, KktEntries, KktVector};

@@ -263,6 +263,7 @@ impl OcpSolution {
             track,
             chain,
             sensitivities,
+            warnings: Vec::new(),
         })
     }
 
@@ -387,6 +388,7 @@ mod tests {
             track: None,
             chain: Vec::new(),
             sensitivities: Vec::new(),
+            warnings: Vec::new(),
         }
     }
 

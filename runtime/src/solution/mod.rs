@@ -188,6 +188,11 @@ pub struct OcpSolution {
     /// dJ*/dp of every parameter of the model at this solution (the key
     /// `sensitivities`; empty when not asked for).
     pub sensitivities: Vec<Sensitivity>,
+    /// What the transcription found doubtful about the problem itself
+    /// (equality rows dependent at every point,
+    /// [`crate::collocation::DependentRows`]). Not written to the file as
+    /// such: a chain moves it into its step's record (`chain`, `warnings`).
+    pub warnings: Vec<String>,
 }
 
 /// Why a solution could not be read or written.
