@@ -122,6 +122,17 @@ pub fn read_file(path: &Path) -> Result<String, ParamError> {
         .map_err(|e| ParamError::Io(path.display().to_string(), e.to_string()))
 }
 
+/// The dotted keys of the text of a parameter file (`[chassis] m = 280`
+/// gives `chassis.m`), in sorted order; `file` names it in an error.
+pub fn keys_of_text(file: &str, text: &str) -> Result<Vec<String>, ParamError> {
+    let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
+        ParamError::Toml(file.to_string(), e.message().to_string())
+    })?;
+    let mut flat = BTreeMap::new();
+    flatten("", &table, &mut flat);
+    Ok(flat.into_keys().collect())
+}
+
 /// Applies the text of a parameter file; see [`apply_file`].
 pub fn apply_text(
     file: &str,
@@ -187,7 +198,10 @@ pub fn quantity(p: &Param, v: &toml::Value) -> Result<f64, String> {
         }
     };
     if !value.is_finite() {
-        return Err(format!("the value {value} is not a finite number"));
+        return Err(format!(
+            "the value {} is not a finite number",
+            format_number(value)
+        ));
     }
     let (lo, hi) = (
         p.min.unwrap_or(f64::NEG_INFINITY),
@@ -203,15 +217,29 @@ pub fn quantity(p: &Param, v: &toml::Value) -> Result<f64, String> {
             if x.is_infinite() {
                 format!("{}inf", if x < 0.0 { "-" } else { "" })
             } else {
-                format!("{x}{unit}")
+                format!("{}{unit}", format_number(x))
             }
         };
         return Err(format!(
-            "{value}{unit} is outside [{}, {}], the valid range of parameter `{}` declared in the model",
+            "{}{unit} is outside [{}, {}], the valid range of parameter `{}` declared in the model",
+            format_number(value),
             end(lo),
             end(hi),
             p.name
         ));
     }
     Ok(value)
+}
+
+/// A number as a message shows it: the shortest form that reads back as
+/// the same `f64`, in scientific notation (`1e300`, `2.5e-9`) when its
+/// magnitude is 1e6 or more or below 1e-4, so that an extreme value is
+/// never a line of hundreds of digits; `NaN`, `inf` and `-inf` as such.
+pub fn format_number(x: f64) -> String {
+    let a = x.abs();
+    if x.is_finite() && a != 0.0 && !(1e-4..1e6).contains(&a) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
 }

@@ -63,7 +63,9 @@ pub fn file_values(
 
 /// As [`file_values`] with the file's text already read (`(path, text)`):
 /// a caller that needs the values of several problems reads a file once,
-/// so that every problem sees the same values, also from a pipe.
+/// so that every problem sees the same values, also from a pipe. (The
+/// chain refuses a value for a parameter that the problem solved `set`s,
+/// [`check_file_against_set`], once for that problem.)
 pub fn file_values_of_text(
     program: &Program,
     pr: &checked::Problem,
@@ -83,6 +85,43 @@ pub fn file_values_of_text(
         .map_err(|e| e.to_string())?;
     }
     Ok(values)
+}
+
+/// Refuses a parameter file (`(path, text)`) that gives a value for a
+/// parameter the problem `pr` `set`s: the `set` would override it, and the
+/// result would be that of the problem's value, not the file's, without a
+/// word (`vdm sweep` refuses to sweep such a parameter for the same
+/// reason). Checked for the problem solved, not for the earlier steps of
+/// its chain: their `set`s are the chain's continuation (the pedal
+/// complementarity relaxed in `corner90_lsd_relaxed`), while the file's
+/// value holds in the problem asked for.
+pub fn check_file_against_set(
+    program: &Program,
+    pr: &checked::Problem,
+    (file, text): (&std::path::Path, &str),
+) -> Result<(), String> {
+    if pr.set.is_empty() {
+        return Ok(());
+    }
+    let shown = file.display().to_string();
+    let keys = crate::params::keys_of_text(&shown, text).map_err(|e| e.to_string())?;
+    let m = &program.models[pr.model];
+    for (i, _) in &pr.set {
+        let p = &m.params[*i];
+        if keys.contains(&p.key) {
+            return Err(crate::params::ParamError::BadValue {
+                file: shown,
+                key: p.key.clone(),
+                message: format!(
+                    "problem `{}` sets `{}` (`set`): the file's value would be overridden; \
+                     remove it from the file, or solve a problem without that `set`",
+                    pr.name, p.name
+                ),
+            }
+            .to_string());
+        }
+    }
+    Ok(())
 }
 
 /// `values` with the problem's `set`s applied (each evaluated with the

@@ -21,6 +21,15 @@
 //! Valid where the active set does not change with the parameter; the same
 //! KKT matrix says where a 1 % step would change it (through the model):
 //! `Sensitivity::active_set_changes`.
+//!
+//! Only at an optimum: the formulas are the KKT conditions', and at the
+//! last iterate of a solve that did not end `solved` or `acceptable` (an
+//! iteration limit, an infeasible problem, a failed restoration) they give
+//! numbers that are derivatives of nothing (tests/fixtures/cart_reg.vdm
+//! after two iterations: dJ/d(amax) = -1.08e-2, against -1.094 at the
+//! optimum).
+//! There none are computed: [`sensitivities`] returns none, and the
+//! result has no `sensitivities` key (`vdm solve` says why).
 
 use vdm_dsl::checked::{Objective, Program, Ref};
 use vdm_runtime::collocation::{KktSensitivity, OcpSpec, Transcription};
@@ -67,7 +76,8 @@ pub fn per_unit(q: &str, unit: &str) -> String {
 /// The sensitivities of problem `problem` at the raw result `raw` of
 /// `spec` on `model`, with parameter values `file_params` (before the
 /// problem's `set`); `kkt`: what the KKT matrix at `raw` gave (dT*/dp and
-/// the active-set test; `None`: no dT*/dp).
+/// the active-set test; `None`: no dT*/dp). None when `raw` is not a
+/// solved or acceptable point (see the module's documentation).
 pub fn sensitivities(
     program: &Program,
     problem: usize,
@@ -77,6 +87,9 @@ pub fn sensitivities(
     kkt: Option<&KktSensitivity>,
     file_params: &[f64],
 ) -> Result<Vec<Sensitivity>, Error> {
+    if !raw.status.is_success() {
+        return Ok(Vec::new());
+    }
     let pr = &program.problems[problem];
     let m = &program.models[pr.model];
     let spec_err = |message: String| Error::Spec {

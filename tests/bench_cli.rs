@@ -177,3 +177,54 @@ fn bench_nodes_prints_a_scaling_row_per_n() {
         "{growth}"
     );
 }
+
+#[test]
+fn bench_nodes_outside_one_to_a_million_is_a_usage_error() {
+    for nodes in ["0", "100,0", "1000000000", "-1"] {
+        let o = vdm(&[
+            "bench",
+            "--no-casadi",
+            "--runs",
+            "1",
+            "--problems",
+            "halfcircle_mf_40",
+            &format!("--nodes={nodes}"),
+        ]);
+        assert_eq!(o.status.code(), Some(64), "--nodes {nodes}: {o:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("--nodes"), "{err}");
+        assert!(!err.contains("Some(") && !err.contains("os error"), "{err}");
+    }
+}
+
+#[test]
+fn bench_with_a_root_without_the_models_says_so_before_any_run() {
+    let missing = std::env::temp_dir().join(format!("vdm-bench-none-{}", std::process::id()));
+    for root in [missing.clone(), std::env::temp_dir()] {
+        let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+            .args([
+                "bench",
+                "--no-casadi",
+                "--runs",
+                "1",
+                "--problems",
+                "halfcircle_mf_40",
+                "--root",
+            ])
+            .arg(&root)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(1), "{o:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("--root {}", root.display())), "{err}");
+        assert!(
+            err.contains("no such folder") || err.contains("no models/halfcircle.vdm under it"),
+            "{err}"
+        );
+        assert!(
+            !err.contains("no result") && !err.contains("os error"),
+            "{err}"
+        );
+        assert_eq!(err.lines().count(), 1, "one error, not one per run: {err}");
+    }
+}

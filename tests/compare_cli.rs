@@ -2,8 +2,10 @@
 //! (a coarse lap of Catalunya against the same lap with a heavier car) and of
 //! two corner results solved in time, its end equal to the difference of the
 //! final times and its tables summing to it; trajectories missing in one
-//! file or too short are named, not reported as equal; grids that do not
-//! overlap are said to; results without a track keep the old report.
+//! file, too short or not finite are named, not reported as equal; grids
+//! that do not overlap are said to; results without a track keep the old
+//! report; bad `--sector` and `--min-swing` values are usage errors, and
+//! extreme ones are printed in scientific notation.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -316,4 +318,128 @@ fn results_without_a_track_keep_the_report_without_a_time_difference() {
         "{}",
         text(&o)
     );
+}
+
+/// The cart of `tests/fixtures/sweep.vdm` solved into `dir/cart.json`
+/// (no track: compared on t/T).
+fn cart(dir: &Path) -> PathBuf {
+    let path = dir.join("cart.json");
+    let model = root().join("tests/fixtures/sweep.vdm");
+    let o = vdm(&[
+        "solve",
+        model.to_str().unwrap(),
+        "--problem",
+        "cart_time",
+        "--quiet",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "solve failed: {}", text(&o));
+    path
+}
+
+/// A copy of `from` as `dir/NAME`, its JSON changed by `edit`.
+fn edited(from: &Path, name: &str, edit: impl Fn(&mut serde_json::Value)) -> PathBuf {
+    let mut j = json(from);
+    edit(&mut j);
+    let path = from.with_file_name(name);
+    std::fs::write(&path, j.to_string()).unwrap();
+    path
+}
+
+/// The rows of the table of largest differences: their variables.
+fn compared(out: &str) -> Vec<String> {
+    out.split("largest differences")
+        .nth(1)
+        .unwrap_or("")
+        .split("\n\n")
+        .next()
+        .unwrap()
+        .lines()
+        .skip(2)
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .collect()
+}
+
+#[test]
+fn trajectories_with_values_that_are_not_finite_are_not_compared() {
+    let dir = scratch("nonfinite");
+    let a = cart(&dir);
+    let n = json(&a)["trajectories"]["v"].as_array().unwrap().len();
+    // `v` all null (a diverged result writes non-finite values as null),
+    // `u` null at one node.
+    let b = edited(&a, "b.json", |j| {
+        let t = &mut j["trajectories"];
+        t["v"] = serde_json::Value::Array(vec![serde_json::Value::Null; n]);
+        t["u"][3] = serde_json::Value::Null;
+    });
+    let out = compare(&a, &b, &["--top", "100"]);
+    assert!(
+        out.contains(&format!(
+            "not compared, values that are not finite: u (B: 1 of {n} values not finite), v (B has no finite value)"
+        )),
+        "{out}"
+    );
+    let rows = compared(&out);
+    assert!(rows.contains(&"p".to_string()), "{out}");
+    assert!(!rows.iter().any(|r| r == "u" || r == "v"), "{out}");
+    // Swapped: the same, as A's.
+    let out = compare(&b, &a, &[]);
+    assert!(out.contains("v (A has no finite value)"), "{out}");
+    // A grid with a value that is not finite: nothing can be placed on it.
+    let c = edited(&a, "c.json", |j| {
+        j["trajectories"]["time"][5] = serde_json::Value::Null;
+    });
+    let out = compare(&a, &c, &[]);
+    assert!(
+        out.contains("the `time` of B has values that are not finite: no trajectory compared"),
+        "{out}"
+    );
+    assert!(compared(&out).is_empty(), "{out}");
+}
+
+#[test]
+fn bad_sector_and_swing_values_are_usage_errors() {
+    let dir = scratch("options");
+    let a = cart(&dir);
+    let (a, b) = (a.to_str().unwrap(), a.to_str().unwrap());
+    for (opt, value) in [
+        ("--sector", "0"),
+        ("--sector", "-5"),
+        ("--sector", "nan"),
+        ("--sector", "inf"),
+        ("--sector", "abc"),
+        ("--min-swing", "-0.001"),
+        ("--min-swing", "nan"),
+        ("--min-swing", "inf"),
+    ] {
+        let o = vdm(&["compare", a, b, opt, value]);
+        let t = text(&o);
+        assert_eq!(o.status.code(), Some(64), "{opt} {value}: {t}");
+        assert!(
+            t.contains(opt) && t.contains("finite"),
+            "{opt} {value}: {t}"
+        );
+    }
+    let o = vdm(&["compare", a, b, "--min-swing", "0"]);
+    assert!(o.status.success(), "{}", text(&o));
+}
+
+#[test]
+fn huge_and_tiny_option_values_are_printed_in_scientific_notation() {
+    let dir = scratch("numbers");
+    let a = cart(&dir);
+    // An arc length of the cart's progress: the time difference along `s`.
+    let a = edited(&a, "a.json", |j| {
+        let p = j["trajectories"]["p"].clone();
+        j["trajectories"]["s"] = p;
+        j["units"]["s"] = "m".into();
+    });
+    let out = compare(&a, &a, &["--sector", "1e-300", "--min-swing", "1e300"]);
+    assert!(
+        out.contains("no sector table: sectors of 1e-300 m make more than 10 000 of them"),
+        "{out}"
+    );
+    assert!(out.contains("swings of at least 1e300 s"), "{out}");
+    assert!(!out.contains("000000000000"), "{out}");
 }

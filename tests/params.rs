@@ -1,6 +1,7 @@
 //! Parameter files: dotted keys override defaults; a missing or misspelt
 //! key, a wrong unit, a NaN or a value of the wrong type is an error naming
-//! the key.
+//! the key, and so is a value for a parameter the problem `set`s; extreme
+//! numbers in the messages are in scientific notation.
 
 use std::path::PathBuf;
 
@@ -196,5 +197,143 @@ fn a_parameter_file_is_read_once_so_a_pipe_reaches_every_step() {
     let _ = writer.join();
     let from_file = corner_final_time(&file);
     assert_eq!(from_pipe, from_file);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn huge_and_tiny_numbers_in_messages_are_in_scientific_notation() {
+    use vdm::params::format_number;
+    for (x, shown) in [
+        (1e300, "1e300"),
+        (-1e300, "-1e300"),
+        (2.5e-9, "2.5e-9"),
+        (1e6, "1e6"),
+        (999_999.5, "999999.5"),
+        (0.1, "0.1"),
+        (1e-4, "0.0001"),
+        (280.0, "280"),
+        (0.0, "0"),
+        (f64::INFINITY, "inf"),
+    ] {
+        assert_eq!(format_number(x), shown);
+        if x.is_finite() {
+            assert_eq!(format_number(x).parse::<f64>().unwrap(), x, "round trip");
+        }
+    }
+    assert_eq!(format_number(f64::NAN), "NaN");
+    let (r, _) = run("[chassis]\nm = -1e300\n");
+    let e = r.unwrap_err().to_string();
+    assert!(e.contains("-1e300 kg is outside [1 kg, inf]"), "{e}");
+}
+
+/// `vdm solve FILE --problem P --params PARAMS --quiet --out DIR/r.json`:
+/// exit code, standard output, standard error, and the final time written.
+fn solve_with(
+    file: &std::path::Path,
+    problem: &str,
+    params: &std::path::Path,
+    dir: &std::path::Path,
+) -> (Option<i32>, String, String, Option<f64>) {
+    let out = dir.join(format!("{problem}.json"));
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(file)
+        .args(["--problem", problem, "--quiet", "--params"])
+        .arg(params)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let t = std::fs::read_to_string(&out)
+        .ok()
+        .and_then(|s| serde_json::from_str::<serde_json::Value>(&s).ok())
+        .and_then(|j| j["final_time"].as_f64());
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        t,
+    )
+}
+
+#[test]
+fn a_value_for_a_parameter_the_problem_sets_is_refused() {
+    let dir = std::env::temp_dir().join(format!("vdm-params-set-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let params = dir.join("a3.toml");
+    std::fs::write(&params, "amax = 3.0\n").unwrap();
+    let sweep = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/sweep.vdm");
+    // `cart_set` has `set amax = 2 m/s^2`: the file's 3 would be lost in
+    // silence (T = 2 sqrt(dist / amax) of amax = 2). Refused before any
+    // solve, as `vdm sweep` refuses to sweep `amax` of `cart_set`.
+    let (code, stdout, stderr, t) = solve_with(&sweep, "cart_set", &params, &dir);
+    assert_eq!(code, Some(1), "{stdout}{stderr}");
+    assert!(
+        stderr.contains(&format!(
+            "{}: `amax`: problem `cart_set` sets `amax` (`set`): the file's value would be overridden",
+            params.display()
+        )),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("[1/"), "a step was solved: {stdout}");
+    assert_eq!(t, None, "a result was written");
+    // A problem without the `set` takes the file's value.
+    let (code, stdout, stderr, t) = solve_with(&sweep, "cart_time", &params, &dir);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    let want = 2.0 * (1.0f64 / 3.0).sqrt();
+    assert!((t.unwrap() - want).abs() < 1e-6, "T = {t:?}, not {want}");
+    // A step of a chain (a problem another starts from) keeps its `set`s:
+    // the file's value holds in the stated problem.
+    let chain = dir.join("chain.vdm");
+    std::fs::write(
+        &chain,
+        r#"
+parameter amax: m/s^2 = 1 (min = 0.01, max = 100);
+
+model cart {
+    state p: m;
+    state v: m/s;
+    control u: 1 (min = -1, max = 1);
+    equation der(p) = v;
+    equation der(v) = amax * u;
+}
+
+problem relaxed {
+    model cart;
+    set amax = 2 m/s^2;
+    initial p = 0 m;
+    initial v = 0 m/s;
+    final p = 1 m;
+    final v = 0 m/s;
+    minimize final_time;
+    time in [0.1 s, 100 s];
+    intervals 10;
+}
+
+problem stated {
+    model cart;
+    initial p = 0 m;
+    initial v = 0 m/s;
+    final p = 1 m;
+    final v = 0 m/s;
+    minimize final_time;
+    time in [0.1 s, 100 s];
+    intervals 40;
+    guess from relaxed;
+}
+"#,
+    )
+    .unwrap();
+    let (code, stdout, stderr, t) = solve_with(&chain, "stated", &params, &dir);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains("[1/2] relaxed"), "{stdout}");
+    assert!((t.unwrap() - want).abs() < 1e-6, "T = {t:?}, not {want}");
+    // Asked for on its own, that step is the problem solved: its `set`
+    // would override the file's value, and it is refused.
+    let (code, stdout, stderr, t) = solve_with(&chain, "relaxed", &params, &dir);
+    assert_eq!(code, Some(1), "{stdout}{stderr}");
+    assert!(stderr.contains("problem `relaxed` sets `amax`"), "{stderr}");
+    assert_eq!(t, None, "a result was written");
     let _ = std::fs::remove_dir_all(&dir);
 }

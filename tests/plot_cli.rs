@@ -2,7 +2,10 @@
 //! single-track on a track, four-wheel car on the 90-degree corner, two
 //! solutions compared, a coarse lap of Catalunya in the spatial formulation),
 //! as PNG and SVG files with the right signatures; figures a model cannot
-//! give are skipped with a note; bad input is a clear error, never a panic.
+//! give are skipped with a note; bad input is a clear error, never a panic;
+//! two solutions that cannot share an axis are not overlaid, a variable in
+//! other units is drawn for the first only, and a trajectory that cannot be
+//! drawn is named.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -485,4 +488,102 @@ fn a_result_with_sensitivities_draws_their_tornado_chart() {
     let o = plot(&without, &out, &[]);
     assert!(o.status.success(), "{}", text(&o));
     assert!(!out.join("sensitivity.png").exists());
+}
+
+/// The cart of `tests/fixtures/sweep.vdm` solved into `dir/cart.json`, and
+/// a copy of it as `dir/NAME` changed by `edit`.
+fn cart_and(dir: &Path, name: &str, edit: impl Fn(&mut serde_json::Value)) -> (PathBuf, PathBuf) {
+    let path = dir.join("cart.json");
+    let model = root().join("tests/fixtures/sweep.vdm");
+    let o = vdm(&[
+        "solve",
+        model.to_str().unwrap(),
+        "--problem",
+        "cart_time",
+        "--quiet",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "solve failed: {}", text(&o));
+    let mut j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    edit(&mut j);
+    let other = dir.join(name);
+    std::fs::write(&other, j.to_string()).unwrap();
+    (path, other)
+}
+
+#[test]
+fn an_overlay_needs_one_abscissa_and_draws_a_variable_only_where_the_units_agree() {
+    let dir = scratch("overlay");
+    // One with an arc length `s`, one without: against s or against time?
+    let (cart, with_s) = cart_and(&dir, "with_s.json", |j| {
+        let p = j["trajectories"]["p"].clone();
+        j["trajectories"]["s"] = p;
+        j["units"]["s"] = "m".into();
+    });
+    let figs = dir.join("figs_s");
+    let o = vdm(&[
+        "plot",
+        with_s.to_str().unwrap(),
+        "--compare",
+        cart.to_str().unwrap(),
+        "--out",
+        figs.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        err.contains(&format!(
+            "{} has an arc length `s` and {} has not",
+            with_s.display(),
+            cart.display()
+        )) && err.contains("cannot be overlaid"),
+        "{err}"
+    );
+    assert!(!figs.exists(), "a refused plot made its folder");
+    // The same name in another unit (a car's speed `u` against the cart's
+    // control `u`): drawn for the first only, and said so.
+    let (cart, speed) = cart_and(&dir, "speed.json", |j| {
+        j["units"]["u"] = "m/s".into();
+    });
+    let figs = dir.join("figs_units");
+    let o = plot(&cart, &figs, &["--compare", speed.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains(&format!(
+            "note: not overlaid, the units differ (drawn for {} only): u ([-] in {}, [m/s] in {})",
+            cart.display(),
+            cart.display(),
+            speed.display()
+        )),
+        "{out}"
+    );
+    assert_figure(&figs, "speeds");
+}
+
+#[test]
+fn trajectories_of_another_length_or_without_a_finite_value_are_named() {
+    let dir = scratch("unusable");
+    let (_, bad) = cart_and(&dir, "bad.json", |j| {
+        let t = &mut j["trajectories"];
+        let n = t["v"].as_array().unwrap().len();
+        let u: Vec<serde_json::Value> = t["u"].as_array().unwrap()[..5].to_vec();
+        t["u"] = serde_json::Value::Array(u);
+        t["v"] = serde_json::Value::Array(vec![serde_json::Value::Null; n]);
+    });
+    let o = vdm(&[
+        "plot",
+        bad.to_str().unwrap(),
+        "--out",
+        dir.join("figs").to_str().unwrap(),
+    ]);
+    let out = text(&o);
+    assert!(
+        out.contains(&format!(
+            "note: {}: left out of every figure: u (5 values on a grid of 41), v (no finite value)",
+            bad.display()
+        )),
+        "{out}"
+    );
 }

@@ -3,7 +3,10 @@
 //! re-solves, on corner90_lsd: the model's parameters (mass, grip, power,
 //! drag) and one that enters the problem's boundary conditions too (the
 //! wheel radius: `initial omega = u / R`); and dT*/dp against its exact
-//! value on a cart whose J != T (tests/fixtures/cart_reg.vdm).
+//! value on a cart whose J != T (tests/fixtures/cart_reg.vdm). None at the
+//! last iterate of a solve that did not converge (they would be
+//! derivatives of nothing), and none, said so, for a model without
+//! parameters.
 
 use std::path::PathBuf;
 
@@ -115,4 +118,142 @@ fn final_time_sensitivities_of_a_regularised_cart_are_exact() {
         );
         assert!(dt != s.d_objective);
     }
+}
+
+fn fixture(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/fixtures")
+        .join(name)
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("vdm-sensitivity-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// `vdm ARGS`: exit code, standard output, standard error.
+fn vdm_cli(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .args(args)
+        .output()
+        .unwrap();
+    (
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout).into_owned(),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
+}
+
+/// `vdm solve FIXTURE --problem P --sensitivities --quiet --out OUT EXTRA...`.
+fn solve_cli(
+    file: &str,
+    problem: &str,
+    out: &std::path::Path,
+    extra: &[&str],
+) -> (Option<i32>, String, String) {
+    let f = fixture(file);
+    let mut args: Vec<&std::ffi::OsStr> = vec![
+        "solve".as_ref(),
+        f.as_os_str(),
+        "--problem".as_ref(),
+        problem.as_ref(),
+        "--sensitivities".as_ref(),
+        "--quiet".as_ref(),
+        "--out".as_ref(),
+        out.as_os_str(),
+    ];
+    args.extend(extra.iter().map(std::ffi::OsStr::new));
+    vdm_cli(&args)
+}
+
+fn read_json(p: &std::path::Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap()
+}
+
+#[test]
+fn a_solve_that_does_not_converge_has_no_sensitivities() {
+    let dir = scratch("failed");
+    let out = dir.join("fail.json");
+    let (code, stdout, stderr) = solve_cli("cart_reg.vdm", "cart_reg", &out, &["--max-iter", "2"]);
+    assert_eq!(code, Some(2), "{stdout}{stderr}");
+    assert!(
+        stderr.contains(
+            "warning: no sensitivities: the solve ended max_iterations, not at an optimum"
+        ),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("at the optimum"), "{stdout}");
+    let j = read_json(&out);
+    assert_eq!(j["status"], "max_iterations");
+    assert!(j.get("sensitivities").is_none(), "{}", j["sensitivities"]);
+    let (code, _, stderr) = vdm_cli(&["sensitivity".as_ref(), out.as_os_str()]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("has no sensitivities: its solve ended max_iterations"),
+        "{stderr}"
+    );
+
+    // A file with sensitivities of a solve that did not converge (as an
+    // older vdm wrote them): printed as what they are, exit code 2.
+    let solved = dir.join("solved.json");
+    let (code, stdout, stderr) = solve_cli("cart_reg.vdm", "cart_reg", &solved, &[]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("cart_reg: dJ*/dp and dT*/dp at the optimum"),
+        "{stdout}"
+    );
+    let mut j = read_json(&solved);
+    j["status"] = "max_iterations".into();
+    let old = dir.join("old.json");
+    std::fs::write(&old, j.to_string()).unwrap();
+    let (code, stdout, stderr) = vdm_cli(&["sensitivity".as_ref(), old.as_os_str()]);
+    assert_eq!(code, Some(2), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("NOT AN OPTIMUM: dJ/dp and dT/dp at the last iterate of a solve that ended max_iterations"),
+        "{stdout}"
+    );
+    assert!(!stdout.contains("at the optimum"), "{stdout}");
+    assert!(
+        stderr.contains("these are not sensitivities of an optimum"),
+        "{stderr}"
+    );
+    // Its tornado chart says so too.
+    let (code, stdout, stderr) = vdm_cli(&[
+        "plot".as_ref(),
+        old.as_os_str(),
+        "--out".as_ref(),
+        dir.join("figs").as_os_str(),
+        "--format".as_ref(),
+        "svg".as_ref(),
+    ]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("its solve ended max_iterations: the sensitivities of its tornado chart are derivatives at the last iterate, not at an optimum"),
+        "{stdout}"
+    );
+    let svg = std::fs::read_to_string(dir.join("figs/sensitivity.svg")).unwrap();
+    assert!(svg.contains("NOT AN OPTIMUM"), "the chart's title");
+}
+
+#[test]
+fn a_model_without_parameters_says_so() {
+    let dir = scratch("no_params");
+    let out = dir.join("ft.json");
+    let (code, stdout, stderr) =
+        solve_cli("free_time.vdm", "double_integrator_min_time", &out, &[]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(
+        stdout.contains(
+            "double_integrator_min_time: no sensitivities: model `double_integrator` has no parameters"
+        ),
+        "{stdout}"
+    );
+    let (code, _, stderr) = vdm_cli(&["sensitivity".as_ref(), out.as_os_str()]);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("or its model `double_integrator` has no parameters"),
+        "{stderr}"
+    );
 }

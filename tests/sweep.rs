@@ -428,3 +428,291 @@ fn bad_studies_are_refused_with_their_line_and_column() {
     }
     insta::assert_snapshot!(report);
 }
+
+/// A study of `body` (the cart of tests/fixtures/sweep.vdm) written into
+/// the folder `name`, with the parameter files `files` (name, text) beside
+/// it; the folder.
+fn study_in(name: &str, body: &str, files: &[(&str, &str)]) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("vdm-sweep-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    let fixtures = tests_dir().join("fixtures");
+    let text = body.replace("FIXTURES", &fixtures.display().to_string());
+    std::fs::write(d.join("study.toml"), text).unwrap();
+    for (f, t) in files {
+        std::fs::write(d.join(f), t).unwrap();
+    }
+    d
+}
+
+/// The error of reading the study of folder `d`.
+fn refused(d: &Path) -> String {
+    match sweep::study::read(&d.join("study.toml")) {
+        Ok(_) => panic!("{} was accepted", d.display()),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn a_bad_parameter_file_is_refused_before_any_solve_with_both_lines() {
+    let body = "file = \"FIXTURES/sweep.vdm\"\nproblem = \"cart_time\"\nparams = \"p.toml\"\n\
+                [[parameter]]\nkey = \"dist\"\nvalues = [1.0, 2.0]\n";
+    for (name, params, says) in [
+        (
+            "key",
+            "dist = 2.0\namaxx = 3.0\n",
+            "p.toml:2:1: `amaxx` is not a parameter of model `cart`",
+        ),
+        (
+            "unit",
+            "amax = \"3 kg\"\n",
+            "p.toml:1:8: `amax` (a parameter of model `cart`): `3 kg` is in `kg`",
+        ),
+        ("range", "[x]\n\n", ""),
+        (
+            "outside",
+            "\n  amax = 1e300\n",
+            "p.toml:2:10: `amax` (a parameter of model `cart`): ",
+        ),
+        (
+            "toml",
+            "amax = = 3\n",
+            "p.toml:1:8: not a valid parameter file",
+        ),
+    ] {
+        let d = study_in(&format!("params-{name}"), body, &[("p.toml", params)]);
+        if says.is_empty() {
+            // An empty table is no error.
+            sweep::study::read(&d.join("study.toml")).unwrap();
+            continue;
+        }
+        let e = refused(&d);
+        assert!(e.contains("study.toml:3:10: in the parameter file "), "{e}");
+        assert!(e.contains(says), "{name}: {e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+    // A value for a parameter that the study's problem `set`s: refused as
+    // `vdm solve --params` refuses it, not at every point.
+    let set_body = body.replace("cart_time", "cart_set");
+    let d = study_in("params-set", &set_body, &[("p.toml", "amax = 3.0\n")]);
+    let e = refused(&d);
+    assert!(
+        e.contains("study.toml:3:10: in the parameter file ")
+            && e.contains("problem `cart_set` sets `amax`"),
+        "{e}"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+    // The study file itself, or the model file, as the parameter file.
+    for p in ["study.toml", "FIXTURES/sweep.vdm"] {
+        let d = study_in("params-self", &body.replace("p.toml", p), &[]);
+        let e = refused(&d);
+        assert!(e.contains("study.toml:3:10: in the parameter file "), "{e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+    // Through the command line: bad input (1), no folder of failed rows.
+    let d = study_in("params-cli", body, &[("p.toml", "amaxx = 3.0\n")]);
+    let o = vdm()
+        .arg("sweep")
+        .arg(d.join("study.toml"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{o:?}");
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("(did you mean `amax`?)"),
+        "{o:?}"
+    );
+    assert!(!d.join("study_sweep").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_grid_finer_than_a_solve_may_ask_for_or_than_the_memory_is_refused() {
+    let body = "file = \"FIXTURES/sweep.vdm\"\nproblem = \"cart_time\"\nintervals = N\n\
+                [[parameter]]\nkey = \"amax\"\nvalues = [1.0, 2.0]\n";
+    let d = study_in("intervals", &body.replace("N", "1000000000"), &[]);
+    let e = refused(&d);
+    assert!(
+        e.contains("study.toml:3:13: `intervals` must be at most 1000000"),
+        "{e}"
+    );
+    // The largest allowed grid, and less memory than it needs: refused
+    // before the first point, naming the study's `intervals`.
+    let d = study_in("memory", &body.replace("N", "1000000"), &[]);
+    let (study, loaded) = sweep::study::read(&d.join("study.toml")).unwrap();
+    let opts = SweepOptions {
+        chain: vdm::Options {
+            max_memory: Some(64 << 20),
+            ..vdm::Options::default()
+        },
+        threads: 1,
+        shard: None,
+    };
+    let store = Memory::default();
+    let e = sweep::run(
+        &study,
+        &loaded.program,
+        &vdm::NoModels,
+        &opts,
+        &store,
+        &|_| {},
+    )
+    .map(|_| ())
+    .expect_err("too large");
+    let e = e.to_string();
+    assert!(
+        e.contains("study.toml:3:13: `intervals` = 1000000: the final step, problem `cart_time` on 1000000 intervals, needs about"),
+        "{e}"
+    );
+    assert!(e.contains("more than the 64 MB"), "{e}");
+    assert!(store.points.lock().unwrap().is_empty(), "nothing solved");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_study_file_that_is_a_folder_is_called_a_folder() {
+    let d = study_in(
+        "file-dir",
+        "file = \"FIXTURES\"\nproblem = \"cart_time\"\n[[parameter]]\nkey = \"amax\"\nvalues = [1.0]\n",
+        &[],
+    );
+    let e = refused(&d);
+    assert!(
+        e.contains("study.toml:1:8: ") && e.contains("is a folder"),
+        "{e}"
+    );
+    assert!(!e.contains("no such file"), "{e}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_study_that_would_solve_a_point_twice_is_refused() {
+    let head = "file = \"FIXTURES/sweep.vdm\"\nproblem = \"cart_time\"\n";
+    for (name, body, says) in [
+        (
+            "zero-width",
+            "[[parameter]]\nkey = \"amax\"\nrange = [2.0, 2.0]\nsteps = 3\n",
+            "study.toml:5:9: `range` [2, 2] is a single value, which `steps = 3` would repeat 3 times",
+        ),
+        (
+            "twice",
+            "[[parameter]]\nkey = \"amax\"\nvalues = [1.0, 2.0, \"1 m/s^2\"]\n",
+            "study.toml:5:21: `amax`: the value 1 is given twice (values 1 and 3)",
+        ),
+        (
+            "list",
+            "design = \"list\"\n[[parameter]]\nkey = \"amax\"\nvalues = [1.0, 2.0, 1.0]\n\
+             [[parameter]]\nkey = \"dist\"\nvalues = [1.0, 2.0, 1.0]\n",
+            "study.toml:3:10: design = \"list\": points ",
+        ),
+        (
+            "hypercube",
+            "design = \"latin_hypercube\"\npoints = 3\n[[parameter]]\nkey = \"amax\"\nrange = [2.0, 2.0]\n",
+            "study.toml:7:9: `range` [2, 2] is a single value: a Latin hypercube samples a range with lo < hi",
+        ),
+    ] {
+        let d = study_in(&format!("twice-{name}"), &format!("{head}{body}"), &[]);
+        let e = refused(&d);
+        assert!(e.contains(says), "{name}: {e}");
+        let _ = std::fs::remove_dir_all(&d);
+    }
+    // One value from a range of one, and a list that repeats one
+    // parameter's value, are points solved once each.
+    for body in [
+        "[[parameter]]\nkey = \"amax\"\nrange = [2.0, 2.0]\nsteps = 1\n",
+        "design = \"list\"\n[[parameter]]\nkey = \"amax\"\nvalues = [1.0, 1.0]\n\
+         [[parameter]]\nkey = \"dist\"\nvalues = [1.0, 2.0]\n",
+    ] {
+        let d = study_in("once", &format!("{head}{body}"), &[]);
+        sweep::study::read(&d.join("study.toml")).unwrap();
+        let _ = std::fs::remove_dir_all(&d);
+    }
+}
+
+/// The cart over distances whose centre (1e6 m, T = 2000 s against the
+/// problem's `time in [0.1 s, 100 s]`) is infeasible: the root starts from
+/// the problem's own values, fails, and goes through the chain at its
+/// values, which fails too; the other points go through the chain.
+const INFEASIBLE_ROOT: &str = "file = \"FIXTURES/sweep.vdm\"\nproblem = \"cart_time\"\n\
+    sensitivities = true\n[[parameter]]\nkey = \"dist\"\nvalues = [1.0, 1e6, 2e6]\n";
+
+fn infeasible_root_run(name: &str) -> (PathBuf, String) {
+    let d = study_in(name, INFEASIBLE_ROOT, &[]);
+    let o = vdm()
+        .arg("sweep")
+        .arg(d.join("study.toml"))
+        .args(["--threads", "1"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    (d, String::from_utf8_lossy(&o.stdout).into_owned())
+}
+
+#[test]
+fn a_point_that_did_not_solve_has_no_sensitivities() {
+    let (d, out) = infeasible_root_run("nosens");
+    let text = std::fs::read_to_string(d.join("study_sweep/table.csv")).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    let head: Vec<&str> = lines[0].split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let mut failed = 0;
+    for l in &lines[1..] {
+        // No message here holds a comma.
+        let f: Vec<&str> = l.split(',').collect();
+        let sens = [col("dJ/d(amax)"), col("dJ/d(dist)"), col("dT/d(dist)")];
+        if f[col("status")] == "solved" {
+            assert!(sens.iter().all(|&k| f[k].parse::<f64>().is_ok()), "{l}");
+            continue;
+        }
+        failed += 1;
+        assert!(sens.iter().all(|&k| f[k].is_empty()), "empty cells: {l}");
+        assert!(
+            f[col("message")].contains("no sensitivities: the solve ended infeasible"),
+            "{l}"
+        );
+        let p: usize = f[0].parse().unwrap();
+        let row: serde_json::Value = serde_json::from_str(
+            &std::fs::read_to_string(d.join(format!("study_sweep/points/p{p:06}.row.json")))
+                .unwrap(),
+        )
+        .unwrap();
+        assert_eq!(
+            row["sensitivities"],
+            serde_json::json!([null, null]),
+            "{row}"
+        );
+        assert_eq!(
+            row["final_time_sensitivities"],
+            serde_json::json!([null, null]),
+            "{row}"
+        );
+        let sol =
+            OcpSolution::read_json(&d.join(format!("study_sweep/points/p{p:06}.json"))).unwrap();
+        assert!(sol.sensitivities.is_empty(), "no made-up values");
+    }
+    assert_eq!(failed, 2, "{text}");
+    assert!(out.contains("no sensitivities"), "{out}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn the_summary_counts_a_root_solved_through_the_chain_as_this_runs() {
+    let (d, out) = infeasible_root_run("rootchain");
+    assert!(
+        out.contains("1 of 3 points solved (0 from an earlier run)"),
+        "{out}"
+    );
+    assert!(out.contains("3 points in "), "{out}");
+    assert!(
+        out.contains(
+            "after its start from the problem's own values failed: 1 point, 0 of them solved"
+        ),
+        "{out}"
+    );
+    let text = std::fs::read_to_string(d.join("study_sweep/table.csv")).unwrap();
+    let root = text
+        .lines()
+        .find(|l| l.split(',').nth(1) == Some("1000000"))
+        .unwrap();
+    assert!(root.contains(",chain_after_nominal,,"), "{root}");
+    let _ = std::fs::remove_dir_all(&d);
+}

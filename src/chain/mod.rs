@@ -306,6 +306,10 @@ pub fn run(
         (None, _) => None,
     };
     let param_file = opts.params.as_deref().zip(param_text.as_deref());
+    if let Some(file) = param_file {
+        crate::problem::check_file_against_set(program, &program.problems[top], file)
+            .map_err(Error::Params)?;
+    }
     let prepared: Vec<Prepared> = steps
         .iter()
         .map(|s| prepare(program, s, registry, opts, param_file))

@@ -46,8 +46,10 @@ pub struct BenchArgs {
     no_interpreted: bool,
     /// Scaling study instead of the table: the problems (default
     /// corner90_lsd) with the stated step at each of these numbers of
-    /// intervals, vdm compiled and CasADi + IPOPT, with peak memory.
-    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    /// intervals (each 1 to 1000000, as `vdm solve --nodes`), vdm compiled
+    /// and CasADi + IPOPT, with peak memory.
+    #[arg(long, value_delimiter = ',', value_name = "N,...",
+          value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1_000_000))]
     nodes: Vec<usize>,
 }
 
@@ -142,13 +144,12 @@ fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, Str
         .output()
         .map_err(|e| e.to_string())?;
     let wall = t0.elapsed().as_secs_f64();
-    let text = std::fs::read_to_string(out).map_err(|e| {
-        format!(
-            "{}: no result ({e}); vdm said: {}",
-            c.problem,
-            String::from_utf8_lossy(&o.stderr)
-        )
-    })?;
+    let text = read_result(
+        out,
+        &c.problem,
+        &o.status,
+        &String::from_utf8_lossy(&o.stderr),
+    )?;
     let j: Value = serde_json::from_str(&text).map_err(|e| e.to_string())?;
     let iterations = chain_iterations(&j);
     let last_iters = j["iterations"].as_f64().unwrap_or(f64::NAN).max(1.0);
@@ -164,6 +165,30 @@ fn vdm_run(root: &Path, c: &Case, extra: &[&str], out: &Path) -> Result<Run, Str
                 + st["analysis_seconds"].as_f64().unwrap_or(0.0))
             / last_iters,
     })
+}
+
+/// The result `out` of a `vdm solve` run of `what` that ended with
+/// `status` and wrote `stderr`: its text, or what the run said when it
+/// wrote none.
+fn read_result(
+    out: &Path,
+    what: &str,
+    status: &std::process::ExitStatus,
+    stderr: &str,
+) -> Result<String, String> {
+    if !out.exists() {
+        let said = stderr.trim();
+        let code = status.code().map_or_else(
+            || "was killed by a signal".to_string(),
+            |c| format!("exited with code {c}"),
+        );
+        return Err(if said.is_empty() {
+            format!("{what}: `vdm solve` {code} and wrote no result")
+        } else {
+            format!("{what}: `vdm solve` {code} and wrote no result: {said}")
+        });
+    }
+    std::fs::read_to_string(out).map_err(|e| format!("{what}: cannot read {}: {e}", out.display()))
 }
 
 /// Runs bench/casadi/corner90.py from `seed` (a vdm solution file).
@@ -216,10 +241,6 @@ pub fn bench(a: BenchArgs) -> ExitCode {
             "halfcircle_mf_82".to_string(),
         ]
     };
-    if a.nodes.contains(&0) {
-        eprintln!("error: --nodes takes positive numbers of intervals");
-        return ExitCode::FAILURE;
-    }
     let mut cases = Vec::new();
     for n in &names {
         match case(n) {
@@ -228,6 +249,27 @@ pub fn bench(a: BenchArgs) -> ExitCode {
                 eprintln!("error: `{n}` is not a benchmark problem ({PROBLEMS})");
                 return ExitCode::FAILURE;
             }
+        }
+    }
+    // The models under --root, before any run: a wrong root is one clear
+    // error, not a failed run per variant.
+    if !a.root.is_dir() {
+        eprintln!(
+            "error: --root {}: no such folder; give the folder of the repository (its models/ holds the .vdm files)",
+            a.root.display()
+        );
+        return ExitCode::FAILURE;
+    }
+    for c in &cases {
+        let file = a.root.join(c.file);
+        if !file.is_file() {
+            eprintln!(
+                "error: --root {}: no {} under it (problem `{}`); give the folder of the repository",
+                a.root.display(),
+                c.file,
+                c.problem
+            );
+            return ExitCode::FAILURE;
         }
     }
     let dir = std::env::temp_dir().join(format!("vdm-bench-{}", std::process::id()));

@@ -4,8 +4,10 @@
 //! and on normalised time otherwise; B is interpolated onto A's grid, on the
 //! stretch both grids cover.
 //!
-//! Trajectories that one file lacks, or holds with a length other than its
-//! grid's, are listed as not compared (never as a difference of zero). When
+//! Trajectories that one file lacks, holds with a length other than its
+//! grid's, or holds with values that are not finite (none, or some: a
+//! diverged result's `null`s), are listed as not compared with the reason
+//! (never as a difference of zero). When
 //! both solutions have the arc length `s` and the time, the time difference
 //! along the track `t_B(s) - t_A(s)` is reported: its value at the end, and
 //! where it is won or lost, in sectors of a fixed length (`--sector`) and in
@@ -17,6 +19,8 @@ use std::process::ExitCode;
 
 use clap::Args;
 use vdm_runtime::solution::{interpolate, OcpSolution};
+
+use vdm::params::format_number;
 
 use super::plot::delta::{self, Section};
 use super::plot::{is_spatial, Format};
@@ -34,11 +38,17 @@ pub struct CompareArgs {
     /// Length of the sectors of the time-difference table (m; default 200,
     /// or a fifth of a stretch shorter than 1 km); the stretch is cut into
     /// the whole number of equal sectors nearest to it.
-    #[arg(long, value_name = "M")]
+    #[arg(long, value_name = "M", value_parser = sector_length, allow_negative_numbers = true)]
     sector: Option<f64>,
     /// The smallest swing of the time difference (s) that starts a new
     /// section of the trend table; smaller wiggles stay inside a section.
-    #[arg(long, default_value_t = 0.002, value_name = "SECONDS")]
+    #[arg(
+        long,
+        default_value_t = 0.002,
+        value_name = "SECONDS",
+        value_parser = swing,
+        allow_negative_numbers = true
+    )]
     min_swing: f64,
     /// Draw the time difference along s (and the two speed traces) into DIR.
     #[arg(long, value_name = "DIR")]
@@ -46,6 +56,32 @@ pub struct CompareArgs {
     /// Which files `--plot` writes.
     #[arg(long, value_enum, default_value_t = Format::Both, requires = "plot")]
     format: Format,
+}
+
+/// A number of the command line; `what` names what it should be.
+fn number(s: &str, what: &str) -> Result<f64, String> {
+    s.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("`{s}` is not a number; expected {what}"))
+}
+
+/// `--sector`: a finite length above zero (m); anything else is a usage
+/// error of the command line.
+fn sector_length(s: &str) -> Result<f64, String> {
+    let what = "a finite sector length above 0 (m)";
+    match number(s, what)? {
+        v if v.is_finite() && v > 0.0 => Ok(v),
+        v => Err(format!("{} is not {what}", format_number(v))),
+    }
+}
+
+/// `--min-swing`: a finite swing of zero or more (s).
+fn swing(s: &str) -> Result<f64, String> {
+    let what = "a finite swing of 0 s or more";
+    match number(s, what)? {
+        v if v.is_finite() && v >= 0.0 => Ok(v),
+        v => Err(format!("{} is not {what}", format_number(v))),
+    }
 }
 
 fn read(p: &Path) -> Result<OcpSolution, String> {
@@ -106,8 +142,26 @@ fn names(s: &OcpSolution) -> Vec<&str> {
         .collect()
 }
 
-/// Prints the trajectories not compared: missing in one file, or with a
-/// length other than the grid's; returns the names that are compared.
+/// Why `values` (of the grid's length) cannot be compared, if they cannot:
+/// none of them finite, or some not (a diverged or hand-edited result; a
+/// non-finite value is written as `null`).
+fn not_finite(tag: &str, values: &[f64]) -> Option<String> {
+    let bad = values.iter().filter(|v| !v.is_finite()).count();
+    if bad == 0 {
+        None
+    } else if bad == values.len() {
+        Some(format!("{tag} has no finite value"))
+    } else {
+        Some(format!(
+            "{tag}: {bad} of {} values not finite",
+            values.len()
+        ))
+    }
+}
+
+/// Prints the trajectories not compared: missing in one file, with a
+/// length other than the grid's, or with values that are not finite;
+/// returns the names that are compared.
 fn availability<'a>(sa: &'a OcpSolution, sb: &OcpSolution, na: usize, nb: usize) -> Vec<&'a str> {
     let (a, b) = (names(sa), names(sb));
     let only_a: Vec<&str> = a.iter().copied().filter(|n| !b.contains(n)).collect();
@@ -118,10 +172,12 @@ fn availability<'a>(sa: &'a OcpSolution, sb: &OcpSolution, na: usize, nb: usize)
         }
     }
     let mut bad = Vec::new();
+    let mut nan = Vec::new();
     let mut ok = Vec::new();
     for n in a.iter().copied().filter(|n| b.contains(n)) {
-        let la = sa.trajectory(n).map_or(0, <[f64]>::len);
-        let lb = sb.trajectory(n).map_or(0, <[f64]>::len);
+        let ya = sa.trajectory(n).unwrap_or(&[]);
+        let yb = sb.trajectory(n).unwrap_or(&[]);
+        let (la, lb) = (ya.len(), yb.len());
         let mut why = Vec::new();
         if la != na {
             why.push(format!("A has {la} values on a grid of {na}"));
@@ -129,16 +185,30 @@ fn availability<'a>(sa: &'a OcpSolution, sb: &OcpSolution, na: usize, nb: usize)
         if lb != nb {
             why.push(format!("B has {lb} values on a grid of {nb}"));
         }
+        if !why.is_empty() {
+            bad.push(format!("{n} ({})", why.join("; ")));
+            continue;
+        }
+        let why: Vec<String> = [not_finite("A", ya), not_finite("B", yb)]
+            .into_iter()
+            .flatten()
+            .collect();
         if why.is_empty() {
             ok.push(n);
         } else {
-            bad.push(format!("{n} ({})", why.join("; ")));
+            nan.push(format!("{n} ({})", why.join("; ")));
         }
     }
     if !bad.is_empty() {
         println!(
             "not compared, a length other than the grid's: {}",
             bad.join(", ")
+        );
+    }
+    if !nan.is_empty() {
+        println!(
+            "not compared, values that are not finite: {}",
+            nan.join(", ")
         );
     }
     ok
@@ -252,7 +322,10 @@ fn time_difference(sa: &OcpSolution, sb: &OcpSolution, a: &CompareArgs) {
         200.0
     });
     if (hi - lo) / length > 10_000.0 {
-        println!("\nno sector table: sectors of {length} m make more than 10 000 of them");
+        println!(
+            "\nno sector table: sectors of {} m make more than 10 000 of them",
+            format_number(length)
+        );
     } else {
         let sectors = d.sectors(length);
         println!(
@@ -264,25 +337,12 @@ fn time_difference(sa: &OcpSolution, sb: &OcpSolution, a: &CompareArgs) {
     let trends = d.trends(a.min_swing);
     println!(
         "\nwhere the gap changes trend (sections between turning points of t_B - t_A with swings of at least {} s):",
-        a.min_swing
+        format_number(a.min_swing)
     );
     table(&trends, d.total());
 }
 
 fn run(a: &CompareArgs) -> Result<(), String> {
-    if let Some(m) = a.sector {
-        if !(m.is_finite() && m > 0.0) {
-            return Err(format!(
-                "--sector {m}: a sector length must be positive (m)"
-            ));
-        }
-    }
-    if !(a.min_swing.is_finite() && a.min_swing >= 0.0) {
-        return Err(format!(
-            "--min-swing {}: the swing must be zero or positive (s)",
-            a.min_swing
-        ));
-    }
     let sa = read(&a.a)?;
     let sb = read(&a.b)?;
     for (tag, s) in [("A", &sa), ("B", &sb)] {
@@ -311,7 +371,9 @@ fn run(a: &CompareArgs) -> Result<(), String> {
     }
     let mut use_s = has_a;
     if use_s && !sorted(sb.trajectory("s").unwrap_or(&[])) {
-        println!("note: B's arc length `s` decreases somewhere along its grid: compared on t/T");
+        println!(
+            "note: B's arc length `s` is not finite everywhere or decreases somewhere along its grid: compared on t/T"
+        );
         use_s = false;
     }
     let label = if use_s { "s [m]" } else { "t/T" };
@@ -345,7 +407,18 @@ fn run(a: &CompareArgs) -> Result<(), String> {
     let inside: Vec<usize> = (0..xa.len())
         .filter(|&k| xa[k] >= lo - tol && xa[k] <= hi + tol)
         .collect();
-    if hi.is_nan() || lo.is_nan() || hi <= lo || inside.is_empty() {
+    let unusable: Vec<&str> = [("A", &xa), ("B", &xb)]
+        .into_iter()
+        .filter(|(_, x)| x.iter().any(|v| !v.is_finite()))
+        .map(|(tag, _)| tag)
+        .collect();
+    if !unusable.is_empty() {
+        let grid = if use_s { "arc length `s`" } else { "`time`" };
+        println!(
+            "\nthe {grid} of {} has values that are not finite: no trajectory compared",
+            unusable.join(" and ")
+        );
+    } else if hi.is_nan() || lo.is_nan() || hi <= lo || inside.is_empty() {
         println!(
             "\nthe grids do not overlap (A: {label} = {:.3} .. {:.3}, B: {:.3} .. {:.3}): no trajectory compared",
             xa.first().unwrap_or(&f64::NAN),
@@ -412,7 +485,9 @@ fn run(a: &CompareArgs) -> Result<(), String> {
         ("a", "full throttle (a > 0.95)", |v| v > 0.95),
     ] {
         if let (Some(pa), Some(pb)) = (sa.trajectory(pedal), sb.trajectory(pedal)) {
-            if pa.len() == xa.len() && pb.len() == xb.len() {
+            let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+            let usable = unusable.is_empty() && pa.len() == xa.len() && pb.len() == xb.len();
+            if usable && finite(pa) && finite(pb) {
                 println!(
                     "\n{what} on {label}:\n  A: {}\n  B: {}",
                     phases(&xa, pa, pred),

@@ -1,5 +1,11 @@
 //! `vdm compile`: lowers, differentiates and (optionally) emits the models of
 //! a `.vdm` file, reporting sizes and the time each stage takes.
+//!
+//! `--emit FILE.rs` is checked before anything is compiled: it may not be one
+//! of the `.vdm` files, a file they import or a track's CSV (compared with
+//! links and `./` resolved, as `vdm solve --out` is), nor an existing file
+//! that is not regular, and its folder must exist. The Rust is written to
+//! a temporary file beside it, then renamed over it ([`super::output`]).
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -14,7 +20,8 @@ pub struct CompileArgs {
     /// The `.vdm` files whose models to compile.
     #[arg(required = true)]
     files: Vec<PathBuf>,
-    /// Write the generated Rust source of all models to this file.
+    /// Write the generated Rust source of all models to this file (not one
+    /// of the inputs or their imports; written atomically).
     #[arg(long, value_name = "FILE.rs")]
     emit: Option<PathBuf>,
 }
@@ -27,6 +34,26 @@ pub fn compile(a: CompileArgs) -> ExitCode {
     let Some(program) = checked.program else {
         return ExitCode::FAILURE;
     };
+    if let Some(path) = &a.emit {
+        let mut inputs: Vec<(String, PathBuf)> = Vec::new();
+        for f in checked.sources.files() {
+            let Some(p) = &f.path else { continue };
+            let given = a.files.iter().any(|g| super::output::same_file(g, p));
+            let kind = if given { "input file" } else { "imported file" };
+            inputs.push((kind.into(), p.clone()));
+        }
+        inputs.extend(
+            program
+                .tracks
+                .iter()
+                .filter_map(|t| t.csv.as_ref())
+                .map(|c| ("track file".to_string(), PathBuf::from(&c.file))),
+        );
+        if let Err(e) = super::output::plan_file("--emit", path, &inputs) {
+            eprintln!("error: {e}");
+            return ExitCode::FAILURE;
+        }
+    }
     let t_check = t0.elapsed();
     let mut compiled: Vec<CompiledIr> = Vec::new();
     let mut names: Vec<&str> = Vec::new();
@@ -80,8 +107,8 @@ pub fn compile(a: CompileArgs) -> ExitCode {
         source.lines().count()
     );
     if let Some(path) = a.emit {
-        if let Err(e) = std::fs::write(&path, source) {
-            eprintln!("error: cannot write {}: {e}", path.display());
+        if let Err(e) = super::output::write_file(&path, source.as_bytes()) {
+            eprintln!("error: {e}");
             return ExitCode::FAILURE;
         }
     }

@@ -7,8 +7,12 @@
 //! that is one of the inputs (the `.vdm` file, a file it imports, a track's
 //! CSV, the `--params` file, the guess file), compared after resolving
 //! symbolic links and `.`/`..` (and, on unix, hard links); a folder that
-//! does not exist; an `--out` that is a folder. The folder is then shown to
-//! be writable by creating and removing a file in it.
+//! does not exist; an `--out` that is a folder; an `--out` or a CSV that
+//! exists and is not a regular file (a device such as `/dev/null`, a FIFO,
+//! a socket, or a symbolic link to one): the result is a new file renamed
+//! over the target, which would replace the device node or the pipe
+//! itself. The folder is then shown to be writable by creating and
+//! removing a file in it.
 //!
 //! After the solve ([`write_pair`]): the CSV and the JSON are written to
 //! hidden temporary files in the same folder (synced to disk); the JSON
@@ -18,10 +22,16 @@
 //! the JSON over `RESULT.json`, and the folder is synced. Each file is
 //! replaced whole (a reader sees the old file or the new one), and two runs
 //! writing the same `--out` rename their pairs one after the other, so the
-//! two files left are always one run's pair. Only a reader that looks
-//! between the two renames (or after a crash between them) can see a new CSV
-//! with the old JSON, and [`vdm_runtime::solution::check_pair`] tells it so.
-//! On an error the temporary files are removed.
+//! two files left are always one run's pair. Each target is checked again
+//! under the lock, just before its rename, for a file that is not regular.
+//! Only a reader that looks between the two renames (or after a crash
+//! between them) can see a new CSV with the old JSON, and
+//! [`vdm_runtime::solution::check_pair`] tells it so. On an error the
+//! temporary files are removed.
+//!
+//! `vdm compile --emit` writes its one file the same way ([`plan_file`],
+//! [`write_file`]): refused when it is an input or not a regular file,
+//! written to a temporary file beside it and renamed over it.
 
 use std::path::{Path, PathBuf};
 
@@ -53,8 +63,9 @@ fn resolve(path: &Path) -> PathBuf {
     }
 }
 
-/// Whether `a` and `b` name the same file.
-fn same_file(a: &Path, b: &Path) -> bool {
+/// Whether `a` and `b` name the same file: the same path once symbolic
+/// links and `.`/`..` are resolved, or (on unix) the same device and inode.
+pub fn same_file(a: &Path, b: &Path) -> bool {
     if resolve(a) == resolve(b) {
         return true;
     }
@@ -76,15 +87,131 @@ fn folder(path: &Path) -> PathBuf {
     }
 }
 
-/// The result files of `--out out`, checked against `inputs` (what each is,
-/// its path) and the folder shown to be writable; or why not.
-pub fn plan(out: &Path, inputs: &[(String, PathBuf)]) -> Result<ResultPaths, String> {
-    let shown = out.display();
+/// What `path` is when it exists and is not a regular file (a symbolic
+/// link is followed): "a folder", "a character device", "a FIFO (named
+/// pipe)", "a special file", ...; `None` for a regular file or a path
+/// with nothing at it.
+fn not_regular(path: &Path) -> Option<&'static str> {
+    let Ok(meta) = std::fs::metadata(path) else {
+        // Nothing there, or a dangling link: the rename makes a new file.
+        return None;
+    };
+    let t = meta.file_type();
+    if t.is_file() {
+        return None;
+    }
+    if t.is_dir() {
+        return Some("a folder");
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_char_device() {
+            return Some("a character device");
+        }
+        if t.is_block_device() {
+            return Some("a block device");
+        }
+        if t.is_fifo() {
+            return Some("a FIFO (named pipe)");
+        }
+        if t.is_socket() {
+            return Some("a socket");
+        }
+    }
+    Some("a special file")
+}
+
+/// Refuses a `target` that exists and is not a regular file (`what` says
+/// how the message names it: `--out r.json`, `--out r.json: its CSV r.csv`).
+fn regular_or_absent(target: &Path, what: &str) -> Result<(), String> {
+    let Some(kind) = not_regular(target) else {
+        return Ok(());
+    };
+    let is_link = std::fs::symlink_metadata(target).is_ok_and(|m| m.file_type().is_symlink());
+    let is = if is_link {
+        match std::fs::canonicalize(target) {
+            Ok(t) => format!("a symbolic link to {}, {kind}", t.display()),
+            Err(_) => format!("a symbolic link to {kind}"),
+        }
+    } else {
+        kind.to_string()
+    };
+    Err(format!(
+        "{what} is {is}, not a regular file: the result is written to a new file \
+         renamed over it, which would replace it; give the path of a regular file, \
+         or of one that does not exist"
+    ))
+}
+
+/// Refuses an `out` that is one of `inputs` (what each is, its path);
+/// `what` names `out` in the message.
+fn not_an_input(out: &Path, what: &str, inputs: &[(String, PathBuf)]) -> Result<(), String> {
+    for (kind, input) in inputs {
+        if same_file(out, input) {
+            return Err(format!(
+                "{what} is the {kind} {}: writing it would overwrite an input; choose another path",
+                input.display()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `out` names a folder: an existing one, a path ending in a
+/// separator, or one without a file name (`..`, `/`).
+fn names_a_folder(out: &Path) -> bool {
     let ends_in_separator = out
         .as_os_str()
         .to_string_lossy()
         .ends_with(std::path::is_separator);
-    if out.file_name().is_none() || ends_in_separator || out.is_dir() {
+    out.file_name().is_none() || ends_in_separator || out.is_dir()
+}
+
+/// The one output file `out` of a command (`flag` names it in messages,
+/// e.g. `--emit`), checked before any work: not a folder, not one of
+/// `inputs` (what each is, its path; compared as [`same_file`] does), not
+/// an existing file other than a regular one, in a folder that exists.
+pub fn plan_file(flag: &str, out: &Path, inputs: &[(String, PathBuf)]) -> Result<(), String> {
+    let shown = format!("{flag} {}", out.display());
+    if names_a_folder(out) {
+        return Err(format!(
+            "{shown} is a folder; give the path of the file to write"
+        ));
+    }
+    not_an_input(out, &shown, inputs)?;
+    regular_or_absent(out, &shown)?;
+    let dir = folder(out);
+    if !dir.is_dir() {
+        return Err(format!(
+            "{shown}: the folder {} does not exist",
+            dir.display()
+        ));
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `path` atomically: a temporary file in the same
+/// folder, synced, renamed over `path` (a reader sees the old file or the
+/// new one); refused, and the temporary file removed, when `path` has
+/// become a file that is not regular since [`plan_file`].
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    let tmp =
+        write_temp(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let renamed = regular_or_absent(path, &path.display().to_string()).and_then(|()| {
+        std::fs::rename(&tmp, path).map_err(|e| format!("cannot write {}: {e}", path.display()))
+    });
+    if renamed.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    renamed
+}
+
+/// The result files of `--out out`, checked against `inputs` (what each is,
+/// its path) and the folder shown to be writable; or why not.
+pub fn plan(out: &Path, inputs: &[(String, PathBuf)]) -> Result<ResultPaths, String> {
+    let shown = out.display();
+    if names_a_folder(out) {
         return Err(format!(
             "--out {shown} is a folder; give the result JSON's path (e.g. {}/result.json)",
             out.display().to_string().trim_end_matches('/')
@@ -107,6 +234,8 @@ pub fn plan(out: &Path, inputs: &[(String, PathBuf)]) -> Result<ResultPaths, Str
             csv.display()
         ));
     }
+    regular_or_absent(out, &format!("--out {shown}"))?;
+    regular_or_absent(&csv, &format!("--out {shown}: its CSV {}", csv.display()))?;
     for (what, input) in inputs {
         if same_file(out, input) {
             return Err(format!(
@@ -231,6 +360,14 @@ pub fn write_pair(sol: &OcpSolution, paths: &ResultPaths) -> Result<(), String> 
             ));
         }
     };
+    // Checked again under the lock: a target made a device or a pipe since
+    // the plan is refused, not replaced.
+    let special = regular_or_absent(&paths.csv, &paths.csv.display().to_string())
+        .and_then(|()| regular_or_absent(&paths.json, &paths.json.display().to_string()));
+    if let Err(e) = special {
+        cleanup();
+        return Err(e);
+    }
     if let Err(e) = std::fs::rename(&tmp_csv, &paths.csv) {
         cleanup();
         return Err(format!("cannot write {}: {e}", paths.csv.display()));

@@ -2,7 +2,11 @@
 //! SVG file per figure: the trajectory on the track, pedals, steering, tyre
 //! slips, tyre forces, vertical loads, wheel speeds, drive torques, the
 //! speeds `u`, `v`, `r`, and the friction circles. `--compare OTHER.json`
-//! overlays a second solution (dashed) on every figure. A lap (a result of
+//! overlays a second solution (dashed) on every figure: both against `s`
+//! or both against time (a pair of which only one has `s` is refused), a
+//! variable whose unit differs between them drawn for the first only. A
+//! trajectory of another length than its grid's, or without a finite
+//! value, is left out of every figure with a note. A lap (a result of
 //! the spatial formulation) gets the race engineer's figures of [`lap`]
 //! instead of the trajectory: the circuit coloured by speed and by pedal,
 //! speed against `s`, the g-g diagram, the lateral offset between the edges,
@@ -111,6 +115,59 @@ fn tags(runs: &mut [data::Run], paths: &[&Path]) {
     }
 }
 
+/// Two runs drawn over each other share the abscissa and each variable's
+/// axis: refused when one has an arc length `s` and the other has not (the
+/// figures would silently switch from `s` to time; `vdm compare` refuses
+/// such a pair too), and a variable whose unit differs between them (a
+/// cart's control `u` and a car's speed `u`) is drawn for the first only,
+/// with a note.
+fn overlay(runs: &mut [data::Run], paths: &[&Path], notes: &mut Vec<String>) -> Result<(), String> {
+    let [a, b] = runs else {
+        return Ok(());
+    };
+    let has_s = |r: &data::Run| r.get("s").is_some();
+    if has_s(a) != has_s(b) {
+        let (with, without) = if has_s(a) {
+            (paths[0], paths[1])
+        } else {
+            (paths[1], paths[0])
+        };
+        return Err(format!(
+            "{} has an arc length `s` and {} has not: their figures cannot share an axis \
+             (s or time), so they cannot be overlaid",
+            with.display(),
+            without.display()
+        ));
+    }
+    let unit = |u: &str| figures::unit_text(u);
+    let mut differ = Vec::new();
+    b.columns.retain(|c| {
+        let Some(x) = a.columns.iter().find(|x| x.name == c.name) else {
+            return true;
+        };
+        if matches!(c.name.as_str(), "time" | "s") || unit(&x.unit) == unit(&c.unit) {
+            return true;
+        }
+        differ.push(format!(
+            "{} ([{}] in {}, [{}] in {})",
+            c.name,
+            unit(&x.unit),
+            paths[0].display(),
+            unit(&c.unit),
+            paths[1].display()
+        ));
+        false
+    });
+    if !differ.is_empty() {
+        notes.push(format!(
+            "not overlaid, the units differ (drawn for {} only): {}",
+            paths[0].display(),
+            differ.join(", ")
+        ));
+    }
+    Ok(())
+}
+
 fn run(a: &PlotArgs) -> Result<(), String> {
     render::register_fonts()?;
     let mut paths: Vec<&Path> = vec![&a.result];
@@ -149,8 +206,25 @@ fn run(a: &PlotArgs) -> Result<(), String> {
                 r.recomputed.join(", ")
             );
         }
+        if !r.sensitivities.is_empty() && !r.status.is_success() {
+            notes.push(format!(
+                "{}: its solve ended {}: the sensitivities of its tornado chart are derivatives \
+                 at the last iterate, not at an optimum",
+                path.display(),
+                r.status
+            ));
+        }
+        let left = r.unusable();
+        if !left.is_empty() {
+            notes.push(format!(
+                "{}: left out of every figure: {}",
+                path.display(),
+                left.join(", ")
+            ));
+        }
         runs.push(r);
     }
+    overlay(&mut runs, &paths, &mut notes)?;
     tags(&mut runs, &paths);
     let (figs, skipped) = figures::build(&runs);
     notes.extend(skipped);

@@ -1,13 +1,15 @@
 //! `vdm sensitivity RESULT.json`, and the table `vdm solve --sensitivities`
 //! prints: dJ*/dp and dT*/dp of every parameter, sorted by the effect of a
 //! 1 % change on J, and a warning for the parameters whose 1 % step would
-//! change the active set.
+//! change the active set. Sensitivities are those of an optimum: a result
+//! whose solve did not end solved or acceptable has none from `vdm solve`,
+//! and one from an older vdm is printed as what it is, with exit code 2.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::Args;
-use vdm_runtime::solution::{OcpSolution, Sensitivity};
+use vdm_runtime::solution::{OcpSolution, Sensitivity, SolveStatus};
 
 /// Arguments of `vdm sensitivity`.
 #[derive(Args)]
@@ -88,7 +90,11 @@ pub fn table(sens: &[Sensitivity], top: Option<usize>) -> String {
     out
 }
 
-/// Runs `vdm sensitivity`.
+/// Runs `vdm sensitivity`: the table, exit code 0; 1 for a file that
+/// does not read or has no sensitivities; 2, with the table and a warning,
+/// for a result whose solve did not end solved or acceptable (written by
+/// an older vdm: `vdm solve` computes none there), whose numbers are
+/// derivatives at its last iterate, not at an optimum.
 pub fn sensitivity(a: SensitivityArgs) -> ExitCode {
     let sol = match OcpSolution::read_json(&a.result) {
         Ok(s) => s,
@@ -97,15 +103,43 @@ pub fn sensitivity(a: SensitivityArgs) -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
+    let shown = a.result.display();
     if sol.sensitivities.is_empty() {
-        eprintln!(
-            "error: {} has no sensitivities (solve with `vdm solve ... --sensitivities`)",
-            a.result.display()
-        );
+        if sol.status.is_success() {
+            eprintln!(
+                "error: {shown} has no sensitivities: it was solved without `--sensitivities` \
+                 (`vdm solve ... --sensitivities`), or its model `{}` has no parameters",
+                sol.model
+            );
+        } else {
+            eprintln!(
+                "error: {shown} has no sensitivities: its solve ended {}, and they are computed \
+                 only at a solved or acceptable point",
+                sol.status
+            );
+        }
         return ExitCode::FAILURE;
     }
+    if !sol.status.is_success() {
+        println!(
+            "{}: {}, J = {:.6}, T = {:.6} s; NOT AN OPTIMUM: dJ/dp and dT/dp at the last iterate of a solve that ended {}, not sensitivities of an optimum",
+            sol.problem, sol.status, sol.objective, sol.final_time, sol.status
+        );
+        print!("{}", table(&sol.sensitivities, a.top));
+        eprintln!(
+            "warning: {shown}: its solve ended {}: these are not sensitivities of an optimum \
+             (solve it to the end and ask again with `vdm solve ... --sensitivities`)",
+            sol.status
+        );
+        return ExitCode::from(2);
+    }
+    let at = if sol.status == SolveStatus::Acceptable {
+        "at the acceptable point (only the acceptable tolerances held)"
+    } else {
+        "at the optimum"
+    };
     println!(
-        "{}: {}, J = {:.6}, T = {:.6} s; dJ*/dp and dT*/dp at the optimum (valid while the active set holds)",
+        "{}: {}, J = {:.6}, T = {:.6} s; dJ*/dp and dT*/dp {at} (valid while the active set holds)",
         sol.problem, sol.status, sol.objective, sol.final_time
     );
     print!("{}", table(&sol.sensitivities, a.top));

@@ -375,15 +375,32 @@ pub fn solve(a: SolveArgs) -> ExitCode {
             sol.iterations
         );
     }
+    let model = &program.models[program.problems[top].model];
     if !sol.sensitivities.is_empty() {
+        let at = if sol.status == SolveStatus::Acceptable {
+            "at the acceptable point (only the acceptable tolerances held)"
+        } else {
+            "at the optimum"
+        };
         println!(
-            "{}: dJ*/dp and dT*/dp at the optimum ({:.3} s, {:.1} % of the solve's {:.3} s; valid while the active set holds):",
+            "{}: dJ*/dp and dT*/dp {at} ({:.3} s, {:.1} % of the solve's {:.3} s; valid while the active set holds):",
             a.problem,
             outcome.sensitivity_seconds,
             100.0 * outcome.sensitivity_seconds / outcome.solve_seconds,
             outcome.solve_seconds
         );
         print!("{}", super::sensitivity::table(&sol.sensitivities, None));
+    } else if a.sensitivities && !sol.status.is_success() {
+        eprintln!(
+            "warning: no sensitivities: the solve ended {}, not at an optimum (dJ*/dp and dT*/dp \
+             come from the KKT conditions, which hold only at a solved or acceptable point)",
+            sol.status
+        );
+    } else if a.sensitivities && model.params.is_empty() {
+        println!(
+            "{}: no sensitivities: model `{}` has no parameters",
+            a.problem, model.name
+        );
     }
     let written = {
         let _writing = interrupt::Writing::start();

@@ -31,6 +31,7 @@
 //! and reports; it writes no file itself.
 
 pub mod design;
+mod param_file;
 pub mod study;
 
 use std::ops::Range;
@@ -61,6 +62,10 @@ pub enum PointStart {
     NeighbourSolution,
     /// Through the chain, after the start from `from` failed.
     ChainAfterNeighbour,
+    /// The root through the chain at its own values, after its start from
+    /// the problem with its own parameter values ([`PointStart::Nominal`])
+    /// failed.
+    ChainAfterNominal,
     /// The root, from the solution and multipliers of the problem with its
     /// own parameter values (solved through the chain first; its
     /// iterations are counted in the root's).
@@ -75,6 +80,7 @@ impl PointStart {
             PointStart::Neighbour => "neighbour",
             PointStart::NeighbourSolution => "neighbour_solution",
             PointStart::ChainAfterNeighbour => "chain_after_neighbour",
+            PointStart::ChainAfterNominal => "chain_after_nominal",
             PointStart::Nominal => "nominal",
         }
     }
@@ -105,15 +111,18 @@ pub struct Row {
     /// The point it started from, if any.
     pub from: Option<usize>,
     /// dJ*/dp of every parameter of the model, in [`Report::keys`]'s
-    /// order (empty unless the study asks for sensitivities, or when the
-    /// point did not solve).
+    /// order (empty unless the study asks for sensitivities; NaN, null in
+    /// JSON, when the point's solve did not end solved or acceptable:
+    /// derivatives at a point that is not an optimum mean nothing).
     #[serde(deserialize_with = "vdm_runtime::solution::f64s_or_nan")]
     pub sensitivities: Vec<f64>,
     /// dT*/dp of every parameter of the model, in the same order (empty
-    /// when the study has no sensitivities or the problem's T is fixed).
+    /// when the study has no sensitivities or the problem's T is fixed;
+    /// NaN, as `sensitivities`, when the point did not solve).
     #[serde(default, deserialize_with = "vdm_runtime::solution::f64s_or_nan")]
     pub final_time_sensitivities: Vec<f64>,
-    /// Why the point could not be solved at all.
+    /// Why the point could not be solved at all, or why it has no
+    /// sensitivities.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub message: Option<String>,
 }
@@ -220,6 +229,7 @@ pub fn run(
     progress: &(dyn Fn(&Row) + Sync),
 ) -> Result<Report, Error> {
     let top = crate::load::find_problem(program, &study.problem, &study.file)?;
+    check_memory(study, program, registry, opts.chain.max_memory)?;
     let model = &program.models[program.problems[top].model];
     let keys: Vec<String> = model.params.iter().map(|p| p.key.clone()).collect();
     let segs = shard_segments(study, opts.shard);
@@ -256,10 +266,16 @@ pub fn run(
     } else {
         None
     };
+    // A root that did not solve is not a seed, but its row is this run's
+    // when it saved it: the segments find it in the store, not as reused.
+    let (root, fresh) = match root {
+        Some(r) => (r.root, r.saved.then_some(r.point)),
+        None => (None, None),
+    };
     let results: Vec<Result<(Vec<Row>, usize), Error>> = pool.install(|| {
         use rayon::prelude::*;
         segs.par_iter()
-            .map(|seg| ctx.segment(seg.clone(), root.as_ref()))
+            .map(|seg| ctx.segment(seg.clone(), root.as_ref(), fresh))
             .collect()
     });
     let mut rows = Vec::new();
@@ -303,6 +319,17 @@ struct Root {
     warm: Arc<Warm>,
 }
 
+/// What solving the root did: the root, when it solved, and whether this
+/// run saved its row.
+struct RootRun {
+    /// The root's point.
+    point: usize,
+    /// The root, when it solved.
+    root: Option<Root>,
+    /// Whether its row was saved by this run (new, and one of the run's).
+    saved: bool,
+}
+
 /// A solved point of a segment, to start others from.
 enum Seed {
     /// Solved in this run: solution and multipliers.
@@ -326,8 +353,8 @@ impl Context<'_> {
     /// parameter values ([`Context::nominal`]), or through the chain when
     /// that does not solve, and saves it when it is one of `mine` and new;
     /// `None` when it does not solve (the segments then start through the
-    /// chain).
-    fn root(&self, mine: &[usize]) -> Result<Option<Root>, Error> {
+    /// chain; the row is saved all the same).
+    fn root(&self, mine: &[usize]) -> Result<Option<RootRun>, Error> {
         let study = self.study;
         let n = study.parameters.len();
         let centre: Vec<f64> = (0..n)
@@ -354,13 +381,14 @@ impl Context<'_> {
             return Ok(None);
         }
         let stored = self.store.done(point);
-        if mine.contains(&point) && stored.is_none() {
+        let saved = mine.contains(&point) && stored.is_none();
+        if saved {
             self.store
                 .save(&row, solution.as_ref())
                 .map_err(|rendered| Error::Study { rendered })?;
             (self.progress)(&row);
         }
-        Ok(match (row.status.is_success(), warm) {
+        let root = match (row.status.is_success(), warm) {
             (true, Some(w)) => Some(Root {
                 point,
                 stored: stored.is_some(),
@@ -368,7 +396,8 @@ impl Context<'_> {
                 warm: Arc::new(w),
             }),
             _ => None,
-        })
+        };
+        Ok(Some(RootRun { point, root, saved }))
     }
 
     /// The problem with its own parameter values (the study's none),
@@ -392,8 +421,15 @@ impl Context<'_> {
     }
 
     /// The points of one segment, in order, each from the nearest solved
-    /// point of the segment or the root; the rows and how many the store had.
-    fn segment(&self, seg: Range<usize>, root: Option<&Root>) -> Result<(Vec<Row>, usize), Error> {
+    /// point of the segment or the root; the rows and how many the store
+    /// had before this run (`fresh`: a point this run saved before the
+    /// segments, the root that did not solve).
+    fn segment(
+        &self,
+        seg: Range<usize>,
+        root: Option<&Root>,
+        fresh: Option<usize>,
+    ) -> Result<(Vec<Row>, usize), Error> {
         let mut rows = Vec::new();
         let mut seeds: Vec<(usize, Seed)> = Vec::new();
         if let Some(r) = root {
@@ -417,7 +453,7 @@ impl Context<'_> {
                     }
                 }
                 rows.push(row);
-                reused += 1;
+                reused += usize::from(fresh != Some(p));
                 continue;
             }
             if self.stopped() {
@@ -509,7 +545,11 @@ impl Context<'_> {
                     }
                 }
             }
-            start = PointStart::ChainAfterNeighbour;
+            start = if kind == PointStart::Nominal {
+                PointStart::ChainAfterNominal
+            } else {
+                PointStart::ChainAfterNeighbour
+            };
         }
         if self.stopped() {
             let r = Ok(chain::Outcome {
@@ -582,11 +622,24 @@ impl Context<'_> {
             Err(e) => row.message = Some(e.to_string()),
             Ok(o) => match o.solution {
                 None => row.status = SolveStatus::Interrupted,
-                Some(sol) => {
+                Some(mut sol) => {
                     row.status = sol.status;
                     row.final_time = sol.final_time;
                     row.objective = sol.objective;
-                    if !sol.sensitivities.is_empty() {
+                    if self.study.sensitivities && !sol.status.is_success() {
+                        // Derivatives at a point that is not an optimum
+                        // (infeasible, not converged) are not dJ*/dp: the
+                        // row gets NaN (empty cells, nulls), the solution
+                        // none, and the message says why.
+                        let nan = vec![f64::NAN; self.keys.len()];
+                        row.sensitivities = nan.clone();
+                        row.final_time_sensitivities = nan;
+                        sol.sensitivities.clear();
+                        row.message = Some(format!(
+                            "no sensitivities: the solve ended {} (not at an optimum)",
+                            sol.status
+                        ));
+                    } else if !sol.sensitivities.is_empty() {
                         let column = |pick: &dyn Fn(&vdm_runtime::solution::Sensitivity) -> f64| {
                             self.keys
                                 .iter()
@@ -611,6 +664,83 @@ impl Context<'_> {
         row.seconds = t0.elapsed().as_secs_f64();
         (row, out.0, out.1)
     }
+}
+
+/// Refuses a study whose chain has a step that would need more than
+/// `limit` bytes (`Options::max_memory`; `None`: no limit), before any
+/// point is solved, naming the study's `intervals` (or its `problem`, on
+/// the problem's own grid) with its line and column. The estimate is made
+/// at the problem's own parameter values and the study's parameter file;
+/// a step whose size cannot be estimated there is left to the points.
+pub fn check_memory(
+    study: &Study,
+    program: &Program,
+    registry: &dyn Registry,
+    limit: Option<u64>,
+) -> Result<(), Error> {
+    let Some(limit) = limit else {
+        return Ok(());
+    };
+    let top = crate::load::find_problem(program, &study.problem, &study.file)?;
+    let steps = chain::plan(program, top, None, study.intervals, study.scheme);
+    let file = study.params.as_deref().zip(study.params_text.as_deref());
+    let mut models: Vec<(usize, Box<dyn vdm_runtime::model::Model>)> = Vec::new();
+    let mut worst: Option<(u64, usize, usize)> = None;
+    for (k, step) in steps.iter().enumerate() {
+        let pr = &program.problems[step.problem];
+        let Ok(values) = crate::problem::file_values_of_text(program, pr, file)
+            .and_then(|v| crate::problem::set_values(program, pr, v))
+        else {
+            continue;
+        };
+        let Ok(spec) =
+            crate::problem::ocp_spec(program, pr, &values, Some(step.intervals), step.scheme)
+        else {
+            continue;
+        };
+        if !models.iter().any(|(p, _)| *p == step.problem) {
+            let Ok((m, _)) = crate::load::model_for(program, step.problem, registry, false) else {
+                continue;
+            };
+            models.push((step.problem, m));
+        }
+        let model = &models
+            .iter()
+            .find(|(p, _)| *p == step.problem)
+            .expect("made")
+            .1;
+        let Ok(estimate) = vdm_runtime::collocation::memory_estimate(model.as_ref(), &spec) else {
+            continue;
+        };
+        if estimate > limit && worst.is_none_or(|w| estimate > w.0) {
+            worst = Some((estimate, k, spec.intervals));
+        }
+    }
+    let Some((estimate, k, intervals)) = worst else {
+        return Ok(());
+    };
+    let name = &program.problems[steps[k].problem].name;
+    let which = if k + 1 == steps.len() {
+        "the final step".to_string()
+    } else {
+        format!("step {} of {} of its chain", k + 1, steps.len())
+    };
+    let (at, asked) = match (&study.intervals_at, study.intervals) {
+        (Some(at), Some(n)) => (at.as_str(), format!("`intervals` = {n}")),
+        _ => (
+            study.problem_at.as_str(),
+            format!("problem `{}` on its own grid", study.problem),
+        ),
+    };
+    Err(Error::Study {
+        rendered: format!(
+            "{at}: {asked}: {which}, problem `{name}` on {intervals} intervals, needs about {} MB, \
+             more than the {} MB a point may use (the memory available, shared by the threads): \
+             choose fewer intervals, or fewer threads",
+            estimate >> 20,
+            limit >> 20
+        ),
+    })
 }
 
 /// Iterations of every step of a chain, failed first attempts included.

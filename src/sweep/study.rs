@@ -43,6 +43,10 @@ pub const DEFAULT_SEGMENT: usize = 8;
 /// often than a plan (split it into studies, or shard it).
 pub const MAX_POINTS: usize = 1_000_000;
 
+/// The finest final grid a study may ask for (`intervals`): the limit of
+/// `vdm solve --nodes`.
+pub const MAX_INTERVALS: usize = 1_000_000;
+
 /// A parameter of the study.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Swept {
@@ -71,6 +75,10 @@ pub struct Study {
     pub params_text: Option<std::sync::Arc<str>>,
     /// The final grid (the problem's where `None`).
     pub intervals: Option<usize>,
+    /// Where the study sets `intervals` (`FILE:LINE:COL`), for messages.
+    pub intervals_at: Option<String>,
+    /// Where the study names its `problem` (`FILE:LINE:COL`), for messages.
+    pub problem_at: String,
     /// The final step's scheme (the problem's where `None`).
     pub scheme: Option<Scheme>,
     /// Whether every point's sensitivities are computed.
@@ -128,10 +136,14 @@ struct Errors<'a> {
 }
 
 impl Errors<'_> {
+    /// `FILE:LINE:COL` of a byte offset of the study.
+    fn location(&self, offset: usize) -> String {
+        let (line, col) = self.map.files()[0].line_col(offset);
+        format!("{}:{line}:{col}", self.name)
+    }
     fn at(&mut self, span: std::ops::Range<usize>, message: impl Into<String>) {
-        let (line, col) = self.map.files()[0].line_col(span.start);
-        self.list
-            .push(format!("{}:{line}:{col}: {}", self.name, message.into()));
+        let at = self.location(span.start);
+        self.list.push(format!("{at}: {}", message.into()));
     }
     fn of<T>(&mut self, s: &Spanned<T>, message: impl Into<String>) {
         self.at(s.span(), message);
@@ -139,9 +151,11 @@ impl Errors<'_> {
 }
 
 /// Reads and checks the study at `path`: its `.vdm` files checked, its
-/// parameters known to the problem's model, free (not `set` nor
-/// `optimize`d by the problem) and inside their declared ranges, its
-/// design non-empty. Returns the study and the checked program.
+/// parameter file's keys and values checked against the models of the
+/// problem's chain, its parameters known to the problem's model, free (not
+/// `set` nor `optimize`d by the problem) and inside their declared ranges,
+/// its grid at most [`MAX_INTERVALS`], its design non-empty and without a
+/// point twice. Returns the study and the checked program.
 pub fn read(path: &Path) -> Result<(Study, Loaded), Error> {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| Error::Study {
@@ -170,6 +184,16 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
     };
     let base = path.parent().unwrap_or(Path::new("."));
     let file = base.join(raw.file.get_ref());
+    if file.is_dir() {
+        errs.of(
+            &raw.file,
+            format!(
+                "{} is a folder: `file` names the problem's .vdm file",
+                file.display()
+            ),
+        );
+        return Err(study_error(errs));
+    }
     if !file.is_file() {
         errs.of(&raw.file, format!("no such file: {}", file.display()));
         return Err(study_error(errs));
@@ -194,20 +218,49 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
         return Err(study_error(errs));
     };
     let params = raw.params.as_ref().map(|p| base.join(p.get_ref()));
-    let mut params_text = None;
+    let mut params_text: Option<std::sync::Arc<str>> = None;
     if let (Some(p), Some(f)) = (&raw.params, &params) {
-        match std::fs::read_to_string(f) {
-            Ok(text) => params_text = Some(text.into()),
-            Err(e) => errs.of(p, format!("cannot read {}: {e}", f.display())),
+        if f.is_dir() {
+            errs.of(
+                p,
+                format!(
+                    "{} is a folder: `params` names a TOML parameter file",
+                    f.display()
+                ),
+            );
+        } else {
+            match std::fs::read_to_string(f) {
+                Ok(text) => {
+                    if let Err(m) = super::param_file::check(program, top, f, &text) {
+                        errs.of(p, format!("in the parameter file {m}"));
+                    }
+                    params_text = Some(text.into());
+                }
+                Err(e) => errs.of(p, format!("cannot read {}: {e}", f.display())),
+            }
         }
     }
     let intervals = raw.intervals.as_ref().and_then(|n| {
         let v = *n.get_ref();
         if v < 1 {
             errs.of(n, format!("`intervals` must be at least 1, found {v}"));
+        } else if v as u64 > MAX_INTERVALS as u64 {
+            errs.of(
+                n,
+                format!(
+                    "`intervals` must be at most {MAX_INTERVALS} (the limit of `vdm solve --nodes`), found {v}"
+                ),
+            );
         }
-        usize::try_from(v).ok().filter(|&v| v >= 1)
+        usize::try_from(v)
+            .ok()
+            .filter(|&v| (1..=MAX_INTERVALS).contains(&v))
     });
+    let intervals_at = raw
+        .intervals
+        .as_ref()
+        .map(|n| errs.location(n.span().start));
+    let problem_at = errs.location(raw.problem.span().start);
     let scheme = raw.scheme.as_ref().and_then(|s| {
         let found = crate::problem::scheme(s.get_ref());
         if found.is_none() {
@@ -254,6 +307,32 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
         return Err(study_error(errs));
     }
     let points = design::points(design, &parameters);
+    if design == Design::List {
+        // A grid's values and a hypercube's strata are distinct; a list's
+        // points may repeat.
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        let bits = |p: &Vec<f64>| p.iter().map(|v| (v + 0.0).to_bits()).collect::<Vec<u64>>();
+        order.sort_by_key(|&i| (bits(&points[i]), i));
+        for w in order.windows(2) {
+            if bits(&points[w[0]]) == bits(&points[w[1]]) {
+                let (a, b) = (w[0].min(w[1]), w[0].max(w[1]));
+                let values: Vec<String> = parameters
+                    .iter()
+                    .zip(&points[a])
+                    .map(|(p, v)| format!("{} = {v}", p.key))
+                    .collect();
+                let span = raw.design.as_ref().map_or(0..0, |d| d.span());
+                errs.at(
+                    span,
+                    format!(
+                        "design = \"list\": points {a} and {b} are the same ({}): the point would be solved twice",
+                        values.join(", ")
+                    ),
+                );
+                return Err(study_error(errs));
+            }
+        }
+    }
     let mut study = Study {
         path: path.to_path_buf(),
         file,
@@ -261,6 +340,8 @@ pub fn parse(path: &Path, text: &str) -> Result<(Study, Loaded), Error> {
         params,
         params_text,
         intervals,
+        intervals_at,
+        problem_at,
         scheme,
         sensitivities: raw.sensitivities,
         segment,
@@ -459,7 +540,25 @@ fn values_of(
                 .iter()
                 .map(|x| convert(x.get_ref(), errs, x.span()))
                 .collect();
-            out.into_iter().collect()
+            let out: Vec<f64> = out.into_iter().collect::<Option<_>>()?;
+            if design == Design::Grid {
+                // A value twice repeats every point that has it.
+                for (j, x) in out.iter().enumerate() {
+                    if let Some(i) = out[..j].iter().position(|y| y == x) {
+                        errs.at(
+                            v.get_ref()[j].span(),
+                            format!(
+                                "`{}`: the value {x} is given twice (values {} and {}): the grid would solve every point with it twice",
+                                e.key.get_ref(),
+                                i + 1,
+                                j + 1
+                            ),
+                        );
+                        return None;
+                    }
+                }
+            }
+            Some(out)
         }
         (None, Some(r)) => {
             let ends = r.get_ref();
@@ -476,6 +575,27 @@ fn values_of(
             if lo > hi {
                 errs.of(r, format!("`range` [{lo}, {hi}] is empty: lo > hi"));
                 return None;
+            }
+            if lhs && lo == hi {
+                errs.of(
+                    r,
+                    format!(
+                        "`range` [{lo}, {hi}] is a single value: a Latin hypercube samples a range with lo < hi (a value that stays fixed belongs in the `params` file)"
+                    ),
+                );
+                return None;
+            }
+            if let (false, true, Some(s)) = (lhs, lo == hi, &e.steps) {
+                let n = *s.get_ref();
+                if n > 1 {
+                    errs.of(
+                        r,
+                        format!(
+                            "`range` [{lo}, {hi}] is a single value, which `steps = {n}` would repeat {n} times: give `values = [{lo}]`, the value in the `params` file, or a range with lo < hi"
+                        ),
+                    );
+                    return None;
+                }
             }
             if lhs {
                 if let Some(s) = &e.steps {

@@ -139,9 +139,11 @@ impl Transcription<'_> {
                 // holds at every point, and its row would have no unknown
                 // (the equality rows dependent, the KKT matrix singular).
                 (Some(a), Some(b)) if a == b => {}
-                (Some(a), Some(b)) => return Err(OcpError::Invalid(format!(
+                (Some(a), Some(b)) => {
+                    return Err(OcpError::Invalid(format!(
                     "periodic `{name}`: its bounds fix its first value at {a} and its last at {b}"
-                ))),
+                )))
+                }
                 _ => periodic.push((first, last)),
             }
         }

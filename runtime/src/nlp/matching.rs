@@ -50,8 +50,8 @@ pub fn unmatched_equalities<P: Problem + ?Sized>(prob: &P) -> Vec<usize> {
         .collect()
 }
 
-/// A maximum matching of the rows with `active[r]` (edges `adj[ptr[r]..ptr[r
-/// + 1]]`) to `n` columns: each row's column, or `NONE`. A greedy pass,
+/// A maximum matching of the rows with `active[r]` to `n` columns (row
+/// `r`'s edges are `adj[ptr[r]..ptr[r + 1]]`): each row's column, or `NONE`. A greedy pass,
 /// then an augmenting-path search (iterative depth-first) from every row
 /// it left unmatched. A search that fails leaves its columns marked for
 /// the searches after it until one succeeds: no augmenting path runs

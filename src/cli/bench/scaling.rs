@@ -35,6 +35,8 @@ struct Finished {
     pub wall: f64,
     /// Peak resident memory in MB (10^6 bytes); NaN where not measurable.
     pub peak_mb: f64,
+    /// How it ended.
+    pub status: std::process::ExitStatus,
 }
 
 /// Runs `cmd` to completion; `stem` names its output files in `dir`.
@@ -49,7 +51,7 @@ fn run(cmd: &mut Command, dir: &Path, stem: &str) -> Result<Finished, String> {
     let child = cmd
         .spawn()
         .map_err(|e| format!("{:?}: {e}", cmd.get_program()))?;
-    let peak_mb = wait(child)?;
+    let (status, peak_mb) = wait(child)?;
     let wall = t0.elapsed().as_secs_f64();
     let read = |p: &Path| {
         std::fs::read(p)
@@ -61,12 +63,14 @@ fn run(cmd: &mut Command, dir: &Path, stem: &str) -> Result<Finished, String> {
         stderr: read(&err_path)?,
         wall,
         peak_mb,
+        status,
     })
 }
 
-/// Waits for `child` and returns its peak resident memory in MB.
+/// Waits for `child`; how it ended and its peak resident memory in MB.
 #[cfg(unix)]
-fn wait(child: Child) -> Result<f64, String> {
+fn wait(child: Child) -> Result<(std::process::ExitStatus, f64), String> {
+    use std::os::unix::process::ExitStatusExt;
     let pid = child.id() as libc::pid_t;
     let mut status: libc::c_int = 0;
     // SAFETY: rusage is plain old data; all zeros is a valid value.
@@ -89,14 +93,17 @@ fn wait(child: Child) -> Result<f64, String> {
     } else {
         1024.0
     };
-    Ok(usage.ru_maxrss as f64 * bytes_per_unit / 1e6)
+    Ok((
+        std::process::ExitStatus::from_raw(status),
+        usage.ru_maxrss as f64 * bytes_per_unit / 1e6,
+    ))
 }
 
 /// Waits for `child`; peak memory is not measured on this platform.
 #[cfg(not(unix))]
-fn wait(mut child: Child) -> Result<f64, String> {
-    child.wait().map_err(|e| e.to_string())?;
-    Ok(f64::NAN)
+fn wait(mut child: Child) -> Result<(std::process::ExitStatus, f64), String> {
+    let status = child.wait().map_err(|e| e.to_string())?;
+    Ok((status, f64::NAN))
 }
 
 /// The measurements of one run at one N.
@@ -120,10 +127,10 @@ struct Point {
 /// Names of the parts of [`Point::split`].
 const SPLIT: [&str; 7] = ["it", "it*", "eval", "anl", "fact", "solve", "rest"];
 
-fn read_json(path: &Path, what: &str, stderr: &str) -> Result<Value, String> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| format!("{what}: no result ({e}); it said: {stderr}"))?;
-    serde_json::from_str(&text).map_err(|e| format!("{what}: {e}"))
+/// The result JSON `path` of a run of `what` (see [`super::read_result`]).
+fn read_json(path: &Path, what: &str, f: &Finished) -> Result<Value, String> {
+    let text = super::read_result(path, what, &f.status, &f.stderr)?;
+    serde_json::from_str(&text).map_err(|e| format!("{what}: {}: {e}", path.display()))
 }
 
 /// Runs `vdm solve` of `problem` (at `nodes` intervals if given) into `out`.
@@ -146,8 +153,11 @@ fn vdm_point(
     }
     let stem = out.file_stem().and_then(|s| s.to_str()).unwrap_or("vdm");
     let f = run(&mut cmd, dir, stem)?;
-    let what = format!("{problem} at N = {nodes:?}");
-    let j = read_json(out, &what, &f.stderr)?;
+    let what = match nodes {
+        Some(n) => format!("{problem} at N = {n}"),
+        None => format!("{problem} on its own grid"),
+    };
+    let j = read_json(out, &what, &f)?;
     let chain_iterations = chain_iterations(&j);
     let iterations = j["iterations"].as_u64().unwrap_or(0);
     let per_it = |s: f64| 1e3 * s / iterations.max(1) as f64;

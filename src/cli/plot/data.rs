@@ -49,6 +49,8 @@ pub struct Run {
     pub params: BTreeMap<String, f64>,
     /// The result's sensitivities (`vdm solve --sensitivities`), if any.
     pub sensitivities: Vec<vdm_runtime::solution::Sensitivity>,
+    /// How the solve of the result ended.
+    pub status: vdm_runtime::solution::SolveStatus,
 }
 
 impl Run {
@@ -72,6 +74,28 @@ impl Run {
             .iter()
             .filter(|c| self.get(&c.name).is_some())
             .map(|c| c.name.as_str())
+    }
+
+    /// The columns [`Run::get`] leaves out, each with why: a length other
+    /// than the grid's, or no finite value.
+    pub fn unusable(&self) -> Vec<String> {
+        let n = self.len();
+        self.columns
+            .iter()
+            .filter_map(|c| {
+                if c.values.len() != n {
+                    Some(format!(
+                        "{} ({} values on a grid of {n})",
+                        c.name,
+                        c.values.len()
+                    ))
+                } else if !c.values.iter().any(|v| v.is_finite()) {
+                    Some(format!("{} (no finite value)", c.name))
+                } else {
+                    None
+                }
+            })
+            .collect()
     }
 }
 
@@ -142,6 +166,7 @@ pub fn run(
         position: ("X".into(), "Y".into()),
         params: BTreeMap::new(),
         sensitivities: sol.sensitivities.clone(),
+        status: sol.status,
     };
     let Some(src) = source else {
         return Ok(r);

@@ -66,6 +66,13 @@ pub fn delta(sa: &[f64], ta: &[f64], sb: &[f64], tb: &[f64]) -> Result<Delta, St
                 "{tag}'s arc length `s` does not increase along its grid"
             ));
         }
+        if let Some(k) = t.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "{tag}'s `time` is not finite at node {} of {}",
+                k + 1,
+                t.len()
+            ));
+        }
     }
     let covers = [(sa[0], sa[sa.len() - 1]), (sb[0], sb[sb.len() - 1])];
     let lo = covers[0].0.max(covers[1].0);

@@ -5,7 +5,10 @@
 //! "faster" are about T, and J's regularisation terms (control rates) are
 //! not what a setup change is meant to improve. A parameter whose 1 % step
 //! changes the active set is marked `!`. Parameters the problem sets or
-//! optimises are left out; their effect is zero by construction.
+//! optimises are left out; their effect is zero by construction. A result
+//! whose solve did not end solved or acceptable (a file of an older vdm:
+//! `vdm solve` no longer computes them there) says in its title that they
+//! are not sensitivities of an optimum.
 
 use super::data::Run;
 use super::figures::{Curve, Dash, Figure, Note, Panel, Pen, BLUE, RED};
@@ -83,10 +86,17 @@ pub fn figure(run: &Run) -> Option<Figure> {
     panel.notes = notes;
     Some(Figure {
         name: "sensitivity",
-        title: format!(
-            "{}: sensitivity of the optimum (red slower, blue faster)",
-            run.tag
-        ),
+        title: if run.status.is_success() {
+            format!(
+                "{}: sensitivity of the optimum (red slower, blue faster)",
+                run.tag
+            )
+        } else {
+            format!(
+                "{}: NOT AN OPTIMUM (status {}): derivatives at the last iterate (red slower, blue faster)",
+                run.tag, run.status
+            )
+        },
         grid: (1, 1),
         size: (1000, 120 + 42 * n as u32),
         panels: vec![Some(panel)],

@@ -118,16 +118,23 @@ fn run(a: &SweepArgs) -> Result<ExitCode, String> {
         .collect();
     let dir = a.out.clone().unwrap_or_else(|| default_out(path, a.shard));
     let manifest = Manifest::new(&study, a.shard, &keys);
-    let folder = Folder::open(&dir, &manifest)?;
     let threads = a.threads.unwrap_or_else(|| {
         std::thread::available_parallelism().map_or(1, std::num::NonZeroUsize::get)
     });
+    let mut chain = vdm::Options {
+        interpreted: a.interpreted,
+        // Each thread's solve gets its share of what the machine has.
+        max_memory: super::memory::available().map(|b| b / threads.max(1) as u64),
+        ..vdm::Options::default()
+    };
+    // A grid too large for the memory is bad input before the folder is
+    // made (a folder of failed rows would be refused as another study's
+    // once `intervals` is changed).
+    sweep::check_memory(&study, program, &vdm_models::Models, chain.max_memory)
+        .map_err(|e| e.to_string())?;
+    let folder = Folder::open(&dir, &manifest)?;
     let stop = interrupt::install();
-    let mut chain = vdm::Options::default();
     chain.settings.stop = Some(stop);
-    chain.interpreted = a.interpreted;
-    // Each thread's solve gets its share of what the machine has.
-    chain.max_memory = super::memory::available().map(|b| b / threads.max(1) as u64);
     let opts = SweepOptions {
         chain,
         threads,
@@ -289,15 +296,38 @@ fn summary(rows: &[Row], total: usize, reused: usize, seconds: f64) {
     if let Some((n, m)) = mean(&|r| r.start == PointStart::Neighbour) {
         println!("  from a neighbour:  {n} points, {m:.1} iterations each");
     }
-    if let Some((n, _)) = mean(&|r| r.start == PointStart::ChainAfterNeighbour) {
-        println!("  {n} points solved through the chain after a failed warm start");
+    for (start, what) in [
+        (
+            PointStart::ChainAfterNominal,
+            "the root through the chain at its values after its start from the problem's own values failed",
+        ),
+        (
+            PointStart::ChainAfterNeighbour,
+            "through the chain after a failed warm start",
+        ),
+    ] {
+        let after: Vec<&Row> = rows.iter().filter(|r| r.start == start).collect();
+        if !after.is_empty() {
+            let ok = after.iter().filter(|r| r.status.is_success()).count();
+            println!("  {what}: {}, {ok} of them solved", points(after.len()));
+        }
     }
     let new = rows.len().saturating_sub(reused);
     if new > 0 {
         println!(
-            "{new} points in {seconds:.2} s wall-clock ({:.3} s a point)",
+            "{} in {seconds:.2} s wall-clock ({:.3} s a point)",
+            points(new),
             seconds / new as f64
         );
+    }
+}
+
+/// `n points`, `1 point`.
+fn points(n: usize) -> String {
+    if n == 1 {
+        "1 point".to_string()
+    } else {
+        format!("{n} points")
     }
 }
 

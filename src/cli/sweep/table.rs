@@ -12,11 +12,11 @@
 //! | `objective` | J |
 //! | `iterations` | every solve of the point, a failed warm start's too |
 //! | `seconds` | wall-clock time of the point |
-//! | `start` | `chain`, `neighbour`, `neighbour_solution`, `chain_after_neighbour` |
+//! | `start` | `chain`, `nominal`, `neighbour`, `neighbour_solution`, `chain_after_neighbour`, `chain_after_nominal` |
 //! | `from` | the point it started from |
-//! | `message` | why a point could not be solved at all |
-//! | `dJ/d(KEY)` | the sensitivity of J to each parameter of the model, per its SI unit |
-//! | `dT/d(KEY)` | the sensitivity of T to each parameter (problems with a free final time) |
+//! | `message` | why a point could not be solved at all, or why it has no sensitivities |
+//! | `dJ/d(KEY)` | the sensitivity of J to each parameter of the model, per its SI unit (empty where the point did not solve) |
+//! | `dT/d(KEY)` | the sensitivity of T to each parameter (problems with a free final time; empty as `dJ/d(KEY)`) |
 //!
 //! The Parquet file's metadata holds the manifest (`vdm.study`, JSON): the
 //! parameters' units among the rest.

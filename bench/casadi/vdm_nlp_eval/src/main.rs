@@ -120,8 +120,20 @@ fn load(file: &str, problem: &str, nodes: Option<usize>) -> (Box<dyn Model>, Ocp
     (model, spec, how.to_string())
 }
 
+/// The synopsis of the module docs, printed for too few arguments.
+const USAGE: &str = "usage:
+  vdm_nlp_eval [--nodes N] FILE.vdm PROBLEM POINTS.json [GUESS.json] > out.json
+  vdm_nlp_eval --export [--nodes N] FILE.vdm PROBLEM [GUESS.json] > consts.json
+  vdm_nlp_eval --solve [--nodes N] [--mu-init MU] [--max-iter K] [--x-out X.json]
+      [--out SOL.json] [--setting NAME=VALUE ...] FILE.vdm PROBLEM GUESS.json > stats.json";
+
 fn main() {
     let a = args();
+    let needed = if a.mode == "export" { 2 } else { 3 };
+    if a.pos.len() < needed {
+        eprintln!("{USAGE}");
+        std::process::exit(64);
+    }
     let (model, spec, how) = load(&a.pos[0], &a.pos[1], a.nodes);
     let t_build = Instant::now();
     let mut tr = Transcription::new(model.as_ref(), &spec).unwrap();
