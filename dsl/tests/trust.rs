@@ -656,3 +656,74 @@ fn a_track_with_errors_of_its_own_is_not_also_called_open_or_too_short() {
     let c = check(&stadium("intervals 100;").replacen("straight 100 m", "straight 90 m", 1));
     assert!(c.render().contains("not closed"), "{}", c.render());
 }
+
+#[test]
+fn a_parameter_the_model_does_not_use_is_named_as_such_in_a_problem() {
+    // Before, only "`dist` is not declared", beside a warning that the
+    // parameter is never used, and docs that said its default was taken.
+    let src = format!(
+        "parameter dist: m = 8;\n{}",
+        problem("    final x = dist;\n")
+    );
+    let text = bad(&src, "undeclared");
+    assert!(
+        text.contains("`dist` is a parameter that model `mass` does not use"),
+        "{text}"
+    );
+}
+
+#[test]
+fn a_condition_on_an_algebraic_unknown_at_an_end_without_a_point_is_unsupported() {
+    let model = "model m {\n    state x: m;\n    algebraic z: m;\n    control u: m/s (min = -1, max = 1);\n    equation der(x) = u;\n    equation z = x;\n}\n";
+    let p = |scheme: &str, cond: &str| {
+        format!("{model}problem p {{\n    model m;\n    scheme {scheme};\n    {cond};\n    time = 1 s;\n}}\n")
+    };
+    let text = bad(&p("midpoint", "final z = 0 m"), "unsupported");
+    assert!(
+        text.contains("the midpoint scheme has none at the end"),
+        "{text}"
+    );
+    let text = bad(&p("radau3", "initial z = 0 m"), "unsupported");
+    assert!(
+        text.contains("the radau3 scheme has none at the start"),
+        "{text}"
+    );
+    ok(&p("radau3", "final z = 0 m"));
+    ok(&p("trapezoidal", "initial z = 0 m"));
+}
+
+#[test]
+fn a_constraint_of_states_alone_under_the_midpoint_scheme_is_warned_of() {
+    // Midpoint at 20 intervals: T = 14.988 s for an exact 15 s, with node
+    // speeds up to 10.49 m/s against the 10 m/s of the constraint.
+    let model = |c: &str| {
+        format!("model cart {{\n    state x: m;\n    state v: m/s;\n    control u: m/s^2 (min = -1, max = 1);\n    let v2 = v * v;\n    equation der(x) = v;\n    equation der(v) = u;\n    {c}\n}}\n")
+    };
+    let problem = |scheme: &str| {
+        format!("problem p {{\n    model cart;\n    scheme {scheme};\n    initial x = 0 m;\n    final x = 100 m;\n    time = 20 s;\n}}\n")
+    };
+    for c in [
+        "constraint top: v <= 10 m/s;",
+        "constraint top: v2 <= 100 [m^2/s^2];",
+    ] {
+        let src = format!("{}{}", model(c), problem("midpoint"));
+        let checked = check(&src);
+        assert!(
+            codes(&checked).contains(&"state-constraint-off-nodes"),
+            "{c}: {}",
+            checked.render()
+        );
+        let src = format!("{}{}", model(c), problem("trapezoidal"));
+        assert!(
+            !codes(&check(&src)).contains(&"state-constraint-off-nodes"),
+            "{c}"
+        );
+    }
+    // A constraint with a control in it is the scheme's to impose at its points.
+    let src = format!(
+        "{}{}",
+        model("constraint c: v * u <= 10 [m^2/s^3];"),
+        problem("midpoint")
+    );
+    assert!(!codes(&check(&src)).contains(&"state-constraint-off-nodes"));
+}

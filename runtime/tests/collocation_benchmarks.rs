@@ -101,7 +101,12 @@ fn brachistochrone_matches_the_cycloid() {
 
 #[test]
 fn bryson_denham_reaches_four() {
-    let model = double_integrator();
+    // The optimal control reaches -6: the control of this problem has no
+    // bounds (a problem's bound narrows a declaration, never widens it).
+    let mut model = double_integrator();
+    let vars = model.info.vars.to_mut();
+    vars[4].lower = f64::NEG_INFINITY;
+    vars[4].upper = f64::INFINITY;
     let l = 1.0 / 9.0;
     let exact = 4.0 / (9.0 * l);
     for (scheme, tol) in [
@@ -119,7 +124,6 @@ fn bryson_denham_reaches_four() {
             .terminal("pos", Condition::Fixed(0.0))
             .terminal("vel", Condition::Fixed(-1.0))
             .bound("pos", f64::NEG_INFINITY, l)
-            .bound("u", f64::NEG_INFINITY, f64::INFINITY)
             .minimize(ObjectiveTerm::Integral {
                 row: "effort".into(),
                 weight: 1.0,

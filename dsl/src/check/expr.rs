@@ -29,6 +29,11 @@ pub(crate) trait Scope {
     fn get(&self, name: &str) -> Option<Sym>;
     /// Every name visible, for suggestions.
     fn names(&self) -> Vec<String>;
+    /// Why `name`, which [`Scope::get`] does not resolve, is not visible
+    /// here though it is declared elsewhere (`None`: not known).
+    fn hidden(&self, _name: &str) -> Option<String> {
+        None
+    }
 }
 
 /// The type of a checked expression.
@@ -234,7 +239,7 @@ impl<'a> ExprChecker<'a> {
                 "`{name}` is a unit here only after a number, as in `2 {name}`"
             ))
         } else {
-            None
+            self.scope.hidden(name)
         };
         self.diags.push(Diagnostic::Undeclared {
             span,

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use super::statement::{self, Ctx};
 use super::Globals;
 use crate::ast::{self, ProblemItemKind};
-use crate::checked;
+use crate::checked::{self, Ref};
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
 use crate::units::Dim;
@@ -120,7 +120,87 @@ pub(crate) fn check_all(
         }
     }
     super::spatial::guess_chains(&out, diags);
+    state_constraints_off_nodes(models, &out, diags);
     (out_tracks, out)
+}
+
+/// The constraints of states alone (through `let`s too) that a midpoint
+/// problem imposes at the interval midpoints only: a warning, once a
+/// constraint, naming the first such problem.
+fn state_constraints_off_nodes(
+    models: &[checked::Model],
+    problems: &[checked::Problem],
+    diags: &mut Vec<Diagnostic>,
+) {
+    let mut seen: std::collections::HashSet<(usize, usize)> = Default::default();
+    for p in problems.iter().filter(|p| p.scheme == "midpoint") {
+        let m = &models[p.model];
+        let states_only = states_only_lets(m);
+        for (ci, c) in m.constraints.iter().enumerate() {
+            let refs = c.expr.refs();
+            let only = refs.iter().all(|r| match r {
+                Ref::State(_) | Ref::Param(_) => true,
+                Ref::Let(j) => states_only[*j] == Some(true),
+                _ => false,
+            });
+            let any_state = refs.iter().any(|r| {
+                matches!(r, Ref::State(_))
+                    || matches!(r, Ref::Let(j) if states_only[*j] == Some(true))
+            });
+            if only && any_state && seen.insert((p.model, ci)) {
+                diags.push(Diagnostic::StateConstraintOffNodes {
+                    span: c.span,
+                    name: c.name.clone(),
+                    problem: p.name.clone(),
+                    scheme: p.scheme.clone(),
+                });
+            }
+        }
+    }
+}
+
+/// For each `let` of `m`: whether it depends on states and parameters
+/// alone (`None` while undecided, for a cycle the checker reports
+/// elsewhere).
+fn states_only_lets(m: &checked::Model) -> Vec<Option<bool>> {
+    let mut memo: Vec<Option<bool>> = vec![None; m.lets.len()];
+    // Lets refer to earlier ones in a checked model; a few passes settle
+    // any order.
+    for _ in 0..m.lets.len().min(64) + 1 {
+        let mut changed = false;
+        for (k, l) in m.lets.iter().enumerate() {
+            if memo[k].is_some() {
+                continue;
+            }
+            let mut decided = Some(true);
+            for r in l.value.refs() {
+                match r {
+                    Ref::State(_) | Ref::Param(_) => {}
+                    Ref::Let(j) => match memo.get(j).copied().flatten() {
+                        Some(true) => {}
+                        Some(false) => decided = Some(false),
+                        None => {
+                            if decided == Some(true) {
+                                decided = None;
+                            }
+                        }
+                    },
+                    _ => decided = Some(false),
+                }
+                if decided == Some(false) {
+                    break;
+                }
+            }
+            if decided.is_some() {
+                memo[k] = decided;
+                changed = true;
+            }
+        }
+        if !changed {
+            break;
+        }
+    }
+    memo
 }
 
 /// Statements a problem may have only once, by key, with where each was first seen.

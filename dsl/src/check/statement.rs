@@ -69,6 +69,16 @@ impl Scope for ProblemScope<'_> {
             other => other,
         }
     }
+    fn hidden(&self, name: &str) -> Option<String> {
+        matches!(self.g.get(name), Some(Sym::Value(Ref::Param(_), _, _))).then(|| {
+            format!(
+                "`{name}` is a parameter that model `{}` does not use, so it has no value in a run of it: \
+                 a problem's values may use the model's parameters and constants; use `{name}` in the model, \
+                 or write its value here",
+                self.m.name
+            )
+        })
+    }
     fn names(&self) -> Vec<String> {
         let mut v = self.g.names();
         v.extend(self.m.params.iter().map(|p| p.name.clone()));
@@ -264,6 +274,38 @@ pub(super) fn all(
                     (cp.guess, cp.guess_profile) = guess(cx.g, diags, gs, it.span);
                 }
             }
+        }
+    }
+    conditions_at_points(cx.m, diags, cp);
+}
+
+/// An algebraic unknown exists at the collocation points only: `initial`
+/// or `final` of one needs a point at that end of the horizon, which the
+/// midpoint scheme has at neither end and `radau3` not at the start (the
+/// condition would hold half an interval, or a Radau node, away). Judged
+/// for the problem's own scheme here, for `vdm solve --scheme` when solved.
+fn conditions_at_points(m: &checked::Model, diags: &mut Vec<Diagnostic>, cp: &checked::Problem) {
+    let ends = [
+        (&cp.initial, "initial", "start"),
+        (&cp.final_, "final", "end"),
+    ];
+    for (conds, what, end) in ends {
+        let none_there = cp.scheme == "midpoint" || (cp.scheme == "radau3" && end == "start");
+        if !none_there {
+            continue;
+        }
+        for b in conds
+            .iter()
+            .filter(|b| kind_of(m, &b.name) == Some("algebraic unknown"))
+        {
+            diags.push(Diagnostic::Unsupported {
+                span: b.span,
+                message: format!(
+                    "`{what} {}`: the algebraic unknown `{}` is known only at the collocation points, and the {} scheme has none at the {end}",
+                    b.name, b.name, cp.scheme
+                ),
+                help: "give the condition on a state, or use a scheme with points at both ends (`scheme trapezoidal;` or `scheme hermite_simpson;`)".into(),
+            });
         }
     }
 }

@@ -52,7 +52,8 @@ impl Diagnostic {
             | GuessCycle { span, .. }
             | UnusedParameter { span, .. }
             | UnusedLet { span, .. }
-            | UnusedControl { span, .. } => *span,
+            | UnusedControl { span, .. }
+            | StateConstraintOffNodes { span, .. } => *span,
         }
     }
 
@@ -61,7 +62,8 @@ impl Diagnostic {
         match self {
             Diagnostic::UnusedParameter { .. }
             | Diagnostic::UnusedLet { .. }
-            | Diagnostic::UnusedControl { .. } => Severity::Warning,
+            | Diagnostic::UnusedControl { .. }
+            | Diagnostic::StateConstraintOffNodes { .. } => Severity::Warning,
             _ => Severity::Error,
         }
     }
@@ -114,6 +116,7 @@ impl Diagnostic {
             UnusedParameter { .. } => "unused-parameter",
             UnusedLet { .. } => "unused-let",
             UnusedControl { .. } => "unused-control",
+            StateConstraintOffNodes { .. } => "state-constraint-off-nodes",
         }
     }
 
@@ -191,6 +194,9 @@ impl Diagnostic {
             UnusedParameter { name, .. } => format!("parameter `{name}` is never used"),
             UnusedLet { name, .. } => format!("`let {name}` is never used"),
             UnusedControl { name, .. } => format!("control `{name}` is never used"),
+            StateConstraintOffNodes { name, problem, scheme, .. } => format!(
+                "`constraint {name}` depends on states alone, and problem `{problem}` ({scheme} scheme) imposes it at the collocation points, not at the nodes: the result's node values may exceed it by O(h), and a minimum time comes out optimistic"
+            ),
         }
     }
 
@@ -286,6 +292,7 @@ impl Diagnostic {
             TooDeep { unit: "levels", .. } => vec!["note: the compiler inlines every `let` where it is used and every function call, so their depths add up; a long sum is best split into `let`s that are added at the end".into()],
             TooDeep { unit: "functions", .. } => vec!["note: the compiler inlines every call of a user function".into()],
             Unsupported { help, .. } => vec![format!("help: {help}")],
+            StateConstraintOffNodes { .. } => vec!["help: a state's `min`/`max` or a problem's `bound` holds at every node and point; or use `scheme trapezoidal;` or `scheme hermite_simpson;`, whose points include the nodes".into()],
             UnknownAttribute { .. } | NotConstant { .. } => vec![],
             _ => vec![],
         }

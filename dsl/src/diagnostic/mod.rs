@@ -429,4 +429,16 @@ pub enum Diagnostic {
         /// The name.
         name: String,
     },
+    /// A constraint of states alone under a scheme without collocation
+    /// points at the nodes (warning): it is not imposed there.
+    StateConstraintOffNodes {
+        /// The constraint.
+        span: Span,
+        /// Its name.
+        name: String,
+        /// A problem that solves it so, and its scheme.
+        problem: String,
+        /// The scheme.
+        scheme: String,
+    },
 }

@@ -51,8 +51,17 @@ impl Transcription<'_> {
                         b.lower, b.upper
                     )));
                 }
-                lo = b.lower;
-                hi = b.upper;
+                // On top of the declaration's range (and the track's
+                // edges), never instead of it.
+                let declared = (lo, hi);
+                lo = lo.max(b.lower);
+                hi = hi.min(b.upper);
+                if lo > hi {
+                    return Err(OcpError::Invalid(format!(
+                        "`bound {name} in [{}, {}]` leaves no value within [{}, {}], the range of its declaration",
+                        b.lower, b.upper, declared.0, declared.1
+                    )));
+                }
             }
             for (g, _) in lay.instances(*t, &self.grid) {
                 self.x_lower[g] = lo;
@@ -96,8 +105,33 @@ impl Transcription<'_> {
                     name: name.clone(),
                     expected: "a free variable (it is a held control)",
                 })?;
+            // A derivative or algebraic unknown exists at the collocation
+            // points only: a condition on it at an end without a point
+            // would hold half an interval (midpoint) or a Radau node
+            // away from that end.
+            if matches!(t, Target::Alg(_) | Target::Deriv(_)) && !matches!(c, Condition::Free) {
+                let p = if last { lay.n_pt - 1 } else { 0 };
+                let tau = self.grid.pt_tau[p];
+                if tau != if last { 1.0 } else { 0.0 } {
+                    return Err(OcpError::Invalid(format!(
+                        "{context} `{name}`: `{name}` is known only at the collocation points, and the {} scheme has none at the {}; \
+                         give the condition on a state, or use a scheme with points at both ends (trapezoidal, hermite_simpson)",
+                        self.spec.scheme.name(),
+                        if last { "end" } else { "start" }
+                    )));
+                }
+            }
             match c {
                 Condition::Fixed(v) if v.is_finite() => {
+                    // A value from parameters is judged here (a constant
+                    // one by the checker): outside the variable's bounds
+                    // there, the problem has no solution.
+                    let (lo, hi) = (self.x_lower[g], self.x_upper[g]);
+                    if v < lo || v > hi {
+                        return Err(OcpError::Invalid(format!(
+                            "{context} value of `{name}`, {v}, is outside its bounds [{lo}, {hi}] there"
+                        )));
+                    }
                     self.x_lower[g] = f64::NEG_INFINITY;
                     self.x_upper[g] = f64::INFINITY;
                     fixed.push((g, v));

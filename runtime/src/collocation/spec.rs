@@ -252,7 +252,7 @@ pub struct OcpSpec {
     pub controls: ControlInterpolation,
     /// The final time.
     pub final_time: FinalTime,
-    /// Bounds that override the model's, by variable name.
+    /// Bounds within the model's, by variable name (the intersection holds).
     pub bounds: BTreeMap<String, Bounds>,
     /// Conditions at the initial time, by variable name.
     pub initial: BTreeMap<String, Condition>,
@@ -388,7 +388,8 @@ impl OcpSpec {
         self
     }
 
-    /// Overrides the bounds of `var`.
+    /// Narrows the bounds of `var` to `[lower, upper]` (within the model's own: a
+    /// problem's bound never widens a declaration).
     pub fn bound(mut self, var: impl Into<String>, lower: f64, upper: f64) -> Self {
         self.bounds.insert(var.into(), Bounds { lower, upper });
         self
