@@ -9,7 +9,7 @@
 use std::path::PathBuf;
 use std::process::Command;
 
-const SCHEMES: [&str; 3] = ["trapezoidal", "hermite_simpson", "radau3"];
+const SCHEMES: [&str; 4] = ["midpoint", "trapezoidal", "hermite_simpson", "radau3"];
 
 /// Solves `problem` of the fixture with `intervals` and `scheme` (a problem
 /// that extends it, appended to a copy of the file); returns (status, T).
@@ -85,4 +85,11 @@ fn brachistochrone_reaches_the_cycloid_time() {
     let t_exact = std::f64::consts::FRAC_PI_2 * (10.0f64 / 9.81).sqrt();
     // The discretisation error of T: 4.1e-4 s at N = 10, 1.6e-5 s at N = 50.
     check("brachistochrone", &[10, 50, 100], t_exact, 1e-2);
+}
+
+#[test]
+fn a_cart_with_a_speed_constraint_reaches_fifteen_seconds() {
+    // The midpoint scheme imposes the speed constraint at the midpoints
+    // only (T = 14.988 s at N = 20); the others at their points (15.026 s).
+    check("cart_min_time", &[20, 40, 60, 100, 200], 15.0, 1.0);
 }

@@ -445,4 +445,7 @@ impl Problem for Transcription<'_> {
     fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
         Some(self.layout.stages(&self.grid))
     }
+    fn horizon_variable(&self) -> Option<usize> {
+        self.layout.t_idx
+    }
 }

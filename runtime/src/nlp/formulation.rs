@@ -70,6 +70,11 @@ pub(crate) trait Nlp {
     fn stages(&self) -> Option<&[Option<u32>]> {
         None
     }
+    /// The internal index of the problem's horizon variable (see
+    /// [`Problem::horizon_variable`]).
+    fn horizon(&self) -> Option<usize> {
+        None
+    }
 }
 
 fn inf(v: &[f64]) -> f64 {
@@ -706,6 +711,11 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
     }
     fn stages(&self) -> Option<&[Option<u32>]> {
         self.stages.as_deref()
+    }
+    fn horizon(&self) -> Option<usize> {
+        self.prob
+            .horizon_variable()
+            .and_then(|j| self.internal_of(j))
     }
     fn unscaled_objective(&self, f: f64) -> f64 {
         f / self.scaling.df

@@ -69,6 +69,8 @@ pub(crate) struct Ipm<'a, N: Nlp> {
     pub(super) m: usize,
     /// The variable bounds.
     pub(super) bounds: Bounds,
+    /// The horizon variable's internal index (see [`Nlp::horizon`]).
+    pub(super) horizon: Option<usize>,
     /// Row of each Jacobian entry (32-bit copies for the `J^T v` products).
     pub(super) jac_rows: Vec<u32>,
     /// Column of each Jacobian entry.
@@ -115,6 +117,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         let n = nlp.n();
         let m = nlp.m();
         let bounds = Bounds::new(nlp.lower(), nlp.upper());
+        let horizon = nlp.horizon().filter(|&h| h < nlp.n());
         let (jr, jc) = nlp.jac_pattern();
         let (jr, jc) = (jr.to_vec(), jc.to_vec());
         let (hr, hc) = nlp.hess_pattern();
@@ -153,6 +156,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             n,
             m,
             bounds,
+            horizon,
             jac_rows,
             jac_cols,
             iterate: Iterate::zeros(n, m, nj),
@@ -348,7 +352,8 @@ impl<'a, N: Nlp> Ipm<'a, N> {
     }
 
     /// Largest step in (0, 1] keeping y + alpha d at least (1 - tau) of its
-    /// distance to the bounds.
+    /// distance to the bounds; the horizon variable ([`Nlp::horizon`]) at
+    /// least `1 - horizon_step_fraction` of its own.
     pub(super) fn max_step_primal(&self, d: &[f64], tau: f64) -> f64 {
         let mut a = 1.0f64;
         for j in 0..self.n {
@@ -358,6 +363,13 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             if self.bounds.has_upper[j] && d[j] > 0.0 {
                 a = a.min(tau * (self.bounds.upper[j] - self.iterate.y[j]) / d[j]);
             }
+        }
+        if let Some(h) = self
+            .horizon
+            .filter(|&h| d[h] < 0.0 && self.iterate.y[h] > 0.0)
+        {
+            let fraction = self.settings.horizon_step_fraction.min(tau);
+            a = a.min(-fraction * self.iterate.y[h] / d[h]);
         }
         a
     }

@@ -5,7 +5,7 @@ use std::io::Write;
 
 use super::formulation::Nlp;
 use super::ipm::{Errors, Ipm};
-use super::status::Solution;
+use super::status::{Solution, Status};
 
 /// Formats like C's `%.{prec}e` (exponent with sign and two digits).
 pub(crate) fn sci(v: f64, prec: usize) -> String {
@@ -149,6 +149,14 @@ pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
         let _ = writeln!(out, "{why}");
     }
     let _ = writeln!(out, "EXIT: {:?}", sol.status);
+    if sol.status == Status::Infeasible {
+        let _ = writeln!(
+            out,
+            "The iterate converged to a point of local infeasibility: a minimum of the constraint \
+             violation that is not zero. The problem may still be feasible elsewhere; another guess \
+             (a coarser grid's solution, a better final time: `time in [lo, hi]`) may find it."
+        );
+    }
 }
 
 /// From this many iterations on, the summary says what they had to do.

@@ -96,6 +96,15 @@ pub trait Problem {
     fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
         None
     }
+    /// A variable that scales the whole problem, bounded below by 0 (the
+    /// free final time of a transcribed optimal-control problem: every
+    /// interval's length is proportional to it). The solver lets a step
+    /// shrink it at most by [`super::Settings::horizon_step_fraction`] of
+    /// itself, where the fraction-to-the-boundary rule alone lets it fall
+    /// to 1 %.
+    fn horizon_variable(&self) -> Option<usize> {
+        None
+    }
 }
 
 type ScalarFn<'a> = Box<dyn FnMut(&[f64]) -> f64 + 'a>;
