@@ -249,3 +249,21 @@ fn nodes_fewer_than_the_pieces_of_the_track_are_refused_before_solving() {
     // Eight intervals: nine nodes.
     assert_eq!(j["nodes"].as_u64(), Some(9));
 }
+
+#[test]
+fn the_pose_of_a_spatial_result_agrees_with_its_offset_at_every_node() {
+    // The ring's centre is (0, 50 m): a node at offset w lies at 50 m - w
+    // from it. Outputs carried from the collocation points put the pose
+    // 0.58 m inside the line at 20 intervals (1.71 m off at s = 0); they
+    // are now evaluated at the nodes.
+    let j = solve("tests/fixtures/ring.vdm", "ring_lap", &["--nodes", "20"]);
+    let (x, y, w) = (series(&j, "X"), series(&j, "Y"), series(&j, "w"));
+    for k in 0..x.len() {
+        let r = x[k].hypot(y[k] - 50.0);
+        assert!(
+            (r - (50.0 - w[k])).abs() < 1e-9,
+            "node {k}: {r} m from the centre, w = {}",
+            w[k]
+        );
+    }
+}

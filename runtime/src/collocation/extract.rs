@@ -1,6 +1,7 @@
 //! From an NLP iterate back to an [`OcpSolution`]: states at the mesh nodes,
-//! point quantities (derivatives, algebraics, outputs) interpolated onto the
-//! nodes (and kept at the points as well, for warm starts), control values,
+//! point quantities (derivatives, algebraics) interpolated onto the
+//! nodes (and kept at the points as well, for warm starts), outputs
+//! evaluated at the nodes from those values, control values,
 //! track variables, multipliers of the model rows, and the solver's status
 //! and statistics. Also the solve entry points.
 
@@ -175,11 +176,39 @@ impl Transcription<'_> {
                 values,
             });
         }
+        // Outputs at the nodes are evaluated there, from the node's values
+        // (its states exact, the rest as carried above), so that they agree
+        // with the states of their row: the pose of a spatial result with
+        // its offset, an output of states at an end the scheme has no point
+        // at. Where the model gives no number there, they are carried from
+        // the points like the rest.
+        let node_outputs = (n_out > 0)
+            .then(|| {
+                let mut v = vec![0.0; lay.n_v];
+                let mut o = vec![0.0; n_out];
+                let mut all = vec![0.0; tn.len() * n_out];
+                for k in 0..tn.len() {
+                    for (i, vi) in v.iter_mut().enumerate() {
+                        *vi = cols[1 + i].values[k];
+                    }
+                    self.model.outputs(&v, &self.params, &mut o).ok()?;
+                    if o.iter().any(|x| !x.is_finite()) {
+                        return None;
+                    }
+                    all[k * n_out..(k + 1) * n_out].copy_from_slice(&o);
+                }
+                Some(all)
+            })
+            .flatten();
         for (o, out) in info.outputs.iter().enumerate() {
+            let values = match &node_outputs {
+                Some(all) => (0..tn.len()).map(|k| all[k * n_out + o]).collect(),
+                None => interp(&po, n_out, o),
+            };
             cols.push(Column {
                 name: out.name.to_string(),
                 unit: out.unit.to_string(),
-                values: interp(&po, n_out, o),
+                values,
             });
         }
         if lay.tr_off.is_some() {
