@@ -181,7 +181,20 @@ pub fn quantity(p: &Param, v: &toml::Value) -> Result<f64, String> {
         toml::Value::Float(x) => *x,
         toml::Value::Integer(n) => *n as f64,
         toml::Value::String(s) => {
-            let (x, dim) = vdm_dsl::parse::parse_quantity(s).map_err(|e| format!("`{s}`: {e}"))?;
+            // The whole string is one quantity, so a compound unit needs no
+            // brackets here: "36 km/h" reads as the language's `36 [km/h]`.
+            let bracketed = s
+                .trim()
+                .split_once(char::is_whitespace)
+                .filter(|(_, unit)| !unit.contains('['))
+                .map(|(num, unit)| format!("{num} [{}]", unit.trim()));
+            let (x, dim) = vdm_dsl::parse::parse_quantity(s)
+                .or_else(|e| {
+                    bracketed.as_deref().map_or(Err(e.clone()), |b| {
+                        vdm_dsl::parse::parse_quantity(b).map_err(|_| e)
+                    })
+                })
+                .map_err(|e| format!("`{s}`: {e}"))?;
             if dim != p.unit && !(dim.is_one() && s.trim().parse::<f64>().is_ok()) {
                 return Err(format!(
                     "`{s}` is in `{dim}`, but the parameter is in `{}` ({})",

@@ -337,3 +337,38 @@ problem stated {
     assert_eq!(t, None, "a result was written");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_compound_unit_in_a_parameter_file_needs_no_brackets() {
+    // "3 m/s^2" was refused as "expected a number with an optional unit";
+    // the language's brackets (`3 [m/s^2]`) are not needed where the whole
+    // string is one quantity.
+    let dir = std::env::temp_dir().join(format!("vdm-params-units-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let sweep = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/sweep.vdm");
+    let want = 2.0 * (1.0f64 / 3.0).sqrt();
+    for text in [
+        "amax = \"3 m/s^2\"\n",
+        "amax = \"3 [m/s^2]\"\n",
+        "amax = \"10.8 km/h/s\"\n",
+    ] {
+        let params = dir.join("a.toml");
+        std::fs::write(&params, text).unwrap();
+        let (code, stdout, stderr, t) = solve_with(&sweep, "cart_time", &params, &dir);
+        assert_eq!(code, Some(0), "{text}: {stdout}{stderr}");
+        assert!(
+            (t.unwrap() - want).abs() < 1e-6,
+            "{text}: T = {t:?}, not {want}"
+        );
+    }
+    let params = dir.join("b.toml");
+    std::fs::write(&params, "amax = \"3 kg/s^2\"\n").unwrap();
+    let (code, _, stderr, _) = solve_with(&sweep, "cart_time", &params, &dir);
+    assert_eq!(code, Some(1), "{stderr}");
+    assert!(
+        stderr.contains("`3 kg/s^2` is in `N/m`, but the parameter is in `m/s^2`"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
