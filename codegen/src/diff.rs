@@ -20,10 +20,24 @@
 //!
 //! Piecewise operators (`if`, `min`, `max`, `abs`) differentiate to the derivative
 //! of the active branch, as an `if` node; comparisons and logical operators have
-//! derivative zero. This module builds nodes in the DAG and knows nothing of
-//! models, sparsity patterns or code.
+//! derivative zero. The branch that is not taken may be undefined at the point
+//! (`if v < 1 then 1 else 1 / v` at `v = 0`): it must not reach the derivative,
+//! so the select is applied to the branch's whole derivative, never to an
+//! adjoint that is then multiplied by the branch's local derivatives (which would
+//! give `0 * inf`). A forward sweep selects between the operands' tangents. A
+//! reverse sweep carries an adjoint that reaches a node through selected operands
+//! together with its *guard*, the conditions (with the truth values) of the
+//! selects on the way, and wraps it in those selects only where it is added to
+//! adjoints of other guards and at the inputs. Where a node has an adjoint of a
+//! guard contained in another's (the empty guard in particular), the node is on a
+//! path that the point takes whenever that guard holds, so the other adjoint
+//! (wrapped in its extra conditions) is added to it and the two go on as one;
+//! two guards that differ only in the truth value of one condition merge the
+//! same way into an `if` of the two adjoints. Other guards go on separately.
+//! This module builds nodes in the DAG and knows nothing of models, sparsity
+//! patterns or code.
 
-use std::collections::BinaryHeap;
+use std::collections::{BinaryHeap, HashMap};
 
 use crate::dag::{Dag, ExprId, Node};
 use crate::ops::{BinaryOp, TernaryOp, UnaryOp};
@@ -45,11 +59,87 @@ pub struct Entry {
 /// of the `Var`s or of the `Param`s that a sweep reaches.
 pub type Adjoints = Vec<(u32, ExprId)>;
 
+/// A condition of a selecting operator (`if`, `min`, `max`) and the truth value
+/// under which it selects an operand.
+pub(crate) type Guard = (ExprId, bool);
+
+/// The guard with no condition (the adjoint of a node on a path without selects).
+const UNGUARDED: u32 = 0;
+
+/// Interned sets of guards, each sorted by condition: the guard of an adjoint
+/// is the conjunction of its conditions.
+#[derive(Debug)]
+struct GuardSets {
+    sets: Vec<Vec<Guard>>,
+    index: HashMap<Vec<Guard>, u32>,
+}
+
+impl Default for GuardSets {
+    fn default() -> Self {
+        GuardSets {
+            sets: vec![Vec::new()],
+            index: HashMap::from([(Vec::new(), UNGUARDED)]),
+        }
+    }
+}
+
+impl GuardSets {
+    fn get(&self, id: u32) -> &[Guard] {
+        self.sets.get(id as usize).map_or(&[], Vec::as_slice)
+    }
+
+    fn intern(&mut self, set: Vec<Guard>) -> u32 {
+        if let Some(&id) = self.index.get(&set) {
+            return id;
+        }
+        let id = self.sets.len() as u32;
+        self.sets.push(set.clone());
+        self.index.insert(set, id);
+        id
+    }
+
+    /// The set `id` with `guard` added; `None` when it holds the opposite truth
+    /// value of the same condition (the adjoint is zero everywhere).
+    fn with(&mut self, id: u32, guard: Guard) -> Option<u32> {
+        let set = self.get(id);
+        match set.iter().find(|g| g.0 == guard.0) {
+            Some(g) if g.1 == guard.1 => return Some(id),
+            Some(_) => return None,
+            None => {}
+        }
+        let mut set = set.to_vec();
+        let at = set.partition_point(|g| g.0 < guard.0);
+        set.insert(at, guard);
+        Some(self.intern(set))
+    }
+}
+
+/// `g` where `guard` holds, else zero.
+fn select(dag: &mut Dag, (cond, taken): Guard, g: ExprId) -> ExprId {
+    let zero = dag.constant(0.0);
+    if taken {
+        dag.if_(cond, g, zero)
+    } else {
+        dag.if_(cond, zero, g)
+    }
+}
+
+/// `g` where every guard of `guards` holds, else zero (the first guard outermost).
+fn select_all(dag: &mut Dag, guards: &[Guard], g: ExprId) -> ExprId {
+    guards
+        .iter()
+        .rev()
+        .fold(g, |g, &guard| select(dag, guard, g))
+}
+
 /// Reusable state of reverse sweeps (adjoint slots and the work queue).
 #[derive(Debug, Default)]
 pub struct Reverse {
+    /// The unguarded adjoint of each node.
     adj: Vec<Option<ExprId>>,
-    touched: Vec<usize>,
+    /// The guarded adjoints of a node (by index): `(guard set, adjoint)`, one per set.
+    guarded: HashMap<u32, Vec<(u32, ExprId)>>,
+    sets: GuardSets,
     heap: BinaryHeap<u32>,
     contrib: Contributions,
     /// Whether the sweep also propagates into the nodes that depend on a `Param`
@@ -64,7 +154,7 @@ impl Reverse {
         Reverse::default()
     }
 
-    fn accumulate(&mut self, dag: &mut Dag, node: ExprId, value: ExprId) {
+    fn accumulate(&mut self, dag: &mut Dag, node: ExprId, set: u32, value: ExprId) {
         let depends = dag.depends_on_var(node) || (self.params && dag.depends_on_param(node));
         if !depends || dag.is_const(value, 0.0) {
             return;
@@ -73,13 +163,63 @@ impl Reverse {
         if k >= self.adj.len() {
             return;
         }
-        match self.adj[k] {
-            Some(old) => self.adj[k] = Some(dag.add(old, value)),
-            None => {
-                self.adj[k] = Some(value);
-                self.touched.push(k);
-                self.heap.push(node.0);
+        let fresh = self.adj[k].is_none() && !self.guarded.contains_key(&node.0);
+        if set == UNGUARDED {
+            self.adj[k] = Some(match self.adj[k] {
+                Some(old) => dag.add(old, value),
+                None => value,
+            });
+        } else {
+            let list = self.guarded.entry(node.0).or_default();
+            match list.iter_mut().find(|(s, _)| *s == set) {
+                Some((_, old)) => *old = dag.add(*old, value),
+                None => list.push((set, value)),
             }
+        }
+        if fresh {
+            self.heap.push(node.0);
+        }
+    }
+
+    /// Merges the adjoints of one node (see the module documentation): a guard
+    /// that contains another is added to it, wrapped in its extra conditions; two
+    /// guards that differ in one condition's truth value become an `if` under the
+    /// rest. The result's guards are pairwise neither contained nor complementary.
+    fn merge(&mut self, dag: &mut Dag, mut adjoints: Vec<(u32, ExprId)>) -> Vec<(u32, ExprId)> {
+        'again: loop {
+            adjoints.sort_by_key(|&(s, _)| (self.sets.get(s).len(), s));
+            for j in 1..adjoints.len() {
+                for i in 0..j {
+                    let (si, gi) = adjoints[i];
+                    let (sj, gj) = adjoints[j];
+                    let (a, b) = (self.sets.get(si), self.sets.get(sj));
+                    if a.iter().all(|g| b.contains(g)) {
+                        let extra: Vec<Guard> =
+                            b.iter().filter(|g| !a.contains(g)).copied().collect();
+                        let w = select_all(dag, &extra, gj);
+                        adjoints[i].1 = dag.add(gi, w);
+                        adjoints.remove(j);
+                        continue 'again;
+                    }
+                    if a.len() != b.len() {
+                        continue;
+                    }
+                    let differ: Vec<usize> = (0..a.len()).filter(|&n| a[n] != b[n]).collect();
+                    if let [n] = differ[..] {
+                        if a[n].0 == b[n].0 {
+                            let (cond, taken) = a[n];
+                            let (yes, no) = if taken { (gi, gj) } else { (gj, gi) };
+                            let mut rest = a.to_vec();
+                            rest.remove(n);
+                            let set = self.sets.intern(rest);
+                            adjoints[i] = (set, dag.if_(cond, yes, no));
+                            adjoints.remove(j);
+                            continue 'again;
+                        }
+                    }
+                }
+            }
+            return adjoints;
         }
     }
 
@@ -89,42 +229,57 @@ impl Reverse {
     pub fn sweep(&mut self, dag: &mut Dag, seeds: &[(ExprId, ExprId)]) -> Adjoints {
         self.adj.clear();
         self.adj.resize(dag.len(), None);
-        self.touched.clear();
+        self.guarded.clear();
         self.heap.clear();
         for &(root, seed) in seeds {
-            self.accumulate(dag, root, seed);
+            self.accumulate(dag, root, UNGUARDED, seed);
         }
         let mut grads = Vec::new();
         while let Some(k) = self.heap.pop() {
             let id = ExprId(k);
-            let (Some(node), Some(Some(g))) =
-                (dag.get(id).copied(), self.adj.get(k as usize).copied())
-            else {
+            let mut adjoints = self.guarded.remove(&k).unwrap_or_default();
+            if let Some(g) = self.adj.get_mut(k as usize).and_then(Option::take) {
+                adjoints.push((UNGUARDED, g));
+            }
+            let Some(node) = dag.get(id).copied() else {
                 continue;
             };
-            if let Node::Var(i) = node {
-                if !dag.is_const(g, 0.0) {
-                    grads.push((i, g));
+            let adjoints = self.merge(dag, adjoints);
+            if let Node::Var(i) | Node::Param(i) = node {
+                let mut total: Option<ExprId> = None;
+                for (set, g) in adjoints {
+                    let guards = self.sets.get(set).to_vec();
+                    let w = select_all(dag, &guards, g);
+                    total = Some(match total {
+                        Some(t) => dag.add(t, w),
+                        None => w,
+                    });
                 }
-                continue;
-            }
-            if let Node::Param(i) = node {
-                if !dag.is_const(g, 0.0) {
-                    self.param_grads.push((i, g));
+                match (node, total) {
+                    (_, Some(g)) if dag.is_const(g, 0.0) => {}
+                    (Node::Var(_), Some(g)) => grads.push((i, g)),
+                    (_, Some(g)) => self.param_grads.push((i, g)),
+                    (_, None) => {}
                 }
                 continue;
             }
             let mut contrib = std::mem::take(&mut self.contrib);
-            contrib.list.clear();
-            contrib.params = self.params;
-            local_adjoints(dag, id, node, g, &mut contrib);
-            for &(child, value) in &contrib.list {
-                self.accumulate(dag, child, value);
+            for (set, g) in adjoints {
+                contrib.list.clear();
+                contrib.params = self.params;
+                contrib.defer = true;
+                local_adjoints(dag, id, node, g, &mut contrib);
+                for c in &contrib.list {
+                    let set = match c.guard {
+                        Some(guard) => self.sets.with(set, guard),
+                        None => Some(set),
+                    };
+                    if let Some(set) = set {
+                        self.accumulate(dag, c.operand, set, c.value);
+                    }
+                }
             }
             self.contrib = contrib;
-        }
-        for &k in &self.touched {
-            self.adj[k] = None;
         }
         grads.sort_by_key(|&(i, _)| i);
         grads
@@ -145,6 +300,19 @@ impl Reverse {
     }
 }
 
+/// The contribution of a node's adjoint to one operand's.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Contribution {
+    /// The operand.
+    pub(crate) operand: ExprId,
+    /// The contribution (where `guard` holds, if there is one).
+    pub(crate) value: ExprId,
+    /// With [`Contributions::defer`], for an operand of `if`, `min` or `max`:
+    /// the condition under which the operand is selected; the contribution is
+    /// zero where it does not hold. Without it, the select is in `value`.
+    pub(crate) guard: Option<Guard>,
+}
+
 /// The local adjoint contributions of one node, for the operands they are wanted
 /// for: every operand that depends on a `Var` (reverse sweeps), or one given
 /// operand (forward sweeps, [`crate::forward`]).
@@ -152,11 +320,14 @@ impl Reverse {
 pub(crate) struct Contributions {
     /// `None` for all `Var`-dependent operands, `Some(c)` for the operand `c` only.
     pub(crate) only: Option<ExprId>,
-    /// `(operand, contribution)` pairs, in operand order.
-    pub(crate) list: Vec<(ExprId, ExprId)>,
+    /// The contributions, in operand order.
+    pub(crate) list: Vec<Contribution>,
     /// With `only = None`: whether the operands that depend on a `Param` (and
     /// on no `Var`) are wanted too.
     pub(crate) params: bool,
+    /// Whether the contribution to a selected operand is given unselected with
+    /// its guard (reverse sweeps) instead of as an `if` node (forward sweeps).
+    pub(crate) defer: bool,
 }
 
 impl Contributions {
@@ -170,12 +341,32 @@ impl Contributions {
         }
     }
 
-    fn push(&mut self, pair: (ExprId, ExprId)) {
-        self.list.push(pair);
+    fn push(&mut self, (operand, value): (ExprId, ExprId)) {
+        self.list.push(Contribution {
+            operand,
+            value,
+            guard: None,
+        });
     }
 
     fn extend(&mut self, pair: Option<(ExprId, ExprId)>) {
-        self.list.extend(pair);
+        if let Some(pair) = pair {
+            self.push(pair);
+        }
+    }
+
+    /// The contribution `g` to `operand`, which the node selects where `guard` holds.
+    fn selected(&mut self, dag: &mut Dag, operand: ExprId, g: ExprId, guard: Guard) {
+        if self.defer {
+            self.list.push(Contribution {
+                operand,
+                value: g,
+                guard: Some(guard),
+            });
+        } else {
+            let value = select(dag, guard, g);
+            self.push((operand, value));
+        }
     }
 }
 
@@ -263,6 +454,27 @@ pub(crate) fn local_adjoints(
     }
 }
 
+/// The condition under which `min(a, b)` or `max(a, b)` (`op`) is `a`: `a <= b`
+/// (`a >= b`), or `b` is NaN, since `f64::min` and `f64::max` then give the
+/// other operand (the derivative follows the operand the value takes). `b != b`
+/// is stored as given: the constructor's rule `x != x -> 0` holds for numbers only.
+fn min_max_takes_first(dag: &mut Dag, op: BinaryOp, a: ExprId, b: ExprId) -> ExprId {
+    let b_value = dag.as_const(b);
+    if b_value.is_some_and(f64::is_nan) {
+        return dag.constant(1.0);
+    }
+    let order = if op == BinaryOp::Min {
+        dag.le(a, b)
+    } else {
+        dag.ge(a, b)
+    };
+    if b_value.is_some() {
+        return order;
+    }
+    let b_nan = dag.intern(Node::Binary(BinaryOp::Ne, b, b));
+    dag.or(order, b_nan)
+}
+
 fn binary_adjoints(
     dag: &mut Dag,
     id: ExprId,
@@ -331,17 +543,12 @@ fn binary_adjoints(
             }
         }
         BinaryOp::Min | BinaryOp::Max => {
-            let c = if op == BinaryOp::Min {
-                dag.le(a, b)
-            } else {
-                dag.ge(a, b)
-            };
-            let zero = dag.constant(0.0);
+            let c = min_max_takes_first(dag, op, a, b);
             if da {
-                out.push((a, dag.if_(c, g, zero)));
+                out.selected(dag, a, g, (c, true));
             }
             if db {
-                out.push((b, dag.if_(c, zero, g)));
+                out.selected(dag, b, g, (c, false));
             }
         }
         BinaryOp::Lt
@@ -367,12 +574,11 @@ fn ternary_adjoints(
     let (da, db, dc) = (out.wants(dag, a), out.wants(dag, b), out.wants(dag, c));
     match op {
         TernaryOp::If => {
-            let zero = dag.constant(0.0);
             if db {
-                out.push((b, dag.if_(a, g, zero)));
+                out.selected(dag, b, g, (a, true));
             }
             if dc {
-                out.push((c, dag.if_(a, zero, g)));
+                out.selected(dag, c, g, (a, false));
             }
         }
         TernaryOp::Smin | TernaryOp::Smax => {

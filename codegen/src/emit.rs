@@ -182,6 +182,10 @@ impl Body<'_> {
                     }
                 }
             }
+            Node::Binary(BinaryOp::Ne, a, b) if a == b => {
+                let a = o(a);
+                truth(quote!(#a.is_nan()))
+            }
             Node::Binary(op, a, b) => {
                 let (a, b) = (o(a), o(b));
                 match op {

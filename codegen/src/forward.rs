@@ -63,7 +63,7 @@ impl Forward {
             self.contrib.only = Some(c);
             self.contrib.list.clear();
             diff::local_adjoints(dag, id, node, t, &mut self.contrib);
-            for &(_, term) in &self.contrib.list {
+            for term in self.contrib.list.iter().map(|c| c.value) {
                 sum = Some(match sum {
                     Some(s) => dag.add(s, term),
                     None => term,

@@ -130,6 +130,72 @@ fn compiled_param_ops_matches_tape() {
 }
 
 #[test]
+fn compiled_untaken_matches_tape() {
+    compare(
+        &common::untaken(),
+        &generated::Untaken,
+        common::untaken_point,
+    );
+    compare(&common::untaken(), &flat::Untaken, common::untaken_point);
+}
+
+/// A point `[der(x), der(v), x, v, a]` of a car of `tests/fixtures/untaken.vdm`
+/// where every branch is finite.
+fn car_point(rng: &mut Rng) -> Vec<f64> {
+    vec![
+        rng.range(-1.0, 1.0),
+        rng.range(-1.0, 1.0),
+        rng.range(0.0, 100.0),
+        rng.range(0.5, 30.0),
+        rng.range(0.0, 1.0),
+    ]
+}
+
+#[test]
+fn compiled_fixture_cars_match_tape_and_leave_out_their_untaken_branches_at_rest() {
+    let compiled: [(&str, &dyn Model, &dyn Model); 5] = [
+        ("car_if", &generated::CarIf, &flat::CarIf),
+        ("car_min", &generated::CarMin, &flat::CarMin),
+        ("car_nested", &generated::CarNested, &flat::CarNested),
+        ("car_min_max", &generated::CarMinMax, &flat::CarMinMax),
+        ("car_pow", &generated::CarPow, &flat::CarPow),
+    ];
+    let irs = common::untaken_fixture_models();
+    assert_eq!(irs.len(), compiled.len());
+    for ir in &irs {
+        let &(_, split, flat) = compiled
+            .iter()
+            .find(|c| c.0 == ir.name)
+            .unwrap_or_else(|| panic!("no compiled `{}`", ir.name));
+        compare(ir, split, car_point);
+        compare(ir, flat, car_point);
+        let tape = Tape::from_ir(ir).unwrap();
+        let info = tape.info();
+        let p = info.default_params();
+        // At rest on full throttle: 5000 W / v is infinite, and not taken.
+        let v = [0.0, 0.0, 0.0, 0.0, 1.0];
+        let lambda = vec![1.0; info.n_rows()];
+        for m in [&tape as &dyn Model, split, flat] {
+            let (mut r, mut j) = (
+                vec![0.0; info.n_rows()],
+                vec![0.0; m.jacobian_pattern().len()],
+            );
+            let mut h = vec![0.0; m.hessian_pattern().len()];
+            m.evaluate(&v, &p, &mut r, &mut j, Some((&lambda, &mut h)))
+                .unwrap();
+            assert!(
+                r.iter().chain(&j).all(|x| x.is_finite()),
+                "{}: {r:?} {j:?}",
+                ir.name
+            );
+            // v^1.5 has an infinite second derivative at rest.
+            let finite = h.iter().all(|x| x.is_finite());
+            assert_eq!(finite, ir.name != "car_pow", "{}: {h:?}", ir.name);
+        }
+    }
+}
+
+#[test]
 fn compiled_wrong_lengths_are_errors() {
     let m = generated::Small;
     let v = [0.0; generated::Small::N_V];

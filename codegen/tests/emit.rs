@@ -9,7 +9,9 @@ mod common;
 use vdm_codegen::emit::{emit, emit_models, EmitError, EmitOptions};
 use vdm_codegen::ir::CompiledIr;
 
-/// The models of `tests/generated/`: the test models, and one whose name would clash.
+/// The models of `tests/generated/`: the test models, one whose name would
+/// clash, and the models of `tests/fixtures/untaken.vdm` (which
+/// `tests/nonsmooth.rs` of the workspace solves compiled).
 fn models() -> Vec<CompiledIr> {
     let mut clashing = common::small();
     clashing.name = "model".into();
@@ -19,8 +21,10 @@ fn models() -> Vec<CompiledIr> {
         common::all_ops(),
         clashing,
         common::param_ops(),
+        common::untaken(),
     ]
-    .iter()
+    .into_iter()
+    .chain(common::untaken_fixture_models())
     .map(|m| m.compile().expect("valid model"))
     .collect()
 }

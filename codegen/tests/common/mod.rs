@@ -274,3 +274,62 @@ pub fn param_ops() -> ModelIr {
 pub fn param_ops_point(rng: &mut Rng) -> Vec<f64> {
     (0..4).map(|_| rng.range(0.5, 1.5)).collect()
 }
+
+/// A model whose rows select, with `if`, `min` and `max`, a finite branch
+/// at every point of [`untaken_point`], and leave out one that is infinite or
+/// NaN there (or whose derivatives are): `1 / b` at `b = 0`, `sqrt` and `log`
+/// of negative numbers, nested selects, a node shared by two untaken
+/// branches, one node in both branches of an `if`. Controls `a, b`,
+/// parameter `k`.
+pub fn untaken() -> ModelIr {
+    build(&Spec {
+        name: "untaken",
+        states: &[],
+        algebraic: &[],
+        controls: &["a", "b"],
+        params: &[("k", 0.7)],
+        equations: &[],
+        constraints: &[
+            ("if_inf", "if(a < 1, 3 * a^2 * b * k, k / b)", -10.0, 10.0),
+            ("if_nan", "if(a < 1, a * b, sqrt(b - 2) * k)", -10.0, 10.0),
+            ("min_inf", "min(2 + a * b, k / b^2)", -10.0, 10.0),
+            ("max_nan", "max(a * b * k, log(b - 2))", -10.0, 10.0),
+        ],
+        objectives: &[
+            (
+                "nested",
+                "if(a < 0, if(b < 3, a * b^2, log(b - 3)), if(b > 2, sqrt(b - 2), a^2 * exp(b)))",
+            ),
+            ("shared", "if(a < 1, a, 1 / b) * if(a < 2, b * k, 1 / b)"),
+            ("abs_branch", "if(a < 1, k * a * b^2, abs(1 / b))"),
+            ("both_sides", "if(a < 0, sin(a * b), cos(a * b)) * k"),
+        ],
+        outputs: &[],
+    })
+}
+
+/// A point of [`untaken`]: `[a, b]` with `a` in `[-1, 0.9]` and `b = 0` for
+/// every other point, else `b` in `[-1, 1]`.
+pub fn untaken_point(rng: &mut Rng) -> Vec<f64> {
+    let a = rng.range(-1.0, 0.9);
+    let b = rng.range(-1.0, 1.0);
+    vec![a, if rng.unit() < 0.5 { 0.0 } else { b }]
+}
+
+/// `tests/fixtures/untaken.vdm`.
+pub fn untaken_fixture() -> std::path::PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures/untaken.vdm")
+}
+
+/// The models of `tests/fixtures/untaken.vdm`, lowered as a solve of one of
+/// its problems lowers them.
+pub fn untaken_fixture_models() -> Vec<ModelIr> {
+    let checked = vdm_dsl::check_files(&[untaken_fixture()]);
+    assert!(!checked.has_errors(), "{}", checked.render());
+    let program = checked.program.expect("a checked program");
+    program
+        .models
+        .iter()
+        .map(|m| vdm_codegen::lower::lower(&program, m, None).expect("lowers"))
+        .collect()
+}

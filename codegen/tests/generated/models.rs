@@ -4000,139 +4000,142 @@ pub mod all_ops {
             let t95 = if t23 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t97 = if t95 != 0.0f64 { (-1f64) } else { 1f64 };
             let t98 = if v[0] <= v[2] { 1.0f64 } else { 0.0f64 };
-            let t99 = if t98 != 0.0f64 { 1f64 } else { 0f64 };
-            let t100 = t26 * t99;
-            let t101 = t97 + t100;
-            let t102 = t16 * t16;
-            let t103 = t13 + t102;
-            let t104 = t16 / t103;
-            let t105 = 3f64 * t13;
-            let t106 = t104 + t105;
-            let t107 = if t50 != 0.0f64 { v[1] } else { 0f64 };
-            let t108 = t23 * t23;
-            let t110 = t108 + 0.010000000000000002f64;
-            let t111 = t110.sqrt();
-            let t112 = t23 / t111;
-            let t114 = t112 + 1f64;
-            let t115 = 1f64 - t112;
-            let t116 = 0.5f64 * t115;
-            let t117 = t56 * t116;
-            let t118 = t59 * t117;
-            let t119 = t107 + t118;
-            let t120 = t69 * t71;
-            let t121 = if t65 != 0.0f64 { 0f64 } else { t120 };
-            let t122 = 1f64 / t16;
-            let t123 = 1f64 / t77;
-            let t124 = v[2] * t123;
-            let t126 = t122 - t124;
-            let t127 = p[0] - 1f64;
-            let t128 = t80.powf(t127);
-            let t129 = p[0] * t128;
-            let t130 = t126 + t129;
-            let t131 = v[1] * v[1];
-            let t132 = t131 + 1f64;
-            let t133 = 1f64 / t132;
-            let t134 = t5 * t133;
-            let t135 = v[0] * t87;
-            let t137 = t134 + t135;
-            let t138 = 0.5f64 / t17;
-            let t139 = t15 * t138;
-            let t140 = if t95 != 0.0f64 { 1f64 } else { (-1f64) };
-            let t141 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
-            let t142 = if t141 != 0.0f64 { 1f64 } else { 0f64 };
-            let t143 = t25 * t142;
-            let t144 = t140 + t143;
-            let t145 = v[0] / t103;
-            let t147 = v[2] - 1f64;
-            let t148 = t16.powf(t147);
-            let t149 = v[2] * t148;
-            let t150 = t149 - t145;
-            let t151 = {
+            let t99 = if v[2].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t100 = if t98 != 0.0f64 || t99 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = if t100 != 0.0f64 { 1f64 } else { 0f64 };
+            let t102 = t26 * t101;
+            let t103 = t97 + t102;
+            let t104 = t16 * t16;
+            let t105 = t13 + t104;
+            let t106 = t16 / t105;
+            let t107 = 3f64 * t13;
+            let t108 = t106 + t107;
+            let t109 = if t50 != 0.0f64 { v[1] } else { 0f64 };
+            let t110 = t23 * t23;
+            let t112 = t110 + 0.010000000000000002f64;
+            let t113 = t112.sqrt();
+            let t114 = t23 / t113;
+            let t116 = t114 + 1f64;
+            let t117 = 1f64 - t114;
+            let t118 = 0.5f64 * t117;
+            let t119 = t56 * t118;
+            let t120 = t59 * t119;
+            let t121 = t109 + t120;
+            let t122 = t69 * t71;
+            let t123 = if t65 != 0.0f64 { 0f64 } else { t122 };
+            let t124 = 1f64 / t16;
+            let t125 = 1f64 / t77;
+            let t126 = v[2] * t125;
+            let t128 = t124 - t126;
+            let t129 = p[0] - 1f64;
+            let t130 = t80.powf(t129);
+            let t131 = p[0] * t130;
+            let t132 = t128 + t131;
+            let t133 = v[1] * v[1];
+            let t134 = t133 + 1f64;
+            let t135 = 1f64 / t134;
+            let t136 = t5 * t135;
+            let t137 = v[0] * t87;
+            let t139 = t136 + t137;
+            let t140 = 0.5f64 / t17;
+            let t141 = t15 * t140;
+            let t142 = if t95 != 0.0f64 { 1f64 } else { (-1f64) };
+            let t143 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
+            let t144 = if t99 != 0.0f64 || t143 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t145 = if t144 != 0.0f64 { 1f64 } else { 0f64 };
+            let t146 = t25 * t145;
+            let t147 = t142 + t146;
+            let t148 = v[0] / t105;
+            let t150 = v[2] - 1f64;
+            let t151 = t16.powf(t150);
+            let t152 = v[2] * t151;
+            let t153 = t152 - t148;
+            let t154 = {
                 let s = v[1] * v[1];
                 s * s
             };
-            let t152 = 5f64 * t151;
-            let t153 = t150 + t152;
-            let t154 = if t50 != 0.0f64 { v[0] } else { 0f64 };
-            let t155 = 0.5f64 * t114;
-            let t156 = v[1] - v[2];
-            let t157 = t156 * t156;
-            let t159 = t157 + 0.04000000000000001f64;
-            let t160 = t159.sqrt();
-            let t161 = t156 / t160;
-            let t162 = t161 + 1f64;
-            let t163 = 1f64 - t161;
-            let t164 = 0.5f64 * t162;
-            let t165 = t56 * t155;
-            let t166 = t54 * t164;
-            let t167 = t165 + t166;
-            let t168 = t59 * t167;
-            let t169 = t154 + t168;
-            let t170 = if t65 != 0.0f64 { 0f64 } else { t72 };
-            let t171 = t74 / t16;
-            let t173 = v[1].cos();
-            let t174 = t78 / t77;
-            let t175 = t173 * t174;
-            let t177 = t175 - t171;
-            let t178 = t21 * t21;
-            let t179 = 1f64 - t178;
-            let t180 = p[0] * t179;
-            let t181 = if t98 != 0.0f64 { 0f64 } else { 1f64 };
-            let t182 = if t141 != 0.0f64 { 0f64 } else { 1f64 };
-            let t183 = t26 * t181;
-            let t184 = t25 * t182;
-            let t185 = t183 + t184;
-            let t186 = if v[2] < 0f64 { 1.0f64 } else { 0.0f64 };
-            let t187 = if t186 != 0.0f64 { (-1f64) } else { 1f64 };
-            let t188 = t185 + t187;
-            let t189 = t16.ln();
-            let t190 = t35 * t189;
-            let t192 = t37.powf(0.7f64);
-            let t193 = 1.7f64 * t192;
-            let t194 = t190 + t193;
-            let t195 = t45 / t44;
-            let t197 = t194 + t195;
-            let t198 = v[2].cos();
-            let t199 = if t50 != 0.0f64 { 0f64 } else { t198 };
-            let t200 = 0.5f64 * t163;
-            let t201 = t54 * t200;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t207 = t202 / t206;
-            let t209 = 1f64 - t207;
-            let t210 = 0.5f64 * t209;
-            let t211 = t59 * t201;
-            let t212 = t57 * t210;
-            let t213 = t211 + t212;
-            let t214 = t199 + t213;
-            let t215 = 2f64 * v[2];
-            let t216 = if t65 != 0.0f64 { t215 } else { 0f64 };
-            let t217 = v[0] * t123;
-            let t218 = -t217;
+            let t155 = 5f64 * t154;
+            let t156 = t153 + t155;
+            let t157 = if t50 != 0.0f64 { v[0] } else { 0f64 };
+            let t158 = 0.5f64 * t116;
+            let t159 = v[1] - v[2];
+            let t160 = t159 * t159;
+            let t162 = t160 + 0.04000000000000001f64;
+            let t163 = t162.sqrt();
+            let t164 = t159 / t163;
+            let t165 = t164 + 1f64;
+            let t166 = 1f64 - t164;
+            let t167 = 0.5f64 * t165;
+            let t168 = t56 * t158;
+            let t169 = t54 * t167;
+            let t170 = t168 + t169;
+            let t171 = t59 * t170;
+            let t172 = t157 + t171;
+            let t173 = if t65 != 0.0f64 { 0f64 } else { t72 };
+            let t174 = t74 / t16;
+            let t176 = v[1].cos();
+            let t177 = t78 / t77;
+            let t178 = t176 * t177;
+            let t180 = t178 - t174;
+            let t181 = t21 * t21;
+            let t182 = 1f64 - t181;
+            let t183 = p[0] * t182;
+            let t184 = if t100 != 0.0f64 { 0f64 } else { 1f64 };
+            let t185 = if t144 != 0.0f64 { 0f64 } else { 1f64 };
+            let t186 = t26 * t184;
+            let t187 = t25 * t185;
+            let t188 = t186 + t187;
+            let t189 = if v[2] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t190 = if t189 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t191 = t188 + t190;
+            let t192 = t16.ln();
+            let t193 = t35 * t192;
+            let t195 = t37.powf(0.7f64);
+            let t196 = 1.7f64 * t195;
+            let t197 = t193 + t196;
+            let t198 = t45 / t44;
+            let t200 = t197 + t198;
+            let t201 = v[2].cos();
+            let t202 = if t50 != 0.0f64 { 0f64 } else { t201 };
+            let t203 = 0.5f64 * t166;
+            let t204 = t54 * t203;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t210 = t205 / t209;
+            let t212 = 1f64 - t210;
+            let t213 = 0.5f64 * t212;
+            let t214 = t59 * t204;
+            let t215 = t57 * t213;
+            let t216 = t214 + t215;
+            let t217 = t202 + t216;
+            let t218 = 2f64 * v[2];
+            let t219 = if t65 != 0.0f64 { t218 } else { 0f64 };
+            let t220 = v[0] * t125;
+            let t221 = -t220;
             values[0] = t90;
-            values[1] = t137;
+            values[1] = t139;
             values[2] = t6;
             values[3] = t94;
-            values[4] = t139;
-            values[5] = t180;
-            values[6] = t101;
-            values[7] = t144;
-            values[8] = t188;
-            values[9] = t106;
-            values[10] = t153;
-            values[11] = t197;
-            values[12] = t119;
-            values[13] = t169;
-            values[14] = t214;
-            values[15] = t121;
-            values[16] = t170;
-            values[17] = t216;
-            values[18] = t130;
-            values[19] = t177;
-            values[20] = t218;
+            values[4] = t141;
+            values[5] = t183;
+            values[6] = t103;
+            values[7] = t147;
+            values[8] = t191;
+            values[9] = t108;
+            values[10] = t156;
+            values[11] = t200;
+            values[12] = t121;
+            values[13] = t172;
+            values[14] = t217;
+            values[15] = t123;
+            values[16] = t173;
+            values[17] = t219;
+            values[18] = t132;
+            values[19] = t180;
+            values[20] = t221;
         }
         /// Hessian values at `(v, p, lambda)`.
         pub fn hessian_fixed(
@@ -4195,300 +4198,305 @@ pub mod all_ops {
             let t92 = 1f64 / t14;
             let t93 = t91 * t92;
             let t98 = if v[0] <= v[2] { 1.0f64 } else { 0.0f64 };
-            let t99 = if t98 != 0.0f64 { 1f64 } else { 0f64 };
-            let t102 = t16 * t16;
-            let t103 = t13 + t102;
-            let t104 = t16 / t103;
-            let t108 = t23 * t23;
-            let t110 = t108 + 0.010000000000000002f64;
-            let t111 = t110.sqrt();
-            let t112 = t23 / t111;
-            let t114 = t112 + 1f64;
-            let t115 = 1f64 - t112;
-            let t116 = 0.5f64 * t115;
-            let t117 = t56 * t116;
-            let t122 = 1f64 / t16;
-            let t123 = 1f64 / t77;
-            let t124 = v[2] * t123;
-            let t127 = p[0] - 1f64;
-            let t131 = v[1] * v[1];
-            let t132 = t131 + 1f64;
-            let t133 = 1f64 / t132;
-            let t138 = 0.5f64 / t17;
-            let t141 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
-            let t142 = if t141 != 0.0f64 { 1f64 } else { 0f64 };
-            let t145 = v[0] / t103;
-            let t147 = v[2] - 1f64;
-            let t148 = t16.powf(t147);
-            let t149 = v[2] * t148;
-            let t155 = 0.5f64 * t114;
-            let t156 = v[1] - v[2];
-            let t157 = t156 * t156;
-            let t159 = t157 + 0.04000000000000001f64;
-            let t160 = t159.sqrt();
-            let t161 = t156 / t160;
-            let t162 = t161 + 1f64;
-            let t163 = 1f64 - t161;
-            let t164 = 0.5f64 * t162;
-            let t165 = t56 * t155;
-            let t166 = t54 * t164;
-            let t167 = t165 + t166;
-            let t171 = t74 / t16;
-            let t173 = v[1].cos();
-            let t174 = t78 / t77;
-            let t175 = t173 * t174;
-            let t178 = t21 * t21;
-            let t179 = 1f64 - t178;
-            let t180 = p[0] * t179;
-            let t181 = if t98 != 0.0f64 { 0f64 } else { 1f64 };
-            let t182 = if t141 != 0.0f64 { 0f64 } else { 1f64 };
-            let t189 = t16.ln();
-            let t190 = t35 * t189;
-            let t195 = t45 / t44;
-            let t200 = 0.5f64 * t163;
-            let t201 = t54 * t200;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t207 = t202 / t206;
-            let t209 = 1f64 - t207;
-            let t210 = 0.5f64 * t209;
-            let t228 = t123 * lambda[6];
-            let t230 = t174 * lambda[6];
-            let t242 = if t65 != 0.0f64 { lambda[5] } else { 0f64 };
-            let t243 = if t65 != 0.0f64 { 0f64 } else { lambda[5] };
-            let t245 = t70 * t243;
-            let t246 = t71 * t245;
-            let t253 = t59 * lambda[4];
-            let t254 = t57 * lambda[4];
-            let t257 = t56 * t253;
-            let t258 = t54 * t253;
-            let t267 = if t50 != 0.0f64 { lambda[4] } else { 0f64 };
-            let t268 = if t50 != 0.0f64 { 0f64 } else { lambda[4] };
-            let t310 = t17 * lambda[1];
-            let t311 = t15 * lambda[1];
-            let t315 = t92 * t310;
-            let t319 = t87 * lambda[0];
-            let t321 = t267 + t319;
-            let t326 = t5 * lambda[0];
-            let t327 = t3 * lambda[0];
-            let t328 = t5 * t327;
-            let t334 = 2f64 * t1;
-            let t335 = t86 * t334;
-            let t336 = v[1] * t9;
-            let t337 = t92 / t14;
-            let t338 = t91 * t337;
-            let t340 = t104 / t103;
-            let t341 = t91 * t340;
-            let t343 = 3f64 * t91;
-            let t344 = 2f64 * t23;
-            let t345 = 0.5f64 / t111;
-            let t346 = t344 * t345;
-            let t347 = 1f64 / t111;
-            let t348 = t112 / t111;
-            let t349 = t346 * t348;
-            let t351 = t347 - t349;
-            let t352 = t349 - t347;
-            let t353 = 0.5f64 * t352;
-            let t354 = t127 - 1f64;
-            let t355 = t80.powf(t354);
-            let t356 = t127 * t355;
-            let t357 = p[0] * t356;
-            let t358 = 1f64 / t103;
-            let t359 = t145 / t103;
-            let t360 = t91 * t359;
-            let t362 = t358 - t360;
-            let t363 = 0.5f64 * t351;
-            let t364 = t122 * t122;
-            let t365 = t123 * t124;
-            let t366 = lambda[6] * t357;
-            let t367 = lambda[6] * t365;
-            let t368 = t173 * t367;
-            let t369 = lambda[6] * t364;
-            let t370 = t69 * t243;
-            let t371 = t71 * t370;
-            let t372 = t368 + t371;
-            let t373 = t117 * lambda[4];
-            let t374 = t210 * t373;
-            let t375 = t374 - t228;
-            let t376 = t116 * t253;
-            let t377 = t164 * t376;
-            let t378 = t200 * t376;
-            let t379 = t372 + t377;
-            let t380 = t375 + t378;
-            let t381 = t257 * t353;
-            let t382 = t257 * t363;
-            let t383 = t366 + t381;
-            let t384 = t379 + t382;
-            let t385 = -t369;
-            let t386 = lambda[3] * t343;
-            let t387 = t383 + t386;
-            let t388 = lambda[3] * t341;
-            let t390 = lambda[3] * t362;
-            let t391 = t387 - t388;
-            let t393 = t385 - t390;
-            let t394 = t99 * lambda[2];
-            let t395 = if t141 != 0.0f64 { t394 } else { 0f64 };
-            let t396 = if t141 != 0.0f64 { 0f64 } else { t394 };
-            let t397 = t384 + t395;
-            let t398 = t380 + t396;
-            let t399 = t93 * lambda[1];
-            let t400 = t138 * t399;
-            let t401 = t393 + t400;
-            let t402 = t397 + t401;
-            let t403 = t310 * t338;
-            let t405 = 2f64 * t315;
-            let t406 = t91 * t403;
-            let t408 = t405 - t406;
-            let t409 = t391 + t408;
-            let t410 = lambda[0] * t336;
-            let t411 = v[1] * t410;
-            let t412 = v[0] * t410;
-            let t413 = t321 + t412;
-            let t414 = t409 + t411;
-            let t415 = t402 + t413;
-            let t416 = lambda[0] * t335;
-            let t417 = t414 + t416;
-            let t418 = v[0] * t9;
-            let t419 = 2f64 * t16;
-            let t428 = t123 / t77;
-            let t429 = t173 * t428;
-            let t431 = 2f64 * v[1];
-            let t432 = t133 / t132;
-            let t433 = t431 * t432;
-            let t435 = t138 / t17;
-            let t436 = t138 * t435;
-            let t438 = t359 * t419;
-            let t440 = t147 - 1f64;
-            let t441 = t16.powf(t440);
-            let t442 = t147 * t441;
-            let t443 = v[2] * t442;
-            let t445 = v[1] * v[1] * v[1];
-            let t446 = 4f64 * t445;
-            let t447 = 5f64 * t446;
-            let t448 = 2f64 * t156;
-            let t449 = 0.5f64 / t160;
-            let t450 = t448 * t449;
-            let t451 = 1f64 / t160;
-            let t452 = t161 / t160;
-            let t453 = t450 * t452;
-            let t455 = t451 - t453;
-            let t456 = t453 - t451;
-            let t457 = 0.5f64 * t455;
-            let t458 = t122 * t171;
-            let t459 = -t458;
-            let t460 = t171 / t16;
-            let t462 = t459 - t460;
-            let t464 = t123 * t175;
-            let t465 = -t464;
-            let t466 = t174 / t77;
-            let t467 = t173 * t466;
-            let t469 = t465 - t467;
-            let t470 = t149 * t189;
-            let t471 = t35 * t122;
-            let t472 = t470 + t471;
-            let t473 = 0.5f64 * t456;
-            let t474 = lambda[6] * t429;
-            let t476 = lambda[6] * t469;
-            let t477 = t76 * t230;
-            let t479 = t173 * t476;
-            let t480 = t479 - t477;
-            let t483 = v[0] * t474;
-            let t487 = lambda[6] * t462;
-            let t489 = t246 + t480;
-            let t491 = t167 * lambda[4];
-            let t492 = t210 * t491;
-            let t493 = t483 + t492;
-            let t494 = t164 * t253;
-            let t495 = t155 * t253;
-            let t496 = t258 * t457;
-            let t497 = t164 * t495;
-            let t498 = t496 + t497;
-            let t499 = t258 * t473;
-            let t500 = t200 * t495;
+            let t99 = if v[2].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t100 = if t98 != 0.0f64 || t99 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = if t100 != 0.0f64 { 1f64 } else { 0f64 };
+            let t104 = t16 * t16;
+            let t105 = t13 + t104;
+            let t106 = t16 / t105;
+            let t110 = t23 * t23;
+            let t112 = t110 + 0.010000000000000002f64;
+            let t113 = t112.sqrt();
+            let t114 = t23 / t113;
+            let t116 = t114 + 1f64;
+            let t117 = 1f64 - t114;
+            let t118 = 0.5f64 * t117;
+            let t119 = t56 * t118;
+            let t124 = 1f64 / t16;
+            let t125 = 1f64 / t77;
+            let t126 = v[2] * t125;
+            let t129 = p[0] - 1f64;
+            let t133 = v[1] * v[1];
+            let t134 = t133 + 1f64;
+            let t135 = 1f64 / t134;
+            let t140 = 0.5f64 / t17;
+            let t143 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
+            let t144 = if t99 != 0.0f64 || t143 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t145 = if t144 != 0.0f64 { 1f64 } else { 0f64 };
+            let t148 = v[0] / t105;
+            let t150 = v[2] - 1f64;
+            let t151 = t16.powf(t150);
+            let t152 = v[2] * t151;
+            let t158 = 0.5f64 * t116;
+            let t159 = v[1] - v[2];
+            let t160 = t159 * t159;
+            let t162 = t160 + 0.04000000000000001f64;
+            let t163 = t162.sqrt();
+            let t164 = t159 / t163;
+            let t165 = t164 + 1f64;
+            let t166 = 1f64 - t164;
+            let t167 = 0.5f64 * t165;
+            let t168 = t56 * t158;
+            let t169 = t54 * t167;
+            let t170 = t168 + t169;
+            let t174 = t74 / t16;
+            let t176 = v[1].cos();
+            let t177 = t78 / t77;
+            let t178 = t176 * t177;
+            let t181 = t21 * t21;
+            let t182 = 1f64 - t181;
+            let t183 = p[0] * t182;
+            let t184 = if t100 != 0.0f64 { 0f64 } else { 1f64 };
+            let t185 = if t144 != 0.0f64 { 0f64 } else { 1f64 };
+            let t192 = t16.ln();
+            let t193 = t35 * t192;
+            let t198 = t45 / t44;
+            let t203 = 0.5f64 * t166;
+            let t204 = t54 * t203;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t210 = t205 / t209;
+            let t212 = 1f64 - t210;
+            let t213 = 0.5f64 * t212;
+            let t231 = t125 * lambda[6];
+            let t233 = t177 * lambda[6];
+            let t246 = t70 * lambda[5];
+            let t247 = t71 * t246;
+            let t251 = t59 * lambda[4];
+            let t252 = t57 * lambda[4];
+            let t255 = t56 * t251;
+            let t256 = t54 * t251;
+            let t297 = t17 * lambda[1];
+            let t298 = t15 * lambda[1];
+            let t302 = t92 * t297;
+            let t306 = t87 * lambda[0];
+            let t308 = if t50 != 0.0f64 { lambda[4] } else { 0f64 };
+            let t309 = t306 + t308;
+            let t314 = t5 * lambda[0];
+            let t315 = t3 * lambda[0];
+            let t316 = t5 * t315;
+            let t328 = if t65 != 0.0f64 { 0f64 } else { t247 };
+            let t338 = 2f64 * t1;
+            let t339 = t86 * t338;
+            let t340 = v[1] * t9;
+            let t341 = t92 / t14;
+            let t342 = t91 * t341;
+            let t344 = t106 / t105;
+            let t345 = t91 * t344;
+            let t347 = 3f64 * t91;
+            let t348 = 2f64 * t23;
+            let t349 = 0.5f64 / t113;
+            let t350 = t348 * t349;
+            let t351 = 1f64 / t113;
+            let t352 = t114 / t113;
+            let t353 = t350 * t352;
+            let t355 = t351 - t353;
+            let t356 = t353 - t351;
+            let t357 = 0.5f64 * t356;
+            let t358 = t129 - 1f64;
+            let t359 = t80.powf(t358);
+            let t360 = t129 * t359;
+            let t361 = p[0] * t360;
+            let t362 = 1f64 / t105;
+            let t363 = t148 / t105;
+            let t364 = t91 * t363;
+            let t366 = t362 - t364;
+            let t367 = 0.5f64 * t355;
+            let t368 = t124 * t124;
+            let t369 = t125 * t126;
+            let t370 = lambda[6] * t361;
+            let t371 = lambda[6] * t369;
+            let t372 = t176 * t371;
+            let t373 = lambda[6] * t368;
+            let t374 = t69 * lambda[5];
+            let t375 = t71 * t374;
+            let t376 = t119 * lambda[4];
+            let t377 = t213 * t376;
+            let t378 = t377 - t231;
+            let t379 = t118 * t251;
+            let t380 = t167 * t379;
+            let t381 = t203 * t379;
+            let t382 = t372 + t380;
+            let t383 = t378 + t381;
+            let t384 = t255 * t357;
+            let t385 = t255 * t367;
+            let t386 = t370 + t384;
+            let t387 = t382 + t385;
+            let t388 = -t373;
+            let t389 = lambda[3] * t347;
+            let t390 = t386 + t389;
+            let t391 = lambda[3] * t345;
+            let t393 = lambda[3] * t366;
+            let t394 = t390 - t391;
+            let t396 = t388 - t393;
+            let t397 = t101 * lambda[2];
+            let t398 = t93 * lambda[1];
+            let t399 = t140 * t398;
+            let t400 = t396 + t399;
+            let t401 = t387 + t400;
+            let t402 = t297 * t342;
+            let t404 = 2f64 * t302;
+            let t405 = t91 * t402;
+            let t407 = t404 - t405;
+            let t408 = t394 + t407;
+            let t409 = lambda[0] * t340;
+            let t410 = v[1] * t409;
+            let t411 = v[0] * t409;
+            let t412 = t309 + t411;
+            let t413 = t408 + t410;
+            let t414 = t401 + t412;
+            let t415 = if t144 != 0.0f64 { 0f64 } else { t397 };
+            let t416 = t383 + t415;
+            let t417 = if t65 != 0.0f64 { 0f64 } else { t375 };
+            let t418 = t414 + t417;
+            let t419 = if t144 != 0.0f64 { t397 } else { 0f64 };
+            let t420 = t418 + t419;
+            let t421 = lambda[0] * t339;
+            let t422 = t413 + t421;
+            let t423 = v[0] * t9;
+            let t424 = 2f64 * t16;
+            let t433 = t125 / t77;
+            let t434 = t176 * t433;
+            let t436 = 2f64 * v[1];
+            let t437 = t135 / t134;
+            let t438 = t436 * t437;
+            let t440 = t140 / t17;
+            let t441 = t140 * t440;
+            let t443 = t363 * t424;
+            let t445 = t150 - 1f64;
+            let t446 = t16.powf(t445);
+            let t447 = t150 * t446;
+            let t448 = v[2] * t447;
+            let t450 = v[1] * v[1] * v[1];
+            let t451 = 4f64 * t450;
+            let t452 = 5f64 * t451;
+            let t453 = 2f64 * t159;
+            let t454 = 0.5f64 / t163;
+            let t455 = t453 * t454;
+            let t456 = 1f64 / t163;
+            let t457 = t164 / t163;
+            let t458 = t455 * t457;
+            let t460 = t456 - t458;
+            let t461 = t458 - t456;
+            let t462 = 0.5f64 * t460;
+            let t463 = t124 * t174;
+            let t464 = -t463;
+            let t465 = t174 / t16;
+            let t467 = t464 - t465;
+            let t469 = t125 * t178;
+            let t470 = -t469;
+            let t471 = t177 / t77;
+            let t472 = t176 * t471;
+            let t474 = t470 - t472;
+            let t475 = t152 * t192;
+            let t476 = t35 * t124;
+            let t477 = t475 + t476;
+            let t478 = 0.5f64 * t461;
+            let t479 = lambda[6] * t434;
+            let t481 = lambda[6] * t474;
+            let t482 = t76 * t233;
+            let t484 = t176 * t481;
+            let t485 = t484 - t482;
+            let t488 = v[0] * t479;
+            let t492 = lambda[6] * t467;
+            let t494 = t170 * lambda[4];
+            let t495 = t213 * t494;
+            let t496 = t488 + t495;
+            let t497 = t167 * t251;
+            let t498 = t158 * t251;
+            let t499 = t256 * t462;
+            let t500 = t167 * t498;
             let t501 = t499 + t500;
-            let t502 = t489 + t498;
-            let t503 = t493 + t501;
-            let t506 = t155 * t494;
-            let t507 = t381 + t506;
-            let t509 = t502 + t507;
-            let t510 = lambda[3] * t447;
-            let t511 = t509 + t510;
-            let t512 = lambda[3] * t443;
-            let t513 = lambda[3] * t472;
-            let t515 = t512 - t487;
-            let t516 = t503 + t513;
-            let t518 = lambda[3] * t438;
-            let t521 = t515 + t518;
-            let t522 = t142 * lambda[2];
-            let t524 = if t98 != 0.0f64 { 0f64 } else { t522 };
-            let t526 = t516 + t524;
-            let t528 = t311 * t436;
-            let t530 = t521 - t528;
-            let t531 = t511 + t530;
-            let t535 = lambda[0] * t418;
-            let t538 = v[0] * t535;
-            let t540 = t531 + t538;
-            let t541 = t133 * lambda[0];
-            let t542 = t5 * t541;
-            let t543 = t526 + t542;
-            let t544 = t326 * t433;
-            let t546 = t540 - t544;
-            let t554 = 2f64 * t21;
-            let t555 = t180 * t554;
-            let t557 = t189 * t190;
-            let t559 = t37.powf((-0.30000000000000004f64));
-            let t560 = 0.7f64 * t559;
-            let t561 = 1.7f64 * t560;
-            let t562 = t45 * t195;
-            let t563 = -t562;
-            let t564 = t195 / t44;
-            let t566 = t563 - t564;
-            let t568 = 2f64 * t202;
-            let t569 = 0.5f64 / t206;
-            let t570 = t568 * t569;
-            let t571 = 1f64 / t206;
-            let t572 = t207 / t206;
-            let t573 = t570 * t572;
-            let t576 = t573 - t571;
-            let t577 = 0.5f64 * t576;
-            let t580 = 2f64 * t242;
-            let t581 = t210 * lambda[4];
-            let t582 = t201 * lambda[4];
-            let t583 = t254 * t577;
-            let t584 = t210 * t582;
-            let t585 = t583 + t584;
-            let t586 = t580 + t585;
-            let t590 = t54 * t581;
-            let t593 = t200 * t590;
-            let t594 = t496 + t593;
-            let t596 = t586 + t594;
-            let t601 = t51 * t268;
-            let t603 = t596 - t601;
-            let t604 = lambda[3] * t566;
-            let t605 = t603 + t604;
-            let t606 = lambda[3] * t561;
-            let t607 = t605 + t606;
-            let t609 = lambda[3] * t557;
-            let t610 = t607 + t609;
-            let t611 = t182 * lambda[2];
-            let t612 = t181 * lambda[2];
-            let t614 = if t141 != 0.0f64 { 0f64 } else { t612 };
-            let t616 = t610 + t614;
-            let t618 = if t98 != 0.0f64 { 0f64 } else { t611 };
-            let t620 = t616 + t618;
-            let t621 = lambda[1] * t555;
-            let t623 = p[0] * t621;
-            let t625 = t620 - t623;
-            let t627 = t328 + t625;
-            values[0] = t417;
-            values[1] = t415;
-            values[2] = t546;
-            values[3] = t398;
-            values[4] = t543;
-            values[5] = t627;
+            let t502 = t256 * t478;
+            let t503 = t203 * t498;
+            let t504 = t502 + t503;
+            let t505 = t485 + t501;
+            let t506 = t496 + t504;
+            let t509 = t158 * t497;
+            let t510 = t384 + t509;
+            let t512 = t505 + t510;
+            let t513 = lambda[3] * t452;
+            let t514 = t512 + t513;
+            let t515 = lambda[3] * t448;
+            let t516 = lambda[3] * t477;
+            let t518 = t515 - t492;
+            let t519 = t506 + t516;
+            let t521 = lambda[3] * t443;
+            let t524 = t518 + t521;
+            let t525 = t145 * lambda[2];
+            let t527 = t298 * t441;
+            let t529 = t524 - t527;
+            let t530 = t514 + t529;
+            let t534 = lambda[0] * t423;
+            let t537 = v[0] * t534;
+            let t539 = t530 + t537;
+            let t540 = t135 * lambda[0];
+            let t541 = t5 * t540;
+            let t542 = t519 + t541;
+            let t543 = if t100 != 0.0f64 { 0f64 } else { t525 };
+            let t544 = t542 + t543;
+            let t545 = t314 * t438;
+            let t547 = t539 - t545;
+            let t548 = t328 + t547;
+            let t559 = 2f64 * t21;
+            let t560 = t183 * t559;
+            let t562 = t192 * t193;
+            let t564 = t37.powf((-0.30000000000000004f64));
+            let t565 = 0.7f64 * t564;
+            let t566 = 1.7f64 * t565;
+            let t567 = t45 * t198;
+            let t568 = -t567;
+            let t569 = t198 / t44;
+            let t571 = t568 - t569;
+            let t573 = 2f64 * t205;
+            let t574 = 0.5f64 / t209;
+            let t575 = t573 * t574;
+            let t576 = 1f64 / t209;
+            let t577 = t210 / t209;
+            let t578 = t575 * t577;
+            let t581 = t578 - t576;
+            let t582 = 0.5f64 * t581;
+            let t585 = 2f64 * lambda[5];
+            let t586 = t213 * lambda[4];
+            let t587 = t204 * lambda[4];
+            let t588 = t252 * t582;
+            let t589 = t213 * t587;
+            let t590 = t588 + t589;
+            let t594 = t54 * t586;
+            let t597 = t203 * t594;
+            let t598 = t499 + t597;
+            let t600 = t590 + t598;
+            let t605 = t51 * lambda[4];
+            let t606 = -t605;
+            let t607 = lambda[3] * t571;
+            let t608 = t600 + t607;
+            let t609 = lambda[3] * t566;
+            let t610 = t608 + t609;
+            let t612 = lambda[3] * t562;
+            let t613 = t610 + t612;
+            let t614 = t185 * lambda[2];
+            let t615 = t184 * lambda[2];
+            let t616 = lambda[1] * t560;
+            let t618 = p[0] * t616;
+            let t620 = t613 - t618;
+            let t622 = t316 + t620;
+            let t623 = if t65 != 0.0f64 { t585 } else { 0f64 };
+            let t624 = t622 + t623;
+            let t625 = if t50 != 0.0f64 { 0f64 } else { t606 };
+            let t626 = t624 + t625;
+            let t627 = if t144 != 0.0f64 { 0f64 } else { t615 };
+            let t628 = t626 + t627;
+            let t629 = if t100 != 0.0f64 { 0f64 } else { t614 };
+            let t630 = t628 + t629;
+            values[0] = t422;
+            values[1] = t420;
+            values[2] = t548;
+            values[3] = t416;
+            values[4] = t544;
+            values[5] = t630;
         }
         /// Parameter Jacobian values at `(v, p)`.
         pub fn param_jacobian_fixed(v: &[f64; 3], p: &[f64; 1], out: &mut [f64; 3]) {
@@ -4505,23 +4513,23 @@ pub mod all_ops {
             let t57 = t54 * t56;
             let t80 = v[0] + 2f64;
             let t81 = t80.powf(p[0]);
-            let t178 = t21 * t21;
-            let t179 = 1f64 - t178;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t629 = v[2] * t179;
-            let t630 = 2f64 * t206;
-            let t631 = p[0] / t630;
-            let t633 = t57 * t631;
-            let t634 = -t633;
-            let t635 = t80.ln();
-            let t636 = t81 * t635;
-            out[0] = t629;
-            out[1] = t634;
-            out[2] = t636;
+            let t181 = t21 * t21;
+            let t182 = 1f64 - t181;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t636 = v[2] * t182;
+            let t637 = 2f64 * t209;
+            let t638 = p[0] / t637;
+            let t640 = t57 * t638;
+            let t641 = -t640;
+            let t642 = t80.ln();
+            let t643 = t81 * t642;
+            out[0] = t636;
+            out[1] = t641;
+            out[2] = t643;
         }
         /// Mixed Hessian values at `(v, p, lambda)`.
         pub fn mixed_hessian_fixed(
@@ -4549,33 +4557,33 @@ pub mod all_ops {
             };
             let t80 = v[0] + 2f64;
             let t81 = t80.powf(p[0]);
-            let t108 = t23 * t23;
-            let t110 = t108 + 0.010000000000000002f64;
-            let t111 = t110.sqrt();
-            let t112 = t23 / t111;
-            let t115 = 1f64 - t112;
-            let t116 = 0.5f64 * t115;
-            let t117 = t56 * t116;
-            let t127 = p[0] - 1f64;
-            let t128 = t80.powf(t127);
-            let t129 = p[0] * t128;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t373 = t117 * lambda[4];
-            let t630 = 2f64 * t206;
-            let t631 = p[0] / t630;
-            let t635 = t80.ln();
-            let t643 = 1f64 / t80;
-            let t644 = t129 * t635;
-            let t645 = t81 * t643;
-            let t646 = t644 + t645;
-            let t647 = lambda[6] * t646;
-            let t648 = t373 * t631;
-            let t650 = t647 - t648;
-            out[0] = t650;
+            let t110 = t23 * t23;
+            let t112 = t110 + 0.010000000000000002f64;
+            let t113 = t112.sqrt();
+            let t114 = t23 / t113;
+            let t117 = 1f64 - t114;
+            let t118 = 0.5f64 * t117;
+            let t119 = t56 * t118;
+            let t129 = p[0] - 1f64;
+            let t130 = t80.powf(t129);
+            let t131 = p[0] * t130;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t376 = t119 * lambda[4];
+            let t637 = 2f64 * t209;
+            let t638 = p[0] / t637;
+            let t642 = t80.ln();
+            let t650 = 1f64 / t80;
+            let t651 = t131 * t642;
+            let t652 = t81 * t650;
+            let t653 = t651 + t652;
+            let t654 = lambda[6] * t653;
+            let t655 = t376 * t638;
+            let t657 = t654 - t655;
+            out[0] = t657;
         }
         /// Entries 1..2 of `mixed_hessian`.
         #[inline(never)]
@@ -4594,33 +4602,33 @@ pub mod all_ops {
                 let d = v[1] - v[2];
                 (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
             };
-            let t108 = t23 * t23;
-            let t110 = t108 + 0.010000000000000002f64;
-            let t111 = t110.sqrt();
-            let t112 = t23 / t111;
-            let t114 = t112 + 1f64;
-            let t155 = 0.5f64 * t114;
-            let t156 = v[1] - v[2];
-            let t157 = t156 * t156;
-            let t159 = t157 + 0.04000000000000001f64;
-            let t160 = t159.sqrt();
-            let t161 = t156 / t160;
-            let t162 = t161 + 1f64;
-            let t164 = 0.5f64 * t162;
-            let t165 = t56 * t155;
-            let t166 = t54 * t164;
-            let t167 = t165 + t166;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t491 = t167 * lambda[4];
-            let t630 = 2f64 * t206;
-            let t631 = p[0] / t630;
-            let t651 = t491 * t631;
-            let t652 = -t651;
-            out[1] = t652;
+            let t110 = t23 * t23;
+            let t112 = t110 + 0.010000000000000002f64;
+            let t113 = t112.sqrt();
+            let t114 = t23 / t113;
+            let t116 = t114 + 1f64;
+            let t158 = 0.5f64 * t116;
+            let t159 = v[1] - v[2];
+            let t160 = t159 * t159;
+            let t162 = t160 + 0.04000000000000001f64;
+            let t163 = t162.sqrt();
+            let t164 = t159 / t163;
+            let t165 = t164 + 1f64;
+            let t167 = 0.5f64 * t165;
+            let t168 = t56 * t158;
+            let t169 = t54 * t167;
+            let t170 = t168 + t169;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t494 = t170 * lambda[4];
+            let t637 = 2f64 * t209;
+            let t638 = p[0] / t637;
+            let t658 = t494 * t638;
+            let t659 = -t658;
+            out[1] = t659;
         }
         /// Entries 2..3 of `mixed_hessian`.
         #[inline(never)]
@@ -4641,43 +4649,43 @@ pub mod all_ops {
                 (v[1] + v[2] + (d * d + 0.2f64 * 0.2f64).sqrt()) * 0.5f64
             };
             let t57 = t54 * t56;
-            let t156 = v[1] - v[2];
-            let t157 = t156 * t156;
-            let t159 = t157 + 0.04000000000000001f64;
-            let t160 = t159.sqrt();
-            let t161 = t156 / t160;
-            let t163 = 1f64 - t161;
-            let t178 = t21 * t21;
-            let t179 = 1f64 - t178;
-            let t180 = p[0] * t179;
-            let t200 = 0.5f64 * t163;
-            let t201 = t54 * t200;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t254 = t57 * lambda[4];
-            let t307 = t179 * lambda[1];
-            let t554 = 2f64 * t21;
-            let t555 = t180 * t554;
-            let t568 = 2f64 * t202;
-            let t569 = 0.5f64 / t206;
-            let t570 = t568 * t569;
-            let t582 = t201 * lambda[4];
-            let t621 = lambda[1] * t555;
-            let t630 = 2f64 * t206;
-            let t631 = p[0] / t630;
-            let t653 = 2f64 * t570;
-            let t654 = t631 / t630;
-            let t655 = t653 * t654;
-            let t657 = t582 * t631;
-            let t658 = t254 * t655;
-            let t661 = t658 - t657;
-            let t662 = v[2] * t621;
-            let t664 = t307 - t662;
-            let t665 = t661 + t664;
-            out[2] = t665;
+            let t159 = v[1] - v[2];
+            let t160 = t159 * t159;
+            let t162 = t160 + 0.04000000000000001f64;
+            let t163 = t162.sqrt();
+            let t164 = t159 / t163;
+            let t166 = 1f64 - t164;
+            let t181 = t21 * t21;
+            let t182 = 1f64 - t181;
+            let t183 = p[0] * t182;
+            let t203 = 0.5f64 * t166;
+            let t204 = t54 * t203;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t252 = t57 * lambda[4];
+            let t294 = t182 * lambda[1];
+            let t559 = 2f64 * t21;
+            let t560 = t183 * t559;
+            let t573 = 2f64 * t205;
+            let t574 = 0.5f64 / t209;
+            let t575 = t573 * t574;
+            let t587 = t204 * lambda[4];
+            let t616 = lambda[1] * t560;
+            let t637 = 2f64 * t209;
+            let t638 = p[0] / t637;
+            let t660 = 2f64 * t575;
+            let t661 = t638 / t637;
+            let t662 = t660 * t661;
+            let t664 = t587 * t638;
+            let t665 = t252 * t662;
+            let t668 = t665 - t664;
+            let t669 = v[2] * t616;
+            let t671 = t294 - t669;
+            let t672 = t668 + t671;
+            out[2] = t672;
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 3], p: &[f64; 1], out: &mut [f64; 1]) {
@@ -4781,118 +4789,121 @@ pub mod all_ops {
             let t95 = if t23 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t97 = if t95 != 0.0f64 { (-1f64) } else { 1f64 };
             let t98 = if v[0] <= v[2] { 1.0f64 } else { 0.0f64 };
-            let t99 = if t98 != 0.0f64 { 1f64 } else { 0f64 };
-            let t100 = t26 * t99;
-            let t101 = t97 + t100;
-            let t102 = t16 * t16;
-            let t103 = t13 + t102;
-            let t104 = t16 / t103;
-            let t105 = 3f64 * t13;
-            let t106 = t104 + t105;
-            let t107 = if t50 != 0.0f64 { v[1] } else { 0f64 };
-            let t108 = t23 * t23;
-            let t110 = t108 + 0.010000000000000002f64;
-            let t111 = t110.sqrt();
-            let t112 = t23 / t111;
-            let t114 = t112 + 1f64;
-            let t115 = 1f64 - t112;
-            let t116 = 0.5f64 * t115;
-            let t117 = t56 * t116;
-            let t118 = t59 * t117;
-            let t119 = t107 + t118;
-            let t120 = t69 * t71;
-            let t121 = if t65 != 0.0f64 { 0f64 } else { t120 };
-            let t122 = 1f64 / t16;
-            let t123 = 1f64 / t77;
-            let t124 = v[2] * t123;
-            let t126 = t122 - t124;
-            let t127 = p[0] - 1f64;
-            let t128 = t80.powf(t127);
-            let t129 = p[0] * t128;
-            let t130 = t126 + t129;
-            let t131 = v[1] * v[1];
-            let t132 = t131 + 1f64;
-            let t133 = 1f64 / t132;
-            let t134 = t5 * t133;
-            let t135 = v[0] * t87;
-            let t137 = t134 + t135;
-            let t138 = 0.5f64 / t17;
-            let t139 = t15 * t138;
-            let t140 = if t95 != 0.0f64 { 1f64 } else { (-1f64) };
-            let t141 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
-            let t142 = if t141 != 0.0f64 { 1f64 } else { 0f64 };
-            let t143 = t25 * t142;
-            let t144 = t140 + t143;
-            let t145 = v[0] / t103;
-            let t147 = v[2] - 1f64;
-            let t148 = t16.powf(t147);
-            let t149 = v[2] * t148;
-            let t150 = t149 - t145;
-            let t151 = {
+            let t99 = if v[2].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t100 = if t98 != 0.0f64 || t99 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = if t100 != 0.0f64 { 1f64 } else { 0f64 };
+            let t102 = t26 * t101;
+            let t103 = t97 + t102;
+            let t104 = t16 * t16;
+            let t105 = t13 + t104;
+            let t106 = t16 / t105;
+            let t107 = 3f64 * t13;
+            let t108 = t106 + t107;
+            let t109 = if t50 != 0.0f64 { v[1] } else { 0f64 };
+            let t110 = t23 * t23;
+            let t112 = t110 + 0.010000000000000002f64;
+            let t113 = t112.sqrt();
+            let t114 = t23 / t113;
+            let t116 = t114 + 1f64;
+            let t117 = 1f64 - t114;
+            let t118 = 0.5f64 * t117;
+            let t119 = t56 * t118;
+            let t120 = t59 * t119;
+            let t121 = t109 + t120;
+            let t122 = t69 * t71;
+            let t123 = if t65 != 0.0f64 { 0f64 } else { t122 };
+            let t124 = 1f64 / t16;
+            let t125 = 1f64 / t77;
+            let t126 = v[2] * t125;
+            let t128 = t124 - t126;
+            let t129 = p[0] - 1f64;
+            let t130 = t80.powf(t129);
+            let t131 = p[0] * t130;
+            let t132 = t128 + t131;
+            let t133 = v[1] * v[1];
+            let t134 = t133 + 1f64;
+            let t135 = 1f64 / t134;
+            let t136 = t5 * t135;
+            let t137 = v[0] * t87;
+            let t139 = t136 + t137;
+            let t140 = 0.5f64 / t17;
+            let t141 = t15 * t140;
+            let t142 = if t95 != 0.0f64 { 1f64 } else { (-1f64) };
+            let t143 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
+            let t144 = if t99 != 0.0f64 || t143 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t145 = if t144 != 0.0f64 { 1f64 } else { 0f64 };
+            let t146 = t25 * t145;
+            let t147 = t142 + t146;
+            let t148 = v[0] / t105;
+            let t150 = v[2] - 1f64;
+            let t151 = t16.powf(t150);
+            let t152 = v[2] * t151;
+            let t153 = t152 - t148;
+            let t154 = {
                 let s = v[1] * v[1];
                 s * s
             };
-            let t152 = 5f64 * t151;
-            let t153 = t150 + t152;
-            let t154 = if t50 != 0.0f64 { v[0] } else { 0f64 };
-            let t155 = 0.5f64 * t114;
-            let t156 = v[1] - v[2];
-            let t157 = t156 * t156;
-            let t159 = t157 + 0.04000000000000001f64;
-            let t160 = t159.sqrt();
-            let t161 = t156 / t160;
-            let t162 = t161 + 1f64;
-            let t163 = 1f64 - t161;
-            let t164 = 0.5f64 * t162;
-            let t165 = t56 * t155;
-            let t166 = t54 * t164;
-            let t167 = t165 + t166;
-            let t168 = t59 * t167;
-            let t169 = t154 + t168;
-            let t170 = if t65 != 0.0f64 { 0f64 } else { t72 };
-            let t171 = t74 / t16;
-            let t173 = v[1].cos();
-            let t174 = t78 / t77;
-            let t175 = t173 * t174;
-            let t177 = t175 - t171;
-            let t178 = t21 * t21;
-            let t179 = 1f64 - t178;
-            let t180 = p[0] * t179;
-            let t181 = if t98 != 0.0f64 { 0f64 } else { 1f64 };
-            let t182 = if t141 != 0.0f64 { 0f64 } else { 1f64 };
-            let t183 = t26 * t181;
-            let t184 = t25 * t182;
-            let t185 = t183 + t184;
-            let t186 = if v[2] < 0f64 { 1.0f64 } else { 0.0f64 };
-            let t187 = if t186 != 0.0f64 { (-1f64) } else { 1f64 };
-            let t188 = t185 + t187;
-            let t189 = t16.ln();
-            let t190 = t35 * t189;
-            let t192 = t37.powf(0.7f64);
-            let t193 = 1.7f64 * t192;
-            let t194 = t190 + t193;
-            let t195 = t45 / t44;
-            let t197 = t194 + t195;
-            let t198 = v[2].cos();
-            let t199 = if t50 != 0.0f64 { 0f64 } else { t198 };
-            let t200 = 0.5f64 * t163;
-            let t201 = t54 * t200;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t207 = t202 / t206;
-            let t209 = 1f64 - t207;
-            let t210 = 0.5f64 * t209;
-            let t211 = t59 * t201;
-            let t212 = t57 * t210;
-            let t213 = t211 + t212;
-            let t214 = t199 + t213;
-            let t215 = 2f64 * v[2];
-            let t216 = if t65 != 0.0f64 { t215 } else { 0f64 };
-            let t217 = v[0] * t123;
-            let t218 = -t217;
+            let t155 = 5f64 * t154;
+            let t156 = t153 + t155;
+            let t157 = if t50 != 0.0f64 { v[0] } else { 0f64 };
+            let t158 = 0.5f64 * t116;
+            let t159 = v[1] - v[2];
+            let t160 = t159 * t159;
+            let t162 = t160 + 0.04000000000000001f64;
+            let t163 = t162.sqrt();
+            let t164 = t159 / t163;
+            let t165 = t164 + 1f64;
+            let t166 = 1f64 - t164;
+            let t167 = 0.5f64 * t165;
+            let t168 = t56 * t158;
+            let t169 = t54 * t167;
+            let t170 = t168 + t169;
+            let t171 = t59 * t170;
+            let t172 = t157 + t171;
+            let t173 = if t65 != 0.0f64 { 0f64 } else { t72 };
+            let t174 = t74 / t16;
+            let t176 = v[1].cos();
+            let t177 = t78 / t77;
+            let t178 = t176 * t177;
+            let t180 = t178 - t174;
+            let t181 = t21 * t21;
+            let t182 = 1f64 - t181;
+            let t183 = p[0] * t182;
+            let t184 = if t100 != 0.0f64 { 0f64 } else { 1f64 };
+            let t185 = if t144 != 0.0f64 { 0f64 } else { 1f64 };
+            let t186 = t26 * t184;
+            let t187 = t25 * t185;
+            let t188 = t186 + t187;
+            let t189 = if v[2] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t190 = if t189 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t191 = t188 + t190;
+            let t192 = t16.ln();
+            let t193 = t35 * t192;
+            let t195 = t37.powf(0.7f64);
+            let t196 = 1.7f64 * t195;
+            let t197 = t193 + t196;
+            let t198 = t45 / t44;
+            let t200 = t197 + t198;
+            let t201 = v[2].cos();
+            let t202 = if t50 != 0.0f64 { 0f64 } else { t201 };
+            let t203 = 0.5f64 * t166;
+            let t204 = t54 * t203;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t210 = t205 / t209;
+            let t212 = 1f64 - t210;
+            let t213 = 0.5f64 * t212;
+            let t214 = t59 * t204;
+            let t215 = t57 * t213;
+            let t216 = t214 + t215;
+            let t217 = t202 + t216;
+            let t218 = 2f64 * v[2];
+            let t219 = if t65 != 0.0f64 { t218 } else { 0f64 };
+            let t220 = v[0] * t125;
+            let t221 = -t220;
             residual[0] = t10;
             residual[1] = t22;
             residual[2] = t30;
@@ -4901,26 +4912,26 @@ pub mod all_ops {
             residual[5] = t73;
             residual[6] = t82;
             jacobian[0] = t90;
-            jacobian[1] = t137;
+            jacobian[1] = t139;
             jacobian[2] = t6;
             jacobian[3] = t94;
-            jacobian[4] = t139;
-            jacobian[5] = t180;
-            jacobian[6] = t101;
-            jacobian[7] = t144;
-            jacobian[8] = t188;
-            jacobian[9] = t106;
-            jacobian[10] = t153;
-            jacobian[11] = t197;
-            jacobian[12] = t119;
-            jacobian[13] = t169;
-            jacobian[14] = t214;
-            jacobian[15] = t121;
-            jacobian[16] = t170;
-            jacobian[17] = t216;
-            jacobian[18] = t130;
-            jacobian[19] = t177;
-            jacobian[20] = t218;
+            jacobian[4] = t141;
+            jacobian[5] = t183;
+            jacobian[6] = t103;
+            jacobian[7] = t147;
+            jacobian[8] = t191;
+            jacobian[9] = t108;
+            jacobian[10] = t156;
+            jacobian[11] = t200;
+            jacobian[12] = t121;
+            jacobian[13] = t172;
+            jacobian[14] = t217;
+            jacobian[15] = t123;
+            jacobian[16] = t173;
+            jacobian[17] = t219;
+            jacobian[18] = t132;
+            jacobian[19] = t180;
+            jacobian[20] = t221;
         }
         /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
         pub fn eval_all_fixed(
@@ -5020,346 +5031,351 @@ pub mod all_ops {
             let t95 = if t23 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t97 = if t95 != 0.0f64 { (-1f64) } else { 1f64 };
             let t98 = if v[0] <= v[2] { 1.0f64 } else { 0.0f64 };
-            let t99 = if t98 != 0.0f64 { 1f64 } else { 0f64 };
-            let t100 = t26 * t99;
-            let t101 = t97 + t100;
-            let t102 = t16 * t16;
-            let t103 = t13 + t102;
-            let t104 = t16 / t103;
-            let t105 = 3f64 * t13;
-            let t106 = t104 + t105;
-            let t107 = if t50 != 0.0f64 { v[1] } else { 0f64 };
-            let t108 = t23 * t23;
-            let t110 = t108 + 0.010000000000000002f64;
-            let t111 = t110.sqrt();
-            let t112 = t23 / t111;
-            let t114 = t112 + 1f64;
-            let t115 = 1f64 - t112;
-            let t116 = 0.5f64 * t115;
-            let t117 = t56 * t116;
-            let t118 = t59 * t117;
-            let t119 = t107 + t118;
-            let t120 = t69 * t71;
-            let t121 = if t65 != 0.0f64 { 0f64 } else { t120 };
-            let t122 = 1f64 / t16;
-            let t123 = 1f64 / t77;
-            let t124 = v[2] * t123;
-            let t126 = t122 - t124;
-            let t127 = p[0] - 1f64;
-            let t128 = t80.powf(t127);
-            let t129 = p[0] * t128;
-            let t130 = t126 + t129;
-            let t131 = v[1] * v[1];
-            let t132 = t131 + 1f64;
-            let t133 = 1f64 / t132;
-            let t134 = t5 * t133;
-            let t135 = v[0] * t87;
-            let t137 = t134 + t135;
-            let t138 = 0.5f64 / t17;
-            let t139 = t15 * t138;
-            let t140 = if t95 != 0.0f64 { 1f64 } else { (-1f64) };
-            let t141 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
-            let t142 = if t141 != 0.0f64 { 1f64 } else { 0f64 };
-            let t143 = t25 * t142;
-            let t144 = t140 + t143;
-            let t145 = v[0] / t103;
-            let t147 = v[2] - 1f64;
-            let t148 = t16.powf(t147);
-            let t149 = v[2] * t148;
-            let t150 = t149 - t145;
-            let t151 = {
+            let t99 = if v[2].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t100 = if t98 != 0.0f64 || t99 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = if t100 != 0.0f64 { 1f64 } else { 0f64 };
+            let t102 = t26 * t101;
+            let t103 = t97 + t102;
+            let t104 = t16 * t16;
+            let t105 = t13 + t104;
+            let t106 = t16 / t105;
+            let t107 = 3f64 * t13;
+            let t108 = t106 + t107;
+            let t109 = if t50 != 0.0f64 { v[1] } else { 0f64 };
+            let t110 = t23 * t23;
+            let t112 = t110 + 0.010000000000000002f64;
+            let t113 = t112.sqrt();
+            let t114 = t23 / t113;
+            let t116 = t114 + 1f64;
+            let t117 = 1f64 - t114;
+            let t118 = 0.5f64 * t117;
+            let t119 = t56 * t118;
+            let t120 = t59 * t119;
+            let t121 = t109 + t120;
+            let t122 = t69 * t71;
+            let t123 = if t65 != 0.0f64 { 0f64 } else { t122 };
+            let t124 = 1f64 / t16;
+            let t125 = 1f64 / t77;
+            let t126 = v[2] * t125;
+            let t128 = t124 - t126;
+            let t129 = p[0] - 1f64;
+            let t130 = t80.powf(t129);
+            let t131 = p[0] * t130;
+            let t132 = t128 + t131;
+            let t133 = v[1] * v[1];
+            let t134 = t133 + 1f64;
+            let t135 = 1f64 / t134;
+            let t136 = t5 * t135;
+            let t137 = v[0] * t87;
+            let t139 = t136 + t137;
+            let t140 = 0.5f64 / t17;
+            let t141 = t15 * t140;
+            let t142 = if t95 != 0.0f64 { 1f64 } else { (-1f64) };
+            let t143 = if v[1] >= v[2] { 1.0f64 } else { 0.0f64 };
+            let t144 = if t99 != 0.0f64 || t143 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t145 = if t144 != 0.0f64 { 1f64 } else { 0f64 };
+            let t146 = t25 * t145;
+            let t147 = t142 + t146;
+            let t148 = v[0] / t105;
+            let t150 = v[2] - 1f64;
+            let t151 = t16.powf(t150);
+            let t152 = v[2] * t151;
+            let t153 = t152 - t148;
+            let t154 = {
                 let s = v[1] * v[1];
                 s * s
             };
-            let t152 = 5f64 * t151;
-            let t153 = t150 + t152;
-            let t154 = if t50 != 0.0f64 { v[0] } else { 0f64 };
-            let t155 = 0.5f64 * t114;
-            let t156 = v[1] - v[2];
-            let t157 = t156 * t156;
-            let t159 = t157 + 0.04000000000000001f64;
-            let t160 = t159.sqrt();
-            let t161 = t156 / t160;
-            let t162 = t161 + 1f64;
-            let t163 = 1f64 - t161;
-            let t164 = 0.5f64 * t162;
-            let t165 = t56 * t155;
-            let t166 = t54 * t164;
-            let t167 = t165 + t166;
-            let t168 = t59 * t167;
-            let t169 = t154 + t168;
-            let t170 = if t65 != 0.0f64 { 0f64 } else { t72 };
-            let t171 = t74 / t16;
-            let t173 = v[1].cos();
-            let t174 = t78 / t77;
-            let t175 = t173 * t174;
-            let t177 = t175 - t171;
-            let t178 = t21 * t21;
-            let t179 = 1f64 - t178;
-            let t180 = p[0] * t179;
-            let t181 = if t98 != 0.0f64 { 0f64 } else { 1f64 };
-            let t182 = if t141 != 0.0f64 { 0f64 } else { 1f64 };
-            let t183 = t26 * t181;
-            let t184 = t25 * t182;
-            let t185 = t183 + t184;
-            let t186 = if v[2] < 0f64 { 1.0f64 } else { 0.0f64 };
-            let t187 = if t186 != 0.0f64 { (-1f64) } else { 1f64 };
-            let t188 = t185 + t187;
-            let t189 = t16.ln();
-            let t190 = t35 * t189;
-            let t192 = t37.powf(0.7f64);
-            let t193 = 1.7f64 * t192;
-            let t194 = t190 + t193;
-            let t195 = t45 / t44;
-            let t197 = t194 + t195;
-            let t198 = v[2].cos();
-            let t199 = if t50 != 0.0f64 { 0f64 } else { t198 };
-            let t200 = 0.5f64 * t163;
-            let t201 = t54 * t200;
-            let t202 = v[2] - 0.3f64;
-            let t203 = t202 * t202;
-            let t204 = p[0] * p[0];
-            let t205 = t203 + t204;
-            let t206 = t205.sqrt();
-            let t207 = t202 / t206;
-            let t209 = 1f64 - t207;
-            let t210 = 0.5f64 * t209;
-            let t211 = t59 * t201;
-            let t212 = t57 * t210;
-            let t213 = t211 + t212;
-            let t214 = t199 + t213;
-            let t215 = 2f64 * v[2];
-            let t216 = if t65 != 0.0f64 { t215 } else { 0f64 };
-            let t217 = v[0] * t123;
-            let t218 = -t217;
-            let t228 = t123 * lambda[6];
-            let t230 = t174 * lambda[6];
-            let t242 = if t65 != 0.0f64 { lambda[5] } else { 0f64 };
-            let t243 = if t65 != 0.0f64 { 0f64 } else { lambda[5] };
-            let t245 = t70 * t243;
-            let t246 = t71 * t245;
-            let t253 = t59 * lambda[4];
-            let t254 = t57 * lambda[4];
-            let t257 = t56 * t253;
-            let t258 = t54 * t253;
-            let t267 = if t50 != 0.0f64 { lambda[4] } else { 0f64 };
-            let t268 = if t50 != 0.0f64 { 0f64 } else { lambda[4] };
-            let t310 = t17 * lambda[1];
-            let t311 = t15 * lambda[1];
-            let t315 = t92 * t310;
-            let t319 = t87 * lambda[0];
-            let t321 = t267 + t319;
-            let t326 = t5 * lambda[0];
-            let t327 = t3 * lambda[0];
-            let t328 = t5 * t327;
-            let t334 = 2f64 * t1;
-            let t335 = t86 * t334;
-            let t336 = v[1] * t9;
-            let t337 = t92 / t14;
-            let t338 = t91 * t337;
-            let t340 = t104 / t103;
-            let t341 = t91 * t340;
-            let t343 = 3f64 * t91;
-            let t344 = 2f64 * t23;
-            let t345 = 0.5f64 / t111;
-            let t346 = t344 * t345;
-            let t347 = 1f64 / t111;
-            let t348 = t112 / t111;
-            let t349 = t346 * t348;
-            let t351 = t347 - t349;
-            let t352 = t349 - t347;
-            let t353 = 0.5f64 * t352;
-            let t354 = t127 - 1f64;
-            let t355 = t80.powf(t354);
-            let t356 = t127 * t355;
-            let t357 = p[0] * t356;
-            let t358 = 1f64 / t103;
-            let t359 = t145 / t103;
-            let t360 = t91 * t359;
-            let t362 = t358 - t360;
-            let t363 = 0.5f64 * t351;
-            let t364 = t122 * t122;
-            let t365 = t123 * t124;
-            let t366 = lambda[6] * t357;
-            let t367 = lambda[6] * t365;
-            let t368 = t173 * t367;
-            let t369 = lambda[6] * t364;
-            let t370 = t69 * t243;
-            let t371 = t71 * t370;
-            let t372 = t368 + t371;
-            let t373 = t117 * lambda[4];
-            let t374 = t210 * t373;
-            let t375 = t374 - t228;
-            let t376 = t116 * t253;
-            let t377 = t164 * t376;
-            let t378 = t200 * t376;
-            let t379 = t372 + t377;
-            let t380 = t375 + t378;
-            let t381 = t257 * t353;
-            let t382 = t257 * t363;
-            let t383 = t366 + t381;
-            let t384 = t379 + t382;
-            let t385 = -t369;
-            let t386 = lambda[3] * t343;
-            let t387 = t383 + t386;
-            let t388 = lambda[3] * t341;
-            let t390 = lambda[3] * t362;
-            let t391 = t387 - t388;
-            let t393 = t385 - t390;
-            let t394 = t99 * lambda[2];
-            let t395 = if t141 != 0.0f64 { t394 } else { 0f64 };
-            let t396 = if t141 != 0.0f64 { 0f64 } else { t394 };
-            let t397 = t384 + t395;
-            let t398 = t380 + t396;
-            let t399 = t93 * lambda[1];
-            let t400 = t138 * t399;
-            let t401 = t393 + t400;
-            let t402 = t397 + t401;
-            let t403 = t310 * t338;
-            let t405 = 2f64 * t315;
-            let t406 = t91 * t403;
-            let t408 = t405 - t406;
-            let t409 = t391 + t408;
-            let t410 = lambda[0] * t336;
-            let t411 = v[1] * t410;
-            let t412 = v[0] * t410;
-            let t413 = t321 + t412;
-            let t414 = t409 + t411;
-            let t415 = t402 + t413;
-            let t416 = lambda[0] * t335;
-            let t417 = t414 + t416;
-            let t418 = v[0] * t9;
-            let t419 = 2f64 * t16;
-            let t428 = t123 / t77;
-            let t429 = t173 * t428;
-            let t431 = 2f64 * v[1];
-            let t432 = t133 / t132;
-            let t433 = t431 * t432;
-            let t435 = t138 / t17;
-            let t436 = t138 * t435;
-            let t438 = t359 * t419;
-            let t440 = t147 - 1f64;
-            let t441 = t16.powf(t440);
-            let t442 = t147 * t441;
-            let t443 = v[2] * t442;
-            let t445 = v[1] * v[1] * v[1];
-            let t446 = 4f64 * t445;
-            let t447 = 5f64 * t446;
-            let t448 = 2f64 * t156;
-            let t449 = 0.5f64 / t160;
-            let t450 = t448 * t449;
-            let t451 = 1f64 / t160;
-            let t452 = t161 / t160;
-            let t453 = t450 * t452;
-            let t455 = t451 - t453;
-            let t456 = t453 - t451;
-            let t457 = 0.5f64 * t455;
-            let t458 = t122 * t171;
-            let t459 = -t458;
-            let t460 = t171 / t16;
-            let t462 = t459 - t460;
-            let t464 = t123 * t175;
-            let t465 = -t464;
-            let t466 = t174 / t77;
-            let t467 = t173 * t466;
-            let t469 = t465 - t467;
-            let t470 = t149 * t189;
-            let t471 = t35 * t122;
-            let t472 = t470 + t471;
-            let t473 = 0.5f64 * t456;
-            let t474 = lambda[6] * t429;
-            let t476 = lambda[6] * t469;
-            let t477 = t76 * t230;
-            let t479 = t173 * t476;
-            let t480 = t479 - t477;
-            let t483 = v[0] * t474;
-            let t487 = lambda[6] * t462;
-            let t489 = t246 + t480;
-            let t491 = t167 * lambda[4];
-            let t492 = t210 * t491;
-            let t493 = t483 + t492;
-            let t494 = t164 * t253;
-            let t495 = t155 * t253;
-            let t496 = t258 * t457;
-            let t497 = t164 * t495;
-            let t498 = t496 + t497;
-            let t499 = t258 * t473;
-            let t500 = t200 * t495;
+            let t155 = 5f64 * t154;
+            let t156 = t153 + t155;
+            let t157 = if t50 != 0.0f64 { v[0] } else { 0f64 };
+            let t158 = 0.5f64 * t116;
+            let t159 = v[1] - v[2];
+            let t160 = t159 * t159;
+            let t162 = t160 + 0.04000000000000001f64;
+            let t163 = t162.sqrt();
+            let t164 = t159 / t163;
+            let t165 = t164 + 1f64;
+            let t166 = 1f64 - t164;
+            let t167 = 0.5f64 * t165;
+            let t168 = t56 * t158;
+            let t169 = t54 * t167;
+            let t170 = t168 + t169;
+            let t171 = t59 * t170;
+            let t172 = t157 + t171;
+            let t173 = if t65 != 0.0f64 { 0f64 } else { t72 };
+            let t174 = t74 / t16;
+            let t176 = v[1].cos();
+            let t177 = t78 / t77;
+            let t178 = t176 * t177;
+            let t180 = t178 - t174;
+            let t181 = t21 * t21;
+            let t182 = 1f64 - t181;
+            let t183 = p[0] * t182;
+            let t184 = if t100 != 0.0f64 { 0f64 } else { 1f64 };
+            let t185 = if t144 != 0.0f64 { 0f64 } else { 1f64 };
+            let t186 = t26 * t184;
+            let t187 = t25 * t185;
+            let t188 = t186 + t187;
+            let t189 = if v[2] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t190 = if t189 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t191 = t188 + t190;
+            let t192 = t16.ln();
+            let t193 = t35 * t192;
+            let t195 = t37.powf(0.7f64);
+            let t196 = 1.7f64 * t195;
+            let t197 = t193 + t196;
+            let t198 = t45 / t44;
+            let t200 = t197 + t198;
+            let t201 = v[2].cos();
+            let t202 = if t50 != 0.0f64 { 0f64 } else { t201 };
+            let t203 = 0.5f64 * t166;
+            let t204 = t54 * t203;
+            let t205 = v[2] - 0.3f64;
+            let t206 = t205 * t205;
+            let t207 = p[0] * p[0];
+            let t208 = t206 + t207;
+            let t209 = t208.sqrt();
+            let t210 = t205 / t209;
+            let t212 = 1f64 - t210;
+            let t213 = 0.5f64 * t212;
+            let t214 = t59 * t204;
+            let t215 = t57 * t213;
+            let t216 = t214 + t215;
+            let t217 = t202 + t216;
+            let t218 = 2f64 * v[2];
+            let t219 = if t65 != 0.0f64 { t218 } else { 0f64 };
+            let t220 = v[0] * t125;
+            let t221 = -t220;
+            let t231 = t125 * lambda[6];
+            let t233 = t177 * lambda[6];
+            let t246 = t70 * lambda[5];
+            let t247 = t71 * t246;
+            let t251 = t59 * lambda[4];
+            let t252 = t57 * lambda[4];
+            let t255 = t56 * t251;
+            let t256 = t54 * t251;
+            let t297 = t17 * lambda[1];
+            let t298 = t15 * lambda[1];
+            let t302 = t92 * t297;
+            let t306 = t87 * lambda[0];
+            let t308 = if t50 != 0.0f64 { lambda[4] } else { 0f64 };
+            let t309 = t306 + t308;
+            let t314 = t5 * lambda[0];
+            let t315 = t3 * lambda[0];
+            let t316 = t5 * t315;
+            let t328 = if t65 != 0.0f64 { 0f64 } else { t247 };
+            let t338 = 2f64 * t1;
+            let t339 = t86 * t338;
+            let t340 = v[1] * t9;
+            let t341 = t92 / t14;
+            let t342 = t91 * t341;
+            let t344 = t106 / t105;
+            let t345 = t91 * t344;
+            let t347 = 3f64 * t91;
+            let t348 = 2f64 * t23;
+            let t349 = 0.5f64 / t113;
+            let t350 = t348 * t349;
+            let t351 = 1f64 / t113;
+            let t352 = t114 / t113;
+            let t353 = t350 * t352;
+            let t355 = t351 - t353;
+            let t356 = t353 - t351;
+            let t357 = 0.5f64 * t356;
+            let t358 = t129 - 1f64;
+            let t359 = t80.powf(t358);
+            let t360 = t129 * t359;
+            let t361 = p[0] * t360;
+            let t362 = 1f64 / t105;
+            let t363 = t148 / t105;
+            let t364 = t91 * t363;
+            let t366 = t362 - t364;
+            let t367 = 0.5f64 * t355;
+            let t368 = t124 * t124;
+            let t369 = t125 * t126;
+            let t370 = lambda[6] * t361;
+            let t371 = lambda[6] * t369;
+            let t372 = t176 * t371;
+            let t373 = lambda[6] * t368;
+            let t374 = t69 * lambda[5];
+            let t375 = t71 * t374;
+            let t376 = t119 * lambda[4];
+            let t377 = t213 * t376;
+            let t378 = t377 - t231;
+            let t379 = t118 * t251;
+            let t380 = t167 * t379;
+            let t381 = t203 * t379;
+            let t382 = t372 + t380;
+            let t383 = t378 + t381;
+            let t384 = t255 * t357;
+            let t385 = t255 * t367;
+            let t386 = t370 + t384;
+            let t387 = t382 + t385;
+            let t388 = -t373;
+            let t389 = lambda[3] * t347;
+            let t390 = t386 + t389;
+            let t391 = lambda[3] * t345;
+            let t393 = lambda[3] * t366;
+            let t394 = t390 - t391;
+            let t396 = t388 - t393;
+            let t397 = t101 * lambda[2];
+            let t398 = t93 * lambda[1];
+            let t399 = t140 * t398;
+            let t400 = t396 + t399;
+            let t401 = t387 + t400;
+            let t402 = t297 * t342;
+            let t404 = 2f64 * t302;
+            let t405 = t91 * t402;
+            let t407 = t404 - t405;
+            let t408 = t394 + t407;
+            let t409 = lambda[0] * t340;
+            let t410 = v[1] * t409;
+            let t411 = v[0] * t409;
+            let t412 = t309 + t411;
+            let t413 = t408 + t410;
+            let t414 = t401 + t412;
+            let t415 = if t144 != 0.0f64 { 0f64 } else { t397 };
+            let t416 = t383 + t415;
+            let t417 = if t65 != 0.0f64 { 0f64 } else { t375 };
+            let t418 = t414 + t417;
+            let t419 = if t144 != 0.0f64 { t397 } else { 0f64 };
+            let t420 = t418 + t419;
+            let t421 = lambda[0] * t339;
+            let t422 = t413 + t421;
+            let t423 = v[0] * t9;
+            let t424 = 2f64 * t16;
+            let t433 = t125 / t77;
+            let t434 = t176 * t433;
+            let t436 = 2f64 * v[1];
+            let t437 = t135 / t134;
+            let t438 = t436 * t437;
+            let t440 = t140 / t17;
+            let t441 = t140 * t440;
+            let t443 = t363 * t424;
+            let t445 = t150 - 1f64;
+            let t446 = t16.powf(t445);
+            let t447 = t150 * t446;
+            let t448 = v[2] * t447;
+            let t450 = v[1] * v[1] * v[1];
+            let t451 = 4f64 * t450;
+            let t452 = 5f64 * t451;
+            let t453 = 2f64 * t159;
+            let t454 = 0.5f64 / t163;
+            let t455 = t453 * t454;
+            let t456 = 1f64 / t163;
+            let t457 = t164 / t163;
+            let t458 = t455 * t457;
+            let t460 = t456 - t458;
+            let t461 = t458 - t456;
+            let t462 = 0.5f64 * t460;
+            let t463 = t124 * t174;
+            let t464 = -t463;
+            let t465 = t174 / t16;
+            let t467 = t464 - t465;
+            let t469 = t125 * t178;
+            let t470 = -t469;
+            let t471 = t177 / t77;
+            let t472 = t176 * t471;
+            let t474 = t470 - t472;
+            let t475 = t152 * t192;
+            let t476 = t35 * t124;
+            let t477 = t475 + t476;
+            let t478 = 0.5f64 * t461;
+            let t479 = lambda[6] * t434;
+            let t481 = lambda[6] * t474;
+            let t482 = t76 * t233;
+            let t484 = t176 * t481;
+            let t485 = t484 - t482;
+            let t488 = v[0] * t479;
+            let t492 = lambda[6] * t467;
+            let t494 = t170 * lambda[4];
+            let t495 = t213 * t494;
+            let t496 = t488 + t495;
+            let t497 = t167 * t251;
+            let t498 = t158 * t251;
+            let t499 = t256 * t462;
+            let t500 = t167 * t498;
             let t501 = t499 + t500;
-            let t502 = t489 + t498;
-            let t503 = t493 + t501;
-            let t506 = t155 * t494;
-            let t507 = t381 + t506;
-            let t509 = t502 + t507;
-            let t510 = lambda[3] * t447;
-            let t511 = t509 + t510;
-            let t512 = lambda[3] * t443;
-            let t513 = lambda[3] * t472;
-            let t515 = t512 - t487;
-            let t516 = t503 + t513;
-            let t518 = lambda[3] * t438;
-            let t521 = t515 + t518;
-            let t522 = t142 * lambda[2];
-            let t524 = if t98 != 0.0f64 { 0f64 } else { t522 };
-            let t526 = t516 + t524;
-            let t528 = t311 * t436;
-            let t530 = t521 - t528;
-            let t531 = t511 + t530;
-            let t535 = lambda[0] * t418;
-            let t538 = v[0] * t535;
-            let t540 = t531 + t538;
-            let t541 = t133 * lambda[0];
-            let t542 = t5 * t541;
-            let t543 = t526 + t542;
-            let t544 = t326 * t433;
-            let t546 = t540 - t544;
-            let t554 = 2f64 * t21;
-            let t555 = t180 * t554;
-            let t557 = t189 * t190;
-            let t559 = t37.powf((-0.30000000000000004f64));
-            let t560 = 0.7f64 * t559;
-            let t561 = 1.7f64 * t560;
-            let t562 = t45 * t195;
-            let t563 = -t562;
-            let t564 = t195 / t44;
-            let t566 = t563 - t564;
-            let t568 = 2f64 * t202;
-            let t569 = 0.5f64 / t206;
-            let t570 = t568 * t569;
-            let t571 = 1f64 / t206;
-            let t572 = t207 / t206;
-            let t573 = t570 * t572;
-            let t576 = t573 - t571;
-            let t577 = 0.5f64 * t576;
-            let t580 = 2f64 * t242;
-            let t581 = t210 * lambda[4];
-            let t582 = t201 * lambda[4];
-            let t583 = t254 * t577;
-            let t584 = t210 * t582;
-            let t585 = t583 + t584;
-            let t586 = t580 + t585;
-            let t590 = t54 * t581;
-            let t593 = t200 * t590;
-            let t594 = t496 + t593;
-            let t596 = t586 + t594;
-            let t601 = t51 * t268;
-            let t603 = t596 - t601;
-            let t604 = lambda[3] * t566;
-            let t605 = t603 + t604;
-            let t606 = lambda[3] * t561;
-            let t607 = t605 + t606;
-            let t609 = lambda[3] * t557;
-            let t610 = t607 + t609;
-            let t611 = t182 * lambda[2];
-            let t612 = t181 * lambda[2];
-            let t614 = if t141 != 0.0f64 { 0f64 } else { t612 };
-            let t616 = t610 + t614;
-            let t618 = if t98 != 0.0f64 { 0f64 } else { t611 };
-            let t620 = t616 + t618;
-            let t621 = lambda[1] * t555;
-            let t623 = p[0] * t621;
-            let t625 = t620 - t623;
-            let t627 = t328 + t625;
+            let t502 = t256 * t478;
+            let t503 = t203 * t498;
+            let t504 = t502 + t503;
+            let t505 = t485 + t501;
+            let t506 = t496 + t504;
+            let t509 = t158 * t497;
+            let t510 = t384 + t509;
+            let t512 = t505 + t510;
+            let t513 = lambda[3] * t452;
+            let t514 = t512 + t513;
+            let t515 = lambda[3] * t448;
+            let t516 = lambda[3] * t477;
+            let t518 = t515 - t492;
+            let t519 = t506 + t516;
+            let t521 = lambda[3] * t443;
+            let t524 = t518 + t521;
+            let t525 = t145 * lambda[2];
+            let t527 = t298 * t441;
+            let t529 = t524 - t527;
+            let t530 = t514 + t529;
+            let t534 = lambda[0] * t423;
+            let t537 = v[0] * t534;
+            let t539 = t530 + t537;
+            let t540 = t135 * lambda[0];
+            let t541 = t5 * t540;
+            let t542 = t519 + t541;
+            let t543 = if t100 != 0.0f64 { 0f64 } else { t525 };
+            let t544 = t542 + t543;
+            let t545 = t314 * t438;
+            let t547 = t539 - t545;
+            let t548 = t328 + t547;
+            let t559 = 2f64 * t21;
+            let t560 = t183 * t559;
+            let t562 = t192 * t193;
+            let t564 = t37.powf((-0.30000000000000004f64));
+            let t565 = 0.7f64 * t564;
+            let t566 = 1.7f64 * t565;
+            let t567 = t45 * t198;
+            let t568 = -t567;
+            let t569 = t198 / t44;
+            let t571 = t568 - t569;
+            let t573 = 2f64 * t205;
+            let t574 = 0.5f64 / t209;
+            let t575 = t573 * t574;
+            let t576 = 1f64 / t209;
+            let t577 = t210 / t209;
+            let t578 = t575 * t577;
+            let t581 = t578 - t576;
+            let t582 = 0.5f64 * t581;
+            let t585 = 2f64 * lambda[5];
+            let t586 = t213 * lambda[4];
+            let t587 = t204 * lambda[4];
+            let t588 = t252 * t582;
+            let t589 = t213 * t587;
+            let t590 = t588 + t589;
+            let t594 = t54 * t586;
+            let t597 = t203 * t594;
+            let t598 = t499 + t597;
+            let t600 = t590 + t598;
+            let t605 = t51 * lambda[4];
+            let t606 = -t605;
+            let t607 = lambda[3] * t571;
+            let t608 = t600 + t607;
+            let t609 = lambda[3] * t566;
+            let t610 = t608 + t609;
+            let t612 = lambda[3] * t562;
+            let t613 = t610 + t612;
+            let t614 = t185 * lambda[2];
+            let t615 = t184 * lambda[2];
+            let t616 = lambda[1] * t560;
+            let t618 = p[0] * t616;
+            let t620 = t613 - t618;
+            let t622 = t316 + t620;
+            let t623 = if t65 != 0.0f64 { t585 } else { 0f64 };
+            let t624 = t622 + t623;
+            let t625 = if t50 != 0.0f64 { 0f64 } else { t606 };
+            let t626 = t624 + t625;
+            let t627 = if t144 != 0.0f64 { 0f64 } else { t615 };
+            let t628 = t626 + t627;
+            let t629 = if t100 != 0.0f64 { 0f64 } else { t614 };
+            let t630 = t628 + t629;
             residual[0] = t10;
             residual[1] = t22;
             residual[2] = t30;
@@ -5368,32 +5384,32 @@ pub mod all_ops {
             residual[5] = t73;
             residual[6] = t82;
             jacobian[0] = t90;
-            jacobian[1] = t137;
+            jacobian[1] = t139;
             jacobian[2] = t6;
             jacobian[3] = t94;
-            jacobian[4] = t139;
-            jacobian[5] = t180;
-            jacobian[6] = t101;
-            jacobian[7] = t144;
-            jacobian[8] = t188;
-            jacobian[9] = t106;
-            jacobian[10] = t153;
-            jacobian[11] = t197;
-            jacobian[12] = t119;
-            jacobian[13] = t169;
-            jacobian[14] = t214;
-            jacobian[15] = t121;
-            jacobian[16] = t170;
-            jacobian[17] = t216;
-            jacobian[18] = t130;
-            jacobian[19] = t177;
-            jacobian[20] = t218;
-            values[0] = t417;
-            values[1] = t415;
-            values[2] = t546;
-            values[3] = t398;
-            values[4] = t543;
-            values[5] = t627;
+            jacobian[4] = t141;
+            jacobian[5] = t183;
+            jacobian[6] = t103;
+            jacobian[7] = t147;
+            jacobian[8] = t191;
+            jacobian[9] = t108;
+            jacobian[10] = t156;
+            jacobian[11] = t200;
+            jacobian[12] = t121;
+            jacobian[13] = t172;
+            jacobian[14] = t217;
+            jacobian[15] = t123;
+            jacobian[16] = t173;
+            jacobian[17] = t219;
+            jacobian[18] = t132;
+            jacobian[19] = t180;
+            jacobian[20] = t221;
+            values[0] = t422;
+            values[1] = t420;
+            values[2] = t548;
+            values[3] = t416;
+            values[4] = t544;
+            values[5] = t630;
         }
     }
     impl Model for AllOps {
@@ -6471,79 +6487,82 @@ pub mod param_ops {
             let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t94 = if t93 != 0.0f64 { 1f64 } else { (-1f64) };
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
-            let t97 = t40 * t96;
-            let t98 = t94 + t97;
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t106 = 1f64 - t104;
-            let t107 = 0.5f64 * t106;
-            let t108 = t51 * t107;
-            let t109 = v[3] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t112 = t109 * t111;
-            let t113 = t58 * t112;
-            let t114 = t108 + t113;
-            let t115 = v[2].sin();
-            let t117 = p[2] * t115;
-            let t118 = -t117;
-            let t119 = t11.cos();
-            let t120 = p[0] * t119;
-            let t121 = t9 * t120;
-            let t122 = 0.5f64 / t22;
-            let t123 = t20 * t122;
-            let t124 = -t123;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t128 = p[1] * t127;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t131 = p[0] / t130;
-            let t133 = t35 * t131;
-            let t135 = t128 - t133;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
-            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
-            let t139 = t41 * t137;
-            let t140 = t40 * t138;
-            let t141 = t139 + t140;
-            let t142 = 2f64 * v[3];
-            let t143 = p[0] * t142;
-            let t144 = p[1] * t47;
-            let t145 = if t44 != 0.0f64 { t143 } else { 0f64 };
-            let t146 = if t44 != 0.0f64 { 0f64 } else { t144 };
-            let t147 = t145 + t146;
-            let t148 = t141 + t147;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
-            let t157 = t50 * t156;
-            let t158 = t53 * t111;
-            let t159 = t58 * t158;
-            let t160 = t157 + t159;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t98 = if t97 != 0.0f64 { p[0] } else { 0f64 };
+            let t99 = t40 * t98;
+            let t100 = t94 + t99;
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t108 = 1f64 - t106;
+            let t109 = 0.5f64 * t108;
+            let t110 = t51 * t109;
+            let t111 = v[3] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t114 = t111 * t113;
+            let t115 = t58 * t114;
+            let t116 = t110 + t115;
+            let t117 = v[2].sin();
+            let t119 = p[2] * t117;
+            let t120 = -t119;
+            let t121 = t11.cos();
+            let t122 = p[0] * t121;
+            let t123 = t9 * t122;
+            let t124 = 0.5f64 / t22;
+            let t125 = t20 * t124;
+            let t126 = -t125;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t129 = t30 * t128;
+            let t130 = p[1] * t129;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t133 = p[0] / t132;
+            let t135 = t35 * t133;
+            let t137 = t130 - t135;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t140 = if t139 != 0.0f64 { 0f64 } else { 1f64 };
+            let t141 = if t97 != 0.0f64 { 0f64 } else { 1f64 };
+            let t142 = t41 * t140;
+            let t143 = t40 * t141;
+            let t144 = t142 + t143;
+            let t145 = 2f64 * v[3];
+            let t146 = p[0] * t145;
+            let t147 = p[1] * t47;
+            let t148 = if t44 != 0.0f64 { t146 } else { 0f64 };
+            let t149 = if t44 != 0.0f64 { 0f64 } else { t147 };
+            let t150 = t148 + t149;
+            let t151 = t144 + t150;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t158 = 1f64 - t156;
+            let t159 = 0.5f64 * t158;
+            let t160 = t50 * t159;
+            let t161 = t53 * t113;
+            let t162 = t58 * t161;
+            let t163 = t160 + t162;
             values[0] = 1f64;
             values[1] = t66;
             values[2] = t67;
-            values[3] = t121;
+            values[3] = t123;
             values[4] = t76;
-            values[5] = t124;
+            values[5] = t126;
             values[6] = t91;
-            values[7] = t135;
-            values[8] = t98;
-            values[9] = t148;
-            values[10] = t114;
-            values[11] = t160;
-            values[12] = t118;
+            values[7] = t137;
+            values[8] = t100;
+            values[9] = t151;
+            values[10] = t116;
+            values[11] = t163;
+            values[12] = t120;
         }
         /// Hessian values at `(v, p, lambda)`.
         pub fn hessian_fixed(
@@ -6598,170 +6617,173 @@ pub mod param_ops {
             let t88 = 1f64 / t87;
             let t89 = p[1] * t88;
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t106 = 1f64 - t104;
-            let t107 = 0.5f64 * t106;
-            let t109 = v[3] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t112 = t109 * t111;
-            let t122 = 0.5f64 / t22;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t131 = p[0] / t130;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
-            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
-            let t142 = 2f64 * v[3];
-            let t144 = p[1] * t47;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
-            let t158 = t53 * t111;
-            let t167 = p[2] * lambda[5];
-            let t170 = t58 * lambda[4];
-            let t171 = t111 * t170;
-            let t176 = t51 * lambda[4];
-            let t177 = t50 * lambda[4];
-            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
-            let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
-            let t185 = p[0] * t182;
-            let t199 = t35 * lambda[2];
-            let t200 = t33 * lambda[2];
-            let t218 = t22 * lambda[1];
-            let t220 = t20 * lambda[1];
-            let t235 = t9 * lambda[0];
-            let t247 = p[0] * lambda[0];
-            let t248 = -t247;
-            let t249 = 1f64 / t16;
-            let t250 = t69 * t249;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t98 = if t97 != 0.0f64 { p[0] } else { 0f64 };
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t108 = 1f64 - t106;
+            let t109 = 0.5f64 * t108;
+            let t111 = v[3] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t114 = t111 * t113;
+            let t124 = 0.5f64 / t22;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t133 = p[0] / t132;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t140 = if t139 != 0.0f64 { 0f64 } else { 1f64 };
+            let t141 = if t97 != 0.0f64 { 0f64 } else { 1f64 };
+            let t145 = 2f64 * v[3];
+            let t147 = p[1] * t47;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t158 = 1f64 - t156;
+            let t159 = 0.5f64 * t158;
+            let t161 = t53 * t113;
+            let t170 = p[2] * lambda[5];
+            let t173 = t58 * lambda[4];
+            let t174 = t113 * t173;
+            let t179 = t51 * lambda[4];
+            let t180 = t50 * lambda[4];
+            let t186 = p[0] * lambda[3];
+            let t194 = t35 * lambda[2];
+            let t195 = t33 * lambda[2];
+            let t214 = t22 * lambda[1];
+            let t216 = t20 * lambda[1];
+            let t232 = t9 * lambda[0];
+            let t250 = p[0] * lambda[0];
             let t251 = -t250;
-            let t252 = t69 / t16;
-            let t254 = t251 - t252;
-            let t255 = t72 / t19;
-            let t256 = p[0] * t255;
-            let t258 = t77 - 1f64;
-            let t259 = v[2].powf(t258);
-            let t260 = t77 * t259;
-            let t261 = p[0] * t260;
-            let t262 = t80 * t81;
-            let t263 = t83 * t84;
-            let t264 = 2f64 * t34;
-            let t265 = p[1] * t264;
-            let t266 = t88 / t87;
-            let t267 = t265 * t266;
-            let t269 = 2f64 * t99;
-            let t270 = 0.5f64 / t103;
-            let t271 = t269 * t270;
-            let t272 = 1f64 / t103;
-            let t273 = t104 / t103;
-            let t274 = t271 * t273;
-            let t277 = t274 - t272;
-            let t278 = 0.5f64 * t277;
-            let t279 = 2f64 * t55;
-            let t280 = t112 * t279;
-            let t282 = t83 * t126;
-            let t283 = t30 * t282;
-            let t284 = t126 + t283;
-            let t285 = t61 * t167;
-            let t286 = t170 * t280;
-            let t288 = p[2] * t171;
-            let t289 = t53 * t286;
-            let t291 = t288 - t289;
-            let t292 = v[3] * t286;
-            let t294 = p[2] * t292;
-            let t295 = -t294;
-            let t297 = t295 - t285;
-            let t298 = t107 * lambda[4];
-            let t299 = t156 * t298;
-            let t300 = t291 + t299;
-            let t301 = t176 * t278;
-            let t302 = t297 + t301;
-            let t303 = t96 * lambda[3];
-            let t304 = if t136 != 0.0f64 { 0f64 } else { t303 };
+            let t252 = 1f64 / t16;
+            let t253 = t69 * t252;
+            let t254 = -t253;
+            let t255 = t69 / t16;
+            let t257 = t254 - t255;
+            let t258 = t72 / t19;
+            let t259 = p[0] * t258;
+            let t261 = t77 - 1f64;
+            let t262 = v[2].powf(t261);
+            let t263 = t77 * t262;
+            let t264 = p[0] * t263;
+            let t265 = t80 * t81;
+            let t266 = t83 * t84;
+            let t267 = 2f64 * t34;
+            let t268 = p[1] * t267;
+            let t269 = t88 / t87;
+            let t270 = t268 * t269;
+            let t272 = 2f64 * t101;
+            let t273 = 0.5f64 / t105;
+            let t274 = t272 * t273;
+            let t275 = 1f64 / t105;
+            let t276 = t106 / t105;
+            let t277 = t274 * t276;
+            let t280 = t277 - t275;
+            let t281 = 0.5f64 * t280;
+            let t282 = 2f64 * t55;
+            let t283 = t114 * t282;
+            let t285 = t83 * t128;
+            let t286 = t30 * t285;
+            let t287 = t128 + t286;
+            let t288 = t61 * t170;
+            let t289 = t173 * t283;
+            let t291 = p[2] * t174;
+            let t292 = t53 * t289;
+            let t294 = t291 - t292;
+            let t295 = v[3] * t289;
+            let t297 = p[2] * t295;
+            let t298 = -t297;
+            let t300 = t298 - t288;
+            let t301 = t109 * lambda[4];
+            let t302 = t159 * t301;
+            let t303 = t294 + t302;
+            let t304 = t179 * t281;
             let t305 = t300 + t304;
-            let t306 = t89 * lambda[2];
-            let t307 = t200 * t267;
-            let t309 = p[1] * t307;
-            let t311 = t302 - t309;
-            let t312 = t131 * t306;
-            let t314 = t305 - t312;
-            let t315 = lambda[2] * t284;
-            let t316 = lambda[2] * t263;
-            let t317 = t311 + t316;
-            let t318 = p[1] * t315;
-            let t319 = t314 + t318;
-            let t320 = lambda[2] * t262;
-            let t321 = t317 + t320;
-            let t322 = lambda[2] * t261;
-            let t323 = t321 + t322;
-            let t324 = t73 * lambda[1];
-            let t325 = t122 * t324;
-            let t327 = t319 - t325;
-            let t328 = t218 * t256;
-            let t330 = p[0] * t328;
-            let t331 = t323 + t330;
-            let t332 = lambda[1] * t254;
-            let t334 = t331 - t332;
-            let t340 = t158 * t279;
-            let t342 = p[0] * t12;
-            let t344 = t122 / t22;
-            let t345 = t122 * t344;
-            let t347 = t125 - 1f64;
-            let t348 = t28.powf(t347);
-            let t349 = t125 * t348;
-            let t350 = p[1] * t349;
-            let t351 = t30 * t350;
-            let t352 = t131 / t130;
-            let t353 = t142 * t352;
-            let t355 = 2f64 * t149;
-            let t358 = 0.5f64 / t152;
-            let t359 = t355 * t358;
-            let t361 = 1f64 / t152;
-            let t363 = t153 / t152;
-            let t364 = t359 * t363;
-            let t367 = t361 - t364;
-            let t368 = 0.5f64 * t367;
-            let t369 = t170 * t340;
-            let t371 = t53 * t369;
-            let t378 = t177 * t368;
-            let t379 = t378 - t371;
-            let t382 = t144 * t183;
-            let t383 = 2f64 * t185;
-            let t384 = t379 + t383;
-            let t385 = t138 * lambda[3];
-            let t386 = t137 * lambda[3];
-            let t388 = if t95 != 0.0f64 { 0f64 } else { t386 };
-            let t389 = t384 + t388;
-            let t390 = if t136 != 0.0f64 { 0f64 } else { t385 };
-            let t391 = t389 + t390;
-            let t399 = t199 * t353;
-            let t401 = t391 + t399;
-            let t402 = lambda[2] * t351;
-            let t404 = t382 + t402;
-            let t406 = p[1] * t404;
-            let t407 = t401 + t406;
-            let t409 = t220 * t345;
-            let t411 = t407 + t409;
-            let t417 = t235 * t342;
-            let t419 = p[0] * t417;
-            let t421 = t411 - t419;
-            values[0] = t248;
-            values[1] = t334;
-            values[2] = t327;
-            values[3] = t421;
+            let t306 = t98 * lambda[3];
+            let t307 = t89 * lambda[2];
+            let t308 = t195 * t270;
+            let t310 = p[1] * t308;
+            let t312 = t305 - t310;
+            let t313 = t133 * t307;
+            let t315 = t303 - t313;
+            let t316 = lambda[2] * t287;
+            let t317 = lambda[2] * t266;
+            let t318 = t312 + t317;
+            let t319 = p[1] * t316;
+            let t320 = t315 + t319;
+            let t321 = lambda[2] * t265;
+            let t322 = t318 + t321;
+            let t323 = lambda[2] * t264;
+            let t324 = t322 + t323;
+            let t325 = t73 * lambda[1];
+            let t326 = t124 * t325;
+            let t328 = t320 - t326;
+            let t329 = t214 * t259;
+            let t331 = p[0] * t329;
+            let t332 = t324 + t331;
+            let t333 = lambda[1] * t257;
+            let t335 = t332 - t333;
+            let t336 = if t139 != 0.0f64 { 0f64 } else { t306 };
+            let t337 = t328 + t336;
+            let t343 = t161 * t282;
+            let t345 = p[0] * t12;
+            let t347 = t124 / t22;
+            let t348 = t124 * t347;
+            let t350 = t127 - 1f64;
+            let t351 = t28.powf(t350);
+            let t352 = t127 * t351;
+            let t353 = p[1] * t352;
+            let t354 = t30 * t353;
+            let t355 = t133 / t132;
+            let t356 = t145 * t355;
+            let t358 = 2f64 * t152;
+            let t361 = 0.5f64 / t155;
+            let t362 = t358 * t361;
+            let t364 = 1f64 / t155;
+            let t366 = t156 / t155;
+            let t367 = t362 * t366;
+            let t370 = t364 - t367;
+            let t371 = 0.5f64 * t370;
+            let t372 = t173 * t343;
+            let t374 = t53 * t372;
+            let t381 = t180 * t371;
+            let t382 = t381 - t374;
+            let t385 = t147 * lambda[3];
+            let t386 = 2f64 * t186;
+            let t387 = t141 * lambda[3];
+            let t388 = t140 * lambda[3];
+            let t396 = t194 * t356;
+            let t398 = t382 + t396;
+            let t399 = lambda[2] * t354;
+            let t402 = if t44 != 0.0f64 { 0f64 } else { t385 };
+            let t403 = t399 + t402;
+            let t404 = p[1] * t403;
+            let t405 = t398 + t404;
+            let t407 = t216 * t348;
+            let t409 = t405 + t407;
+            let t416 = t232 * t345;
+            let t418 = p[0] * t416;
+            let t420 = t409 - t418;
+            let t421 = if t44 != 0.0f64 { t386 } else { 0f64 };
+            let t422 = t420 + t421;
+            let t423 = if t97 != 0.0f64 { 0f64 } else { t388 };
+            let t424 = t422 + t423;
+            let t425 = if t139 != 0.0f64 { 0f64 } else { t387 };
+            let t426 = t424 + t425;
+            values[0] = t251;
+            values[1] = t335;
+            values[2] = t337;
+            values[3] = t426;
         }
         /// Parameter Jacobian values at `(v, p)`.
         pub fn param_jacobian_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 13]) {
@@ -6801,26 +6823,26 @@ pub mod param_ops {
             let t69 = t17 / t16;
             let t70 = -t69;
             let t72 = 1f64 / t19;
-            let t119 = t11.cos();
-            let t122 = 0.5f64 / t22;
-            let t123 = t20 * t122;
-            let t249 = 1f64 / t16;
-            let t422 = v[1] * v[2];
-            let t424 = v[3] * t119;
-            let t425 = t9 * t424;
-            let t426 = t425 - t422;
-            let t427 = t15 / p[0];
-            let t429 = t249 - t427;
-            let t430 = v[2] * t72;
-            let t431 = t22 * t430;
-            let t433 = t429 - t431;
-            let t451 = 2f64 * p[1];
-            let t452 = t12 * t451;
-            let t453 = t70 - t123;
-            out[0] = t426;
-            out[1] = t452;
-            out[2] = t433;
-            out[3] = t453;
+            let t121 = t11.cos();
+            let t124 = 0.5f64 / t22;
+            let t125 = t20 * t124;
+            let t252 = 1f64 / t16;
+            let t427 = v[1] * v[2];
+            let t429 = v[3] * t121;
+            let t430 = t9 * t429;
+            let t431 = t430 - t427;
+            let t432 = t15 / p[0];
+            let t434 = t252 - t432;
+            let t435 = v[2] * t72;
+            let t436 = t22 * t435;
+            let t438 = t434 - t436;
+            let t456 = 2f64 * p[1];
+            let t457 = t12 * t456;
+            let t458 = t70 - t125;
+            out[0] = t431;
+            out[1] = t457;
+            out[2] = t438;
+            out[3] = t458;
         }
         /// Entries 4..7 of `param_jacobian`.
         #[inline(never)]
@@ -6838,26 +6860,26 @@ pub mod param_ops {
             let t86 = t34 * t34;
             let t87 = t86 + 1f64;
             let t88 = 1f64 / t87;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t434 = v[2].ln();
-            let t435 = t25 * t434;
-            let t436 = v[2] - 1f64;
-            let t437 = p[0].powf(t436);
-            let t438 = v[2] * t437;
-            let t439 = t435 + t438;
-            let t440 = v[3] / t130;
-            let t441 = t35 * t440;
-            let t442 = t439 + t441;
-            let t454 = v[3] * t127;
-            let t455 = v[2] * t88;
-            let t456 = t33 * t455;
-            let t457 = t454 + t456;
-            out[4] = t442;
-            out[5] = t457;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t129 = t30 * t128;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t439 = v[2].ln();
+            let t440 = t25 * t439;
+            let t441 = v[2] - 1f64;
+            let t442 = p[0].powf(t441);
+            let t443 = v[2] * t442;
+            let t444 = t440 + t443;
+            let t445 = v[3] / t132;
+            let t446 = t35 * t445;
+            let t447 = t444 + t446;
+            let t459 = v[3] * t129;
+            let t460 = v[2] * t88;
+            let t461 = t33 * t460;
+            let t462 = t459 + t461;
+            out[4] = t447;
+            out[5] = t462;
             out[6] = t84;
         }
         /// Entries 7..10 of `param_jacobian`.
@@ -6877,30 +6899,33 @@ pub mod param_ops {
             };
             let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t105 = t104 + 1f64;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t443 = if t93 != 0.0f64 { (-1f64) } else { 1f64 };
-            let t444 = if t95 != 0.0f64 { v[2] } else { 0f64 };
-            let t445 = t40 * t444;
-            let t446 = t443 + t445;
-            let t447 = if t44 != 0.0f64 { t45 } else { 0f64 };
-            let t448 = t446 + t447;
-            let t449 = 0.5f64 * t105;
-            let t450 = t51 * t449;
-            let t458 = if t136 != 0.0f64 { 1f64 } else { 0f64 };
-            let t459 = t41 * t458;
-            let t460 = v[3] * t47;
-            let t461 = if t44 != 0.0f64 { 0f64 } else { t460 };
-            let t462 = t459 + t461;
-            out[7] = t448;
-            out[8] = t462;
-            out[9] = t450;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t107 = t106 + 1f64;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t448 = if t93 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t449 = if t97 != 0.0f64 { v[2] } else { 0f64 };
+            let t450 = t40 * t449;
+            let t451 = t448 + t450;
+            let t452 = if t44 != 0.0f64 { t45 } else { 0f64 };
+            let t453 = t451 + t452;
+            let t454 = 0.5f64 * t107;
+            let t455 = t51 * t454;
+            let t463 = if t139 != 0.0f64 { 1f64 } else { 0f64 };
+            let t464 = t41 * t463;
+            let t465 = v[3] * t47;
+            let t466 = if t44 != 0.0f64 { 0f64 } else { t465 };
+            let t467 = t464 + t466;
+            out[7] = t453;
+            out[8] = t467;
+            out[9] = t455;
         }
         /// Entries 10..13 of `param_jacobian`.
         #[inline(never)]
@@ -6919,39 +6944,39 @@ pub mod param_ops {
             let t57 = 0.5f64 * p[1];
             let t58 = t57.tan();
             let t61 = v[2].cos();
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t154 = t153 + 1f64;
-            let t463 = 0.5f64 * t154;
-            let t464 = t50 * t463;
-            let t465 = t58 * t58;
-            let t466 = t465 + 1f64;
-            let t467 = 0.5f64 * t466;
-            let t468 = t55 * t467;
-            let t469 = t464 + t468;
-            let t470 = 2f64 * t103;
-            let t471 = p[2] / t470;
-            let t473 = 2f64 * t152;
-            let t474 = p[2] / t473;
-            let t475 = t51 * t471;
-            let t477 = t50 * t474;
-            let t478 = t477 - t475;
-            let t479 = v[2] * v[3];
-            let t480 = t111 * t479;
-            let t481 = t58 * t480;
-            let t482 = t478 + t481;
-            out[10] = t469;
-            out[11] = t482;
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t157 = t156 + 1f64;
+            let t468 = 0.5f64 * t157;
+            let t469 = t50 * t468;
+            let t470 = t58 * t58;
+            let t471 = t470 + 1f64;
+            let t472 = 0.5f64 * t471;
+            let t473 = t55 * t472;
+            let t474 = t469 + t473;
+            let t475 = 2f64 * t105;
+            let t476 = p[2] / t475;
+            let t478 = 2f64 * t155;
+            let t479 = p[2] / t478;
+            let t480 = t51 * t476;
+            let t482 = t50 * t479;
+            let t483 = t482 - t480;
+            let t484 = v[2] * v[3];
+            let t485 = t113 * t484;
+            let t486 = t58 * t485;
+            let t487 = t483 + t486;
+            out[10] = t474;
+            out[11] = t487;
             out[12] = t61;
         }
         /// Entries 0..1 of `mixed_hessian`.
@@ -6962,9 +6987,9 @@ pub mod param_ops {
             lambda: &[f64; 6],
             out: &mut [f64; 7],
         ) {
-            let t240 = v[2] * lambda[0];
-            let t241 = -t240;
-            out[0] = t241;
+            let t243 = v[2] * lambda[0];
+            let t244 = -t243;
+            out[0] = t244;
         }
         /// Entries 1..2 of `mixed_hessian`.
         #[inline(never)]
@@ -6997,63 +7022,65 @@ pub mod param_ops {
             let t88 = 1f64 / t87;
             let t89 = p[1] * t88;
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t176 = t51 * lambda[4];
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t179 = t51 * lambda[4];
             let t189 = t40 * lambda[3];
-            let t190 = if t95 != 0.0f64 { t189 } else { 0f64 };
-            let t218 = t22 * lambda[1];
-            let t225 = t72 * t218;
-            let t227 = t190 - t225;
-            let t249 = 1f64 / t16;
-            let t255 = t72 / t19;
-            let t256 = p[0] * t255;
-            let t269 = 2f64 * t99;
-            let t270 = 0.5f64 / t103;
-            let t271 = t269 * t270;
-            let t272 = 1f64 / t103;
-            let t273 = t104 / t103;
-            let t274 = t271 * t273;
-            let t276 = t272 - t274;
-            let t306 = t89 * lambda[2];
-            let t328 = t218 * t256;
-            let t434 = v[2].ln();
-            let t436 = v[2] - 1f64;
-            let t437 = p[0].powf(t436);
-            let t440 = v[3] / t130;
-            let t530 = t249 / t16;
-            let t532 = t68 * t68;
-            let t533 = 1f64 / v[2];
-            let t534 = t79 * t434;
-            let t535 = t25 * t533;
-            let t536 = t534 + t535;
-            let t537 = t80 * t437;
-            let t538 = v[2] * t537;
-            let t539 = t437 + t538;
-            let t540 = 0.5f64 * t276;
-            let t558 = t176 * t540;
-            let t568 = t306 * t440;
-            let t569 = t558 + t568;
-            let t573 = lambda[2] * t539;
-            let t574 = t569 + t573;
-            let t575 = lambda[2] * t536;
-            let t576 = t574 + t575;
-            let t578 = v[2] * t328;
-            let t579 = t227 + t578;
-            let t580 = t576 + t579;
-            let t581 = lambda[1] * t530;
-            let t583 = t580 - t581;
-            let t585 = lambda[1] * t532;
-            let t587 = t583 - t585;
-            let t588 = v[1] * lambda[0];
-            let t590 = t587 - t588;
-            out[1] = t590;
+            let t214 = t22 * lambda[1];
+            let t221 = t72 * t214;
+            let t223 = if t97 != 0.0f64 { t189 } else { 0f64 };
+            let t224 = t223 - t221;
+            let t252 = 1f64 / t16;
+            let t258 = t72 / t19;
+            let t259 = p[0] * t258;
+            let t272 = 2f64 * t101;
+            let t273 = 0.5f64 / t105;
+            let t274 = t272 * t273;
+            let t275 = 1f64 / t105;
+            let t276 = t106 / t105;
+            let t277 = t274 * t276;
+            let t279 = t275 - t277;
+            let t307 = t89 * lambda[2];
+            let t329 = t214 * t259;
+            let t439 = v[2].ln();
+            let t441 = v[2] - 1f64;
+            let t442 = p[0].powf(t441);
+            let t445 = v[3] / t132;
+            let t536 = t252 / t16;
+            let t538 = t68 * t68;
+            let t539 = 1f64 / v[2];
+            let t540 = t79 * t439;
+            let t541 = t25 * t539;
+            let t542 = t540 + t541;
+            let t543 = t80 * t442;
+            let t544 = v[2] * t543;
+            let t545 = t442 + t544;
+            let t546 = 0.5f64 * t279;
+            let t564 = t179 * t546;
+            let t572 = t307 * t445;
+            let t573 = t564 + t572;
+            let t577 = lambda[2] * t545;
+            let t578 = t573 + t577;
+            let t579 = lambda[2] * t542;
+            let t580 = t578 + t579;
+            let t582 = v[2] * t329;
+            let t583 = t224 + t582;
+            let t584 = t580 + t583;
+            let t585 = lambda[1] * t536;
+            let t587 = t584 - t585;
+            let t589 = lambda[1] * t538;
+            let t591 = t587 - t589;
+            let t594 = v[1] * lambda[0];
+            let t596 = t591 - t594;
+            out[1] = t596;
         }
         /// Entries 2..3 of `mixed_hessian`.
         #[inline(never)]
@@ -7085,68 +7112,71 @@ pub mod param_ops {
             let t87 = t86 + 1f64;
             let t88 = 1f64 / t87;
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t106 = 1f64 - t104;
-            let t107 = 0.5f64 * t106;
-            let t109 = v[3] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t112 = t109 * t111;
-            let t122 = 0.5f64 / t22;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t154 = t153 + 1f64;
-            let t200 = t33 * lambda[2];
-            let t201 = t88 * t200;
-            let t249 = 1f64 / t16;
-            let t250 = t69 * t249;
-            let t251 = -t250;
-            let t252 = t69 / t16;
-            let t254 = t251 - t252;
-            let t264 = 2f64 * t34;
-            let t265 = p[1] * t264;
-            let t266 = t88 / t87;
-            let t267 = t265 * t266;
-            let t282 = t83 * t126;
-            let t283 = t30 * t282;
-            let t284 = t126 + t283;
-            let t298 = t107 * lambda[4];
-            let t303 = t96 * lambda[3];
-            let t307 = t200 * t267;
-            let t315 = lambda[2] * t284;
-            let t324 = t73 * lambda[1];
-            let t325 = t122 * t324;
-            let t332 = lambda[1] * t254;
-            let t463 = 0.5f64 * t154;
-            let t465 = t58 * t58;
-            let t466 = t465 + 1f64;
-            let t547 = t112 * lambda[4];
-            let t548 = t466 * t547;
-            let t549 = 0.5f64 * t548;
-            let t554 = t298 * t463;
-            let t556 = t549 + t554;
-            let t562 = if t136 != 0.0f64 { t303 } else { 0f64 };
-            let t563 = t556 + t562;
-            let t564 = v[2] * t307;
-            let t566 = t201 - t564;
-            let t567 = t563 + t566;
-            let t571 = v[3] * t315;
-            let t572 = t567 + t571;
-            let t577 = t572 - t325;
-            let t584 = t577 - t332;
-            out[2] = t584;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t98 = if t97 != 0.0f64 { p[0] } else { 0f64 };
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t108 = 1f64 - t106;
+            let t109 = 0.5f64 * t108;
+            let t111 = v[3] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t114 = t111 * t113;
+            let t124 = 0.5f64 / t22;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t157 = t156 + 1f64;
+            let t195 = t33 * lambda[2];
+            let t196 = t88 * t195;
+            let t252 = 1f64 / t16;
+            let t253 = t69 * t252;
+            let t254 = -t253;
+            let t255 = t69 / t16;
+            let t257 = t254 - t255;
+            let t267 = 2f64 * t34;
+            let t268 = p[1] * t267;
+            let t269 = t88 / t87;
+            let t270 = t268 * t269;
+            let t285 = t83 * t128;
+            let t286 = t30 * t285;
+            let t287 = t128 + t286;
+            let t301 = t109 * lambda[4];
+            let t306 = t98 * lambda[3];
+            let t308 = t195 * t270;
+            let t316 = lambda[2] * t287;
+            let t325 = t73 * lambda[1];
+            let t326 = t124 * t325;
+            let t333 = lambda[1] * t257;
+            let t468 = 0.5f64 * t157;
+            let t470 = t58 * t58;
+            let t471 = t470 + 1f64;
+            let t553 = t114 * lambda[4];
+            let t554 = t471 * t553;
+            let t555 = 0.5f64 * t554;
+            let t560 = t301 * t468;
+            let t562 = t555 + t560;
+            let t568 = v[2] * t308;
+            let t570 = t196 - t568;
+            let t571 = t562 + t570;
+            let t575 = v[3] * t316;
+            let t576 = t571 + t575;
+            let t581 = t576 - t326;
+            let t588 = t581 - t333;
+            let t592 = if t139 != 0.0f64 { t306 } else { 0f64 };
+            let t593 = t588 + t592;
+            out[2] = t593;
         }
         /// Entries 3..4 of `mixed_hessian`.
         #[inline(never)]
@@ -7170,54 +7200,54 @@ pub mod param_ops {
             let t58 = t57.tan();
             let t83 = t28.ln();
             let t84 = t31 * t83;
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t106 = 1f64 - t104;
-            let t107 = 0.5f64 * t106;
-            let t109 = v[3] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t112 = t109 * t111;
-            let t115 = v[2].sin();
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t170 = t58 * lambda[4];
-            let t171 = t111 * t170;
-            let t173 = v[3] * t171;
-            let t176 = t51 * lambda[4];
-            let t263 = t83 * t84;
-            let t269 = 2f64 * t99;
-            let t270 = 0.5f64 / t103;
-            let t271 = t269 * t270;
-            let t279 = 2f64 * t55;
-            let t280 = t112 * t279;
-            let t286 = t170 * t280;
-            let t292 = v[3] * t286;
-            let t298 = t107 * lambda[4];
-            let t316 = lambda[2] * t263;
-            let t470 = 2f64 * t103;
-            let t471 = p[2] / t470;
-            let t473 = 2f64 * t152;
-            let t474 = p[2] / t473;
-            let t541 = 2f64 * t271;
-            let t542 = t471 / t470;
-            let t543 = t541 * t542;
-            let t545 = t115 * lambda[5];
-            let t550 = v[2] * t292;
-            let t552 = t173 - t550;
-            let t553 = t552 - t545;
-            let t555 = t298 * t474;
-            let t557 = t553 + t555;
-            let t559 = t176 * t543;
-            let t561 = t557 + t559;
-            let t570 = t316 + t561;
-            out[3] = t570;
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t108 = 1f64 - t106;
+            let t109 = 0.5f64 * t108;
+            let t111 = v[3] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t114 = t111 * t113;
+            let t117 = v[2].sin();
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t173 = t58 * lambda[4];
+            let t174 = t113 * t173;
+            let t176 = v[3] * t174;
+            let t179 = t51 * lambda[4];
+            let t266 = t83 * t84;
+            let t272 = 2f64 * t101;
+            let t273 = 0.5f64 / t105;
+            let t274 = t272 * t273;
+            let t282 = 2f64 * t55;
+            let t283 = t114 * t282;
+            let t289 = t173 * t283;
+            let t295 = v[3] * t289;
+            let t301 = t109 * lambda[4];
+            let t317 = lambda[2] * t266;
+            let t475 = 2f64 * t105;
+            let t476 = p[2] / t475;
+            let t478 = 2f64 * t155;
+            let t479 = p[2] / t478;
+            let t547 = 2f64 * t274;
+            let t548 = t476 / t475;
+            let t549 = t547 * t548;
+            let t551 = t117 * lambda[5];
+            let t556 = v[2] * t295;
+            let t558 = t176 - t556;
+            let t559 = t558 - t551;
+            let t561 = t301 * t479;
+            let t563 = t559 + t561;
+            let t565 = t179 * t549;
+            let t567 = t563 + t565;
+            let t574 = t317 + t567;
+            out[3] = t574;
         }
         /// Entries 4..5 of `mixed_hessian`.
         #[inline(never)]
@@ -7239,56 +7269,59 @@ pub mod param_ops {
             let t45 = v[3] * v[3];
             let t72 = 1f64 / t19;
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t105 = t104 + 1f64;
-            let t119 = t11.cos();
-            let t122 = 0.5f64 / t22;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
-            let t142 = 2f64 * v[3];
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
-            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
-            let t199 = t35 * lambda[2];
-            let t235 = t9 * lambda[0];
-            let t236 = t119 * t235;
-            let t342 = p[0] * t12;
-            let t377 = t156 * lambda[4];
-            let t386 = t137 * lambda[3];
-            let t387 = if t95 != 0.0f64 { t386 } else { 0f64 };
-            let t408 = t122 * lambda[1];
-            let t412 = t72 * t408;
-            let t414 = t387 - t412;
-            let t417 = t235 * t342;
-            let t440 = v[3] / t130;
-            let t449 = 0.5f64 * t105;
-            let t591 = 1f64 / t130;
-            let t592 = t440 / t130;
-            let t593 = t142 * t592;
-            let t595 = t591 - t593;
-            let t610 = t377 * t449;
-            let t614 = t142 * t182;
-            let t615 = t610 + t614;
-            let t621 = t199 * t595;
-            let t622 = t615 + t621;
-            let t628 = v[2] * t414;
-            let t629 = t622 + t628;
-            let t631 = v[3] * t417;
-            let t633 = t236 - t631;
-            let t634 = t629 + t633;
-            out[4] = t634;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t107 = t106 + 1f64;
+            let t121 = t11.cos();
+            let t124 = 0.5f64 / t22;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t140 = if t139 != 0.0f64 { 0f64 } else { 1f64 };
+            let t145 = 2f64 * v[3];
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t158 = 1f64 - t156;
+            let t159 = 0.5f64 * t158;
+            let t194 = t35 * lambda[2];
+            let t232 = t9 * lambda[0];
+            let t233 = t121 * t232;
+            let t345 = p[0] * t12;
+            let t380 = t159 * lambda[4];
+            let t388 = t140 * lambda[3];
+            let t406 = t124 * lambda[1];
+            let t410 = t72 * t406;
+            let t411 = if t97 != 0.0f64 { t388 } else { 0f64 };
+            let t413 = t411 - t410;
+            let t416 = t232 * t345;
+            let t445 = v[3] / t132;
+            let t454 = 0.5f64 * t107;
+            let t597 = 1f64 / t132;
+            let t598 = t445 / t132;
+            let t599 = t145 * t598;
+            let t601 = t597 - t599;
+            let t616 = t380 * t454;
+            let t620 = t145 * lambda[3];
+            let t624 = t194 * t601;
+            let t625 = t616 + t624;
+            let t631 = v[2] * t413;
+            let t632 = t625 + t631;
+            let t634 = v[3] * t416;
+            let t636 = t233 - t634;
+            let t637 = t632 + t636;
+            let t642 = if t44 != 0.0f64 { t620 } else { 0f64 };
+            let t643 = t637 + t642;
+            out[4] = t643;
         }
         /// Entries 5..6 of `mixed_hessian`.
         #[inline(never)]
@@ -7322,75 +7355,79 @@ pub mod param_ops {
             let t87 = t86 + 1f64;
             let t88 = 1f64 / t87;
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t101 = p[2] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t119 = t11.cos();
-            let t120 = p[0] * t119;
-            let t122 = 0.5f64 / t22;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t131 = p[0] / t130;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
-            let t144 = p[1] * t47;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t158 = t53 * t111;
-            let t177 = t50 * lambda[4];
-            let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
-            let t184 = t47 * t183;
-            let t207 = t127 * lambda[2];
-            let t209 = t184 + t207;
-            let t220 = t20 * lambda[1];
-            let t344 = t122 / t22;
-            let t345 = t122 * t344;
-            let t347 = t125 - 1f64;
-            let t348 = t28.powf(t347);
-            let t349 = t125 * t348;
-            let t350 = p[1] * t349;
-            let t351 = t30 * t350;
-            let t355 = 2f64 * t149;
-            let t358 = 0.5f64 / t152;
-            let t359 = t355 * t358;
-            let t361 = 1f64 / t152;
-            let t363 = t153 / t152;
-            let t364 = t359 * t363;
-            let t366 = t364 - t361;
-            let t382 = t144 * t183;
-            let t385 = t138 * lambda[3];
-            let t392 = t131 * lambda[2];
-            let t394 = t88 * t392;
-            let t402 = lambda[2] * t351;
-            let t404 = t382 + t402;
-            let t409 = t220 * t345;
-            let t451 = 2f64 * p[1];
-            let t465 = t58 * t58;
-            let t466 = t465 + 1f64;
-            let t596 = 0.5f64 * t366;
-            let t602 = t158 * lambda[4];
-            let t603 = t466 * t602;
-            let t604 = 0.5f64 * t603;
-            let t606 = t177 * t596;
-            let t608 = t604 + t606;
-            let t616 = if t136 != 0.0f64 { t385 } else { 0f64 };
-            let t617 = t608 + t616;
-            let t618 = v[2] * t394;
-            let t620 = t617 - t618;
-            let t624 = v[3] * t404;
-            let t625 = t209 + t624;
-            let t626 = t620 + t625;
-            let t627 = t409 + t626;
-            let t630 = t120 * lambda[0];
-            let t635 = t451 * t630;
-            let t636 = t627 + t635;
-            out[5] = t636;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t103 = p[2] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t121 = t11.cos();
+            let t122 = p[0] * t121;
+            let t124 = 0.5f64 / t22;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t129 = t30 * t128;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t133 = p[0] / t132;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t141 = if t97 != 0.0f64 { 0f64 } else { 1f64 };
+            let t147 = p[1] * t47;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t161 = t53 * t113;
+            let t180 = t50 * lambda[4];
+            let t185 = t47 * lambda[3];
+            let t202 = t129 * lambda[2];
+            let t205 = if t44 != 0.0f64 { 0f64 } else { t185 };
+            let t206 = t202 + t205;
+            let t216 = t20 * lambda[1];
+            let t347 = t124 / t22;
+            let t348 = t124 * t347;
+            let t350 = t127 - 1f64;
+            let t351 = t28.powf(t350);
+            let t352 = t127 * t351;
+            let t353 = p[1] * t352;
+            let t354 = t30 * t353;
+            let t358 = 2f64 * t152;
+            let t361 = 0.5f64 / t155;
+            let t362 = t358 * t361;
+            let t364 = 1f64 / t155;
+            let t366 = t156 / t155;
+            let t367 = t362 * t366;
+            let t369 = t367 - t364;
+            let t385 = t147 * lambda[3];
+            let t387 = t141 * lambda[3];
+            let t389 = t133 * lambda[2];
+            let t391 = t88 * t389;
+            let t399 = lambda[2] * t354;
+            let t402 = if t44 != 0.0f64 { 0f64 } else { t385 };
+            let t403 = t399 + t402;
+            let t407 = t216 * t348;
+            let t456 = 2f64 * p[1];
+            let t470 = t58 * t58;
+            let t471 = t470 + 1f64;
+            let t602 = 0.5f64 * t369;
+            let t608 = t161 * lambda[4];
+            let t609 = t471 * t608;
+            let t610 = 0.5f64 * t609;
+            let t612 = t180 * t602;
+            let t614 = t610 + t612;
+            let t621 = v[2] * t391;
+            let t623 = t614 - t621;
+            let t627 = v[3] * t403;
+            let t628 = t206 + t627;
+            let t629 = t623 + t628;
+            let t630 = t407 + t629;
+            let t633 = t122 * lambda[0];
+            let t638 = t456 * t633;
+            let t639 = t630 + t638;
+            let t640 = if t139 != 0.0f64 { t387 } else { 0f64 };
+            let t641 = t639 + t640;
+            out[5] = t641;
         }
         /// Entries 6..7 of `mixed_hessian`.
         #[inline(never)]
@@ -7413,57 +7450,57 @@ pub mod param_ops {
             let t57 = 0.5f64 * p[1];
             let t58 = t57.tan();
             let t83 = t28.ln();
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t128 = p[1] * t127;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
-            let t158 = t53 * t111;
-            let t170 = t58 * lambda[4];
-            let t171 = t111 * t170;
-            let t177 = t50 * lambda[4];
-            let t279 = 2f64 * t55;
-            let t335 = 1f64 / t28;
-            let t336 = p[1] * t335;
-            let t337 = t83 * t128;
-            let t338 = t31 * t336;
-            let t339 = t337 + t338;
-            let t340 = t158 * t279;
-            let t355 = 2f64 * t149;
-            let t358 = 0.5f64 / t152;
-            let t359 = t355 * t358;
-            let t369 = t170 * t340;
-            let t373 = v[3] * t369;
-            let t375 = t171 - t373;
-            let t377 = t156 * lambda[4];
-            let t403 = lambda[2] * t339;
-            let t470 = 2f64 * t103;
-            let t471 = p[2] / t470;
-            let t473 = 2f64 * t152;
-            let t474 = p[2] / t473;
-            let t598 = t474 / t473;
-            let t599 = 2f64 * t359;
-            let t600 = t598 * t599;
-            let t605 = v[2] * t375;
-            let t607 = t177 * t600;
-            let t609 = t605 + t607;
-            let t611 = t377 * t471;
-            let t613 = t609 - t611;
-            let t623 = t403 + t613;
-            out[6] = t623;
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t129 = t30 * t128;
+            let t130 = p[1] * t129;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t158 = 1f64 - t156;
+            let t159 = 0.5f64 * t158;
+            let t161 = t53 * t113;
+            let t173 = t58 * lambda[4];
+            let t174 = t113 * t173;
+            let t180 = t50 * lambda[4];
+            let t282 = 2f64 * t55;
+            let t338 = 1f64 / t28;
+            let t339 = p[1] * t338;
+            let t340 = t83 * t130;
+            let t341 = t31 * t339;
+            let t342 = t340 + t341;
+            let t343 = t161 * t282;
+            let t358 = 2f64 * t152;
+            let t361 = 0.5f64 / t155;
+            let t362 = t358 * t361;
+            let t372 = t173 * t343;
+            let t376 = v[3] * t372;
+            let t378 = t174 - t376;
+            let t380 = t159 * lambda[4];
+            let t400 = lambda[2] * t342;
+            let t475 = 2f64 * t105;
+            let t476 = p[2] / t475;
+            let t478 = 2f64 * t155;
+            let t479 = p[2] / t478;
+            let t604 = t479 / t478;
+            let t605 = 2f64 * t362;
+            let t606 = t604 * t605;
+            let t611 = v[2] * t378;
+            let t613 = t180 * t606;
+            let t615 = t611 + t613;
+            let t617 = t380 * t476;
+            let t619 = t615 - t617;
+            let t626 = t400 + t619;
+            out[6] = t626;
         }
         /// Outputs at `(v, p)`.
         pub fn outputs_fixed(v: &[f64; 4], p: &[f64; 3], out: &mut [f64; 1]) {
@@ -7564,66 +7601,69 @@ pub mod param_ops {
             let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t94 = if t93 != 0.0f64 { 1f64 } else { (-1f64) };
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
-            let t97 = t40 * t96;
-            let t98 = t94 + t97;
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t106 = 1f64 - t104;
-            let t107 = 0.5f64 * t106;
-            let t108 = t51 * t107;
-            let t109 = v[3] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t112 = t109 * t111;
-            let t113 = t58 * t112;
-            let t114 = t108 + t113;
-            let t115 = v[2].sin();
-            let t117 = p[2] * t115;
-            let t118 = -t117;
-            let t119 = t11.cos();
-            let t120 = p[0] * t119;
-            let t121 = t9 * t120;
-            let t122 = 0.5f64 / t22;
-            let t123 = t20 * t122;
-            let t124 = -t123;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t128 = p[1] * t127;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t131 = p[0] / t130;
-            let t133 = t35 * t131;
-            let t135 = t128 - t133;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
-            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
-            let t139 = t41 * t137;
-            let t140 = t40 * t138;
-            let t141 = t139 + t140;
-            let t142 = 2f64 * v[3];
-            let t143 = p[0] * t142;
-            let t144 = p[1] * t47;
-            let t145 = if t44 != 0.0f64 { t143 } else { 0f64 };
-            let t146 = if t44 != 0.0f64 { 0f64 } else { t144 };
-            let t147 = t145 + t146;
-            let t148 = t141 + t147;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
-            let t157 = t50 * t156;
-            let t158 = t53 * t111;
-            let t159 = t58 * t158;
-            let t160 = t157 + t159;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t98 = if t97 != 0.0f64 { p[0] } else { 0f64 };
+            let t99 = t40 * t98;
+            let t100 = t94 + t99;
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t108 = 1f64 - t106;
+            let t109 = 0.5f64 * t108;
+            let t110 = t51 * t109;
+            let t111 = v[3] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t114 = t111 * t113;
+            let t115 = t58 * t114;
+            let t116 = t110 + t115;
+            let t117 = v[2].sin();
+            let t119 = p[2] * t117;
+            let t120 = -t119;
+            let t121 = t11.cos();
+            let t122 = p[0] * t121;
+            let t123 = t9 * t122;
+            let t124 = 0.5f64 / t22;
+            let t125 = t20 * t124;
+            let t126 = -t125;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t129 = t30 * t128;
+            let t130 = p[1] * t129;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t133 = p[0] / t132;
+            let t135 = t35 * t133;
+            let t137 = t130 - t135;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t140 = if t139 != 0.0f64 { 0f64 } else { 1f64 };
+            let t141 = if t97 != 0.0f64 { 0f64 } else { 1f64 };
+            let t142 = t41 * t140;
+            let t143 = t40 * t141;
+            let t144 = t142 + t143;
+            let t145 = 2f64 * v[3];
+            let t146 = p[0] * t145;
+            let t147 = p[1] * t47;
+            let t148 = if t44 != 0.0f64 { t146 } else { 0f64 };
+            let t149 = if t44 != 0.0f64 { 0f64 } else { t147 };
+            let t150 = t148 + t149;
+            let t151 = t144 + t150;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t158 = 1f64 - t156;
+            let t159 = 0.5f64 * t158;
+            let t160 = t50 * t159;
+            let t161 = t53 * t113;
+            let t162 = t58 * t161;
+            let t163 = t160 + t162;
             residual[0] = t14;
             residual[1] = t24;
             residual[2] = t37;
@@ -7633,16 +7673,16 @@ pub mod param_ops {
             jacobian[0] = 1f64;
             jacobian[1] = t66;
             jacobian[2] = t67;
-            jacobian[3] = t121;
+            jacobian[3] = t123;
             jacobian[4] = t76;
-            jacobian[5] = t124;
+            jacobian[5] = t126;
             jacobian[6] = t91;
-            jacobian[7] = t135;
-            jacobian[8] = t98;
-            jacobian[9] = t148;
-            jacobian[10] = t114;
-            jacobian[11] = t160;
-            jacobian[12] = t118;
+            jacobian[7] = t137;
+            jacobian[8] = t100;
+            jacobian[9] = t151;
+            jacobian[10] = t116;
+            jacobian[11] = t163;
+            jacobian[12] = t120;
         }
         /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
         pub fn eval_all_fixed(
@@ -7740,194 +7780,197 @@ pub mod param_ops {
             let t93 = if t38 < 0f64 { 1.0f64 } else { 0.0f64 };
             let t94 = if t93 != 0.0f64 { 1f64 } else { (-1f64) };
             let t95 = if t19 >= v[3] { 1.0f64 } else { 0.0f64 };
-            let t96 = if t95 != 0.0f64 { p[0] } else { 0f64 };
-            let t97 = t40 * t96;
-            let t98 = t94 + t97;
-            let t99 = v[2] - p[0];
-            let t100 = t99 * t99;
-            let t101 = p[2] * p[2];
-            let t102 = t100 + t101;
-            let t103 = t102.sqrt();
-            let t104 = t99 / t103;
-            let t106 = 1f64 - t104;
-            let t107 = 0.5f64 * t106;
-            let t108 = t51 * t107;
-            let t109 = v[3] * p[2];
-            let t110 = t55 * t55;
-            let t111 = 1f64 - t110;
-            let t112 = t109 * t111;
-            let t113 = t58 * t112;
-            let t114 = t108 + t113;
-            let t115 = v[2].sin();
-            let t117 = p[2] * t115;
-            let t118 = -t117;
-            let t119 = t11.cos();
-            let t120 = p[0] * t119;
-            let t121 = t9 * t120;
-            let t122 = 0.5f64 / t22;
-            let t123 = t20 * t122;
-            let t124 = -t123;
-            let t125 = t30 - 1f64;
-            let t126 = t28.powf(t125);
-            let t127 = t30 * t126;
-            let t128 = p[1] * t127;
-            let t129 = p[0] * p[0];
-            let t130 = t45 + t129;
-            let t131 = p[0] / t130;
-            let t133 = t35 * t131;
-            let t135 = t128 - t133;
-            let t136 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
-            let t137 = if t136 != 0.0f64 { 0f64 } else { 1f64 };
-            let t138 = if t95 != 0.0f64 { 0f64 } else { 1f64 };
-            let t139 = t41 * t137;
-            let t140 = t40 * t138;
-            let t141 = t139 + t140;
-            let t142 = 2f64 * v[3];
-            let t143 = p[0] * t142;
-            let t144 = p[1] * t47;
-            let t145 = if t44 != 0.0f64 { t143 } else { 0f64 };
-            let t146 = if t44 != 0.0f64 { 0f64 } else { t144 };
-            let t147 = t145 + t146;
-            let t148 = t141 + t147;
-            let t149 = p[1] - v[3];
-            let t150 = t149 * t149;
-            let t151 = t101 + t150;
-            let t152 = t151.sqrt();
-            let t153 = t149 / t152;
-            let t155 = 1f64 - t153;
-            let t156 = 0.5f64 * t155;
-            let t157 = t50 * t156;
-            let t158 = t53 * t111;
-            let t159 = t58 * t158;
-            let t160 = t157 + t159;
-            let t167 = p[2] * lambda[5];
-            let t170 = t58 * lambda[4];
-            let t171 = t111 * t170;
-            let t176 = t51 * lambda[4];
-            let t177 = t50 * lambda[4];
-            let t182 = if t44 != 0.0f64 { lambda[3] } else { 0f64 };
-            let t183 = if t44 != 0.0f64 { 0f64 } else { lambda[3] };
-            let t185 = p[0] * t182;
-            let t199 = t35 * lambda[2];
-            let t200 = t33 * lambda[2];
-            let t218 = t22 * lambda[1];
-            let t220 = t20 * lambda[1];
-            let t235 = t9 * lambda[0];
-            let t247 = p[0] * lambda[0];
-            let t248 = -t247;
-            let t249 = 1f64 / t16;
-            let t250 = t69 * t249;
+            let t96 = if v[3].is_nan() { 1.0f64 } else { 0.0f64 };
+            let t97 = if t95 != 0.0f64 || t96 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t98 = if t97 != 0.0f64 { p[0] } else { 0f64 };
+            let t99 = t40 * t98;
+            let t100 = t94 + t99;
+            let t101 = v[2] - p[0];
+            let t102 = t101 * t101;
+            let t103 = p[2] * p[2];
+            let t104 = t102 + t103;
+            let t105 = t104.sqrt();
+            let t106 = t101 / t105;
+            let t108 = 1f64 - t106;
+            let t109 = 0.5f64 * t108;
+            let t110 = t51 * t109;
+            let t111 = v[3] * p[2];
+            let t112 = t55 * t55;
+            let t113 = 1f64 - t112;
+            let t114 = t111 * t113;
+            let t115 = t58 * t114;
+            let t116 = t110 + t115;
+            let t117 = v[2].sin();
+            let t119 = p[2] * t117;
+            let t120 = -t119;
+            let t121 = t11.cos();
+            let t122 = p[0] * t121;
+            let t123 = t9 * t122;
+            let t124 = 0.5f64 / t22;
+            let t125 = t20 * t124;
+            let t126 = -t125;
+            let t127 = t30 - 1f64;
+            let t128 = t28.powf(t127);
+            let t129 = t30 * t128;
+            let t130 = p[1] * t129;
+            let t131 = p[0] * p[0];
+            let t132 = t45 + t131;
+            let t133 = p[0] / t132;
+            let t135 = t35 * t133;
+            let t137 = t130 - t135;
+            let t138 = if p[1] <= v[3] { 1.0f64 } else { 0.0f64 };
+            let t139 = if t96 != 0.0f64 || t138 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t140 = if t139 != 0.0f64 { 0f64 } else { 1f64 };
+            let t141 = if t97 != 0.0f64 { 0f64 } else { 1f64 };
+            let t142 = t41 * t140;
+            let t143 = t40 * t141;
+            let t144 = t142 + t143;
+            let t145 = 2f64 * v[3];
+            let t146 = p[0] * t145;
+            let t147 = p[1] * t47;
+            let t148 = if t44 != 0.0f64 { t146 } else { 0f64 };
+            let t149 = if t44 != 0.0f64 { 0f64 } else { t147 };
+            let t150 = t148 + t149;
+            let t151 = t144 + t150;
+            let t152 = p[1] - v[3];
+            let t153 = t152 * t152;
+            let t154 = t103 + t153;
+            let t155 = t154.sqrt();
+            let t156 = t152 / t155;
+            let t158 = 1f64 - t156;
+            let t159 = 0.5f64 * t158;
+            let t160 = t50 * t159;
+            let t161 = t53 * t113;
+            let t162 = t58 * t161;
+            let t163 = t160 + t162;
+            let t170 = p[2] * lambda[5];
+            let t173 = t58 * lambda[4];
+            let t174 = t113 * t173;
+            let t179 = t51 * lambda[4];
+            let t180 = t50 * lambda[4];
+            let t186 = p[0] * lambda[3];
+            let t194 = t35 * lambda[2];
+            let t195 = t33 * lambda[2];
+            let t214 = t22 * lambda[1];
+            let t216 = t20 * lambda[1];
+            let t232 = t9 * lambda[0];
+            let t250 = p[0] * lambda[0];
             let t251 = -t250;
-            let t252 = t69 / t16;
-            let t254 = t251 - t252;
-            let t255 = t72 / t19;
-            let t256 = p[0] * t255;
-            let t258 = t77 - 1f64;
-            let t259 = v[2].powf(t258);
-            let t260 = t77 * t259;
-            let t261 = p[0] * t260;
-            let t262 = t80 * t81;
-            let t263 = t83 * t84;
-            let t264 = 2f64 * t34;
-            let t265 = p[1] * t264;
-            let t266 = t88 / t87;
-            let t267 = t265 * t266;
-            let t269 = 2f64 * t99;
-            let t270 = 0.5f64 / t103;
-            let t271 = t269 * t270;
-            let t272 = 1f64 / t103;
-            let t273 = t104 / t103;
-            let t274 = t271 * t273;
-            let t277 = t274 - t272;
-            let t278 = 0.5f64 * t277;
-            let t279 = 2f64 * t55;
-            let t280 = t112 * t279;
-            let t282 = t83 * t126;
-            let t283 = t30 * t282;
-            let t284 = t126 + t283;
-            let t285 = t61 * t167;
-            let t286 = t170 * t280;
-            let t288 = p[2] * t171;
-            let t289 = t53 * t286;
-            let t291 = t288 - t289;
-            let t292 = v[3] * t286;
-            let t294 = p[2] * t292;
-            let t295 = -t294;
-            let t297 = t295 - t285;
-            let t298 = t107 * lambda[4];
-            let t299 = t156 * t298;
-            let t300 = t291 + t299;
-            let t301 = t176 * t278;
-            let t302 = t297 + t301;
-            let t303 = t96 * lambda[3];
-            let t304 = if t136 != 0.0f64 { 0f64 } else { t303 };
+            let t252 = 1f64 / t16;
+            let t253 = t69 * t252;
+            let t254 = -t253;
+            let t255 = t69 / t16;
+            let t257 = t254 - t255;
+            let t258 = t72 / t19;
+            let t259 = p[0] * t258;
+            let t261 = t77 - 1f64;
+            let t262 = v[2].powf(t261);
+            let t263 = t77 * t262;
+            let t264 = p[0] * t263;
+            let t265 = t80 * t81;
+            let t266 = t83 * t84;
+            let t267 = 2f64 * t34;
+            let t268 = p[1] * t267;
+            let t269 = t88 / t87;
+            let t270 = t268 * t269;
+            let t272 = 2f64 * t101;
+            let t273 = 0.5f64 / t105;
+            let t274 = t272 * t273;
+            let t275 = 1f64 / t105;
+            let t276 = t106 / t105;
+            let t277 = t274 * t276;
+            let t280 = t277 - t275;
+            let t281 = 0.5f64 * t280;
+            let t282 = 2f64 * t55;
+            let t283 = t114 * t282;
+            let t285 = t83 * t128;
+            let t286 = t30 * t285;
+            let t287 = t128 + t286;
+            let t288 = t61 * t170;
+            let t289 = t173 * t283;
+            let t291 = p[2] * t174;
+            let t292 = t53 * t289;
+            let t294 = t291 - t292;
+            let t295 = v[3] * t289;
+            let t297 = p[2] * t295;
+            let t298 = -t297;
+            let t300 = t298 - t288;
+            let t301 = t109 * lambda[4];
+            let t302 = t159 * t301;
+            let t303 = t294 + t302;
+            let t304 = t179 * t281;
             let t305 = t300 + t304;
-            let t306 = t89 * lambda[2];
-            let t307 = t200 * t267;
-            let t309 = p[1] * t307;
-            let t311 = t302 - t309;
-            let t312 = t131 * t306;
-            let t314 = t305 - t312;
-            let t315 = lambda[2] * t284;
-            let t316 = lambda[2] * t263;
-            let t317 = t311 + t316;
-            let t318 = p[1] * t315;
-            let t319 = t314 + t318;
-            let t320 = lambda[2] * t262;
-            let t321 = t317 + t320;
-            let t322 = lambda[2] * t261;
-            let t323 = t321 + t322;
-            let t324 = t73 * lambda[1];
-            let t325 = t122 * t324;
-            let t327 = t319 - t325;
-            let t328 = t218 * t256;
-            let t330 = p[0] * t328;
-            let t331 = t323 + t330;
-            let t332 = lambda[1] * t254;
-            let t334 = t331 - t332;
-            let t340 = t158 * t279;
-            let t342 = p[0] * t12;
-            let t344 = t122 / t22;
-            let t345 = t122 * t344;
-            let t347 = t125 - 1f64;
-            let t348 = t28.powf(t347);
-            let t349 = t125 * t348;
-            let t350 = p[1] * t349;
-            let t351 = t30 * t350;
-            let t352 = t131 / t130;
-            let t353 = t142 * t352;
-            let t355 = 2f64 * t149;
-            let t358 = 0.5f64 / t152;
-            let t359 = t355 * t358;
-            let t361 = 1f64 / t152;
-            let t363 = t153 / t152;
-            let t364 = t359 * t363;
-            let t367 = t361 - t364;
-            let t368 = 0.5f64 * t367;
-            let t369 = t170 * t340;
-            let t371 = t53 * t369;
-            let t378 = t177 * t368;
-            let t379 = t378 - t371;
-            let t382 = t144 * t183;
-            let t383 = 2f64 * t185;
-            let t384 = t379 + t383;
-            let t385 = t138 * lambda[3];
-            let t386 = t137 * lambda[3];
-            let t388 = if t95 != 0.0f64 { 0f64 } else { t386 };
-            let t389 = t384 + t388;
-            let t390 = if t136 != 0.0f64 { 0f64 } else { t385 };
-            let t391 = t389 + t390;
-            let t399 = t199 * t353;
-            let t401 = t391 + t399;
-            let t402 = lambda[2] * t351;
-            let t404 = t382 + t402;
-            let t406 = p[1] * t404;
-            let t407 = t401 + t406;
-            let t409 = t220 * t345;
-            let t411 = t407 + t409;
-            let t417 = t235 * t342;
-            let t419 = p[0] * t417;
-            let t421 = t411 - t419;
+            let t306 = t98 * lambda[3];
+            let t307 = t89 * lambda[2];
+            let t308 = t195 * t270;
+            let t310 = p[1] * t308;
+            let t312 = t305 - t310;
+            let t313 = t133 * t307;
+            let t315 = t303 - t313;
+            let t316 = lambda[2] * t287;
+            let t317 = lambda[2] * t266;
+            let t318 = t312 + t317;
+            let t319 = p[1] * t316;
+            let t320 = t315 + t319;
+            let t321 = lambda[2] * t265;
+            let t322 = t318 + t321;
+            let t323 = lambda[2] * t264;
+            let t324 = t322 + t323;
+            let t325 = t73 * lambda[1];
+            let t326 = t124 * t325;
+            let t328 = t320 - t326;
+            let t329 = t214 * t259;
+            let t331 = p[0] * t329;
+            let t332 = t324 + t331;
+            let t333 = lambda[1] * t257;
+            let t335 = t332 - t333;
+            let t336 = if t139 != 0.0f64 { 0f64 } else { t306 };
+            let t337 = t328 + t336;
+            let t343 = t161 * t282;
+            let t345 = p[0] * t12;
+            let t347 = t124 / t22;
+            let t348 = t124 * t347;
+            let t350 = t127 - 1f64;
+            let t351 = t28.powf(t350);
+            let t352 = t127 * t351;
+            let t353 = p[1] * t352;
+            let t354 = t30 * t353;
+            let t355 = t133 / t132;
+            let t356 = t145 * t355;
+            let t358 = 2f64 * t152;
+            let t361 = 0.5f64 / t155;
+            let t362 = t358 * t361;
+            let t364 = 1f64 / t155;
+            let t366 = t156 / t155;
+            let t367 = t362 * t366;
+            let t370 = t364 - t367;
+            let t371 = 0.5f64 * t370;
+            let t372 = t173 * t343;
+            let t374 = t53 * t372;
+            let t381 = t180 * t371;
+            let t382 = t381 - t374;
+            let t385 = t147 * lambda[3];
+            let t386 = 2f64 * t186;
+            let t387 = t141 * lambda[3];
+            let t388 = t140 * lambda[3];
+            let t396 = t194 * t356;
+            let t398 = t382 + t396;
+            let t399 = lambda[2] * t354;
+            let t402 = if t44 != 0.0f64 { 0f64 } else { t385 };
+            let t403 = t399 + t402;
+            let t404 = p[1] * t403;
+            let t405 = t398 + t404;
+            let t407 = t216 * t348;
+            let t409 = t405 + t407;
+            let t416 = t232 * t345;
+            let t418 = p[0] * t416;
+            let t420 = t409 - t418;
+            let t421 = if t44 != 0.0f64 { t386 } else { 0f64 };
+            let t422 = t420 + t421;
+            let t423 = if t97 != 0.0f64 { 0f64 } else { t388 };
+            let t424 = t422 + t423;
+            let t425 = if t139 != 0.0f64 { 0f64 } else { t387 };
+            let t426 = t424 + t425;
             residual[0] = t14;
             residual[1] = t24;
             residual[2] = t37;
@@ -7937,20 +7980,20 @@ pub mod param_ops {
             jacobian[0] = 1f64;
             jacobian[1] = t66;
             jacobian[2] = t67;
-            jacobian[3] = t121;
+            jacobian[3] = t123;
             jacobian[4] = t76;
-            jacobian[5] = t124;
+            jacobian[5] = t126;
             jacobian[6] = t91;
-            jacobian[7] = t135;
-            jacobian[8] = t98;
-            jacobian[9] = t148;
-            jacobian[10] = t114;
-            jacobian[11] = t160;
-            jacobian[12] = t118;
-            values[0] = t248;
-            values[1] = t334;
-            values[2] = t327;
-            values[3] = t421;
+            jacobian[7] = t137;
+            jacobian[8] = t100;
+            jacobian[9] = t151;
+            jacobian[10] = t116;
+            jacobian[11] = t163;
+            jacobian[12] = t120;
+            values[0] = t251;
+            values[1] = t335;
+            values[2] = t337;
+            values[3] = t426;
         }
     }
     impl Model for ParamOps {
@@ -8071,3 +8114,3904 @@ pub mod param_ops {
 }
 #[allow(unused_imports)]
 pub use param_ops::ParamOps;
+/// The model `untaken` (generated by vdm-codegen).
+#[allow(
+    unused,
+    reason = "a model need not use every argument or import (`p` without parameters)"
+)]
+#[allow(
+    unused_parens,
+    clippy::double_parens,
+    reason = "negative literals are parenthesised, as in `x.powf((-0.3f64))`"
+)]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "registers are reused: a result often overwrites an operand, as in `t[3] = t[3] * 0.5`"
+)]
+#[allow(
+    clippy::too_many_lines,
+    clippy::similar_names,
+    clippy::unreadable_literal,
+    clippy::if_not_else,
+    reason = "straight-line code over numbered registers and locals, exact literals, and conditions in one form"
+)]
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "every function takes its arrays by reference, whatever their size"
+)]
+#[allow(
+    clippy::imprecise_flops,
+    clippy::suboptimal_flops,
+    reason = "the operations are the interpreter's, in its order: `hypot` or `mul_add` would change the results"
+)]
+pub mod untaken {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `untaken` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct Untaken;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("untaken"),
+        n_x: 0,
+        n_z: 0,
+        n_u: 2,
+        n_con: 4,
+        n_obj: 4,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("a"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Control,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("b"),
+                    unit: Cow::Borrowed(""),
+                    kind: VarKind::Control,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(
+            &[
+                ParamInfo {
+                    name: Cow::Borrowed("k"),
+                    key: Cow::Borrowed("test.k"),
+                    unit: Cow::Borrowed(""),
+                    default: 0.7f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("if_inf"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: (-10f64),
+                        upper: 10f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("if_nan"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: (-10f64),
+                        upper: 10f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("min_inf"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: (-10f64),
+                        upper: 10f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("max_nan"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Constraint {
+                        lower: (-10f64),
+                        upper: 10f64,
+                    },
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("nested"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("shared"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("abs_branch"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("both_sides"),
+                    unit: Cow::Borrowed(""),
+                    nominal: 1f64,
+                    kind: RowKind::Objective,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(&[]),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 16] = [
+        (0, 0),
+        (0, 1),
+        (1, 0),
+        (1, 1),
+        (2, 0),
+        (2, 1),
+        (3, 0),
+        (3, 1),
+        (4, 0),
+        (4, 1),
+        (5, 0),
+        (5, 1),
+        (6, 0),
+        (6, 1),
+        (7, 0),
+        (7, 1),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 3] = [(0, 0), (1, 0), (1, 1)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 7] = [
+        (0, 0),
+        (1, 0),
+        (2, 0),
+        (3, 0),
+        (5, 0),
+        (6, 0),
+        (7, 0),
+    ];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 2] = [(0, 0), (1, 0)];
+    impl Untaken {
+        /// Length of `v`.
+        pub const N_V: usize = 2;
+        /// Length of `p`.
+        pub const N_P: usize = 1;
+        /// Number of rows.
+        pub const N_ROWS: usize = 8;
+        /// Number of outputs.
+        pub const N_OUT: usize = 0;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 16;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 3;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 7;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 2;
+        /// Index of the variable `a`.
+        pub const V_A: usize = 0;
+        /// Index of the variable `b`.
+        pub const V_B: usize = 1;
+        /// Index of the parameter `test.k`.
+        pub const P_TEST_K: usize = 0;
+        /// Index of the row `if_inf`.
+        pub const ROW_IF_INF: usize = 0;
+        /// Index of the row `if_nan`.
+        pub const ROW_IF_NAN: usize = 1;
+        /// Index of the row `min_inf`.
+        pub const ROW_MIN_INF: usize = 2;
+        /// Index of the row `max_nan`.
+        pub const ROW_MAX_NAN: usize = 3;
+        /// Index of the row `nested`.
+        pub const ROW_NESTED: usize = 4;
+        /// Index of the row `shared`.
+        pub const ROW_SHARED: usize = 5;
+        /// Index of the row `abs_branch`.
+        pub const ROW_ABS_BRANCH: usize = 6;
+        /// Index of the row `both_sides`.
+        pub const ROW_BOTH_SIDES: usize = 7;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 2], p: &[f64; 1], out: &mut [f64; 8]) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t6 = 3f64 * t5;
+            let t8 = t6 * v[1];
+            let t10 = t8 * p[0];
+            let t11 = p[0] / v[1];
+            let t12 = if t2 != 0.0f64 { t10 } else { t11 };
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t16 = p[0] * t15;
+            let t17 = if t2 != 0.0f64 { t13 } else { t16 };
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t21 = t18.min(t20);
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t24 = t22.max(t23);
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t27 = if v[1] < 3f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = v[0] * t19;
+            let t29 = v[1] - 3f64;
+            let t30 = t29.ln();
+            let t31 = if t27 != 0.0f64 { t28 } else { t30 };
+            let t32 = if v[1] > 2f64 { 1.0f64 } else { 0.0f64 };
+            let t33 = v[1].exp();
+            let t34 = t5 * t33;
+            let t35 = if t32 != 0.0f64 { t15 } else { t34 };
+            let t36 = if t26 != 0.0f64 { t31 } else { t35 };
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t40 = v[1] * p[0];
+            let t41 = if t39 != 0.0f64 { t40 } else { t37 };
+            let t42 = t38 * t41;
+            let t43 = v[0] * p[0];
+            let t44 = t19 * t43;
+            let t45 = t37.abs();
+            let t46 = if t2 != 0.0f64 { t44 } else { t45 };
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t49 = if t26 != 0.0f64 { t47 } else { t48 };
+            let t50 = p[0] * t49;
+            out[0] = t12;
+            out[1] = t17;
+            out[2] = t21;
+            out[3] = t24;
+            out[4] = t36;
+            out[5] = t42;
+            out[6] = t46;
+            out[7] = t50;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 2], p: &[f64; 1], values: &mut [f64; 16]) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t6 = 3f64 * t5;
+            let t11 = p[0] / v[1];
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t27 = if v[1] < 3f64 { 1.0f64 } else { 0.0f64 };
+            let t29 = v[1] - 3f64;
+            let t32 = if v[1] > 2f64 { 1.0f64 } else { 0.0f64 };
+            let t33 = v[1].exp();
+            let t34 = t5 * t33;
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t40 = v[1] * p[0];
+            let t41 = if t39 != 0.0f64 { t40 } else { t37 };
+            let t43 = v[0] * p[0];
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t51 = 2f64 * v[0];
+            let t52 = 3f64 * t51;
+            let t53 = v[1] * t52;
+            let t54 = p[0] * t53;
+            let t55 = if t2 != 0.0f64 { t54 } else { 0f64 };
+            let t56 = if t2 != 0.0f64 { v[1] } else { 0f64 };
+            let t57 = if t18 <= t20 { 1.0f64 } else { 0.0f64 };
+            let t58 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t59 = if t57 != 0.0f64 || t58 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t60 = if t59 != 0.0f64 { v[1] } else { 0f64 };
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t64 = if t63 != 0.0f64 { t40 } else { 0f64 };
+            let t65 = if t27 != 0.0f64 { t19 } else { 0f64 };
+            let t66 = t33 * t51;
+            let t67 = if t32 != 0.0f64 { 0f64 } else { t66 };
+            let t68 = if t26 != 0.0f64 { t65 } else { 0f64 };
+            let t69 = if t26 != 0.0f64 { 0f64 } else { t67 };
+            let t70 = t68 + t69;
+            let t71 = if t2 != 0.0f64 { 1f64 } else { 0f64 };
+            let t72 = t41 * t71;
+            let t73 = p[0] * t19;
+            let t74 = if t2 != 0.0f64 { t73 } else { 0f64 };
+            let t75 = v[1] * t48;
+            let t76 = v[1] * t47;
+            let t77 = -t76;
+            let t78 = if t26 != 0.0f64 { t75 } else { 0f64 };
+            let t79 = if t26 != 0.0f64 { 0f64 } else { t77 };
+            let t80 = t78 + t79;
+            let t81 = p[0] * t80;
+            let t82 = t6 * p[0];
+            let t83 = t11 / v[1];
+            let t84 = -t83;
+            let t85 = if t2 != 0.0f64 { t82 } else { 0f64 };
+            let t86 = if t2 != 0.0f64 { 0f64 } else { t84 };
+            let t87 = t85 + t86;
+            let t89 = 0.5f64 / t15;
+            let t90 = p[0] * t89;
+            let t91 = if t2 != 0.0f64 { v[0] } else { 0f64 };
+            let t92 = if t2 != 0.0f64 { 0f64 } else { t90 };
+            let t93 = t91 + t92;
+            let t94 = 2f64 * v[1];
+            let t95 = t20 / t19;
+            let t96 = t94 * t95;
+            let t97 = -t96;
+            let t98 = if t59 != 0.0f64 { v[0] } else { 0f64 };
+            let t99 = if t59 != 0.0f64 { 0f64 } else { t97 };
+            let t100 = t98 + t99;
+            let t101 = 1f64 / t14;
+            let t102 = if t63 != 0.0f64 { t43 } else { 0f64 };
+            let t103 = if t63 != 0.0f64 { 0f64 } else { t101 };
+            let t104 = t102 + t103;
+            let t105 = v[0] * t94;
+            let t106 = 1f64 / t29;
+            let t107 = if t27 != 0.0f64 { t105 } else { 0f64 };
+            let t108 = if t27 != 0.0f64 { 0f64 } else { t106 };
+            let t109 = t107 + t108;
+            let t110 = if t32 != 0.0f64 { t89 } else { 0f64 };
+            let t111 = if t32 != 0.0f64 { 0f64 } else { t34 };
+            let t112 = t110 + t111;
+            let t113 = if t26 != 0.0f64 { t109 } else { 0f64 };
+            let t114 = if t26 != 0.0f64 { 0f64 } else { t112 };
+            let t115 = t113 + t114;
+            let t116 = t37 / v[1];
+            let t117 = -t116;
+            let t118 = if t2 != 0.0f64 { 0f64 } else { t117 };
+            let t119 = if t39 != 0.0f64 { p[0] } else { 0f64 };
+            let t120 = if t39 != 0.0f64 { 0f64 } else { t117 };
+            let t121 = t119 + t120;
+            let t122 = t41 * t118;
+            let t123 = t38 * t121;
+            let t124 = t122 + t123;
+            let t125 = t43 * t94;
+            let t126 = if t37 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t127 = if t126 != 0.0f64 { t116 } else { t117 };
+            let t128 = if t2 != 0.0f64 { t125 } else { 0f64 };
+            let t129 = if t2 != 0.0f64 { 0f64 } else { t127 };
+            let t130 = t128 + t129;
+            let t131 = v[0] * t48;
+            let t132 = v[0] * t47;
+            let t133 = -t132;
+            let t134 = if t26 != 0.0f64 { t131 } else { 0f64 };
+            let t135 = if t26 != 0.0f64 { 0f64 } else { t133 };
+            let t136 = t134 + t135;
+            let t137 = p[0] * t136;
+            values[0] = t55;
+            values[1] = t87;
+            values[2] = t56;
+            values[3] = t93;
+            values[4] = t60;
+            values[5] = t100;
+            values[6] = t64;
+            values[7] = t104;
+            values[8] = t70;
+            values[9] = t115;
+            values[10] = t72;
+            values[11] = t124;
+            values[12] = t74;
+            values[13] = t130;
+            values[14] = t81;
+            values[15] = t137;
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 2],
+            p: &[f64; 1],
+            lambda: &[f64; 8],
+            values: &mut [f64; 3],
+        ) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t11 = p[0] / v[1];
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t27 = if v[1] < 3f64 { 1.0f64 } else { 0.0f64 };
+            let t29 = v[1] - 3f64;
+            let t32 = if v[1] > 2f64 { 1.0f64 } else { 0.0f64 };
+            let t33 = v[1].exp();
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t40 = v[1] * p[0];
+            let t41 = if t39 != 0.0f64 { t40 } else { t37 };
+            let t43 = v[0] * p[0];
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t51 = 2f64 * v[0];
+            let t52 = 3f64 * t51;
+            let t57 = if t18 <= t20 { 1.0f64 } else { 0.0f64 };
+            let t58 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t59 = if t57 != 0.0f64 || t58 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t71 = if t2 != 0.0f64 { 1f64 } else { 0f64 };
+            let t75 = v[1] * t48;
+            let t76 = v[1] * t47;
+            let t83 = t11 / v[1];
+            let t89 = 0.5f64 / t15;
+            let t94 = 2f64 * v[1];
+            let t95 = t20 / t19;
+            let t96 = t94 * t95;
+            let t101 = 1f64 / t14;
+            let t106 = 1f64 / t29;
+            let t116 = t37 / v[1];
+            let t117 = -t116;
+            let t118 = if t2 != 0.0f64 { 0f64 } else { t117 };
+            let t119 = if t39 != 0.0f64 { p[0] } else { 0f64 };
+            let t120 = if t39 != 0.0f64 { 0f64 } else { t117 };
+            let t121 = t119 + t120;
+            let t126 = if t37 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t131 = v[0] * t48;
+            let t132 = v[0] * t47;
+            let t146 = p[0] * lambda[7];
+            let t147 = t47 * t146;
+            let t148 = -t147;
+            let t149 = t48 * t146;
+            let t150 = -lambda[6];
+            let t151 = if t126 != 0.0f64 { t150 } else { lambda[6] };
+            let t152 = t43 * lambda[6];
+            let t155 = t41 * lambda[5];
+            let t156 = t38 * lambda[5];
+            let t159 = t151 + t155;
+            let t164 = t33 * lambda[4];
+            let t165 = t5 * lambda[4];
+            let t166 = t33 * t165;
+            let t169 = v[0] * lambda[4];
+            let t171 = p[0] * lambda[3];
+            let t172 = t95 * lambda[2];
+            let t178 = p[0] * lambda[1];
+            let t182 = if t26 != 0.0f64 { t149 } else { t148 };
+            let t183 = if t2 != 0.0f64 { lambda[1] } else { 0f64 };
+            let t184 = t182 + t183;
+            let t185 = if t63 != 0.0f64 { t171 } else { 0f64 };
+            let t186 = t184 + t185;
+            let t187 = if t59 != 0.0f64 { lambda[2] } else { 0f64 };
+            let t188 = t186 + t187;
+            let t194 = p[0] * lambda[0];
+            let t195 = v[1] * t194;
+            let t213 = if t32 != 0.0f64 { 0f64 } else { t166 };
+            let t214 = if t26 != 0.0f64 { 0f64 } else { t213 };
+            let t222 = 3f64 * t195;
+            let t234 = t75 * t146;
+            let t235 = -t234;
+            let t236 = t76 * t146;
+            let t237 = -t236;
+            let t238 = p[0] * lambda[6];
+            let t239 = t71 * lambda[5];
+            let t240 = p[0] * t239;
+            let t241 = t116 * t239;
+            let t242 = -t241;
+            let t243 = t51 * lambda[4];
+            let t244 = t33 * t243;
+            let t245 = t94 * t238;
+            let t246 = t94 * lambda[4];
+            let t247 = if t26 != 0.0f64 { t237 } else { 0f64 };
+            let t248 = if t26 != 0.0f64 { 0f64 } else { t235 };
+            let t249 = t247 + t248;
+            let t250 = v[1] * t249;
+            let t251 = v[0] * t249;
+            let t252 = t188 + t251;
+            let t253 = t52 * t194;
+            let t254 = t245 + t253;
+            let t255 = if t2 != 0.0f64 { t254 } else { 0f64 };
+            let t256 = t252 + t255;
+            let t257 = if t39 != 0.0f64 { t240 } else { 0f64 };
+            let t258 = t256 + t257;
+            let t259 = if t39 != 0.0f64 { 0f64 } else { t242 };
+            let t260 = t258 + t259;
+            let t261 = if t32 != 0.0f64 { 0f64 } else { t244 };
+            let t262 = if t26 != 0.0f64 { 0f64 } else { t261 };
+            let t263 = t260 + t262;
+            let t264 = if t27 != 0.0f64 { t246 } else { 0f64 };
+            let t265 = if t26 != 0.0f64 { t264 } else { 0f64 };
+            let t266 = t263 + t265;
+            let t267 = 2f64 * t222;
+            let t268 = 2f64 * t164;
+            let t269 = if t2 != 0.0f64 { t267 } else { 0f64 };
+            let t270 = t250 + t269;
+            let t271 = if t32 != 0.0f64 { 0f64 } else { t268 };
+            let t272 = if t26 != 0.0f64 { 0f64 } else { t271 };
+            let t273 = t270 + t272;
+            let t274 = t37 * t83;
+            let t275 = -t274;
+            let t276 = t83 / v[1];
+            let t278 = t275 - t276;
+            let t279 = t89 / t15;
+            let t280 = t89 * t279;
+            let t282 = 1f64 / t19;
+            let t283 = t96 * t282;
+            let t284 = -t283;
+            let t285 = t95 / t19;
+            let t286 = t94 * t285;
+            let t288 = t284 - t286;
+            let t289 = t101 / t14;
+            let t291 = t106 / t29;
+            let t293 = t37 * t116;
+            let t294 = -t293;
+            let t295 = t116 / v[1];
+            let t297 = t294 - t295;
+            let t298 = t131 * t146;
+            let t299 = -t298;
+            let t300 = t132 * t146;
+            let t301 = -t300;
+            let t304 = t121 * lambda[5];
+            let t305 = t118 * lambda[5];
+            let t306 = p[0] * t305;
+            let t308 = t159 * t297;
+            let t309 = t116 * t304;
+            let t310 = t308 + t309;
+            let t311 = t156 * t297;
+            let t312 = t116 * t305;
+            let t313 = t311 + t312;
+            let t314 = -t313;
+            let t315 = lambda[4] * t291;
+            let t316 = -t315;
+            let t317 = lambda[3] * t289;
+            let t318 = -t317;
+            let t319 = lambda[2] * t288;
+            let t320 = 2f64 * t152;
+            let t321 = 2f64 * t172;
+            let t322 = t94 * t319;
+            let t323 = t321 + t322;
+            let t324 = -t323;
+            let t325 = 2f64 * t169;
+            let t326 = t178 * t280;
+            let t327 = -t326;
+            let t328 = lambda[4] * t280;
+            let t329 = -t328;
+            let t331 = t327 - t310;
+            let t332 = if t26 != 0.0f64 { t301 } else { 0f64 };
+            let t333 = if t26 != 0.0f64 { 0f64 } else { t299 };
+            let t334 = t332 + t333;
+            let t337 = v[0] * t334;
+            let t338 = lambda[0] * t278;
+            let t340 = t331 - t338;
+            let t341 = if t2 != 0.0f64 { t320 } else { 0f64 };
+            let t342 = t337 + t341;
+            let t343 = if t2 != 0.0f64 { 0f64 } else { t340 };
+            let t344 = t342 + t343;
+            let t345 = if t39 != 0.0f64 { t306 } else { 0f64 };
+            let t346 = t344 + t345;
+            let t347 = if t39 != 0.0f64 { 0f64 } else { t314 };
+            let t348 = t346 + t347;
+            let t349 = if t63 != 0.0f64 { 0f64 } else { t318 };
+            let t350 = t348 + t349;
+            let t351 = if t59 != 0.0f64 { 0f64 } else { t324 };
+            let t352 = t350 + t351;
+            let t353 = if t32 != 0.0f64 { t329 } else { 0f64 };
+            let t354 = if t26 != 0.0f64 { 0f64 } else { t353 };
+            let t355 = t352 + t354;
+            let t356 = t214 + t355;
+            let t357 = if t27 != 0.0f64 { t325 } else { 0f64 };
+            let t358 = if t26 != 0.0f64 { t357 } else { 0f64 };
+            let t359 = t356 + t358;
+            let t360 = if t27 != 0.0f64 { 0f64 } else { t316 };
+            let t361 = if t26 != 0.0f64 { t360 } else { 0f64 };
+            let t362 = t359 + t361;
+            values[0] = t273;
+            values[1] = t266;
+            values[2] = t362;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 2], p: &[f64; 1], out: &mut [f64; 7]) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t6 = 3f64 * t5;
+            let t8 = t6 * v[1];
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = v[0] * t19;
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t49 = if t26 != 0.0f64 { t47 } else { t48 };
+            let t57 = if t18 <= t20 { 1.0f64 } else { 0.0f64 };
+            let t58 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t59 = if t57 != 0.0f64 || t58 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t282 = 1f64 / t19;
+            let t370 = if t2 != 0.0f64 { t8 } else { 0f64 };
+            let t371 = if t2 != 0.0f64 { 0f64 } else { t37 };
+            let t372 = t370 + t371;
+            let t373 = if t2 != 0.0f64 { 0f64 } else { t15 };
+            let t374 = if t59 != 0.0f64 { 0f64 } else { t282 };
+            let t375 = if t63 != 0.0f64 { t13 } else { 0f64 };
+            let t376 = if t39 != 0.0f64 { v[1] } else { 0f64 };
+            let t377 = t38 * t376;
+            let t378 = if t2 != 0.0f64 { t28 } else { 0f64 };
+            out[0] = t372;
+            out[1] = t373;
+            out[2] = t374;
+            out[3] = t375;
+            out[4] = t377;
+            out[5] = t378;
+            out[6] = t49;
+        }
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 2],
+            p: &[f64; 1],
+            lambda: &[f64; 8],
+            out: &mut [f64; 2],
+        ) {
+            Self::mixed_hessian_part_0(v, p, lambda, out);
+            Self::mixed_hessian_part_1(v, p, lambda, out);
+        }
+        /// Entries 0..1 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_0(
+            v: &[f64; 2],
+            p: &[f64; 1],
+            lambda: &[f64; 8],
+            out: &mut [f64; 2],
+        ) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t19 = v[1] * v[1];
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t51 = 2f64 * v[0];
+            let t52 = 3f64 * t51;
+            let t53 = v[1] * t52;
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t71 = if t2 != 0.0f64 { 1f64 } else { 0f64 };
+            let t75 = v[1] * t48;
+            let t76 = v[1] * t47;
+            let t77 = -t76;
+            let t78 = if t26 != 0.0f64 { t75 } else { 0f64 };
+            let t79 = if t26 != 0.0f64 { 0f64 } else { t77 };
+            let t80 = t78 + t79;
+            let t153 = t19 * lambda[6];
+            let t239 = t71 * lambda[5];
+            let t399 = t80 * lambda[7];
+            let t400 = v[1] * t239;
+            let t401 = v[1] * lambda[3];
+            let t402 = t53 * lambda[0];
+            let t403 = t153 + t402;
+            let t404 = if t2 != 0.0f64 { t403 } else { 0f64 };
+            let t405 = t399 + t404;
+            let t406 = if t39 != 0.0f64 { t400 } else { 0f64 };
+            let t407 = t405 + t406;
+            let t408 = if t63 != 0.0f64 { t401 } else { 0f64 };
+            let t409 = t407 + t408;
+            out[0] = t409;
+        }
+        /// Entries 1..2 of `mixed_hessian`.
+        #[inline(never)]
+        fn mixed_hessian_part_1(
+            v: &[f64; 2],
+            p: &[f64; 1],
+            lambda: &[f64; 8],
+            out: &mut [f64; 2],
+        ) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t6 = 3f64 * t5;
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t57 = if t18 <= t20 { 1.0f64 } else { 0.0f64 };
+            let t58 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t59 = if t57 != 0.0f64 || t58 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t89 = 0.5f64 / t15;
+            let t94 = 2f64 * v[1];
+            let t116 = t37 / v[1];
+            let t117 = -t116;
+            let t118 = if t2 != 0.0f64 { 0f64 } else { t117 };
+            let t131 = v[0] * t48;
+            let t132 = v[0] * t47;
+            let t133 = -t132;
+            let t134 = if t26 != 0.0f64 { t131 } else { 0f64 };
+            let t135 = if t26 != 0.0f64 { 0f64 } else { t133 };
+            let t136 = t134 + t135;
+            let t156 = t38 * lambda[5];
+            let t282 = 1f64 / t19;
+            let t302 = t94 * lambda[6];
+            let t305 = t118 * lambda[5];
+            let t410 = t282 / t19;
+            let t411 = t94 * t410;
+            let t413 = t136 * lambda[7];
+            let t414 = v[0] * t302;
+            let t415 = v[1] * t305;
+            let t416 = t156 + t415;
+            let t417 = v[0] * lambda[3];
+            let t418 = lambda[2] * t411;
+            let t419 = -t418;
+            let t420 = t89 * lambda[1];
+            let t421 = t116 * lambda[0];
+            let t423 = t420 - t421;
+            let t424 = t6 * lambda[0];
+            let t425 = t414 + t424;
+            let t426 = if t2 != 0.0f64 { t425 } else { 0f64 };
+            let t427 = t413 + t426;
+            let t428 = if t2 != 0.0f64 { 0f64 } else { t423 };
+            let t429 = t427 + t428;
+            let t430 = if t39 != 0.0f64 { t416 } else { 0f64 };
+            let t431 = t429 + t430;
+            let t432 = if t63 != 0.0f64 { t417 } else { 0f64 };
+            let t433 = t431 + t432;
+            let t434 = if t59 != 0.0f64 { 0f64 } else { t419 };
+            let t435 = t433 + t434;
+            out[1] = t435;
+        }
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 2], p: &[f64; 1], out: &mut [f64; 0]) {}
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 2],
+            p: &[f64; 1],
+            residual: &mut [f64; 8],
+            jacobian: &mut [f64; 16],
+        ) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t6 = 3f64 * t5;
+            let t8 = t6 * v[1];
+            let t10 = t8 * p[0];
+            let t11 = p[0] / v[1];
+            let t12 = if t2 != 0.0f64 { t10 } else { t11 };
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t16 = p[0] * t15;
+            let t17 = if t2 != 0.0f64 { t13 } else { t16 };
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t21 = t18.min(t20);
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t24 = t22.max(t23);
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t27 = if v[1] < 3f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = v[0] * t19;
+            let t29 = v[1] - 3f64;
+            let t30 = t29.ln();
+            let t31 = if t27 != 0.0f64 { t28 } else { t30 };
+            let t32 = if v[1] > 2f64 { 1.0f64 } else { 0.0f64 };
+            let t33 = v[1].exp();
+            let t34 = t5 * t33;
+            let t35 = if t32 != 0.0f64 { t15 } else { t34 };
+            let t36 = if t26 != 0.0f64 { t31 } else { t35 };
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t40 = v[1] * p[0];
+            let t41 = if t39 != 0.0f64 { t40 } else { t37 };
+            let t42 = t38 * t41;
+            let t43 = v[0] * p[0];
+            let t44 = t19 * t43;
+            let t45 = t37.abs();
+            let t46 = if t2 != 0.0f64 { t44 } else { t45 };
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t49 = if t26 != 0.0f64 { t47 } else { t48 };
+            let t50 = p[0] * t49;
+            let t51 = 2f64 * v[0];
+            let t52 = 3f64 * t51;
+            let t53 = v[1] * t52;
+            let t54 = p[0] * t53;
+            let t55 = if t2 != 0.0f64 { t54 } else { 0f64 };
+            let t56 = if t2 != 0.0f64 { v[1] } else { 0f64 };
+            let t57 = if t18 <= t20 { 1.0f64 } else { 0.0f64 };
+            let t58 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t59 = if t57 != 0.0f64 || t58 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t60 = if t59 != 0.0f64 { v[1] } else { 0f64 };
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t64 = if t63 != 0.0f64 { t40 } else { 0f64 };
+            let t65 = if t27 != 0.0f64 { t19 } else { 0f64 };
+            let t66 = t33 * t51;
+            let t67 = if t32 != 0.0f64 { 0f64 } else { t66 };
+            let t68 = if t26 != 0.0f64 { t65 } else { 0f64 };
+            let t69 = if t26 != 0.0f64 { 0f64 } else { t67 };
+            let t70 = t68 + t69;
+            let t71 = if t2 != 0.0f64 { 1f64 } else { 0f64 };
+            let t72 = t41 * t71;
+            let t73 = p[0] * t19;
+            let t74 = if t2 != 0.0f64 { t73 } else { 0f64 };
+            let t75 = v[1] * t48;
+            let t76 = v[1] * t47;
+            let t77 = -t76;
+            let t78 = if t26 != 0.0f64 { t75 } else { 0f64 };
+            let t79 = if t26 != 0.0f64 { 0f64 } else { t77 };
+            let t80 = t78 + t79;
+            let t81 = p[0] * t80;
+            let t82 = t6 * p[0];
+            let t83 = t11 / v[1];
+            let t84 = -t83;
+            let t85 = if t2 != 0.0f64 { t82 } else { 0f64 };
+            let t86 = if t2 != 0.0f64 { 0f64 } else { t84 };
+            let t87 = t85 + t86;
+            let t89 = 0.5f64 / t15;
+            let t90 = p[0] * t89;
+            let t91 = if t2 != 0.0f64 { v[0] } else { 0f64 };
+            let t92 = if t2 != 0.0f64 { 0f64 } else { t90 };
+            let t93 = t91 + t92;
+            let t94 = 2f64 * v[1];
+            let t95 = t20 / t19;
+            let t96 = t94 * t95;
+            let t97 = -t96;
+            let t98 = if t59 != 0.0f64 { v[0] } else { 0f64 };
+            let t99 = if t59 != 0.0f64 { 0f64 } else { t97 };
+            let t100 = t98 + t99;
+            let t101 = 1f64 / t14;
+            let t102 = if t63 != 0.0f64 { t43 } else { 0f64 };
+            let t103 = if t63 != 0.0f64 { 0f64 } else { t101 };
+            let t104 = t102 + t103;
+            let t105 = v[0] * t94;
+            let t106 = 1f64 / t29;
+            let t107 = if t27 != 0.0f64 { t105 } else { 0f64 };
+            let t108 = if t27 != 0.0f64 { 0f64 } else { t106 };
+            let t109 = t107 + t108;
+            let t110 = if t32 != 0.0f64 { t89 } else { 0f64 };
+            let t111 = if t32 != 0.0f64 { 0f64 } else { t34 };
+            let t112 = t110 + t111;
+            let t113 = if t26 != 0.0f64 { t109 } else { 0f64 };
+            let t114 = if t26 != 0.0f64 { 0f64 } else { t112 };
+            let t115 = t113 + t114;
+            let t116 = t37 / v[1];
+            let t117 = -t116;
+            let t118 = if t2 != 0.0f64 { 0f64 } else { t117 };
+            let t119 = if t39 != 0.0f64 { p[0] } else { 0f64 };
+            let t120 = if t39 != 0.0f64 { 0f64 } else { t117 };
+            let t121 = t119 + t120;
+            let t122 = t41 * t118;
+            let t123 = t38 * t121;
+            let t124 = t122 + t123;
+            let t125 = t43 * t94;
+            let t126 = if t37 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t127 = if t126 != 0.0f64 { t116 } else { t117 };
+            let t128 = if t2 != 0.0f64 { t125 } else { 0f64 };
+            let t129 = if t2 != 0.0f64 { 0f64 } else { t127 };
+            let t130 = t128 + t129;
+            let t131 = v[0] * t48;
+            let t132 = v[0] * t47;
+            let t133 = -t132;
+            let t134 = if t26 != 0.0f64 { t131 } else { 0f64 };
+            let t135 = if t26 != 0.0f64 { 0f64 } else { t133 };
+            let t136 = t134 + t135;
+            let t137 = p[0] * t136;
+            residual[0] = t12;
+            residual[1] = t17;
+            residual[2] = t21;
+            residual[3] = t24;
+            residual[4] = t36;
+            residual[5] = t42;
+            residual[6] = t46;
+            residual[7] = t50;
+            jacobian[0] = t55;
+            jacobian[1] = t87;
+            jacobian[2] = t56;
+            jacobian[3] = t93;
+            jacobian[4] = t60;
+            jacobian[5] = t100;
+            jacobian[6] = t64;
+            jacobian[7] = t104;
+            jacobian[8] = t70;
+            jacobian[9] = t115;
+            jacobian[10] = t72;
+            jacobian[11] = t124;
+            jacobian[12] = t74;
+            jacobian[13] = t130;
+            jacobian[14] = t81;
+            jacobian[15] = t137;
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 2],
+            p: &[f64; 1],
+            lambda: &[f64; 8],
+            residual: &mut [f64; 8],
+            jacobian: &mut [f64; 16],
+            values: &mut [f64; 3],
+        ) {
+            let t2 = if v[0] < 1f64 { 1.0f64 } else { 0.0f64 };
+            let t5 = v[0] * v[0];
+            let t6 = 3f64 * t5;
+            let t8 = t6 * v[1];
+            let t10 = t8 * p[0];
+            let t11 = p[0] / v[1];
+            let t12 = if t2 != 0.0f64 { t10 } else { t11 };
+            let t13 = v[0] * v[1];
+            let t14 = v[1] - 2f64;
+            let t15 = t14.sqrt();
+            let t16 = p[0] * t15;
+            let t17 = if t2 != 0.0f64 { t13 } else { t16 };
+            let t18 = t13 + 2f64;
+            let t19 = v[1] * v[1];
+            let t20 = p[0] / t19;
+            let t21 = t18.min(t20);
+            let t22 = p[0] * t13;
+            let t23 = t14.ln();
+            let t24 = t22.max(t23);
+            let t26 = if v[0] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t27 = if v[1] < 3f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = v[0] * t19;
+            let t29 = v[1] - 3f64;
+            let t30 = t29.ln();
+            let t31 = if t27 != 0.0f64 { t28 } else { t30 };
+            let t32 = if v[1] > 2f64 { 1.0f64 } else { 0.0f64 };
+            let t33 = v[1].exp();
+            let t34 = t5 * t33;
+            let t35 = if t32 != 0.0f64 { t15 } else { t34 };
+            let t36 = if t26 != 0.0f64 { t31 } else { t35 };
+            let t37 = 1f64 / v[1];
+            let t38 = if t2 != 0.0f64 { v[0] } else { t37 };
+            let t39 = if v[0] < 2f64 { 1.0f64 } else { 0.0f64 };
+            let t40 = v[1] * p[0];
+            let t41 = if t39 != 0.0f64 { t40 } else { t37 };
+            let t42 = t38 * t41;
+            let t43 = v[0] * p[0];
+            let t44 = t19 * t43;
+            let t45 = t37.abs();
+            let t46 = if t2 != 0.0f64 { t44 } else { t45 };
+            let t47 = t13.sin();
+            let t48 = t13.cos();
+            let t49 = if t26 != 0.0f64 { t47 } else { t48 };
+            let t50 = p[0] * t49;
+            let t51 = 2f64 * v[0];
+            let t52 = 3f64 * t51;
+            let t53 = v[1] * t52;
+            let t54 = p[0] * t53;
+            let t55 = if t2 != 0.0f64 { t54 } else { 0f64 };
+            let t56 = if t2 != 0.0f64 { v[1] } else { 0f64 };
+            let t57 = if t18 <= t20 { 1.0f64 } else { 0.0f64 };
+            let t58 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t59 = if t57 != 0.0f64 || t58 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t60 = if t59 != 0.0f64 { v[1] } else { 0f64 };
+            let t61 = if t22 >= t23 { 1.0f64 } else { 0.0f64 };
+            let t62 = if t23.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t63 = if t61 != 0.0f64 || t62 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t64 = if t63 != 0.0f64 { t40 } else { 0f64 };
+            let t65 = if t27 != 0.0f64 { t19 } else { 0f64 };
+            let t66 = t33 * t51;
+            let t67 = if t32 != 0.0f64 { 0f64 } else { t66 };
+            let t68 = if t26 != 0.0f64 { t65 } else { 0f64 };
+            let t69 = if t26 != 0.0f64 { 0f64 } else { t67 };
+            let t70 = t68 + t69;
+            let t71 = if t2 != 0.0f64 { 1f64 } else { 0f64 };
+            let t72 = t41 * t71;
+            let t73 = p[0] * t19;
+            let t74 = if t2 != 0.0f64 { t73 } else { 0f64 };
+            let t75 = v[1] * t48;
+            let t76 = v[1] * t47;
+            let t77 = -t76;
+            let t78 = if t26 != 0.0f64 { t75 } else { 0f64 };
+            let t79 = if t26 != 0.0f64 { 0f64 } else { t77 };
+            let t80 = t78 + t79;
+            let t81 = p[0] * t80;
+            let t82 = t6 * p[0];
+            let t83 = t11 / v[1];
+            let t84 = -t83;
+            let t85 = if t2 != 0.0f64 { t82 } else { 0f64 };
+            let t86 = if t2 != 0.0f64 { 0f64 } else { t84 };
+            let t87 = t85 + t86;
+            let t89 = 0.5f64 / t15;
+            let t90 = p[0] * t89;
+            let t91 = if t2 != 0.0f64 { v[0] } else { 0f64 };
+            let t92 = if t2 != 0.0f64 { 0f64 } else { t90 };
+            let t93 = t91 + t92;
+            let t94 = 2f64 * v[1];
+            let t95 = t20 / t19;
+            let t96 = t94 * t95;
+            let t97 = -t96;
+            let t98 = if t59 != 0.0f64 { v[0] } else { 0f64 };
+            let t99 = if t59 != 0.0f64 { 0f64 } else { t97 };
+            let t100 = t98 + t99;
+            let t101 = 1f64 / t14;
+            let t102 = if t63 != 0.0f64 { t43 } else { 0f64 };
+            let t103 = if t63 != 0.0f64 { 0f64 } else { t101 };
+            let t104 = t102 + t103;
+            let t105 = v[0] * t94;
+            let t106 = 1f64 / t29;
+            let t107 = if t27 != 0.0f64 { t105 } else { 0f64 };
+            let t108 = if t27 != 0.0f64 { 0f64 } else { t106 };
+            let t109 = t107 + t108;
+            let t110 = if t32 != 0.0f64 { t89 } else { 0f64 };
+            let t111 = if t32 != 0.0f64 { 0f64 } else { t34 };
+            let t112 = t110 + t111;
+            let t113 = if t26 != 0.0f64 { t109 } else { 0f64 };
+            let t114 = if t26 != 0.0f64 { 0f64 } else { t112 };
+            let t115 = t113 + t114;
+            let t116 = t37 / v[1];
+            let t117 = -t116;
+            let t118 = if t2 != 0.0f64 { 0f64 } else { t117 };
+            let t119 = if t39 != 0.0f64 { p[0] } else { 0f64 };
+            let t120 = if t39 != 0.0f64 { 0f64 } else { t117 };
+            let t121 = t119 + t120;
+            let t122 = t41 * t118;
+            let t123 = t38 * t121;
+            let t124 = t122 + t123;
+            let t125 = t43 * t94;
+            let t126 = if t37 < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t127 = if t126 != 0.0f64 { t116 } else { t117 };
+            let t128 = if t2 != 0.0f64 { t125 } else { 0f64 };
+            let t129 = if t2 != 0.0f64 { 0f64 } else { t127 };
+            let t130 = t128 + t129;
+            let t131 = v[0] * t48;
+            let t132 = v[0] * t47;
+            let t133 = -t132;
+            let t134 = if t26 != 0.0f64 { t131 } else { 0f64 };
+            let t135 = if t26 != 0.0f64 { 0f64 } else { t133 };
+            let t136 = t134 + t135;
+            let t137 = p[0] * t136;
+            let t146 = p[0] * lambda[7];
+            let t147 = t47 * t146;
+            let t148 = -t147;
+            let t149 = t48 * t146;
+            let t150 = -lambda[6];
+            let t151 = if t126 != 0.0f64 { t150 } else { lambda[6] };
+            let t152 = t43 * lambda[6];
+            let t155 = t41 * lambda[5];
+            let t156 = t38 * lambda[5];
+            let t159 = t151 + t155;
+            let t164 = t33 * lambda[4];
+            let t165 = t5 * lambda[4];
+            let t166 = t33 * t165;
+            let t169 = v[0] * lambda[4];
+            let t171 = p[0] * lambda[3];
+            let t172 = t95 * lambda[2];
+            let t178 = p[0] * lambda[1];
+            let t182 = if t26 != 0.0f64 { t149 } else { t148 };
+            let t183 = if t2 != 0.0f64 { lambda[1] } else { 0f64 };
+            let t184 = t182 + t183;
+            let t185 = if t63 != 0.0f64 { t171 } else { 0f64 };
+            let t186 = t184 + t185;
+            let t187 = if t59 != 0.0f64 { lambda[2] } else { 0f64 };
+            let t188 = t186 + t187;
+            let t194 = p[0] * lambda[0];
+            let t195 = v[1] * t194;
+            let t213 = if t32 != 0.0f64 { 0f64 } else { t166 };
+            let t214 = if t26 != 0.0f64 { 0f64 } else { t213 };
+            let t222 = 3f64 * t195;
+            let t234 = t75 * t146;
+            let t235 = -t234;
+            let t236 = t76 * t146;
+            let t237 = -t236;
+            let t238 = p[0] * lambda[6];
+            let t239 = t71 * lambda[5];
+            let t240 = p[0] * t239;
+            let t241 = t116 * t239;
+            let t242 = -t241;
+            let t243 = t51 * lambda[4];
+            let t244 = t33 * t243;
+            let t245 = t94 * t238;
+            let t246 = t94 * lambda[4];
+            let t247 = if t26 != 0.0f64 { t237 } else { 0f64 };
+            let t248 = if t26 != 0.0f64 { 0f64 } else { t235 };
+            let t249 = t247 + t248;
+            let t250 = v[1] * t249;
+            let t251 = v[0] * t249;
+            let t252 = t188 + t251;
+            let t253 = t52 * t194;
+            let t254 = t245 + t253;
+            let t255 = if t2 != 0.0f64 { t254 } else { 0f64 };
+            let t256 = t252 + t255;
+            let t257 = if t39 != 0.0f64 { t240 } else { 0f64 };
+            let t258 = t256 + t257;
+            let t259 = if t39 != 0.0f64 { 0f64 } else { t242 };
+            let t260 = t258 + t259;
+            let t261 = if t32 != 0.0f64 { 0f64 } else { t244 };
+            let t262 = if t26 != 0.0f64 { 0f64 } else { t261 };
+            let t263 = t260 + t262;
+            let t264 = if t27 != 0.0f64 { t246 } else { 0f64 };
+            let t265 = if t26 != 0.0f64 { t264 } else { 0f64 };
+            let t266 = t263 + t265;
+            let t267 = 2f64 * t222;
+            let t268 = 2f64 * t164;
+            let t269 = if t2 != 0.0f64 { t267 } else { 0f64 };
+            let t270 = t250 + t269;
+            let t271 = if t32 != 0.0f64 { 0f64 } else { t268 };
+            let t272 = if t26 != 0.0f64 { 0f64 } else { t271 };
+            let t273 = t270 + t272;
+            let t274 = t37 * t83;
+            let t275 = -t274;
+            let t276 = t83 / v[1];
+            let t278 = t275 - t276;
+            let t279 = t89 / t15;
+            let t280 = t89 * t279;
+            let t282 = 1f64 / t19;
+            let t283 = t96 * t282;
+            let t284 = -t283;
+            let t285 = t95 / t19;
+            let t286 = t94 * t285;
+            let t288 = t284 - t286;
+            let t289 = t101 / t14;
+            let t291 = t106 / t29;
+            let t293 = t37 * t116;
+            let t294 = -t293;
+            let t295 = t116 / v[1];
+            let t297 = t294 - t295;
+            let t298 = t131 * t146;
+            let t299 = -t298;
+            let t300 = t132 * t146;
+            let t301 = -t300;
+            let t304 = t121 * lambda[5];
+            let t305 = t118 * lambda[5];
+            let t306 = p[0] * t305;
+            let t308 = t159 * t297;
+            let t309 = t116 * t304;
+            let t310 = t308 + t309;
+            let t311 = t156 * t297;
+            let t312 = t116 * t305;
+            let t313 = t311 + t312;
+            let t314 = -t313;
+            let t315 = lambda[4] * t291;
+            let t316 = -t315;
+            let t317 = lambda[3] * t289;
+            let t318 = -t317;
+            let t319 = lambda[2] * t288;
+            let t320 = 2f64 * t152;
+            let t321 = 2f64 * t172;
+            let t322 = t94 * t319;
+            let t323 = t321 + t322;
+            let t324 = -t323;
+            let t325 = 2f64 * t169;
+            let t326 = t178 * t280;
+            let t327 = -t326;
+            let t328 = lambda[4] * t280;
+            let t329 = -t328;
+            let t331 = t327 - t310;
+            let t332 = if t26 != 0.0f64 { t301 } else { 0f64 };
+            let t333 = if t26 != 0.0f64 { 0f64 } else { t299 };
+            let t334 = t332 + t333;
+            let t337 = v[0] * t334;
+            let t338 = lambda[0] * t278;
+            let t340 = t331 - t338;
+            let t341 = if t2 != 0.0f64 { t320 } else { 0f64 };
+            let t342 = t337 + t341;
+            let t343 = if t2 != 0.0f64 { 0f64 } else { t340 };
+            let t344 = t342 + t343;
+            let t345 = if t39 != 0.0f64 { t306 } else { 0f64 };
+            let t346 = t344 + t345;
+            let t347 = if t39 != 0.0f64 { 0f64 } else { t314 };
+            let t348 = t346 + t347;
+            let t349 = if t63 != 0.0f64 { 0f64 } else { t318 };
+            let t350 = t348 + t349;
+            let t351 = if t59 != 0.0f64 { 0f64 } else { t324 };
+            let t352 = t350 + t351;
+            let t353 = if t32 != 0.0f64 { t329 } else { 0f64 };
+            let t354 = if t26 != 0.0f64 { 0f64 } else { t353 };
+            let t355 = t352 + t354;
+            let t356 = t214 + t355;
+            let t357 = if t27 != 0.0f64 { t325 } else { 0f64 };
+            let t358 = if t26 != 0.0f64 { t357 } else { 0f64 };
+            let t359 = t356 + t358;
+            let t360 = if t27 != 0.0f64 { 0f64 } else { t316 };
+            let t361 = if t26 != 0.0f64 { t360 } else { 0f64 };
+            let t362 = t359 + t361;
+            residual[0] = t12;
+            residual[1] = t17;
+            residual[2] = t21;
+            residual[3] = t24;
+            residual[4] = t36;
+            residual[5] = t42;
+            residual[6] = t46;
+            residual[7] = t50;
+            jacobian[0] = t55;
+            jacobian[1] = t87;
+            jacobian[2] = t56;
+            jacobian[3] = t93;
+            jacobian[4] = t60;
+            jacobian[5] = t100;
+            jacobian[6] = t64;
+            jacobian[7] = t104;
+            jacobian[8] = t70;
+            jacobian[9] = t115;
+            jacobian[10] = t72;
+            jacobian[11] = t124;
+            jacobian[12] = t74;
+            jacobian[13] = t130;
+            jacobian[14] = t81;
+            jacobian[15] = t137;
+            values[0] = t273;
+            values[1] = t266;
+            values[2] = t362;
+        }
+    }
+    impl Model for Untaken {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let out = as_array_mut::<8>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let values = as_array_mut::<16>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let lambda = as_array::<8>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<3>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let out = as_array_mut::<7>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let lambda = as_array::<8>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<2>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<2>(Arg::V, v)?;
+            let p = as_array::<1>(Arg::P, p)?;
+            let residual = as_array_mut::<8>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<16>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<8>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<3>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use untaken::Untaken;
+/// The model `car_if` (generated by vdm-codegen).
+#[allow(
+    unused,
+    reason = "a model need not use every argument or import (`p` without parameters)"
+)]
+#[allow(
+    unused_parens,
+    clippy::double_parens,
+    reason = "negative literals are parenthesised, as in `x.powf((-0.3f64))`"
+)]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "registers are reused: a result often overwrites an operand, as in `t[3] = t[3] * 0.5`"
+)]
+#[allow(
+    clippy::too_many_lines,
+    clippy::similar_names,
+    clippy::unreadable_literal,
+    clippy::if_not_else,
+    reason = "straight-line code over numbered registers and locals, exact literals, and conditions in one form"
+)]
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "every function takes its arrays by reference, whatever their size"
+)]
+#[allow(
+    clippy::imprecise_flops,
+    clippy::suboptimal_flops,
+    reason = "the operations are the interpreter's, in its order: `hypot` or `mul_add` would change the results"
+)]
+pub mod car_if {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `car_if` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct CarIf;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("car_if"),
+        n_x: 2,
+        n_z: 0,
+        n_u: 1,
+        n_con: 0,
+        n_obj: 0,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(x)"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("der(v)"),
+                    unit: Cow::Borrowed("m/s/s"),
+                    kind: VarKind::Derivative { state: 1 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed("m"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("v"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 1f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("a"),
+                    unit: Cow::Borrowed("1"),
+                    kind: VarKind::Control,
+                    lower: 0f64,
+                    upper: 1f64,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(&[]),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("eq1"),
+                    unit: Cow::Borrowed("m/s"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("eq2"),
+                    unit: Cow::Borrowed("N"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(&[]),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 5] = [
+        (0, 0),
+        (0, 3),
+        (1, 1),
+        (1, 3),
+        (1, 4),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 2] = [(3, 3), (4, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 0] = [];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 0] = [];
+    impl CarIf {
+        /// Length of `v`.
+        pub const N_V: usize = 5;
+        /// Length of `p`.
+        pub const N_P: usize = 0;
+        /// Number of rows.
+        pub const N_ROWS: usize = 2;
+        /// Number of outputs.
+        pub const N_OUT: usize = 0;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 5;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 2;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 0;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 0;
+        /// Index of the variable `der(x)`.
+        pub const V_DER_X: usize = 0;
+        /// Index of the variable `der(v)`.
+        pub const V_DER_V: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `v`.
+        pub const V_V: usize = 3;
+        /// Index of the variable `a`.
+        pub const V_A: usize = 4;
+        /// Index of the row `eq1`.
+        pub const ROW_EQ1: usize = 0;
+        /// Index of the row `eq2`.
+        pub const ROW_EQ2: usize = 1;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 2]) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = 5000f64 / v[3];
+            let t12 = if t8 != 0.0f64 { 500f64 } else { t11 };
+            let t13 = v[4] * t12;
+            let t15 = 0.5f64 * v[3];
+            let t16 = v[3].abs();
+            let t17 = t15 * t16;
+            let t18 = t13 - t17;
+            let t19 = t5 - t18;
+            out[0] = t2;
+            out[1] = t19;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 5], p: &[f64; 0], values: &mut [f64; 5]) {
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = 5000f64 / v[3];
+            let t12 = if t8 != 0.0f64 { 500f64 } else { t11 };
+            let t15 = 0.5f64 * v[3];
+            let t16 = v[3].abs();
+            let t22 = t11 / v[3];
+            let t23 = -t22;
+            let t25 = if t8 != 0.0f64 { 0f64 } else { t23 };
+            let t26 = v[4] * t25;
+            let t27 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = if t27 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t29 = 0.5f64 * t16;
+            let t30 = t15 * t28;
+            let t31 = t29 + t30;
+            let t34 = t31 - t26;
+            let t35 = -t12;
+            values[0] = 1f64;
+            values[1] = (-1f64);
+            values[2] = 100f64;
+            values[3] = t34;
+            values[4] = t35;
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            values: &mut [f64; 2],
+        ) {
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = 5000f64 / v[3];
+            let t22 = t11 / v[3];
+            let t23 = -t22;
+            let t25 = if t8 != 0.0f64 { 0f64 } else { t23 };
+            let t27 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = if t27 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t47 = v[4] * lambda[1];
+            let t56 = 1f64 / v[3];
+            let t57 = t22 * t56;
+            let t58 = -t57;
+            let t59 = t22 / v[3];
+            let t61 = t58 - t59;
+            let t62 = t28 * lambda[1];
+            let t63 = 0.5f64 * lambda[1];
+            let t65 = (-0.5f64) * lambda[1];
+            let t66 = if t27 != 0.0f64 { t65 } else { 0f64 };
+            let t67 = if t27 != 0.0f64 { 0f64 } else { t63 };
+            let t68 = t66 + t67;
+            let t69 = 0.5f64 * t62;
+            let t70 = t68 + t69;
+            let t71 = t25 * lambda[1];
+            let t72 = -t71;
+            let t73 = t47 * t61;
+            let t74 = if t8 != 0.0f64 { 0f64 } else { t73 };
+            let t75 = t70 + t74;
+            values[0] = t75;
+            values[1] = t72;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            out: &mut [f64; 0],
+        ) {}
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = 5000f64 / v[3];
+            let t12 = if t8 != 0.0f64 { 500f64 } else { t11 };
+            let t13 = v[4] * t12;
+            let t15 = 0.5f64 * v[3];
+            let t16 = v[3].abs();
+            let t17 = t15 * t16;
+            let t18 = t13 - t17;
+            let t19 = t5 - t18;
+            let t22 = t11 / v[3];
+            let t23 = -t22;
+            let t25 = if t8 != 0.0f64 { 0f64 } else { t23 };
+            let t26 = v[4] * t25;
+            let t27 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = if t27 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t29 = 0.5f64 * t16;
+            let t30 = t15 * t28;
+            let t31 = t29 + t30;
+            let t34 = t31 - t26;
+            let t35 = -t12;
+            residual[0] = t2;
+            residual[1] = t19;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t34;
+            jacobian[4] = t35;
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+            values: &mut [f64; 2],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = 5000f64 / v[3];
+            let t12 = if t8 != 0.0f64 { 500f64 } else { t11 };
+            let t13 = v[4] * t12;
+            let t15 = 0.5f64 * v[3];
+            let t16 = v[3].abs();
+            let t17 = t15 * t16;
+            let t18 = t13 - t17;
+            let t19 = t5 - t18;
+            let t22 = t11 / v[3];
+            let t23 = -t22;
+            let t25 = if t8 != 0.0f64 { 0f64 } else { t23 };
+            let t26 = v[4] * t25;
+            let t27 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t28 = if t27 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t29 = 0.5f64 * t16;
+            let t30 = t15 * t28;
+            let t31 = t29 + t30;
+            let t34 = t31 - t26;
+            let t35 = -t12;
+            let t47 = v[4] * lambda[1];
+            let t56 = 1f64 / v[3];
+            let t57 = t22 * t56;
+            let t58 = -t57;
+            let t59 = t22 / v[3];
+            let t61 = t58 - t59;
+            let t62 = t28 * lambda[1];
+            let t63 = 0.5f64 * lambda[1];
+            let t65 = (-0.5f64) * lambda[1];
+            let t66 = if t27 != 0.0f64 { t65 } else { 0f64 };
+            let t67 = if t27 != 0.0f64 { 0f64 } else { t63 };
+            let t68 = t66 + t67;
+            let t69 = 0.5f64 * t62;
+            let t70 = t68 + t69;
+            let t71 = t25 * lambda[1];
+            let t72 = -t71;
+            let t73 = t47 * t61;
+            let t74 = if t8 != 0.0f64 { 0f64 } else { t73 };
+            let t75 = t70 + t74;
+            residual[0] = t2;
+            residual[1] = t19;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t34;
+            jacobian[4] = t35;
+            values[0] = t75;
+            values[1] = t72;
+        }
+    }
+    impl Model for CarIf {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let values = as_array_mut::<5>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<2>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<0>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let residual = as_array_mut::<2>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<5>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<2>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use car_if::CarIf;
+/// The model `car_min` (generated by vdm-codegen).
+#[allow(
+    unused,
+    reason = "a model need not use every argument or import (`p` without parameters)"
+)]
+#[allow(
+    unused_parens,
+    clippy::double_parens,
+    reason = "negative literals are parenthesised, as in `x.powf((-0.3f64))`"
+)]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "registers are reused: a result often overwrites an operand, as in `t[3] = t[3] * 0.5`"
+)]
+#[allow(
+    clippy::too_many_lines,
+    clippy::similar_names,
+    clippy::unreadable_literal,
+    clippy::if_not_else,
+    reason = "straight-line code over numbered registers and locals, exact literals, and conditions in one form"
+)]
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "every function takes its arrays by reference, whatever their size"
+)]
+#[allow(
+    clippy::imprecise_flops,
+    clippy::suboptimal_flops,
+    reason = "the operations are the interpreter's, in its order: `hypot` or `mul_add` would change the results"
+)]
+pub mod car_min {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `car_min` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct CarMin;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("car_min"),
+        n_x: 2,
+        n_z: 0,
+        n_u: 1,
+        n_con: 0,
+        n_obj: 0,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(x)"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("der(v)"),
+                    unit: Cow::Borrowed("m/s/s"),
+                    kind: VarKind::Derivative { state: 1 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed("m"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("v"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 1f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("a"),
+                    unit: Cow::Borrowed("1"),
+                    kind: VarKind::Control,
+                    lower: 0f64,
+                    upper: 1f64,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(&[]),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("eq1"),
+                    unit: Cow::Borrowed("m/s"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("eq2"),
+                    unit: Cow::Borrowed("N"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(&[]),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 5] = [
+        (0, 0),
+        (0, 3),
+        (1, 1),
+        (1, 3),
+        (1, 4),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 2] = [(3, 3), (4, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 0] = [];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 0] = [];
+    impl CarMin {
+        /// Length of `v`.
+        pub const N_V: usize = 5;
+        /// Length of `p`.
+        pub const N_P: usize = 0;
+        /// Number of rows.
+        pub const N_ROWS: usize = 2;
+        /// Number of outputs.
+        pub const N_OUT: usize = 0;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 5;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 2;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 0;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 0;
+        /// Index of the variable `der(x)`.
+        pub const V_DER_X: usize = 0;
+        /// Index of the variable `der(v)`.
+        pub const V_DER_V: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `v`.
+        pub const V_V: usize = 3;
+        /// Index of the variable `a`.
+        pub const V_A: usize = 4;
+        /// Index of the row `eq1`.
+        pub const ROW_EQ1: usize = 0;
+        /// Index of the row `eq2`.
+        pub const ROW_EQ2: usize = 1;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 2]) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t9 = 5000f64 / v[3];
+            let t10 = 500f64.min(t9);
+            let t11 = v[4] * t10;
+            let t13 = 0.5f64 * v[3];
+            let t14 = v[3].abs();
+            let t15 = t13 * t14;
+            let t16 = t11 - t15;
+            let t17 = t5 - t16;
+            out[0] = t2;
+            out[1] = t17;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 5], p: &[f64; 0], values: &mut [f64; 5]) {
+            let t9 = 5000f64 / v[3];
+            let t10 = 500f64.min(t9);
+            let t13 = 0.5f64 * v[3];
+            let t14 = v[3].abs();
+            let t20 = t9 / v[3];
+            let t21 = -t20;
+            let t22 = if 500f64 <= t9 { 1.0f64 } else { 0.0f64 };
+            let t23 = if t9.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t24 = if t22 != 0.0f64 || t23 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t26 = if t24 != 0.0f64 { 0f64 } else { t21 };
+            let t27 = v[4] * t26;
+            let t28 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t29 = if t28 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t30 = 0.5f64 * t14;
+            let t31 = t13 * t29;
+            let t32 = t30 + t31;
+            let t35 = t32 - t27;
+            let t36 = -t10;
+            values[0] = 1f64;
+            values[1] = (-1f64);
+            values[2] = 100f64;
+            values[3] = t35;
+            values[4] = t36;
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            values: &mut [f64; 2],
+        ) {
+            let t9 = 5000f64 / v[3];
+            let t20 = t9 / v[3];
+            let t21 = -t20;
+            let t22 = if 500f64 <= t9 { 1.0f64 } else { 0.0f64 };
+            let t23 = if t9.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t24 = if t22 != 0.0f64 || t23 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t26 = if t24 != 0.0f64 { 0f64 } else { t21 };
+            let t28 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t29 = if t28 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t48 = v[4] * lambda[1];
+            let t57 = 1f64 / v[3];
+            let t58 = t20 * t57;
+            let t59 = -t58;
+            let t60 = t20 / v[3];
+            let t62 = t59 - t60;
+            let t63 = t29 * lambda[1];
+            let t64 = 0.5f64 * lambda[1];
+            let t66 = (-0.5f64) * lambda[1];
+            let t67 = if t28 != 0.0f64 { t66 } else { 0f64 };
+            let t68 = if t28 != 0.0f64 { 0f64 } else { t64 };
+            let t69 = t67 + t68;
+            let t70 = 0.5f64 * t63;
+            let t71 = t69 + t70;
+            let t72 = t26 * lambda[1];
+            let t73 = -t72;
+            let t74 = t48 * t62;
+            let t75 = if t24 != 0.0f64 { 0f64 } else { t74 };
+            let t76 = t71 + t75;
+            values[0] = t76;
+            values[1] = t73;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            out: &mut [f64; 0],
+        ) {}
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t9 = 5000f64 / v[3];
+            let t10 = 500f64.min(t9);
+            let t11 = v[4] * t10;
+            let t13 = 0.5f64 * v[3];
+            let t14 = v[3].abs();
+            let t15 = t13 * t14;
+            let t16 = t11 - t15;
+            let t17 = t5 - t16;
+            let t20 = t9 / v[3];
+            let t21 = -t20;
+            let t22 = if 500f64 <= t9 { 1.0f64 } else { 0.0f64 };
+            let t23 = if t9.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t24 = if t22 != 0.0f64 || t23 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t26 = if t24 != 0.0f64 { 0f64 } else { t21 };
+            let t27 = v[4] * t26;
+            let t28 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t29 = if t28 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t30 = 0.5f64 * t14;
+            let t31 = t13 * t29;
+            let t32 = t30 + t31;
+            let t35 = t32 - t27;
+            let t36 = -t10;
+            residual[0] = t2;
+            residual[1] = t17;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t35;
+            jacobian[4] = t36;
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+            values: &mut [f64; 2],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t9 = 5000f64 / v[3];
+            let t10 = 500f64.min(t9);
+            let t11 = v[4] * t10;
+            let t13 = 0.5f64 * v[3];
+            let t14 = v[3].abs();
+            let t15 = t13 * t14;
+            let t16 = t11 - t15;
+            let t17 = t5 - t16;
+            let t20 = t9 / v[3];
+            let t21 = -t20;
+            let t22 = if 500f64 <= t9 { 1.0f64 } else { 0.0f64 };
+            let t23 = if t9.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t24 = if t22 != 0.0f64 || t23 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t26 = if t24 != 0.0f64 { 0f64 } else { t21 };
+            let t27 = v[4] * t26;
+            let t28 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t29 = if t28 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t30 = 0.5f64 * t14;
+            let t31 = t13 * t29;
+            let t32 = t30 + t31;
+            let t35 = t32 - t27;
+            let t36 = -t10;
+            let t48 = v[4] * lambda[1];
+            let t57 = 1f64 / v[3];
+            let t58 = t20 * t57;
+            let t59 = -t58;
+            let t60 = t20 / v[3];
+            let t62 = t59 - t60;
+            let t63 = t29 * lambda[1];
+            let t64 = 0.5f64 * lambda[1];
+            let t66 = (-0.5f64) * lambda[1];
+            let t67 = if t28 != 0.0f64 { t66 } else { 0f64 };
+            let t68 = if t28 != 0.0f64 { 0f64 } else { t64 };
+            let t69 = t67 + t68;
+            let t70 = 0.5f64 * t63;
+            let t71 = t69 + t70;
+            let t72 = t26 * lambda[1];
+            let t73 = -t72;
+            let t74 = t48 * t62;
+            let t75 = if t24 != 0.0f64 { 0f64 } else { t74 };
+            let t76 = t71 + t75;
+            residual[0] = t2;
+            residual[1] = t17;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t35;
+            jacobian[4] = t36;
+            values[0] = t76;
+            values[1] = t73;
+        }
+    }
+    impl Model for CarMin {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let values = as_array_mut::<5>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<2>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<0>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let residual = as_array_mut::<2>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<5>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<2>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use car_min::CarMin;
+/// The model `car_nested` (generated by vdm-codegen).
+#[allow(
+    unused,
+    reason = "a model need not use every argument or import (`p` without parameters)"
+)]
+#[allow(
+    unused_parens,
+    clippy::double_parens,
+    reason = "negative literals are parenthesised, as in `x.powf((-0.3f64))`"
+)]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "registers are reused: a result often overwrites an operand, as in `t[3] = t[3] * 0.5`"
+)]
+#[allow(
+    clippy::too_many_lines,
+    clippy::similar_names,
+    clippy::unreadable_literal,
+    clippy::if_not_else,
+    reason = "straight-line code over numbered registers and locals, exact literals, and conditions in one form"
+)]
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "every function takes its arrays by reference, whatever their size"
+)]
+#[allow(
+    clippy::imprecise_flops,
+    clippy::suboptimal_flops,
+    reason = "the operations are the interpreter's, in its order: `hypot` or `mul_add` would change the results"
+)]
+pub mod car_nested {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `car_nested` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct CarNested;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("car_nested"),
+        n_x: 2,
+        n_z: 0,
+        n_u: 1,
+        n_con: 0,
+        n_obj: 0,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(x)"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("der(v)"),
+                    unit: Cow::Borrowed("m/s/s"),
+                    kind: VarKind::Derivative { state: 1 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed("m"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("v"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 1f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("a"),
+                    unit: Cow::Borrowed("1"),
+                    kind: VarKind::Control,
+                    lower: 0f64,
+                    upper: 1f64,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(&[]),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("eq1"),
+                    unit: Cow::Borrowed("m/s"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("eq2"),
+                    unit: Cow::Borrowed("N"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(&[]),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 5] = [
+        (0, 0),
+        (0, 3),
+        (1, 1),
+        (1, 3),
+        (1, 4),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 2] = [(3, 3), (4, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 0] = [];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 0] = [];
+    impl CarNested {
+        /// Length of `v`.
+        pub const N_V: usize = 5;
+        /// Length of `p`.
+        pub const N_P: usize = 0;
+        /// Number of rows.
+        pub const N_ROWS: usize = 2;
+        /// Number of outputs.
+        pub const N_OUT: usize = 0;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 5;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 2;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 0;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 0;
+        /// Index of the variable `der(x)`.
+        pub const V_DER_X: usize = 0;
+        /// Index of the variable `der(v)`.
+        pub const V_DER_V: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `v`.
+        pub const V_V: usize = 3;
+        /// Index of the variable `a`.
+        pub const V_A: usize = 4;
+        /// Index of the row `eq1`.
+        pub const ROW_EQ1: usize = 0;
+        /// Index of the row `eq2`.
+        pub const ROW_EQ2: usize = 1;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 2]) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = if v[3] < 20f64 { 1.0f64 } else { 0.0f64 };
+            let t13 = 5000f64 / v[3];
+            let t15 = v[3] * v[3];
+            let t16 = 100000f64 / t15;
+            let t17 = if t11 != 0.0f64 { t13 } else { t16 };
+            let t18 = if t8 != 0.0f64 { 500f64 } else { t17 };
+            let t19 = v[4] * t18;
+            let t21 = 0.5f64 * v[3];
+            let t22 = v[3].abs();
+            let t23 = t21 * t22;
+            let t24 = t19 - t23;
+            let t25 = t5 - t24;
+            out[0] = t2;
+            out[1] = t25;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 5], p: &[f64; 0], values: &mut [f64; 5]) {
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = if v[3] < 20f64 { 1.0f64 } else { 0.0f64 };
+            let t13 = 5000f64 / v[3];
+            let t15 = v[3] * v[3];
+            let t16 = 100000f64 / t15;
+            let t17 = if t11 != 0.0f64 { t13 } else { t16 };
+            let t18 = if t8 != 0.0f64 { 500f64 } else { t17 };
+            let t21 = 0.5f64 * v[3];
+            let t22 = v[3].abs();
+            let t28 = t13 / v[3];
+            let t29 = -t28;
+            let t31 = 2f64 * v[3];
+            let t32 = t16 / t15;
+            let t33 = t31 * t32;
+            let t34 = -t33;
+            let t36 = if t11 != 0.0f64 { t29 } else { 0f64 };
+            let t37 = if t11 != 0.0f64 { 0f64 } else { t34 };
+            let t38 = t36 + t37;
+            let t39 = if t8 != 0.0f64 { 0f64 } else { t38 };
+            let t40 = v[4] * t39;
+            let t41 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t42 = if t41 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t43 = 0.5f64 * t22;
+            let t44 = t21 * t42;
+            let t45 = t43 + t44;
+            let t48 = t45 - t40;
+            let t49 = -t18;
+            values[0] = 1f64;
+            values[1] = (-1f64);
+            values[2] = 100f64;
+            values[3] = t48;
+            values[4] = t49;
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            values: &mut [f64; 2],
+        ) {
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = if v[3] < 20f64 { 1.0f64 } else { 0.0f64 };
+            let t13 = 5000f64 / v[3];
+            let t15 = v[3] * v[3];
+            let t16 = 100000f64 / t15;
+            let t28 = t13 / v[3];
+            let t29 = -t28;
+            let t31 = 2f64 * v[3];
+            let t32 = t16 / t15;
+            let t33 = t31 * t32;
+            let t34 = -t33;
+            let t36 = if t11 != 0.0f64 { t29 } else { 0f64 };
+            let t37 = if t11 != 0.0f64 { 0f64 } else { t34 };
+            let t38 = t36 + t37;
+            let t39 = if t8 != 0.0f64 { 0f64 } else { t38 };
+            let t41 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t42 = if t41 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t61 = v[4] * lambda[1];
+            let t63 = t32 * t61;
+            let t77 = 1f64 / v[3];
+            let t78 = t28 * t77;
+            let t79 = -t78;
+            let t80 = t28 / v[3];
+            let t82 = t79 - t80;
+            let t83 = 1f64 / t15;
+            let t84 = t33 * t83;
+            let t85 = -t84;
+            let t86 = t32 / t15;
+            let t87 = t31 * t86;
+            let t89 = t85 - t87;
+            let t90 = t42 * lambda[1];
+            let t91 = 0.5f64 * lambda[1];
+            let t93 = (-0.5f64) * lambda[1];
+            let t94 = if t41 != 0.0f64 { t93 } else { 0f64 };
+            let t95 = if t41 != 0.0f64 { 0f64 } else { t91 };
+            let t96 = t94 + t95;
+            let t97 = 0.5f64 * t90;
+            let t98 = t96 + t97;
+            let t99 = t39 * lambda[1];
+            let t100 = -t99;
+            let t101 = t61 * t89;
+            let t102 = 2f64 * t63;
+            let t103 = t31 * t101;
+            let t104 = t102 + t103;
+            let t105 = t61 * t82;
+            let t106 = if t11 != 0.0f64 { t105 } else { 0f64 };
+            let t107 = if t8 != 0.0f64 { 0f64 } else { t106 };
+            let t108 = t98 + t107;
+            let t109 = if t11 != 0.0f64 { 0f64 } else { t104 };
+            let t110 = if t8 != 0.0f64 { 0f64 } else { t109 };
+            let t111 = t108 + t110;
+            values[0] = t111;
+            values[1] = t100;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            out: &mut [f64; 0],
+        ) {}
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = if v[3] < 20f64 { 1.0f64 } else { 0.0f64 };
+            let t13 = 5000f64 / v[3];
+            let t15 = v[3] * v[3];
+            let t16 = 100000f64 / t15;
+            let t17 = if t11 != 0.0f64 { t13 } else { t16 };
+            let t18 = if t8 != 0.0f64 { 500f64 } else { t17 };
+            let t19 = v[4] * t18;
+            let t21 = 0.5f64 * v[3];
+            let t22 = v[3].abs();
+            let t23 = t21 * t22;
+            let t24 = t19 - t23;
+            let t25 = t5 - t24;
+            let t28 = t13 / v[3];
+            let t29 = -t28;
+            let t31 = 2f64 * v[3];
+            let t32 = t16 / t15;
+            let t33 = t31 * t32;
+            let t34 = -t33;
+            let t36 = if t11 != 0.0f64 { t29 } else { 0f64 };
+            let t37 = if t11 != 0.0f64 { 0f64 } else { t34 };
+            let t38 = t36 + t37;
+            let t39 = if t8 != 0.0f64 { 0f64 } else { t38 };
+            let t40 = v[4] * t39;
+            let t41 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t42 = if t41 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t43 = 0.5f64 * t22;
+            let t44 = t21 * t42;
+            let t45 = t43 + t44;
+            let t48 = t45 - t40;
+            let t49 = -t18;
+            residual[0] = t2;
+            residual[1] = t25;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t48;
+            jacobian[4] = t49;
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+            values: &mut [f64; 2],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = if v[3] < 10f64 { 1.0f64 } else { 0.0f64 };
+            let t11 = if v[3] < 20f64 { 1.0f64 } else { 0.0f64 };
+            let t13 = 5000f64 / v[3];
+            let t15 = v[3] * v[3];
+            let t16 = 100000f64 / t15;
+            let t17 = if t11 != 0.0f64 { t13 } else { t16 };
+            let t18 = if t8 != 0.0f64 { 500f64 } else { t17 };
+            let t19 = v[4] * t18;
+            let t21 = 0.5f64 * v[3];
+            let t22 = v[3].abs();
+            let t23 = t21 * t22;
+            let t24 = t19 - t23;
+            let t25 = t5 - t24;
+            let t28 = t13 / v[3];
+            let t29 = -t28;
+            let t31 = 2f64 * v[3];
+            let t32 = t16 / t15;
+            let t33 = t31 * t32;
+            let t34 = -t33;
+            let t36 = if t11 != 0.0f64 { t29 } else { 0f64 };
+            let t37 = if t11 != 0.0f64 { 0f64 } else { t34 };
+            let t38 = t36 + t37;
+            let t39 = if t8 != 0.0f64 { 0f64 } else { t38 };
+            let t40 = v[4] * t39;
+            let t41 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t42 = if t41 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t43 = 0.5f64 * t22;
+            let t44 = t21 * t42;
+            let t45 = t43 + t44;
+            let t48 = t45 - t40;
+            let t49 = -t18;
+            let t61 = v[4] * lambda[1];
+            let t63 = t32 * t61;
+            let t77 = 1f64 / v[3];
+            let t78 = t28 * t77;
+            let t79 = -t78;
+            let t80 = t28 / v[3];
+            let t82 = t79 - t80;
+            let t83 = 1f64 / t15;
+            let t84 = t33 * t83;
+            let t85 = -t84;
+            let t86 = t32 / t15;
+            let t87 = t31 * t86;
+            let t89 = t85 - t87;
+            let t90 = t42 * lambda[1];
+            let t91 = 0.5f64 * lambda[1];
+            let t93 = (-0.5f64) * lambda[1];
+            let t94 = if t41 != 0.0f64 { t93 } else { 0f64 };
+            let t95 = if t41 != 0.0f64 { 0f64 } else { t91 };
+            let t96 = t94 + t95;
+            let t97 = 0.5f64 * t90;
+            let t98 = t96 + t97;
+            let t99 = t39 * lambda[1];
+            let t100 = -t99;
+            let t101 = t61 * t89;
+            let t102 = 2f64 * t63;
+            let t103 = t31 * t101;
+            let t104 = t102 + t103;
+            let t105 = t61 * t82;
+            let t106 = if t11 != 0.0f64 { t105 } else { 0f64 };
+            let t107 = if t8 != 0.0f64 { 0f64 } else { t106 };
+            let t108 = t98 + t107;
+            let t109 = if t11 != 0.0f64 { 0f64 } else { t104 };
+            let t110 = if t8 != 0.0f64 { 0f64 } else { t109 };
+            let t111 = t108 + t110;
+            residual[0] = t2;
+            residual[1] = t25;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t48;
+            jacobian[4] = t49;
+            values[0] = t111;
+            values[1] = t100;
+        }
+    }
+    impl Model for CarNested {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let values = as_array_mut::<5>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<2>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<0>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let residual = as_array_mut::<2>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<5>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<2>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use car_nested::CarNested;
+/// The model `car_min_max` (generated by vdm-codegen).
+#[allow(
+    unused,
+    reason = "a model need not use every argument or import (`p` without parameters)"
+)]
+#[allow(
+    unused_parens,
+    clippy::double_parens,
+    reason = "negative literals are parenthesised, as in `x.powf((-0.3f64))`"
+)]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "registers are reused: a result often overwrites an operand, as in `t[3] = t[3] * 0.5`"
+)]
+#[allow(
+    clippy::too_many_lines,
+    clippy::similar_names,
+    clippy::unreadable_literal,
+    clippy::if_not_else,
+    reason = "straight-line code over numbered registers and locals, exact literals, and conditions in one form"
+)]
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "every function takes its arrays by reference, whatever their size"
+)]
+#[allow(
+    clippy::imprecise_flops,
+    clippy::suboptimal_flops,
+    reason = "the operations are the interpreter's, in its order: `hypot` or `mul_add` would change the results"
+)]
+pub mod car_min_max {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `car_min_max` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct CarMinMax;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("car_min_max"),
+        n_x: 2,
+        n_z: 0,
+        n_u: 1,
+        n_con: 0,
+        n_obj: 0,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(x)"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("der(v)"),
+                    unit: Cow::Borrowed("m/s/s"),
+                    kind: VarKind::Derivative { state: 1 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed("m"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("v"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 1f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("a"),
+                    unit: Cow::Borrowed("1"),
+                    kind: VarKind::Control,
+                    lower: 0f64,
+                    upper: 1f64,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(&[]),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("eq1"),
+                    unit: Cow::Borrowed("m/s"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("eq2"),
+                    unit: Cow::Borrowed("N"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(&[]),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 5] = [
+        (0, 0),
+        (0, 3),
+        (1, 1),
+        (1, 3),
+        (1, 4),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 2] = [(3, 3), (4, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 0] = [];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 0] = [];
+    impl CarMinMax {
+        /// Length of `v`.
+        pub const N_V: usize = 5;
+        /// Length of `p`.
+        pub const N_P: usize = 0;
+        /// Number of rows.
+        pub const N_ROWS: usize = 2;
+        /// Number of outputs.
+        pub const N_OUT: usize = 0;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 5;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 2;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 0;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 0;
+        /// Index of the variable `der(x)`.
+        pub const V_DER_X: usize = 0;
+        /// Index of the variable `der(v)`.
+        pub const V_DER_V: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `v`.
+        pub const V_V: usize = 3;
+        /// Index of the variable `a`.
+        pub const V_A: usize = 4;
+        /// Index of the row `eq1`.
+        pub const ROW_EQ1: usize = 0;
+        /// Index of the row `eq2`.
+        pub const ROW_EQ2: usize = 1;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 2]) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t9 = 5000f64 / v[3];
+            let t12 = v[3] * v[3];
+            let t13 = 100000f64 / t12;
+            let t14 = t9.min(t13);
+            let t18 = (-1f64) - v[3];
+            let t19 = t18.sqrt();
+            let t20 = -t19;
+            let t21 = 0f64.max(t20);
+            let t22 = t14 + t21;
+            let t23 = 500f64.min(t22);
+            let t24 = v[4] * t23;
+            let t26 = 0.5f64 * v[3];
+            let t27 = v[3].abs();
+            let t28 = t26 * t27;
+            let t29 = t24 - t28;
+            let t30 = t5 - t29;
+            out[0] = t2;
+            out[1] = t30;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 5], p: &[f64; 0], values: &mut [f64; 5]) {
+            let t9 = 5000f64 / v[3];
+            let t12 = v[3] * v[3];
+            let t13 = 100000f64 / t12;
+            let t14 = t9.min(t13);
+            let t18 = (-1f64) - v[3];
+            let t19 = t18.sqrt();
+            let t20 = -t19;
+            let t21 = 0f64.max(t20);
+            let t22 = t14 + t21;
+            let t23 = 500f64.min(t22);
+            let t26 = 0.5f64 * v[3];
+            let t27 = v[3].abs();
+            let t31 = t9 / v[3];
+            let t32 = -t31;
+            let t34 = 2f64 * v[3];
+            let t35 = t13 / t12;
+            let t36 = t34 * t35;
+            let t37 = -t36;
+            let t38 = if t9 <= t13 { 1.0f64 } else { 0.0f64 };
+            let t39 = if t13.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t40 = if t38 != 0.0f64 || t39 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t41 = if t40 != 0.0f64 { t32 } else { 0f64 };
+            let t42 = if t40 != 0.0f64 { 0f64 } else { t37 };
+            let t43 = t41 + t42;
+            let t44 = 0.5f64 / t19;
+            let t46 = if 0f64 >= t20 { 1.0f64 } else { 0.0f64 };
+            let t47 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t48 = if t46 != 0.0f64 || t47 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t49 = if t48 != 0.0f64 { 0f64 } else { t44 };
+            let t50 = t43 + t49;
+            let t51 = if 500f64 <= t22 { 1.0f64 } else { 0.0f64 };
+            let t52 = if t22.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t53 = if t51 != 0.0f64 || t52 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t54 = if t53 != 0.0f64 { 0f64 } else { t50 };
+            let t55 = v[4] * t54;
+            let t56 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t57 = if t56 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t58 = 0.5f64 * t27;
+            let t59 = t26 * t57;
+            let t60 = t58 + t59;
+            let t63 = t60 - t55;
+            let t64 = -t23;
+            values[0] = 1f64;
+            values[1] = (-1f64);
+            values[2] = 100f64;
+            values[3] = t63;
+            values[4] = t64;
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            values: &mut [f64; 2],
+        ) {
+            let t9 = 5000f64 / v[3];
+            let t12 = v[3] * v[3];
+            let t13 = 100000f64 / t12;
+            let t14 = t9.min(t13);
+            let t18 = (-1f64) - v[3];
+            let t19 = t18.sqrt();
+            let t20 = -t19;
+            let t21 = 0f64.max(t20);
+            let t22 = t14 + t21;
+            let t31 = t9 / v[3];
+            let t32 = -t31;
+            let t34 = 2f64 * v[3];
+            let t35 = t13 / t12;
+            let t36 = t34 * t35;
+            let t37 = -t36;
+            let t38 = if t9 <= t13 { 1.0f64 } else { 0.0f64 };
+            let t39 = if t13.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t40 = if t38 != 0.0f64 || t39 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t41 = if t40 != 0.0f64 { t32 } else { 0f64 };
+            let t42 = if t40 != 0.0f64 { 0f64 } else { t37 };
+            let t43 = t41 + t42;
+            let t44 = 0.5f64 / t19;
+            let t46 = if 0f64 >= t20 { 1.0f64 } else { 0.0f64 };
+            let t47 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t48 = if t46 != 0.0f64 || t47 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t49 = if t48 != 0.0f64 { 0f64 } else { t44 };
+            let t50 = t43 + t49;
+            let t51 = if 500f64 <= t22 { 1.0f64 } else { 0.0f64 };
+            let t52 = if t22.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t53 = if t51 != 0.0f64 || t52 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t54 = if t53 != 0.0f64 { 0f64 } else { t50 };
+            let t56 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t57 = if t56 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t76 = v[4] * lambda[1];
+            let t80 = t35 * t76;
+            let t97 = 1f64 / v[3];
+            let t98 = t31 * t97;
+            let t99 = -t98;
+            let t100 = t31 / v[3];
+            let t102 = t99 - t100;
+            let t103 = 1f64 / t12;
+            let t104 = t36 * t103;
+            let t105 = -t104;
+            let t106 = t35 / t12;
+            let t107 = t34 * t106;
+            let t109 = t105 - t107;
+            let t110 = t44 / t19;
+            let t111 = t44 * t110;
+            let t113 = t57 * lambda[1];
+            let t114 = 0.5f64 * lambda[1];
+            let t116 = (-0.5f64) * lambda[1];
+            let t117 = if t56 != 0.0f64 { t116 } else { 0f64 };
+            let t118 = if t56 != 0.0f64 { 0f64 } else { t114 };
+            let t119 = t117 + t118;
+            let t120 = 0.5f64 * t113;
+            let t121 = t119 + t120;
+            let t122 = t54 * lambda[1];
+            let t123 = -t122;
+            let t124 = t76 * t111;
+            let t125 = -t124;
+            let t126 = t76 * t109;
+            let t127 = 2f64 * t80;
+            let t128 = t34 * t126;
+            let t129 = t127 + t128;
+            let t130 = t76 * t102;
+            let t131 = if t53 != 0.0f64 { 0f64 } else { t125 };
+            let t132 = if t48 != 0.0f64 { 0f64 } else { t131 };
+            let t133 = t121 + t132;
+            let t134 = if t53 != 0.0f64 { 0f64 } else { t130 };
+            let t135 = if t40 != 0.0f64 { t134 } else { 0f64 };
+            let t136 = t133 + t135;
+            let t137 = if t53 != 0.0f64 { 0f64 } else { t129 };
+            let t138 = if t40 != 0.0f64 { 0f64 } else { t137 };
+            let t139 = t136 + t138;
+            values[0] = t139;
+            values[1] = t123;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            out: &mut [f64; 0],
+        ) {}
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t9 = 5000f64 / v[3];
+            let t12 = v[3] * v[3];
+            let t13 = 100000f64 / t12;
+            let t14 = t9.min(t13);
+            let t18 = (-1f64) - v[3];
+            let t19 = t18.sqrt();
+            let t20 = -t19;
+            let t21 = 0f64.max(t20);
+            let t22 = t14 + t21;
+            let t23 = 500f64.min(t22);
+            let t24 = v[4] * t23;
+            let t26 = 0.5f64 * v[3];
+            let t27 = v[3].abs();
+            let t28 = t26 * t27;
+            let t29 = t24 - t28;
+            let t30 = t5 - t29;
+            let t31 = t9 / v[3];
+            let t32 = -t31;
+            let t34 = 2f64 * v[3];
+            let t35 = t13 / t12;
+            let t36 = t34 * t35;
+            let t37 = -t36;
+            let t38 = if t9 <= t13 { 1.0f64 } else { 0.0f64 };
+            let t39 = if t13.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t40 = if t38 != 0.0f64 || t39 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t41 = if t40 != 0.0f64 { t32 } else { 0f64 };
+            let t42 = if t40 != 0.0f64 { 0f64 } else { t37 };
+            let t43 = t41 + t42;
+            let t44 = 0.5f64 / t19;
+            let t46 = if 0f64 >= t20 { 1.0f64 } else { 0.0f64 };
+            let t47 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t48 = if t46 != 0.0f64 || t47 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t49 = if t48 != 0.0f64 { 0f64 } else { t44 };
+            let t50 = t43 + t49;
+            let t51 = if 500f64 <= t22 { 1.0f64 } else { 0.0f64 };
+            let t52 = if t22.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t53 = if t51 != 0.0f64 || t52 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t54 = if t53 != 0.0f64 { 0f64 } else { t50 };
+            let t55 = v[4] * t54;
+            let t56 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t57 = if t56 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t58 = 0.5f64 * t27;
+            let t59 = t26 * t57;
+            let t60 = t58 + t59;
+            let t63 = t60 - t55;
+            let t64 = -t23;
+            residual[0] = t2;
+            residual[1] = t30;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t63;
+            jacobian[4] = t64;
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+            values: &mut [f64; 2],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t9 = 5000f64 / v[3];
+            let t12 = v[3] * v[3];
+            let t13 = 100000f64 / t12;
+            let t14 = t9.min(t13);
+            let t18 = (-1f64) - v[3];
+            let t19 = t18.sqrt();
+            let t20 = -t19;
+            let t21 = 0f64.max(t20);
+            let t22 = t14 + t21;
+            let t23 = 500f64.min(t22);
+            let t24 = v[4] * t23;
+            let t26 = 0.5f64 * v[3];
+            let t27 = v[3].abs();
+            let t28 = t26 * t27;
+            let t29 = t24 - t28;
+            let t30 = t5 - t29;
+            let t31 = t9 / v[3];
+            let t32 = -t31;
+            let t34 = 2f64 * v[3];
+            let t35 = t13 / t12;
+            let t36 = t34 * t35;
+            let t37 = -t36;
+            let t38 = if t9 <= t13 { 1.0f64 } else { 0.0f64 };
+            let t39 = if t13.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t40 = if t38 != 0.0f64 || t39 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t41 = if t40 != 0.0f64 { t32 } else { 0f64 };
+            let t42 = if t40 != 0.0f64 { 0f64 } else { t37 };
+            let t43 = t41 + t42;
+            let t44 = 0.5f64 / t19;
+            let t46 = if 0f64 >= t20 { 1.0f64 } else { 0.0f64 };
+            let t47 = if t20.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t48 = if t46 != 0.0f64 || t47 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t49 = if t48 != 0.0f64 { 0f64 } else { t44 };
+            let t50 = t43 + t49;
+            let t51 = if 500f64 <= t22 { 1.0f64 } else { 0.0f64 };
+            let t52 = if t22.is_nan() { 1.0f64 } else { 0.0f64 };
+            let t53 = if t51 != 0.0f64 || t52 != 0.0f64 { 1.0f64 } else { 0.0f64 };
+            let t54 = if t53 != 0.0f64 { 0f64 } else { t50 };
+            let t55 = v[4] * t54;
+            let t56 = if v[3] < 0f64 { 1.0f64 } else { 0.0f64 };
+            let t57 = if t56 != 0.0f64 { (-1f64) } else { 1f64 };
+            let t58 = 0.5f64 * t27;
+            let t59 = t26 * t57;
+            let t60 = t58 + t59;
+            let t63 = t60 - t55;
+            let t64 = -t23;
+            let t76 = v[4] * lambda[1];
+            let t80 = t35 * t76;
+            let t97 = 1f64 / v[3];
+            let t98 = t31 * t97;
+            let t99 = -t98;
+            let t100 = t31 / v[3];
+            let t102 = t99 - t100;
+            let t103 = 1f64 / t12;
+            let t104 = t36 * t103;
+            let t105 = -t104;
+            let t106 = t35 / t12;
+            let t107 = t34 * t106;
+            let t109 = t105 - t107;
+            let t110 = t44 / t19;
+            let t111 = t44 * t110;
+            let t113 = t57 * lambda[1];
+            let t114 = 0.5f64 * lambda[1];
+            let t116 = (-0.5f64) * lambda[1];
+            let t117 = if t56 != 0.0f64 { t116 } else { 0f64 };
+            let t118 = if t56 != 0.0f64 { 0f64 } else { t114 };
+            let t119 = t117 + t118;
+            let t120 = 0.5f64 * t113;
+            let t121 = t119 + t120;
+            let t122 = t54 * lambda[1];
+            let t123 = -t122;
+            let t124 = t76 * t111;
+            let t125 = -t124;
+            let t126 = t76 * t109;
+            let t127 = 2f64 * t80;
+            let t128 = t34 * t126;
+            let t129 = t127 + t128;
+            let t130 = t76 * t102;
+            let t131 = if t53 != 0.0f64 { 0f64 } else { t125 };
+            let t132 = if t48 != 0.0f64 { 0f64 } else { t131 };
+            let t133 = t121 + t132;
+            let t134 = if t53 != 0.0f64 { 0f64 } else { t130 };
+            let t135 = if t40 != 0.0f64 { t134 } else { 0f64 };
+            let t136 = t133 + t135;
+            let t137 = if t53 != 0.0f64 { 0f64 } else { t129 };
+            let t138 = if t40 != 0.0f64 { 0f64 } else { t137 };
+            let t139 = t136 + t138;
+            residual[0] = t2;
+            residual[1] = t30;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t63;
+            jacobian[4] = t64;
+            values[0] = t139;
+            values[1] = t123;
+        }
+    }
+    impl Model for CarMinMax {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let values = as_array_mut::<5>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<2>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<0>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let residual = as_array_mut::<2>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<5>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<2>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use car_min_max::CarMinMax;
+/// The model `car_pow` (generated by vdm-codegen).
+#[allow(
+    unused,
+    reason = "a model need not use every argument or import (`p` without parameters)"
+)]
+#[allow(
+    unused_parens,
+    clippy::double_parens,
+    reason = "negative literals are parenthesised, as in `x.powf((-0.3f64))`"
+)]
+#[allow(
+    clippy::assign_op_pattern,
+    reason = "registers are reused: a result often overwrites an operand, as in `t[3] = t[3] * 0.5`"
+)]
+#[allow(
+    clippy::too_many_lines,
+    clippy::similar_names,
+    clippy::unreadable_literal,
+    clippy::if_not_else,
+    reason = "straight-line code over numbered registers and locals, exact literals, and conditions in one form"
+)]
+#[allow(
+    clippy::trivially_copy_pass_by_ref,
+    reason = "every function takes its arrays by reference, whatever their size"
+)]
+#[allow(
+    clippy::imprecise_flops,
+    clippy::suboptimal_flops,
+    reason = "the operations are the interpreter's, in its order: `hypot` or `mul_add` would change the results"
+)]
+pub mod car_pow {
+    use ::std::borrow::Cow;
+    use ::vdm_model::{
+        as_array, as_array_mut, Arg, EvalError, Model, ModelInfo, OutputInfo, ParamInfo,
+        RowInfo, RowKind, VarInfo, VarKind,
+    };
+    /// The model `car_pow` (generated by vdm-codegen).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub struct CarPow;
+    /// Metadata.
+    pub static INFO: ModelInfo = ModelInfo {
+        name: Cow::Borrowed("car_pow"),
+        n_x: 2,
+        n_z: 0,
+        n_u: 1,
+        n_con: 0,
+        n_obj: 0,
+        vars: Cow::Borrowed(
+            &[
+                VarInfo {
+                    name: Cow::Borrowed("der(x)"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::Derivative { state: 0 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("der(v)"),
+                    unit: Cow::Borrowed("m/s/s"),
+                    kind: VarKind::Derivative { state: 1 },
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("x"),
+                    unit: Cow::Borrowed("m"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("v"),
+                    unit: Cow::Borrowed("m/s"),
+                    kind: VarKind::State,
+                    lower: f64::NEG_INFINITY,
+                    upper: f64::INFINITY,
+                    nominal: 1f64,
+                    start: 1f64,
+                    description: Cow::Borrowed(""),
+                },
+                VarInfo {
+                    name: Cow::Borrowed("a"),
+                    unit: Cow::Borrowed("1"),
+                    kind: VarKind::Control,
+                    lower: 0f64,
+                    upper: 1f64,
+                    nominal: 1f64,
+                    start: 0f64,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        params: Cow::Borrowed(&[]),
+        rows: Cow::Borrowed(
+            &[
+                RowInfo {
+                    name: Cow::Borrowed("eq1"),
+                    unit: Cow::Borrowed("m/s"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+                RowInfo {
+                    name: Cow::Borrowed("motion"),
+                    unit: Cow::Borrowed("N"),
+                    nominal: 1f64,
+                    kind: RowKind::Equation,
+                    description: Cow::Borrowed(""),
+                },
+            ],
+        ),
+        outputs: Cow::Borrowed(&[]),
+    };
+    /// Jacobian sparsity, `(row, col)` sorted.
+    pub static JACOBIAN_PATTERN: [(u32, u32); 5] = [
+        (0, 0),
+        (0, 3),
+        (1, 1),
+        (1, 3),
+        (1, 4),
+    ];
+    /// Hessian sparsity (lower triangle), `(row, col)` sorted.
+    pub static HESSIAN_PATTERN: [(u32, u32); 1] = [(3, 3)];
+    /// Parameter Jacobian sparsity, `(row, parameter)` sorted.
+    pub static PARAM_JACOBIAN_PATTERN: [(u32, u32); 0] = [];
+    /// Mixed Hessian sparsity, `(variable, parameter)` sorted.
+    pub static MIXED_HESSIAN_PATTERN: [(u32, u32); 0] = [];
+    impl CarPow {
+        /// Length of `v`.
+        pub const N_V: usize = 5;
+        /// Length of `p`.
+        pub const N_P: usize = 0;
+        /// Number of rows.
+        pub const N_ROWS: usize = 2;
+        /// Number of outputs.
+        pub const N_OUT: usize = 0;
+        /// Number of Jacobian entries.
+        pub const N_JAC: usize = 5;
+        /// Number of Hessian entries.
+        pub const N_HESS: usize = 1;
+        /// Number of parameter Jacobian entries.
+        pub const N_PJAC: usize = 0;
+        /// Number of mixed Hessian entries.
+        pub const N_MIXED: usize = 0;
+        /// Index of the variable `der(x)`.
+        pub const V_DER_X: usize = 0;
+        /// Index of the variable `der(v)`.
+        pub const V_DER_V: usize = 1;
+        /// Index of the variable `x`.
+        pub const V_X: usize = 2;
+        /// Index of the variable `v`.
+        pub const V_V: usize = 3;
+        /// Index of the variable `a`.
+        pub const V_A: usize = 4;
+        /// Index of the row `eq1`.
+        pub const ROW_EQ1: usize = 0;
+        /// Index of the row `motion`.
+        pub const ROW_MOTION: usize = 1;
+        /// Rows at `(v, p)`.
+        pub fn residual_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 2]) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = 500f64 * v[4];
+            let t12 = v[3].powf(1.5f64);
+            let t13 = 20f64 * t12;
+            let t14 = t8 - t13;
+            let t15 = t5 - t14;
+            out[0] = t2;
+            out[1] = t15;
+        }
+        /// Jacobian values at `(v, p)`.
+        pub fn jacobian_fixed(v: &[f64; 5], p: &[f64; 0], values: &mut [f64; 5]) {
+            let t18 = v[3].powf(0.5f64);
+            let t19 = 1.5f64 * t18;
+            let t20 = 20f64 * t19;
+            values[0] = 1f64;
+            values[1] = (-1f64);
+            values[2] = 100f64;
+            values[3] = t20;
+            values[4] = (-500f64);
+        }
+        /// Hessian values at `(v, p, lambda)`.
+        pub fn hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            values: &mut [f64; 1],
+        ) {
+            let t27 = 20f64 * lambda[1];
+            let t34 = v[3].powf((-0.5f64));
+            let t35 = 0.5f64 * t34;
+            let t36 = 1.5f64 * t35;
+            let t37 = t27 * t36;
+            values[0] = t37;
+        }
+        /// Parameter Jacobian values at `(v, p)`.
+        pub fn param_jacobian_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Mixed Hessian values at `(v, p, lambda)`.
+        pub fn mixed_hessian_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            out: &mut [f64; 0],
+        ) {}
+        /// Outputs at `(v, p)`.
+        pub fn outputs_fixed(v: &[f64; 5], p: &[f64; 0], out: &mut [f64; 0]) {}
+        /// Rows and Jacobian values at `(v, p)`.
+        pub fn eval_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = 500f64 * v[4];
+            let t12 = v[3].powf(1.5f64);
+            let t13 = 20f64 * t12;
+            let t14 = t8 - t13;
+            let t15 = t5 - t14;
+            let t18 = v[3].powf(0.5f64);
+            let t19 = 1.5f64 * t18;
+            let t20 = 20f64 * t19;
+            residual[0] = t2;
+            residual[1] = t15;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t20;
+            jacobian[4] = (-500f64);
+        }
+        /// Rows, Jacobian and Hessian values at `(v, p, lambda)`.
+        pub fn eval_all_fixed(
+            v: &[f64; 5],
+            p: &[f64; 0],
+            lambda: &[f64; 2],
+            residual: &mut [f64; 2],
+            jacobian: &mut [f64; 5],
+            values: &mut [f64; 1],
+        ) {
+            let t2 = v[0] - v[3];
+            let t5 = 100f64 * v[1];
+            let t8 = 500f64 * v[4];
+            let t12 = v[3].powf(1.5f64);
+            let t13 = 20f64 * t12;
+            let t14 = t8 - t13;
+            let t15 = t5 - t14;
+            let t18 = v[3].powf(0.5f64);
+            let t19 = 1.5f64 * t18;
+            let t20 = 20f64 * t19;
+            let t27 = 20f64 * lambda[1];
+            let t34 = v[3].powf((-0.5f64));
+            let t35 = 0.5f64 * t34;
+            let t36 = 1.5f64 * t35;
+            let t37 = t27 * t36;
+            residual[0] = t2;
+            residual[1] = t15;
+            jacobian[0] = 1f64;
+            jacobian[1] = (-1f64);
+            jacobian[2] = 100f64;
+            jacobian[3] = t20;
+            jacobian[4] = (-500f64);
+            values[0] = t37;
+        }
+    }
+    impl Model for CarPow {
+        fn info(&self) -> &ModelInfo {
+            &INFO
+        }
+        fn residual(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<2>(Arg::Residual, out)?;
+            Self::residual_fixed(v, p, out);
+            Ok(())
+        }
+        fn jacobian_pattern(&self) -> &[(u32, u32)] {
+            &JACOBIAN_PATTERN
+        }
+        fn jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let values = as_array_mut::<5>(Arg::Jacobian, values)?;
+            Self::jacobian_fixed(v, p, values);
+            Ok(())
+        }
+        fn hessian_pattern(&self) -> &[(u32, u32)] {
+            &HESSIAN_PATTERN
+        }
+        fn hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            values: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let values = as_array_mut::<1>(Arg::Hessian, values)?;
+            Self::hessian_fixed(v, p, lambda, values);
+            Ok(())
+        }
+        fn param_jacobian_pattern(&self) -> &[(u32, u32)] {
+            &PARAM_JACOBIAN_PATTERN
+        }
+        fn param_jacobian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::ParamJacobian, out)?;
+            Self::param_jacobian_fixed(v, p, out);
+            Ok(())
+        }
+        fn mixed_hessian_pattern(&self) -> &[(u32, u32)] {
+            &MIXED_HESSIAN_PATTERN
+        }
+        fn mixed_hessian(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            lambda: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+            let out = as_array_mut::<0>(Arg::MixedHessian, out)?;
+            Self::mixed_hessian_fixed(v, p, lambda, out);
+            Ok(())
+        }
+        fn outputs(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            out: &mut [f64],
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let out = as_array_mut::<0>(Arg::Outputs, out)?;
+            Self::outputs_fixed(v, p, out);
+            Ok(())
+        }
+        fn evaluate(
+            &self,
+            v: &[f64],
+            p: &[f64],
+            residual: &mut [f64],
+            jacobian: &mut [f64],
+            hessian: Option<(&[f64], &mut [f64])>,
+        ) -> Result<(), EvalError> {
+            let v = as_array::<5>(Arg::V, v)?;
+            let p = as_array::<0>(Arg::P, p)?;
+            let residual = as_array_mut::<2>(Arg::Residual, residual)?;
+            let jacobian = as_array_mut::<5>(Arg::Jacobian, jacobian)?;
+            match hessian {
+                None => Self::eval_fixed(v, p, residual, jacobian),
+                Some((lambda, values)) => {
+                    let lambda = as_array::<2>(Arg::Lambda, lambda)?;
+                    let values = as_array_mut::<1>(Arg::Hessian, values)?;
+                    Self::eval_all_fixed(v, p, lambda, residual, jacobian, values);
+                }
+            }
+            Ok(())
+        }
+    }
+}
+#[allow(unused_imports)]
+pub use car_pow::CarPow;
