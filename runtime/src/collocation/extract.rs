@@ -33,7 +33,7 @@ pub fn status_name(s: Status) -> String {
 }
 
 /// Linear interpolation of point values at `t`, extrapolated linearly beyond the ends.
-fn to_node(tp: &[f64], vals: &[f64], t: f64) -> f64 {
+pub(super) fn to_node(tp: &[f64], vals: &[f64], t: f64) -> f64 {
     let n = tp.len();
     if n == 0 {
         return f64::NAN;

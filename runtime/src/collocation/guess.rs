@@ -254,13 +254,33 @@ impl Transcription<'_> {
                 && (self.spec.scheme != super::spec::Scheme::Midpoint
                     || p.nodes != self.grid.n_sn())
         });
+        // The node values of a quantity `prev` has at its points (its
+        // derivatives, algebraics, controls and outputs), carried from those
+        // points: the result file evaluates its outputs at the nodes, which
+        // the points seen by its model do not reproduce.
+        let node_values = |p: &OcpSolution, name: &str| -> Option<Vec<f64>> {
+            let nodes = p.trajectory(name)?;
+            match (
+                name != axis,
+                p.at_points(name),
+                p.at_points(axis),
+                p.trajectory(axis),
+            ) {
+                (true, Some(vals), Some(tp), Some(tn)) if vals.len() == tp.len() => Some(
+                    tn.iter()
+                        .map(|&t| super::extract::to_node(tp, vals, t))
+                        .collect(),
+                ),
+                _ => Some(nodes.to_vec()),
+            }
+        };
         // Those node trajectories through the points, once for all.
         let (mid_tau, mid_vals): (Option<Vec<f64>>, Vec<Vec<f64>>) = match (prev, &prev_tau) {
             (Some(p), Some(tau)) if midpoint_prev => (
                 Some(through_midpoints(tau)),
                 p.trajectories
                     .iter()
-                    .map(|c| through_midpoints(&c.values))
+                    .map(|c| through_midpoints(&node_values(p, &c.name).unwrap_or_default()))
                     .collect(),
             ),
             _ => (None, Vec::new()),
@@ -278,7 +298,7 @@ impl Transcription<'_> {
                     let c = p.trajectories.iter().position(|c| c.name == name)?;
                     interpolate(mid_tau.as_ref()?, &mid_vals[c], tau)
                 }
-                _ => interpolate(prev_tau.as_ref()?, p.trajectory(name)?, tau),
+                _ => interpolate(prev_tau.as_ref()?, &node_values(p, name)?, tau),
             };
             v.is_finite().then_some(v)
         };
