@@ -445,3 +445,33 @@ fn a_failed_solve_names_the_rows_violated_most_at_its_last_iterate() {
         );
     }
 }
+
+#[test]
+fn an_objective_that_falls_without_bound_is_said_to_be_unbounded() {
+    // Maximising the final position with a control that nothing bounds:
+    // 3,000 iterations, `max_iterations` at an objective of -5.5e16, and
+    // nothing said of why.
+    let dir = std::env::temp_dir().join(format!("vdm-unbounded-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("unb.vdm");
+    std::fs::write(
+        &file,
+        "model dint {\n    state x: m;\n    state v: m/s;\n    control u: m/s^2;\n    equation der(x) = v;\n    equation der(v) = u;\n}\n\
+         problem unb {\n    model dint;\n    initial x = 0 m;\n    initial v = 0 m/s;\n    minimize -terminal(x);\n    time = 1 s;\n    intervals 20;\n}\n",
+    )
+    .unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(&file)
+        .args(["--problem", "unb", "--max-iter", "200", "--out"])
+        .arg(dir.join("unb.json"))
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(o.status.code(), Some(2), "{text}");
+    assert!(
+        text.contains("nothing may bound what it asks for"),
+        "{text}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

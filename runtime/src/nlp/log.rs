@@ -149,6 +149,19 @@ pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
         let _ = writeln!(out, "{why}");
     }
     let _ = writeln!(out, "EXIT: {:?}", sol.status);
+    if matches!(
+        sol.status,
+        Status::MaxIterations | Status::MaxTime | Status::Stalled
+    ) && sol.objective < -UNBOUNDED_OBJECTIVE
+    {
+        let _ = writeln!(
+            out,
+            "The objective fell to {:.3e}: nothing may bound what it asks for (an unbounded \
+             problem: a control or state without the bound that would hold it). The iterates \
+             stayed below diverging_iterates_tol, which would have ended the solve `diverging`.",
+            sol.objective
+        );
+    }
     if sol.status == Status::Infeasible {
         let _ = writeln!(
             out,
@@ -158,6 +171,10 @@ pub(crate) fn write_summary(out: &mut dyn Write, sol: &Solution) {
         );
     }
 }
+
+/// A minimised objective below minus this at a solve that did not converge
+/// is reported as a sign of an unbounded problem.
+const UNBOUNDED_OBJECTIVE: f64 = 1e12;
 
 /// From this many iterations on, the summary says what they had to do.
 pub(crate) const MANY_ITERATIONS: usize = 100;
