@@ -236,21 +236,12 @@ pub fn plan(out: &Path, inputs: &[(String, PathBuf)]) -> Result<ResultPaths, Str
     }
     regular_or_absent(out, &format!("--out {shown}"))?;
     regular_or_absent(&csv, &format!("--out {shown}: its CSV {}", csv.display()))?;
-    for (what, input) in inputs {
-        if same_file(out, input) {
-            return Err(format!(
-                "--out {shown} is the {what} {}: writing the result would overwrite an input; choose another --out",
-                input.display()
-            ));
-        }
-        if same_file(&csv, input) {
-            return Err(format!(
-                "--out {shown}: its CSV {} is the {what} {}: writing the result would overwrite an input; choose another --out",
-                csv.display(),
-                input.display()
-            ));
-        }
-    }
+    not_an_input(out, &format!("--out {shown}"), inputs)?;
+    not_an_input(
+        &csv,
+        &format!("--out {shown}: its CSV {}", csv.display()),
+        inputs,
+    )?;
     let dir = folder(out);
     if !dir.is_dir() {
         return Err(format!(
