@@ -87,23 +87,26 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
     let ts = spec
         .track
         .take()
-        .ok_or_else(|| format!("problem `{}`: `independent s` needs a track", pr.name))?;
+        .ok_or_else(|| "`independent s` needs a track".to_string())?;
     let track = ts.track;
     let s0 = take_fixed(&mut spec.initial, "s").unwrap_or(0.0);
     let s1 = take_fixed(&mut spec.terminal, "s").unwrap_or(s0 + track.length());
     let len = s1 - s0;
     if !(len.is_finite() && len > 0.0) {
         return Err(format!(
-            "problem `{}`: the horizon from s = {s0} m to s = {s1} m is empty",
-            pr.name
+            "the horizon from s = {} m to s = {} m is empty: `final s` must be greater than `initial s`",
+            checked::metres(s0),
+            checked::metres(s1)
         ));
     }
     // Only a closed curve repeats its lap beyond its ends; pieces and open
     // curves continue as straight lines there, which is no track.
     if !track.covers(s0, s1) {
         return Err(format!(
-            "the horizon from s = {s0:.3} m to s = {s1:.3} m leaves the track, which runs from s = 0 m to s = {:.3} m (only a closed track from a CSV file repeats beyond its ends)",
-            track.length()
+            "the horizon from s = {} m to s = {} m leaves the track, which runs from s = 0 m to s = {} m (only a closed track from a CSV file repeats beyond its ends)",
+            checked::metres(s0),
+            checked::metres(s1),
+            checked::metres(track.length())
         ));
     }
     let time = names::TIME.to_string();
@@ -137,10 +140,10 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
     }
     if let Some(list) = &pr.periodic {
         if !track.is_circuit() {
-            return Err(format!(
-                "problem `{}`: `periodic` needs a closed track",
-                pr.name
-            ));
+            return Err("`periodic` needs a closed track".to_string());
+        }
+        if let Err(laps) = checked::whole_laps(len, track.length()) {
+            return Err(checked::periodic_horizon_message(len, track.length(), laps));
         }
         let (x, y) = pr
             .track

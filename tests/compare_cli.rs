@@ -5,7 +5,10 @@
 //! file, too short or not finite are named, not reported as equal; grids
 //! that do not overlap are said to; results without a track keep the old
 //! report; bad `--sector` and `--min-swing` values are usage errors, and
-//! extreme ones are printed in scientific notation.
+//! extreme ones are printed in scientific notation. Results on different
+//! tracks, or solved in different independent variables, are compared
+//! under a warning; a nearly constant trajectory gets no absurd `rel`, and
+//! the peaks are taken on the common stretch.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -195,6 +198,15 @@ fn two_corners_in_time_get_the_time_difference_along_s() {
         out.contains("not compared, d/dt in A (solved in time) and d/ds in B (solved in s): "),
         "{out}"
     );
+    // Said as a warning too; the track is the same.
+    assert!(
+        out.contains(
+            "warning: the independent variables differ: B is solved in arc length s \
+             (`independent s`), A in time"
+        ),
+        "{out}"
+    );
+    assert!(!out.contains("different tracks"), "{out}");
     assert!(
         out.contains("only in B (not compared): Xdot, Ydot"),
         "{out}"
@@ -442,4 +454,158 @@ fn huge_and_tiny_option_values_are_printed_in_scientific_notation() {
     );
     assert!(out.contains("swings of at least 1e300 s"), "{out}");
     assert!(!out.contains("000000000000"), "{out}");
+}
+
+/// Solves `problem` of the test fixture `tests/fixtures/FILE` into `dir/OUT.json`.
+fn solve_fixture(dir: &Path, file: &str, problem: &str, out: &str) -> PathBuf {
+    let path = dir.join(format!("{out}.json"));
+    let model = root().join("tests/fixtures").join(file);
+    let o = vdm(&[
+        "solve",
+        model.to_str().unwrap(),
+        "--problem",
+        problem,
+        "--quiet",
+        "--out",
+        path.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "solve failed: {}", text(&o));
+    path
+}
+
+/// The standard error of `vdm compare A B`, which must succeed.
+fn compare_stderr(a: &Path, b: &Path) -> String {
+    let o = vdm(&["compare", a.to_str().unwrap(), b.to_str().unwrap()]);
+    assert!(o.status.success(), "vdm compare failed: {}", text(&o));
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn results_on_other_tracks_are_compared_under_a_warning() {
+    let dir = scratch("tracks");
+    let ring = solve_fixture(&dir, "ring.vdm", "ring_lap", "ring");
+    let centre = solve_fixture(&dir, "ring.vdm", "ring_centre_line", "centre");
+    let stadium = solve_fixture(&dir, "stadium.vdm", "centre_line", "stadium");
+    // The ring (314.159 m) against the stadium (388.496 m).
+    let err = compare_stderr(&ring, &stadium);
+    assert!(
+        err.contains(
+            "warning: A (ring_lap) and B (centre_line) are on different tracks \
+             (A's is 314.159 m long, B's 388.496 m)"
+        ),
+        "{err}"
+    );
+    assert!(!err.contains("independent variables"), "{err}");
+    // Two problems on the same track: no warning.
+    let err = compare_stderr(&ring, &centre);
+    assert!(!err.contains("warning"), "{err}");
+    // The same length, another centre line (the ring turned by 90 degrees).
+    let turned = edited(&ring, "turned.json", |j| {
+        j["track"]["heading"] = serde_json::json!(std::f64::consts::FRAC_PI_2);
+    });
+    let err = compare_stderr(&ring, &turned);
+    assert!(
+        err.contains("are on different tracks (both are 314.159 m long, but their centre lines"),
+        "{err}"
+    );
+    // Only one file records its track: it cannot be checked, and it is said.
+    let bare = edited(&ring, "bare.json", |j| {
+        j.as_object_mut().unwrap().remove("track");
+    });
+    let err = compare_stderr(&ring, &bare);
+    assert!(
+        err.contains("warning: only A's file records its track"),
+        "{err}"
+    );
+    // The full tables are still printed.
+    let out = compare(&ring, &stadium, &[]);
+    assert!(out.contains("largest differences"), "{out}");
+    assert!(out.contains("time difference along the track"), "{out}");
+}
+
+/// The `rel` column of the table of largest differences, in %, by variable.
+fn rel_column(out: &str) -> Vec<(String, f64)> {
+    out.split("largest differences")
+        .nth(1)
+        .unwrap_or("")
+        .split("\n\n")
+        .next()
+        .unwrap()
+        .lines()
+        .skip(2)
+        .map(|l| {
+            let t: Vec<&str> = l.split_whitespace().collect();
+            let rel = t[3]
+                .trim_end_matches('%')
+                .parse()
+                .unwrap_or_else(|_| panic!("{l}"));
+            (t[0].to_string(), rel)
+        })
+        .collect()
+}
+
+#[test]
+fn a_nearly_constant_trajectory_gets_no_absurd_percentage() {
+    let dir = scratch("constant");
+    let cart = cart(&dir);
+    let n = json(&cart)["trajectories"]["v"].as_array().unwrap().len();
+    // `k` is 0 all along in A (a pedal never pressed), and pressed at one
+    // node in B; `c` is 1 in A and 1 up to the solver's tolerance in B.
+    let a = edited(&cart, "a.json", |j| {
+        j["trajectories"]["k"] = serde_json::json!(vec![0.0; n]);
+        j["trajectories"]["c"] = serde_json::json!(vec![1.0; n]);
+    });
+    let b = edited(&cart, "b.json", |j| {
+        let mut k = vec![0.0; n];
+        k[n / 2] = 0.5;
+        j["trajectories"]["k"] = serde_json::json!(k);
+        let c: Vec<f64> = (0..n).map(|i| 1.0 + 1e-9 * (i % 2) as f64).collect();
+        j["trajectories"]["c"] = serde_json::json!(c);
+    });
+    let out = compare(&a, &b, &["--top", "100"]);
+    let rows = rel_column(&out);
+    let rel = |name: &str| {
+        rows.iter()
+            .find(|r| r.0 == name)
+            .unwrap_or_else(|| panic!("no row {name}:\n{out}"))
+            .1
+    };
+    // Against B's range (0.5), not A's (0).
+    assert_eq!(rel("k"), 100.0, "{out}");
+    // Against a tenth of its size: nothing.
+    assert!(rel("c") < 0.01, "{out}");
+    assert_eq!(rows[0].0, "k", "{out}");
+    assert!(rows.iter().all(|r| r.1 <= 2000.0), "{out}");
+    assert!(!out.contains("000000000"), "{out}");
+}
+
+#[test]
+fn peaks_are_taken_on_the_common_stretch() {
+    let dir = scratch("peaks");
+    let cart = cart(&dir);
+    // The cart's progress as an arc length, B half a unit on: they share
+    // s = 0.5 .. 1. B's `v` has a spike at its last node, outside of it.
+    let a = edited(&cart, "a.json", |j| {
+        let p = j["trajectories"]["p"].clone();
+        j["trajectories"]["s"] = p;
+        j["units"]["s"] = "m".into();
+    });
+    let b = edited(&a, "b.json", |j| {
+        let s: Vec<f64> = j["trajectories"]["s"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap() + 0.5)
+            .collect();
+        let n = s.len();
+        j["trajectories"]["s"] = serde_json::json!(s);
+        j["trajectories"]["v"][n - 1] = serde_json::json!(1e6);
+    });
+    let out = compare(&a, &b, &["--top", "100"]);
+    assert!(out.contains("compared on the common stretch"), "{out}");
+    let row = out
+        .lines()
+        .find(|l| l.starts_with("v "))
+        .unwrap_or_else(|| panic!("no row v:\n{out}"));
+    assert!(!row.contains("1.0000e6"), "{row}");
 }

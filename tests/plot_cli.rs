@@ -5,7 +5,8 @@
 //! give are skipped with a note; bad input is a clear error, never a panic;
 //! two solutions that cannot share an axis are not overlaid, a variable in
 //! other units is drawn for the first only, and a trajectory that cannot be
-//! drawn is named.
+//! drawn is named. A result whose solve did not converge says so in the
+//! title of every figure (per result with `--compare`) and in a warning.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -586,4 +587,125 @@ fn trajectories_of_another_length_or_without_a_finite_value_are_named() {
         )),
         "{out}"
     );
+}
+
+/// The title of an SVG figure: the text of its first `<text>` element.
+fn svg_title(svg: &str) -> String {
+    let at = svg.find("<text").expect("an SVG without text");
+    let rest = &svg[at..];
+    let start = rest.find('>').unwrap() + 1;
+    let end = rest.find("</text>").unwrap();
+    rest[start..end].trim().to_string()
+}
+
+/// The titles of every SVG figure in `dir`, by file name.
+fn svg_titles(dir: &Path) -> Vec<(String, String)> {
+    let mut out: Vec<(String, String)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "svg"))
+        .map(|p| {
+            let svg = std::fs::read_to_string(&p).unwrap();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                svg_title(&svg),
+            )
+        })
+        .collect();
+    out.sort();
+    out
+}
+
+#[test]
+fn a_result_that_did_not_converge_says_so_in_every_title() {
+    let dir = scratch("unconverged");
+    let ring = root().join("tests/fixtures/ring.vdm");
+    let solve_ring = |out: &str, extra: &[&str]| {
+        let path = dir.join(format!("{out}.json"));
+        let mut args = vec![
+            "solve",
+            ring.to_str().unwrap(),
+            "--problem",
+            "ring_lap",
+            "--quiet",
+            "--out",
+            path.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = vdm(&args);
+        assert!(path.exists(), "no result: {}", text(&o));
+        path
+    };
+    // A lap stopped after 3 iterations: a result file all the same.
+    let stopped = solve_ring("stopped", &["--max-iter", "3"]);
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&stopped).unwrap()).unwrap();
+    assert_eq!(j["status"], "max_iterations");
+    let solved = solve_ring("solved", &[]);
+    let mark = "[NOT AN OPTIMUM: status max_iterations]";
+
+    let figs = dir.join("stopped_figs");
+    let o = plot(&stopped, &figs, &["--format", "svg"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!(
+            "warning: {}: its solve ended max_iterations, not at an optimum",
+            stopped.display()
+        )),
+        "{err}"
+    );
+    let titles = svg_titles(&figs);
+    // The lap's figures: the map, speed, offset, ...
+    for name in ["map_speed.svg", "speed.svg", "offset.svg"] {
+        assert!(titles.iter().any(|t| t.0 == name), "no {name}: {titles:?}");
+    }
+    for (name, title) in &titles {
+        assert!(title.contains(mark), "{name}: {title}");
+    }
+
+    // The converged lap: nothing of the kind.
+    let figs = dir.join("solved_figs");
+    let o = plot(&solved, &figs, &["--format", "svg"]);
+    assert!(!text(&o).contains("not at an optimum"), "{}", text(&o));
+    for (name, title) in svg_titles(&figs) {
+        assert!(!title.contains("NOT AN OPTIMUM"), "{name}: {title}");
+    }
+
+    // Overlaid: each result's own status, after its own name.
+    let figs = dir.join("both_figs");
+    plot(
+        &solved,
+        &figs,
+        &["--compare", stopped.to_str().unwrap(), "--format", "svg"],
+    );
+    let titles = svg_titles(&figs);
+    assert!(titles.iter().any(|t| t.0 == "delta_time.svg"), "{titles:?}");
+    for (name, title) in &titles {
+        assert!(
+            title.contains(&format!("stopped {mark}")),
+            "{name}: {title}"
+        );
+        assert!(
+            !title.contains(&format!("solved {mark}")),
+            "{name}: {title}"
+        );
+    }
+    // The map of each lap is titled with its own name.
+    let map = std::fs::read_to_string(figs.join("map_speed.svg")).unwrap();
+    assert!(map.contains(&format!("stopped {mark}")), "no panel title");
+
+    // A result in time (the cart) whose file says it stalled.
+    let (_, stalled) = cart_and(&dir, "stalled.json", |j| {
+        j["status"] = "stalled".into();
+    });
+    let figs = dir.join("stalled_figs");
+    plot(&stalled, &figs, &["--format", "svg"]);
+    let titles = svg_titles(&figs);
+    assert!(!titles.is_empty());
+    for (name, title) in &titles {
+        assert!(
+            title.contains("[NOT AN OPTIMUM: status stalled]"),
+            "{name}: {title}"
+        );
+    }
 }

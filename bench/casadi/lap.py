@@ -52,6 +52,10 @@ import four_wheel  # noqa: E402  (the four-wheel rows, checked against vdm)
 INF = math.inf
 VDM_FILE = os.path.join(HERE, "../../models/laps.vdm")
 PROBLEM = "catalunya_lsd"
+# The flying laps of models/laps.vdm with the four-wheel model: each extends
+# catalunya_lsd with its own track and mesh, so they are the same NLP but for
+# the track's constants, which come from the export.
+LSD_LAPS = ("catalunya_lsd", "brands_hatch_lsd", "spielberg_lsd", "monza_lsd")
 RATES = [("dv", 1e-3), ("a", 1e-4), ("b", 1e-4)]  # the objective's rate(u) terms
 PERIODIC_POSE = ("X", "Y")                        # the track closes the position
 
@@ -273,8 +277,11 @@ def violations(tr, gfun, ffun, xv):
 
 
 def main():
+    global PROBLEM
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--eval", help="the vdm_nlp_eval binary (to export the track constants and start)")
+    ap.add_argument("--problem", default=PROBLEM, choices=LSD_LAPS,
+                    help="the lap of models/laps.vdm (default catalunya_lsd)")
     ap.add_argument("--consts", help="a saved `vdm_nlp_eval --export` (instead of --eval)")
     ap.add_argument("--save-consts", help="write the export here")
     ap.add_argument("--guess", help="vdm solution JSON vdm's start point is interpolated from")
@@ -289,6 +296,7 @@ def main():
     ap.add_argument("--verbose", action="store_true", help="IPOPT print_level 5")
     ap.add_argument("--ipopt", action="append", default=[], metavar="KEY=VALUE")
     args = ap.parse_args()
+    PROBLEM = args.problem
     if not (args.eval or args.consts):
         sys.exit("give --eval BIN or --consts FILE")
 

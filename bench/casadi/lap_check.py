@@ -1,5 +1,6 @@
 #!/usr/bin/env python3
-"""Element-wise check that lap.py builds vdm's NLP of catalunya_lsd.
+"""Element-wise check that lap.py builds vdm's NLP of catalunya_lsd (or of
+another flying lap of the four-wheel model, `--problem`).
 
 Has vdm evaluate its own transcription (`vdm_nlp_eval`, which links the vdm
 crates) and compares it with lap.py's CasADi NLP: the model's variables and
@@ -33,10 +34,12 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--eval", required=True, help="the vdm_nlp_eval binary")
     ap.add_argument("--guess", required=True, help="the file vdm's start point is interpolated from")
+    ap.add_argument("--problem", default=lap.PROBLEM, choices=lap.LSD_LAPS)
     ap.add_argument("--nodes", type=int)
     ap.add_argument("--tol", type=float, default=1e-9)
     ap.add_argument("points", nargs="*", help="JSON files of NLP points ({\"points\": [x, ...]})")
     a = ap.parse_args()
+    lap.PROBLEM = a.problem
 
     consts = lap.export(a.eval, a.guess, a.nodes)
     P = lap.load_params()

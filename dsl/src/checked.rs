@@ -597,3 +597,37 @@ impl Program {
 
 /// Schemes the runtime implements.
 pub const SCHEMES: &str = "midpoint, trapezoidal, hermite_simpson, radau3";
+
+/// How many times the mean spacing of a CSV track's points an interval may
+/// be before `vdm check` warns that the grid does not see the track
+/// (`Diagnostic::CoarseMesh`).
+pub const COARSE_MESH_FACTOR: f64 = 10.0;
+
+/// An arc length in metres for a message: rounded to the millimetre,
+/// without trailing zeros (`-50`, `627.624`).
+pub fn metres(x: f64) -> String {
+    format!("{}", (x * 1000.0).round() / 1000.0)
+}
+
+/// The number of laps of a closed track of length `lap` in a horizon of
+/// length `len`, if it is a whole number (to 1e-9 of a lap); otherwise the
+/// fractional number of laps.
+pub fn whole_laps(len: f64, lap: f64) -> Result<u64, f64> {
+    let laps = len / lap;
+    let k = laps.round();
+    if k >= 1.0 && (laps - k).abs() <= 1e-9 {
+        Ok(k as u64)
+    } else {
+        Err(laps)
+    }
+}
+
+/// Why a periodic problem's horizon of `len` on a lap of `lap` (`laps`
+/// laps of it) is refused.
+pub fn periodic_horizon_message(len: f64, lap: f64, laps: f64) -> String {
+    format!(
+        "`periodic` on a horizon of {} m, {laps:.4} laps of the track ({} m): a periodic condition makes the state at the end equal to the state at the start, which holds on a whole number of laps only (drop `initial s`/`final s` for one lap from s = 0)",
+        metres(len),
+        metres(lap)
+    )
+}

@@ -190,11 +190,19 @@ impl State {
                         self.sources
                             .add(target.display().to_string(), Some(target), text);
                     }
-                    Err(e) => self.diagnostics.push(Diagnostic::Io {
-                        span: it.span,
-                        path: target.display().to_string(),
-                        message: e.to_string(),
-                    }),
+                    Err(e) => {
+                        // Text that is not UTF-8: where, from the bytes.
+                        let message = (e.kind() == std::io::ErrorKind::InvalidData)
+                            .then(|| std::fs::read(&target).ok())
+                            .flatten()
+                            .and_then(|bytes| vdm_track::csv::decode(&bytes).err())
+                            .map_or_else(|| e.to_string(), |why| why.to_string());
+                        self.diagnostics.push(Diagnostic::Io {
+                            span: it.span,
+                            path: target.display().to_string(),
+                            message,
+                        })
+                    }
                 }
             }
         }

@@ -333,3 +333,22 @@ fn json_diagnostics_have_positions() {
         (3, 5, "equation-units")
     );
 }
+
+/// A point on a closed ring, solved in s: the cases of `periodic` lists.
+const RING: &str = "track ring {\n    width 6 m;\n    margin 0.5 m;\n    arc left 50 m 360 deg;\n}\nmodel point {\n    state X: m;\n    state Y: m;\n    state psi: rad;\n    state u: m/s (min = 1, start = 15);\n    control ax: m/s^2 (min = -10, max = 5);\n    control c: 1/m (min = -0.2, max = 0.2);\n    equation der(X) = u * cos(psi);\n    equation der(Y) = u * sin(psi);\n    equation der(psi) = u * c;\n    equation der(u) = ax;\n}\n";
+
+bad!(
+    periodic_names_a_control,
+    "bad-value",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic u, ax;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);
+bad!(
+    periodic_names_the_time,
+    "bad-value",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic time;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);
+bad!(
+    periodic_names_a_state_twice,
+    "bad-value",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic u, w, u;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);

@@ -281,3 +281,84 @@ fn csv_statements_parse_and_print() {
     );
     assert!(!c.has_errors(), "{}", c.render());
 }
+
+/// A stadium: straights of 1000 m along y = -50 m and y = 50 m with a point
+/// every `straight` m, ends of radius 50 m with a point every metre.
+fn stadium(straight: f64) -> String {
+    let mut s = String::from("# x_m,y_m,w_tr_right_m,w_tr_left_m\n");
+    let (l, r) = (1000.0, 50.0);
+    let m = (l / straight).round() as usize;
+    let arc = (std::f64::consts::PI * r).round() as usize;
+    for (x0, dx, y) in [(0.0, 1.0, -r), (l, -1.0, r)] {
+        for k in 0..m {
+            let _ = writeln!(s, "{:.6},{:.6},5,5", x0 + dx * l * k as f64 / m as f64, y);
+        }
+        let (cx, a0) = if dx > 0.0 { (l, -0.5) } else { (0.0, 0.5) };
+        for k in 0..arc {
+            let a = std::f64::consts::PI * (a0 + k as f64 / arc as f64);
+            let _ = writeln!(s, "{:.6},{:.6},5,5", cx + r * a.cos(), r * a.sin());
+        }
+    }
+    s
+}
+
+// Points every 50 m on the straights next to points every metre in the
+// turns: the spline rings, 1.4 m off the straight (a warning).
+bad!(
+    csv_strays_between_sparse_points,
+    "track-shape",
+    RING,
+    stadium(50.0)
+);
+
+#[test]
+fn evenly_spaced_stadiums_do_not_stray() {
+    for straight in [1.0, 5.0, 10.0] {
+        let (text, codes) = check(RING, &stadium(straight));
+        assert!(codes.is_empty(), "{straight}: {text}");
+    }
+}
+
+bad!(
+    csv_trailing_comment,
+    "track-file",
+    RING,
+    with_line(5, "12.0, 3.0, 4.0, 5.0  # a comment")
+);
+
+/// A file with the CR-only line ends of classic Mac OS reads as one line:
+/// the error says so at the first CR (shown as ␍ in the snapshot).
+#[test]
+fn csv_cr_line_ends() {
+    let (text, codes) = check(RING, &circle(24, 40.0).replace('\n', "\r"));
+    assert_eq!(codes, ["track-file"], "{text}");
+    assert!(
+        text.starts_with("ring.csv:1:35: error: a carriage return"),
+        "{text}"
+    );
+    insta::assert_snapshot!("csv_cr_line_ends", text.replace('\r', "␍"));
+}
+
+/// A zero acceleration in a speed-profile guess is the one error: the
+/// three keys are all there.
+#[test]
+fn a_bad_value_in_a_speed_profile_guess_is_its_only_error() {
+    let src = PROBLEM.replace(
+        "    intervals 20;\n",
+        "    intervals 20;\n    guess centerline (speed = 20 m/s, lateral = 0 m/s^2, accel = 4 m/s^2, brake = 10 m/s^2);\n",
+    );
+    let (text, codes) = check(&src, &circle(24, 40.0));
+    assert_eq!(codes, ["bad-value"], "{text}");
+    insta::assert_snapshot!("guess_profile_zero_value", text);
+    // A key that is missing is still reported, once.
+    let src = PROBLEM.replace(
+        "    intervals 20;\n",
+        "    intervals 20;\n    guess centerline (speed = 20 m/s, lateral = 0 m/s^2, brake = 10 m/s^2);\n",
+    );
+    let (text, codes) = check(&src, &circle(24, 40.0));
+    assert_eq!(codes, ["bad-value", "bad-value"], "{text}");
+    assert!(
+        text.contains("needs all of `lateral`, `accel` and `brake`"),
+        "{text}"
+    );
+}

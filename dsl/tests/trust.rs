@@ -624,7 +624,7 @@ fn a_spatial_horizon_stays_on_its_track() {
         &stadium("intervals 100;\n    initial s = 300 m;"),
         "bad-value",
     );
-    assert!(past.contains("s = 300 m to s = 688.4955"), "{past}");
+    assert!(past.contains("s = 300 m to s = 688.496"), "{past}");
     insta::assert_snapshot!("spatial_horizon_off_its_track", before);
 }
 

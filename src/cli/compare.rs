@@ -7,7 +7,12 @@
 //! Trajectories that one file lacks, holds with a length other than its
 //! grid's, or holds with values that are not finite (none, or some: a
 //! diverged result's `null`s), are listed as not compared with the reason
-//! (never as a difference of zero). When
+//! (never as a difference of zero). The table of the largest differences
+//! ranks them by `rel`, the largest |B - A| over a scale that a nearly
+//! constant trajectory cannot shrink to nothing ([`rel_scale`]); its peaks
+//! are taken on the common stretch too. Two results on different tracks
+//! (their `track` keys), or one solved in `s` and one in time, are compared
+//! all the same, under a warning. When
 //! both solutions have the arc length `s` and the time, the time difference
 //! along the track `t_B(s) - t_A(s)` is reported: its value at the end, and
 //! where it is won or lost, in sectors of a fixed length (`--sector`) and in
@@ -33,6 +38,14 @@ pub struct CompareArgs {
     /// The second solution (e.g. the limited-slip differential).
     b: PathBuf,
     /// How many of the most different trajectories to list.
+    ///
+    /// They are ranked by `rel`: the largest |B - A| on the common stretch
+    /// divided by the largest of A's range there, B's range there, a tenth
+    /// of the largest |value| of either there, and 1e-3 (in the variable's
+    /// unit), so that a trajectory that is nearly constant (a pedal held at
+    /// 0 or 1) is measured against its size, not ranked first for a
+    /// percentage of billions. `max diff`, `rel`, `peak A` and `peak B` (the
+    /// values of largest magnitude) are all taken on the common stretch.
     #[arg(long, default_value_t = 12)]
     top: usize,
     /// Length of the sectors of the time-difference table (m; default 200,
@@ -84,6 +97,90 @@ fn swing(s: &str) -> Result<f64, String> {
     }
 }
 
+/// The smallest scale of the `rel` column, in the variable's unit: a
+/// difference is never divided by less, so that two trajectories that are
+/// both zero up to the solver's tolerance (1e-7 apart) differ by 0.01 %,
+/// not by 100 %.
+const REL_FLOOR: f64 = 1e-3;
+
+/// The scale `rel` divides the largest difference by: the larger range of
+/// A and B, a tenth of the largest magnitude, or [`REL_FLOOR`], whichever
+/// is largest (all on the common stretch).
+fn rel_scale(range_a: f64, range_b: f64, magnitude: f64) -> f64 {
+    range_a.max(range_b).max(0.1 * magnitude).max(REL_FLOOR)
+}
+
+/// How the tracks of `a` and `b` (their `track` keys) differ, if they do:
+/// in length, or in the centre line or widths sampled along it (to 1 mm).
+/// A margin of its own is not another track.
+fn track_difference(
+    a: &vdm_runtime::track::Track,
+    b: &vdm_runtime::track::Track,
+) -> Option<String> {
+    if a == b {
+        return None;
+    }
+    let (la, lb) = (a.length(), b.length());
+    if (la - lb).abs() > 1e-3 + 1e-9 * la.max(lb) {
+        return Some(format!("A's is {la:.3} m long, B's {lb:.3} m"));
+    }
+    let n = 256;
+    let mut worst = 0.0f64;
+    for k in 0..=n {
+        let s = la.min(lb) * k as f64 / n as f64;
+        let (pa, pb) = (a.position(s), b.position(s));
+        let (wa, wb) = (a.half_widths(s), b.half_widths(s));
+        worst = worst
+            .max((pa[0] - pb[0]).hypot(pa[1] - pb[1]))
+            .max((wa.0 - wb.0).abs())
+            .max((wa.1 - wb.1).abs());
+    }
+    (worst > 1e-3).then(|| {
+        format!(
+            "both are {la:.3} m long, but their centre lines or widths are up to {worst:.3} m apart"
+        )
+    })
+}
+
+/// Warnings when the two results are not of the same kind: on different
+/// tracks (their `track` keys), or solved in different independent
+/// variables (one in arc length `s`, one in time).
+fn mismatches(sa: &OcpSolution, sb: &OcpSolution) -> Vec<String> {
+    let mut out = Vec::new();
+    match (&sa.track, &sb.track) {
+        (Some(ta), Some(tb)) => {
+            if let Some(why) = track_difference(ta, tb) {
+                out.push(format!(
+                    "A ({}) and B ({}) are on different tracks ({why}): the tables put \
+                     different places side by side at the same s",
+                    sa.problem, sb.problem
+                ));
+            }
+        }
+        (Some(_), None) | (None, Some(_)) => {
+            let (with, without) = if sa.track.is_some() {
+                ("A", "B")
+            } else {
+                ("B", "A")
+            };
+            out.push(format!(
+                "only {with}'s file records its track (`track` key), {without}'s does not: \
+                 whether both are on the same track cannot be checked"
+            ));
+        }
+        (None, None) => {}
+    }
+    let (spa, spb) = (is_spatial(sa), is_spatial(sb));
+    if spa != spb {
+        let (s, t) = if spa { ("A", "B") } else { ("B", "A") };
+        out.push(format!(
+            "the independent variables differ: {s} is solved in arc length s (`independent s`), \
+             {t} in time: the grids and d/dt against d/ds are not alike"
+        ));
+    }
+    out
+}
+
 fn read(p: &Path) -> Result<OcpSolution, String> {
     OcpSolution::read_json(p).map_err(|e| format!("{}: {e}", p.display()))
 }
@@ -102,6 +199,43 @@ fn abscissa(s: &OcpSolution, use_s: bool) -> Vec<f64> {
         1.0
     };
     t.iter().map(|x| x / tf).collect()
+}
+
+/// The smallest and largest value of a trajectory on the common stretch,
+/// and its value of largest magnitude (`peak`).
+struct Values {
+    lo: f64,
+    hi: f64,
+    peak: f64,
+}
+
+impl Default for Values {
+    fn default() -> Values {
+        Values {
+            lo: f64::INFINITY,
+            hi: f64::NEG_INFINITY,
+            peak: 0.0,
+        }
+    }
+}
+
+impl Values {
+    fn add(&mut self, v: f64) {
+        self.lo = self.lo.min(v);
+        self.hi = self.hi.max(v);
+        if v.abs() > self.peak.abs() {
+            self.peak = v;
+        }
+    }
+
+    /// `hi - lo`, 0 for no value.
+    fn range(&self) -> f64 {
+        if self.hi >= self.lo {
+            self.hi - self.lo
+        } else {
+            0.0
+        }
+    }
 }
 
 /// Whether `x` never decreases (what [`interpolate`] needs of its table).
@@ -358,6 +492,9 @@ fn run(a: &CompareArgs) -> Result<(), String> {
             s.scheme
         );
     }
+    for w in mismatches(&sa, &sb) {
+        eprintln!("warning: {w}");
+    }
     let dt = sb.final_time - sa.final_time;
     println!(
         "final time: B - A = {dt:+.6} s ({:+.4} %)",
@@ -438,28 +575,35 @@ fn run(a: &CompareArgs) -> Result<(), String> {
             let (Some(ya), Some(yb)) = (sa.trajectory(name), sb.trajectory(name)) else {
                 continue;
             };
-            let (mut worst, mut at, mut lo, mut hi) =
-                (0.0f64, xa[inside[0]], f64::INFINITY, f64::NEG_INFINITY);
+            let (mut worst, mut at) = (0.0f64, xa[inside[0]]);
+            let (mut va, mut vb) = (Values::default(), Values::default());
             for &k in &inside {
-                let d = interpolate(&xb, yb, xa[k]) - ya[k];
-                lo = lo.min(ya[k]);
-                hi = hi.max(ya[k]);
+                let ybk = interpolate(&xb, yb, xa[k]);
+                let d = ybk - ya[k];
+                va.add(ya[k]);
+                vb.add(ybk);
                 if d.abs() > worst.abs() {
                     worst = d;
                     at = xa[k];
                 }
             }
-            let range = (hi - lo).abs().max(1e-12);
-            let peak = |v: &[f64]| {
-                v.iter()
-                    .fold(0.0f64, |m, x| if x.abs() > m.abs() { *x } else { m })
-            };
-            let rel = worst.abs() / range;
+            // B's own nodes on the stretch: its extremes between A's nodes.
+            for (x, y) in xb.iter().zip(yb) {
+                if *x >= lo - tol && *x <= hi + tol {
+                    vb.add(*y);
+                }
+            }
+            let scale = rel_scale(va.range(), vb.range(), va.peak.abs().max(vb.peak.abs()));
+            let rel = worst.abs() / scale;
             let unit = sa.unit(name).unwrap_or("").to_string();
-            rows.push((rel, name, unit, worst, at, peak(ya), peak(yb)));
+            rows.push((rel, name, unit, worst, at, va.peak, vb.peak));
         }
         rows.sort_by(|p, q| q.0.total_cmp(&p.0));
-        println!("\nlargest differences (B - A, on {label}; relative to A's range):");
+        println!(
+            "\nlargest differences (B - A, on {label}; every column on the common stretch; \
+             rel = |max diff| / max(range of A, range of B, |peak| / 10, {}), see --help):",
+            format_number(REL_FLOOR)
+        );
         println!(
             "{:<16} {:>12} {:>10} {:>10} {:>14} {:>14}",
             "variable", "max diff", "at", "rel", "peak A", "peak B"

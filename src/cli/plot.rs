@@ -10,7 +10,11 @@
 //! the spatial formulation) gets the race engineer's figures of [`lap`]
 //! instead of the trajectory: the circuit coloured by speed and by pedal,
 //! speed against `s`, the g-g diagram, the lateral offset between the edges,
-//! and with `--compare` the time difference along `s`.
+//! and with `--compare` the time difference along `s`. A solution whose
+//! solve did not end `solved` or `acceptable` is drawn from its last
+//! iterate: a warning says so, and every figure's title carries
+//! `[NOT AN OPTIMUM: status STATUS]` after its name (with `--compare`, per
+//! solution).
 //!
 //! A solution holds the model's unknowns and outputs, not its `let`s, and a
 //! track only in a `track` key: `--file FILE.vdm` (the file of the
@@ -204,6 +208,14 @@ fn run(a: &PlotArgs) -> Result<(), String> {
                 "{}: recomputed from the model: {}",
                 path.display(),
                 r.recomputed.join(", ")
+            );
+        }
+        if let Some(mark) = figures::unconverged(&r) {
+            eprintln!(
+                "warning: {}: its solve ended {}, not at an optimum: its figures draw the last \
+                 iterate, and their titles say [{mark}]",
+                path.display(),
+                r.status
             );
         }
         if !r.sensitivities.is_empty() && !r.status.is_success() {

@@ -167,6 +167,9 @@ impl Observer for Printer {
             "guess: {} of {n} variables from the given solution{of}",
             c.used.len()
         );
+        if let Some(why) = &c.other_track {
+            println!("guess: warning: {why}: its values are placed by arc length");
+        }
         if !c.missing.is_empty() {
             println!(
                 "guess: not in it, from the default guess: {}",

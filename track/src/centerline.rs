@@ -22,11 +22,14 @@
 //! 5. The curve is checked at 8 samples per piece: no cusp, road left by
 //!    the margin, no fold of the offset coordinates inside a turn, and the
 //!    sampled polyline does not cross itself.
+//! 6. The curve is compared with the chords between consecutive points
+//!    (16 samples per piece): the worst stretch that strays too far is
+//!    kept as a [`TrackWarning`] (it changes nothing of the curve).
 
 use serde::{Deserialize, Serialize};
 
 use crate::csv::TrackPoint;
-use crate::error::{At, TrackError};
+use crate::error::{At, TrackError, TrackWarning};
 use crate::spline::{self, Cubic};
 use crate::validate;
 use crate::Frame;
@@ -43,6 +46,16 @@ pub const REPEAT_DISTANCE: f64 = 1e-6;
 
 /// Samples per spline piece for the checks and the ranges.
 const SAMPLES: usize = 8;
+
+/// Samples per spline piece for the distance from the chord.
+const STRAY_SAMPLES: usize = 16;
+
+/// How many times the sagitta `h^2 kappa / 8` of a chord of length `h`
+/// through points of curvature `kappa` the curve may stray from the chord.
+const STRAY_FACTOR: f64 = 2.0;
+
+/// The least excess (m) over the allowed distance that is reported.
+const STRAY_SLACK: f64 = 0.1;
 
 /// The description of a track through points: what a CSV file gives plus the
 /// options, enough to rebuild the track identically (this is its serialized form).
@@ -104,6 +117,8 @@ pub(crate) struct Curve {
     pub width_range: (f64, f64),
     /// Constant offset bounds valid everywhere (the narrowest).
     pub w_bounds: (f64, f64),
+    /// The worst stretch where the curve strays from the points' polyline.
+    pub stray: Option<TrackWarning>,
 }
 
 /// Value and derivatives of x and y on piece `i` at local `u`.
@@ -179,6 +194,7 @@ impl Curve {
             kappa_range: (0.0, 0.0),
             width_range: (0.0, 0.0),
             w_bounds: (0.0, 0.0),
+            stray: None,
         };
         // Speed (no cusp), arc length and unwrapped heading at the knots.
         let mut s = vec![0.0];
@@ -214,7 +230,95 @@ impl Curve {
         c.right = spline::interpolate(&c.s, &rv, c.def.closed)
             .map_err(|message| TrackError::Degenerate { message })?;
         c.check_samples()?;
+        c.stray = c.strays(&pts);
         Ok(c)
+    }
+
+    /// The worst stretch between consecutive points where the curve strays
+    /// from the chord joining them by more than it should (see
+    /// [`TrackWarning::Strays`]): the largest distance of the curve on piece
+    /// `i` (sampled 16 times) from the chord `p_i p_{i+1}` of length `h`
+    /// against [`STRAY_FACTOR`] `h^2 kappa / 8`, `kappa` the larger
+    /// curvature of the circles through the chord's end points and their
+    /// other neighbours (a chord's sagitta in an arc of that curvature:
+    /// what a curve that does not ring departs from its chord), plus the
+    /// larger distance of the two points from the curve at their parameter
+    /// (the smoothing's doing), plus [`STRAY_SLACK`]. Surveyed circuits
+    /// sampled evenly stay within the first two terms (at most 1.03 times
+    /// them on the four of `models/tracks`); a stadium sampled every metre
+    /// in its turns and every 30 m or more on its straights does not.
+    /// Nothing of the curve depends on it.
+    fn strays(&self, pts: &[TrackPoint]) -> Option<TrackWarning> {
+        let n = pts.len();
+        let pieces = self.pieces();
+        let closed = self.def.closed;
+        let p = |j: usize| [pts[j].x, pts[j].y];
+        let menger = |j: usize| -> f64 {
+            if !closed && (j == 0 || j + 1 == n) {
+                return 0.0;
+            }
+            let (a, b, c) = (p((j + n - 1) % n), p(j), p((j + 1) % n));
+            let d = |u: [f64; 2], v: [f64; 2]| (v[0] - u[0]).hypot(v[1] - u[1]);
+            let cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0]);
+            let den = d(a, b) * d(b, c) * d(a, c);
+            if den > 0.0 {
+                2.0 * cr.abs() / den
+            } else {
+                f64::INFINITY
+            }
+        };
+        let kappa: Vec<f64> = (0..n).map(menger).collect();
+        // Distance of each point from the curve's point at its parameter.
+        let offset: Vec<f64> = (0..n)
+            .map(|j| {
+                let (i, u) = if j < pieces {
+                    (j, 0.0)
+                } else {
+                    (j - 1, self.h(j - 1))
+                };
+                let (x, y) = xy(self, i, u);
+                (x[0] - pts[j].x).hypot(y[0] - pts[j].y)
+            })
+            .collect();
+        let mut worst: Option<(f64, usize, f64, f64)> = None;
+        let mut count = 0;
+        for i in 0..pieces {
+            let h = self.h(i);
+            let (j0, j1) = (i, (i + 1) % n);
+            let k = kappa[j0].max(kappa[j1]);
+            let expected = STRAY_FACTOR * h * h / 8.0 * k + offset[j0].max(offset[j1]);
+            let (a, b) = (p(j0), p(j1));
+            let mut dist = 0.0f64;
+            for m in 1..STRAY_SAMPLES {
+                let (x, y) = xy(self, i, h * m as f64 / STRAY_SAMPLES as f64);
+                dist = dist.max(segment_distance([x[0], y[0]], a, b));
+            }
+            if dist > expected + STRAY_SLACK {
+                count += 1;
+                if worst.is_none_or(|w| dist - expected > w.0) {
+                    worst = Some((dist - expected, i, dist, expected));
+                }
+            }
+        }
+        let (_, i, distance, expected) = worst?;
+        let (j0, j1) = (i, (i + 1) % n);
+        let h = self.h(i);
+        // The neighbouring spacing least like this one.
+        let neighbour = [i.checked_sub(1).or(closed.then(|| pieces - 1)), Some(i + 1)]
+            .into_iter()
+            .flatten()
+            .filter(|&k| k < pieces && k != i)
+            .map(|k| self.h(k))
+            .max_by(|a, b| (a / h).ln().abs().total_cmp(&(b / h).ln().abs()));
+        Some(TrackWarning::Strays {
+            first: At::point(j0, self.lines[j0]),
+            second: At::point(j1, self.lines[j1]),
+            distance,
+            expected,
+            chord: h,
+            neighbour,
+            others: count - 1,
+        })
     }
 
     /// Number of pieces.
@@ -439,6 +543,18 @@ impl Curve {
         self.w_bounds = w;
         Ok(())
     }
+}
+
+/// The distance from `q` to the segment `ab`.
+fn segment_distance(q: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let (dx, dy) = (b[0] - a[0], b[1] - a[1]);
+    let l2 = dx * dx + dy * dy;
+    let t = if l2 > 0.0 {
+        (((q[0] - a[0]) * dx + (q[1] - a[1]) * dy) / l2).clamp(0.0, 1.0)
+    } else {
+        0.0
+    };
+    (q[0] - a[0] - t * dx).hypot(q[1] - a[1] - t * dy)
 }
 
 /// The heading of the tangent on piece `i` at `u`, in (-π, π].

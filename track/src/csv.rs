@@ -14,6 +14,12 @@
 //! skipped; `\r\n` line ends are accepted. Every error names the 1-based line
 //! and the column of the offending field.
 //!
+//! Files are UTF-8 ([`decode`] gives the line and column of the first byte
+//! that is not); a carriage return that does not end a line (a file with
+//! the CR-only line ends of classic Mac OS reads as one line) and a `#`
+//! after the start of a data row (comments take a line of their own) are
+//! errors that say so.
+//!
 //! The reader checks each row on its own (four finite numbers, none beyond
 //! [`MAX_METRES`] in size, positive widths); what concerns several points (repeats, count, the curve) is
 //! checked when the track is built ([`Track::from_points`](crate::Track::from_points)).
@@ -117,6 +123,28 @@ pub struct CsvPoints {
     pub lines: Vec<usize>,
 }
 
+/// The text of a track file's bytes, or, when they are not UTF-8, a
+/// [`TrackError::Syntax`] at the line and column (in characters) of the
+/// first byte that is not, naming the byte and its offset in the file.
+pub fn decode(bytes: &[u8]) -> Result<&str, TrackError> {
+    match std::str::from_utf8(bytes) {
+        Ok(text) => Ok(text),
+        Err(e) => {
+            let at = e.valid_up_to();
+            let valid = std::str::from_utf8(&bytes[..at]).unwrap_or_default();
+            let start = valid.rfind('\n').map_or(0, |i| i + 1);
+            let byte = bytes.get(at).copied().unwrap_or_default();
+            Err(TrackError::Syntax {
+                line: valid.matches('\n').count() + 1,
+                column: valid[start..].chars().count() + 1,
+                message: format!(
+                    "the file is not UTF-8: byte 0x{byte:02X} (at byte {at} of the file) is not valid UTF-8 (the file is likely Latin-1 or Windows-1252): save it as UTF-8"
+                ),
+            })
+        }
+    }
+}
+
 /// Reads a track file's text. Checks every row (four fields, finite
 /// numbers, positive widths); the first bad row is the error.
 pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
@@ -128,6 +156,19 @@ pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
     for (i, raw) in text.split('\n').enumerate() {
         let line = i + 1;
         let row = raw.strip_suffix('\r').unwrap_or(raw);
+        // A CR followed by more text on the line: the lines end with CR
+        // alone, and the whole file (or the rest of it) reads as one line.
+        if let Some(cr) = row
+            .match_indices('\r')
+            .map(|(k, _)| k)
+            .find(|&k| !row[k + 1..].trim().is_empty())
+        {
+            return Err(TrackError::Syntax {
+                line,
+                column: row[..cr].chars().count() + 1,
+                message: "a carriage return (CR) inside a line: the file's lines seem to end with CR alone (classic Mac OS line ends), so the file reads as one line; save it with LF or CRLF line ends".into(),
+            });
+        }
         let trimmed = row.trim_start();
         if trimmed.is_empty() || trimmed.starts_with('#') {
             continue;
@@ -142,6 +183,13 @@ pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
 
 /// One data row: four numbers and the column of each.
 fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackError> {
+    if let Some(k) = row.find('#') {
+        return Err(TrackError::Syntax {
+            line,
+            column: row[..k].chars().count() + 1,
+            message: "a comment after the numbers of a row: a comment takes a line of its own, starting with `#`".into(),
+        });
+    }
     let mut values = [0.0; 4];
     let mut columns = [0; 4];
     let mut start = 0; // byte offset of the current field

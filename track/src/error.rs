@@ -269,3 +269,96 @@ impl fmt::Display for TrackError {
 }
 
 impl std::error::Error for TrackError {}
+
+/// What looks wrong in a track that could be built: it is usable, but
+/// probably not what its file meant ([`Track::warnings`](crate::Track::warnings)).
+#[derive(Clone, Debug, PartialEq)]
+pub enum TrackWarning {
+    /// Between two consecutive points the smoothed centre line strays from
+    /// the straight line joining them (the chord, length `h`) by more than
+    /// twice the sagitta `h^2 kappa / 8` of an arc through the points
+    /// around (`kappa` the largest curvature of the circles through three
+    /// consecutive points, from the point before the chord to the one after
+    /// it) plus the larger distance of the chord's two points from the curve
+    /// (the smoothing's), by more than 0.1 m. A spline
+    /// through points whose spacing changes abruptly (a sparse stretch next
+    /// to a dense one) rings: it bends far from the sparse stretch's
+    /// chord; so does one through evenly spaced points that turn sharply
+    /// for their spacing (a square corner every 20 m). Surveyed circuits
+    /// sampled evenly every few metres do not.
+    Strays {
+        /// The point at the start of the worst stretch.
+        first: At,
+        /// The point at its end.
+        second: At,
+        /// The largest distance from the curve to the chord (m).
+        distance: f64,
+        /// The distance the points' curvature and the smoothing account for (m).
+        expected: f64,
+        /// The length of the chord (m).
+        chord: f64,
+        /// The spacing next to the chord least like its own (m), if any.
+        neighbour: Option<f64>,
+        /// How many other stretches stray too.
+        others: usize,
+    },
+}
+
+impl TrackWarning {
+    /// The place it comes from.
+    pub fn at(&self) -> Option<At> {
+        match self {
+            TrackWarning::Strays { first, .. } => Some(*first),
+        }
+    }
+
+    /// A second place it involves, with what it is.
+    pub fn related(&self) -> Option<(At, &'static str)> {
+        match self {
+            TrackWarning::Strays { second, .. } => Some((*second, "the next point")),
+        }
+    }
+
+    /// The message without the place.
+    pub fn message(&self) -> String {
+        match self {
+            TrackWarning::Strays {
+                second,
+                distance,
+                expected,
+                chord,
+                neighbour,
+                others,
+                ..
+            } => {
+                let spacing = match neighbour {
+                    Some(k) if k / chord > 2.0 || chord / k > 2.0 => format!(
+                        ": the points are {} m apart here and {} m next to it, and a spline through unevenly spaced points rings",
+                        fixed(*chord),
+                        fixed(*k)
+                    ),
+                    _ => format!(" ({} m apart)", fixed(*chord)),
+                };
+                let more = match others {
+                    0 => String::new(),
+                    1 => " (and 1 more stretch)".into(),
+                    k => format!(" (and {k} more stretches)"),
+                };
+                format!(
+                    "the smoothed centre line strays {} m from the straight line between this point and the point of {second}, where the curvature of the points accounts for {} m{spacing}{more}; resample the centre line evenly and densely enough for its turns (e.g. every 5 m, as the TUM racetrack-database does)",
+                    fixed(*distance),
+                    fixed(*expected)
+                )
+            }
+        }
+    }
+}
+
+impl fmt::Display for TrackWarning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self.at() {
+            Some(at) => write!(f, "{at}: {}", self.message()),
+            None => write!(f, "{}", self.message()),
+        }
+    }
+}

@@ -54,7 +54,11 @@
 //! some road left by the margin everywhere (`2 margin < left + right`), the
 //! usable road inside every turn narrower than the turn's radius, and no
 //! self-crossing of the smoothed centre line (sampled 8 times per piece,
-//! tested on a grid).
+//! tested on grids by segment length). Not an error but a
+//! [`TrackWarning`] ([`Track::warnings`]): a curve that strays from the
+//! straight line between two consecutive points by far more than the
+//! points' curvature and the smoothing explain (the ringing of a spline
+//! through unevenly spaced points).
 #![warn(missing_docs)]
 
 mod banded;
@@ -68,7 +72,7 @@ mod validate;
 
 pub use centerline::{PointsDef, DEFAULT_SMOOTHING, MIN_POINTS, REPEAT_DISTANCE};
 pub use csv::{parse_csv, CsvPoints, TrackPoint};
-pub use error::{At, TrackError};
+pub use error::{At, TrackError, TrackWarning};
 pub use segments::{Piece, TrackDef};
 pub use track::Track;
 

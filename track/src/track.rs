@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::centerline::{Curve, PointsDef};
 use crate::csv::parse_csv;
-use crate::error::TrackError;
+use crate::error::{TrackError, TrackWarning};
 use crate::segments::{Segments, TrackDef};
 use crate::Frame;
 
@@ -252,6 +252,16 @@ impl Track {
         match &self.shape {
             Shape::Segments(_) => 0.0,
             Shape::Curve(c) => c.rms,
+        }
+    }
+
+    /// What looks wrong in a track that could be built (empty for pieces):
+    /// a curve that strays from the polyline of its points between two of
+    /// them ([`TrackWarning::Strays`], the worst stretch).
+    pub fn warnings(&self) -> Vec<TrackWarning> {
+        match &self.shape {
+            Shape::Segments(_) => Vec::new(),
+            Shape::Curve(c) => c.stray.iter().cloned().collect(),
         }
     }
 

@@ -1,9 +1,20 @@
 //! Checks of a centre line given as a polyline of samples: does it cross
-//! itself? Segments are put in the cells of a uniform grid (cell size the
-//! longest segment), and only segments sharing a cell are tested against each
-//! other: O(n) for a curve whose samples are about evenly spaced.
+//! itself? Segments are sorted into levels by length (level `L` holds the
+//! segments of length in `(c 2^(L-1), c 2^L]`, `c` the median length), each
+//! level a uniform grid of cells `c 2^L` wide in which a segment covers at
+//! most 2 x 2 cells. Segments sharing a cell of their level are tested
+//! against each other, and every segment against the segments of each
+//! longer level in the (at most 2 x 2) cells of that level it covers. So one
+//! long segment among many short ones costs a few cells, not a grid of huge
+//! cells: O(n) for a curve without dense clusters, whatever its spacing,
+//! and every pair of segments whose boxes overlap is tested (the answer is
+//! the first crossing pair, independent of the order of the tests).
 
 use std::collections::HashMap;
+
+/// Levels below and above the median's kept apart (segments beyond share
+/// the last level; zero-length ones the lowest).
+const LEVELS: i32 = 64;
 
 /// The first pair `(a, b)` (by `a`, then `b`) of non-adjacent segments of
 /// the polyline `pts` that intersect, with the intersection point. Segment
@@ -16,47 +27,103 @@ pub(crate) fn first_crossing(pts: &[[f64; 2]], closed: bool) -> Option<(usize, u
         return None;
     }
     let seg = |k: usize| (pts[k], pts[(k + 1) % n]);
-    let mut cell = 0.0f64;
-    for k in 0..nseg {
+    let len = |k: usize| {
         let (a, b) = seg(k);
-        cell = cell.max((b[0] - a[0]).hypot(b[1] - a[1]));
-    }
-    if !(cell.is_finite() && cell > 0.0) {
+        (b[0] - a[0]).hypot(b[1] - a[1])
+    };
+    let mut lengths: Vec<f64> = (0..nseg).map(len).filter(|l| *l > 0.0).collect();
+    if lengths.iter().any(|l| !l.is_finite()) {
         return None;
     }
-    let key = |v: f64| (v / cell).floor() as i64;
-    let mut grid: HashMap<(i64, i64), Vec<usize>> = HashMap::new();
-    for k in 0..nseg {
+    if lengths.is_empty() {
+        return None;
+    }
+    let mid = lengths.len() / 2;
+    let (_, median, _) = lengths.select_nth_unstable_by(mid, f64::total_cmp);
+    let base = *median;
+    // The level of each segment: the smallest L with length <= base 2^L.
+    let level = |k: usize| -> i32 {
+        let l = len(k);
+        if l <= 0.0 {
+            return -LEVELS;
+        }
+        let mut lv = (l / base)
+            .log2()
+            .ceil()
+            .clamp(-(LEVELS as f64), LEVELS as f64) as i32;
+        // Make sure of the bound despite the rounding of log2.
+        while lv < LEVELS && l > cell_of(base, lv) {
+            lv += 1;
+        }
+        while lv > -LEVELS && l <= cell_of(base, lv - 1) {
+            lv -= 1;
+        }
+        lv
+    };
+    let levels: Vec<i32> = (0..nseg).map(level).collect();
+    let mut present: Vec<i32> = levels.clone();
+    present.sort_unstable();
+    present.dedup();
+    // The cells of segment `k`'s bounding box in the grid of cell size `cell`.
+    let cells = |k: usize, cell: f64| {
         let (a, b) = seg(k);
+        let key = |v: f64| (v / cell).floor() as i64;
         let (x0, x1) = (key(a[0].min(b[0])), key(a[0].max(b[0])));
         let (y0, y1) = (key(a[1].min(b[1])), key(a[1].max(b[1])));
-        for cx in x0..=x1 {
-            for cy in y0..=y1 {
-                grid.entry((cx, cy)).or_default().push(k);
-            }
+        (x0..=x1).flat_map(move |cx| (y0..=y1).map(move |cy| (cx, cy)))
+    };
+    let mut grids: HashMap<i32, HashMap<(i64, i64), Vec<usize>>> = HashMap::new();
+    for (k, &lv) in levels.iter().enumerate() {
+        let grid = grids.entry(lv).or_default();
+        for c in cells(k, cell_of(base, lv)) {
+            grid.entry(c).or_default().push(k);
         }
     }
     let adjacent = |a: usize, b: usize| b - a <= 1 || (closed && a == 0 && b == nseg - 1);
     let mut best: Option<(usize, usize, [f64; 2])> = None;
-    for list in grid.values() {
-        for (i, &a) in list.iter().enumerate() {
-            for &b in &list[i + 1..] {
-                let (a, b) = if a < b { (a, b) } else { (b, a) };
-                if adjacent(a, b) {
-                    continue;
+    let mut test = |a: usize, b: usize| {
+        let (a, b) = if a < b { (a, b) } else { (b, a) };
+        if a == b || adjacent(a, b) {
+            return;
+        }
+        if best.is_some_and(|(ba, bb, _)| (ba, bb) <= (a, b)) {
+            return;
+        }
+        let (p, q) = seg(a);
+        let (r, s) = seg(b);
+        if let Some(x) = intersection(p, q, r, s) {
+            best = Some((a, b, x));
+        }
+    };
+    // Pairs within a level.
+    for grid in grids.values() {
+        for list in grid.values() {
+            for (i, &a) in list.iter().enumerate() {
+                for &b in &list[i + 1..] {
+                    test(a, b);
                 }
-                if best.is_some_and(|(ba, bb, _)| (ba, bb) <= (a, b)) {
-                    continue;
-                }
-                let (p, q) = seg(a);
-                let (r, s) = seg(b);
-                if let Some(x) = intersection(p, q, r, s) {
-                    best = Some((a, b, x));
+            }
+        }
+    }
+    // Each segment against the longer levels.
+    for (k, &own) in levels.iter().enumerate() {
+        for &lv in present.iter().filter(|&&lv| lv > own) {
+            let Some(grid) = grids.get(&lv) else { continue };
+            for c in cells(k, cell_of(base, lv)) {
+                if let Some(list) = grid.get(&c) {
+                    for &b in list {
+                        test(k, b);
+                    }
                 }
             }
         }
     }
     best
+}
+
+/// The cell size of level `lv`: `base 2^lv`.
+fn cell_of(base: f64, lv: i32) -> f64 {
+    base * 2f64.powi(lv)
 }
 
 fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
@@ -109,5 +176,84 @@ mod tests {
             first_crossing(&hook, false).map(|c| (c.0, c.1)),
             Some((0, 3))
         );
+    }
+
+    /// Every pair, for comparison.
+    fn brute(pts: &[[f64; 2]], closed: bool) -> Option<(usize, usize, [f64; 2])> {
+        let n = pts.len();
+        let nseg = if closed { n } else { n - 1 };
+        for a in 0..nseg {
+            for b in a + 2..nseg {
+                if closed && a == 0 && b == nseg - 1 {
+                    continue;
+                }
+                let (p, q) = (pts[a], pts[(a + 1) % n]);
+                let (r, s) = (pts[b], pts[(b + 1) % n]);
+                if let Some(x) = intersection(p, q, r, s) {
+                    return Some((a, b, x));
+                }
+            }
+        }
+        None
+    }
+
+    #[test]
+    fn a_long_segment_among_many_short_ones_is_cheap_and_crossed() {
+        // A long segment along y = 0, a long one back above it, then a
+        // circle of 50 000 short segments through it: with cells the size of
+        // the longest segment every pair of the circle shared one cell.
+        let mut pts = vec![[-1e4, 0.0], [1e4, 0.0], [1e4, 1.0], [0.0, 1.5]];
+        let m = 50_000;
+        for k in 1..m {
+            let t = std::f64::consts::TAU * k as f64 / m as f64;
+            pts.push([t.sin(), 0.5 + t.cos()]);
+        }
+        let started = std::time::Instant::now();
+        let (a, b, x) = first_crossing(&pts, false).expect("crosses");
+        assert!(
+            started.elapsed().as_secs_f64() < 2.0,
+            "{:?}",
+            started.elapsed()
+        );
+        // The first circle segment to reach y = 0 is at t = 2π/3.
+        let k = (m as f64 / 3.0).ceil() as usize;
+        assert_eq!((a, b), (0, 3 + k - 1));
+        assert!((x[0] - 0.75f64.sqrt()).abs() < 1e-3 && x[1] == 0.0, "{x:?}");
+        // Closed, the last segment (back to the start) crosses the circle
+        // too, but later; the first pair is the same.
+        assert_eq!(first_crossing(&pts, true).map(|c| (c.0, c.1)), Some((a, b)));
+    }
+
+    #[test]
+    fn the_same_answers_as_every_pair() {
+        // Random walks of short steps with a few long jumps.
+        let mut seed = 12345u64;
+        let mut rnd = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut crossed = 0;
+        for case in 0..200 {
+            let n = 4 + case % 16;
+            let mut p = [0.0, 0.0];
+            let mut pts = Vec::new();
+            for _ in 0..n {
+                let step = if rnd() < 0.1 { 50.0 } else { 1.0 };
+                p = [p[0] + step * (rnd() - 0.5), p[1] + step * (rnd() - 0.5)];
+                pts.push(p);
+            }
+            for closed in [false, true] {
+                let expected = brute(&pts, closed);
+                crossed += usize::from(expected.is_some());
+                assert_eq!(
+                    first_crossing(&pts, closed),
+                    expected,
+                    "case {case} closed {closed}"
+                );
+            }
+        }
+        assert!((50..350).contains(&crossed), "{crossed}");
     }
 }

@@ -32,6 +32,8 @@ fn real_circuits_load() {
             t.rms_deviation()
         );
         assert!(t.closed());
+        // Evenly spaced every ~5 m: the curve keeps to the points' polyline.
+        assert_eq!(t.warnings(), [], "{name}");
         assert!(
             (t.length() / 1000.0 - km).abs() < 0.1,
             "{name}: {}",

@@ -254,3 +254,163 @@ fn margin_and_folds() {
         Err(TrackError::BadMargin { .. })
     ));
 }
+
+#[test]
+fn cr_only_line_ends() {
+    let text = circle_csv(24, 40.0, 5.0).replace('\n', "\r");
+    let e = parse_csv(&text).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TrackError::Syntax {
+                line: 1,
+                column: 35,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert_eq!(
+        e.to_string(),
+        "line 1, column 35: a carriage return (CR) inside a line: the file's lines seem to end with CR alone (classic Mac OS line ends), so the file reads as one line; save it with LF or CRLF line ends"
+    );
+    // CRLF, and a CR with nothing after it, still read.
+    let c = parse_csv(&circle_csv(24, 40.0, 5.0).replace('\n', "\r\n")).unwrap();
+    assert_eq!(c.points.len(), 24);
+    assert_eq!(parse_csv("1,2,3,4\r\r\n# a\r\n").unwrap().points.len(), 1);
+    // A CR in the middle of a data row.
+    let e = parse_csv("1,2,3,4\n5,6\r7,8\n").unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TrackError::Syntax {
+                line: 2,
+                column: 4,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn bytes_that_are_not_utf8() {
+    assert_eq!(vdm_track::csv::decode(b"1,2,3,4\n").unwrap(), "1,2,3,4\n");
+    // A Latin-1 `é` in the header comment.
+    let e = vdm_track::csv::decode(b"# caf\xe9 x_m,y_m\n1,2,3,4\n").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "line 1, column 6: the file is not UTF-8: byte 0xE9 (at byte 5 of the file) is not valid UTF-8 (the file is likely Latin-1 or Windows-1252): save it as UTF-8"
+    );
+    // Columns count characters: a UTF-8 `é` before a bad byte on line 3.
+    let e = vdm_track::csv::decode(
+        "1,2,3,4\n\n# é"
+            .bytes()
+            .chain([0xff])
+            .collect::<Vec<_>>()
+            .as_slice(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TrackError::Syntax {
+                line: 3,
+                column: 4,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn comments_after_the_numbers() {
+    let e = parse_csv("1,2,3,4\n5,6,7,8  # a comment\n").unwrap_err();
+    assert_eq!(
+        e.to_string(),
+        "line 2, column 10: a comment after the numbers of a row: a comment takes a line of its own, starting with `#`"
+    );
+    let e = parse_csv("1,2 # x, y,3,4\n").unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TrackError::Syntax {
+                line: 1,
+                column: 5,
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    // Indented comment lines are comments.
+    assert_eq!(parse_csv("  # x\n1,2,3,4\n").unwrap().lines, [2]);
+}
+
+/// A stadium: straights of 1000 m along y = ±50 m, a point every
+/// `straight` m, ends of radius 50 m with a point every `turn` m.
+fn stadium(straight: f64, turn: f64) -> String {
+    let mut s = String::from("# x_m,y_m,w_tr_right_m,w_tr_left_m\n");
+    let (l, r) = (1000.0, 50.0);
+    let m = (l / straight).round() as usize;
+    let arc = (std::f64::consts::PI * r / turn).round() as usize;
+    for (x0, dx, y) in [(0.0, 1.0, -r), (l, -1.0, r)] {
+        for k in 0..m {
+            let _ = writeln!(s, "{:.6},{:.6},5,5", x0 + dx * l * k as f64 / m as f64, y);
+        }
+        let (cx, a0) = if dx > 0.0 { (l, -0.5) } else { (0.0, 0.5) };
+        for k in 0..arc {
+            let a = std::f64::consts::PI * (a0 + k as f64 / arc as f64);
+            let _ = writeln!(s, "{:.6},{:.6},5,5", cx + r * a.cos(), r * a.sin());
+        }
+    }
+    s
+}
+
+#[test]
+fn a_curve_that_strays_between_sparse_points_is_warned_of() {
+    use vdm_track::TrackWarning;
+    // Only the ends of the straights, 1000 m apart, next to points every
+    // metre: the curve bends 37 m off the straight.
+    let t = Track::from_csv(&stadium(1000.0, 1.0), true, 0.1, 0.5).unwrap();
+    let w = t.warnings();
+    assert_eq!(w.len(), 1, "{w:?}");
+    let TrackWarning::Strays {
+        first,
+        second,
+        distance,
+        chord,
+        neighbour,
+        others,
+        ..
+    } = &w[0];
+    assert_eq!(
+        (first.line, second.line),
+        (Some(2 + 1 + 157), Some(2 + 1 + 157 + 1))
+    );
+    assert!((*distance - 37.26).abs() < 0.05, "{distance}");
+    assert!((chord - 1000.0).abs() < 1e-9 && (neighbour.unwrap() - 1.0).abs() < 1e-3);
+    assert_eq!(*others, 1);
+    assert!(
+        w[0].to_string().starts_with(
+            "line 160: the smoothed centre line strays 37.258 m from the straight line between this point and the point of line 161"
+        ),
+        "{}",
+        w[0]
+    );
+    // Points every 50 m on the straights: 1.4 m off.
+    let t = Track::from_csv(&stadium(50.0, 1.0), true, 0.1, 0.5).unwrap();
+    assert!(matches!(t.warnings()[..], [TrackWarning::Strays { distance, .. }] if distance > 1.3));
+    // Evenly spaced (and nearly so), smoothed or interpolated: none.
+    for (straight, turn) in [(1.0, 1.0), (5.0, 5.0), (5.0, 1.0), (10.0, 5.0), (20.0, 5.0)] {
+        for smoothing in [0.0, 0.1] {
+            let t = Track::from_csv(&stadium(straight, turn), true, smoothing, 0.5).unwrap();
+            assert_eq!(t.warnings(), [], "{straight} {turn} {smoothing}");
+        }
+    }
+    // Nor evenly spaced circles, closed or open.
+    for closed in [true, false] {
+        let t = Track::from_csv(&circle_csv(30, 40.0, 5.0), closed, 0.1, 1.0).unwrap();
+        assert_eq!(t.warnings(), []);
+    }
+}

@@ -33,6 +33,10 @@ fn track(points: Vec<TrackPoint>, closed: bool, smoothing: f64) -> Track {
         margin: 0.5,
         lines: Vec::new(),
     })
+    .inspect(|t| {
+        // Evenly spaced points: the curve keeps to their polyline.
+        assert_eq!(t.warnings(), []);
+    })
     .unwrap()
 }
 

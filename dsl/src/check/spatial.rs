@@ -61,14 +61,20 @@ pub(super) fn check(
                     continue;
                 }
                 periodic_span = Some(it.span);
-                let mut list = Vec::new();
+                let mut list: Vec<String> = Vec::new();
                 for n in names {
                     let state = m.states.iter().any(|v| v.name == n.name);
                     let pose = cp
                         .track
                         .as_ref()
                         .is_some_and(|(_, x, y)| n.name == *x || n.name == *y);
-                    if n.name == "w" || (state && !pose) {
+                    if list.contains(&n.name) {
+                        bad(
+                            diags,
+                            n.span,
+                            format!("`{}` is named twice in `periodic`", n.name),
+                        );
+                    } else if n.name == "w" || (state && !pose) {
                         list.push(n.name.clone());
                     } else if pose {
                         bad(
@@ -79,6 +85,8 @@ pub(super) fn check(
                                 n.name
                             ),
                         );
+                    } else if let Some(message) = not_a_state(m, &n.name) {
+                        bad(diags, n.span, message);
                     } else {
                         let mut known: Vec<String> =
                             m.states.iter().map(|v| v.name.clone()).collect();
@@ -143,7 +151,7 @@ pub(super) fn check(
         }
         spatial_statements(m, diags, items, cp, &x, &y);
         if let Some(t) = track {
-            horizon_on_track(t, items, cp, diags);
+            horizon_on_track(t, items, cp, periodic_span, diags);
         }
     }
     if let Some(span) = periodic_span {
@@ -157,13 +165,15 @@ pub(super) fn check(
             // A track with errors of its own (its file or a piece) is
             // neither closed nor open.
             if t.complete && !closed(t) {
+                let why = if t.csv.is_some() {
+                    "which is an open piece (`csv \"...\" open;`)"
+                } else {
+                    "which is not closed (its end does not meet its start)"
+                };
                 bad(
                     diags,
                     span,
-                    format!(
-                        "`periodic` on track `{}`, which is not closed (its end does not meet its start)",
-                        t.name
-                    ),
+                    format!("`periodic` on track `{}`, {why}", t.name),
                 );
             }
         }
@@ -181,6 +191,7 @@ fn horizon_on_track(
     t: &checked::Track,
     items: &[&ast::ProblemItem],
     cp: &checked::Problem,
+    periodic_span: Option<Span>,
     diags: &mut Vec<Diagnostic>,
 ) {
     // A track with errors of its own has no length to judge against.
@@ -191,36 +202,80 @@ fn horizon_on_track(
         Some(b) => eval_checked(&b.lower, &|_| None).ok(),
         None => Some(f64::NAN),
     };
-    let (Some(s0), Some(s1)) = (end(&cp.initial), end(&cp.final_)) else {
+    // A condition on `s` with an error of its own has no value to judge.
+    let broken = items.iter().any(|it| match &it.kind {
+        ProblemItemKind::Initial(c) | ProblemItemKind::Final(c) if c.name.name == "s" => {
+            diags.iter().any(|d| {
+                let sp = d.span();
+                d.severity() == crate::Severity::Error
+                    && sp.file == it.span.file
+                    && sp.start >= it.span.start
+                    && sp.end <= it.span.end
+            })
+        }
+        _ => false,
+    });
+    let (Some(s0), Some(s1), false) = (end(&cp.initial), end(&cp.final_), broken) else {
         return;
     };
     let s0 = if s0.is_nan() { 0.0 } else { s0 };
     let s1 = if s1.is_nan() { s0 + t.length() } else { s1 };
+    // The span of the first `initial s` (or `final s`, or either) statement.
+    let condition_span = |initial: bool, fin: bool| {
+        items.iter().find_map(|it| match &it.kind {
+            ProblemItemKind::Initial(c) if initial && c.name.name == "s" => Some(it.span),
+            ProblemItemKind::Final(c) if fin && c.name.name == "s" => Some(it.span),
+            _ => None,
+        })
+    };
+    if s1 <= s0 {
+        let span = condition_span(false, true)
+            .or_else(|| condition_span(true, false))
+            .unwrap_or(cp.span);
+        bad(
+            diags,
+            span,
+            format!(
+                "the horizon from s = {} m to s = {} m is empty: `final s` must be greater than `initial s`",
+                checked::metres(s0),
+                checked::metres(s1)
+            ),
+        );
+        return;
+    }
     let Some((covers, pieces)) = with_track(t, |tr| {
         (tr.covers(s0, s1), 1 + tr.breakpoints_between(s0, s1).len())
     }) else {
         return;
     };
     if !covers {
-        let span = items
-            .iter()
-            .find_map(|it| match &it.kind {
-                ProblemItemKind::Initial(c) | ProblemItemKind::Final(c) if c.name.name == "s" => {
-                    Some(it.span)
-                }
-                _ => None,
-            })
-            .unwrap_or(cp.span);
+        let span = condition_span(true, true).unwrap_or(cp.span);
         bad(
             diags,
             span,
             format!(
-                "the horizon from s = {s0} m to s = {s1} m leaves track `{}`, which runs from s = 0 m to s = {:.3} m (only a closed track from a CSV file repeats beyond its ends)",
+                "the horizon from s = {} m to s = {} m leaves track `{}`, which runs from s = 0 m to s = {} m (only a closed track from a CSV file repeats beyond its ends)",
+                checked::metres(s0),
+                checked::metres(s1),
                 t.name,
-                t.length()
+                checked::metres(t.length())
             ),
         );
         return;
+    }
+    if let (Some(periodic), true) = (periodic_span, closed(t)) {
+        if let Err(laps) = checked::whole_laps(s1 - s0, t.length()) {
+            // The horizon's statements make the lap partial (without them
+            // it is one lap).
+            let span = condition_span(false, true)
+                .or_else(|| condition_span(true, false))
+                .unwrap_or(periodic);
+            bad(
+                diags,
+                span,
+                checked::periodic_horizon_message(s1 - s0, t.length(), laps),
+            );
+        }
     }
     let span = items
         .iter()
@@ -233,6 +288,25 @@ fn horizon_on_track(
         .copied()
         .min()
         .unwrap_or(cp.intervals);
+    if let Some(n_points) = t
+        .csv
+        .as_ref()
+        .and_then(|c| c.track.points())
+        .map(|d| d.points.len())
+    {
+        let spacing = t.length() / n_points.max(1) as f64;
+        let length = (s1 - s0) / fewest.max(1) as f64;
+        if length > checked::COARSE_MESH_FACTOR * spacing {
+            diags.push(Diagnostic::CoarseMesh {
+                span,
+                problem: cp.name.clone(),
+                track: t.name.clone(),
+                intervals: fewest,
+                length,
+                spacing,
+            });
+        }
+    }
     if fewest < pieces {
         bad(
             diags,
@@ -267,6 +341,30 @@ fn with_track<R>(t: &checked::Track, f: impl FnOnce(&vdm_track::Track) -> R) -> 
         margin: t.margin,
     };
     vdm_track::Track::new(def).ok().map(|tr| f(&tr))
+}
+
+/// Why `name` cannot be in a `periodic` list when it names something of
+/// the model or the formulation other than a state (`None`: nothing known).
+fn not_a_state(m: &checked::Model, name: &str) -> Option<String> {
+    const NAMES: &str = "`periodic` names states of the model, or `w`";
+    let what = if m.controls.iter().any(|v| v.name == name) {
+        "a control (each interval has its own)"
+    } else if m.algebraics.iter().any(|v| v.name == name) {
+        "an algebraic variable (it follows the states and controls)"
+    } else if name == "time" {
+        return Some(format!(
+            "the time is not periodic (it grows by the lap time): {NAMES}"
+        ));
+    } else if name == "s" {
+        "the independent variable"
+    } else if name == "xi" {
+        return Some(format!(
+            "name the heading `psi` in `periodic`: the relative heading `xi` is the formulation's ({NAMES})"
+        ));
+    } else {
+        return None;
+    };
+    Some(format!("`{name}` is {what}: {NAMES}"))
 }
 
 /// Statements that the spatial formulation cannot honour.

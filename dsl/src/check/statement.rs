@@ -623,6 +623,9 @@ fn guess(
         ast::Guess::Centerline(attrs) => {
             let mut speed = None;
             let mut prof = [None; 3];
+            // Which keys are written (a wrong value has its own error and
+            // does not make its key missing).
+            let (mut speed_given, mut given) = (false, [false; 3]);
             let accel = Dim::of(0, 1, -2, 0, 0);
             for a in attrs {
                 let slot = match a.key.name.as_str() {
@@ -639,6 +642,10 @@ fn guess(
                         continue;
                     }
                 };
+                match slot {
+                    None => speed_given = true,
+                    Some(k) => given[k] = true,
+                }
                 let (dim, what) = match slot {
                     None => (Dim::of(0, 1, -1, 0, 0), "the guess speed"),
                     Some(_) => (accel, "an acceleration of the guess"),
@@ -660,7 +667,7 @@ fn guess(
             }
             let profile = match prof {
                 [Some(a), Some(b), Some(c)] => Some([a, b, c]),
-                [None, None, None] => None,
+                _ if given == [true; 3] || given == [false; 3] => None,
                 _ => {
                     diags.push(Diagnostic::BadValue {
                         span,
@@ -669,7 +676,7 @@ fn guess(
                     None
                 }
             };
-            if profile.is_some() && speed.is_none() {
+            if given == [true; 3] && !speed_given {
                 diags.push(Diagnostic::BadValue {
                     span,
                     message: "a speed-profile guess needs `speed`, its top speed".into(),

@@ -12,7 +12,7 @@ use crate::checked;
 use crate::diagnostic::{Diagnostic, Severity};
 use crate::source::{SourceFile, Span};
 use crate::units::Dim;
-use vdm_track::{At, PointsDef, TrackError};
+use vdm_track::{At, PointsDef, TrackError, TrackWarning};
 
 /// The `csv` statement of a track: where it is, the path, open or closed.
 struct CsvStatement<'a> {
@@ -315,11 +315,16 @@ fn csv_track(
         lines: points.lines,
     };
     match vdm_track::Track::from_points(def) {
-        Ok(track) => Some(checked::CsvTrack {
-            path: st.path.to_string(),
-            file: file.name.clone(),
-            track,
-        }),
+        Ok(track) => {
+            for w in track.warnings() {
+                diags.push(stray(file, id, st, &w));
+            }
+            Some(checked::CsvTrack {
+                path: st.path.to_string(),
+                file: file.name.clone(),
+                track,
+            })
+        }
         Err(e) => {
             diags.push(report(e));
             None
@@ -327,8 +332,26 @@ fn csv_track(
     }
 }
 
+/// The warning of a track that could be built but whose curve strays
+/// from its points ([`vdm_track::TrackWarning`]), on the file's line.
+fn stray(
+    file: &SourceFile,
+    id: crate::source::FileId,
+    st: &CsvStatement,
+    w: &TrackWarning,
+) -> Diagnostic {
+    let place = |at: At| at_span(file, id, at).unwrap_or(st.span);
+    Diagnostic::TrackShape {
+        span: w.at().map_or(st.span, place),
+        message: w.message(),
+        statement: st.span,
+        related: w.related().map(|(at, what)| (place(at), what.to_string())),
+    }
+}
+
 /// The span of a place in a track file: the field at the column (up to the
-/// next comma or blank), or the line without its end.
+/// next comma or blank; at a CR, the text up to the next CR), or the line
+/// without its end.
 fn at_span(file: &SourceFile, id: crate::source::FileId, at: At) -> Option<Span> {
     let line = at.line?;
     let start = file
@@ -346,9 +369,14 @@ fn at_span(file: &SourceFile, id: crate::source::FileId, at: At) -> Option<Span>
                 .char_indices()
                 .nth(c.saturating_sub(1))
                 .map_or(row.len(), |(i, _)| i);
-            let len = row[from..]
-                .find(|ch: char| ch == ',' || ch.is_whitespace())
-                .unwrap_or(row.len() - from);
+            // At a CR inside the line (CR-only line ends), the would-be
+            // line after it, up to the next CR; else the field.
+            let len = match row[from..].strip_prefix('\r') {
+                Some(rest) => 1 + rest.find('\r').unwrap_or(rest.len()),
+                None => row[from..]
+                    .find(|ch: char| ch == ',' || ch.is_whitespace())
+                    .unwrap_or(row.len() - from),
+            };
             (from, from + len.max(usize::from(from < row.len())))
         }
         None => {

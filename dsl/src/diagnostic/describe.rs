@@ -49,11 +49,13 @@ impl Diagnostic {
             | Missing { span, .. }
             | UnknownChoice { span, .. }
             | TrackFile { span, .. }
+            | TrackShape { span, .. }
             | GuessCycle { span, .. }
             | UnusedParameter { span, .. }
             | UnusedLet { span, .. }
             | UnusedControl { span, .. }
-            | StateConstraintOffNodes { span, .. } => *span,
+            | StateConstraintOffNodes { span, .. }
+            | CoarseMesh { span, .. } => *span,
         }
     }
 
@@ -63,7 +65,9 @@ impl Diagnostic {
             Diagnostic::UnusedParameter { .. }
             | Diagnostic::UnusedLet { .. }
             | Diagnostic::UnusedControl { .. }
-            | Diagnostic::StateConstraintOffNodes { .. } => Severity::Warning,
+            | Diagnostic::StateConstraintOffNodes { .. }
+            | Diagnostic::CoarseMesh { .. }
+            | Diagnostic::TrackShape { .. } => Severity::Warning,
             _ => Severity::Error,
         }
     }
@@ -112,11 +116,13 @@ impl Diagnostic {
             Missing { .. } => "missing",
             UnknownChoice { .. } => "unknown-choice",
             TrackFile { .. } => "track-file",
+            TrackShape { .. } => "track-shape",
             GuessCycle { .. } => "guess-cycle",
             UnusedParameter { .. } => "unused-parameter",
             UnusedLet { .. } => "unused-let",
             UnusedControl { .. } => "unused-control",
             StateConstraintOffNodes { .. } => "state-constraint-off-nodes",
+            CoarseMesh { .. } => "coarse-mesh",
         }
     }
 
@@ -189,13 +195,17 @@ impl Diagnostic {
             WrongKind { name, expected, found, .. } => format!("`{name}` is a {found}, but {expected} is needed here"),
             Missing { what, .. } => format!("missing {what}"),
             UnknownChoice { what, name, choices, .. } => format!("unknown {what} `{name}` (known: {choices})"),
-            TrackFile { message, .. } => message.clone(),
+            TrackFile { message, .. } | TrackShape { message, .. } => message.clone(),
             GuessCycle { problem, .. } => format!("the `guess from` chain of `{problem}` loops back to it"),
             UnusedParameter { name, .. } => format!("parameter `{name}` is never used"),
             UnusedLet { name, .. } => format!("`let {name}` is never used"),
             UnusedControl { name, .. } => format!("control `{name}` is never used"),
             StateConstraintOffNodes { name, problem, scheme, .. } => format!(
                 "`constraint {name}` depends on states alone, and problem `{problem}` ({scheme} scheme) imposes it at the collocation points, not at the nodes: the result's node values may exceed it by O(h), and a minimum time comes out optimistic"
+            ),
+            CoarseMesh { problem, track, intervals, length, spacing, .. } => format!(
+                "problem `{problem}` has a grid of {intervals} interval{} of {length:.1} m on track `{track}`, whose points are {spacing:.1} m apart: the curvature between the nodes is not seen, and the result is a lap of a simpler track",
+                if *intervals == 1 { "" } else { "s" }
             ),
         }
     }
@@ -253,6 +263,12 @@ impl Diagnostic {
                 statement,
                 related,
                 ..
+            }
+            | TrackShape {
+                span,
+                statement,
+                related,
+                ..
             } => {
                 let mut v: Vec<(Span, String)> = related.iter().cloned().collect();
                 if span != statement {
@@ -292,6 +308,11 @@ impl Diagnostic {
             TooDeep { unit: "levels", .. } => vec!["note: the compiler inlines every `let` where it is used and every function call, so their depths add up; a long sum is best split into `let`s that are added at the end".into()],
             TooDeep { unit: "functions", .. } => vec!["note: the compiler inlines every call of a user function".into()],
             Unsupported { help, .. } => vec![format!("help: {help}")],
+            CoarseMesh { spacing, .. } => vec![format!(
+                "help: use intervals of at most {:.0} m ({} times the points' spacing); docs/models.md has a mesh study of the reference laps",
+                crate::checked::COARSE_MESH_FACTOR * spacing,
+                crate::checked::COARSE_MESH_FACTOR
+            )],
             StateConstraintOffNodes { .. } => vec!["help: a state's `min`/`max` or a problem's `bound` holds at every node and point; or use `scheme trapezoidal;` or `scheme hermite_simpson;`, whose points include the nodes".into()],
             UnknownAttribute { .. } | NotConstant { .. } => vec![],
             _ => vec![],

@@ -401,6 +401,19 @@ pub enum Diagnostic {
         /// A second place the error involves, with what it is.
         related: Option<(Span, String)>,
     },
+    /// A track file that reads but whose smoothed curve is doubtful
+    /// (warning): it strays from its points between sparse ones.
+    TrackShape {
+        /// The place in the track file (the `csv` statement when it has
+        /// no line of its own).
+        span: Span,
+        /// What is doubtful.
+        message: String,
+        /// The `csv` statement that names the file.
+        statement: Span,
+        /// A second place it involves, with what it is.
+        related: Option<(Span, String)>,
+    },
     /// `guess from` problems that loop.
     GuessCycle {
         /// The guess statement.
@@ -440,5 +453,22 @@ pub enum Diagnostic {
         problem: String,
         /// The scheme.
         scheme: String,
+    },
+    /// A grid whose intervals are much longer than the spacing of a CSV
+    /// track's points (warning): the curvature between the nodes is not
+    /// seen, and the lap is of a simpler track.
+    CoarseMesh {
+        /// The `intervals` statement (or the problem).
+        span: Span,
+        /// The problem.
+        problem: String,
+        /// The track.
+        track: String,
+        /// The fewest intervals of the problem's grids.
+        intervals: usize,
+        /// Their length (m).
+        length: f64,
+        /// The mean spacing of the track's points (m).
+        spacing: f64,
     },
 }

@@ -28,6 +28,9 @@ pub struct GuessCoverage {
     pub ignored: Vec<String>,
     /// Why nothing at all can be used (no usable independent axis), if so.
     pub no_axis: Option<String>,
+    /// How the solution's track differs from the problem's, if both have
+    /// one and they differ (its values are placed by arc length all the same).
+    pub other_track: Option<String>,
 }
 
 impl GuessCoverage {
@@ -49,6 +52,31 @@ pub fn guess_coverage(info: &ModelInfo, spec: &OcpSpec, prev: &OcpSolution) -> G
         model: info.name.to_string(),
         ..GuessCoverage::default()
     };
+    if prev.solved_in_s() != spec.spatial.is_some() {
+        let (it, this) = if spec.spatial.is_some() {
+            ("time", "s")
+        } else {
+            ("s", "time")
+        };
+        out.no_axis = Some(format!(
+            "it was solved in {it} and the problem is solved in {this} (its grid is in the other variable)"
+        ));
+        return out;
+    }
+    let track = spec
+        .spatial
+        .as_ref()
+        .map(|sp| &sp.track)
+        .or(spec.track.as_ref().map(|t| &t.track));
+    if let (Some(a), Some(b)) = (&prev.track, track) {
+        if (a.length() - b.length()).abs() > 1e-9 * b.length().max(1.0) {
+            out.other_track = Some(format!(
+                "it was solved on another track ({:.3} m long, the problem's {:.3} m)",
+                a.length(),
+                b.length()
+            ));
+        }
+    }
     let n_axis = match prev.trajectory(axis) {
         None => {
             out.no_axis = Some(format!("it has no `{axis}` trajectory"));

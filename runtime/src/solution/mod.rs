@@ -219,6 +219,21 @@ impl fmt::Display for SolutionError {
 impl std::error::Error for SolutionError {}
 
 impl OcpSolution {
+    /// Whether the problem was solved in the arc length s (`independent s`)
+    /// rather than in time: its collocation points hold `s` and no `time`
+    /// (in files without points: it has an `s` trajectory and the time's
+    /// derivative `der(time)`, which only the spatial form has).
+    pub fn solved_in_s(&self) -> bool {
+        if self.trajectory("s").is_none() {
+            return false;
+        }
+        let has = |n: &str| self.points.iter().any(|c| c.name == n);
+        if has("s") || has("time") {
+            return has("s") && !has("time");
+        }
+        self.trajectory("der(time)").is_some()
+    }
+
     /// The values of trajectory `name`, if present.
     pub fn trajectory(&self, name: &str) -> Option<&[f64]> {
         self.trajectories

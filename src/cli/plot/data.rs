@@ -111,14 +111,7 @@ pub struct Source<'a> {
 /// first column of its collocation points) is the arc length `s`, not
 /// `time`; for files without points, `time` is a state (`der(time)`).
 pub fn is_spatial(sol: &OcpSolution) -> bool {
-    if sol.trajectory("s").is_none() {
-        return false;
-    }
-    let has = |n: &str| sol.points.iter().any(|c| c.name == n);
-    if has("s") || has("time") {
-        return has("s") && !has("time");
-    }
-    sol.trajectory("der(time)").is_some()
+    sol.solved_in_s()
 }
 
 /// Reads a solution file; an error for anything that is not a usable solution.

@@ -32,6 +32,11 @@
 //! by speed and by pedal, speed against `s`, the g-g diagram, the lateral
 //! offset between the edges, and with a second lap the time difference
 //! along `s`; the figures against `s` are wider.
+//!
+//! A run whose solve did not end `solved` or `acceptable` (`stalled`,
+//! `max_iterations`, `infeasible`, ...) is drawn all the same, from its last
+//! iterate, and every title that names it says `[NOT AN OPTIMUM: status
+//! STATUS]` after its name (see [`title_tag`]).
 
 use super::data::Run;
 
@@ -286,6 +291,23 @@ pub fn unit_text(u: &str) -> String {
         .replace("^3", "³")
 }
 
+/// What the title of a figure says of a run whose solve did not end
+/// `solved` or `acceptable` (its status is in the result's `status` key):
+/// the figure shows the last iterate, not an optimum; `None` for a run that
+/// converged.
+pub(super) fn unconverged(r: &Run) -> Option<String> {
+    (!r.status.is_success()).then(|| format!("NOT AN OPTIMUM: status {}", r.status))
+}
+
+/// `r`'s name in a figure's title: its tag, followed by [`unconverged`]'s
+/// words in brackets when its solve did not converge.
+pub(super) fn title_tag(r: &Run) -> String {
+    match unconverged(r) {
+        Some(m) => format!("{} [{m}]", r.tag),
+        None => r.tag.clone(),
+    }
+}
+
 /// What the figures share: the runs and the abscissa.
 pub(super) struct Ctx<'a> {
     pub runs: &'a [Run],
@@ -303,8 +325,8 @@ impl<'a> Ctx<'a> {
     pub fn new(runs: &'a [Run]) -> Ctx<'a> {
         let use_s = runs.iter().all(|r| r.get("s").is_some());
         let subtitle = match runs {
-            [a] => format!("{} ({})", a.tag, a.model),
-            [a, b] => format!("{} (solid) vs {} (dashed)", a.tag, b.tag),
+            [a] => format!("{} ({})", title_tag(a), a.model),
+            [a, b] => format!("{} (solid) vs {} (dashed)", title_tag(a), title_tag(b)),
             _ => String::new(),
         };
         Ctx {

@@ -18,14 +18,14 @@
 use super::data::Run;
 use super::delta;
 use super::figures::{
-    track_curves, ColorBar, Ctx, Curve, Dash, Figure, Note, Painted, Panel, Pen, Scale, BLACK,
-    GREY, RUN_COLORS,
+    title_tag, track_curves, ColorBar, Ctx, Curve, Dash, Figure, Note, Painted, Panel, Pen, Scale,
+    BLACK, GREY, RUN_COLORS,
 };
 
 /// The figure's subtitle where line styles do not tell the runs apart.
 fn plain(cx: &Ctx) -> String {
     match cx.runs {
-        [a, b] => format!("{} vs {}", a.tag, b.tag),
+        [a, b] => format!("{} vs {}", title_tag(a), title_tag(b)),
         _ => cx.subtitle.clone(),
     }
 }
@@ -224,7 +224,7 @@ fn map(
             }
         }
         panels.push(Some(Panel {
-            title: (cx.runs.len() > 1).then(|| r.tag.clone()),
+            title: (cx.runs.len() > 1).then(|| title_tag(r)),
             equal_aspect: true,
             painted: vec![line],
             colorbar: Some(ColorBar {
