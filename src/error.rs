@@ -83,11 +83,13 @@ pub enum Error {
     },
     /// A step would need more memory than allowed (`Options::max_memory`).
     #[error(
-        "problem `{problem}` on {intervals} intervals needs about {} MB, more than the {} MB allowed \
+        "{at}: problem `{problem}` on {intervals} intervals needs about {} MB, more than the {} MB allowed \
          (the memory available, or --max-memory): use a coarser grid",
         estimate >> 20, limit >> 20
     )]
     TooLarge {
+        /// Where the problem is declared (`file:line:column`).
+        at: String,
         /// The problem.
         problem: String,
         /// Its grid.

@@ -83,6 +83,11 @@ fn a_chain_too_large_for_its_memory_is_refused_before_its_first_step() {
         e.contains("on 800 intervals needs about") && e.contains("more than the 100 MB allowed"),
         "{e}"
     );
+    // Where the problem is declared.
+    assert!(
+        e.contains("corner90.vdm:") && e.contains(": problem `corner90_lsd` on 800 intervals"),
+        "{e}"
+    );
     // Refused before the first step: nothing solved, nothing written.
     assert!(String::from_utf8_lossy(&o.stdout).is_empty(), "{o:?}");
     assert!(!out.exists());

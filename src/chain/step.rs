@@ -97,6 +97,9 @@ pub(super) fn check_memory(
             })?;
         if estimate > limit {
             return Err(Error::TooLarge {
+                at: program
+                    .sources
+                    .location(program.problems[step.problem].span),
                 problem: name.clone(),
                 intervals: p.spec.intervals,
                 estimate,

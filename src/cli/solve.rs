@@ -143,6 +143,8 @@ impl Observer for Printer {
             st.spec.scheme.name(),
             match st.start {
                 Start::SolutionAndMultipliers => ", from the previous solution and its multipliers",
+                // The first step starts from a solution only with `--guess`.
+                Start::Solution if k == 0 => ", from the given solution",
                 Start::Solution => ", from the previous solution",
                 Start::DefaultGuess => ", from the default guess",
             }
