@@ -352,3 +352,10 @@ bad!(
     "bad-value",
     format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic u, w, u;\n    minimize final_time;\n    intervals 40;\n}}\n")
 );
+// A horizon whose value has an error of its own gets that error alone (it
+// used to add "the horizon from s = 0 m to s = 0 m is empty").
+bad!(
+    horizon_with_an_undeclared_name,
+    "undeclared",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic;\n    final s = frac * track_length;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);

@@ -24,11 +24,12 @@ use std::process::ExitCode;
 
 use clap::Args;
 use vdm_runtime::solution::{interpolate, OcpSolution};
+use vdm_runtime::track::TrackDifference;
 
 use vdm::params::format_number;
 
 use super::plot::delta::{self, Section};
-use super::plot::{is_spatial, Format};
+use super::plot::Format;
 
 /// Arguments of `vdm compare`.
 #[derive(Args)]
@@ -110,35 +111,17 @@ fn rel_scale(range_a: f64, range_b: f64, magnitude: f64) -> f64 {
     range_a.max(range_b).max(0.1 * magnitude).max(REL_FLOOR)
 }
 
-/// How the tracks of `a` and `b` (their `track` keys) differ, if they do:
-/// in length, or in the centre line or widths sampled along it (to 1 mm).
-/// A margin of its own is not another track.
+/// How the tracks of `a` and `b` (their `track` keys) differ, if they do
+/// ([`Track::difference`](vdm_runtime::track::Track::difference)).
 fn track_difference(
     a: &vdm_runtime::track::Track,
     b: &vdm_runtime::track::Track,
 ) -> Option<String> {
-    if a == b {
-        return None;
-    }
-    let (la, lb) = (a.length(), b.length());
-    if (la - lb).abs() > 1e-3 + 1e-9 * la.max(lb) {
-        return Some(format!("A's is {la:.3} m long, B's {lb:.3} m"));
-    }
-    let n = 256;
-    let mut worst = 0.0f64;
-    for k in 0..=n {
-        let s = la.min(lb) * k as f64 / n as f64;
-        let (pa, pb) = (a.position(s), b.position(s));
-        let (wa, wb) = (a.half_widths(s), b.half_widths(s));
-        worst = worst
-            .max((pa[0] - pb[0]).hypot(pa[1] - pb[1]))
-            .max((wa.0 - wb.0).abs())
-            .max((wa.1 - wb.1).abs());
-    }
-    (worst > 1e-3).then(|| {
-        format!(
-            "both are {la:.3} m long, but their centre lines or widths are up to {worst:.3} m apart"
-        )
+    Some(match a.difference(b)? {
+        TrackDifference::Length(la, lb) => format!("A's is {la:.3} m long, B's {lb:.3} m"),
+        TrackDifference::Shape { length, apart } => format!(
+            "both are {length:.3} m long, but their centre lines or widths are up to {apart:.3} m apart"
+        ),
     })
 }
 
@@ -170,7 +153,7 @@ fn mismatches(sa: &OcpSolution, sb: &OcpSolution) -> Vec<String> {
         }
         (None, None) => {}
     }
-    let (spa, spb) = (is_spatial(sa), is_spatial(sb));
+    let (spa, spb) = (sa.solved_in_s(), sb.solved_in_s());
     if spa != spb {
         let (s, t) = if spa { ("A", "B") } else { ("B", "A") };
         out.push(format!(
@@ -516,7 +499,7 @@ fn run(a: &CompareArgs) -> Result<(), String> {
     let label = if use_s { "s [m]" } else { "t/T" };
     let (xa, xb) = (abscissa(&sa, use_s), abscissa(&sb, use_s));
     let mut common = availability(&sa, &sb, xa.len(), xb.len());
-    let (spa, spb) = (is_spatial(&sa), is_spatial(&sb));
+    let (spa, spb) = (sa.solved_in_s(), sb.solved_in_s());
     if spa != spb {
         // der(x) is dx/dt of a result in time and dx/ds of one in s.
         let ders: Vec<&str> = common

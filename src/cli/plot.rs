@@ -31,8 +31,6 @@ mod render;
 pub(crate) mod sweep;
 mod tornado;
 
-pub(crate) use data::is_spatial;
-
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 

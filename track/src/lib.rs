@@ -74,7 +74,7 @@ pub use centerline::{PointsDef, DEFAULT_SMOOTHING, MIN_POINTS, REPEAT_DISTANCE};
 pub use csv::{parse_csv, CsvPoints, TrackPoint};
 pub use error::{At, TrackError, TrackWarning};
 pub use segments::{Piece, TrackDef};
-pub use track::Track;
+pub use track::{Track, TrackDifference};
 
 /// The centre-line geometry at one arc length `s`, with derivatives w.r.t. `s`.
 #[derive(Clone, Copy, Debug, PartialEq)]

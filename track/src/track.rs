@@ -9,6 +9,21 @@ use crate::error::{TrackError, TrackWarning};
 use crate::segments::{Segments, TrackDef};
 use crate::Frame;
 
+/// How two tracks differ ([`Track::difference`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TrackDifference {
+    /// In length (m): this track's, the other's.
+    Length(f64, f64),
+    /// As long (`length`, m), but the centre lines or widths are up to
+    /// `apart` m apart.
+    Shape {
+        /// The length of both (m).
+        length: f64,
+        /// The largest distance between the centre lines or the widths (m).
+        apart: f64,
+    },
+}
+
 /// A centre line with its widths, ready for evaluation at any `s`.
 ///
 /// Serialized as its description: a [`TrackDef`] for a track of pieces (the
@@ -225,6 +240,34 @@ impl Track {
     pub fn covers(&self, s0: f64, s1: f64) -> bool {
         let l = self.length();
         self.closed() || (s0 >= -1e-9 * l && s1 <= l * (1.0 + 1e-9))
+    }
+
+    /// How `other` differs from this track, if it does beyond 1 mm: in
+    /// length, or, as long, in its centre line or widths (sampled at 257
+    /// places along it). A margin of its own is not another track.
+    pub fn difference(&self, other: &Track) -> Option<TrackDifference> {
+        if self == other {
+            return None;
+        }
+        let (la, lb) = (self.length(), other.length());
+        if (la - lb).abs() > 1e-3 + 1e-9 * la.max(lb) {
+            return Some(TrackDifference::Length(la, lb));
+        }
+        let n = 256;
+        let mut worst = 0.0f64;
+        for k in 0..=n {
+            let s = la.min(lb) * k as f64 / n as f64;
+            let (pa, pb) = (self.position(s), other.position(s));
+            let (wa, wb) = (self.half_widths(s), other.half_widths(s));
+            worst = worst
+                .max((pa[0] - pb[0]).hypot(pa[1] - pb[1]))
+                .max((wa.0 - wb.0).abs())
+                .max((wa.1 - wb.1).abs());
+        }
+        (worst > 1e-3).then_some(TrackDifference::Shape {
+            length: la,
+            apart: worst,
+        })
     }
 
     /// Smallest and largest curvature (1/m, left turns positive): of the

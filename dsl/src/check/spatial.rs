@@ -202,20 +202,7 @@ fn horizon_on_track(
         Some(b) => eval_checked(&b.lower, &|_| None).ok(),
         None => Some(f64::NAN),
     };
-    // A condition on `s` with an error of its own has no value to judge.
-    let broken = items.iter().any(|it| match &it.kind {
-        ProblemItemKind::Initial(c) | ProblemItemKind::Final(c) if c.name.name == "s" => {
-            diags.iter().any(|d| {
-                let sp = d.span();
-                d.severity() == crate::Severity::Error
-                    && sp.file == it.span.file
-                    && sp.start >= it.span.start
-                    && sp.end <= it.span.end
-            })
-        }
-        _ => false,
-    });
-    let (Some(s0), Some(s1), false) = (end(&cp.initial), end(&cp.final_), broken) else {
+    let (Some(s0), Some(s1)) = (end(&cp.initial), end(&cp.final_)) else {
         return;
     };
     let s0 = if s0.is_nan() { 0.0 } else { s0 };

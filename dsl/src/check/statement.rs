@@ -406,7 +406,13 @@ fn condition(
     span: Span,
 ) -> Option<checked::Bound> {
     let unit = target(cx.m, cx.has_track, id, diags)?;
-    Some(bound(cx, diags, id, v, unit, span))
+    let before = diags.len();
+    let b = bound(cx, diags, id, v, unit, span);
+    // A value with errors of its own is no value to judge the problem by.
+    let clean = diags[before..]
+        .iter()
+        .all(|d| d.severity() != crate::Severity::Error);
+    clean.then_some(b)
 }
 
 /// `minimize ...;`: each term's weight (a constant), then its atom.

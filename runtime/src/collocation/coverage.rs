@@ -8,6 +8,7 @@
 
 use crate::model::ModelInfo;
 use crate::solution::OcpSolution;
+use crate::track::TrackDifference;
 
 use super::spec::OcpSpec;
 
@@ -69,13 +70,14 @@ pub fn guess_coverage(info: &ModelInfo, spec: &OcpSpec, prev: &OcpSolution) -> G
         .map(|sp| &sp.track)
         .or(spec.track.as_ref().map(|t| &t.track));
     if let (Some(a), Some(b)) = (&prev.track, track) {
-        if (a.length() - b.length()).abs() > 1e-9 * b.length().max(1.0) {
-            out.other_track = Some(format!(
-                "it was solved on another track ({:.3} m long, the problem's {:.3} m)",
-                a.length(),
-                b.length()
-            ));
-        }
+        out.other_track = a.difference(b).map(|d| match d {
+            TrackDifference::Length(la, lb) => {
+                format!("it was solved on another track ({la:.3} m long, the problem's {lb:.3} m)")
+            }
+            TrackDifference::Shape { length, apart } => format!(
+                "it was solved on another track as long as the problem's ({length:.3} m), whose centre line or widths are up to {apart:.3} m from it"
+            ),
+        });
     }
     let n_axis = match prev.trajectory(axis) {
         None => {

@@ -13,7 +13,7 @@
 //! `set`), and keeps the model's parameter values for the friction limits.
 //!
 //! A result of the spatial formulation (`independent s`: its grid is the arc
-//! length `s`, see [`is_spatial`]) holds the model `NAME_spatial`, whose
+//! length `s`, see [`OcpSolution::solved_in_s`]) holds the model `NAME_spatial`, whose
 //! derivatives are with respect to `s`: the time-domain model's `let`s are
 //! evaluated at `der(x) = x' sdot` and at `der(X)`, `der(Y)`, `der(psi)` =
 //! `Xdot`, `Ydot`, `psidot`, the algebraic unknowns the spatial form adds.
@@ -107,13 +107,6 @@ pub struct Source<'a> {
     pub params_file: Option<&'a Path>,
 }
 
-/// Whether `sol` is a result of the spatial formulation: its grid (the
-/// first column of its collocation points) is the arc length `s`, not
-/// `time`; for files without points, `time` is a state (`der(time)`).
-pub fn is_spatial(sol: &OcpSolution) -> bool {
-    sol.solved_in_s()
-}
-
 /// Reads a solution file; an error for anything that is not a usable solution.
 pub fn read(path: &Path) -> Result<(OcpSolution, Option<Track>), String> {
     let shown = path.display();
@@ -153,7 +146,7 @@ pub fn run(
         tag: sol.problem.clone(),
         model: sol.model.clone(),
         columns: sol.trajectories.clone(),
-        spatial: is_spatial(&sol),
+        spatial: sol.solved_in_s(),
         recomputed: Vec::new(),
         track,
         position: ("X".into(), "Y".into()),
