@@ -1,5 +1,6 @@
 //! Laps: the spatial formulation (`independent s`) and periodic conditions.
-//! A flying lap of a closed ring with a known optimum, the corner solved in
+//! A flying lap of a closed ring with a known optimum (from segments, and
+//! from CSV points in both directions), the corner solved in
 //! time and in s to the same minimum time, a coarse flying lap of a real
 //! circuit (a CSV track) from no user guess, and the statements that the
 //! formulation refuses.
@@ -85,6 +86,66 @@ fn a_flying_lap_of_a_ring_keeps_to_the_inner_edge_at_the_grip_limit() {
     // The time is a state of the solution, from 0 to T.
     let time = series(&j, "time");
     assert!(time[0].abs() < 1e-9 && (time[time.len() - 1] - t).abs() < 1e-9);
+}
+
+#[test]
+fn a_ring_from_points_solves_alike_in_both_directions_from_the_centre_line() {
+    // A ring of radius 100 m as 60 CSV points, in one step from the
+    // centre-line guess (20 m/s, no chain). From a guess with its curvature
+    // control at 0 its Newton steps asked for dt/ds below zero (time
+    // running backwards) and one direction stalled; now the guess follows
+    // the centre line (`consistent.rs`) and no step may make dt/ds negative
+    // (`Problem::positive_variables`): both reach the inner edge at the
+    // grip limit.
+    let exact = 2.0 * std::f64::consts::PI * (95.5f64 / 12.0).sqrt();
+    let t: Vec<f64> = ["lap100", "lap100_cw"]
+        .iter()
+        .map(|p| {
+            solve("tests/fixtures/ring100.vdm", p, &[])["final_time"]
+                .as_f64()
+                .unwrap()
+        })
+        .collect();
+    assert!((t[0] - t[1]).abs() < 1e-6 * exact, "T = {t:?}");
+    assert!(
+        (t[0] - exact).abs() < 1e-3 * exact,
+        "T = {}, exact circle {exact}",
+        t[0]
+    );
+}
+
+#[test]
+fn the_centre_line_guess_sets_the_controls_that_follow_it() {
+    // The guess at iteration 0 (`--max-iter 0`): the point mass's curvature
+    // control is the ring's curvature at every point (its start value is
+    // 0), so that its equations hold along the guessed lap.
+    let out = std::env::temp_dir().join(format!("vdm-laps-guess-{}.json", std::process::id()));
+    let o = Command::new(env!("CARGO_BIN_EXE_vdm"))
+        .arg("solve")
+        .arg(root().join("tests/fixtures/ring.vdm"))
+        .args([
+            "--problem",
+            "ring_lap",
+            "--max-iter",
+            "0",
+            "--quiet",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let j: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(j["status"], "max_iterations");
+    let c = series(&j, "c");
+    assert!(c.iter().all(|c| (c - 0.02).abs() < 1e-9), "{c:?}");
+    assert!(series(&j, "u").iter().all(|u| *u == 20.0));
 }
 
 #[test]

@@ -230,3 +230,38 @@ fn soft_restoration_steps_come_before_the_restoration_phase() {
         "soft steps with max_soft_resto_iters = 0:\n{plain_log}"
     );
 }
+
+/// min x + 1/x from x = 3, with x declared positive but not bounded: the
+/// Newton step there (to x = -9, where the objective is lower still) leaves
+/// the domain, so the step is cut short of zero and the solve reaches the
+/// minimum x = 1 without ever evaluating at x <= 0. Without the
+/// declaration the same solve steps through zero.
+fn reciprocal(positive: bool, evaluated: &std::cell::Cell<f64>) -> (Solution, f64) {
+    let mut p = ClosureProblem::new(1, 0)
+        .with_start(vec![3.0])
+        .with_objective(
+            |x| {
+                evaluated.set(evaluated.get().min(x[0]));
+                x[0] + 1.0 / x[0]
+            },
+            |x, g| g[0] = 1.0 - 1.0 / (x[0] * x[0]),
+        )
+        .with_hessian(vec![(0, 0)], |x, s, _, h| h[0] = s * 2.0 / x[0].powi(3));
+    if positive {
+        p = p.with_positive(vec![0]);
+    }
+    let sol = solve_with(&mut p, &Settings::default(), None, &mut std::io::sink()).unwrap();
+    (sol, evaluated.get())
+}
+
+#[test]
+fn a_positive_variable_stays_positive_without_a_bound() {
+    let lowest = std::cell::Cell::new(f64::INFINITY);
+    let (sol, min_x) = reciprocal(true, &lowest);
+    assert_eq!(sol.status, Status::Solved);
+    assert!((sol.x[0] - 1.0).abs() < 1e-8, "x = {}", sol.x[0]);
+    assert!(min_x > 0.0, "evaluated at x = {min_x}");
+    let lowest = std::cell::Cell::new(f64::INFINITY);
+    let (_, min_x) = reciprocal(false, &lowest);
+    assert!(min_x < 0.0, "without the declaration: lowest x {min_x}");
+}

@@ -9,6 +9,7 @@
 
 use crate::nlp::{EvalError, Problem};
 
+use super::layout::{resolve, Target};
 use super::transcribe::Transcription;
 
 impl Transcription<'_> {
@@ -447,5 +448,20 @@ impl Problem for Transcription<'_> {
     }
     fn horizon_variable(&self) -> Option<usize> {
         self.layout.t_idx
+    }
+    /// The spatial formulation's `dt/ds` at every point.
+    fn positive_variables(&self) -> Vec<usize> {
+        let Some(sp) = &self.spec.spatial else {
+            return Vec::new();
+        };
+        match resolve(self.model.info(), true, "spatial", &sp.time) {
+            Ok(Target::State(i)) => self
+                .layout
+                .instances(Target::Deriv(i), &self.grid)
+                .into_iter()
+                .map(|(g, _)| g)
+                .collect(),
+            _ => Vec::new(),
+        }
     }
 }

@@ -19,6 +19,7 @@
 //! nothing of the `.vdm` language or of the compiler.
 
 mod bounds;
+mod consistent;
 mod coverage;
 mod dae_rank;
 mod dependent;

@@ -198,7 +198,14 @@ impl<'m> Transcription<'m> {
         t.objective_terms()?;
         t.build_maps()?;
         t.speed_profile = t.spatial_profile();
-        t.initial_guess = t.default_guess();
+        let mut guess = t.default_guess();
+        if t.spec.spatial.is_some() {
+            let mut consistent = guess.clone();
+            if t.make_points_consistent(&mut consistent) {
+                guess = consistent;
+            }
+        }
+        t.initial_guess = guess;
         Ok(t)
     }
 

@@ -75,6 +75,11 @@ pub(crate) trait Nlp {
     fn horizon(&self) -> Option<usize> {
         None
     }
+    /// The internal indices of the problem's positive variables (see
+    /// [`Problem::positive_variables`]).
+    fn positives(&self) -> Vec<usize> {
+        Vec::new()
+    }
 }
 
 fn inf(v: &[f64]) -> f64 {
@@ -716,6 +721,13 @@ impl<P: Problem + ?Sized> Nlp for Formulation<'_, P> {
         self.prob
             .horizon_variable()
             .and_then(|j| self.internal_of(j))
+    }
+    fn positives(&self) -> Vec<usize> {
+        self.prob
+            .positive_variables()
+            .into_iter()
+            .filter_map(|j| self.internal_of(j))
+            .collect()
     }
     fn unscaled_objective(&self, f: f64) -> f64 {
         f / self.scaling.df

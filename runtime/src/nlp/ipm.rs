@@ -71,6 +71,8 @@ pub(crate) struct Ipm<'a, N: Nlp> {
     pub(super) bounds: Bounds,
     /// The horizon variable's internal index (see [`Nlp::horizon`]).
     pub(super) horizon: Option<usize>,
+    /// The positive variables' internal indices (see [`Nlp::positives`]).
+    pub(super) positives: Vec<usize>,
     /// Row of each Jacobian entry (32-bit copies for the `J^T v` products).
     pub(super) jac_rows: Vec<u32>,
     /// Column of each Jacobian entry.
@@ -118,6 +120,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         let m = nlp.m();
         let bounds = Bounds::new(nlp.lower(), nlp.upper());
         let horizon = nlp.horizon().filter(|&h| h < nlp.n());
+        let positives: Vec<usize> = nlp.positives().into_iter().filter(|&j| j < n).collect();
         let (jr, jc) = nlp.jac_pattern();
         let (jr, jc) = (jr.to_vec(), jc.to_vec());
         let (hr, hc) = nlp.hess_pattern();
@@ -157,6 +160,7 @@ impl<'a, N: Nlp> Ipm<'a, N> {
             m,
             bounds,
             horizon,
+            positives,
             jac_rows,
             jac_cols,
             iterate: Iterate::zeros(n, m, nj),
@@ -353,7 +357,8 @@ impl<'a, N: Nlp> Ipm<'a, N> {
 
     /// Largest step in (0, 1] keeping y + alpha d at least (1 - tau) of its
     /// distance to the bounds; the horizon variable ([`Nlp::horizon`]) at
-    /// least `1 - horizon_step_fraction` of its own.
+    /// least `1 - horizon_step_fraction` of its own, and each positive
+    /// variable ([`Nlp::positives`]) at least `1 - tau` of its own.
     pub(super) fn max_step_primal(&self, d: &[f64], tau: f64) -> f64 {
         let mut a = 1.0f64;
         for j in 0..self.n {
@@ -370,6 +375,11 @@ impl<'a, N: Nlp> Ipm<'a, N> {
         {
             let fraction = self.settings.horizon_step_fraction.min(tau);
             a = a.min(-fraction * self.iterate.y[h] / d[h]);
+        }
+        for &j in &self.positives {
+            if d[j] < 0.0 && self.iterate.y[j] > 0.0 {
+                a = a.min(-tau * self.iterate.y[j] / d[j]);
+            }
         }
         a
     }

@@ -105,6 +105,17 @@ pub trait Problem {
     fn horizon_variable(&self) -> Option<usize> {
         None
     }
+    /// Variables without a lower bound that must nevertheless stay
+    /// positive, because the model means nothing at or below zero (the
+    /// spatial formulation's `dt/ds`: time may not stand still or run
+    /// backwards). A step keeps each at least `1 - tau` of its value, as
+    /// the fraction-to-the-boundary rule would a variable bounded below by
+    /// 0, but it adds no barrier term and no multiplier: the problem and
+    /// its solutions are unchanged, only iterates that leave the model's
+    /// domain are cut short.
+    fn positive_variables(&self) -> Vec<usize> {
+        Vec::new()
+    }
 }
 
 type ScalarFn<'a> = Box<dyn FnMut(&[f64]) -> f64 + 'a>;
@@ -134,6 +145,7 @@ pub struct ClosureProblem<'a> {
     g_scaling: Option<Vec<f64>>,
     f_scaling: f64,
     stages: Option<Vec<Option<u32>>>,
+    positive: Vec<usize>,
 }
 
 impl<'a> ClosureProblem<'a> {
@@ -159,6 +171,7 @@ impl<'a> ClosureProblem<'a> {
             g_scaling: None,
             f_scaling: 1.0,
             stages: None,
+            positive: Vec::new(),
         }
     }
 
@@ -228,6 +241,12 @@ impl<'a> ClosureProblem<'a> {
         self.x_scaling = x_scaling;
         self.g_scaling = g_scaling;
         self.f_scaling = f_scaling;
+        self
+    }
+
+    /// Sets the variables that must stay positive (see [`Problem::positive_variables`]).
+    pub fn with_positive(mut self, positive: Vec<usize>) -> Self {
+        self.positive = positive;
         self
     }
 
@@ -308,5 +327,8 @@ impl Problem for ClosureProblem<'_> {
     }
     fn variable_stages(&self) -> Option<Vec<Option<u32>>> {
         self.stages.clone()
+    }
+    fn positive_variables(&self) -> Vec<usize> {
+        self.positive.clone()
     }
 }

@@ -101,6 +101,10 @@ impl Nlp for RestoNlp<'_> {
     fn n(&self) -> usize {
         self.n0 + 2 * self.m
     }
+    /// The original problem's: the restoration phase leaves its domain no more than its steps do.
+    fn positives(&self) -> Vec<usize> {
+        self.orig.positives()
+    }
     fn m(&self) -> usize {
         self.m
     }
