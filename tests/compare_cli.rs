@@ -39,10 +39,11 @@ fn text(o: &Output) -> String {
     )
 }
 
-/// Solves `problem` of `models/FILE` into `dir/OUT.json`; its final time.
+/// Solves `problem` of `FILE` (relative to the repository) into
+/// `dir/OUT.json`; its final time.
 fn solve(dir: &Path, file: &str, problem: &str, out: &str, extra: &[&str]) -> (PathBuf, f64) {
     let path = dir.join(format!("{out}.json"));
-    let model = root().join("models").join(file);
+    let model = root().join(file);
     let mut args = vec![
         "solve",
         model.to_str().unwrap(),
@@ -135,12 +136,18 @@ fn check_delta(out: &str, dt: f64) {
 #[test]
 fn two_laps_time_difference_ends_at_the_lap_time_difference() {
     let dir = scratch("laps");
-    let (light, ta) = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "light", &[]);
+    let (light, ta) = solve(
+        &dir,
+        "models/laps.vdm",
+        "catalunya_st_relaxed",
+        "light",
+        &[],
+    );
     let toml = dir.join("heavy.toml");
     std::fs::write(&toml, "[chassis]\nm = 300.0\n").unwrap();
     let (heavy, tb) = solve(
         &dir,
-        "laps.vdm",
+        "models/laps.vdm",
         "catalunya_st_relaxed",
         "heavy",
         &["--params", toml.to_str().unwrap()],
@@ -174,8 +181,8 @@ fn two_laps_time_difference_ends_at_the_lap_time_difference() {
 #[test]
 fn two_corners_in_time_get_the_time_difference_along_s() {
     let dir = scratch("corner");
-    let (open, ta) = solve(&dir, "corner90.vdm", "corner90_open", "open", &[]);
-    let (lsd, tb) = solve(&dir, "corner90.vdm", "corner90_lsd", "lsd", &[]);
+    let (open, ta) = solve(&dir, "models/corner90.vdm", "corner90_open", "open", &[]);
+    let (lsd, tb) = solve(&dir, "models/corner90.vdm", "corner90_lsd", "lsd", &[]);
     let out = compare(&open, &lsd, &["--sector", "20"]);
     // The report of before is still there.
     assert!(
@@ -192,7 +199,7 @@ fn two_corners_in_time_get_the_time_difference_along_s() {
     let out = compare(&open, &lsd, &[]);
     assert_eq!(table(&out, "sectors of").0.len(), 5, "{out}");
     // The same corner solved in s: the derivatives mean other things.
-    let (in_s, ts) = solve(&dir, "corner90.vdm", "corner90_lsd_s", "in_s", &[]);
+    let (in_s, ts) = solve(&dir, "models/corner90.vdm", "corner90_lsd_s", "in_s", &[]);
     let out = compare(&lsd, &in_s, &[]);
     assert!(
         out.contains("not compared, d/dt in A (solved in time) and d/ds in B (solved in s): "),
@@ -217,7 +224,7 @@ fn two_corners_in_time_get_the_time_difference_along_s() {
 #[test]
 fn missing_short_and_disjoint_trajectories_are_said_so() {
     let dir = scratch("missing");
-    let (a, _) = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "a", &[]);
+    let (a, _) = solve(&dir, "models/laps.vdm", "catalunya_st_relaxed", "a", &[]);
     let mut j = json(&a);
     let t = j["trajectories"].as_object_mut().unwrap();
     t.remove("dv");
@@ -299,14 +306,14 @@ fn results_without_a_track_keep_the_report_without_a_time_difference() {
     let dir = scratch("time");
     let (a, _) = solve(
         &dir,
-        "stepsteer.vdm",
+        "models/stepsteer.vdm",
         "stepsteer_mf",
         "a",
         &["--nodes", "50"],
     );
     let (b, _) = solve(
         &dir,
-        "stepsteer.vdm",
+        "models/stepsteer.vdm",
         "stepsteer_transient",
         "b",
         &["--nodes", "50"],
@@ -335,19 +342,7 @@ fn results_without_a_track_keep_the_report_without_a_time_difference() {
 /// The cart of `tests/fixtures/sweep.vdm` solved into `dir/cart.json`
 /// (no track: compared on t/T).
 fn cart(dir: &Path) -> PathBuf {
-    let path = dir.join("cart.json");
-    let model = root().join("tests/fixtures/sweep.vdm");
-    let o = vdm(&[
-        "solve",
-        model.to_str().unwrap(),
-        "--problem",
-        "cart_time",
-        "--quiet",
-        "--out",
-        path.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "solve failed: {}", text(&o));
-    path
+    solve(dir, "tests/fixtures/sweep.vdm", "cart_time", "cart", &[]).0
 }
 
 /// A copy of `from` as `dir/NAME`, its JSON changed by `edit`.
@@ -359,8 +354,8 @@ fn edited(from: &Path, name: &str, edit: impl Fn(&mut serde_json::Value)) -> Pat
     path
 }
 
-/// The rows of the table of largest differences: their variables.
-fn compared(out: &str) -> Vec<String> {
+/// The rows of the table of largest differences, split into their columns.
+fn table_rows(out: &str) -> Vec<Vec<String>> {
     out.split("largest differences")
         .nth(1)
         .unwrap_or("")
@@ -369,7 +364,15 @@ fn compared(out: &str) -> Vec<String> {
         .unwrap()
         .lines()
         .skip(2)
-        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .map(|l| l.split_whitespace().map(str::to_string).collect())
+        .collect()
+}
+
+/// The rows of the table of largest differences: their variables.
+fn compared(out: &str) -> Vec<String> {
+    table_rows(out)
+        .into_iter()
+        .filter_map(|r| r.into_iter().next())
         .collect()
 }
 
@@ -456,23 +459,6 @@ fn huge_and_tiny_option_values_are_printed_in_scientific_notation() {
     assert!(!out.contains("000000000000"), "{out}");
 }
 
-/// Solves `problem` of the test fixture `tests/fixtures/FILE` into `dir/OUT.json`.
-fn solve_fixture(dir: &Path, file: &str, problem: &str, out: &str) -> PathBuf {
-    let path = dir.join(format!("{out}.json"));
-    let model = root().join("tests/fixtures").join(file);
-    let o = vdm(&[
-        "solve",
-        model.to_str().unwrap(),
-        "--problem",
-        problem,
-        "--quiet",
-        "--out",
-        path.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "solve failed: {}", text(&o));
-    path
-}
-
 /// The standard error of `vdm compare A B`, which must succeed.
 fn compare_stderr(a: &Path, b: &Path) -> String {
     let o = vdm(&["compare", a.to_str().unwrap(), b.to_str().unwrap()]);
@@ -483,9 +469,23 @@ fn compare_stderr(a: &Path, b: &Path) -> String {
 #[test]
 fn results_on_other_tracks_are_compared_under_a_warning() {
     let dir = scratch("tracks");
-    let ring = solve_fixture(&dir, "ring.vdm", "ring_lap", "ring");
-    let centre = solve_fixture(&dir, "ring.vdm", "ring_centre_line", "centre");
-    let stadium = solve_fixture(&dir, "stadium.vdm", "centre_line", "stadium");
+    let ring = solve(&dir, "tests/fixtures/ring.vdm", "ring_lap", "ring", &[]).0;
+    let centre = solve(
+        &dir,
+        "tests/fixtures/ring.vdm",
+        "ring_centre_line",
+        "centre",
+        &[],
+    )
+    .0;
+    let stadium = solve(
+        &dir,
+        "tests/fixtures/stadium.vdm",
+        "centre_line",
+        "stadium",
+        &[],
+    )
+    .0;
     // The ring (314.159 m) against the stadium (388.496 m).
     let err = compare_stderr(&ring, &stadium);
     assert!(
@@ -525,21 +525,14 @@ fn results_on_other_tracks_are_compared_under_a_warning() {
 
 /// The `rel` column of the table of largest differences, in %, by variable.
 fn rel_column(out: &str) -> Vec<(String, f64)> {
-    out.split("largest differences")
-        .nth(1)
-        .unwrap_or("")
-        .split("\n\n")
-        .next()
-        .unwrap()
-        .lines()
-        .skip(2)
-        .map(|l| {
-            let t: Vec<&str> = l.split_whitespace().collect();
+    table_rows(out)
+        .into_iter()
+        .map(|t| {
             let rel = t[3]
                 .trim_end_matches('%')
                 .parse()
-                .unwrap_or_else(|_| panic!("{l}"));
-            (t[0].to_string(), rel)
+                .unwrap_or_else(|_| panic!("{t:?}"));
+            (t[0].clone(), rel)
         })
         .collect()
 }

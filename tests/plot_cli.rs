@@ -37,11 +37,12 @@ fn text(o: &Output) -> String {
     )
 }
 
-/// Solves `problem` of `models/FILE` into `dir/OUT.json` (a result file is
-/// written even when the iteration limit stops the solve).
+/// Solves `problem` of `FILE` (relative to the repository) into
+/// `dir/OUT.json` (a result file is written even when the iteration limit
+/// stops the solve).
 fn solve(dir: &Path, file: &str, problem: &str, out: &str, extra: &[&str]) -> PathBuf {
     let path = dir.join(format!("{out}.json"));
-    let model = root().join("models").join(file);
+    let model = root().join(file);
     let mut args = vec![
         "solve",
         model.to_str().unwrap(),
@@ -106,7 +107,7 @@ fn single_track_simulation_draws_its_figures_and_skips_the_four_wheel_ones() {
     let dir = scratch("stepsteer");
     let result = solve(
         &dir,
-        "stepsteer.vdm",
+        "models/stepsteer.vdm",
         "stepsteer_mf",
         "step",
         &["--nodes", "50"],
@@ -146,7 +147,7 @@ fn track_problem_gets_its_edges_and_slips_from_the_vdm_file() {
     let dir = scratch("halfcircle");
     let result = solve(
         &dir,
-        "halfcircle.vdm",
+        "models/halfcircle.vdm",
         "halfcircle_linear_40",
         "hc",
         &["--nodes", "40"],
@@ -211,15 +212,21 @@ fn four_wheel_solutions_get_friction_circles_and_overlay() {
     let dir = scratch("corner90");
     let kin = solve(
         &dir,
-        "corner90.vdm",
+        "models/corner90.vdm",
         "corner90_kinematic",
         "kin",
         &["--nodes", "20", "--max-iter", "40"],
     );
     let g = kin.to_str().unwrap().to_string();
     let common = ["--nodes", "20", "--max-iter", "15", "--guess", g.as_str()];
-    let open = solve(&dir, "corner90.vdm", "corner90_open", "open", &common);
-    let lsd = solve(&dir, "corner90.vdm", "corner90_lsd", "lsd", &common);
+    let open = solve(
+        &dir,
+        "models/corner90.vdm",
+        "corner90_open",
+        "open",
+        &common,
+    );
+    let lsd = solve(&dir, "models/corner90.vdm", "corner90_lsd", "lsd", &common);
     let file = root().join("models/corner90.vdm");
     let figs = dir.join("figs");
     let o = plot(
@@ -280,7 +287,7 @@ fn png_size(dir: &Path, name: &str) -> usize {
 #[test]
 fn a_lap_gets_the_race_engineers_figures() {
     let dir = scratch("lap");
-    let result = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "lap", &[]);
+    let result = solve(&dir, "models/laps.vdm", "catalunya_st_relaxed", "lap", &[]);
     let file = root().join("models/laps.vdm");
     let figs = dir.join("figs");
     let o = plot(&result, &figs, &["--file", file.to_str().unwrap()]);
@@ -392,12 +399,18 @@ fn a_lap_gets_the_race_engineers_figures() {
 #[test]
 fn two_laps_get_the_time_difference_along_s() {
     let dir = scratch("laps2");
-    let light = solve(&dir, "laps.vdm", "catalunya_st_relaxed", "light", &[]);
+    let light = solve(
+        &dir,
+        "models/laps.vdm",
+        "catalunya_st_relaxed",
+        "light",
+        &[],
+    );
     let toml = dir.join("heavy.toml");
     std::fs::write(&toml, "[chassis]\nm = 300.0\n").unwrap();
     let heavy = solve(
         &dir,
-        "laps.vdm",
+        "models/laps.vdm",
         "catalunya_st_relaxed",
         "heavy",
         &["--params", toml.to_str().unwrap()],
@@ -474,7 +487,7 @@ fn a_result_with_sensitivities_draws_their_tornado_chart() {
     let dir = scratch("sensitivity");
     let with = solve(
         &dir,
-        "corner90.vdm",
+        "models/corner90.vdm",
         "corner90_kinematic",
         "with",
         &["--sensitivities"],
@@ -484,7 +497,13 @@ fn a_result_with_sensitivities_draws_their_tornado_chart() {
     assert!(o.status.success(), "{}", text(&o));
     assert_figure(&out, "sensitivity");
     // Without sensitivities there is no such figure.
-    let without = solve(&dir, "corner90.vdm", "corner90_kinematic", "without", &[]);
+    let without = solve(
+        &dir,
+        "models/corner90.vdm",
+        "corner90_kinematic",
+        "without",
+        &[],
+    );
     let out = dir.join("without_figures");
     let o = plot(&without, &out, &[]);
     assert!(o.status.success(), "{}", text(&o));
@@ -619,23 +638,8 @@ fn svg_titles(dir: &Path) -> Vec<(String, String)> {
 #[test]
 fn a_result_that_did_not_converge_says_so_in_every_title() {
     let dir = scratch("unconverged");
-    let ring = root().join("tests/fixtures/ring.vdm");
-    let solve_ring = |out: &str, extra: &[&str]| {
-        let path = dir.join(format!("{out}.json"));
-        let mut args = vec![
-            "solve",
-            ring.to_str().unwrap(),
-            "--problem",
-            "ring_lap",
-            "--quiet",
-            "--out",
-            path.to_str().unwrap(),
-        ];
-        args.extend_from_slice(extra);
-        let o = vdm(&args);
-        assert!(path.exists(), "no result: {}", text(&o));
-        path
-    };
+    let solve_ring =
+        |out: &str, extra: &[&str]| solve(&dir, "tests/fixtures/ring.vdm", "ring_lap", out, extra);
     // A lap stopped after 3 iterations: a result file all the same.
     let stopped = solve_ring("stopped", &["--max-iter", "3"]);
     let j: serde_json::Value =

@@ -66,6 +66,11 @@ impl Transcription<'_> {
                 .enumerate()
                 .filter_map(|(i, c)| c.map(|g| (i, g)))
                 .collect();
+            // The unknown each entry of v is, if any.
+            let mut slot = vec![None; n_v];
+            for (u, &(i, _)) in unknowns.iter().enumerate() {
+                slot[i] = Some(u);
+            }
             let row_scale: Vec<f64> = (0..n_eq)
                 .map(|r| self.g_scale[lay.point_row(p) + r])
                 .collect();
@@ -98,7 +103,7 @@ impl Transcription<'_> {
                     if row >= n_eq {
                         continue;
                     }
-                    if let Some(u) = unknowns.iter().position(|&(i, _)| i == col) {
+                    if let Some(u) = slot[col] {
                         let g = unknowns[u].1;
                         j[row * unknowns.len() + u] = val * row_scale[row] / self.x_scale[g];
                     }
