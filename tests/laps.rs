@@ -2,8 +2,9 @@
 //! A flying lap of a closed ring with a known optimum (from segments, and
 //! from CSV points in both directions), the corner solved in
 //! time and in s to the same minimum time, a coarse flying lap of a real
-//! circuit (a CSV track) from no user guess, and the statements that the
-//! formulation refuses.
+//! circuit (a CSV track) from no user guess, an open piece from guessed
+//! speeds away from its own, and the statements that the formulation
+//! refuses.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -243,6 +244,31 @@ fn a_coarse_flying_lap_of_catalunya_solves_from_no_guess() {
     // Within the track's widths at every node (less the margin).
     assert!(w.iter().all(|w| w.abs() < 9.0));
     assert!(u.iter().cloned().fold(0.0, f64::max) > 30.0);
+}
+
+#[test]
+fn an_open_piece_solves_from_guessed_speeds_away_from_its_own() {
+    // The own-model hairpin (an open piece from a fixed 20 m/s, solved in
+    // one step) guessed at half and at 1.25 times that speed: each first
+    // attempt ends in a failed restoration phase, and the retry from a
+    // smaller barrier parameter solves it (docs/solver.md, "Cases that do
+    // not solve, or only after a retry").
+    let text =
+        std::fs::read_to_string(root().join("examples/own-model/models/hairpin.vdm")).unwrap();
+    assert!(text.contains("guess centerline (speed = 20 m/s);"));
+    for v in [10, 25] {
+        let file = std::env::temp_dir().join(format!("vdm-hairpin-{v}-{}.vdm", std::process::id()));
+        std::fs::write(
+            &file,
+            text.replace("(speed = 20 m/s)", &format!("(speed = {v} m/s)")),
+        )
+        .unwrap();
+        let j = solve(file.to_str().unwrap(), "hairpin", &[]);
+        std::fs::remove_file(&file).unwrap();
+        assert_eq!(j["status"].as_str(), Some("solved"), "{v} m/s");
+        let t = j["final_time"].as_f64().unwrap();
+        assert!((t - 8.14195).abs() < 1e-4, "{v} m/s: T = {t}");
+    }
 }
 
 #[test]

@@ -287,6 +287,48 @@ fn a_failed_step_from_a_previous_solution_is_tried_again_from_a_larger_barrier_p
 }
 
 #[test]
+fn a_failed_one_step_problem_from_its_own_guess_is_tried_again_from_a_smaller_barrier_parameter() {
+    // Four iterations are too few: the one step starts from the problem's
+    // own guess at mu_init = 0.1, and is solved a second time from 1e-2.
+    let (j, o) = solve(
+        "../tests/fixtures/ring.vdm",
+        "ring_lap",
+        &["--max-iter", "4"],
+    );
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let again: Vec<&str> = stdout
+        .lines()
+        .filter(|l| l.contains("again from"))
+        .collect();
+    assert_eq!(
+        again,
+        ["[1/1] ring_lap: max_iterations after 4 iterations from mu_init = 1e-1; again from the same start with mu_init = 1e-2"],
+        "{stdout}"
+    );
+    // The result file records both attempts.
+    let step = &j["chain"][0];
+    assert_eq!(step["mu_init"].as_f64(), Some(1e-2), "{step}");
+    assert_eq!(
+        step["failed_attempt"],
+        serde_json::json!([0.1, "max_iterations", 4])
+    );
+    // A barrier parameter the user chose is kept: no second attempt.
+    let (_, o) = solve(
+        "../tests/fixtures/ring.vdm",
+        "ring_lap",
+        &["--max-iter", "4", "--mu-init", "0.1"],
+    );
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(!stdout.contains("again from"), "{stdout}");
+}
+
+#[test]
 fn usage_errors_exit_64_for_every_subcommand_and_never_2() {
     // 2 means "not converged"; a command line that cannot be parsed is
     // EX_USAGE (64), whichever the subcommand.

@@ -38,6 +38,20 @@ pub struct BarrierPolicy {
     /// cross-model step failed from 2 of 13 initial values while 1e-4 solved
     /// it in 41-61 iterations in each variant.
     pub retry: Option<f64>,
+    /// The last step of a chain (a problem solved in one step among them)
+    /// that started from the problem's own guess and failed is solved once
+    /// more from the same guess with this initial barrier parameter (when it
+    /// differs from the first attempt's). From a guess far from a solution
+    /// the iterates cross regions of negative curvature where the outcome
+    /// hangs on rounding: the own-model hairpin
+    /// (`examples/own-model/models/hairpin.vdm`) failed from 4 of 9 starts
+    /// (four schemes, five other guessed speeds) with 0.1, 3 with 1e-2, 4
+    /// with 1e-3 and 1, each time from other starts, and the retry at 1e-2
+    /// solved all 4 failures of 0.1. An earlier step hands its last iterate
+    /// to the next one instead: `corner90_lsd_s`'s kinematic step fails
+    /// from 4 of 6 other speed profiles and its chain still ends solved,
+    /// while a retry made those chains 1.2-2.3 times longer.
+    pub retry_from_guess: Option<f64>,
     /// Steps from a solution of another model or a file try the exact
     /// Newton step (`delta_w = 0`) at every iteration, as IPOPT does
     /// (`Settings::perturb_skip_zero_above` infinite for them), instead of
@@ -72,6 +86,7 @@ impl Default for BarrierPolicy {
             from_solution: 1e-5,
             from_multipliers: 1e-7,
             retry: Some(1e-4),
+            retry_from_guess: Some(1e-2),
             exact_newton_from_solution: true,
             min_multiplier_step_from_solution: true,
         }
@@ -105,12 +120,15 @@ impl BarrierPolicy {
     }
 
     /// The barrier parameter of a second attempt at a step that started
-    /// from `start` with `first` and ended with `status`: only from a
-    /// previous solution, without a fixed value, with a value that changes
-    /// something, and after a failure that a different start can change
-    /// (not solved or acceptable, the wall-time limit, a step too small to make
-    /// progress, which ends next to a solution, nor an interruption).
-    pub fn retry(&self, status: SolveStatus, start: Start, first: f64) -> Option<f64> {
+    /// from `start` with `first` and ended with `status` (`last`: the
+    /// chain's last step): from a previous solution (`retry`) or, for the
+    /// last step, from the problem's own guess (`retry_from_guess`);
+    /// without a fixed value, with a value that changes something, and
+    /// after a failure that a different start can change (not solved or
+    /// acceptable, the wall-time limit, a step too small to make progress,
+    /// which ends next to a solution, nor an interruption; from the guess,
+    /// nor local infeasibility or an unbounded objective).
+    pub fn retry(&self, status: SolveStatus, start: Start, first: f64, last: bool) -> Option<f64> {
         let failed = !matches!(
             status,
             SolveStatus::Solved
@@ -119,9 +137,15 @@ impl BarrierPolicy {
                 | SolveStatus::StepTooSmall
                 | SolveStatus::Interrupted
         );
-        let mu = self.retry?;
-        (failed && start != Start::DefaultGuess && self.fixed.is_none() && mu != first)
-            .then_some(mu)
+        // From the problem's own guess, local infeasibility and an objective
+        // without bound are findings about the problem, not about the start.
+        let finding = matches!(status, SolveStatus::Infeasible | SolveStatus::Unbounded);
+        let mu = match start {
+            Start::DefaultGuess if last && !finding => self.retry_from_guess?,
+            Start::DefaultGuess => return None,
+            _ => self.retry?,
+        };
+        (failed && self.fixed.is_none() && mu != first).then_some(mu)
     }
 }
 
@@ -166,9 +190,10 @@ mod tests {
     }
 
     #[test]
-    fn only_failed_steps_from_a_solution_without_a_fixed_barrier_are_tried_again() {
+    fn only_failed_steps_without_a_fixed_barrier_are_tried_again() {
         let p = BarrierPolicy::default();
         let retry = p.retry.unwrap();
+        let from_guess = p.retry_from_guess.unwrap();
         for status in [
             S::MaxIterations,
             S::Stalled,
@@ -180,22 +205,46 @@ mod tests {
             S::Unbounded,
         ] {
             for start in [Start::Solution, Start::SolutionAndMultipliers] {
-                assert_eq!(p.retry(status, start, 1e-5), Some(retry), "{status}");
-                // A first attempt that already used the retry's value: no repeat.
-                assert_eq!(p.retry(status, start, retry), None, "{status}");
+                for last in [false, true] {
+                    assert_eq!(p.retry(status, start, 1e-5, last), Some(retry), "{status}");
+                    // A first attempt that already used the retry's value: no repeat.
+                    assert_eq!(p.retry(status, start, retry, last), None, "{status}");
+                }
             }
-            // From the default guess, or with the user's mu_init: never.
-            assert_eq!(p.retry(status, Start::DefaultGuess, 1e-5), None);
+            // From the default guess: the last step only, at its own value,
+            // and not after a finding about the problem.
+            let guess = Start::DefaultGuess;
+            let finding = matches!(status, S::Infeasible | S::Unbounded);
+            let expected = (!finding).then_some(from_guess);
+            assert_eq!(p.retry(status, guess, 0.1, true), expected, "{status}");
+            assert_eq!(p.retry(status, guess, from_guess, true), None);
+            assert_eq!(p.retry(status, guess, 0.1, false), None);
+            // With the user's mu_init: never.
             let fixed = BarrierPolicy {
                 fixed: Some(1e-5),
                 ..p
             };
-            assert_eq!(fixed.retry(status, Start::Solution, 1e-5), None);
-            let none = BarrierPolicy { retry: None, ..p };
-            assert_eq!(none.retry(status, Start::Solution, 1e-5), None);
+            assert_eq!(fixed.retry(status, Start::Solution, 1e-5, true), None);
+            assert_eq!(fixed.retry(status, guess, 1e-5, true), None);
+            let none = BarrierPolicy {
+                retry: None,
+                retry_from_guess: None,
+                ..p
+            };
+            assert_eq!(none.retry(status, Start::Solution, 1e-5, true), None);
+            assert_eq!(none.retry(status, guess, 0.1, true), None);
         }
         for status in [S::Solved, S::MaxTime, S::StepTooSmall, S::Interrupted] {
-            assert_eq!(p.retry(status, Start::Solution, 1e-5), None, "{status}");
+            assert_eq!(
+                p.retry(status, Start::Solution, 1e-5, true),
+                None,
+                "{status}"
+            );
+            assert_eq!(
+                p.retry(status, Start::DefaultGuess, 0.1, true),
+                None,
+                "{status}"
+            );
         }
     }
 

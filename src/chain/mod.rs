@@ -413,7 +413,11 @@ pub fn run(
         let (mut sol, mut raw) = attempt(first_mu, obs).map_err(to_error)?;
         let mut mu_used = first_mu;
         let mut failed_attempt = None;
-        if let (Some(mu), false) = (opts.barrier.retry(sol.status, start, first_mu), stop_set()) {
+        if let (Some(mu), false) = (
+            opts.barrier
+                .retry(sol.status, start, first_mu, k + 1 == total),
+            stop_set(),
+        ) {
             obs.retrying(k, total, &sol, first_mu, mu);
             // The chain goes on from the second attempt.
             let (s2, r2) = attempt(mu, obs).map_err(to_error)?;
