@@ -245,26 +245,32 @@ fn a_finer_grid_is_reached_from_the_problems_own_in_steps_of_at_most_4x() {
     }
 }
 
-#[test]
-fn a_failed_step_from_a_previous_solution_is_tried_again_from_a_larger_barrier_parameter() {
-    // Four iterations are too few for either step: the first starts from the
-    // default guess (nothing to try again), the second from the first's
-    // solution, and is solved a second time from mu_init = 1e-4.
-    let (j, o) = solve("halfcircle.vdm", "halfcircle_mf_40", &["--max-iter", "4"]);
+/// The lines announcing a second attempt at a step, of a solve that did
+/// not converge (exit code 2).
+fn retries(o: &std::process::Output) -> Vec<String> {
     assert_eq!(
         o.status.code(),
         Some(2),
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    assert_eq!(j["status"].as_str(), Some("max_iterations"));
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    let again: Vec<&str> = stdout
+    String::from_utf8_lossy(&o.stdout)
         .lines()
         .filter(|l| l.contains("again from"))
-        .collect();
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn a_failed_step_from_a_previous_solution_is_tried_again_from_a_larger_barrier_parameter() {
+    // Four iterations are too few for either step: the first starts from the
+    // default guess (nothing to try again), the second from the first's
+    // solution, and is solved a second time from mu_init = 1e-4.
+    let (j, o) = solve("halfcircle.vdm", "halfcircle_mf_40", &["--max-iter", "4"]);
+    assert_eq!(j["status"].as_str(), Some("max_iterations"));
+    let stdout = String::from_utf8_lossy(&o.stdout);
     assert_eq!(
-        again,
+        retries(&o),
         ["[2/2] halfcircle_mf_40: max_iterations after 4 iterations from mu_init = 1e-5; again from the same start with mu_init = 1e-4"],
         "{stdout}"
     );
@@ -296,20 +302,10 @@ fn a_failed_one_step_problem_from_its_own_guess_is_tried_again_from_a_smaller_ba
         &["--max-iter", "4"],
     );
     assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let stdout = String::from_utf8_lossy(&o.stdout);
-    let again: Vec<&str> = stdout
-        .lines()
-        .filter(|l| l.contains("again from"))
-        .collect();
-    assert_eq!(
-        again,
+        retries(&o),
         ["[1/1] ring_lap: max_iterations after 4 iterations from mu_init = 1e-1; again from the same start with mu_init = 1e-2"],
-        "{stdout}"
+        "{}",
+        String::from_utf8_lossy(&o.stdout)
     );
     // The result file records both attempts.
     let step = &j["chain"][0];
