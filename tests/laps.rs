@@ -52,6 +52,15 @@ fn series(j: &serde_json::Value, n: &str) -> Vec<f64> {
         .collect()
 }
 
+/// The warnings of a result's last step (none when the file has no list).
+fn warnings(j: &serde_json::Value) -> Vec<String> {
+    let chain = j["chain"].as_array().unwrap();
+    chain[chain.len() - 1]["warnings"]
+        .as_array()
+        .map(|w| w.iter().map(|v| v.as_str().unwrap().to_string()).collect())
+        .unwrap_or_default()
+}
+
 /// `vdm check` of a source written to a temporary file: exit code, output.
 fn check(name: &str, text: &str) -> (i32, String) {
     let dir = std::env::temp_dir().join(format!("vdm-laps-check-{}", std::process::id()));
@@ -87,6 +96,21 @@ fn a_flying_lap_of_a_ring_keeps_to_the_inner_edge_at_the_grip_limit() {
     // The time is a state of the solution, from 0 to T.
     let time = series(&j, "time");
     assert!(time[0].abs() < 1e-9 && (time[time.len() - 1] - t).abs() < 1e-9);
+}
+
+#[test]
+fn a_mesh_coarser_than_the_track_is_solved_with_a_warning() {
+    // The ring on its own 100 intervals turns 3.6 degrees an interval: no
+    // warning. On 6 it turns 60 degrees within each: the result says so.
+    let j = solve("tests/fixtures/ring.vdm", "ring_lap", &[]);
+    assert_eq!(warnings(&j), Vec::<String>::new());
+    let j = solve("tests/fixtures/ring.vdm", "ring_lap", &["--nodes", "6"]);
+    let w = warnings(&j);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("the mesh is coarse for the track: the centre line turns by 60 degrees within the interval from s = "),
+        "{w:?}"
+    );
 }
 
 #[test]
@@ -244,6 +268,15 @@ fn a_coarse_flying_lap_of_catalunya_solves_from_no_guess() {
     // Within the track's widths at every node (less the margin).
     assert!(w.iter().all(|w| w.abs() < 9.0));
     assert!(u.iter().cloned().fold(0.0, f64::max) > 30.0);
+    // About 20 m an interval: the result says it is a sketch, and where the
+    // centre line turns most within one interval (the hairpin before the
+    // last sector, about 68 degrees).
+    let w = warnings(&j);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(
+        w[0].starts_with("the mesh is coarse for the track: the centre line turns by 68 degrees within the interval from s = 3490.3 m to 3510.3 m"),
+        "{w:?}"
+    );
 }
 
 #[test]

@@ -25,6 +25,7 @@ use crate::load::ModelSource;
 use crate::Error;
 
 mod barrier;
+mod mesh;
 mod plan;
 mod step;
 
@@ -382,6 +383,9 @@ pub fn run(
             },
         );
         let mut warnings = dae_warnings(model.as_ref(), &spec)?;
+        if k + 1 == total {
+            warnings.extend(mesh::coarse_mesh_warning(&spec));
+        }
         for w in &warnings {
             obs.warning(k, total, w);
         }
