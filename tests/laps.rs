@@ -270,11 +270,17 @@ fn a_coarse_flying_lap_of_catalunya_solves_from_no_guess() {
     assert!(u.iter().cloned().fold(0.0, f64::max) > 30.0);
     // About 20 m an interval: the result says it is a sketch, and where the
     // centre line turns most within one interval (the hairpin before the
-    // last sector, about 68 degrees).
+    // last sector, about 68 degrees); and its yaw rate rings from node to
+    // node (a mean second difference 1.88 times the first, 10 % of its
+    // range), as the chains' first steps may: they only seed the next.
     let w = warnings(&j);
-    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w.len(), 2, "{w:?}");
     assert!(
         w[0].starts_with("the mesh is coarse for the track: the centre line turns by 68 degrees within the interval from s = 3490.3 m to 3510.3 m"),
+        "{w:?}"
+    );
+    assert!(
+        w[1].starts_with("the solution rings: `r` alternates"),
         "{w:?}"
     );
 }

@@ -325,6 +325,28 @@ fn a_failed_one_step_problem_from_its_own_guess_is_tried_again_from_a_smaller_ba
 }
 
 #[test]
+fn a_solution_that_rings_from_node_to_node_says_so() {
+    // A lag of 1 ms on intervals of 50 ms: the trapezoidal rule's nodes
+    // alternate about zero; the Radau scheme's do not.
+    let file = "../tests/fixtures/stiff.vdm";
+    let warnings = |j: &serde_json::Value| -> Vec<String> {
+        j["chain"][0]["warnings"]
+            .as_array()
+            .map(|w| w.iter().map(|v| v.as_str().unwrap().to_string()).collect())
+            .unwrap_or_default()
+    };
+    let (j, _) = solve(file, "release", &[]);
+    assert_eq!(j["status"].as_str(), Some("solved"));
+    assert_eq!(
+        warnings(&j),
+        ["the solution rings: `x` alternates from node to node, a stiff mode that the trapezoidal scheme does not damp on intervals this long (the radau3 scheme, L-stable, damps it; shorter intervals resolve it)"]
+    );
+    let (j, _) = solve(file, "release", &["--scheme", "radau3"]);
+    assert_eq!(j["status"].as_str(), Some("solved"));
+    assert!(warnings(&j).is_empty(), "{:?}", warnings(&j));
+}
+
+#[test]
 fn usage_errors_exit_64_for_every_subcommand_and_never_2() {
     // 2 means "not converged"; a command line that cannot be parsed is
     // EX_USAGE (64), whichever the subcommand.

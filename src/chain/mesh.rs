@@ -1,12 +1,17 @@
-//! The warning of a chain's last step whose mesh cannot follow its track:
-//! in the spatial formulation, an interval within which the centre line
-//! turns by more than [`MAX_TURN_PER_INTERVAL`]. The chain's earlier steps
+//! The warnings of a chain's last step whose mesh cannot resolve its
+//! problem: in the spatial formulation, an interval within which the centre
+//! line turns by more than [`MAX_TURN_PER_INTERVAL`] (checked before the
+//! solve); and a solution whose states ring from node to node (after it).
+//! The chain's earlier steps
 //! are coarse by design (a lap's first step on about 20 m turns by up to
 //! 84 degrees an interval in Spielberg's hairpin) and only seed the next
 //! one; the last step is the result the user reads. This module reads the
 //! spec and the track; it changes nothing.
 
+use vdm_model::VarKind;
 use vdm_runtime::collocation::{FinalTime, OcpSpec};
+use vdm_runtime::model::Model;
+use vdm_runtime::solution::OcpSolution;
 
 /// The most the centre line may turn within one interval of a result's mesh
 /// (45 degrees). The reference laps' meshes of about 5 m stay below 30
@@ -60,4 +65,87 @@ pub(super) fn coarse_mesh_warning(spec: &OcpSpec) -> Option<String> {
             MAX_TURN_PER_INTERVAL.to_degrees()
         )
     })
+}
+
+/// A state whose node values reverse at least this much of their change
+/// at every node on average (the mean second difference over the mean
+/// first difference: 2 for a pure alternation, 0 for a straight line) ...
+const RINGING_RATIO: f64 = 1.8;
+
+/// ... with a mean change between neighbours of at least this part of its
+/// range: a stiff mode ringing from node to node, not rounding. The
+/// trapezoidal scheme's last iterates on the four-wheel laps of Brands
+/// Hatch and Catalunya have the yaw rate at 1.97 / 1.96 and 0.23 / 0.22;
+/// the solved laps and corner90 results measured (midpoint, Hermite-Simpson,
+/// Radau, and corner90 in the trapezoidal scheme) stay at or below 1.49
+/// (Monza, midpoint) with changes of 1-2 % of the range. The chains' coarse
+/// first steps may ring (Catalunya's single-track step on 20 m: the yaw
+/// rate at 1.88 and 0.10), which is one more reason to check the last step
+/// alone.
+const RINGING_STEP: f64 = 0.05;
+
+/// The warning for a last step whose solution rings: the states of `sol`
+/// (of `model`) that alternate from node to node, the worst first.
+pub(super) fn ringing_warning(model: &dyn Model, sol: &OcpSolution) -> Option<String> {
+    let mut ringing: Vec<(f64, &str)> = model
+        .info()
+        .vars
+        .iter()
+        .filter(|v| v.kind == VarKind::State)
+        .filter_map(|v| {
+            let x = sol.trajectory(&v.name)?;
+            let (ratio, step) = alternation(x)?;
+            (ratio > RINGING_RATIO && step > RINGING_STEP).then_some((ratio, v.name.as_ref()))
+        })
+        .collect();
+    ringing.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let names: Vec<String> = ringing.iter().map(|(_, n)| format!("`{n}`")).collect();
+    let (verb, most) = match names.len() {
+        0 => return None,
+        1 => ("alternates", String::new()),
+        _ => ("alternate", format!(" ({} most)", names[0])),
+    };
+    Some(format!(
+        "the solution rings: {} {verb} from node to node{most}, a stiff mode that the {} \
+         scheme does not damp on intervals this long (the radau3 scheme, L-stable, damps it; \
+         shorter intervals resolve it)",
+        names.join(", "),
+        sol.scheme
+    ))
+}
+
+/// The mean second difference of `x` over its mean first difference, and
+/// the mean first difference over the range; `None` for fewer than three
+/// values or a constant.
+fn alternation(x: &[f64]) -> Option<(f64, f64)> {
+    if x.len() < 3 {
+        return None;
+    }
+    let range = x.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - x.iter().copied().fold(f64::INFINITY, f64::min);
+    let d1: f64 = x.windows(2).map(|w| (w[1] - w[0]).abs()).sum::<f64>() / (x.len() - 1) as f64;
+    let d2: f64 = x
+        .windows(3)
+        .map(|w| (w[2] - 2.0 * w[1] + w[0]).abs())
+        .sum::<f64>()
+        / (x.len() - 2) as f64;
+    (range > 0.0 && d1 > 0.0 && range.is_finite()).then(|| (d2 / d1, d1 / range))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::alternation;
+
+    #[test]
+    fn an_alternation_is_two_and_a_line_zero() {
+        let zigzag: Vec<f64> = (0..20)
+            .map(|k| if k % 2 == 0 { 1.0 } else { -1.0 })
+            .collect();
+        let (ratio, step) = alternation(&zigzag).unwrap();
+        assert!((ratio - 2.0).abs() < 1e-12 && (step - 1.0).abs() < 1e-12);
+        let line: Vec<f64> = (0..20).map(|k| k as f64).collect();
+        let (ratio, step) = alternation(&line).unwrap();
+        assert!(ratio.abs() < 1e-12 && (step - 1.0 / 19.0).abs() < 1e-12);
+        assert_eq!(alternation(&[1.0, 1.0, 1.0]), None);
+    }
 }

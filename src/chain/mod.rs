@@ -428,6 +428,10 @@ pub fn run(
             failed_attempt = Some((first_mu, sol.status, sol.iterations));
             (sol, raw, mu_used) = (s2, r2, mu);
         }
+        if k + 1 == total {
+            sol.warnings
+                .extend(mesh::ringing_warning(model.as_ref(), &sol));
+        }
         for w in std::mem::take(&mut sol.warnings) {
             if !warnings.contains(&w) {
                 obs.warning(k, total, &w);
