@@ -46,8 +46,8 @@ pub struct BarrierPolicy {
     /// hangs on rounding: the own-model hairpin
     /// (`examples/own-model/models/hairpin.vdm`) failed from 4 of 9 starts
     /// (four schemes, five other guessed speeds) with 0.1, 2 with 1e-2, 3
-    /// with 1e-3 and 3 with 1, each time from other starts, and the retry at 1e-2
-    /// solved all 4 failures of 0.1. An earlier step hands its last iterate
+    /// with 1e-3 and 3 with 1, each time from other starts, and the retry
+    /// at 1e-2 solved all 4 failures of 0.1. An earlier step hands its last iterate
     /// to the next one instead: `corner90_lsd_s`'s kinematic step fails
     /// from 4 of 6 other speed profiles and its chain still ends solved,
     /// while a retry made those chains 1.2-2.6 times longer.

@@ -2,11 +2,11 @@
 //! problem: in the spatial formulation, an interval within which the centre
 //! line turns by more than [`MAX_TURN_PER_INTERVAL`] (checked before the
 //! solve); and a solution whose states ring from node to node (after it).
-//! The chain's earlier steps
-//! are coarse by design (a lap's first step on about 20 m turns by up to
-//! 84 degrees an interval in Spielberg's hairpin) and only seed the next
-//! one; the last step is the result the user reads. This module reads the
-//! spec and the track; it changes nothing.
+//! The chain's earlier steps are coarse by design (a lap's first step on
+//! about 20 m turns by up to 84 degrees an interval in Spielberg's hairpin)
+//! and only seed the next one; the last step is the result the user reads.
+//! This module reads the spec, its track and the solution; it changes
+//! nothing.
 
 use vdm_model::VarKind;
 use vdm_runtime::collocation::{FinalTime, OcpSpec};
@@ -18,7 +18,7 @@ use vdm_runtime::solution::OcpSolution;
 /// degrees an interval; on 10 m Spielberg's and Monza's hairpins turn by 51
 /// and 46 (docs/models.md: the mesh study puts Catalunya's 10 m lap 0.42 s
 /// from its 5 m one).
-pub(super) const MAX_TURN_PER_INTERVAL: f64 = std::f64::consts::FRAC_PI_4;
+const MAX_TURN_PER_INTERVAL: f64 = std::f64::consts::FRAC_PI_4;
 
 /// Curvature samples an interval (the midpoint rule on |kappa|).
 const SAMPLES: usize = 16;
@@ -26,7 +26,7 @@ const SAMPLES: usize = 16;
 /// The largest turn of the centre line within one interval of `spec`'s
 /// mesh (the integral of |kappa| over it, rad) with the interval's start and
 /// end in s; `None` outside the spatial formulation.
-pub(super) fn largest_turn(spec: &OcpSpec) -> Option<(f64, f64, f64)> {
+fn largest_turn(spec: &OcpSpec) -> Option<(f64, f64, f64)> {
     let sp = spec.spatial.as_ref()?;
     let FinalTime::Fixed(length) = spec.final_time else {
         return None;

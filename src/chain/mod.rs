@@ -382,8 +382,9 @@ pub fn run(
                 solver: opts.solver,
             },
         );
+        let final_step = k + 1 == total;
         let mut warnings = dae_warnings(model.as_ref(), &spec)?;
-        if k + 1 == total {
+        if final_step {
             warnings.extend(mesh::coarse_mesh_warning(&spec));
         }
         for w in &warnings {
@@ -418,8 +419,7 @@ pub fn run(
         let mut mu_used = first_mu;
         let mut failed_attempt = None;
         if let (Some(mu), false) = (
-            opts.barrier
-                .retry(sol.status, start, first_mu, k + 1 == total),
+            opts.barrier.retry(sol.status, start, first_mu, final_step),
             stop_set(),
         ) {
             obs.retrying(k, total, &sol, first_mu, mu);
@@ -428,7 +428,7 @@ pub fn run(
             failed_attempt = Some((first_mu, sol.status, sol.iterations));
             (sol, raw, mu_used) = (s2, r2, mu);
         }
-        if k + 1 == total {
+        if final_step {
             sol.warnings
                 .extend(mesh::ringing_warning(model.as_ref(), &sol));
         }
