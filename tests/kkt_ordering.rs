@@ -2,7 +2,9 @@
 //! transcription's stages are local (every constraint row spans at most
 //! two neighbouring mesh intervals), in every scheme; the factor in the
 //! stage-wise order is no larger than AMD's by more than a few percent, has
-//! the same inertia, and solves the same system to the same solution.
+//! the same inertia, and solves the same system to the same solution, on
+//! a grid small enough for one order and on one large enough for the order
+//! split in two halves.
 
 use std::path::PathBuf;
 
@@ -103,12 +105,25 @@ fn kkt(tr: &mut Transcription, staged: bool) -> KktMatrix {
 
 #[test]
 fn the_stage_wise_factor_is_as_small_and_solves_the_same_system() {
-    let (model, spec) = transcription_parts(100, None);
+    same_system(100, false);
+}
+
+#[test]
+fn a_large_system_is_split_in_two_halves_and_solves_the_same_system() {
+    same_system(400, true);
+}
+
+/// corner90_lsd's KKT matrix on `n_int` intervals in the stage-wise order
+/// (split in two halves or not, `split`) and in AMD's: factors of about the
+/// same size, the same inertia and the same refined solution.
+fn same_system(n_int: usize, split: bool) {
+    let (model, spec) = transcription_parts(n_int, None);
     let mut tr = Transcription::new(model.as_ref(), &spec).expect("transcription");
     let mut staged = kkt(&mut tr, true);
     let mut amd = kkt(&mut tr, false);
+    assert_eq!((staged.is_split(), amd.is_split()), (split, false));
     let (ls, la) = (staged.factor_len(), amd.factor_len());
-    eprintln!("factor entries at N = 100: stage-wise {ls}, AMD {la}");
+    eprintln!("factor entries at N = {n_int}: stage-wise {ls}, AMD {la}");
     assert!(
         (ls as f64) < 1.05 * la as f64,
         "stage-wise factor {ls} entries against AMD's {la}"

@@ -168,6 +168,7 @@ impl KktSystem {
             &pattern.l_ptr,
             &pattern.l_row,
             &pattern.pair_first,
+            pattern.split.map(|c| (c.first, c.separator)),
         )
         .map_err(|_| KktError::Symbolic)?;
         let mut dual = vec![false; dim];
@@ -553,6 +554,13 @@ impl KktMatrix {
     /// Dimension n + m.
     pub fn dim(&self) -> usize {
         self.0.dim
+    }
+
+    /// Whether the stage order is split in two halves (systems of 20,000
+    /// unknowns or more), which the factorisation and the solves treat on
+    /// two threads where the machine has them.
+    pub fn is_split(&self) -> bool {
+        self.0.ldlt.is_split()
     }
 
     /// Nonzeros of one triangle of the matrix (diagonal included).

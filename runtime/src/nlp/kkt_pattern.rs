@@ -14,6 +14,9 @@
 //! pair. The analysis runs once per solve and costs about as much as seven
 //! to ten factorisations, so every step is linear in the
 //! number of entries (counting sorts, no comparison sort of all entries).
+//! Systems of [`SPLIT_MIN_DIM`] unknowns or more get a split stage order:
+//! two halves of the horizon that no entry of L joins, which `ldlt.rs`
+//! factorises on two threads.
 //! This module only builds patterns; values live in `kkt.rs`.
 
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -26,7 +29,7 @@ use faer::sparse::{SymbolicSparseColMat, SymbolicSparseColMatRef};
 use faer::Side;
 
 use super::kkt::KktError;
-use super::stage_order::staged_order;
+use super::stage_order::{staged_order, Split};
 
 /// The permuted pattern, the index maps and the symbolic factorisation.
 pub(crate) struct KktPattern {
@@ -50,7 +53,17 @@ pub(crate) struct KktPattern {
     /// `pair_first[p]`: positions p and p + 1 are a constraint row and a
     /// variable of it, factorised together as one 2x2 pivot.
     pub pair_first: Vec<bool>,
+    /// The two halves of a split order (`stage_order.rs`), checked on L:
+    /// no entry of L joins them, and no 2x2 pivot straddles a cut.
+    pub split: Option<Split>,
 }
+
+/// Systems of at least this dimension with stages get a split order, whose
+/// two halves the factorisation and the solves may treat in parallel
+/// (`ldlt.rs`). It depends on the pattern alone, never on the machine, so
+/// that a solve gives the same bits on one core or two. Below it, the
+/// whole factorisation takes about a millisecond.
+pub(crate) const SPLIT_MIN_DIM: usize = 20_000;
 
 /// The entries of one triangle of the system, column and row of each, in
 /// source order: an entry's index is its source, diagonal entries first
@@ -160,8 +173,13 @@ fn full_rows(upper: &SymbolicSparseColMat<usize>) -> Result<[Vec<u32>; 4], KktEr
     Ok([ptr, col, slot, diag])
 }
 
+/// The elimination order, the first positions of the 2x2 pivots, and the
+/// cuts of a split order.
+type PairedOrder = (Vec<usize>, Vec<bool>, Option<Split>);
+
 /// The fill-reducing order of the unknowns of the unpermuted pattern `lower`
-/// and whether each position starts a 2x2 pivot.
+/// and whether each position starts a 2x2 pivot (and the cuts of a split
+/// stage order, `split`).
 ///
 /// AMD orders the whole pattern. The factorisation does not pivot, so an
 /// unknown whose diagonal is structurally zero (`zero_diag`: a constraint
@@ -180,14 +198,16 @@ fn paired_order(
     lower: &SymbolicSparseColMat<usize>,
     zero_diag: &[bool],
     stages: Option<&[Option<u32>]>,
-) -> Result<(Vec<usize>, Vec<bool>), KktError> {
+    split: bool,
+) -> Result<PairedOrder, KktError> {
     let dim = lower.ncols();
     // Neighbours of every unknown: its row of the whole symmetric pattern.
     let [ptr, col, _, _] = full_rows(lower)?;
     let (mut fwd, mut inv) = (vec![0usize; dim], vec![0usize; dim]);
+    let mut cut = None;
     match stages {
         Some(stage) if stage.len() == dim => {
-            fwd = staged_order(&ptr, &col, stage);
+            (fwd, cut) = staged_order(&ptr, &col, stage, split);
             for (p, &u) in fwd.iter().enumerate() {
                 inv[u] = p;
             }
@@ -234,7 +254,33 @@ fn paired_order(
             first.push(false);
         }
     }
-    Ok((order, first))
+    // The cuts where the paired order leaves each half (a partner may have
+    // moved in); `split_holds` checks them on L.
+    let cut = cut.map(|c| {
+        let part = |u: usize| (inv[u] >= c.first) as usize + (inv[u] >= c.separator) as usize;
+        let first = order.iter().take_while(|&&u| part(u) == 0).count();
+        let separator = first + order[first..].iter().take_while(|&&u| part(u) == 1).count();
+        Split { first, separator }
+    });
+    Ok((order, first, cut))
+}
+
+/// Whether no entry of L (`l_ptr`, `l_row`) joins the two halves of `split`
+/// and no pair straddles a cut: then each half's rows of L need no column
+/// of the other, and its columns no row of the other.
+fn split_holds(split: Split, l_ptr: &[usize], l_row: &[usize], pair_first: &[bool]) -> bool {
+    let Split { first, separator } = split;
+    let straddles = |c: usize| c > 0 && pair_first.get(c - 1).copied().unwrap_or(false);
+    0 < first
+        && first < separator
+        && separator <= pair_first.len()
+        && !straddles(first)
+        && !straddles(separator)
+        && (0..first).all(|j| {
+            l_row[l_ptr[j]..l_ptr[j + 1]]
+                .iter()
+                .all(|&i| i < first || i >= separator)
+        })
 }
 
 /// L's column structure with the first column of every pair given the
@@ -318,16 +364,30 @@ impl KktPattern {
             }
         }
         let (lower, _) = compress(dim, &entries);
+        let split = dim >= SPLIT_MIN_DIM;
         let stages = stages.filter(|s| s.len() == n).map(|s| {
             // A row takes the latest stage of its variables.
             let mut all = s.to_vec();
             all.resize(dim, None);
+            let mut earliest = vec![u32::MAX; m];
             for (&r, &c) in jac_rows.iter().zip(jac_cols) {
                 all[n + r] = all[n + r].max(s[c]);
+                earliest[r] = earliest[r].min(s[c].unwrap_or(u32::MAX));
+            }
+            // In a split order, a row that spans more than two stages (a
+            // periodic condition joins the first and the last) has none:
+            // it would join the halves.
+            if split {
+                for (r, &e) in earliest.iter().enumerate() {
+                    if all[n + r].is_some_and(|l| l > e.saturating_add(2)) {
+                        all[n + r] = None;
+                    }
+                }
             }
             all
         });
-        let (fwd, pair_first) = paired_order(n, &lower, &zero_diag, stages.as_deref())?;
+        let (fwd, pair_first, split) =
+            paired_order(n, &lower, &zero_diag, stages.as_deref(), split)?;
         let mut inv = vec![0usize; dim];
         for (p, &u) in fwd.iter().enumerate() {
             inv[u] = p;
@@ -354,6 +414,7 @@ impl KktPattern {
             }
             SymbolicCholeskyRaw::Supernodal(_) => return Err(KktError::Symbolic),
         };
+        let split = split.filter(|&c| split_holds(c, &l_ptr, &l_row, &pair_first));
         let dual_positions = (n..dim).map(|i| inv[i]).collect();
         Ok(Self {
             upper,
@@ -365,6 +426,7 @@ impl KktPattern {
             l_ptr,
             l_row,
             pair_first,
+            split,
         })
     }
 }

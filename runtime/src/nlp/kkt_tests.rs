@@ -396,3 +396,104 @@ fn zero_diagonal_unknowns_become_2x2_pivots() {
         .fold(0.0, f64::max);
     assert!(res < 1e-12, "residual {res:e} of the factor's own solve");
 }
+
+/// A periodic chain of `stages` stages (two states and a control each;
+/// `x[k+1] = x[k] + h (A x[k] + B u[k])`, the last states equal to the first
+/// ones): the Hessian diagonal, the Jacobian and every variable's stage, with
+/// the values.
+#[allow(clippy::type_complexity)]
+fn periodic_chain(
+    stages: usize,
+) -> (
+    usize,
+    usize,
+    [Vec<usize>; 2],
+    Vec<f64>,
+    [Vec<usize>; 2],
+    Vec<f64>,
+    Vec<Option<u32>>,
+) {
+    // Variables: x[k] (2) for k in 0..=stages, u[k] for k in 0..stages.
+    let x = |k: usize, i: usize| 3 * k + i;
+    let u = |k: usize| 3 * k + 2;
+    let n = 3 * stages + 2;
+    let m = 2 * stages + 2;
+    let mut stage = vec![None; n];
+    for k in 0..=stages {
+        // A node belongs to the interval it ends, as the grid's do.
+        let s = Some(k.saturating_sub(1) as u32);
+        stage[x(k, 0)] = s;
+        stage[x(k, 1)] = s;
+        if k < stages {
+            stage[u(k)] = Some(k as u32);
+        }
+    }
+    let (hr, hv): (Vec<usize>, Vec<f64>) = (0..n).map(|i| (i, 1.0 + 0.1 * (i % 7) as f64)).unzip();
+    let (mut jr, mut jc, mut jv) = (vec![], vec![], vec![]);
+    let h = 0.05;
+    for k in 0..stages {
+        let a = [[-0.3, 1.0 + 0.01 * (k % 5) as f64], [-2.0, -0.4]];
+        for i in 0..2 {
+            let r = 2 * k + i;
+            for (j, aij) in a[i].iter().enumerate() {
+                let diag = if i == j { -1.0 } else { 0.0 };
+                jr.push(r);
+                jc.push(x(k, j));
+                jv.push(diag - h * aij);
+            }
+            jr.push(r);
+            jc.push(x(k + 1, i));
+            jv.push(1.0);
+            jr.push(r);
+            jc.push(u(k));
+            jv.push(-h * [0.0, 1.0][i]);
+        }
+    }
+    for i in 0..2 {
+        let r = 2 * stages + i;
+        jr.extend([r, r]);
+        jc.extend([x(stages, i), x(0, i)]);
+        jv.extend([1.0, -1.0]);
+    }
+    (n, m, [hr.clone(), hr], hv, [jr, jc], jv, stage)
+}
+
+#[test]
+fn a_large_staged_system_splits_in_two_halves_with_the_same_solution_on_one_thread_or_two() {
+    let (n, m, [hr, hc], hv, [jr, jc], jv, stage) = periodic_chain(4100);
+    assert!(n + m >= super::super::kkt_pattern::SPLIT_MIN_DIM);
+    let mut split = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[], Some(&stage)).unwrap();
+    assert!(split.ldlt.is_split() && split.ldlt.has_long_rows());
+    let mut amd = KktSystem::new(n, m, &hr, &hc, &jr, &jc, &[], None).unwrap();
+    assert!(!amd.ldlt.is_split());
+    let rhs: Vec<f64> = (0..n + m).map(|i| (0.37 * i as f64).sin()).collect();
+    let solve = |kkt: &mut KktSystem| {
+        kkt.assemble(&hv, &vec![0.0; n], &jv);
+        let inertia = kkt.factorize(0.0, 0.0);
+        assert_eq!(
+            (inertia.positive, inertia.negative, inertia.zero),
+            (n, m, 0)
+        );
+        let mut sol = vec![0.0; n + m];
+        assert!(kkt.solve(&rhs, &mut sol, &settings()));
+        sol
+    };
+    // Both halves on two threads (where the machine has them), then on one
+    // (a pool's thread runs them in turn): the same bits.
+    let two = solve(&mut split);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let one = pool.install(|| solve(&mut split));
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&two), bits(&one));
+    // The same solution as through AMD's order.
+    let other = solve(&mut amd);
+    let err = two
+        .iter()
+        .zip(&other)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(err < 1e-9 * inf_norm(&other), "{err}");
+}

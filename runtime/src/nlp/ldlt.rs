@@ -24,6 +24,12 @@
 //! The few long rows of a periodic problem's factor are computed together
 //! (`ldlt/border.rs`), to the same bits.
 //!
+//! A split order (`stage_order.rs`) gives two ranges of rows, the two
+//! halves of the horizon, that need no column of each other: they are
+//! factorised on two threads (`both`), then the separator and the long rows
+//! on one. The arithmetic is fixed by the pattern, not by the threads, so a
+//! factor is the same to the bit on one core or two.
+//!
 //! This module knows only a compressed-column upper triangle and vectors;
 //! the KKT layout and the inertia correction live in `kkt.rs`.
 
@@ -67,6 +73,39 @@ pub(crate) struct Ldlt {
     work: Vec<f64>,
     /// The long rows, computed together (`border.rs`), if the pattern has them.
     border: Option<Border>,
+    /// The cuts of a split order (`kkt_pattern.rs`): rows `0..first` and
+    /// `first..separator` of L need no column of the other range, so the
+    /// two are factorised and solved in parallel, with the same arithmetic.
+    split: Option<(usize, usize)>,
+}
+
+/// The pattern's arrays that a range of rows of the factorisation reads.
+struct Rows<'a> {
+    a_ptr: &'a [u32],
+    a_row: &'a [u32],
+    a_val: &'a [f64],
+    shift: &'a [f64],
+    l_ptr: &'a [u32],
+    l_row: &'a [u32],
+    r_ptr: &'a [u32],
+    r_col: &'a [u32],
+    r_slot: &'a [u32],
+    kind: &'a [u8],
+    eps: f64,
+    delta: f64,
+}
+
+/// The part of the factor that a range of rows writes: positions from
+/// `base` on (D, D^{-1} and the work vector) and L's values from
+/// `l_ptr[base]` on (`lbase`).
+struct Part<'a> {
+    base: usize,
+    lbase: usize,
+    l_val: &'a mut [f64],
+    d: &'a mut [f64],
+    d_inv: &'a mut [f64],
+    d_inv_off: &'a mut [f64],
+    x: &'a mut [f64],
 }
 
 /// A 1x1 pivot.
@@ -143,6 +182,115 @@ fn to_u32(v: &[usize]) -> Result<Vec<u32>, LdltError> {
         .collect()
 }
 
+/// `a()` and `b()`, on two threads when the machine has them (`rayon`'s
+/// global pool has two threads or more: `RAYON_NUM_THREADS=1` turns this
+/// off) and the caller is not already one of a pool's (`vdm sweep` runs
+/// solves on every core), else one after the other.
+fn both<RA: Send, RB: Send>(
+    a: impl FnOnce() -> RA + Send,
+    b: impl FnOnce() -> RB + Send,
+) -> (RA, RB) {
+    // The global pool's size: the machine's cores, or RAYON_NUM_THREADS.
+    if rayon::current_thread_index().is_some() || rayon::current_num_threads() < 2 {
+        let ra = a();
+        return (ra, b());
+    }
+    std::thread::scope(|s| {
+        let hb = s.spawn(b);
+        let ra = a();
+        (
+            ra,
+            hb.join().unwrap_or_else(|e| std::panic::resume_unwind(e)),
+        )
+    })
+}
+
+/// Row `k` of L and its pivot, into `part` (which holds every position
+/// the row reads: its columns and their rows above `k`); `started`: the
+/// pivot and the first entry still to compute of a long row that the
+/// border's pass began (its work vector loaded), else the row starts from
+/// the matrix.
+fn factor_row(
+    r: &Rows<'_>,
+    p: &mut Part<'_>,
+    k: usize,
+    started: Option<(f64, usize)>,
+) -> Result<(), LdltError> {
+    let (b, lb) = (p.base, p.lbase);
+    let x = &mut *p.x;
+    let (mut d, r0) = match started {
+        Some(started) => started,
+        None => {
+            let (a0, a1) = (r.a_ptr[k] as usize, r.a_ptr[k + 1] as usize);
+            for (&i, &v) in r.a_row[a0..a1].iter().zip(&r.a_val[a0..a1]) {
+                x[i as usize - b] += v;
+            }
+            let d = x[k - b] + r.shift[k];
+            x[k - b] = 0.0;
+            (d, r.r_ptr[k] as usize)
+        }
+    };
+    // Row k of the second position of a pair: its last entry, at the
+    // first position, is the block's off-diagonal, not an entry of L.
+    let partner = (k > 0 && r.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
+    // L[k, j + 1] of a pair starting at j, computed with L[k, j].
+    let mut pending = 0.0;
+    let mut r1 = r.r_ptr[k + 1] as usize;
+    let mut off = 0.0;
+    if partner.is_some() {
+        r1 -= 1;
+        let j = r.r_col[r1] as usize;
+        off = x[j - b];
+        x[j - b] = 0.0;
+        p.l_val[r.r_slot[r1] as usize - lb] = 0.0;
+    }
+    for (&j, &slot) in r.r_col[r0..r1].iter().zip(&r.r_slot[r0..r1]) {
+        let (j, slot) = (j as usize, slot as usize);
+        let xj = x[j - b];
+        x[j - b] = 0.0;
+        let lkj = match r.kind[j] {
+            SINGLE => xj * p.d_inv[j - b],
+            PAIR_FIRST => {
+                let xn = x[j + 1 - b];
+                pending = p.d_inv_off[j - b] * xj + p.d_inv[j + 1 - b] * xn;
+                p.d_inv[j - b] * xj + p.d_inv_off[j - b] * xn
+            }
+            _ => pending,
+        };
+        let p0 = r.l_ptr[j] as usize;
+        for (&i, &lij) in r.l_row[p0..slot].iter().zip(&p.l_val[p0 - lb..slot - lb]) {
+            x[i as usize - b] -= lij * xj;
+        }
+        d -= lkj * xj;
+        p.l_val[slot - lb] = lkj;
+    }
+    let (eps, delta) = (r.eps, r.delta);
+    if let Some(q) = partner {
+        let (inv, lambda) = invert_block(p.d[q - b], off, d, eps, delta).ok_or(LdltError::Pivot)?;
+        p.d_inv[q - b] = inv[0];
+        p.d_inv[k - b] = inv[1];
+        p.d_inv_off[q - b] = inv[2];
+        p.d[q - b] = lambda[0];
+        p.d[k - b] = lambda[1];
+        return Ok(());
+    }
+    if r.kind[k] == PAIR_FIRST {
+        // The block's first diagonal entry; inverted with the next row.
+        p.d[k - b] = d;
+        return Ok(());
+    }
+    if delta > 0.0 && d.abs() <= eps {
+        d = if d < 0.0 { -delta } else { delta };
+    }
+    if d == 0.0 || !d.is_finite() {
+        return Err(LdltError::Pivot);
+    }
+    p.d[k - b] = d;
+    p.d_inv[k - b] = d.recip();
+    p.d_inv_off[k - b] = 0.0;
+    Ok(())
+}
+
 impl Ldlt {
     /// The factor of the `n x n` matrix whose upper triangle has column
     /// pointers `a_ptr` and rows `a_row` (sorted, diagonal included), with
@@ -150,12 +298,15 @@ impl Ldlt {
     /// (`l_ptr`, `l_row`: each column's diagonal first, then rows ascending).
     /// `pair_first[p]` makes positions p and p + 1 one 2x2 pivot; the
     /// column of p must then hold p + 1 and every row of the column of p + 1.
+    /// `split`: the cuts `(first, separator)` of two ranges of rows that
+    /// need no column of each other (checked by the caller on L).
     pub fn new(
         a_ptr: &[usize],
         a_row: &[usize],
         l_ptr: &[usize],
         l_row: &[usize],
         pair_first: &[bool],
+        split: Option<(usize, usize)>,
     ) -> Result<Self, LdltError> {
         let n = a_ptr.len().saturating_sub(1);
         if l_ptr.len() != n + 1
@@ -221,6 +372,17 @@ impl Ldlt {
             })
             .collect();
         let border = Border::find(n, &count, &r_col, &kind);
+        // The long rows' pass must come after both ranges.
+        let mut border = border;
+        let split = split.filter(|&(first, separator)| {
+            0 < first
+                && first < separator
+                && separator <= n
+                && border.as_ref().is_none_or(|b| b.first_row >= separator)
+        });
+        if let (Some(b), Some((first, separator))) = (border.as_mut(), split) {
+            b.set_split(first, separator);
+        }
         Ok(Self {
             n,
             a_ptr: to_u32(a_ptr)?,
@@ -237,6 +399,7 @@ impl Ldlt {
             d_inv_off: vec![0.0; n],
             work: vec![0.0; n],
             border,
+            split,
         })
     }
 
@@ -245,6 +408,17 @@ impl Ldlt {
     fn without_border(mut self) -> Self {
         self.border = None;
         self
+    }
+
+    /// Whether the factor is split into two halves factorised in parallel.
+    pub fn is_split(&self) -> bool {
+        self.split.is_some()
+    }
+
+    /// Whether the factor has long rows computed together (`border.rs`).
+    #[cfg(test)]
+    pub fn has_long_rows(&self) -> bool {
+        self.border.is_some()
     }
 
     /// Stored entries of L, diagonal (D) included.
@@ -273,99 +447,103 @@ impl Ldlt {
         if a_val.len() != self.a_row.len() || shift.len() != self.n {
             return Err(LdltError::Pattern);
         }
-        let (eps, delta) = (eps.abs(), delta.abs());
-        let x = &mut self.work[..];
-        x.iter_mut().for_each(|v| *v = 0.0);
-        for k in 0..self.n {
-            if let Some(b) = self.border.as_mut().filter(|b| b.first_row == k) {
+        let Self {
+            n,
+            a_ptr,
+            a_row,
+            l_ptr,
+            l_row,
+            l_val,
+            r_ptr,
+            r_col,
+            r_slot,
+            kind,
+            d,
+            d_inv,
+            d_inv_off,
+            work,
+            border,
+            split,
+        } = self;
+        let rows = Rows {
+            a_ptr,
+            a_row,
+            a_val,
+            shift,
+            l_ptr,
+            l_row,
+            r_ptr,
+            r_col,
+            r_slot,
+            kind,
+            eps: eps.abs(),
+            delta: delta.abs(),
+        };
+        work.iter_mut().for_each(|v| *v = 0.0);
+        let mut start = 0;
+        if let Some((first, separator)) = *split {
+            // Two ranges that need no column of each other, on two threads
+            // when the pool has them; the arithmetic is the same either way.
+            let (lf, ls) = (l_ptr[first] as usize, l_ptr[separator] as usize);
+            let (la, lb) = l_val[..ls].split_at_mut(lf);
+            let (da, db) = d[..separator].split_at_mut(first);
+            let (ia, ib) = d_inv[..separator].split_at_mut(first);
+            let (oa, ob) = d_inv_off[..separator].split_at_mut(first);
+            let (xa, xb) = work[..separator].split_at_mut(first);
+            let mut pa = Part {
+                base: 0,
+                lbase: 0,
+                l_val: la,
+                d: da,
+                d_inv: ia,
+                d_inv_off: oa,
+                x: xa,
+            };
+            let mut pb = Part {
+                base: first,
+                lbase: lf,
+                l_val: lb,
+                d: db,
+                d_inv: ib,
+                d_inv_off: ob,
+                x: xb,
+            };
+            let (ra, rb) = both(
+                || (0..first).try_for_each(|k| factor_row(&rows, &mut pa, k, None)),
+                || (first..separator).try_for_each(|k| factor_row(&rows, &mut pb, k, None)),
+            );
+            ra.and(rb)?;
+            start = separator;
+        }
+        for k in start..*n {
+            if let Some(b) = border.as_mut().filter(|b| b.first_row == k) {
                 b.pass(Columns {
-                    a_ptr: &self.a_ptr,
-                    a_row: &self.a_row,
+                    a_ptr,
+                    a_row,
                     a_val,
-                    l_ptr: &self.l_ptr,
-                    l_row: &self.l_row,
-                    l_val: &mut self.l_val,
-                    kind: &self.kind,
-                    d_inv: &self.d_inv,
-                    d_inv_off: &self.d_inv_off,
+                    l_ptr,
+                    l_row,
+                    l_val,
+                    kind,
+                    d_inv,
+                    d_inv_off,
                     shift,
                 });
             }
-            let long = self
-                .border
-                .as_mut()
-                .and_then(|b| Some(b.load(b.long_index(k)?, k, x)));
             // A long row starts as the border's pass left it.
-            let (mut d, r0) = match long {
-                Some(started) => started,
-                None => {
-                    let (a0, a1) = (self.a_ptr[k] as usize, self.a_ptr[k + 1] as usize);
-                    for (&i, &v) in self.a_row[a0..a1].iter().zip(&a_val[a0..a1]) {
-                        x[i as usize] += v;
-                    }
-                    let d = x[k] + shift[k];
-                    x[k] = 0.0;
-                    (d, self.r_ptr[k] as usize)
-                }
+            let started = border
+                .as_mut()
+                .and_then(|b| Some(b.load(b.long_index(k)?, k, work)));
+            let mut part = Part {
+                base: 0,
+                lbase: 0,
+                l_val,
+                d,
+                d_inv,
+                d_inv_off,
+                x: work,
             };
-            // Row k of the second position of a pair: its last entry, at the
-            // first position, is the block's off-diagonal, not an entry of L.
-            let partner = (k > 0 && self.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
-            // L[k, j + 1] of a pair starting at j, computed with L[k, j].
-            let mut pending = 0.0;
-            let mut r1 = self.r_ptr[k + 1] as usize;
-            let mut off = 0.0;
-            if partner.is_some() {
-                r1 -= 1;
-                let j = self.r_col[r1] as usize;
-                off = x[j];
-                x[j] = 0.0;
-                self.l_val[self.r_slot[r1] as usize] = 0.0;
-            }
-            for (&j, &slot) in self.r_col[r0..r1].iter().zip(&self.r_slot[r0..r1]) {
-                let (j, slot) = (j as usize, slot as usize);
-                let xj = x[j];
-                x[j] = 0.0;
-                let lkj = match self.kind[j] {
-                    SINGLE => xj * self.d_inv[j],
-                    PAIR_FIRST => {
-                        let xn = x[j + 1];
-                        pending = self.d_inv_off[j] * xj + self.d_inv[j + 1] * xn;
-                        self.d_inv[j] * xj + self.d_inv_off[j] * xn
-                    }
-                    _ => pending,
-                };
-                let p0 = self.l_ptr[j] as usize;
-                for (&i, &lij) in self.l_row[p0..slot].iter().zip(&self.l_val[p0..slot]) {
-                    x[i as usize] -= lij * xj;
-                }
-                d -= lkj * xj;
-                self.l_val[slot] = lkj;
-            }
-            if let Some(p) = partner {
-                let (inv, lambda) =
-                    invert_block(self.d[p], off, d, eps, delta).ok_or(LdltError::Pivot)?;
-                self.d_inv[p] = inv[0];
-                self.d_inv[k] = inv[1];
-                self.d_inv_off[p] = inv[2];
-                self.d[p] = lambda[0];
-                self.d[k] = lambda[1];
-                continue;
-            }
-            if self.kind[k] == PAIR_FIRST {
-                // The block's first diagonal entry; inverted with the next row.
-                self.d[k] = d;
-                continue;
-            }
-            if delta > 0.0 && d.abs() <= eps {
-                d = if d < 0.0 { -delta } else { delta };
-            }
-            if d == 0.0 || !d.is_finite() {
-                return Err(LdltError::Pivot);
-            }
-            self.d[k] = d;
-            self.d_inv[k] = d.recip();
-            self.d_inv_off[k] = 0.0;
+            factor_row(&rows, &mut part, k, started)?;
         }
         Ok(())
     }
@@ -502,17 +680,46 @@ impl Ldlt {
         }
     }
 
-    /// Overwrites `x` with the solution of L D L^T x = x.
+    /// Overwrites `x` with the solution of L D L^T x = x. With a split
+    /// factor, the two halves' columns are solved on two threads, the
+    /// second half's updates of the rows after both summed apart and added
+    /// after the first's (the same bits on one thread or two).
     pub fn solve_in_place(&self, x: &mut [f64]) {
-        for j in 0..self.n {
-            let xj = x[j];
-            if xj != 0.0 {
-                let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-                for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
-                    x[i as usize] -= l * xj;
-                }
+        let n = self.n;
+        let x = &mut x[..n];
+        let Some((first, separator)) = self.split else {
+            self.forward(0..n, x, 0, &mut [], n);
+            self.scale(x);
+            self.backward(0..n, x);
+            return;
+        };
+        {
+            let (xa, rest) = x.split_at_mut(first);
+            let (xb, xt) = rest.split_at_mut(separator - first);
+            let mut tb = vec![0.0; xt.len()];
+            both(
+                || self.forward(0..first, xa, 0, xt, separator),
+                || self.forward(first..separator, xb, first, &mut tb, separator),
+            );
+            for (a, b) in xt.iter_mut().zip(&tb) {
+                *a += b;
             }
         }
+        self.forward(separator..n, x, 0, &mut [], n);
+        self.scale(x);
+        self.backward(separator..n, x);
+        // Each half reads its own entries and the rows after both.
+        let (xa, rest) = x.split_at_mut(first);
+        let (xb, xt) = rest.split_at_mut(separator - first);
+        let xt = &*xt;
+        both(
+            || self.backward_part(0..first, xa, 0, xt, separator),
+            || self.backward_part(first..separator, xb, first, xt, separator),
+        );
+    }
+
+    /// x = D^{-1} x.
+    fn scale(&self, x: &mut [f64]) {
         let mut j = 0;
         while j < self.n {
             if self.kind[j] == PAIR_FIRST {
@@ -526,9 +733,74 @@ impl Ldlt {
                 j += 1;
             }
         }
-        for j in (0..self.n).rev() {
+    }
+
+    /// The forward substitution of `cols`: each column's updates of the rows
+    /// below `hi_base` in `lo` (from row `lo_base`), of the others in `hi`.
+    fn forward(
+        &self,
+        cols: std::ops::Range<usize>,
+        lo: &mut [f64],
+        lo_base: usize,
+        hi: &mut [f64],
+        hi_base: usize,
+    ) {
+        for j in cols {
+            let xj = lo[j - lo_base];
+            if xj != 0.0 {
+                let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+                let rows = &self.l_row[p0..p1];
+                let cut = rows.partition_point(|&i| (i as usize) < hi_base);
+                for (&i, &l) in rows[..cut].iter().zip(&self.l_val[p0..p0 + cut]) {
+                    lo[i as usize - lo_base] -= l * xj;
+                }
+                for (&i, &l) in rows[cut..].iter().zip(&self.l_val[p0 + cut..p1]) {
+                    hi[i as usize - hi_base] -= l * xj;
+                }
+            }
+        }
+    }
+
+    /// The backward substitution of `cols` (descending) over all of `x`.
+    fn backward(&self, cols: std::ops::Range<usize>, x: &mut [f64]) {
+        for j in cols.rev() {
             let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
             x[j] -= sparse_dot(&self.l_row[p0..p1], &self.l_val[p0..p1], x);
+        }
+    }
+
+    /// The backward substitution of one half's `cols`: its own entries in
+    /// `own` (from row `base`), the rows from `hi_base` on, already solved,
+    /// in `hi`.
+    fn backward_part(
+        &self,
+        cols: std::ops::Range<usize>,
+        own: &mut [f64],
+        base: usize,
+        hi: &[f64],
+        hi_base: usize,
+    ) {
+        for j in cols.rev() {
+            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
+            let rows = &self.l_row[p0..p1];
+            let cut = rows.partition_point(|&i| (i as usize) < hi_base);
+            let mut acc = 0.0;
+            for (&i, &l) in rows[cut..].iter().zip(&self.l_val[p0 + cut..p1]) {
+                acc += l * hi[i as usize - hi_base];
+            }
+            let (r, v) = (&rows[..cut], &self.l_val[p0..p0 + cut]);
+            let mut sum = [0.0f64; 4];
+            let (rc, vc) = (r.chunks_exact(4), v.chunks_exact(4));
+            let (rr, vr) = (rc.remainder(), vc.remainder());
+            for (i, v) in rc.zip(vc) {
+                for k in 0..4 {
+                    sum[k] += v[k] * own[i[k] as usize - base];
+                }
+            }
+            for (&i, &v) in rr.iter().zip(vr) {
+                sum[0] += v * own[i as usize - base];
+            }
+            own[j - base] -= ((sum[0] + sum[1]) + (sum[2] + sum[3])) + acc;
         }
     }
 }
@@ -578,7 +850,7 @@ mod tests {
         };
         let mut first = vec![false; n];
         pairs.iter().for_each(|&j| first[j] = true);
-        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx(), &first).unwrap();
+        let f = Ldlt::new(&ptr, &rows, s.col_ptr(), s.row_idx(), &first, None).unwrap();
         (f, vals)
     }
 
@@ -698,11 +970,19 @@ mod tests {
     fn a_pattern_that_is_not_a_factor_is_rejected() {
         // L's structure must start each column with its diagonal.
         assert_eq!(
-            Ldlt::new(&[0, 1, 3], &[0, 0, 1], &[0, 1, 2], &[1, 1], &[false; 2]).err(),
+            Ldlt::new(
+                &[0, 1, 3],
+                &[0, 0, 1],
+                &[0, 1, 2],
+                &[1, 1],
+                &[false; 2],
+                None
+            )
+            .err(),
             Some(LdltError::Pattern)
         );
         assert_eq!(
-            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1], &[false]).err(),
+            Ldlt::new(&[0, 1], &[0], &[0, 1, 2], &[0, 1], &[false], None).err(),
             Some(LdltError::Pattern)
         );
     }

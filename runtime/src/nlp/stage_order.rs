@@ -22,7 +22,20 @@
 /// duplicates) with `stage[u]` the stage of unknown u (`None`: none):
 /// stages in descending order, minimum degree within a stage, the
 /// unstaged last.
-pub(crate) fn staged_order(ptr: &[u32], col: &[u32], stage: &[Option<u32>]) -> Vec<usize> {
+///
+/// With `split`, the horizon is cut at its middle stage m into two halves
+/// that are eliminated independently of each other ([`Split`]): the stages
+/// after m in descending order, then the stages before m in ascending
+/// order, then stage m (the separator), then the unstaged. Descending, a
+/// stage hands the one before it only the states they share; ascending, an
+/// unknown with a neighbour in a later stage (the state node that ends an
+/// interval) waits for that stage, so that the interface stays as small.
+pub(crate) fn staged_order(
+    ptr: &[u32],
+    col: &[u32],
+    stage: &[Option<u32>],
+    split: bool,
+) -> (Vec<usize>, Option<Split>) {
     let dim = stage.len();
     let mut adj: Vec<Vec<u32>> = (0..dim)
         .map(|u| {
@@ -40,15 +53,58 @@ pub(crate) fn staged_order(ptr: &[u32], col: &[u32], stage: &[Option<u32>]) -> V
     let mut by_stage: Vec<(u32, usize)> =
         (0..dim).filter_map(|u| stage[u].map(|s| (s, u))).collect();
     by_stage.sort_unstable_by_key(|&(s, u)| (std::cmp::Reverse(s), u));
+    let mut buckets: Vec<(u32, Vec<usize>)> = Vec::new();
+    for &(s, u) in &by_stage {
+        match buckets.last_mut() {
+            Some((t, b)) if *t == s => b.push(u),
+            _ => buckets.push((s, vec![u])),
+        }
+    }
+    // The separator's index among the buckets (descending), when the
+    // halves on either side have at least two stages each.
+    let sep = split
+        .then_some(buckets.len() / 2)
+        .filter(|&m| m >= 2 && buckets.len() - m >= 3);
+    if let Some(m) = sep {
+        // After the separator in descending order: the stages before it.
+        let mut earlier = buckets.split_off(m);
+        let middle = earlier.remove(0);
+        earlier.reverse();
+        buckets.append(&mut earlier);
+        buckets.push(middle);
+    }
+    let first_ascending = sep;
+    let last_ascending = sep.map(|_| buckets.len() - 1);
     let mut order = Vec::with_capacity(dim);
     let mut mark = vec![u32::MAX; dim];
     let mut mass = Vec::new();
     let mut gone = vec![false; dim];
-    let mut begin = 0;
-    while begin < by_stage.len() {
-        let s = by_stage[begin].0;
-        let end = begin + by_stage[begin..].partition_point(|e| e.0 == s);
-        let mut cand: Vec<usize> = by_stage[begin..end].iter().map(|e| e.1).collect();
+    let mut member = vec![usize::MAX; dim];
+    let mut carry: Vec<usize> = Vec::new();
+    let mut cut = (0, 0);
+    for (b, (s, bucket)) in buckets.iter().enumerate() {
+        if Some(b) == first_ascending {
+            cut.0 = order.len();
+        }
+        if Some(b) == last_ascending {
+            cut.1 = order.len();
+        }
+        let mut cand: Vec<usize> = std::mem::take(&mut carry);
+        cand.extend(bucket.iter().copied());
+        if first_ascending.is_some_and(|f| b >= f) && last_ascending.is_some_and(|l| b < l) {
+            // Ascending: what touches a later stage waits for it.
+            let later = |u: usize| {
+                col[ptr[u] as usize..ptr[u + 1] as usize]
+                    .iter()
+                    .any(|&v| stage[v as usize].is_some_and(|t| t > *s))
+            };
+            let (wait, now): (Vec<usize>, Vec<usize>) = cand.into_iter().partition(|&u| later(u));
+            carry = wait;
+            cand = now;
+        }
+        for &u in &cand {
+            member[u] = b;
+        }
         while !cand.is_empty() {
             let k = (0..cand.len())
                 .min_by_key(|&k| (adj[cand[k]].len(), cand[k]))
@@ -67,7 +123,7 @@ pub(crate) fn staged_order(ptr: &[u32], col: &[u32], stage: &[Option<u32>]) -> V
             mass.extend(
                 nbrs.iter()
                     .map(|&a| a as usize)
-                    .filter(|&a| stage[a] == Some(s) && adj[a].len() + 1 == nbrs.len()),
+                    .filter(|&a| member[a] == b && !gone[a] && adj[a].len() + 1 == nbrs.len()),
             );
             if !mass.is_empty() {
                 for &a in &mass {
@@ -83,10 +139,24 @@ pub(crate) fn staged_order(ptr: &[u32], col: &[u32], stage: &[Option<u32>]) -> V
                 }
             }
         }
-        begin = end;
     }
     order.extend((0..dim).filter(|&u| stage[u].is_none()));
-    order
+    let split = sep.map(|_| Split {
+        first: cut.0,
+        separator: cut.1,
+    });
+    (order, split)
+}
+
+/// Where a split order's parts begin: positions `0..first` are the later
+/// half, `first..separator` the earlier one (no unknown of either is a
+/// neighbour of the other's), the rest the separator and the unstaged.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Split {
+    /// The first position of the earlier half.
+    pub first: usize,
+    /// The first position after both halves.
+    pub separator: usize,
 }
 
 /// Makes `list`, the neighbours of `a`, into (`list` ∪ `nbrs`) without `a`
@@ -138,7 +208,10 @@ mod tests {
         edges.extend((0..5).map(|u| (u, 5)));
         let (ptr, col) = rows(6, &edges);
         let stage = [Some(0), Some(0), Some(1), Some(1), Some(2), None];
-        assert_eq!(staged_order(&ptr, &col, &stage), vec![4, 3, 2, 0, 1, 5]);
+        assert_eq!(
+            staged_order(&ptr, &col, &stage, false).0,
+            vec![4, 3, 2, 0, 1, 5]
+        );
     }
 
     #[test]
@@ -147,7 +220,46 @@ mod tests {
         let (ptr, col) = rows(5, &[(0, 1), (0, 2), (0, 3), (3, 4)]);
         // The leaves 1 and 2, then the centre (degree 1 by then), then
         // the tail; the centre first would join its leaves.
-        assert_eq!(staged_order(&ptr, &col, &[Some(0); 5]), vec![1, 2, 0, 3, 4]);
+        assert_eq!(
+            staged_order(&ptr, &col, &[Some(0); 5], false).0,
+            vec![1, 2, 0, 3, 4]
+        );
+    }
+
+    #[test]
+    fn a_split_order_eliminates_both_halves_towards_the_middle_stage() {
+        // A chain of 7 stages: unknown 2s is the stage's own, 2s + 1 the
+        // node that ends it (a neighbour of the next stage's own unknown).
+        let mut edges = vec![];
+        for s in 0..7u32 {
+            edges.push((2 * s, 2 * s + 1));
+            if s < 6 {
+                edges.push((2 * s + 1, 2 * s + 2));
+            }
+        }
+        edges.push((14, 0));
+        edges.push((14, 13));
+        let (ptr, col) = rows(15, &edges);
+        let mut stage: Vec<Option<u32>> = (0..14).map(|u| Some(u / 2)).collect();
+        stage.push(None);
+        let (order, split) = staged_order(&ptr, &col, &stage, true);
+        // Stages 6, 5, 4 descending; then 0, 1, 2 ascending, each node
+        // waiting for the next stage; then stage 3 with the node of stage 2;
+        // the unstaged last.
+        assert_eq!(
+            split,
+            Some(Split {
+                first: 6,
+                separator: 11
+            })
+        );
+        assert_eq!(&order[..6], &[13, 12, 11, 10, 9, 8]);
+        assert_eq!(&order[6..11], &[0, 1, 2, 3, 4]);
+        let mut middle = order[11..14].to_vec();
+        middle.sort_unstable();
+        assert_eq!((middle, order[14]), (vec![5, 6, 7], 14));
+        // Too short a chain is not split.
+        assert_eq!(staged_order(&ptr, &col, &[Some(0); 15], true).1, None);
     }
 
     #[test]

@@ -15,7 +15,7 @@
 //! This module knows the factor's arrays only through [`Columns`]; the
 //! factorisation's loop and its pivots live in `ldlt.rs`.
 
-use super::{PAIR_FIRST, SINGLE};
+use super::{both, PAIR_FIRST, SINGLE};
 
 /// Rows at least this long (and [`LONG_ROW_FACTOR`] times the average) are long.
 const LONG_ROW_MIN: usize = 256;
@@ -64,6 +64,38 @@ pub(super) struct Border {
     /// A pass began and its rows did not all finish (a failed
     /// factorisation): `y` must be cleared before the next.
     dirty: bool,
+    /// The cuts of a split factor (`ldlt.rs`): the pass over the columns of
+    /// each half runs on its own thread, the second half's updates of the
+    /// rows after both halves summed apart in `y_split` and added after.
+    split: Option<(usize, usize)>,
+    /// The second half's work vectors of the rows from the separator on.
+    y_split: Vec<f64>,
+}
+
+/// The work vectors that one sweep over columns updates: rows below
+/// `hi_base` in `lo` (from row `lo_base`), the others in `hi`; L's values
+/// from slot `lbase` in `l_val`.
+struct Target<'a> {
+    lo: &'a mut [f64],
+    lo_base: usize,
+    hi: &'a mut [f64],
+    hi_base: usize,
+    l_val: &'a mut [f64],
+    lbase: usize,
+}
+
+impl<'a> Target<'a> {
+    /// Every row's work vector (`y`, `n` rows) and all of L's values.
+    fn whole(y: &'a mut [f64], l_val: &'a mut [f64], n: usize) -> Self {
+        Target {
+            lo: y,
+            lo_base: 0,
+            hi: &mut [],
+            hi_base: n,
+            l_val,
+            lbase: 0,
+        }
+    }
 }
 
 impl Border {
@@ -125,7 +157,19 @@ impl Border {
             y: vec![0.0; n * width],
             d: vec![0.0; width],
             dirty: false,
+            split: None,
+            y_split: Vec::new(),
         })
+    }
+
+    /// Runs the pass over each half of a split factor on its own thread
+    /// (`first`, `separator`: the cuts, both at or before `first_row`).
+    pub fn set_split(&mut self, first: usize, separator: usize) {
+        let n = self.y.len() / self.width;
+        if 0 < first && first < separator && separator <= self.first_row {
+            self.split = Some((first, separator));
+            self.y_split = vec![0.0; (n - separator) * self.width];
+        }
     }
 
     /// The index of `k` among the long rows, if it is one.
@@ -147,13 +191,11 @@ impl Border {
     }
 
     fn pass_fixed<const W: usize>(&mut self, f: Columns<'_>) {
-        fn at<const W: usize>(y: &mut [f64], i: usize) -> &mut [f64; W] {
-            (&mut y[i * W..(i + 1) * W]).try_into().expect("W values")
-        }
         if self.dirty {
             self.y.iter_mut().for_each(|v| *v = 0.0);
         }
         self.dirty = true;
+        let n = self.y.len() / W;
         let y = &mut self.y;
         let mut d = [0.0f64; W];
         // Each long row's column of the matrix (its upper triangle), its
@@ -162,59 +204,70 @@ impl Border {
             let k = k as usize;
             let (a0, a1) = (f.a_ptr[k] as usize, f.a_ptr[k + 1] as usize);
             for (&i, &v) in f.a_row[a0..a1].iter().zip(&f.a_val[a0..a1]) {
-                at::<W>(y, i as usize)[b] += v;
+                y[i as usize * W + b] += v;
             }
-            let yk = at::<W>(y, k);
-            d[b] = yk[b] + f.shift[k];
-            yk[b] = 0.0;
+            d[b] = y[k * W + b] + f.shift[k];
+            y[k * W + b] = 0.0;
         }
-        let first_row = self.first_row as u32;
-        let mut pending = [0.0f64; W];
-        for &j in &self.cols {
-            let j = j as usize;
-            let yj = *at::<W>(y, j);
-            *at::<W>(y, j) = [0.0; W];
-            let mut l = [0.0f64; W];
-            match f.kind[j] {
-                SINGLE => {
-                    for b in 0..W {
-                        l[b] = yj[b] * f.d_inv[j];
-                    }
-                }
-                PAIR_FIRST => {
-                    let yn = *at::<W>(y, j + 1);
-                    for b in 0..W {
-                        pending[b] = f.d_inv_off[j] * yj[b] + f.d_inv[j + 1] * yn[b];
-                        l[b] = f.d_inv[j] * yj[b] + f.d_inv_off[j] * yn[b];
-                    }
-                }
-                _ => l = pending,
-            }
-            let (p0, p1) = (f.l_ptr[j] as usize, f.l_ptr[j + 1] as usize);
-            let tail = f.l_row[p0..p1].partition_point(|&i| i < first_row);
-            for (&i, &lij) in f.l_row[p0..p0 + tail].iter().zip(&f.l_val[p0..p0 + tail]) {
-                let yi = at::<W>(y, i as usize);
-                for b in 0..W {
-                    yi[b] -= lij * yj[b];
-                }
-            }
-            // The long rows of this column: their entries are this column's
-            // l, and each updates the later long rows' work vectors (its
-            // own and the earlier rows' positions are never read).
-            for s in p0 + tail..p1 {
-                let i = f.l_row[s] as usize;
-                let bi = self.index[i - self.first_row] as usize;
-                let lij = l[bi];
-                f.l_val[s] = lij;
-                let yi = at::<W>(y, i);
-                for b in 0..W {
-                    yi[b] -= lij * yj[b];
-                }
+        let read = Read {
+            l_ptr: f.l_ptr,
+            l_row: f.l_row,
+            kind: f.kind,
+            d_inv: f.d_inv,
+            d_inv_off: f.d_inv_off,
+            index: &self.index,
+            first_row: self.first_row,
+        };
+        let Some((first, separator)) = self.split else {
+            sweep::<W>(&read, &self.cols, Target::whole(y, f.l_val, n), &mut d);
+            self.d[..W].copy_from_slice(&d);
+            return;
+        };
+        let cols = &self.cols;
+        let ca = cols.partition_point(|&j| (j as usize) < first);
+        let cb = cols.partition_point(|&j| (j as usize) < separator);
+        let (lf, ls) = (f.l_ptr[first] as usize, f.l_ptr[separator] as usize);
+        {
+            let (ya, rest) = y.split_at_mut(first * W);
+            let (yb, yt) = rest.split_at_mut((separator - first) * W);
+            let (la, rest) = f.l_val.split_at_mut(lf);
+            let lb = &mut rest[..ls - lf];
+            let ys = &mut self.y_split[..];
+            let mut ds = [0.0f64; W];
+            let (read, d, ds_ref) = (&read, &mut d, &mut ds);
+            both(
+                || {
+                    let t = Target {
+                        lo: ya,
+                        lo_base: 0,
+                        hi: &mut *yt,
+                        hi_base: separator,
+                        l_val: la,
+                        lbase: 0,
+                    };
+                    sweep::<W>(read, &cols[..ca], t, d)
+                },
+                || {
+                    let t = Target {
+                        lo: yb,
+                        lo_base: first,
+                        hi: &mut *ys,
+                        hi_base: separator,
+                        l_val: lb,
+                        lbase: lf,
+                    };
+                    sweep::<W>(read, &cols[ca..cb], t, ds_ref)
+                },
+            );
+            for (a, b) in yt.iter_mut().zip(self.y_split.iter_mut()) {
+                *a += *b;
+                *b = 0.0;
             }
             for b in 0..W {
-                d[b] -= l[b] * yj[b];
+                d[b] += ds[b];
             }
         }
+        sweep::<W>(&read, &cols[cb..], Target::whole(y, f.l_val, n), &mut d);
         self.d[..W].copy_from_slice(&d);
     }
 
@@ -235,6 +288,98 @@ impl Border {
             self.dirty = false;
         }
         (self.d[b], self.resume[b] as usize)
+    }
+}
+
+/// What a sweep over columns reads of the factor.
+struct Read<'a> {
+    l_ptr: &'a [u32],
+    l_row: &'a [u32],
+    kind: &'a [u8],
+    d_inv: &'a [f64],
+    d_inv_off: &'a [f64],
+    index: &'a [u8],
+    first_row: usize,
+}
+
+/// Row `i`'s work vectors minus `lij` times `yj`: in `lo` (from its row
+/// `lo.1`) below row `hi.1`, in `hi` from there.
+fn update<const W: usize>(
+    lo: (&mut [f64], usize),
+    hi: (&mut [f64], usize),
+    i: usize,
+    lij: f64,
+    yj: &[f64; W],
+) {
+    let (v, at) = if i < hi.1 {
+        (lo.0, i - lo.1)
+    } else {
+        (hi.0, i - hi.1)
+    };
+    let yi: &mut [f64; W] = (&mut v[at * W..(at + 1) * W]).try_into().expect("W values");
+    for b in 0..W {
+        yi[b] -= lij * yj[b];
+    }
+}
+
+/// The pass over `cols` (ascending): each column's entries of the long
+/// rows from their work vectors, then its updates of the later rows' work
+/// vectors and of the pivots `d`.
+fn sweep<const W: usize>(f: &Read<'_>, cols: &[u32], t: Target<'_>, d: &mut [f64; W]) {
+    let Target {
+        lo,
+        lo_base,
+        hi,
+        hi_base,
+        l_val,
+        lbase,
+    } = t;
+    fn at<const W: usize>(v: &mut [f64], i: usize) -> &mut [f64; W] {
+        (&mut v[i * W..(i + 1) * W]).try_into().expect("W values")
+    }
+    let first_row = f.first_row as u32;
+    let mut pending = [0.0f64; W];
+    for &j in cols {
+        let j = j as usize;
+        let yj = *at::<W>(lo, j - lo_base);
+        *at::<W>(lo, j - lo_base) = [0.0; W];
+        let mut l = [0.0f64; W];
+        match f.kind[j] {
+            SINGLE => {
+                for b in 0..W {
+                    l[b] = yj[b] * f.d_inv[j];
+                }
+            }
+            PAIR_FIRST => {
+                let yn = *at::<W>(lo, j + 1 - lo_base);
+                for b in 0..W {
+                    pending[b] = f.d_inv_off[j] * yj[b] + f.d_inv[j + 1] * yn[b];
+                    l[b] = f.d_inv[j] * yj[b] + f.d_inv_off[j] * yn[b];
+                }
+            }
+            _ => l = pending,
+        }
+        let (p0, p1) = (f.l_ptr[j] as usize, f.l_ptr[j + 1] as usize);
+        let tail = f.l_row[p0..p1].partition_point(|&i| i < first_row);
+        for (&i, &lij) in f.l_row[p0..p0 + tail]
+            .iter()
+            .zip(&l_val[p0 - lbase..p0 + tail - lbase])
+        {
+            update::<W>((lo, lo_base), (hi, hi_base), i as usize, lij, &yj);
+        }
+        // The long rows of this column: their entries are this column's
+        // l, and each updates the later long rows' work vectors (its
+        // own and the earlier rows' positions are never read).
+        for s in p0 + tail..p1 {
+            let i = f.l_row[s] as usize;
+            let bi = f.index[i - f.first_row] as usize;
+            let lij = l[bi];
+            l_val[s - lbase] = lij;
+            update::<W>((lo, lo_base), (hi, hi_base), i, lij, &yj);
+        }
+        for b in 0..W {
+            d[b] -= l[b] * yj[b];
+        }
     }
 }
 
