@@ -14,7 +14,9 @@
 //! the shared states; within a stage, by exact minimum degree on the
 //! elimination graph (which counts the fill the later stages left). The
 //! unknowns of no stage come last, in their own order, and are left out of
-//! the graph (as AMD leaves out dense rows). The pattern is all this
+//! the graph (as AMD leaves out dense rows). Split, the order cuts the
+//! horizon at its middle stage into two halves that no entry of L joins, so
+//! that they can be factorised in parallel. The pattern is all this
 //! module sees; pairing and the symbolic analysis stay in `kkt_pattern.rs`.
 
 /// The elimination order of the `dim` unknowns of the symmetric pattern

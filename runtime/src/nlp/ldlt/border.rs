@@ -12,6 +12,11 @@
 //! arithmetic is the row-by-row one, operation for operation and in the
 //! same order, so the factor is the same to the bit.
 //!
+//! In a split factor (`ldlt.rs`) the pass over each half's columns runs on
+//! its own thread: the second half's updates of the rows after both are
+//! summed apart and added to the first half's, in that order whatever the
+//! threads.
+//!
 //! This module knows the factor's arrays only through [`Columns`]; the
 //! factorisation's loop and its pivots live in `ldlt.rs`.
 
