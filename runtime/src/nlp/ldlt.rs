@@ -182,16 +182,26 @@ fn to_u32(v: &[usize]) -> Result<Vec<u32>, LdltError> {
         .collect()
 }
 
-/// `a()` and `b()`, on two threads when the machine has them (`rayon`'s
-/// global pool has two threads or more: `RAYON_NUM_THREADS=1` turns this
-/// off) and the caller is not already one of a pool's (`vdm sweep` runs
-/// solves on every core), else one after the other.
+/// `a()` and `b()`, on two threads when the machine has them
+/// (`RAYON_NUM_THREADS=1` turns this off) and the caller is not already
+/// one of a rayon pool's (`vdm sweep` runs solves on every core), else one
+/// after the other.
 fn both<RA: Send, RB: Send>(
     a: impl FnOnce() -> RA + Send,
     b: impl FnOnce() -> RB + Send,
 ) -> (RA, RB) {
-    // The global pool's size: the machine's cores, or RAYON_NUM_THREADS.
-    if rayon::current_thread_index().is_some() || rayon::current_num_threads() < 2 {
+    // The machine's cores, or RAYON_NUM_THREADS as rayon reads it (0: the
+    // cores), read once; rayon's global pool is left alone, for the caller
+    // to configure.
+    static THREADS: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    let threads = *THREADS.get_or_init(|| {
+        std::env::var("RAYON_NUM_THREADS")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0)
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+    });
+    if threads < 2 || rayon::current_thread_index().is_some() {
         let ra = a();
         return (ra, b());
     }
