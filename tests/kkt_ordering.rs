@@ -105,25 +105,37 @@ fn kkt(tr: &mut Transcription, staged: bool) -> KktMatrix {
 
 #[test]
 fn the_stage_wise_factor_is_as_small_and_solves_the_same_system() {
-    same_system(100, false);
+    same_system(100, None, false, true);
 }
 
 #[test]
 fn a_large_system_is_split_in_two_halves_and_solves_the_same_system() {
-    same_system(400, true);
+    // At the default point the other schemes' matrices on 400 intervals are
+    // singular to working precision: AMD's and the stage-wise solutions,
+    // each refined to the tolerance, differ by 1e10-1e11 (the trapezoidal
+    // and Hermite-Simpson ones as much with the order unsplit). Their split
+    // factors are checked for inertia and the refined residual.
+    for scheme in Scheme::ALL {
+        same_system(400, Some(scheme), true, scheme == Scheme::Midpoint);
+    }
 }
 
-/// corner90_lsd's KKT matrix on `n_int` intervals in the stage-wise order
-/// (split in two halves or not, `split`) and in AMD's: factors of about the
-/// same size, the same inertia and the same refined solution.
-fn same_system(n_int: usize, split: bool) {
-    let (model, spec) = transcription_parts(n_int, None);
+/// corner90_lsd's KKT matrix on `n_int` intervals of `scheme` in the
+/// stage-wise order (split in two halves or not, `split`) and in AMD's:
+/// factors of about the same size, the same inertia, refined solves that
+/// reach the tolerance, and (with `compare`) the same solution.
+fn same_system(n_int: usize, scheme: Option<Scheme>, split: bool, compare: bool) {
+    let (model, spec) = transcription_parts(n_int, scheme);
     let mut tr = Transcription::new(model.as_ref(), &spec).expect("transcription");
     let mut staged = kkt(&mut tr, true);
     let mut amd = kkt(&mut tr, false);
-    assert_eq!((staged.is_split(), amd.is_split()), (split, false));
+    assert_eq!(
+        (staged.is_split(), amd.is_split()),
+        (split, false),
+        "{scheme:?}"
+    );
     let (ls, la) = (staged.factor_len(), amd.factor_len());
-    eprintln!("factor entries at N = {n_int}: stage-wise {ls}, AMD {la}");
+    eprintln!("factor entries at N = {n_int} ({scheme:?}): stage-wise {ls}, AMD {la}");
     assert!(
         (ls as f64) < 1.05 * la as f64,
         "stage-wise factor {ls} entries against AMD's {la}"
@@ -136,6 +148,9 @@ fn same_system(n_int: usize, split: bool) {
     let (mut xs, mut xa) = (vec![0.0; rhs.len()], vec![0.0; rhs.len()]);
     assert!(staged.solve_refined(&rhs, &mut xs, &settings));
     assert!(amd.solve_refined(&rhs, &mut xa, &settings));
+    if !compare {
+        return;
+    }
     let scale = xa.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     let diff = xs
         .iter()
