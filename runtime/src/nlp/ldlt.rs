@@ -30,12 +30,16 @@
 //! on one. The arithmetic is fixed by the pattern, not by the threads, so a
 //! factor is the same to the bit on one core or two.
 //!
+//! One row's arithmetic is `ldlt/rows.rs`, the solves `ldlt/solve.rs`.
 //! This module knows only a compressed-column upper triangle and vectors;
 //! the KKT layout and the inertia correction live in `kkt.rs`.
 
 mod border;
+mod rows;
+mod solve;
 
 use border::{Border, Columns};
+use rows::{factor_row, Part, Rows};
 
 /// Why a factor could not be set up or computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,35 +81,6 @@ pub(crate) struct Ldlt {
     /// `first..separator` of L need no column of the other range, so the
     /// two are factorised and solved in parallel, with the same arithmetic.
     split: Option<(usize, usize)>,
-}
-
-/// The pattern's arrays that a range of rows of the factorisation reads.
-struct Rows<'a> {
-    a_ptr: &'a [u32],
-    a_row: &'a [u32],
-    a_val: &'a [f64],
-    shift: &'a [f64],
-    l_ptr: &'a [u32],
-    l_row: &'a [u32],
-    r_ptr: &'a [u32],
-    r_col: &'a [u32],
-    r_slot: &'a [u32],
-    kind: &'a [u8],
-    eps: f64,
-    delta: f64,
-}
-
-/// The part of the factor that a range of rows writes: positions from
-/// `base` on (D, D^{-1} and the work vector) and L's values from
-/// `l_ptr[base]` on (`lbase`).
-struct Part<'a> {
-    base: usize,
-    lbase: usize,
-    l_val: &'a mut [f64],
-    d: &'a mut [f64],
-    d_inv: &'a mut [f64],
-    d_inv_off: &'a mut [f64],
-    x: &'a mut [f64],
 }
 
 /// A 1x1 pivot.
@@ -215,92 +190,6 @@ fn both<RA: Send, RB: Send>(
     })
 }
 
-/// Row `k` of L and its pivot, into `part` (which holds every position
-/// the row reads: its columns and their rows above `k`); `started`: the
-/// pivot and the first entry still to compute of a long row that the
-/// border's pass began (its work vector loaded), else the row starts from
-/// the matrix.
-fn factor_row(
-    r: &Rows<'_>,
-    p: &mut Part<'_>,
-    k: usize,
-    started: Option<(f64, usize)>,
-) -> Result<(), LdltError> {
-    let (b, lb) = (p.base, p.lbase);
-    let x = &mut *p.x;
-    let (mut d, r0) = match started {
-        Some(started) => started,
-        None => {
-            let (a0, a1) = (r.a_ptr[k] as usize, r.a_ptr[k + 1] as usize);
-            for (&i, &v) in r.a_row[a0..a1].iter().zip(&r.a_val[a0..a1]) {
-                x[i as usize - b] += v;
-            }
-            let d = x[k - b] + r.shift[k];
-            x[k - b] = 0.0;
-            (d, r.r_ptr[k] as usize)
-        }
-    };
-    // Row k of the second position of a pair: its last entry, at the
-    // first position, is the block's off-diagonal, not an entry of L.
-    let partner = (k > 0 && r.kind[k - 1] == PAIR_FIRST).then(|| k - 1);
-    // L[k, j + 1] of a pair starting at j, computed with L[k, j].
-    let mut pending = 0.0;
-    let mut r1 = r.r_ptr[k + 1] as usize;
-    let mut off = 0.0;
-    if partner.is_some() {
-        r1 -= 1;
-        let j = r.r_col[r1] as usize;
-        off = x[j - b];
-        x[j - b] = 0.0;
-        p.l_val[r.r_slot[r1] as usize - lb] = 0.0;
-    }
-    for (&j, &slot) in r.r_col[r0..r1].iter().zip(&r.r_slot[r0..r1]) {
-        let (j, slot) = (j as usize, slot as usize);
-        let xj = x[j - b];
-        x[j - b] = 0.0;
-        let lkj = match r.kind[j] {
-            SINGLE => xj * p.d_inv[j - b],
-            PAIR_FIRST => {
-                let xn = x[j + 1 - b];
-                pending = p.d_inv_off[j - b] * xj + p.d_inv[j + 1 - b] * xn;
-                p.d_inv[j - b] * xj + p.d_inv_off[j - b] * xn
-            }
-            _ => pending,
-        };
-        let p0 = r.l_ptr[j] as usize;
-        for (&i, &lij) in r.l_row[p0..slot].iter().zip(&p.l_val[p0 - lb..slot - lb]) {
-            x[i as usize - b] -= lij * xj;
-        }
-        d -= lkj * xj;
-        p.l_val[slot - lb] = lkj;
-    }
-    let (eps, delta) = (r.eps, r.delta);
-    if let Some(q) = partner {
-        let (inv, lambda) = invert_block(p.d[q - b], off, d, eps, delta).ok_or(LdltError::Pivot)?;
-        p.d_inv[q - b] = inv[0];
-        p.d_inv[k - b] = inv[1];
-        p.d_inv_off[q - b] = inv[2];
-        p.d[q - b] = lambda[0];
-        p.d[k - b] = lambda[1];
-        return Ok(());
-    }
-    if r.kind[k] == PAIR_FIRST {
-        // The block's first diagonal entry; inverted with the next row.
-        p.d[k - b] = d;
-        return Ok(());
-    }
-    if delta > 0.0 && d.abs() <= eps {
-        d = if d < 0.0 { -delta } else { delta };
-    }
-    if d == 0.0 || !d.is_finite() {
-        return Err(LdltError::Pivot);
-    }
-    p.d[k - b] = d;
-    p.d_inv[k - b] = d.recip();
-    p.d_inv_off[k - b] = 0.0;
-    Ok(())
-}
-
 impl Ldlt {
     /// The factor of the `n x n` matrix whose upper triangle has column
     /// pointers `a_ptr` and rows `a_row` (sorted, diagonal included), with
@@ -381,9 +270,8 @@ impl Ldlt {
                 }
             })
             .collect();
-        let border = Border::find(n, &count, &r_col, &kind);
+        let mut border = Border::find(n, &count, &r_col, &kind);
         // The long rows' pass must come after both ranges.
-        let mut border = border;
         let split = split.filter(|&(first, separator)| {
             0 < first
                 && first < separator
@@ -580,237 +468,6 @@ impl Ldlt {
                 }
             }
             y[j] += acc;
-        }
-    }
-
-    /// [`Ldlt::solve_in_place`] for `k` right-hand sides at once, `x`
-    /// interleaved (entry `i` of right-hand side `c` at `x[i * k + c]`): L is
-    /// read once for all of them.
-    pub fn solve_block_in_place(&self, x: &mut [f64], k: usize) {
-        match k {
-            1 => return self.solve_in_place(x),
-            8 => return self.solve_block_fixed::<8>(x),
-            4 => return self.solve_block_fixed::<4>(x),
-            _ => {}
-        }
-        let mut xj = vec![0.0; k];
-        for j in 0..self.n {
-            xj.copy_from_slice(&x[j * k..(j + 1) * k]);
-            if xj.iter().all(|v| *v == 0.0) {
-                continue;
-            }
-            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
-                let xi = &mut x[i as usize * k..(i as usize + 1) * k];
-                for (a, b) in xi.iter_mut().zip(&xj) {
-                    *a -= l * b;
-                }
-            }
-        }
-        let mut j = 0;
-        while j < self.n {
-            if self.kind[j] == PAIR_FIRST {
-                let off = self.d_inv_off[j];
-                for c in 0..k {
-                    let (a, b) = (x[j * k + c], x[(j + 1) * k + c]);
-                    x[j * k + c] = self.d_inv[j] * a + off * b;
-                    x[(j + 1) * k + c] = off * a + self.d_inv[j + 1] * b;
-                }
-                j += 2;
-            } else {
-                let d = self.d_inv[j];
-                x[j * k..(j + 1) * k].iter_mut().for_each(|v| *v *= d);
-                j += 1;
-            }
-        }
-        for j in (0..self.n).rev() {
-            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-            xj.iter_mut().for_each(|v| *v = 0.0);
-            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
-                let xi = &x[i as usize * k..(i as usize + 1) * k];
-                for (a, b) in xj.iter_mut().zip(xi) {
-                    *a += l * b;
-                }
-            }
-            for (a, b) in x[j * k..(j + 1) * k].iter_mut().zip(&xj) {
-                *a -= b;
-            }
-        }
-    }
-
-    /// [`Ldlt::solve_block_in_place`] for `K` known at compile time: the
-    /// right-hand sides of one row are a `[f64; K]`, so each update of a
-    /// row is one vector operation.
-    fn solve_block_fixed<const K: usize>(&self, x: &mut [f64]) {
-        fn row<const K: usize>(x: &mut [f64], i: usize) -> &mut [f64; K] {
-            (&mut x[i * K..(i + 1) * K]).try_into().expect("K entries")
-        }
-        for j in 0..self.n {
-            let xj = *row::<K>(x, j);
-            if xj.iter().all(|v| *v == 0.0) {
-                continue;
-            }
-            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
-                let xi = row::<K>(x, i as usize);
-                for c in 0..K {
-                    xi[c] -= l * xj[c];
-                }
-            }
-        }
-        let mut j = 0;
-        while j < self.n {
-            if self.kind[j] == PAIR_FIRST {
-                let (off, d0, d1) = (self.d_inv_off[j], self.d_inv[j], self.d_inv[j + 1]);
-                let (a, b) = (*row::<K>(x, j), *row::<K>(x, j + 1));
-                for c in 0..K {
-                    row::<K>(x, j)[c] = d0 * a[c] + off * b[c];
-                    row::<K>(x, j + 1)[c] = off * a[c] + d1 * b[c];
-                }
-                j += 2;
-            } else {
-                let d = self.d_inv[j];
-                row::<K>(x, j).iter_mut().for_each(|v| *v *= d);
-                j += 1;
-            }
-        }
-        for j in (0..self.n).rev() {
-            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-            let mut acc = [0.0; K];
-            for (&i, &l) in self.l_row[p0..p1].iter().zip(&self.l_val[p0..p1]) {
-                let xi = row::<K>(x, i as usize);
-                for c in 0..K {
-                    acc[c] += l * xi[c];
-                }
-            }
-            let xj = row::<K>(x, j);
-            for c in 0..K {
-                xj[c] -= acc[c];
-            }
-        }
-    }
-
-    /// Overwrites `x` with the solution of L D L^T x = x. With a split
-    /// factor, the two halves' columns are solved on two threads, the
-    /// second half's updates of the rows after both summed apart and added
-    /// after the first's (the same bits on one thread or two).
-    pub fn solve_in_place(&self, x: &mut [f64]) {
-        let n = self.n;
-        let x = &mut x[..n];
-        let Some((first, separator)) = self.split else {
-            self.forward(0..n, x, 0, &mut [], n);
-            self.scale(x);
-            self.backward(0..n, x);
-            return;
-        };
-        {
-            let (xa, rest) = x.split_at_mut(first);
-            let (xb, xt) = rest.split_at_mut(separator - first);
-            let mut tb = vec![0.0; xt.len()];
-            both(
-                || self.forward(0..first, xa, 0, xt, separator),
-                || self.forward(first..separator, xb, first, &mut tb, separator),
-            );
-            for (a, b) in xt.iter_mut().zip(&tb) {
-                *a += b;
-            }
-        }
-        self.forward(separator..n, x, 0, &mut [], n);
-        self.scale(x);
-        self.backward(separator..n, x);
-        // Each half reads its own entries and the rows after both.
-        let (xa, rest) = x.split_at_mut(first);
-        let (xb, xt) = rest.split_at_mut(separator - first);
-        let xt = &*xt;
-        both(
-            || self.backward_part(0..first, xa, 0, xt, separator),
-            || self.backward_part(first..separator, xb, first, xt, separator),
-        );
-    }
-
-    /// x = D^{-1} x.
-    fn scale(&self, x: &mut [f64]) {
-        let mut j = 0;
-        while j < self.n {
-            if self.kind[j] == PAIR_FIRST {
-                let (a, b) = (x[j], x[j + 1]);
-                let off = self.d_inv_off[j];
-                x[j] = self.d_inv[j] * a + off * b;
-                x[j + 1] = off * a + self.d_inv[j + 1] * b;
-                j += 2;
-            } else {
-                x[j] *= self.d_inv[j];
-                j += 1;
-            }
-        }
-    }
-
-    /// The forward substitution of `cols`: each column's updates of the rows
-    /// below `hi_base` in `lo` (from row `lo_base`), of the others in `hi`.
-    fn forward(
-        &self,
-        cols: std::ops::Range<usize>,
-        lo: &mut [f64],
-        lo_base: usize,
-        hi: &mut [f64],
-        hi_base: usize,
-    ) {
-        for j in cols {
-            let xj = lo[j - lo_base];
-            if xj != 0.0 {
-                let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-                let rows = &self.l_row[p0..p1];
-                let cut = rows.partition_point(|&i| (i as usize) < hi_base);
-                for (&i, &l) in rows[..cut].iter().zip(&self.l_val[p0..p0 + cut]) {
-                    lo[i as usize - lo_base] -= l * xj;
-                }
-                for (&i, &l) in rows[cut..].iter().zip(&self.l_val[p0 + cut..p1]) {
-                    hi[i as usize - hi_base] -= l * xj;
-                }
-            }
-        }
-    }
-
-    /// The backward substitution of `cols` (descending) over all of `x`.
-    fn backward(&self, cols: std::ops::Range<usize>, x: &mut [f64]) {
-        for j in cols.rev() {
-            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-            x[j] -= sparse_dot(&self.l_row[p0..p1], &self.l_val[p0..p1], x);
-        }
-    }
-
-    /// The backward substitution of one half's `cols`: its own entries in
-    /// `own` (from row `base`), the rows from `hi_base` on, already solved,
-    /// in `hi`.
-    fn backward_part(
-        &self,
-        cols: std::ops::Range<usize>,
-        own: &mut [f64],
-        base: usize,
-        hi: &[f64],
-        hi_base: usize,
-    ) {
-        for j in cols.rev() {
-            let (p0, p1) = (self.l_ptr[j] as usize, self.l_ptr[j + 1] as usize);
-            let rows = &self.l_row[p0..p1];
-            let cut = rows.partition_point(|&i| (i as usize) < hi_base);
-            let mut acc = 0.0;
-            for (&i, &l) in rows[cut..].iter().zip(&self.l_val[p0 + cut..p1]) {
-                acc += l * hi[i as usize - hi_base];
-            }
-            let (r, v) = (&rows[..cut], &self.l_val[p0..p0 + cut]);
-            let mut sum = [0.0f64; 4];
-            let (rc, vc) = (r.chunks_exact(4), v.chunks_exact(4));
-            let (rr, vr) = (rc.remainder(), vc.remainder());
-            for (i, v) in rc.zip(vc) {
-                for k in 0..4 {
-                    sum[k] += v[k] * own[i[k] as usize - base];
-                }
-            }
-            for (&i, &v) in rr.iter().zip(vr) {
-                sum[0] += v * own[i as usize - base];
-            }
-            own[j - base] -= ((sum[0] + sum[1]) + (sum[2] + sum[3])) + acc;
         }
     }
 }

@@ -75,8 +75,8 @@ pub(crate) fn staged_order(
         buckets.append(&mut earlier);
         buckets.push(middle);
     }
-    let first_ascending = sep;
-    let last_ascending = sep.map(|_| buckets.len() - 1);
+    // The buckets of the earlier half, ascending; the separator after them.
+    let ascending = sep.map(|m| m..buckets.len() - 1);
     let mut order = Vec::with_capacity(dim);
     let mut mark = vec![u32::MAX; dim];
     let mut mass = Vec::new();
@@ -85,15 +85,17 @@ pub(crate) fn staged_order(
     let mut carry: Vec<usize> = Vec::new();
     let mut cut = (0, 0);
     for (b, (s, bucket)) in buckets.iter().enumerate() {
-        if Some(b) == first_ascending {
-            cut.0 = order.len();
-        }
-        if Some(b) == last_ascending {
-            cut.1 = order.len();
+        if let Some(r) = &ascending {
+            if b == r.start {
+                cut.0 = order.len();
+            }
+            if b == r.end {
+                cut.1 = order.len();
+            }
         }
         let mut cand: Vec<usize> = std::mem::take(&mut carry);
         cand.extend(bucket.iter().copied());
-        if first_ascending.is_some_and(|f| b >= f) && last_ascending.is_some_and(|l| b < l) {
+        if ascending.as_ref().is_some_and(|r| r.contains(&b)) {
             // Ascending: what touches a later stage waits for it.
             let later = |u: usize| {
                 col[ptr[u] as usize..ptr[u + 1] as usize]
