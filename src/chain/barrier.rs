@@ -54,7 +54,9 @@ pub struct BarrierPolicy {
     pub retry_from_guess: Option<f64>,
     /// Steps from a solution of another model or a file try the exact
     /// Newton step (`delta_w = 0`) at every iteration, as IPOPT does
-    /// (`Settings::perturb_skip_zero_above` infinite for them), instead of
+    /// (`Settings::perturb_skip_zero_above` infinite for them; only the
+    /// trials after one with a large surplus of negative eigenvalues are
+    /// skipped, `Settings::perturb_zero_skips_max`), instead of
     /// the collocation preset's skip of that trial after a large
     /// perturbation, which is for starts far from a minimum (the kinematic
     /// step from the centre line). Measured in docs/performance.md ("What

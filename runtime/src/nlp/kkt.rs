@@ -83,6 +83,11 @@ pub(crate) struct KktSystem {
     pub delta_w_last: f64,
     /// Whether the last factorisation needed delta_c.
     pub delta_c_last: bool,
+    /// Negative eigenvalues beyond m at the last delta_w = 0 trial (0 when
+    /// it succeeded or failed otherwise).
+    zero_surplus: usize,
+    /// delta_w = 0 trials skipped since then.
+    zero_skips: usize,
     /// Inertia of the last numeric factorisation.
     pub inertia: Inertia,
     /// Time spent assembling.
@@ -195,6 +200,8 @@ impl KktSystem {
             delta_c: 0.0,
             delta_w_last: 0.0,
             delta_c_last: false,
+            zero_surplus: 0,
+            zero_skips: 0,
             inertia: Inertia::default(),
             t_assembly: Duration::ZERO,
             t_analysis: t0.elapsed(),
@@ -217,6 +224,8 @@ impl KktSystem {
         self.delta_c = 0.0;
         self.delta_w_last = 0.0;
         self.delta_c_last = false;
+        self.zero_surplus = 0;
+        self.zero_skips = 0;
         self.inertia = Inertia::default();
         self.t_assembly = Duration::ZERO;
         self.t_analysis = Duration::ZERO;
@@ -342,11 +351,26 @@ impl KktSystem {
         let mut dw = 0.0;
         let next =
             (settings.perturb_dec_fact * self.delta_w_last).max(settings.min_hessian_perturbation);
-        if self.delta_w > 0.0 && next >= settings.perturb_skip_zero_above {
-            dw = next;
+        if self.delta_w > 0.0 {
+            let skips = self
+                .zero_surplus
+                .saturating_sub(2)
+                .min(settings.perturb_zero_skips_max);
+            if next >= settings.perturb_skip_zero_above || self.zero_skips < skips {
+                dw = next;
+                self.zero_skips += 1;
+            }
         }
         loop {
             let inertia = self.factorize(dw, dc);
+            if dw == 0.0 {
+                self.zero_skips = 0;
+                self.zero_surplus = if inertia.zero == 0 {
+                    inertia.negative.saturating_sub(self.m)
+                } else {
+                    0
+                };
+            }
             if inertia == want && self.factored {
                 if dw > 0.0 {
                     self.delta_w_last = dw;

@@ -351,6 +351,40 @@ fn skipping_the_zero_trial_after_a_perturbed_factorisation() {
 }
 
 #[test]
+fn the_zero_trial_is_skipped_after_a_large_surplus_of_negative_eigenvalues() {
+    // W = diag(-1, ..., -1, 1) with `neg` negative entries and no constraint:
+    // every delta_w = 0 trial has a surplus of `neg` negative eigenvalues.
+    // After a surplus d >= 3 the next min(d - 2, max) factorisations start
+    // at delta_w_last / 3 (here enough: the first correction ends at 100);
+    // then delta_w = 0 is tried again. The trials of four more calls:
+    let trials = |neg: usize, max: usize| {
+        let s = Settings {
+            perturb_zero_skips_max: max,
+            ..settings()
+        };
+        let n = neg + 1;
+        let idx: Vec<usize> = (0..n).collect();
+        let mut kkt = KktSystem::new(n, 0, &idx, &idx, &[], &[], &[], None).unwrap();
+        let mut w = vec![-1.0; n];
+        w[neg] = 1.0;
+        kkt.assemble(&w, &vec![0.0; n], &[]);
+        kkt.factorize_corrected(&s, 0.1).unwrap();
+        assert!((kkt.delta_w - 100.0).abs() < 1e-9, "{}", kkt.delta_w);
+        (0..4)
+            .map(|_| {
+                let before = kkt.n_factorizations;
+                kkt.factorize_corrected(&s, 0.1).unwrap();
+                kkt.n_factorizations - before
+            })
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(trials(4, 8), [1, 1, 2, 1], "two skips after a surplus of 4");
+    assert_eq!(trials(4, 1), [1, 2, 1, 2], "at most one skip");
+    assert_eq!(trials(4, 0), [2, 2, 2, 2], "IPOPT's rule");
+    assert_eq!(trials(2, 8), [2, 2, 2, 2], "a surplus of 2 skips nothing");
+}
+
+#[test]
 fn zero_diagonal_unknowns_become_2x2_pivots() {
     // A collocation-like chain: x_{k+1} - x_k - h d_k = 0 with W = 1 on the
     // x and nothing (no Hessian entry, no bound) on the slopes d. AMD puts

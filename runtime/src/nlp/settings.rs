@@ -181,6 +181,15 @@ pub struct Settings {
     /// `perturb_dec_fact * delta_w_last` instead of trying delta_w = 0 first
     /// while that value is at least this (infinity: always try 0, as IPOPT).
     pub perturb_skip_zero_above: f64,
+    /// After a delta_w = 0 trial whose factor had `d` >= 3 more negative
+    /// eigenvalues than there are constraints, the next `min(d - 2, this)`
+    /// factorisations skip that trial and start at `perturb_dec_fact *
+    /// delta_w_last` (0: never; IPOPT tries 0 every time). The surplus of
+    /// negative eigenvalues at delta_w = 0 moves slowly from one iteration
+    /// to the next, so a trial after a large one is a factorisation spent to
+    /// learn that the Hessian is still indefinite. A skipped trial that
+    /// would have failed leaves the iterates as they were.
+    pub perturb_zero_skips_max: usize,
     /// delta_c = jacobian_regularization_value * mu^jacobian_regularization_exponent.
     pub jacobian_regularization_value: f64,
     /// Exponent of mu in delta_c.
@@ -293,6 +302,7 @@ impl Default for Settings {
             perturb_inc_fact: 8.0,
             perturb_dec_fact: 1.0 / 3.0,
             perturb_skip_zero_above: f64::INFINITY,
+            perturb_zero_skips_max: 0,
             jacobian_regularization_value: 1e-8,
             jacobian_regularization_exponent: 0.25,
             static_delta_c: 0.0,
@@ -327,6 +337,18 @@ pub const COLLOCATION_STATIC_DELTA_C: f64 = 1e-6;
 /// -> 126 + 74 + 33 iterations and 540 -> 375 factorisations; 1e-6 and 1e-5
 /// each failed or slowed one kinematic grid, 1e-3 did as well as 1e-4.
 pub const COLLOCATION_PERTURB_SKIP_ZERO_ABOVE: f64 = 1e-4;
+
+/// The most delta_w = 0 trials skipped after one with a surplus of negative
+/// eigenvalues, on collocation problems (see
+/// [`Settings::perturb_zero_skips_max`]). Over the 13 steps of the lap and
+/// corner90 chains that try delta_w = 0 every iteration (those from a
+/// solution of another model or grid) and the Catalunya lap's 930-interval
+/// step from the 465-interval solution, 362 of 591 such trials failed, with
+/// surpluses of 1 to 319; every one that succeeded followed a trial with a
+/// surplus of at most 2. Skipping `min(d - 2, 8)` trials would have saved 234
+/// of those steps' 1,132 factorisations and changed no iterate (`min(d - 1,
+/// 8)`: 259, but 4 trials that would have succeeded).
+pub const COLLOCATION_PERTURB_ZERO_SKIPS_MAX: usize = 8;
 
 /// The stall test's window in the collocation preset (`Settings::stall_window`).
 /// A lap's refinement step that had been sent elsewhere by a change of
@@ -368,6 +390,7 @@ impl Settings {
             pivot_tol: COLLOCATION_PIVOT_TOL,
             pivot_delta: COLLOCATION_PIVOT_DELTA,
             perturb_skip_zero_above: COLLOCATION_PERTURB_SKIP_ZERO_ABOVE,
+            perturb_zero_skips_max: COLLOCATION_PERTURB_ZERO_SKIPS_MAX,
             stall_window: COLLOCATION_STALL_WINDOW,
             ..Settings::default()
         }

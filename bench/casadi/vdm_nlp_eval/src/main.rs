@@ -28,8 +28,9 @@
 //! of another grid). `--setting NAME=VALUE` changes one of the preset's
 //! values after that (for experiments; `alpha_for_y_min` and
 //! `mu_strategy_adaptive` take 0 or 1). Prints the solve's iterations, status, objective, final
-//! time and the wall time of the solver call alone and with the
-//! transcription; `--x-out` writes the raw last iterate (and multipliers).
+//! time, the wall time of the solver call alone and with the transcription, and the
+//! solver's counts and times of factorisations, KKT solves and refinement products;
+//! `--x-out` writes the raw last iterate (and multipliers).
 use std::time::Instant;
 
 use serde_json::{json, Value};
@@ -277,9 +278,11 @@ fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f
         match k.as_str() {
             "static_delta_c" => settings.static_delta_c = *v,
             "perturb_skip_zero_above" => settings.perturb_skip_zero_above = *v,
+            "perturb_zero_skips_max" => settings.perturb_zero_skips_max = *v as usize,
             "pivot_tol" => settings.pivot_tol = *v,
             "pivot_delta" => settings.pivot_delta = *v,
             "max_refinement_steps" => settings.max_refinement_steps = *v as usize,
+            "residual_ratio_max" => settings.residual_ratio_max = *v,
             "stall_window" => settings.stall_window = *v as usize,
             // 0: IPOPT's `primal`, 1: `min`.
             "alpha_for_y_min" => {
@@ -297,7 +300,7 @@ fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f
                     vdm_runtime::nlp::MuStrategy::Monotone
                 }
             }
-            _ => panic!("--setting {k}: one of static_delta_c, perturb_skip_zero_above, pivot_tol, pivot_delta, max_refinement_steps, stall_window, alpha_for_y_min, mu_strategy_adaptive"),
+            _ => panic!("--setting {k}: one of static_delta_c, perturb_skip_zero_above, perturb_zero_skips_max, pivot_tol, pivot_delta, max_refinement_steps, residual_ratio_max, stall_window, alpha_for_y_min, mu_strategy_adaptive"),
         }
     }
     let t0 = Instant::now();
@@ -318,6 +321,12 @@ fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f
         "objective": raw.objective, "final_time": final_time,
         "constraint_violation": raw.constraint_violation,
         "solve_seconds": solve_s, "transcription_seconds": build_s,
+        "factorizations": raw.timings.factorizations, "kkt_solves": raw.timings.kkt_solves,
+        "refinement_products": raw.timings.refinement_products,
+        "inaccurate_solves": raw.timings.inaccurate_solves,
+        "factorization_seconds": raw.timings.factorization.as_secs_f64(),
+        "kkt_solve_seconds": raw.timings.solves.as_secs_f64(),
+        "function_seconds": raw.timings.function_evaluations.as_secs_f64(),
     });
     println!("{}", out);
 }
