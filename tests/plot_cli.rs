@@ -335,9 +335,11 @@ fn a_lap_gets_the_race_engineers_figures() {
     ] {
         assert!(gg.contains(s), "gg.svg lacks {s}");
     }
-    // One dot per node of the lap (234 nodes), coloured.
+    // One dot per collocation point of the midpoint lap (233 intervals),
+    // coloured: where the model holds, not the nodes.
+    assert!(gg.contains("one dot per collocation point"), "gg.svg title");
     assert!(
-        gg.matches("<circle").count() >= 234,
+        gg.matches("<circle").count() >= 233,
         "gg.svg has too few dots"
     );
     let offset = svg("offset");

@@ -51,6 +51,12 @@ pub struct Run {
     pub sensitivities: Vec<vdm_runtime::solution::Sensitivity>,
     /// How the solve of the result ended.
     pub status: vdm_runtime::solution::SolveStatus,
+    /// The values at the collocation points (the file's `points`: every
+    /// quantity but the states), where the model's equations hold.
+    pub points: Vec<Column>,
+    /// Whether the result is of the midpoint scheme: one point in the middle
+    /// of each interval, its states the means of the interval's two nodes.
+    pub midpoint: bool,
 }
 
 impl Run {
@@ -153,6 +159,8 @@ pub fn run(
         params: BTreeMap::new(),
         sensitivities: sol.sensitivities.clone(),
         status: sol.status,
+        points: sol.points.clone(),
+        midpoint: sol.scheme == vdm_runtime::collocation::Scheme::Midpoint,
     };
     let Some(src) = source else {
         return Ok(r);

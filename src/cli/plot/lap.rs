@@ -6,7 +6,7 @@
 //! | `map_speed` | the circuit (centre line, both edges at their half widths at each `s`, the start line, distance marks) with the driven line `X`, `Y` coloured by the speed `u` |
 //! | `map_pedals` | the same map coloured by the pedals: throttle `a` green, brake `b` red (the colour of `a - b`) |
 //! | `speed` | `u` against `s` |
-//! | `gg` | the g-g diagram: longitudinal `ax = du/dt - v r` against lateral `ay` (`ay_out`, else `dv/dt + u r`), with `du/dt = u' sdot` on the `s` grid; dots coloured by speed, circles every g |
+//! | `gg` | the g-g diagram: longitudinal `ax = du/dt - v r` against lateral `ay` (`ay_out`, else `dv/dt + u r`), with `du/dt = u' sdot` on the `s` grid, at the collocation points of a midpoint result (where the model holds; its nodes ring), else at the nodes; dots coloured by speed, circles every g |
 //! | `offset` | the lateral offset `w` (left positive) against `s` between the track's edges and the limits the margin leaves (`offset_bounds(s)`) |
 //! | `delta_time` | with two laps: `t_B(s) - t_A(s)` against `s` under the two speed traces |
 //!
@@ -47,6 +47,58 @@ fn rate(r: &Run, name: &str) -> Option<Vec<f64>> {
     } else {
         Some(d.to_vec())
     }
+}
+
+/// The column `name` of `r`'s collocation points, if it has one value a point.
+fn at_points<'r>(r: &'r Run, name: &str, n: usize) -> Option<&'r [f64]> {
+    r.points
+        .iter()
+        .find(|c| c.name == name)
+        .map(|c| c.values.as_slice())
+        .filter(|v| v.len() == n)
+}
+
+/// The accelerations `(ax, ay)` and the speed `u` at the collocation points
+/// of a midpoint result, where its model's equations hold: the states there
+/// are the means of each interval's two nodes (exact for the scheme), the
+/// derivatives, algebraic unknowns and outputs the file's `points`. The
+/// nodes of a midpoint solution carry a stiff mode undamped (yaw rate and
+/// lateral speed alternating from node to node at turn-in), which the
+/// points do not see: a g-g dot per node there reads 3 g where the car
+/// makes 2.
+fn accelerations_at_points(r: &Run) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let nodes = r.len();
+    if !r.midpoint || nodes < 2 {
+        return None;
+    }
+    let n = nodes - 1;
+    let mean = |name: &str| -> Option<Vec<f64>> {
+        let x = col(r, name)?;
+        Some(x.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect())
+    };
+    let zero = vec![0.0; n];
+    let u = mean("u")?;
+    let v = mean("v").unwrap_or_else(|| zero.clone());
+    let yaw = mean("r").unwrap_or(zero);
+    let rate = |name: &str| -> Option<Vec<f64>> {
+        let d = at_points(r, &format!("der({name})"), n)?;
+        if r.spatial {
+            let sdot = at_points(r, "sdot", n)?;
+            Some(d.iter().zip(sdot).map(|(a, b)| a * b).collect())
+        } else {
+            Some(d.to_vec())
+        }
+    };
+    let du = rate("u")?;
+    let ax = (0..n).map(|k| du[k] - v[k] * yaw[k]).collect();
+    let ay = match at_points(r, "ay_out", n).or_else(|| at_points(r, "ay", n)) {
+        Some(a) => a.to_vec(),
+        None => {
+            let dv = rate("v")?;
+            (0..n).map(|k| dv[k] + u[k] * yaw[k]).collect()
+        }
+    };
+    Some((ax, ay, u))
 }
 
 /// The accelerations `(ax, ay)` of the centre of gravity in the car's frame
@@ -358,7 +410,18 @@ fn offset(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
 }
 
 fn gg(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
-    let acc: Vec<_> = cx.runs.iter().map(accelerations).collect();
+    // At the collocation points of a midpoint result, else at the nodes;
+    // each run's dots coloured by its speed there.
+    let acc: Vec<_> = cx
+        .runs
+        .iter()
+        .map(|r| {
+            accelerations_at_points(r).map(|a| (a, true)).or_else(|| {
+                let (ax, ay) = accelerations(r)?;
+                Some(((ax, ay, col(r, "u").unwrap_or(&[]).to_vec()), false))
+            })
+        })
+        .collect();
     if acc.iter().all(Option::is_none) {
         notes.push(
             "skipped gg: needs `u`, `der(u)` (and `sdot` on an s grid) and `ay_out` or `der(v)`"
@@ -367,13 +430,19 @@ fn gg(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
         return None;
     }
     let speed = span(cx.runs, "u").unwrap_or((0.0, 1.0));
+    let per = if acc.iter().flatten().all(|(_, at_points)| *at_points) {
+        "collocation point"
+    } else if acc.iter().flatten().any(|(_, at_points)| *at_points) {
+        "collocation point or node"
+    } else {
+        "node"
+    };
     let one = cx.runs.len() == 1;
     let mut painted = Vec::new();
     let mut keys = Vec::new();
     let mut peak = 0.0f64;
     for (i, (r, a)) in cx.runs.iter().zip(&acc).enumerate() {
-        let Some((ax, ay)) = a else { continue };
-        let u = col(r, "u").unwrap_or(&[]);
+        let Some(((ax, ay, u), _)) = a else { continue };
         let points: Vec<(f64, f64)> = ay.iter().copied().zip(ax.iter().copied()).collect();
         peak = points
             .iter()
@@ -444,7 +513,7 @@ fn gg(cx: &Ctx, notes: &mut Vec<String>) -> Option<Figure> {
     };
     Some(Figure {
         name: "gg",
-        title: format!("g-g diagram (one dot per node) — {}", plain(cx)),
+        title: format!("g-g diagram (one dot per {per}) — {}", plain(cx)),
         grid: (1, 1),
         size: (1300, 1100),
         panels: vec![Some(panel)],
@@ -553,4 +622,72 @@ pub fn figures(cx: &Ctx, notes: &mut Vec<String>) -> Vec<Figure> {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use vdm_runtime::solution::{Column, SolveStatus};
+
+    fn column(name: &str, values: &[f64]) -> Column {
+        Column {
+            name: name.into(),
+            unit: String::new(),
+            values: values.to_vec(),
+        }
+    }
+
+    /// A spatial midpoint run of two intervals whose nodes ring in `v` and `r`.
+    fn run(midpoint: bool) -> Run {
+        Run {
+            tag: "t".into(),
+            model: "m".into(),
+            columns: vec![
+                column("s", &[0.0, 5.0, 10.0]),
+                column("u", &[10.0, 12.0, 14.0]),
+                column("v", &[1.0, -1.0, 1.0]),
+                column("r", &[0.5, -0.5, 0.5]),
+                column("der(u)", &[0.4, 0.4, 0.4]),
+                column("sdot", &[10.0, 12.0, 14.0]),
+                column("ay_out", &[30.0, -30.0, 30.0]),
+            ],
+            spatial: true,
+            recomputed: Vec::new(),
+            track: None,
+            position: ("X".into(), "Y".into()),
+            params: Default::default(),
+            sensitivities: Vec::new(),
+            status: SolveStatus::Solved,
+            points: vec![
+                column("s", &[2.5, 7.5]),
+                column("der(u)", &[0.2, 0.1]),
+                column("sdot", &[11.0, 13.0]),
+                column("ay_out", &[5.0, 6.0]),
+            ],
+            midpoint,
+        }
+    }
+
+    #[test]
+    fn a_midpoint_result_is_read_at_its_points_with_the_means_of_its_nodes() {
+        let (ax, ay, u) = accelerations_at_points(&run(true)).expect("at the points");
+        assert_eq!(u, [11.0, 13.0]);
+        assert_eq!(ay, [5.0, 6.0]);
+        // du/dt = u' sdot; v and r are 0 at both points (the ringing averages out).
+        assert!(
+            (ax[0] - 2.2).abs() < 1e-12 && (ax[1] - 1.3).abs() < 1e-12,
+            "{ax:?}"
+        );
+        let (ax, ay) = accelerations(&run(true)).expect("at the nodes");
+        assert_eq!(ay, [30.0, -30.0, 30.0]);
+        assert!((ax[0] - (4.0 - 0.5)).abs() < 1e-12, "{ax:?}");
+    }
+
+    #[test]
+    fn other_schemes_and_files_without_points_stay_at_the_nodes() {
+        assert!(accelerations_at_points(&run(false)).is_none());
+        let mut r = run(true);
+        r.points.clear();
+        assert!(accelerations_at_points(&r).is_none());
+    }
 }
