@@ -24,7 +24,8 @@
 //!   enforced from the intermediate callback (status [`Status::MaxTime`]);
 //!   `restoration = false` has no IPOPT equivalent and is ignored, and so
 //!   are the settings of vdm's own linear algebra (`static_delta_c`,
-//!   `pivot_tol`, `pivot_delta`, the GMRES `max_refinement_steps`): IPOPT
+//!   `delta_c_shrink_above`, `pivot_tol`, `pivot_delta`, the GMRES
+//!   `max_refinement_steps`): IPOPT
 //!   keeps its own (MUMPS pivoting, iterative refinement 1 to 10 steps).
 //! - **Timing.** Every callback is timed: `timings.function_evaluations` is
 //!   the time spent in the problem's functions, `timings.other` everything

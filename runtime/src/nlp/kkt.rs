@@ -17,7 +17,7 @@
 //! [`KktSystem::factorize_corrected`] does IPOPT's inertia correction,
 //! delta_c (at least `static_delta_c`) once a factorisation is singular or
 //! has too few negative pivots, increasing delta_w until the inertia is
-//! (n, m, 0). Solves are refined by GMRES preconditioned with the
+//! (n, m, 0); above `delta_c_shrink_above`, delta_c shrinks as 1 / delta_w. Solves are refined by GMRES preconditioned with the
 //! factor towards the system without delta_c (`krylov.rs`).
 
 use std::time::{Duration, Instant};
@@ -362,7 +362,7 @@ impl KktSystem {
             }
         }
         loop {
-            let inertia = self.factorize(dw, dc);
+            let inertia = self.factorize(dw, shrunk_delta_c(dc, dw, settings));
             if dw == 0.0 {
                 self.zero_skips = 0;
                 self.zero_surplus = if inertia.zero == 0 {
@@ -510,6 +510,17 @@ impl Preconditioned for KktSystem {
     }
     fn precondition(&mut self, x: &mut [f64]) {
         self.raw_solve(x);
+    }
+}
+
+/// The delta_c of a factorisation at `delta_w`: `delta_c`, shrunk in
+/// proportion above `settings.delta_c_shrink_above`.
+fn shrunk_delta_c(delta_c: f64, delta_w: f64, settings: &Settings) -> f64 {
+    let above = settings.delta_c_shrink_above;
+    if delta_w > above {
+        delta_c * (above / delta_w)
+    } else {
+        delta_c
     }
 }
 

@@ -319,6 +319,43 @@ fn a_delta_c_floor_applies_from_the_first_factorisation() {
 }
 
 #[test]
+fn delta_c_shrinks_as_one_over_a_large_delta_w() {
+    // W = diag(-50, 1), one constraint on the second variable: the first
+    // variable's curvature needs delta_w > 50, and with the floor 1e-6 the
+    // constraint row is regularised at every trial. Above
+    // `delta_c_shrink_above` = 1 the accepted factorisation's delta_c is
+    // 1e-6 / delta_w (delta_w * delta_c stays 1e-6), and the refined solve
+    // still solves the system without delta_c.
+    let run = |above: f64| {
+        let s = Settings {
+            static_delta_c: 1e-6,
+            delta_c_shrink_above: above,
+            ..settings()
+        };
+        let mut kkt = KktSystem::new(2, 1, &[0, 1], &[0, 1], &[0], &[1], &[], None).unwrap();
+        kkt.assemble(&[-50.0, 1.0], &[0.0, 0.0], &[1.0]);
+        kkt.factorize_corrected(&s, 0.1).unwrap();
+        let rhs = [1.0, 2.0, 3.0];
+        let mut x = [0.0; 3];
+        assert!(kkt.solve(&rhs, &mut x, &s));
+        let dw = kkt.delta_w;
+        let want = [1.0 / (dw - 50.0), 3.0, 2.0 - (1.0 + dw) * 3.0];
+        for (a, b) in x.iter().zip(want) {
+            assert!(
+                (a - b).abs() < 1e-9 * b.abs().max(1.0),
+                "{x:?} against {want:?}"
+            );
+        }
+        (dw, kkt.delta_c)
+    };
+    let (dw, dc) = run(f64::INFINITY);
+    assert!(dw > 50.0 && dc == 1e-6, "delta_w {dw}, delta_c {dc}");
+    let (dw, dc) = run(1.0);
+    assert!(dw > 50.0, "delta_w {dw}");
+    assert!((dc * dw - 1e-6).abs() < 1e-18, "delta_w {dw}, delta_c {dc}");
+}
+
+#[test]
 fn skipping_the_zero_trial_after_a_perturbed_factorisation() {
     // W = -1 with no constraint needs delta_w > 1. IPOPT's rule tries
     // delta_w = 0 first in every factorisation; with `perturb_skip_zero_above`

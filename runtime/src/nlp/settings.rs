@@ -201,6 +201,16 @@ pub struct Settings {
     /// GMRES refinement removes this regularisation from the steps, except
     /// where the Jacobian is rank deficient (HS013 then ends 1e-3 off).
     pub static_delta_c: f64,
+    /// Above this delta_w, a factorisation's delta_c shrinks in proportion,
+    /// `delta_c * this / delta_w`, so that `delta_w * delta_c` stays at its
+    /// value at `delta_w = this` (infinity: never, IPOPT's rule). GMRES
+    /// refines each solve towards the system without delta_c; how fast it
+    /// converges depends on delta_c against the constraint block's Schur
+    /// complement `J (W + Sigma + delta_w)^-1 J^T`, which shrinks as
+    /// `1 / delta_w` once delta_w dominates the Hessian, and the
+    /// factorisation's stability without pivoting on `delta_w * delta_c`.
+    /// `vdm solve` uses 1.
+    pub delta_c_shrink_above: f64,
     /// Pivots of the LDL^T factorisation smaller than this in magnitude are
     /// replaced by `pivot_delta` with their sign (zero counts as positive;
     /// 0: only exact zeros). `vdm solve` uses 1e-12 on collocation problems.
@@ -306,6 +316,7 @@ impl Default for Settings {
             jacobian_regularization_value: 1e-8,
             jacobian_regularization_exponent: 0.25,
             static_delta_c: 0.0,
+            delta_c_shrink_above: f64::INFINITY,
             pivot_tol: 0.0,
             pivot_delta: 0.0,
             max_refinement_steps: 10,
@@ -328,6 +339,19 @@ impl Default for Settings {
 /// took corner90_kinematic + corner90_open from 1962 (failed) + 3000
 /// (failed) iterations to 210 + 163 (see [`Settings::static_delta_c`]).
 pub const COLLOCATION_STATIC_DELTA_C: f64 = 1e-6;
+
+/// The delta_w above which delta_c shrinks in proportion on collocation
+/// problems (see [`Settings::delta_c_shrink_above`]). From a primal solution
+/// the first iterations of a lap's step need delta_w of 10-60, where a fixed
+/// delta_c of 1e-6 left the factor a poor preconditioner: Catalunya's
+/// 930-interval step from the 465-interval solution took 494 GMRES products
+/// in 141 solves, 371 of them in the first 50, and 128 iterations; with the
+/// shrink 245 products and 109 iterations (IPOPT: 113), Monza's step from
+/// its 579-interval solution 3,226 products (127 solves inaccurate) and 245
+/// iterations -> 505 (none) and 202. The lap and corner chains, whose steps
+/// rarely need delta_w above 1, take about the same iterations (2,185 ->
+/// 2,221; docs/solver.md).
+pub const COLLOCATION_DELTA_C_SHRINK_ABOVE: f64 = 1.0;
 
 /// After an iteration that needed delta_w > 0, the next factorisation of a
 /// collocation problem starts at delta_w_last / 3 while that is at least
@@ -386,6 +410,7 @@ impl Settings {
     pub fn collocation() -> Settings {
         Settings {
             static_delta_c: COLLOCATION_STATIC_DELTA_C,
+            delta_c_shrink_above: COLLOCATION_DELTA_C_SHRINK_ABOVE,
             max_refinement_steps: COLLOCATION_MAX_REFINEMENT_STEPS,
             pivot_tol: COLLOCATION_PIVOT_TOL,
             pivot_delta: COLLOCATION_PIVOT_DELTA,
@@ -453,6 +478,9 @@ impl Settings {
         }
         if !pos(self.jacobian_regularization_value) {
             return Err("jacobian_regularization_value");
+        }
+        if !(self.delta_c_shrink_above > 0.0) {
+            return Err("delta_c_shrink_above");
         }
         if !pos(self.resto_penalty_parameter) {
             return Err("resto_penalty_parameter");

@@ -277,6 +277,7 @@ fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f
     for (k, v) in &a.settings {
         match k.as_str() {
             "static_delta_c" => settings.static_delta_c = *v,
+            "delta_c_shrink_above" => settings.delta_c_shrink_above = *v,
             "perturb_skip_zero_above" => settings.perturb_skip_zero_above = *v,
             "perturb_zero_skips_max" => settings.perturb_zero_skips_max = *v as usize,
             "pivot_tol" => settings.pivot_tol = *v,
@@ -300,7 +301,7 @@ fn solve(tr: &mut Transcription, spec: &OcpSpec, a: &Args, how: &str, build_s: f
                     vdm_runtime::nlp::MuStrategy::Monotone
                 }
             }
-            _ => panic!("--setting {k}: one of static_delta_c, perturb_skip_zero_above, perturb_zero_skips_max, pivot_tol, pivot_delta, max_refinement_steps, residual_ratio_max, stall_window, alpha_for_y_min, mu_strategy_adaptive"),
+            _ => panic!("--setting {k}: one of static_delta_c, delta_c_shrink_above, perturb_skip_zero_above, perturb_zero_skips_max, pivot_tol, pivot_delta, max_refinement_steps, residual_ratio_max, stall_window, alpha_for_y_min, mu_strategy_adaptive"),
         }
     }
     let t0 = Instant::now();
