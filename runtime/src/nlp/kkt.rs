@@ -17,8 +17,9 @@
 //! [`KktSystem::factorize_corrected`] does IPOPT's inertia correction,
 //! delta_c (at least `static_delta_c`) once a factorisation is singular or
 //! has too few negative pivots, increasing delta_w until the inertia is
-//! (n, m, 0); above `delta_c_shrink_above`, delta_c shrinks as 1 / delta_w. Solves are refined by GMRES preconditioned with the
-//! factor towards the system without delta_c (`krylov.rs`).
+//! (n, m, 0); above `delta_c_shrink_above`, delta_c shrinks as 1 / delta_w.
+//! Solves are refined by GMRES preconditioned with the factor towards the
+//! system without delta_c (`krylov.rs`).
 
 use std::time::{Duration, Instant};
 

@@ -38,24 +38,39 @@ fn col<'r>(r: &'r Run, name: &str) -> Option<&'r [f64]> {
     r.get(name).map(|c| c.values.as_slice())
 }
 
-/// `d name/dt` over the grid: `der(name)` on a time grid, `der(name) sdot` on an `s` grid.
-fn rate(r: &Run, name: &str) -> Option<Vec<f64>> {
-    let d = col(r, &format!("der({name})"))?;
-    if r.spatial {
-        let sdot = col(r, "sdot")?;
-        Some(d.iter().zip(sdot).map(|(a, b)| a * b).collect())
-    } else {
-        Some(d.to_vec())
-    }
-}
-
-/// The column `name` of `r`'s collocation points, if it has one value a point.
-fn at_points<'r>(r: &'r Run, name: &str, n: usize) -> Option<&'r [f64]> {
-    r.points
-        .iter()
-        .find(|c| c.name == name)
-        .map(|c| c.values.as_slice())
-        .filter(|v| v.len() == n)
+/// The accelerations `(ax, ay)` of the centre of gravity in the car's frame
+/// (m/s²) and the speed `u` at `n` places, from the states there
+/// (`state`: `u`, and `v`, `r` or 0) and the other quantities (`other`:
+/// `der(u)`, `sdot` on an `s` grid, `ay_out` or else `der(v)`), with
+/// `d/dt = der() sdot` on an `s` grid.
+fn accelerations_from<'a>(
+    n: usize,
+    spatial: bool,
+    state: impl Fn(&str) -> Option<Vec<f64>>,
+    other: impl Fn(&str) -> Option<&'a [f64]>,
+) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let u = state("u")?;
+    let v = state("v").unwrap_or_else(|| vec![0.0; n]);
+    let yaw = state("r").unwrap_or_else(|| vec![0.0; n]);
+    let rate = |name: &str| -> Option<Vec<f64>> {
+        let d = other(&format!("der({name})"))?;
+        if spatial {
+            let sdot = other("sdot")?;
+            Some(d.iter().zip(sdot).map(|(a, b)| a * b).collect())
+        } else {
+            Some(d.to_vec())
+        }
+    };
+    let du = rate("u")?;
+    let ax = (0..n).map(|k| du[k] - v[k] * yaw[k]).collect();
+    let ay = match other("ay_out").or_else(|| other("ay")) {
+        Some(a) => a.to_vec(),
+        None => {
+            let dv = rate("v")?;
+            (0..n).map(|k| dv[k] + u[k] * yaw[k]).collect()
+        }
+    };
+    Some((ax, ay, u))
 }
 
 /// The accelerations `(ax, ay)` and the speed `u` at the collocation points
@@ -72,52 +87,25 @@ fn accelerations_at_points(r: &Run) -> Option<(Vec<f64>, Vec<f64>, Vec<f64>)> {
         return None;
     }
     let n = nodes - 1;
-    let mean = |name: &str| -> Option<Vec<f64>> {
+    let mean = |name: &str| {
         let x = col(r, name)?;
         Some(x.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect())
     };
-    let zero = vec![0.0; n];
-    let u = mean("u")?;
-    let v = mean("v").unwrap_or_else(|| zero.clone());
-    let yaw = mean("r").unwrap_or(zero);
-    let rate = |name: &str| -> Option<Vec<f64>> {
-        let d = at_points(r, &format!("der({name})"), n)?;
-        if r.spatial {
-            let sdot = at_points(r, "sdot", n)?;
-            Some(d.iter().zip(sdot).map(|(a, b)| a * b).collect())
-        } else {
-            Some(d.to_vec())
-        }
+    let at_points = |name: &str| {
+        r.points
+            .iter()
+            .find(|c| c.name == name)
+            .map(|c| c.values.as_slice())
+            .filter(|v| v.len() == n)
     };
-    let du = rate("u")?;
-    let ax = (0..n).map(|k| du[k] - v[k] * yaw[k]).collect();
-    let ay = match at_points(r, "ay_out", n).or_else(|| at_points(r, "ay", n)) {
-        Some(a) => a.to_vec(),
-        None => {
-            let dv = rate("v")?;
-            (0..n).map(|k| dv[k] + u[k] * yaw[k]).collect()
-        }
-    };
-    Some((ax, ay, u))
+    accelerations_from(n, r.spatial, mean, at_points)
 }
 
 /// The accelerations `(ax, ay)` of the centre of gravity in the car's frame
 /// (m/s²) over the grid, when the run has what they need.
 pub fn accelerations(r: &Run) -> Option<(Vec<f64>, Vec<f64>)> {
-    let n = r.len();
-    let u = col(r, "u")?;
-    let zero = vec![0.0; n];
-    let v = col(r, "v").unwrap_or(&zero);
-    let yaw = col(r, "r").unwrap_or(&zero);
-    let du = rate(r, "u")?;
-    let ax = (0..n).map(|k| du[k] - v[k] * yaw[k]).collect();
-    let ay = match col(r, "ay_out").or_else(|| col(r, "ay")) {
-        Some(a) => a.to_vec(),
-        None => {
-            let dv = rate(r, "v")?;
-            (0..n).map(|k| dv[k] + u[k] * yaw[k]).collect()
-        }
-    };
+    let state = |name: &str| col(r, name).map(<[f64]>::to_vec);
+    let (ax, ay, _) = accelerations_from(r.len(), r.spatial, state, |name| col(r, name))?;
     Some((ax, ay))
 }
 
