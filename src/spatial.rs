@@ -13,7 +13,7 @@
 //! This module only rewrites values: it reads no file and solves nothing.
 
 use vdm_codegen::spatial::names;
-use vdm_dsl::checked::{self, Program};
+use vdm_dsl::checked::{self, MeshRule, Program};
 use vdm_runtime::collocation::{
     Condition, FinalTime, ObjectiveTerm, OcpSpec, SpatialSpec, SpeedProfile,
 };
@@ -40,22 +40,38 @@ fn shifted(c: Condition, by: f64) -> Condition {
     }
 }
 
-/// The mesh on `[s0, s1]` with `n` intervals: equal, or on a track with
+/// The mesh on `[s0, s1]` with `n` intervals by `rule`
+/// (`checked::MeshRule`): on a curve (a centre line from a CSV file)
+/// intervals of equal measure `ds + L |dpsi|` ([`Track::equidistributed_mesh`]),
+/// `None` (equal lengths) for [`MeshRule::Uniform`]; on a track with
 /// breakpoints, a node on each breakpoint inside the horizon and the
-/// intervals shared among the pieces in proportion to their lengths (at
-/// least one each; largest remainders first); `None` without breakpoints
-/// or with fewer intervals than pieces (which [`apply`] refuses).
-pub fn mesh(track: &Track, s0: f64, s1: f64, n: usize) -> Option<Vec<f64>> {
-    let len = s1 - s0;
+/// intervals shared among the pieces in proportion to their lengths, plus
+/// `L` times their turning with [`MeshRule::Turning`] (at least one each;
+/// largest remainders first), each piece's share of equal intervals; `None`
+/// with fewer intervals than pieces (which [`apply`] refuses).
+pub fn mesh(track: &Track, s0: f64, s1: f64, n: usize, rule: MeshRule) -> Option<Vec<f64>> {
+    let turning = match rule {
+        MeshRule::Uniform => 0.0,
+        MeshRule::Turning(l) => l,
+    };
     let mut cuts = track.breakpoints_between(s0, s1);
-    if cuts.is_empty() || cuts.len() + 1 > n {
+    if cuts.is_empty() {
+        return (turning > 0.0).then(|| track.equidistributed_mesh(s0, s1, n, turning));
+    }
+    if cuts.len() + 1 > n {
         return None;
     }
+    let len = s1 - s0;
     cuts.insert(0, s0);
     cuts.push(s1);
     let pieces: Vec<f64> = cuts.windows(2).map(|w| w[1] - w[0]).collect();
     let k = pieces.len();
-    let share: Vec<f64> = pieces.iter().map(|l| l / len * n as f64).collect();
+    let weight: Vec<f64> = cuts
+        .windows(2)
+        .map(|w| w[1] - w[0] + turning * track.turning_between(w[0], w[1]))
+        .collect();
+    let total: f64 = weight.iter().sum();
+    let share: Vec<f64> = weight.iter().map(|l| l / total * n as f64).collect();
     let mut counts: Vec<usize> = share.iter().map(|x| (x.floor() as usize).max(1)).collect();
     while counts.iter().sum::<usize>() > n {
         let i = (0..k).filter(|&i| counts[i] > 1).max_by(|&a, &b| {
@@ -181,7 +197,10 @@ pub fn apply(spec: &mut OcpSpec, program: &Program, pr: &checked::Problem) -> Re
             spec.intervals
         ));
     }
-    spec.mesh = mesh(&track, s0, s1, spec.intervals);
+    let rule = pr
+        .mesh
+        .unwrap_or_else(|| MeshRule::default_for(track.points().is_some()));
+    spec.mesh = mesh(&track, s0, s1, spec.intervals, rule);
     let speed = m
         .states
         .iter()
@@ -218,9 +237,9 @@ mod tests {
     use super::*;
     use vdm_runtime::track::{Piece, TrackDef};
 
-    #[test]
-    fn mesh_has_a_node_on_every_join() {
-        let tr = Track::new(TrackDef {
+    /// 50 m straight, a quarter circle of radius 20 m, 50 m straight.
+    fn corner() -> Track {
+        Track::new(TrackDef {
             start: [0.0, 0.0],
             heading: 0.0,
             pieces: vec![
@@ -234,9 +253,14 @@ mod tests {
             width: 10.0,
             margin: 0.75,
         })
-        .expect("track");
+        .expect("track")
+    }
+
+    #[test]
+    fn mesh_has_a_node_on_every_join() {
+        let tr = corner();
         let len = tr.length();
-        let m = mesh(&tr, 0.0, len, 40).expect("mesh");
+        let m = mesh(&tr, 0.0, len, 40, MeshRule::Uniform).expect("mesh");
         assert_eq!(m.len(), 41);
         assert!(m.windows(2).all(|w| w[0] < w[1]));
         for b in [50.0, 50.0 + 10.0 * std::f64::consts::PI] {
@@ -245,6 +269,33 @@ mod tests {
                 "no node at {b}"
             );
         }
-        assert!(mesh(&tr, 0.0, len, 2).is_none());
+        assert!(mesh(&tr, 0.0, len, 2, MeshRule::Uniform).is_none());
+    }
+
+    #[test]
+    fn mesh_turning_gives_the_arc_of_a_track_of_pieces_more_intervals() {
+        let tr = corner();
+        let len = tr.length();
+        let arc = (50.0, 50.0 + 10.0 * std::f64::consts::PI);
+        let in_arc = |m: &[f64]| {
+            m.windows(2)
+                .filter(|w| w[0] * len >= arc.0 - 1e-9 && w[1] * len <= arc.1 + 1e-9)
+                .count()
+        };
+        let uniform = mesh(&tr, 0.0, len, 40, MeshRule::Uniform).expect("mesh");
+        let turning = mesh(&tr, 0.0, len, 40, MeshRule::Turning(20.0)).expect("mesh");
+        // By length the arc (31.4 of 131.4 m) gets 10 of 40; by length plus
+        // 20 m a radian (62.8 of 162.8) 15.4, and the last interval by the
+        // largest remainder: 16.
+        assert_eq!((in_arc(&uniform), in_arc(&turning)), (10, 16));
+        assert_eq!(turning.len(), 41);
+        for b in [arc.0, arc.1] {
+            assert!(turning.iter().any(|&t| (t * len - b).abs() < 1e-9));
+        }
+        // Within one straight the turning adds nothing: equal intervals.
+        let one = mesh(&tr, 0.0, 50.0, 10, MeshRule::Turning(20.0)).expect("mesh");
+        for (k, t) in one.iter().enumerate() {
+            assert!((t - k as f64 / 10.0).abs() < 1e-12, "{one:?}");
+        }
     }
 }

@@ -268,21 +268,65 @@ fn a_coarse_flying_lap_of_catalunya_solves_from_no_guess() {
     // Within the track's widths at every node (less the margin).
     assert!(w.iter().all(|w| w.abs() < 9.0));
     assert!(u.iter().cloned().fold(0.0, f64::max) > 30.0);
-    // About 20 m an interval: the result says it is a sketch, and where the
-    // centre line turns most within one interval (the hairpin before the
-    // last sector, about 68 degrees); and its yaw rate rings from node to
-    // node (a mean second difference 1.88 times the first, 10 % of its
-    // range), as the chains' first steps may: they only seed the next.
+    // About 20 m an interval on average, by the default `mesh turning 50 m`:
+    // the intervals on the straights are longer, those in the bends shorter,
+    // the hairpin's before the last sector and the last chicane's (the
+    // tightest) under 8 m, so no interval turns by more than 45 degrees (no
+    // warning of a coarse mesh). Its yaw rate still rings from node to
+    // node, as the chains' first steps may: they only seed the next.
+    let h: Vec<f64> = s.windows(2).map(|p| p[1] - p[0]).collect();
+    let longest = h.iter().cloned().fold(0.0, f64::max);
+    assert!(longest > 24.0, "the longest interval {longest} m");
+    for (&at, &len) in s.iter().zip(&h) {
+        if (3490.0..3505.0).contains(&at) || (4140.0..4150.0).contains(&at) {
+            assert!(len < 8.0, "an interval of {len} m at s = {at}");
+        }
+    }
     let w = warnings(&j);
-    assert_eq!(w.len(), 2, "{w:?}");
+    assert_eq!(w.len(), 1, "{w:?}");
     assert!(
-        w[0].starts_with("the mesh is coarse for the track: the centre line turns by 68 degrees within the interval from s = 3490.3 m to 3510.3 m"),
+        w[0].starts_with("the solution rings: `r` alternates"),
         "{w:?}"
     );
+    // On equal intervals of 20 m the hairpin turns by 68 degrees within one.
+    let j = solve(
+        "tests/fixtures/laps_uniform.vdm",
+        "catalunya_st_relaxed_uniform",
+        &[],
+    );
+    let w = warnings(&j);
     assert!(
-        w[1].starts_with("the solution rings: `r` alternates"),
+        w.iter().any(|w| w.starts_with("the mesh is coarse for the track: the centre line turns by 68 degrees within the interval from s = 3490.3 m to 3510.3 m")),
         "{w:?}"
     );
+}
+
+#[test]
+fn a_solution_on_another_mesh_of_as_many_intervals_is_interpolated_not_copied() {
+    // The default mesh along the turning and equal intervals, both of 233
+    // intervals: a step from one to the other reads the first solution
+    // along `s` (its nodes sit elsewhere), and ends where the uniform lap
+    // solved from its own guess does. Copied node by node (as on one grid)
+    // the start had the car's states at the wrong places along the track.
+    let direct = solve(
+        "tests/fixtures/laps_uniform.vdm",
+        "catalunya_st_relaxed_uniform",
+        &[],
+    );
+    let after = solve(
+        "tests/fixtures/laps_uniform.vdm",
+        "catalunya_st_relaxed_uniform_after",
+        &[],
+    );
+    let (a, b) = (
+        direct["final_time"].as_f64().unwrap(),
+        after["final_time"].as_f64().unwrap(),
+    );
+    assert!((a - b).abs() < 2e-3 * a, "T = {a} and {b}");
+    let chain = after["chain"].as_array().unwrap();
+    assert_eq!(chain.len(), 2);
+    let its = chain[1]["iterations"].as_u64().unwrap();
+    assert!(its < 150, "{its} iterations from the other mesh's solution");
 }
 
 #[test]

@@ -128,8 +128,10 @@ class SpatialModel:
 
 
 # ---------------------------------------------------------------------------
-# The transcription (runtime/src/collocation) in s: midpoint scheme on equal
-# intervals, piecewise-constant controls, the horizon (one lap) fixed.
+# The transcription (runtime/src/collocation) in s: midpoint scheme on the
+# exported mesh (its nodes `s_nodes`: the intervals of equal length plus 50 m
+# times their turning of a track from a CSV file, docs/models.md),
+# piecewise-constant controls, the horizon (one lap) fixed.
 
 class LapTranscription(c90.MidpointIndex):
     def __init__(self, consts, P):
@@ -138,7 +140,8 @@ class LapTranscription(c90.MidpointIndex):
         self.c = consts
         N = self.N = consts["intervals"]
         self.length = consts["length"]
-        self.h = self.length / N
+        # Each interval's length (the relation x_{k+1} - x_k = h_k xdot_k).
+        self.h = np.diff(np.asarray(consts["s_nodes"], float)).reshape(1, N)
         self.n_sn, self.n_pt, self.n_cp = N + 1, N, N
         self.n_uf = m.n_u
         self.pt_off = self.n_sn * m.n_x
@@ -231,7 +234,8 @@ class LapTranscription(c90.MidpointIndex):
         Xmid = 0.5 * Xn[:, 0:N] + 0.5 * Xn[:, 1:N + 1]
         V = ca.vertcat(Xdot, Xmid, Z, U, ca.DM(self.held))
         g_model = ca.reshape(F.map(N)(V), -1, 1)
-        g_rel = ca.reshape(Xn[:, 1:N + 1] - Xn[:, 0:N] - self.h * Xdot, -1, 1)
+        H = ca.DM(np.repeat(self.h, m.n_x, axis=0))
+        g_rel = ca.reshape(Xn[:, 1:N + 1] - Xn[:, 0:N] - H * Xdot, -1, 1)
         g_bc = ca.vertcat(*[x[g] for g, _ in self.bc])
         g_per = ca.vertcat(*[x[last] - x[first] for first, last, _ in self.periodic])
         g = ca.vertcat(g_model, g_rel, g_bc, g_per)

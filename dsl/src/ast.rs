@@ -465,6 +465,8 @@ pub enum ProblemItemKind {
     Scheme(Ident),
     /// `controls constant|linear;`
     Controls(Ident),
+    /// `mesh uniform;` or `mesh turning L;`: the rule and its length.
+    Mesh(Ident, Option<Expr>),
     /// `guess ...;`
     Guess(Guess),
     /// `independent s;` or `independent time;`

@@ -553,8 +553,42 @@ pub struct Problem {
     /// Periodic states (`periodic;`): `Some(empty)` for every state but the
     /// time, `Some(names)` for those, `None` when not periodic.
     pub periodic: Option<Vec<String>>,
+    /// How the spatial formulation's intervals are laid along the track
+    /// (`mesh ...;`); `None`: the default of the track's kind
+    /// ([`MeshRule::default_for`]).
+    pub mesh: Option<MeshRule>,
     /// Source.
     pub span: Span,
+}
+
+/// How the intervals of a problem in the spatial formulation are laid
+/// along its track. On a track of pieces each piece takes a share of the
+/// intervals (at least one, with a node on every join) and divides it
+/// equally; a centre line from a CSV file is one piece.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum MeshRule {
+    /// `mesh uniform;`: shares in proportion to the pieces' lengths, so
+    /// that a curve's intervals are all of one length.
+    Uniform,
+    /// `mesh turning L;`: every interval has the same length plus `L` (m)
+    /// times the angle it turns through (rad), so that the bends, where
+    /// the car's state changes fastest, get shorter intervals than the
+    /// straights; on pieces, the shares in proportion to that measure.
+    Turning(f64),
+}
+
+impl MeshRule {
+    /// The rule of a problem that states none: [`MeshRule::Turning`] of
+    /// [`vdm_track::DEFAULT_TURNING_LENGTH`] on a track from a CSV file,
+    /// [`MeshRule::Uniform`] on a track of pieces (whose joins already
+    /// carry nodes, and whose reference problems are the thesis's).
+    pub fn default_for(csv: bool) -> MeshRule {
+        if csv {
+            MeshRule::Turning(vdm_track::DEFAULT_TURNING_LENGTH)
+        } else {
+            MeshRule::Uniform
+        }
+    }
 }
 
 /// A problem's independent variable.

@@ -407,6 +407,21 @@ pub fn problem(pr: &Problem, p: &Program) -> String {
     }
     if pr.independent == crate::checked::Independent::Space {
         let _ = writeln!(out, "  independent s (spatial formulation)");
+        let csv = pr
+            .track
+            .as_ref()
+            .and_then(|(i, _, _)| p.tracks.get(*i))
+            .is_some_and(|t| t.csv.is_some());
+        let (rule, default) = match pr.mesh {
+            Some(r) => (r, ""),
+            None => (crate::checked::MeshRule::default_for(csv), " (the default)"),
+        };
+        let _ = match rule {
+            crate::checked::MeshRule::Uniform => writeln!(out, "  mesh uniform{default}"),
+            crate::checked::MeshRule::Turning(l) => {
+                writeln!(out, "  mesh turning {} m{default}", num(l))
+            }
+        };
     }
     match &pr.periodic {
         Some(names) if names.is_empty() => {

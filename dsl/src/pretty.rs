@@ -422,6 +422,8 @@ fn problem(p: &Problem, out: &mut String) {
             }
             ProblemItemKind::Scheme(s) => format!("scheme {};", s.name),
             ProblemItemKind::Controls(s) => format!("controls {};", s.name),
+            ProblemItemKind::Mesh(r, None) => format!("mesh {};", r.name),
+            ProblemItemKind::Mesh(r, Some(l)) => format!("mesh {} {};", r.name, expr(l)),
             ProblemItemKind::Guess(g) => match g {
                 Guess::Centerline(a) => format!("guess centerline{};", attrs(a)),
                 Guess::File(f, _) => format!("guess file \"{f}\";"),

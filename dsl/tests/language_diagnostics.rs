@@ -359,3 +359,25 @@ bad!(
     "undeclared",
     format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic;\n    final s = frac * track_length;\n    minimize final_time;\n    intervals 40;\n}}\n")
 );
+
+// `mesh`: the rule, its length, and the spatial formulation it needs.
+bad!(
+    mesh_turning_without_a_length,
+    "bad-value",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic;\n    mesh turning;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);
+bad!(
+    mesh_turning_in_seconds,
+    "unit-expected",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic;\n    mesh turning 2 s;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);
+bad!(
+    mesh_of_an_unknown_rule,
+    "unknown-choice",
+    format!("{RING}problem lap {{\n    model point;\n    track ring;\n    independent s;\n    periodic;\n    mesh even;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);
+bad!(
+    mesh_in_time,
+    "bad-value",
+    format!("{RING}problem lap {{\n    model point;\n    track ring on (X, Y);\n    mesh uniform;\n    minimize final_time;\n    intervals 40;\n}}\n")
+);

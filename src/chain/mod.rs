@@ -357,10 +357,14 @@ pub fn run(
             spec,
             file_params,
         } = prepared;
-        let warm = last_raw
-            .as_ref()
-            .or(given.filter(|_| k == 0))
-            .filter(|w| w.seeds(model.info(), spec.scheme, spec.intervals));
+        let warm = last_raw.as_ref().or(given.filter(|_| k == 0)).filter(|w| {
+            w.seeds(
+                model.info(),
+                spec.scheme,
+                spec.intervals,
+                spec.mesh.as_deref(),
+            )
+        });
         let start = match (&guess, warm) {
             (_, Some(_)) => Start::SolutionAndMultipliers,
             (Some(_), None) => Start::Solution,

@@ -65,6 +65,7 @@ mod banded;
 mod centerline;
 pub mod csv;
 mod error;
+mod mesh;
 mod segments;
 mod spline;
 mod track;
@@ -73,6 +74,7 @@ mod validate;
 pub use centerline::{PointsDef, DEFAULT_SMOOTHING, MIN_POINTS, REPEAT_DISTANCE};
 pub use csv::{parse_csv, CsvPoints, TrackPoint};
 pub use error::{At, TrackError, TrackWarning};
+pub use mesh::DEFAULT_TURNING_LENGTH;
 pub use segments::{Piece, TrackDef};
 pub use track::{Track, TrackDifference};
 

@@ -260,7 +260,7 @@ fn problem(
     let mut cp = defaults(p, mi, track_ref);
     statement::all(&cx, diags, &mut once, items, &mut cp);
     super::values::check(m, tracks, items, &cp, diags);
-    super::spatial::check(m, tracks, diags, &mut once, items, &mut cp);
+    super::spatial::check(g, m, tracks, diags, &mut once, items, &mut cp);
     Some(cp)
 }
 
@@ -371,6 +371,7 @@ fn defaults(p: &ast::Problem, model: usize, track: Option<TrackRef>) -> checked:
         guess_profile: None,
         independent: checked::Independent::Time,
         periodic: None,
+        mesh: None,
         span: p.name.span,
     }
 }
@@ -400,6 +401,7 @@ fn key(k: &ProblemItemKind) -> String {
         ProblemItemKind::Intervals { .. } => "intervals".into(),
         ProblemItemKind::Scheme(_) => "scheme".into(),
         ProblemItemKind::Controls(_) => "controls".into(),
+        ProblemItemKind::Mesh(..) => "mesh".into(),
         ProblemItemKind::Guess(_) => "guess".into(),
         ProblemItemKind::Independent(_) => "independent".into(),
         ProblemItemKind::Periodic(_) => "periodic".into(),

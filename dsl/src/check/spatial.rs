@@ -12,9 +12,10 @@
 //! each piece an interval.
 
 use super::consteval::eval_checked;
-use super::problem::Once;
+use super::problem::{Once, M};
+use super::{const_value, Globals};
 use crate::ast::{self, ProblemItemKind};
-use crate::checked::{self, Independent, Ref};
+use crate::checked::{self, Independent, MeshRule, Ref};
 use crate::diagnostic::Diagnostic;
 use crate::source::Span;
 
@@ -25,8 +26,9 @@ fn bad(diags: &mut Vec<Diagnostic>, span: Span, message: String) {
     diags.push(Diagnostic::BadValue { span, message });
 }
 
-/// Checks `independent` and `periodic` of one problem into `cp`.
+/// Checks `independent`, `periodic` and `mesh` of one problem into `cp`.
 pub(super) fn check(
+    g: &Globals,
     m: &checked::Model,
     tracks: &[checked::Track],
     diags: &mut Vec<Diagnostic>,
@@ -36,8 +38,13 @@ pub(super) fn check(
 ) {
     let mut periodic_span = None;
     let mut independent_span = None;
+    let mut mesh_span = None;
     for it in items {
         match &it.kind {
+            ProblemItemKind::Mesh(rule, length) if !once.dup(diags, "mesh", it.span) => {
+                mesh_span = Some(it.span);
+                cp.mesh = mesh_rule(g, diags, rule, length.as_ref());
+            }
             ProblemItemKind::Independent(id) => {
                 if once.dup(diags, "independent", it.span) {
                     continue;
@@ -154,6 +161,13 @@ pub(super) fn check(
             horizon_on_track(t, items, cp, periodic_span, diags);
         }
     }
+    if let (Some(span), Independent::Time) = (mesh_span, cp.independent) {
+        bad(
+            diags,
+            span,
+            "`mesh` lays the intervals along the track: it needs the spatial formulation (add `independent s;`)".into(),
+        );
+    }
     if let Some(span) = periodic_span {
         if cp.independent != Independent::Space {
             bad(
@@ -176,6 +190,57 @@ pub(super) fn check(
                     format!("`periodic` on track `{}`, {why}", t.name),
                 );
             }
+        }
+    }
+}
+
+/// `mesh uniform;` or `mesh turning L;` (L a length of at least 0 m).
+fn mesh_rule(
+    g: &Globals,
+    diags: &mut Vec<Diagnostic>,
+    rule: &ast::Ident,
+    length: Option<&ast::Expr>,
+) -> Option<MeshRule> {
+    match (rule.name.as_str(), length) {
+        ("uniform", None) => Some(MeshRule::Uniform),
+        ("uniform", Some(e)) => {
+            bad(
+                diags,
+                e.span,
+                "`mesh uniform` takes no length (`mesh turning L;` weighs the bends)".into(),
+            );
+            None
+        }
+        ("turning", None) => {
+            bad(
+                diags,
+                rule.span,
+                "`mesh turning` needs its turning length, e.g. `mesh turning 50 m;`".into(),
+            );
+            None
+        }
+        ("turning", Some(e)) => {
+            let what = "the turning length of a mesh";
+            let (v, _) = const_value(g, diags, e, Some(M), what)?;
+            if v.is_finite() && v >= 0.0 {
+                Some(MeshRule::Turning(v))
+            } else {
+                bad(
+                    diags,
+                    e.span,
+                    format!("{what} must be a length >= 0 m, found {v}"),
+                );
+                None
+            }
+        }
+        (other, _) => {
+            diags.push(Diagnostic::UnknownChoice {
+                span: rule.span,
+                what: "mesh rule",
+                name: other.to_string(),
+                choices: "uniform, turning",
+            });
+            None
         }
     }
 }

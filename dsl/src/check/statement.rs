@@ -228,6 +228,7 @@ pub(super) fn all(
             ProblemItemKind::Model(_)
             | ProblemItemKind::Track { .. }
             | ProblemItemKind::Independent(_)
+            | ProblemItemKind::Mesh(..)
             | ProblemItemKind::Periodic(_) => {}
             ProblemItemKind::Set(id, e) => set(cx, diags, id, e, cp),
             ProblemItemKind::Optimize(id, lo, hi) => optimize(cx, diags, id, lo, hi, it.span, cp),

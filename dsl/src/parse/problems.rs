@@ -267,6 +267,11 @@ impl Builder {
                     .ok_or_else(|| internal(span, "`constant` or `linear`"))?;
                 ProblemItemKind::Controls(id)
             }
+            Rule::p_mesh => {
+                let rule = self.first_ident(&p)?;
+                let length = self.exprs(p)?.into_iter().next();
+                ProblemItemKind::Mesh(rule, length)
+            }
             Rule::p_independent => ProblemItemKind::Independent(self.first_ident(&p)?),
             Rule::p_periodic => ProblemItemKind::Periodic(
                 p.into_inner()

@@ -8,10 +8,17 @@
 //! values and multipliers copied by name, the new unknowns' from the guess
 //! and the new rows' zero.
 //!
+//! A grid is its scheme and its mesh: as many intervals laid by another rule
+//! along the track (`mesh uniform` against `mesh turning`) are another grid,
+//! whose start is interpolated, never copied node by node.
+//!
 //! On a uniform grid of N intervals the multipliers of the relations are the
 //! costates (independent of h), while those of the model rows, the track rows
 //! and the variable bounds at the points and nodes are quadrature weights
-//! times a density: they scale with h = T / N, here with N_old / N_new.
+//! times a density: they scale with h = T / N, here with N_old / N_new. On a
+//! mesh along the track's turning the same ratio holds interval by interval
+//! for a refinement of the same rule (each interval about halves), and is
+//! the mean ratio otherwise: a start, not the solution.
 //! Boundary rows keep theirs. Other schemes refine from the primal guess
 //! alone (their several points and relations per interval would need one
 //! density per kind). This module reads layouts and grids, and writes
@@ -75,11 +82,20 @@ impl WarmPoint {
         self.sensitivity.as_ref()
     }
     /// Whether it can seed the multipliers of a transcription of `model` on
-    /// `intervals` intervals of `scheme`: the same model on the same grid
-    /// or two midpoint grids, or a model that extends this one on the same
-    /// grid ([`Transcription::warm_start`] checks the dimensions as well).
-    pub fn seeds(&self, model: &ModelInfo, scheme: Scheme, intervals: usize) -> bool {
-        let same_grid = (self.scheme, self.lay.intervals) == (scheme, intervals);
+    /// `intervals` intervals of `scheme` with the mesh `mesh` (normalised
+    /// node positions, `None`: equal intervals; `OcpSpec::mesh`): the same
+    /// model on the same grid or two midpoint grids, or a model that
+    /// extends this one on the same grid ([`Transcription::warm_start`]
+    /// checks the dimensions as well).
+    pub fn seeds(
+        &self,
+        model: &ModelInfo,
+        scheme: Scheme,
+        intervals: usize,
+        mesh: Option<&[f64]>,
+    ) -> bool {
+        let same_grid =
+            (self.scheme, self.lay.intervals) == (scheme, intervals) && self.grid.has_mesh(mesh);
         if self.model == model.name.as_ref() {
             same_grid || (self.scheme, scheme) == (Scheme::Midpoint, Scheme::Midpoint)
         } else {
@@ -155,6 +171,7 @@ impl Transcription<'_> {
     /// midpoint grid, the current initial point (the interpolated guess)
     /// with `prev`'s multipliers interpolated; otherwise `None`.
     pub fn warm_start(&self, prev: &WarmPoint) -> Option<WarmStart> {
+        let mesh = self.spec.mesh.as_deref();
         let (old, new) = (&prev.lay, &self.layout);
         let w = &prev.sol;
         let complete = w.x.len() == old.n
@@ -163,12 +180,12 @@ impl Transcription<'_> {
             && w.z_upper.len() == old.n;
         let info = self.model.info();
         if prev.model != info.name.as_ref() {
-            let fits = prev.seeds(info, self.spec.scheme, new.intervals)
+            let fits = prev.seeds(info, self.spec.scheme, new.intervals, mesh)
                 && old.tr_off.is_some() == new.tr_off.is_some()
                 && old.t_idx.is_some() == new.t_idx.is_some();
             return (fits && complete).then(|| self.extended_warm_start(prev));
         }
-        let same_model = prev.seeds(info, self.spec.scheme, new.intervals)
+        let same_model = prev.seeds(info, self.spec.scheme, new.intervals, mesh)
             && (old.n_x, old.n_z, old.n_u, old.n_mc) == (new.n_x, new.n_z, new.n_u, new.n_mc)
             && prev.boundary_vars.len() == self.boundary_vars.len()
             && prev.periodic.len() == self.periodic.len()
@@ -177,7 +194,9 @@ impl Transcription<'_> {
         if !same_model || !complete {
             return None;
         }
-        let same_grid = old.intervals == new.intervals && prev.scheme == self.spec.scheme;
+        let same_grid = old.intervals == new.intervals
+            && prev.scheme == self.spec.scheme
+            && prev.grid.has_mesh(mesh);
         if same_grid && (old.n, prev.m) == (new.n, self.g_lower.len()) {
             return Some(WarmStart {
                 x: w.x.clone(),

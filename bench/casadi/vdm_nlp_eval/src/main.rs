@@ -203,22 +203,22 @@ fn export(tr: &Transcription, model: &dyn Model, spec: &OcpSpec, how: &str) {
         .spatial
         .as_ref()
         .expect("--export is for the spatial formulation");
-    assert!(
-        spec.mesh.is_none(),
-        "a non-uniform mesh (a track of pieces)"
-    );
     let info = model.info();
     let nf = spec.intervals as f64;
-    // The midpoint grid on equal intervals (runtime/src/collocation/grid.rs):
-    // nodes at k/N, points at (k + 1/2)/N, in s = s0 + tau * length.
+    // The midpoint grid (runtime/src/collocation/grid.rs): nodes at the
+    // mesh's positions (k/N on equal intervals), points half way between,
+    // in s = s0 + tau * length.
     let FinalTime::Fixed(len) = spec.final_time else {
         panic!("the spatial formulation has a fixed horizon")
     };
-    let sn_tau: Vec<f64> = (0..spec.intervals)
-        .map(|k| k as f64 / nf)
-        .chain(std::iter::once(1.0))
-        .collect();
-    let pt_tau: Vec<f64> = (0..spec.intervals).map(|k| (k as f64 + 0.5) / nf).collect();
+    let sn_tau: Vec<f64> = match &spec.mesh {
+        Some(m) => m.clone(),
+        None => (0..spec.intervals)
+            .map(|k| k as f64 / nf)
+            .chain(std::iter::once(1.0))
+            .collect(),
+    };
+    let pt_tau: Vec<f64> = sn_tau.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
     let at = |tau: &[f64]| -> Vec<f64> { tau.iter().map(|t| sp.s0 + t * len).collect() };
     let (s_sn, s_pt) = (at(&sn_tau), at(&pt_tau));
     let frames: Vec<_> = s_pt.iter().map(|&s| sp.track.frame(s)).collect();
