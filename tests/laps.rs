@@ -330,6 +330,38 @@ fn a_solution_on_another_mesh_of_as_many_intervals_is_interpolated_not_copied() 
 }
 
 #[test]
+fn a_kart_track_at_the_scale_of_an_fsae_event_solves_with_both_models() {
+    // Misano's kart track: 821 m, bends down to 13.5 m of radius, 7.5-10.9
+    // m wide, with the reference laps' chains on about 20, 10 and 5 m per
+    // interval along the turning (1.6 s for the four-wheel chain here).
+    let st = solve("tests/fixtures/misano_kart.vdm", "kart_st", &[]);
+    let lsd = solve("tests/fixtures/misano_kart.vdm", "kart_lsd", &[]);
+    let (t_st, t_lsd) = (
+        st["final_time"].as_f64().unwrap(),
+        lsd["final_time"].as_f64().unwrap(),
+    );
+    // 36.065 and 36.403 s: the four-wheel car loses grip to its lateral
+    // load transfer, as on the circuits.
+    assert!((35.5..36.6).contains(&t_st), "single-track T = {t_st}");
+    assert!(t_lsd > t_st && t_lsd < t_st + 1.0, "four-wheel T = {t_lsd}");
+    for j in [&st, &lsd] {
+        assert!(warnings(j).is_empty(), "{:?}", warnings(j));
+        let (u, w) = (series(j, "u"), series(j, "w"));
+        assert!((u[0] - u[u.len() - 1]).abs() < 1e-6, "not periodic");
+        // Within the widths less the margin (at most 10.9 / 2 - 0.75 m).
+        assert!(w.iter().all(|w| w.abs() < 4.7), "{w:?}");
+        // About 13-14 m/s in the tightest bends, 31-32 on the straight.
+        let (lo, hi) = u
+            .iter()
+            .fold((f64::MAX, 0.0f64), |(a, b), &x| (a.min(x), b.max(x)));
+        assert!(
+            lo > 11.0 && lo < 16.0 && hi > 28.0 && hi < 35.0,
+            "u in [{lo}, {hi}]"
+        );
+    }
+}
+
+#[test]
 fn an_open_piece_solves_from_guessed_speeds_away_from_its_own() {
     // The own-model hairpin (an open piece from a fixed 20 m/s, solved in
     // one step) guessed at half and at 1.25 times that speed: each first
