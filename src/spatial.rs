@@ -7,10 +7,13 @@
 //! that length; the time is a state starting at 0, and `final_time` in the
 //! objective is its final value. Conditions on the heading `psi` become
 //! conditions on the relative heading `xi = psi - psi_s(s)`; `time = T` and
-//! `time in [a, b]` become final conditions on the time state. On a segment
-//! track the mesh puts a node on every join of two pieces (where the
-//! curvature jumps), the intervals shared among the pieces by length.
-//! This module only rewrites values: it reads no file and solves nothing.
+//! `time in [a, b]` become final conditions on the time state. The mesh
+//! follows the problem's `mesh` rule (`checked::MeshRule`): on a segment
+//! track a node on every join of two pieces (where the curvature jumps),
+//! the intervals shared among the pieces by length (plus L times their
+//! turning); on a CSV centre line intervals of equal length plus L times
+//! their turning (L = 50 m by default). This module only rewrites values:
+//! it reads no file and solves nothing.
 
 use vdm_codegen::spatial::names;
 use vdm_dsl::checked::{self, MeshRule, Program};
