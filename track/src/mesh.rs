@@ -36,16 +36,21 @@ impl Track {
         if self.points().is_none() {
             return (self.heading(s1) - self.heading(s0)).abs();
         }
-        let m = samples(s1 - s0, 1);
+        self.turns(s0, s1, samples(s1 - s0, 1)).iter().sum()
+    }
+
+    /// `|dpsi|` over each of `m` equal steps from `s0` to `s1`.
+    fn turns(&self, s0: f64, s1: f64, m: usize) -> Vec<f64> {
         let ds = (s1 - s0) / m as f64;
         let mut prev = self.heading(s0);
-        let mut sum = 0.0;
-        for i in 1..=m {
-            let psi = self.heading(s0 + ds * i as f64);
-            sum += (psi - prev).abs();
-            prev = psi;
-        }
-        sum
+        (1..=m)
+            .map(|i| {
+                let psi = self.heading(s0 + ds * i as f64);
+                let turn = (psi - prev).abs();
+                prev = psi;
+                turn
+            })
+            .collect()
     }
 
     /// The `n + 1` nodes (normalised: `0` at `s0`, `1` at `s1`) of `n`
@@ -58,12 +63,9 @@ impl Track {
         let ds = len / m as f64;
         let mut cum = Vec::with_capacity(m + 1);
         cum.push(0.0);
-        let mut prev = self.heading(s0);
-        for i in 1..=m {
-            let psi = self.heading(s0 + ds * i as f64);
-            let last = cum[i - 1];
-            cum.push(last + ds + length * (psi - prev).abs());
-            prev = psi;
+        for turn in self.turns(s0, s1, m) {
+            let last = cum[cum.len() - 1];
+            cum.push(last + ds + length * turn);
         }
         let total = cum[m];
         let mut out = Vec::with_capacity(n + 1);

@@ -158,14 +158,16 @@ pub(crate) struct GridStages {
 
 impl Grid {
     /// Whether its mesh nodes are `mesh` (normalised positions; `None`:
-    /// equal intervals), to 1e-12: a mesh along a track of as many
-    /// intervals by another rule is another grid.
+    /// equal intervals), to 1e-9 (positions read back from a result's arc
+    /// lengths differ from the grid's in the last bits; two rules' meshes
+    /// by far more): a mesh along a track of as many intervals by another
+    /// rule is another grid.
     pub fn has_mesh(&self, mesh: Option<&[f64]>) -> bool {
         let nf = self.n as f64;
         self.mesh_sn.len() == mesh.map_or(self.n + 1, |m| m.len())
             && self.mesh_sn.iter().enumerate().all(|(k, &i)| {
                 let want = mesh.map_or(k as f64 / nf, |m| m[k]);
-                (self.sn_tau[i] - want).abs() <= 1e-12
+                (self.sn_tau[i] - want).abs() <= 1e-9
             })
     }
 

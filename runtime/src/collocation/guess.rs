@@ -249,14 +249,12 @@ impl Transcription<'_> {
         // new nodes' differences instead, which the new relations hold
         // exactly. On its own grid nodes and derivatives are taken as they
         // are: there they reproduce its points exactly.
-        // Its own grid: as many nodes at the same places (a mesh along the
-        // track of the same size but another rule is another grid).
-        let same_grid = prev_tau.as_ref().is_some_and(|t| {
-            t.len() == self.grid.n_sn()
-                && t.iter()
-                    .zip(&self.grid.sn_tau)
-                    .all(|(a, b)| (a - b).abs() <= 1e-9)
-        });
+        // Its own grid: its nodes are this grid's mesh (a mesh along the
+        // track of the same size but another rule is another grid); only a
+        // midpoint grid is asked, whose nodes are its mesh.
+        let same_grid = prev_tau
+            .as_deref()
+            .is_some_and(|t| self.grid.has_mesh(Some(t)));
         let midpoint_prev = prev.is_some_and(|p| {
             p.scheme == super::spec::Scheme::Midpoint
                 && (self.spec.scheme != super::spec::Scheme::Midpoint || !same_grid)
