@@ -73,6 +73,12 @@ bad!(
     with_line(5, "12.0, 3.0, wide, 5.0")
 );
 bad!(
+    csv_header_in_another_order,
+    "track-file",
+    RING,
+    with_line(1, "x_m,y_m,w_tr_left_m,w_tr_right_m")
+);
+bad!(
     csv_non_finite,
     "track-file",
     RING,

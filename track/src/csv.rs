@@ -11,8 +11,12 @@
 //! from the centre line to the right and to the left edge of the road (m).
 //! Fields are separated by commas, with optional spaces or tabs around them.
 //! Lines whose first non-blank character is `#` are comments; blank lines are
-//! skipped; `\r\n` line ends are accepted. Every error names the 1-based line
-//! and the column of the offending field.
+//! skipped; `\r\n` line ends are accepted. A first row that names the four
+//! columns (`x_m,y_m,w_tr_right_m,w_tr_left_m`, as a spreadsheet or
+//! `pandas.to_csv` writes the header without `#`) is a header; one that
+//! names them in another order is an error, since the columns are read by
+//! position. Every error names the 1-based line and the column of the
+//! offending field.
 //!
 //! Files are UTF-8 ([`decode`] gives the line and column of the first byte
 //! that is not); a carriage return that does not end a line (a file with
@@ -173,12 +177,45 @@ pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
         if trimmed.is_empty() || trimmed.starts_with('#') {
             continue;
         }
+        if out.points.is_empty() && header(row, line)? {
+            continue;
+        }
         let (point, columns) = parse_row(row, line)?;
         point.check(out.points.len(), Some(line), Some(columns))?;
         out.points.push(point);
         out.lines.push(line);
     }
     Ok(out)
+}
+
+/// Whether the first row `row` is a header naming the four columns in file
+/// order ([`FIELDS`]); the same names in another order are an error, any
+/// other row is not a header (and is read as data).
+fn header(row: &str, line: usize) -> Result<bool, TrackError> {
+    let names: Vec<&str> = row.split(',').map(str::trim).collect();
+    if names == FIELDS {
+        return Ok(true);
+    }
+    let mut sorted = names.clone();
+    sorted.sort_unstable();
+    let mut want = FIELDS;
+    want.sort_unstable();
+    if sorted == want {
+        let first = names.iter().zip(FIELDS).position(|(a, b)| *a != b);
+        let field = first.unwrap_or(0);
+        let start: usize = row.split(',').take(field).map(|f| f.len() + 1).sum();
+        let lead = row[start..].len() - row[start..].trim_start().len();
+        return Err(TrackError::Syntax {
+            line,
+            column: row[..start + lead].chars().count() + 1,
+            message: format!(
+                "the header names the columns in another order: the columns are read by \
+                 position, as `{}`; reorder the columns (and the header)",
+                FIELDS.join(",")
+            ),
+        });
+    }
+    Ok(false)
 }
 
 /// One data row: four numbers and the column of each.
@@ -220,7 +257,8 @@ fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackEr
                     FIELDS[count],
                     t,
                     if count == 0 && t.starts_with(|c: char| c.is_alphabetic()) {
-                        " (comment lines start with `#`)"
+                        " (comment lines start with `#`; a header row names the columns \
+                         `x_m,y_m,w_tr_right_m,w_tr_left_m`)"
                     } else if t.contains(['\t', ';']) || t.split_whitespace().count() > 1 {
                         " (the fields are separated by commas)"
                     } else {
@@ -247,6 +285,36 @@ fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackEr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_header_without_hash_names_the_columns() {
+        let c = parse_csv("x_m, y_m,w_tr_right_m ,w_tr_left_m\r\n1,2,3,4\n5,6,7,8\n").unwrap();
+        assert_eq!(c.lines, vec![2, 3]);
+        assert_eq!(c.points[0].x, 1.0);
+        // Only the first row may be a header: the names again are data.
+        let e = parse_csv(
+            "x_m,y_m,w_tr_right_m,w_tr_left_m\n1,2,3,4\nx_m,y_m,w_tr_right_m,w_tr_left_m\n",
+        )
+        .unwrap_err();
+        assert_eq!(e.at().and_then(|a| a.line), Some(3));
+        // The names in another order: the widths would be swapped.
+        let e = parse_csv("# TUM\nx_m,y_m,w_tr_left_m,w_tr_right_m\n1,2,3,4\n").unwrap_err();
+        assert!(
+            matches!(
+                e,
+                TrackError::Syntax {
+                    line: 2,
+                    column: 9,
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert!(e.to_string().contains("another order"), "{e}");
+        // Other words are not a header, and the error says what one is.
+        let e = parse_csv("x,y,right,left\n1,2,3,4\n").unwrap_err();
+        assert!(e.to_string().contains("a header row names"), "{e}");
+    }
 
     #[test]
     fn rows_comments_and_spaces() {

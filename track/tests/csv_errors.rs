@@ -66,7 +66,12 @@ fn malformed_rows() {
     assert!(e
         .to_string()
         .contains("expected a number for `w_tr_right_m`, found `abc`"));
+    // The columns' names without `#` are a header: a file of it alone has
+    // no points; other words in the first row are an error that says what
+    // a comment and a header are.
     let e = err("x_m,y_m,w_tr_right_m,w_tr_left_m\n", true, 0.0);
+    assert!(e.to_string().contains("found 0"), "{e}");
+    let e = err("x,y,right,left\n", true, 0.0);
     assert!(
         e.to_string().contains("comment lines start with `#`"),
         "{e}"
