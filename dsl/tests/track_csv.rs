@@ -317,6 +317,17 @@ bad!(
     stadium(50.0)
 );
 
+// The ring in millimetres read as metres: a road 9 km wide with points
+// 10 km apart (a warning that asks for the unit).
+bad!(csv_in_millimetres, "track-shape", RING, {
+    let mut s = String::from("# x_mm,y_mm,w_tr_right_mm,w_tr_left_mm\n");
+    for i in 0..24 {
+        let a = TAU * i as f64 / 24.0;
+        let _ = writeln!(s, "{:.1},{:.1},4000,5000", 4e4 * a.cos(), 4e4 * a.sin());
+    }
+    s
+});
+
 #[test]
 fn evenly_spaced_stadiums_do_not_stray() {
     for straight in [1.0, 5.0, 10.0] {

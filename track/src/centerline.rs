@@ -119,6 +119,44 @@ pub(crate) struct Curve {
     pub w_bounds: (f64, f64),
     /// The worst stretch where the curve strays from the points' polyline.
     pub stray: Option<TrackWarning>,
+    /// Sizes that look like another unit than metres.
+    pub scale: Option<TrackWarning>,
+}
+
+/// The widest road a track file is taken to mean in metres (m): circuits'
+/// roads are 8-25 m wide, an airfield's autocross course some tens; a
+/// file's median above it gets [`TrackWarning::Scale`].
+pub const MAX_PLAUSIBLE_WIDTH: f64 = 100.0;
+
+/// The largest median spacing of a track file's points taken to mean
+/// metres (m): surveyed circuits are sampled every 1-10 m, and a centre
+/// line sampled more sparsely than this cannot follow a circuit's bends.
+pub const MAX_PLAUSIBLE_SPACING: f64 = 100.0;
+
+/// The median of `v` (not empty).
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_unstable_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 0 {
+        0.5 * (v[m - 1] + v[m])
+    } else {
+        v[m]
+    }
+}
+
+/// [`TrackWarning::Scale`] when the median width of the road or the median
+/// spacing of the points (from their cumulative distances `sigma`) is above
+/// what a circuit has; `line`: the first point's.
+fn scale(pts: &[TrackPoint], sigma: &[f64], line: Option<usize>) -> Option<TrackWarning> {
+    let width = median(pts.iter().map(|p| p.left + p.right).collect());
+    let spacing = median(sigma.windows(2).map(|w| w[1] - w[0]).collect());
+    let width = (width > crate::MAX_PLAUSIBLE_WIDTH).then_some(width);
+    let spacing = (spacing > crate::MAX_PLAUSIBLE_SPACING).then_some(spacing);
+    (width.is_some() || spacing.is_some()).then(|| TrackWarning::Scale {
+        first: At::point(0, line),
+        width,
+        spacing,
+    })
 }
 
 /// Value and derivatives of x and y on piece `i` at local `u`.
@@ -179,6 +217,7 @@ impl Curve {
             });
         };
         let lines: Vec<Option<usize>> = (0..n).map(line).collect();
+        let scale = scale(&pts, &sigma, lines[0]);
         let mut c = Curve {
             def,
             sigma,
@@ -195,6 +234,7 @@ impl Curve {
             width_range: (0.0, 0.0),
             w_bounds: (0.0, 0.0),
             stray: None,
+            scale,
         };
         // Speed (no cusp), arc length and unwrapped heading at the knots.
         let mut s = vec![0.0];

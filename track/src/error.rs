@@ -302,13 +302,27 @@ pub enum TrackWarning {
         /// How many other stretches stray too.
         others: usize,
     },
+    /// The file's values look like another unit than metres: the road
+    /// wider, or the points farther apart, than any circuit's
+    /// ([`MAX_PLAUSIBLE_WIDTH`](crate::MAX_PLAUSIBLE_WIDTH),
+    /// [`MAX_PLAUSIBLE_SPACING`](crate::MAX_PLAUSIBLE_SPACING)), as
+    /// millimetres or centimetres read as metres give.
+    Scale {
+        /// The first point.
+        first: At,
+        /// The median width of the road (m), when above the plausible one.
+        width: Option<f64>,
+        /// The median distance between consecutive points (m), when above
+        /// the plausible one.
+        spacing: Option<f64>,
+    },
 }
 
 impl TrackWarning {
     /// The place it comes from.
     pub fn at(&self) -> Option<At> {
         match self {
-            TrackWarning::Strays { first, .. } => Some(*first),
+            TrackWarning::Strays { first, .. } | TrackWarning::Scale { first, .. } => Some(*first),
         }
     }
 
@@ -316,6 +330,7 @@ impl TrackWarning {
     pub fn related(&self) -> Option<(At, &'static str)> {
         match self {
             TrackWarning::Strays { second, .. } => Some((*second, "the next point")),
+            TrackWarning::Scale { .. } => None,
         }
     }
 
@@ -348,6 +363,23 @@ impl TrackWarning {
                     "the smoothed centre line strays {} m from the straight line between this point and the point of {second}, where the curvature of the points accounts for {} m{spacing}{more}; resample the centre line evenly and densely enough for its turns (e.g. every 5 m, as the TUM racetrack-database does)",
                     fixed(*distance),
                     fixed(*expected)
+                )
+            }
+            TrackWarning::Scale { width, spacing, .. } => {
+                let what = match (width, spacing) {
+                    (Some(w), Some(h)) => format!(
+                        "the road is {} m wide and its points {} m apart (medians)",
+                        fixed(*w),
+                        fixed(*h)
+                    ),
+                    (Some(w), None) => format!("the road is {} m wide (median)", fixed(*w)),
+                    (None, Some(h)) => format!("the points are {} m apart (median)", fixed(*h)),
+                    (None, None) => "the file's sizes are implausible".into(),
+                };
+                format!(
+                    "{what}, more than any circuit's (roads of at most {:.0} m, points at most {:.0} m apart): the file's values are read as metres; are they millimetres or centimetres?",
+                    crate::MAX_PLAUSIBLE_WIDTH,
+                    crate::MAX_PLAUSIBLE_SPACING
                 )
             }
         }

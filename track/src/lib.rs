@@ -71,7 +71,10 @@ mod spline;
 mod track;
 mod validate;
 
-pub use centerline::{PointsDef, DEFAULT_SMOOTHING, MIN_POINTS, REPEAT_DISTANCE};
+pub use centerline::{
+    PointsDef, DEFAULT_SMOOTHING, MAX_PLAUSIBLE_SPACING, MAX_PLAUSIBLE_WIDTH, MIN_POINTS,
+    REPEAT_DISTANCE,
+};
 pub use csv::{parse_csv, CsvPoints, TrackPoint};
 pub use error::{At, TrackError, TrackWarning};
 pub use mesh::DEFAULT_TURNING_LENGTH;

@@ -299,12 +299,14 @@ impl Track {
     }
 
     /// What looks wrong in a track that could be built (empty for pieces):
-    /// a curve that strays from the polyline of its points between two of
-    /// them ([`TrackWarning::Strays`], the worst stretch).
+    /// sizes that look like another unit than metres
+    /// ([`TrackWarning::Scale`]), and a curve that strays from the polyline
+    /// of its points between two of them ([`TrackWarning::Strays`], the
+    /// worst stretch).
     pub fn warnings(&self) -> Vec<TrackWarning> {
         match &self.shape {
             Shape::Segments(_) => Vec::new(),
-            Shape::Curve(c) => c.stray.iter().cloned().collect(),
+            Shape::Curve(c) => c.scale.iter().chain(&c.stray).cloned().collect(),
         }
     }
 

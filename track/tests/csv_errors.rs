@@ -4,7 +4,7 @@
 use std::f64::consts::TAU;
 use std::fmt::Write;
 
-use vdm_track::{parse_csv, At, Track, TrackError};
+use vdm_track::{parse_csv, At, Track, TrackError, TrackWarning};
 
 /// A circle of radius `r` as file rows (with a header), `n` points.
 fn circle_csv(n: usize, r: f64, left: f64) -> String {
@@ -374,7 +374,6 @@ fn stadium(straight: f64, turn: f64) -> String {
 
 #[test]
 fn a_curve_that_strays_between_sparse_points_is_warned_of() {
-    use vdm_track::TrackWarning;
     // Only the ends of the straights, 1000 m apart, next to points every
     // metre: the curve bends 37 m off the straight.
     let t = Track::from_csv(&stadium(1000.0, 1.0), true, 0.1, 0.5).unwrap();
@@ -388,7 +387,10 @@ fn a_curve_that_strays_between_sparse_points_is_warned_of() {
         neighbour,
         others,
         ..
-    } = &w[0];
+    } = &w[0]
+    else {
+        panic!("{w:?}");
+    };
     assert_eq!(
         (first.line, second.line),
         (Some(2 + 1 + 157), Some(2 + 1 + 157 + 1))
@@ -418,4 +420,49 @@ fn a_curve_that_strays_between_sparse_points_is_warned_of() {
         let t = Track::from_csv(&circle_csv(30, 40.0, 5.0), closed, 0.1, 1.0).unwrap();
         assert_eq!(t.warnings(), []);
     }
+}
+
+#[test]
+fn sizes_of_another_unit_than_metres_warn() {
+    // A circle of 40 m with widths 4 m and 5 m: no warning.
+    let t = Track::from_csv(&circle_csv(30, 40.0, 5.0), true, 0.1, 1.0).unwrap();
+    assert!(t.warnings().is_empty(), "{:?}", t.warnings());
+    // The same in millimetres: both the road and the spacing too large.
+    let mm: String = circle_csv(30, 40.0, 5.0)
+        .lines()
+        .map(|l| match l.starts_with('#') {
+            true => format!("{l}\n"),
+            false => {
+                let v: Vec<f64> = l
+                    .split(',')
+                    .map(|f| f.parse::<f64>().unwrap() * 1e3)
+                    .collect();
+                format!("{},{},{},{}\n", v[0], v[1], v[2], v[3])
+            }
+        })
+        .collect();
+    let t = Track::from_csv(&mm, true, 0.1, 1.0).unwrap();
+    let w = t.warnings();
+    assert!(
+        matches!(
+            w.as_slice(),
+            [TrackWarning::Scale { width: Some(wd), spacing: Some(h), first }]
+                if (*wd - 9000.0).abs() < 1e-9 && *h > 8000.0 && first.line == Some(2)
+        ),
+        "{w:?}"
+    );
+    // Coordinates in centimetres, widths in metres: the spacing alone.
+    let cm = circle_csv(30, 4000.0, 5.0);
+    let w = Track::from_csv(&cm, true, 0.1, 1.0).unwrap().warnings();
+    assert!(
+        matches!(
+            w.as_slice(),
+            [TrackWarning::Scale {
+                width: None,
+                spacing: Some(_),
+                ..
+            }]
+        ),
+        "{w:?}"
+    );
 }

@@ -332,8 +332,9 @@ fn csv_track(
     }
 }
 
-/// The warning of a track that could be built but whose curve strays
-/// from its points ([`vdm_track::TrackWarning`]), on the file's line.
+/// The warning of a track that could be built but looks wrong: sizes of
+/// another unit than metres, or a curve that strays from its points
+/// ([`vdm_track::TrackWarning`]), on the file's line.
 fn stray(
     file: &SourceFile,
     id: crate::source::FileId,
