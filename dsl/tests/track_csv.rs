@@ -328,6 +328,19 @@ bad!(csv_in_millimetres, "track-shape", RING, {
     s
 });
 
+// The ring in degrees of latitude and longitude, as a GPS logger writes
+// it: 3 mm of centre line with roads of 9 m, an error that asks for the
+// unit.
+bad!(csv_in_degrees, "track-file", RING, {
+    let mut s = String::from("# lon,lat,w_tr_right_m,w_tr_left_m\n");
+    for i in 0..24 {
+        let a = TAU * i as f64 / 24.0;
+        let (x, y) = (40.0 * a.cos(), 40.0 * a.sin());
+        let _ = writeln!(s, "{:.8},{:.8},4,5", 2.26 + x / 83e3, 41.57 + y / 111e3);
+    }
+    s
+});
+
 #[test]
 fn evenly_spaced_stadiums_do_not_stray() {
     for straight in [1.0, 5.0, 10.0] {

@@ -133,6 +133,21 @@ pub const MAX_PLAUSIBLE_WIDTH: f64 = 100.0;
 /// line sampled more sparsely than this cannot follow a circuit's bends.
 pub const MAX_PLAUSIBLE_SPACING: f64 = 100.0;
 
+/// The shortest centre line a track file is taken to mean in metres (m):
+/// an FSAE skidpad's circle of 9 m radius is 57 m round. A curve that fails
+/// on points spanning less gets the hint of [`TrackError::TooSmall`].
+pub const MIN_PLAUSIBLE_SPAN: f64 = 20.0;
+
+/// The length of the polyline through `pts` (closed: back to the first).
+pub(crate) fn polyline_length(pts: &[TrackPoint], closed: bool) -> f64 {
+    let d = |a: &TrackPoint, b: &TrackPoint| (a.x - b.x).hypot(a.y - b.y);
+    let open: f64 = pts.windows(2).map(|w| d(&w[0], &w[1])).sum();
+    match (closed, pts.first(), pts.last()) {
+        (true, Some(a), Some(b)) => open + d(b, a),
+        _ => open,
+    }
+}
+
 /// The median of `v` (not empty).
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_unstable_by(f64::total_cmp);

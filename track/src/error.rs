@@ -163,6 +163,19 @@ pub enum TrackError {
         /// What failed.
         message: String,
     },
+    /// The curve failed (a cusp, a fold, no road, a crossing or degenerate
+    /// arithmetic) on points that span less centre line than any circuit
+    /// has ([`MIN_PLAUSIBLE_SPAN`](crate::MIN_PLAUSIBLE_SPAN)): the file's
+    /// values are probably not metres (degrees of latitude and longitude,
+    /// as a GPS logger writes them, or kilometres).
+    TooSmall {
+        /// Where the curve failed, else the first point.
+        at: At,
+        /// The length of the polyline through the points (m).
+        length: f64,
+        /// What the curve's own error said.
+        cause: String,
+    },
 }
 
 impl TrackError {
@@ -180,7 +193,8 @@ impl TrackError {
             | TrackError::RepeatedPoint { at, .. }
             | TrackError::Cusp { at }
             | TrackError::NoRoad { at, .. }
-            | TrackError::Folds { at, .. } => Some(*at),
+            | TrackError::Folds { at, .. }
+            | TrackError::TooSmall { at, .. } => Some(*at),
             TrackError::SelfCrossing { first, .. } => Some(*first),
             _ => None,
         }
@@ -246,6 +260,11 @@ impl TrackError {
                 "the usable road inside this turn ({half_width:.3} m) is wider than its radius ({radius:.3} m): the track's coordinates fold over"
             ),
             TrackError::Degenerate { message } => message.clone(),
+            TrackError::TooSmall { length, cause, .. } => format!(
+                "{cause}; the points span only {} m of centre line, less than any circuit ({:.0} m): the file's values are read as metres; are the coordinates degrees of latitude and longitude, or kilometres? (project them to metres, e.g. east and north of a point of the circuit)",
+                fixed(*length),
+                crate::MIN_PLAUSIBLE_SPAN
+            ),
         }
     }
 }

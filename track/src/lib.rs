@@ -54,11 +54,14 @@
 //! some road left by the margin everywhere (`2 margin < left + right`), the
 //! usable road inside every turn narrower than the turn's radius, and no
 //! self-crossing of the smoothed centre line (sampled 8 times per piece,
-//! tested on grids by segment length). Not an error but a
-//! [`TrackWarning`] ([`Track::warnings`]): a curve that strays from the
-//! straight line between two consecutive points by far more than the
-//! points' curvature and the smoothing explain (the ringing of a spline
-//! through unevenly spaced points).
+//! tested on grids by segment length); those errors of the curve on points
+//! spanning less than [`MIN_PLAUSIBLE_SPAN`] ask whether the file is in
+//! degrees or kilometres ([`TrackError::TooSmall`]). Not errors but
+//! [`TrackWarning`]s ([`Track::warnings`]): a road or a spacing of the
+//! points wider than any circuit's (a file in millimetres), and a curve
+//! that strays from the straight line between two consecutive points by
+//! far more than the points' curvature and the smoothing explain (the
+//! ringing of a spline through unevenly spaced points).
 #![warn(missing_docs)]
 
 mod banded;
@@ -72,8 +75,8 @@ mod track;
 mod validate;
 
 pub use centerline::{
-    PointsDef, DEFAULT_SMOOTHING, MAX_PLAUSIBLE_SPACING, MAX_PLAUSIBLE_WIDTH, MIN_POINTS,
-    REPEAT_DISTANCE,
+    PointsDef, DEFAULT_SMOOTHING, MAX_PLAUSIBLE_SPACING, MAX_PLAUSIBLE_WIDTH, MIN_PLAUSIBLE_SPAN,
+    MIN_POINTS, REPEAT_DISTANCE,
 };
 pub use csv::{parse_csv, CsvPoints, TrackPoint};
 pub use error::{At, TrackError, TrackWarning};

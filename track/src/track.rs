@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::centerline::{Curve, PointsDef};
 use crate::csv::parse_csv;
-use crate::error::{TrackError, TrackWarning};
+use crate::error::{At, TrackError, TrackWarning};
 use crate::segments::{Segments, TrackDef};
 use crate::Frame;
 
@@ -83,7 +83,9 @@ impl Track {
     /// Builds the smoothed centre line through points and checks it (see the
     /// crate documentation for the construction and the checks).
     pub fn from_points(def: PointsDef) -> Result<Track, TrackError> {
-        let curve = Curve::new(def)?;
+        let span = crate::centerline::polyline_length(&def.points, def.closed);
+        let first = At::point(0, def.lines.first().copied());
+        let curve = Curve::new(def).map_err(|e| too_small(e, span, first))?;
         let start = curve.frame(0.0);
         let summary = TrackDef {
             start: start.p,
@@ -331,5 +333,28 @@ impl Track {
     /// Heading `psi_s(s)` (rad, continuous, not wrapped to `(-pi, pi]`).
     pub fn heading(&self, s: f64) -> f64 {
         self.frame(s).psi
+    }
+}
+
+/// The curve's error `e` on points whose polyline is `span` long, with the
+/// hint of [`TrackError::TooSmall`] when that is less than any circuit's
+/// and `e` is about the curve's shape (what points of another unit give).
+fn too_small(e: TrackError, span: f64, first: At) -> TrackError {
+    let shape = matches!(
+        e,
+        TrackError::Cusp { .. }
+            | TrackError::Folds { .. }
+            | TrackError::NoRoad { .. }
+            | TrackError::SelfCrossing { .. }
+            | TrackError::Degenerate { .. }
+    );
+    if shape && span < crate::MIN_PLAUSIBLE_SPAN {
+        TrackError::TooSmall {
+            at: e.at().unwrap_or(first),
+            length: span,
+            cause: e.message(),
+        }
+    } else {
+        e
     }
 }

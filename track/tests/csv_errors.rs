@@ -466,3 +466,27 @@ fn sizes_of_another_unit_than_metres_warn() {
         "{w:?}"
     );
 }
+
+#[test]
+fn a_curve_that_fails_on_points_spanning_centimetres_asks_for_the_unit() {
+    // The circle of 40 m in kilometres: the smoothing (0.1 m) flattens
+    // points 8 mm apart into a cusp, and the error says how short the
+    // points' line is.
+    let km: String = circle_csv(30, 0.04, 0.005);
+    let e = err(&km, true, 1.0);
+    assert!(
+        matches!(&e, TrackError::TooSmall { length, cause, .. }
+            if (*length - 0.2509).abs() < 1e-3 && cause.contains("stops here")),
+        "{e:?}"
+    );
+    assert!(
+        e.to_string().contains("degrees of latitude and longitude"),
+        "{e}"
+    );
+    // A circle of 20 m round with a 1 m road is a track.
+    let small = circle_csv(30, 20.0 / TAU, 0.5);
+    assert!(Track::from_csv(&small, true, 0.01, 0.1).is_ok());
+    // Errors of the points themselves keep their own message.
+    let e = err("# h\n0,0,1,1\n0,0,1,1\n1,1,1,1\n2,0,1,1\n", true, 0.0);
+    assert!(matches!(e, TrackError::RepeatedPoint { .. }), "{e:?}");
+}
