@@ -341,6 +341,40 @@ bad!(csv_in_degrees, "track-file", RING, {
     s
 });
 
+/// The ring's centre line alone (x, y: a GPS trace projected to metres).
+fn centre_line_only() -> String {
+    circle(24, 40.0)
+        .lines()
+        .map(|l| match l.strip_prefix('#') {
+            Some(_) => "x_m,y_m\n".to_string(),
+            None => l.split(',').take(2).collect::<Vec<_>>().join(",") + "\n",
+        })
+        .collect()
+}
+
+// Rows of the centre line alone without the road's width in the block.
+bad!(
+    csv_centre_line_without_width,
+    "track-file",
+    RING,
+    centre_line_only()
+);
+
+#[test]
+fn the_centre_line_alone_reads_with_the_blocks_width() {
+    let src = "track ring {\n    csv \"ring.csv\";\n    width 9 m;\n    margin 0.5 m;\n}\n";
+    let c = vdm_dsl::check_source("t.vdm", src, &[("ring.csv", &centre_line_only())]);
+    assert!(c.diagnostics.is_empty(), "{}", c.render());
+    let p = c.program.expect("checks");
+    let dump = vdm_dsl::dump::program(&p);
+    let line = dump
+        .lines()
+        .find(|l| l.starts_with("track ring:"))
+        .expect("a track line");
+    assert!(line.contains("(24 points, smoothing 0.1 m)"), "{line}");
+    assert!(line.contains("width [9.000, 9.000] m"), "{line}");
+}
+
 #[test]
 fn evenly_spaced_stadiums_do_not_stray() {
     for straight in [1.0, 5.0, 10.0] {

@@ -15,7 +15,9 @@
 //! columns (`x_m,y_m,w_tr_right_m,w_tr_left_m`, as a spreadsheet or
 //! `pandas.to_csv` writes the header without `#`) is a header; one that
 //! names them in another order is an error, since the columns are read by
-//! position. Every error names the 1-based line and the column of the
+//! position. For a track whose block gives the road's `width`
+//! ([`parse_csv_with`]), rows of the centre line alone (`x_m, y_m`, a GPS
+//! trace) are read too. Every error names the 1-based line and the column of the
 //! offending field.
 //!
 //! Files are UTF-8 ([`decode`] gives the line and column of the first byte
@@ -152,6 +154,14 @@ pub fn decode(bytes: &[u8]) -> Result<&str, TrackError> {
 /// Reads a track file's text. Checks every row (four fields, finite
 /// numbers, positive widths); the first bad row is the error.
 pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
+    parse_csv_with(text, None)
+}
+
+/// [`parse_csv`] for a track whose road is `width` wide everywhere (the
+/// track block's `width`, which replaces the file's widths): rows of the
+/// centre line alone, `x_m, y_m`, are read as well (a GPS trace), with
+/// `width / 2` on each side.
+pub fn parse_csv_with(text: &str, width: Option<f64>) -> Result<CsvPoints, TrackError> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let mut out = CsvPoints {
         points: Vec::new(),
@@ -180,7 +190,7 @@ pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
         if out.points.is_empty() && header(row, line)? {
             continue;
         }
-        let (point, columns) = parse_row(row, line)?;
+        let (point, columns) = parse_row(row, line, width)?;
         point.check(out.points.len(), Some(line), Some(columns))?;
         out.points.push(point);
         out.lines.push(line);
@@ -189,11 +199,12 @@ pub fn parse_csv(text: &str) -> Result<CsvPoints, TrackError> {
 }
 
 /// Whether the first row `row` is a header naming the four columns in file
-/// order ([`FIELDS`]); the same names in another order are an error, any
-/// other row is not a header (and is read as data).
+/// order ([`FIELDS`]), or the first two (a file of the centre line alone);
+/// the four names in another order are an error, any other row is not a
+/// header (and is read as data).
 fn header(row: &str, line: usize) -> Result<bool, TrackError> {
     let names: Vec<&str> = row.split(',').map(str::trim).collect();
-    if names == FIELDS {
+    if names == FIELDS || names == FIELDS[..2] {
         return Ok(true);
     }
     let mut sorted = names.clone();
@@ -218,8 +229,14 @@ fn header(row: &str, line: usize) -> Result<bool, TrackError> {
     Ok(false)
 }
 
-/// One data row: four numbers and the column of each.
-fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackError> {
+/// One data row: four numbers and the column of each; with `width`, two
+/// numbers (the centre line alone) are a row too, `width / 2` to each side
+/// (the columns of the widths are then those of `y_m`).
+fn parse_row(
+    row: &str,
+    line: usize,
+    width: Option<f64>,
+) -> Result<(TrackPoint, [usize; 4]), TrackError> {
     if let Some(k) = row.find('#') {
         return Err(TrackError::Syntax {
             line,
@@ -272,11 +289,25 @@ fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackEr
         count += 1;
         start += field.len() + 1;
     }
+    if let (2, Some(w)) = (count, width) {
+        values[2] = w / 2.0;
+        values[3] = w / 2.0;
+        columns[2] = columns[1];
+        columns[3] = columns[1];
+        count = 4;
+    }
     if count < 4 {
+        let hint = match count {
+            2 => " (a file of the centre line alone needs the road's `width` in its track block)",
+            _ => "",
+        };
         return Err(TrackError::Syntax {
             line,
             column: row.trim_end().chars().count() + 1,
-            message: format!("expected 4 fields ({}), found {count}", FIELDS.join(", ")),
+            message: format!(
+                "expected 4 fields ({}), found {count}{hint}",
+                FIELDS.join(", ")
+            ),
         });
     }
     Ok((values.into(), columns))
@@ -285,6 +316,17 @@ fn parse_row(row: &str, line: usize) -> Result<(TrackPoint, [usize; 4]), TrackEr
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_centre_line_alone_reads_with_the_tracks_width() {
+        let c = parse_csv_with("x_m,y_m\n1,2\n3,4,5,6\n", Some(8.0)).unwrap();
+        assert_eq!(c.lines, vec![2, 3]);
+        assert_eq!((c.points[0].left, c.points[0].right), (4.0, 4.0));
+        assert_eq!((c.points[1].left, c.points[1].right), (6.0, 5.0));
+        let e = parse_csv("1,2\n").unwrap_err();
+        assert!(e.to_string().contains("needs the road's `width`"), "{e}");
+        assert!(parse_csv_with("1\n", Some(8.0)).is_err());
+    }
 
     #[test]
     fn a_header_without_hash_names_the_columns() {

@@ -78,7 +78,7 @@ pub use centerline::{
     PointsDef, DEFAULT_SMOOTHING, MAX_PLAUSIBLE_SPACING, MAX_PLAUSIBLE_WIDTH, MIN_PLAUSIBLE_SPAN,
     MIN_POINTS, REPEAT_DISTANCE,
 };
-pub use csv::{parse_csv, CsvPoints, TrackPoint};
+pub use csv::{parse_csv, parse_csv_with, CsvPoints, TrackPoint};
 pub use error::{At, TrackError, TrackWarning};
 pub use mesh::DEFAULT_TURNING_LENGTH;
 pub use segments::{Piece, TrackDef};

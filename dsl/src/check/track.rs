@@ -293,7 +293,8 @@ fn csv_track(
             related: e.related().map(|(at, what)| (place(at), what.to_string())),
         }
     };
-    let mut points = match vdm_track::parse_csv(&file.text) {
+    let width = ct.width.is_finite().then_some(ct.width);
+    let mut points = match vdm_track::parse_csv_with(&file.text, width) {
         Ok(p) => p,
         Err(e) => {
             diags.push(report(e));
