@@ -402,6 +402,8 @@ pub enum TrackItemKind {
     },
     /// `smoothing d;` (the smoothing tolerance of a `csv` centre line).
     Smoothing(Expr),
+    /// `crossings n;` (how many times a `csv` centre line crosses itself).
+    Crossings(Expr),
 }
 
 /// `problem name { ... }`

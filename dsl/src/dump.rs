@@ -279,11 +279,20 @@ pub fn function(f: &Function, p: &Program) -> String {
 pub fn track(t: &Track) -> String {
     let (kind, (k0, k1), (w0, w1)) = match &t.csv {
         Some(c) => {
-            let d = c.track.points().map(|d| (d.points.len(), d.smoothing));
-            let (n, sm) = d.unwrap_or((0, 0.0));
+            let d = c
+                .track
+                .points()
+                .map(|d| (d.points.len(), d.smoothing, d.crossings));
+            let (n, sm, crossings) = d.unwrap_or((0, 0.0, 0));
+            let crossings = match crossings {
+                0 => String::new(),
+                1 => ", crossing itself once".into(),
+                2 => ", crossing itself twice".into(),
+                k => format!(", crossing itself {k} times"),
+            };
             (
                 format!(
-                    "{} curve from `{}` ({n} points, smoothing {sm} m)",
+                    "{} curve from `{}` ({n} points, smoothing {sm} m{crossings})",
                     if c.track.closed() { "closed" } else { "open" },
                     c.file
                 ),

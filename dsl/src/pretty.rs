@@ -243,6 +243,7 @@ pub fn module(m: &Module) -> String {
                             format!("csv \"{path}\"{};", if *open { " open" } else { "" })
                         }
                         TrackItemKind::Smoothing(e) => format!("smoothing {};", expr(e)),
+                        TrackItemKind::Crossings(e) => format!("crossings {};", expr(e)),
                     };
                     let _ = writeln!(out, "    {s}");
                 }

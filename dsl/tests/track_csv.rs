@@ -102,7 +102,8 @@ bad!(
     RING,
     "# x_m,y_m,w_tr_right_m,w_tr_left_m\n0,0,4,4\n10,0,4,4\n10,10,4,4\n"
 );
-bad!(csv_self_crossing, "track-file", RING, {
+/// A figure eight (a Lissajous curve) of 40 points, crossing itself once.
+fn figure_eight() -> String {
     let mut s = String::from("# a figure eight\n");
     for i in 0..40 {
         let t = TAU * i as f64 / 40.0;
@@ -114,7 +115,68 @@ bad!(csv_self_crossing, "track-file", RING, {
         );
     }
     s
-});
+}
+
+/// Three loops in a row (x = 300 sin t, y = 120 sin(3t + 0.5)), 120 points,
+/// crossing itself twice.
+fn three_loops() -> String {
+    let mut s = String::from("# three loops\n");
+    for i in 0..120 {
+        let t = TAU * i as f64 / 120.0;
+        let _ = writeln!(
+            s,
+            "{:.3},{:.3},3,3",
+            300.0 * t.sin(),
+            120.0 * (3.0 * t + 0.5).sin()
+        );
+    }
+    s
+}
+
+/// A track of the file with `crossings n;`.
+fn crossing(n: &str) -> String {
+    format!("track ring {{\n    csv \"ring.csv\";\n    margin 0.5 m;\n    crossings {n};\n}}\n")
+}
+
+bad!(csv_self_crossing, "track-file", RING, figure_eight());
+bad!(
+    csv_crosses_itself_more_often_than_declared,
+    "track-file",
+    &crossing("1"),
+    three_loops()
+);
+bad!(
+    csv_crosses_itself_less_often_than_declared,
+    "track-file",
+    &crossing("1"),
+    circle(24, 40.0)
+);
+bad!(
+    csv_crossings_not_a_whole_number,
+    "bad-value",
+    &crossing("1.5"),
+    figure_eight()
+);
+bad!(
+    crossings_without_csv,
+    "bad-value",
+    "track t {\n    width 8 m;\n    straight 10 m;\n    crossings 1;\n}\n",
+    circle(24, 40.0)
+);
+
+/// A circuit that crosses itself on a bridge (Suzuka) checks when its track
+/// says how often, and `vdm dump` says it too.
+#[test]
+fn a_figure_eight_declared_with_its_crossings_checks() {
+    for (n, file, says) in [("1", figure_eight(), "once"), ("2", three_loops(), "twice")] {
+        let c = vdm_dsl::check_source("t.vdm", &crossing(n), &[("ring.csv", &file)]);
+        assert!(c.diagnostics.is_empty(), "{}", c.render());
+        let p = c.program.expect("checked");
+        let line = vdm_dsl::dump::track(&p.tracks[0]);
+        assert!(line.contains(&format!("crossing itself {says}")), "{line}");
+    }
+}
+
 bad!(
     csv_margin_leaves_no_road,
     "track-file",
@@ -220,7 +282,7 @@ fn segment_tracks_dump_as_before() {
     insta::assert_snapshot!("dump_segment_track", vdm_dsl::dump::track(&p.tracks[0]));
 }
 
-/// The four circuits of `models/tracks` check from disk, as the language
+/// The five circuits of `models/tracks` check from disk, as the language
 /// reference's example says.
 #[test]
 fn the_circuits_example_checks() {
@@ -237,10 +299,11 @@ fn the_circuits_example_checks() {
             "brands_hatch",
             "spielberg",
             "monza",
+            "suzuka",
             "monza_open"
         ]
     );
-    for (t, km) in p.tracks.iter().zip([4.6, 3.9, 4.3, 5.8, 5.8]) {
+    for (t, km) in p.tracks.iter().zip([4.6, 3.9, 4.3, 5.8, 5.8, 5.8]) {
         let csv = t.csv.as_ref().expect("csv");
         assert_eq!(csv.track.closed(), t.name != "monza_open");
         assert!(
@@ -253,18 +316,18 @@ fn the_circuits_example_checks() {
         assert!(k0 > -0.2 && k1 < 0.2);
         println!("{}", vdm_dsl::dump::track(t).trim_end());
     }
-    let open = &p.tracks[4];
+    let open = &p.tracks[5];
     assert_eq!(
         open.csv.as_ref().map(|c| c.track.width_range()),
         Some((10.0, 10.0))
     );
 }
 
-/// `csv ... open;` and `smoothing` parse, print and parse again.
+/// `csv ... open;`, `smoothing` and `crossings` parse, print and parse again.
 #[test]
 fn csv_statements_parse_and_print() {
     use vdm_dsl::ast::{Item, TrackItemKind};
-    let src = "track t {\n    csv \"a b.csv\" open;\n    smoothing 0.2 m;\n    margin 1 m;\n}\n";
+    let src = "track t {\n    csv \"a b.csv\" open;\n    smoothing 0.2 m;\n    margin 1 m;\n    crossings 1;\n}\n";
     let m = vdm_dsl::parse::parse(vdm_dsl::source::FileId(0), src).expect("parses");
     let Some(Item::Track(t)) = m.items.first() else {
         panic!("a track");
@@ -274,15 +337,17 @@ fn csv_statements_parse_and_print() {
         TrackItemKind::Csv { path, open: true } if path == "a b.csv"
     ));
     assert!(matches!(t.items[1].kind, TrackItemKind::Smoothing(_)));
+    assert!(matches!(t.items[3].kind, TrackItemKind::Crossings(_)));
     let printed = vdm_dsl::pretty::module(&m);
     assert!(printed.contains("csv \"a b.csv\" open;"), "{printed}");
     assert!(printed.contains("smoothing 0.2"), "{printed}");
+    assert!(printed.contains("crossings 1;"), "{printed}");
     let again = vdm_dsl::parse::parse(vdm_dsl::source::FileId(0), &printed).expect("parses");
     assert_eq!(vdm_dsl::pretty::module(&again), printed);
-    // `open` and `smoothing` stay ordinary names elsewhere.
+    // `open`, `smoothing` and `crossings` stay ordinary names elsewhere.
     let c = vdm_dsl::check_source(
         "t.vdm",
-        "constant open = 2;\nconstant smoothing: m = 0.3;\ntrack t {\n    width 4 m;\n    straight open * smoothing;\n}\n",
+        "constant open = 2;\nconstant smoothing: m = 0.3;\nconstant crossings = 1;\ntrack t {\n    width 4 m;\n    straight open * smoothing * crossings;\n}\n",
         &[],
     );
     assert!(!c.has_errors(), "{}", c.render());

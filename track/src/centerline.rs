@@ -71,6 +71,11 @@ pub struct PointsDef {
     pub smoothing: f64,
     /// Distance the centre of gravity keeps from each edge (m).
     pub margin: f64,
+    /// How many times the smoothed centre line crosses itself: 0 for a
+    /// circuit in the plane, 1 for one with a bridge (Suzuka). Any other
+    /// count of crossings is an error.
+    #[serde(default)]
+    pub crossings: usize,
     /// The 1-based line of each point in its file, for messages (empty if
     /// the points did not come from a file).
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
@@ -585,12 +590,22 @@ impl Curve {
                 owner.push(i);
             }
         }
-        if let Some((a, b, point)) = validate::first_crossing(&poly, self.def.closed) {
+        let crossings = validate::crossings(&poly, self.def.closed);
+        let declared = self.def.crossings;
+        if let Some(&(a, b, point)) = crossings.first().filter(|_| crossings.len() > declared) {
             let (i, j) = (owner[a], owner[b]);
             return Err(TrackError::SelfCrossing {
                 first: At::point(i, self.lines[i]),
                 second: At::point(j, self.lines[j]),
                 point,
+                found: crossings.len(),
+                declared,
+            });
+        }
+        if crossings.len() < declared {
+            return Err(TrackError::FewerCrossings {
+                found: crossings.len(),
+                declared,
             });
         }
         self.kappa_range = kappa;

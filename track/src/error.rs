@@ -128,7 +128,8 @@ pub enum TrackError {
         /// The point nearest to the place.
         at: At,
     },
-    /// The smoothed centre line crosses itself.
+    /// The smoothed centre line crosses itself more often than declared
+    /// (`crossings`, 0 by default); the place is the first crossing.
     SelfCrossing {
         /// The point before the first of the two crossing stretches.
         first: At,
@@ -136,6 +137,17 @@ pub enum TrackError {
         second: At,
         /// Where they cross (m).
         point: [f64; 2],
+        /// How many times the centre line crosses itself.
+        found: usize,
+        /// How many times the track says it does.
+        declared: usize,
+    },
+    /// The smoothed centre line crosses itself less often than declared.
+    FewerCrossings {
+        /// How many times it crosses itself.
+        found: usize,
+        /// How many times the track says it does.
+        declared: usize,
     },
     /// The margin leaves no road: `2 margin >= left + right` somewhere.
     NoRoad {
@@ -246,10 +258,35 @@ impl TrackError {
             TrackError::Cusp { .. } => {
                 "the smoothed centre line stops here: the smoothing is too strong for the spacing of the points".into()
             }
-            TrackError::SelfCrossing { second, point, .. } => format!(
-                "the centre line crosses itself: the stretch after this point crosses the stretch after {second}, at ({}, {}) m",
-                fixed(point[0]),
-                fixed(point[1])
+            TrackError::SelfCrossing {
+                second,
+                point,
+                found,
+                declared,
+                ..
+            } => {
+                let place = format!(
+                    "the stretch after this point crosses the stretch after {second}, at ({}, {}) m",
+                    fixed(point[0]),
+                    fixed(point[1])
+                );
+                match (*declared, *found) {
+                    (0, 1) => format!(
+                        "the centre line crosses itself: {place} (a circuit that crosses itself on a bridge, as Suzuka does, says so with `crossings 1;` in its track)"
+                    ),
+                    (0, _) => format!(
+                        "the centre line crosses itself {}; the first: {place} (are the points in the order of travel? A circuit that crosses itself on bridges says how often with `crossings N;` in its track)",
+                        times(*found)
+                    ),
+                    _ => format!(
+                        "the centre line crosses itself {}, and the track declares `crossings {declared};`; the first: {place}",
+                        times(*found)
+                    ),
+                }
+            }
+            TrackError::FewerCrossings { found, declared } => format!(
+                "the track declares `crossings {declared};`, but the smoothed centre line crosses itself {}",
+                times(*found)
             ),
             TrackError::NoRoad { width, margin, .. } => format!(
                 "the margin {margin} m leaves no road of width {width} m (need 2 margin < left + right)"
@@ -270,6 +307,15 @@ impl TrackError {
 }
 
 /// `v` with 3 decimals, without a minus sign on zero.
+/// `once`, `twice` or `N times`.
+fn times(n: usize) -> String {
+    match n {
+        1 => "once".into(),
+        2 => "twice".into(),
+        _ => format!("{n} times"),
+    }
+}
+
 fn fixed(v: f64) -> String {
     let s = format!("{v:.3}");
     match s.strip_prefix('-') {

@@ -129,6 +129,7 @@ mod tests {
             closed: true,
             smoothing: 0.0,
             margin: 0.75,
+            crossings: 0,
             lines: Vec::new(),
         };
         Track::from_points(def).expect("stadium")

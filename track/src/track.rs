@@ -101,7 +101,8 @@ impl Track {
     }
 
     /// Reads a track file (TUM format, see [`crate::csv`]) and builds the
-    /// track through its points; errors name the file's lines.
+    /// track through its points (a centre line that does not cross itself:
+    /// [`PointsDef::crossings`] 0); errors name the file's lines.
     pub fn from_csv(
         text: &str,
         closed: bool,
@@ -114,6 +115,7 @@ impl Track {
             closed,
             smoothing,
             margin,
+            crossings: 0,
             lines: c.lines,
         })
     }

@@ -7,24 +7,35 @@
 //! longer level in the (at most 2 x 2) cells of that level it covers. So one
 //! long segment among many short ones costs a few cells, not a grid of huge
 //! cells: O(n) for a curve without dense clusters, whatever its spacing,
-//! and every pair of segments whose boxes overlap is tested (the answer is
-//! the first crossing pair, independent of the order of the tests).
+//! and every pair of segments whose boxes overlap is tested (the answer,
+//! every crossing in order, does not depend on the order of the tests).
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 
 /// Levels below and above the median's kept apart (segments beyond share
 /// the last level; zero-length ones the lowest).
 const LEVELS: i32 = 64;
 
-/// The first pair `(a, b)` (by `a`, then `b`) of non-adjacent segments of
-/// the polyline `pts` that intersect, with the intersection point. Segment
-/// `k` joins `pts[k]` and `pts[k + 1]`; when `closed`, a last segment joins
-/// the last point to the first, and it is adjacent to the first segment.
-pub(crate) fn first_crossing(pts: &[[f64; 2]], closed: bool) -> Option<(usize, usize, [f64; 2])> {
+/// Every crossing of the polyline `pts` with itself: the pairs `(a, b)`,
+/// `a < b`, of non-adjacent segments that intersect, with the intersection
+/// point, in order of `a`, then `b`. Segment `k` joins `pts[k]` and
+/// `pts[k + 1]`; when `closed`, a last segment joins the last point to the
+/// first, and it is adjacent to the first segment. A crossing through a
+/// point of the polyline, which the two segments on each side of it meet,
+/// is one crossing (its first pair).
+pub(crate) fn crossings(pts: &[[f64; 2]], closed: bool) -> Vec<(usize, usize, [f64; 2])> {
+    let mut all = pairs(pts, closed);
+    all.sort_by_key(|c| (c.0, c.1));
+    all.dedup_by_key(|c| (c.0, c.1));
+    merge_at_points(pts, all)
+}
+
+/// The pairs of [`crossings`], each once or more, unmerged.
+fn pairs(pts: &[[f64; 2]], closed: bool) -> Vec<(usize, usize, [f64; 2])> {
     let n = pts.len();
     let nseg = if closed { n } else { n.saturating_sub(1) };
     if nseg < 3 {
-        return None;
+        return Vec::new();
     }
     let seg = |k: usize| (pts[k], pts[(k + 1) % n]);
     let len = |k: usize| {
@@ -32,11 +43,8 @@ pub(crate) fn first_crossing(pts: &[[f64; 2]], closed: bool) -> Option<(usize, u
         (b[0] - a[0]).hypot(b[1] - a[1])
     };
     let mut lengths: Vec<f64> = (0..nseg).map(len).filter(|l| *l > 0.0).collect();
-    if lengths.iter().any(|l| !l.is_finite()) {
-        return None;
-    }
-    if lengths.is_empty() {
-        return None;
+    if lengths.is_empty() || lengths.iter().any(|l| !l.is_finite()) {
+        return Vec::new();
     }
     let mid = lengths.len() / 2;
     let (_, median, _) = lengths.select_nth_unstable_by(mid, f64::total_cmp);
@@ -80,19 +88,16 @@ pub(crate) fn first_crossing(pts: &[[f64; 2]], closed: bool) -> Option<(usize, u
         }
     }
     let adjacent = |a: usize, b: usize| b - a <= 1 || (closed && a == 0 && b == nseg - 1);
-    let mut best: Option<(usize, usize, [f64; 2])> = None;
+    let mut found = Vec::new();
     let mut test = |a: usize, b: usize| {
         let (a, b) = if a < b { (a, b) } else { (b, a) };
         if a == b || adjacent(a, b) {
             return;
         }
-        if best.is_some_and(|(ba, bb, _)| (ba, bb) <= (a, b)) {
-            return;
-        }
         let (p, q) = seg(a);
         let (r, s) = seg(b);
         if let Some(x) = intersection(p, q, r, s) {
-            best = Some((a, b, x));
+            found.push((a, b, x));
         }
     };
     // Pairs within a level.
@@ -118,7 +123,39 @@ pub(crate) fn first_crossing(pts: &[[f64; 2]], closed: bool) -> Option<(usize, u
             }
         }
     }
-    best
+    found
+}
+
+/// The sorted pairs with the pairs of one crossing through a point of the
+/// polyline kept once. Each pair is keyed by where the crossing is on each
+/// of its two segments: at one of its two points (to rounding), or inside
+/// it; the segments on both sides of a point give it the same key.
+fn merge_at_points(
+    pts: &[[f64; 2]],
+    sorted: Vec<(usize, usize, [f64; 2])>,
+) -> Vec<(usize, usize, [f64; 2])> {
+    let n = pts.len();
+    let place = |k: usize, x: [f64; 2]| {
+        let at = |p: [f64; 2]| {
+            let scale = 1.0 + p[0].abs().max(p[1].abs());
+            (x[0] - p[0]).hypot(x[1] - p[1]) <= 1e-9 * scale
+        };
+        if at(pts[k]) {
+            2 * k
+        } else if at(pts[(k + 1) % n]) {
+            2 * ((k + 1) % n)
+        } else {
+            2 * k + 1
+        }
+    };
+    let mut seen = HashSet::new();
+    sorted
+        .into_iter()
+        .filter(|&(a, b, x)| {
+            let (pa, pb) = (place(a, x), place(b, x));
+            seen.insert((pa.min(pb), pa.max(pb)))
+        })
+        .collect()
 }
 
 /// The cell size of level `lv`: `base 2^lv`.
@@ -167,6 +204,7 @@ mod tests {
         let square = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
         assert_eq!(first_crossing(&square, true), None);
         let bow = [[0.0, 0.0], [1.0, 1.0], [1.0, 0.0], [0.0, 1.0]];
+        assert_eq!(crossings(&bow, true).len(), 1);
         let (a, b, x) = first_crossing(&bow, true).unwrap();
         assert_eq!((a, b), (0, 2));
         assert!((x[0] - 0.5).abs() < 1e-12 && (x[1] - 0.5).abs() < 1e-12);
@@ -178,10 +216,42 @@ mod tests {
         );
     }
 
+    fn first_crossing(pts: &[[f64; 2]], closed: bool) -> Option<(usize, usize, [f64; 2])> {
+        crossings(pts, closed).first().copied()
+    }
+
+    #[test]
+    fn a_crossing_through_a_point_of_the_line_is_one_crossing() {
+        // Two diagonals of a square meeting at a point of each (a figure eight
+        // whose crossing is at the points 1 and 4).
+        let eight = [
+            [-1.0, -1.0],
+            [0.0, 0.0],
+            [1.0, 1.0],
+            [1.0, -1.0],
+            [0.0, 0.0],
+            [-1.0, 1.0],
+        ];
+        let c = crossings(&eight, true);
+        assert_eq!(c.len(), 1, "{c:?}");
+        assert_eq!(c[0].2, [0.0, 0.0]);
+        // Three separate crossings.
+        let twice = [
+            [0.0, 0.0],
+            [4.0, 0.0],
+            [4.0, 1.0],
+            [1.0, -1.0],
+            [3.0, -1.0],
+            [0.5, 2.0],
+        ];
+        assert_eq!(crossings(&twice, false).len(), 3);
+    }
+
     /// Every pair, for comparison.
-    fn brute(pts: &[[f64; 2]], closed: bool) -> Option<(usize, usize, [f64; 2])> {
+    fn brute(pts: &[[f64; 2]], closed: bool) -> Vec<(usize, usize, [f64; 2])> {
         let n = pts.len();
         let nseg = if closed { n } else { n - 1 };
+        let mut all = Vec::new();
         for a in 0..nseg {
             for b in a + 2..nseg {
                 if closed && a == 0 && b == nseg - 1 {
@@ -190,11 +260,11 @@ mod tests {
                 let (p, q) = (pts[a], pts[(a + 1) % n]);
                 let (r, s) = (pts[b], pts[(b + 1) % n]);
                 if let Some(x) = intersection(p, q, r, s) {
-                    return Some((a, b, x));
+                    all.push((a, b, x));
                 }
             }
         }
-        None
+        merge_at_points(pts, all)
     }
 
     #[test]
@@ -240,9 +310,9 @@ mod tests {
             }
             for closed in [false, true] {
                 let expected = brute(&pts, closed);
-                crossed += usize::from(expected.is_some());
+                crossed += usize::from(!expected.is_empty());
                 assert_eq!(
-                    first_crossing(&pts, closed),
+                    crossings(&pts, closed),
                     expected,
                     "case {case} closed {closed}"
                 );

@@ -4,7 +4,7 @@
 use std::f64::consts::TAU;
 use std::fmt::Write;
 
-use vdm_track::{parse_csv, At, Track, TrackError, TrackWarning};
+use vdm_track::{parse_csv, At, PointsDef, Track, TrackError, TrackWarning};
 
 /// A circle of radius `r` as file rows (with a header), `n` points.
 fn circle_csv(n: usize, r: f64, left: f64) -> String {
@@ -219,6 +219,8 @@ fn self_crossing() {
         first,
         second,
         point,
+        found,
+        declared,
     } = e
     else {
         panic!("{e:?}");
@@ -226,6 +228,42 @@ fn self_crossing() {
     assert!(point[0].abs() < 1.0 && point[1].abs() < 1.0, "{point:?}");
     assert!(first.line.is_some() && second.line.is_some());
     assert!(first.line < second.line);
+    assert_eq!((found, declared), (1, 0));
+    // Declared, as a circuit with a bridge declares it, it is a track; the
+    // curve is the same whatever the declaration.
+    let points = |crossings| {
+        let c = parse_csv(&s).unwrap();
+        Track::from_points(PointsDef {
+            points: c.points,
+            closed: true,
+            smoothing: 0.0,
+            margin: 0.0,
+            crossings,
+            lines: c.lines,
+        })
+    };
+    let t = points(1).expect("a figure eight with its crossing");
+    let c = parse_csv(&s).unwrap().points;
+    let polyline: f64 = (0..c.len())
+        .map(|i| {
+            let (p, q) = (&c[i], &c[(i + 1) % c.len()]);
+            (q.x - p.x).hypot(q.y - p.y)
+        })
+        .sum();
+    // Through the points, the curve is a little longer than their polyline.
+    let ratio = t.length() / polyline;
+    assert!((1.0..1.01).contains(&ratio), "{ratio}");
+    let e = points(2).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            TrackError::FewerCrossings {
+                found: 1,
+                declared: 2
+            }
+        ),
+        "{e:?}"
+    );
 }
 
 #[test]

@@ -31,6 +31,7 @@ fn track(points: Vec<TrackPoint>, closed: bool, smoothing: f64) -> Track {
         closed,
         smoothing,
         margin: 0.5,
+        crossings: 0,
         lines: Vec::new(),
     })
     .inspect(|t| {

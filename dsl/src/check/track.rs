@@ -14,6 +14,10 @@ use crate::source::{SourceFile, Span};
 use crate::units::Dim;
 use vdm_track::{At, PointsDef, TrackError, TrackWarning};
 
+/// The most crossings a track may declare (a figure eight has one; a file
+/// whose points are out of order crosses itself hundreds of times).
+const MAX_CROSSINGS: usize = 100;
+
 /// The `csv` statement of a track: where it is, the path, open or closed.
 struct CsvStatement<'a> {
     span: Span,
@@ -81,7 +85,9 @@ fn build(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
     };
     let mut csv: Option<CsvStatement> = None;
     let (mut start_span, mut piece_span) = (None, None);
-    let (mut margin_expr, mut smoothing) = (None, None);
+    let (mut margin_expr, mut smoothing, mut crossings) = (None, None, None);
+    // A bad count of crossings: the file is not checked against another.
+    let mut bad_crossings = false;
     for it in &t.items {
         match &it.kind {
             TrackItemKind::Start { x, y, heading } => {
@@ -168,14 +174,39 @@ fn build(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
                     }
                 }
             }
+            TrackItemKind::Crossings(e) => {
+                let what = "the number of crossings of a track";
+                match const_value(g, diags, e, Some(Dim::ONE), what) {
+                    Some((v, _))
+                        if (0.0..=MAX_CROSSINGS as f64).contains(&v) && v.fract() == 0.0 =>
+                    {
+                        crossings = Some((v as usize, it.span));
+                    }
+                    Some((v, _)) => {
+                        diags.push(Diagnostic::BadValue {
+                            span: e.span,
+                            message: format!(
+                                "{what} must be a whole number from 0 to {MAX_CROSSINGS}, found {v}"
+                            ),
+                        });
+                        bad_crossings = true;
+                    }
+                    None => bad_crossings = true,
+                }
+            }
         }
     }
     let Some(st) = csv else {
-        if let Some((_, span)) = smoothing {
-            diags.push(Diagnostic::BadValue {
-                span,
-                message: "`smoothing` applies only to a track from a `csv` file".into(),
-            });
+        for (what, span) in [
+            ("smoothing", smoothing.map(|s| s.1)),
+            ("crossings", crossings.map(|c| c.1)),
+        ] {
+            if let Some(span) = span {
+                diags.push(Diagnostic::BadValue {
+                    span,
+                    message: format!("`{what}` applies only to a track from a `csv` file"),
+                });
+            }
         }
         segment_track(diags, t, &mut ct, piece_span.is_some());
         return Some(ct);
@@ -186,7 +217,7 @@ fn build(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
         other: st.span,
         other_label: "the centre line comes from this file".into(),
     };
-    let mut ok = true;
+    let mut ok = !bad_crossings;
     if let Some(span) = start_span {
         diags.push(conflict(
             span,
@@ -215,7 +246,7 @@ fn build(g: &Globals, diags: &mut Vec<Diagnostic>, t: &ast::Track) -> Option<che
     }
     if ok {
         let smoothing = smoothing.map_or(vdm_track::DEFAULT_SMOOTHING, |s| s.0);
-        ct.csv = csv_track(g, diags, &st, &ct, smoothing);
+        ct.csv = csv_track(g, diags, &st, &ct, smoothing, crossings);
     }
     if let Some(c) = &ct.csv {
         let def = c.track.def();
@@ -268,6 +299,7 @@ fn csv_track(
     st: &CsvStatement,
     ct: &checked::Track,
     smoothing: f64,
+    crossings: Option<(usize, Span)>,
 ) -> Option<checked::CsvTrack> {
     let from = g.sources.file(st.span.file);
     let from_path = from
@@ -313,6 +345,7 @@ fn csv_track(
         closed: !st.open,
         smoothing,
         margin: ct.margin,
+        crossings: crossings.map_or(0, |c| c.0),
         lines: points.lines,
     };
     match vdm_track::Track::from_points(def) {
@@ -325,6 +358,15 @@ fn csv_track(
                 file: file.name.clone(),
                 track,
             })
+        }
+        Err(e @ TrackError::FewerCrossings { .. }) => {
+            // No place on the curve: the error is the statement's.
+            let mut d = report(e);
+            if let (Diagnostic::TrackFile { span, .. }, Some((_, at))) = (&mut d, crossings) {
+                *span = at;
+            }
+            diags.push(d);
+            None
         }
         Err(e) => {
             diags.push(report(e));

@@ -47,7 +47,8 @@ impl Builder {
             Rule::track_width
             | Rule::track_margin
             | Rule::track_straight
-            | Rule::track_smoothing => {
+            | Rule::track_smoothing
+            | Rule::track_crossings => {
                 let e = self
                     .exprs(p)?
                     .into_iter()
@@ -57,6 +58,7 @@ impl Builder {
                     Rule::track_width => TrackItemKind::Width(e),
                     Rule::track_margin => TrackItemKind::Margin(e),
                     Rule::track_smoothing => TrackItemKind::Smoothing(e),
+                    Rule::track_crossings => TrackItemKind::Crossings(e),
                     _ => TrackItemKind::Straight(e),
                 }
             }

@@ -35,8 +35,8 @@ pub enum OcpError {
     Invalid(String),
     /// The model's metadata and patterns disagree (the message says how).
     BadModel(String),
-    /// The track is invalid.
-    Track(TrackError),
+    /// The track is invalid (boxed: a track error carries its places).
+    Track(Box<TrackError>),
     /// The model refused an evaluation while the solution was being assembled.
     Eval(EvalError),
     /// The solver rejected the transcribed problem.
@@ -76,7 +76,7 @@ impl std::error::Error for OcpError {}
 
 impl From<TrackError> for OcpError {
     fn from(e: TrackError) -> Self {
-        OcpError::Track(e)
+        OcpError::Track(Box::new(e))
     }
 }
 
