@@ -35,6 +35,35 @@ fn check_refuses_part_of_a_lap_as_periodic_and_an_empty_horizon_and_warns_of_a_c
     insta::assert_snapshot!("lap_input_check", text(&o));
 }
 
+/// A grid from `--nodes` gets the warning the checker gives the file's own
+/// grids (`coarse-mesh`), before the solve; a fine enough one does not.
+#[test]
+fn a_coarse_grid_from_the_command_line_warns_when_solved() {
+    let out = temp("coarse.json");
+    let solve = |nodes: &str| {
+        let o = vdm(&[
+            "solve",
+            "models/laps.vdm",
+            "--problem",
+            "catalunya_st_relaxed",
+            "--nodes",
+            nodes,
+            "--max-iter",
+            "0",
+            "--quiet",
+            "--out",
+            out.to_str().unwrap(),
+        ]);
+        text(&o)
+    };
+    let t = solve("40");
+    assert!(
+        t.contains("warning: the grid's 40 intervals are 116.2 m long on average, and the track file's points 5.0 m apart"),
+        "{t}"
+    );
+    assert!(!solve("300").contains("the track file's points"));
+}
+
 #[test]
 fn a_periodic_horizon_from_a_parameter_is_refused_when_solved_and_nothing_is_written() {
     let out = temp("quarter.json");

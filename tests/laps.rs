@@ -140,6 +140,44 @@ fn a_ring_from_points_solves_alike_in_both_directions_from_the_centre_line() {
 }
 
 #[test]
+fn a_figure_eight_solves_alike_both_ways_round_and_turns_through_zero() {
+    // A circuit that crosses itself (`crossings 1;`, as Suzuka's bridge):
+    // the spatial formulation follows the centre line, so the crossing
+    // changes nothing along the lap. The curve is symmetric: the lap takes
+    // the same time both ways round. Its heading ends where it started (a
+    // figure eight turns through 0, a ring through a whole turn), and the
+    // point reaches both edges (the lobes turn either way).
+    let laps: Vec<serde_json::Value> = ["lap8", "lap8_reversed"]
+        .iter()
+        .map(|p| solve("tests/fixtures/figure8.vdm", p, &[]))
+        .collect();
+    let t: Vec<f64> = laps
+        .iter()
+        .map(|j| j["final_time"].as_f64().unwrap())
+        .collect();
+    assert!((t[0] - t[1]).abs() < 1e-6 * t[0], "T = {t:?}");
+    for j in &laps {
+        assert_eq!(j["status"], "solved");
+        let psi = series(j, "psi");
+        let turned = psi[psi.len() - 1] - psi[0];
+        assert!(turned.abs() < 1e-6, "the heading turned by {turned} rad");
+        let w = series(j, "w");
+        let (lo, hi) = w
+            .iter()
+            .fold((0.0f64, 0.0f64), |(a, b), v| (a.min(*v), b.max(*v)));
+        assert!(lo < -3.4 && hi > 3.4, "w in [{lo}, {hi}]");
+    }
+    // The centre line driven at the grip limit of its tightest bend
+    // (12 m/s^2 at 1 / 0.02730 m) is a feasible lap: the optimum is faster.
+    let feasible = 827.330 / (12.0f64 / 0.02730).sqrt();
+    assert!(
+        t[0] < feasible,
+        "T = {}, the centre line at constant speed {feasible}",
+        t[0]
+    );
+}
+
+#[test]
 fn the_centre_line_guess_sets_the_controls_that_follow_it() {
     // The guess at iteration 0 (`--max-iter 0`): the point mass's curvature
     // control is the ring's curvature at every point (its start value is

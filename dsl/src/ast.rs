@@ -463,6 +463,13 @@ pub enum ProblemItemKind {
         /// Coarser grids solved first.
         after: Vec<u64>,
     },
+    /// `intervals every L [after L1, L2, ...];` (spatial problems)
+    IntervalsEvery {
+        /// The longest interval of the final grid (a length).
+        every: Expr,
+        /// The longest intervals of the coarser grids solved first.
+        after: Vec<Expr>,
+    },
     /// `scheme name;`
     Scheme(Ident),
     /// `controls constant|linear;`

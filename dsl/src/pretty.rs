@@ -421,6 +421,14 @@ fn problem(p: &Problem, out: &mut String) {
                     format!("intervals {n} after {};", a.join(", "))
                 }
             }
+            ProblemItemKind::IntervalsEvery { every, after } => {
+                if after.is_empty() {
+                    format!("intervals every {};", expr(every))
+                } else {
+                    let a: Vec<String> = after.iter().map(expr).collect();
+                    format!("intervals every {} after {};", expr(every), a.join(", "))
+                }
+            }
             ProblemItemKind::Scheme(s) => format!("scheme {};", s.name),
             ProblemItemKind::Controls(s) => format!("controls {};", s.name),
             ProblemItemKind::Mesh(r, None) => format!("mesh {};", r.name),

@@ -1,13 +1,16 @@
 //! The warnings of a chain's last step whose mesh cannot resolve its
 //! problem: in the spatial formulation, an interval within which the centre
-//! line turns by more than [`MAX_TURN_PER_INTERVAL`] (checked before the
-//! solve); and a solution whose states ring from node to node (after it).
+//! line turns by more than [`MAX_TURN_PER_INTERVAL`], or a grid given on
+//! the command line whose intervals are far longer than the spacing of the
+//! track file's points (checked before the solve); and a solution whose
+//! states ring from node to node (after it).
 //! The chain's earlier steps are coarse by design (a lap's first step on
 //! about 20 m turns by up to 84 degrees an interval in Spielberg's hairpin)
 //! and only seed the next one; the last step is the result the user reads.
 //! This module reads the spec, its track and the solution; it changes
 //! nothing.
 
+use vdm_dsl::checked::COARSE_MESH_FACTOR;
 use vdm_model::VarKind;
 use vdm_runtime::collocation::{FinalTime, OcpSpec};
 use vdm_runtime::model::Model;
@@ -63,6 +66,29 @@ pub(super) fn coarse_mesh_warning(spec: &OcpSpec) -> Option<String> {
             turn.to_degrees(),
             b - a,
             MAX_TURN_PER_INTERVAL.to_degrees()
+        )
+    })
+}
+
+/// The warning for a last step on a grid from `--nodes` whose intervals
+/// are on average more than [`COARSE_MESH_FACTOR`] times the spacing of the
+/// track file's points: the checker's `coarse-mesh` warning, for a grid the
+/// checker did not see.
+pub(super) fn spacing_warning(spec: &OcpSpec) -> Option<String> {
+    let sp = spec.spatial.as_ref()?;
+    let FinalTime::Fixed(horizon) = spec.final_time else {
+        return None;
+    };
+    let points = sp.track.points()?.points.len().max(1);
+    let spacing = sp.track.length() / points as f64;
+    let length = horizon / spec.intervals.max(1) as f64;
+    (length > COARSE_MESH_FACTOR * spacing).then(|| {
+        format!(
+            "the grid's {} intervals are {length:.1} m long on average, and the track file's \
+             points {spacing:.1} m apart: the curvature between the nodes is not seen, and the \
+             result is a lap of a simpler track (use intervals of at most {:.0} m)",
+            spec.intervals,
+            COARSE_MESH_FACTOR * spacing
         )
     })
 }

@@ -390,6 +390,9 @@ pub fn run(
         let mut warnings = dae_warnings(model.as_ref(), &spec)?;
         if final_step {
             warnings.extend(mesh::coarse_mesh_warning(&spec));
+            if opts.nodes.is_some() {
+                warnings.extend(mesh::spacing_warning(&spec));
+            }
         }
         for w in &warnings {
             obs.warning(k, total, w);

@@ -229,6 +229,25 @@ fn header(row: &str, line: usize) -> Result<bool, TrackError> {
     Ok(false)
 }
 
+/// The hint for a field that holds several fields under another separator
+/// (a spreadsheet's CSV in a locale whose list separator is `;`, or a
+/// table of tabs or spaces).
+fn separator_hint(field: &str) -> Option<String> {
+    let by = if field.contains(';') {
+        "semicolons"
+    } else if field.contains('\t') {
+        "tabs"
+    } else if field.split_whitespace().count() > 1 {
+        "spaces"
+    } else {
+        return None;
+    };
+    Some(format!(
+        " (the fields are separated by commas, and this row's by {by}: save the file with \
+         commas between the fields and points in the numbers)"
+    ))
+}
+
 /// One data row: four numbers and the column of each; with `width`, two
 /// numbers (the centre line alone) are a row too, `width / 2` to each side
 /// (the columns of the widths are then those of `y_m`).
@@ -273,13 +292,14 @@ fn parse_row(
                     "expected a number for `{}`, found `{}`{}",
                     FIELDS[count],
                     t,
-                    if count == 0 && t.starts_with(|c: char| c.is_alphabetic()) {
+                    if let Some(hint) = separator_hint(t) {
+                        hint
+                    } else if count == 0 && t.starts_with(|c: char| c.is_alphabetic()) {
                         " (comment lines start with `#`; a header row names the columns \
                          `x_m,y_m,w_tr_right_m,w_tr_left_m`)"
-                    } else if t.contains(['\t', ';']) || t.split_whitespace().count() > 1 {
-                        " (the fields are separated by commas)"
+                            .into()
                     } else {
-                        ""
+                        String::new()
                     }
                 )
             },

@@ -76,11 +76,18 @@ fn malformed_rows() {
         e.to_string().contains("comment lines start with `#`"),
         "{e}"
     );
-    for row in ["1\t2\t3\t4\n", "1;2;3;4\n", "1 2 3 4\n"] {
+    for (row, by) in [
+        ("1\t2\t3\t4\n", "tabs"),
+        ("1;2;3;4\n", "semicolons"),
+        ("1 2 3 4\n", "spaces"),
+        // A spreadsheet's header in a locale whose list separator is `;`.
+        ("x_m;y_m;w_tr_right_m;w_tr_left_m\n1;2;3;4\n", "semicolons"),
+    ] {
         let e = err(row, true, 0.0);
         assert!(
-            e.to_string()
-                .contains("(the fields are separated by commas)"),
+            e.to_string().contains(&format!(
+                "(the fields are separated by commas, and this row's by {by}"
+            )),
             "{e}"
         );
     }

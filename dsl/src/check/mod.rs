@@ -17,6 +17,7 @@ mod function;
 mod lets;
 mod model;
 mod problem;
+mod spacing;
 mod spatial;
 mod statement;
 mod structure;

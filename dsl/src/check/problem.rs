@@ -119,7 +119,7 @@ pub(crate) fn check_all(
             }
         }
     }
-    super::spatial::guess_chains(&out, diags);
+    super::spatial::guess_chains(&out, &out_tracks, diags);
     state_constraints_off_nodes(models, &out, diags);
     (out_tracks, out)
 }
@@ -398,7 +398,9 @@ fn key(k: &ProblemItemKind) -> String {
         ProblemItemKind::Bound(n, ..) => format!("bound {}", n.name),
         ProblemItemKind::Minimize(_) => "minimize".into(),
         ProblemItemKind::Time(_) => "time".into(),
-        ProblemItemKind::Intervals { .. } => "intervals".into(),
+        ProblemItemKind::Intervals { .. } | ProblemItemKind::IntervalsEvery { .. } => {
+            "intervals".into()
+        }
         ProblemItemKind::Scheme(_) => "scheme".into(),
         ProblemItemKind::Controls(_) => "controls".into(),
         ProblemItemKind::Mesh(..) => "mesh".into(),

@@ -111,6 +111,14 @@ pub(super) fn check(
             _ => {}
         }
     }
+    let spacing = super::spacing::read(g, diags, items).unwrap_or(None);
+    if let (Some(sp), Independent::Time) = (&spacing, cp.independent) {
+        bad(
+            diags,
+            sp.span,
+            "`intervals every` gives the longest interval along the track: it needs the spatial formulation (add `independent s;`); in time, give the number of intervals".into(),
+        );
+    }
     let track = cp.track.as_ref().and_then(|(i, _, _)| tracks.get(*i));
     if let (Independent::Time, Some(t)) = (cp.independent, track) {
         if t.csv.is_some() {
@@ -158,7 +166,7 @@ pub(super) fn check(
         }
         spatial_statements(m, diags, items, cp, &x, &y);
         if let Some(t) = track {
-            horizon_on_track(t, items, cp, periodic_span, diags);
+            horizon_on_track(t, items, cp, periodic_span, spacing.as_ref(), diags);
         }
     }
     if let (Some(span), Independent::Time) = (mesh_span, cp.independent) {
@@ -251,12 +259,14 @@ fn mesh_rule(
 /// horizon an interval of its own (the runtime's mesh puts a node where the
 /// curvature jumps; with fewer intervals a piece is sampled at no point,
 /// and a stadium's arcs vanish). Horizons that depend on parameters are
-/// checked when the problem is solved.
+/// checked when the problem is solved. The grids of `intervals every` are
+/// counted here, from the horizon's length.
 fn horizon_on_track(
     t: &checked::Track,
     items: &[&ast::ProblemItem],
-    cp: &checked::Problem,
+    cp: &mut checked::Problem,
     periodic_span: Option<Span>,
+    spacing: Option<&super::spacing::Spacing>,
     diags: &mut Vec<Diagnostic>,
 ) {
     // A track with errors of its own has no length to judge against.
@@ -268,6 +278,13 @@ fn horizon_on_track(
         None => Some(f64::NAN),
     };
     let (Some(s0), Some(s1)) = (end(&cp.initial), end(&cp.final_)) else {
+        if let Some(sp) = spacing {
+            bad(
+                diags,
+                sp.span,
+                "`intervals every` needs a horizon known when the file is checked (here `initial s` or `final s` depends on a parameter): give the number of intervals".into(),
+            );
+        }
         return;
     };
     let s0 = if s0.is_nan() { 0.0 } else { s0 };
@@ -294,6 +311,9 @@ fn horizon_on_track(
             ),
         );
         return;
+    }
+    if let Some(sp) = spacing {
+        super::spacing::counts(diags, sp, s1 - s0, cp);
     }
     let Some((covers, pieces)) = with_track(t, |tr| {
         (tr.covers(s0, s1), 1 + tr.breakpoints_between(s0, s1).len())
@@ -331,7 +351,12 @@ fn horizon_on_track(
     }
     let span = items
         .iter()
-        .find(|it| matches!(it.kind, ProblemItemKind::Intervals { .. }))
+        .find(|it| {
+            matches!(
+                it.kind,
+                ProblemItemKind::Intervals { .. } | ProblemItemKind::IntervalsEvery { .. }
+            )
+        })
         .map_or(cp.span, |it| it.span);
     let fewest = cp
         .intervals_after
@@ -477,11 +502,28 @@ fn spatial_statements(
 }
 
 /// `guess from` between problems of different independent variables: the
-/// solution of one cannot start the other (its grid is in the other variable).
-pub(super) fn guess_chains(problems: &[checked::Problem], diags: &mut Vec<Diagnostic>) {
+/// solution of one cannot start the other (its grid is in the other
+/// variable); between problems on different tracks, a warning.
+pub(super) fn guess_chains(
+    problems: &[checked::Problem],
+    tracks: &[checked::Track],
+    diags: &mut Vec<Diagnostic>,
+) {
+    let track_of = |p: &checked::Problem| p.track.as_ref().and_then(|(i, _, _)| tracks.get(*i));
     for p in problems {
         if let checked::Guess::From(other) = &p.guess {
             if let Some(q) = problems.iter().find(|q| &q.name == other) {
+                if let (Some(a), Some(b)) = (track_of(p), track_of(q)) {
+                    if a.name != b.name && p.independent == q.independent {
+                        diags.push(Diagnostic::GuessTrack {
+                            span: p.span,
+                            problem: p.name.clone(),
+                            track: a.name.clone(),
+                            guess: q.name.clone(),
+                            guess_track: b.name.clone(),
+                        });
+                    }
+                }
                 if q.independent != p.independent {
                     bad(
                         diags,

@@ -260,6 +260,10 @@ pub(super) fn all(
                     intervals(diags, *n, after, it.span, cp);
                 }
             }
+            // The counts come from the horizon's length (`spatial.rs`).
+            ProblemItemKind::IntervalsEvery { .. } => {
+                once.dup(diags, "intervals", it.span);
+            }
             ProblemItemKind::Scheme(id) => {
                 if !once.dup(diags, "scheme", it.span) {
                     scheme(diags, id, cp);

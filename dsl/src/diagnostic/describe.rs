@@ -55,7 +55,8 @@ impl Diagnostic {
             | UnusedLet { span, .. }
             | UnusedControl { span, .. }
             | StateConstraintOffNodes { span, .. }
-            | CoarseMesh { span, .. } => *span,
+            | CoarseMesh { span, .. }
+            | GuessTrack { span, .. } => *span,
         }
     }
 
@@ -67,6 +68,7 @@ impl Diagnostic {
             | Diagnostic::UnusedControl { .. }
             | Diagnostic::StateConstraintOffNodes { .. }
             | Diagnostic::CoarseMesh { .. }
+            | Diagnostic::GuessTrack { .. }
             | Diagnostic::TrackShape { .. } => Severity::Warning,
             _ => Severity::Error,
         }
@@ -123,6 +125,7 @@ impl Diagnostic {
             UnusedControl { .. } => "unused-control",
             StateConstraintOffNodes { .. } => "state-constraint-off-nodes",
             CoarseMesh { .. } => "coarse-mesh",
+            GuessTrack { .. } => "guess-track",
         }
     }
 
@@ -206,6 +209,9 @@ impl Diagnostic {
             CoarseMesh { problem, track, intervals, length, spacing, .. } => format!(
                 "problem `{problem}` has a grid of {intervals} interval{} of {length:.1} m on track `{track}`, whose points are {spacing:.1} m apart: the curvature between the nodes is not seen, and the result is a lap of a simpler track",
                 if *intervals == 1 { "" } else { "s" }
+            ),
+            GuessTrack { problem, track, guess, guess_track, .. } => format!(
+                "problem `{problem}` drives track `{track}` and starts from `{guess}`, which is solved on track `{guess_track}`: its solution is used by arc length, as a lap of another circuit"
             ),
         }
     }
@@ -312,6 +318,9 @@ impl Diagnostic {
                 "help: use intervals of at most {:.0} m ({} times the points' spacing); docs/models.md has a mesh study of the reference laps",
                 crate::checked::COARSE_MESH_FACTOR * spacing,
                 crate::checked::COARSE_MESH_FACTOR
+            )],
+            GuessTrack { guess, track, .. } => vec![format!(
+                "help: start from a problem on `{track}`: e.g. `problem P extends {guess} {{ track {track}; }}` and `guess from P;` (and so on down the chain)"
             )],
             StateConstraintOffNodes { .. } => vec!["help: a state's `min`/`max` or a problem's `bound` holds at every node and point; or use `scheme trapezoidal;` or `scheme hermite_simpson;`, whose points include the nodes".into()],
             UnknownAttribute { .. } | NotConstant { .. } => vec![],

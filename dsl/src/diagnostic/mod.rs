@@ -471,4 +471,18 @@ pub enum Diagnostic {
         /// The mean spacing of the track's points (m).
         spacing: f64,
     },
+    /// `guess from` a problem on another track (warning): its solution is
+    /// used by arc length, which is a lap of another circuit.
+    GuessTrack {
+        /// The problem.
+        span: Span,
+        /// The problem.
+        problem: String,
+        /// Its track.
+        track: String,
+        /// The problem it starts from.
+        guess: String,
+        /// That problem's track.
+        guess_track: String,
+    },
 }

@@ -260,6 +260,14 @@ impl Builder {
                     after: it.collect(),
                 }
             }
+            Rule::p_intervals_every => {
+                let mut e = self.exprs(p)?.into_iter();
+                let every = e.next().ok_or_else(|| internal(span, "a length"))?;
+                ProblemItemKind::IntervalsEvery {
+                    every,
+                    after: e.collect(),
+                }
+            }
             Rule::p_scheme => ProblemItemKind::Scheme(self.first_ident(&p)?),
             Rule::p_controls => {
                 let id = p
