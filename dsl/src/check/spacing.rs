@@ -30,22 +30,22 @@ pub(super) struct Spacing {
 }
 
 /// The problem's `intervals every` statement, if its grid is given so (the
-/// first `intervals` statement wins, as for the count form); `Err(())` if
-/// it is written but one of its lengths is wrong (each with its error).
+/// first `intervals` statement wins, as for the count form) and its lengths
+/// are right (each wrong one has its error).
 pub(super) fn read(
     g: &Globals,
     diags: &mut Vec<Diagnostic>,
     items: &[&ast::ProblemItem],
-) -> Result<Option<Spacing>, ()> {
+) -> Option<Spacing> {
     let first = items.iter().find(|it| {
         matches!(
             it.kind,
             ProblemItemKind::Intervals { .. } | ProblemItemKind::IntervalsEvery { .. }
         )
     });
-    let Some(it) = first else { return Ok(None) };
+    let it = first?;
     let ProblemItemKind::IntervalsEvery { every, after } = &it.kind else {
-        return Ok(None);
+        return None;
     };
     let what = "the length of an interval";
     let mut length = |e: &ast::Expr| {
@@ -62,10 +62,8 @@ pub(super) fn read(
     };
     let every_v = length(every);
     let after_v: Vec<Option<f64>> = after.iter().map(&mut length).collect();
-    let (Some(every), Some(after)) = (every_v, after_v.into_iter().collect::<Option<Vec<_>>>())
-    else {
-        return Err(());
-    };
+    let every = every_v?;
+    let after = after_v.into_iter().collect::<Option<Vec<_>>>()?;
     let mut longest_first = after.clone();
     longest_first.push(every);
     if longest_first.windows(2).any(|w| w[0] <= w[1]) {
@@ -73,13 +71,13 @@ pub(super) fn read(
             span: it.span,
             message: "`intervals every L after L1, L2` needs L1 > L2 > ... > L: the grids solved first are coarser".into(),
         });
-        return Err(());
+        return None;
     }
-    Ok(Some(Spacing {
+    Some(Spacing {
         span: it.span,
         every,
         after,
-    }))
+    })
 }
 
 /// Sets the problem's grids from the horizon's length `horizon` (m).

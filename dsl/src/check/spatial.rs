@@ -111,7 +111,7 @@ pub(super) fn check(
             _ => {}
         }
     }
-    let spacing = super::spacing::read(g, diags, items).unwrap_or(None);
+    let spacing = super::spacing::read(g, diags, items);
     if let (Some(sp), Independent::Time) = (&spacing, cp.independent) {
         bad(
             diags,
