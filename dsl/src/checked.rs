@@ -637,6 +637,22 @@ pub const SCHEMES: &str = "midpoint, trapezoidal, hermite_simpson, radau3";
 /// (`Diagnostic::CoarseMesh`).
 pub const COARSE_MESH_FACTOR: f64 = 10.0;
 
+/// The mean interval length and the mean spacing of the track file's
+/// points (m) when `intervals` intervals over `horizon` m are more than
+/// [`COARSE_MESH_FACTOR`] times the spacing of `points` points along a
+/// track `track_length` m long: the rule of `vdm check`'s `coarse-mesh`
+/// warning, and of `vdm solve --nodes`'s.
+pub fn coarse_mesh(
+    horizon: f64,
+    intervals: usize,
+    track_length: f64,
+    points: usize,
+) -> Option<(f64, f64)> {
+    let spacing = track_length / points.max(1) as f64;
+    let length = horizon / intervals.max(1) as f64;
+    (length > COARSE_MESH_FACTOR * spacing).then_some((length, spacing))
+}
+
 /// An arc length in metres for a message: rounded to the millimetre,
 /// without trailing zeros (`-50`, `627.624`).
 pub fn metres(x: f64) -> String {

@@ -102,35 +102,33 @@ bad!(
     RING,
     "# x_m,y_m,w_tr_right_m,w_tr_left_m\n0,0,4,4\n10,0,4,4\n10,10,4,4\n"
 );
-/// A figure eight (a Lissajous curve) of 40 points, crossing itself once.
-fn figure_eight() -> String {
-    let mut s = String::from("# a figure eight\n");
-    for i in 0..40 {
-        let t = TAU * i as f64 / 40.0;
-        let _ = writeln!(
-            s,
-            "{:.4},{:.4},3,3",
-            100.0 * t.sin(),
-            60.0 * t.sin() * t.cos()
-        );
+/// A closed curve of `n` points as a track file: a comment line `title`,
+/// then the row `row(t)` of each point, t from 0 to 2 pi.
+fn curve(title: &str, n: usize, row: impl Fn(f64) -> String) -> String {
+    let mut s = format!("# {title}\n");
+    for i in 0..n {
+        let _ = writeln!(s, "{}", row(TAU * i as f64 / n as f64));
     }
     s
+}
+
+/// A figure eight (a Lissajous curve) of 40 points, crossing itself once.
+fn figure_eight() -> String {
+    curve("a figure eight", 40, |t| {
+        format!("{:.4},{:.4},3,3", 100.0 * t.sin(), 60.0 * t.sin() * t.cos())
+    })
 }
 
 /// Three loops in a row (x = 300 sin t, y = 120 sin(3t + 0.5)), 120 points,
 /// crossing itself twice.
 fn three_loops() -> String {
-    let mut s = String::from("# three loops\n");
-    for i in 0..120 {
-        let t = TAU * i as f64 / 120.0;
-        let _ = writeln!(
-            s,
+    curve("three loops", 120, |t| {
+        format!(
             "{:.3},{:.3},3,3",
             300.0 * t.sin(),
             120.0 * (3.0 * t + 0.5).sin()
-        );
-    }
-    s
+        )
+    })
 }
 
 /// A track of the file with `crossings n;`.

@@ -10,7 +10,7 @@
 //! This module reads the spec, its track and the solution; it changes
 //! nothing.
 
-use vdm_dsl::checked::COARSE_MESH_FACTOR;
+use vdm_dsl::checked::{coarse_mesh, COARSE_MESH_FACTOR};
 use vdm_model::VarKind;
 use vdm_runtime::collocation::{FinalTime, OcpSpec};
 use vdm_runtime::model::Model;
@@ -79,18 +79,15 @@ pub(super) fn spacing_warning(spec: &OcpSpec) -> Option<String> {
     let FinalTime::Fixed(horizon) = spec.final_time else {
         return None;
     };
-    let points = sp.track.points()?.points.len().max(1);
-    let spacing = sp.track.length() / points as f64;
-    let length = horizon / spec.intervals.max(1) as f64;
-    (length > COARSE_MESH_FACTOR * spacing).then(|| {
-        format!(
-            "the grid's {} intervals are {length:.1} m long on average, and the track file's \
+    let points = sp.track.points()?.points.len();
+    let (length, spacing) = coarse_mesh(horizon, spec.intervals, sp.track.length(), points)?;
+    Some(format!(
+        "the grid's {} intervals are {length:.1} m long on average, and the track file's \
              points {spacing:.1} m apart: the curvature between the nodes is not seen, and the \
              result is a lap of a simpler track (use intervals of at most {:.0} m)",
-            spec.intervals,
-            COARSE_MESH_FACTOR * spacing
-        )
-    })
+        spec.intervals,
+        COARSE_MESH_FACTOR * spacing
+    ))
 }
 
 /// A state whose node values reverse at least this much of their change

@@ -306,7 +306,6 @@ impl TrackError {
     }
 }
 
-/// `v` with 3 decimals, without a minus sign on zero.
 /// `once`, `twice` or `N times`.
 fn times(n: usize) -> String {
     match n {
@@ -316,6 +315,7 @@ fn times(n: usize) -> String {
     }
 }
 
+/// `v` with 3 decimals, without a minus sign on zero.
 fn fixed(v: f64) -> String {
     let s = format!("{v:.3}");
     match s.strip_prefix('-') {

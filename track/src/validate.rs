@@ -26,7 +26,6 @@ const LEVELS: i32 = 64;
 pub(crate) fn crossings(pts: &[[f64; 2]], closed: bool) -> Vec<(usize, usize, [f64; 2])> {
     let mut all = pairs(pts, closed);
     all.sort_by_key(|c| (c.0, c.1));
-    all.dedup_by_key(|c| (c.0, c.1));
     merge_at_points(pts, all)
 }
 
@@ -126,8 +125,9 @@ fn pairs(pts: &[[f64; 2]], closed: bool) -> Vec<(usize, usize, [f64; 2])> {
     found
 }
 
-/// The sorted pairs with the pairs of one crossing through a point of the
-/// polyline kept once. Each pair is keyed by where the crossing is on each
+/// The sorted pairs with the pairs of one crossing (the same pair tested
+/// twice, or the segments on both sides of a point of the polyline) kept
+/// once. Each pair is keyed by where the crossing is on each
 /// of its two segments: at one of its two points (to rounding), or inside
 /// it; the segments on both sides of a point give it the same key.
 fn merge_at_points(

@@ -365,24 +365,18 @@ fn horizon_on_track(
         .copied()
         .min()
         .unwrap_or(cp.intervals);
-    if let Some(n_points) = t
-        .csv
-        .as_ref()
-        .and_then(|c| c.track.points())
-        .map(|d| d.points.len())
+    let points = t.csv.as_ref().and_then(|c| c.track.points());
+    if let Some((length, spacing)) =
+        points.and_then(|d| checked::coarse_mesh(s1 - s0, fewest, t.length(), d.points.len()))
     {
-        let spacing = t.length() / n_points.max(1) as f64;
-        let length = (s1 - s0) / fewest.max(1) as f64;
-        if length > checked::COARSE_MESH_FACTOR * spacing {
-            diags.push(Diagnostic::CoarseMesh {
-                span,
-                problem: cp.name.clone(),
-                track: t.name.clone(),
-                intervals: fewest,
-                length,
-                spacing,
-            });
-        }
+        diags.push(Diagnostic::CoarseMesh {
+            span,
+            problem: cp.name.clone(),
+            track: t.name.clone(),
+            intervals: fewest,
+            length,
+            spacing,
+        });
     }
     if fewest < pieces {
         bad(
